@@ -1,1 +1,210 @@
-//! placeholder
+//! The trapezoidal velocity profile of eqs. (16)-(17), quantised to the controller period T so
+//! that the acceleration, cruise and deceleration phases last whole numbers of ticks
+//! (section 3.2.1: "the acceleration a is adjusted so that the duration ... is an integral
+//! multiple of the period T").
+//!
+//! Quantisation (all counts in ticks): N0 = ceil(v/(aT)), M = ceil(L/(vT)). If M ≥ N0 the cruise
+//! lasts M − N0 ticks; otherwise the profile is a triangle with
+//! N0 = M = max(ceil(sqrt(L/(aT²))), ceil(L/(vT))) and no cruise. The speed actually used is
+//! v' = L/(M·T) ≤ v and the acceleration a' = v'/(N0·T) ≤ a; N = 2·N0 + cruise.
+
+use thiserror::Error;
+
+use crate::tol;
+
+/// Why a profile cannot be planned.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ProfileError {
+    /// A limit or the length is zero, negative, NaN or infinite.
+    #[error("{name} must be a finite number > 0, got {value}")]
+    NotPositive { name: &'static str, value: f64 },
+    /// The plan would exceed the tick limit.
+    #[error("the plan needs {ticks} ticks, beyond the limit of {limit} ticks")]
+    TooManyTicks { ticks: f64, limit: u64 },
+}
+
+/// The limits a profile is planned under.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Controller period T, s.
+    pub period_s: f64,
+    /// Speed limit v along the path, mm/s.
+    pub max_velocity_mm_s: f64,
+    /// Acceleration limit a along the path, mm/s².
+    pub max_acceleration_mm_s2: f64,
+}
+
+/// A quantised trapezoid (or triangle) over a path of length L.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Profile {
+    /// Path length L, mm.
+    pub length_mm: f64,
+    /// Period T, s.
+    pub period_s: f64,
+    /// Ticks of the acceleration phase, N0 (also of the deceleration phase).
+    pub n_accel: u64,
+    /// Ticks of the cruise, N1 − N0 (0 for a triangle).
+    pub n_cruise: u64,
+    /// Speed actually used v' = L/(M·T), mm/s; never above the limit.
+    pub velocity_mm_s: f64,
+    /// Acceleration actually used a' = v'/(N0·T), mm/s²; never above the limit.
+    pub acceleration_mm_s2: f64,
+}
+
+/// ceil(x) with a relative tolerance: values within [`tol::TICK_CEIL_REL`] above an integer
+/// count as that integer (10049.0000000001 → 10049).
+fn ceil_tol(x: f64) -> f64 {
+    let r = x.round();
+    if (x - r).abs() <= tol::TICK_CEIL_REL * r.abs().max(1.0) {
+        r
+    } else {
+        x.ceil()
+    }
+}
+
+fn positive(name: &'static str, value: f64) -> Result<f64, ProfileError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ProfileError::NotPositive { name, value })
+    }
+}
+
+impl Profile {
+    /// Plans the quantised trapezoid for a path of `length_mm` under `limits`.
+    ///
+    /// Refuses L, v, a or T that is ≤ 0 or not finite, and plans of more than
+    /// [`tol::MAX_TICKS`] ticks (checked before anything is allocated).
+    ///
+    /// ```
+    /// use lieplan::profile::{Limits, Profile};
+    /// let limits = Limits { period_s: 1e-3, max_velocity_mm_s: 100.0, max_acceleration_mm_s2: 100.0 };
+    /// let p = Profile::new(1004.9, &limits).unwrap();
+    /// assert_eq!((p.n_accel, p.n_cruise, p.n()), (1000, 9049, 11049));
+    /// ```
+    pub fn new(length_mm: f64, limits: &Limits) -> Result<Profile, ProfileError> {
+        let l = positive("path length (mm)", length_mm)?;
+        let t = positive("period_s", limits.period_s)?;
+        let v = positive("max_velocity_mm_s", limits.max_velocity_mm_s)?;
+        let a = positive("max_acceleration_mm_s2", limits.max_acceleration_mm_s2)?;
+        let too_many = |ticks: f64| ProfileError::TooManyTicks {
+            ticks,
+            limit: tol::MAX_TICKS,
+        };
+        // Every phase count is at least one tick: a path shorter than v·T still takes a tick.
+        let n0 = ceil_tol(v / (a * t)).max(1.0);
+        let m = ceil_tol(l / (v * t)).max(1.0);
+        // Check the counts while they are still floats: nothing is allocated or cast before.
+        let (n0, m) = if m >= n0 {
+            (n0, m)
+        } else {
+            let tri = ceil_tol((l / (a * t * t)).sqrt()).max(m);
+            (tri, tri)
+        };
+        let n = n0 + m; // 2·N0 + (M − N0)
+        if !n.is_finite() || n > tol::MAX_TICKS as f64 {
+            return Err(too_many(n));
+        }
+        let velocity = l / (m * t);
+        let acceleration = velocity / (n0 * t);
+        Ok(Profile {
+            length_mm: l,
+            period_s: t,
+            n_accel: n0 as u64,
+            n_cruise: (m - n0) as u64,
+            velocity_mm_s: velocity,
+            acceleration_mm_s2: acceleration,
+        })
+    }
+
+    /// N, the number of ticks: the plan has N + 1 points P_0 … P_N.
+    pub fn n(&self) -> u64 {
+        2 * self.n_accel + self.n_cruise
+    }
+
+    /// N1 = N0 + cruise ticks: the tick at which deceleration begins.
+    pub fn n1(&self) -> u64 {
+        self.n_accel + self.n_cruise
+    }
+
+    /// Duration N·T, s.
+    pub fn duration_s(&self) -> f64 {
+        self.n() as f64 * self.period_s
+    }
+
+    /// s_k, the arc length travelled during tick k (eq. 19 with the index ranges of ERRATA.md),
+    /// mm, for k = 1..=N; 0 for k = 0 or k > N.
+    ///
+    /// k ≤ N0: a'T²(2k − 1)/2; N0 < k ≤ N1: v'T; N1 < k ≤ N: a'T²(2(N + 1 − k) − 1)/2.
+    /// Symmetric (eq. 20): s_k = s_{N+1−k}.
+    #[inline]
+    pub fn step_mm(&self, k: u64) -> f64 {
+        let n = self.n();
+        if k == 0 || k > n {
+            return 0.0;
+        }
+        let half_at2 = 0.5 * self.acceleration_mm_s2 * self.period_s * self.period_s;
+        if k <= self.n_accel {
+            half_at2 * (2 * k - 1) as f64
+        } else if k <= self.n1() {
+            self.velocity_mm_s * self.period_s
+        } else {
+            half_at2 * (2 * (n + 1 - k) - 1) as f64
+        }
+    }
+
+    /// S_k = s_1 + … + s_k, the arc length travelled by the end of tick k, mm, in closed form
+    /// (eq. 17 at t = kT). S_0 = 0 and S_N = L exactly.
+    ///
+    /// Summed in closed form rather than by accumulation so that 10⁷ ticks carry no drift.
+    #[inline]
+    pub fn distance_mm(&self, k: u64) -> f64 {
+        let n = self.n();
+        if k == 0 {
+            return 0.0;
+        }
+        if k >= n {
+            return self.length_mm;
+        }
+        let half_at2 = 0.5 * self.acceleration_mm_s2 * self.period_s * self.period_s;
+        let vt = self.velocity_mm_s * self.period_s;
+        if k <= self.n_accel {
+            half_at2 * (k * k) as f64
+        } else if k <= self.n1() {
+            // the acceleration phase covers v'T·N0/2
+            vt * (0.5 * self.n_accel as f64 + (k - self.n_accel) as f64)
+        } else {
+            let r = n - k; // ticks left
+            self.length_mm - half_at2 * (r * r) as f64
+        }
+    }
+
+    /// l_k = S_k / L (eq. 21), with l_0 = 0 and l_N = 1 exactly.
+    #[inline]
+    pub fn fraction(&self, k: u64) -> f64 {
+        if k >= self.n() {
+            1.0
+        } else {
+            self.distance_mm(k) / self.length_mm
+        }
+    }
+
+    /// The speed during tick k, s_k / T, mm/s (0 at k = 0).
+    #[inline]
+    pub fn speed_mm_s(&self, k: u64) -> f64 {
+        self.step_mm(k) / self.period_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ceil_tolerance_absorbs_round_off_only() {
+        assert_eq!(ceil_tol(10049.0000000001), 10049.0);
+        assert_eq!(ceil_tol(10048.999999999), 10049.0);
+        assert_eq!(ceil_tol(10049.001), 10050.0);
+        assert_eq!(ceil_tol(0.3), 1.0);
+    }
+}

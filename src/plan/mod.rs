@@ -1,1 +1,105 @@
-//! placeholder
+//! Orientation methods: how the pose A_k at each detected point is obtained from the start and
+//! end poses A_0, A_N and the path fraction l_k (eq. 21).
+//!
+//! File-name grammar: one file per method, named as the method (`lie_algebra.rs`,
+//! `geodesic.rs`, `euler_xyz.rs`). Each method precomputes what its ticks share (logs, relative
+//! rotation, end angles) once per plan in its constructor; [`Interpolator::pose`] is then one
+//! closed-form evaluation per tick.
+
+mod euler_xyz;
+mod geodesic;
+mod lie_algebra;
+
+pub use euler_xyz::EulerXyz;
+pub use geodesic::{slerp, Geodesic};
+pub use lie_algebra::LieAlgebra;
+
+use nalgebra::Rotation3;
+use std::fmt;
+use std::str::FromStr;
+
+/// The three ways of interpolating orientation that the paper compares (section 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Method {
+    /// Algorithm 1: linear interpolation of the principal logs, A_k = exp(U_k) (eqs. 22-24).
+    LieAlgebra,
+    /// The geodesic of eq. (14), A_k = A_0·exp(l_k·log(A_0ᵀA_N)); the same curve as quaternion
+    /// slerp along the shorter arc.
+    Geodesic,
+    /// Linear interpolation of X-Y-Z Euler angles (eq. 18), end angles unwrapped to within π
+    /// of the start's.
+    EulerXyz,
+}
+
+impl Method {
+    /// All methods, Algorithm 1 first.
+    pub const ALL: [Method; 3] = [Method::LieAlgebra, Method::Geodesic, Method::EulerXyz];
+
+    /// The name used in configs, on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::LieAlgebra => "lie-algebra",
+            Method::Geodesic => "geodesic",
+            Method::EulerXyz => "euler-xyz",
+        }
+    }
+
+    /// Precomputes the method for one plan from A_0 to A_N.
+    pub fn interpolator(self, start: &Rotation3<f64>, end: &Rotation3<f64>) -> Interpolator {
+        match self {
+            Method::LieAlgebra => Interpolator::LieAlgebra(LieAlgebra::new(start, end)),
+            Method::Geodesic => Interpolator::Geodesic(Geodesic::new(start, end)),
+            Method::EulerXyz => Interpolator::EulerXyz(EulerXyz::new(start, end)),
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown method name.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unknown orientation method \"{0}\" (known: lie-algebra, geodesic, euler-xyz)")]
+pub struct UnknownMethod(pub String);
+
+impl FromStr for Method {
+    type Err = UnknownMethod;
+    fn from_str(s: &str) -> Result<Method, UnknownMethod> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| UnknownMethod(s.to_string()))
+    }
+}
+
+/// A method prepared for one plan.
+#[derive(Debug, Clone)]
+pub enum Interpolator {
+    LieAlgebra(LieAlgebra),
+    Geodesic(Geodesic),
+    EulerXyz(EulerXyz),
+}
+
+impl Interpolator {
+    /// A_k for the fraction l ∈ [0, 1]: A_0 at l = 0 and A_N at l = 1, to round-off.
+    #[inline]
+    pub fn pose(&self, l: f64) -> Rotation3<f64> {
+        match self {
+            Interpolator::LieAlgebra(m) => m.pose(l),
+            Interpolator::Geodesic(m) => m.pose(l),
+            Interpolator::EulerXyz(m) => m.pose(l),
+        }
+    }
+
+    /// Which method this is.
+    pub fn method(&self) -> Method {
+        match self {
+            Interpolator::LieAlgebra(_) => Method::LieAlgebra,
+            Interpolator::Geodesic(_) => Method::Geodesic,
+            Interpolator::EulerXyz(_) => Method::EulerXyz,
+        }
+    }
+}

@@ -1,0 +1,68 @@
+//! Shared test helpers: proptest strategies and fixtures.
+#![allow(dead_code)]
+
+use nalgebra::{Rotation3, Vector3};
+use proptest::prelude::*;
+use std::f64::consts::PI;
+
+/// A unit vector, uniform enough for property tests.
+pub fn unit_vector() -> impl Strategy<Value = Vector3<f64>> {
+    (-1.0f64..1.0, 0.0f64..(2.0 * PI)).prop_map(|(z, phi)| {
+        let r = (1.0 - z * z).sqrt();
+        Vector3::new(r * phi.cos(), r * phi.sin(), z)
+    })
+}
+
+/// Rotation angles that stress every branch: generic, within 1e-12 of 0 and of π, tiny.
+pub fn angle() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => 0.0f64..PI,
+        1 => (0.0f64..1e-12).prop_map(|d| PI - d),
+        1 => 0.0f64..1e-12,
+        1 => (0.0f64..1e-6).prop_map(|d| PI - d),
+        1 => 0.0f64..1e-4,
+    ]
+}
+
+/// A rotation vector with |ω| < π (strictly, by at least 1e-15 · so the sign is defined).
+pub fn rotation_vector() -> impl Strategy<Value = Vector3<f64>> {
+    (unit_vector(), angle()).prop_map(|(k, t)| k * t.min(PI - 1e-14))
+}
+
+/// A random rotation, with the same stress on angles.
+pub fn rotation() -> impl Strategy<Value = Rotation3<f64>> {
+    (unit_vector(), angle()).prop_map(|(k, t)| lieplan::so3::exp(&(k * t)))
+}
+
+/// A fixture: a rotation vector that states its own angle.
+pub struct Fixture {
+    pub name: &'static str,
+    pub omega: Vector3<f64>,
+    pub angle: f64,
+}
+
+/// Hand-picked rotations that hit every branch of exp and log (see STYLE.md, Sophus).
+pub fn fixtures() -> Vec<Fixture> {
+    let k = Vector3::new(1.0, -2.0, 0.5).normalize();
+    let conj = lieplan::so3::exp(&Vector3::new(0.3, 0.2, -0.7));
+    let f = |name, omega: Vector3<f64>, angle| Fixture { name, omega, angle };
+    vec![
+        f("identity", Vector3::zeros(), 0.0),
+        f("1e-150 rad", k * 1e-150, 1e-150),
+        f("1e-12 rad", k * 1e-12, 1e-12),
+        f("1e-8 rad", k * 1e-8, 1e-8),
+        f("just below series switch", k * 0.99e-4, 0.99e-4),
+        f("just above series switch", k * 1.01e-4, 1.01e-4),
+        f("90 deg about z", Vector3::z() * (PI / 2.0), PI / 2.0),
+        f("1 rad generic", k, 1.0),
+        f("just below 120 deg branch switch", k * (2.0 * PI / 3.0 - 1e-9), 2.0 * PI / 3.0 - 1e-9),
+        f("just above 120 deg branch switch", k * (2.0 * PI / 3.0 + 1e-9), 2.0 * PI / 3.0 + 1e-9),
+        f("paper A_0 (166 deg)", Vector3::new(0.3553, 2.8753, 0.0439), Vector3::new(0.3553, 2.8753, 0.0439).norm()),
+        f("pi - 1e-6", k * (PI - 1e-6), PI - 1e-6),
+        f("pi - 1e-9", k * (PI - 1e-9), PI - 1e-9),
+        f("pi - 1e-12", k * (PI - 1e-12), PI - 1e-12),
+        f("near -pi (pi - 1e-12 about -k)", -k * (PI - 1e-12), PI - 1e-12),
+        f("pi - 1e-12 conjugated", conj * (k * (PI - 1e-12)), PI - 1e-12),
+        f("pi - 1e-12 about x", Vector3::x() * (PI - 1e-12), PI - 1e-12),
+    ]
+}

@@ -1,0 +1,77 @@
+//! Orientation methods (module plan): endpoints, the geodesic against quaternion slerp,
+//! Algorithm 1's defining identity, Euler unwrapping.
+
+mod common;
+
+use common::rotation;
+use lieplan::plan::{slerp, Method};
+use lieplan::so3;
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use std::f64::consts::PI;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    #[test]
+    fn every_method_starts_and_ends_on_the_given_poses(a in rotation(), b in rotation()) {
+        for m in Method::ALL {
+            let i = m.interpolator(&a, &b);
+            prop_assert!((i.pose(0.0).matrix() - a.matrix()).amax() < 1e-12, "{}", m);
+            prop_assert!((i.pose(1.0).matrix() - b.matrix()).amax() < 1e-12, "{}", m);
+        }
+    }
+
+    /// eq. (14) by matrices and slerp by quaternions are the same curve (shorter arc). When the
+    /// two poses are within 1e-9 of π apart the shorter arc is ambiguous: skipped, not loosened.
+    #[test]
+    fn geodesic_and_quaternion_slerp_agree(a in rotation(), b in rotation(), l in 0.0f64..1.0) {
+        prop_assume!(PI - so3::distance(&a, &b) > 1e-9);
+        let g = Method::Geodesic.interpolator(&a, &b).pose(l);
+        let q = slerp(&so3::to_quaternion(&a), &so3::to_quaternion(&b), l);
+        prop_assert!((g.matrix() - so3::from_quaternion(&q).matrix()).amax() < 1e-12);
+    }
+
+    /// Algorithm 1: log A_k lies on the segment between log A_0 and log A_N (eq. 22), so its
+    /// equivalent axes are coplanar (section 3.3.1).
+    #[test]
+    fn lie_algebra_interpolates_the_logs_linearly(a in rotation(), b in rotation(), l in 0.0f64..1.0) {
+        let (w0, w1) = (so3::log(&a), so3::log(&b));
+        let w = so3::log(&Method::LieAlgebra.interpolator(&a, &b).pose(l));
+        let expect = w0 + (w1 - w0) * l;
+        // the interpolated vector has |ω| < π unless both ends are near π on opposite sides
+        prop_assume!(PI - expect.norm() > 1e-9);
+        prop_assert!((w - expect).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn slerp_below_1e8_rad_still_moves() {
+    // nalgebra's slerp returns q0 unchanged below ~1e-8 rad (DEPENDENCIES.md); ours must not.
+    let a = so3::exp(&Vector3::new(0.2, 0.1, 0.3));
+    let b = a * so3::exp(&Vector3::new(1e-10, 0.0, 0.0));
+    let q = slerp(&so3::to_quaternion(&a), &so3::to_quaternion(&b), 0.5);
+    let d = so3::distance(&a, &so3::from_quaternion(&q));
+    // the distance of two O(1) matrices is exact to ~1e-16 absolute, far below 5e-11
+    assert!((d - 0.5e-10).abs() < 1e-15, "{d:e}");
+}
+
+#[test]
+fn euler_interpolation_turns_the_short_way_across_pi() {
+    // α from +179° to −179° is a 2° turn about x
+    let a = so3::from_euler_xyz(179f64.to_radians(), 0.1, 0.2);
+    let b = so3::from_euler_xyz((-179f64).to_radians(), 0.1, 0.2);
+    let i = Method::EulerXyz.interpolator(&a, &b);
+    let mid = i.pose(0.5);
+    let expect = so3::from_euler_xyz(PI, 0.1, 0.2);
+    assert!((mid.matrix() - expect.matrix()).amax() < 1e-12);
+}
+
+#[test]
+fn method_names_round_trip_and_unknown_is_refused() {
+    for m in Method::ALL {
+        assert_eq!(m.name().parse::<Method>().unwrap(), m);
+    }
+    let e = "slerp".parse::<Method>().unwrap_err();
+    assert!(e.to_string().contains("\"slerp\"") && e.to_string().contains("lie-algebra"));
+}
