@@ -11,12 +11,16 @@
 #![forbid(unsafe_code)]
 
 pub mod analysis;
+pub mod bench;
+pub mod cli;
+pub mod demo;
 pub mod error;
 pub mod io;
 pub mod path;
 pub mod plan;
 pub mod profile;
 pub mod robot;
+pub mod run;
 pub mod so3;
 pub mod tol;
 

@@ -1,4 +1,8 @@
-//! Input and output: point files, the TOML config, trajectory CSV and summary JSON.
-//! Units are converted only here.
+//! Input and output: point files, the TOML config, trajectory CSV and summary JSON, and output
+//! files that appear whole or not at all. Units are converted only here.
 
+pub mod config;
+pub mod csv;
+pub mod output;
 pub mod points;
+pub mod summary;

@@ -1,0 +1,198 @@
+//! The command line: parse, call the library, print. Exit status 0 on success, 1 for refused
+//! input or an infeasible plan, 2 for a usage error; every refusal is one line on stderr.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+
+use crate::io::config::Config;
+use crate::io::output::OutputDir;
+use crate::run::{self, Naming, Outcome, Prepared};
+use crate::{demo, Error};
+
+/// Pose planning for a six-axis arm carrying an ultrasonic probe over a curved part.
+#[derive(Debug, Parser)]
+#[command(name = "lieplan", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Reproduce the paper's Section 4 on built-in data and compare with its printed values.
+    Demo {
+        /// Output folder.
+        #[arg(long, default_value = "lieplan-demo")]
+        out: PathBuf,
+        /// Write the demo's config and point file into this folder instead of planning.
+        #[arg(long, value_name = "DIR")]
+        write_config: Option<PathBuf>,
+    },
+    /// Plan from a TOML config (see README, "Config").
+    Plan {
+        /// The config file.
+        config: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// Runs the command line and returns the exit status.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    match execute(cli.command) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+fn execute(command: Command) -> Result<(), Error> {
+    match command {
+        Command::Demo {
+            out,
+            write_config: Some(dir),
+        } => {
+            let _ = out;
+            write_demo_config(&dir)
+        }
+        Command::Demo {
+            out,
+            write_config: None,
+        } => run_demo(&out),
+        Command::Plan { config, out } => run_plan(&config, &out),
+    }
+}
+
+fn write_demo_config(dir: &Path) -> Result<(), Error> {
+    let mut out = OutputDir::new(dir)?;
+    let config = demo::config();
+    let text = toml::to_string_pretty(&config).map_err(|e| {
+        crate::io::output::OutputError::Io {
+            path: dir.join("demo.toml"),
+            source: std::io::Error::other(e),
+        }
+    })?;
+    let header = "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected per ERRATA.md)\n\
+                  # Run: lieplan plan demo.toml --out DIR\n";
+    out.write("demo.toml", format!("{header}{text}").as_bytes())?;
+    out.write(demo::POINTS_FILE, demo::points_csv().as_bytes())?;
+    for p in out.commit()? {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn print_outcome(outcome: &Outcome) {
+    let s = &outcome.summary;
+    println!(
+        "path {:.6} mm, {} ticks (N = {}, N0 = {}, cruise {}), {:.3} s",
+        s.length_mm,
+        s.n + 1,
+        s.n,
+        s.n_accel,
+        s.n_cruise,
+        s.duration_s
+    );
+    println!(
+        "speed {:.6} mm/s, acceleration {:.6} mm/s^2 (limits {} mm/s, {} mm/s^2)",
+        s.velocity_mm_s,
+        s.acceleration_mm_s2,
+        s.requested.max_velocity_mm_s,
+        s.requested.max_acceleration_mm_s2
+    );
+    if let Some(f) = &s.fit {
+        let degree = f.degree.map(|d| format!(" degree {d}")).unwrap_or_default();
+        println!(
+            "fit {}{degree} through {} points: rms {:.3e} mm, max {:.3e} mm",
+            f.kind, f.points, f.rms_mm, f.max_mm
+        );
+    }
+    for a in &s.analysis {
+        println!(
+            "{:<12} rotation travelled {:.6} rad (geodesic {:.6} rad), coplanarity {}",
+            a.method,
+            a.rotation_travelled_rad,
+            s.geodesic_distance_rad,
+            a.coplanarity_residual
+                .map(|c| format!("{c:.2e}"))
+                .unwrap_or_else(|| "undefined".into())
+        );
+    }
+    for (rival, c) in &s.comparison {
+        println!(
+            "max distance {} vs {}: {:.6} rad at k = {}",
+            s.method, rival, c.max_distance_rad, c.at
+        );
+    }
+    if let Some(r) = &s.robot {
+        println!("robot: {}", robot_line(r));
+    }
+    for w in &s.warnings {
+        println!("warning: {w}");
+    }
+}
+
+fn robot_line(r: &serde_json::Value) -> String {
+    let get = |k: &str| r.get(k).cloned().unwrap_or(serde_json::Value::Null);
+    format!(
+        "{} reachable, max joint speed ratio {}, branch changes {}, min |q5| {} deg",
+        get("model"),
+        get("max_joint_speed_ratio"),
+        get("branch_changes"),
+        get("min_abs_q5_deg")
+    )
+}
+
+fn run_plan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
+    let mut out = OutputDir::new(out_dir)?;
+    let config = Config::read(config_path)?;
+    let prepared = Prepared::new(&config, config_path, None)?;
+    let outcome = run::run(&prepared.request(), &mut out, Naming::Plan)?;
+    out.commit()?;
+    print_outcome(&outcome);
+    println!("wrote {}", out_dir.display());
+    Ok(())
+}
+
+fn run_demo(out_dir: &Path) -> Result<(), Error> {
+    let started = Instant::now();
+    let mut out = OutputDir::new(out_dir)?;
+    let config = demo::config();
+    // The paper's A_N as printed is no rotation: show that it is refused, then go on with the
+    // corrected matrix.
+    if let Err(e) = crate::so3::try_from_matrix(
+        &demo::matrix(&demo::AN_PRINTED),
+        crate::tol::USER_MATRIX_ORTHOGONALITY,
+    ) {
+        println!("eq. (32) as printed is refused: {e}; using the corrected A_N (ERRATA.md)");
+    }
+    let prepared = Prepared::new(
+        &config,
+        Path::new("<built-in demo>"),
+        Some(demo::laser_points()),
+    )?;
+    let outcome = run::run(&prepared.request(), &mut out, Naming::EveryMethod)?;
+    out.commit()?;
+    print_outcome(&outcome);
+    println!();
+    print!("{}", demo::format_table(&demo::paper_table(&outcome.summary)));
+    println!(
+        "\nwrote {} in {:.1} ms",
+        out_dir.display(),
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(())
+}

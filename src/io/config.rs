@@ -1,0 +1,294 @@
+//! The TOML config of `lieplan plan` (README, "Config"): unknown keys are refused, and every
+//! error names the file and line, or the key and the value at fault.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::plan::Method;
+use crate::profile::Limits;
+use crate::robot::RobotConfig;
+use crate::{so3, tol};
+
+/// A config that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file cannot be read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax, a missing or unknown key, or a value of the wrong type.
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// A key whose value is not acceptable.
+    #[error("{file}: {key}: {message}")]
+    Value {
+        file: PathBuf,
+        key: String,
+        message: String,
+    },
+}
+
+/// `[motion]`: the limits of the quantised trapezoid.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MotionConfig {
+    /// Controller period T, s.
+    pub period_s: f64,
+    /// Speed limit along the path, mm/s.
+    pub max_velocity_mm_s: f64,
+    /// Acceleration limit along the path, mm/s².
+    pub max_acceleration_mm_s2: f64,
+}
+
+/// The fit axis of a polynomial: a vector, or "x", "y", "z".
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum AxisConfig {
+    /// A direction (need not be unit).
+    Vector([f64; 3]),
+    /// A coordinate axis by name.
+    Name(String),
+}
+
+/// A straight path given by its ends.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LineConfig {
+    /// X_0, mm.
+    pub from_mm: [f64; 3],
+    /// X_N, mm.
+    pub to_mm: [f64; 3],
+}
+
+/// `[path]`: the scan curve, from a point file or a line.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PathConfig {
+    /// The point file, relative to the config file.
+    pub points: Option<String>,
+    /// "polynomial" | "spline" | "polyline".
+    pub fit: Option<String>,
+    /// Polynomial degree, 1 to 5.
+    pub degree: Option<u32>,
+    /// Polynomial fit axis; default the points' principal direction.
+    pub axis: Option<AxisConfig>,
+    /// The curve point nearest this becomes X_0, mm.
+    pub start_mm: Option<[f64; 3]>,
+    /// The curve point nearest this becomes X_N, mm.
+    pub end_mm: Option<[f64; 3]>,
+    /// Instead of points: a straight line.
+    pub line: Option<LineConfig>,
+}
+
+/// A pose given in one of four ways.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PoseConfig {
+    /// Rotation matrix, row by row; checked and projected onto SO(3).
+    pub matrix: Option<[[f64; 3]; 3]>,
+    /// X-Y-Z Euler angles (eq. 18), degrees.
+    pub euler_xyz_deg: Option<[f64; 3]>,
+    /// Unit quaternion (w, x, y, z).
+    pub quaternion_wxyz: Option<[f64; 4]>,
+    /// Rotation vector, rad.
+    pub rotation_vector: Option<[f64; 3]>,
+}
+
+/// `[orientation]`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OrientationConfig {
+    /// lie-algebra | geodesic | euler-xyz.
+    pub method: String,
+    /// A_0.
+    pub start: PoseConfig,
+    /// A_N.
+    pub end: PoseConfig,
+    /// Rivals planned on the same ticks and compared.
+    #[serde(default)]
+    pub compare: Vec<String>,
+}
+
+/// The whole config file.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub motion: MotionConfig,
+    pub path: PathConfig,
+    pub orientation: OrientationConfig,
+    pub robot: Option<RobotConfig>,
+}
+
+/// 1-based line and column of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let column = offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+    (line, column)
+}
+
+impl Config {
+    /// Parses config text; `file` names it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<Config, ConfigError> {
+        toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+            ConfigError::Syntax {
+                file: file.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })
+    }
+
+    /// Reads and parses a config file.
+    pub fn read(file: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        Config::parse(&text, file)
+    }
+}
+
+/// Builds key errors for one config file.
+pub struct KeyErrors<'a> {
+    /// The config file.
+    pub file: &'a Path,
+}
+
+impl KeyErrors<'_> {
+    /// An error at `key`.
+    pub fn at(&self, key: impl Into<String>, message: impl Into<String>) -> ConfigError {
+        ConfigError::Value {
+            file: self.file.to_path_buf(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl MotionConfig {
+    /// The profile limits, each checked finite and > 0 (the error names the key).
+    pub fn limits(&self, errors: &KeyErrors<'_>) -> Result<Limits, ConfigError> {
+        for (key, value) in [
+            ("motion.period_s", self.period_s),
+            ("motion.max_velocity_mm_s", self.max_velocity_mm_s),
+            ("motion.max_acceleration_mm_s2", self.max_acceleration_mm_s2),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(errors.at(key, format!("must be a finite number > 0, got {value}")));
+            }
+        }
+        Ok(Limits {
+            period_s: self.period_s,
+            max_velocity_mm_s: self.max_velocity_mm_s,
+            max_acceleration_mm_s2: self.max_acceleration_mm_s2,
+        })
+    }
+}
+
+impl PoseConfig {
+    /// The rotation, from exactly one of the four forms; `key` names it in errors.
+    pub fn rotation(&self, key: &str, errors: &KeyErrors<'_>) -> Result<Rotation3<f64>, ConfigError> {
+        let given = [
+            self.matrix.is_some(),
+            self.euler_xyz_deg.is_some(),
+            self.quaternion_wxyz.is_some(),
+            self.rotation_vector.is_some(),
+        ]
+        .iter()
+        .filter(|&&g| g)
+        .count();
+        if given != 1 {
+            return Err(errors.at(
+                key,
+                format!(
+                    "give exactly one of matrix, euler_xyz_deg, quaternion_wxyz, rotation_vector ({given} given)"
+                ),
+            ));
+        }
+        let finite = |name: &str, xs: &[f64]| {
+            if xs.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(errors.at(format!("{key}.{name}"), format!("values must be finite, got {xs:?}")))
+            }
+        };
+        if let Some(m) = &self.matrix {
+            let mat = Matrix3::from_fn(|r, c| m[r][c]);
+            return so3::try_from_matrix(&mat, tol::USER_MATRIX_ORTHOGONALITY)
+                .map_err(|e| errors.at(format!("{key}.matrix"), format!("{e}: {m:?}")));
+        }
+        if let Some(e) = &self.euler_xyz_deg {
+            finite("euler_xyz_deg", e)?;
+            return Ok(so3::from_euler_xyz(
+                e[0].to_radians(),
+                e[1].to_radians(),
+                e[2].to_radians(),
+            ));
+        }
+        if let Some(q) = &self.quaternion_wxyz {
+            return so3::try_from_quaternion_wxyz(*q)
+                .map_err(|e| errors.at(format!("{key}.quaternion_wxyz"), format!("{e}: {q:?}")));
+        }
+        let w = self.rotation_vector.unwrap_or_default();
+        finite("rotation_vector", &w)?;
+        Ok(so3::exp(&Vector3::from(w)))
+    }
+
+    /// A pose given as a matrix, for configs that lieplan writes.
+    pub fn from_rotation(r: &Rotation3<f64>) -> PoseConfig {
+        let m = r.matrix();
+        PoseConfig {
+            matrix: Some([
+                [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+                [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+                [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+            ]),
+            ..PoseConfig::default()
+        }
+    }
+}
+
+impl OrientationConfig {
+    /// The primary method and the rivals, rivals deduplicated and without the primary.
+    pub fn methods(&self, errors: &KeyErrors<'_>) -> Result<(Method, Vec<Method>), ConfigError> {
+        let primary: Method = self
+            .method
+            .parse()
+            .map_err(|e| errors.at("orientation.method", format!("{e}")))?;
+        let mut rivals = Vec::new();
+        for (i, name) in self.compare.iter().enumerate() {
+            let m: Method = name
+                .parse()
+                .map_err(|e| errors.at(format!("orientation.compare[{i}]"), format!("{e}")))?;
+            if m != primary && !rivals.contains(&m) {
+                rivals.push(m);
+            }
+        }
+        Ok((primary, rivals))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_are_one_based() {
+        assert_eq!(line_column("ab\ncd", 0), (1, 1));
+        assert_eq!(line_column("ab\ncd", 4), (2, 2));
+    }
+}

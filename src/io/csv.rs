@@ -1,0 +1,144 @@
+//! Trajectory and joint CSV rows, formatted by hand with ryu: the rows are the hot loop of a
+//! large plan (ryu formats a float about 3× faster than `{}`, measured in DEPENDENCIES.md) and
+//! every number round-trips to the same f64.
+
+use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+
+/// The header of `trajectory*.csv`.
+pub const TRAJECTORY_HEADER: &str =
+    "k,t,s,v,l,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,rx,ry,rz,wx,wy,wz\n";
+
+/// The header of `joints.csv`.
+pub const JOINTS_HEADER: &str =
+    "k,t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,qdd1,qdd2,qdd3,qdd4,qdd5,qdd6\n";
+
+/// One row of a trajectory file. Units: t s, s mm, v mm/s, position mm, rotation vector rad,
+/// angular velocity rad/s in the platform frame.
+#[derive(Debug, Clone, Copy)]
+pub struct TrajectoryRow<'a> {
+    pub k: u64,
+    pub t_s: f64,
+    pub s_mm: f64,
+    pub v_mm_s: f64,
+    pub l: f64,
+    pub position_mm: &'a Vector3<f64>,
+    pub rotation: &'a Rotation3<f64>,
+    pub quaternion: &'a UnitQuaternion<f64>,
+    pub rotation_vector: &'a Vector3<f64>,
+    pub angular_velocity: &'a Vector3<f64>,
+}
+
+/// Appends floats and integers to a line buffer.
+pub struct RowWriter {
+    buf: Vec<u8>,
+    ryu: ryu::Buffer,
+}
+
+impl Default for RowWriter {
+    fn default() -> Self {
+        RowWriter::new()
+    }
+}
+
+impl RowWriter {
+    /// An empty line buffer.
+    pub fn new() -> RowWriter {
+        RowWriter {
+            buf: Vec::with_capacity(640),
+            ryu: ryu::Buffer::new(),
+        }
+    }
+
+    /// The bytes of the row built so far.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.buf
+    }
+
+    /// Empties the buffer.
+    pub fn clear(&mut self) {
+        self.buf.clear();
+    }
+
+    #[inline]
+    fn float(&mut self, x: f64) {
+        self.buf.push(b',');
+        if x.is_finite() {
+            self.buf.extend_from_slice(self.ryu.format_finite(x).as_bytes());
+        } else {
+            self.buf.extend_from_slice(self.ryu.format(x).as_bytes());
+        }
+    }
+
+    #[inline]
+    fn floats(&mut self, xs: &[f64]) {
+        for &x in xs {
+            self.float(x);
+        }
+    }
+
+    #[inline]
+    fn int(&mut self, k: u64) {
+        use std::io::Write;
+        let _ = write!(self.buf, "{k}");
+    }
+
+    /// Appends one trajectory row (27 columns) and a newline.
+    pub fn trajectory(&mut self, row: &TrajectoryRow<'_>) {
+        self.int(row.k);
+        self.floats(&[row.t_s, row.s_mm, row.v_mm_s, row.l]);
+        self.floats(row.position_mm.as_slice());
+        let m = row.rotation.matrix();
+        for r in 0..3 {
+            self.floats(&[m[(r, 0)], m[(r, 1)], m[(r, 2)]]);
+        }
+        let q = row.quaternion.as_ref();
+        self.floats(&[q.w, q.i, q.j, q.k]);
+        self.floats(row.rotation_vector.as_slice());
+        self.floats(row.angular_velocity.as_slice());
+        self.buf.push(b'\n');
+    }
+
+    /// Appends one joints row (20 columns): rad, rad/s, rad/s².
+    pub fn joints(&mut self, k: u64, t_s: f64, q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) {
+        self.int(k);
+        self.float(t_s);
+        self.floats(q);
+        self.floats(qd);
+        self.floats(qdd);
+        self.buf.push(b'\n');
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_has_27_round_tripping_columns() {
+        let p = Vector3::new(1.0 / 3.0, -2.5e-7, 1e21);
+        let r = crate::so3::exp(&Vector3::new(0.1, 0.2, 0.3));
+        let q = crate::so3::to_quaternion(&r);
+        let w = crate::so3::log(&r);
+        let z = Vector3::zeros();
+        let mut out = RowWriter::new();
+        out.trajectory(&TrajectoryRow {
+            k: 7,
+            t_s: 0.007,
+            s_mm: 0.1,
+            v_mm_s: 100.0,
+            l: 0.5,
+            position_mm: &p,
+            rotation: &r,
+            quaternion: &q,
+            rotation_vector: &w,
+            angular_velocity: &z,
+        });
+        let line = std::str::from_utf8(out.as_bytes()).unwrap();
+        let cols: Vec<&str> = line.trim_end().split(',').collect();
+        assert_eq!(cols.len(), TRAJECTORY_HEADER.trim_end().split(',').count());
+        assert_eq!(cols[0], "7");
+        assert_eq!(cols[5].parse::<f64>().unwrap(), 1.0 / 3.0);
+        assert_eq!(cols[6].parse::<f64>().unwrap(), -2.5e-7);
+        assert_eq!(cols[9].parse::<f64>().unwrap(), r.matrix()[(0, 1)]);
+    }
+}

@@ -1,0 +1,194 @@
+//! Output files that appear whole or not at all.
+//!
+//! Every file of a run is written under a hidden temporary name in the output folder and
+//! renamed to its final name only when the whole run has succeeded ([`OutputDir::commit`]). A
+//! run that fails — bad input, an unreachable pose, a full disk — drops the [`OutputDir`]
+//! uncommitted, which removes its temporary files: the folder is left as it was, and the
+//! results of an earlier run in it stay whole. A killed process leaves at most hidden
+//! `.lieplan-*.tmp` files, never a truncated result.
+
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// An I/O failure, with the path at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The output path exists and is not a folder.
+    #[error("output path {0} exists and is not a folder: refusing to touch it")]
+    NotADirectory(PathBuf),
+    /// A file system operation failed.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file name outside the output folder, or one given twice.
+    #[error("invalid output file name {0:?}")]
+    BadName(String),
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A file being written under its temporary name.
+pub struct PendingFile {
+    writer: BufWriter<File>,
+    temp: PathBuf,
+}
+
+impl PendingFile {
+    /// The writer.
+    pub fn writer(&mut self) -> &mut BufWriter<File> {
+        &mut self.writer
+    }
+
+    /// Writes bytes, naming the file on failure.
+    pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        let temp = &self.temp;
+        self.writer.write_all(bytes).map_err(io_err(temp))
+    }
+
+    /// The temporary path (for error messages).
+    pub fn temp_path(&self) -> &Path {
+        &self.temp
+    }
+}
+
+/// A set of output files committed together.
+pub struct OutputDir {
+    dir: PathBuf,
+    created: Vec<PathBuf>,
+    pending: Vec<(PathBuf, PathBuf)>,
+    committed: bool,
+}
+
+impl OutputDir {
+    /// Opens (or will create) `dir`. Refuses a path that exists and is not a folder. Folders
+    /// are created only on [`OutputDir::commit`], so a failed run leaves no empty folder either.
+    pub fn new(dir: &Path) -> Result<OutputDir, OutputError> {
+        if dir.exists() && !dir.is_dir() {
+            return Err(OutputError::NotADirectory(dir.to_path_buf()));
+        }
+        Ok(OutputDir {
+            dir: dir.to_path_buf(),
+            created: Vec::new(),
+            pending: Vec::new(),
+            committed: false,
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn ensure_dir(&mut self, dir: &Path) -> Result<(), OutputError> {
+        if dir.is_dir() {
+            return Ok(());
+        }
+        if dir.exists() {
+            return Err(OutputError::NotADirectory(dir.to_path_buf()));
+        }
+        // remember which folders this run made, to remove them again on failure
+        let mut missing = Vec::new();
+        let mut d = dir.to_path_buf();
+        while !d.as_os_str().is_empty() && !d.exists() {
+            missing.push(d.clone());
+            if !d.pop() {
+                break;
+            }
+        }
+        fs::create_dir_all(dir).map_err(io_err(dir))?;
+        missing.reverse();
+        self.created.extend(missing);
+        Ok(())
+    }
+
+    /// Starts the file `name` (a relative path such as `figures/profile.svg`) under a temporary
+    /// name beside its final place.
+    pub fn create(&mut self, name: &str) -> Result<PendingFile, OutputError> {
+        let rel = Path::new(name);
+        if name.is_empty()
+            || rel.is_absolute()
+            || rel
+                .components()
+                .any(|c| !matches!(c, std::path::Component::Normal(_)))
+            || self.pending.iter().any(|(_, f)| f == &self.dir.join(rel))
+        {
+            return Err(OutputError::BadName(name.to_string()));
+        }
+        let final_path = self.dir.join(rel);
+        let parent = final_path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| self.dir.clone());
+        self.ensure_dir(&parent)?;
+        let file_name = final_path
+            .file_name()
+            .and_then(|f| f.to_str())
+            .ok_or_else(|| OutputError::BadName(name.to_string()))?;
+        let temp = parent.join(format!(".lieplan-{}-{file_name}.tmp", std::process::id()));
+        let file = File::create(&temp).map_err(io_err(&temp))?;
+        self.pending.push((temp.clone(), final_path));
+        Ok(PendingFile {
+            writer: BufWriter::with_capacity(1 << 16, file),
+            temp,
+        })
+    }
+
+    /// Flushes a file and syncs it to disk (it keeps its temporary name until commit).
+    pub fn close(&mut self, file: PendingFile) -> Result<(), OutputError> {
+        let PendingFile { writer, temp } = file;
+        let file = writer
+            .into_inner()
+            .map_err(|e| OutputError::Io {
+                path: temp.clone(),
+                source: e.into_error(),
+            })?;
+        file.sync_all().map_err(io_err(&temp))
+    }
+
+    /// Writes a whole small file at once.
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let mut f = self.create(name)?;
+        f.write_all(bytes)?;
+        self.close(f)
+    }
+
+    /// Renames every file to its final name and returns the final paths. Each rename is
+    /// atomic; a failure part-way leaves every file either old and whole or new and whole.
+    pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
+        let mut done = Vec::with_capacity(self.pending.len());
+        for (temp, final_path) in &self.pending {
+            if final_path.is_dir() {
+                return Err(OutputError::NotADirectory(final_path.clone()));
+            }
+            fs::rename(temp, final_path).map_err(io_err(final_path))?;
+            done.push(final_path.clone());
+        }
+        self.pending.clear();
+        self.committed = true;
+        Ok(done)
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if self.committed {
+            return;
+        }
+        for (temp, _) in &self.pending {
+            let _ = fs::remove_file(temp);
+        }
+        // folders this run made, deepest first; remove_dir refuses a folder that is not empty
+        for d in self.created.iter().rev() {
+            let _ = fs::remove_dir(d);
+        }
+    }
+}

@@ -1,0 +1,540 @@
+//! One planning run, from a scan section, limits and end poses to the files in the output
+//! folder: positions at the arc lengths of the quantised trapezoid (eqs. 19-21), the pose of
+//! each method at every tick (Algorithm 1 and its rivals), the orientation analysis, and the
+//! robot's joints when an arm is configured.
+//!
+//! The run streams: each tick is computed, analysed and written before the next, so memory does
+//! not grow with the number of ticks.
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Rotation3, Vector3};
+
+use crate::analysis::{self, Comparison, Track};
+use crate::io::csv::{RowWriter, TrajectoryRow, JOINTS_HEADER, TRAJECTORY_HEADER};
+use crate::io::output::{OutputDir, PendingFile};
+use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
+use crate::path::Section;
+use crate::plan::{Interpolator, Method};
+use crate::profile::{Limits, Profile};
+use crate::robot::{LimitKind, Robot, RobotChecks, Violation};
+use crate::{so3, Error};
+
+/// Why a plan that was computed cannot be used on the machine.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// A joint limit is exceeded and auto_slow is off (or slowing cannot help).
+    #[error("joint {joint} exceeds its {kind} limit first at tick {tick} (t = {t_s:.3} s): {value:.4} {unit} against {limit:.4} {unit}, over by {excess:.4} {unit}; {advice}",
+        joint = .violation.joint, kind = kind_name(.violation.kind), tick = .violation.tick, t_s = .violation.t_s,
+        value = .violation.value, limit = .violation.limit, excess = .violation.excess, unit = .violation.unit)]
+    JointLimit { violation: Violation, advice: String },
+    /// auto_slow found no speed that keeps every limit.
+    #[error("auto_slow found no speed within 32 rounds that keeps every joint limit (last scale {scale:.3e})")]
+    AutoSlowFailed { scale: f64 },
+}
+
+fn kind_name(kind: LimitKind) -> &'static str {
+    match kind {
+        LimitKind::Position => "position",
+        LimitKind::Velocity => "velocity",
+        LimitKind::Acceleration => "acceleration",
+    }
+}
+
+fn limit_error(violation: &Violation, speed_scale: f64, auto_slow: bool) -> PlanError {
+    let advice = match violation.kind {
+        LimitKind::Position => "slowing down cannot help: move the base or the path".to_string(),
+        _ if auto_slow => "auto_slow could not remove it".to_string(),
+        _ => format!(
+            "scaling the speed by {speed_scale:.6} (acceleration by {:.6}) keeps every joint within its limits; set robot.auto_slow = true to replan so",
+            speed_scale * speed_scale
+        ),
+    };
+    PlanError::JointLimit {
+        violation: *violation,
+        advice,
+    }
+}
+
+/// How the trajectory files are named.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Naming {
+    /// `trajectory.csv` for the plan's method, `trajectory-<rival>.csv` for each rival
+    /// (`lieplan plan`).
+    Plan,
+    /// `trajectory-<method>.csv` for every method (`lieplan demo`).
+    EveryMethod,
+}
+
+impl Naming {
+    fn file(self, method: Method, primary: bool) -> String {
+        match (self, primary) {
+            (Naming::Plan, true) => "trajectory.csv".to_string(),
+            _ => format!("trajectory-{}.csv", method.name()),
+        }
+    }
+}
+
+/// Everything a run needs.
+pub struct Request<'a> {
+    /// The scanned section of the curve.
+    pub section: &'a Section,
+    /// The fit it came from, for the summary.
+    pub fit: Option<FitSummary>,
+    /// The limits asked for.
+    pub limits: Limits,
+    /// A_0 and A_N.
+    pub start: Rotation3<f64>,
+    pub end: Rotation3<f64>,
+    /// The plan's method (whose poses the robot follows).
+    pub method: Method,
+    /// Rivals planned on the same ticks and compared with it.
+    pub rivals: Vec<Method>,
+    /// The arm, when configured.
+    pub robot: Option<&'a Robot>,
+    /// Replan slower when a joint limit would be exceeded.
+    pub auto_slow: bool,
+}
+
+/// What a run produced.
+pub struct Outcome {
+    /// The summary written as `summary.json`.
+    pub summary: Summary,
+    /// The profile actually planned.
+    pub profile: Profile,
+}
+
+struct Writers {
+    trajectories: Vec<PendingFile>,
+    joints: Option<PendingFile>,
+    row: RowWriter,
+}
+
+struct Pass {
+    tracks: Vec<Track>,
+    comparisons: Vec<Comparison>,
+    robot: Option<RobotChecks>,
+}
+
+/// Streams every tick of one profile: positions, poses, analysis, and the rows when `writers`
+/// is given. Without writers it is the dry run that auto_slow uses to check the robot.
+fn pass(
+    request: &Request<'_>,
+    profile: &Profile,
+    interpolators: &[Interpolator],
+    mut writers: Option<&mut Writers>,
+) -> Result<Pass, Error> {
+    let period = profile.period_s;
+    let mut tracks: Vec<Track> = interpolators
+        .iter()
+        .map(|i| Track::new(i.method(), period, &request.start, &request.end))
+        .collect();
+    let mut comparisons = vec![Comparison::new(); interpolators.len()];
+    let mut follower = request.robot.map(|r| r.follower(period)).transpose()?;
+    let mut cursor = request.section.cursor();
+    for k in 0..=profile.n() {
+        let t_s = k as f64 * period;
+        let s_mm = profile.distance_mm(k);
+        let placed = cursor.at(s_mm)?;
+        let l = profile.fraction(k);
+        let v_mm_s = profile.speed_mm_s(k);
+        let mut primary = Rotation3::identity();
+        for (i, interp) in interpolators.iter().enumerate() {
+            let rotation = interp.pose(l);
+            let sample = tracks[i].push(rotation);
+            if i == 0 {
+                primary = rotation;
+            } else {
+                comparisons[i].push(k, &primary, &rotation);
+            }
+            if let Some(w) = writers.as_deref_mut() {
+                let quaternion = so3::to_quaternion(&rotation);
+                w.row.clear();
+                w.row.trajectory(&TrajectoryRow {
+                    k,
+                    t_s,
+                    s_mm,
+                    v_mm_s,
+                    l,
+                    position_mm: &placed.position,
+                    rotation: &rotation,
+                    quaternion: &quaternion,
+                    rotation_vector: &sample.rotation_vector,
+                    angular_velocity: &sample.angular_velocity,
+                });
+                w.trajectories[i].write_all(w.row.as_bytes())?;
+            }
+        }
+        if let Some(f) = follower.as_mut() {
+            let joints = f.step(k, t_s, &placed.position, &primary)?;
+            if let Some(w) = writers.as_deref_mut() {
+                if let Some(file) = w.joints.as_mut() {
+                    w.row.clear();
+                    w.row.joints(k, t_s, &joints.q, &joints.qd, &joints.qdd);
+                    file.write_all(w.row.as_bytes())?;
+                }
+            }
+        }
+    }
+    Ok(Pass {
+        tracks,
+        comparisons,
+        robot: follower.map(|f| f.finish()),
+    })
+}
+
+fn scaled(limits: &Limits, scale: f64) -> Limits {
+    Limits {
+        period_s: limits.period_s,
+        max_velocity_mm_s: limits.max_velocity_mm_s * scale,
+        max_acceleration_mm_s2: limits.max_acceleration_mm_s2 * scale * scale,
+    }
+}
+
+/// The speed scale at which the robot keeps every joint limit, found by dry runs; `None` when
+/// there is no robot or it is within limits at full speed. Each round scales by the factor the
+/// robot reports (joint speed ∝ path speed, acceleration ∝ its square); quantisation of the
+/// profile may leave a last violation of a fraction of a tick, which the next round removes.
+fn find_speed_scale(
+    request: &Request<'_>,
+    interpolators: &[Interpolator],
+) -> Result<f64, Error> {
+    let mut scale = 1.0;
+    for _round in 0..32 {
+        let profile = Profile::new(request.section.length_mm, &scaled(&request.limits, scale))?;
+        let Some(checks) = pass(request, &profile, &interpolators[..1], None)?.robot else {
+            return Ok(1.0); // no robot: nothing to slow for
+        };
+        match &checks.first_violation {
+            None => return Ok(scale),
+            Some(v) if v.kind == LimitKind::Position => {
+                return Err(limit_error(v, checks.speed_scale, true).into())
+            }
+            Some(_) => {
+                // a little below the reported factor, so that the rounding of the ticks cannot
+                // leave the last violation in place forever
+                scale *= (checks.speed_scale * (1.0 - 1e-6)).min(1.0 - 1e-6);
+            }
+        }
+    }
+    Err(PlanError::AutoSlowFailed { scale }.into())
+}
+
+/// Plans, analyses and writes one section into `out` (not committed: the caller commits when
+/// everything else of the run has succeeded too).
+pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result<Outcome, Error> {
+    let methods: Vec<Method> = std::iter::once(request.method)
+        .chain(request.rivals.iter().copied().filter(|m| *m != request.method))
+        .collect();
+    let interpolators: Vec<Interpolator> = methods
+        .iter()
+        .map(|m| m.interpolator(&request.start, &request.end))
+        .collect();
+    let mut warnings = Vec::new();
+    let speed_scale = match request.robot {
+        Some(_) if request.auto_slow => {
+            let s = find_speed_scale(request, &interpolators)?;
+            if s < 1.0 {
+                warnings.push(format!(
+                    "auto_slow: speed limit scaled by {s:.6} (acceleration by {:.6}) so that every joint stays within its limits",
+                    s * s
+                ));
+            }
+            s
+        }
+        _ => 1.0,
+    };
+    let limits = scaled(&request.limits, speed_scale);
+    let profile = Profile::new(request.section.length_mm, &limits)?;
+
+    let mut writers = Writers {
+        trajectories: Vec::with_capacity(methods.len()),
+        joints: None,
+        row: RowWriter::new(),
+    };
+    for (i, m) in methods.iter().enumerate() {
+        let mut f = out.create(&naming.file(*m, i == 0))?;
+        f.write_all(TRAJECTORY_HEADER.as_bytes())?;
+        writers.trajectories.push(f);
+    }
+    if request.robot.is_some() {
+        let mut f = out.create("joints.csv")?;
+        f.write_all(JOINTS_HEADER.as_bytes())?;
+        writers.joints = Some(f);
+    }
+    let result = pass(request, &profile, &interpolators, Some(&mut writers))?;
+    for f in writers.trajectories {
+        out.close(f)?;
+    }
+    if let Some(f) = writers.joints {
+        out.close(f)?;
+    }
+
+    let geodesic_distance_rad = so3::distance(&request.start, &request.end);
+    let analysis: Vec<_> = result
+        .tracks
+        .iter()
+        .map(|t| t.finish(geodesic_distance_rad))
+        .collect();
+    warnings.extend(analysis::warnings(&request.start, &request.end, &analysis));
+    let robot_json = match (request.robot, &result.robot) {
+        (Some(robot), Some(checks)) => {
+            if let Some(v) = &checks.first_violation {
+                return Err(limit_error(v, checks.speed_scale, request.auto_slow).into());
+            }
+            if checks.singular_ticks > 0 {
+                warnings.push(format!(
+                    "{} ticks pass within {} deg of a wrist singularity (smallest |q5| {:.3} deg): J4 and J6 swing there",
+                    checks.singular_ticks,
+                    checks.singularity_threshold_deg,
+                    checks.min_abs_q5_deg.unwrap_or(f64::NAN)
+                ));
+            }
+            if checks.branch_changes > 0 {
+                warnings.push(format!(
+                    "the arm changes configuration {} times (first at tick {})",
+                    checks.branch_changes,
+                    checks.first_branch_change_tick.unwrap_or(0)
+                ));
+            }
+            Some(robot.summary_json(checks))
+        }
+        _ => None,
+    };
+    let rotation_travelled_rad: BTreeMap<String, f64> = analysis
+        .iter()
+        .map(|a| (a.method.to_string(), a.rotation_travelled_rad))
+        .collect();
+    let comparison: BTreeMap<String, Comparison> = methods
+        .iter()
+        .zip(&result.comparisons)
+        .skip(1)
+        .map(|(m, c)| (m.name().to_string(), *c))
+        .collect();
+    let summary = Summary {
+        n: profile.n(),
+        n_accel: profile.n_accel,
+        n_cruise: profile.n_cruise,
+        period_s: profile.period_s,
+        length_mm: profile.length_mm,
+        duration_s: profile.duration_s(),
+        velocity_mm_s: profile.velocity_mm_s,
+        acceleration_mm_s2: profile.acceleration_mm_s2,
+        requested: RequestedLimits {
+            period_s: request.limits.period_s,
+            max_velocity_mm_s: request.limits.max_velocity_mm_s,
+            max_acceleration_mm_s2: request.limits.max_acceleration_mm_s2,
+            speed_scale,
+        },
+        method: request.method.name().to_string(),
+        methods_planned: methods.iter().map(|m| m.name().to_string()).collect(),
+        start: PoseSummary::of(&request.start),
+        end: PoseSummary::of(&request.end),
+        geodesic_distance_rad,
+        coplanarity_residual: analysis[0].coplanarity_residual,
+        rotation_travelled_rad,
+        comparison,
+        analysis,
+        fit: request.fit.clone(),
+        robot: robot_json,
+        warnings,
+    };
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| {
+        crate::io::output::OutputError::Io {
+            path: out.dir().join("summary.json"),
+            source: e.into(),
+        }
+    })?;
+    out.write("summary.json", &json)?;
+    Ok(Outcome { summary, profile })
+}
+
+/// X_0 and X_N of a section, mm.
+pub fn section_ends(section: &Section) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        section.curve.point(section.u_start),
+        section.curve.point(section.u_end),
+    )
+}
+
+/// A config turned into what a run needs: the points read and fitted, the poses checked, the
+/// robot built. Paths in the config are relative to `base_dir` (the config file's folder).
+pub struct Prepared {
+    pub section: Section,
+    pub fit: Option<FitSummary>,
+    pub limits: Limits,
+    pub start: Rotation3<f64>,
+    pub end: Rotation3<f64>,
+    pub method: Method,
+    pub rivals: Vec<Method>,
+    pub robot: Option<Robot>,
+    pub auto_slow: bool,
+    /// The measured points the curve was fitted to (empty for a line), for the report.
+    pub points: Vec<Vector3<f64>>,
+}
+
+impl Prepared {
+    /// Checks and prepares `config`. `points` replaces reading `path.points` (the demo's
+    /// built-in laser points); `file` names the config in errors.
+    pub fn new(
+        config: &crate::io::config::Config,
+        file: &std::path::Path,
+        points: Option<Vec<Vector3<f64>>>,
+    ) -> Result<Prepared, Error> {
+        use crate::io::config::{AxisConfig, KeyErrors};
+        use crate::path;
+        let errors = KeyErrors { file };
+        let limits = config.motion.limits(&errors)?;
+        let start = config.orientation.start.rotation("orientation.start", &errors)?;
+        let end = config.orientation.end.rotation("orientation.end", &errors)?;
+        let (method, rivals) = config.orientation.methods(&errors)?;
+        let pc = &config.path;
+        let vec3 = |key: &str, v: &[f64; 3]| -> Result<Vector3<f64>, Error> {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(Vector3::from(*v))
+            } else {
+                Err(errors.at(key, format!("values must be finite, got {v:?}")).into())
+            }
+        };
+        let start_mm = pc.start_mm.as_ref().map(|v| vec3("path.start_mm", v)).transpose()?;
+        let end_mm = pc.end_mm.as_ref().map(|v| vec3("path.end_mm", v)).transpose()?;
+        let path_err = |key: &str, e: path::PathError| -> Error { errors.at(key, e.to_string()).into() };
+        let (curve, measured, first) = match (&pc.line, &pc.points, points) {
+            (Some(_), Some(_), _) => {
+                return Err(errors
+                    .at("path", "give either points or line, not both")
+                    .into())
+            }
+            (Some(line), None, None) => {
+                for key in ["fit", "degree", "axis"] {
+                    let given = match key {
+                        "fit" => pc.fit.is_some(),
+                        "degree" => pc.degree.is_some(),
+                        _ => pc.axis.is_some(),
+                    };
+                    if given {
+                        return Err(errors
+                            .at(format!("path.{key}"), "applies to point files, not to a line")
+                            .into());
+                    }
+                }
+                let from = vec3("path.line.from_mm", &line.from_mm)?;
+                let to = vec3("path.line.to_mm", &line.to_mm)?;
+                (path::line(from, to).map_err(|e| path_err("path.line", e))?, Vec::new(), Some(from))
+            }
+            (_, points_file, given) => {
+                let pts = match (given, points_file) {
+                    (Some(p), _) => p,
+                    (None, Some(name)) => {
+                        let base = file.parent().unwrap_or(std::path::Path::new("."));
+                        crate::io::points::read_points(&base.join(name))?.points
+                    }
+                    (None, None) => {
+                        return Err(errors
+                            .at("path", "give points = \"file\" or line = { from_mm, to_mm }")
+                            .into())
+                    }
+                };
+                let fit = pc.fit.as_deref().unwrap_or("polynomial");
+                let curve = match fit {
+                    "polynomial" => {
+                        let degree = pc.degree.unwrap_or(2);
+                        if !(1..=5).contains(&degree) {
+                            return Err(errors
+                                .at("path.degree", format!("must be 1 to 5, got {degree}"))
+                                .into());
+                        }
+                        let axis = match &pc.axis {
+                            None => None,
+                            Some(AxisConfig::Vector(v)) => Some(vec3("path.axis", v)?),
+                            Some(AxisConfig::Name(n)) => Some(match n.as_str() {
+                                "x" => Vector3::x(),
+                                "y" => Vector3::y(),
+                                "z" => Vector3::z(),
+                                other => {
+                                    return Err(errors
+                                        .at("path.axis", format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""))
+                                        .into())
+                                }
+                            }),
+                        };
+                        path::fit_polynomial(&pts, degree, axis)
+                    }
+                    "spline" | "polyline" => {
+                        for (key, given) in [("degree", pc.degree.is_some()), ("axis", pc.axis.is_some())] {
+                            if given {
+                                return Err(errors
+                                    .at(format!("path.{key}"), format!("applies to fit = \"polynomial\" only, not \"{fit}\""))
+                                    .into());
+                            }
+                        }
+                        if fit == "spline" {
+                            path::fit_spline(&pts)
+                        } else {
+                            path::polyline(&pts)
+                        }
+                    }
+                    other => {
+                        return Err(errors
+                            .at("path.fit", format!("unknown fit \"{other}\" (known: polynomial, spline, polyline)"))
+                            .into())
+                    }
+                }
+                .map_err(|e| path_err("path.points", e))?;
+                let first = pts.first().copied();
+                (curve, pts, first)
+            }
+        };
+        let report = curve.fit_report();
+        let (u0, u1) = curve.domain();
+        let curve_length_mm = curve.arc_length(u0, u1).abs();
+        let section = Section::new(curve, start_mm, end_mm, first).map_err(|e| path_err("path", e))?;
+        let (x0, xn) = section_ends(&section);
+        let fit = Some(FitSummary {
+            kind: report.kind.to_string(),
+            degree: report.degree,
+            rms_mm: report.rms_mm,
+            max_mm: report.max_mm,
+            points: report.points,
+            curve_length_mm,
+            length_mm: section.length_mm,
+            start_mm: [x0.x, x0.y, x0.z],
+            end_mm: [xn.x, xn.y, xn.z],
+        });
+        let (robot, auto_slow) = match &config.robot {
+            Some(rc) => {
+                let robot = Robot::from_config(rc)?;
+                let auto_slow = robot.auto_slow();
+                (Some(robot), auto_slow)
+            }
+            None => (None, false),
+        };
+        Ok(Prepared {
+            section,
+            fit,
+            limits,
+            start,
+            end,
+            method,
+            rivals,
+            robot,
+            auto_slow,
+            points: measured,
+        })
+    }
+
+    /// The run request for this plan.
+    pub fn request(&self) -> Request<'_> {
+        Request {
+            section: &self.section,
+            fit: self.fit.clone(),
+            limits: self.limits,
+            start: self.start,
+            end: self.end,
+            method: self.method,
+            rivals: self.rivals.clone(),
+            robot: self.robot.as_ref(),
+            auto_slow: self.auto_slow,
+        }
+    }
+}
