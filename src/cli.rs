@@ -31,6 +31,18 @@ pub enum Command {
         #[arg(long, value_name = "DIR")]
         write_config: Option<PathBuf>,
     },
+    /// Time each stage of a plan in-process, in nanoseconds per tick.
+    Bench {
+        /// Ticks per stage.
+        #[arg(long, default_value_t = 1_000_000)]
+        ticks: u64,
+        /// Repetitions of each stage; the minimum is reported.
+        #[arg(long, default_value_t = 5)]
+        repetitions: u32,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Plan from a TOML config (see README, "Config").
     Plan {
         /// The config file.
@@ -73,19 +85,23 @@ fn execute(command: Command) -> Result<(), Error> {
             write_config: None,
         } => run_demo(&out),
         Command::Plan { config, out } => run_plan(&config, &out),
+        Command::Bench {
+            ticks,
+            repetitions,
+            json,
+        } => run_bench(ticks, repetitions.max(1), json),
     }
 }
 
 fn write_demo_config(dir: &Path) -> Result<(), Error> {
     let mut out = OutputDir::new(dir)?;
     let config = demo::config();
-    let text = toml::to_string_pretty(&config).map_err(|e| {
-        crate::io::output::OutputError::Io {
-            path: dir.join("demo.toml"),
-            source: std::io::Error::other(e),
-        }
+    let text = toml::to_string_pretty(&config).map_err(|e| crate::io::output::OutputError::Io {
+        path: dir.join("demo.toml"),
+        source: std::io::Error::other(e),
     })?;
-    let header = "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected per ERRATA.md)\n\
+    let header =
+        "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected per ERRATA.md)\n\
                   # Run: lieplan plan demo.toml --out DIR\n";
     out.write("demo.toml", format!("{header}{text}").as_bytes())?;
     out.write(demo::POINTS_FILE, demo::points_csv().as_bytes())?;
@@ -188,11 +204,40 @@ fn run_demo(out_dir: &Path) -> Result<(), Error> {
     out.commit()?;
     print_outcome(&outcome);
     println!();
-    print!("{}", demo::format_table(&demo::paper_table(&outcome.summary)));
+    print!(
+        "{}",
+        demo::format_table(&demo::paper_table(&outcome.summary))
+    );
     println!(
         "\nwrote {} in {:.1} ms",
         out_dir.display(),
         started.elapsed().as_secs_f64() * 1e3
     );
+    Ok(())
+}
+
+fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
+    let r = crate::bench::run_bench(ticks, repetitions)?;
+    if json {
+        println!("{}", serde_json::to_string(&r).unwrap_or_default());
+        return Ok(());
+    }
+    println!(
+        "{} ticks per stage, minimum of {} runs, on {} (one thread)",
+        r.ticks, r.repetitions, r.cpu
+    );
+    for (stage, ns) in [
+        ("profile", r.profile_ns),
+        ("lie-algebra pose", r.lie_algebra_ns),
+        ("geodesic pose", r.geodesic_ns),
+        ("euler-xyz pose", r.euler_xyz_ns),
+        ("placement on the quadratic", r.polynomial_ns),
+        ("placement on a spline", r.spline_ns),
+        ("IK, continuing", r.ik_ns),
+        ("CSV row (27 columns)", r.csv_ns),
+        ("whole plan (3 methods, IK, all CSVs)", r.plan_ns),
+    ] {
+        println!("{stage:<40} {ns:>10.1} ns/tick");
+    }
     Ok(())
 }

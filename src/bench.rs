@@ -1,0 +1,246 @@
+//! `lieplan bench`: each stage of a plan timed in-process, in nanoseconds per tick.
+//!
+//! The workload is the demo's section (a 1004.9 mm quadratic, the paper's poses) with the speed
+//! chosen so that the plan has the asked number of ticks. Every stage keeps its results
+//! (`std::hint::black_box`), runs several times, and reports the minimum, the least disturbed
+//! by the other work of the machine. Criterion benches in `benches/` time the same stages with
+//! statistics; this command is for a quick look on any machine.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+
+use nalgebra::{Rotation3, Vector3};
+use serde::Serialize;
+
+use crate::io::csv::{RowWriter, TrajectoryRow};
+use crate::io::output::OutputDir;
+use crate::path::{self, Section};
+use crate::plan::Method;
+use crate::profile::{Limits, Profile};
+use crate::robot::Robot;
+use crate::run::{self, Naming, Prepared};
+use crate::{demo, so3, Error};
+
+/// Nanoseconds per tick of each stage (the keys of `lieplan bench --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchResult {
+    /// The CPU, from /proc/cpuinfo.
+    pub cpu: String,
+    /// Ticks per stage.
+    pub ticks: u64,
+    /// Repetitions; the minimum is reported.
+    pub repetitions: u32,
+    pub profile_ns: f64,
+    pub lie_algebra_ns: f64,
+    pub geodesic_ns: f64,
+    pub euler_xyz_ns: f64,
+    pub polynomial_ns: f64,
+    pub spline_ns: f64,
+    pub ik_ns: f64,
+    pub csv_ns: f64,
+    pub plan_ns: f64,
+}
+
+/// The CPU's model name, or "unknown".
+pub fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".to_string())
+}
+
+fn min_ns_per_tick(reps: u32, ticks: u64, mut f: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        f();
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    best * 1e9 / ticks as f64
+}
+
+/// The demo plan with its speed scaled so that it has about `ticks` ticks.
+fn limits_for(ticks: u64, length_mm: f64) -> Limits {
+    let period_s = 1e-3;
+    // cruise-dominated: v = L / (N·T), a large enough that the ramps are short
+    let v = length_mm / (ticks.max(2) as f64 * period_s);
+    Limits {
+        period_s,
+        max_velocity_mm_s: v,
+        max_acceleration_mm_s2: v / (0.01 * ticks.max(2) as f64 * period_s),
+    }
+}
+
+/// Runs every stage on `ticks` ticks (at least 1000) and returns ns per tick.
+pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
+    let ticks = ticks.max(1000);
+    let config = demo::config();
+    let prepared = Prepared::new(&config, Path::new("<bench>"), Some(demo::laser_points()))?;
+    let limits = limits_for(ticks, prepared.section.length_mm);
+    let profile = Profile::new(prepared.section.length_mm, &limits)?;
+    let n = profile.n();
+    let count = n + 1;
+
+    let profile_ns = min_ns_per_tick(reps, count, || {
+        let mut acc = 0.0;
+        for k in 0..=n {
+            acc += profile.distance_mm(k) + profile.fraction(k) + profile.speed_mm_s(k);
+        }
+        black_box(acc);
+    });
+
+    let method_ns = |m: Method| {
+        let interp = m.interpolator(&prepared.start, &prepared.end);
+        let step = 1.0 / n as f64;
+        min_ns_per_tick(reps, count, || {
+            let mut acc = 0.0;
+            for k in 0..=n {
+                let r: Rotation3<f64> = interp.pose(black_box(k as f64 * step));
+                acc += r.matrix()[(0, 1)];
+            }
+            black_box(acc);
+        })
+    };
+    let lie_algebra_ns = method_ns(Method::LieAlgebra);
+    let geodesic_ns = method_ns(Method::Geodesic);
+    let euler_xyz_ns = method_ns(Method::EulerXyz);
+
+    let placement_ns = |section: &Section| -> Result<f64, Error> {
+        let p = Profile::new(section.length_mm, &limits_for(ticks, section.length_mm))?;
+        let pn = p.n();
+        let mut err = None;
+        let ns = min_ns_per_tick(reps, pn + 1, || {
+            let mut cursor = section.cursor();
+            let mut acc = 0.0;
+            for k in 0..=pn {
+                match cursor.at(p.distance_mm(k)) {
+                    Ok(placed) => acc += placed.position.x,
+                    Err(e) => {
+                        err = Some(e);
+                        break;
+                    }
+                }
+            }
+            black_box(acc);
+        });
+        match err {
+            Some(e) => Err(e.into()),
+            None => Ok(ns),
+        }
+    };
+    let polynomial_ns = placement_ns(&prepared.section)?;
+    let points = demo::laser_points();
+    let spline = Section::new(
+        path::fit_spline(&points)?,
+        None,
+        None,
+        points.first().copied(),
+    )?;
+    let spline_ns = placement_ns(&spline)?;
+
+    let Some(robot) = prepared.robot.as_ref() else {
+        unreachable!("demo::config() always configures the demo robot")
+    };
+    let robot: &Robot = robot;
+    let interp = Method::LieAlgebra.interpolator(&prepared.start, &prepared.end);
+    let mut cursor = prepared.section.cursor();
+    let mut poses: Vec<(Vector3<f64>, Rotation3<f64>)> = Vec::with_capacity(count as usize);
+    for k in 0..=n {
+        poses.push((
+            cursor.at(profile.distance_mm(k))?.position,
+            interp.pose(profile.fraction(k)),
+        ));
+    }
+    let mut ik_err = None;
+    let ik_ns = min_ns_per_tick(reps, count, || {
+        let mut follower = match robot.follower(profile.period_s) {
+            Ok(f) => f,
+            Err(e) => {
+                ik_err = Some(e);
+                return;
+            }
+        };
+        let mut acc = 0.0;
+        for (k, (p, r)) in poses.iter().enumerate() {
+            match follower.step(k as u64, k as f64 * profile.period_s, p, r) {
+                Ok(j) => acc += j.q[0],
+                Err(e) => {
+                    ik_err = Some(e);
+                    break;
+                }
+            }
+        }
+        black_box(acc);
+    });
+    if let Some(e) = ik_err {
+        return Err(e.into());
+    }
+
+    let mut row = RowWriter::new();
+    let csv_ns = min_ns_per_tick(reps, count, || {
+        let mut bytes = 0usize;
+        for (k, (p, r)) in poses.iter().enumerate() {
+            let q = so3::to_quaternion(r);
+            let w = so3::log(r);
+            row.clear();
+            row.trajectory(&TrajectoryRow {
+                k: k as u64,
+                t_s: k as f64 * 1e-3,
+                s_mm: 1.0,
+                v_mm_s: 100.0,
+                l: 0.5,
+                position_mm: p,
+                rotation: r,
+                quaternion: &q,
+                rotation_vector: &w,
+                angular_velocity: &w,
+            });
+            bytes += row.as_bytes().len();
+        }
+        black_box(bytes);
+    });
+    drop(poses);
+
+    // The whole plan: three methods, analysis, IK, every CSV, written to a scratch folder and
+    // discarded (never committed).
+    let scratch = std::env::temp_dir().join(format!("lieplan-bench-{}", std::process::id()));
+    let mut request = prepared.request();
+    request.limits = limits;
+    let mut plan_err = None;
+    let plan_ns = min_ns_per_tick(reps.min(3), count, || {
+        match OutputDir::new(&scratch) {
+            Ok(mut out) => {
+                if let Err(e) = run::run(&request, &mut out, Naming::EveryMethod) {
+                    plan_err = Some(e);
+                }
+                drop(out); // uncommitted: its temporary files are removed
+            }
+            Err(e) => plan_err = Some(e.into()),
+        }
+    });
+    let _ = std::fs::remove_dir(&scratch);
+    if let Some(e) = plan_err {
+        return Err(e);
+    }
+
+    Ok(BenchResult {
+        cpu: cpu_name(),
+        ticks: count,
+        repetitions: reps,
+        profile_ns,
+        lie_algebra_ns,
+        geodesic_ns,
+        euler_xyz_ns,
+        polynomial_ns,
+        spline_ns,
+        ik_ns,
+        csv_ns,
+        plan_ns,
+    })
+}
