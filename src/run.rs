@@ -27,7 +27,10 @@ pub enum PlanError {
     #[error("joint {joint} exceeds its {kind} limit first at tick {tick} (t = {t_s:.3} s): {value:.4} {unit} against {limit:.4} {unit}, over by {excess:.4} {unit}; {advice}",
         joint = .violation.joint, kind = kind_name(.violation.kind), tick = .violation.tick, t_s = .violation.t_s,
         value = .violation.value, limit = .violation.limit, excess = .violation.excess, unit = .violation.unit)]
-    JointLimit { violation: Violation, advice: String },
+    JointLimit {
+        violation: Violation,
+        advice: String,
+    },
     /// auto_slow found no speed that keeps every limit.
     #[error("auto_slow found no speed within 32 rounds that keeps every joint limit (last scale {scale:.3e})")]
     AutoSlowFailed { scale: f64 },
@@ -195,10 +198,7 @@ fn scaled(limits: &Limits, scale: f64) -> Limits {
 /// there is no robot or it is within limits at full speed. Each round scales by the factor the
 /// robot reports (joint speed ∝ path speed, acceleration ∝ its square); quantisation of the
 /// profile may leave a last violation of a fraction of a tick, which the next round removes.
-fn find_speed_scale(
-    request: &Request<'_>,
-    interpolators: &[Interpolator],
-) -> Result<f64, Error> {
+fn find_speed_scale(request: &Request<'_>, interpolators: &[Interpolator]) -> Result<f64, Error> {
     let mut scale = 1.0;
     for _round in 0..32 {
         let profile = Profile::new(request.section.length_mm, &scaled(&request.limits, scale))?;
@@ -224,7 +224,13 @@ fn find_speed_scale(
 /// everything else of the run has succeeded too).
 pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result<Outcome, Error> {
     let methods: Vec<Method> = std::iter::once(request.method)
-        .chain(request.rivals.iter().copied().filter(|m| *m != request.method))
+        .chain(
+            request
+                .rivals
+                .iter()
+                .copied()
+                .filter(|m| *m != request.method),
+        )
         .collect();
     let interpolators: Vec<Interpolator> = methods
         .iter()
@@ -339,12 +345,11 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
         robot: robot_json,
         warnings,
     };
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| {
-        crate::io::output::OutputError::Io {
+    let json =
+        serde_json::to_vec_pretty(&summary).map_err(|e| crate::io::output::OutputError::Io {
             path: out.dir().join("summary.json"),
             source: e.into(),
-        }
-    })?;
+        })?;
     out.write("summary.json", &json)?;
     Ok(Outcome { summary, profile })
 }
@@ -385,20 +390,37 @@ impl Prepared {
         use crate::path;
         let errors = KeyErrors { file };
         let limits = config.motion.limits(&errors)?;
-        let start = config.orientation.start.rotation("orientation.start", &errors)?;
-        let end = config.orientation.end.rotation("orientation.end", &errors)?;
+        let start = config
+            .orientation
+            .start
+            .rotation("orientation.start", &errors)?;
+        let end = config
+            .orientation
+            .end
+            .rotation("orientation.end", &errors)?;
         let (method, rivals) = config.orientation.methods(&errors)?;
         let pc = &config.path;
         let vec3 = |key: &str, v: &[f64; 3]| -> Result<Vector3<f64>, Error> {
             if v.iter().all(|x| x.is_finite()) {
                 Ok(Vector3::from(*v))
             } else {
-                Err(errors.at(key, format!("values must be finite, got {v:?}")).into())
+                Err(errors
+                    .at(key, format!("values must be finite, got {v:?}"))
+                    .into())
             }
         };
-        let start_mm = pc.start_mm.as_ref().map(|v| vec3("path.start_mm", v)).transpose()?;
-        let end_mm = pc.end_mm.as_ref().map(|v| vec3("path.end_mm", v)).transpose()?;
-        let path_err = |key: &str, e: path::PathError| -> Error { errors.at(key, e.to_string()).into() };
+        let start_mm = pc
+            .start_mm
+            .as_ref()
+            .map(|v| vec3("path.start_mm", v))
+            .transpose()?;
+        let end_mm = pc
+            .end_mm
+            .as_ref()
+            .map(|v| vec3("path.end_mm", v))
+            .transpose()?;
+        let path_err =
+            |key: &str, e: path::PathError| -> Error { errors.at(key, e.to_string()).into() };
         let (curve, measured, first) = match (&pc.line, &pc.points, points) {
             (Some(_), Some(_), _) => {
                 return Err(errors
@@ -414,13 +436,20 @@ impl Prepared {
                     };
                     if given {
                         return Err(errors
-                            .at(format!("path.{key}"), "applies to point files, not to a line")
+                            .at(
+                                format!("path.{key}"),
+                                "applies to point files, not to a line",
+                            )
                             .into());
                     }
                 }
                 let from = vec3("path.line.from_mm", &line.from_mm)?;
                 let to = vec3("path.line.to_mm", &line.to_mm)?;
-                (path::line(from, to).map_err(|e| path_err("path.line", e))?, Vec::new(), Some(from))
+                (
+                    path::line(from, to).map_err(|e| path_err("path.line", e))?,
+                    Vec::new(),
+                    Some(from),
+                )
             }
             (_, points_file, given) => {
                 let pts = match (given, points_file) {
@@ -431,7 +460,10 @@ impl Prepared {
                     }
                     (None, None) => {
                         return Err(errors
-                            .at("path", "give points = \"file\" or line = { from_mm, to_mm }")
+                            .at(
+                                "path",
+                                "give points = \"file\" or line = { from_mm, to_mm }",
+                            )
                             .into())
                     }
                 };
@@ -480,7 +512,10 @@ impl Prepared {
                             .into())
                     }
                 }
-                .map_err(|e| path_err("path.points", e))?;
+                .map_err(|e| match &pc.points {
+                    Some(name) if !name.is_empty() => path_err(&format!("path.points (\"{name}\")"), e),
+                    _ => path_err("path.points", e),
+                })?;
                 let first = pts.first().copied();
                 (curve, pts, first)
             }
@@ -488,7 +523,8 @@ impl Prepared {
         let report = curve.fit_report();
         let (u0, u1) = curve.domain();
         let curve_length_mm = curve.arc_length(u0, u1).abs();
-        let section = Section::new(curve, start_mm, end_mm, first).map_err(|e| path_err("path", e))?;
+        let section =
+            Section::new(curve, start_mm, end_mm, first).map_err(|e| path_err("path", e))?;
         let (x0, xn) = section_ends(&section);
         let fit = Some(FitSummary {
             kind: report.kind.to_string(),
@@ -503,7 +539,8 @@ impl Prepared {
         });
         let (robot, auto_slow) = match &config.robot {
             Some(rc) => {
-                let robot = Robot::from_config(rc)?;
+                let robot =
+                    Robot::from_config(rc).map_err(|e| errors.at("robot", e.to_string()))?;
                 let auto_slow = robot.auto_slow();
                 (Some(robot), auto_slow)
             }
