@@ -456,7 +456,18 @@ impl Prepared {
                     (Some(p), _) => p,
                     (None, Some(name)) => {
                         let base = file.parent().unwrap_or(std::path::Path::new("."));
-                        crate::io::points::read_points(&base.join(name))?.points
+                        let set = crate::io::points::read_points(&base.join(name))?;
+                        // refuse too few distinct points here, where the file and its lines
+                        // are known, rather than later in the fit
+                        let (needed, what) = match pc.fit.as_deref() {
+                            None | Some("polynomial") => {
+                                let d = pc.degree.unwrap_or(2).clamp(1, 5);
+                                (d as usize + 1, format!("a degree-{d} polynomial"))
+                            }
+                            Some(other) => (2, format!("a {other}")),
+                        };
+                        set.require_distinct(needed, &what)?;
+                        set.points
                     }
                     (None, None) => {
                         return Err(errors
