@@ -71,7 +71,12 @@ pub struct MethodSummary {
 
 impl Track {
     /// A track for `method`, with the plane of ω_0 = log A_0 and ω_N = log A_N.
-    pub fn new(method: Method, period_s: f64, start: &Rotation3<f64>, end: &Rotation3<f64>) -> Self {
+    pub fn new(
+        method: Method,
+        period_s: f64,
+        start: &Rotation3<f64>,
+        end: &Rotation3<f64>,
+    ) -> Self {
         Track {
             method,
             period_s,

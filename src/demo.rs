@@ -124,7 +124,8 @@ pub fn config() -> Config {
 
 /// The point file of the demo as CSV text.
 pub fn points_csv() -> String {
-    let mut out = String::from("# lieplan demo: z = 5e-4 x^2 (mm), sampled every 0.5 mm of arc\nx,y,z\n");
+    let mut out =
+        String::from("# lieplan demo: z = 5e-4 x^2 (mm), sampled every 0.5 mm of arc\nx,y,z\n");
     for p in laser_points() {
         out.push_str(&format!("{},{},{}\n", p.x, p.y, p.z));
     }
@@ -175,8 +176,16 @@ pub fn paper_table(summary: &Summary) -> Vec<PaperRow> {
     let kn = summary.end.axis.unwrap_or_default();
     let mut rows = vec![
         // U_0 and U_N (eqs. 33-34) as their upper off-diagonal entries (-ω_z, ω_y, -ω_x)
-        row("U_0 (33): u12, u13, u23", &[-0.0439, 2.8753, -0.3553], &[-w0[2], w0[1], -w0[0]]),
-        row("U_N (34): u12, u13, u23", &[-0.1587, 2.5877, -0.6408], &[-wn[2], wn[1], -wn[0]]),
+        row(
+            "U_0 (33): u12, u13, u23",
+            &[-0.0439, 2.8753, -0.3553],
+            &[-w0[2], w0[1], -w0[0]],
+        ),
+        row(
+            "U_N (34): u12, u13, u23",
+            &[-0.1587, 2.5877, -0.6408],
+            &[-wn[2], wn[1], -wn[0]],
+        ),
         row("omega_0 (35)", &[0.3553, 2.8753, 0.0439], &w0),
         row("omega_N (35)", &[0.6408, 2.5877, 0.1587], &wn),
         row("K_0 (36)", &[0.1226, 0.9923, 0.0151], &k0),
@@ -216,10 +225,23 @@ pub fn paper_table(summary: &Summary) -> Vec<PaperRow> {
 
 /// The table as aligned text.
 pub fn format_table(rows: &[PaperRow]) -> String {
-    let w0 = rows.iter().map(|r| r.quantity.len()).max().unwrap_or(8).max(8);
+    let w0 = rows
+        .iter()
+        .map(|r| r.quantity.len())
+        .max()
+        .unwrap_or(8)
+        .max(8);
     let w1 = rows.iter().map(|r| r.paper.len()).max().unwrap_or(5).max(5);
-    let w2 = rows.iter().map(|r| r.lieplan.len()).max().unwrap_or(7).max(7);
-    let mut out = format!("{:<w0$}  {:<w1$}  {:<w2$}  agrees\n", "quantity", "paper", "lieplan");
+    let w2 = rows
+        .iter()
+        .map(|r| r.lieplan.len())
+        .max()
+        .unwrap_or(7)
+        .max(7);
+    let mut out = format!(
+        "{:<w0$}  {:<w1$}  {:<w2$}  agrees\n",
+        "quantity", "paper", "lieplan"
+    );
     for r in rows {
         out.push_str(&format!(
             "{:<w0$}  {:<w1$}  {:<w2$}  {}\n",

@@ -421,6 +421,13 @@ impl Prepared {
             .transpose()?;
         let path_err =
             |key: &str, e: path::PathError| -> Error { errors.at(key, e.to_string()).into() };
+        if let Some(degree) = pc.degree {
+            if !(1..=5).contains(&degree) {
+                return Err(errors
+                    .at("path.degree", format!("must be 1 to 5, got {degree}"))
+                    .into());
+            }
+        }
         let (curve, measured, first) = match (&pc.line, &pc.points, points) {
             (Some(_), Some(_), _) => {
                 return Err(errors
@@ -461,7 +468,7 @@ impl Prepared {
                         // are known, rather than later in the fit
                         let (needed, what) = match pc.fit.as_deref() {
                             None | Some("polynomial") => {
-                                let d = pc.degree.unwrap_or(2).clamp(1, 5);
+                                let d = pc.degree.unwrap_or(2);
                                 (d as usize + 1, format!("a degree-{d} polynomial"))
                             }
                             Some(other) => (2, format!("a {other}")),
@@ -482,11 +489,6 @@ impl Prepared {
                 let curve = match fit {
                     "polynomial" => {
                         let degree = pc.degree.unwrap_or(2);
-                        if !(1..=5).contains(&degree) {
-                            return Err(errors
-                                .at("path.degree", format!("must be 1 to 5, got {degree}"))
-                                .into());
-                        }
                         let axis = match &pc.axis {
                             None => None,
                             Some(AxisConfig::Vector(v)) => Some(vec3("path.axis", v)?),

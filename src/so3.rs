@@ -145,7 +145,11 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
     let sin = axis.dot(&v);
     if sin.abs() <= tol::LOG_AT_PI_SIN {
         // θ = π: choose deterministically (largest component positive).
-        let axis = if axis[axis.iamax()] < 0.0 { -axis } else { axis };
+        let axis = if axis[axis.iamax()] < 0.0 {
+            -axis
+        } else {
+            axis
+        };
         return axis * std::f64::consts::PI;
     }
     let (axis, sin) = if sin < 0.0 {

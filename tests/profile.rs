@@ -5,14 +5,21 @@ use lieplan::profile::{Limits, Profile, ProfileError};
 use proptest::prelude::*;
 
 fn limits(t: f64, v: f64, a: f64) -> Limits {
-    Limits { period_s: t, max_velocity_mm_s: v, max_acceleration_mm_s2: a }
+    Limits {
+        period_s: t,
+        max_velocity_mm_s: v,
+        max_acceleration_mm_s2: a,
+    }
 }
 
 #[test]
 fn the_paper_plan_has_n_11049() {
     // ERRATA.md: v = 100 mm/s, a = 100 mm/s², T = 1 ms, L = 1004.9 mm.
     let p = Profile::new(1004.9, &limits(1e-3, 100.0, 100.0)).unwrap();
-    assert_eq!((p.n_accel, p.n_cruise, p.n(), p.n1()), (1000, 9049, 11049, 10049));
+    assert_eq!(
+        (p.n_accel, p.n_cruise, p.n(), p.n1()),
+        (1000, 9049, 11049, 10049)
+    );
     assert!((p.velocity_mm_s - 100.0).abs() < 1e-9 && (p.acceleration_mm_s2 - 100.0).abs() < 1e-9);
     // eq. (19): s_1 = aT²/2, cruise s_k = vT, symmetric ends
     assert!((p.step_mm(1) - 0.5 * 100.0 * 1e-6).abs() < 1e-15);
@@ -75,7 +82,9 @@ fn plans_beyond_the_tick_limit_are_refused_before_allocating() {
 }
 
 fn e_string(l: f64) -> String {
-    Profile::new(l, &limits(1e-3, 1.0, 1.0)).unwrap_err().to_string()
+    Profile::new(l, &limits(1e-3, 1.0, 1.0))
+        .unwrap_err()
+        .to_string()
 }
 
 fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {

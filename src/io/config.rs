@@ -134,7 +134,12 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text.as_bytes()[..offset];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let column = offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+    let column = offset
+        - before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
     (line, column)
 }
 
@@ -201,7 +206,11 @@ impl MotionConfig {
 
 impl PoseConfig {
     /// The rotation, from exactly one of the four forms; `key` names it in errors.
-    pub fn rotation(&self, key: &str, errors: &KeyErrors<'_>) -> Result<Rotation3<f64>, ConfigError> {
+    pub fn rotation(
+        &self,
+        key: &str,
+        errors: &KeyErrors<'_>,
+    ) -> Result<Rotation3<f64>, ConfigError> {
         let given = [
             self.matrix.is_some(),
             self.euler_xyz_deg.is_some(),
@@ -223,7 +232,10 @@ impl PoseConfig {
             if xs.iter().all(|x| x.is_finite()) {
                 Ok(())
             } else {
-                Err(errors.at(format!("{key}.{name}"), format!("values must be finite, got {xs:?}")))
+                Err(errors.at(
+                    format!("{key}.{name}"),
+                    format!("values must be finite, got {xs:?}"),
+                ))
             }
         };
         if let Some(m) = &self.matrix {

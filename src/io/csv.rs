@@ -63,7 +63,8 @@ impl RowWriter {
     fn float(&mut self, x: f64) {
         self.buf.push(b',');
         if x.is_finite() {
-            self.buf.extend_from_slice(self.ryu.format_finite(x).as_bytes());
+            self.buf
+                .extend_from_slice(self.ryu.format_finite(x).as_bytes());
         } else {
             self.buf.extend_from_slice(self.ryu.format(x).as_bytes());
         }

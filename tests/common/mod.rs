@@ -55,14 +55,38 @@ pub fn fixtures() -> Vec<Fixture> {
         f("just above series switch", k * 1.01e-4, 1.01e-4),
         f("90 deg about z", Vector3::z() * (PI / 2.0), PI / 2.0),
         f("1 rad generic", k, 1.0),
-        f("just below 120 deg branch switch", k * (2.0 * PI / 3.0 - 1e-9), 2.0 * PI / 3.0 - 1e-9),
-        f("just above 120 deg branch switch", k * (2.0 * PI / 3.0 + 1e-9), 2.0 * PI / 3.0 + 1e-9),
-        f("paper A_0 (166 deg)", Vector3::new(0.3553, 2.8753, 0.0439), Vector3::new(0.3553, 2.8753, 0.0439).norm()),
+        f(
+            "just below 120 deg branch switch",
+            k * (2.0 * PI / 3.0 - 1e-9),
+            2.0 * PI / 3.0 - 1e-9,
+        ),
+        f(
+            "just above 120 deg branch switch",
+            k * (2.0 * PI / 3.0 + 1e-9),
+            2.0 * PI / 3.0 + 1e-9,
+        ),
+        f(
+            "paper A_0 (166 deg)",
+            Vector3::new(0.3553, 2.8753, 0.0439),
+            Vector3::new(0.3553, 2.8753, 0.0439).norm(),
+        ),
         f("pi - 1e-6", k * (PI - 1e-6), PI - 1e-6),
         f("pi - 1e-9", k * (PI - 1e-9), PI - 1e-9),
         f("pi - 1e-12", k * (PI - 1e-12), PI - 1e-12),
-        f("near -pi (pi - 1e-12 about -k)", -k * (PI - 1e-12), PI - 1e-12),
-        f("pi - 1e-12 conjugated", conj * (k * (PI - 1e-12)), PI - 1e-12),
-        f("pi - 1e-12 about x", Vector3::x() * (PI - 1e-12), PI - 1e-12),
+        f(
+            "near -pi (pi - 1e-12 about -k)",
+            -k * (PI - 1e-12),
+            PI - 1e-12,
+        ),
+        f(
+            "pi - 1e-12 conjugated",
+            conj * (k * (PI - 1e-12)),
+            PI - 1e-12,
+        ),
+        f(
+            "pi - 1e-12 about x",
+            Vector3::x() * (PI - 1e-12),
+            PI - 1e-12,
+        ),
     ]
 }
