@@ -1,0 +1,491 @@
+//! The `[robot]` section of the config and its validation.
+//!
+//! Units in the config are those of the key names: mm, deg, deg/s, deg/s². Conversion to the
+//! library's units (mm, rad) happens in [`RobotConfig::resolve`]; conversion to the metres of
+//! rs-opw-kinematics happens only where it is called.
+
+use nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::presets::{self, DatasheetLimits};
+use super::RobotError;
+use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
+
+/// Default singularity threshold on |q5|, deg: J4/J6 rates grow like 1/sin(q5), and at 5° they
+/// are already about 11× the tool's angular rate.
+pub const DEFAULT_SINGULARITY_THRESHOLD_DEG: f64 = 5.0;
+
+/// Largest deviation from orthonormality, max |MᵀM − I|, accepted for a frame `matrix` before it
+/// is projected onto SO(3): 4-digit rounding of a rotation leaves about 1e-4.
+pub const FRAME_MATRIX_TOLERANCE: f64 = 1e-3;
+
+/// Largest |‖q‖ − 1| accepted for a frame `quaternion_wxyz` before it is normalised.
+pub const FRAME_QUATERNION_TOLERANCE: f64 = 1e-3;
+
+/// `[robot]`: the arm, where it stands, the tool it carries, and its limits.
+///
+/// ```toml
+/// [robot]
+/// model = "irb2400_10"
+/// base = { position_mm = [0.0, -900.0, 0.0], euler_xyz_deg = [0.0, 0.0, 90.0] }
+/// tool = { position_mm = [0.0, 0.0, 150.0], euler_xyz_deg = [0.0, 0.0, 0.0] }
+/// initial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0]
+/// ```
+///
+/// Exactly one of `model` and `opw` must be given. `joint_limits_deg` and
+/// `max_joint_velocity_deg_s` may be omitted for the presets that carry datasheet values
+/// (see [`presets::PRESETS`]); otherwise they are required.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// A preset name (see [`presets::preset_names`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// Custom OPW parameters, instead of `model`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub opw: Option<OpwConfig>,
+    /// `platform_from_base`: the robot base frame in the platform (plan) frame. Omitted: identity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<FrameConfig>,
+    /// `flange_from_tool`: the tool point in the flange frame. Omitted: identity (the flange).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool: Option<FrameConfig>,
+    /// Joints the arm starts near, deg; the first tick takes the IK solution nearest to them.
+    pub initial_joints_deg: [f64; 6],
+    /// `[lower, upper]` per joint, deg; multi-turn ranges (e.g. ±400°) are enforced as given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_limits_deg: Option<[[f64; 2]; 6]>,
+    /// Maximum joint speed, deg/s, each > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_joint_velocity_deg_s: Option<[f64; 6]>,
+    /// Maximum joint acceleration, deg/s², each > 0; omitted: not checked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_joint_acceleration_deg_s2: Option<[f64; 6]>,
+    /// Replan slower when a joint speed or acceleration limit is exceeded (done by the plan code).
+    #[serde(default)]
+    pub auto_slow: bool,
+    /// Ticks with wrist bend |q5| below this are reported as singular, deg, in (0, 90).
+    /// Omitted: [`DEFAULT_SINGULARITY_THRESHOLD_DEG`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub singularity_threshold_deg: Option<f64>,
+}
+
+/// OPW parameters (Brandstötter et al. 2014) in mm and deg, the key names of `robot.opw`.
+/// Also the shape of `opw` in summary.json, where presets are reported in these units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpwConfig {
+    /// Shoulder offset along x, from J1 to J2, mm.
+    pub a1_mm: f64,
+    /// Elbow offset along x, from J3 to the forearm axis, mm (often negative).
+    pub a2_mm: f64,
+    /// Lateral offset along y, mm.
+    pub b_mm: f64,
+    /// Height of J2 above the base, mm.
+    pub c1_mm: f64,
+    /// Upper arm length, J2 to J3, mm (> 0).
+    pub c2_mm: f64,
+    /// Forearm length, J3 to the wrist centre, mm.
+    pub c3_mm: f64,
+    /// Wrist centre to flange, mm.
+    pub c4_mm: f64,
+    /// Joint zero offsets, deg, each within ±360°. Omitted: zeros.
+    #[serde(default)]
+    pub offsets_deg: [f64; 6],
+    /// Joint directions, each 1 or −1. Omitted: all 1.
+    #[serde(default = "default_signs")]
+    pub sign_corrections: [i32; 6],
+}
+
+fn default_signs() -> [i32; 6] {
+    [1; 6]
+}
+
+/// A rigid frame: `position_mm` and exactly one orientation key.
+///
+/// `euler_xyz_deg = [α, β, γ]` means R = Rx(α)·Ry(β)·Rz(γ) (the paper's eq. 18 convention);
+/// `matrix` is row by row and is projected onto SO(3) (it must be within
+/// [`FRAME_MATRIX_TOLERANCE`] of orthonormal, det > 0); `quaternion_wxyz` is normalised (its
+/// norm must be within [`FRAME_QUATERNION_TOLERANCE`] of 1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameConfig {
+    /// Origin of the child frame in the parent frame, mm.
+    pub position_mm: [f64; 3],
+    /// X-Y-Z Euler angles, deg.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub euler_xyz_deg: Option<[f64; 3]>,
+    /// Rotation matrix, row by row.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<[[f64; 3]; 3]>,
+    /// Unit quaternion (w, x, y, z).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion_wxyz: Option<[f64; 4]>,
+}
+
+impl FrameConfig {
+    /// A frame from a position (mm) and X-Y-Z Euler angles (deg).
+    pub fn from_euler_xyz_deg(position_mm: [f64; 3], euler_xyz_deg: [f64; 3]) -> Self {
+        FrameConfig {
+            position_mm,
+            euler_xyz_deg: Some(euler_xyz_deg),
+            matrix: None,
+            quaternion_wxyz: None,
+        }
+    }
+}
+
+/// Where the joint limits in use came from.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum LimitsSource {
+    Config,
+    Datasheet(&'static str),
+}
+
+/// A validated config in library units (mm, rad).
+#[derive(Debug, Clone)]
+pub(crate) struct Resolved {
+    pub model: String,
+    pub parameters_m: Parameters,
+    pub opw: OpwConfig,
+    pub platform_from_base: nalgebra::IsometryMatrix3<f64>,
+    pub flange_from_tool: nalgebra::IsometryMatrix3<f64>,
+    pub initial_rad: [f64; 6],
+    pub limits_rad: [[f64; 2]; 6],
+    pub max_velocity_rad_s: [f64; 6],
+    pub max_acceleration_rad_s2: Option<[f64; 6]>,
+    pub singularity_threshold_rad: f64,
+    pub limits_source: LimitsSource,
+}
+
+fn invalid(key: impl Into<String>, reason: impl Into<String>) -> RobotError {
+    RobotError::InvalidKey {
+        key: key.into(),
+        reason: reason.into(),
+    }
+}
+
+fn check_finite(key: &str, value: f64) -> Result<f64, RobotError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(key, format!("must be finite, got {value}")))
+    }
+}
+
+impl RobotConfig {
+    /// Validates every key and converts to mm / rad.
+    pub(crate) fn resolve(&self) -> Result<Resolved, RobotError> {
+        let (model, parameters_m, opw, datasheet) = self.resolve_model()?;
+
+        let platform_from_base = match &self.base {
+            Some(f) => resolve_frame("robot.base", f)?,
+            None => nalgebra::IsometryMatrix3::identity(),
+        };
+        let flange_from_tool = match &self.tool {
+            Some(f) => resolve_frame("robot.tool", f)?,
+            None => nalgebra::IsometryMatrix3::identity(),
+        };
+
+        let (limits_deg, limits_source) = match (&self.joint_limits_deg, datasheet) {
+            (Some(l), _) => (*l, LimitsSource::Config),
+            (None, Some(d)) => (d.joint_limits_deg, LimitsSource::Datasheet(d.source)),
+            (None, None) => {
+                return Err(RobotError::MissingKey {
+                    key: "robot.joint_limits_deg",
+                    model: model.clone(),
+                    reason: missing_reason(),
+                })
+            }
+        };
+        let mut limits_rad = [[0.0; 2]; 6];
+        for (j, [lo, hi]) in limits_deg.iter().copied().enumerate() {
+            let key = format!("robot.joint_limits_deg[{j}]");
+            check_finite(&key, lo)?;
+            check_finite(&key, hi)?;
+            if lo >= hi {
+                return Err(invalid(
+                    key,
+                    format!(
+                        "(joint {}) must have lower < upper, got [{lo}, {hi}]",
+                        j + 1
+                    ),
+                ));
+            }
+            limits_rad[j] = [lo.to_radians(), hi.to_radians()];
+        }
+
+        let velocity_deg = match (&self.max_joint_velocity_deg_s, datasheet) {
+            (Some(v), _) => *v,
+            (None, Some(d)) => d.max_joint_velocity_deg_s,
+            (None, None) => {
+                return Err(RobotError::MissingKey {
+                    key: "robot.max_joint_velocity_deg_s",
+                    model: model.clone(),
+                    reason: missing_reason(),
+                })
+            }
+        };
+        let max_velocity_rad_s =
+            positive_array("robot.max_joint_velocity_deg_s", &velocity_deg)?.map(f64::to_radians);
+        let max_acceleration_rad_s2 = match &self.max_joint_acceleration_deg_s2 {
+            Some(a) => {
+                Some(positive_array("robot.max_joint_acceleration_deg_s2", a)?.map(f64::to_radians))
+            }
+            None => None,
+        };
+
+        let mut initial_rad = [0.0; 6];
+        for (j, q) in self.initial_joints_deg.iter().copied().enumerate() {
+            let key = format!("robot.initial_joints_deg[{j}]");
+            check_finite(&key, q)?;
+            let [lo, hi] = limits_deg[j];
+            if q < lo || q > hi {
+                return Err(invalid(
+                    key,
+                    format!(
+                        "(joint {}) = {q} deg is outside the joint limits [{lo}, {hi}] deg",
+                        j + 1
+                    ),
+                ));
+            }
+            initial_rad[j] = q.to_radians();
+        }
+
+        let threshold_deg = self
+            .singularity_threshold_deg
+            .unwrap_or(DEFAULT_SINGULARITY_THRESHOLD_DEG);
+        check_finite("robot.singularity_threshold_deg", threshold_deg)?;
+        if !(threshold_deg > 0.0 && threshold_deg < 90.0) {
+            return Err(invalid(
+                "robot.singularity_threshold_deg",
+                format!("must be in (0, 90) deg, got {threshold_deg}"),
+            ));
+        }
+
+        Ok(Resolved {
+            model,
+            parameters_m,
+            opw,
+            platform_from_base,
+            flange_from_tool,
+            initial_rad,
+            limits_rad,
+            max_velocity_rad_s,
+            max_acceleration_rad_s2,
+            singularity_threshold_rad: threshold_deg.to_radians(),
+            limits_source,
+        })
+    }
+
+    /// The model name, rs-opw parameters (m, rad), the same in config units, and datasheet
+    /// limits if the preset has them.
+    fn resolve_model(
+        &self,
+    ) -> Result<(String, Parameters, OpwConfig, Option<DatasheetLimits>), RobotError> {
+        match (&self.model, &self.opw) {
+            (Some(_), Some(_)) => Err(RobotError::ModelSource { found: "both" }),
+            (None, None) => Err(RobotError::ModelSource { found: "neither" }),
+            (Some(name), None) => {
+                let preset = presets::preset(name).ok_or_else(|| RobotError::UnknownModel {
+                    name: name.clone(),
+                    known: presets::preset_names().join(", "),
+                })?;
+                let p = (preset.parameters)();
+                let opw = OpwConfig {
+                    a1_mm: p.a1 * 1000.0,
+                    a2_mm: p.a2 * 1000.0,
+                    b_mm: p.b * 1000.0,
+                    c1_mm: p.c1 * 1000.0,
+                    c2_mm: p.c2 * 1000.0,
+                    c3_mm: p.c3 * 1000.0,
+                    c4_mm: p.c4 * 1000.0,
+                    offsets_deg: p.offsets.map(f64::to_degrees),
+                    sign_corrections: p.sign_corrections.map(i32::from),
+                };
+                Ok((name.clone(), p, opw, preset.limits))
+            }
+            (None, Some(opw)) => Ok(("custom".to_string(), validate_opw(opw)?, *opw, None)),
+        }
+    }
+}
+
+fn missing_reason() -> String {
+    format!(
+        "lieplan carries no datasheet values for it (it does for: {})",
+        presets::presets_with_limits()
+    )
+}
+
+fn positive_array(key: &str, values: &[f64; 6]) -> Result<[f64; 6], RobotError> {
+    for (j, v) in values.iter().copied().enumerate() {
+        let k = format!("{key}[{j}]");
+        check_finite(&k, v)?;
+        if v <= 0.0 {
+            return Err(invalid(
+                k,
+                format!("(joint {}) must be > 0, got {v}", j + 1),
+            ));
+        }
+    }
+    Ok(*values)
+}
+
+/// Checks custom OPW parameters and converts them to rs-opw's metres and radians.
+fn validate_opw(opw: &OpwConfig) -> Result<Parameters, RobotError> {
+    let lengths = [
+        ("a1_mm", opw.a1_mm),
+        ("a2_mm", opw.a2_mm),
+        ("b_mm", opw.b_mm),
+        ("c1_mm", opw.c1_mm),
+        ("c2_mm", opw.c2_mm),
+        ("c3_mm", opw.c3_mm),
+        ("c4_mm", opw.c4_mm),
+    ];
+    for (name, v) in lengths {
+        check_finite(&format!("robot.opw.{name}"), v)?;
+    }
+    if opw.c2_mm <= 0.0 {
+        return Err(invalid(
+            "robot.opw.c2_mm",
+            format!("(upper arm length) must be > 0, got {}", opw.c2_mm),
+        ));
+    }
+    if opw.a2_mm.hypot(opw.c3_mm) <= 0.0 {
+        return Err(invalid(
+            "robot.opw.c3_mm",
+            "and robot.opw.a2_mm are both 0: the forearm has no length",
+        ));
+    }
+    for (j, o) in opw.offsets_deg.iter().copied().enumerate() {
+        let key = format!("robot.opw.offsets_deg[{j}]");
+        check_finite(&key, o)?;
+        if o.abs() > 360.0 {
+            return Err(invalid(
+                key,
+                format!("(joint {}) must be within ±360 deg, got {o}", j + 1),
+            ));
+        }
+    }
+    let mut signs = [1i8; 6];
+    for (j, s) in opw.sign_corrections.iter().copied().enumerate() {
+        signs[j] = match s {
+            1 => 1,
+            -1 => -1,
+            _ => {
+                return Err(invalid(
+                    format!("robot.opw.sign_corrections[{j}]"),
+                    format!("(joint {}) must be 1 or -1, got {s}", j + 1),
+                ))
+            }
+        };
+    }
+    Ok(Parameters {
+        a1: opw.a1_mm / 1000.0,
+        a2: opw.a2_mm / 1000.0,
+        b: opw.b_mm / 1000.0,
+        c1: opw.c1_mm / 1000.0,
+        c2: opw.c2_mm / 1000.0,
+        c3: opw.c3_mm / 1000.0,
+        c4: opw.c4_mm / 1000.0,
+        offsets: opw.offsets_deg.map(f64::to_radians),
+        sign_corrections: signs,
+        dof: 6,
+    })
+}
+
+/// X-Y-Z Euler angles (rad) to a rotation: R = Rx(α)·Ry(β)·Rz(γ), the paper's eq. (18).
+pub fn rotation_from_euler_xyz(alpha: f64, beta: f64, gamma: f64) -> Rotation3<f64> {
+    Rotation3::from_axis_angle(&Vector3::x_axis(), alpha)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), beta)
+        * Rotation3::from_axis_angle(&Vector3::z_axis(), gamma)
+}
+
+/// Nearest rotation to `m` in the Frobenius norm (SVD, det fixed to +1). `None` if the SVD fails.
+pub(crate) fn project_to_so3(m: &Matrix3<f64>) -> Option<Rotation3<f64>> {
+    let svd = m.svd(true, true);
+    let u = svd.u?;
+    let v_t = svd.v_t?;
+    let mut d = Matrix3::identity();
+    if (u * v_t).determinant() < 0.0 {
+        d[(2, 2)] = -1.0;
+    }
+    Some(Rotation3::from_matrix_unchecked(u * d * v_t))
+}
+
+fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3<f64>, RobotError> {
+    for (i, v) in f.position_mm.iter().copied().enumerate() {
+        check_finite(&format!("{key}.position_mm[{i}]"), v)?;
+    }
+    let given = [
+        f.euler_xyz_deg.is_some(),
+        f.matrix.is_some(),
+        f.quaternion_wxyz.is_some(),
+    ]
+    .iter()
+    .filter(|g| **g)
+    .count();
+    if given != 1 {
+        return Err(invalid(
+            key,
+            format!(
+                "needs exactly one of euler_xyz_deg, matrix, quaternion_wxyz (got {})",
+                if given == 0 { "none" } else { "several" }
+            ),
+        ));
+    }
+    let rotation = if let Some(e) = f.euler_xyz_deg {
+        for (i, v) in e.iter().copied().enumerate() {
+            check_finite(&format!("{key}.euler_xyz_deg[{i}]"), v)?;
+        }
+        rotation_from_euler_xyz(e[0].to_radians(), e[1].to_radians(), e[2].to_radians())
+    } else if let Some(rows) = f.matrix {
+        let mkey = format!("{key}.matrix");
+        for (r, row) in rows.iter().enumerate() {
+            for (c, v) in row.iter().copied().enumerate() {
+                check_finite(&format!("{mkey}[{r}][{c}]"), v)?;
+            }
+        }
+        let m = Matrix3::from_fn(|r, c| rows[r][c]);
+        let deviation = (m.transpose() * m - Matrix3::identity()).abs().max();
+        if deviation > FRAME_MATRIX_TOLERANCE {
+            return Err(invalid(
+                mkey,
+                format!(
+                    "is not a rotation: max |MᵀM − I| = {deviation:.3e} > {FRAME_MATRIX_TOLERANCE:e}"
+                ),
+            ));
+        }
+        let det = m.determinant();
+        if det <= 0.0 {
+            return Err(invalid(
+                mkey,
+                format!("is not a rotation: det = {det:.6} (a reflection)"),
+            ));
+        }
+        project_to_so3(&m).ok_or_else(|| invalid(mkey, "could not be projected onto SO(3)"))?
+    } else if let Some(q) = f.quaternion_wxyz {
+        let qkey = format!("{key}.quaternion_wxyz");
+        for (i, v) in q.iter().copied().enumerate() {
+            check_finite(&format!("{qkey}[{i}]"), v)?;
+        }
+        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if (norm - 1.0).abs() > FRAME_QUATERNION_TOLERANCE {
+            return Err(invalid(
+                qkey,
+                format!("must have norm 1 (within {FRAME_QUATERNION_TOLERANCE:e}), got {norm}"),
+            ));
+        }
+        let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            q[0], q[1], q[2], q[3],
+        ));
+        uq.to_rotation_matrix()
+    } else {
+        // `given == 1` above makes this unreachable; keep a typed error rather than a panic.
+        return Err(invalid(key, "has no orientation"));
+    };
+    Ok(nalgebra::IsometryMatrix3::from_parts(
+        Translation3::new(f.position_mm[0], f.position_mm[1], f.position_mm[2]),
+        rotation,
+    ))
+}
