@@ -1,0 +1,52 @@
+//! Placing the demo's 11,050 ticks by arc length on each curve kind.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use lieplan::demo;
+use lieplan::path::{self, Section};
+use lieplan::profile::{Limits, Profile};
+use nalgebra::Vector3;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let pts = demo::laser_points();
+    let limits = Limits {
+        period_s: 1e-3,
+        max_velocity_mm_s: 100.0,
+        max_acceleration_mm_s2: 100.0,
+    };
+    let curves = [
+        (
+            "line",
+            path::line(Vector3::zeros(), Vector3::new(1004.9, 0.0, 0.0)).unwrap(),
+        ),
+        (
+            "quadratic",
+            path::fit_polynomial(&pts, 2, Some(Vector3::x())).unwrap(),
+        ),
+        ("spline", path::fit_spline(&pts).unwrap()),
+        ("polyline", path::polyline(&pts).unwrap()),
+    ];
+    c.bench_function("fit quadratic to 2011 points", |b| {
+        b.iter(|| path::fit_polynomial(black_box(&pts), 2, Some(Vector3::x())).unwrap())
+    });
+    c.bench_function("fit spline to 2011 points", |b| {
+        b.iter(|| path::fit_spline(black_box(&pts)).unwrap())
+    });
+    for (name, curve) in curves {
+        let section = Section::new(curve, None, None, pts.first().copied()).unwrap();
+        let p = Profile::new(section.length_mm, &limits).unwrap();
+        c.bench_function(&format!("place on {name} (x{})", p.n() + 1), |b| {
+            b.iter(|| {
+                let mut cursor = section.cursor();
+                let mut acc = 0.0;
+                for k in 0..=p.n() {
+                    acc += cursor.at(p.distance_mm(k)).unwrap().position.z;
+                }
+                black_box(acc)
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
