@@ -220,6 +220,41 @@ pub fn paper_table(summary: &Summary) -> Vec<PaperRow> {
             });
         }
     }
+    if let Some(r) = &summary.robot {
+        let num = |k: &str| r.get(k).and_then(|v| v.as_f64());
+        let ratio = num("max_joint_speed_ratio").unwrap_or(f64::NAN);
+        let branches = num("branch_changes").unwrap_or(f64::NAN);
+        let reachable = r.get("reachable").and_then(|v| v.as_bool()).unwrap_or(false);
+        rows.push(PaperRow {
+            quantity: "joints continuous, within limits (Figs. 9-10)".into(),
+            paper: "continuous, no sudden change".into(),
+            lieplan: format!("max |qd|/limit {ratio:.4}, {branches} branch changes"),
+            agrees: reachable && ratio <= 1.0 && branches == 0.0,
+        });
+        let q5 = num("min_abs_q5_deg").unwrap_or(f64::NAN);
+        let threshold = num("singularity_threshold_deg").unwrap_or(f64::NAN);
+        rows.push(PaperRow {
+            quantity: "smallest |q5|, wrist singularity at 0".into(),
+            paper: "-".into(),
+            lieplan: format!("{q5:.2} deg"),
+            agrees: q5 > threshold,
+        });
+        let fk = num("fk_coplanarity_residual").unwrap_or(f64::NAN);
+        rows.push(PaperRow {
+            quantity: "FK poses' axes coplanar (Fig. 16)".into(),
+            paper: "same plane".into(),
+            lieplan: format!("{fk:.1e}"),
+            agrees: fk < 1e-9,
+        });
+        let pos = num("fk_max_position_error_mm").unwrap_or(f64::NAN);
+        let rot = num("fk_max_rotation_error_rad").unwrap_or(f64::NAN);
+        rows.push(PaperRow {
+            quantity: "FK round trip (position, rotation)".into(),
+            paper: "-".into(),
+            lieplan: format!("{pos:.1e} mm, {rot:.1e} rad"),
+            agrees: pos < 1e-6 && rot < 1e-9,
+        });
+    }
     rows
 }
 

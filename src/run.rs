@@ -117,6 +117,9 @@ struct Pass {
     tracks: Vec<Track>,
     comparisons: Vec<Comparison>,
     robot: Option<RobotChecks>,
+    /// max_k |K̂_k · n| of the poses recomputed by forward kinematics from the joints (the
+    /// paper's Fig. 16 experiment, in simulation); `None` without a robot or a plane.
+    fk_coplanarity: Option<f64>,
 }
 
 /// Streams every tick of one profile: positions, poses, analysis, and the rows when `writers`
@@ -135,6 +138,8 @@ fn pass(
     let mut comparisons = vec![Comparison::new(); interpolators.len()];
     let mut follower = request.robot.map(|r| r.follower(period)).transpose()?;
     let mut cursor = request.section.cursor();
+    let normal = analysis::plane_normal(&so3::log(&request.start), &so3::log(&request.end));
+    let mut fk_coplanarity: Option<f64> = None;
     for k in 0..=profile.n() {
         let t_s = k as f64 * period;
         let s_mm = profile.distance_mm(k);
@@ -170,6 +175,15 @@ fn pass(
         }
         if let Some(f) = follower.as_mut() {
             let joints = f.step(k, t_s, &placed.position, &primary)?;
+            if let (Some(n), Some(robot)) = (normal, request.robot) {
+                let (_, fk_rotation) = robot.forward_tool(&joints.q)?;
+                let w = so3::log(&fk_rotation);
+                let theta = w.norm();
+                if theta > 0.0 {
+                    let r = (w.dot(&n) / theta).abs();
+                    fk_coplanarity = Some(fk_coplanarity.map_or(r, |m: f64| m.max(r)));
+                }
+            }
             if let Some(w) = writers.as_deref_mut() {
                 if let Some(file) = w.joints.as_mut() {
                     w.row.clear();
@@ -183,6 +197,7 @@ fn pass(
         tracks,
         comparisons,
         robot: follower.map(|f| f.finish()),
+        fk_coplanarity,
     })
 }
 
@@ -303,7 +318,14 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
                     checks.first_branch_change_tick.unwrap_or(0)
                 ));
             }
-            Some(robot.summary_json(checks))
+            let mut json = robot.summary_json(checks);
+            if let serde_json::Value::Object(map) = &mut json {
+                map.insert(
+                    "fk_coplanarity_residual".to_string(),
+                    serde_json::json!(result.fk_coplanarity),
+                );
+            }
+            Some(json)
         }
         _ => None,
     };
