@@ -1,0 +1,120 @@
+//! scipy as an independent oracle (tests/oracle/scipy_oracle.py): the principal log of many
+//! rotations, and the demo's method-to-method distances computed entirely by scipy's
+//! `Rotation`, `Slerp` and intrinsic XYZ Euler angles. `.ci/run` installs numpy and scipy;
+//! locally `pip install numpy scipy`, or set LIEPLAN_SKIP_SCIPY=1 to skip.
+
+use std::io::Write;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use lieplan::io::output::OutputDir;
+use lieplan::run::{self, Naming, Prepared};
+use lieplan::{demo, so3};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+fn scipy(request: &serde_json::Value) -> Option<serde_json::Value> {
+    if std::env::var_os("LIEPLAN_SKIP_SCIPY").is_some() {
+        eprintln!("LIEPLAN_SKIP_SCIPY set: scipy oracle skipped");
+        return None;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/scipy_oracle.py");
+    let mut child = Command::new("python3")
+        .arg(script)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 runs (or set LIEPLAN_SKIP_SCIPY=1)");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(request.to_string().as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "scipy oracle failed (pip install numpy scipy, or LIEPLAN_SKIP_SCIPY=1): {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(serde_json::from_slice(&out.stdout).unwrap())
+}
+
+#[test]
+fn log_and_the_demo_comparison_agree_with_scipy() {
+    // rotations over the whole range, angles near 0 and near π included (seeded, no RNG crate)
+    let mut rotations = Vec::new();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for i in 0..600 {
+        let z = 2.0 * next() - 1.0;
+        let phi = 2.0 * PI * next();
+        let r = (1.0 - z * z).sqrt();
+        let axis = Vector3::new(r * phi.cos(), r * phi.sin(), z);
+        let angle = match i % 4 {
+            0 => PI * next(),
+            1 => PI - 1e-9 * next(),
+            2 => 1e-9 * next(),
+            _ => PI - 1e-4 * next(),
+        };
+        rotations.push(so3::exp(&(axis * angle)));
+    }
+    let prepared = Prepared::new(
+        &demo::config(),
+        Path::new("demo"),
+        Some(demo::laser_points()),
+    )
+    .unwrap();
+    let profile =
+        lieplan::profile::Profile::new(prepared.section.length_mm, &prepared.limits).unwrap();
+    let l: Vec<f64> = (0..=profile.n()).map(|k| profile.fraction(k)).collect();
+    let flat = |r: &nalgebra::Rotation3<f64>| -> Vec<f64> {
+        let m = r.matrix();
+        (0..9).map(|i| m[(i / 3, i % 3)]).collect()
+    };
+    let request = serde_json::json!({
+        "rotations": rotations.iter().map(flat).collect::<Vec<_>>(),
+        "demo": { "a0": flat(&prepared.start), "an": flat(&prepared.end), "l": l },
+    });
+    let Some(answer) = scipy(&request) else {
+        return;
+    };
+
+    for (r, w) in rotations.iter().zip(answer["rotvec"].as_array().unwrap()) {
+        let ws = Vector3::new(
+            w[0].as_f64().unwrap(),
+            w[1].as_f64().unwrap(),
+            w[2].as_f64().unwrap(),
+        );
+        let ours = so3::log(r);
+        // scipy goes through quaternions; within 1e-8 of π the sign of ω is a matter of
+        // round-off for both, so compare the rotations there, the vectors elsewhere
+        if PI - ours.norm() < 1e-8 {
+            assert!((so3::exp(&ws).matrix() - r.matrix()).amax() < 1e-14);
+        } else {
+            assert!((ours - ws).norm() < 1e-13, "{ours} vs scipy {ws}");
+        }
+    }
+
+    let dir = std::env::temp_dir().join(format!("lieplan-oracle-{}", std::process::id()));
+    let mut out = OutputDir::new(&dir).unwrap();
+    let summary = run::run(&prepared.request(), &mut out, Naming::EveryMethod)
+        .unwrap()
+        .summary;
+    drop(out);
+    let d = &answer["demo"];
+    let geo = &summary.comparison["geodesic"];
+    let eul = &summary.comparison["euler-xyz"];
+    // distances of ~6e-3 rad computed by two libraries: agree to 1e-12 absolute
+    assert!((geo.max_distance_rad - d["slerp_max"].as_f64().unwrap()).abs() < 1e-12);
+    assert!((eul.max_distance_rad - d["euler_max"].as_f64().unwrap()).abs() < 1e-12);
+    // the argmax of a flat maximum may move by a tick under round-off
+    assert!((geo.at as i64 - d["slerp_at"].as_i64().unwrap()).abs() <= 1);
+    assert!((eul.at as i64 - d["euler_at"].as_i64().unwrap()).abs() <= 1);
+}
