@@ -1,0 +1,116 @@
+//! The orientation analysis against closed forms: eq. (29)'s trapezoid of the paper's rate,
+//! the geodesic's constant-axis angular velocity, Algorithm 1's coplanar axes, distances.
+
+use lieplan::analysis::{plane_normal, Comparison, Track};
+use lieplan::plan::Method;
+use lieplan::profile::{Limits, Profile};
+use lieplan::{demo, so3, tol};
+
+fn paper_poses() -> (nalgebra::Rotation3<f64>, nalgebra::Rotation3<f64>) {
+    let a0 =
+        so3::try_from_matrix(&demo::matrix(&demo::A0), tol::USER_MATRIX_ORTHOGONALITY).unwrap();
+    let an =
+        so3::try_from_matrix(&demo::matrix(&demo::AN), tol::USER_MATRIX_ORTHOGONALITY).unwrap();
+    (a0, an)
+}
+
+fn demo_profile() -> Profile {
+    let limits = Limits {
+        period_s: 1e-3,
+        max_velocity_mm_s: 100.0,
+        max_acceleration_mm_s2: 100.0,
+    };
+    Profile::new(1004.9, &limits).unwrap()
+}
+
+/// Eq. (27)-(29) with ERRATA's index ranges: (ω_k − ω_{k−1})/T = (ω_N − ω_0)·s_k/(L·T), a
+/// trapezoid in time that rises over N0 ticks, stays flat, and falls symmetrically.
+#[test]
+fn the_paper_rate_of_algorithm_1_is_the_trapezoid_of_eq_29() {
+    let (a0, an) = paper_poses();
+    let p = demo_profile();
+    let i = Method::LieAlgebra.interpolator(&a0, &an);
+    let mut track = Track::new(Method::LieAlgebra, p.period_s, &a0, &an);
+    let dw = so3::log(&an) - so3::log(&a0);
+    for k in 0..=p.n() {
+        let s = track.push(i.pose(p.fraction(k)));
+        let expect = dw * (p.step_mm(k) / (p.length_mm * p.period_s));
+        // ω_k differences of O(1) vectors divided by T = 1e-3: round-off ~1e-16/1e-3 = 1e-13
+        assert!(
+            (s.paper_rate - expect).norm() < 2e-12,
+            "k = {k}: {} vs {}",
+            s.paper_rate,
+            expect
+        );
+    }
+    // in the cruise the rate is flat at (ω_N − ω_0)·v'/L (eq. 29, middle case)
+    let flat = dw * (p.velocity_mm_s / p.length_mm);
+    let mut t2 = Track::new(Method::LieAlgebra, p.period_s, &a0, &an);
+    let mut mid = None;
+    for k in 0..=5000 {
+        mid = Some(t2.push(i.pose(p.fraction(k))));
+    }
+    assert!((mid.unwrap().paper_rate - flat).norm() < 2e-12);
+}
+
+/// The geodesic turns about one fixed axis at a rate ∝ the path speed: the physical angular
+/// velocity is (A_0·ω_rel)·d·s_k/(L·T) with d = |ω_rel|, in the platform frame.
+#[test]
+fn the_geodesic_angular_velocity_has_a_fixed_axis_and_follows_the_speed() {
+    let (a0, an) = paper_poses();
+    let p = demo_profile();
+    let i = Method::Geodesic.interpolator(&a0, &an);
+    let w_rel = so3::log(&(a0.inverse() * an));
+    let spatial = a0 * w_rel; // the axis in the platform frame
+    let mut track = Track::new(Method::Geodesic, p.period_s, &a0, &an);
+    for k in 0..=p.n() {
+        let s = track.push(i.pose(p.fraction(k)));
+        let expect = spatial * (p.step_mm(k) / (p.length_mm * p.period_s));
+        // the per-tick rotation is ~3e-5 rad, resolved by log to ~1e-16 absolute: / T = 1e-13
+        assert!((s.angular_velocity - expect).norm() < 1e-11, "k = {k}");
+    }
+    let summary = track.finish(so3::distance(&a0, &an));
+    assert!((summary.travel_ratio.unwrap() - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn algorithm_1_axes_are_coplanar_and_euler_axes_are_not() {
+    let (a0, an) = paper_poses();
+    let p = demo_profile();
+    let n = plane_normal(&so3::log(&a0), &so3::log(&an)).unwrap();
+    assert!((n.norm() - 1.0).abs() < 1e-15);
+    let mut lie = Track::new(Method::LieAlgebra, p.period_s, &a0, &an);
+    let mut eul = Track::new(Method::EulerXyz, p.period_s, &a0, &an);
+    let (il, ie) = (
+        Method::LieAlgebra.interpolator(&a0, &an),
+        Method::EulerXyz.interpolator(&a0, &an),
+    );
+    let mut cmp = Comparison::new();
+    for k in 0..=p.n() {
+        let (rl, re) = (il.pose(p.fraction(k)), ie.pose(p.fraction(k)));
+        lie.push(rl);
+        eul.push(re);
+        cmp.push(k, &rl, &re);
+    }
+    let d = so3::distance(&a0, &an);
+    let (sl, se) = (lie.finish(d), eul.finish(d));
+    assert!(
+        sl.coplanarity_residual.unwrap() < 1e-15,
+        "{:?}",
+        sl.coplanarity_residual
+    );
+    assert!(se.coplanarity_residual.unwrap() > 1e-3);
+    // ERRATA.md: about 0.008 rad near point 5,500
+    assert!((cmp.max_distance_rad - 0.008).abs() < 5e-4 && (cmp.at as i64 - 5500).abs() < 100);
+}
+
+#[test]
+fn parallel_end_logs_span_no_plane() {
+    let a = so3::exp(&nalgebra::Vector3::new(0.1, 0.2, 0.3));
+    let b = so3::exp(&nalgebra::Vector3::new(0.2, 0.4, 0.6));
+    assert!(plane_normal(&so3::log(&a), &so3::log(&b)).is_none());
+    let mut t = Track::new(Method::LieAlgebra, 1e-3, &a, &b);
+    t.push(a);
+    t.push(b);
+    assert_eq!(t.finish(so3::distance(&a, &b)).coplanarity_residual, None);
+}
