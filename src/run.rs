@@ -11,8 +11,12 @@ use std::collections::BTreeMap;
 use nalgebra::{Rotation3, Vector3};
 
 use crate::analysis::{self, Comparison, Track};
-use crate::io::csv::{RowWriter, TrajectoryRow, JOINTS_HEADER, TRAJECTORY_HEADER};
-use crate::io::output::{OutputDir, PendingFile};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+
+use crate::io::csv::{
+    JointsRecord, Record, RowWriter, TrajectoryRecord, JOINTS_HEADER, TRAJECTORY_HEADER,
+};
+use crate::io::output::{OutputDir, OutputError, PendingFile};
 use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
 use crate::path::Section;
 use crate::plan::{Interpolator, Method};
@@ -31,6 +35,9 @@ pub enum PlanError {
         violation: Violation,
         advice: String,
     },
+    /// A writer thread stopped early (its own I/O error is reported instead).
+    #[error("an output writer stopped before the plan was complete")]
+    WriterStopped,
     /// auto_slow found no speed that keeps every limit.
     #[error("auto_slow found no speed within 32 rounds that keeps every joint limit (last scale {scale:.3e})")]
     AutoSlowFailed { scale: f64 },
@@ -107,10 +114,53 @@ pub struct Outcome {
     pub profile: Profile,
 }
 
-struct Writers {
-    trajectories: Vec<PendingFile>,
-    joints: Option<PendingFile>,
-    row: RowWriter,
+/// Rows per batch handed to a writer thread: large enough that the channel costs nothing
+/// per row, small enough that the batches in flight stay around a megabyte.
+const BATCH: usize = 1024;
+
+/// One output file's side of the planning loop: rows are batched and sent to the thread
+/// that formats and writes that file, so float formatting (most of a plan's time) runs on
+/// the other cores while the loop plans the next ticks.
+struct Lane {
+    tx: SyncSender<Vec<Record>>,
+    batch: Vec<Record>,
+}
+
+impl Lane {
+    /// Queues a row; false when the writer thread has stopped (its error comes from join).
+    #[inline]
+    fn push(&mut self, record: Record) -> bool {
+        self.batch.push(record);
+        if self.batch.len() == BATCH {
+            let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+            return self.tx.send(full).is_ok();
+        }
+        true
+    }
+
+    fn finish(self) {
+        if !self.batch.is_empty() {
+            let _ = self.tx.send(self.batch);
+        }
+    }
+}
+
+/// The writer thread of one file: formats every batch into one buffer and writes it.
+fn drain(rx: Receiver<Vec<Record>>, file: &mut PendingFile) -> Result<(), OutputError> {
+    let mut row = RowWriter::new();
+    for batch in rx {
+        row.clear();
+        for r in &batch {
+            row.record(r);
+        }
+        file.write_all(row.as_bytes())?;
+    }
+    Ok(())
+}
+
+struct Lanes {
+    trajectories: Vec<Lane>,
+    joints: Option<Lane>,
 }
 
 struct Pass {
@@ -128,7 +178,7 @@ fn pass(
     request: &Request<'_>,
     profile: &Profile,
     interpolators: &[Interpolator],
-    mut writers: Option<&mut Writers>,
+    mut lanes: Option<&mut Lanes>,
 ) -> Result<Pass, Error> {
     let period = profile.period_s;
     let mut tracks: Vec<Track> = interpolators
@@ -155,22 +205,21 @@ fn pass(
             } else {
                 comparisons[i].push(k, &primary, &rotation);
             }
-            if let Some(w) = writers.as_deref_mut() {
-                let quaternion = so3::to_quaternion(&rotation);
-                w.row.clear();
-                w.row.trajectory(&TrajectoryRow {
+            if let Some(lanes) = lanes.as_deref_mut() {
+                let sent = lanes.trajectories[i].push(Record::Trajectory(TrajectoryRecord {
                     k,
                     t_s,
                     s_mm,
                     v_mm_s,
                     l,
-                    position_mm: &placed.position,
-                    rotation: &rotation,
-                    quaternion: &quaternion,
-                    rotation_vector: &sample.rotation_vector,
-                    angular_velocity: &sample.angular_velocity,
-                });
-                w.trajectories[i].write_all(w.row.as_bytes())?;
+                    position_mm: placed.position,
+                    rotation,
+                    rotation_vector: sample.rotation_vector,
+                    angular_velocity: sample.angular_velocity,
+                }));
+                if !sent {
+                    return Err(PlanError::WriterStopped.into());
+                }
             }
         }
         if let Some(f) = follower.as_mut() {
@@ -184,11 +233,16 @@ fn pass(
                     fk_coplanarity = Some(fk_coplanarity.map_or(r, |m: f64| m.max(r)));
                 }
             }
-            if let Some(w) = writers.as_deref_mut() {
-                if let Some(file) = w.joints.as_mut() {
-                    w.row.clear();
-                    w.row.joints(k, t_s, &joints.q, &joints.qd, &joints.qdd);
-                    file.write_all(w.row.as_bytes())?;
+            if let Some(lane) = lanes.as_deref_mut().and_then(|l| l.joints.as_mut()) {
+                let record = Record::Joints(JointsRecord {
+                    k,
+                    t_s,
+                    q: joints.q,
+                    qd: joints.qd,
+                    qdd: joints.qdd,
+                });
+                if !lane.push(record) {
+                    return Err(PlanError::WriterStopped.into());
                 }
             }
         }
@@ -268,26 +322,52 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
     let limits = scaled(&request.limits, speed_scale);
     let profile = Profile::new(request.section.length_mm, &limits)?;
 
-    let mut writers = Writers {
-        trajectories: Vec::with_capacity(methods.len()),
-        joints: None,
-        row: RowWriter::new(),
-    };
+    let mut files = Vec::with_capacity(methods.len() + 1);
     for (i, m) in methods.iter().enumerate() {
         let mut f = out.create(&naming.file(*m, i == 0))?;
         f.write_all(TRAJECTORY_HEADER.as_bytes())?;
-        writers.trajectories.push(f);
+        files.push(f);
     }
     if request.robot.is_some() {
         let mut f = out.create("joints.csv")?;
         f.write_all(JOINTS_HEADER.as_bytes())?;
-        writers.joints = Some(f);
+        files.push(f);
     }
-    let result = pass(request, &profile, &interpolators, Some(&mut writers))?;
-    for f in writers.trajectories {
-        out.close(f)?;
-    }
-    if let Some(f) = writers.joints {
+    let n_trajectories = methods.len();
+    let result = std::thread::scope(|scope| -> Result<Pass, Error> {
+        let mut senders = Vec::with_capacity(files.len());
+        let mut handles = Vec::with_capacity(files.len());
+        for file in files.iter_mut() {
+            let (tx, rx) = sync_channel::<Vec<Record>>(4);
+            senders.push(tx);
+            handles.push(scope.spawn(move || drain(rx, file)));
+        }
+        let mut lanes_iter = senders.into_iter().map(|tx| Lane {
+            tx,
+            batch: Vec::with_capacity(BATCH),
+        });
+        let mut lanes = Lanes {
+            trajectories: lanes_iter.by_ref().take(n_trajectories).collect(),
+            joints: lanes_iter.next(),
+        };
+        let planned = pass(request, &profile, &interpolators, Some(&mut lanes));
+        // close every lane (flushing its last batch), then collect the writers' results: a
+        // writer's I/O error explains a planning loop stopped by WriterStopped
+        for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+            lane.finish();
+        }
+        let mut written: Result<(), Error> = Ok(());
+        for h in handles {
+            match h.join() {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => written = written.and(Err(e.into())),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        written?;
+        planned
+    })?;
+    for f in files {
         out.close(f)?;
     }
 

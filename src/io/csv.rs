@@ -110,6 +110,62 @@ impl RowWriter {
     }
 }
 
+/// A trajectory row before formatting: what the planning loop hands to a writer thread.
+#[derive(Debug, Clone, Copy)]
+pub struct TrajectoryRecord {
+    pub k: u64,
+    pub t_s: f64,
+    pub s_mm: f64,
+    pub v_mm_s: f64,
+    pub l: f64,
+    pub position_mm: Vector3<f64>,
+    pub rotation: Rotation3<f64>,
+    pub rotation_vector: Vector3<f64>,
+    pub angular_velocity: Vector3<f64>,
+}
+
+/// A joints row before formatting.
+#[derive(Debug, Clone, Copy)]
+pub struct JointsRecord {
+    pub k: u64,
+    pub t_s: f64,
+    pub q: [f64; 6],
+    pub qd: [f64; 6],
+    pub qdd: [f64; 6],
+}
+
+/// Either kind of row.
+#[derive(Debug, Clone, Copy)]
+pub enum Record {
+    Trajectory(TrajectoryRecord),
+    Joints(JointsRecord),
+}
+
+impl RowWriter {
+    /// Appends the row of a record (the quaternion, with qw ≥ 0, is computed here, off the
+    /// planning loop).
+    pub fn record(&mut self, record: &Record) {
+        match record {
+            Record::Trajectory(r) => {
+                let quaternion = crate::so3::to_quaternion(&r.rotation);
+                self.trajectory(&TrajectoryRow {
+                    k: r.k,
+                    t_s: r.t_s,
+                    s_mm: r.s_mm,
+                    v_mm_s: r.v_mm_s,
+                    l: r.l,
+                    position_mm: &r.position_mm,
+                    rotation: &r.rotation,
+                    quaternion: &quaternion,
+                    rotation_vector: &r.rotation_vector,
+                    angular_velocity: &r.angular_velocity,
+                })
+            }
+            Record::Joints(j) => self.joints(j.k, j.t_s, &j.q, &j.qd, &j.qdd),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
