@@ -30,6 +30,9 @@ pub enum Command {
         /// Write the demo's config and point file into this folder instead of planning.
         #[arg(long, value_name = "DIR")]
         write_config: Option<PathBuf>,
+        /// Skip the figures and report.html.
+        #[arg(long)]
+        no_report: bool,
     },
     /// Time each stage of a plan in-process, in nanoseconds per tick.
     Bench {
@@ -50,6 +53,9 @@ pub enum Command {
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
+        /// Skip the figures and report.html.
+        #[arg(long)]
+        no_report: bool,
     },
 }
 
@@ -74,17 +80,19 @@ pub fn main() -> i32 {
 fn execute(command: Command) -> Result<(), Error> {
     match command {
         Command::Demo {
-            out,
             write_config: Some(dir),
-        } => {
-            let _ = out;
-            write_demo_config(&dir)
-        }
+            ..
+        } => write_demo_config(&dir),
         Command::Demo {
             out,
             write_config: None,
-        } => run_demo(&out),
-        Command::Plan { config, out } => run_plan(&config, &out),
+            no_report,
+        } => run_demo(&out, !no_report),
+        Command::Plan {
+            config,
+            out,
+            no_report,
+        } => run_plan(&config, &out, !no_report),
         Command::Bench {
             ticks,
             repetitions,
@@ -172,18 +180,25 @@ fn robot_line(r: &serde_json::Value) -> String {
     )
 }
 
-fn run_plan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
+fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Error> {
     let mut out = OutputDir::new(out_dir)?;
     let config = Config::read(config_path)?;
     let prepared = Prepared::new(&config, config_path, None)?;
-    let outcome = run::run(&prepared.request(), &mut out, Naming::Plan)?;
+    let mut request = prepared.request();
+    request.report = report;
+    let outcome = run::run(&request, &mut out, Naming::Plan)?;
+    let title = format!("lieplan plan {}", config_path.display());
+    let pages = run::write_report(&mut out, &prepared, &outcome, None, &title)?;
     out.commit()?;
     print_outcome(&outcome);
     println!("wrote {}", out_dir.display());
+    if !pages.is_empty() {
+        println!("report: {}", out_dir.join("report.html").display());
+    }
     Ok(())
 }
 
-fn run_demo(out_dir: &Path) -> Result<(), Error> {
+fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
     let started = Instant::now();
     let mut out = OutputDir::new(out_dir)?;
     let config = demo::config();
@@ -200,19 +215,31 @@ fn run_demo(out_dir: &Path) -> Result<(), Error> {
         Path::new("<built-in demo>"),
         Some(demo::laser_points()),
     )?;
-    let outcome = run::run(&prepared.request(), &mut out, Naming::EveryMethod)?;
+    let mut request = prepared.request();
+    request.report = report;
+    let outcome = run::run(&request, &mut out, Naming::EveryMethod)?;
+    let planned = started.elapsed();
+    let table = demo::paper_table(&outcome.summary);
+    let pages = run::write_report(
+        &mut out,
+        &prepared,
+        &outcome,
+        Some(&table),
+        "lieplan demo: the paper's Section 4",
+    )?;
     out.commit()?;
     print_outcome(&outcome);
     println!();
-    print!(
-        "{}",
-        demo::format_table(&demo::paper_table(&outcome.summary))
-    );
+    print!("{}", demo::format_table(&table));
     println!(
-        "\nwrote {} in {:.1} ms",
+        "\nwrote {} in {:.1} ms ({:.1} ms planning and CSVs)",
         out_dir.display(),
-        started.elapsed().as_secs_f64() * 1e3
+        started.elapsed().as_secs_f64() * 1e3,
+        planned.as_secs_f64() * 1e3
     );
+    if !pages.is_empty() {
+        println!("report: {}", out_dir.join("report.html").display());
+    }
     Ok(())
 }
 

@@ -26,6 +26,9 @@ pub enum Error {
     /// The plan exceeds a limit of the machine.
     #[error(transparent)]
     Plan(#[from] crate::run::PlanError),
+    /// The report cannot be drawn.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// An output file cannot be written.
     #[error(transparent)]
     Output(#[from] crate::io::output::OutputError),

@@ -19,6 +19,7 @@ pub mod io;
 pub mod path;
 pub mod plan;
 pub mod profile;
+pub mod report;
 pub mod robot;
 pub mod run;
 pub mod so3;

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::analysis::{self, Comparison, Track};
+use crate::analysis::{self, Comparison, Sample, Track};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
 use crate::io::csv::{
@@ -21,6 +21,7 @@ use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
 use crate::path::Section;
 use crate::plan::{Interpolator, Method};
 use crate::profile::{Limits, Profile};
+use crate::report::{self, JointLimitsForPlot, Recorder, ReportInput};
 use crate::robot::{LimitKind, Robot, RobotChecks, Violation};
 use crate::{so3, Error};
 
@@ -104,6 +105,8 @@ pub struct Request<'a> {
     pub robot: Option<&'a Robot>,
     /// Replan slower when a joint limit would be exceeded.
     pub auto_slow: bool,
+    /// Record every tick for the report (figures and `report.html`).
+    pub report: bool,
 }
 
 /// What a run produced.
@@ -112,6 +115,10 @@ pub struct Outcome {
     pub summary: Summary,
     /// The profile actually planned.
     pub profile: Profile,
+    /// Every tick, binned for the report (when the request asked for it).
+    pub recorder: Option<Recorder>,
+    /// The files written, relative to the output folder.
+    pub files: Vec<String>,
 }
 
 /// Rows per batch handed to a writer thread: large enough that the channel costs nothing
@@ -179,6 +186,7 @@ fn pass(
     profile: &Profile,
     interpolators: &[Interpolator],
     mut lanes: Option<&mut Lanes>,
+    mut recorder: Option<&mut Recorder>,
 ) -> Result<Pass, Error> {
     let period = profile.period_s;
     let mut tracks: Vec<Track> = interpolators
@@ -190,6 +198,8 @@ fn pass(
     let mut cursor = request.section.cursor();
     let normal = analysis::plane_normal(&so3::log(&request.start), &so3::log(&request.end));
     let mut fk_coplanarity: Option<f64> = None;
+    let mut samples: Vec<Sample> = Vec::with_capacity(interpolators.len());
+    let mut distances = vec![0.0; interpolators.len()];
     for k in 0..=profile.n() {
         let t_s = k as f64 * period;
         let s_mm = profile.distance_mm(k);
@@ -197,13 +207,15 @@ fn pass(
         let l = profile.fraction(k);
         let v_mm_s = profile.speed_mm_s(k);
         let mut primary = Rotation3::identity();
+        samples.clear();
         for (i, interp) in interpolators.iter().enumerate() {
             let rotation = interp.pose(l);
             let sample = tracks[i].push(rotation);
+            samples.push(sample);
             if i == 0 {
                 primary = rotation;
             } else {
-                comparisons[i].push(k, &primary, &rotation);
+                distances[i] = comparisons[i].push(k, &primary, &rotation);
             }
             if let Some(lanes) = lanes.as_deref_mut() {
                 let sent = lanes.trajectories[i].push(Record::Trajectory(TrajectoryRecord {
@@ -222,8 +234,10 @@ fn pass(
                 }
             }
         }
+        let mut joint_sample = None;
         if let Some(f) = follower.as_mut() {
             let joints = f.step(k, t_s, &placed.position, &primary)?;
+            joint_sample = Some(joints);
             if let (Some(n), Some(robot)) = (normal, request.robot) {
                 let (_, fk_rotation) = robot.forward_tool(&joints.q)?;
                 let w = so3::log(&fk_rotation);
@@ -245,6 +259,16 @@ fn pass(
                     return Err(PlanError::WriterStopped.into());
                 }
             }
+        }
+        if let Some(r) = recorder.as_deref_mut() {
+            r.push_tick(
+                k,
+                v_mm_s,
+                &placed.position,
+                &samples,
+                &distances,
+                joint_sample.as_ref().map(|j| (&j.q, &j.qd)),
+            );
         }
     }
     Ok(Pass {
@@ -271,7 +295,7 @@ fn find_speed_scale(request: &Request<'_>, interpolators: &[Interpolator]) -> Re
     let mut scale = 1.0;
     for _round in 0..32 {
         let profile = Profile::new(request.section.length_mm, &scaled(&request.limits, scale))?;
-        let Some(checks) = pass(request, &profile, &interpolators[..1], None)?.robot else {
+        let Some(checks) = pass(request, &profile, &interpolators[..1], None, None)?.robot else {
             return Ok(1.0); // no robot: nothing to slow for
         };
         match &checks.first_violation {
@@ -334,6 +358,19 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
         files.push(f);
     }
     let n_trajectories = methods.len();
+    let mut recorder = request.report.then(|| {
+        Recorder::new(
+            profile.n(),
+            profile.period_s,
+            &methods,
+            &request.start,
+            &request.end,
+            request.robot.map(|r| JointLimitsForPlot {
+                position_rad: *r.joint_limits_rad(),
+                velocity_rad_s: *r.max_joint_velocity_rad_s(),
+            }),
+        )
+    });
     let result = std::thread::scope(|scope| -> Result<Pass, Error> {
         let mut senders = Vec::with_capacity(files.len());
         let mut handles = Vec::with_capacity(files.len());
@@ -350,7 +387,13 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
             trajectories: lanes_iter.by_ref().take(n_trajectories).collect(),
             joints: lanes_iter.next(),
         };
-        let planned = pass(request, &profile, &interpolators, Some(&mut lanes));
+        let planned = pass(
+            request,
+            &profile,
+            &interpolators,
+            Some(&mut lanes),
+            recorder.as_mut(),
+        );
         // close every lane (flushing its last batch), then collect the writers' results: a
         // writer's I/O error explains a planning loop stopped by WriterStopped
         for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
@@ -453,7 +496,21 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
             source: e.into(),
         })?;
     out.write("summary.json", &json)?;
-    Ok(Outcome { summary, profile })
+    let mut files: Vec<String> = methods
+        .iter()
+        .enumerate()
+        .map(|(i, m)| naming.file(*m, i == 0))
+        .collect();
+    if request.robot.is_some() {
+        files.push("joints.csv".to_string());
+    }
+    files.push("summary.json".to_string());
+    Ok(Outcome {
+        summary,
+        profile,
+        recorder,
+        files,
+    })
 }
 
 /// X_0 and X_N of a section, mm.
@@ -687,6 +744,43 @@ impl Prepared {
             rivals: self.rivals.clone(),
             robot: self.robot.as_ref(),
             auto_slow: self.auto_slow,
+            report: true,
         }
     }
+}
+
+/// Samples of the fitted curve over its whole domain, mm, for the report's path figure.
+pub fn curve_samples(section: &Section, count: usize) -> Vec<Vector3<f64>> {
+    let (u0, u1) = section.curve.domain();
+    let count = count.max(2);
+    (0..count)
+        .map(|i| {
+            section
+                .curve
+                .point(u0 + (u1 - u0) * i as f64 / (count - 1) as f64)
+        })
+        .collect()
+}
+
+/// Draws the report of an outcome into `out` (not committed) and returns the files written.
+pub fn write_report(
+    out: &mut OutputDir,
+    prepared: &Prepared,
+    outcome: &Outcome,
+    paper_table: Option<&[crate::demo::PaperRow]>,
+    title: &str,
+) -> Result<Vec<String>, Error> {
+    let Some(recorder) = outcome.recorder.as_ref() else {
+        return Ok(Vec::new());
+    };
+    let input = ReportInput {
+        summary: &outcome.summary,
+        recorder,
+        points: &prepared.points,
+        curve_samples: curve_samples(&prepared.section, 2000),
+        paper_table,
+        files: outcome.files.clone(),
+        title: title.to_string(),
+    };
+    Ok(report::write_report(out, &input)?)
 }

@@ -1,0 +1,337 @@
+//! A synthetic plan for tests, benches and examples of the report: the paper's poses
+//! (eqs. 31-32, the latter corrected), the demo's parabola z = κx² as the section, the three
+//! methods planned on the quantised trapezoid, and — when asked — a made-up six-joint arm
+//! whose joints follow the path fraction smoothly. Everything goes through the same
+//! [`Recorder`] and [`Summary`] a real run fills, so the report drawn from it is a real one.
+//!
+//! ```
+//! use lieplan::report::{fixture, render_report};
+//! let plan = fixture::SyntheticPlan { length_mm: 5.0, robot: true, ..fixture::SyntheticPlan::demo() };
+//! let f = fixture::synthetic(&plan).unwrap();
+//! let files = render_report(&f.input()).unwrap();
+//! assert_eq!(files.last().unwrap().name, "report.html");
+//! ```
+
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
+
+use super::recorder::{JointLimitsForPlot, Recorder, DEFAULT_COLUMNS};
+use super::{ReportError, ReportInput};
+use crate::analysis::{self, Comparison, Track};
+use crate::demo::{self, PaperRow};
+use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
+use crate::plan::Method;
+use crate::profile::{Limits, Profile};
+use crate::{so3, tol};
+
+/// What to plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticPlan {
+    /// Arc length of the section, mm (centred on the parabola's vertex).
+    pub length_mm: f64,
+    /// Speed limit, mm/s.
+    pub max_velocity_mm_s: f64,
+    /// Acceleration limit, mm/s².
+    pub max_acceleration_mm_s2: f64,
+    /// Controller period, s.
+    pub period_s: f64,
+    /// Whether a (synthetic) robot follows the plan.
+    pub robot: bool,
+    /// Recorder bins.
+    pub columns: usize,
+}
+
+impl SyntheticPlan {
+    /// The paper's section 4: 1004.9 mm at 100 mm/s and 100 mm/s², T = 1 ms, so N = 11049
+    /// (11,050 ticks), three methods, with the robot.
+    pub fn demo() -> SyntheticPlan {
+        SyntheticPlan {
+            length_mm: demo::LENGTH_MM,
+            max_velocity_mm_s: 100.0,
+            max_acceleration_mm_s2: 100.0,
+            period_s: 1e-3,
+            robot: true,
+            columns: DEFAULT_COLUMNS,
+        }
+    }
+}
+
+/// A planned, recorded synthetic run: everything a [`ReportInput`] borrows.
+pub struct Fixture {
+    pub summary: Summary,
+    pub recorder: Recorder,
+    /// "Measured" points on the parabola every 0.5 mm of arc (or 200 over a shorter section).
+    pub points: Vec<Vector3<f64>>,
+    /// The parabola sampled at 2001 points over the points' range.
+    pub curve_samples: Vec<Vector3<f64>>,
+    /// The demo's comparison with the paper, from this summary.
+    pub paper_table: Vec<PaperRow>,
+    /// File names a run would write beside the report.
+    pub files: Vec<String>,
+}
+
+impl Fixture {
+    /// The report input of this run.
+    pub fn input(&self) -> ReportInput<'_> {
+        ReportInput {
+            summary: &self.summary,
+            recorder: &self.recorder,
+            points: &self.points,
+            curve_samples: self.curve_samples.clone(),
+            paper_table: Some(&self.paper_table),
+            files: self.files.clone(),
+            title: "lieplan report: synthetic plan on the paper's poses".to_string(),
+        }
+    }
+}
+
+/// Position limits of the synthetic arm, deg.
+const LIMITS_DEG: [[f64; 2]; 6] = [
+    [-170.0, 170.0],
+    [-120.0, 120.0],
+    [-150.0, 150.0],
+    [-185.0, 185.0],
+    [-125.0, 125.0],
+    [-350.0, 350.0],
+];
+/// Speed limits, deg/s.
+const SPEED_DEG_S: [f64; 6] = [156.0, 156.0, 176.0, 343.0, 362.0, 512.0];
+/// Joints at l = 0 and their travel to l = 1, deg.
+const Q0_DEG: [f64; 6] = [12.0, -24.0, 38.0, -6.0, 52.0, 4.0];
+const TRAVEL_DEG: [f64; 6] = [26.0, 11.0, -17.0, 9.0, -14.0, 41.0];
+
+fn parabola(s_from_vertex_mm: f64) -> Vector3<f64> {
+    let x = demo::parabola_x_at_arc(s_from_vertex_mm);
+    Vector3::new(x, 0.0, demo::KAPPA_PER_MM * x * x)
+}
+
+/// Plans and records `plan`. Fails only for limits the profile refuses.
+pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
+    let limits = Limits {
+        period_s: plan.period_s,
+        max_velocity_mm_s: plan.max_velocity_mm_s,
+        max_acceleration_mm_s2: plan.max_acceleration_mm_s2,
+    };
+    let profile =
+        Profile::new(plan.length_mm, &limits).map_err(|e| ReportError::Fixture(e.to_string()))?;
+    let pose = |m: &[[f64; 3]; 3]| {
+        so3::try_from_matrix(&demo::matrix(m), tol::USER_MATRIX_ORTHOGONALITY)
+            .map_err(|e| ReportError::Fixture(e.to_string()))
+    };
+    let start = pose(&demo::A0)?;
+    let end = pose(&demo::AN)?;
+    let methods = Method::ALL;
+    let interpolators: Vec<_> = methods
+        .iter()
+        .map(|m| m.interpolator(&start, &end))
+        .collect();
+    let n = profile.n();
+    let period = profile.period_s;
+    let joint_limits = JointLimitsForPlot {
+        position_rad: LIMITS_DEG.map(|[a, b]| [a.to_radians(), b.to_radians()]),
+        velocity_rad_s: SPEED_DEG_S.map(f64::to_radians),
+    };
+    let mut recorder = Recorder::new(
+        n,
+        period,
+        &methods,
+        &start,
+        &end,
+        plan.robot.then_some(joint_limits),
+    )
+    .with_columns(plan.columns);
+    let mut tracks: Vec<Track> = methods
+        .iter()
+        .map(|m| Track::new(*m, period, &start, &end))
+        .collect();
+    let mut comparisons = vec![Comparison::new(); methods.len()];
+    let half = 0.5 * plan.length_mm;
+    let mut samples = Vec::with_capacity(methods.len());
+    let mut distances = vec![0.0; methods.len()];
+    let mut q_prev: Option<[f64; 6]> = None;
+    let (mut speed_ratio, mut speed_joint, mut speed_tick) = (0.0f64, None, None);
+    let (mut min_q5, mut min_q5_tick) = (f64::INFINITY, None);
+    for k in 0..=n {
+        let s_mm = profile.distance_mm(k);
+        let l = profile.fraction(k);
+        let v = profile.speed_mm_s(k);
+        let position = parabola(s_mm - half);
+        samples.clear();
+        for (i, interp) in interpolators.iter().enumerate() {
+            let r = interp.pose(l);
+            samples.push(tracks[i].push(r));
+            if i > 0 {
+                distances[i] = comparisons[i].push(k, &samples[0].rotation, &r);
+            }
+        }
+        let joints = plan.robot.then(|| {
+            let wobble = (std::f64::consts::TAU * 2.0 * l).sin();
+            let q: [f64; 6] = std::array::from_fn(|j| {
+                (Q0_DEG[j] + TRAVEL_DEG[j] * l + 0.8 * (j as f64 + 1.0) * wobble * l * (1.0 - l))
+                    .to_radians()
+            });
+            let qd: [f64; 6] = match q_prev {
+                Some(p) => std::array::from_fn(|j| (q[j] - p[j]) / period),
+                None => [0.0; 6],
+            };
+            (q, qd)
+        });
+        if let Some((q, qd)) = &joints {
+            for (j, (qd, limit)) in qd.iter().zip(&joint_limits.velocity_rad_s).enumerate() {
+                let r = qd.abs() / limit;
+                if r > speed_ratio {
+                    speed_ratio = r;
+                    speed_joint = Some(j + 1);
+                    speed_tick = Some(k);
+                }
+            }
+            let q5 = q[4].to_degrees().abs();
+            let bend = q5.min(180.0 - q5);
+            if bend < min_q5 {
+                min_q5 = bend;
+                min_q5_tick = Some(k);
+            }
+            q_prev = Some(*q);
+        }
+        recorder.push_tick(
+            k,
+            v,
+            &position,
+            &samples,
+            &distances,
+            joints.as_ref().map(|(q, qd)| (q, qd)),
+        );
+    }
+
+    let geodesic = so3::distance(&start, &end);
+    let analysis: Vec<_> = tracks.iter().map(|t| t.finish(geodesic)).collect();
+    let mut warnings = analysis::warnings(&start, &end, &analysis);
+    let step = if plan.length_mm >= 100.0 {
+        demo::LASER_STEP_MM
+    } else {
+        plan.length_mm / 200.0
+    };
+    let count = (plan.length_mm / step).floor() as usize;
+    let mut points: Vec<Vector3<f64>> = (0..=count)
+        .map(|i| {
+            // a laser's noise, deterministic: ±2 µm
+            let noise = 0.002 * (i as f64 * 12.9898).sin();
+            parabola(-half + i as f64 * step) + Vector3::new(0.0, 0.0, noise)
+        })
+        .collect();
+    if half - (-half + count as f64 * step) > 1e-9 {
+        points.push(parabola(half));
+    }
+    let (x0, x1) = (
+        demo::parabola_x_at_arc(-half),
+        demo::parabola_x_at_arc(half),
+    );
+    let curve_samples: Vec<Vector3<f64>> = (0..=2000)
+        .map(|i| {
+            let x = x0 + (x1 - x0) * i as f64 / 2000.0;
+            Vector3::new(x, 0.0, demo::KAPPA_PER_MM * x * x)
+        })
+        .collect();
+    let residuals: Vec<f64> = points
+        .iter()
+        .map(|p| (p.z - demo::KAPPA_PER_MM * p.x * p.x).abs())
+        .collect();
+    let rms = (residuals.iter().map(|r| r * r).sum::<f64>() / residuals.len().max(1) as f64).sqrt();
+    let max_residual = residuals.iter().copied().fold(0.0, f64::max);
+    let (p0, pn) = (parabola(-half), parabola(half));
+    let robot = plan.robot.then(|| {
+        warnings.push("synthetic robot: the joints are made up, not solved by IK".to_string());
+        serde_json::json!({
+            "model": "synthetic six-axis arm (report fixture)",
+            "limits_source": "config",
+            "joint_limits_deg": LIMITS_DEG,
+            "max_joint_velocity_deg_s": SPEED_DEG_S,
+            "ticks": n + 1,
+            "reachable": true,
+            "unreachable_tick": null,
+            "max_joint_speed_ratio": speed_ratio,
+            "max_joint_speed_joint": speed_joint,
+            "max_joint_speed_tick": speed_tick,
+            "max_joint_acceleration_ratio": null,
+            "speed_scale": if speed_ratio > 1.0 { 1.0 / speed_ratio } else { 1.0 },
+            "first_violation": null,
+            "violation_ticks": 0,
+            "branch_changes": 0,
+            "first_branch_change_tick": null,
+            "min_abs_q5_deg": min_q5,
+            "min_abs_q5_tick": min_q5_tick,
+            "singularity_threshold_deg": 5.0,
+            "singular_ticks": 0,
+            "singular_ranges": [],
+            "singular_ranges_truncated": false,
+            "fk_max_position_error_mm": 0.0,
+            "fk_max_rotation_error_rad": 0.0,
+            "fk_within_tolerance": true,
+            "ik_fallback_ticks": 0,
+        })
+    });
+    let summary = Summary {
+        n,
+        n_accel: profile.n_accel,
+        n_cruise: profile.n_cruise,
+        period_s: period,
+        length_mm: profile.length_mm,
+        duration_s: profile.duration_s(),
+        velocity_mm_s: profile.velocity_mm_s,
+        acceleration_mm_s2: profile.acceleration_mm_s2,
+        requested: RequestedLimits {
+            period_s: plan.period_s,
+            max_velocity_mm_s: plan.max_velocity_mm_s,
+            max_acceleration_mm_s2: plan.max_acceleration_mm_s2,
+            speed_scale: 1.0,
+        },
+        method: methods[0].name().to_string(),
+        methods_planned: methods.iter().map(|m| m.name().to_string()).collect(),
+        start: PoseSummary::of(&start),
+        end: PoseSummary::of(&end),
+        geodesic_distance_rad: geodesic,
+        coplanarity_residual: analysis[0].coplanarity_residual,
+        rotation_travelled_rad: analysis
+            .iter()
+            .map(|a| (a.method.to_string(), a.rotation_travelled_rad))
+            .collect::<BTreeMap<_, _>>(),
+        comparison: methods
+            .iter()
+            .zip(&comparisons)
+            .skip(1)
+            .map(|(m, c)| (m.name().to_string(), *c))
+            .collect(),
+        analysis,
+        fit: Some(FitSummary {
+            kind: "polynomial".into(),
+            degree: Some(2),
+            rms_mm: rms,
+            max_mm: max_residual,
+            points: points.len(),
+            curve_length_mm: plan.length_mm,
+            length_mm: plan.length_mm,
+            start_mm: [p0.x, p0.y, p0.z],
+            end_mm: [pn.x, pn.y, pn.z],
+        }),
+        robot,
+        warnings,
+    };
+    let paper_table = demo::paper_table(&summary);
+    let mut files: Vec<String> = methods
+        .iter()
+        .map(|m| format!("trajectory-{}.csv", m.name()))
+        .collect();
+    if plan.robot {
+        files.push("joints.csv".into());
+    }
+    files.push("summary.json".into());
+    Ok(Fixture {
+        summary,
+        recorder,
+        points,
+        curve_samples,
+        paper_table,
+        files,
+    })
+}

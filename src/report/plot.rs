@@ -1,0 +1,591 @@
+//! One drawing routine for every panel of the report: curves, scatter points, segments,
+//! dashed reference lines, marked points and text, on a labelled Cartesian chart drawn by
+//! plotters into an SVG string.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::ReportError;
+
+/// A drawing area of an SVG figure.
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// Width of every figure, px.
+pub(crate) const WIDTH: u32 = 1000;
+
+/// Font family of all text (the SVG names it; the browser picks the face).
+pub(crate) const FONT: &str = "sans-serif";
+
+/// Outer margin of a chart, px.
+const MARGIN: u32 = 8;
+/// Height of the x label area, px.
+const X_LABEL_AREA: u32 = 42;
+/// Width of the y label area, px.
+const Y_LABEL_AREA: u32 = 86;
+/// Most tick labels on the x and y axes.
+const X_LABELS: usize = 8;
+const Y_LABELS: usize = 7;
+
+pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> ReportError {
+    ReportError::Draw(e.to_string())
+}
+
+/// Colours: a method's by its index, then the three axes of a frame.
+pub(crate) const METHOD_COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+/// The stroke width of method i: the first drawn widest (underneath), so that curves that
+/// coincide still show each colour.
+pub(crate) fn method_width(i: usize) -> u32 {
+    match i {
+        0 => 4,
+        1 => 2,
+        _ => 1,
+    }
+}
+
+pub(crate) fn method_colour(i: usize) -> RGBColor {
+    METHOD_COLOURS[i % METHOD_COLOURS.len()]
+}
+
+/// Colours of a frame's x, y and z axes.
+pub(crate) const AXIS_COLOURS: [RGBColor; 3] = [
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(31, 119, 180),
+];
+
+/// The colour of limit lines and of the marks of ticks beyond them.
+pub(crate) const LIMIT_COLOUR: RGBColor = RGBColor(200, 0, 0);
+
+/// A polyline in data coordinates.
+pub(crate) struct Curve {
+    pub label: Option<String>,
+    pub colour: RGBColor,
+    pub width: u32,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Scatter points in data coordinates.
+pub(crate) struct Scatter {
+    pub label: Option<String>,
+    pub colour: RGBColor,
+    pub radius: u32,
+    pub points: Vec<(f64, f64)>,
+    pub cross: bool,
+}
+
+/// A straight segment in data coordinates.
+pub(crate) struct Segment {
+    pub from: (f64, f64),
+    pub to: (f64, f64),
+    pub colour: RGBColor,
+    pub width: u32,
+}
+
+/// A marked point with a label beside it.
+pub(crate) struct Mark {
+    pub at: (f64, f64),
+    pub colour: RGBColor,
+    pub label: String,
+}
+
+/// Text at a data point (left-aligned, just above and right of it).
+pub(crate) struct Label {
+    pub at: (f64, f64),
+    pub colour: RGBColor,
+    pub text: String,
+}
+
+/// A dashed reference line across the whole chart.
+pub(crate) enum RefLine {
+    /// Vertical, at x, labelled at its top.
+    Vertical(f64, String),
+    /// Horizontal, at y, with its colour and label (at the right end).
+    Horizontal(f64, RGBColor, String),
+}
+
+/// Everything one chart shows.
+pub(crate) struct Panel {
+    pub title: String,
+    pub x_desc: String,
+    pub y_desc: String,
+    pub curves: Vec<Curve>,
+    pub scatters: Vec<Scatter>,
+    pub segments: Vec<Segment>,
+    pub marks: Vec<Mark>,
+    pub labels: Vec<Label>,
+    pub ref_lines: Vec<RefLine>,
+    /// Fixed ranges; `None` fits the data (with a 5% margin).
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+    /// Same scale on both axes (the ranges are widened to the chart's aspect).
+    pub equal_aspect: bool,
+    /// Where the legend goes; `None` picks the corner or edge that covers the least data.
+    pub legend: Option<SeriesLabelPosition>,
+}
+
+impl Panel {
+    pub fn new(
+        title: impl Into<String>,
+        x_desc: impl Into<String>,
+        y_desc: impl Into<String>,
+    ) -> Panel {
+        Panel {
+            title: title.into(),
+            x_desc: x_desc.into(),
+            y_desc: y_desc.into(),
+            curves: Vec::new(),
+            scatters: Vec::new(),
+            segments: Vec::new(),
+            marks: Vec::new(),
+            labels: Vec::new(),
+            ref_lines: Vec::new(),
+            x_range: None,
+            y_range: None,
+            equal_aspect: false,
+            legend: None,
+        }
+    }
+
+    fn data_range(&self, pick: impl Fn((f64, f64)) -> f64, vertical: bool) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        let mut take = |v: f64| {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        };
+        for c in &self.curves {
+            c.points.iter().for_each(|p| take(pick(*p)));
+        }
+        for s in &self.scatters {
+            s.points.iter().for_each(|p| take(pick(*p)));
+        }
+        for s in &self.segments {
+            take(pick(s.from));
+            take(pick(s.to));
+        }
+        for m in &self.marks {
+            take(pick(m.at));
+        }
+        for l in &self.labels {
+            take(pick(l.at));
+        }
+        for r in &self.ref_lines {
+            match r {
+                RefLine::Vertical(x, _) if !vertical => take(*x),
+                RefLine::Horizontal(y, _, _) if vertical => take(*y),
+                _ => {}
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// A range with a margin of `pad` of its span on each side; a degenerate one is widened.
+pub(crate) fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    if span > 1e-300 && span > 1e-12 * lo.abs().max(hi.abs()) {
+        (lo - pad * span, hi + pad * span)
+    } else {
+        let w = (lo.abs() * 0.05).max(1e-12);
+        (lo - w, hi + w)
+    }
+}
+
+/// Tick labels with as many decimals as their spacing needs, for at most `labels` labels
+/// (plotters spaces them by the finest 1, 2 or 5 × 10ⁿ that gives no more); exponent
+/// notation for very large or very small numbers. Never prints "-0".
+pub(crate) fn label_format(lo: f64, hi: f64, labels: usize) -> impl Fn(&f64) -> String {
+    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let max = labels.max(2) as f64;
+    let base = 10f64.powf((span / max).log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+        .iter()
+        .map(|m| m * base)
+        .find(|c| (span / c).floor() + 1.0 <= max)
+        .unwrap_or(100.0 * base);
+    let magnitude = lo.abs().max(hi.abs());
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let scientific = magnitude >= 1e5 || decimals > 3;
+    let significant = ((magnitude / step).log10().ceil().max(0.0) as usize + 1).clamp(1, 8);
+    move |v: &f64| {
+        let v = if v.abs() < step * 1e-6 { 0.0 } else { *v };
+        if v == 0.0 {
+            "0".to_string()
+        } else if scientific {
+            format!("{:.*e}", significant.saturating_sub(1), v)
+        } else {
+            format!("{v:.decimals$}")
+        }
+    }
+}
+
+/// Draws a panel on `area` (the panel's title at its top).
+pub(crate) fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), ReportError> {
+    let area = area
+        .titled(&panel.title, (FONT, 17).into_font())
+        .map_err(draw_err)?;
+    let (w, h) = area.dim_in_pixel();
+    let plot_w = f64::from(w.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10));
+    let plot_h = f64::from(h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(10));
+    let mut xr = panel
+        .x_range
+        .unwrap_or_else(|| padded(panel.data_range(|p| p.0, false), 0.02));
+    let mut yr = panel
+        .y_range
+        .unwrap_or_else(|| padded(panel.data_range(|p| p.1, true), 0.06));
+    if panel.equal_aspect {
+        let sx = (xr.1 - xr.0) / plot_w;
+        let sy = (yr.1 - yr.0) / plot_h;
+        if sx > sy {
+            let c = 0.5 * (yr.0 + yr.1);
+            let half = 0.5 * sx * plot_h;
+            yr = (c - half, c + half);
+        } else {
+            let c = 0.5 * (xr.0 + xr.1);
+            let half = 0.5 * sy * plot_w;
+            xr = (c - half, c + half);
+        }
+    }
+    let mut chart = ChartBuilder::on(&area)
+        .margin(MARGIN)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(draw_err)?;
+    let fx = label_format(xr.0, xr.1, X_LABELS);
+    let fy = label_format(yr.0, yr.1, Y_LABELS);
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_desc.as_str())
+        .y_desc(panel.y_desc.as_str())
+        .x_labels(X_LABELS)
+        .y_labels(Y_LABELS)
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(TRANSPARENT)
+        .draw()
+        .map_err(draw_err)?;
+
+    let dash = |points: Vec<(f64, f64)>, colour: RGBColor| {
+        DashedLineSeries::new(points, 6, 5, colour.stroke_width(1))
+    };
+    for r in &panel.ref_lines {
+        match r {
+            RefLine::Vertical(x, label) => {
+                chart
+                    .draw_series(dash(vec![(*x, yr.0), (*x, yr.1)], RGBColor(90, 90, 90)))
+                    .map_err(draw_err)?;
+                let style = TextStyle::from((FONT, 13).into_font())
+                    .color(&RGBColor(60, 60, 60))
+                    .pos(Pos::new(HPos::Left, VPos::Top));
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((*x, yr.1)) + Text::new(label.clone(), (4, 3), style),
+                    ))
+                    .map_err(draw_err)?;
+            }
+            RefLine::Horizontal(y, colour, label) => {
+                chart
+                    .draw_series(dash(vec![(xr.0, *y), (xr.1, *y)], *colour))
+                    .map_err(draw_err)?;
+                let style = TextStyle::from((FONT, 12).into_font())
+                    .color(colour)
+                    .pos(Pos::new(HPos::Right, VPos::Bottom));
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((xr.1, *y)) + Text::new(label.clone(), (-4, -2), style),
+                    ))
+                    .map_err(draw_err)?;
+            }
+        }
+    }
+    let mut legend = false;
+    for c in &panel.curves {
+        let style = c.colour.stroke_width(c.width);
+        let anno = chart
+            .draw_series(LineSeries::new(c.points.iter().copied(), style))
+            .map_err(draw_err)?;
+        if let Some(label) = &c.label {
+            legend = true;
+            anno.label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+        }
+    }
+    for s in &panel.scatters {
+        let colour = s.colour;
+        let r = s.radius;
+        let anno = if s.cross {
+            chart
+                .draw_series(
+                    s.points
+                        .iter()
+                        .map(|p| Cross::new(*p, r, colour.stroke_width(2))),
+                )
+                .map_err(draw_err)?
+        } else {
+            chart
+                .draw_series(s.points.iter().map(|p| Circle::new(*p, r, colour.filled())))
+                .map_err(draw_err)?
+        };
+        if let Some(label) = &s.label {
+            legend = true;
+            if s.cross {
+                anno.label(label.as_str())
+                    .legend(move |(x, y)| Cross::new((x + 11, y), 4, colour.stroke_width(2)));
+            } else {
+                anno.label(label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 11, y), 3, colour.filled()));
+            }
+        }
+    }
+    for s in &panel.segments {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![s.from, s.to],
+                s.colour.stroke_width(s.width),
+            )))
+            .map_err(draw_err)?;
+    }
+    for l in &panel.labels {
+        let style = TextStyle::from((FONT, 13).into_font())
+            .color(&l.colour)
+            .pos(Pos::new(HPos::Left, VPos::Bottom));
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(l.at) + Text::new(l.text.clone(), (3, -3), style),
+            ))
+            .map_err(draw_err)?;
+    }
+    for m in &panel.marks {
+        // the label goes on the side of the point with more room
+        let right_half = m.at.0 > 0.5 * (xr.0 + xr.1);
+        let (hpos, dx) = if right_half {
+            (HPos::Right, -8)
+        } else {
+            (HPos::Left, 8)
+        };
+        let style = TextStyle::from((FONT, 14).into_font())
+            .color(&m.colour)
+            .pos(Pos::new(hpos, VPos::Bottom));
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(m.at)
+                    + Circle::new((0, 0), 5, m.colour.filled())
+                    + Circle::new((0, 0), 8, BLACK.stroke_width(1))
+                    + Text::new(m.label.clone(), (dx, -6), style),
+            ))
+            .map_err(draw_err)?;
+    }
+    if legend {
+        let position = match &panel.legend {
+            Some(p) => p.clone(),
+            None => auto_legend(panel, xr, yr, (plot_w, plot_h)),
+        };
+        chart
+            .configure_series_labels()
+            .position(position)
+            .margin(10)
+            .background_style(WHITE.mix(0.88))
+            .border_style(RGBColor(150, 150, 150))
+            .label_font((FONT, 13))
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// The legend position, among the corners and edge middles, whose box covers the fewest
+/// drawn points (ties go to the earlier of upper right, upper left, lower right, lower left,
+/// upper middle, lower middle, middle right, middle left).
+fn auto_legend(
+    panel: &Panel,
+    xr: (f64, f64),
+    yr: (f64, f64),
+    (w, h): (f64, f64),
+) -> SeriesLabelPosition {
+    let labels: Vec<usize> = panel
+        .curves
+        .iter()
+        .filter_map(|c| c.label.as_ref())
+        .chain(panel.scatters.iter().filter_map(|s| s.label.as_ref()))
+        .map(|l| l.chars().count())
+        .collect();
+    let box_w = 22.0 + 16.0 + 7.2 * labels.iter().copied().max().unwrap_or(0) as f64 + 12.0;
+    let box_h = 17.0 * labels.len() as f64 + 12.0;
+    let to_px = |(x, y): (f64, f64)| {
+        (
+            (x - xr.0) / (xr.1 - xr.0) * w,
+            (yr.1 - y) / (yr.1 - yr.0) * h,
+        )
+    };
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    let add_line = |pts: &mut Vec<(f64, f64)>, a: (f64, f64), b: (f64, f64)| {
+        for i in 0..=8 {
+            let t = f64::from(i) / 8.0;
+            pts.push(to_px((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)));
+        }
+    };
+    for c in &panel.curves {
+        if c.points.len() <= 16 {
+            for p in c.points.windows(2) {
+                add_line(&mut pts, p[0], p[1]);
+            }
+        }
+        pts.extend(c.points.iter().map(|p| to_px(*p)));
+    }
+    for s in &panel.scatters {
+        pts.extend(s.points.iter().map(|p| to_px(*p)));
+    }
+    for s in &panel.segments {
+        add_line(&mut pts, s.from, s.to);
+    }
+    for m in &panel.marks {
+        let (x, y) = to_px(m.at);
+        let len = 7.5 * m.label.chars().count() as f64;
+        let dir = if m.at.0 > 0.5 * (xr.0 + xr.1) {
+            -1.0
+        } else {
+            1.0
+        };
+        for i in 0..=10 {
+            pts.push((x + dir * len * f64::from(i) / 10.0, y - 12.0));
+        }
+    }
+    for l in &panel.labels {
+        pts.push(to_px(l.at));
+    }
+    for r in &panel.ref_lines {
+        if let RefLine::Vertical(x, label) = r {
+            let (px, _) = to_px((*x, yr.1));
+            for i in 0..=6 {
+                pts.push((
+                    px + 7.0 * label.chars().count() as f64 * f64::from(i) / 6.0,
+                    12.0,
+                ));
+            }
+            for i in 0..=20 {
+                pts.push((px, h * f64::from(i) / 20.0));
+            }
+        }
+    }
+    let m = 10.0;
+    let candidates = [
+        (SeriesLabelPosition::UpperRight, w - m - box_w, m),
+        (SeriesLabelPosition::UpperLeft, m, m),
+        (
+            SeriesLabelPosition::LowerRight,
+            w - m - box_w,
+            h - m - box_h,
+        ),
+        (SeriesLabelPosition::LowerLeft, m, h - m - box_h),
+        (SeriesLabelPosition::UpperMiddle, 0.5 * (w - box_w), m),
+        (
+            SeriesLabelPosition::LowerMiddle,
+            0.5 * (w - box_w),
+            h - m - box_h,
+        ),
+        (
+            SeriesLabelPosition::MiddleRight,
+            w - m - box_w,
+            0.5 * (h - box_h),
+        ),
+        (SeriesLabelPosition::MiddleLeft, m, 0.5 * (h - box_h)),
+    ];
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, x0, y0) in candidates {
+        let covered = pts
+            .iter()
+            .filter(|(x, y)| *x >= x0 && *x <= x0 + box_w && *y >= y0 && *y <= y0 + box_h)
+            .count();
+        if covered < best.0 {
+            best = (covered, pos);
+        }
+    }
+    best.1
+}
+
+/// Renders a figure: a title, rows of panels (`rows[i]` panels side by side in row i, rows of
+/// equal height) and note lines at the bottom.
+pub(crate) fn figure(
+    height: u32,
+    title: &str,
+    rows: &[usize],
+    panels: &[Panel],
+    notes: &[String],
+) -> Result<String, ReportError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let body = root
+            .titled(title, (FONT, 21).into_font())
+            .map_err(draw_err)?;
+        let note_h = 20 * notes.len() as u32 + if notes.is_empty() { 0 } else { 8 };
+        let (_, body_h) = body.dim_in_pixel();
+        let (charts, foot) = body.split_vertically(body_h.saturating_sub(note_h));
+        let mut areas = Vec::with_capacity(panels.len());
+        for (row, count) in charts.split_evenly((rows.len().max(1), 1)).iter().zip(rows) {
+            areas.extend(row.split_evenly((1, (*count).max(1))));
+        }
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel)?;
+        }
+        let style = TextStyle::from((FONT, 14).into_font()).color(&RGBColor(50, 50, 50));
+        for (i, note) in notes.iter().enumerate() {
+            foot.draw_text(note, &style, (16, 4 + 20 * i as i32))
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_have_the_digits_their_spacing_needs() {
+        let f = label_format(0.0, 100.0, 8);
+        assert_eq!(f(&20.0), "20");
+        let f = label_format(0.0, 0.006, 7);
+        assert_eq!(f(&0.0), "0");
+        assert_eq!(f(&0.001), "0.001");
+        let f = label_format(0.0, 11.05, 8);
+        assert_eq!(f(&2.0), "2");
+        let f = label_format(0.0, 0.6, 8);
+        assert_eq!(f(&0.1), "0.1");
+        let f = label_format(0.0, 1.2, 7);
+        assert_eq!(f(&0.2), "0.2");
+        let f = label_format(-1.0, 1.0, 7);
+        assert_eq!(f(&-1e-17), "0");
+        assert_eq!(f(&-0.5), "-0.5");
+        let f = label_format(0.0, 2e6, 8);
+        assert_eq!(f(&1e6), "1.0e6");
+    }
+
+    #[test]
+    fn padding_widens_degenerate_ranges() {
+        assert_eq!(padded((0.0, 10.0), 0.1), (-1.0, 11.0));
+        let (lo, hi) = padded((0.0, 0.0), 0.1);
+        assert!(lo < 0.0 && hi > 0.0);
+        let (lo, hi) = padded((5.0, 5.0), 0.1);
+        assert!(lo < 5.0 && hi > 5.0);
+        assert_eq!(padded((f64::INFINITY, f64::NEG_INFINITY), 0.1), (-1.0, 1.0));
+    }
+}

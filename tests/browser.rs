@@ -1,0 +1,318 @@
+//! The report as a user sees it: headless Chromium opens `report.html`, every image on the
+//! page must load (no broken image) with no console error, and a screenshot is saved.
+//!
+//! The page needs no script; the test opens a copy of it with a small script injected that,
+//! once the page has loaded, writes the state of `document.images` and any error into the DOM,
+//! which `--dump-dom` prints.
+//!
+//! Needs Debian's `chromium` (`apt-get install -y chromium`; `.ci/run` installs it). Without
+//! it the tests fail with a message saying so, unless `LIEPLAN_SKIP_BROWSER=1`. The browser
+//! is found at `$LIEPLAN_CHROMIUM`, else `/usr/bin/chromium`, else `chromium` or
+//! `chromium-browser` on the PATH. Screenshots go to `$CARGO_TARGET_TMPDIR/browser/`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use lieplan::io::output::OutputDir;
+use lieplan::report::{self, fixture, write_report};
+
+/// Longest a browser run may take before it is killed.
+const BROWSER_TIMEOUT: Duration = Duration::from_secs(120);
+
+fn find_chromium() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("LIEPLAN_CHROMIUM") {
+        let p = PathBuf::from(p);
+        return p.is_file().then_some(p);
+    }
+    let fixed = PathBuf::from("/usr/bin/chromium");
+    if fixed.is_file() {
+        return Some(fixed);
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .flat_map(|d| [d.join("chromium"), d.join("chromium-browser")])
+        .find(|p| p.is_file())
+}
+
+/// The browser, or `None` when the test is to be skipped; panics with the fix otherwise.
+fn chromium_or_skip() -> Option<PathBuf> {
+    match find_chromium() {
+        Some(p) => Some(p),
+        None if std::env::var("LIEPLAN_SKIP_BROWSER").as_deref() == Ok("1") => {
+            eprintln!("LIEPLAN_SKIP_BROWSER=1 and no Chromium found: browser test skipped");
+            None
+        }
+        None => panic!(
+            "headless Chromium is needed for this test and was not found (looked for \
+             $LIEPLAN_CHROMIUM if set, else /usr/bin/chromium, chromium and chromium-browser on \
+             the PATH). \
+             Install it with `apt-get update && apt-get install -y chromium`, or set \
+             LIEPLAN_SKIP_BROWSER=1 to skip the browser tests."
+        ),
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("browser")
+        .join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// Runs Chromium headless with the flags that work here and a fresh profile; returns stdout.
+fn run_chromium(chromium: &Path, work: &Path, label: &str, args: &[String]) -> String {
+    let profile = work.join(format!("profile-{label}"));
+    let _ = std::fs::remove_dir_all(&profile);
+    std::fs::create_dir_all(&profile).expect("profile folder");
+    let out_path = work.join(format!("chromium-{label}.stdout"));
+    let err_path = work.join(format!("chromium-{label}.stderr"));
+    let stdout = std::fs::File::create(&out_path).expect("stdout file");
+    let stderr = std::fs::File::create(&err_path).expect("stderr file");
+    let mut child = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--no-first-run",
+            "--hide-scrollbars",
+            "--timeout=60000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(stdout)
+        .stderr(stderr)
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot start {}: {e}", chromium.display()));
+    let start = Instant::now();
+    let status = loop {
+        match child.try_wait().expect("wait for chromium") {
+            Some(status) => break status,
+            None if start.elapsed() > BROWSER_TIMEOUT => {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!(
+                    "chromium did not finish within {BROWSER_TIMEOUT:?}; stderr:\n{}",
+                    std::fs::read_to_string(&err_path).unwrap_or_default()
+                );
+            }
+            None => std::thread::sleep(Duration::from_millis(50)),
+        }
+    };
+    let stdout = std::fs::read_to_string(&out_path).unwrap_or_default();
+    assert!(
+        status.success(),
+        "chromium failed ({status}); stderr:\n{}",
+        std::fs::read_to_string(&err_path).unwrap_or_default()
+    );
+    stdout
+}
+
+/// Injected right after `<head>`: records errors and console errors from the start, and on
+/// load writes one line about every image into the page.
+const CHECK_SCRIPT: &str = r#"<script>
+window.__lieplanErrors = [];
+window.addEventListener('error', function (e) {
+  var what = e.message || ((e.target && (e.target.src || e.target.href)) || e.type);
+  window.__lieplanErrors.push('error: ' + what);
+}, true);
+(function () {
+  var original = console.error;
+  console.error = function () {
+    window.__lieplanErrors.push('console: ' + Array.prototype.join.call(arguments, ' '));
+    return original.apply(console, arguments);
+  };
+})();
+window.addEventListener('load', function () {
+  var imgs = Array.prototype.slice.call(document.images);
+  var broken = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); })
+                   .map(function (i) { return i.getAttribute('src'); });
+  var widths = imgs.map(function (i) { return i.naturalWidth; });
+  var out = document.createElement('pre');
+  out.id = 'lieplan-check';
+  // split so that the script's own text never matches what the test looks for
+  out.textContent = 'LIEPLAN-' + 'CHECK images=' + imgs.length + ' broken=' + broken.length +
+    ' widths=' + widths.join(',') + ' errors=' + window.__lieplanErrors.length +
+    ' detail=' + JSON.stringify({broken: broken, errors: window.__lieplanErrors}) + ' END';
+  document.body.appendChild(out);
+});
+</script>"#;
+
+struct PageCheck {
+    images: usize,
+    broken: usize,
+    widths: Vec<u32>,
+    errors: usize,
+    line: String,
+}
+
+/// Opens a copy of `dir/report.html` with the check script and reads its verdict.
+fn check_page(chromium: &Path, dir: &Path, work: &Path) -> PageCheck {
+    let html = std::fs::read_to_string(dir.join("report.html")).expect("report.html");
+    assert!(
+        !html.to_lowercase().contains("<script"),
+        "the report itself must not need a script"
+    );
+    let injected = html.replacen("<head>", &format!("<head>\n{CHECK_SCRIPT}"), 1);
+    assert_ne!(injected, html, "report.html has no <head>");
+    let copy = dir.join("report-browser-check.html");
+    std::fs::write(&copy, injected).expect("check copy");
+    let url = format!(
+        "file://{}",
+        copy.canonicalize().expect("absolute path").display()
+    );
+    let dom = run_chromium(
+        chromium,
+        work,
+        "dump-dom",
+        &[
+            "--virtual-time-budget=10000".to_string(),
+            "--dump-dom".to_string(),
+            url,
+        ],
+    );
+    let _ = std::fs::remove_file(&copy);
+    let line = dom
+        .lines()
+        .find(|l| l.contains("LIEPLAN-CHECK images="))
+        .unwrap_or_else(|| {
+            panic!(
+                "the check script did not run; DOM was:\n{}",
+                &dom[..dom.len().min(2000)]
+            )
+        })
+        .to_string();
+    let field = |name: &str| -> String {
+        line.split_whitespace()
+            .find_map(|w| w.strip_prefix(&format!("{name}=")))
+            .unwrap_or("")
+            .to_string()
+    };
+    let num = |name: &str| field(name).parse::<usize>().unwrap_or(usize::MAX);
+    PageCheck {
+        images: num("images"),
+        broken: num("broken"),
+        widths: field("widths")
+            .split(',')
+            .filter_map(|w| w.parse().ok())
+            .collect(),
+        errors: num("errors"),
+        line,
+    }
+}
+
+/// Saves a 1280 × 4000 screenshot of `dir/report.html` and checks it is a PNG of some size.
+fn screenshot(chromium: &Path, dir: &Path, work: &Path, name: &str) -> PathBuf {
+    let png = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("browser")
+        .join(name);
+    let _ = std::fs::remove_file(&png);
+    let url = format!(
+        "file://{}",
+        dir.join("report.html")
+            .canonicalize()
+            .expect("absolute")
+            .display()
+    );
+    run_chromium(
+        chromium,
+        work,
+        "screenshot",
+        &[
+            "--virtual-time-budget=10000".to_string(),
+            format!("--screenshot={}", png.display()),
+            "--window-size=1280,4000".to_string(),
+            url,
+        ],
+    );
+    let bytes = std::fs::read(&png).expect("screenshot written");
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
+    assert!(
+        bytes.len() > 20_000,
+        "screenshot of {} bytes looks empty",
+        bytes.len()
+    );
+    eprintln!("screenshot: {}", png.display());
+    png
+}
+
+fn assert_all_loaded(check: &PageCheck, expected_images: usize) {
+    assert_eq!(check.images, expected_images, "{}", check.line);
+    assert_eq!(check.broken, 0, "broken images: {}", check.line);
+    assert_eq!(check.errors, 0, "errors on the page: {}", check.line);
+    assert!(
+        check.widths.iter().all(|w| *w == 1000),
+        "every figure is 1000 px wide: {}",
+        check.line
+    );
+}
+
+#[test]
+fn a_synthetic_report_renders_in_chromium() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let work = scratch("synthetic");
+    let dir = work.join("out");
+    let f = fixture::synthetic(&fixture::SyntheticPlan::demo()).expect("fixture");
+    let mut out = OutputDir::new(&dir).expect("output folder");
+    let names = write_report(&mut out, &f.input()).expect("report");
+    // the files the page links, so that every link resolves too
+    for name in &f.files {
+        out.write(name, b"placeholder written by tests/browser.rs\n")
+            .expect("linked file");
+    }
+    out.commit().expect("commit");
+    let figures = names.iter().filter(|n| n.ends_with(".svg")).count();
+    assert_eq!(
+        figures,
+        report::FIGURE_FILES.len() + report::ROBOT_FIGURE_FILES.len()
+    );
+    let check = check_page(&chromium, &dir, &work);
+    assert_all_loaded(&check, figures);
+    screenshot(&chromium, &dir, &work, "synthetic-report.png");
+}
+
+#[test]
+fn the_demo_report_renders_in_chromium() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let work = scratch("demo");
+    let dir = work.join("out");
+    let run = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["demo", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("run lieplan demo");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "lieplan demo failed: {}\n{}",
+        run.status,
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let last = stdout
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or("");
+    assert!(
+        last.trim().ends_with("report.html"),
+        "lieplan demo should end by printing the report's path; its last line was {last:?}"
+    );
+    assert!(
+        dir.join("report.html").is_file(),
+        "no report.html in {}",
+        dir.display()
+    );
+    let expected = report::FIGURE_FILES.len() + report::ROBOT_FIGURE_FILES.len();
+    let check = check_page(&chromium, &dir, &work);
+    assert_all_loaded(&check, expected);
+    screenshot(&chromium, &dir, &work, "demo-report.png");
+}

@@ -1,0 +1,697 @@
+//! The report: every SVG is well-formed XML and holds the data it claims (points per series,
+//! the marked maximum, a one-tick spike among 100,000 ticks, limit marks), and the page links
+//! every figure, escapes what it prints and needs no network.
+//!
+//! The XML check is written here (no dependency): it parses tags, attributes, text and
+//! entities, and refuses unbalanced or misnested tags, unquoted or duplicate attributes, stray
+//! `<` or `&`, and more than one root.
+
+use std::collections::BTreeMap;
+
+use lieplan::analysis::{Comparison, Sample};
+use lieplan::io::output::OutputDir;
+use lieplan::plan::Method;
+use lieplan::report::{
+    self, fixture, method_colour_hex, render_report, write_report, JointLimitsForPlot, Recorder,
+    RenderedFile, ReportError, ReportInput, Series,
+};
+use nalgebra::{Rotation3, Vector3};
+
+// ---------- a small XML well-formedness checker ----------
+
+#[derive(Debug, Clone)]
+struct El {
+    name: String,
+    attrs: Vec<(String, String)>,
+    text: String,
+}
+
+impl El {
+    fn attr(&self, key: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+fn check_entities(t: &str) -> Result<(), String> {
+    let mut rest = t;
+    while let Some(i) = rest.find('&') {
+        let after = &rest[i + 1..];
+        let end = after
+            .find(';')
+            .ok_or_else(|| format!("unterminated entity in {t:?}"))?;
+        let name = &after[..end];
+        let ok = matches!(name, "amp" | "lt" | "gt" | "quot" | "apos")
+            || (name.starts_with("#x")
+                && name.len() > 2
+                && name[2..].chars().all(|c| c.is_ascii_hexdigit()))
+            || (name.starts_with('#')
+                && name.len() > 1
+                && name[1..].chars().all(|c| c.is_ascii_digit()));
+        if !ok {
+            return Err(format!("unknown entity &{name}; in {t:?}"));
+        }
+        rest = &after[end + 1..];
+    }
+    Ok(())
+}
+
+fn is_name_char(c: char) -> bool {
+    c.is_alphanumeric() || matches!(c, '-' | '_' | ':' | '.')
+}
+
+/// Parses an XML document; every element in document order.
+fn parse_xml(s: &str) -> Result<Vec<El>, String> {
+    let mut els: Vec<El> = Vec::new();
+    let mut stack: Vec<usize> = Vec::new();
+    let mut roots = 0;
+    let mut i = 0;
+    while i < s.len() {
+        let rest = &s[i..];
+        if let Some(tail) = rest.strip_prefix("<?") {
+            let end = tail.find("?>").ok_or("unterminated <?")?;
+            if !els.is_empty() {
+                return Err("processing instruction after the root".into());
+            }
+            i += 2 + end + 2;
+        } else if let Some(tail) = rest.strip_prefix("<!--") {
+            let end = tail.find("-->").ok_or("unterminated comment")?;
+            i += 4 + end + 3;
+        } else if rest.starts_with("<!") {
+            return Err("unexpected <! in an SVG".into());
+        } else if let Some(tail) = rest.strip_prefix("</") {
+            let end = tail.find('>').ok_or("unterminated end tag")?;
+            let name = tail[..end].trim();
+            let open = stack
+                .pop()
+                .ok_or_else(|| format!("</{name}> closes nothing"))?;
+            if els[open].name != name {
+                return Err(format!("</{name}> closes <{}>", els[open].name));
+            }
+            i += 2 + end + 1;
+        } else if let Some(tail) = rest.strip_prefix('<') {
+            let name: String = tail.chars().take_while(|c| is_name_char(*c)).collect();
+            if name.is_empty() {
+                return Err(format!("bad tag at byte {i}"));
+            }
+            let mut j = 1 + name.len();
+            let mut attrs: Vec<(String, String)> = Vec::new();
+            let self_closing;
+            loop {
+                let r = &rest[j..];
+                let trimmed = r.trim_start();
+                j += r.len() - trimmed.len();
+                if trimmed.starts_with("/>") {
+                    self_closing = true;
+                    j += 2;
+                    break;
+                }
+                if trimmed.starts_with('>') {
+                    self_closing = false;
+                    j += 1;
+                    break;
+                }
+                if r.len() == trimmed.len() {
+                    return Err(format!(
+                        "attributes of <{name}> not separated by white space"
+                    ));
+                }
+                let key: String = trimmed.chars().take_while(|c| is_name_char(*c)).collect();
+                if key.is_empty() {
+                    return Err(format!("bad attribute in <{name}> at byte {}", i + j));
+                }
+                j += key.len();
+                let r = &rest[j..];
+                let r2 = r.trim_start();
+                j += r.len() - r2.len();
+                if !r2.starts_with('=') {
+                    return Err(format!("attribute {key} of <{name}> has no value"));
+                }
+                j += 1;
+                let r = &rest[j..];
+                let r2 = r.trim_start();
+                j += r.len() - r2.len();
+                let quote = r2.chars().next().ok_or("end of input in a tag")?;
+                if quote != '"' && quote != '\'' {
+                    return Err(format!("attribute {key} of <{name}> is not quoted"));
+                }
+                let body = &r2[1..];
+                let end = body.find(quote).ok_or("unterminated attribute value")?;
+                let value = &body[..end];
+                if value.contains('<') {
+                    return Err(format!("'<' in attribute {key} of <{name}>"));
+                }
+                check_entities(value)?;
+                if attrs.iter().any(|(k, _)| *k == key) {
+                    return Err(format!("duplicate attribute {key} in <{name}>"));
+                }
+                attrs.push((key, value.to_string()));
+                j += 1 + end + 1;
+            }
+            if stack.is_empty() {
+                roots += 1;
+                if roots > 1 {
+                    return Err("more than one root element".into());
+                }
+            }
+            els.push(El {
+                name,
+                attrs,
+                text: String::new(),
+            });
+            if !self_closing {
+                stack.push(els.len() - 1);
+            }
+            i += j;
+        } else {
+            let end = rest.find('<').unwrap_or(rest.len());
+            let text = &rest[..end];
+            if text.contains('>') && text.contains("]]>") {
+                return Err("]]> in text".into());
+            }
+            check_entities(text)?;
+            match stack.last() {
+                Some(&top) => els[top].text.push_str(text),
+                None if text.trim().is_empty() => {}
+                None => return Err(format!("text outside the root: {:?}", text.trim())),
+            }
+            i += end;
+        }
+    }
+    if let Some(&open) = stack.last() {
+        return Err(format!("<{}> is never closed", els[open].name));
+    }
+    if roots != 1 {
+        return Err("no root element".into());
+    }
+    Ok(els)
+}
+
+fn unescape(t: &str) -> String {
+    t.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+}
+
+#[test]
+fn the_xml_checker_refuses_what_it_should() {
+    assert!(parse_xml("<svg><g/><text x=\"1\">a &amp; b</text></svg>").is_ok());
+    for bad in [
+        "<svg><g></svg>",
+        "<svg></g>",
+        "<svg a=1/>",
+        "<svg a=\"1\" a=\"2\"/>",
+        "<svg>&nbsp;</svg>",
+        "<svg>a & b</svg>",
+        "<svg/><svg/>",
+        "<svg><text>",
+        "text<svg/>",
+        "<svg a=\"<\"/>",
+        "<svg a=\"1\"b=\"2\"/>",
+    ] {
+        assert!(parse_xml(bad).is_err(), "accepted {bad:?}");
+    }
+}
+
+// ---------- helpers ----------
+
+fn svg<'a>(files: &'a [RenderedFile], name: &str) -> &'a str {
+    let f = files
+        .iter()
+        .find(|f| f.name == name)
+        .unwrap_or_else(|| panic!("{name} not rendered"));
+    std::str::from_utf8(&f.bytes).expect("SVG is UTF-8")
+}
+
+fn elements(files: &[RenderedFile], name: &str) -> Vec<El> {
+    parse_xml(svg(files, name)).unwrap_or_else(|e| panic!("{name} is not well-formed: {e}"))
+}
+
+fn points(el: &El) -> Vec<(i64, i64)> {
+    el.attr("points")
+        .unwrap_or("")
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').expect("x,y");
+            (x.parse().expect("x"), y.parse().expect("y"))
+        })
+        .collect()
+}
+
+/// The polylines of one series: stroke colour, and more than the legend's two points.
+fn series_polylines<'a>(els: &'a [El], colour: &str) -> Vec<&'a El> {
+    els.iter()
+        .filter(|e| e.name == "polyline" && e.attr("stroke") == Some(colour) && points(e).len() > 2)
+        .collect()
+}
+
+fn texts(els: &[El]) -> Vec<String> {
+    els.iter()
+        .filter(|e| e.name == "text")
+        .map(|e| unescape(e.text.trim()))
+        .collect()
+}
+
+/// 601 ticks: fewer than the 1200 columns, so every tick is drawn.
+fn small_plan() -> fixture::SyntheticPlan {
+    fixture::SyntheticPlan {
+        length_mm: 5.0,
+        max_velocity_mm_s: 10.0,
+        max_acceleration_mm_s2: 100.0,
+        ..fixture::SyntheticPlan::demo()
+    }
+}
+
+fn render(f: &fixture::Fixture) -> Vec<RenderedFile> {
+    render_report(&f.input()).expect("report renders")
+}
+
+// ---------- the tests ----------
+
+#[test]
+fn every_figure_is_well_formed_and_titled_with_units() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let files = render(&f);
+    let mut want: Vec<&str> = report::FIGURE_FILES.to_vec();
+    want.extend(report::ROBOT_FIGURE_FILES);
+    want.push("report.html");
+    let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, want);
+    for name in want.iter().filter(|n| n.ends_with(".svg")) {
+        let els = elements(&files, name);
+        assert_eq!(els[0].name, "svg", "{name}: root");
+        assert_eq!(els[0].attr("xmlns"), Some("http://www.w3.org/2000/svg"));
+        let t = texts(&els);
+        assert!(
+            t.len() >= 5,
+            "{name}: title, axis labels and ticks expected"
+        );
+        // every figure has axis descriptions with a unit (or a dimensionless "(1)")
+        assert!(
+            t.iter().any(|s| s.ends_with(')') && s.contains(" (")),
+            "{name}: no axis label with a unit among {t:?}"
+        );
+        let size = svg(&files, name).len();
+        assert!(size < 400_000, "{name} is {size} bytes");
+    }
+    let rate = texts(&elements(&files, "figures/rate-y.svg"));
+    assert!(rate.iter().any(|s| s.contains("eq. 28")), "{rate:?}");
+    assert!(rate
+        .iter()
+        .any(|s| s.contains("not the tool's angular acceleration")));
+    assert!(rate.iter().any(|s| s.contains("y component")));
+}
+
+#[test]
+fn distance_draws_every_tick_when_few_and_marks_the_summary_maximum() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let ticks = f.recorder.ticks();
+    assert_eq!(ticks, 601);
+    assert_eq!(f.recorder.columns(), 601);
+    let files = render(&f);
+    let els = elements(&files, "figures/distance.svg");
+    let t = texts(&els);
+    for (i, method) in Method::ALL.iter().enumerate().skip(1) {
+        let lines = series_polylines(&els, &method_colour_hex(i));
+        assert_eq!(lines.len(), 1, "{method}: one polyline");
+        let pts = points(lines[0]);
+        assert_eq!(pts.len() as u64, ticks, "{method}: every tick");
+        let c = f.summary.comparison[method.name()];
+        let label = format!("max {:.4e} rad at k = {}", c.max_distance_rad, c.at);
+        assert!(t.contains(&label), "{label} not among {t:?}");
+        // the mark sits on the curve's highest point (smallest pixel y), the tick of the max
+        let mark = els
+            .iter()
+            .find(|e| {
+                e.name == "circle"
+                    && e.attr("fill") == Some(method_colour_hex(i).as_str())
+                    && e.attr("r") == Some("5")
+            })
+            .expect("the marked maximum");
+        let top = pts.iter().map(|p| p.1).min().expect("points");
+        let cy: i64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
+        assert!((cy - top).abs() <= 1, "mark at y {cy}, curve top at {top}");
+        // the curve is drawn through every tick, so its point of tick c.at is at the top
+        let at_max = pts[c.at as usize].1;
+        assert!(
+            (at_max - top).abs() <= 1,
+            "tick {} drawn at y {at_max}, top {top}",
+            c.at
+        );
+    }
+}
+
+#[test]
+fn the_demo_sized_report_draws_envelopes_in_bounded_files() {
+    let f = fixture::synthetic(&fixture::SyntheticPlan::demo()).expect("fixture");
+    assert_eq!(f.summary.n, 11049);
+    let files = render(&f);
+    let columns = f.recorder.columns();
+    assert_eq!(columns, report::DEFAULT_COLUMNS);
+    let els = elements(&files, "figures/distance.svg");
+    for i in 1..3 {
+        let pts = points(series_polylines(&els, &method_colour_hex(i))[0]);
+        assert!(
+            pts.len() >= columns && pts.len() <= 4 * columns,
+            "{} points for {columns} columns",
+            pts.len()
+        );
+    }
+    let t = texts(&els);
+    for (name, c) in &f.summary.comparison {
+        let label = format!("max {:.4e} rad at k = {}", c.max_distance_rad, c.at);
+        assert!(t.contains(&label), "{name}: {label} not among {t:?}");
+    }
+    let total: usize = files.iter().map(|f| f.bytes.len()).sum();
+    assert!(total < 4_000_000, "report is {total} bytes");
+    let prof = texts(&elements(&files, "figures/profile.svg"));
+    assert!(prof.contains(&"N0 = 1000".to_string()), "{prof:?}");
+    assert!(prof.contains(&"N1 = 10049".to_string()));
+}
+
+fn still(k: u64) -> Sample {
+    let r = Rotation3::from_axis_angle(&Vector3::y_axis(), 1.0 + 1e-5 * k as f64);
+    Sample {
+        rotation: r,
+        rotation_vector: Vector3::new(0.0, 1.0 + 1e-5 * k as f64, 0.0),
+        paper_rate: Vector3::zeros(),
+        angular_velocity: Vector3::zeros(),
+        angular_acceleration: Vector3::zeros(),
+    }
+}
+
+/// A recorder whose distances are small noise but one tick of `spike`.
+fn spiky_recorder(n: u64, spike_at: u64, spike: f64) -> Recorder {
+    let start = Rotation3::from_axis_angle(&Vector3::y_axis(), 1.0);
+    let end = Rotation3::from_axis_angle(&Vector3::x_axis(), 1.0);
+    let mut rec = Recorder::new(n, 1e-3, &Method::ALL, &start, &end, None);
+    for k in 0..=n {
+        let noise = 1e-3 * (1.0 + ((k * 7919) % 101) as f64 / 101.0);
+        let d1 = if k == spike_at { spike } else { noise };
+        let s = still(k);
+        rec.push_tick(
+            k,
+            1.0,
+            &Vector3::new(k as f64 * 1e-3, 0.0, 0.0),
+            &[s, s, s],
+            &[0.0, d1, noise],
+            None,
+        );
+    }
+    rec
+}
+
+#[test]
+fn a_one_tick_spike_among_100000_ticks_reaches_the_figure() {
+    let n = 100_000;
+    let spike_at = 43_210;
+    let rec = spiky_recorder(n, spike_at, 1.0);
+    let env = rec.envelope(Series::Distance(1)).expect("distance series");
+    assert_eq!(env.max, 1.0);
+    assert!(env.points.contains(&(spike_at, 1.0)));
+
+    let mut f = fixture::synthetic(&small_plan()).expect("fixture");
+    f.summary.comparison = BTreeMap::from([
+        (
+            "geodesic".to_string(),
+            Comparison {
+                max_distance_rad: 1.0,
+                at: spike_at,
+            },
+        ),
+        (
+            "euler-xyz".to_string(),
+            Comparison {
+                max_distance_rad: 2e-3,
+                at: 1,
+            },
+        ),
+    ]);
+    let input = ReportInput {
+        recorder: &rec,
+        ..f.input()
+    };
+    let files = render_report(&input).expect("report");
+    let els = elements(&files, "figures/distance.svg");
+    let line = series_polylines(&els, &method_colour_hex(1));
+    let pts = points(line[0]);
+    assert!(pts.len() <= 4 * rec.columns());
+    let top = pts.iter().map(|p| p.1).min().expect("points");
+    let bottom = pts.iter().map(|p| p.1).max().expect("points");
+    // the spike is one pixel column high above a floor of noise 1000 times smaller
+    let high: Vec<_> = pts.iter().filter(|p| p.1 < (top + bottom) / 2).collect();
+    assert_eq!(high.len(), 1, "one point of the spike: {high:?}");
+    let mark = els
+        .iter()
+        .find(|e| {
+            e.name == "circle"
+                && e.attr("fill") == Some(method_colour_hex(1).as_str())
+                && e.attr("r") == Some("5")
+        })
+        .expect("mark");
+    let cy: i64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
+    assert!(
+        (cy - top).abs() <= 1,
+        "spike drawn at y {top}, mark at {cy}"
+    );
+    let t = texts(&els);
+    assert!(
+        t.contains(&"max 1.0000e0 rad at k = 43210".to_string()),
+        "{t:?}"
+    );
+    // the y axis reaches the spike's value
+    let labels: Vec<f64> = t.iter().filter_map(|s| s.parse::<f64>().ok()).collect();
+    assert!(labels.iter().any(|v| *v >= 1.0), "{labels:?}");
+}
+
+#[test]
+fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let n = f.recorder.n();
+    let limits = JointLimitsForPlot {
+        position_rad: [[-1.0, 1.0]; 6],
+        velocity_rad_s: [2.0; 6],
+    };
+    let start = Rotation3::identity();
+    let mut rec = Recorder::new(n, 1e-3, &Method::ALL, &start, &start, Some(limits));
+    let beyond = 300..305u64;
+    for k in 0..=n {
+        let mut q = [0.5 * k as f64 / n as f64; 6];
+        if beyond.contains(&k) {
+            q[1] = 1.2; // J2 beyond its upper limit for 5 ticks
+        }
+        let qd = [0.5; 6];
+        let s = still(k);
+        rec.push_tick(
+            k,
+            1.0,
+            &Vector3::zeros(),
+            &[s, s, s],
+            &[0.0, 0.0, 0.0],
+            Some((&q, &qd)),
+        );
+    }
+    assert_eq!(rec.limit_counts().position[1], 5);
+    assert_eq!(rec.limit_counts().position.iter().sum::<u64>(), 5);
+    let input = ReportInput {
+        recorder: &rec,
+        ..f.input()
+    };
+    let files = render_report(&input).expect("report");
+    let els = elements(&files, "figures/joints.svg");
+    let red = report::limit_colour_hex();
+    // crosses: two lines each, width 2, in both J2 panels and the legends
+    let cross_lines = els
+        .iter()
+        .filter(|e| {
+            e.name == "line"
+                && e.attr("stroke") == Some(red.as_str())
+                && e.attr("stroke-width") == Some("2")
+        })
+        .count();
+    assert_eq!(
+        cross_lines,
+        2 * (2 * 5 + 2),
+        "5 marks in 2 panels plus 2 legend marks"
+    );
+    // dashed limit lines: many short red two-point polylines of width 1
+    let dashes = els
+        .iter()
+        .filter(|e| {
+            e.name == "polyline"
+                && e.attr("stroke") == Some(red.as_str())
+                && e.attr("stroke-width") == Some("1")
+                && points(e).len() == 2
+        })
+        .count();
+    assert!(dashes > 6 * 2 * 20, "{dashes} dash segments");
+    let t = texts(&els);
+    assert!(
+        t.iter()
+            .any(|s| s == "Ticks beyond a limit (marked ×): J2: 5 ticks."),
+        "{t:?}"
+    );
+    assert!(t.iter().any(|s| s == "upper limit 57.3"), "{t:?}");
+    // every tick is drawn for each joint (601 ticks, 601 columns), in both panels
+    let blue = method_colour_hex(0);
+    let lines = series_polylines(&els, &blue);
+    assert_eq!(lines.len(), 12);
+    assert!(lines.iter().all(|l| points(l).len() as u64 == n + 1));
+    let v = texts(&elements(&files, "figures/joint-velocities.svg"));
+    assert!(v.iter().any(|s| s == "No tick beyond a limit."), "{v:?}");
+}
+
+#[test]
+fn profile_and_path_hold_their_data() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let files = render(&f);
+    let els = elements(&files, "figures/profile.svg");
+    let t = texts(&els);
+    assert!(
+        t.contains(&"N0 = 100".to_string()) && t.contains(&"N1 = 500".to_string()),
+        "{t:?}"
+    );
+    assert!(t.iter().any(|s| s == "v (mm/s)") && t.iter().any(|s| s == "a (mm/s²)"));
+    assert!(t.iter().any(|s| s == "time t (s)"));
+    let speed = series_polylines(&els, &method_colour_hex(0));
+    assert_eq!(speed.len(), 1);
+    assert_eq!(points(speed[0]).len(), 601);
+
+    let els = elements(&files, "figures/path.svg");
+    let t = texts(&els);
+    assert!(
+        t.iter().any(|s| s == "x (mm)") && t.iter().any(|s| s == "z (mm)"),
+        "{t:?}"
+    );
+    assert!(t.iter().any(|s| s.contains("x-z plane (y constant)")));
+    let triads = f.recorder.triads().len();
+    assert_eq!(triads, 31, "every 20 ticks of 600, and the last");
+    // three axis segments per triad, each a two-point polyline in its axis colour
+    for colour in ["#D62728", "#2CA02C"] {
+        let segs = els
+            .iter()
+            .filter(|e| {
+                e.name == "polyline" && e.attr("stroke") == Some(colour) && points(e).len() == 2
+            })
+            .count();
+        assert_eq!(segs, triads, "{colour}");
+    }
+    let dots = els
+        .iter()
+        .filter(|e| e.name == "circle" && e.attr("r") == Some("1"))
+        .count();
+    assert!(
+        dots > 50 && dots <= f.points.len(),
+        "{dots} measured points drawn"
+    );
+}
+
+#[test]
+fn the_page_links_every_figure_escapes_and_needs_no_network() {
+    let mut f = fixture::synthetic(&small_plan()).expect("fixture");
+    f.summary
+        .warnings
+        .push("a <b>bold</b> & \"quoted\" warning".into());
+    let mut input = f.input();
+    input.title = "plan <one> & two".into();
+    let files = render_report(&input).expect("report");
+    let html = std::str::from_utf8(&files.last().expect("page").bytes).expect("utf-8");
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(html.contains("<title>plan &lt;one&gt; &amp; two</title>"));
+    assert!(html.contains("a &lt;b&gt;bold&lt;/b&gt; &amp; &quot;quoted&quot; warning"));
+    assert!(!html.contains("<b>bold</b>"));
+    assert!(!html.to_lowercase().contains("<script"), "no script needed");
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "no network"
+    );
+    for fig in files.iter().filter(|f| f.name.ends_with(".svg")) {
+        assert!(
+            html.contains(&format!("<img src=\"{}\"", fig.name)),
+            "{} not shown",
+            fig.name
+        );
+    }
+    assert_eq!(html.matches("<figcaption>").count(), 12);
+    for name in &f.files {
+        assert!(
+            html.contains(&format!("<a href=\"{name}\">")),
+            "{name} not linked"
+        );
+    }
+    for needle in [
+        "path length L",
+        "5 mm",
+        "coplanarity residual",
+        "IK branch changes",
+        "largest joint speed",
+        "FK round trip",
+        "The paper's values beside lieplan's",
+        "geodesic distance d(A_0, A_N)",
+    ] {
+        assert!(html.contains(needle), "page lacks {needle:?}");
+    }
+    // the tags of the page balance (void elements aside)
+    let mut depth: Vec<String> = Vec::new();
+    for part in html.split('<').skip(1) {
+        let tag = part
+            .split(|c: char| c == '>' || c.is_whitespace())
+            .next()
+            .unwrap_or("");
+        if tag.starts_with('!') || ["meta", "img", "br"].contains(&tag) {
+            continue;
+        }
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(depth.pop().as_deref(), Some(name), "misnested </{name}>");
+        } else {
+            depth.push(tag.to_string());
+        }
+    }
+    assert!(depth.is_empty(), "unclosed: {depth:?}");
+}
+
+#[test]
+fn a_report_is_written_through_the_output_folder() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let dir = std::env::temp_dir().join(format!("lieplan-report-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut out = OutputDir::new(&dir).expect("folder");
+    let names = write_report(&mut out, &f.input()).expect("report");
+    assert_eq!(names.last().map(String::as_str), Some("report.html"));
+    // nothing final before the commit
+    assert!(!dir.join("report.html").exists());
+    out.commit().expect("commit");
+    for name in &names {
+        assert!(dir.join(name).is_file(), "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_recorder_without_ticks_is_refused() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let id = Rotation3::identity();
+    let rec = Recorder::new(10, 1e-3, &Method::ALL, &id, &id, None);
+    let input = ReportInput {
+        recorder: &rec,
+        ..f.input()
+    };
+    assert!(matches!(render_report(&input), Err(ReportError::NoTicks)));
+}
+
+#[test]
+fn without_a_robot_there_are_no_joint_figures_or_robot_section() {
+    let plan = fixture::SyntheticPlan {
+        robot: false,
+        ..small_plan()
+    };
+    let f = fixture::synthetic(&plan).expect("fixture");
+    let files = render(&f);
+    assert_eq!(files.len(), report::FIGURE_FILES.len() + 1);
+    let html = std::str::from_utf8(&files.last().expect("page").bytes).expect("utf-8");
+    assert!(!html.contains("id=\"robot\""));
+}
