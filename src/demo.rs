@@ -224,7 +224,10 @@ pub fn paper_table(summary: &Summary) -> Vec<PaperRow> {
         let num = |k: &str| r.get(k).and_then(|v| v.as_f64());
         let ratio = num("max_joint_speed_ratio").unwrap_or(f64::NAN);
         let branches = num("branch_changes").unwrap_or(f64::NAN);
-        let reachable = r.get("reachable").and_then(|v| v.as_bool()).unwrap_or(false);
+        let reachable = r
+            .get("reachable")
+            .and_then(|v| v.as_bool())
+            .unwrap_or(false);
         rows.push(PaperRow {
             quantity: "joints continuous, within limits (Figs. 9-10)".into(),
             paper: "continuous, no sudden change".into(),

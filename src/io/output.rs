@@ -145,12 +145,10 @@ impl OutputDir {
     /// Flushes a file and syncs it to disk (it keeps its temporary name until commit).
     pub fn close(&mut self, file: PendingFile) -> Result<(), OutputError> {
         let PendingFile { writer, temp } = file;
-        let file = writer
-            .into_inner()
-            .map_err(|e| OutputError::Io {
-                path: temp.clone(),
-                source: e.into_error(),
-            })?;
+        let file = writer.into_inner().map_err(|e| OutputError::Io {
+            path: temp.clone(),
+            source: e.into_error(),
+        })?;
         file.sync_all().map_err(io_err(&temp))
     }
 
