@@ -40,6 +40,10 @@ pub struct BenchResult {
     pub ik_ns: f64,
     pub csv_ns: f64,
     pub plan_ns: f64,
+    /// One line of `ticks` ticks planned and written on one thread, s.
+    pub one_line_one_thread_s: f64,
+    /// Two such lines on two threads, s: no longer than one on one when lines scale.
+    pub two_lines_two_threads_s: f64,
 }
 
 /// The CPU's model name, or "unknown".
@@ -229,6 +233,14 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
         return Err(e);
     }
 
+    let line_ticks = ticks.min(100_000);
+    let mut one = f64::INFINITY;
+    let mut two = f64::INFINITY;
+    for _ in 0..reps.min(3) {
+        one = one.min(parallel_lines(1, line_ticks, 1)?);
+        two = two.min(parallel_lines(2, line_ticks, 2)?);
+    }
+
     Ok(BenchResult {
         cpu: cpu_name(),
         ticks: count,
@@ -242,5 +254,40 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
         ik_ns,
         csv_ns,
         plan_ns,
+        one_line_one_thread_s: one,
+        two_lines_two_threads_s: two,
     })
+}
+
+/// Wall time of planning and writing `lines` independent scan lines of about `ticks` ticks
+/// each (the demo's section and poses, Algorithm 1 only, the demo robot, `joints.csv`, no
+/// report) on a pool of `threads` threads (rayon), in seconds. Each line writes into its own
+/// scratch folder, which is then discarded.
+pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, Error> {
+    use rayon::prelude::*;
+    let config = demo::config();
+    let prepared = Prepared::new(&config, Path::new("<bench>"), Some(demo::laser_points()))?;
+    let limits = limits_for(ticks, prepared.section.length_mm);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| crate::io::output::OutputError::Io {
+            path: std::env::temp_dir(),
+            source: std::io::Error::other(e),
+        })?;
+    let base = std::env::temp_dir().join(format!("lieplan-bench-lines-{}", std::process::id()));
+    let t0 = Instant::now();
+    let result: Result<(), Error> = pool.install(|| {
+        (0..lines).into_par_iter().try_for_each(|i| {
+            let mut request = prepared.request();
+            request.limits = limits;
+            request.rivals.clear();
+            request.report = false;
+            let mut out = OutputDir::new(&base.join(i.to_string()))?;
+            run::run(&request, &mut out, Naming::Plan).map(|_| ())
+        })
+    });
+    let elapsed = t0.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&base);
+    result.map(|()| elapsed)
 }

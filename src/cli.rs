@@ -45,6 +45,10 @@ pub enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+        /// Instead: plan and write this many independent lines of --ticks ticks each, in
+        /// parallel on every core, and print the wall time.
+        #[arg(long)]
+        lines: Option<usize>,
     },
     /// Plan from a TOML config (see README, "Config").
     Plan {
@@ -95,8 +99,14 @@ fn execute(command: Command) -> Result<(), Error> {
         } => run_plan(&config, &out, !no_report),
         Command::Bench {
             ticks,
+            lines: Some(lines),
+            ..
+        } => run_lines(lines, ticks),
+        Command::Bench {
+            ticks,
             repetitions,
             json,
+            lines: None,
         } => run_bench(ticks, repetitions.max(1), json),
     }
 }
@@ -266,5 +276,19 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
     ] {
         println!("{stage:<40} {ns:>10.1} ns/tick");
     }
+    println!(
+        "one line on one thread {:.3} s, two lines on two threads {:.3} s",
+        r.one_line_one_thread_s, r.two_lines_two_threads_s
+    );
+    Ok(())
+}
+
+fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let s = crate::bench::parallel_lines(lines, ticks, threads)?;
+    println!(
+        "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
+        s * 1e9 / (lines as f64 * ticks as f64)
+    );
     Ok(())
 }
