@@ -175,26 +175,32 @@ fn every_invalid_input_is_refused_by_name() {
     assert!(seen >= 14, "found {seen} invalid inputs");
 }
 
+/// Every file of a folder (recursively) with its bytes, sorted by path.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let bytes = fs::read(&p).unwrap();
+                files.push((p, bytes));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
 #[test]
 fn a_failed_run_leaves_earlier_results_whole() {
     let out = scratch("keep");
     assert!(lieplan(&["demo", "--out", out.to_str().unwrap()])
         .status
         .success());
-    let before: Vec<(String, Vec<u8>)> = {
-        let mut v: Vec<_> = fs::read_dir(&out)
-            .unwrap()
-            .map(|e| {
-                let p = e.unwrap().path();
-                (
-                    p.file_name().unwrap().to_str().unwrap().to_string(),
-                    fs::read(&p).unwrap_or_default(),
-                )
-            })
-            .collect();
-        v.sort();
-        v
-    };
+    let before = snapshot(&out);
     let bad = data("invalid_nan_in_points.toml");
     let o = lieplan(&[
         "plan",
@@ -203,17 +209,7 @@ fn a_failed_run_leaves_earlier_results_whole() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1));
-    let mut after: Vec<_> = fs::read_dir(&out)
-        .unwrap()
-        .map(|e| {
-            let p = e.unwrap().path();
-            (
-                p.file_name().unwrap().to_str().unwrap().to_string(),
-                fs::read(&p).unwrap_or_default(),
-            )
-        })
-        .collect();
-    after.sort();
+    let after = snapshot(&out);
     assert_eq!(before, after, "the folder is exactly as it was");
     fs::remove_dir_all(&out).unwrap();
 }
