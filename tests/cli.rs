@@ -232,3 +232,34 @@ fn usage_errors_exit_with_2() {
     assert_eq!(lieplan(&["demo", "--bogus"]).status.code(), Some(2));
     assert_eq!(lieplan(&["--help"]).status.code(), Some(0));
 }
+
+#[test]
+fn a_file_lieplan_did_not_write_is_never_replaced() {
+    let out = scratch("not-ours");
+    fs::create_dir_all(&out).unwrap();
+    fs::write(out.join("summary.json"), "the user's own notes").unwrap();
+    let o = lieplan(&["demo", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("summary.json") && stderr.contains("not written by lieplan"),
+        "{stderr}"
+    );
+    // nothing else appeared either
+    assert_eq!(snapshot(&out).len(), 1);
+    assert_eq!(
+        fs::read_to_string(out.join("summary.json")).unwrap(),
+        "the user's own notes"
+    );
+    // a folder lieplan wrote is replaced run after run
+    let ours = scratch("ours");
+    assert!(lieplan(&["demo", "--out", ours.to_str().unwrap()])
+        .status
+        .success());
+    assert!(lieplan(&["demo", "--out", ours.to_str().unwrap()])
+        .status
+        .success());
+    for d in [out, ours] {
+        fs::remove_dir_all(d).unwrap();
+    }
+}

@@ -24,6 +24,9 @@ pub enum OutputError {
         #[source]
         source: std::io::Error,
     },
+    /// An existing file of that name was not written by lieplan.
+    #[error("{0} exists and was not written by lieplan: refusing to replace it")]
+    NotOurs(PathBuf),
     /// A file name outside the output folder, or one given twice.
     #[error("invalid output file name {0:?}")]
     BadName(String),
@@ -161,12 +164,38 @@ impl OutputDir {
 
     /// Renames every file to its final name and returns the final paths. Each rename is
     /// atomic; a failure part-way leaves every file either old and whole or new and whole.
+    ///
+    /// A file lieplan did not write is never replaced: the folder's [`MANIFEST`] lists the
+    /// files earlier runs wrote, and an existing file of the same name that is not in it is
+    /// refused before anything is renamed.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
-        let mut done = Vec::with_capacity(self.pending.len());
-        for (temp, final_path) in &self.pending {
+        let manifest_path = self.dir.join(MANIFEST);
+        let mut known = read_manifest(&manifest_path);
+        for (_, final_path) in &self.pending {
             if final_path.is_dir() {
                 return Err(OutputError::NotADirectory(final_path.clone()));
             }
+            let rel = self.relative(final_path);
+            if final_path.exists() && !known.contains(&rel) {
+                return Err(OutputError::NotOurs(final_path.clone()));
+            }
+        }
+        // the manifest first: a crash after it only lists files that do not exist yet
+        for (_, final_path) in &self.pending {
+            let rel = self.relative(final_path);
+            if !known.contains(&rel) {
+                known.push(rel);
+            }
+        }
+        known.sort();
+        let temp = self
+            .dir
+            .join(format!(".lieplan-{}-{MANIFEST}.tmp", std::process::id()));
+        let text: String = known.iter().map(|f| format!("{f}\n")).collect();
+        fs::write(&temp, format!("{MANIFEST_HEADER}{text}")).map_err(io_err(&temp))?;
+        fs::rename(&temp, &manifest_path).map_err(io_err(&manifest_path))?;
+        let mut done = Vec::with_capacity(self.pending.len());
+        for (temp, final_path) in &self.pending {
             fs::rename(temp, final_path).map_err(io_err(final_path))?;
             done.push(final_path.clone());
         }
@@ -174,6 +203,30 @@ impl OutputDir {
         self.committed = true;
         Ok(done)
     }
+
+    fn relative(&self, path: &Path) -> String {
+        path.strip_prefix(&self.dir)
+            .unwrap_or(path)
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+/// The file in an output folder that lists what lieplan wrote there, one relative path a line.
+pub const MANIFEST: &str = ".lieplan-files";
+
+const MANIFEST_HEADER: &str =
+    "# files written by lieplan in this folder; lieplan replaces only these\n";
+
+fn read_manifest(path: &Path) -> Vec<String> {
+    fs::read_to_string(path)
+        .map(|s| {
+            s.lines()
+                .filter(|l| !l.is_empty() && !l.starts_with('#'))
+                .map(str::to_string)
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 impl Drop for OutputDir {
