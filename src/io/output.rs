@@ -145,14 +145,38 @@ impl OutputDir {
         })
     }
 
-    /// Flushes a file and syncs it to disk (it keeps its temporary name until commit).
+    /// Flushes a file (it keeps its temporary name, and is synced to disk, at commit).
     pub fn close(&mut self, file: PendingFile) -> Result<(), OutputError> {
         let PendingFile { writer, temp } = file;
-        let file = writer.into_inner().map_err(|e| OutputError::Io {
-            path: temp.clone(),
+        writer.into_inner().map(drop).map_err(|e| OutputError::Io {
+            path: temp,
             source: e.into_error(),
-        })?;
-        file.sync_all().map_err(io_err(&temp))
+        })
+    }
+
+    /// Syncs every pending file to disk, several at once: the waits for the disk overlap
+    /// instead of adding up.
+    fn sync_pending(&self) -> Result<(), OutputError> {
+        let temps: Vec<&PathBuf> = self.pending.iter().map(|(t, _)| t).collect();
+        let chunk = temps.len().div_ceil(8).max(1);
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = temps
+                .chunks(chunk)
+                .map(|group| {
+                    scope.spawn(move || -> Result<(), OutputError> {
+                        for temp in group {
+                            File::open(temp)
+                                .and_then(|f| f.sync_all())
+                                .map_err(io_err(temp))?;
+                        }
+                        Ok(())
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .try_for_each(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+        })
     }
 
     /// Writes a whole small file at once.
@@ -180,6 +204,8 @@ impl OutputDir {
                 return Err(OutputError::NotOurs(final_path.clone()));
             }
         }
+        // every new file on disk before any is renamed into place
+        self.sync_pending()?;
         // the manifest first: a crash after it only lists files that do not exist yet
         for (_, final_path) in &self.pending {
             let rel = self.relative(final_path);
@@ -201,6 +227,18 @@ impl OutputDir {
         }
         self.pending.clear();
         self.committed = true;
+        // and the renames themselves (the folder entries) on disk
+        let mut dirs: Vec<PathBuf> = done
+            .iter()
+            .filter_map(|p| p.parent().map(Path::to_path_buf))
+            .collect();
+        dirs.sort();
+        dirs.dedup();
+        for d in dirs {
+            File::open(&d)
+                .and_then(|f| f.sync_all())
+                .map_err(io_err(&d))?;
+        }
         Ok(done)
     }
 
