@@ -50,6 +50,14 @@ pub enum Command {
         #[arg(long)]
         lines: Option<usize>,
     },
+    /// Plan a whole-blade raster scan from a TOML config (see docs/scan.md).
+    Scan {
+        /// The scan config file.
+        config: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Plan from a TOML config (see README, "Config").
     Plan {
         /// The config file.
@@ -97,6 +105,7 @@ fn execute(command: Command) -> Result<(), Error> {
             out,
             no_report,
         } => run_plan(&config, &out, !no_report),
+        Command::Scan { config, out } => run_scan(&config, &out),
         Command::Bench {
             ticks,
             lines: Some(lines),
@@ -289,6 +298,21 @@ fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
     println!(
         "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
         s * 1e9 / (lines as f64 * ticks as f64)
+    );
+    Ok(())
+}
+
+fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
+    let started = Instant::now();
+    let mut out = OutputDir::new(out_dir)?;
+    let config = crate::scan::ScanConfig::read(config_path)?;
+    let outcome = crate::scan::scan(&config, config_path, &mut out)?;
+    out.commit()?;
+    crate::scan::print_summary(&outcome);
+    println!(
+        "wrote {} in {:.1} ms",
+        out_dir.display(),
+        started.elapsed().as_secs_f64() * 1e3
     );
     Ok(())
 }

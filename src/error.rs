@@ -26,6 +26,9 @@ pub enum Error {
     /// The plan exceeds a limit of the machine.
     #[error(transparent)]
     Plan(#[from] crate::run::PlanError),
+    /// A whole-blade scan cannot be planned.
+    #[error(transparent)]
+    Scan(#[from] crate::scan::ScanError),
     /// The report cannot be drawn.
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),

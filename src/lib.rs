@@ -22,6 +22,7 @@ pub mod profile;
 pub mod report;
 pub mod robot;
 pub mod run;
+pub mod scan;
 pub mod so3;
 pub mod tol;
 

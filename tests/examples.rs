@@ -47,6 +47,7 @@ fn every_example_has_a_test_here() {
     assert_eq!(
         names,
         [
+            "blade-scan", // tests/scan.rs
             "blade-section",
             "cubic-unordered",
             "leading-edge",

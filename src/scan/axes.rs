@@ -1,0 +1,140 @@
+//! The external axes: the rotary axis that turns the blade and the linear track that carries
+//! the robot base, the frames they move, and the position each takes for a line.
+//!
+//! Frames. The part frame is the cell frame with the rotary at 0 (the measured points are
+//! given in it). With the rotary at θ and the track at d:
+//!
+//! ```text
+//! cell_from_part(θ):  p ↦ c + R_a(θ)·(p − c)        (c, a: the rotary's point and unit axis)
+//! cell_from_base(d) = Trans(d·t̂) · cell_from_base(0)  (t̂: the track's unit direction)
+//! base_from_tool    = cell_from_base(d)⁻¹ · cell_from_part(θ) · part_from_tool
+//! ```
+//!
+//! `robot.base` is cell_from_base(0), so the robot is handed the tool pose
+//! Trans(−d·t̂)·cell_from_part(θ)·part_from_tool as its "platform" pose.
+
+use nalgebra::{Rotation3, Vector3};
+
+use super::config::{Rotary, Track};
+
+/// The rotation and translation of cell_from_part(θ): p_cell = R·p + t.
+pub fn cell_from_part(rotary: Option<&Rotary>, theta_rad: f64) -> (Rotation3<f64>, Vector3<f64>) {
+    match rotary {
+        Some(r) if theta_rad != 0.0 => {
+            let rot = Rotation3::from_axis_angle(&r.direction, theta_rad);
+            let t = r.point_mm - rot * r.point_mm;
+            (rot, t)
+        }
+        _ => (Rotation3::identity(), Vector3::zeros()),
+    }
+}
+
+/// The tool pose the robot is given (cell frame with the track at 0), from the part-frame
+/// pose and the axes' positions.
+pub fn robot_pose(
+    track: Option<&Track>,
+    rotary: Option<&Rotary>,
+    track_mm: f64,
+    rotary_rad: f64,
+    position: &Vector3<f64>,
+    rotation: &Rotation3<f64>,
+) -> (Vector3<f64>, Rotation3<f64>) {
+    let (r, t) = cell_from_part(rotary, rotary_rad);
+    let mut p = r * position + t;
+    if let Some(tr) = track {
+        p -= tr.direction.into_inner() * track_mm;
+    }
+    (p, r * rotation)
+}
+
+/// The rotary angle (rad) that turns `mean_normal` (part frame) about the axis so that its
+/// component normal to the axis points along that of `face` (cell frame): the signed angle
+/// from one to the other about the axis, taken within π of `previous` and clamped to the
+/// limits. Returns the angle and whether it was clamped; `None` when either vector is
+/// parallel to the axis (no angle turns one towards the other).
+///
+/// ```
+/// use lieplan::scan::axes::facing_angle;
+/// use lieplan::scan::config::Rotary;
+/// use nalgebra::{Unit, Vector3};
+/// let rotary = Rotary {
+///     point_mm: Vector3::zeros(),
+///     direction: Unit::new_normalize(Vector3::x()),
+///     limits_rad: [-1.0, 1.0],
+///     max_velocity_rad_s: 1.0,
+///     max_acceleration_rad_s2: None,
+///     face_direction: None,
+///     limits_deg: [-57.3, 57.3],
+///     max_velocity_deg_s: 57.3,
+///     max_acceleration_deg_s2: None,
+/// };
+/// // a normal turned +30° about x from +z (towards −y) is turned back up by −30°
+/// let n = Vector3::new(0.0, -0.5, 3f64.sqrt() / 2.0);
+/// let (theta, clamped) = facing_angle(&rotary, &n, &Vector3::z(), 0.0).unwrap();
+/// assert!((theta.to_degrees() + 30.0).abs() < 1e-12 && !clamped);
+/// ```
+pub fn facing_angle(
+    rotary: &Rotary,
+    mean_normal: &Vector3<f64>,
+    face: &Vector3<f64>,
+    previous: f64,
+) -> Option<(f64, bool)> {
+    let a = rotary.direction.into_inner();
+    let n = mean_normal - a * a.dot(mean_normal);
+    let f = face - a * a.dot(face);
+    if n.norm() < 1e-9 * mean_normal.norm() || f.norm() < 1e-9 * face.norm() {
+        return None;
+    }
+    let raw = a.dot(&n.cross(&f)).atan2(n.dot(&f));
+    let turns = ((previous - raw) / std::f64::consts::TAU).round();
+    let theta = raw + turns * std::f64::consts::TAU;
+    let [lo, hi] = rotary.limits_rad;
+    let clamped = theta.clamp(lo, hi);
+    Some((clamped, clamped != theta))
+}
+
+/// The track position (mm) of a line whose centroid is `centroid_cell` (cell frame, after the
+/// rotary has turned): its projection on the track direction, less the reference's.
+pub fn track_position(
+    track: &Track,
+    centroid_cell: &Vector3<f64>,
+    reference: &Vector3<f64>,
+) -> f64 {
+    track.direction.dot(&(centroid_cell - reference))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Unit;
+
+    fn rotary() -> Rotary {
+        Rotary {
+            point_mm: Vector3::new(0.0, 10.0, 5.0),
+            direction: Unit::new_normalize(Vector3::x()),
+            limits_rad: [-1.0, 1.0],
+            max_velocity_rad_s: 1.0,
+            max_acceleration_rad_s2: None,
+            face_direction: None,
+            limits_deg: [-1f64.to_degrees(), 1f64.to_degrees()],
+            max_velocity_deg_s: 1f64.to_degrees(),
+            max_acceleration_deg_s2: None,
+        }
+    }
+
+    #[test]
+    fn facing_angle_turns_the_normal_onto_the_face() {
+        let r = rotary();
+        let n = Vector3::new(0.3, -0.2, 1.0);
+        let f = Vector3::new(0.0, 0.0, 1.0);
+        let (theta, clamped) = facing_angle(&r, &n, &f, 0.0).unwrap();
+        assert!(!clamped);
+        let (rot, _) = cell_from_part(Some(&r), theta);
+        let turned = rot * n;
+        // the part normal to the axis now points along +z
+        assert!(turned.y.abs() < 1e-15 && turned.z > 0.0, "{turned}");
+        // the axis' point is fixed
+        let (rot, t) = cell_from_part(Some(&r), 0.7);
+        assert!((rot * r.point_mm + t - r.point_mm).norm() < 1e-14);
+    }
+}

@@ -1,0 +1,750 @@
+//! The TOML config of `lieplan scan` (docs/scan.md, "Config"): unknown keys are refused, and
+//! every error names the file and line, or the key and the value at fault.
+//!
+//! Units are those of the key names (mm, s, deg); [`ScanConfig::prepare`] checks every value
+//! and converts angles to rad.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::{Unit, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::io::config::{AxisConfig, ConfigError, KeyErrors, MotionConfig};
+use crate::io::points::{read_points, PointsError};
+use crate::path::{self, Curve};
+use crate::profile::Limits;
+use crate::robot::{Robot, RobotConfig};
+
+use super::ScanError;
+
+/// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
+/// speed limit.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScanMotionConfig {
+    /// Controller period T, s.
+    pub period_s: f64,
+    /// Speed limit of the probe along its path on the scan lines, mm/s.
+    pub max_velocity_mm_s: f64,
+    /// Acceleration limit along the path on the scan lines, mm/s².
+    pub max_acceleration_mm_s2: f64,
+    /// Limit on the tool's angular speed, deg/s, on every tick (scan lines and transitions),
+    /// relative to the part and relative to the robot base.
+    pub max_angular_velocity_deg_s: f64,
+}
+
+/// `[sections]`: the measured sections and how each is fitted.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SectionsConfig {
+    /// One point file with a `section,x,y,z` header, relative to the config file. Sections are
+    /// scanned in increasing `section` value; within a section, points keep the file order.
+    pub points: Option<String>,
+    /// Instead of `points`: one point file per section, scanned in list order.
+    pub files: Option<Vec<String>>,
+    /// "polynomial" (default) | "spline".
+    pub fit: Option<String>,
+    /// Polynomial degree, 1 to 5 (default 3).
+    pub degree: Option<u32>,
+    /// Polynomial fit axis: "x", "y", "z" or a vector; default each section's principal
+    /// direction.
+    pub axis: Option<AxisConfig>,
+    /// The first section starts at its end nearer this point, mm (default: the end nearer the
+    /// first point of that section in the file).
+    pub start_near_mm: Option<[f64; 3]>,
+}
+
+/// Which side of the surface is outside: exactly one key.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OutsideConfig {
+    /// Normals must have a positive component along this direction.
+    pub direction: Option<[f64; 3]>,
+    /// Normals must point towards this point, mm.
+    pub point_mm: Option<[f64; 3]>,
+}
+
+/// `[probe]`: how the probe is held over the surface.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeConfig {
+    /// The orientation mode; only "surface-normal" (the default).
+    #[serde(default)]
+    pub orientation: Option<String>,
+    /// Water path: the tool point sits this far from the surface point along the beam, mm.
+    pub standoff_mm: f64,
+    /// Fixed angle of the beam from the normal in the scan plane, deg; positive turns the
+    /// beam towards the tool's +x. Default 0.
+    #[serde(default)]
+    pub tilt_deg: f64,
+    /// Which side the normals face.
+    pub outside: OutsideConfig,
+    /// "travel": the tool x axis along the direction of travel (it turns by about 180° about
+    /// the beam between lines, the default); "line": along the first line's direction on every
+    /// line (the tool keeps its heading and runs backwards on the odd lines).
+    #[serde(default)]
+    pub x_axis: Option<String>,
+}
+
+/// `[transitions]`: the moves between lines.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionsConfig {
+    /// Distance the probe backs off along the normal before and after each line, mm (> 0).
+    #[serde(default = "default_retract_mm")]
+    pub retract_mm: f64,
+    /// Speed limit of the tool on the transitions, mm/s (default `motion.max_velocity_mm_s`).
+    pub max_velocity_mm_s: Option<f64>,
+    /// Acceleration limit on the transitions, mm/s² (default `motion.max_acceleration_mm_s2`).
+    pub max_acceleration_mm_s2: Option<f64>,
+}
+
+fn default_retract_mm() -> f64 {
+    10.0
+}
+
+impl Default for TransitionsConfig {
+    fn default() -> Self {
+        TransitionsConfig {
+            retract_mm: default_retract_mm(),
+            max_velocity_mm_s: None,
+            max_acceleration_mm_s2: None,
+        }
+    }
+}
+
+/// `[track]`: a linear axis carrying the robot base.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrackConfig {
+    /// Direction of travel in the cell frame (need not be unit).
+    pub direction: [f64; 3],
+    /// `[lower, upper]` track position, mm.
+    pub limits_mm: [f64; 2],
+    /// Speed limit, mm/s.
+    pub max_velocity_mm_s: f64,
+    /// Acceleration limit, mm/s²; omitted: not limited.
+    pub max_acceleration_mm_s2: Option<f64>,
+    /// The cell point whose projection on the track is position 0, mm (default: the mean of
+    /// the sections' centroids, so that `robot.base` is the base when scanning the middle).
+    pub reference_mm: Option<[f64; 3]>,
+}
+
+/// `[rotary]`: the blade's rotation axis.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RotaryConfig {
+    /// A point on the axis in the cell frame, mm.
+    pub point_mm: [f64; 3],
+    /// The axis direction; positive angles turn right-handed about it.
+    pub direction: [f64; 3],
+    /// `[lower, upper]` angle, deg.
+    pub limits_deg: [f64; 2],
+    /// Speed limit, deg/s.
+    pub max_velocity_deg_s: f64,
+    /// Acceleration limit, deg/s²; omitted: not limited.
+    pub max_acceleration_deg_s2: Option<f64>,
+    /// The cell direction each section's mean outward normal is turned to face (default: from
+    /// the section towards the robot base; required without a robot).
+    pub face_direction: Option<[f64; 3]>,
+}
+
+/// The whole config of `lieplan scan`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScanConfig {
+    pub motion: ScanMotionConfig,
+    pub sections: SectionsConfig,
+    pub probe: ProbeConfig,
+    #[serde(default)]
+    pub transitions: TransitionsConfig,
+    pub track: Option<TrackConfig>,
+    pub rotary: Option<RotaryConfig>,
+    pub robot: Option<RobotConfig>,
+}
+
+/// 1-based line and column of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let column = offset
+        - before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
+    (line, column)
+}
+
+/// Which way the tool's x axis points on a line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum XAxis {
+    /// Along the direction of travel.
+    Travel,
+    /// Along the first line's direction of travel, on every line.
+    Line,
+}
+
+/// Which side the normals face.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outside {
+    /// n·d > 0 (d unit).
+    Direction(Vector3<f64>),
+    /// n·(p − X) > 0.
+    Point(Vector3<f64>),
+}
+
+impl Outside {
+    /// The vector the outward normal at `x` should have a positive component along.
+    pub fn towards(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            Outside::Direction(d) => *d,
+            Outside::Point(p) => p - x,
+        }
+    }
+}
+
+/// The probe settings, checked, in mm and rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Probe {
+    /// Water path along the beam, mm (> 0).
+    pub standoff_mm: f64,
+    /// Beam angle from the normal in the scan plane, rad, |tilt| < 90°.
+    pub tilt_rad: f64,
+    /// Outside rule.
+    pub outside: Outside,
+    /// Heading of the tool x axis.
+    pub x_axis: XAxis,
+}
+
+/// The linear track, checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track {
+    /// Unit direction in the cell frame.
+    pub direction: Unit<Vector3<f64>>,
+    /// `[lower, upper]`, mm.
+    pub limits_mm: [f64; 2],
+    /// mm/s.
+    pub max_velocity_mm_s: f64,
+    /// mm/s², if limited.
+    pub max_acceleration_mm_s2: Option<f64>,
+    /// Cell point of position 0, if given (else the mean centroid).
+    pub reference_mm: Option<Vector3<f64>>,
+}
+
+/// The rotary axis, checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rotary {
+    /// A point on the axis, mm.
+    pub point_mm: Vector3<f64>,
+    /// Unit axis direction.
+    pub direction: Unit<Vector3<f64>>,
+    /// `[lower, upper]`, rad.
+    pub limits_rad: [f64; 2],
+    /// rad/s.
+    pub max_velocity_rad_s: f64,
+    /// rad/s², if limited.
+    pub max_acceleration_rad_s2: Option<f64>,
+    /// The limits as given, deg, deg/s, deg/s² (for reports).
+    pub limits_deg: [f64; 2],
+    pub max_velocity_deg_s: f64,
+    pub max_acceleration_deg_s2: Option<f64>,
+    /// Unit face direction, if given.
+    pub face_direction: Option<Unit<Vector3<f64>>>,
+}
+
+/// One measured section, fitted.
+#[derive(Debug, Clone)]
+pub struct MeasuredSection {
+    /// The `section` value of the point file, or the 0-based index in `sections.files`.
+    pub id: i64,
+    /// Where it came from, for messages (`file` or `file, section 12`).
+    pub source: String,
+    /// The measured points, mm, in file order.
+    pub points: Vec<Vector3<f64>>,
+    /// The fitted curve.
+    pub curve: Curve,
+}
+
+/// A config turned into what a scan needs: points read and fitted, limits checked, the axes
+/// and the robot built.
+#[derive(Debug, Clone)]
+pub struct ScanSetup {
+    /// The sections in scan order.
+    pub sections: Vec<MeasuredSection>,
+    /// Limits of the scan lines.
+    pub limits: Limits,
+    /// Angular speed limit, rad/s.
+    pub max_angular_velocity_rad_s: f64,
+    /// The same, deg/s, as given (for reports).
+    pub max_angular_velocity_deg_s: f64,
+    /// Limits of retract, transit and approach.
+    pub transit_limits: Limits,
+    /// Retract distance, mm.
+    pub retract_mm: f64,
+    /// The probe.
+    pub probe: Probe,
+    /// Where the first line starts near, mm.
+    pub start_near_mm: Option<Vector3<f64>>,
+    /// The track, if any.
+    pub track: Option<Track>,
+    /// The rotary, if any.
+    pub rotary: Option<Rotary>,
+    /// The robot, if any.
+    pub robot: Option<Robot>,
+    /// Fit kind ("polynomial" or "spline") and degree, for the summary.
+    pub fit_kind: String,
+    /// Polynomial degree.
+    pub degree: Option<u32>,
+}
+
+fn finite_positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<f64, ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(errors.at(key, format!("must be a finite number > 0, got {value}")))
+    }
+}
+
+fn vec3(errors: &KeyErrors<'_>, key: &str, v: &[f64; 3]) -> Result<Vector3<f64>, ConfigError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(Vector3::from(*v))
+    } else {
+        Err(errors.at(key, format!("values must be finite, got {v:?}")))
+    }
+}
+
+fn direction(
+    errors: &KeyErrors<'_>,
+    key: &str,
+    v: &[f64; 3],
+) -> Result<Unit<Vector3<f64>>, ConfigError> {
+    let d = vec3(errors, key, v)?;
+    let n = d.norm();
+    if n.is_finite() && n > 0.0 {
+        Ok(Unit::new_unchecked(d / n))
+    } else {
+        Err(errors.at(key, format!("must be a non-zero direction, got {v:?}")))
+    }
+}
+
+fn limits_pair(errors: &KeyErrors<'_>, key: &str, v: &[f64; 2]) -> Result<[f64; 2], ConfigError> {
+    if v.iter().all(|x| x.is_finite()) && v[0] < v[1] {
+        Ok(*v)
+    } else {
+        Err(errors.at(
+            key,
+            format!("must be [lower, upper], finite, lower < upper, got {v:?}"),
+        ))
+    }
+}
+
+impl ScanConfig {
+    /// Parses config text; `file` names it in errors.
+    ///
+    /// ```
+    /// use lieplan::scan::ScanConfig;
+    /// use std::path::Path;
+    /// let text = r#"
+    /// [motion]
+    /// period_s = 0.004
+    /// max_velocity_mm_s = 100.0
+    /// max_acceleration_mm_s2 = 500.0
+    /// max_angular_velocity_deg_s = 60.0
+    /// [sections]
+    /// points = "blade.csv"
+    /// [probe]
+    /// standoff_mm = 20.0
+    /// outside = { direction = [0.0, 0.0, 1.0] }
+    /// "#;
+    /// let c = ScanConfig::parse(text, Path::new("scan.toml")).unwrap();
+    /// assert_eq!(c.transitions.retract_mm, 10.0); // the default
+    /// let e = ScanConfig::parse(&text.replace("[probe]", "[probe]\nstandof_mm = 1.0"), Path::new("scan.toml"));
+    /// assert!(e.unwrap_err().to_string().starts_with("scan.toml:10:1: unknown field `standof_mm`"));
+    /// ```
+    pub fn parse(text: &str, file: &Path) -> Result<ScanConfig, ConfigError> {
+        toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+            ConfigError::Syntax {
+                file: file.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })
+    }
+
+    /// Reads and parses a config file (the values are checked by [`ScanConfig::prepare`]).
+    ///
+    /// # Errors
+    /// [`ConfigError::Read`] when the file cannot be read, [`ConfigError::Syntax`] (file,
+    /// line, column) for TOML syntax, unknown or missing keys and wrong types.
+    pub fn read(file: &Path) -> Result<ScanConfig, ConfigError> {
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        ScanConfig::parse(&text, file)
+    }
+
+    /// Checks every value, reads the point files (relative to `file`'s folder), fits each
+    /// section (in parallel) and builds the robot.
+    ///
+    /// # Errors
+    /// [`ScanError::Config`] naming the key at fault, [`ScanError::Points`] naming the point
+    /// file and line, [`ScanError::Fit`] naming the section.
+    pub fn prepare(&self, file: &Path) -> Result<ScanSetup, ScanError> {
+        let errors = KeyErrors { file };
+        let m = &self.motion;
+        let limits = MotionConfig {
+            period_s: m.period_s,
+            max_velocity_mm_s: m.max_velocity_mm_s,
+            max_acceleration_mm_s2: m.max_acceleration_mm_s2,
+        }
+        .limits(&errors)?;
+        let max_angular_velocity_rad_s = finite_positive(
+            &errors,
+            "motion.max_angular_velocity_deg_s",
+            m.max_angular_velocity_deg_s,
+        )?
+        .to_radians();
+        let t = &self.transitions;
+        let retract_mm = finite_positive(&errors, "transitions.retract_mm", t.retract_mm)?;
+        let transit_limits = Limits {
+            period_s: limits.period_s,
+            max_velocity_mm_s: match t.max_velocity_mm_s {
+                Some(v) => finite_positive(&errors, "transitions.max_velocity_mm_s", v)?,
+                None => limits.max_velocity_mm_s,
+            },
+            max_acceleration_mm_s2: match t.max_acceleration_mm_s2 {
+                Some(a) => finite_positive(&errors, "transitions.max_acceleration_mm_s2", a)?,
+                None => limits.max_acceleration_mm_s2,
+            },
+        };
+        let probe = self.probe.checked(&errors)?;
+        let track = self
+            .track
+            .as_ref()
+            .map(|c| c.checked(&errors))
+            .transpose()?;
+        let rotary = self
+            .rotary
+            .as_ref()
+            .map(|c| c.checked(&errors))
+            .transpose()?;
+        if let (Some(r), None) = (&rotary, &self.robot) {
+            if r.face_direction.is_none() {
+                return Err(errors
+                    .at(
+                        "rotary.face_direction",
+                        "is required without a [robot] (the default faces the robot base)",
+                    )
+                    .into());
+            }
+        }
+        let robot = match &self.robot {
+            Some(rc) => {
+                if rc.auto_slow {
+                    return Err(errors
+                        .at(
+                            "robot.auto_slow",
+                            "is not supported by scan: lower the motion limits instead (a joint limit exceeded is reported with the speed scale that keeps it)",
+                        )
+                        .into());
+                }
+                Some(Robot::from_config(rc).map_err(|e| errors.at("robot", e.to_string()))?)
+            }
+            None => None,
+        };
+        let s = &self.sections;
+        let fit_kind = s.fit.clone().unwrap_or_else(|| "polynomial".to_string());
+        let degree = match fit_kind.as_str() {
+            "polynomial" => {
+                let d = s.degree.unwrap_or(3);
+                if !(1..=5).contains(&d) {
+                    return Err(errors
+                        .at("sections.degree", format!("must be 1 to 5, got {d}"))
+                        .into());
+                }
+                Some(d)
+            }
+            "spline" => {
+                for (key, given) in [("degree", s.degree.is_some()), ("axis", s.axis.is_some())] {
+                    if given {
+                        return Err(errors
+                            .at(
+                                format!("sections.{key}"),
+                                "applies to fit = \"polynomial\" only, not \"spline\"",
+                            )
+                            .into());
+                    }
+                }
+                None
+            }
+            other => {
+                return Err(errors
+                    .at(
+                        "sections.fit",
+                        format!("unknown fit \"{other}\" (known: polynomial, spline; the surface normal needs a tangent that turns smoothly, which a polyline has not)"),
+                    )
+                    .into())
+            }
+        };
+        let axis = match &s.axis {
+            None => None,
+            Some(AxisConfig::Vector(v)) => Some(vec3(&errors, "sections.axis", v)?),
+            Some(AxisConfig::Name(n)) => Some(match n.as_str() {
+                "x" => Vector3::x(),
+                "y" => Vector3::y(),
+                "z" => Vector3::z(),
+                other => {
+                    return Err(errors
+                        .at(
+                            "sections.axis",
+                            format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
+                        )
+                        .into())
+                }
+            }),
+        };
+        let start_near_mm = s
+            .start_near_mm
+            .as_ref()
+            .map(|v| vec3(&errors, "sections.start_near_mm", v))
+            .transpose()?;
+        let base = file.parent().unwrap_or(Path::new("."));
+        let raw = read_sections(s, base, &errors)?;
+        if raw.len() < 2 {
+            return Err(errors
+                .at(
+                    if s.points.is_some() {
+                        "sections.points"
+                    } else {
+                        "sections.files"
+                    },
+                    format!(
+                        "the surface normal needs at least 2 sections (the span direction comes from neighbouring sections), got {}",
+                        raw.len()
+                    ),
+                )
+                .into());
+        }
+        let needed = degree.map_or(2, |d| d as usize + 1);
+        let sections: Vec<MeasuredSection> = raw
+            .into_par_iter()
+            .map(|(id, source, points)| {
+                let distinct = path::distinct_count(&points);
+                if distinct < needed {
+                    return Err(ScanError::Fit {
+                        source_name: source.clone(),
+                        message: format!(
+                            "{} point(s), {distinct} distinct: a {} needs {needed}",
+                            points.len(),
+                            degree
+                                .map_or("spline".to_string(), |d| format!("degree-{d} polynomial"))
+                        ),
+                    });
+                }
+                let curve = match degree {
+                    Some(d) => path::fit_polynomial(&points, d, axis),
+                    None => path::fit_spline(&points),
+                }
+                .map_err(|e| ScanError::Fit {
+                    source_name: source.clone(),
+                    message: e.to_string(),
+                })?;
+                Ok(MeasuredSection {
+                    id,
+                    source,
+                    points,
+                    curve,
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(ScanSetup {
+            sections,
+            limits,
+            max_angular_velocity_rad_s,
+            max_angular_velocity_deg_s: m.max_angular_velocity_deg_s,
+            transit_limits,
+            retract_mm,
+            probe,
+            start_near_mm,
+            track,
+            rotary,
+            robot,
+            fit_kind,
+            degree,
+        })
+    }
+}
+
+type RawSection = (i64, String, Vec<Vector3<f64>>);
+
+fn read_sections(
+    s: &SectionsConfig,
+    base: &Path,
+    errors: &KeyErrors<'_>,
+) -> Result<Vec<RawSection>, ScanError> {
+    match (&s.points, &s.files) {
+        (Some(_), Some(_)) => Err(errors
+            .at("sections", "give either points or files, not both")
+            .into()),
+        (None, None) => Err(errors
+            .at(
+                "sections",
+                "give points = \"file with a section column\" or files = [\"one file per section\", ...]",
+            )
+            .into()),
+        (Some(name), None) => {
+            let set = read_points(&base.join(name))?;
+            let Some(ids) = &set.sections else {
+                return Err(errors
+                    .at(
+                        "sections.points",
+                        format!("{name} has no section column: give a header section,x,y,z, or list one file per section in sections.files"),
+                    )
+                    .into());
+            };
+            let mut grouped: BTreeMap<i64, Vec<Vector3<f64>>> = BTreeMap::new();
+            for (p, id) in set.points.iter().zip(ids) {
+                grouped.entry(*id).or_default().push(*p);
+            }
+            Ok(grouped
+                .into_iter()
+                .map(|(id, pts)| (id, format!("{name}, section {id}"), pts))
+                .collect())
+        }
+        (None, Some(files)) => files
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let set = read_points(&base.join(name)).map_err(ScanError::from)?;
+                Ok((i as i64, name.clone(), set.points))
+            })
+            .collect(),
+    }
+}
+
+impl ProbeConfig {
+    fn checked(&self, errors: &KeyErrors<'_>) -> Result<Probe, ConfigError> {
+        match self.orientation.as_deref() {
+            None | Some("surface-normal") => {}
+            Some(other) => {
+                return Err(errors.at(
+                    "probe.orientation",
+                    format!("unknown orientation mode \"{other}\" (known: surface-normal)"),
+                ))
+            }
+        }
+        let standoff_mm = finite_positive(errors, "probe.standoff_mm", self.standoff_mm)?;
+        if !(self.tilt_deg.is_finite() && self.tilt_deg.abs() < 90.0) {
+            return Err(errors.at(
+                "probe.tilt_deg",
+                format!("must be finite and within (-90, 90), got {}", self.tilt_deg),
+            ));
+        }
+        let outside = match (&self.outside.direction, &self.outside.point_mm) {
+            (Some(d), None) => {
+                Outside::Direction(direction(errors, "probe.outside.direction", d)?.into_inner())
+            }
+            (None, Some(p)) => Outside::Point(vec3(errors, "probe.outside.point_mm", p)?),
+            _ => {
+                return Err(errors.at(
+                    "probe.outside",
+                    "give exactly one of direction = [x, y, z] or point_mm = [x, y, z]",
+                ))
+            }
+        };
+        let x_axis = match self.x_axis.as_deref() {
+            None | Some("travel") => XAxis::Travel,
+            Some("line") => XAxis::Line,
+            Some(other) => {
+                return Err(errors.at(
+                    "probe.x_axis",
+                    format!("must be \"travel\" or \"line\", got \"{other}\""),
+                ))
+            }
+        };
+        Ok(Probe {
+            standoff_mm,
+            tilt_rad: self.tilt_deg.to_radians(),
+            outside,
+            x_axis,
+        })
+    }
+}
+
+impl TrackConfig {
+    fn checked(&self, errors: &KeyErrors<'_>) -> Result<Track, ConfigError> {
+        Ok(Track {
+            direction: direction(errors, "track.direction", &self.direction)?,
+            limits_mm: limits_pair(errors, "track.limits_mm", &self.limits_mm)?,
+            max_velocity_mm_s: finite_positive(
+                errors,
+                "track.max_velocity_mm_s",
+                self.max_velocity_mm_s,
+            )?,
+            max_acceleration_mm_s2: self
+                .max_acceleration_mm_s2
+                .map(|a| finite_positive(errors, "track.max_acceleration_mm_s2", a))
+                .transpose()?,
+            reference_mm: self
+                .reference_mm
+                .as_ref()
+                .map(|v| vec3(errors, "track.reference_mm", v))
+                .transpose()?,
+        })
+    }
+}
+
+impl RotaryConfig {
+    fn checked(&self, errors: &KeyErrors<'_>) -> Result<Rotary, ConfigError> {
+        let [lo, hi] = limits_pair(errors, "rotary.limits_deg", &self.limits_deg)?;
+        Ok(Rotary {
+            point_mm: vec3(errors, "rotary.point_mm", &self.point_mm)?,
+            direction: direction(errors, "rotary.direction", &self.direction)?,
+            limits_rad: [lo.to_radians(), hi.to_radians()],
+            max_velocity_rad_s: finite_positive(
+                errors,
+                "rotary.max_velocity_deg_s",
+                self.max_velocity_deg_s,
+            )?
+            .to_radians(),
+            max_acceleration_rad_s2: self
+                .max_acceleration_deg_s2
+                .map(|a| finite_positive(errors, "rotary.max_acceleration_deg_s2", a))
+                .transpose()?
+                .map(f64::to_radians),
+            face_direction: self
+                .face_direction
+                .as_ref()
+                .map(|v| direction(errors, "rotary.face_direction", v))
+                .transpose()?,
+            limits_deg: [lo, hi],
+            max_velocity_deg_s: self.max_velocity_deg_s,
+            max_acceleration_deg_s2: self.max_acceleration_deg_s2,
+        })
+    }
+}
+
+impl From<PointsError> for ScanError {
+    fn from(e: PointsError) -> Self {
+        ScanError::Points(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_are_one_based() {
+        assert_eq!(line_column("ab\ncd", 0), (1, 1));
+        assert_eq!(line_column("ab\ncd", 4), (2, 2));
+    }
+}

@@ -1,0 +1,256 @@
+//! The legs of a raster: scan lines and, between them, retract, transit and approach, each on
+//! its own quantised trapezoid, stitched into one tick sequence.
+//!
+//! - retract: from the line's last tool point along the outward normal by `retract_mm`; the
+//!   pose and both axes stay; a trapezoid over `retract_mm` under the transition limits.
+//! - transit: a straight line (part frame) from the retracted point to the point `retract_mm`
+//!   above the next line's first surface point; the pose by the geodesic (eq. 14) from the
+//!   line's last pose to the next line's first; the track and the rotary move linearly from
+//!   one line's positions to the next. All of them follow one fraction l ∈ [0, 1] planned as
+//!   a trapezoid over the unit length, with the speed limit min over the moving axes of
+//!   limit/distance and the acceleration limit likewise (ruckig's "synchronise" step): each
+//!   axis reaches its speed or acceleration limit only if it is the slowest, and none exceeds
+//!   its own. The tool's rotation counts as the part-frame angle plus the rotary's (a bound on
+//!   the rotation relative to the robot base, by the triangle inequality), under
+//!   `max_angular_velocity_deg_s`, with the transitions' ramp time v/a.
+//! - approach: the retract of the next line run backwards.
+//!
+//! Each leg starts and ends at rest; its tick 0 is the previous leg's last tick and is not
+//! repeated, so the global tick counter runs 0, 1, 2, … and t = kT throughout.
+
+use nalgebra::{Rotation3, Vector3};
+
+use crate::profile::{Limits, Profile, ProfileError};
+use crate::so3;
+
+use super::config::{Rotary, Track, XAxis};
+
+/// Motion of a tick sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Phase {
+    /// On a line, normal to the surface.
+    Scan,
+    /// Backing off along the normal after a line.
+    Retract,
+    /// Between lines.
+    Transit,
+    /// Coming down along the normal before a line.
+    Approach,
+}
+
+impl Phase {
+    /// The name in `scan.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Scan => "scan",
+            Phase::Retract => "retract",
+            Phase::Transit => "transit",
+            Phase::Approach => "approach",
+        }
+    }
+}
+
+/// The track and rotary positions (0 for an axis that is not configured).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AxesAt {
+    /// Track position, mm.
+    pub track_mm: f64,
+    /// Rotary angle, rad.
+    pub rotary_rad: f64,
+}
+
+impl AxesAt {
+    /// Linear blend at fraction l.
+    pub fn lerp(&self, to: &AxesAt, l: f64) -> AxesAt {
+        AxesAt {
+            track_mm: self.track_mm + (to.track_mm - self.track_mm) * l,
+            rotary_rad: self.rotary_rad + (to.rotary_rad - self.rotary_rad) * l,
+        }
+    }
+}
+
+/// What a leg moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    /// Scan line `line` (index in scan order): poses from the line's cursor.
+    Scan { line: usize },
+    /// A straight move at a fixed pose, from → to.
+    Straight {
+        from: Vector3<f64>,
+        to: Vector3<f64>,
+        rotation: Rotation3<f64>,
+    },
+    /// A straight move with the pose on a geodesic: R(l) = start·exp(l·log).
+    Transit {
+        from: Vector3<f64>,
+        to: Vector3<f64>,
+        start: Rotation3<f64>,
+        log: Vector3<f64>,
+    },
+}
+
+/// One leg: a phase, the line it belongs to, its profile and motion, the axes at its ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leg {
+    /// The phase of its ticks.
+    pub phase: Phase,
+    /// Line index (scan order): the line just scanned for a retract, the next line for a
+    /// transit and an approach.
+    pub line: usize,
+    /// Its trapezoid (over its length in mm, or over the unit fraction for a transit).
+    pub profile: Profile,
+    /// What moves.
+    pub motion: Motion,
+    /// Axes at l = 0 and l = 1.
+    pub axes: [AxesAt; 2],
+}
+
+impl Leg {
+    /// Position and pose (part frame) and the axes at tick `j` of a non-scan leg.
+    pub fn pose(&self, j: u64) -> (Vector3<f64>, Rotation3<f64>, AxesAt) {
+        let l = self.profile.fraction(j);
+        let axes = self.axes[0].lerp(&self.axes[1], l);
+        match &self.motion {
+            Motion::Straight { from, to, rotation } => (from + (to - from) * l, *rotation, axes),
+            Motion::Transit {
+                from,
+                to,
+                start,
+                log,
+            } => (from + (to - from) * l, start * so3::exp(&(log * l)), axes),
+            Motion::Scan { .. } => (Vector3::zeros(), Rotation3::identity(), axes),
+        }
+    }
+}
+
+/// Distances below these are no motion: the leg is skipped rather than planned with an
+/// unbounded speed (mm, rad).
+const STILL_MM: f64 = 1e-9;
+const STILL_RAD: f64 = 1e-12;
+
+/// The rotation log of a transit from `from` to `to` (tool frame): the principal log, except
+/// in [`XAxis::Travel`] mode when the turn exceeds 135° (the tool turns about 180° about its
+/// beam between lines): then the branch whose component along the beam is positive after
+/// even lines and negative after odd ones, so that the wrist turns back and forth instead of
+/// winding up (the short way is ill-defined near 180°).
+pub fn transit_log(
+    from: &Rotation3<f64>,
+    to: &Rotation3<f64>,
+    x_axis: XAxis,
+    line: usize,
+) -> Vector3<f64> {
+    let w = so3::log(&(from.inverse() * to));
+    let theta = w.norm();
+    if x_axis == XAxis::Travel && theta > 135f64.to_radians() {
+        let want = if line % 2 == 0 { 1.0 } else { -1.0 };
+        if w.z * want < 0.0 {
+            return -w / theta * (std::f64::consts::TAU - theta);
+        }
+    }
+    w
+}
+
+/// The synchronised trapezoid of a transit over the unit fraction, or `None` when nothing
+/// moves. Distances: tool path `path_mm` (part frame), tool rotation `angle_rad` (part frame),
+/// track `track_mm`, rotary `rotary_rad` (absolute values).
+#[allow(clippy::too_many_arguments)]
+pub fn transit_profile(
+    limits: &Limits,
+    max_angular_rad_s: f64,
+    track: Option<&Track>,
+    rotary: Option<&Rotary>,
+    path_mm: f64,
+    angle_rad: f64,
+    track_mm: f64,
+    rotary_rad: f64,
+) -> Result<Option<Profile>, ProfileError> {
+    let mut v = f64::INFINITY;
+    let mut a = f64::INFINITY;
+    let ramp_s = limits.max_velocity_mm_s / limits.max_acceleration_mm_s2;
+    if path_mm > STILL_MM {
+        v = v.min(limits.max_velocity_mm_s / path_mm);
+        a = a.min(limits.max_acceleration_mm_s2 / path_mm);
+    }
+    let turn = angle_rad + rotary_rad;
+    if turn > STILL_RAD {
+        v = v.min(max_angular_rad_s / turn);
+        a = a.min(max_angular_rad_s / ramp_s / turn);
+    }
+    if let Some(t) = track.filter(|_| track_mm > STILL_MM) {
+        v = v.min(t.max_velocity_mm_s / track_mm);
+        if let Some(ta) = t.max_acceleration_mm_s2 {
+            a = a.min(ta / track_mm);
+        }
+    }
+    if let Some(r) = rotary.filter(|_| rotary_rad > STILL_RAD) {
+        v = v.min(r.max_velocity_rad_s / rotary_rad);
+        if let Some(ra) = r.max_acceleration_rad_s2 {
+            a = a.min(ra / rotary_rad);
+        }
+    }
+    if !v.is_finite() {
+        return Ok(None);
+    }
+    if !a.is_finite() {
+        a = v / ramp_s;
+    }
+    Profile::new(
+        1.0,
+        &Limits {
+            period_s: limits.period_s,
+            max_velocity_mm_s: v,
+            max_acceleration_mm_s2: a,
+        },
+    )
+    .map(Some)
+}
+
+/// A straight leg of `length` mm at a fixed pose under `limits`, or `None` for no length.
+pub fn straight_profile(limits: &Limits, length_mm: f64) -> Result<Option<Profile>, ProfileError> {
+    if length_mm > STILL_MM {
+        Profile::new(length_mm, limits).map(Some)
+    } else {
+        Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn travel_mode_alternates_the_half_turn() {
+        let a = Rotation3::identity();
+        // a half turn about the beam, a hair off so the principal log is well defined
+        let b = Rotation3::from_axis_angle(&Vector3::z_axis(), 179.0f64.to_radians());
+        let even = transit_log(&a, &b, XAxis::Travel, 0);
+        let odd = transit_log(&a, &b, XAxis::Travel, 1);
+        assert!(even.z > 0.0 && odd.z < 0.0);
+        for w in [even, odd] {
+            let r = a * so3::exp(&w);
+            assert!(so3::distance(&r, &b) < 1e-12);
+        }
+        assert!((odd.norm() - 181.0f64.to_radians()).abs() < 1e-12);
+        // line mode keeps the principal log
+        assert_eq!(transit_log(&a, &b, XAxis::Line, 1), even);
+    }
+
+    #[test]
+    fn transit_is_paced_by_its_slowest_axis() {
+        let limits = Limits {
+            period_s: 1e-3,
+            max_velocity_mm_s: 100.0,
+            max_acceleration_mm_s2: 1000.0,
+        };
+        // 10 mm at 100 mm/s: 0.1 s; 1 rad at 2 rad/s: 0.5 s → the rotation paces it
+        let p = transit_profile(&limits, 2.0, None, None, 10.0, 1.0, 0.0, 0.0)
+            .unwrap()
+            .unwrap();
+        assert!((p.velocity_mm_s - 2.0).abs() < 1e-12);
+        assert!(
+            transit_profile(&limits, 2.0, None, None, 0.0, 0.0, 0.0, 0.0)
+                .unwrap()
+                .is_none()
+        );
+    }
+}

@@ -1,0 +1,230 @@
+//! `summary.json` of a scan: per line and in total, what was planned, measured and checked.
+//! Keys are stable (scripts read them) and maps sorted, so the file is deterministic (no
+//! timings in it).
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+/// Relative slack allowed on a rate limit: the quantised trapezoid's counts are ceilings with
+/// a relative tolerance of [`crate::tol::TICK_CEIL_REL`] (1e-9), so a speed may sit above its
+/// limit by that fraction; twice it covers the round-off of the differences.
+pub const RATE_SLACK_REL: f64 = 2e-9;
+
+/// A quantity with an upper limit.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct RateCheck {
+    /// Largest value over the ticks checked.
+    pub max: f64,
+    /// The limit, or null when none is configured (the value is then only reported).
+    pub limit: Option<f64>,
+    /// max / limit.
+    pub ratio: Option<f64>,
+    /// max ≤ limit·(1 + [`RATE_SLACK_REL`]), or true without a limit.
+    pub within: bool,
+}
+
+impl RateCheck {
+    /// The check of `max` against `limit`.
+    pub fn new(max: f64, limit: Option<f64>) -> RateCheck {
+        RateCheck {
+            max,
+            limit,
+            ratio: limit.map(|l| max / l),
+            within: limit.is_none_or(|l| max <= l * (1.0 + RATE_SLACK_REL)),
+        }
+    }
+}
+
+/// A position with a range.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct RangeCheck {
+    /// Smallest value over the ticks.
+    pub min: f64,
+    /// Largest value over the ticks.
+    pub max: f64,
+    /// `[lower, upper]`.
+    pub limits: [f64; 2],
+    /// Both within the limits.
+    pub within: bool,
+}
+
+/// The fit of a section.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FitInfo {
+    /// polynomial | spline.
+    pub kind: String,
+    /// Polynomial degree, or null.
+    pub degree: Option<u32>,
+    /// RMS distance of the points from the fit, mm (0 for a spline, which interpolates).
+    pub rms_mm: f64,
+    /// Largest distance, mm.
+    pub max_mm: f64,
+}
+
+/// Where a line was slowed down for the angular speed limit, and by how much.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Slowdown {
+    /// Line index in scan order.
+    pub line: usize,
+    /// Section id.
+    pub section: i64,
+    /// Largest angular speed the line would have needed at full speed, deg/s.
+    pub full_speed_angular_velocity_deg_s: f64,
+    /// The limit, deg/s.
+    pub limit_deg_s: f64,
+    /// Probe arc length from the line's start where that maximum occurs, mm.
+    pub at_mm: f64,
+    /// The surface point there (part frame), mm.
+    pub at_point_mm: [f64; 3],
+    /// Factor applied to the speed limit (the acceleration limit by its square).
+    pub speed_scale: f64,
+    /// Speed planned at full speed and after the slowdown, mm/s.
+    pub velocity_mm_s: [f64; 2],
+}
+
+/// One line.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LineSummary {
+    /// Index in scan order.
+    pub line: usize,
+    /// Section id (the `section` column, or the index in `sections.files`).
+    pub section: i64,
+    /// Measured points.
+    pub points: usize,
+    /// The fit.
+    pub fit: FitInfo,
+    /// +1 when the line runs the way the first one does, −1 when against it.
+    pub travel: i8,
+    /// Length of the fitted section over its domain, mm.
+    pub curve_length_mm: f64,
+    /// Length of the surface scanned, mm.
+    pub surface_length_mm: f64,
+    /// Length of the probe's path (the tool point), mm: what the trapezoid spans.
+    pub probe_path_length_mm: f64,
+    /// surface_length / curve_length: the fraction of the fitted section scanned.
+    pub coverage: f64,
+    /// First and last surface point scanned (part frame), mm.
+    pub start_mm: [f64; 3],
+    pub end_mm: [f64; 3],
+    /// First and last tick of the line in scan.csv.
+    pub first_tick: u64,
+    pub last_tick: u64,
+    /// Ticks of the line (last − first + 1).
+    pub ticks: u64,
+    /// Duration of the line, s.
+    pub duration_s: f64,
+    /// Profile: N0, cruise ticks, speed and acceleration used.
+    pub n_accel: u64,
+    pub n_cruise: u64,
+    pub velocity_mm_s: f64,
+    pub acceleration_mm_s2: f64,
+    /// Factor applied to the speed limit for the angular limit (1: not slowed).
+    pub speed_scale: f64,
+    /// Largest tool angular speed on the line as planned, deg/s.
+    pub max_angular_velocity_deg_s: f64,
+    /// Largest | |q_k − q_{k−1}| − s_k |: the probe's chord against the trapezoid's arc, mm.
+    pub max_step_error_mm: f64,
+    /// Largest angle between the beam (tilt removed) and the inward normal, deg.
+    pub max_normal_error_deg: f64,
+    /// Largest |(X − q) − h·beam|, mm.
+    pub max_standoff_error_mm: f64,
+    /// Arc-weighted mean outward normal, part frame.
+    pub mean_normal: [f64; 3],
+    /// Samples (of 65 along the line) where the normal faces against the outside rule.
+    pub normals_against_outside: usize,
+    /// Track position, mm (null without a track).
+    pub track_mm: Option<f64>,
+    /// Rotary angle, deg (null without a rotary).
+    pub rotary_deg: Option<f64>,
+}
+
+/// One move between lines (retract, transit, approach together).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TransitionSummary {
+    /// The line left (null before the first line).
+    pub from_line: Option<usize>,
+    /// The line approached (null after the last line).
+    pub to_line: Option<usize>,
+    /// Ticks of the move (not counting the tick shared with the line before).
+    pub ticks: u64,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Straight distance of the transit leg (part frame), mm.
+    pub transit_mm: f64,
+    /// Tool rotation of the transit leg (part frame), deg.
+    pub rotation_deg: f64,
+    /// Track and rotary moves, mm and deg.
+    pub track_mm: f64,
+    pub rotary_deg: f64,
+}
+
+/// The limit checks of every axis over the whole scan.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Checks {
+    /// Probe speed |Δq|/T on scan ticks (part frame) against `motion.max_velocity_mm_s`.
+    pub probe_speed_scan_mm_s: RateCheck,
+    /// Probe speed on retract, transit and approach ticks against the transitions' limit.
+    pub probe_speed_transitions_mm_s: RateCheck,
+    /// Tool speed relative to the robot base (track and rotary included), reported only.
+    pub tool_speed_base_mm_s: RateCheck,
+    /// Tool angular speed relative to the part, against `motion.max_angular_velocity_deg_s`.
+    pub angular_velocity_part_deg_s: RateCheck,
+    /// Tool angular speed relative to the robot base, against the same limit.
+    pub angular_velocity_base_deg_s: RateCheck,
+    /// Track position, speed, acceleration (null without a track).
+    pub track_position_mm: Option<RangeCheck>,
+    pub track_velocity_mm_s: Option<RateCheck>,
+    pub track_acceleration_mm_s2: Option<RateCheck>,
+    /// Rotary position, speed, acceleration, deg (null without a rotary).
+    pub rotary_position_deg: Option<RangeCheck>,
+    pub rotary_velocity_deg_s: Option<RateCheck>,
+    pub rotary_acceleration_deg_s2: Option<RateCheck>,
+    /// Largest angle between beam (tilt removed) and inward normal on scan ticks, deg.
+    pub max_normal_error_deg: f64,
+    /// Largest standoff error on scan ticks, mm.
+    pub max_standoff_error_mm: f64,
+    /// Largest jump of the tool between ticks, mm (a discontinuity would show here).
+    pub max_tool_step_mm: f64,
+    /// Every check above within its limit, and the robot's too.
+    pub all_within: bool,
+}
+
+/// The whole summary.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ScanSummary {
+    /// Lines (one per section).
+    pub lines: usize,
+    /// Rows of scan.csv (ticks 0..N).
+    pub ticks: u64,
+    /// Controller period T, s.
+    pub period_s: f64,
+    /// N·T, s.
+    pub duration_s: f64,
+    /// Ticks per phase (each tick counted once; tick 0 is an approach tick).
+    pub phase_ticks: BTreeMap<String, u64>,
+    /// Time per phase, s.
+    pub phase_duration_s: BTreeMap<String, f64>,
+    /// Sum of the lines' surface lengths, mm.
+    pub surface_length_mm: f64,
+    /// Sum of the lines' probe path lengths, mm.
+    pub probe_path_length_mm: f64,
+    /// Smallest coverage over the lines.
+    pub min_coverage: f64,
+    /// Probe settings: standoff (mm), tilt (deg), x axis mode, retract (mm).
+    pub probe: BTreeMap<String, serde_json::Value>,
+    /// The limits asked for.
+    pub requested: BTreeMap<String, f64>,
+    /// Lines slowed down for the angular speed limit.
+    pub slowdowns: Vec<Slowdown>,
+    /// The limit checks.
+    pub checks: Checks,
+    /// Per line.
+    pub per_line: Vec<LineSummary>,
+    /// Per move between lines.
+    pub transitions: Vec<TransitionSummary>,
+    /// The robot and its checks (null without a robot).
+    pub robot: Option<serde_json::Value>,
+    /// Everything the user should know.
+    pub warnings: Vec<String>,
+}

@@ -1,0 +1,261 @@
+//! The fitted surface: the sections' curves and, between them, the span direction, so that
+//! every point of a section has a surface normal (not only the curve's in-plane normal).
+//!
+//! At the point X = C_i(u) of section i with unit tangent T = C_i'(u)/|C_i'(u)|, the span
+//! direction S comes from the points where the neighbouring sections cross the normal plane
+//! of C_i at X, {p : (p − X)·T = 0}: P_j = C_j(w_j) with (C_j(w_j) − X)·T = 0, solved by
+//! Newton from the previous solution (warm start) or, the first time, from the nearest point
+//! of C_j. S is the derivative, at X, of the parabola through three such points parametrised
+//! by chord length (sections i−1, i, i+1 inside the blade; i, i+1, i+2 at the first section
+//! and i−2, i−1, i at the last, one-sided; with only two sections, the difference of the
+//! two). All three points lie in the normal plane, so S ⟂ T exactly, and the surface normal
+//! is n = ±(T × S)/|T × S|, its sign chosen by the outside rule.
+//!
+//! Why the normal plane rather than the same arc fraction or the nearest point: it needs no
+//! correspondence between the sections' ends (a laser line that starts a little earlier on
+//! one section changes nothing), and the component of S along T, which is what the
+//! nearest-point and same-fraction rules disagree about, does not enter T × S. The parabola
+//! makes S accurate to O(h²) in the section spacing h, even when the spacing varies.
+
+use nalgebra::Vector3;
+
+use crate::path::Curve;
+
+/// Newton iterations allowed for one plane crossing.
+const MAX_NEWTON: usize = 64;
+
+/// Relative step at which the plane crossing is converged: the next step would be of the
+/// order of its square, far below round-off.
+const NEWTON_STEP_REL: f64 = 1e-12;
+
+/// |T × S| below this (for unit T and S) means the span direction runs along the section:
+/// the sections do not span a surface there.
+const DEGENERATE_SIN: f64 = 1e-9;
+
+/// Why the surface has no normal at a point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SurfaceError {
+    /// The normal plane of section `section` at u does not cross section `neighbour`.
+    #[error("the normal plane of section index {section} at u = {u} mm does not cross section index {neighbour} (sections must be roughly parallel curves, ordered along the span)")]
+    NoCrossing {
+        section: usize,
+        neighbour: usize,
+        u: f64,
+    },
+    /// The span direction is along the section's tangent, or a derivative vanished.
+    #[error("section index {section} at u = {u} mm: {what}")]
+    Degenerate {
+        section: usize,
+        u: f64,
+        what: &'static str,
+    },
+}
+
+/// A point of the surface on a section.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// Curve parameter on the section, mm.
+    pub u: f64,
+    /// X = C_i(u), mm.
+    pub position: Vector3<f64>,
+    /// Unit tangent towards increasing u.
+    pub tangent: Vector3<f64>,
+    /// Unit span direction towards increasing section index, ⟂ tangent.
+    pub span: Vector3<f64>,
+    /// Unit normal T × S (not yet oriented by the outside rule).
+    pub normal: Vector3<f64>,
+}
+
+/// Warm starts of the plane crossings on the sections i−2, i−1, i+1, i+2.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Warm {
+    w: [Option<f64>; 4],
+}
+
+/// The sections' curves in scan order.
+#[derive(Debug, Clone, Copy)]
+pub struct Surface<'a> {
+    curves: &'a [&'a Curve],
+}
+
+/// Derivative at `at` of the parabola through (t_m, p_m), m = 0, 1, 2 (distinct t).
+fn lagrange_derivative(t: [f64; 3], p: [Vector3<f64>; 3], at: f64) -> Vector3<f64> {
+    let l0 = ((at - t[1]) + (at - t[2])) / ((t[0] - t[1]) * (t[0] - t[2]));
+    let l1 = ((at - t[0]) + (at - t[2])) / ((t[1] - t[0]) * (t[1] - t[2]));
+    let l2 = ((at - t[0]) + (at - t[1])) / ((t[2] - t[0]) * (t[2] - t[1]));
+    p[0] * l0 + p[1] * l1 + p[2] * l2
+}
+
+impl<'a> Surface<'a> {
+    /// The surface of these curves, in scan (span) order; at least two.
+    pub fn new(curves: &'a [&'a Curve]) -> Surface<'a> {
+        Surface { curves }
+    }
+
+    /// Number of sections.
+    pub fn len(&self) -> usize {
+        self.curves.len()
+    }
+
+    /// Whether there are no sections.
+    pub fn is_empty(&self) -> bool {
+        self.curves.is_empty()
+    }
+
+    /// Curve of section `i`.
+    pub fn curve(&self, i: usize) -> &'a Curve {
+        self.curves[i]
+    }
+
+    /// Where section `j` crosses the plane through `x` normal to `t`, from the warm start.
+    fn crossing(
+        &self,
+        i: usize,
+        j: usize,
+        u: f64,
+        x: &Vector3<f64>,
+        t: &Vector3<f64>,
+        warm: &mut Option<f64>,
+    ) -> Result<Vector3<f64>, SurfaceError> {
+        let curve = self.curves[j];
+        let (d0, d1) = curve.domain();
+        let max_step = 0.25 * (d1 - d0).abs().max(1.0);
+        let mut w = match *warm {
+            Some(w) => w,
+            None => curve.closest_parameter(x),
+        };
+        let fail = SurfaceError::NoCrossing {
+            section: i,
+            neighbour: j,
+            u,
+        };
+        for _ in 0..MAX_NEWTON {
+            let g = (curve.point(w) - x).dot(t);
+            let dg = curve.derivative(w).dot(t);
+            if !(dg.abs() > 1e-12 && g.is_finite()) {
+                return Err(fail);
+            }
+            let step = (g / dg).clamp(-max_step, max_step);
+            w -= step;
+            if step.abs() <= NEWTON_STEP_REL * (1.0 + w.abs()) {
+                *warm = Some(w);
+                return Ok(curve.point(w));
+            }
+        }
+        Err(fail)
+    }
+
+    /// The surface point of section `i` at parameter `u`, with its tangent, span direction and
+    /// (unoriented) normal. `warm` carries the plane crossings from one call to the next: pass
+    /// the same one for nearby points of the same section (a fresh [`Warm::default`] starts
+    /// from the nearest points).
+    ///
+    /// ```
+    /// use lieplan::path::line;
+    /// use lieplan::scan::surface::{Surface, Warm};
+    /// use nalgebra::Vector3;
+    /// // two straight sections along y, 10 mm apart along x, the second 1 mm higher: a plane
+    /// // rising along x with slope 0.1
+    /// let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
+    /// let b = line(Vector3::new(10.0, 0.0, 1.0), Vector3::new(10.0, 50.0, 1.0)).unwrap();
+    /// let curves = [&a, &b];
+    /// let surface = Surface::new(&curves);
+    /// let p = surface.point(0, 20.0, &mut Warm::default()).unwrap();
+    /// let want = Vector3::new(-0.1, 0.0, 1.0).normalize();
+    /// assert!((p.normal - want).norm() < 1e-15 || (p.normal + want).norm() < 1e-15);
+    /// ```
+    ///
+    /// # Errors
+    /// [`SurfaceError::NoCrossing`] when a neighbour does not cross the normal plane near the
+    /// point, [`SurfaceError::Degenerate`] when the tangent vanishes or the span direction
+    /// runs along it.
+    pub fn point(&self, i: usize, u: f64, warm: &mut Warm) -> Result<SurfacePoint, SurfaceError> {
+        let curve = self.curves[i];
+        let x = curve.point(u);
+        let d = curve.derivative(u);
+        let speed = d.norm();
+        if !(speed > 0.0 && speed.is_finite()) {
+            return Err(SurfaceError::Degenerate {
+                section: i,
+                u,
+                what: "the curve's tangent vanishes",
+            });
+        }
+        let t = d / speed;
+        let n = self.curves.len();
+        let mut cross = |offset: isize, slot: usize| -> Result<Vector3<f64>, SurfaceError> {
+            let j = (i as isize + offset) as usize;
+            Ok(self.crossing(i, j, u, &x, &t, &mut warm.w[slot])? - x)
+        };
+        // positions relative to X, so that round-off does not depend on where the part sits
+        let s = if n == 2 {
+            if i == 0 {
+                cross(1, 2)?
+            } else {
+                -cross(-1, 1)?
+            }
+        } else if i == 0 {
+            let p1 = cross(1, 2)?;
+            let p2 = cross(2, 3)?;
+            let h1 = p1.norm();
+            let h2 = (p2 - p1).norm();
+            lagrange_derivative([0.0, h1, h1 + h2], [Vector3::zeros(), p1, p2], 0.0)
+        } else if i == n - 1 {
+            let p1 = cross(-1, 1)?;
+            let p0 = cross(-2, 0)?;
+            let h2 = p1.norm();
+            let h1 = (p1 - p0).norm();
+            lagrange_derivative([-(h1 + h2), -h2, 0.0], [p0, p1, Vector3::zeros()], 0.0)
+        } else {
+            let pm = cross(-1, 1)?;
+            let pp = cross(1, 2)?;
+            lagrange_derivative(
+                [-pm.norm(), 0.0, pp.norm()],
+                [pm, Vector3::zeros(), pp],
+                0.0,
+            )
+        };
+        let s_norm = s.norm();
+        if !(s_norm > 0.0 && s_norm.is_finite()) {
+            return Err(SurfaceError::Degenerate {
+                section: i,
+                u,
+                what: "neighbouring sections coincide here: no span direction",
+            });
+        }
+        let span = s / s_norm;
+        let c = t.cross(&span);
+        let c_norm = c.norm();
+        if c_norm < DEGENERATE_SIN {
+            return Err(SurfaceError::Degenerate {
+                section: i,
+                u,
+                what: "the span direction runs along the section",
+            });
+        }
+        Ok(SurfacePoint {
+            u,
+            position: x,
+            tangent: t,
+            span,
+            normal: c / c_norm,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parabola_derivative_is_exact_for_quadratics() {
+        // p(t) = (t², 3t, 1): p'(t) = (2t, 3, 0)
+        let p = |t: f64| Vector3::new(t * t, 3.0 * t, 1.0);
+        let ts = [-0.7, 0.0, 1.3];
+        let ps = ts.map(p);
+        for (at, want) in [(0.0, 0.0), (-0.7, -1.4), (1.3, 2.6)] {
+            let d = lagrange_derivative(ts, ps, at);
+            assert!((d - Vector3::new(want, 3.0, 0.0)).norm() < 1e-14, "{d}");
+        }
+    }
+}
