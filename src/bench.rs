@@ -216,6 +216,7 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
     let scratch = std::env::temp_dir().join(format!("lieplan-bench-{}", std::process::id()));
     let mut request = prepared.request();
     request.limits = limits;
+    request.report = false; // as `lieplan demo --no-report`
     let mut plan_err = None;
     let plan_ns = min_ns_per_tick(reps.min(3), count, || {
         match OutputDir::new(&scratch) {
