@@ -94,7 +94,12 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     let outcome = scan::scan(&c, config, &mut dir)?;
     assert_eq!(
         outcome.files,
-        ["scan.csv", "summary.json", "figures/raster.svg"]
+        [
+            "scan.csv",
+            "summary.json",
+            "figures/raster.svg",
+            "report.html"
+        ]
     );
     dir.commit()?;
     let summary: serde_json::Value =
@@ -868,4 +873,28 @@ fn the_header_constant_names_every_column() {
         ["track_mm", "track_mm_s", "rotary_deg", "rotary_deg_s"]
     );
     assert_eq!(SCAN_JOINT_COLUMNS, ",q1,q2,q3,q4,q5,q6");
+}
+
+/// The scan's report page is offline, names every line and shows the raster figure.
+#[test]
+fn the_scan_report_page_shows_the_raster_and_every_line() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let config_path = root.join("examples/blade-scan/blade-scan.toml");
+    let config = lieplan::scan::ScanConfig::read(&config_path).unwrap();
+    let dir = std::env::temp_dir().join(format!("lieplan-scan-report-{}", std::process::id()));
+    let mut out = lieplan::io::output::OutputDir::new(&dir).unwrap();
+    let outcome = lieplan::scan::scan(&config, &config_path, &mut out).unwrap();
+    out.commit().unwrap();
+    assert!(outcome.files.contains(&"report.html".to_string()));
+    let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(page.contains("<img src=\"figures/raster.svg\""));
+    assert!(!page.contains("<script") && !page.contains("http"));
+    let rows = page.matches("<tr><td class=n>").count();
+    assert_eq!(
+        rows,
+        outcome.summary.per_line.len(),
+        "one table row per line"
+    );
+    assert!(!page.contains("EXCEEDED"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

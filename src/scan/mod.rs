@@ -25,6 +25,7 @@ pub mod figure;
 pub mod legs;
 pub mod line;
 pub mod raster;
+pub mod report;
 pub mod summary;
 pub mod surface;
 
@@ -605,12 +606,15 @@ pub fn scan_setup(setup: &ScanSetup, out: &mut OutputDir) -> Result<ScanOutcome,
     )
     .map_err(ScanError::Figure)?;
     out.write("figures/raster.svg", svg.as_bytes())?;
+    let page = report::page(&summary, &format!("lieplan scan: {n} lines"));
+    out.write("report.html", page.as_bytes())?;
     Ok(ScanOutcome {
         summary,
         files: vec![
             "scan.csv".to_string(),
             "summary.json".to_string(),
             "figures/raster.svg".to_string(),
+            "report.html".to_string(),
         ],
     })
 }

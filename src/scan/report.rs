@@ -1,0 +1,149 @@
+//! `report.html` of a scan: one offline page (inline CSS, no script) with the totals and limit
+//! checks, the raster figure over the measured points, a table per line and every warning.
+
+use std::fmt::Write;
+
+use super::summary::{RangeCheck, RateCheck, ScanSummary};
+use crate::report::escape_html;
+
+fn rate_row(out: &mut String, name: &str, unit: &str, c: &RateCheck) {
+    let (limit, ratio) = match (c.limit, c.ratio) {
+        (Some(l), Some(r)) => (format!("{l:.4} {unit}"), format!("{:.1} %", 100.0 * r)),
+        _ => ("-".to_string(), "-".to_string()),
+    };
+    let _ = writeln!(
+        out,
+        "<tr><td>{}</td><td class=n>{:.4} {unit}</td><td class=n>{limit}</td><td class=n>{ratio}</td><td class={}>{}</td></tr>",
+        escape_html(name),
+        c.max,
+        if c.within { "ok" } else { "bad" },
+        if c.within { "within" } else { "EXCEEDED" }
+    );
+}
+
+fn range_row(out: &mut String, name: &str, unit: &str, c: &RangeCheck) {
+    let _ = writeln!(
+        out,
+        "<tr><td>{}</td><td class=n>{:.3} .. {:.3} {unit}</td><td class=n>[{}, {}] {unit}</td><td></td><td class={}>{}</td></tr>",
+        escape_html(name),
+        c.min,
+        c.max,
+        c.limits[0],
+        c.limits[1],
+        if c.within { "ok" } else { "bad" },
+        if c.within { "within" } else { "EXCEEDED" }
+    );
+}
+
+/// The page, given the summary and the human summary text (`ScanSummary`'s `Display`).
+pub fn page(summary: &ScanSummary, title: &str) -> String {
+    let mut o = String::with_capacity(64 * 1024);
+    let _ = write!(
+        o,
+        "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>{t}</title><style>\
+         body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px}}\
+         th{{background:#f2f2f2}}td.n{{text-align:right;font-variant-numeric:tabular-nums}}\
+         .ok{{color:#070}}.bad{{color:#b00;font-weight:bold}}.warn{{background:#fff4e0;padding:4px 8px;margin:3px 0}}\
+         img{{max-width:100%;border:1px solid #ddd}}pre{{background:#f8f8f8;padding:1em;overflow-x:auto}}</style></head><body>\n\
+         <h1>{t}</h1>\n<p><a href=\"scan.csv\">scan.csv</a> · <a href=\"summary.json\">summary.json</a></p>\n",
+        t = escape_html(title)
+    );
+    // the human summary without its warnings, which have their own section below
+    let text: String = summary
+        .to_string()
+        .lines()
+        .filter(|l| !l.starts_with("warning:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let _ = writeln!(o, "<h2>Summary</h2>\n<pre>{}</pre>", escape_html(&text));
+    o.push_str("<h2>Limits</h2>\n<table><tr><th>axis</th><th>largest</th><th>limit</th><th>of limit</th><th></th></tr>\n");
+    let c = &summary.checks;
+    rate_row(
+        &mut o,
+        "probe speed on lines",
+        "mm/s",
+        &c.probe_speed_scan_mm_s,
+    );
+    rate_row(
+        &mut o,
+        "probe speed between lines",
+        "mm/s",
+        &c.probe_speed_transitions_mm_s,
+    );
+    rate_row(
+        &mut o,
+        "tool speed relative to the base",
+        "mm/s",
+        &c.tool_speed_base_mm_s,
+    );
+    rate_row(
+        &mut o,
+        "angular speed relative to the part",
+        "deg/s",
+        &c.angular_velocity_part_deg_s,
+    );
+    rate_row(
+        &mut o,
+        "angular speed relative to the base",
+        "deg/s",
+        &c.angular_velocity_base_deg_s,
+    );
+    if let Some(r) = &c.track_position_mm {
+        range_row(&mut o, "track position", "mm", r);
+    }
+    if let Some(r) = &c.track_velocity_mm_s {
+        rate_row(&mut o, "track speed", "mm/s", r);
+    }
+    if let Some(r) = &c.rotary_position_deg {
+        range_row(&mut o, "rotary position", "deg", r);
+    }
+    if let Some(r) = &c.rotary_velocity_deg_s {
+        rate_row(&mut o, "rotary speed", "deg/s", r);
+    }
+    let _ = writeln!(
+        o,
+        "</table>\n<p>Largest normal error on scan ticks {:.3e}°, largest standoff error {:.3e} mm, longest tool step {:.4} mm.</p>",
+        c.max_normal_error_deg, c.max_standoff_error_mm, c.max_tool_step_mm
+    );
+    if !summary.warnings.is_empty() {
+        o.push_str("<h2>Warnings</h2>\n");
+        for w in &summary.warnings {
+            let _ = writeln!(o, "<div class=warn>{}</div>", escape_html(w));
+        }
+    }
+    o.push_str(
+        "<h2>Raster</h2>\n<img src=\"figures/raster.svg\" alt=\"the probe path over the measured points\">\n\
+         <p>Look for: one scan line (blue) per section, alternating direction, joined by retract, transit \
+         and approach legs; no line missing or cut short.</p>\n",
+    );
+    o.push_str(
+        "<h2>Lines</h2>\n<table><tr><th>line</th><th>section</th><th>direction</th><th>surface mm</th>\
+         <th>probe path mm</th><th>coverage</th><th>ticks</th><th>s</th><th>mm/s</th><th>speed scale</th>\
+         <th>max deg/s</th><th>track mm</th><th>rotary deg</th></tr>\n",
+    );
+    for l in &summary.per_line {
+        let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+        let _ = writeln!(
+            o,
+            "<tr><td class=n>{}</td><td class=n>{}</td><td>{}</td><td class=n>{:.3}</td><td class=n>{:.3}</td>\
+             <td class=n>{:.6}</td><td class=n>{}</td><td class=n>{:.3}</td><td class=n>{:.3}</td>\
+             <td class=n>{:.4}</td><td class=n>{:.3}</td><td class=n>{}</td><td class=n>{}</td></tr>",
+            l.line,
+            l.section,
+            if l.travel > 0 { "forward" } else { "reverse" },
+            l.surface_length_mm,
+            l.probe_path_length_mm,
+            l.coverage,
+            l.ticks,
+            l.duration_s,
+            l.velocity_mm_s,
+            l.speed_scale,
+            l.max_angular_velocity_deg_s,
+            opt(l.track_mm),
+            opt(l.rotary_deg)
+        );
+    }
+    o.push_str("</table>\n</body></html>\n");
+    o
+}
