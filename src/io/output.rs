@@ -24,6 +24,9 @@ pub enum OutputError {
         #[source]
         source: std::io::Error,
     },
+    /// A folder stands where an output file is to go.
+    #[error("output file {0} exists as a folder: refusing to replace it")]
+    IsADirectory(PathBuf),
     /// An existing file of that name was not written by lieplan.
     #[error("{0} exists and was not written by lieplan: refusing to replace it")]
     NotOurs(PathBuf),
@@ -197,7 +200,7 @@ impl OutputDir {
         let mut known = read_manifest(&manifest_path);
         for (_, final_path) in &self.pending {
             if final_path.is_dir() {
-                return Err(OutputError::NotADirectory(final_path.clone()));
+                return Err(OutputError::IsADirectory(final_path.clone()));
             }
             let rel = self.relative(final_path);
             if final_path.exists() && !known.contains(&rel) {

@@ -5,12 +5,15 @@ use nalgebra::Vector3;
 
 type Eval<'a> = dyn Fn(f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) + 'a;
 
-/// Local minima of the sampled distance refined with Newton: a few suffice, since the curve
-/// is sampled densely enough for the nearest one to be among them.
-const CANDIDATES: usize = 8;
-
 /// The parameter in [sample(0), sample(count − 1)] (samples increasing) of the curve point
 /// nearest `p`. `eval(u)` returns X, X', X''.
+///
+/// Every local minimum of the distance inside the range is a root of
+/// g(u) = (X(u) − p)·X'(u) where g goes from − to +; each sample interval where it does so is
+/// refined by safeguarded Newton, and the two ends are candidates too; the nearest wins. (Only
+/// refining the local minima of the *sampled* distance, as an earlier version did, misses a
+/// minimum when a span bends back within one sample interval: found by the soak tests, see
+/// tests/regressions.rs.)
 pub(crate) fn closest(
     eval: &Eval<'_>,
     sample: &dyn Fn(usize) -> f64,
@@ -20,38 +23,30 @@ pub(crate) fn closest(
     if count == 0 {
         return 0.0;
     }
-    let dist = |u: f64| (eval(u).0 - p).norm_squared();
-    // (distance², index) of the best local minima, sorted by distance.
-    let mut best: Vec<(f64, usize)> = Vec::with_capacity(CANDIDATES + 1);
-    let mut consider = |d: f64, k: usize| {
-        if best.len() < CANDIDATES || d < best[best.len() - 1].0 {
-            let at = best.partition_point(|&(e, _)| e <= d);
-            best.insert(at, (d, k));
-            best.truncate(CANDIDATES);
+    let g = |u: f64| {
+        let (x, d1, _) = eval(u);
+        let r = x - p;
+        (r.dot(&d1), r.norm_squared())
+    };
+    let first = sample(0);
+    let (mut g_prev, d0) = g(first);
+    let mut answer = (d0, first);
+    let mut take = |d: f64, u: f64, answer: &mut (f64, f64)| {
+        if d < answer.0 || (d == answer.0 && u < answer.1) {
+            *answer = (d, u);
         }
     };
-    let mut prev = f64::INFINITY;
-    let mut here = dist(sample(0));
-    for k in 0..count {
-        let next = if k + 1 < count {
-            dist(sample(k + 1))
-        } else {
-            f64::INFINITY
-        };
-        if here <= prev && here <= next {
-            consider(here, k);
+    let mut u_prev = first;
+    for k in 1..count {
+        let u = sample(k);
+        let (g_here, d_here) = g(u);
+        take(d_here, u, &mut answer);
+        if g_prev < 0.0 && g_here > 0.0 {
+            let (d, root) = refine(eval, p, u_prev, u, 0.5 * (u_prev + u));
+            take(d, root, &mut answer);
         }
-        prev = here;
-        here = next;
-    }
-    let mut answer = (f64::INFINITY, sample(0));
-    for &(_, k) in &best {
-        let lo = sample(k.saturating_sub(1));
-        let hi = sample((k + 1).min(count - 1));
-        let (d, u) = refine(eval, p, lo, hi, sample(k));
-        if d < answer.0 || (d == answer.0 && u < answer.1) {
-            answer = (d, u);
-        }
+        g_prev = g_here;
+        u_prev = u;
     }
     answer.1
 }

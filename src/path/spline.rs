@@ -17,8 +17,10 @@ use super::nearest;
 use super::quadrature;
 use super::{check_finite_points, drop_consecutive_duplicates, PathError, Pieces};
 
-/// Samples per span for the global nearest-point search (plus the knots).
-const SAMPLES_PER_SPAN: usize = 4;
+/// Samples per span for the nearest-point search: g = (X − p)·X' is of degree 5 on a cubic
+/// span, so at most three minima lie in one; 16 samples separate them unless a minimum and a
+/// maximum of the distance fall within 1/16 of a span of each other.
+const SAMPLES_PER_SPAN: usize = 16;
 
 /// An interpolating cubic spline; see the module docs.
 #[derive(Debug, Clone, PartialEq)]
