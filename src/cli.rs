@@ -189,13 +189,20 @@ fn print_outcome(outcome: &Outcome) {
 }
 
 fn robot_line(r: &serde_json::Value) -> String {
-    let get = |k: &str| r.get(k).cloned().unwrap_or(serde_json::Value::Null);
+    let num = |k: &str| r.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
     format!(
-        "{} reachable, max joint speed ratio {}, branch changes {}, min |q5| {} deg",
-        get("model"),
-        get("max_joint_speed_ratio"),
-        get("branch_changes"),
-        get("min_abs_q5_deg")
+        "{} {}, max joint speed {:.4} of its limit, {} branch changes, min |q5| {:.2} deg, FK error {:.1e} mm / {:.1e} rad",
+        r.get("model").and_then(|v| v.as_str()).unwrap_or("?"),
+        if r.get("reachable").and_then(|v| v.as_bool()) == Some(true) {
+            "reaches every tick"
+        } else {
+            "does NOT reach every tick"
+        },
+        num("max_joint_speed_ratio"),
+        num("branch_changes"),
+        num("min_abs_q5_deg"),
+        num("fk_max_position_error_mm"),
+        num("fk_max_rotation_error_rad"),
     )
 }
 
