@@ -31,7 +31,7 @@ pub(crate) fn closest(
     let first = sample(0);
     let (mut g_prev, d0) = g(first);
     let mut answer = (d0, first);
-    let mut take = |d: f64, u: f64, answer: &mut (f64, f64)| {
+    let take = |d: f64, u: f64, answer: &mut (f64, f64)| {
         if d < answer.0 || (d == answer.0 && u < answer.1) {
             *answer = (d, u);
         }
