@@ -588,7 +588,7 @@ impl Prepared {
             }
         }
         let (curve, measured, first) = match (&pc.line, &pc.points, points) {
-            (Some(_), Some(_), _) => {
+            (Some(_), Some(_), _) | (Some(_), None, Some(_)) => {
                 return Err(errors
                     .at("path", "give either points or line, not both")
                     .into())

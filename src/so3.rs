@@ -216,14 +216,17 @@ fn half_open(angle: f64) -> f64 {
 /// The X-Y-Z Euler angles (α, β, γ) of R = Rx(α)·Ry(β)·Rz(γ) (eq. 18), in rad, with α, γ in
 /// (-π, π] and β in [-π/2, π/2].
 ///
-/// γ comes from the first row, then α from the matrix with Rz(γ) removed, whose entries stay
-/// of order one even near gimbal lock; the round trip is exact to round-off everywhere. At
-/// gimbal lock (cos β < [`tol::EULER_GIMBAL_COS`], β = ±π/2) only α ± γ is defined: γ is set to
-/// 0 and α carries the whole turn about x.
+/// γ comes from the first row, then α and β from the matrix with Rz(γ) removed, whose entries
+/// stay of order one even near gimbal lock: whatever the accuracy of γ there, R·Rz(γ)ᵀ is
+/// exactly of the form Rx(α)·Ry(β) to round-off, so the round trip is exact to round-off
+/// everywhere. Exactly at gimbal lock (cos β = 0, β = ±π/2, below
+/// [`tol::EULER_GIMBAL_COS`]) only α ± γ is defined: γ is set to 0 and α carries the whole
+/// turn about x.
 pub fn to_euler_xyz(r: &Rotation3<f64>) -> (f64, f64, f64) {
     let m = r.matrix();
     let cos_beta = m[(0, 0)].hypot(m[(0, 1)]);
     let gamma = if cos_beta < tol::EULER_GIMBAL_COS {
+        // exactly at gimbal lock the first row gives no γ at all
         0.0
     } else {
         (-m[(0, 1)]).atan2(m[(0, 0)])

@@ -14,9 +14,11 @@ pub const LOG_SYMMETRIC_COS: f64 = 0.5;
 /// Four ulps of 1: below it the sign of sin θ is round-off.
 pub const LOG_AT_PI_SIN: f64 = 4.0 * f64::EPSILON;
 
-/// X-Y-Z Euler angles: when cos β is below this, the rotation is taken to be at gimbal lock and
-/// γ is set to 0. The round trip then errs by at most cos β·|γ| ≤ π·1e-12.
-pub const EULER_GIMBAL_COS: f64 = 1e-12;
+/// X-Y-Z Euler angles: when cos β is below this (zero or subnormal: the first row carries no
+/// direction at all), the rotation is at gimbal lock and γ is set to 0. Any larger cos β still
+/// defines a γ that, with α and β taken from R·Rz(γ)ᵀ, reproduces R to round-off (an earlier
+/// threshold of 1e-12 let the round trip err by cos β·|γ|: found by the soak tests).
+pub const EULER_GIMBAL_COS: f64 = f64::MIN_POSITIVE;
 
 /// Default tolerance on |MᵀM − I| (Frobenius norm) for a rotation matrix given by a user:
 /// matrices printed to 4 decimals, like the paper's eqs. (31)-(32), are off by about 1e-4.

@@ -263,3 +263,22 @@ fn a_file_lieplan_did_not_write_is_never_replaced() {
         fs::remove_dir_all(d).unwrap();
     }
 }
+
+#[test]
+fn temporaries_of_a_killed_run_are_removed_by_the_next() {
+    let out = scratch("stale");
+    fs::create_dir_all(&out).unwrap();
+    // PID 4194304 is above Linux's pid_max: no such process can be alive
+    let stale = out.join(".lieplan-4194304-trajectory.csv.tmp");
+    fs::write(&stale, "half a row").unwrap();
+    let mine = out.join("notes.txt");
+    fs::write(&mine, "kept").unwrap();
+    assert!(
+        lieplan(&["demo", "--no-report", "--out", out.to_str().unwrap()])
+            .status
+            .success()
+    );
+    assert!(!stale.exists(), "a dead run's temporary is removed");
+    assert_eq!(fs::read_to_string(&mine).unwrap(), "kept");
+    fs::remove_dir_all(&out).unwrap();
+}

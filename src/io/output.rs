@@ -81,6 +81,8 @@ impl OutputDir {
         if dir.exists() && !dir.is_dir() {
             return Err(OutputError::NotADirectory(dir.to_path_buf()));
         }
+        remove_stale_temporaries(dir);
+        remove_stale_temporaries(&dir.join("figures"));
         Ok(OutputDir {
             dir: dir.to_path_buf(),
             created: Vec::new(),
@@ -250,6 +252,32 @@ impl OutputDir {
             .unwrap_or(path)
             .to_string_lossy()
             .into_owned()
+    }
+}
+
+/// Removes `.lieplan-<pid>-*.tmp` files left in `dir` by a lieplan process that no longer
+/// runs (one killed mid-run): they are lieplan's own, never a result, and would otherwise stay
+/// for ever. Files of a live process are left alone. Best effort: errors are ignored.
+fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(rest) = name.strip_prefix(".lieplan-") else {
+            continue;
+        };
+        if !name.ends_with(".tmp") {
+            continue;
+        }
+        let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        let alive = pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists();
+        if !alive && Path::new("/proc/self").exists() {
+            let _ = fs::remove_file(entry.path());
+        }
     }
 }
 

@@ -18,9 +18,11 @@ use super::quadrature;
 use super::{check_finite_points, drop_consecutive_duplicates, PathError, Pieces};
 
 /// Samples per span for the nearest-point search: g = (X − p)·X' is of degree 5 on a cubic
-/// span, so at most three minima lie in one; 16 samples separate them unless a minimum and a
-/// maximum of the distance fall within 1/16 of a span of each other.
-const SAMPLES_PER_SPAN: usize = 16;
+/// span, so up to three minima lie in one, and a minimum is found when some sample interval
+/// holds it without a neighbouring maximum. 4 (the first version) missed 24 of the soak's
+/// million plans and 16 still missed 3 (spans that turn back sharply); 64 finds all of them
+/// (tests/regressions.rs). The search runs once per plan, only for `start_mm` / `end_mm`.
+const SAMPLES_PER_SPAN: usize = 64;
 
 /// An interpolating cubic spline; see the module docs.
 #[derive(Debug, Clone, PartialEq)]
