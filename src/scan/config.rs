@@ -165,20 +165,6 @@ pub struct ScanConfig {
     pub robot: Option<RobotConfig>,
 }
 
-/// 1-based line and column of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text.as_bytes()[..offset];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let column = offset
-        - before
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |p| p + 1)
-        + 1;
-    (line, column)
-}
-
 /// Which way the tool's x axis points on a line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -367,15 +353,7 @@ impl ScanConfig {
     /// assert!(e.unwrap_err().to_string().starts_with("scan.toml:10:1: unknown field `standof_mm`"));
     /// ```
     pub fn parse(text: &str, file: &Path) -> Result<ScanConfig, ConfigError> {
-        toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
-            ConfigError::Syntax {
-                file: file.to_path_buf(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
-        })
+        crate::io::config::parse_toml(text, file)
     }
 
     /// Reads and parses a config file (the values are checked by [`ScanConfig::prepare`]).
@@ -384,11 +362,7 @@ impl ScanConfig {
     /// [`ConfigError::Read`] when the file cannot be read, [`ConfigError::Syntax`] (file,
     /// line, column) for TOML syntax, unknown or missing keys and wrong types.
     pub fn read(file: &Path) -> Result<ScanConfig, ConfigError> {
-        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
-            file: file.to_path_buf(),
-            source,
-        })?;
-        ScanConfig::parse(&text, file)
+        crate::io::config::read_toml(file)
     }
 
     /// Checks every value, reads the point files (relative to `file`'s folder), fits each
@@ -735,16 +709,5 @@ impl RotaryConfig {
 impl From<PointsError> for ScanError {
     fn from(e: PointsError) -> Self {
         ScanError::Points(e)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn line_and_column_are_one_based() {
-        assert_eq!(line_column("ab\ncd", 0), (1, 1));
-        assert_eq!(line_column("ab\ncd", 4), (2, 2));
     }
 }
