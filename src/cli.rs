@@ -11,6 +11,24 @@ use crate::io::output::OutputDir;
 use crate::run::{self, Naming, Outcome, Prepared};
 use crate::{demo, Error};
 
+/// `println!` that does not panic when stdout is closed (`lieplan plan … | head`): the results
+/// are already written, so a reader that went away is no failure. Other errors are ignored
+/// the same way: stdout is only the human summary.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// `print!` without the panic, as [`say!`].
+macro_rules! say_raw {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
+
 /// Pose planning for a six-axis arm carrying an ultrasonic probe over a curved part.
 #[derive(Debug, Parser)]
 #[command(name = "lieplan", version, about)]
@@ -133,14 +151,14 @@ fn write_demo_config(dir: &Path) -> Result<(), Error> {
     out.write("demo.toml", format!("{header}{text}").as_bytes())?;
     out.write(demo::POINTS_FILE, demo::points_csv().as_bytes())?;
     for p in out.commit()? {
-        println!("wrote {}", p.display());
+        say!("wrote {}", p.display());
     }
     Ok(())
 }
 
 fn print_outcome(outcome: &Outcome) {
     let s = &outcome.summary;
-    println!(
+    say!(
         "path {:.6} mm, {} ticks (N = {}, N0 = {}, cruise {}), {:.3} s",
         s.length_mm,
         s.n + 1,
@@ -149,7 +167,7 @@ fn print_outcome(outcome: &Outcome) {
         s.n_cruise,
         s.duration_s
     );
-    println!(
+    say!(
         "speed {:.6} mm/s, acceleration {:.6} mm/s^2 (limits {} mm/s, {} mm/s^2)",
         s.velocity_mm_s,
         s.acceleration_mm_s2,
@@ -158,13 +176,13 @@ fn print_outcome(outcome: &Outcome) {
     );
     if let Some(f) = &s.fit {
         let degree = f.degree.map(|d| format!(" degree {d}")).unwrap_or_default();
-        println!(
+        say!(
             "fit {}{degree} through {} points: rms {:.3e} mm, max {:.3e} mm",
             f.kind, f.points, f.rms_mm, f.max_mm
         );
     }
     for a in &s.analysis {
-        println!(
+        say!(
             "{:<12} rotation travelled {:.6} rad (geodesic {:.6} rad), coplanarity {}",
             a.method,
             a.rotation_travelled_rad,
@@ -175,16 +193,16 @@ fn print_outcome(outcome: &Outcome) {
         );
     }
     for (rival, c) in &s.comparison {
-        println!(
+        say!(
             "max distance {} vs {}: {:.6} rad at k = {}",
             s.method, rival, c.max_distance_rad, c.at
         );
     }
     if let Some(r) = &s.robot {
-        println!("robot: {}", robot_line(r));
+        say!("robot: {}", robot_line(r));
     }
     for w in &s.warnings {
-        println!("warning: {w}");
+        say!("warning: {w}");
     }
 }
 
@@ -217,9 +235,9 @@ fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Erro
     let pages = run::write_report(&mut out, &prepared, &outcome, None, &title)?;
     out.commit()?;
     print_outcome(&outcome);
-    println!("wrote {}", out_dir.display());
+    say!("wrote {}", out_dir.display());
     if !pages.is_empty() {
-        println!("report: {}", out_dir.join("report.html").display());
+        say!("report: {}", out_dir.join("report.html").display());
     }
     Ok(())
 }
@@ -234,7 +252,7 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
         &demo::matrix(&demo::AN_PRINTED),
         crate::tol::USER_MATRIX_ORTHOGONALITY,
     ) {
-        println!("eq. (32) as printed is refused: {e}; using the corrected A_N (ERRATA.md)");
+        say!("eq. (32) as printed is refused: {e}; using the corrected A_N (ERRATA.md)");
     }
     let prepared = Prepared::new(
         &config,
@@ -255,16 +273,16 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
     )?;
     out.commit()?;
     print_outcome(&outcome);
-    println!();
-    print!("{}", demo::format_table(&table));
-    println!(
+    say!();
+    say_raw!("{}", demo::format_table(&table));
+    say!(
         "\nwrote {} in {:.1} ms ({:.1} ms planning and CSVs)",
         out_dir.display(),
         started.elapsed().as_secs_f64() * 1e3,
         planned.as_secs_f64() * 1e3
     );
     if !pages.is_empty() {
-        println!("report: {}", out_dir.join("report.html").display());
+        say!("report: {}", out_dir.join("report.html").display());
     }
     Ok(())
 }
@@ -272,10 +290,10 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
 fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
     let r = crate::bench::run_bench(ticks, repetitions)?;
     if json {
-        println!("{}", serde_json::to_string(&r).unwrap_or_default());
+        say!("{}", serde_json::to_string(&r).unwrap_or_default());
         return Ok(());
     }
-    println!(
+    say!(
         "{} ticks per stage, minimum of {} runs, on {} (one thread)",
         r.ticks, r.repetitions, r.cpu
     );
@@ -290,9 +308,9 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
         ("CSV row (27 columns)", r.csv_ns),
         ("whole plan (3 methods, IK, all CSVs)", r.plan_ns),
     ] {
-        println!("{stage:<40} {ns:>10.1} ns/tick");
+        say!("{stage:<40} {ns:>10.1} ns/tick");
     }
-    println!(
+    say!(
         "one line on one thread {:.3} s, two lines on two threads {:.3} s",
         r.one_line_one_thread_s, r.two_lines_two_threads_s
     );
@@ -302,7 +320,7 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
 fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let s = crate::bench::parallel_lines(lines, ticks, threads)?;
-    println!(
+    say!(
         "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
         s * 1e9 / (lines as f64 * ticks as f64)
     );
@@ -316,7 +334,7 @@ fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
     let outcome = crate::scan::scan(&config, config_path, &mut out)?;
     out.commit()?;
     crate::scan::print_summary(&outcome);
-    println!(
+    say!(
         "wrote {} in {:.1} ms",
         out_dir.display(),
         started.elapsed().as_secs_f64() * 1e3

@@ -986,5 +986,7 @@ impl fmt::Display for ScanSummary {
 
 /// Prints the human summary of a scan on stdout.
 pub fn print_summary(outcome: &ScanOutcome) {
-    print!("{}", outcome.summary);
+    // not print!: a closed stdout (`| head`) must not panic after the results are written
+    use std::io::Write as _;
+    let _ = write!(std::io::stdout(), "{}", outcome.summary);
 }
