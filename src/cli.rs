@@ -178,7 +178,10 @@ fn print_outcome(outcome: &Outcome) {
         let degree = f.degree.map(|d| format!(" degree {d}")).unwrap_or_default();
         say!(
             "fit {}{degree} through {} points: rms {:.3e} mm, max {:.3e} mm",
-            f.kind, f.points, f.rms_mm, f.max_mm
+            f.kind,
+            f.points,
+            f.rms_mm,
+            f.max_mm
         );
     }
     for a in &s.analysis {
@@ -195,7 +198,10 @@ fn print_outcome(outcome: &Outcome) {
     for (rival, c) in &s.comparison {
         say!(
             "max distance {} vs {}: {:.6} rad at k = {}",
-            s.method, rival, c.max_distance_rad, c.at
+            s.method,
+            rival,
+            c.max_distance_rad,
+            c.at
         );
     }
     if let Some(r) = &s.robot {
@@ -295,7 +301,9 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
     }
     say!(
         "{} ticks per stage, minimum of {} runs, on {} (one thread)",
-        r.ticks, r.repetitions, r.cpu
+        r.ticks,
+        r.repetitions,
+        r.cpu
     );
     for (stage, ns) in [
         ("profile", r.profile_ns),
@@ -312,7 +320,8 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
     }
     say!(
         "one line on one thread {:.3} s, two lines on two threads {:.3} s",
-        r.one_line_one_thread_s, r.two_lines_two_threads_s
+        r.one_line_one_thread_s,
+        r.two_lines_two_threads_s
     );
     Ok(())
 }
