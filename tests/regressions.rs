@@ -568,9 +568,8 @@ fn euler_xyz_end_pose_near_gimbal_lock_keeps_the_contract() {
     }
 }
 
-/// The same points to round-off: what computing γ whenever cos β > 0 gives (measured 2.2e-16
-/// on the same draws). Ignored until `tol::EULER_GIMBAL_COS` is lowered (docs/hardening.md,
-/// finding 4).
+/// The same points to round-off, as the fix of c6d080b gives (γ snapped to 0 only at
+/// cos β = 0; measured 2.2e-16 on the draws of the test above).
 #[test]
 fn euler_angles_round_trip_to_round_off_near_gimbal_lock() {
     use lieplan::so3;
@@ -585,4 +584,83 @@ fn euler_angles_round_trip_to_round_off_near_gimbal_lock() {
             );
         }
     }
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+/// Origin: fuzz target `plan`, slow unit 46ec283d (saved as
+/// `tests/data/fuzz_extra_array_values.toml`): `end_mm = [300.0, 40.0, 50, 40.0, 53.6]` was
+/// accepted as [300, 40, 50]. serde's fixed-size arrays read the first N values and toml does
+/// not refuse the rest, so every `[f64; 3]`, `[f64; 4]`, `[[f64; 3]; 3]` and `[f64; 6]` of the
+/// config silently drops extra values.
+#[test]
+fn an_array_with_extra_values_is_refused_by_name() {
+    use lieplan::io::config::Config;
+    let path = data("fuzz_extra_array_values.toml");
+    let text = fs::read_to_string(&path).unwrap();
+    // both arrays are too long: the refusal names the one toml reaches first, by line and column
+    let refused = |text: &str| match Config::parse(text, &path) {
+        Ok(c) => panic!(
+            "accepted: to_mm = {:?}, start = {:?}",
+            c.path.line.map(|l| l.to_mm),
+            c.orientation.start.euler_xyz_deg
+        ),
+        Err(e) => e.to_string(),
+    };
+    let first = refused(&text);
+    assert!(
+        first.contains("fuzz_extra_array_values.toml:15:27:"),
+        "{first}"
+    );
+    assert!(
+        first.contains("invalid length 4, expected exactly 3 values"),
+        "{first}"
+    );
+    let start_fixed = text.replace("[0.0, 0.0, 0.0, 45.0]", "[0.0, 0.0, 0.0]");
+    let second = refused(&start_fixed);
+    assert!(
+        second.contains("fuzz_extra_array_values.toml:11:"),
+        "{second}"
+    );
+    assert!(
+        second.contains("invalid length 4, expected exactly 3 values"),
+        "{second}"
+    );
+    let both_fixed = start_fixed.replace("[10.0, 0.0, 0.0, 99.0]", "[10.0, 0.0, 0.0]");
+    assert!(Config::parse(&both_fixed, &path).is_ok());
+}
+
+/// Origin: the fuzz slow unit above, read by hand: `lieplan plan … | head -1` panicked with
+/// "failed printing to stdout: Broken pipe" and exit status 101 (after committing the results).
+/// `println!` panics when stdout is closed; the issue asks for exit 0, 1 or 2, never 101.
+#[test]
+fn a_closed_stdout_is_no_panic() {
+    use std::process::Stdio;
+    let dir = scratch("pipe");
+    let config = dir.join("line.toml");
+    fs::write(
+        &config,
+        "[motion]\nperiod_s = 0.001\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 1000.0\n\
+         [path]\nline = { from_mm = [0.0, 0.0, 0.0], to_mm = [20.0, 0.0, 0.0] }\n\
+         [orientation]\nmethod = \"geodesic\"\nstart = { euler_xyz_deg = [0.0, 0.0, 0.0] }\n\
+         end = { euler_xyz_deg = [0.0, 0.0, 10.0] }\n",
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["plan", config.to_str().unwrap(), "--no-report", "--out"])
+        .arg(dir.join("out"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    drop(child.stdout.take()); // the reader goes away, as `| head -0` would
+    let o = child.wait_with_output().expect("the binary ends");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(101), "panicked: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    fs::remove_dir_all(&dir).unwrap();
 }

@@ -55,7 +55,7 @@ pub struct MotionConfig {
 #[serde(untagged)]
 pub enum AxisConfig {
     /// A direction (need not be unit).
-    Vector([f64; 3]),
+    Vector(#[serde(deserialize_with = "crate::io::exact::array")] [f64; 3]),
     /// A coordinate axis by name.
     Name(String),
 }
@@ -65,8 +65,10 @@ pub enum AxisConfig {
 #[serde(deny_unknown_fields)]
 pub struct LineConfig {
     /// X_0, mm.
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub from_mm: [f64; 3],
     /// X_N, mm.
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub to_mm: [f64; 3],
 }
 
@@ -83,8 +85,10 @@ pub struct PathConfig {
     /// Polynomial fit axis; default the points' principal direction.
     pub axis: Option<AxisConfig>,
     /// The curve point nearest this becomes X_0, mm.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub start_mm: Option<[f64; 3]>,
     /// The curve point nearest this becomes X_N, mm.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub end_mm: Option<[f64; 3]>,
     /// Instead of points: a straight line.
     pub line: Option<LineConfig>,
@@ -95,12 +99,16 @@ pub struct PathConfig {
 #[serde(deny_unknown_fields)]
 pub struct PoseConfig {
     /// Rotation matrix, row by row; checked and projected onto SO(3).
+    #[serde(default, deserialize_with = "crate::io::exact::option_matrix")]
     pub matrix: Option<[[f64; 3]; 3]>,
     /// X-Y-Z Euler angles (eq. 18), degrees.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub euler_xyz_deg: Option<[f64; 3]>,
     /// Unit quaternion (w, x, y, z).
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub quaternion_wxyz: Option<[f64; 4]>,
     /// Rotation vector, rad.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub rotation_vector: Option<[f64; 3]>,
 }
 

@@ -3,6 +3,7 @@
 
 pub mod config;
 pub mod csv;
+pub mod exact;
 pub mod output;
 pub mod points;
 pub mod summary;

@@ -53,6 +53,7 @@ pub struct SectionsConfig {
     pub axis: Option<AxisConfig>,
     /// The first section starts at its end nearer this point, mm (default: the end nearer the
     /// first point of that section in the file).
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub start_near_mm: Option<[f64; 3]>,
 }
 
@@ -61,8 +62,10 @@ pub struct SectionsConfig {
 #[serde(deny_unknown_fields)]
 pub struct OutsideConfig {
     /// Normals must have a positive component along this direction.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub direction: Option<[f64; 3]>,
     /// Normals must point towards this point, mm.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub point_mm: Option<[f64; 3]>,
 }
 
@@ -120,8 +123,10 @@ impl Default for TransitionsConfig {
 #[serde(deny_unknown_fields)]
 pub struct TrackConfig {
     /// Direction of travel in the cell frame (need not be unit).
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub direction: [f64; 3],
     /// `[lower, upper]` track position, mm.
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub limits_mm: [f64; 2],
     /// Speed limit, mm/s.
     pub max_velocity_mm_s: f64,
@@ -129,6 +134,7 @@ pub struct TrackConfig {
     pub max_acceleration_mm_s2: Option<f64>,
     /// The cell point whose projection on the track is position 0, mm (default: the mean of
     /// the sections' centroids, so that `robot.base` is the base when scanning the middle).
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub reference_mm: Option<[f64; 3]>,
 }
 
@@ -137,10 +143,13 @@ pub struct TrackConfig {
 #[serde(deny_unknown_fields)]
 pub struct RotaryConfig {
     /// A point on the axis in the cell frame, mm.
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub point_mm: [f64; 3],
     /// The axis direction; positive angles turn right-handed about it.
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub direction: [f64; 3],
     /// `[lower, upper]` angle, deg.
+    #[serde(deserialize_with = "crate::io::exact::array")]
     pub limits_deg: [f64; 2],
     /// Speed limit, deg/s.
     pub max_velocity_deg_s: f64,
@@ -148,6 +157,7 @@ pub struct RotaryConfig {
     pub max_acceleration_deg_s2: Option<f64>,
     /// The cell direction each section's mean outward normal is turned to face (default: from
     /// the section towards the robot base; required without a robot).
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub face_direction: Option<[f64; 3]>,
 }
 
