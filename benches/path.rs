@@ -1,4 +1,5 @@
-//! Placing the demo's 11,050 ticks by arc length on each curve kind.
+//! Placing the demo's 11,050 ticks by arc length on each curve kind, and the 1953 ticks of
+//! the fuzzer's wild quintic (tests/data/fuzz_slow_cusp.toml; docs/hardening.md, finding 8).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use lieplan::demo;
@@ -46,6 +47,41 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // A degree-5 fit whose terms cancel 10⁶-fold: 16 ms a tick before finding 8 was fixed.
+    let wild = [
+        [300.9329, 90.5000, 50.0902],
+        [297.8441, 124.5000, 50.6003],
+        [301.3672, 37.5000, 53.9062],
+        [297.8765, 124.0000, 50.5760],
+        [301.5602, 83.5000, 50.2722],
+        [299.2902, 108.0000, 50.0640],
+        [499.9000, 101.0000, 50.0005],
+    ]
+    .map(Vector3::from);
+    let curve = path::fit_polynomial(&wild, 5, None).unwrap();
+    let section = Section::new(
+        curve,
+        Some(Vector3::new(300.0, 160.0, 53.6)),
+        Some(Vector3::new(300.0, 40.0, 50.0)),
+        None,
+    )
+    .unwrap();
+    let limits = Limits {
+        period_s: 2e-3,
+        max_velocity_mm_s: 80.0,
+        max_acceleration_mm_s2: 400.0,
+    };
+    let p = Profile::new(section.length_mm, &limits).unwrap();
+    c.bench_function(&format!("place on wild_quintic (x{})", p.n() + 1), |b| {
+        b.iter(|| {
+            let mut cursor = section.cursor();
+            let mut acc = 0.0;
+            for k in 0..=p.n() {
+                acc += cursor.at(p.distance_mm(k)).unwrap().position.z;
+            }
+            black_box(acc)
+        })
+    });
 }
 
 criterion_group!(benches, bench);

@@ -664,3 +664,66 @@ fn a_closed_stdout_is_no_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Origin: fuzz target `plan`, slow unit 46ec283d (`tests/data/fuzz_slow_cusp.toml`): a
+/// degree-5 fit through 7 scattered points, 1953 ticks over 296 mm, took 31 s (16 ms a tick,
+/// against ~1 µs on the demo's quadratic), all of it in the adaptive quadrature: the fit's
+/// terms in dX/du are 10⁶ times its speed, round-off kept every panel from meeting the 1e-13
+/// tolerance, and every tick bisected to the panel cap (docs/hardening.md, finding 8). Its
+/// speed is a benchmark (`benches/path.rs`, `wild_quintic`); here: the arc lengths the fix
+/// gives (a noise floor in the quadrature, validated pieces) are still exact, against an
+/// independent composite 5-point Gauss-Legendre rule on 10⁵ panels (which agrees with 10³ to
+/// 10⁶ panels to 3e-12 mm). The bound, 5e-8 mm, is what the fit's round-off allows: one ulp of
+/// its terms (5e-7 mm/mm) over the 1.9 mm of u planned; measured 4.3e-9 mm.
+#[test]
+fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
+    use lieplan::io::config::Config;
+    use lieplan::run::{self, Naming, Prepared};
+    let path = data("fuzz_slow_cusp.toml");
+    let config = Config::read(&path).unwrap();
+    let prepared = Prepared::new(&config, &path, None).unwrap();
+    let section = &prepared.section;
+    let (a, b) = (
+        section.u_start.min(section.u_end),
+        section.u_start.max(section.u_end),
+    );
+    // 5-point Gauss-Legendre nodes and weights in closed form
+    let r = (10.0f64 / 7.0).sqrt();
+    let (x1, x2) = ((5.0 - 2.0 * r).sqrt() / 3.0, (5.0 + 2.0 * r).sqrt() / 3.0);
+    let s70 = 70.0f64.sqrt();
+    let (w1, w2) = ((322.0 + 13.0 * s70) / 900.0, (322.0 - 13.0 * s70) / 900.0);
+    let nodes = [
+        (-x2, w2),
+        (-x1, w1),
+        (0.0, 128.0 / 225.0),
+        (x1, w1),
+        (x2, w2),
+    ];
+    let arc = |lo: f64, hi: f64, panels: usize| -> f64 {
+        let h = (hi - lo) / panels as f64;
+        let mut sum = 0.0;
+        for k in 0..panels {
+            let m = lo + (k as f64 + 0.5) * h;
+            for (x, w) in nodes {
+                sum += w * 0.5 * h * section.curve.derivative(m + 0.5 * h * x).norm();
+            }
+        }
+        sum
+    };
+    let independent = arc(a, b, 100_000);
+    let diff = (section.length_mm - independent).abs();
+    assert!(
+        diff < 5e-8,
+        "length {} against {independent}: {diff:.2e}",
+        section.length_mm
+    );
+    // and the whole plan runs, every tick placed at its S_k (the cursor's own check)
+    let dir = scratch("cusp");
+    let mut out = OutputDir::new(&dir.join("out")).unwrap();
+    let mut request = prepared.request();
+    request.report = false;
+    let outcome = run::run(&request, &mut out, Naming::Plan).unwrap();
+    assert_eq!(outcome.profile.n(), 1952);
+    drop(out);
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -37,7 +37,7 @@ pub struct ArcCursor<'a> {
     arc_lo: f64,
     /// Largest arc length asked so far.
     last_s: f64,
-    /// Spline span containing u.
+    /// Polynomial or spline piece containing u.
     piece: usize,
     /// X, X', X'' at u.
     x: Vector3<f64>,
@@ -56,7 +56,10 @@ impl<'a> ArcCursor<'a> {
         let dir = section.direction();
         let u = section.u_start;
         let (piece, (x, d1, d2)) = match &section.curve {
-            Curve::Polynomial(p) => (0, p.eval(u)),
+            Curve::Polynomial(p) => {
+                let i = p.locate(u, 0);
+                (i, p.eval_in(i, u))
+            }
             Curve::Spline(s) => {
                 let i = s.locate(u, 0);
                 (i, s.eval_in(i, u))

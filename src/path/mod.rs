@@ -584,6 +584,9 @@ pub(crate) trait Pieces {
     fn piece_range(&self, i: usize) -> (f64, f64);
     /// |X'(u)| evaluated with piece i's polynomial.
     fn speed_in(&self, i: usize, u: f64) -> f64;
+    /// A bound on the round-off of `speed_in(i, u)` for u in [lo, hi], mm per unit of u: the
+    /// quadrature accepts a panel whose two estimates differ by no more than this allows.
+    fn speed_noise(&self, i: usize, lo: f64, hi: f64) -> f64;
     /// Width below which one 8-point rule on piece i is accurate to round-off.
     fn panel(&self, i: usize) -> f64;
     /// Arc length from the domain's start to the start of piece k (k ≥ 1 is a finite knot).
@@ -608,7 +611,7 @@ pub(crate) fn piece_arc<P: Pieces>(p: &P, i: usize, lo: f64, hi: f64) -> f64 {
     } else if w <= panel {
         quadrature::gauss8(&speed, lo, hi)
     } else {
-        quadrature::adaptive(&speed, lo, hi).value
+        quadrature::adaptive(&speed, lo, hi, p.speed_noise(i, lo, hi)).value
     }
 }
 

@@ -48,7 +48,25 @@ pub struct PolynomialFit {
     rms_mm: f64,
     max_mm: f64,
     points: usize,
-    panel: f64,
+    /// The pieces the arc length is computed on: the panels the adaptive quadrature accepted
+    /// over the domain, so that a tick integrates only within the piece it is in, at the
+    /// accuracy that piece was validated for (one global panel width, set by the curve's
+    /// worst stretch, made a wild fit 10⁴ times slower per tick: docs/hardening.md, finding 8).
+    pieces: ArcPieces,
+}
+
+/// Breakpoints, widths and cumulative arc lengths of [`PolynomialFit`]'s pieces.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct ArcPieces {
+    /// Start of piece k, mm of u; `start[0]` is the domain's start. Piece k ends at
+    /// `start[k + 1]`, the last at the domain's end (the end pieces extend beyond it).
+    start: Vec<f64>,
+    /// Arc length from the domain's start to `start[k]`, mm.
+    cumulative: Vec<f64>,
+    /// Width below which one 8-point rule in piece k is accurate to round-off: a quarter of
+    /// the piece for a validated panel (the rule's error there is 4⁻¹⁶ of the tolerance the
+    /// panel passed), 0 for a panel the quadrature's depth cap cut off (always adaptive).
+    panel: Vec<f64>,
 }
 
 /// Upper-triangular factor R of a growing matrix, updated one row at a time by Givens
@@ -247,7 +265,7 @@ impl PolynomialFit {
             rms_mm: 0.0,
             max_mm: 0.0,
             points: points.len(),
-            panel: 0.0,
+            pieces: ArcPieces::default(),
         };
         let mut sum_sq = 0.0;
         let mut max_sq = 0.0f64;
@@ -258,15 +276,25 @@ impl PolynomialFit {
         }
         fit.rms_mm = (sum_sq / n).sqrt();
         fit.max_mm = max_sq.sqrt();
-        let whole = quadrature::adaptive(&|u| fit.speed(u), u_min, u_max);
-        if !whole.value.is_finite() {
+        let mut pieces = ArcPieces::default();
+        let mut arc = 0.0;
+        let noise = fit.speed_noise(u_min, u_max);
+        let whole = quadrature::adaptive_each(&|u| fit.speed(u), u_min, u_max, noise, |panel| {
+            pieces.start.push(panel.lo);
+            pieces.cumulative.push(arc);
+            pieces.panel.push(if panel.converged {
+                0.25 * (panel.hi - panel.lo)
+            } else {
+                0.0
+            });
+            arc += panel.value;
+        });
+        if !whole.value.is_finite() || pieces.start.is_empty() {
             return Err(PathError::NonFinite {
                 what: format!("the fitted curve's length ({} mm)", whole.value),
             });
         }
-        // A quarter of the narrowest validated panel: the 8-point rule's error there is 4^-16
-        // of the tolerance it passed.
-        fit.panel = 0.25 * whole.min_panel.min(range);
+        fit.pieces = pieces;
         Ok(fit)
     }
 
@@ -369,6 +397,25 @@ impl PolynomialFit {
         v.norm()
     }
 
+    /// The round-off of [`Self::speed`] over [lo, hi], mm/mm: one ulp of the largest terms,
+    /// ε·Σ|a_j||t|^j, a_j the coefficients of dX/du in t. Horner's worst-case bound is 2d times
+    /// this (Higham, *Accuracy and Stability*, eq. 5.3), but taken as the quadrature's noise
+    /// floor it let truncation errors of 6e-7 mm through on the fuzz fit of
+    /// `tests/data/fuzz_slow_cusp.toml`, against 4e-9 mm with one ulp (docs/hardening.md,
+    /// finding 8). It matters only where the terms cancel: on that fit they are 10⁶ times the
+    /// speed, and no quadrature can be more exact than they allow.
+    pub(crate) fn speed_noise(&self, lo: f64, hi: f64) -> f64 {
+        let d = self.degree as usize;
+        let tau = self.t(lo).abs().max(self.t(hi).abs()).max(1.0);
+        let mut sum = 0.0;
+        let mut power = 1.0;
+        for c in &self.first[..d] {
+            sum += c.norm() * power;
+            power *= tau;
+        }
+        f64::EPSILON * sum
+    }
+
     /// Global nearest point over the domain.
     pub fn closest_parameter(&self, p: &Vector3<f64>) -> f64 {
         let count = SAMPLES_PER_DEGREE * self.degree as usize + 1;
@@ -387,24 +434,46 @@ impl PolynomialFit {
 
 impl Pieces for PolynomialFit {
     #[inline]
-    fn locate(&self, _u: f64, _hint: usize) -> usize {
-        0
+    fn locate(&self, u: f64, hint: usize) -> usize {
+        let start = &self.pieces.start;
+        let last = start.len() - 1;
+        let h = hint.min(last);
+        let inside = |i: usize| (i == 0 || start[i] <= u) && (i == last || u < start[i + 1]);
+        if inside(h) {
+            h
+        } else if h < last && inside(h + 1) {
+            h + 1
+        } else if h > 0 && inside(h - 1) {
+            h - 1
+        } else {
+            start
+                .partition_point(|&k| k <= u)
+                .saturating_sub(1)
+                .min(last)
+        }
     }
     #[inline]
-    fn piece_range(&self, _i: usize) -> (f64, f64) {
-        (f64::NEG_INFINITY, f64::INFINITY)
+    fn piece_range(&self, i: usize) -> (f64, f64) {
+        let start = &self.pieces.start;
+        let lo = if i == 0 { f64::NEG_INFINITY } else { start[i] };
+        let hi = start.get(i + 1).copied().unwrap_or(f64::INFINITY);
+        (lo, hi)
     }
     #[inline]
     fn speed_in(&self, _i: usize, u: f64) -> f64 {
         self.speed(u)
     }
     #[inline]
-    fn panel(&self, _i: usize) -> f64 {
-        self.panel
+    fn speed_noise(&self, _i: usize, lo: f64, hi: f64) -> f64 {
+        PolynomialFit::speed_noise(self, lo, hi)
     }
     #[inline]
-    fn cumulative(&self, _k: usize) -> f64 {
-        0.0
+    fn panel(&self, i: usize) -> f64 {
+        self.pieces.panel[i]
+    }
+    #[inline]
+    fn cumulative(&self, k: usize) -> f64 {
+        self.pieces.cumulative[k]
     }
     #[inline]
     fn eval_in(&self, _i: usize, u: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
@@ -452,6 +521,35 @@ fn principal_direction(points: &[Vector3<f64>], centroid: &Vector3<f64>) -> Opti
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Finding 8 (docs/hardening.md): a degree-5 fit through the fuzzer's 7 scattered points,
+    /// whose terms in dX/du are 10⁶ times its speed. With the quadrature's tolerance at 1e-13 of
+    /// the integral alone, round-off kept every panel from converging: the domain was cut into
+    /// the 200 000-panel cap (100 015 pieces, 25 of them never validated), and every tick
+    /// re-ran that. With the noise floor, few validated pieces tile the domain.
+    #[test]
+    fn a_fit_whose_terms_cancel_is_cut_into_few_validated_pieces() {
+        let points = [
+            [300.9329, 90.5000, 50.0902],
+            [297.8441, 124.5000, 50.6003],
+            [301.3672, 37.5000, 53.9062],
+            [297.8765, 124.0000, 50.5760],
+            [301.5602, 83.5000, 50.2722],
+            [299.2902, 108.0000, 50.0640],
+            [499.9000, 101.0000, 50.0005],
+        ]
+        .map(Vector3::from);
+        let fit = PolynomialFit::fit(&points, 5, None).unwrap();
+        let terms: f64 = fit.first.iter().map(|c| c.norm()).sum();
+        assert!(terms > 1e6 * fit.speed(fit.domain.0), "the terms cancel");
+        let pieces = &fit.pieces;
+        // 67 measured; 100 015 before the fix
+        assert!(pieces.start.len() < 1000, "{} pieces", pieces.start.len());
+        assert!(pieces.panel.iter().all(|&p| p > 0.0), "all validated");
+        assert_eq!(pieces.start[0], fit.domain.0);
+        assert!(pieces.start.windows(2).all(|w| w[0] < w[1]));
+        assert!(pieces.cumulative.windows(2).all(|w| w[0] < w[1]));
+    }
 
     /// The streamed QR reproduces a direct least-squares solution (checked against nalgebra's
     /// dense SVD solve) on a small over-determined system.

@@ -96,14 +96,45 @@ pub(crate) struct Integral {
 /// Adaptive Gauss-Legendre integration of `f` over [a, b] (a ≤ b, both finite): bisect until the
 /// 8-point rule on a panel agrees with the sum over its halves to [`REL_TOL`]; return the sum of
 /// the accepted halves. Depth-first with a fixed stack, no allocation.
-pub(crate) fn adaptive(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> Integral {
+///
+/// `noise` bounds the round-off of f itself (absolute, per unit of the variable; 0 for an
+/// integrand exact to a few ulps): a panel is also accepted when its two estimates differ by
+/// no more than 2·noise·width, as they may from round-off alone. Without it, an integrand
+/// whose evaluation cancels (a wild polynomial fit) never meets [`REL_TOL`] and is bisected to
+/// the panel cap — at every call (docs/hardening.md, finding 8).
+pub(crate) fn adaptive(f: &impl Fn(f64) -> f64, a: f64, b: f64, noise: f64) -> Integral {
+    adaptive_each(f, a, b, noise, |_| {})
+}
+
+/// One panel [`adaptive`] accepted: [lo, hi] (mm of the parameter), its integral, and whether
+/// the 8-point rule passed the acceptance test on it (false: the depth or panel cap was hit and
+/// `value` is the best estimate, not a validated one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Panel {
+    pub lo: f64,
+    pub hi: f64,
+    pub value: f64,
+    pub converged: bool,
+}
+
+/// [`adaptive`], calling `on_panel` with every accepted panel in increasing order of the
+/// parameter (the panels tile [a, b]); nothing is called for an empty interval, and the calls
+/// stop at the first non-finite value (the result is then NaN).
+pub(crate) fn adaptive_each(
+    f: &impl Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    noise: f64,
+    mut on_panel: impl FnMut(Panel),
+) -> Integral {
     if b.is_nan() || a.is_nan() || b <= a {
         return Integral {
             value: 0.0,
             min_panel: f64::INFINITY,
         };
     }
-    // Each entry: (lo, hi, 8-point estimate on [lo, hi], depth).
+    // Each entry: (lo, hi, 8-point estimate on [lo, hi], depth). The left half is pushed last,
+    // so it is taken first: panels are accepted from a to b.
     let mut stack = [(0.0, 0.0, 0.0, 0usize); MAX_DEPTH + 2];
     let mut top = 1;
     stack[0] = (a, b, gauss8(f, a, b), 0);
@@ -125,7 +156,8 @@ pub(crate) fn adaptive(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> Integral {
                 min_panel: 0.0,
             };
         }
-        let converged = (fine - whole).abs() <= REL_TOL * fine.abs() + ABS_TOL_MM;
+        let converged =
+            (fine - whole).abs() <= REL_TOL * fine.abs() + ABS_TOL_MM + 2.0 * noise * (hi - lo);
         let exhausted = depth >= MAX_DEPTH
             || panels >= MAX_PANELS
             || top + 2 > stack.len()
@@ -134,6 +166,12 @@ pub(crate) fn adaptive(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> Integral {
             if converged {
                 min_panel = min_panel.min(hi - lo);
             }
+            on_panel(Panel {
+                lo,
+                hi,
+                value: fine,
+                converged,
+            });
             // Kahan summation: thousands of panels must not lose the last digits.
             let y = fine - compensation;
             let t = sum + y;
@@ -193,17 +231,17 @@ mod tests {
     /// A kink (|x|, not analytic) still converges, to well below 1e-12.
     #[test]
     fn adaptive_handles_a_kink_and_a_smooth_integrand() {
-        let r = adaptive(&|x: f64| (x - 0.3).abs(), 0.0, 1.0);
+        let r = adaptive(&|x: f64| (x - 0.3).abs(), 0.0, 1.0, 0.0);
         assert!((r.value - (0.045 + 0.245)).abs() < 1e-14, "{}", r.value);
-        let r = adaptive(&|x: f64| x.exp(), 0.0, 3.0);
+        let r = adaptive(&|x: f64| x.exp(), 0.0, 3.0, 0.0);
         assert!((r.value - (3f64.exp() - 1.0)).abs() < 1e-13);
         assert!(r.min_panel > 0.0);
     }
 
     #[test]
     fn adaptive_reports_nan_and_empty_intervals() {
-        assert!(adaptive(&|_| f64::NAN, 0.0, 1.0).value.is_nan());
-        assert_eq!(adaptive(&|x: f64| x, 1.0, 1.0).value, 0.0);
-        assert_eq!(adaptive(&|x: f64| x, 2.0, 1.0).value, 0.0);
+        assert!(adaptive(&|_| f64::NAN, 0.0, 1.0, 0.0).value.is_nan());
+        assert_eq!(adaptive(&|x: f64| x, 1.0, 1.0, 0.0).value, 0.0);
+        assert_eq!(adaptive(&|x: f64| x, 2.0, 1.0, 0.0).value, 0.0);
     }
 }

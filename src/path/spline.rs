@@ -106,7 +106,8 @@ impl CubicSpline {
         spline.cumulative.push(0.0);
         for i in 0..n - 1 {
             let (lo, hi) = (spline.knots[i], spline.knots[i + 1]);
-            let piece = quadrature::adaptive(&|u| spline.speed_in(i, u), lo, hi);
+            let noise = spline.speed_noise(i, lo, hi);
+            let piece = quadrature::adaptive(&|u| spline.speed_in(i, u), lo, hi, noise);
             if !piece.value.is_finite() {
                 return Err(PathError::NonFinite {
                     what: format!("the spline's length ({} mm)", piece.value),
@@ -114,7 +115,8 @@ impl CubicSpline {
             }
             arc += piece.value;
             spline.cumulative.push(arc);
-            // A quarter of the narrowest validated panel, as for the polynomial fit.
+            // A quarter of the narrowest validated panel: the 8-point rule's error there is
+            // 4^-16 of the tolerance it passed.
             spline.panels.push(0.25 * piece.min_panel.min(hi - lo));
         }
         Ok(spline)
@@ -215,6 +217,19 @@ impl Pieces for CubicSpline {
         let [_, b, c, d] = &self.spans[i];
         let tau = u - self.knots[i];
         (b + (c * 2.0 + d * (3.0 * tau)) * tau).norm()
+    }
+
+    /// The round-off of `speed_in` over [lo, hi], mm/mm: one ulp of the largest terms, as for the
+    /// polynomial fit, plus that of τ = u − knot itself (ε|u| times the speed's slope).
+    #[inline]
+    fn speed_noise(&self, i: usize, lo: f64, hi: f64) -> f64 {
+        let [_, b, c, d] = &self.spans[i];
+        let k = self.knots[i];
+        let tau = (lo - k).abs().max((hi - k).abs());
+        let (b, c, d) = (b.norm(), c.norm(), d.norm());
+        let horner = f64::EPSILON * (b + 2.0 * c * tau + 3.0 * d * tau * tau);
+        let shift = f64::EPSILON * lo.abs().max(hi.abs()) * (2.0 * c + 6.0 * d * tau);
+        horner + shift
     }
 
     #[inline]
