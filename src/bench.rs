@@ -262,8 +262,9 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
 
 /// Wall time of planning and writing `lines` independent scan lines of about `ticks` ticks
 /// each (the demo's section and poses, Algorithm 1 only, the demo robot, `joints.csv`, no
-/// report) on a pool of `threads` threads (rayon), in seconds. Each line writes into its own
-/// scratch folder, which is then discarded.
+/// report) on a pool of `threads` threads (rayon), in seconds, each line wholly on the thread
+/// that plans it (no writer threads). Each line writes into its own scratch folder, which is
+/// then discarded.
 pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, Error> {
     use rayon::prelude::*;
     let config = demo::config();
@@ -284,6 +285,8 @@ pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, E
             request.limits = limits;
             request.rivals.clear();
             request.report = false;
+            // one line per thread of the pool: its rows are formatted on that thread
+            request.writer_threads = false;
             let mut out = OutputDir::new(&base.join(i.to_string()))?;
             run::run(&request, &mut out, Naming::Plan).map(|_| ())
         })

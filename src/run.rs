@@ -107,6 +107,11 @@ pub struct Request<'a> {
     pub auto_slow: bool,
     /// Record every tick for the report (figures and `report.html`).
     pub report: bool,
+    /// Format and write each output file on a thread of its own (true, the default: one plan
+    /// uses every core, formatting being most of its time), or everything on the calling
+    /// thread (false: for callers that plan several lines in parallel, one per core, where
+    /// writer threads would only compete with the other lines).
+    pub writer_threads: bool,
 }
 
 /// What a run produced.
@@ -125,29 +130,71 @@ pub struct Outcome {
 /// per row, small enough that the batches in flight stay around a megabyte.
 const BATCH: usize = 1024;
 
-/// One output file's side of the planning loop: rows are batched and sent to the thread
+/// One output file's side of the planning loop: rows are batched and either sent to the thread
 /// that formats and writes that file, so float formatting (most of a plan's time) runs on
-/// the other cores while the loop plans the next ticks.
-struct Lane {
-    tx: SyncSender<Vec<Record>>,
+/// the other cores while the loop plans the next ticks, or formatted and written in place.
+struct Lane<'f> {
+    sink: Sink<'f>,
     batch: Vec<Record>,
 }
 
-impl Lane {
-    /// Queues a row; false when the writer thread has stopped (its error comes from join).
+enum Sink<'f> {
+    /// To the file's writer thread ([`drain`]).
+    Thread(SyncSender<Vec<Record>>),
+    /// On the planning thread; the first write error is kept for [`Lane::finish`].
+    Inline {
+        file: &'f mut PendingFile,
+        row: RowWriter,
+        error: Option<OutputError>,
+    },
+}
+
+impl Lane<'_> {
+    /// Queues a row; false when the file cannot take more (the writer thread has stopped, its
+    /// error comes from join; or an inline write failed, its error comes from `finish`).
     #[inline]
     fn push(&mut self, record: Record) -> bool {
         self.batch.push(record);
         if self.batch.len() == BATCH {
-            let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
-            return self.tx.send(full).is_ok();
+            return self.flush();
         }
         true
     }
 
-    fn finish(self) {
+    fn flush(&mut self) -> bool {
+        match &mut self.sink {
+            Sink::Thread(tx) => {
+                let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+                tx.send(full).is_ok()
+            }
+            Sink::Inline { file, row, error } => {
+                if error.is_some() {
+                    return false;
+                }
+                row.clear();
+                for r in &self.batch {
+                    row.record(r);
+                }
+                self.batch.clear();
+                match file.write_all(row.as_bytes()) {
+                    Ok(()) => true,
+                    Err(e) => {
+                        *error = Some(e);
+                        false
+                    }
+                }
+            }
+        }
+    }
+
+    /// Hands over the last rows; an inline lane's write error, if any.
+    fn finish(mut self) -> Result<(), OutputError> {
         if !self.batch.is_empty() {
-            let _ = self.tx.send(self.batch);
+            self.flush();
+        }
+        match self.sink {
+            Sink::Inline { error: Some(e), .. } => Err(e),
+            _ => Ok(()),
         }
     }
 }
@@ -165,9 +212,19 @@ fn drain(rx: Receiver<Vec<Record>>, file: &mut PendingFile) -> Result<(), Output
     Ok(())
 }
 
-struct Lanes {
-    trajectories: Vec<Lane>,
-    joints: Option<Lane>,
+struct Lanes<'f> {
+    trajectories: Vec<Lane<'f>>,
+    joints: Option<Lane<'f>>,
+}
+
+impl<'f> Lanes<'f> {
+    /// The first `trajectories` lanes are the trajectories', the next (if any) the joints'.
+    fn new(mut lanes: impl Iterator<Item = Lane<'f>>, trajectories: usize) -> Self {
+        Lanes {
+            trajectories: lanes.by_ref().take(trajectories).collect(),
+            joints: lanes.next(),
+        }
+    }
 }
 
 struct Pass {
@@ -371,22 +428,57 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
             }),
         )
     });
-    let result = std::thread::scope(|scope| -> Result<Pass, Error> {
-        let mut senders = Vec::with_capacity(files.len());
-        let mut handles = Vec::with_capacity(files.len());
-        for file in files.iter_mut() {
-            let (tx, rx) = sync_channel::<Vec<Record>>(4);
-            senders.push(tx);
-            handles.push(scope.spawn(move || drain(rx, file)));
-        }
-        let mut lanes_iter = senders.into_iter().map(|tx| Lane {
-            tx,
-            batch: Vec::with_capacity(BATCH),
-        });
-        let mut lanes = Lanes {
-            trajectories: lanes_iter.by_ref().take(n_trajectories).collect(),
-            joints: lanes_iter.next(),
-        };
+    let result = if request.writer_threads {
+        std::thread::scope(|scope| -> Result<Pass, Error> {
+            let mut senders = Vec::with_capacity(files.len());
+            let mut handles = Vec::with_capacity(files.len());
+            for file in files.iter_mut() {
+                let (tx, rx) = sync_channel::<Vec<Record>>(4);
+                senders.push(tx);
+                handles.push(scope.spawn(move || drain(rx, file)));
+            }
+            let mut lanes = Lanes::new(
+                senders.into_iter().map(|tx| Lane {
+                    sink: Sink::Thread(tx),
+                    batch: Vec::with_capacity(BATCH),
+                }),
+                n_trajectories,
+            );
+            let planned = pass(
+                request,
+                &profile,
+                &interpolators,
+                Some(&mut lanes),
+                recorder.as_mut(),
+            );
+            // close every lane (flushing its last batch), then collect the writers' results:
+            // a writer's I/O error explains a planning loop stopped by WriterStopped
+            for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+                let _ = lane.finish();
+            }
+            let mut written: Result<(), Error> = Ok(());
+            for h in handles {
+                match h.join() {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) => written = written.and(Err(e.into())),
+                    Err(panic) => std::panic::resume_unwind(panic),
+                }
+            }
+            written?;
+            planned
+        })?
+    } else {
+        let mut lanes = Lanes::new(
+            files.iter_mut().map(|file| Lane {
+                sink: Sink::Inline {
+                    file,
+                    row: RowWriter::new(),
+                    error: None,
+                },
+                batch: Vec::with_capacity(BATCH),
+            }),
+            n_trajectories,
+        );
         let planned = pass(
             request,
             &profile,
@@ -394,22 +486,16 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
             Some(&mut lanes),
             recorder.as_mut(),
         );
-        // close every lane (flushing its last batch), then collect the writers' results: a
-        // writer's I/O error explains a planning loop stopped by WriterStopped
-        for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
-            lane.finish();
-        }
+        // as above: a write error explains a loop stopped by WriterStopped
         let mut written: Result<(), Error> = Ok(());
-        for h in handles {
-            match h.join() {
-                Ok(Ok(())) => {}
-                Ok(Err(e)) => written = written.and(Err(e.into())),
-                Err(panic) => std::panic::resume_unwind(panic),
+        for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+            if let Err(e) = lane.finish() {
+                written = written.and(Err(e.into()));
             }
         }
         written?;
-        planned
-    })?;
+        planned?
+    };
     for f in files {
         out.close(f)?;
     }
@@ -745,6 +831,7 @@ impl Prepared {
             robot: self.robot.as_ref(),
             auto_slow: self.auto_slow,
             report: true,
+            writer_threads: true,
         }
     }
 }

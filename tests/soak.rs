@@ -1005,6 +1005,8 @@ fn check_run(
         robot,
         auto_slow: false,
         report: false,
+        // half the cases write on writer threads, half inline (as parallel lines do)
+        writer_threads: case.index % 2 == 0,
     };
     let mut out = OutputDir::new(&dir).expect("a scratch folder");
     let outcome = match run::run(&request, &mut out, Naming::Plan) {

@@ -1,0 +1,98 @@
+//! `run::run` without writer threads (`Request::writer_threads = false`, what parallel lines
+//! use): the same bytes as with them, and a write error reported as such.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use lieplan::io::output::OutputDir;
+use lieplan::run::{self, Naming, Prepared};
+use lieplan::{demo, Error};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lieplan-run-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// The demo (3 methods, the robot, 4 CSVs and the summary) written both ways: every file
+/// byte-identical, so the inline lanes format the same rows in the same order.
+#[test]
+fn inline_writing_gives_the_same_bytes_as_writer_threads() {
+    let config = demo::config();
+    let prepared = Prepared::new(&config, Path::new("<demo>"), Some(demo::laser_points())).unwrap();
+    let dir = scratch("same");
+    let mut outputs = Vec::new();
+    for threads in [true, false] {
+        let mut request = prepared.request();
+        request.report = false;
+        request.writer_threads = threads;
+        let folder = dir.join(threads.to_string());
+        let mut out = OutputDir::new(&folder).unwrap();
+        run::run(&request, &mut out, Naming::EveryMethod).unwrap();
+        out.commit().unwrap();
+        outputs.push(files(&folder));
+    }
+    let names: Vec<_> = outputs[0].iter().map(|(n, _)| n.as_str()).collect();
+    assert!(
+        names.contains(&"joints.csv") && names.len() >= 5,
+        "{names:?}"
+    );
+    assert!(outputs[0] == outputs[1], "the two ways differ");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A full disk while writing inline: the error names the file and the cause (not "writer
+/// stopped"). Needs `mount -t tmpfs` (root); skipped otherwise, as in tests/soak_failures.rs.
+#[test]
+fn an_inline_write_error_is_reported_with_its_file() {
+    let dir = scratch("full");
+    let disk = dir.join("disk");
+    fs::create_dir_all(&disk).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
+        .arg(&disk)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        println!("skipped: cannot mount a tmpfs here (not root?)");
+        return;
+    }
+    let config = demo::config();
+    let prepared = Prepared::new(&config, Path::new("<demo>"), Some(demo::laser_points())).unwrap();
+    let mut request = prepared.request();
+    request.report = false;
+    request.writer_threads = false;
+    let mut out = OutputDir::new(&disk.join("out")).unwrap();
+    // the demo's 20 MB of CSV cannot fit in 1 MiB
+    let result = run::run(&request, &mut out, Naming::EveryMethod);
+    drop(out);
+    let _ = Command::new("umount").arg(&disk).status();
+    let e: Error = match result {
+        Ok(_) => panic!("20 MB fitted in 1 MiB"),
+        Err(e) => e,
+    };
+    let text = e.to_string();
+    assert!(
+        text.contains("No space left on device") && text.contains(".lieplan-"),
+        "{text}"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
