@@ -5,7 +5,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 corpus="$root/fuzz/corpus"
-mkdir -p "$corpus/points" "$corpus/config" "$corpus/plan"
+mkdir -p "$corpus/points" "$corpus/config" "$corpus/plan" "$corpus/scan"
 seed() { # seed TARGET < bytes: named by content, as libFuzzer names its units
     local tmp
     tmp=$(mktemp "$corpus/$1/.seed.XXXXXX")
@@ -36,11 +36,20 @@ for f in "$root"/tests/data/*.toml "$root"/examples/*/*.toml "$demo"/demo/*.toml
         seed plan < "$f"
     fi
 done
+# scan: the example's config with the first 3 and 5 sections (every 8th point), with and
+# without its robot, track and rotary
+scan_cfg="$root/examples/blade-scan/blade-scan.toml"
+scan_pts="$root/examples/blade-scan/blade.csv"
+for sections in 3 5; do
+    pts=$(awk -F, -v n="$sections" '/^section/ {print; next} /^#/ {next} $1 < n && NR % 8 == 0' "$scan_pts")
+    { cat "$scan_cfg"; printf '\0%s\n' "$pts"; } | seed scan
+    { sed '/^\[track\]/,$d' "$scan_cfg"; printf '\0%s\n' "$pts"; } | seed scan
+done
 printf '%s\n' '[motion]' 'period_s = 0.001' 'max_velocity_mm_s = 100.0' \
     'max_acceleration_mm_s2 = 1000.0' '[path]' \
     'line = { from_mm = [0.0, 0.0, 0.0], to_mm = [5.0, 0.0, 0.0] }' '[orientation]' \
     'method = "geodesic"' 'start = { euler_xyz_deg = [0.0, 0.0, 0.0] }' \
     'end = { euler_xyz_deg = [0.0, 0.0, 10.0] }' | seed plan
-for t in points config plan; do
+for t in points config plan scan; do
     echo "$t: $(find "$corpus/$t" -type f | wc -l) inputs in $corpus/$t"
 done
