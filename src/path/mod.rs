@@ -584,8 +584,9 @@ pub(crate) trait Pieces {
     fn piece_range(&self, i: usize) -> (f64, f64);
     /// |X'(u)| evaluated with piece i's polynomial.
     fn speed_in(&self, i: usize, u: f64) -> f64;
-    /// A bound on the round-off of `speed_in(i, u)` for u in [lo, hi], mm per unit of u: the
-    /// quadrature accepts a panel whose two estimates differ by no more than this allows.
+    /// The round-off of `speed_in(i, u)` for u in [lo, hi], mm per unit of u, estimated as one
+    /// ulp of the terms it sums: the quadrature accepts a panel whose two estimates differ by
+    /// no more than this allows.
     fn speed_noise(&self, i: usize, lo: f64, hi: f64) -> f64;
     /// Width below which one 8-point rule on piece i is accurate to round-off.
     fn panel(&self, i: usize) -> f64;
