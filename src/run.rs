@@ -387,6 +387,9 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
         .map(|m| m.interpolator(&request.start, &request.end))
         .collect();
     let mut warnings = Vec::new();
+    if let Some(w) = round_off_warning(request.section) {
+        warnings.push(w);
+    }
     let speed_scale = match request.robot {
         Some(_) if request.auto_slow => {
             let s = find_speed_scale(request, &interpolators)?;
@@ -834,6 +837,24 @@ impl Prepared {
             writer_threads: true,
         }
     }
+}
+
+/// A warning when a polynomial fit's terms cancel so much that its arc length is known only
+/// to more than [`crate::path::ARC_SLACK_MM`] (the placement's own accuracy): the fit then
+/// swings far from its points between them, and a lower degree is almost always what was
+/// meant (docs/hardening.md, finding 8).
+pub fn round_off_warning(section: &Section) -> Option<String> {
+    let crate::path::Curve::Polynomial(p) = &section.curve else {
+        return None;
+    };
+    let e = p.arc_round_off_mm(section.u_start, section.u_end);
+    (e > crate::path::ARC_SLACK_MM).then(|| {
+        format!(
+            "the degree-{} fit's terms cancel: its arc length is exact only to about {e:.1e} mm (not {:.0e} mm), and the curve may swing far from the points between them; a lower degree is likely meant",
+            p.degree(),
+            crate::path::ARC_SLACK_MM
+        )
+    })
 }
 
 /// Samples of the fitted curve over its whole domain, mm, for the report's path figure.

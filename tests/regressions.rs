@@ -724,6 +724,13 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
     request.report = false;
     let outcome = run::run(&request, &mut out, Naming::Plan).unwrap();
     assert_eq!(outcome.profile.n(), 1952);
+    // and the user is told that this fit is no sound one
+    let warned = outcome
+        .summary
+        .warnings
+        .iter()
+        .any(|w| w.contains("terms cancel"));
+    assert!(warned, "{:?}", outcome.summary.warnings);
     drop(out);
     fs::remove_dir_all(&dir).unwrap();
 }

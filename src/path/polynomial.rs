@@ -397,6 +397,15 @@ impl PolynomialFit {
         v.norm()
     }
 
+    /// How exactly any quadrature can know the arc length between u_a and u_b (mm): the
+    /// round-off of the speed ([`Self::speed_noise`]) times the width. Below 1e-12 mm for
+    /// well-conditioned fits (the demo's: 3.2e-13); 9.6e-7 mm on the fuzzer's wild quintic
+    /// (docs/hardening.md, finding 8), whose terms cancel 10⁶-fold.
+    pub fn arc_round_off_mm(&self, u_a: f64, u_b: f64) -> f64 {
+        let (lo, hi) = (u_a.min(u_b), u_a.max(u_b));
+        self.speed_noise(lo, hi) * (hi - lo)
+    }
+
     /// The round-off of [`Self::speed`] over [lo, hi], mm/mm: one ulp of the largest terms,
     /// ε·Σ|a_j||t|^j, a_j the coefficients of dX/du in t. Horner's worst-case bound is 2d times
     /// this (Higham, *Accuracy and Stability*, eq. 5.3), but taken as the quadrature's noise
@@ -522,6 +531,30 @@ fn principal_direction(points: &[Vector3<f64>], centroid: &Vector3<f64>) -> Opti
 mod tests {
     use super::*;
 
+    /// The round-off estimate that decides the "terms cancel" warning (`run::round_off_warning`):
+    /// far below the 1e-9 mm of placement on the demo's quadratic over its whole domain, far
+    /// above it on the fuzzer's quintic over the 1.9 mm of u its plan covers.
+    #[test]
+    fn arc_round_off_separates_a_sound_fit_from_a_wild_one() {
+        let demo = PolynomialFit::fit(&crate::demo::laser_points(), 2, Some(Vector3::x())).unwrap();
+        let (a, b) = demo.domain;
+        let sound = demo.arc_round_off_mm(a, b);
+        assert!(sound < 1e-12, "{sound:e}");
+        let wild = PolynomialFit::fit(&WILD.map(Vector3::from), 5, None).unwrap();
+        let e = wild.arc_round_off_mm(301.9689492980111, 303.8422438794132);
+        assert!(e > 1e-7, "{e:e}");
+    }
+
+    const WILD: [[f64; 3]; 7] = [
+        [300.9329, 90.5000, 50.0902],
+        [297.8441, 124.5000, 50.6003],
+        [301.3672, 37.5000, 53.9062],
+        [297.8765, 124.0000, 50.5760],
+        [301.5602, 83.5000, 50.2722],
+        [299.2902, 108.0000, 50.0640],
+        [499.9000, 101.0000, 50.0005],
+    ];
+
     /// Finding 8 (docs/hardening.md): a degree-5 fit through the fuzzer's 7 scattered points,
     /// whose terms in dX/du are 10⁶ times its speed. With the quadrature's tolerance at 1e-13 of
     /// the integral alone, round-off kept every panel from converging: the domain was cut into
@@ -529,16 +562,7 @@ mod tests {
     /// re-ran that. With the noise floor, few validated pieces tile the domain.
     #[test]
     fn a_fit_whose_terms_cancel_is_cut_into_few_validated_pieces() {
-        let points = [
-            [300.9329, 90.5000, 50.0902],
-            [297.8441, 124.5000, 50.6003],
-            [301.3672, 37.5000, 53.9062],
-            [297.8765, 124.0000, 50.5760],
-            [301.5602, 83.5000, 50.2722],
-            [299.2902, 108.0000, 50.0640],
-            [499.9000, 101.0000, 50.0005],
-        ]
-        .map(Vector3::from);
+        let points = WILD.map(Vector3::from);
         let fit = PolynomialFit::fit(&points, 5, None).unwrap();
         let terms: f64 = fit.first.iter().map(|c| c.norm()).sum();
         assert!(terms > 1e6 * fit.speed(fit.domain.0), "the terms cancel");
