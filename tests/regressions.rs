@@ -734,3 +734,37 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
     drop(out);
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Origin: fuzz target `scan`, timeout a912932f (`tests/data/fuzz_scan_kink.*`): mistyped
+/// points make line 3's orientation change by nearly a step. Slowing the line 12.8-fold only
+/// lowered its angular speed from 767 to 474 deg/s, and each further round cut the speed
+/// 5-fold more (13.8 million ticks by the 5th round, 35 s) before another refusal. No speed
+/// keeps the limit there: the scan is refused at the first round that shows it, naming the
+/// line, where, and by how much (docs/hardening.md, finding 11).
+#[test]
+fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
+    let dir = scratch("kink");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args([
+            "scan",
+            data("fuzz_scan_kink.toml").to_str().unwrap(),
+            "--out",
+        ])
+        .arg(dir.join("out"))
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.starts_with(
+            "error: line 3 (section 3): the tool orientation changes by nearly a step at 475.1"
+        ),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("from 766.5") && stderr.contains("to 474.2"),
+        "{stderr}"
+    );
+    assert!(!dir.join("out").exists(), "a refused scan writes nothing");
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -37,6 +37,17 @@ pub const FD_STEP_MM: f64 = 2.5e-4;
 /// Rounds of replanning allowed to bring the angular speed within its limit.
 const MAX_SLOWDOWN_ROUNDS: usize = 32;
 
+/// A slowdown round that cut the speed below this fraction of the last one must have cut the
+/// angular speed at least to [`STEP_RESPONSE`] of its last value; otherwise the orientation
+/// changes by nearly a step (a kink or fold in the fitted surface), which no speed fixes.
+/// On a smooth surface the angular speed falls in proportion to the speed (a round lands
+/// within 1e-3 of the limit), so the test cannot refuse one; without it such a line was
+/// slowed round after round (13.8 million ticks by the 5th: 35 s before a fuzzed 5-section
+/// scan was refused, docs/hardening.md, finding 11).
+const STEP_SPEED_CUT: f64 = 0.5;
+/// See [`STEP_SPEED_CUT`].
+const STEP_RESPONSE: f64 = 0.5;
+
 /// Where and how a line is scanned.
 #[derive(Debug, Clone, Copy)]
 pub struct LineGeometry<'a> {
@@ -343,11 +354,20 @@ pub enum LineError {
     #[error(transparent)]
     Profile(#[from] ProfileError),
     /// No speed found that keeps the angular limit.
-    #[error("no speed within {rounds} rounds keeps the angular speed within {limit_deg_s} deg/s (last scale {scale:.3e})")]
+    #[error("no speed within {rounds} rounds keeps the angular speed within {limit_deg_s:.3} deg/s (last scale {scale:.3e})")]
     SlowdownFailed {
         rounds: usize,
         limit_deg_s: f64,
         scale: f64,
+    },
+    /// Slowing down did not slow the turning: the orientation changes by nearly a step.
+    #[error("the tool orientation changes by nearly a step at {at_mm:.3} mm along the probe path: slowing the line to {scale:.3e} of its speed lowered its angular speed only from {from_deg_s:.3} to {to_deg_s:.3} deg/s (limit {limit_deg_s:.3} deg/s), so no speed keeps the limit; the fitted surface has a kink or a fold there (check the section's fit and its neighbours)")]
+    OrientationStep {
+        at_mm: f64,
+        scale: f64,
+        from_deg_s: f64,
+        to_deg_s: f64,
+        limit_deg_s: f64,
     },
 }
 
@@ -414,13 +434,26 @@ pub fn plan_line(
         if w <= max_angular_rad_s {
             return Ok(plan);
         }
+        let last_speed = plan.profile.velocity_mm_s;
         // relative to the speed actually planned (the quantised v' ≤ v), so that each round
         // lowers v' and adds at least one tick
         scale = plan.profile.velocity_mm_s / limits.max_velocity_mm_s
             * (max_angular_rad_s / w)
             * (1.0 - 1e-6);
         let profile = Profile::new(length, &scaled(limits, scale))?;
-        let (w_new, _, err) = measure(line, table, &profile)?;
+        let (w_new, at, err) = measure(line, table, &profile)?;
+        if w_new > max_angular_rad_s
+            && profile.velocity_mm_s < STEP_SPEED_CUT * last_speed
+            && w_new > STEP_RESPONSE * w
+        {
+            return Err(LineError::OrientationStep {
+                at_mm: at,
+                scale,
+                from_deg_s: w.to_degrees(),
+                to_deg_s: w_new.to_degrees(),
+                limit_deg_s: max_angular_rad_s.to_degrees(),
+            });
+        }
         w = w_new;
         plan.profile = profile;
         plan.speed_scale = scale;
