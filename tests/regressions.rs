@@ -768,3 +768,32 @@ fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
     assert!(!dir.join("out").exists(), "a refused scan writes nothing");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Origin: fuzz target `scan`, slow unit 806bc6af (`tests/data/fuzz_scan_fold.*`): a folded
+/// surface turned line 2 at 711 rad/s at full speed. The first slowdown round cut its speed
+/// 680-fold for a 15-fold drop in angular speed, and the second planned 93 million ticks
+/// (45 s) before the step was seen. Rounds now cut the speed at most 16-fold and must drop the
+/// angular speed to √f of its last value: refused at once, the first line in scan order named.
+#[test]
+fn a_folded_scan_surface_is_refused_at_once() {
+    let dir = scratch("fold");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args([
+            "scan",
+            data("fuzz_scan_fold.toml").to_str().unwrap(),
+            "--out",
+        ])
+        .arg(dir.join("out"))
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.starts_with(
+            "error: line 0 (section 0): the tool orientation changes by nearly a step at 9.23"
+        ),
+        "{stderr}"
+    );
+    assert!(!dir.join("out").exists(), "a refused scan writes nothing");
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -37,16 +37,20 @@ pub const FD_STEP_MM: f64 = 2.5e-4;
 /// Rounds of replanning allowed to bring the angular speed within its limit.
 const MAX_SLOWDOWN_ROUNDS: usize = 32;
 
-/// A slowdown round that cut the speed below this fraction of the last one must have cut the
-/// angular speed at least to [`STEP_RESPONSE`] of its last value; otherwise the orientation
-/// changes by nearly a step (a kink or fold in the fitted surface), which no speed fixes.
-/// On a smooth surface the angular speed falls in proportion to the speed (a round lands
-/// within 1e-3 of the limit), so the test cannot refuse one; without it such a line was
-/// slowed round after round (13.8 million ticks by the 5th: 35 s before a fuzzed 5-section
-/// scan was refused, docs/hardening.md, finding 11).
-const STEP_SPEED_CUT: f64 = 0.5;
-/// See [`STEP_SPEED_CUT`].
-const STEP_RESPONSE: f64 = 0.5;
+/// A slowdown round that cuts the planned speed v to a fraction f < this of the last round's
+/// must lower the angular speed to at most √f of its last value: half, in ratio, of the
+/// proportional drop a smooth surface gives (there ω ∝ v, and a round lands within 1e-3 of
+/// the limit, so a second round is rare and the test is not reached). Otherwise the
+/// orientation changes by nearly a step (a kink or fold in the fitted surface), which no speed
+/// fixes, and the line is refused. Without it such lines were slowed round after round: 10.7
+/// million ticks and 12 s for a 195 mm line whose angular speed stayed at 112 deg/s while the
+/// speed halved each round, 93 million ticks and 45 s for another (fuzzed scans,
+/// docs/hardening.md, finding 11).
+const STEP_SPEED_CUT: f64 = 0.75;
+/// The most a round may cut the speed (a fraction of the last round's): a line needing a
+/// larger cut takes several rounds, so a step is found after at most 16 times the line's
+/// full-speed ticks, not after the 680-fold cut its first measurement asked for.
+const MAX_CUT_PER_ROUND: f64 = 1.0 / 16.0;
 
 /// Where and how a line is scanned.
 #[derive(Debug, Clone, Copy)]
@@ -361,7 +365,7 @@ pub enum LineError {
         scale: f64,
     },
     /// Slowing down did not slow the turning: the orientation changes by nearly a step.
-    #[error("the tool orientation changes by nearly a step at {at_mm:.3} mm along the probe path: slowing the line to {scale:.3e} of its speed lowered its angular speed only from {from_deg_s:.3} to {to_deg_s:.3} deg/s (limit {limit_deg_s:.3} deg/s), so no speed keeps the limit; the fitted surface has a kink or a fold there (check the section's fit and its neighbours)")]
+    #[error("the tool orientation changes by nearly a step at {at_mm:.3} mm along the probe path: slowing the line further, to {scale:.3e} of its full speed, lowered its angular speed only from {from_deg_s:.3} to {to_deg_s:.3} deg/s (limit {limit_deg_s:.3} deg/s), so no speed keeps the limit; the fitted surface has a kink or a fold there (check the section's fit and its neighbours)")]
     OrientationStep {
         at_mm: f64,
         scale: f64,
@@ -420,6 +424,7 @@ pub fn plan_line(
     let length = table.length_mm();
     let full = Profile::new(length, limits)?;
     let (w_full, at_full, err_full) = measure(line, table, &full)?;
+    let full_speed_mm_s = full.velocity_mm_s;
     let mut plan = LinePlan {
         profile: full,
         speed_scale: 1.0,
@@ -434,21 +439,18 @@ pub fn plan_line(
         if w <= max_angular_rad_s {
             return Ok(plan);
         }
-        let last_speed = plan.profile.velocity_mm_s;
         // relative to the speed actually planned (the quantised v' ≤ v), so that each round
         // lowers v' and adds at least one tick
         scale = plan.profile.velocity_mm_s / limits.max_velocity_mm_s
-            * (max_angular_rad_s / w)
+            * (max_angular_rad_s / w).max(MAX_CUT_PER_ROUND)
             * (1.0 - 1e-6);
         let profile = Profile::new(length, &scaled(limits, scale))?;
         let (w_new, at, err) = measure(line, table, &profile)?;
-        if w_new > max_angular_rad_s
-            && profile.velocity_mm_s < STEP_SPEED_CUT * last_speed
-            && w_new > STEP_RESPONSE * w
-        {
+        let f = profile.velocity_mm_s / plan.profile.velocity_mm_s;
+        if w_new > max_angular_rad_s && f < STEP_SPEED_CUT && w_new > f.sqrt() * w {
             return Err(LineError::OrientationStep {
                 at_mm: at,
-                scale,
+                scale: profile.velocity_mm_s / full_speed_mm_s,
                 from_deg_s: w.to_degrees(),
                 to_deg_s: w_new.to_degrees(),
                 limit_deg_s: max_angular_rad_s.to_degrees(),

@@ -510,7 +510,9 @@ pub fn scan_setup(setup: &ScanSetup, out: &mut OutputDir) -> Result<ScanOutcome,
     let surface = Surface::new(&curves);
     let ends = line_ends(setup);
     let bar = progress(n);
-    let planned: Vec<Planned<'_>> = ends
+    // every line planned, then the first refusal in scan order: rayon's own Result collect
+    // returns whichever error a thread meets first, so the message changed from run to run
+    let planned: Vec<Result<Planned<'_>, ScanError>> = ends
         .par_iter()
         .enumerate()
         .map(|(i, e)| {
@@ -518,8 +520,9 @@ pub fn scan_setup(setup: &ScanSetup, out: &mut OutputDir) -> Result<ScanOutcome,
             bar.inc(1);
             p
         })
-        .collect::<Result<_, _>>()?;
+        .collect();
     bar.finish_and_clear();
+    let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
 
     let (axes_at, mut warnings) = place_axes(setup, &planned)?;
     let legs = build_legs(setup, &planned, &axes_at)?;
