@@ -596,6 +596,28 @@ pub(crate) trait Pieces {
     fn eval_in(&self, i: usize, u: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 }
 
+/// Index of the piece containing u, of `pieces` pieces that start at the sorted
+/// `starts[..pieces]` (piece i ends where i + 1 starts; the end pieces extend to ±∞). Tries
+/// `hint` and its neighbours first: a cursor moves at most one piece per call.
+#[inline]
+pub(crate) fn locate_piece(starts: &[f64], pieces: usize, u: f64, hint: usize) -> usize {
+    let last = pieces - 1;
+    let h = hint.min(last);
+    let inside = |i: usize| (i == 0 || starts[i] <= u) && (i == last || u < starts[i + 1]);
+    if inside(h) {
+        h
+    } else if h < last && inside(h + 1) {
+        h + 1
+    } else if h > 0 && inside(h - 1) {
+        h - 1
+    } else {
+        starts[..pieces]
+            .partition_point(|&k| k <= u)
+            .saturating_sub(1)
+            .min(last)
+    }
+}
+
 /// Arc length over [lo, hi] (lo ≤ hi) inside piece i.
 #[inline]
 pub(crate) fn piece_arc<P: Pieces>(p: &P, i: usize, lo: f64, hi: f64) -> f64 {

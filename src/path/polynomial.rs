@@ -444,22 +444,7 @@ impl PolynomialFit {
 impl Pieces for PolynomialFit {
     #[inline]
     fn locate(&self, u: f64, hint: usize) -> usize {
-        let start = &self.pieces.start;
-        let last = start.len() - 1;
-        let h = hint.min(last);
-        let inside = |i: usize| (i == 0 || start[i] <= u) && (i == last || u < start[i + 1]);
-        if inside(h) {
-            h
-        } else if h < last && inside(h + 1) {
-            h + 1
-        } else if h > 0 && inside(h - 1) {
-            h - 1
-        } else {
-            start
-                .partition_point(|&k| k <= u)
-                .saturating_sub(1)
-                .min(last)
-        }
+        super::locate_piece(&self.pieces.start, self.pieces.start.len(), u, hint)
     }
     #[inline]
     fn piece_range(&self, i: usize) -> (f64, f64) {

@@ -181,19 +181,7 @@ impl CubicSpline {
 impl Pieces for CubicSpline {
     #[inline]
     fn locate(&self, u: f64, hint: usize) -> usize {
-        let last = self.spans.len() - 1;
-        let h = hint.min(last);
-        let inside =
-            |i: usize| (i == 0 || self.knots[i] <= u) && (i == last || u < self.knots[i + 1]);
-        if inside(h) {
-            h
-        } else if h < last && inside(h + 1) {
-            h + 1
-        } else if h > 0 && inside(h - 1) {
-            h - 1
-        } else {
-            self.span(u)
-        }
+        super::locate_piece(&self.knots, self.spans.len(), u, hint)
     }
 
     #[inline]
