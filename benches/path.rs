@@ -36,29 +36,12 @@ fn bench(c: &mut Criterion) {
     for (name, curve) in curves {
         let section = Section::new(curve, None, None, pts.first().copied()).unwrap();
         let p = Profile::new(section.length_mm, &limits).unwrap();
-        c.bench_function(&format!("place on {name} (x{})", p.n() + 1), |b| {
-            b.iter(|| {
-                let mut cursor = section.cursor();
-                let mut acc = 0.0;
-                for k in 0..=p.n() {
-                    acc += cursor.at(p.distance_mm(k)).unwrap().position.z;
-                }
-                black_box(acc)
-            })
-        });
+        bench_placement(c, name, &section, &p);
     }
     // A degree-5 fit whose terms cancel 10⁶-fold: 16 ms a tick before finding 8 was fixed.
-    let wild = [
-        [300.9329, 90.5000, 50.0902],
-        [297.8441, 124.5000, 50.6003],
-        [301.3672, 37.5000, 53.9062],
-        [297.8765, 124.0000, 50.5760],
-        [301.5602, 83.5000, 50.2722],
-        [299.2902, 108.0000, 50.0640],
-        [499.9000, 101.0000, 50.0005],
-    ]
-    .map(Vector3::from);
-    let curve = path::fit_polynomial(&wild, 5, None).unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fuzz_slow_cusp.txt");
+    let wild = lieplan::io::points::read_points(std::path::Path::new(data)).unwrap();
+    let curve = path::fit_polynomial(&wild.points, 5, None).unwrap();
     let section = Section::new(
         curve,
         Some(Vector3::new(300.0, 160.0, 53.6)),
@@ -72,7 +55,12 @@ fn bench(c: &mut Criterion) {
         max_acceleration_mm_s2: 400.0,
     };
     let p = Profile::new(section.length_mm, &limits).unwrap();
-    c.bench_function(&format!("place on wild_quintic (x{})", p.n() + 1), |b| {
+    bench_placement(c, "wild_quintic", &section, &p);
+}
+
+/// Every tick of `p` placed on `section` by one cursor.
+fn bench_placement(c: &mut Criterion, name: &str, section: &Section, p: &Profile) {
+    c.bench_function(&format!("place on {name} (x{})", p.n() + 1), |b| {
         b.iter(|| {
             let mut cursor = section.cursor();
             let mut acc = 0.0;

@@ -735,6 +735,22 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `lieplan scan` on a tests/data config that must be refused: exit 1 and nothing written;
+/// returns the message.
+fn scan_refusal(config: &str) -> String {
+    let dir = scratch(config);
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", data(config).to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(!dir.join("out").exists(), "a refused scan writes nothing");
+    fs::remove_dir_all(&dir).unwrap();
+    stderr
+}
+
 /// Origin: fuzz target `scan`, timeout a912932f (`tests/data/fuzz_scan_kink.*`): mistyped
 /// points make line 3's orientation change by nearly a step. Slowing the line 12.8-fold only
 /// lowered its angular speed from 767 to 474 deg/s, and each further round cut the speed
@@ -743,18 +759,7 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
 /// line, where, and by how much (docs/hardening.md, finding 11).
 #[test]
 fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
-    let dir = scratch("kink");
-    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args([
-            "scan",
-            data("fuzz_scan_kink.toml").to_str().unwrap(),
-            "--out",
-        ])
-        .arg(dir.join("out"))
-        .output()
-        .expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    let stderr = scan_refusal("fuzz_scan_kink.toml");
     assert!(
         stderr.starts_with(
             "error: line 3 (section 3): the tool orientation changes by nearly a step at 475.1"
@@ -765,8 +770,6 @@ fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
         stderr.contains("from 766.5") && stderr.contains("to 474.2"),
         "{stderr}"
     );
-    assert!(!dir.join("out").exists(), "a refused scan writes nothing");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Origin: fuzz target `scan`, slow unit 806bc6af (`tests/data/fuzz_scan_fold.*`): a folded
@@ -776,24 +779,11 @@ fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
 /// angular speed to √f of its last value: refused at once, the first line in scan order named.
 #[test]
 fn a_folded_scan_surface_is_refused_at_once() {
-    let dir = scratch("fold");
-    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args([
-            "scan",
-            data("fuzz_scan_fold.toml").to_str().unwrap(),
-            "--out",
-        ])
-        .arg(dir.join("out"))
-        .output()
-        .expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    let stderr = scan_refusal("fuzz_scan_fold.toml");
     assert!(
         stderr.starts_with(
             "error: line 0 (section 0): the tool orientation changes by nearly a step at 9.23"
         ),
         "{stderr}"
     );
-    assert!(!dir.join("out").exists(), "a refused scan writes nothing");
-    fs::remove_dir_all(&dir).unwrap();
 }

@@ -407,9 +407,9 @@ impl PolynomialFit {
     }
 
     /// The round-off of [`Self::speed`] over [lo, hi], mm/mm: one ulp of the largest terms,
-    /// ε·Σ|a_j||t|^j, a_j the coefficients of dX/du in t. Horner's worst-case bound is 2d times
-    /// this (Higham, *Accuracy and Stability*, eq. 5.3), but taken as the quadrature's noise
-    /// floor it let truncation errors of 6e-7 mm through on the fuzz fit of
+    /// ε·Σ|a_j||t|^j, a_j the coefficients of dX/du in t. A Horner-style worst-case bound,
+    /// 4(d+1) times this (cf. Higham, *Accuracy and Stability*, eq. 5.3), taken as the
+    /// quadrature's noise floor let truncation errors of 6e-7 mm through on the fuzz fit of
     /// `tests/data/fuzz_slow_cusp.toml`, against 4e-9 mm with one ulp (docs/hardening.md,
     /// finding 8). It matters only where the terms cancel: on that fit they are 10⁶ times the
     /// speed, and no quadrature can be more exact than they allow.

@@ -39,8 +39,8 @@ const MAX_SLOWDOWN_ROUNDS: usize = 32;
 
 /// A slowdown round that cuts the planned speed v to a fraction f < this of the last round's
 /// must lower the angular speed to at most √f of its last value: half, in ratio, of the
-/// proportional drop a smooth surface gives (there ω ∝ v, and a round lands within 1e-3 of
-/// the limit, so a second round is rare and the test is not reached). Otherwise the
+/// proportional drop a smooth surface gives (there ω ∝ v, and a round lands within 1 % of
+/// the limit in every case looked at, so the test passes). Otherwise the
 /// orientation changes by nearly a step (a kink or fold in the fitted surface), which no speed
 /// fixes, and the line is refused. Without it such lines were slowed round after round: 10.7
 /// million ticks and 12 s for a 195 mm line whose angular speed stayed at 112 deg/s while the
