@@ -431,6 +431,16 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
             }),
         )
     });
+    // the planning loop, writing into the lanes of either mode
+    let mut plan_into = |lanes: &mut Lanes<'_>| {
+        pass(
+            request,
+            &profile,
+            &interpolators,
+            Some(lanes),
+            recorder.as_mut(),
+        )
+    };
     let result = if request.writer_threads {
         std::thread::scope(|scope| -> Result<Pass, Error> {
             let mut senders = Vec::with_capacity(files.len());
@@ -447,13 +457,7 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
                 }),
                 n_trajectories,
             );
-            let planned = pass(
-                request,
-                &profile,
-                &interpolators,
-                Some(&mut lanes),
-                recorder.as_mut(),
-            );
+            let planned = plan_into(&mut lanes);
             // close every lane (flushing its last batch), then collect the writers' results:
             // a writer's I/O error explains a planning loop stopped by WriterStopped
             for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
@@ -482,13 +486,7 @@ pub fn run(request: &Request<'_>, out: &mut OutputDir, naming: Naming) -> Result
             }),
             n_trajectories,
         );
-        let planned = pass(
-            request,
-            &profile,
-            &interpolators,
-            Some(&mut lanes),
-            recorder.as_mut(),
-        );
+        let planned = plan_into(&mut lanes);
         // as above: a write error explains a loop stopped by WriterStopped
         let mut written: Result<(), Error> = Ok(());
         for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
