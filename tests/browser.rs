@@ -6,7 +6,8 @@
 //! which `--dump-dom` prints.
 //!
 //! Needs Debian's `chromium` (`apt-get install -y chromium`; `.ci/run` installs it). Without
-//! it the tests fail with a message saying so, unless `LIEPLAN_SKIP_BROWSER=1`. The browser
+//! it the tests fail with a message saying so, unless `LIEPLAN_SKIP_BROWSER=1` skips them
+//! visibly (`common::skip`). The browser
 //! is found at `$LIEPLAN_CHROMIUM`, else `/usr/bin/chromium`, else `chromium` or
 //! `chromium-browser` on the PATH. Screenshots go to `$CARGO_TARGET_TMPDIR/browser/`.
 
@@ -16,6 +17,8 @@ use std::time::{Duration, Instant};
 
 use lieplan::io::output::OutputDir;
 use lieplan::report::{self, fixture, write_report};
+
+mod common;
 
 /// Longest a browser run may take before it is killed.
 const BROWSER_TIMEOUT: Duration = Duration::from_secs(120);
@@ -35,22 +38,19 @@ fn find_chromium() -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// The browser, or `None` when the test is to be skipped; panics with the fix otherwise.
-fn chromium_or_skip() -> Option<PathBuf> {
-    match find_chromium() {
-        Some(p) => Some(p),
-        None if std::env::var("LIEPLAN_SKIP_BROWSER").as_deref() == Ok("1") => {
-            eprintln!("LIEPLAN_SKIP_BROWSER=1 and no Chromium found: browser test skipped");
-            None
-        }
-        None => panic!(
-            "headless Chromium is needed for this test and was not found (looked for \
-             $LIEPLAN_CHROMIUM if set, else /usr/bin/chromium, chromium and chromium-browser on \
-             the PATH). \
-             Install it with `apt-get update && apt-get install -y chromium`, or set \
-             LIEPLAN_SKIP_BROWSER=1 to skip the browser tests."
-        ),
+/// The browser, or `None` when the test is skipped visibly (`LIEPLAN_SKIP_BROWSER=1`, see
+/// `common::skip`); without it and without a browser the test fails with the fix.
+fn chromium_or_skip(test: &str) -> Option<PathBuf> {
+    let found = find_chromium();
+    if found.is_none() {
+        common::skip(
+            test,
+            "LIEPLAN_SKIP_BROWSER",
+            "headless Chromium was not found ($LIEPLAN_CHROMIUM if set, else /usr/bin/chromium, \
+             chromium and chromium-browser on the PATH; `apt-get install -y chromium`)",
+        );
     }
+    found
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -254,7 +254,7 @@ fn assert_all_loaded(check: &PageCheck, expected_images: usize) {
 
 #[test]
 fn a_synthetic_report_renders_in_chromium() {
-    let Some(chromium) = chromium_or_skip() else {
+    let Some(chromium) = chromium_or_skip("a_synthetic_report_renders_in_chromium") else {
         return;
     };
     let work = scratch("synthetic");
@@ -280,7 +280,7 @@ fn a_synthetic_report_renders_in_chromium() {
 
 #[test]
 fn the_demo_report_renders_in_chromium() {
-    let Some(chromium) = chromium_or_skip() else {
+    let Some(chromium) = chromium_or_skip("the_demo_report_renders_in_chromium") else {
         return;
     };
     let work = scratch("demo");

@@ -1,7 +1,8 @@
 //! scipy as an independent oracle (tests/oracle/scipy_oracle.py): the principal log of many
 //! rotations, and the demo's method-to-method distances computed entirely by scipy's
-//! `Rotation`, `Slerp` and intrinsic XYZ Euler angles. `.ci/run` installs numpy and scipy;
-//! locally `pip install numpy scipy`, or set LIEPLAN_SKIP_SCIPY=1 to skip.
+//! `Rotation`, `Slerp` and intrinsic XYZ Euler angles. The interpreter is
+//! `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common, `python`); LIEPLAN_SKIP_SCIPY=1
+//! skips visibly.
 
 use std::io::Write;
 use std::path::Path;
@@ -13,19 +14,25 @@ use lieplan::{demo, so3};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
+mod common;
+
+/// scipy's answer to `request`, or `None` when skipped visibly (`LIEPLAN_SKIP_SCIPY=1`).
 fn scipy(request: &serde_json::Value) -> Option<serde_json::Value> {
-    if std::env::var_os("LIEPLAN_SKIP_SCIPY").is_some() {
-        eprintln!("LIEPLAN_SKIP_SCIPY set: scipy oracle skipped");
-        return None;
-    }
+    let python = match common::python() {
+        Ok(p) => p,
+        Err(why) => {
+            common::skip("scipy oracle", "LIEPLAN_SKIP_SCIPY", &why);
+            return None;
+        }
+    };
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/scipy_oracle.py");
-    let mut child = Command::new("python3")
+    let mut child = Command::new(&python)
         .arg(script)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("python3 runs (or set LIEPLAN_SKIP_SCIPY=1)");
+        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
     child
         .stdin
         .take()
@@ -35,7 +42,7 @@ fn scipy(request: &serde_json::Value) -> Option<serde_json::Value> {
     let out = child.wait_with_output().unwrap();
     assert!(
         out.status.success(),
-        "scipy oracle failed (pip install numpy scipy, or LIEPLAN_SKIP_SCIPY=1): {}",
+        "scipy oracle failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
         String::from_utf8_lossy(&out.stderr)
     );
     Some(serde_json::from_slice(&out.stdout).unwrap())

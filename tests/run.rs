@@ -9,6 +9,8 @@ use lieplan::io::output::OutputDir;
 use lieplan::run::{self, Naming, Prepared};
 use lieplan::{demo, Error};
 
+mod common;
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lieplan-run-{}-{name}", std::process::id()));
     let _ = fs::remove_dir_all(&dir);
@@ -59,7 +61,7 @@ fn inline_writing_gives_the_same_bytes_as_writer_threads() {
 }
 
 /// A full disk while writing inline: the error names the file and the cause (not "writer
-/// stopped"). Needs `mount -t tmpfs` (root); skipped otherwise, as in tests/soak_failures.rs.
+/// stopped"). Needs `mount -t tmpfs` (root); fails otherwise unless LIEPLAN_SKIP_TMPFS=1.
 #[test]
 fn an_inline_write_error_is_reported_with_its_file() {
     let dir = scratch("full");
@@ -72,7 +74,11 @@ fn an_inline_write_error_is_reported_with_its_file() {
         .status()
         .is_ok_and(|s| s.success());
     if !mounted {
-        println!("skipped: cannot mount a tmpfs here (not root?)");
+        common::skip(
+            "an_inline_write_error_is_reported_with_its_file",
+            "LIEPLAN_SKIP_TMPFS",
+            "cannot mount a tmpfs here (not root?)",
+        );
         return;
     }
     let config = demo::config();

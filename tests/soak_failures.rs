@@ -10,6 +10,8 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+
+mod common;
 use std::time::{Duration, Instant};
 
 fn lieplan(args: &[&str]) -> Output {
@@ -253,12 +255,16 @@ impl Drop for Tmpfs {
 }
 
 /// A full disk at every stage (a trajectory, a figure, the summary): exit 1, the file named,
-/// and the folder exactly as it was. Needs `mount -t tmpfs` (root); skipped otherwise.
+/// and the folder exactly as it was. Needs `mount -t tmpfs` (root); fails otherwise unless LIEPLAN_SKIP_TMPFS=1.
 #[test]
 fn a_full_disk_leaves_earlier_results_whole() {
     let dir = scratch("full");
     let Some(disk) = Tmpfs::mount(&dir.join("disk")) else {
-        println!("skipped: cannot mount a tmpfs here (not root?)");
+        common::skip(
+            "a_full_disk_leaves_earlier_results_whole",
+            "LIEPLAN_SKIP_TMPFS",
+            "cannot mount a tmpfs here (not root?)",
+        );
         return;
     };
     let out = disk.0.join("out");

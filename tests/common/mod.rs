@@ -90,3 +90,63 @@ pub fn fixtures() -> Vec<Fixture> {
         ),
     ]
 }
+
+/// A test that cannot run here. With `var=1` (for example `LIEPLAN_SKIP_BROWSER=1`) it is
+/// skipped visibly: "SKIPPED" on stderr and a line in `$LIEPLAN_SKIPPED_FILE`, which
+/// scripts/test.sh lists at the end of its run. Without it the test fails with `why` and the
+/// fix: a test that cannot run never passes silently. The caller returns after this.
+pub fn skip(test: &str, var: &str, why: &str) {
+    if std::env::var(var).as_deref() != Ok("1") {
+        panic!(
+            "{test} cannot run: {why}. scripts/test.sh installs what the tests need; \
+             set {var}=1 to skip it visibly instead"
+        );
+    }
+    let line = format!("{test}: {why} ({var}=1)");
+    eprintln!("SKIPPED {line}");
+    if let Some(file) = std::env::var_os("LIEPLAN_SKIPPED_FILE") {
+        use std::io::Write as _;
+        if let Ok(mut f) = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(file)
+        {
+            let _ = writeln!(f, "{line}");
+        }
+    }
+}
+
+/// The Python interpreter of the test oracles: `$LIEPLAN_PYTHON`, else the venv that
+/// scripts/test.sh builds (`target/venv/bin/python`). Never a bare `python3`, which may lack
+/// the pinned packages of tests/oracle/requirements.txt. `Err` says what is missing.
+pub fn python() -> Result<std::path::PathBuf, String> {
+    if let Some(p) = std::env::var_os("LIEPLAN_PYTHON") {
+        let p = std::path::PathBuf::from(p);
+        return if p.is_file() {
+            Ok(p)
+        } else {
+            Err(format!("LIEPLAN_PYTHON={} is not a file", p.display()))
+        };
+    }
+    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/venv/bin/python");
+    if venv.is_file() {
+        Ok(venv)
+    } else {
+        Err(format!(
+            "no Python oracle: LIEPLAN_PYTHON is unset and {} does not exist",
+            venv.display()
+        ))
+    }
+}
+
+/// The property tests' config: `cases` cases from a fixed seed, so that a CI failure replays
+/// (`PROPTEST_RNG_SEED` overrides it), and `prop_assume!` may discard at most a tenth of the
+/// cases, so a filter that rejects nearly everything fails instead of testing nothing.
+pub fn proptest_config(cases: u32) -> ProptestConfig {
+    let mut config = ProptestConfig::with_cases(cases);
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        config.rng_seed = proptest::test_runner::RngSeed::Fixed(0x11E9_1A4E);
+    }
+    config.max_global_rejects = cases / 10 + 1;
+    config
+}

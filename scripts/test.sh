@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The README's test command. On a fresh machine it installs what the tests need and is
+# missing (Debian's Chromium for tests/browser.rs; a venv under target/venv with the pinned
+# Python oracles of tests/oracle/requirements.txt), then runs `cargo test --release` with
+# LIEPLAN_PYTHON pointing at that venv. Extra arguments go to cargo test.
+#
+# A test that cannot run fails, unless its LIEPLAN_SKIP_* variable is set: it then prints
+# "SKIPPED" and is listed at the end of this script's output (tests/common/mod.rs, `skip`).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# 1. Chromium, the browser of tests/browser.rs
+if ! command -v chromium >/dev/null 2>&1 && [ "${LIEPLAN_SKIP_BROWSER:-}" != 1 ]; then
+  sudo=""
+  [ "$(id -u)" = 0 ] || sudo="sudo"
+  echo "scripts/test.sh: installing Debian's chromium" >&2
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
+fi
+
+# 2. the Python oracles, in one venv that every test finds through LIEPLAN_PYTHON
+venv="$PWD/target/venv"
+req=tests/oracle/requirements.txt
+if [ "${LIEPLAN_SKIP_PYTHON:-}" != 1 ]; then
+  if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$venv/requirements.txt"; then
+    echo "scripts/test.sh: building $venv from $req" >&2
+    python3 -m venv "$venv"
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
+    cp "$req" "$venv/requirements.txt"
+  fi
+  export LIEPLAN_PYTHON="$venv/bin/python"
+fi
+
+# 3. every test; skips are collected in target/lieplan-skipped.txt
+skipped="$PWD/target/lieplan-skipped.txt"
+mkdir -p target
+rm -f "$skipped"
+export LIEPLAN_SKIPPED_FILE="$skipped"
+status=0
+cargo test --release "$@" || status=$?
+if [ -s "$skipped" ]; then
+  echo "scripts/test.sh: $(sort -u "$skipped" | wc -l) tests SKIPPED (they passed without running):" >&2
+  sort -u "$skipped" | sed 's/^/  /' >&2
+else
+  echo "scripts/test.sh: no test skipped" >&2
+fi
+exit $status
