@@ -3,6 +3,7 @@
 //! lengths by an independent composite Simpson rule, exact recovery of polynomials of degree
 //! 1 to 5, refusal of degenerate fits, and placement |arc(X_0, X_k) − S_k| < 1e-9 mm.
 
+mod common;
 use std::f64::consts::PI;
 
 use lieplan::path::{
@@ -798,7 +799,7 @@ fn point() -> impl Strategy<Value = Vector3<f64>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(common::proptest_config(64))]
 
     /// Random polynomial graphs of degree 1..5 over a random axis, points shuffled: recovered
     /// to 1e-9 mm.

@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use std::f64::consts::PI;
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(common::proptest_config(1000))]
 
     #[test]
     fn every_method_starts_and_ends_on_the_given_poses(a in rotation(), b in rotation()) {

@@ -2,6 +2,7 @@
 //! and every refusal naming the file and the line. Inputs in tests/data/points/, each with a
 //! comment saying what it holds.
 
+mod common;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -275,7 +276,7 @@ fn five_million_points() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
+    #![proptest_config(common::proptest_config(512))]
 
     /// parse_points never panics: arbitrary text, and text built from the characters that
     /// matter (digits, separators, quotes, comments, names, NaN, line ends, a BOM).

@@ -1,6 +1,7 @@
 //! The quantised trapezoid (module profile): closed-form cases, the paper's N, and the
 //! contract over random limits.
 
+mod common;
 use lieplan::profile::{Limits, Profile, ProfileError};
 use proptest::prelude::*;
 
@@ -92,7 +93,7 @@ fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(common::proptest_config(300))]
 
     /// Σ s_k = L (1e-12 relative), s_k = s_{N+1−k}, s_k ≤ v·T, the limits held, l_0 = 0,
     /// l_N = 1, and S_k in closed form equal to the running sum.

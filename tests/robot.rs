@@ -6,6 +6,7 @@
 //! roundoff is ~1e-12 mm and ~1e-15 rad; checks use 1e-9 mm and 1e-12 rad (1000× margin)
 //! unless a test says otherwise.
 
+mod common;
 use std::f64::consts::PI;
 
 use lieplan::robot::{
@@ -499,7 +500,7 @@ fn fk_of_every_solution_reproduces_the_pose() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(256))]
     /// The independent chain and rs-opw's closed-form FK agree for any joints.
     #[test]
     fn own_chain_matches_rs_opw_fk(q in proptest::array::uniform6(-7.0f64..7.0)) {

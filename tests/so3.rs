@@ -243,7 +243,7 @@ fn quaternions_have_non_negative_w_and_match_log_at_pi() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(common::proptest_config(2000))]
 
     #[test]
     fn exp_of_log_is_the_rotation(r in rotation()) {
