@@ -2,19 +2,13 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use lieplan::plan::Method;
+use lieplan::planner::PlanSetup;
 use lieplan::robot::Robot;
-use lieplan::run::Prepared;
 use lieplan::{demo, profile::Profile};
 use std::hint::black_box;
-use std::path::Path;
 
 fn bench(c: &mut Criterion) {
-    let prepared = Prepared::new(
-        &demo::config(),
-        Path::new("demo"),
-        Some(demo::laser_points()),
-    )
-    .unwrap();
+    let prepared = PlanSetup::new(&demo::plan_config()).unwrap();
     let robot: &Robot = prepared.robot.as_ref().unwrap();
     let p = Profile::new(prepared.section.length_mm, &prepared.limits).unwrap();
     let interp = Method::LieAlgebra.interpolator(&prepared.start, &prepared.end);

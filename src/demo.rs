@@ -8,6 +8,7 @@ use crate::io::config::{
     AxisConfig, Config, MotionConfig, OrientationConfig, PathConfig, PoseConfig,
 };
 use crate::io::summary::Summary;
+use crate::planner::PlanConfig;
 
 /// A_0 of eq. (31), as printed (4 decimals).
 pub const A0: [[f64; 3]; 3] = [
@@ -122,6 +123,12 @@ pub fn config() -> Config {
     }
 }
 
+/// The demo as a plan config: [`config`] with the built-in laser points in place of its point
+/// file, named `<built-in demo>` in errors.
+pub fn plan_config() -> PlanConfig {
+    PlanConfig::from_config(config(), "<built-in demo>", Some(laser_points()))
+}
+
 /// The point file of the demo as CSV text.
 pub fn points_csv() -> String {
     let mut out =
@@ -132,18 +139,7 @@ pub fn points_csv() -> String {
     out
 }
 
-/// One line of the comparison with the paper.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PaperRow {
-    /// What is compared, with its equation.
-    pub quantity: String,
-    /// The paper's printed value (or the statement it makes).
-    pub paper: String,
-    /// lieplan's value, to the paper's digits where it prints some.
-    pub lieplan: String,
-    /// Whether lieplan agrees to the printed digits (or satisfies the statement).
-    pub agrees: bool,
-}
+pub use crate::report::PaperRow;
 
 fn fmt4(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
@@ -221,36 +217,33 @@ pub fn paper_table(summary: &Summary) -> Vec<PaperRow> {
         }
     }
     if let Some(r) = &summary.robot {
-        let num = |k: &str| r.get(k).and_then(|v| v.as_f64());
-        let ratio = num("max_joint_speed_ratio").unwrap_or(f64::NAN);
-        let branches = num("branch_changes").unwrap_or(f64::NAN);
-        let reachable = r
-            .get("reachable")
-            .and_then(|v| v.as_bool())
-            .unwrap_or(false);
+        let c = &r.checks;
+        let ratio = c.max_joint_speed_ratio;
+        let branches = c.branch_changes;
+        let reachable = c.reachable;
         rows.push(PaperRow {
             quantity: "joints continuous, within limits (Figs. 9-10)".into(),
             paper: "continuous, no sudden change".into(),
             lieplan: format!("max |qd|/limit {ratio:.4}, {branches} branch changes"),
-            agrees: reachable && ratio <= 1.0 && branches == 0.0,
+            agrees: reachable && ratio <= 1.0 && branches == 0,
         });
-        let q5 = num("min_abs_q5_deg").unwrap_or(f64::NAN);
-        let threshold = num("singularity_threshold_deg").unwrap_or(f64::NAN);
+        let q5 = c.min_abs_q5_deg.unwrap_or(f64::NAN);
+        let threshold = c.singularity_threshold_deg;
         rows.push(PaperRow {
             quantity: "smallest |q5|, wrist singularity at 0".into(),
             paper: "-".into(),
             lieplan: format!("{q5:.2} deg"),
             agrees: q5 > threshold,
         });
-        let fk = num("fk_coplanarity_residual").unwrap_or(f64::NAN);
+        let fk = r.fk_coplanarity_residual.flatten().unwrap_or(f64::NAN);
         rows.push(PaperRow {
             quantity: "FK poses' axes coplanar (Fig. 16)".into(),
             paper: "same plane".into(),
             lieplan: format!("{fk:.1e}"),
             agrees: fk < 1e-9,
         });
-        let pos = num("fk_max_position_error_mm").unwrap_or(f64::NAN);
-        let rot = num("fk_max_rotation_error_rad").unwrap_or(f64::NAN);
+        let pos = c.fk_max_position_error_mm;
+        let rot = c.fk_max_rotation_error_rad;
         rows.push(PaperRow {
             quantity: "FK round trip (position, rotation)".into(),
             paper: "-".into(),

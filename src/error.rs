@@ -1,8 +1,14 @@
-//! The library's error type: one variant per module, each carrying that module's typed error.
+//! The library's error type, at the top of the crate: it wraps the typed error of every layer
+//! ([`PlanError`] of the planner, [`ScanError`] of scans, and the errors of the layers below
+//! them), so a caller can `?` anything of lieplan into one type. No module imports it; each
+//! returns its own.
 
 use thiserror::Error;
 
-/// Anything that can stop a plan.
+use crate::planner::{LimitError, PlanError};
+use crate::scan::ScanError;
+
+/// Anything that can stop a plan or a scan.
 #[derive(Debug, Error)]
 pub enum Error {
     /// A rotation given by the user is not a rotation.
@@ -23,16 +29,38 @@ pub enum Error {
     /// The robot cannot follow the plan.
     #[error(transparent)]
     Robot(#[from] crate::robot::RobotError),
-    /// The plan exceeds a limit of the machine.
+    /// The plan exceeds a joint limit of the machine.
     #[error(transparent)]
-    Plan(#[from] crate::run::PlanError),
+    Limit(#[from] LimitError),
+    /// The planner's own refusals ([`PlanError::NotCompared`], [`PlanError::WriterStopped`]);
+    /// its other errors come as the variants above.
+    #[error(transparent)]
+    Plan(PlanError),
     /// A whole-blade scan cannot be planned.
     #[error(transparent)]
-    Scan(#[from] crate::scan::ScanError),
+    Scan(#[from] ScanError),
     /// The report cannot be drawn.
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),
     /// An output file cannot be written.
     #[error(transparent)]
     Output(#[from] crate::io::output::OutputError),
+}
+
+impl From<PlanError> for Error {
+    /// The planner's error as the variant of the layer it came from.
+    fn from(e: PlanError) -> Error {
+        match e {
+            PlanError::So3(e) => Error::So3(e),
+            PlanError::Profile(e) => Error::Profile(e),
+            PlanError::Path(e) => Error::Path(e),
+            PlanError::Points(e) => Error::Points(e),
+            PlanError::Config(e) => Error::Config(e),
+            PlanError::Robot(e) => Error::Robot(e),
+            PlanError::Limit(e) => Error::Limit(e),
+            PlanError::Report(e) => Error::Report(e),
+            PlanError::Output(e) => Error::Output(e),
+            other => Error::Plan(other),
+        }
+    }
 }

@@ -8,8 +8,8 @@ use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-use lieplan::io::output::OutputDir;
-use lieplan::run::{self, Naming, Prepared};
+use lieplan::planner::PlanSetup;
+use lieplan::Plan;
 use lieplan::{demo, so3};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -72,12 +72,7 @@ fn log_and_the_demo_comparison_agree_with_scipy() {
         };
         rotations.push(so3::exp(&(axis * angle)));
     }
-    let prepared = Prepared::new(
-        &demo::config(),
-        Path::new("demo"),
-        Some(demo::laser_points()),
-    )
-    .unwrap();
+    let prepared = PlanSetup::new(&demo::plan_config()).unwrap();
     let profile =
         lieplan::profile::Profile::new(prepared.section.length_mm, &prepared.limits).unwrap();
     let l: Vec<f64> = (0..=profile.n()).map(|k| profile.fraction(k)).collect();
@@ -101,20 +96,25 @@ fn log_and_the_demo_comparison_agree_with_scipy() {
         );
         let ours = so3::log(r);
         // scipy goes through quaternions; within 1e-8 of π the sign of ω is a matter of
-        // round-off for both, so compare the rotations there, the vectors elsewhere
+        // round-off for both: there the rotations must agree, and the vectors up to the sign
+        // of the axis (ω and −ω differ by a rotation of 2(π − θ) < 2e-8 there, which the
+        // rotation check cannot see but the angle and axis checks can)
         if PI - ours.norm() < 1e-8 {
             assert!((so3::exp(&ws).matrix() - r.matrix()).amax() < 1e-14);
+            let (ta, tb) = (ours.norm(), ws.norm());
+            // the angle from atan2 in both: round-off of π, a few ulps
+            assert!((ta - tb).abs() < 1e-13, "angle {ta} vs scipy {tb}");
+            let (ka, kb) = (ours / ta, ws / tb);
+            // the axis from the symmetric part (ours) and the quaternion's vector (scipy)
+            let off = (ka - kb).norm().min((ka + kb).norm());
+            assert!(off < 1e-12, "axis {ka} vs scipy {kb} up to sign: {off:e}");
         } else {
             assert!((ours - ws).norm() < 1e-13, "{ours} vs scipy {ws}");
         }
     }
 
-    let dir = std::env::temp_dir().join(format!("lieplan-oracle-{}", std::process::id()));
-    let mut out = OutputDir::new(&dir).unwrap();
-    let summary = run::run(&prepared.request(), &mut out, Naming::EveryMethod)
-        .unwrap()
-        .summary;
-    drop(out);
+    let plan = Plan::from_setup(prepared, "demo".into()).unwrap();
+    let summary = plan.summary();
     let d = &answer["demo"];
     let geo = &summary.comparison["geodesic"];
     let eul = &summary.comparison["euler-xyz"];

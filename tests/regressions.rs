@@ -677,11 +677,10 @@ fn a_closed_stdout_is_no_panic() {
 /// its terms (5e-7 mm/mm) over the 1.9 mm of u planned; measured 4.3e-9 mm.
 #[test]
 fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
-    use lieplan::io::config::Config;
-    use lieplan::run::{self, Naming, Prepared};
+    use lieplan::planner::PlanSetup;
+    use lieplan::{Plan, PlanConfig, WriteOptions};
     let path = data("fuzz_slow_cusp.toml");
-    let config = Config::read(&path).unwrap();
-    let prepared = Prepared::new(&config, &path, None).unwrap();
+    let prepared = PlanSetup::new(&PlanConfig::read(&path).unwrap()).unwrap();
     let section = &prepared.section;
     let (a, b) = (
         section.u_start.min(section.u_end),
@@ -720,17 +719,20 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
     // and the whole plan runs, every tick placed at its S_k (the cursor's own check)
     let dir = scratch("cusp");
     let mut out = OutputDir::new(&dir.join("out")).unwrap();
-    let mut request = prepared.request();
-    request.report = false;
-    let outcome = run::run(&request, &mut out, Naming::Plan).unwrap();
-    assert_eq!(outcome.profile.n(), 1952);
+    let plan = Plan::from_setup(prepared, path.clone()).unwrap();
+    let options = WriteOptions {
+        report: false,
+        ..WriteOptions::default()
+    };
+    plan.write_into(&mut out, &options).unwrap();
+    assert_eq!(plan.profile().n(), 1952);
     // and the user is told that this fit is no sound one
-    let warned = outcome
-        .summary
+    let warned = plan
+        .summary()
         .warnings
         .iter()
         .any(|w| w.contains("terms cancel"));
-    assert!(warned, "{:?}", outcome.summary.warnings);
+    assert!(warned, "{:?}", plan.summary().warnings);
     drop(out);
     fs::remove_dir_all(&dir).unwrap();
 }

@@ -893,7 +893,12 @@ fn summary_json_has_the_issue_keys() {
         .expect("fk");
     let mut f = robot.follower(0.001).expect("follower");
     f.step(0, 0.0, &p, &r).expect("tick");
-    let json = robot.summary_json(&f.finish());
+    let json = serde_json::to_value(lieplan::robot::RobotReport {
+        robot: robot.params_summary(),
+        checks: f.finish(),
+        fk_coplanarity_residual: None,
+    })
+    .expect("json");
     for key in [
         "model",
         "opw",

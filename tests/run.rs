@@ -1,4 +1,4 @@
-//! `run::run` without writer threads (`Request::writer_threads = false`, what parallel lines
+//! `Plan::write` without writer threads (`WriteOptions::writer_threads = false`, what parallel lines
 //! use): the same bytes as with them, and a write error reported as such.
 
 use std::fs;
@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use lieplan::io::output::OutputDir;
-use lieplan::run::{self, Naming, Prepared};
-use lieplan::{demo, Error};
+use lieplan::planner::PlanError;
+use lieplan::{demo, FileNames, Plan, WriteOptions};
 
 mod common;
 
@@ -37,18 +37,18 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// byte-identical, so the inline lanes format the same rows in the same order.
 #[test]
 fn inline_writing_gives_the_same_bytes_as_writer_threads() {
-    let config = demo::config();
-    let prepared = Prepared::new(&config, Path::new("<demo>"), Some(demo::laser_points())).unwrap();
+    let plan = Plan::new(&demo::plan_config()).unwrap();
     let dir = scratch("same");
     let mut outputs = Vec::new();
     for threads in [true, false] {
-        let mut request = prepared.request();
-        request.report = false;
-        request.writer_threads = threads;
         let folder = dir.join(threads.to_string());
-        let mut out = OutputDir::new(&folder).unwrap();
-        run::run(&request, &mut out, Naming::EveryMethod).unwrap();
-        out.commit().unwrap();
+        let options = WriteOptions {
+            report: false,
+            file_names: FileNames::EveryMethod,
+            writer_threads: threads,
+            ..WriteOptions::default()
+        };
+        plan.write(&folder, &options).unwrap();
         outputs.push(files(&folder));
     }
     let names: Vec<_> = outputs[0].iter().map(|(n, _)| n.as_str()).collect();
@@ -81,17 +81,19 @@ fn an_inline_write_error_is_reported_with_its_file() {
         );
         return;
     }
-    let config = demo::config();
-    let prepared = Prepared::new(&config, Path::new("<demo>"), Some(demo::laser_points())).unwrap();
-    let mut request = prepared.request();
-    request.report = false;
-    request.writer_threads = false;
+    let plan = Plan::new(&demo::plan_config()).unwrap();
+    let options = WriteOptions {
+        report: false,
+        file_names: FileNames::EveryMethod,
+        writer_threads: false,
+        ..WriteOptions::default()
+    };
     let mut out = OutputDir::new(&disk.join("out")).unwrap();
     // the demo's 20 MB of CSV cannot fit in 1 MiB
-    let result = run::run(&request, &mut out, Naming::EveryMethod);
+    let result = plan.write_into(&mut out, &options);
     drop(out);
     let _ = Command::new("umount").arg(&disk).status();
-    let e: Error = match result {
+    let e: PlanError = match result {
         Ok(_) => panic!("20 MB fitted in 1 MiB"),
         Err(e) => e,
     };

@@ -15,7 +15,7 @@ use lieplan::io::output::OutputDir;
 use lieplan::path::{fit_polynomial, Curve};
 use lieplan::profile::Profile;
 use lieplan::robot::Robot;
-use lieplan::scan::{self, ScanConfig, ScanError, SCAN_HEADER, SCAN_JOINT_COLUMNS};
+use lieplan::scan::{ScanConfig, ScanError, SCAN_HEADER, SCAN_JOINT_COLUMNS};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// One row of scan.csv.
@@ -91,9 +91,10 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     let out = scratch(name);
     let c = ScanConfig::read(config)?;
     let mut dir = OutputDir::new(&out)?;
-    let outcome = scan::scan(&c, config, &mut dir)?;
+    let planned = lieplan::Scan::new(&c)?;
+    let files = planned.write_into(&mut dir, &lieplan::WriteOptions::default())?;
     assert_eq!(
-        outcome.files,
+        files,
         [
             "scan.csv",
             "summary.json",
@@ -384,7 +385,7 @@ fn no_limit_of_any_axis_is_exceeded_and_the_joints_are_continuous() {
     let (track_a, rotary_a) = (500.0, 90.0);
     // rates may reach a limit within the trapezoid's 1e-9 relative ceiling tolerance
     let within = |x: f64, limit: f64| x <= limit * (1.0 + 2e-9);
-    let config = ScanConfig::read(&example_config()).unwrap();
+    let config = ScanConfig::read(example_config()).unwrap();
     let robot = Robot::from_config(config.robot.as_ref().unwrap()).unwrap();
     let vmax = robot.max_joint_velocity_rad_s();
     let limits = robot.joint_limits_rad();
@@ -466,7 +467,7 @@ fn the_robot_sees_the_tool_through_the_track_and_the_rotary() {
     // rotary: the frames compose as docs/scan.md says. FK round trip ≤ 1e-6 mm, 1e-9 rad
     // (the follower's tolerances).
     let run = example();
-    let config = ScanConfig::read(&example_config()).unwrap();
+    let config = ScanConfig::read(example_config()).unwrap();
     let robot = Robot::from_config(config.robot.as_ref().unwrap()).unwrap();
     for r in run.rows.iter().step_by(37) {
         let (p_fk, r_fk) = robot.forward_tool(&r.q.unwrap()).unwrap();
@@ -778,7 +779,8 @@ fn refusal(name: &str, config: &str, sections: usize) -> String {
         .map_err(ScanError::from)
         .and_then(|c| {
             let mut dir = OutputDir::new(&out)?;
-            scan::scan(&c, &path, &mut dir)
+            let planned = lieplan::Scan::new(&c)?;
+            planned.write_into(&mut dir, &lieplan::WriteOptions::default())
         });
     // a refused scan leaves nothing behind
     assert!(!out.exists(), "{name}: the output folder was created");
@@ -882,17 +884,18 @@ fn the_scan_report_page_shows_the_raster_and_every_line() {
     let config_path = root.join("examples/blade-scan/blade-scan.toml");
     let config = lieplan::scan::ScanConfig::read(&config_path).unwrap();
     let dir = std::env::temp_dir().join(format!("lieplan-scan-report-{}", std::process::id()));
-    let mut out = lieplan::io::output::OutputDir::new(&dir).unwrap();
-    let outcome = lieplan::scan::scan(&config, &config_path, &mut out).unwrap();
-    out.commit().unwrap();
-    assert!(outcome.files.contains(&"report.html".to_string()));
+    let planned = lieplan::Scan::new(&config).unwrap();
+    let files = planned
+        .write(&dir, &lieplan::WriteOptions::default())
+        .unwrap();
+    assert!(files.contains(&dir.join("report.html")));
     let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(page.contains("<img src=\"figures/raster.svg\""));
     assert!(!page.contains("<script") && !page.contains("http"));
     let rows = page.matches("<tr><td class=n>").count();
     assert_eq!(
         rows,
-        outcome.summary.per_line.len(),
+        planned.summary().per_line.len(),
         "one table row per line"
     );
     assert!(!page.contains("EXCEEDED"));

@@ -18,10 +18,10 @@
 //! counts); start and end rotations that are generic, within 1e-9 rad of 0 and of π (and
 //! exactly 0 and π), Euler angles on both sides of ±π, near gimbal lock, and pairs within 1e-9
 //! of each other or of π apart. A share of plans follows the demo robot on paths near the demo
-//! scan, and a share goes end to end through `run::run`, whose CSV files are read back.
+//! scan, and a share goes end to end through `Plan`, whose CSV files are read back.
 //!
 //! Cost cap: a plan above `LIEPLAN_SOAK_MAX_TICKS` ticks (default 50 000; 5 000 for the cases
-//! through `run::run` and with a robot) has its limits drawn again (up to 64 times, then the
+//! through `Plan` and with a robot) has its limits drawn again (up to 64 times, then the
 //! whole case). Long plans are therefore rarer than the log-uniform draws alone would make them:
 //! the 10⁷-tick plan is measured separately (docs/hardening.md).
 //!
@@ -53,12 +53,12 @@ use lieplan::analysis::Track;
 use lieplan::io::output::OutputDir;
 use lieplan::path::{self, Curve, PathError, Section};
 use lieplan::plan::{slerp, Method};
+use lieplan::planner::{LimitError, PlanError, PlanSetup};
 use lieplan::profile::{Limits, Profile, ProfileError};
 use lieplan::robot::{
     demo_robot_config, Robot, RobotError, FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
 };
-use lieplan::run::{self, Naming, PlanError, Request};
-use lieplan::{so3, Error};
+use lieplan::{so3, Methods, Plan, WriteOptions};
 use nalgebra::{Rotation3, Vector3};
 
 /// Pose checks (orthonormality, end poses, geodesic against slerp), entrywise.
@@ -981,7 +981,7 @@ fn parse_csv(text: &str, header: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Plans the case end to end through `run::run`, commits or drops the output, and checks the
+/// Plans the case end to end through `Plan`, commits or drops the output, and checks the
 /// files read back.
 fn check_run(
     case: &Case,
@@ -994,36 +994,41 @@ fn check_run(
     tally.via_run += 1;
     let dir = scratch_dir(case.index);
     let _ = fs::remove_dir_all(&dir);
-    let request = Request {
-        section,
+    let setup = PlanSetup {
+        section: section.clone(),
         fit: None,
         limits: case.limits,
         start: case.start,
         end: case.end,
-        method: case.method,
-        rivals: case.rivals.clone(),
-        robot,
+        methods: Methods::new(case.method, case.rivals.iter().copied()),
+        robot: robot.cloned(),
         auto_slow: false,
+        points: Vec::new(),
+    };
+    let options = WriteOptions {
         report: false,
         // half the cases write on writer threads, half inline (as parallel lines do)
         writer_threads: case.index % 2 == 0,
+        ..WriteOptions::default()
     };
     let mut out = OutputDir::new(&dir).expect("a scratch folder");
-    let outcome = match run::run(&request, &mut out, Naming::Plan) {
-        Ok(o) => o,
+    let planned = Plan::from_setup(setup, "soak".into())
+        .and_then(|plan| plan.write_into(&mut out, &options).map(|_| plan));
+    let plan = match planned {
+        Ok(p) => p,
         Err(e) => {
             drop(out);
             c.check(!dir.exists(), || "a failed run left its folder".into());
             let text = e.to_string();
             match &e {
-                Error::Robot(RobotError::Unreachable { tick, .. }) => {
+                PlanError::Robot(RobotError::Unreachable { tick, .. }) => {
                     tally.unreachable += 1;
                     c.check(
                         *tick <= profile.n() && text.contains(&format!("tick {tick}")),
                         || format!("unreachable error: {text}"),
                     );
                 }
-                Error::Plan(PlanError::JointLimit { violation, .. }) => {
+                PlanError::Limit(LimitError::JointLimit { violation, .. }) => {
                     tally.joint_limit += 1;
                     c.check(
                         violation.tick <= profile.n()
@@ -1031,15 +1036,15 @@ fn check_run(
                         || format!("joint limit error: {text}"),
                     );
                 }
-                _ => c.check(false, || format!("run::run failed: {text}")),
+                _ => c.check(false, || format!("Plan failed: {text}")),
             }
             return;
         }
     };
-    c.check(outcome.profile == *profile, || {
-        format!("run planned {:?}, expected {profile:?}", outcome.profile)
+    c.check(plan.profile() == profile, || {
+        format!("Plan planned {:?}, expected {profile:?}", plan.profile())
     });
-    c.check(outcome.summary.n == profile.n(), || "summary n".into());
+    c.check(plan.summary().n == profile.n(), || "summary n".into());
     if robot.is_some() {
         tally.robot_ok += 1;
     }
@@ -1255,7 +1260,7 @@ fn random_plans_keep_the_contract() {
         }
     }
     println!(
-        "soak: seed {}, {} cases in {:.1} s: {} plans ({} ticks), {} curves refused, {} on a boundary, {} through run::run, robot {} followed / {} unreachable / {} with a joint limit, slerp skipped {}; {} failures",
+        "soak: seed {}, {} cases in {:.1} s: {} plans ({} ticks), {} curves refused, {} on a boundary, {} through Plan, robot {} followed / {} unreachable / {} with a joint limit, slerp skipped {}; {} failures",
         env.seed,
         env.cases,
         started.elapsed().as_secs_f64(),

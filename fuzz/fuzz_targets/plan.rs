@@ -1,8 +1,8 @@
-//! The whole `plan` entry on a parsed config: `Prepared::new` (fit, section, poses, robot) and
-//! `run::run` into a scratch folder that is dropped uncommitted.
+//! The whole `plan` entry on a parsed config: `PlanSetup::new` (fit, section, poses, robot) and
+//! `Plan::from_setup` + `Plan::write_into` into a scratch folder that is dropped uncommitted.
 //!
 //! Input: config text, then optionally a NUL byte and point-file text, which is parsed in
-//! memory and given to `Prepared::new` as the measured points (the fuzzer never reads files).
+//! memory and given to `PlanSetup::new` as the measured points (the fuzzer never reads files).
 //! Work is bounded: plans above 200k ticks (20k with a robot, 2k with auto_slow) are skipped
 //! after `Profile::new` says how long they are.
 //!
@@ -17,7 +17,8 @@ use lieplan::io::config::Config;
 use lieplan::io::output::OutputDir;
 use lieplan::io::points::{parse_points, PointFormat};
 use lieplan::profile::Profile;
-use lieplan::run::{self, Naming, Prepared};
+use lieplan::planner::PlanSetup;
+use lieplan::{Plan, PlanConfig, WriteOptions};
 
 fn scratch() -> PathBuf {
     let base = if Path::new("/dev/shm").is_dir() {
@@ -55,7 +56,7 @@ fuzz_target!(|data: &[u8]| {
         None if config.path.points.is_some() => return, // would read a file
         None => None,
     };
-    let Ok(prepared) = Prepared::new(&config, file, points) else {
+    let Ok(prepared) = PlanSetup::new(&PlanConfig::from_config(config.clone(), file, points)) else {
         return;
     };
     let cap = match &prepared.robot {
@@ -78,8 +79,10 @@ fuzz_target!(|data: &[u8]| {
         let Ok(mut out) = OutputDir::new(&dir) else {
             return;
         };
-        if let Ok(outcome) = run::run(&prepared.request(), &mut out, Naming::Plan) {
-            let s = &outcome.summary;
+        let written = Plan::from_setup(prepared.clone(), file.to_path_buf())
+            .and_then(|plan| plan.write_into(&mut out, &WriteOptions::default()).map(|_| plan));
+        if let Ok(plan) = written {
+            let s = plan.summary();
             for (what, v) in [
                 ("length_mm", s.length_mm),
                 ("duration_s", s.duration_s),

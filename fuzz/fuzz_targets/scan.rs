@@ -1,5 +1,5 @@
 //! The whole `scan` entry: `ScanConfig::parse`, `prepare` (every key check, the point file,
-//! one fit per section, the robot) and `scan_setup` into a scratch folder that is dropped
+//! one fit per section, the robot) and `Scan::from_setup` + `Scan::write_into` into a scratch folder that is dropped
 //! uncommitted.
 //!
 //! Input: config text, then optionally a NUL byte and the text of a `section,x,y,z` point
@@ -18,7 +18,8 @@ use std::path::{Path, PathBuf};
 use libfuzzer_sys::fuzz_target;
 use lieplan::io::output::OutputDir;
 use lieplan::profile::Profile;
-use lieplan::scan::{scan_setup, ScanConfig};
+use lieplan::scan::{Scan, ScanConfig};
+use lieplan::WriteOptions;
 
 fn scratch() -> PathBuf {
     let base = if Path::new("/dev/shm").is_dir() {
@@ -100,8 +101,10 @@ fuzz_target!(|data: &[u8]| {
             let _ = std::fs::remove_dir_all(&base);
             return;
         };
-        if let Ok(outcome) = scan_setup(&setup, &mut out) {
-            let s = &outcome.summary;
+        let written = Scan::from_setup(setup.clone())
+            .and_then(|scan| scan.write_into(&mut out, &WriteOptions::default()).map(|_| scan));
+        if let Ok(scan) = written {
+            let s = scan.summary();
             assert_eq!(s.lines, setup.sections.len());
             for (what, v) in [
                 ("duration_s", s.duration_s),

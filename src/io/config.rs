@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::plan::Method;
+use crate::plan::{Method, Methods};
 use crate::profile::Limits;
 use crate::robot::RobotConfig;
 use crate::{so3, tol};
@@ -298,7 +298,7 @@ impl PoseConfig {
 
 impl OrientationConfig {
     /// The primary method and the rivals, rivals deduplicated and without the primary.
-    pub fn methods(&self, errors: &KeyErrors<'_>) -> Result<(Method, Vec<Method>), ConfigError> {
+    pub fn methods(&self, errors: &KeyErrors<'_>) -> Result<Methods, ConfigError> {
         let primary: Method = self
             .method
             .parse()
@@ -308,11 +308,9 @@ impl OrientationConfig {
             let m: Method = name
                 .parse()
                 .map_err(|e| errors.at(format!("orientation.compare[{i}]"), format!("{e}")))?;
-            if m != primary && !rivals.contains(&m) {
-                rivals.push(m);
-            }
+            rivals.push(m);
         }
-        Ok((primary, rivals))
+        Ok(Methods::new(primary, rivals))
     }
 }
 

@@ -4,6 +4,8 @@
 
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
+use crate::tick::{ScanTick, Tick};
+
 /// The header of `trajectory*.csv`.
 pub const TRAJECTORY_HEADER: &str =
     "k,t,s,v,l,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,rx,ry,rz,wx,wy,wz\n";
@@ -110,58 +112,74 @@ impl RowWriter {
     }
 }
 
-/// A trajectory row before formatting: what the planning loop hands to a writer thread.
-#[derive(Debug, Clone, Copy)]
-pub struct TrajectoryRecord {
-    pub k: u64,
-    pub t_s: f64,
-    pub s_mm: f64,
-    pub v_mm_s: f64,
-    pub l: f64,
-    pub position_mm: Vector3<f64>,
-    pub rotation: Rotation3<f64>,
-    pub rotation_vector: Vector3<f64>,
-    pub angular_velocity: Vector3<f64>,
-}
+/// The header of `scan.csv` (without a robot), without the newline.
+pub const SCAN_HEADER: &str = "k,t,section,phase,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,track_mm,track_mm_s,rotary_deg,rotary_deg_s";
 
-/// A joints row before formatting.
-#[derive(Debug, Clone, Copy)]
-pub struct JointsRecord {
-    pub k: u64,
-    pub t_s: f64,
-    pub q: [f64; 6],
-    pub qd: [f64; 6],
-    pub qdd: [f64; 6],
-}
+/// The columns appended to [`SCAN_HEADER`] when a robot is configured.
+pub const SCAN_JOINT_COLUMNS: &str = ",q1,q2,q3,q4,q5,q6";
 
-/// Either kind of row.
+/// A row on its way to a writer thread: which file, and the tick it is formatted from.
 #[derive(Debug, Clone, Copy)]
 pub enum Record {
-    Trajectory(TrajectoryRecord),
-    Joints(JointsRecord),
+    /// A `trajectory*.csv` row.
+    Trajectory(Tick),
+    /// A `joints.csv` row (the tick's joints; a tick without joints writes nothing).
+    Joints(Tick),
 }
 
 impl RowWriter {
-    /// Appends the row of a record (the quaternion, with qw ≥ 0, is computed here, off the
-    /// planning loop).
+    /// Appends the `trajectory*.csv` row of a tick (27 columns) and a newline.
+    pub fn tick(&mut self, t: &Tick) {
+        self.int(t.k);
+        self.floats(&[t.t_s, t.s_mm, t.v_mm_s, t.l]);
+        self.floats(&t.position_mm);
+        for row in &t.rotation {
+            self.floats(row);
+        }
+        self.floats(&t.quaternion_wxyz);
+        self.floats(&t.rotation_vector_rad);
+        self.floats(&t.angular_velocity_rad_s);
+        self.buf.push(b'\n');
+    }
+
+    /// Appends the `joints.csv` row of a tick; nothing for a tick without joints.
+    pub fn tick_joints(&mut self, t: &Tick) {
+        if let (Some(q), Some(qd), Some(qdd)) = (
+            &t.joints_rad,
+            &t.joint_velocities_rad_s,
+            &t.joint_accelerations_rad_s2,
+        ) {
+            self.joints(t.k, t.t_s, q, qd, qdd);
+        }
+    }
+
+    /// Appends the `scan.csv` row of a scan tick (24 columns, 30 with joints) and a newline.
+    pub fn scan_tick(&mut self, t: &ScanTick) {
+        self.int(t.k);
+        self.float(t.t_s);
+        {
+            use std::io::Write;
+            let _ = write!(self.buf, ",{}", t.section);
+        }
+        self.buf.push(b',');
+        self.buf.extend_from_slice(t.phase.name().as_bytes());
+        self.floats(&t.position_mm);
+        for row in &t.rotation {
+            self.floats(row);
+        }
+        self.floats(&t.quaternion_wxyz);
+        self.floats(&[t.track_mm, t.track_mm_s, t.rotary_deg, t.rotary_deg_s]);
+        if let Some(q) = &t.joints_rad {
+            self.floats(q);
+        }
+        self.buf.push(b'\n');
+    }
+
+    /// Appends the row of a record.
     pub fn record(&mut self, record: &Record) {
         match record {
-            Record::Trajectory(r) => {
-                let quaternion = crate::so3::to_quaternion(&r.rotation);
-                self.trajectory(&TrajectoryRow {
-                    k: r.k,
-                    t_s: r.t_s,
-                    s_mm: r.s_mm,
-                    v_mm_s: r.v_mm_s,
-                    l: r.l,
-                    position_mm: &r.position_mm,
-                    rotation: &r.rotation,
-                    quaternion: &quaternion,
-                    rotation_vector: &r.rotation_vector,
-                    angular_velocity: &r.angular_velocity,
-                })
-            }
-            Record::Joints(j) => self.joints(j.k, j.t_s, &j.q, &j.qd, &j.qdd),
+            Record::Trajectory(t) => self.tick(t),
+            Record::Joints(t) => self.tick_joints(t),
         }
     }
 }

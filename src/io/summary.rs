@@ -7,7 +7,14 @@ use nalgebra::Rotation3;
 use serde::Serialize;
 
 use crate::analysis::{Comparison, MethodSummary};
+use crate::plan::Method;
+use crate::robot::RobotReport;
 use crate::so3;
+
+/// The version of `summary.json`'s layout, its first key: a reader can tell which keys to
+/// expect. Raised when a key is renamed or removed or its meaning changes; new keys may be
+/// added within a version.
+pub const SCHEMA_VERSION: u32 = 1;
 
 /// A pose as the summary states it.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -77,6 +84,9 @@ pub struct FitSummary {
 /// The whole `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// [`SCHEMA_VERSION`].
+    #[serde(skip_serializing)]
+    pub schema_version: u32,
     /// N: the plan has ticks k = 0..=N.
     pub n: u64,
     /// N0, ticks of acceleration (and of deceleration).
@@ -93,9 +103,9 @@ pub struct Summary {
     pub acceleration_mm_s2: f64,
     pub requested: RequestedLimits,
     /// The method of the plan (of `trajectory.csv`).
-    pub method: String,
+    pub method: Method,
     /// The methods planned, in file order.
-    pub methods_planned: Vec<String>,
+    pub methods_planned: Vec<Method>,
     pub start: PoseSummary,
     pub end: PoseSummary,
     /// d(A_0, A_N), rad (eq. 15).
@@ -113,7 +123,7 @@ pub struct Summary {
     pub fit: Option<FitSummary>,
     /// The robot checks, when a robot is configured.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub robot: Option<serde_json::Value>,
+    pub robot: Option<RobotReport>,
     /// Every warning printed.
     pub warnings: Vec<String>,
 }

@@ -398,7 +398,7 @@ impl PolynomialFit {
     }
 
     /// How exactly any quadrature can know the arc length between u_a and u_b (mm): the
-    /// round-off of the speed ([`Self::speed_noise`]) times the width. Below 1e-12 mm for
+    /// round-off of the speed (`speed_noise`) times the width. Below 1e-12 mm for
     /// well-conditioned fits (the demo's: 3.2e-13); 9.6e-7 mm on the fuzzer's wild quintic
     /// (docs/hardening.md, finding 8), whose terms cancel 10⁶-fold.
     pub fn arc_round_off_mm(&self, u_a: f64, u_b: f64) -> f64 {

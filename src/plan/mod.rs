@@ -60,6 +60,54 @@ impl fmt::Display for Method {
     }
 }
 
+impl serde::Serialize for Method {
+    /// As its [`name`](Method::name), the way configs and `summary.json` spell it.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+/// The methods of one plan: the plan's own (whose poses the robot follows and
+/// `trajectory.csv` holds) and the rivals planned on the same ticks and compared with it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Methods {
+    /// The plan's method.
+    pub primary: Method,
+    /// The rivals, in the order given, without repeats and without the primary.
+    pub rivals: Vec<Method>,
+}
+
+impl Methods {
+    /// `primary` and `rivals`, dropping repeats and the primary from the rivals.
+    pub fn new(primary: Method, rivals: impl IntoIterator<Item = Method>) -> Methods {
+        let mut kept = Vec::new();
+        for m in rivals {
+            if m != primary && !kept.contains(&m) {
+                kept.push(m);
+            }
+        }
+        Methods {
+            primary,
+            rivals: kept,
+        }
+    }
+
+    /// The primary, then every rival: the order of files, analyses and report series.
+    pub fn all(&self) -> impl Iterator<Item = Method> + '_ {
+        std::iter::once(self.primary).chain(self.rivals.iter().copied())
+    }
+
+    /// How many methods are planned (1 + rivals).
+    pub fn len(&self) -> usize {
+        1 + self.rivals.len()
+    }
+
+    /// Never empty: the primary is always planned.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+}
+
 /// An unknown method name.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("unknown orientation method \"{0}\" (known: lie-algebra, geodesic, euler-xyz)")]

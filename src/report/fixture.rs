@@ -19,10 +19,12 @@ use nalgebra::Vector3;
 use super::recorder::{JointLimitsForPlot, Recorder, DEFAULT_COLUMNS};
 use super::{ReportError, ReportInput};
 use crate::analysis::{self, Comparison, Track};
-use crate::demo::{self, PaperRow};
+use crate::demo;
 use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
 use crate::plan::Method;
 use crate::profile::{Limits, Profile};
+use crate::report::PaperRow;
+use crate::robot::{RobotChecks, RobotReport};
 use crate::{so3, tol};
 
 /// What to plan.
@@ -242,36 +244,52 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
     let (p0, pn) = (parabola(-half), parabola(half));
     let robot = plan.robot.then(|| {
         warnings.push("synthetic robot: the joints are made up, not solved by IK".to_string());
-        serde_json::json!({
-            "model": "synthetic six-axis arm (report fixture)",
-            "limits_source": "config",
-            "joint_limits_deg": LIMITS_DEG,
-            "max_joint_velocity_deg_s": SPEED_DEG_S,
-            "ticks": n + 1,
-            "reachable": true,
-            "unreachable_tick": null,
-            "max_joint_speed_ratio": speed_ratio,
-            "max_joint_speed_joint": speed_joint,
-            "max_joint_speed_tick": speed_tick,
-            "max_joint_acceleration_ratio": null,
-            "speed_scale": if speed_ratio > 1.0 { 1.0 / speed_ratio } else { 1.0 },
-            "first_violation": null,
-            "violation_ticks": 0,
-            "branch_changes": 0,
-            "first_branch_change_tick": null,
-            "min_abs_q5_deg": min_q5,
-            "min_abs_q5_tick": min_q5_tick,
-            "singularity_threshold_deg": 5.0,
-            "singular_ticks": 0,
-            "singular_ranges": [],
-            "singular_ranges_truncated": false,
-            "fk_max_position_error_mm": 0.0,
-            "fk_max_rotation_error_rad": 0.0,
-            "fk_within_tolerance": true,
-            "ik_fallback_ticks": 0,
+        let mut robot = crate::robot::Robot::from_config(&crate::robot::demo_robot_config())
+            .map_err(|e| ReportError::Fixture(e.to_string()))?
+            .params_summary();
+        robot.model = "synthetic six-axis arm (report fixture)".to_string();
+        robot.limits_source = "config".to_string();
+        robot.joint_limits_deg = LIMITS_DEG;
+        robot.max_joint_velocity_deg_s = SPEED_DEG_S;
+        robot.max_joint_acceleration_deg_s2 = None;
+        robot.singularity_threshold_deg = 5.0;
+        Ok::<_, ReportError>(RobotReport {
+            robot,
+            checks: RobotChecks {
+                ticks: n + 1,
+                reachable: true,
+                unreachable_tick: None,
+                max_joint_speed_ratio: speed_ratio,
+                max_joint_speed_joint: speed_joint,
+                max_joint_speed_tick: speed_tick,
+                max_joint_acceleration_ratio: None,
+                speed_scale: if speed_ratio > 1.0 {
+                    1.0 / speed_ratio
+                } else {
+                    1.0
+                },
+                first_violation: None,
+                violation_ticks: 0,
+                branch_changes: 0,
+                first_branch_change_tick: None,
+                initial_configuration: None,
+                min_abs_q5_deg: min_q5.is_finite().then_some(min_q5),
+                min_abs_q5_tick: min_q5_tick,
+                singularity_threshold_deg: 5.0,
+                singular_ticks: 0,
+                singular_ranges: Vec::new(),
+                singular_ranges_truncated: false,
+                fk_max_position_error_mm: 0.0,
+                fk_max_rotation_error_rad: 0.0,
+                fk_within_tolerance: true,
+                ik_fallback_ticks: 0,
+            },
+            fk_coplanarity_residual: None,
         })
     });
+    let robot = robot.transpose()?;
     let summary = Summary {
+        schema_version: crate::io::summary::SCHEMA_VERSION,
         n,
         n_accel: profile.n_accel,
         n_cruise: profile.n_cruise,
@@ -286,8 +304,8 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
             max_acceleration_mm_s2: plan.max_acceleration_mm_s2,
             speed_scale: 1.0,
         },
-        method: methods[0].name().to_string(),
-        methods_planned: methods.iter().map(|m| m.name().to_string()).collect(),
+        method: methods[0],
+        methods_planned: methods.to_vec(),
         start: PoseSummary::of(&start),
         end: PoseSummary::of(&end),
         geodesic_distance_rad: geodesic,

@@ -7,6 +7,7 @@ use serde_json::Value;
 
 use super::figures::{sig, Figure};
 use super::ReportInput;
+use crate::robot::RobotReport;
 
 /// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
 ///
@@ -145,7 +146,11 @@ fn summary_section(out: &mut String, input: &ReportInput<'_>) {
         &escape_html(&format!(
             "plan: {}; planned: {}",
             s.method,
-            s.methods_planned.join(", ")
+            s.methods_planned
+                .iter()
+                .map(|m| m.name())
+                .collect::<Vec<_>>()
+                .join(", ")
         )),
     );
     match &s.fit {
@@ -246,7 +251,7 @@ fn orientation_section(out: &mut String, input: &ReportInput<'_>) {
         let _ = writeln!(
             out,
             "<p>Method-to-method distance (eq. 15) from the plan's method, {}:</p>",
-            escape_html(&s.method)
+            escape_html(s.method.name())
         );
         out.push_str("<table>\n<tr><th>method</th><th>largest distance (rad)</th><th>(deg)</th><th>at tick k</th><th>at t (s)</th></tr>\n");
         for (name, c) in &s.comparison {
@@ -264,151 +269,140 @@ fn orientation_section(out: &mut String, input: &ReportInput<'_>) {
     }
 }
 
-fn robot_section(out: &mut String, robot: &Value) {
+fn robot_section(out: &mut String, report: &RobotReport) {
     out.push_str("<h2 id=\"robot\">Robot</h2>\n<table>\n");
-    let get = |k: &str| robot.get(k).filter(|v| !v.is_null());
-    let num = |k: &str| get(k).and_then(Value::as_f64);
-    let int = |k: &str| get(k).and_then(Value::as_u64);
-    if let Some(m) = get("model") {
-        row(out, "model", &escape_html(&json_text(m)));
-    }
-    if let Some(reachable) = get("reachable").and_then(Value::as_bool) {
-        let text = if reachable {
-            yes_no(true, "every tick reachable", "")
-        } else {
-            yes_no(
-                false,
-                "",
-                &format!(
-                    "out of reach at tick {}",
-                    int("unreachable_tick")
-                        .map(|t| t.to_string())
-                        .unwrap_or_else(|| "?".into())
-                ),
-            )
-        };
-        row(out, "reachability", &text);
-    }
-    if let Some(ratio) = num("max_joint_speed_ratio") {
-        let joint = int("max_joint_speed_joint");
-        let limit = joint.and_then(|j| {
-            get("max_joint_velocity_deg_s")
-                .and_then(|a| a.get((j as usize).checked_sub(1)?))
-                .and_then(Value::as_f64)
-        });
-        let mut text = format!("{} of its limit", sig(ratio, 4));
-        if let Some(j) = joint {
-            let _ = write!(text, ", joint J{j}");
-        }
-        if let Some(l) = limit {
-            let _ = write!(
-                text,
-                ": {} deg/s against {} deg/s",
-                sig(ratio * l, 4),
-                sig(l, 4)
-            );
-        }
-        if let Some(t) = int("max_joint_speed_tick") {
-            let _ = write!(text, ", at tick {t}");
-        }
-        row(
-            out,
-            "largest joint speed",
+    let (r, c) = (&report.robot, &report.checks);
+    row(out, "model", &escape_html(&r.model));
+    let reachability = if c.reachable {
+        yes_no(true, "every tick reachable", "")
+    } else {
+        yes_no(
+            false,
+            "",
             &format!(
-                "{}{}",
-                escape_html(&text),
-                if ratio > 1.0 {
-                    " <span class=\"bad\">(beyond)</span>"
-                } else {
-                    ""
-                }
+                "out of reach at tick {}",
+                c.unreachable_tick
+                    .map(|t| t.to_string())
+                    .unwrap_or_else(|| "?".into())
             ),
+        )
+    };
+    row(out, "reachability", &reachability);
+    let ratio = c.max_joint_speed_ratio;
+    let joint = c.max_joint_speed_joint;
+    let limit = joint.and_then(|j| r.max_joint_velocity_deg_s.get(j.checked_sub(1)?).copied());
+    let mut text = format!("{} of its limit", sig(ratio, 4));
+    if let Some(j) = joint {
+        let _ = write!(text, ", joint J{j}");
+    }
+    if let Some(l) = limit {
+        let _ = write!(
+            text,
+            ": {} deg/s against {} deg/s",
+            sig(ratio * l, 4),
+            sig(l, 4)
         );
     }
-    if let Some(ratio) = num("max_joint_acceleration_ratio") {
+    if let Some(t) = c.max_joint_speed_tick {
+        let _ = write!(text, ", at tick {t}");
+    }
+    row(
+        out,
+        "largest joint speed",
+        &format!(
+            "{}{}",
+            escape_html(&text),
+            if ratio > 1.0 {
+                " <span class=\"bad\">(beyond)</span>"
+            } else {
+                ""
+            }
+        ),
+    );
+    if let Some(ratio) = c.max_joint_acceleration_ratio {
         row(
             out,
             "largest joint acceleration",
             &format!("{} of its limit", sig(ratio, 4)),
         );
     }
-    if let Some(scale) = num("speed_scale") {
-        row(
-            out,
-            "speed scale that keeps every rate limit",
-            &escape_html(&sig(scale, 6)),
-        );
-    }
-    if let Some(v) = int("violation_ticks") {
-        let first = get("first_violation")
-            .map(|f| format!("; first: {}", json_text(f)))
-            .unwrap_or_default();
-        row(
-            out,
-            "ticks beyond a joint limit",
-            &format!(
-                "{}{}",
-                yes_no(v == 0, "0", &v.to_string()),
-                escape_html(&first)
-            ),
-        );
-    }
-    if let Some(b) = int("branch_changes") {
-        let first = int("first_branch_change_tick")
-            .map(|t| format!(" (first at tick {t})"))
-            .unwrap_or_default();
-        row(
-            out,
-            "IK branch changes",
-            &format!(
-                "{}{}",
-                yes_no(b == 0, "0", &b.to_string()),
-                escape_html(&first)
-            ),
-        );
-    }
-    if let Some(q5) = num("min_abs_q5_deg") {
+    row(
+        out,
+        "speed scale that keeps every rate limit",
+        &escape_html(&sig(c.speed_scale, 6)),
+    );
+    let v = c.violation_ticks;
+    let first = c
+        .first_violation
+        .as_ref()
+        .and_then(|f| serde_json::to_value(f).ok())
+        .map(|f| format!("; first: {}", json_text(&f)))
+        .unwrap_or_default();
+    row(
+        out,
+        "ticks beyond a joint limit",
+        &format!(
+            "{}{}",
+            yes_no(v == 0, "0", &v.to_string()),
+            escape_html(&first)
+        ),
+    );
+    let b = c.branch_changes;
+    let first = c
+        .first_branch_change_tick
+        .map(|t| format!(" (first at tick {t})"))
+        .unwrap_or_default();
+    row(
+        out,
+        "IK branch changes",
+        &format!(
+            "{}{}",
+            yes_no(b == 0, "0", &b.to_string()),
+            escape_html(&first)
+        ),
+    );
+    if let Some(q5) = c.min_abs_q5_deg {
         let mut text = format!("{}°", sig(q5, 4));
-        if let Some(t) = int("min_abs_q5_tick") {
+        if let Some(t) = c.min_abs_q5_tick {
             let _ = write!(text, " at tick {t}");
         }
-        if let (Some(th), Some(n)) = (num("singularity_threshold_deg"), int("singular_ticks")) {
-            let _ = write!(text, "; {n} ticks below the threshold of {}°", sig(th, 4));
-        }
+        let _ = write!(
+            text,
+            "; {} ticks below the threshold of {}°",
+            c.singular_ticks,
+            sig(c.singularity_threshold_deg, 4)
+        );
         row(
             out,
             "smallest wrist bend min(|q5|, 180° − |q5|)",
             &escape_html(&text),
         );
     }
-    if let (Some(p), Some(r)) = (
-        num("fk_max_position_error_mm"),
-        num("fk_max_rotation_error_rad"),
-    ) {
-        let ok = get("fk_within_tolerance")
-            .and_then(Value::as_bool)
-            .unwrap_or(false);
-        row(
-            out,
-            "FK round trip of the chosen joints",
-            &format!(
-                "{} mm, {} rad {}",
-                escape_html(&format!("{p:.2e}")),
-                escape_html(&format!("{r:.2e}")),
-                yes_no(ok, "within tolerance", "beyond tolerance")
-            ),
-        );
-    }
-    if let Some(f) = int("ik_fallback_ticks") {
-        row(out, "ticks solved by the IK fallback", &f.to_string());
-    }
-    if let Some(src) = get("limits_source") {
-        row(out, "limits from", &escape_html(&json_text(src)));
-    }
+    row(
+        out,
+        "FK round trip of the chosen joints",
+        &format!(
+            "{} mm, {} rad {}",
+            escape_html(&format!("{:.2e}", c.fk_max_position_error_mm)),
+            escape_html(&format!("{:.2e}", c.fk_max_rotation_error_rad)),
+            yes_no(
+                c.fk_within_tolerance,
+                "within tolerance",
+                "beyond tolerance"
+            )
+        ),
+    );
+    row(
+        out,
+        "ticks solved by the IK fallback",
+        &c.ik_fallback_ticks.to_string(),
+    );
+    row(out, "limits from", &escape_html(&r.limits_source));
     out.push_str("</table>\n");
-    if let Value::Object(map) = robot {
+    // every field as summary.json spells it, for the reader who wants them all
+    if let Ok(Value::Object(map)) = serde_json::to_value(report) {
         out.push_str("<details><summary>Every robot field of summary.json</summary>\n<table>\n");
-        for (k, v) in map {
+        for (k, v) in &map {
             row(
                 out,
                 k,
@@ -453,7 +447,7 @@ pub(crate) fn page(input: &ReportInput<'_>, figures: &[Figure]) -> String {
         "<h1>{}</h1>\n<p class=\"sub\">lieplan {} · method {} · {} mm in {} s · {} ticks of {} s</p>",
         escape_html(&input.title),
         env!("CARGO_PKG_VERSION"),
-        escape_html(&s.method),
+        escape_html(s.method.name()),
         sig(s.length_mm, 6),
         sig(s.duration_s, 6),
         s.n + 1,

@@ -18,7 +18,6 @@ mod recorder;
 
 use nalgebra::Vector3;
 
-use crate::demo::PaperRow;
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::summary::Summary;
 
@@ -44,6 +43,19 @@ pub enum ReportError {
     /// A synthetic plan ([`fixture`]) could not be built.
     #[error("synthetic plan: {0}")]
     Fixture(String),
+}
+
+/// One line of the comparison with the paper.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperRow {
+    /// What is compared, with its equation.
+    pub quantity: String,
+    /// The paper's printed value (or the statement it makes).
+    pub paper: String,
+    /// lieplan's value, to the paper's digits where it prints some.
+    pub lieplan: String,
+    /// Whether lieplan agrees to the printed digits (or satisfies the statement).
+    pub agrees: bool,
 }
 
 /// What the report is drawn from.

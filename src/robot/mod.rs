@@ -41,6 +41,7 @@ mod error;
 mod follower;
 mod ik;
 pub mod presets;
+mod report;
 
 pub use config::{
     rotation_from_euler_xyz, FrameConfig, OpwConfig, RobotConfig,
@@ -53,6 +54,7 @@ pub use follower::{
     FK_ROTATION_TOLERANCE_RAD, MAX_SINGULAR_RANGES,
 };
 pub use ik::Configuration;
+pub use report::RobotReport;
 
 use config::{LimitsSource, Resolved};
 use ik::{wrap, Geometry};
@@ -396,21 +398,6 @@ impl Robot {
             singularity_threshold_deg: c.singularity_threshold_rad.to_degrees(),
             auto_slow: self.auto_slow,
         }
-    }
-
-    /// summary.json's `robot` object: [`params_summary`](Self::params_summary) and `checks`
-    /// merged into one flat object (keys sorted, as serde_json's map is).
-    pub fn summary_json(&self, checks: &RobotChecks) -> serde_json::Value {
-        let mut object = serde_json::Map::new();
-        for part in [
-            serde_json::to_value(self.params_summary()),
-            serde_json::to_value(checks),
-        ] {
-            if let Ok(serde_json::Value::Object(map)) = part {
-                object.extend(map);
-            }
-        }
-        serde_json::Value::Object(object)
     }
 }
 

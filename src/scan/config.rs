@@ -5,7 +5,7 @@
 //! and converts angles to rad.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
@@ -173,6 +173,10 @@ pub struct ScanConfig {
     pub track: Option<TrackConfig>,
     pub rotary: Option<RotaryConfig>,
     pub robot: Option<RobotConfig>,
+    /// The file the config was read from (or that names it in errors): point files are
+    /// relative to its folder. Not a key.
+    #[serde(skip)]
+    pub source: PathBuf,
 }
 
 /// Which way the tool's x axis points on a line.
@@ -363,7 +367,9 @@ impl ScanConfig {
     /// assert!(e.unwrap_err().to_string().starts_with("scan.toml:10:1: unknown field `standof_mm`"));
     /// ```
     pub fn parse(text: &str, file: &Path) -> Result<ScanConfig, ConfigError> {
-        crate::io::config::parse_toml(text, file)
+        let mut config: ScanConfig = crate::io::config::parse_toml(text, file)?;
+        config.source = file.to_path_buf();
+        Ok(config)
     }
 
     /// Reads and parses a config file (the values are checked by [`ScanConfig::prepare`]).
@@ -371,8 +377,11 @@ impl ScanConfig {
     /// # Errors
     /// [`ConfigError::Read`] when the file cannot be read, [`ConfigError::Syntax`] (file,
     /// line, column) for TOML syntax, unknown or missing keys and wrong types.
-    pub fn read(file: &Path) -> Result<ScanConfig, ConfigError> {
-        crate::io::config::read_toml(file)
+    pub fn read(file: impl AsRef<Path>) -> Result<ScanConfig, ConfigError> {
+        let file = file.as_ref();
+        let mut config: ScanConfig = crate::io::config::read_toml(file)?;
+        config.source = file.to_path_buf();
+        Ok(config)
     }
 
     /// Checks every value, reads the point files (relative to `file`'s folder), fits each

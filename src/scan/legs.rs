@@ -25,30 +25,7 @@ use crate::so3;
 
 use super::config::{Rotary, Track, XAxis};
 
-/// Motion of a tick sequence.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Phase {
-    /// On a line, normal to the surface.
-    Scan,
-    /// Backing off along the normal after a line.
-    Retract,
-    /// Between lines.
-    Transit,
-    /// Coming down along the normal before a line.
-    Approach,
-}
-
-impl Phase {
-    /// The name in `scan.csv`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Scan => "scan",
-            Phase::Retract => "retract",
-            Phase::Transit => "transit",
-            Phase::Approach => "approach",
-        }
-    }
-}
+pub use crate::tick::Phase;
 
 /// The track and rotary positions (0 for an axis that is not configured).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -14,6 +14,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+use crate::planner::scaled;
 use crate::profile::{Limits, Profile, ProfileError};
 use crate::so3;
 
@@ -373,14 +374,6 @@ pub enum LineError {
         to_deg_s: f64,
         limit_deg_s: f64,
     },
-}
-
-fn scaled(limits: &Limits, scale: f64) -> Limits {
-    Limits {
-        period_s: limits.period_s,
-        max_velocity_mm_s: limits.max_velocity_mm_s * scale,
-        max_acceleration_mm_s2: limits.max_acceleration_mm_s2 * scale * scale,
-    }
 }
 
 /// Largest angular speed (rad/s) over the ticks of `profile`, the arc length where it occurs,

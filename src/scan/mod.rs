@@ -39,16 +39,16 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::io::config::ConfigError;
+use crate::io::csv::RowWriter;
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::points::PointsError;
-use crate::path::Curve;
+use crate::planner::{judge, Judged, LimitError, WriteOptions};
 use crate::profile::ProfileError;
-use crate::robot::{LimitKind, RobotError};
-use crate::run::PlanError;
+use crate::robot::{RobotError, RobotReport};
 
+pub use crate::tick::{Phase, ScanTick};
 pub use config::{ScanConfig, ScanSetup, XAxis};
-pub use legs::Phase;
-pub use raster::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
+pub use raster::{ScanTicks, SCAN_HEADER, SCAN_JOINT_COLUMNS};
 pub use summary::ScanSummary;
 
 use legs::{AxesAt, Leg, Motion};
@@ -104,38 +104,13 @@ pub enum ScanError {
     Robot(#[from] RobotError),
     /// A joint limit is exceeded.
     #[error(transparent)]
-    Plan(#[from] PlanError),
+    Limit(#[from] LimitError),
     /// An output file cannot be written.
     #[error(transparent)]
     Output(#[from] OutputError),
     /// The figure cannot be drawn.
     #[error("figures/raster.svg: {0}")]
     Figure(String),
-}
-
-/// What a scan produced.
-#[derive(Debug, Clone)]
-pub struct ScanOutcome {
-    /// The summary written as `summary.json`.
-    pub summary: ScanSummary,
-    /// The files written (relative to the output folder), not yet committed.
-    pub files: Vec<String>,
-}
-
-/// Plans the scan of `config` (read from `config_path`, which point files are relative to)
-/// into `out`: `scan.csv`, `summary.json` and `figures/raster.svg`. The files are not
-/// committed: the caller commits `out` when it is done.
-///
-/// # Errors
-/// Every refusal names its cause: the config key, the point file and line, the section, the
-/// tick; see [`ScanError`].
-pub fn scan(
-    config: &ScanConfig,
-    config_path: &Path,
-    out: &mut OutputDir,
-) -> Result<ScanOutcome, ScanError> {
-    let setup = config.prepare(config_path)?;
-    scan_setup(&setup, out)
 }
 
 /// One line, planned.
@@ -492,134 +467,258 @@ fn progress(lines: usize) -> ProgressBar {
     bar
 }
 
-/// [`scan`] on a prepared setup (sections already fitted): for callers that build the
-/// sections in memory.
-///
-/// # Errors
-/// As [`scan`], less the config and point-file errors.
-pub fn scan_setup(setup: &ScanSetup, out: &mut OutputDir) -> Result<ScanOutcome, ScanError> {
-    let n = setup.sections.len();
-    if n < 2 {
-        return Err(ScanError::Line {
-            line: 0,
-            section: setup.sections.first().map_or(0, |s| s.id),
-            message: "the surface normal needs at least 2 sections".to_string(),
-        });
+/// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
+#[derive(Debug, Clone)]
+struct LineData {
+    u_start: f64,
+    u_end: f64,
+    normal_sign: f64,
+    x_sense: f64,
+    table: ProbeTable,
+    profile: crate::profile::Profile,
+    axes: AxesAt,
+}
+
+/// A whole-blade scan, planned and checked: every line, every leg between lines, the axes, the
+/// robot's verdict and the summary. Its ticks ([`Scan::ticks`]) are computed again each time
+/// they are iterated (constant memory, the same values every time); files are written by
+/// [`Scan::write`] only.
+#[derive(Debug)]
+pub struct Scan {
+    setup: ScanSetup,
+    lines: Vec<LineData>,
+    legs: Vec<Leg>,
+    summary: ScanSummary,
+    /// Tool points for the figure (part frame), by phase.
+    figure_path: Vec<(Phase, Vec<Vector3<f64>>)>,
+    /// The sum of the lines' mean outward normals: the side the figure is seen from.
+    outside: Vector3<f64>,
+}
+
+impl Scan {
+    /// Plans the scan of `config` (point files relative to the config's file): reads and fits
+    /// every section, plans each line (in parallel), places the axes, builds the legs, runs
+    /// every tick through the robot and every limit, and builds the summary. Writes nothing.
+    ///
+    /// # Errors
+    /// Every refusal names its cause: the config key, the point file and line, the section,
+    /// the tick; see [`ScanError`].
+    pub fn new(config: &ScanConfig) -> Result<Scan, ScanError> {
+        Scan::from_setup(config.prepare(&config.source)?)
     }
-    let curves: Vec<&Curve> = setup.sections.iter().map(|s| &s.curve).collect();
-    let surface = Surface::new(&curves);
-    let ends = line_ends(setup);
-    let bar = progress(n);
-    // every line planned, then the first refusal in scan order: rayon's own Result collect
-    // returns whichever error a thread meets first, so the message changed from run to run
-    let planned: Vec<Result<Planned<'_>, ScanError>> = ends
-        .par_iter()
-        .enumerate()
-        .map(|(i, e)| {
-            let p = plan_one(setup, surface, i, *e);
-            bar.inc(1);
-            p
-        })
-        .collect();
-    bar.finish_and_clear();
-    let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
 
-    let (axes_at, mut warnings) = place_axes(setup, &planned)?;
-    let legs = build_legs(setup, &planned, &axes_at)?;
-    let line_refs: Vec<raster::LineRef<'_>> = planned
-        .iter()
-        .zip(&axes_at)
-        .enumerate()
-        .map(|(i, (p, a))| raster::LineRef {
-            geometry: p.geometry,
-            table: &p.table,
-            profile: p.plan.profile,
-            section_id: setup.sections[i].id,
-            axes: *a,
-        })
-        .collect();
-    let file = out.create("scan.csv")?;
-    let (file, st) = raster::stitch(setup, setup.robot.as_ref(), &line_refs, &legs, file)?;
-    out.close(file)?;
-
-    // the robot: refuse a plan that exceeds a joint limit, warn about the rest
-    let robot_json = match (&setup.robot, &st.robot) {
-        (Some(robot), Some(checks)) => {
-            if let Some(v) = &checks.first_violation {
-                let advice = match v.kind {
-                    LimitKind::Position => {
-                        "slowing down cannot help: move the base, the track reference or the rotary".to_string()
-                    }
-                    _ => format!(
-                        "scaling motion and transition speeds by {:.6} (accelerations by {:.6}) keeps every joint within its limits",
-                        checks.speed_scale,
-                        checks.speed_scale * checks.speed_scale
-                    ),
-                };
-                return Err(PlanError::JointLimit {
-                    violation: *v,
-                    advice,
-                }
-                .into());
-            }
-            if checks.singular_ticks > 0 {
-                warnings.push(format!(
-                    "{} ticks pass within {} deg of a wrist singularity (smallest |q5| {:.3} deg)",
-                    checks.singular_ticks,
-                    checks.singularity_threshold_deg,
-                    checks.min_abs_q5_deg.unwrap_or(f64::NAN)
-                ));
-            }
-            if checks.branch_changes > 0 {
-                warnings.push(format!(
-                    "the arm changes configuration {} times (first at tick {})",
-                    checks.branch_changes,
-                    checks.first_branch_change_tick.unwrap_or(0)
-                ));
-            }
-            Some(robot.summary_json(checks))
+    /// [`Scan::new`] on a prepared setup (sections already fitted), for callers that build
+    /// the sections in memory.
+    ///
+    /// # Errors
+    /// As [`Scan::new`], less the config and point-file errors.
+    pub fn from_setup(setup: ScanSetup) -> Result<Scan, ScanError> {
+        let n = setup.sections.len();
+        if n < 2 {
+            return Err(ScanError::Line {
+                line: 0,
+                section: setup.sections.first().map_or(0, |s| s.id),
+                message: "the surface normal needs at least 2 sections".to_string(),
+            });
         }
-        _ => None,
-    };
+        let surface = Surface::of_sections(&setup.sections);
+        let ends = line_ends(&setup);
+        let bar = progress(n);
+        // every line planned, then the first refusal in scan order: rayon's own Result collect
+        // returns whichever error a thread meets first, so the message changed from run to run
+        let planned: Vec<Result<Planned<'_>, ScanError>> = ends
+            .par_iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let p = plan_one(&setup, surface, i, *e);
+                bar.inc(1);
+                p
+            })
+            .collect();
+        bar.finish_and_clear();
+        let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
 
-    let summary = summarise(setup, &planned, &axes_at, &legs, &st, robot_json, warnings);
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| OutputError::Io {
-        path: out.dir().join("summary.json"),
-        source: e.into(),
-    })?;
-    out.write("summary.json", &json)?;
+        let (axes_at, mut warnings) = place_axes(&setup, &planned)?;
+        let legs = build_legs(&setup, &planned, &axes_at)?;
+        let line_refs: Vec<raster::LineRef<'_>> = planned
+            .iter()
+            .zip(&axes_at)
+            .enumerate()
+            .map(|(i, (p, a))| raster::LineRef {
+                geometry: p.geometry,
+                table: &p.table,
+                profile: p.plan.profile,
+                section_id: setup.sections[i].id,
+                axes: *a,
+            })
+            .collect();
+        let st = raster::ticks(&setup, setup.robot.as_ref(), line_refs, &legs)?.finish()?;
+        // the robot: refuse a plan that exceeds a joint limit, warn about the rest
+        let robot: Option<RobotReport> = match (&setup.robot, &st.robot) {
+            (Some(robot), Some(checks)) => Some(judge(robot, checks, Judged::Scan, &mut warnings)?),
+            _ => None,
+        };
+        let summary = summarise(&setup, &planned, &axes_at, &legs, &st, robot, warnings);
+        let outside = planned
+            .iter()
+            .map(|p| p.table.mean_normal)
+            .sum::<Vector3<f64>>();
+        let lines: Vec<LineData> = planned
+            .into_iter()
+            .zip(&axes_at)
+            .map(|(p, a)| LineData {
+                u_start: p.geometry.u_start,
+                u_end: p.geometry.u_end,
+                normal_sign: p.geometry.normal_sign,
+                x_sense: p.geometry.x_sense,
+                table: p.table,
+                profile: p.plan.profile,
+                axes: *a,
+            })
+            .collect();
+        Ok(Scan {
+            setup,
+            lines,
+            legs,
+            summary,
+            figure_path: st.figure_path,
+            outside,
+        })
+    }
 
-    let measured: Vec<Vector3<f64>> = setup
-        .sections
-        .iter()
-        .flat_map(|s| s.points.iter().copied())
-        .collect();
-    let outside = planned
-        .iter()
-        .map(|p| p.table.mean_normal)
-        .sum::<Vector3<f64>>();
-    let svg = figure::raster_svg(
-        &measured,
-        &st.figure_path,
-        &outside,
-        &format!(
-            "lieplan scan: {n} lines, {} ticks, {:.1} s (probe path over the measured points, best plane)",
-            summary.ticks, summary.duration_s
-        ),
-    )
-    .map_err(ScanError::Figure)?;
-    out.write("figures/raster.svg", svg.as_bytes())?;
-    let page = report::page(&summary, &format!("lieplan scan: {n} lines"));
-    out.write("report.html", page.as_bytes())?;
-    Ok(ScanOutcome {
-        summary,
-        files: vec![
-            "scan.csv".to_string(),
-            "summary.json".to_string(),
-            "figures/raster.svg".to_string(),
-            "report.html".to_string(),
-        ],
-    })
+    /// The typed summary; `summary.json` is its serialisation.
+    pub fn summary(&self) -> &ScanSummary {
+        &self.summary
+    }
+
+    /// What the config became: sections, limits, probe, axes, robot.
+    pub fn setup(&self) -> &ScanSetup {
+        &self.setup
+    }
+
+    /// Ticks of the whole scan: the rows of `scan.csv`.
+    pub fn len(&self) -> usize {
+        usize::try_from(self.summary.ticks).unwrap_or(usize::MAX)
+    }
+
+    /// Never true: a planned scan has at least two lines of ticks.
+    pub fn is_empty(&self) -> bool {
+        self.summary.ticks == 0
+    }
+
+    /// Every tick of the scan in order, with the robot's joints when one is configured:
+    /// exactly the values of `scan.csv`.
+    pub fn ticks(&self) -> ScanTicks<'_> {
+        let surface = Surface::of_sections(&self.setup.sections);
+        let lines = self
+            .lines
+            .iter()
+            .enumerate()
+            .map(|(index, l)| raster::LineRef {
+                geometry: LineGeometry {
+                    surface,
+                    index,
+                    u_start: l.u_start,
+                    u_end: l.u_end,
+                    normal_sign: l.normal_sign,
+                    x_sense: l.x_sense,
+                    probe: self.setup.probe,
+                },
+                table: &l.table,
+                profile: l.profile,
+                section_id: self.setup.sections[index].id,
+                axes: l.axes,
+            })
+            .collect();
+        match raster::ticks(&self.setup, self.setup.robot.as_ref(), lines, &self.legs) {
+            Ok(t) => t,
+            Err(e) => raster::ScanTicks::failed(&self.setup, e),
+        }
+    }
+
+    /// Writes `scan.csv`, `summary.json` and, unless `options.report` is false,
+    /// `figures/raster.svg` and `report.html` into the folder `dir`, atomically (the folder
+    /// changes only when every file is complete). Returns the paths written.
+    ///
+    /// # Errors
+    /// The folder cannot be used or a file cannot be written (the folder is then left as it
+    /// was).
+    pub fn write(
+        &self,
+        dir: impl AsRef<Path>,
+        options: &WriteOptions,
+    ) -> Result<Vec<std::path::PathBuf>, ScanError> {
+        let mut out = OutputDir::new(dir.as_ref())?;
+        self.write_into(&mut out, options)?;
+        Ok(out.commit()?)
+    }
+
+    /// Writes the scan's files into `out` without committing it; returns their names.
+    pub fn write_into(
+        &self,
+        out: &mut OutputDir,
+        options: &WriteOptions,
+    ) -> Result<Vec<String>, ScanError> {
+        let mut file = out.create("scan.csv")?;
+        let mut header = SCAN_HEADER.to_string();
+        if self.setup.robot.is_some() {
+            header.push_str(SCAN_JOINT_COLUMNS);
+        }
+        header.push('\n');
+        file.write_all(header.as_bytes())?;
+        let mut row = RowWriter::new();
+        let mut ticks = self.ticks();
+        let mut written = 0u64;
+        for tick in ticks.by_ref() {
+            row.clear();
+            row.scan_tick(&tick);
+            file.write_all(row.as_bytes())?;
+            written += 1;
+        }
+        if let Some(e) = ticks.error() {
+            return Err(ScanError::Line {
+                line: 0,
+                section: self.setup.sections[0].id,
+                message: format!("the ticks stopped at tick {written} while writing: {e}"),
+            });
+        }
+        out.close(file)?;
+        let json = serde_json::to_vec_pretty(&self.summary).map_err(|e| OutputError::Io {
+            path: out.dir().join("summary.json"),
+            source: e.into(),
+        })?;
+        out.write("summary.json", &json)?;
+        let mut files = vec!["scan.csv".to_string(), "summary.json".to_string()];
+        if options.report {
+            let n = self.lines.len();
+            let measured: Vec<Vector3<f64>> = self
+                .setup
+                .sections
+                .iter()
+                .flat_map(|s| s.points.iter().copied())
+                .collect();
+            let svg = figure::raster_svg(
+                &measured,
+                &self.figure_path,
+                &self.outside,
+                &format!(
+                    "lieplan scan: {n} lines, {} ticks, {:.1} s (probe path over the measured points, best plane)",
+                    self.summary.ticks, self.summary.duration_s
+                ),
+            )
+            .map_err(ScanError::Figure)?;
+            out.write("figures/raster.svg", svg.as_bytes())?;
+            let title = options
+                .title
+                .clone()
+                .unwrap_or_else(|| format!("lieplan scan: {n} lines"));
+            let page = report::page(&self.summary, &title);
+            out.write("report.html", page.as_bytes())?;
+            files.push("figures/raster.svg".to_string());
+            files.push("report.html".to_string());
+        }
+        Ok(files)
+    }
 }
 
 fn summarise(
@@ -628,7 +727,7 @@ fn summarise(
     axes_at: &[AxesAt],
     legs: &[Leg],
     st: &raster::Stitched,
-    robot: Option<serde_json::Value>,
+    robot: Option<RobotReport>,
     mut warnings: Vec<String>,
 ) -> ScanSummary {
     let period = setup.limits.period_s;
@@ -862,6 +961,7 @@ fn summarise(
         requested.insert(k.to_string(), v);
     }
     ScanSummary {
+        schema_version: summary::SCHEMA_VERSION,
         lines: planned.len(),
         ticks: st.ticks,
         period_s: period,
@@ -957,14 +1057,14 @@ impl fmt::Display for ScanSummary {
             )?;
             rate(f, "rotary speed", v, "deg/s")?;
         }
-        if let Some(serde_json::Value::Object(r)) = &self.robot {
+        if let Some(r) = &self.robot {
             writeln!(
                 f,
                 "robot {}: largest joint speed {:.1}% of its limit, {} branch changes, smallest |q5| {:.2} deg",
-                r.get("model").and_then(|v| v.as_str()).unwrap_or("?"),
-                100.0 * r.get("max_joint_speed_ratio").and_then(|v| v.as_f64()).unwrap_or(f64::NAN),
-                r.get("branch_changes").and_then(|v| v.as_u64()).unwrap_or(0),
-                r.get("min_abs_q5_deg").and_then(|v| v.as_f64()).unwrap_or(f64::NAN),
+                r.robot.model,
+                100.0 * r.checks.max_joint_speed_ratio,
+                r.checks.branch_changes,
+                r.checks.min_abs_q5_deg.unwrap_or(f64::NAN),
             )?;
         }
         if self.slowdowns.is_empty() {
@@ -985,11 +1085,4 @@ impl fmt::Display for ScanSummary {
         }
         Ok(())
     }
-}
-
-/// Prints the human summary of a scan on stdout.
-pub fn print_summary(outcome: &ScanOutcome) {
-    // not print!: a closed stdout (`| head`) must not panic after the results are written
-    use std::io::Write as _;
-    let _ = write!(std::io::stdout(), "{}", outcome.summary);
 }

@@ -1,12 +1,13 @@
-//! Stitching: the legs streamed in order into one tick sequence, each tick written to
-//! `scan.csv`, followed by the robot and checked against every limit. Memory does not grow
-//! with the number of ticks (the figure keeps one point per [`FIGURE_STEP_MM`] of path).
+//! Stitching: the legs streamed in order into one tick sequence ([`ScanTicks`], the rows of
+//! `scan.csv`), followed by the robot and measured against every limit as it goes. Memory does
+//! not grow with the number of ticks (the figure keeps one point per [`FIGURE_STEP_MM`] of
+//! path).
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::io::output::PendingFile;
 use crate::robot::{JointFollower, Robot};
 use crate::so3;
+use crate::tick::ScanTick;
 
 use super::axes;
 use super::config::ScanSetup;
@@ -16,11 +17,7 @@ use super::summary::{RangeCheck, RateCheck};
 use super::surface::SurfacePoint;
 use super::ScanError;
 
-/// The header of `scan.csv` (without a robot), without the newline.
-pub const SCAN_HEADER: &str = "k,t,section,phase,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,track_mm,track_mm_s,rotary_deg,rotary_deg_s";
-
-/// The columns appended to [`SCAN_HEADER`] when a robot is configured.
-pub const SCAN_JOINT_COLUMNS: &str = ",q1,q2,q3,q4,q5,q6";
+pub use crate::io::csv::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
 
 /// Relative slack of the track and rotary range checks: a clamped angle converted from rad to
 /// deg may land an ulp or two beyond the limit it was clamped to.
@@ -28,36 +25,6 @@ pub const RANGE_SLACK_REL: f64 = 1e-12;
 
 /// The figure keeps a tool point when it is this far from the last one kept, mm.
 pub const FIGURE_STEP_MM: f64 = 0.5;
-
-/// A line of `scan.csv`, formatted with ryu (shortest round-trip text).
-struct Row {
-    buf: Vec<u8>,
-    ryu: ryu::Buffer,
-}
-
-impl Row {
-    fn new() -> Row {
-        Row {
-            buf: Vec::with_capacity(512),
-            ryu: ryu::Buffer::new(),
-        }
-    }
-
-    fn float(&mut self, x: f64) {
-        self.buf.push(b',');
-        let text = if x.is_finite() {
-            self.ryu.format_finite(x)
-        } else {
-            self.ryu.format(x)
-        };
-        self.buf.extend_from_slice(text.as_bytes());
-    }
-
-    fn text(&mut self, s: &str) {
-        self.buf.push(b',');
-        self.buf.extend_from_slice(s.as_bytes());
-    }
-}
 
 /// What the stitch measured.
 #[derive(Debug, Clone)]
@@ -105,19 +72,32 @@ struct Previous {
     rotary_v: f64,
 }
 
-struct Stitcher<'a> {
+/// The ticks of a whole scan in order, k = 0, 1, …: every leg (approach, line, retract,
+/// transit, …) stitched into one sequence, the robot following, and every limit measured as
+/// the ticks go by ([`ScanTicks::finish`]). Computed as consumed: constant memory.
+///
+/// [`Scan::new`](super::Scan::new) has already run every tick, so the iteration cannot fail:
+/// should it ever stop early, [`ScanTicks::error`] says why.
+pub struct ScanTicks<'a> {
     setup: &'a ScanSetup,
-    file: PendingFile,
-    row: Row,
+    lines: Vec<LineRef<'a>>,
+    legs: &'a [Leg],
     follower: Option<JointFollower<'a>>,
     k: u64,
     prev: Option<Previous>,
     out: Stitched,
     figure_last: Option<(Phase, Vector3<f64>)>,
+    /// The leg being streamed, its next tick, and the cursor of a line.
+    leg: usize,
+    j: u64,
+    cursor: Option<LineCursor<'a>>,
+    move_ticks: u64,
+    done: bool,
+    error: Option<ScanError>,
 }
 
-impl Stitcher<'_> {
-    /// Streams one tick: pose (part frame), axes, and for scan ticks the surface point.
+impl<'a> ScanTicks<'a> {
+    /// One tick: pose (part frame), axes, and for scan ticks the surface point.
     fn tick(
         &mut self,
         phase: Phase,
@@ -126,7 +106,7 @@ impl Stitcher<'_> {
         rotation: &Rotation3<f64>,
         axes_at: AxesAt,
         surface: Option<&SurfacePoint>,
-    ) -> Result<(), ScanError> {
+    ) -> Result<ScanTick, ScanError> {
         let setup = self.setup;
         let period = setup.limits.period_s;
         let k = self.k;
@@ -227,43 +207,23 @@ impl Stitcher<'_> {
             Some(f) => Some(f.step(k, t_s, &base_position, &base_rotation)?),
             None => None,
         };
-        let r = &mut self.row;
-        r.buf.clear();
-        {
-            use std::io::Write;
-            let _ = write!(r.buf, "{k}");
-        }
-        r.float(t_s);
-        {
-            use std::io::Write;
-            let _ = write!(r.buf, ",{section_id}");
-        }
-        r.text(phase.name());
-        for v in position.iter() {
-            r.float(*v);
-        }
         let m = rotation.matrix();
-        for i in 0..3 {
-            for j in 0..3 {
-                r.float(m[(i, j)]);
-            }
-        }
         let q = so3::to_quaternion(rotation);
         let q = q.as_ref();
-        for v in [q.w, q.i, q.j, q.k] {
-            r.float(v);
-        }
-        r.float(axes_at.track_mm);
-        r.float(track_v);
-        r.float(axes_at.rotary_rad.to_degrees());
-        r.float(rotary_v.to_degrees());
-        if let Some(j) = &joints {
-            for v in j.q {
-                r.float(v);
-            }
-        }
-        r.buf.push(b'\n');
-        self.file.write_all(&r.buf)?;
+        let tick = ScanTick {
+            k,
+            t_s,
+            section: section_id,
+            phase,
+            position_mm: [position.x, position.y, position.z],
+            rotation: std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)])),
+            quaternion_wxyz: [q.w, q.i, q.j, q.k],
+            track_mm: axes_at.track_mm,
+            track_mm_s: track_v,
+            rotary_deg: axes_at.rotary_rad.to_degrees(),
+            rotary_deg_s: rotary_v.to_degrees(),
+            joints_rad: joints.map(|j| j.q),
+        };
         self.prev = Some(Previous {
             position: *position,
             rotation: *rotation,
@@ -274,11 +234,150 @@ impl Stitcher<'_> {
             rotary_v,
         });
         self.k += 1;
-        Ok(())
+        Ok(tick)
+    }
+
+    /// The next tick of the leg sequence, `None` after the last.
+    fn advance(&mut self) -> Option<Result<ScanTick, ScanError>> {
+        // A tick shared by two legs (the end of one, the start of the next) is given once: by
+        // the scan line when one of the two is a line, else by the earlier leg.
+        loop {
+            let li = self.leg;
+            let leg = self.legs.get(li)?;
+            let n = leg.profile.n();
+            match leg.motion {
+                Motion::Scan { line } => {
+                    let lr = &self.lines[line];
+                    if self.j == 0 {
+                        self.out.transition_ticks.push(self.move_ticks);
+                        self.move_ticks = 0;
+                        self.cursor = Some(LineCursor::new(lr.geometry, lr.table));
+                        self.out.lines.push(LineTicks {
+                            first: self.k,
+                            ..LineTicks::default()
+                        });
+                    }
+                    let (id, axes) = (lr.section_id, lr.axes);
+                    let cursor = self.cursor.as_mut()?;
+                    let j = self.j;
+                    let sample = match cursor.at(leg.profile.distance_mm(j)) {
+                        Ok(s) => s,
+                        Err(e) => {
+                            return Some(Err(ScanError::Surface {
+                                line,
+                                section: id,
+                                source: e,
+                            }))
+                        }
+                    };
+                    let tick = self.tick(
+                        Phase::Scan,
+                        id,
+                        &sample.position,
+                        &sample.rotation,
+                        axes,
+                        Some(&sample.surface),
+                    );
+                    self.j += 1;
+                    if self.j > n {
+                        if let Some(l) = self.out.lines.last_mut() {
+                            l.last = self.k - 1;
+                        }
+                        self.leg += 1;
+                        self.j = 0;
+                        self.cursor = None;
+                    }
+                    return Some(tick);
+                }
+                _ => {
+                    let id = self.lines[leg.line].section_id;
+                    let first = if li == 0 { 0 } else { 1 };
+                    let next_is_line = matches!(self.legs.get(li + 1), Some(l) if matches!(l.motion, Motion::Scan { .. }));
+                    let last = n.checked_sub(u64::from(next_is_line));
+                    self.j = self.j.max(first);
+                    match last {
+                        Some(last) if self.j <= last => {
+                            let (p, r, a) = leg.pose(self.j);
+                            let tick = self.tick(leg.phase, id, &p, &r, a, None);
+                            self.move_ticks += 1;
+                            self.j += 1;
+                            return Some(tick);
+                        }
+                        _ => {
+                            self.leg += 1;
+                            self.j = 0;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Closes the measurement after the last tick.
+    fn close(&mut self) {
+        self.out.transition_ticks.push(self.move_ticks);
+        self.out.ticks = self.k;
+        for range in [self.out.track.as_mut(), self.out.rotary.as_mut()]
+            .into_iter()
+            .flatten()
+            .map(|(r, _, _)| r)
+        {
+            // the rotary's limits are clamped in rad and reported in deg: allow the round trip
+            let slack = RANGE_SLACK_REL * range.limits[0].abs().max(range.limits[1].abs()).max(1.0);
+            range.within =
+                range.min >= range.limits[0] - slack && range.max <= range.limits[1] + slack;
+        }
+    }
+
+    /// An iteration that yields nothing and reports `error`.
+    pub(crate) fn failed(setup: &'a ScanSetup, error: ScanError) -> ScanTicks<'a> {
+        let mut t = build(setup, None, Vec::new(), &[]);
+        t.done = true;
+        t.error = Some(error);
+        t
+    }
+
+    /// Why the iteration stopped before the last tick, if it did.
+    pub fn error(&self) -> Option<&ScanError> {
+        self.error.as_ref()
+    }
+
+    /// Runs the ticks left and returns what the stitch measured, or the error that stopped it.
+    pub fn finish(mut self) -> Result<Stitched, ScanError> {
+        for _ in self.by_ref() {}
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.robot = self.follower.take().map(|f| f.finish());
+        Ok(self.out)
+    }
+}
+
+impl Iterator for ScanTicks<'_> {
+    type Item = ScanTick;
+
+    fn next(&mut self) -> Option<ScanTick> {
+        if self.done {
+            return None;
+        }
+        match self.advance() {
+            Some(Ok(tick)) => Some(tick),
+            Some(Err(e)) => {
+                self.error = Some(e);
+                self.done = true;
+                None
+            }
+            None => {
+                self.close();
+                self.done = true;
+                None
+            }
+        }
     }
 }
 
 /// A planned line as the stitch needs it.
+#[derive(Debug, Clone, Copy)]
 pub struct LineRef<'a> {
     pub geometry: LineGeometry<'a>,
     pub table: &'a ProbeTable,
@@ -287,39 +386,45 @@ pub struct LineRef<'a> {
     pub axes: AxesAt,
 }
 
-/// Streams every leg into `file` (header included) and returns what was measured.
-pub fn stitch<'a>(
+/// The tick sequence of `legs` over `lines`, the robot following when given.
+///
+/// # Errors
+/// [`ScanError::Robot`] when the robot's follower cannot be made (an invalid period).
+pub fn ticks<'a>(
     setup: &'a ScanSetup,
     robot: Option<&'a Robot>,
-    lines: &[LineRef<'_>],
-    legs: &[Leg],
-    mut file: PendingFile,
-) -> Result<(PendingFile, Stitched), ScanError> {
-    let mut header = SCAN_HEADER.to_string();
-    if robot.is_some() {
-        header.push_str(SCAN_JOINT_COLUMNS);
-    }
-    header.push('\n');
-    file.write_all(header.as_bytes())?;
+    lines: Vec<LineRef<'a>>,
+    legs: &'a [Leg],
+) -> Result<ScanTicks<'a>, ScanError> {
+    let follower = robot
+        .map(|r| r.follower(setup.limits.period_s))
+        .transpose()?;
+    Ok(build(setup, follower, lines, legs))
+}
+
+/// The tick sequence with its follower made.
+fn build<'a>(
+    setup: &'a ScanSetup,
+    follower: Option<JointFollower<'a>>,
+    lines: Vec<LineRef<'a>>,
+    legs: &'a [Leg],
+) -> ScanTicks<'a> {
     let range = |limits: [f64; 2]| RangeCheck {
         min: f64::INFINITY,
         max: f64::NEG_INFINITY,
         limits,
         within: true,
     };
-    let mut s = Stitcher {
+    let count = lines.len();
+    ScanTicks {
         setup,
-        file,
-        row: Row::new(),
-        follower: robot
-            .map(|r| r.follower(setup.limits.period_s))
-            .transpose()?,
+        follower,
         k: 0,
         prev: None,
         out: Stitched {
             ticks: 0,
-            lines: Vec::with_capacity(lines.len()),
-            transition_ticks: Vec::with_capacity(lines.len() + 1),
+            lines: Vec::with_capacity(count),
+            transition_ticks: Vec::with_capacity(count + 1),
             phase_ticks: [0; 4],
             probe_speed_scan: 0.0,
             probe_speed_transitions: 0.0,
@@ -338,70 +443,15 @@ pub fn stitch<'a>(
             figure_path: Vec::new(),
         },
         figure_last: None,
-    };
-    // A tick shared by two legs (the end of one, the start of the next) is written once: by
-    // the scan line when one of the two is a line, else by the earlier leg.
-    let mut move_ticks = 0u64;
-    for (li, leg) in legs.iter().enumerate() {
-        match leg.motion {
-            Motion::Scan { line } => {
-                s.out.transition_ticks.push(move_ticks);
-                move_ticks = 0;
-                let lr = &lines[line];
-                let mut cursor = LineCursor::new(lr.geometry, lr.table);
-                s.out.lines.push(LineTicks {
-                    first: s.k,
-                    ..LineTicks::default()
-                });
-                for j in 0..=leg.profile.n() {
-                    let sample =
-                        cursor
-                            .at(leg.profile.distance_mm(j))
-                            .map_err(|e| ScanError::Surface {
-                                line,
-                                section: lr.section_id,
-                                source: e,
-                            })?;
-                    s.tick(
-                        Phase::Scan,
-                        lr.section_id,
-                        &sample.position,
-                        &sample.rotation,
-                        lr.axes,
-                        Some(&sample.surface),
-                    )?;
-                }
-                if let Some(l) = s.out.lines.last_mut() {
-                    l.last = s.k - 1;
-                }
-            }
-            _ => {
-                let id = lines[leg.line].section_id;
-                let first = if li == 0 { 0 } else { 1 };
-                let next_is_line =
-                    matches!(legs.get(li + 1), Some(l) if matches!(l.motion, Motion::Scan { .. }));
-                let last = leg.profile.n() - u64::from(next_is_line);
-                for j in first..=last {
-                    let (p, r, a) = leg.pose(j);
-                    s.tick(leg.phase, id, &p, &r, a, None)?;
-                    move_ticks += 1;
-                }
-            }
-        }
+        lines,
+        legs,
+        leg: 0,
+        j: 0,
+        cursor: None,
+        move_ticks: 0,
+        done: false,
+        error: None,
     }
-    s.out.transition_ticks.push(move_ticks);
-    s.out.ticks = s.k;
-    for range in [s.out.track.as_mut(), s.out.rotary.as_mut()]
-        .into_iter()
-        .flatten()
-        .map(|(r, _, _)| r)
-    {
-        // the rotary's limits are clamped in rad and reported in deg: allow the round trip
-        let slack = RANGE_SLACK_REL * range.limits[0].abs().max(range.limits[1].abs()).max(1.0);
-        range.within = range.min >= range.limits[0] - slack && range.max <= range.limits[1] + slack;
-    }
-    s.out.robot = s.follower.map(|f| f.finish());
-    Ok((s.file, s.out))
 }
 
 /// The rate checks of a stitch's axis maxima.

@@ -6,6 +6,9 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+pub use crate::io::summary::SCHEMA_VERSION;
+use crate::robot::RobotReport;
+
 /// Relative slack allowed on a rate limit: the quantised trapezoid's counts are ceilings with
 /// a relative tolerance of [`crate::tol::TICK_CEIL_REL`] (1e-9), so a speed may sit above its
 /// limit by that fraction; twice it covers the round-off of the differences.
@@ -193,6 +196,9 @@ pub struct Checks {
 /// The whole summary.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ScanSummary {
+    /// The layout's version ([`SCHEMA_VERSION`], as `lieplan plan`'s summary).
+    #[serde(skip_serializing)]
+    pub schema_version: u32,
     /// Lines (one per section).
     pub lines: usize,
     /// Rows of scan.csv (ticks 0..N).
@@ -224,7 +230,7 @@ pub struct ScanSummary {
     /// Per move between lines.
     pub transitions: Vec<TransitionSummary>,
     /// The robot and its checks (null without a robot).
-    pub robot: Option<serde_json::Value>,
+    pub robot: Option<RobotReport>,
     /// Everything the user should know.
     pub warnings: Vec<String>,
 }

@@ -19,6 +19,7 @@
 
 use nalgebra::Vector3;
 
+use super::config::MeasuredSection;
 use crate::path::Curve;
 
 /// Newton iterations allowed for one plane crossing.
@@ -75,7 +76,16 @@ pub struct Warm {
 /// The sections' curves in scan order.
 #[derive(Debug, Clone, Copy)]
 pub struct Surface<'a> {
-    curves: &'a [&'a Curve],
+    curves: Curves<'a>,
+}
+
+/// Where a [`Surface`]'s curves live.
+#[derive(Debug, Clone, Copy)]
+enum Curves<'a> {
+    /// Curves given one by one.
+    Each(&'a [&'a Curve]),
+    /// The fitted curves of a scan's measured sections.
+    Measured(&'a [MeasuredSection]),
 }
 
 /// Derivative at `at` of the parabola through (t_m, p_m), m = 0, 1, 2 (distinct t).
@@ -89,22 +99,38 @@ fn lagrange_derivative(t: [f64; 3], p: [Vector3<f64>; 3], at: f64) -> Vector3<f6
 impl<'a> Surface<'a> {
     /// The surface of these curves, in scan (span) order; at least two.
     pub fn new(curves: &'a [&'a Curve]) -> Surface<'a> {
-        Surface { curves }
+        Surface {
+            curves: Curves::Each(curves),
+        }
+    }
+
+    /// The surface of a scan's measured sections, in scan order.
+    pub fn of_sections(sections: &'a [MeasuredSection]) -> Surface<'a> {
+        Surface {
+            curves: Curves::Measured(sections),
+        }
     }
 
     /// Number of sections.
     pub fn len(&self) -> usize {
-        self.curves.len()
+        match self.curves {
+            Curves::Each(c) => c.len(),
+            Curves::Measured(s) => s.len(),
+        }
     }
 
     /// Whether there are no sections.
     pub fn is_empty(&self) -> bool {
-        self.curves.is_empty()
+        self.len() == 0
     }
 
     /// Curve of section `i`.
+    #[inline]
     pub fn curve(&self, i: usize) -> &'a Curve {
-        self.curves[i]
+        match self.curves {
+            Curves::Each(c) => c[i],
+            Curves::Measured(s) => &s[i].curve,
+        }
     }
 
     /// Where section `j` crosses the plane through `x` normal to `t`, from the warm start.
@@ -117,7 +143,7 @@ impl<'a> Surface<'a> {
         t: &Vector3<f64>,
         warm: &mut Option<f64>,
     ) -> Result<Vector3<f64>, SurfaceError> {
-        let curve = self.curves[j];
+        let curve = self.curve(j);
         let (d0, d1) = curve.domain();
         let max_step = 0.25 * (d1 - d0).abs().max(1.0);
         let mut w = match *warm {
@@ -170,7 +196,7 @@ impl<'a> Surface<'a> {
     /// point, [`SurfaceError::Degenerate`] when the tangent vanishes or the span direction
     /// runs along it.
     pub fn point(&self, i: usize, u: f64, warm: &mut Warm) -> Result<SurfacePoint, SurfaceError> {
-        let curve = self.curves[i];
+        let curve = self.curve(i);
         let x = curve.point(u);
         let d = curve.derivative(u);
         let speed = d.norm();
@@ -182,7 +208,7 @@ impl<'a> Surface<'a> {
             });
         }
         let t = d / speed;
-        let n = self.curves.len();
+        let n = self.len();
         let mut cross = |offset: isize, slot: usize| -> Result<Vector3<f64>, SurfaceError> {
             let j = (i as isize + offset) as usize;
             Ok(self.crossing(i, j, u, &x, &t, &mut warm.w[slot])? - x)

@@ -7,20 +7,19 @@
 //! statistics; this command is for a quick look on any machine.
 
 use std::hint::black_box;
-use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
-use crate::io::csv::{RowWriter, TrajectoryRow};
-use crate::io::output::OutputDir;
-use crate::path::{self, Section};
-use crate::plan::Method;
-use crate::profile::{Limits, Profile};
-use crate::robot::Robot;
-use crate::run::{self, Naming, Prepared};
-use crate::{demo, so3, Error};
+use lieplan::io::csv::{RowWriter, TrajectoryRow};
+use lieplan::io::output::OutputDir;
+use lieplan::path::{self, Section};
+use lieplan::plan::Method;
+use lieplan::planner::PlanSetup;
+use lieplan::profile::{Limits, Profile};
+use lieplan::robot::Robot;
+use lieplan::{demo, so3, Error, FileNames, Plan, WriteOptions};
 
 /// Nanoseconds per tick of each stage (the keys of `lieplan bench --json`).
 #[derive(Debug, Clone, Serialize)]
@@ -84,8 +83,7 @@ fn limits_for(ticks: u64, length_mm: f64) -> Limits {
 /// Runs every stage on `ticks` ticks (at least 1000) and returns ns per tick.
 pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
     let ticks = ticks.max(1000);
-    let config = demo::config();
-    let prepared = Prepared::new(&config, Path::new("<bench>"), Some(demo::laser_points()))?;
+    let prepared = PlanSetup::new(&demo::plan_config())?;
     let limits = limits_for(ticks, prepared.section.length_mm);
     let profile = Profile::new(prepared.section.length_mm, &limits)?;
     let n = profile.n();
@@ -211,22 +209,27 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
     });
     drop(poses);
 
-    // The whole plan: three methods, analysis, IK, every CSV, written to a scratch folder and
-    // discarded (never committed).
+    // The whole plan: three methods, analysis, IK (Plan::new), every CSV (Plan::write_into),
+    // written to a scratch folder and discarded (never committed).
     let scratch = std::env::temp_dir().join(format!("lieplan-bench-{}", std::process::id()));
-    let mut request = prepared.request();
-    request.limits = limits;
-    request.report = false; // as `lieplan demo --no-report`
-    let mut plan_err = None;
+    let mut setup = prepared.clone();
+    setup.limits = limits;
+    let options = WriteOptions {
+        report: false, // as `lieplan demo --no-report`
+        file_names: FileNames::EveryMethod,
+        ..WriteOptions::default()
+    };
+    let mut plan_err: Option<Error> = None;
     let plan_ns = min_ns_per_tick(reps.min(3), count, || {
-        match OutputDir::new(&scratch) {
-            Ok(mut out) => {
-                if let Err(e) = run::run(&request, &mut out, Naming::EveryMethod) {
-                    plan_err = Some(e);
-                }
-                drop(out); // uncommitted: its temporary files are removed
-            }
-            Err(e) => plan_err = Some(e.into()),
+        let written = OutputDir::new(&scratch)
+            .map_err(Error::from)
+            .and_then(|mut out| {
+                let plan = Plan::from_setup(setup.clone(), "<bench>".into())?;
+                plan.write_into(&mut out, &options)?;
+                Ok(()) // `out` uncommitted: its temporary files are removed
+            });
+        if let Err(e) = written {
+            plan_err = Some(e);
         }
     });
     let _ = std::fs::remove_dir(&scratch);
@@ -267,13 +270,19 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
 /// then discarded.
 pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, Error> {
     use rayon::prelude::*;
-    let config = demo::config();
-    let prepared = Prepared::new(&config, Path::new("<bench>"), Some(demo::laser_points()))?;
-    let limits = limits_for(ticks, prepared.section.length_mm);
+    let mut setup = PlanSetup::new(&demo::plan_config())?;
+    setup.limits = limits_for(ticks, setup.section.length_mm);
+    setup.methods.rivals.clear();
+    let options = WriteOptions {
+        report: false,
+        // one line per thread of the pool: its rows are formatted on that thread
+        writer_threads: false,
+        ..WriteOptions::default()
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| crate::io::output::OutputError::Io {
+        .map_err(|e| lieplan::io::output::OutputError::Io {
             path: std::env::temp_dir(),
             source: std::io::Error::other(e),
         })?;
@@ -281,14 +290,10 @@ pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, E
     let t0 = Instant::now();
     let result: Result<(), Error> = pool.install(|| {
         (0..lines).into_par_iter().try_for_each(|i| {
-            let mut request = prepared.request();
-            request.limits = limits;
-            request.rivals.clear();
-            request.report = false;
-            // one line per thread of the pool: its rows are formatted on that thread
-            request.writer_threads = false;
             let mut out = OutputDir::new(&base.join(i.to_string()))?;
-            run::run(&request, &mut out, Naming::Plan).map(|_| ())
+            let plan = Plan::from_setup(setup.clone(), "<bench>".into())?;
+            plan.write_into(&mut out, &options)?;
+            Ok(())
         })
     });
     let elapsed = t0.elapsed().as_secs_f64();

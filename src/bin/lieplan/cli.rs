@@ -6,10 +6,12 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 
-use crate::io::config::Config;
-use crate::io::output::OutputDir;
-use crate::run::{self, Naming, Outcome, Prepared};
-use crate::{demo, Error};
+use lieplan::io::output::OutputDir;
+use lieplan::io::summary::Summary;
+use lieplan::robot::RobotReport;
+use lieplan::{demo, Error, FileNames, Plan, PlanConfig, Scan, ScanConfig, WriteOptions};
+
+use crate::bench;
 
 /// `println!` that does not panic when stdout is closed (`lieplan plan … | head`): the results
 /// are already written, so a reader that went away is no failure. Other errors are ignored
@@ -141,10 +143,11 @@ fn execute(command: Command) -> Result<(), Error> {
 fn write_demo_config(dir: &Path) -> Result<(), Error> {
     let mut out = OutputDir::new(dir)?;
     let config = demo::config();
-    let text = toml::to_string_pretty(&config).map_err(|e| crate::io::output::OutputError::Io {
-        path: dir.join("demo.toml"),
-        source: std::io::Error::other(e),
-    })?;
+    let text =
+        toml::to_string_pretty(&config).map_err(|e| lieplan::io::output::OutputError::Io {
+            path: dir.join("demo.toml"),
+            source: std::io::Error::other(e),
+        })?;
     let header =
         "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected per ERRATA.md)\n\
                   # Run: lieplan plan demo.toml --out DIR\n";
@@ -156,8 +159,7 @@ fn write_demo_config(dir: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-fn print_outcome(outcome: &Outcome) {
-    let s = &outcome.summary;
+fn print_summary(s: &Summary) {
     say!(
         "path {:.6} mm, {} ticks (N = {}, N0 = {}, cruise {}), {:.3} s",
         s.length_mm,
@@ -212,37 +214,37 @@ fn print_outcome(outcome: &Outcome) {
     }
 }
 
-fn robot_line(r: &serde_json::Value) -> String {
-    let num = |k: &str| r.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+fn robot_line(r: &RobotReport) -> String {
+    let c = &r.checks;
     format!(
         "{} {}, max joint speed {:.4} of its limit, {} branch changes, min |q5| {:.2} deg, FK error {:.1e} mm / {:.1e} rad",
-        r.get("model").and_then(|v| v.as_str()).unwrap_or("?"),
-        if r.get("reachable").and_then(|v| v.as_bool()) == Some(true) {
+        r.robot.model,
+        if c.reachable {
             "reaches every tick"
         } else {
             "does NOT reach every tick"
         },
-        num("max_joint_speed_ratio"),
-        num("branch_changes"),
-        num("min_abs_q5_deg"),
-        num("fk_max_position_error_mm"),
-        num("fk_max_rotation_error_rad"),
+        c.max_joint_speed_ratio,
+        c.branch_changes,
+        c.min_abs_q5_deg.unwrap_or(f64::NAN),
+        c.fk_max_position_error_mm,
+        c.fk_max_rotation_error_rad,
     )
 }
 
 fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Error> {
-    let mut out = OutputDir::new(out_dir)?;
-    let config = Config::read(config_path)?;
-    let prepared = Prepared::new(&config, config_path, None)?;
-    let mut request = prepared.request();
-    request.report = report;
-    let outcome = run::run(&request, &mut out, Naming::Plan)?;
-    let title = format!("lieplan plan {}", config_path.display());
-    let pages = run::write_report(&mut out, &prepared, &outcome, None, &title)?;
-    out.commit()?;
-    print_outcome(&outcome);
+    // refuse an unusable output folder before planning
+    drop(OutputDir::new(out_dir)?);
+    let plan = Plan::new(&PlanConfig::read(config_path)?)?;
+    let options = WriteOptions {
+        report,
+        title: Some(format!("lieplan plan {}", config_path.display())),
+        ..WriteOptions::default()
+    };
+    plan.write(out_dir, &options)?;
+    print_summary(plan.summary());
     say!("wrote {}", out_dir.display());
-    if !pages.is_empty() {
+    if report {
         say!("report: {}", out_dir.join("report.html").display());
     }
     Ok(())
@@ -250,51 +252,43 @@ fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Erro
 
 fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
     let started = Instant::now();
-    let mut out = OutputDir::new(out_dir)?;
-    let config = demo::config();
+    drop(OutputDir::new(out_dir)?);
     // The paper's A_N as printed is no rotation: show that it is refused, then go on with the
     // corrected matrix.
-    if let Err(e) = crate::so3::try_from_matrix(
+    if let Err(e) = lieplan::so3::try_from_matrix(
         &demo::matrix(&demo::AN_PRINTED),
-        crate::tol::USER_MATRIX_ORTHOGONALITY,
+        lieplan::tol::USER_MATRIX_ORTHOGONALITY,
     ) {
         say!("eq. (32) as printed is refused: {e}; using the corrected A_N (ERRATA.md)");
     }
-    let prepared = Prepared::new(
-        &config,
-        Path::new("<built-in demo>"),
-        Some(demo::laser_points()),
-    )?;
-    let mut request = prepared.request();
-    request.report = report;
-    let outcome = run::run(&request, &mut out, Naming::EveryMethod)?;
+    let plan = Plan::new(&demo::plan_config())?;
     let planned = started.elapsed();
-    let table = demo::paper_table(&outcome.summary);
-    let pages = run::write_report(
-        &mut out,
-        &prepared,
-        &outcome,
-        Some(&table),
-        "lieplan demo: the paper's Section 4",
-    )?;
-    out.commit()?;
-    print_outcome(&outcome);
+    let table = demo::paper_table(plan.summary());
+    let options = WriteOptions {
+        report,
+        file_names: FileNames::EveryMethod,
+        title: Some("lieplan demo: the paper's Section 4".to_string()),
+        paper_table: Some(table.clone()),
+        ..WriteOptions::default()
+    };
+    plan.write(out_dir, &options)?;
+    print_summary(plan.summary());
     say!();
     say_raw!("{}", demo::format_table(&table));
     say!(
-        "\nwrote {} in {:.1} ms ({:.1} ms planning and CSVs)",
+        "\nwrote {} in {:.1} ms ({:.1} ms planning and checking, the rest writing)",
         out_dir.display(),
         started.elapsed().as_secs_f64() * 1e3,
         planned.as_secs_f64() * 1e3
     );
-    if !pages.is_empty() {
+    if report {
         say!("report: {}", out_dir.join("report.html").display());
     }
     Ok(())
 }
 
 fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
-    let r = crate::bench::run_bench(ticks, repetitions)?;
+    let r = bench::run_bench(ticks, repetitions)?;
     if json {
         say!("{}", serde_json::to_string(&r).unwrap_or_default());
         return Ok(());
@@ -328,7 +322,7 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
 
 fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let s = crate::bench::parallel_lines(lines, ticks, threads)?;
+    let s = bench::parallel_lines(lines, ticks, threads)?;
     say!(
         "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
         s * 1e9 / (lines as f64 * ticks as f64)
@@ -338,11 +332,10 @@ fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
 
 fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
     let started = Instant::now();
-    let mut out = OutputDir::new(out_dir)?;
-    let config = crate::scan::ScanConfig::read(config_path)?;
-    let outcome = crate::scan::scan(&config, config_path, &mut out)?;
-    out.commit()?;
-    crate::scan::print_summary(&outcome);
+    drop(OutputDir::new(out_dir)?);
+    let scan = Scan::new(&ScanConfig::read(config_path)?)?;
+    scan.write(out_dir, &WriteOptions::default())?;
+    say_raw!("{}", scan.summary());
     say!(
         "wrote {} in {:.1} ms",
         out_dir.display(),

@@ -1,0 +1,55 @@
+//! Why a plan cannot be made: the errors of the layers below, each with its own message (the
+//! file, line or config key at fault), and the refusals of the planner itself.
+
+use crate::io::config::ConfigError;
+use crate::io::output::OutputError;
+use crate::io::points::PointsError;
+use crate::path::PathError;
+use crate::plan::Method;
+use crate::profile::ProfileError;
+use crate::report::ReportError;
+use crate::robot::RobotError;
+use crate::so3::So3Error;
+
+use super::verdict::LimitError;
+
+/// Anything that stops [`Plan::new`](super::Plan::new) or [`Plan::write`](super::Plan::write).
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// A rotation given by the user is not a rotation.
+    #[error(transparent)]
+    So3(#[from] So3Error),
+    /// The motion limits or the path length admit no profile.
+    #[error(transparent)]
+    Profile(#[from] ProfileError),
+    /// The scan curve cannot be built or followed.
+    #[error(transparent)]
+    Path(#[from] PathError),
+    /// A point file cannot be read.
+    #[error(transparent)]
+    Points(#[from] PointsError),
+    /// The config is invalid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The robot cannot follow the plan.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// The plan exceeds a joint limit of the machine.
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// The report cannot be drawn.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    /// An output file cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A writer thread stopped early (its own I/O error is reported instead).
+    #[error("an output writer stopped before the plan was complete")]
+    WriterStopped,
+    /// [`Plan::rival_ticks`](super::Plan::rival_ticks) of a method the plan does not compare.
+    #[error("{method} is not compared in this plan (add it to orientation.compare)")]
+    NotCompared {
+        /// The method asked for.
+        method: Method,
+    },
+}

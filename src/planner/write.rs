@@ -1,0 +1,333 @@
+//! Writing a plan: its files formatted from the ticks, each on a thread of its own or on the
+//! calling thread, `summary.json`, and the report drawn from the same ticks.
+
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+
+use crate::io::csv::{Record, RowWriter, JOINTS_HEADER, TRAJECTORY_HEADER};
+use crate::io::output::{OutputDir, OutputError, PendingFile};
+use crate::plan::Method;
+use crate::report::{self, JointLimitsForPlot, PaperRow, Recorder, ReportInput};
+use crate::so3;
+
+use super::setup::curve_samples;
+use super::ticks::{tick_of, Stepper};
+use super::{Plan, PlanError};
+
+/// How the trajectory files are named.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FileNames {
+    /// `trajectory.csv` for the plan's method, `trajectory-<rival>.csv` for each rival
+    /// (`lieplan plan`).
+    #[default]
+    Plan,
+    /// `trajectory-<method>.csv` for every method (`lieplan demo`).
+    EveryMethod,
+}
+
+impl FileNames {
+    /// The file of `method`; `primary` when it is the plan's own.
+    pub fn trajectory(self, method: Method, primary: bool) -> String {
+        match (self, primary) {
+            (FileNames::Plan, true) => "trajectory.csv".to_string(),
+            _ => format!("trajectory-{}.csv", method.name()),
+        }
+    }
+}
+
+/// What [`Plan::write`] writes and how.
+#[derive(Debug, Clone)]
+pub struct WriteOptions {
+    /// Draw `figures/*.svg` and `report.html` (default true).
+    pub report: bool,
+    /// How the trajectory files are named (default [`FileNames::Plan`]).
+    pub file_names: FileNames,
+    /// Format and write each file on a thread of its own (true, the default: formatting is
+    /// most of a plan's time, so one plan uses every core), or everything on the calling
+    /// thread (false: for callers that plan several lines in parallel, one per core).
+    pub writer_threads: bool,
+    /// The report's title (default `lieplan plan CONFIG`, the config's path).
+    pub title: Option<String>,
+    /// The paper's printed values beside lieplan's, shown in the report (`lieplan demo`).
+    pub paper_table: Option<Vec<PaperRow>>,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions {
+            report: true,
+            file_names: FileNames::Plan,
+            writer_threads: true,
+            title: None,
+            paper_table: None,
+        }
+    }
+}
+
+/// Rows per batch handed to a writer thread: large enough that the channel costs nothing
+/// per row, small enough that the batches in flight stay around a megabyte.
+const BATCH: usize = 1024;
+
+/// One output file's side of the planning loop: rows are batched and either sent to the thread
+/// that formats and writes that file, so float formatting (most of a plan's time) runs on
+/// the other cores while the loop plans the next ticks, or formatted and written in place.
+struct Lane<'f> {
+    sink: Sink<'f>,
+    batch: Vec<Record>,
+}
+
+enum Sink<'f> {
+    /// To the file's writer thread ([`drain`]).
+    Thread(SyncSender<Vec<Record>>),
+    /// On the planning thread; the first write error is kept for [`Lane::finish`].
+    Inline {
+        file: &'f mut PendingFile,
+        row: RowWriter,
+        error: Option<OutputError>,
+    },
+}
+
+impl Lane<'_> {
+    /// Queues a row; false when the file cannot take more (the writer thread has stopped, its
+    /// error comes from join; or an inline write failed, its error comes from `finish`).
+    #[inline]
+    fn push(&mut self, record: Record) -> bool {
+        self.batch.push(record);
+        if self.batch.len() == BATCH {
+            return self.flush();
+        }
+        true
+    }
+
+    fn flush(&mut self) -> bool {
+        match &mut self.sink {
+            Sink::Thread(tx) => {
+                let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+                tx.send(full).is_ok()
+            }
+            Sink::Inline { file, row, error } => {
+                if error.is_some() {
+                    return false;
+                }
+                row.clear();
+                for r in &self.batch {
+                    row.record(r);
+                }
+                self.batch.clear();
+                match file.write_all(row.as_bytes()) {
+                    Ok(()) => true,
+                    Err(e) => {
+                        *error = Some(e);
+                        false
+                    }
+                }
+            }
+        }
+    }
+
+    /// Hands over the last rows; an inline lane's write error, if any.
+    fn finish(mut self) -> Result<(), OutputError> {
+        if !self.batch.is_empty() {
+            self.flush();
+        }
+        match self.sink {
+            Sink::Inline { error: Some(e), .. } => Err(e),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The writer thread of one file: formats every batch into one buffer and writes it.
+fn drain(rx: Receiver<Vec<Record>>, file: &mut PendingFile) -> Result<(), OutputError> {
+    let mut row = RowWriter::new();
+    for batch in rx {
+        row.clear();
+        for r in &batch {
+            row.record(r);
+        }
+        file.write_all(row.as_bytes())?;
+    }
+    Ok(())
+}
+
+struct Lanes<'f> {
+    trajectories: Vec<Lane<'f>>,
+    joints: Option<Lane<'f>>,
+}
+
+impl<'f> Lanes<'f> {
+    /// The first `trajectories` lanes are the trajectories', the next (if any) the joints'.
+    fn new(mut lanes: impl Iterator<Item = Lane<'f>>, trajectories: usize) -> Self {
+        Lanes {
+            trajectories: lanes.by_ref().take(trajectories).collect(),
+            joints: lanes.next(),
+        }
+    }
+}
+
+/// Writes every file of `plan` into `out` (not committed) and returns their names relative to
+/// the folder: the trajectories, `joints.csv`, `summary.json`, then the report's files.
+pub(crate) fn write_plan(
+    plan: &Plan,
+    out: &mut OutputDir,
+    options: &WriteOptions,
+) -> Result<Vec<String>, PlanError> {
+    let setup = &plan.setup;
+    let methods: Vec<Method> = setup.methods.all().collect();
+    let mut names: Vec<String> = methods
+        .iter()
+        .enumerate()
+        .map(|(i, m)| options.file_names.trajectory(*m, i == 0))
+        .collect();
+    if setup.robot.is_some() {
+        names.push("joints.csv".to_string());
+    }
+    let mut files = Vec::with_capacity(names.len());
+    for (i, name) in names.iter().enumerate() {
+        let mut f = out.create(name)?;
+        let header = if i < methods.len() {
+            TRAJECTORY_HEADER
+        } else {
+            JOINTS_HEADER
+        };
+        f.write_all(header.as_bytes())?;
+        files.push(f);
+    }
+    let mut recorder = options.report.then(|| {
+        Recorder::new(
+            plan.profile.n(),
+            plan.profile.period_s,
+            &methods,
+            &setup.start,
+            &setup.end,
+            setup.robot.as_ref().map(|r| JointLimitsForPlot {
+                position_rad: *r.joint_limits_rad(),
+                velocity_rad_s: *r.max_joint_velocity_rad_s(),
+            }),
+        )
+    });
+    let n_trajectories = methods.len();
+    let mut plan_into = |lanes: &mut Lanes<'_>| stream(plan, lanes, recorder.as_mut());
+    if options.writer_threads {
+        std::thread::scope(|scope| -> Result<(), PlanError> {
+            let mut senders = Vec::with_capacity(files.len());
+            let mut handles = Vec::with_capacity(files.len());
+            for file in files.iter_mut() {
+                let (tx, rx) = sync_channel::<Vec<Record>>(4);
+                senders.push(tx);
+                handles.push(scope.spawn(move || drain(rx, file)));
+            }
+            let mut lanes = Lanes::new(
+                senders.into_iter().map(|tx| Lane {
+                    sink: Sink::Thread(tx),
+                    batch: Vec::with_capacity(BATCH),
+                }),
+                n_trajectories,
+            );
+            let planned = plan_into(&mut lanes);
+            // close every lane (flushing its last batch), then collect the writers' results:
+            // a writer's I/O error explains a planning loop stopped by WriterStopped
+            for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+                let _ = lane.finish();
+            }
+            let mut written: Result<(), PlanError> = Ok(());
+            for h in handles {
+                match h.join() {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) => written = written.and(Err(e.into())),
+                    Err(panic) => std::panic::resume_unwind(panic),
+                }
+            }
+            written?;
+            planned
+        })?;
+    } else {
+        let mut lanes = Lanes::new(
+            files.iter_mut().map(|file| Lane {
+                sink: Sink::Inline {
+                    file,
+                    row: RowWriter::new(),
+                    error: None,
+                },
+                batch: Vec::with_capacity(BATCH),
+            }),
+            n_trajectories,
+        );
+        let planned = plan_into(&mut lanes);
+        // as above: a write error explains a loop stopped by WriterStopped
+        let mut written: Result<(), PlanError> = Ok(());
+        for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+            if let Err(e) = lane.finish() {
+                written = written.and(Err(e.into()));
+            }
+        }
+        written?;
+        planned?;
+    }
+    for f in files {
+        out.close(f)?;
+    }
+    let json = serde_json::to_vec_pretty(&plan.summary).map_err(|e| OutputError::Io {
+        path: out.dir().join("summary.json"),
+        source: e.into(),
+    })?;
+    out.write("summary.json", &json)?;
+    names.push("summary.json".to_string());
+    if let Some(recorder) = recorder.as_ref() {
+        let input = ReportInput {
+            summary: &plan.summary,
+            recorder,
+            points: &setup.points,
+            curve_samples: curve_samples(&setup.section, 2000),
+            paper_table: options.paper_table.as_deref(),
+            files: names.clone(),
+            title: options
+                .title
+                .clone()
+                .unwrap_or_else(|| format!("lieplan plan {}", plan.source.display())),
+        };
+        names.extend(report::write_report(out, &input)?);
+    }
+    Ok(names)
+}
+
+/// Streams every tick of every method into the lanes (and the recorder).
+fn stream(
+    plan: &Plan,
+    lanes: &mut Lanes<'_>,
+    mut recorder: Option<&mut Recorder>,
+) -> Result<(), PlanError> {
+    let mut stepper: Stepper<'_> = plan.stepper(plan.interpolators.iter().collect(), true)?;
+    let mut distances = vec![0.0; plan.interpolators.len()];
+    while let Some(step) = stepper.step() {
+        let step = step?;
+        let samples = stepper.samples();
+        for (i, sample) in samples.iter().enumerate() {
+            let joints = if i == 0 { step.joints.as_ref() } else { None };
+            let tick = tick_of(&step, sample, joints);
+            if i > 0 {
+                distances[i] = so3::distance(&samples[0].rotation, &sample.rotation);
+            }
+            if !lanes.trajectories[i].push(Record::Trajectory(tick)) {
+                return Err(PlanError::WriterStopped);
+            }
+            if i == 0 {
+                if let Some(lane) = lanes.joints.as_mut() {
+                    if !lane.push(Record::Joints(tick)) {
+                        return Err(PlanError::WriterStopped);
+                    }
+                }
+            }
+        }
+        if let Some(r) = recorder.as_deref_mut() {
+            r.push_tick(
+                step.k,
+                step.v_mm_s,
+                &step.position,
+                samples,
+                &distances,
+                step.joints.as_ref().map(|j| (&j.q, &j.qd)),
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,204 @@
+//! The library as a value: `Plan::ticks` and `Plan::rival_ticks` equal the CSV files that
+//! `Plan::write` writes, value for value (the CSV's floats are ryu's shortest round-trip text,
+//! so they parse back to the same f64), on the demo and every example; `Scan::ticks` equals
+//! scan.csv; iterating twice yields the same ticks; plans and scans are `Send + Sync`.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use lieplan::{
+    demo, FileNames, Method, Plan, PlanConfig, Scan, ScanConfig, ScanTick, Tick, WriteOptions,
+};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lieplan-library-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The rows of a CSV file as numbers (the header checked and dropped); a text column (the
+/// scan's phase) is returned as NaN and compared separately.
+fn rows(path: &Path) -> Vec<Vec<f64>> {
+    let text = fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect()
+}
+
+fn trajectory_row(t: &Tick) -> Vec<f64> {
+    let mut v = vec![t.k as f64, t.t_s, t.s_mm, t.v_mm_s, t.l];
+    v.extend(t.position_mm);
+    v.extend(t.rotation.iter().flatten());
+    v.extend(t.quaternion_wxyz);
+    v.extend(t.rotation_vector_rad);
+    v.extend(t.angular_velocity_rad_s);
+    v
+}
+
+fn joints_row(t: &Tick) -> Vec<f64> {
+    let mut v = vec![t.k as f64, t.t_s];
+    v.extend(t.joints_rad.unwrap());
+    v.extend(t.joint_velocities_rad_s.unwrap());
+    v.extend(t.joint_accelerations_rad_s2.unwrap());
+    v
+}
+
+/// Bitwise equality (so that -0.0 and 0.0 differ, as their texts do).
+fn assert_rows_equal(what: &str, got: &[Vec<f64>], want: &[Vec<f64>]) {
+    assert_eq!(got.len(), want.len(), "{what}: row count");
+    for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        let same = g.len() == w.len() && g.iter().zip(w).all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{what}: row {k} differs:\n ticks {g:?}\n csv   {w:?}");
+    }
+}
+
+fn check_plan(name: &str, config: &PlanConfig, file_names: FileNames) {
+    let plan = Plan::new(config).unwrap();
+    let dir = scratch(name);
+    let options = WriteOptions {
+        report: false,
+        file_names,
+        ..WriteOptions::default()
+    };
+    plan.write(&dir, &options).unwrap();
+    let methods: Vec<Method> = plan.methods().all().collect();
+    for (i, m) in methods.iter().enumerate() {
+        let ticks: Vec<Tick> = if i == 0 {
+            plan.ticks().collect()
+        } else {
+            plan.rival_ticks(*m).unwrap().collect()
+        };
+        assert_eq!(ticks.len(), plan.len(), "{name}: len()");
+        assert_eq!(ticks.len() as u64, plan.summary().n + 1);
+        let got: Vec<Vec<f64>> = ticks.iter().map(trajectory_row).collect();
+        let file = file_names.trajectory(*m, i == 0);
+        assert_rows_equal(&format!("{name} {file}"), &got, &rows(&dir.join(&file)));
+        if i > 0 {
+            assert!(ticks.iter().all(|t| t.joints_rad.is_none()));
+        }
+    }
+    let ticks: Vec<Tick> = plan.ticks().collect();
+    if plan.setup().robot.is_some() {
+        let got: Vec<Vec<f64>> = ticks.iter().map(joints_row).collect();
+        assert_rows_equal(
+            &format!("{name} joints.csv"),
+            &got,
+            &rows(&dir.join("joints.csv")),
+        );
+    } else {
+        assert!(ticks.iter().all(|t| t.joints_rad.is_none()));
+    }
+    // a second iteration yields the same ticks
+    assert!(
+        plan.ticks().eq(ticks.iter().copied()),
+        "{name}: ticks() twice"
+    );
+    // the summary serialises to exactly summary.json
+    let json = serde_json::to_vec_pretty(plan.summary()).unwrap();
+    assert_eq!(json, fs::read(dir.join("summary.json")).unwrap(), "{name}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_demo_ticks_are_its_csv_files() {
+    check_plan("demo", &demo::plan_config(), FileNames::EveryMethod);
+}
+
+#[test]
+fn every_example_plan_ticks_are_its_csv_files() {
+    for name in [
+        "blade-section",
+        "cubic-unordered",
+        "leading-edge",
+        "line-auto-slow",
+    ] {
+        let config = root().join(format!("examples/{name}/{name}.toml"));
+        check_plan(name, &PlanConfig::read(&config).unwrap(), FileNames::Plan);
+    }
+}
+
+#[test]
+fn a_method_not_compared_is_refused_by_name() {
+    let config = root().join("examples/line-auto-slow/line-auto-slow.toml");
+    let plan = Plan::new(&PlanConfig::read(config).unwrap()).unwrap();
+    assert!(plan.methods().rivals.is_empty());
+    let e = plan.rival_ticks(Method::EulerXyz).err().unwrap();
+    assert_eq!(
+        e.to_string(),
+        "euler-xyz is not compared in this plan (add it to orientation.compare)"
+    );
+    // the plan's own method through rival_ticks: its poses, without joints
+    let own: Vec<Tick> = plan.rival_ticks(plan.methods().primary).unwrap().collect();
+    let with_joints: Vec<Tick> = plan.ticks().collect();
+    assert_eq!(own.len(), with_joints.len());
+    for (a, b) in own.iter().zip(&with_joints) {
+        assert_eq!(a.rotation, b.rotation);
+        assert!(a.joints_rad.is_none() && b.joints_rad.is_some());
+    }
+}
+
+fn scan_row(t: &ScanTick) -> Vec<f64> {
+    let mut v = vec![t.k as f64, t.t_s, t.section as f64, f64::NAN];
+    v.extend(t.position_mm);
+    v.extend(t.rotation.iter().flatten());
+    v.extend(t.quaternion_wxyz);
+    v.extend([t.track_mm, t.track_mm_s, t.rotary_deg, t.rotary_deg_s]);
+    if let Some(q) = t.joints_rad {
+        v.extend(q);
+    }
+    v
+}
+
+#[test]
+fn the_blade_scan_ticks_are_its_csv() {
+    let config = ScanConfig::read(root().join("examples/blade-scan/blade-scan.toml")).unwrap();
+    let scan = Scan::new(&config).unwrap();
+    let dir = scratch("scan");
+    scan.write(&dir, &WriteOptions::default()).unwrap();
+    let ticks: Vec<ScanTick> = scan.ticks().collect();
+    assert_eq!(ticks.len(), scan.len());
+    assert_eq!(ticks.len() as u64, scan.summary().ticks);
+    let got: Vec<Vec<f64>> = ticks.iter().map(scan_row).collect();
+    // the phase column is text: NaN on both sides, compared here by name
+    assert_rows_equal("scan.csv", &got, &rows(&dir.join("scan.csv")));
+    let text = fs::read_to_string(dir.join("scan.csv")).unwrap();
+    for (t, line) in ticks.iter().zip(text.lines().skip(1)) {
+        assert_eq!(line.split(',').nth(3), Some(t.phase.name()), "tick {}", t.k);
+    }
+    assert!(scan.ticks().eq(ticks.iter().copied()), "ticks() twice");
+    let json = serde_json::to_vec_pretty(scan.summary()).unwrap();
+    assert_eq!(json, fs::read(dir.join("summary.json")).unwrap());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plans_and_scans_cross_threads() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Plan>();
+    send_sync::<Scan>();
+    send_sync::<Tick>();
+    send_sync::<ScanTick>();
+}
+
+#[test]
+fn a_plan_from_text_resolves_points_against_its_folder() {
+    let dir = root().join("examples/blade-section");
+    let text = fs::read_to_string(dir.join("blade-section.toml")).unwrap();
+    let from_text = Plan::new(&PlanConfig::from_toml_str(&text, &dir).unwrap()).unwrap();
+    let from_file = Plan::new(&PlanConfig::read(dir.join("blade-section.toml")).unwrap()).unwrap();
+    assert!(from_text.ticks().eq(from_file.ticks()));
+    // and a bad key in text is named with the text's line
+    let e = PlanConfig::from_toml_str(&text.replace("[motion]", "[motion]\nspeed = 1"), &dir)
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("unknown field `speed`"), "{e}");
+}
