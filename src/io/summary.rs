@@ -85,7 +85,6 @@ pub struct FitSummary {
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     /// [`SCHEMA_VERSION`].
-    #[serde(skip_serializing)]
     pub schema_version: u32,
     /// N: the plan has ticks k = 0..=N.
     pub n: u64,

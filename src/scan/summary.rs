@@ -197,7 +197,6 @@ pub struct Checks {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ScanSummary {
     /// The layout's version ([`SCHEMA_VERSION`], as `lieplan plan`'s summary).
-    #[serde(skip_serializing)]
     pub schema_version: u32,
     /// Lines (one per section).
     pub lines: usize,
