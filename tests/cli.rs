@@ -5,6 +5,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
 fn lieplan(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_lieplan"))
         .args(args)
@@ -38,6 +40,15 @@ fn the_demo_writes_every_file_with_the_documented_headers() {
         !stdout.contains(" NO\n"),
         "every row of the paper table agrees:\n{stdout}"
     );
+    let table = paper_table(&stdout);
+    let names: Vec<&str> = table.iter().map(|r| r.quantity.as_str()).collect();
+    assert_eq!(
+        names, PAPER_ROWS,
+        "the rows of demo::paper_table, in order:\n{stdout}"
+    );
+    for r in &table {
+        assert_eq!(r.agrees, "yes", "{}: {r:?}", r.quantity);
+    }
     for m in ["lie-algebra", "geodesic", "euler-xyz"] {
         let text = fs::read_to_string(out.join(format!("trajectory-{m}.csv"))).unwrap();
         let mut lines = text.lines();
@@ -82,6 +93,8 @@ fn the_demo_writes_every_file_with_the_documented_headers() {
     assert_eq!(s["n_accel"], 1000);
     let c = &s["comparison"]["geodesic"];
     assert!(c["max_distance_rad"].as_f64().unwrap() < 0.025);
+    demo_summary_values_hold(&s, &out);
+    paper_table_shows_the_summary(&table, &s);
     // no temporary file left behind
     for e in fs::read_dir(&out).unwrap() {
         let name = e.unwrap().file_name().into_string().unwrap();
@@ -281,4 +294,404 @@ fn temporaries_of_a_killed_run_are_removed_by_the_next() {
     assert!(!stale.exists(), "a dead run's temporary is removed");
     assert_eq!(fs::read_to_string(&mine).unwrap(), "kept");
     fs::remove_dir_all(&out).unwrap();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The demo's printed paper table and its summary.json, checked against the paper's printed
+// values, the trapezoid of eq. (19) (docs/errata.md), and orientations recomputed from the
+// trajectory CSVs by nalgebra's quaternion routines, which share no code with lieplan's so3.
+
+/// The rows of the demo's paper table (src/demo.rs `paper_table`), in order. The demo always
+/// has a robot and both rivals, so every optional row is there.
+const PAPER_ROWS: [&str; 15] = [
+    "U_0 (33): u12, u13, u23",
+    "U_N (34): u12, u13, u23",
+    "omega_0 (35)",
+    "omega_N (35)",
+    "K_0 (36)",
+    "K_N (36)",
+    "N",
+    "N0",
+    "coplanarity residual max|K_k.n| (3.3.1)",
+    "max d(Alg. 1, quaternion) (15), at k",
+    "max d(Alg. 1, Euler angle) (15), at k",
+    "joints continuous, within limits (Figs. 9-10)",
+    "smallest |q5|, wrist singularity at 0",
+    "FK poses' axes coplanar (Fig. 16)",
+    "FK round trip (position, rotation)",
+];
+
+/// One printed row of the paper table.
+#[derive(Debug)]
+struct TableRow {
+    quantity: String,
+    paper: String,
+    lieplan: String,
+    agrees: String,
+}
+
+/// The table `demo::format_table` prints: a header "quantity  paper  lieplan  agrees" whose
+/// words start the four columns, then one line per row up to the first blank line.
+fn paper_table(stdout: &str) -> Vec<TableRow> {
+    let mut lines = stdout.lines().skip_while(|l| !l.starts_with("quantity "));
+    let header = lines.next().expect("the paper table's header");
+    let col = |w: &str| {
+        header
+            .find(w)
+            .unwrap_or_else(|| panic!("{w} in {header:?}"))
+    };
+    let (c1, c2, c3) = (col("paper"), col("lieplan"), col("agrees"));
+    assert!(2 <= c1 && c1 < c2 && c2 < c3, "{header}");
+    assert_eq!(&header[c3..], "agrees", "{header}");
+    lines
+        .take_while(|l| !l.trim().is_empty())
+        .map(|l| {
+            assert!(l.is_ascii() && l.len() > c3, "{l:?}");
+            // the columns are aligned: two spaces at least before each
+            for c in [c1, c2, c3] {
+                assert_eq!(&l[c - 2..c], "  ", "misaligned: {l:?}");
+            }
+            TableRow {
+                quantity: l[..c1].trim().to_string(),
+                paper: l[c1..c2].trim().to_string(),
+                lieplan: l[c2..c3].trim().to_string(),
+                agrees: l[c3..].trim().to_string(),
+            }
+        })
+        .collect()
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("a number: {v}"))
+}
+
+fn vec3(v: &serde_json::Value) -> Vector3<f64> {
+    Vector3::new(num(&v[0]), num(&v[1]), num(&v[2]))
+}
+
+fn mat3(v: &serde_json::Value) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| num(&v[r][c]))
+}
+
+fn fmt4(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// Each row shows summary.json's value and the paper's printed one, and its "yes" is
+/// recomputed here from the summary's full-precision values.
+fn paper_table_shows_the_summary(table: &[TableRow], s: &serde_json::Value) {
+    let row = |name: &str| {
+        table
+            .iter()
+            .find(|r| r.quantity == name)
+            .unwrap_or_else(|| panic!("row {name}"))
+    };
+    let (w0, wn) = (
+        vec3(&s["start"]["rotation_vector"]),
+        vec3(&s["end"]["rotation_vector"]),
+    );
+    let (k0, kn) = (vec3(&s["start"]["axis"]), vec3(&s["end"]["axis"]));
+    // The paper's printed values (eqs. 33-36). Agreement is within one unit of the 4th decimal:
+    // the paper's inputs (eqs. 31-32) are themselves rounded to 4 decimals (docs/demo.md).
+    for (name, paper, ours) in [
+        (
+            PAPER_ROWS[0],
+            [-0.0439, 2.8753, -0.3553],
+            [-w0.z, w0.y, -w0.x],
+        ),
+        (
+            PAPER_ROWS[1],
+            [-0.1587, 2.5877, -0.6408],
+            [-wn.z, wn.y, -wn.x],
+        ),
+        (PAPER_ROWS[2], [0.3553, 2.8753, 0.0439], [w0.x, w0.y, w0.z]),
+        (PAPER_ROWS[3], [0.6408, 2.5877, 0.1587], [wn.x, wn.y, wn.z]),
+        (PAPER_ROWS[4], [0.1226, 0.9923, 0.0151], [k0.x, k0.y, k0.z]),
+        (PAPER_ROWS[5], [0.2399, 0.9689, 0.0594], [kn.x, kn.y, kn.z]),
+    ] {
+        let r = row(name);
+        assert_eq!(r.paper, fmt4(&paper), "{name}");
+        assert_eq!(r.lieplan, fmt4(&ours), "{name}");
+        for (p, o) in paper.iter().zip(&ours) {
+            assert!((p - o).abs() <= 1e-4 * (1.0 + 1e-9), "{name}: {o} vs {p}");
+        }
+    }
+    // the axes are the unit rotation vectors
+    assert!((k0 - w0.normalize()).norm() < 1e-15 && (kn - wn.normalize()).norm() < 1e-15);
+    assert_eq!(
+        (row("N").paper.as_str(), row("N").lieplan.as_str()),
+        ("11049", "11049")
+    );
+    assert_eq!(
+        (row("N0").paper.as_str(), row("N0").lieplan.as_str()),
+        ("1000", "1000")
+    );
+    let cop = num(&s["coplanarity_residual"]);
+    assert!(cop < 1e-12, "{cop}");
+    assert_eq!(row(PAPER_ROWS[8]).lieplan, format!("{cop:.1e}"));
+    for (name, rival) in [(PAPER_ROWS[9], "geodesic"), (PAPER_ROWS[10], "euler-xyz")] {
+        let c = &s["comparison"][rival];
+        let (d, at) = (num(&c["max_distance_rad"]), c["at"].as_u64().unwrap());
+        assert_eq!(row(name).paper, "< 0.025, near 5500");
+        assert_eq!(row(name).lieplan, format!("{d:.4}, at {at}"));
+        assert!(
+            d < 0.025 && (at as i64 - 5500).abs() <= 300,
+            "{name}: {d} at {at}"
+        );
+    }
+    let r = &s["robot"];
+    assert_eq!(r["reachable"], true);
+    assert_eq!(r["branch_changes"], 0);
+    let ratio = num(&r["max_joint_speed_ratio"]);
+    assert!(ratio <= 1.0, "{ratio}");
+    assert!(row(PAPER_ROWS[11])
+        .lieplan
+        .starts_with(&format!("max |qd|/limit {ratio:.4}, 0 branch changes")));
+    let q5 = num(&r["min_abs_q5_deg"]);
+    assert!(q5 > num(&r["singularity_threshold_deg"]));
+    assert_eq!(row(PAPER_ROWS[12]).lieplan, format!("{q5:.2} deg"));
+    assert!(num(&r["fk_coplanarity_residual"]) < 1e-9);
+    assert!(num(&r["fk_max_position_error_mm"]) < 1e-6);
+    assert!(num(&r["fk_max_rotation_error_rad"]) < 1e-9);
+}
+
+/// A CSV of numbers: its header and rows.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or_else(|_| panic!("{c:?} in {l}")))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn column(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("column {name}"))
+}
+
+/// The rotation of a trajectory row, from its r11..r33 columns, as nalgebra's unit quaternion.
+fn row_rotation(header: &[String], row: &[f64]) -> UnitQuaternion<f64> {
+    let r11 = column(header, "r11");
+    let m = Matrix3::from_fn(|r, c| row[r11 + 3 * r + c]);
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+}
+
+/// The angle between two rotations as 2·atan2(|v|, |w|) of q1⁻¹q2: well conditioned at every
+/// angle (nalgebra's `angle_to` takes acos(w), which near the identity turns a 1e-16 error of
+/// w into ~1e-8 rad).
+fn small_angle(q1: &UnitQuaternion<f64>, q2: &UnitQuaternion<f64>) -> f64 {
+    let d = q1.inverse() * q2;
+    2.0 * d.imag().norm().atan2(d.w.abs())
+}
+
+/// ceil(x), where values within 1e-9 relative of an integer count as that integer: the
+/// quantisation of src/profile.rs (tol::TICK_CEIL_REL).
+fn ceil_tol(x: f64) -> f64 {
+    let r = x.round();
+    if (x - r).abs() <= 1e-9 * r.abs().max(1.0) {
+        r
+    } else {
+        x.ceil()
+    }
+}
+
+/// summary.json against the trapezoid of eq. (19) and the CSVs, and the comparison of the
+/// methods recomputed by an independent route.
+fn demo_summary_values_hold(s: &serde_json::Value, out: &Path) {
+    let (t, v, a) = (0.001, 100.0, 100.0); // the paper's Section 3 (docs/errata.md, units)
+    assert_eq!(num(&s["period_s"]), t);
+    let req = &s["requested"];
+    assert_eq!(
+        (
+            num(&req["period_s"]),
+            num(&req["max_velocity_mm_s"]),
+            num(&req["max_acceleration_mm_s2"])
+        ),
+        (t, v, a)
+    );
+    let length = num(&s["length_mm"]);
+    // the fit is exact to ~1e-13 mm and its arc length integrated to ~1e-13 relative
+    assert!((length - 1004.9).abs() < 1e-9, "{length}");
+    assert_eq!(num(&s["fit"]["length_mm"]), length);
+    // eq. (19) with the errata's ranges: N0 = t0/T whole ticks of acceleration (v/(aT)
+    // rounded up), N1 = L/(vT) rounded up, N = N1 + N0
+    let n0 = ceil_tol(v / (a * t));
+    let n1 = ceil_tol(length / (v * t));
+    let n = n1 + n0;
+    assert_eq!((n0, n1, n), (1000.0, 10049.0, 11049.0));
+    assert_eq!(num(&s["n_accel"]), n0);
+    assert_eq!(num(&s["n_cruise"]), n1 - n0);
+    assert_eq!(num(&s["n"]), n);
+    // N·T to the round-off of one product
+    assert!((num(&s["duration_s"]) - n * t).abs() < 1e-12);
+    // the speed and acceleration actually used: v' = L/(N1·T), a' = v'/(N0·T), never above
+    // the limits (1e-12 relative: a division or two of round-off)
+    let v_used = num(&s["velocity_mm_s"]);
+    let a_used = num(&s["acceleration_mm_s2"]);
+    assert!((v_used - length / (n1 * t)).abs() < 1e-12 * v);
+    assert!((a_used - v_used / (n0 * t)).abs() < 1e-12 * a);
+    assert!(v_used <= v && a_used <= a);
+    assert_eq!(s["method"], "lie-algebra");
+
+    // the trajectory's s column follows eq. (19) tick by tick: S_k of ~1e3 mm carries ~2e-13
+    // of round-off, so a difference of two is good to 1e-12
+    let (h_lie, lie) = read_csv(&out.join("trajectory-lie-algebra.csv"));
+    let (h_geo, geo) = read_csv(&out.join("trajectory-geodesic.csv"));
+    let (h_eul, eul) = read_csv(&out.join("trajectory-euler-xyz.csv"));
+    let (cs, cv, cl) = (
+        column(&h_lie, "s"),
+        column(&h_lie, "v"),
+        column(&h_lie, "l"),
+    );
+    let n = n as usize;
+    let (n0, n1) = (n0 as usize, n1 as usize);
+    assert_eq!(lie.len(), n + 1);
+    let half_at2 = 0.5 * a_used * t * t;
+    for k in 1..=n {
+        let expect = if k <= n0 {
+            half_at2 * (2 * k - 1) as f64
+        } else if k <= n1 {
+            v_used * t
+        } else {
+            half_at2 * (2 * (n + 1 - k) - 1) as f64
+        };
+        let step = lie[k][cs] - lie[k - 1][cs];
+        assert!((step - expect).abs() < 1e-12, "s_{k} = {step} vs {expect}");
+        assert!((lie[k][cv] * t - expect).abs() < 1e-15, "v_{k}");
+    }
+    // S_N = L exactly in the CSV; serde_json's default float parser (no `float_roundtrip`)
+    // may read summary.json's shortest digits 1 ulp off, hence 2 ulp
+    assert!(
+        (lie[n][cs] - length).abs() <= 2.0 * f64::EPSILON * length,
+        "S_N = {} vs L = {length}",
+        lie[n][cs]
+    );
+    assert_eq!((lie[0][cl], lie[n][cl]), (0.0, 1.0));
+
+    // Orientations by nalgebra's quaternions from the end matrices of summary.json: Algorithm 1
+    // is exp((1 − l)ω_0 + l·ω_N) with ω by UnitQuaternion::scaled_axis and exp by
+    // from_scaled_axis; the geodesic is UnitQuaternion::slerp; X-Y-Z Euler angles are read off
+    // the matrices (A = Rx(α)Ry(β)Rz(γ): r13 = sβ, r12 = −cβ·sγ, r23 = −sα·cβ) and
+    // interpolated, α and γ the short way.
+    let a0 = mat3(&s["start"]["matrix"]);
+    let an = mat3(&s["end"]["matrix"]);
+    for m in [a0, an] {
+        assert!((m * m.transpose() - Matrix3::identity()).amax() < 1e-14);
+        assert!((m.determinant() - 1.0).abs() < 1e-14);
+    }
+    let q0 = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(a0));
+    let qn = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(an));
+    let (w0, wn) = (q0.scaled_axis(), qn.scaled_axis());
+    // θ ≈ 2.9 rad: 2·acos(w) is well conditioned there (w ≈ 0.12), so 1e-13 is 100× margin
+    assert!((w0 - vec3(&s["start"]["rotation_vector"])).norm() < 1e-13);
+    assert!((wn - vec3(&s["end"]["rotation_vector"])).norm() < 1e-13);
+    let geodesic = q0.angle_to(&qn);
+    assert!((num(&s["geodesic_distance_rad"]) - geodesic).abs() < 1e-13);
+    let euler = |m: &Matrix3<f64>| {
+        Vector3::new(
+            (-m[(1, 2)]).atan2(m[(2, 2)]),
+            m[(0, 2)].atan2(m[(0, 0)].hypot(m[(0, 1)])),
+            (-m[(0, 1)]).atan2(m[(0, 0)]),
+        )
+    };
+    let (e0, mut en) = (euler(&a0), euler(&an));
+    for i in [0, 2] {
+        en[i] -=
+            (2.0 * std::f64::consts::PI) * ((en[i] - e0[i]) / (2.0 * std::f64::consts::PI)).round();
+    }
+    let from_euler = |e: Vector3<f64>| {
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), e.x)
+            * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), e.y)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), e.z)
+    };
+    let mut worst = [0.0f64; 3];
+    let mut max = [(0.0f64, 0usize); 2];
+    let mut dist = [vec![0.0; n + 1], vec![0.0; n + 1]];
+    let mut travelled = [0.0f64; 3];
+    let mut prev: Option<[UnitQuaternion<f64>; 3]> = None;
+    for k in 0..=n {
+        let l = lie[k][cl];
+        let ours = [
+            UnitQuaternion::from_scaled_axis(w0 + (wn - w0) * l),
+            q0.slerp(&qn, l),
+            from_euler(e0 + (en - e0) * l),
+        ];
+        let csv = [
+            row_rotation(&h_lie, &lie[k]),
+            row_rotation(&h_geo, &geo[k]),
+            row_rotation(&h_eul, &eul[k]),
+        ];
+        for i in 0..3 {
+            worst[i] = worst[i].max(small_angle(&ours[i], &csv[i]));
+        }
+        for i in 0..2 {
+            // nalgebra's angle_to, 2·acos(w): near 0.006 rad its error is ~2ε/sin(θ/2) ≈ 1e-13
+            let d = ours[0].angle_to(&ours[i + 1]);
+            dist[i][k] = d;
+            if d > max[i].0 {
+                max[i] = (d, k);
+            }
+        }
+        if let Some(p) = prev {
+            for i in 0..3 {
+                travelled[i] += small_angle(&p[i], &csv[i]);
+            }
+        }
+        prev = Some(csv);
+    }
+    // each route rounds to ~1e-16 per operation on O(1) numbers: 1e-12 rad is 1000× margin
+    for (i, m) in ["lie-algebra", "geodesic", "euler-xyz"].iter().enumerate() {
+        assert!(worst[i] < 1e-12, "{m}: CSV vs nalgebra {:e} rad", worst[i]);
+    }
+    for (i, rival) in ["geodesic", "euler-xyz"].iter().enumerate() {
+        let c = &s["comparison"][rival];
+        let (d, at) = (
+            num(&c["max_distance_rad"]),
+            c["at"].as_u64().unwrap() as usize,
+        );
+        // both routes resolve the 0.006-0.008 rad distances to ~1e-13; neighbouring ticks
+        // near the maximum differ by ~1e-10, so the reported tick is a maximiser to 1e-12
+        assert!((d - max[i].0).abs() < 1e-12, "{rival}: {d} vs {}", max[i].0);
+        assert!(
+            (dist[i][at] - max[i].0).abs() < 1e-12,
+            "{rival}: at {at}, we {}",
+            max[i].1
+        );
+    }
+    // docs/errata.md: about 0.006 rad (slerp) and 0.008 rad (Euler), both near point 5,500
+    assert!((max[0].0 - 0.006).abs() < 5e-4 && (max[1].0 - 0.008).abs() < 5e-4);
+    // rotation travelled Σ d(A_{k−1}, A_k) over 11049 steps, each resolved to ~2e-16 rad
+    for (i, m) in ["lie-algebra", "geodesic", "euler-xyz"].iter().enumerate() {
+        let reported = num(&s["rotation_travelled_rad"][m]);
+        assert!(
+            (reported - travelled[i]).abs() < 1e-11,
+            "{m}: {reported} vs {}",
+            travelled[i]
+        );
+        let a = s["analysis"].as_array().unwrap();
+        let entry = a.iter().find(|e| e["method"] == *m).unwrap();
+        assert_eq!(num(&entry["rotation_travelled_rad"]), reported);
+    }
+    assert!(
+        (travelled[1] - geodesic).abs() < 1e-11,
+        "the geodesic turns no further"
+    );
+    assert_eq!(
+        s["coplanarity_residual"],
+        s["analysis"][0]["coplanarity_residual"]
+    );
 }
