@@ -269,12 +269,62 @@ fn a_file_lieplan_did_not_write_is_never_replaced() {
     assert!(lieplan(&["demo", "--out", ours.to_str().unwrap()])
         .status
         .success());
+    // spoil two of lieplan's own files: the next run must write them again, whole
+    fs::write(ours.join("summary.json"), "spoilt").unwrap();
+    fs::write(ours.join("figures/path.svg"), "").unwrap();
     assert!(lieplan(&["demo", "--out", ours.to_str().unwrap()])
         .status
         .success());
-    for d in [out, ours] {
+    let fresh = scratch("ours-fresh");
+    assert!(lieplan(&["demo", "--out", fresh.to_str().unwrap()])
+        .status
+        .success());
+    let (second, first_time) = (relative_snapshot(&ours), relative_snapshot(&fresh));
+    assert_eq!(
+        second.iter().map(|(p, _)| p).collect::<Vec<_>>(),
+        first_time.iter().map(|(p, _)| p).collect::<Vec<_>>(),
+        "the same files"
+    );
+    for ((path, a), (_, b)) in second.iter().zip(&first_time) {
+        assert!(a == b, "{} differs from a fresh run's", path.display());
+    }
+    manifest_lists_exactly_the_files(&ours);
+    for d in [out, ours, fresh] {
         fs::remove_dir_all(d).unwrap();
     }
+}
+
+/// Every file of a folder with its bytes, by path relative to the folder, sorted.
+fn relative_snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files: Vec<_> = snapshot(dir)
+        .into_iter()
+        .map(|(p, b)| (p.strip_prefix(dir).unwrap().to_path_buf(), b))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The folder's `.lieplan-files` manifest (a comment line, then one relative path a line)
+/// names exactly the files in the folder other than itself.
+fn manifest_lists_exactly_the_files(dir: &Path) -> Vec<String> {
+    let text = fs::read_to_string(dir.join(".lieplan-files")).unwrap();
+    let mut listed: Vec<String> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .map(str::to_string)
+        .collect();
+    assert!(text.starts_with("# "), "{text}");
+    let n = listed.len();
+    listed.sort();
+    listed.dedup();
+    assert_eq!(listed.len(), n, "no file listed twice: {text}");
+    let present: Vec<String> = relative_snapshot(dir)
+        .into_iter()
+        .map(|(p, _)| p.to_str().unwrap().to_string())
+        .filter(|p| p != ".lieplan-files")
+        .collect();
+    assert_eq!(listed, present, "{}", dir.display());
+    listed
 }
 
 #[test]
