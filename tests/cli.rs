@@ -745,3 +745,224 @@ fn demo_summary_values_hold(s: &serde_json::Value, out: &Path) {
         s["analysis"][0]["coplanarity_residual"]
     );
 }
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+        .join(format!("{name}.toml"))
+}
+
+/// `--no-report` writes the CSVs and summary.json and neither report.html nor figures/, for
+/// `demo` and for `plan`, and the manifest lists only what was written.
+#[test]
+fn no_report_writes_no_report_and_no_figures() {
+    let demo = scratch("no-report-demo");
+    let o = lieplan(&["demo", "--no-report", "--out", demo.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("report:"));
+    let plan = scratch("no-report-plan");
+    let o = lieplan(&[
+        "plan",
+        example("blade-section").to_str().unwrap(),
+        "--no-report",
+        "--out",
+        plan.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("report:"));
+    for (dir, trajectories) in [
+        (
+            &demo,
+            &[
+                "trajectory-lie-algebra.csv",
+                "trajectory-geodesic.csv",
+                "trajectory-euler-xyz.csv",
+            ],
+        ),
+        (
+            &plan,
+            &[
+                "trajectory.csv",
+                "trajectory-geodesic.csv",
+                "trajectory-euler-xyz.csv",
+            ],
+        ),
+    ] {
+        assert!(!dir.join("report.html").exists(), "{}", dir.display());
+        assert!(!dir.join("figures").exists(), "{}", dir.display());
+        let mut expect: Vec<String> = ["joints.csv", "summary.json"]
+            .iter()
+            .chain(trajectories.iter())
+            .map(|s| s.to_string())
+            .collect();
+        expect.sort();
+        assert_eq!(manifest_lists_exactly_the_files(dir), expect);
+    }
+    // and without the flag both are there, the figures listed in the manifest
+    let with = scratch("with-report-plan");
+    let o = lieplan(&[
+        "plan",
+        example("blade-section").to_str().unwrap(),
+        "--out",
+        with.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(with.join("report.html").is_file() && with.join("figures").is_dir());
+    let listed = manifest_lists_exactly_the_files(&with);
+    assert!(
+        listed.iter().any(|f| f.starts_with("figures/")),
+        "{listed:?}"
+    );
+    for d in [demo, plan, with] {
+        fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// The whole-blade raster scan of examples/blade-scan through the binary.
+#[test]
+fn the_blade_scan_example_scans() {
+    let out = scratch("scan");
+    let o = lieplan(&[
+        "scan",
+        example("blade-scan").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (header, rows) = {
+        let text = fs::read_to_string(out.join("scan.csv")).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().to_string();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect();
+        (header, rows)
+    };
+    assert_eq!(
+        header,
+        "k,t,section,phase,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,\
+         track_mm,track_mm_s,rotary_deg,rotary_deg_s,q1,q2,q3,q4,q5,q6"
+    );
+    let s = read_json(&out.join("summary.json"));
+    let ticks = s["ticks"].as_u64().expect("ticks") as usize;
+    assert_eq!(ticks, rows.len(), "one row per tick");
+    let period = num(&s["period_s"]);
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 30, "row {k}");
+        assert_eq!(r[0], k.to_string(), "k runs 0, 1, 2, ...");
+        let t: f64 = r[1].parse().unwrap();
+        // t = k·T: t ≤ 84 s, so one product rounds to ~1e-14 s
+        assert!((t - k as f64 * period).abs() < 1e-12, "row {k}: t = {t}");
+    }
+    // the duration is that of the last tick, (ticks − 1)·T
+    assert!((num(&s["duration_s"]) - (ticks - 1) as f64 * period).abs() < 1e-12);
+    assert_eq!(s["lines"], 50);
+    assert!(out.join("report.html").is_file());
+    manifest_lists_exactly_the_files(&out);
+    fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn scan_usage_errors_exit_with_2() {
+    let cfg = example("blade-scan");
+    let out = scratch("scan-usage");
+    for args in [
+        vec!["scan"],
+        vec!["scan", cfg.to_str().unwrap()],
+        vec![
+            "scan",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--bogus",
+        ],
+        vec!["scan", cfg.to_str().unwrap(), "--out"],
+    ] {
+        let o = lieplan(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!String::from_utf8_lossy(&o.stderr).is_empty(), "{args:?}");
+        assert!(!out.exists(), "{args:?}: nothing written");
+    }
+}
+
+/// `lieplan bench` with small sizes: the table, the JSON object, and the parallel lines.
+#[test]
+fn bench_runs_at_small_sizes() {
+    let stages = [
+        "profile_ns",
+        "lie_algebra_ns",
+        "geodesic_ns",
+        "euler_xyz_ns",
+        "polynomial_ns",
+        "spline_ns",
+        "ik_ns",
+        "csv_ns",
+        "plan_ns",
+        "one_line_one_thread_s",
+        "two_lines_two_threads_s",
+    ];
+    let o = lieplan(&["bench", "--ticks", "2000", "--repetitions", "1"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("minimum of 1 runs"), "{table}");
+    for stage in [
+        "profile",
+        "lie-algebra pose",
+        "IK, continuing",
+        "whole plan",
+    ] {
+        assert!(
+            table
+                .lines()
+                .any(|l| l.starts_with(stage) && l.ends_with(" ns/tick")),
+            "{stage}: {table}"
+        );
+    }
+    let o = lieplan(&["bench", "--ticks", "2000", "--repetitions", "1", "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(j["repetitions"], 1);
+    // the ticks asked for, give or take the quantisation of the profile to whole ticks
+    let ticks = j["ticks"].as_u64().unwrap();
+    assert!((2000..2100).contains(&ticks), "{ticks}");
+    assert!(j["cpu"].is_string());
+    for key in stages {
+        let v = j[key].as_f64().unwrap_or_else(|| panic!("{key}: {j}"));
+        assert!(v.is_finite() && v > 0.0, "{key} = {v}");
+    }
+    let child = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["bench", "--lines", "2", "--ticks", "1000"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id();
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = String::from_utf8_lossy(&o.stdout);
+    assert!(line.starts_with("2 lines of 1000 ticks"), "{line}");
+    // its scratch folder (src/bench.rs parallel_lines) is removed
+    let scratch = std::env::temp_dir().join(format!("lieplan-bench-lines-{pid}"));
+    assert!(!scratch.exists(), "{}", scratch.display());
+}
