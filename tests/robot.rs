@@ -927,6 +927,120 @@ fn summary_json_has_the_issue_keys() {
     assert!((m[0][1].as_f64().expect("number") + 1.0).abs() < 1e-15);
     assert!((m[1][0].as_f64().expect("number") - 1.0).abs() < 1e-15);
     assert_eq!(json["tool"]["position_mm"][2], 150.0);
+
+    // The values, not only the keys. One tick from rest at the pose of q: reached, nothing
+    // moved, no branch change, no limit near.
+    let num = |key: &str| {
+        json[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} is a number: {json}"))
+    };
+    assert_eq!(json["reachable"], true);
+    assert_eq!(json["ticks"], 1);
+    assert_eq!(num("max_joint_speed_ratio"), 0.0, "one tick from rest");
+    assert_eq!(json["branch_changes"], 0);
+    assert_eq!(json["singular_ticks"], 0);
+    assert_eq!(num("speed_scale"), 1.0);
+    // q5 = 0.8 rad (offset 0, sign +1 for the IRB 2400): 45.8366 deg; IK resolves it to ~1e-12
+    // rad, 1e-9 deg is that with margin
+    assert!(
+        (num("min_abs_q5_deg") - 0.8f64.to_degrees()).abs() < 1e-9,
+        "{}",
+        num("min_abs_q5_deg")
+    );
+    assert!(num("singularity_threshold_deg") < num("min_abs_q5_deg"));
+    // the FK round trip of one IK solution (module docs: ~1e-12 mm, ~1e-15 rad)
+    assert!(num("fk_max_position_error_mm") < 1e-9);
+    assert!(num("fk_max_rotation_error_rad") < 1e-12);
+    assert!(num("fk_max_position_error_mm") <= FK_POSITION_TOLERANCE_MM);
+    // the IRB 2400/10's OPW parameters (rs-opw's irb2400_10, as CUSTOM_OPW spells them)
+    let opw = &json["opw"];
+    for (key, value) in [
+        ("a1_mm", 100.0),
+        ("a2_mm", -135.0),
+        ("b_mm", 0.0),
+        ("c1_mm", 615.0),
+        ("c2_mm", 705.0),
+        ("c3_mm", 755.0),
+        ("c4_mm", 85.0),
+    ] {
+        assert_eq!(opw[key].as_f64(), Some(value), "{key}");
+    }
+    assert_eq!(
+        opw["offsets_deg"],
+        serde_json::json!([0.0, 0.0, -90.0, 0.0, 0.0, 0.0])
+    );
+    assert_eq!(
+        opw["sign_corrections"],
+        serde_json::json!([1, 1, 1, 1, 1, 1])
+    );
+    // base and tool as configured: Rz(90°) at (0, −900, 0), identity at (0, 0, 150)
+    let close = |v: &serde_json::Value, expect: &[f64]| {
+        expect
+            .iter()
+            .enumerate()
+            .all(|(i, e)| (v[i].as_f64().expect("number") - e).abs() < 1e-15)
+    };
+    assert!(close(&json["base"]["position_mm"], &[0.0, -900.0, 0.0]));
+    assert!(close(&json["tool"]["position_mm"], &[0.0, 0.0, 150.0]));
+    for (r, (b, t)) in [
+        ([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]),
+        ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.0, 0.0, 1.0], [0.0, 0.0, 1.0]),
+    ]
+    .iter()
+    .enumerate()
+    {
+        assert!(close(&json["base"]["matrix"][r], b), "base row {r}");
+        assert!(close(&json["tool"]["matrix"][r], t), "tool row {r}");
+    }
+    // the configured limits, reported in the config's units
+    assert_eq!(
+        json["max_joint_velocity_deg_s"],
+        serde_json::json!([150.0, 150.0, 150.0, 360.0, 360.0, 450.0])
+    );
+    for (j, [lo, hi]) in [
+        [-180.0, 180.0],
+        [-100.0, 110.0],
+        [-60.0, 65.0],
+        [-200.0, 200.0],
+        [-120.0, 120.0],
+        [-400.0, 400.0],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let got = &json["joint_limits_deg"][j];
+        let (g0, g1) = (got[0].as_f64().unwrap(), got[1].as_f64().unwrap());
+        // degrees → radians → degrees: a few ulp of 400
+        assert!(
+            (g0 - lo).abs() < 1e-12 && (g1 - hi).abs() < 1e-12,
+            "joint {j}: {got}"
+        );
+    }
+
+    // Two ticks T = 1 ms apart with known joint steps: the reported ratio is max_j |Δq_j|/T
+    // over the configured limits, here joint 3's 0.3 rad/s of 150°/s.
+    let qa = [0.0, 0.3, 0.1, 0.0, 0.8, 0.0];
+    let dq = [1e-4, -2e-4, 3e-4, 0.0, 5e-4, -1e-4];
+    let qb: [f64; 6] = std::array::from_fn(|j| qa[j] + dq[j]);
+    let mut f = robot.follower(0.001).expect("follower");
+    for (k, q) in [qa, qb].iter().enumerate() {
+        let (p, r) = robot.forward_tool(q).expect("fk");
+        f.step(k as u64, k as f64 * 0.001, &p, &r).expect("tick");
+    }
+    let json = robot.summary_json(&f.finish());
+    let vmax = [150.0, 150.0, 150.0, 360.0, 360.0, 450.0f64].map(f64::to_radians);
+    let expect = (0..6)
+        .map(|j| dq[j].abs() / 0.001 / vmax[j])
+        .fold(0.0, f64::max);
+    // IK recovers q to ~1e-12 rad: / T = 1e-9 rad/s, / 2.6 rad/s ≈ 4e-10 of the ratio
+    let ratio = json["max_joint_speed_ratio"].as_f64().expect("number");
+    assert!((ratio - expect).abs() < 1e-8, "{ratio} vs {expect}");
+    assert_eq!(json["max_joint_speed_joint"], 3);
+    assert_eq!(json["max_joint_speed_tick"], 1);
+    assert_eq!(json["ticks"], 2);
+    assert_eq!(json["speed_scale"].as_f64(), Some(1.0));
 }
 
 // ---------------------------------------------------------------------------------------------
