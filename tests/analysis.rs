@@ -5,6 +5,8 @@ use lieplan::analysis::{plane_normal, Comparison, Track};
 use lieplan::plan::Method;
 use lieplan::profile::{Limits, Profile};
 use lieplan::{demo, so3, tol};
+use nalgebra::{UnitQuaternion, Vector3};
+use std::f64::consts::TAU;
 
 fn paper_poses() -> (nalgebra::Rotation3<f64>, nalgebra::Rotation3<f64>) {
     let a0 =
@@ -102,6 +104,51 @@ fn algorithm_1_axes_are_coplanar_and_euler_axes_are_not() {
     assert!(se.coplanarity_residual.unwrap() > 1e-3);
     // ERRATA.md: about 0.008 rad near point 5,500
     assert!((cmp.max_distance_rad - 0.008).abs() < 5e-4 && (cmp.at as i64 - 5500).abs() < 100);
+
+    // The same maximum by a route that shares nothing with lieplan's so3 and plan: nalgebra's
+    // quaternions. Algorithm 1 is exp((1 − l)ω_0 + l·ω_N) with ω by scaled_axis and exp by
+    // from_scaled_axis; X-Y-Z Euler angles are read off the matrices (A = Rx(α)Ry(β)Rz(γ):
+    // r13 = sβ, r12 = −cβ·sγ, r23 = −sα·cβ), α and γ taken the short way, and recomposed by
+    // from_axis_angle; the distance is angle_to.
+    let (q0, qn) = (
+        UnitQuaternion::from_rotation_matrix(&a0),
+        UnitQuaternion::from_rotation_matrix(&an),
+    );
+    let (w0, wn) = (q0.scaled_axis(), qn.scaled_axis());
+    let euler = |r: &nalgebra::Rotation3<f64>| {
+        let m = r.matrix();
+        Vector3::new(
+            (-m[(1, 2)]).atan2(m[(2, 2)]),
+            m[(0, 2)].atan2(m[(0, 0)].hypot(m[(0, 1)])),
+            (-m[(0, 1)]).atan2(m[(0, 0)]),
+        )
+    };
+    let (e0, mut en) = (euler(&a0), euler(&an));
+    for i in [0, 2] {
+        en[i] -= TAU * ((en[i] - e0[i]) / TAU).round();
+    }
+    let (mut max, mut at) = (0.0f64, 0u64);
+    for k in 0..=p.n() {
+        let l = p.fraction(k);
+        let e = e0 + (en - e0) * l;
+        let lie = UnitQuaternion::from_scaled_axis(w0 + (wn - w0) * l);
+        let eul = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), e.x)
+            * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), e.y)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), e.z);
+        let d = lie.angle_to(&eul);
+        if d > max {
+            (max, at) = (d, k);
+        }
+    }
+    // angle_to is 2·acos(w): at 0.008 rad a 1e-16 error of w is ~2ε/sin(θ/2) ≈ 3e-14 rad, and
+    // both routes build the poses to ~1e-16; 1e-12 leaves 30× margin. Near the maximum,
+    // neighbouring ticks differ by ~1e-10 rad, so the tick is the same.
+    assert!(
+        (cmp.max_distance_rad - max).abs() < 1e-12,
+        "{} vs {max}",
+        cmp.max_distance_rad
+    );
+    assert_eq!(cmp.at, at);
 }
 
 #[test]
