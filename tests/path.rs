@@ -36,6 +36,100 @@ fn simpson_arc(curve: &Curve, a: f64, b: f64, n: usize) -> f64 {
     sum * h / 3.0
 }
 
+/// Accuracy asked of [`adaptive_simpson`] per mm of parameter: near round-off (a sum of
+/// speeds ~1 over an interval of width w rounds to ~1e-16·w), so a reference over even 4e4 mm
+/// is good to ~4e-11 mm, 25× inside the 1e-9 mm placement contract.
+const SIMPSON_TOL_PER_MM: f64 = 1e-15;
+
+/// Adaptive Simpson quadrature of f over [a, b], a < b: a Simpson panel is accepted when its
+/// two halves agree with it within 15·tol·(b − a), then corrected by Richardson's (S₂ − S)/15.
+/// A quadrature that shares no code with lieplan's Gauss-Legendre rules and tables.
+fn adaptive_simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    #[allow(clippy::too_many_arguments)]
+    fn level(
+        f: &dyn Fn(f64) -> f64,
+        a: f64,
+        b: f64,
+        fa: f64,
+        fm: f64,
+        fb: f64,
+        whole: f64,
+        depth: u32,
+    ) -> f64 {
+        let m = 0.5 * (a + b);
+        let (lm, rm) = (0.5 * (a + m), 0.5 * (m + b));
+        let (flm, frm) = (f(lm), f(rm));
+        let left = (m - a) / 6.0 * (fa + 4.0 * flm + fm);
+        let right = (b - m) / 6.0 * (fm + 4.0 * frm + fb);
+        let delta = left + right - whole;
+        if depth == 0 || delta.abs() <= 15.0 * SIMPSON_TOL_PER_MM * (b - a) {
+            left + right + delta / 15.0
+        } else {
+            level(f, a, m, fa, flm, fm, left, depth - 1)
+                + level(f, m, b, fm, frm, fb, right, depth - 1)
+        }
+    }
+    if b <= a {
+        return 0.0;
+    }
+    let m = 0.5 * (a + b);
+    let (fa, fm, fb) = (f(a), f(m), f(b));
+    level(
+        f,
+        a,
+        b,
+        fa,
+        fm,
+        fb,
+        (b - a) / 6.0 * (fa + 4.0 * fm + fb),
+        50,
+    )
+}
+
+/// The unsigned arc length of `curve` between parameters a and b, by [`adaptive_simpson`] of
+/// |X'(u)|, split at the knots of a spline or polyline (where the speed's higher derivatives
+/// jump). Only X'(u) comes from lieplan; none of its quadrature or arc-length code.
+fn independent_arc(curve: &Curve, a: f64, b: f64) -> f64 {
+    let (lo, hi) = (a.min(b), a.max(b));
+    let knots: &[f64] = match curve {
+        Curve::Spline(s) => s.knots(),
+        Curve::Polyline(p) => p.knots(),
+        _ => &[],
+    };
+    let mut cuts = vec![lo];
+    cuts.extend(knots.iter().copied().filter(|&k| k > lo && k < hi));
+    cuts.push(hi);
+    let speed = |u: f64| curve.derivative(u).norm();
+    cuts.windows(2)
+        .map(|w| adaptive_simpson(&speed, w[0], w[1]))
+        .sum()
+}
+
+/// The arc from X_0 followed along the placements by [`independent_arc`], piece by piece
+/// between successive parameters (so a long scan costs one pass, not one per tick).
+struct IndependentArc<'a> {
+    curve: &'a Curve,
+    u: f64,
+    arc: f64,
+}
+
+impl<'a> IndependentArc<'a> {
+    fn new(section: &'a Section) -> Self {
+        IndependentArc {
+            curve: &section.curve,
+            u: section.u_start,
+            arc: 0.0,
+        }
+    }
+
+    /// The arc from X_0 to X(u); u must move in the scan's direction.
+    fn to(&mut self, u: f64) -> f64 {
+        self.arc += independent_arc(self.curve, self.u, u);
+        self.u = u;
+        self.arc
+    }
+}
+
 /// The paper's section: a quadratic sampled every 0.5 mm (Section 4: "the step of the
 /// scattered points was 0.5 mm"), here y = κx² over x ∈ [−50, 50].
 fn paper_quadratic(kappa: f64) -> Vec<Vector3<f64>> {
@@ -602,6 +696,7 @@ fn placement_on_a_spline_and_a_quintic_matches_the_curves_own_arc_length() {
     ) {
         let section = Section::new(curve, None, None, first).unwrap();
         let mut cursor = section.cursor();
+        let mut independent = IndependentArc::new(&section);
         let n = 5_000;
         for k in 0..=n {
             // Uneven steps, like the ramp of a trapezoid.
@@ -616,7 +711,15 @@ fn placement_on_a_spline_and_a_quintic_matches_the_curves_own_arc_length() {
                 "{} k={k}: {arc} vs {s}",
                 section.curve.kind()
             );
+            // and against a quadrature that shares no code with the cursor's or the curve's
+            let reference = independent.to(placed.u);
+            assert!(
+                (reference - s).abs() < 1e-9,
+                "{} k={k}: adaptive Simpson {reference} vs {s}",
+                section.curve.kind()
+            );
         }
+        assert!((independent.to(section.u_end) - section.length_mm).abs() < 1e-9);
     }
 }
 
@@ -776,6 +879,7 @@ fn soak_random_sections_meet_the_placement_contract() {
             continue;
         };
         let mut cursor = section.cursor();
+        let mut independent = IndependentArc::new(&section);
         let mut s = 0.0;
         let step = 0.01 + 0.3 * uniform();
         while s < section.length_mm {
@@ -784,6 +888,11 @@ fn soak_random_sections_meet_the_placement_contract() {
             assert!(
                 (arc - s).abs() < 1e-9,
                 "case {case} (seed {seed}): {arc} vs {s}"
+            );
+            let reference = independent.to(placed.u);
+            assert!(
+                (reference - s).abs() < 1e-9,
+                "case {case} (seed {seed}): adaptive Simpson {reference} vs {s}"
             );
             s += step * (0.5 + uniform());
         }
@@ -853,11 +962,44 @@ proptest! {
             polyline(&pts),
         ];
         for curve in curves.into_iter().flatten() {
+            let (d0, d1) = curve.domain();
+            prop_assert!(d0.is_finite() && d1.is_finite() && d0 <= d1, "{} domain {} {}", curve.kind(), d0, d1);
             let first = pts.first().copied();
             if let Ok(section) = Section::new(curve, first, None, first) {
+                // whatever is accepted keeps the contract: a finite length of at least
+                // MIN_LENGTH_MM, placements finite, inside the section, moving forward, and at
+                // the arc length asked, to 1e-9 mm or 1e-12 of the length for huge coordinates
+                // (1e-9 mm is below the spacing of doubles beyond ~1e7 mm; 1e-12 relative is
+                // ~500× the cursor's Newton tolerance there, 8ε·|u|·|X'|)
+                let len = section.length_mm;
+                let kind = section.curve.kind();
+                // At 1e300 a polynomial's placements are observed up to 5e-9 of the length off
+                // the arc asked (its powers of u overflow without scaling; issue 20, reported),
+                // so there the contract is only checked to 1e-8.
+                let rel = if scale > 1e200 { 1e-8 } else { 1e-12 };
+                prop_assert!(len.is_finite() && len >= lieplan::path::MIN_LENGTH_MM, "{}: {}", kind, len);
+                let (lo, hi) = (section.u_start.min(section.u_end), section.u_start.max(section.u_end));
                 let mut cur = section.cursor();
+                let mut prev_u = section.u_start;
                 for k in 0..=4 {
-                    let _ = cur.at(section.length_mm * f64::from(k) / 4.0);
+                    let s = len * f64::from(k) / 4.0;
+                    let Ok(placed) = cur.at(s) else { continue };
+                    prop_assert!(placed.u.is_finite(), "{}: u {}", kind, placed.u);
+                    prop_assert!(placed.position.iter().all(|c| c.is_finite()), "{}: {}", kind, placed.position);
+                    let t = placed.tangent.norm();
+                    prop_assert!((t - 1.0).abs() < 1e-12 || t == 0.0, "{}: |tangent| {}", kind, t);
+                    prop_assert!((lo..=hi).contains(&placed.u), "{}: u {} outside [{}, {}]", kind, placed.u, lo, hi);
+                    prop_assert!((placed.u - prev_u) * section.direction() >= 0.0, "{}: backwards", kind);
+                    let arc = section.curve.arc_length(section.u_start, placed.u).abs();
+                    prop_assert!((arc - s).abs() <= 1e-9f64.max(rel * len), "{}: arc {} vs {}", kind, arc, s);
+                    if k == 0 {
+                        prop_assert_eq!(placed.u, section.u_start);
+                    }
+                    if k == 4 {
+                        prop_assert_eq!(placed.u, section.u_end);
+                        prop_assert_eq!(placed.position, section.end_point());
+                    }
+                    prev_u = placed.u;
                 }
             }
         }
@@ -873,11 +1015,14 @@ proptest! {
         let section = Section::new(curve, None, None, None).unwrap();
         fractions.sort_by(f64::total_cmp);
         let mut cur = section.cursor();
+        let mut independent = IndependentArc::new(&section);
         for f in fractions {
             let s = f * section.length_mm;
             let placed = cur.at(s).unwrap();
             let arc = section.curve.arc_length(section.u_start, placed.u).abs();
             prop_assert!((arc - s).abs() < 1e-9, "{} vs {}", arc, s);
+            let reference = independent.to(placed.u);
+            prop_assert!((reference - s).abs() < 1e-9, "adaptive Simpson {} vs {}", reference, s);
         }
     }
 }
