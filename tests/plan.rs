@@ -6,7 +6,7 @@ mod common;
 use common::rotation;
 use lieplan::plan::{slerp, Method};
 use lieplan::so3;
-use nalgebra::Vector3;
+use nalgebra::{Rotation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -42,6 +42,45 @@ proptest! {
         // the interpolated vector has |ω| < π unless both ends are near π on opposite sides
         prop_assume!(PI - expect.norm() > 1e-9);
         prop_assert!((w - expect).norm() < 1e-12);
+    }
+
+    /// Algorithm 1 against a closed form that uses no lieplan maths: A_0 = exp(a·k) and
+    /// A_N = exp(b·k) about one axis k give A_l = exp((a + l(b − a))·k), all three built by
+    /// nalgebra's Rotation3::from_axis_angle. |a|, |b| ≤ 3 rad keeps the principal logs away
+    /// from π, where they are ill conditioned (1/sin θ ≤ 7.1): each route then rounds to
+    /// ~1e-15, and 1e-12 leaves a wide margin.
+    #[test]
+    fn lie_algebra_about_one_axis_is_the_closed_form(
+        k in common::unit_vector(),
+        a in -3.0f64..3.0,
+        b in -3.0f64..3.0,
+        l in 0.0f64..=1.0,
+    ) {
+        let axis = Unit::new_normalize(k);
+        let (a0, an) = (Rotation3::from_axis_angle(&axis, a), Rotation3::from_axis_angle(&axis, b));
+        let got = Method::LieAlgebra.interpolator(&a0, &an).pose(l);
+        let expect = Rotation3::from_axis_angle(&axis, a + l * (b - a));
+        prop_assert!((got.matrix() - expect.matrix()).amax() < 1e-12, "{} vs {}", got, expect);
+    }
+
+    /// Algorithm 1 for any two poses against nalgebra's own route: the rotation vectors by
+    /// UnitQuaternion::scaled_axis (principal: angle in [0, π]), interpolated, and mapped back
+    /// by Rotation3::new (nalgebra's exp). Angles ≤ 3 rad for the reason above.
+    #[test]
+    fn lie_algebra_agrees_with_nalgebra_quaternion_logs(
+        k0 in common::unit_vector(),
+        k1 in common::unit_vector(),
+        t0 in 0.0f64..3.0,
+        t1 in 0.0f64..3.0,
+        l in 0.0f64..=1.0,
+    ) {
+        let a0 = Rotation3::from_axis_angle(&Unit::new_normalize(k0), t0);
+        let an = Rotation3::from_axis_angle(&Unit::new_normalize(k1), t1);
+        let w0 = UnitQuaternion::from_rotation_matrix(&a0).scaled_axis();
+        let w1 = UnitQuaternion::from_rotation_matrix(&an).scaled_axis();
+        let expect = Rotation3::new(w0 + (w1 - w0) * l);
+        let got = Method::LieAlgebra.interpolator(&a0, &an).pose(l);
+        prop_assert!((got.matrix() - expect.matrix()).amax() < 1e-12, "{} vs {}", got, expect);
     }
 }
 
