@@ -114,9 +114,23 @@ proptest! {
         let mut sum = 0.0f64;
         let mut comp = 0.0f64; // Kahan, so that the check itself adds no drift
         let vt = v * t * (1.0 + 2e-9);
+        // The limits, not the profile's own v' and a', against the positions it yields:
+        // Δs_k = S_k − S_{k−1} from distance_mm is at most v·T and changes by at most a·T²
+        // per tick. Each S_k rounds to ε·S_k and the difference adds as much: 4ε·S_k of slack.
+        let at2 = a * t * t * (1.0 + 4e-9);
+        let mut prev_delta = 0.0f64;
         for k in 1..=n {
             let s = p.step_mm(k);
             prop_assert!(s > 0.0 && s <= vt);
+            let big = p.distance_mm(k);
+            let delta = big - p.distance_mm(k - 1);
+            let slack = 4.0 * f64::EPSILON * big;
+            prop_assert!(delta <= vt + slack, "k = {}: Δs/T = {} > v = {}", k, delta / t, v);
+            prop_assert!(
+                (delta - prev_delta).abs() <= at2 + 2.0 * slack,
+                "k = {}: ΔΔs/T² = {} > a = {}", k, (delta - prev_delta) / (t * t), a
+            );
+            prev_delta = delta;
             prop_assert_eq!(s, p.step_mm(n + 1 - k));
             let y = s - comp;
             let tt = sum + y;
@@ -126,6 +140,8 @@ proptest! {
                 prop_assert!((p.distance_mm(k) - sum).abs() <= 1e-12 * l + 1e-15);
             }
         }
+        // and it comes to rest within a·T² after the last tick
+        prop_assert!(prev_delta <= at2 + 4.0 * f64::EPSILON * l);
         prop_assert!((sum - l).abs() <= 1e-12 * l, "sum {} vs L {}", sum, l);
         prop_assert_eq!(p.fraction(0), 0.0);
         prop_assert_eq!(p.fraction(n), 1.0);
