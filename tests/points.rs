@@ -248,6 +248,48 @@ fn two_hundred_thousand_points_stream_in_linear_time() {
     }
 }
 
+/// Reading is linear in the file's size: a file of 8n points takes less than 3 × 8 times one
+/// of n (best of five reads each, to shed a loaded machine's noise). A complexity check, not
+/// a speed requirement: linear gives ~8, quadratic work (a rescan or a copy per line) 64.
+/// Small files (5 000 and 40 000 points, < 2 MB), so it runs by default in well under a second.
+#[test]
+fn reading_scales_linearly_with_the_file() {
+    let n = 5_000;
+    for csv in [false, true] {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+        let ext = if csv { "csv" } else { "xyz" };
+        let (small, big) = (
+            dir.join(format!("linear-1.{ext}")),
+            dir.join(format!("linear-8.{ext}")),
+        );
+        write_points(&small, n, csv);
+        write_points(&big, 8 * n, csv);
+        let best = |path: &Path, count: usize| {
+            (0..5)
+                .map(|_| {
+                    let start = std::time::Instant::now();
+                    let set = read_points(path).unwrap();
+                    let s = start.elapsed().as_secs_f64();
+                    assert_eq!(set.len(), count);
+                    s
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (t1, t8) = (best(&small, n), best(&big, 8 * n));
+        let ratio = t8 / t1;
+        println!(
+            "{ext}: {n} points {t1:.2e} s, {} points {t8:.2e} s, ratio {ratio:.2}",
+            8 * n
+        );
+        assert!(
+            ratio < 8.0 * 3.0,
+            "{ext}: t(8n)/t(n) = {ratio:.2}, linear would be ~8"
+        );
+        std::fs::remove_file(&small).unwrap();
+        std::fs::remove_file(&big).unwrap();
+    }
+}
+
 /// Timing for the 5 million points, in release:
 /// `cargo test --release --test points -- --ignored --nocapture five_million`.
 #[test]

@@ -68,6 +68,26 @@ fn five_million_points_read_in_linear_time() {
     assert!(t5 / t1 < 10.0, "t(5M)/t(1M) = {:.2}", t5 / t1);
 }
 
+/// The same complexity check at a size that runs by default: 10 000 and 80 000 points
+/// (< 3 MB), best of five reads each. Linear reading gives a ratio of ~8 (less, with fixed
+/// costs), quadratic 64; 3 × 8 leaves room for a loaded machine and still catches it.
+#[test]
+fn point_files_read_in_linear_time_at_a_small_size() {
+    let dir = scratch("points-small");
+    let (small, big) = (10_000, 80_000);
+    let (p1, p8) = (dir.join("10k.csv"), dir.join("80k.csv"));
+    write_points(&p1, small);
+    write_points(&p8, big);
+    let t1 = best_read_s(&p1, small, 5);
+    let t8 = best_read_s(&p8, big, 5);
+    println!(
+        "read 10k points in {t1:.2e} s, 80k in {t8:.2e} s: ratio {:.2} (linear: 8)",
+        t8 / t1
+    );
+    fs::remove_dir_all(&dir).expect("clean up");
+    assert!(t8 / t1 < 8.0 * 3.0, "t(80k)/t(10k) = {:.2}", t8 / t1);
+}
+
 /// A plan of 10⁹ ticks (1 km at 1 mm/s with T = 1 ms) is
 /// refused at once by the binary, naming the limit and the ticks asked for, with exit 1 and
 /// no output folder.
