@@ -1034,7 +1034,12 @@ fn summary_json_has_the_issue_keys() {
         let (p, r) = robot.forward_tool(q).expect("fk");
         f.step(k as u64, k as f64 * 0.001, &p, &r).expect("tick");
     }
-    let json = robot.summary_json(&f.finish());
+    let json = serde_json::to_value(lieplan::robot::RobotReport {
+        robot: robot.params_summary(),
+        checks: f.finish(),
+        fk_coplanarity_residual: None,
+    })
+    .expect("json");
     let vmax = [150.0, 150.0, 150.0, 360.0, 360.0, 450.0f64].map(f64::to_radians);
     let expect = (0..6)
         .map(|j| dq[j].abs() / 0.001 / vmax[j])
