@@ -105,6 +105,27 @@ fn check_plan(name: &str, config: &PlanConfig, file_names: FileNames) {
     // the summary serialises to exactly summary.json
     let json = serde_json::to_vec_pretty(plan.summary()).unwrap();
     assert_eq!(json, fs::read(dir.join("summary.json")).unwrap(), "{name}");
+    // one pass (new_and_write, the CLI's route) writes the same bytes and the same summary
+    let one = scratch(&format!("{name}-one-pass"));
+    let single = Plan::new_and_write(config, &one, &options).unwrap();
+    assert_eq!(
+        serde_json::to_vec_pretty(single.summary()).unwrap(),
+        json,
+        "{name}: one pass"
+    );
+    let mut names: Vec<_> = fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    for n in &names {
+        assert_eq!(
+            fs::read(dir.join(n)).unwrap(),
+            fs::read(one.join(n)).unwrap(),
+            "{name}: {n:?} differs between the two routes"
+        );
+    }
+    fs::remove_dir_all(&one).unwrap();
     fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -10,6 +10,7 @@
 mod error;
 mod setup;
 mod slowdown;
+mod summary;
 mod ticks;
 mod verdict;
 mod write;
@@ -24,14 +25,12 @@ pub use ticks::Ticks;
 pub use verdict::{judge, limit_error, Judged, LimitError};
 pub use write::{FileNames, WriteOptions};
 
-use std::collections::BTreeMap;
-
-use crate::analysis::{self, Comparison};
 use crate::io::output::OutputDir;
-use crate::io::summary::{PoseSummary, RequestedLimits, Summary, SCHEMA_VERSION};
+use crate::io::summary::Summary;
 use crate::plan::{Interpolator, Method, Methods};
 use crate::profile::Profile;
-use crate::so3;
+
+use summary::Measure;
 
 /// A planned motion: the profile, the poses of every method, the robot's joints and the
 /// summary, all checked. Its ticks are computed again each time they are iterated (constant
@@ -59,31 +58,28 @@ use crate::so3;
 /// ```
 #[derive(Debug)]
 pub struct Plan {
-    setup: PlanSetup,
-    /// Every method's interpolator, the plan's own first.
-    interpolators: Vec<Interpolator>,
-    profile: Profile,
+    core: Core,
     summary: Summary,
-    source: PathBuf,
 }
 
-impl Plan {
-    /// Plans `config`: reads and fits the points, checks every key, plans the profile, runs
-    /// every tick of every method through the analysis and the robot (slowing the profile
-    /// down first when `robot.auto_slow` asks for it) and builds the summary. Writes nothing.
-    ///
-    /// # Errors
-    /// A refused input (naming the file and line or the config key), an unreachable tick, or
-    /// a joint limit exceeded ([`LimitError`]).
-    pub fn new(config: &PlanConfig) -> Result<Plan, PlanError> {
-        Plan::from_setup(PlanSetup::new(config)?, config.source.clone())
-    }
+/// A plan before its pass over the ticks: the setup, the methods' interpolators (the plan's
+/// own first), the profile after auto_slow and the warnings known so far.
+#[derive(Debug)]
+pub(crate) struct Core {
+    pub setup: PlanSetup,
+    pub interpolators: Vec<Interpolator>,
+    pub profile: Profile,
+    pub speed_scale: f64,
+    pub warnings: Vec<String>,
+    pub source: PathBuf,
+}
 
-    /// [`Plan::new`] on a setup already prepared; `source` names it in the report's title.
-    pub fn from_setup(setup: PlanSetup, source: PathBuf) -> Result<Plan, PlanError> {
-        let methods: Vec<Method> = setup.methods.all().collect();
-        let interpolators: Vec<Interpolator> = methods
-            .iter()
+impl Core {
+    /// The interpolators, auto_slow's speed scale and the profile of `setup`.
+    fn new(setup: PlanSetup, source: PathBuf) -> Result<Core, PlanError> {
+        let interpolators: Vec<Interpolator> = setup
+            .methods
+            .all()
             .map(|m| m.interpolator(&setup.start, &setup.end))
             .collect();
         let mut warnings = Vec::new();
@@ -104,29 +100,111 @@ impl Plan {
             _ => 1.0,
         };
         let profile = Profile::new(setup.section.length_mm, &scaled(&setup.limits, speed_scale))?;
-        let summary = analyse(&setup, &interpolators, profile, speed_scale, warnings)?;
-        Ok(Plan {
+        Ok(Core {
             setup,
             interpolators,
             profile,
-            summary,
+            speed_scale,
+            warnings,
             source,
         })
     }
 
-    /// A stepper over this plan's profile for `interpolators` (the robot follows the first
-    /// when `with_robot`).
-    fn stepper<'p>(
+    /// A stepper over the profile for `interpolators` (the robot follows the first when
+    /// `with_robot`).
+    pub fn stepper<'p>(
         &'p self,
         interpolators: Vec<&'p Interpolator>,
         with_robot: bool,
     ) -> Result<ticks::Stepper<'p>, PlanError> {
-        stepper(&self.setup, self.profile, interpolators, with_robot)
+        let setup = &self.setup;
+        let robot = if with_robot {
+            setup.robot.as_ref()
+        } else {
+            None
+        };
+        ticks::Stepper::new(
+            &setup.section,
+            self.profile,
+            interpolators,
+            &setup.start,
+            &setup.end,
+            robot,
+        )
+    }
+
+    /// Every tick of every method through the analysis and the robot, writing nothing: the
+    /// summary, or the refusal of a joint limit.
+    fn analyse(&self) -> Result<Summary, PlanError> {
+        let mut stepper = self.stepper(self.interpolators.iter().collect(), true)?;
+        let mut measure = Measure::new(self);
+        while let Some(step) = stepper.step() {
+            let step = step?;
+            measure.push(self, &step, stepper.samples())?;
+        }
+        let (tracks, checks) = stepper.finish();
+        measure.summarise(self, &tracks, checks.as_ref())
+    }
+}
+
+impl Plan {
+    /// Plans `config`: reads and fits the points, checks every key, plans the profile, runs
+    /// every tick of every method through the analysis and the robot (slowing the profile
+    /// down first when `robot.auto_slow` asks for it) and builds the summary. Writes nothing.
+    ///
+    /// # Errors
+    /// A refused input (naming the file and line or the config key), an unreachable tick, or
+    /// a joint limit exceeded ([`LimitError`]).
+    pub fn new(config: &PlanConfig) -> Result<Plan, PlanError> {
+        Plan::from_setup(PlanSetup::new(config)?, config.source.clone())
+    }
+
+    /// [`Plan::new`] on a setup already prepared; `source` names it in the report's title.
+    pub fn from_setup(setup: PlanSetup, source: PathBuf) -> Result<Plan, PlanError> {
+        let core = Core::new(setup, source)?;
+        let summary = core.analyse()?;
+        Ok(Plan { core, summary })
+    }
+
+    /// [`Plan::new`] and [`Plan::write`] in one pass over the ticks (what `lieplan plan`
+    /// does): the summary is measured while the files are written, so the plan costs the time
+    /// of one pass, not two. The folder is committed only when every check has passed and
+    /// every file is complete.
+    ///
+    /// # Errors
+    /// As [`Plan::new`] and [`Plan::write`]; the folder is then left as it was.
+    pub fn new_and_write(
+        config: &PlanConfig,
+        dir: impl AsRef<Path>,
+        options: &WriteOptions,
+    ) -> Result<Plan, PlanError> {
+        let mut out = OutputDir::new(dir.as_ref())?;
+        let (plan, _) = Plan::from_setup_into(
+            PlanSetup::new(config)?,
+            config.source.clone(),
+            &mut out,
+            options,
+        )?;
+        out.commit()?;
+        Ok(plan)
+    }
+
+    /// [`Plan::new_and_write`] on a setup already prepared, into `out` without committing it;
+    /// also returns the names of the files written.
+    pub fn from_setup_into(
+        setup: PlanSetup,
+        source: PathBuf,
+        out: &mut OutputDir,
+        options: &WriteOptions,
+    ) -> Result<(Plan, Vec<String>), PlanError> {
+        let core = Core::new(setup, source)?;
+        let (names, summary) = write::write_plan(&core, None, out, options)?;
+        Ok((Plan { core, summary }, names))
     }
 
     /// Ticks k = 0..=N: N + 1.
     pub fn len(&self) -> usize {
-        usize::try_from(self.profile.n() + 1).unwrap_or(usize::MAX)
+        usize::try_from(self.core.profile.n() + 1).unwrap_or(usize::MAX)
     }
 
     /// Never true: a plan has at least its two end ticks.
@@ -141,23 +219,23 @@ impl Plan {
 
     /// The profile actually planned (after auto_slow).
     pub fn profile(&self) -> &Profile {
-        &self.profile
+        &self.core.profile
     }
 
     /// The plan's method and its rivals.
     pub fn methods(&self) -> &Methods {
-        &self.setup.methods
+        &self.core.setup.methods
     }
 
     /// What the config became: the section, poses, limits, robot and measured points.
     pub fn setup(&self) -> &PlanSetup {
-        &self.setup
+        &self.core.setup
     }
 
     /// The ticks of the plan's own method, with the robot's joints when one is configured:
     /// exactly the values of `trajectory.csv` and `joints.csv`.
     pub fn ticks(&self) -> Ticks<'_> {
-        match self.stepper(vec![&self.interpolators[0]], true) {
+        match self.core.stepper(vec![&self.core.interpolators[0]], true) {
             Ok(stepper) => Ticks::new(stepper),
             Err(e) => Ticks::failed(e),
         }
@@ -170,13 +248,15 @@ impl Plan {
     /// [`PlanError::NotCompared`] for a method the plan does not plan.
     pub fn rival_ticks(&self, method: Method) -> Result<Ticks<'_>, PlanError> {
         let i = self
+            .core
             .setup
             .methods
             .all()
             .position(|m| m == method)
             .ok_or(PlanError::NotCompared { method })?;
         Ok(Ticks::new(
-            self.stepper(vec![&self.interpolators[i]], false)?,
+            self.core
+                .stepper(vec![&self.core.interpolators[i]], false)?,
         ))
     }
 
@@ -204,121 +284,6 @@ impl Plan {
         out: &mut OutputDir,
         options: &WriteOptions,
     ) -> Result<Vec<String>, PlanError> {
-        write::write_plan(self, out, options)
+        Ok(write::write_plan(&self.core, Some(&self.summary), out, options)?.0)
     }
-}
-
-/// A stepper over `profile` along the setup's section for `interpolators` (the robot follows
-/// the first when `with_robot`).
-fn stepper<'p>(
-    setup: &'p PlanSetup,
-    profile: Profile,
-    interpolators: Vec<&'p Interpolator>,
-    with_robot: bool,
-) -> Result<ticks::Stepper<'p>, PlanError> {
-    let robot = if with_robot {
-        setup.robot.as_ref()
-    } else {
-        None
-    };
-    ticks::Stepper::new(
-        &setup.section,
-        profile,
-        interpolators,
-        &setup.start,
-        &setup.end,
-        robot,
-    )
-}
-
-/// Every tick of every method through the analysis and the robot: the summary, or the
-/// refusal of a joint limit.
-fn analyse(
-    setup: &PlanSetup,
-    interpolators: &[Interpolator],
-    profile: Profile,
-    speed_scale: f64,
-    mut warnings: Vec<String>,
-) -> Result<Summary, PlanError> {
-    let count = interpolators.len();
-    let mut stepper = stepper(setup, profile, interpolators.iter().collect(), true)?;
-    let mut comparisons = vec![Comparison::new(); count];
-    let normal = analysis::plane_normal(&so3::log(&setup.start), &so3::log(&setup.end));
-    let mut fk_coplanarity: Option<f64> = None;
-    while let Some(step) = stepper.step() {
-        let step = step?;
-        let samples = stepper.samples();
-        for i in 1..count {
-            comparisons[i].push(step.k, &samples[0].rotation, &samples[i].rotation);
-        }
-        if let (Some(joints), Some(n), Some(robot)) = (step.joints, normal, &setup.robot) {
-            // the paper's Fig. 16 experiment in simulation: the equivalent axes of the
-            // poses recomputed by forward kinematics from the joints
-            let (_, fk_rotation) = robot.forward_tool(&joints.q)?;
-            let w = so3::log(&fk_rotation);
-            let theta = w.norm();
-            if theta > 0.0 {
-                let r = (w.dot(&n) / theta).abs();
-                fk_coplanarity = Some(fk_coplanarity.map_or(r, |m: f64| m.max(r)));
-            }
-        }
-    }
-    let (tracks, checks) = stepper.finish();
-    let geodesic_distance_rad = so3::distance(&setup.start, &setup.end);
-    let analysis: Vec<_> = tracks
-        .iter()
-        .map(|t| t.finish(geodesic_distance_rad))
-        .collect();
-    warnings.extend(analysis::warnings(&setup.start, &setup.end, &analysis));
-    let robot = match (&setup.robot, &checks) {
-        (Some(robot), Some(checks)) => {
-            let judged = Judged::Plan {
-                auto_slow: setup.auto_slow,
-            };
-            let mut report = judge(robot, checks, judged, &mut warnings)?;
-            report.fk_coplanarity_residual = Some(fk_coplanarity);
-            Some(report)
-        }
-        _ => None,
-    };
-    let methods = &setup.methods;
-    let rotation_travelled_rad: BTreeMap<String, f64> = analysis
-        .iter()
-        .map(|a| (a.method.to_string(), a.rotation_travelled_rad))
-        .collect();
-    let comparison: BTreeMap<String, Comparison> = methods
-        .all()
-        .zip(&comparisons)
-        .skip(1)
-        .map(|(m, c)| (m.name().to_string(), *c))
-        .collect();
-    Ok(Summary {
-        schema_version: SCHEMA_VERSION,
-        n: profile.n(),
-        n_accel: profile.n_accel,
-        n_cruise: profile.n_cruise,
-        period_s: profile.period_s,
-        length_mm: profile.length_mm,
-        duration_s: profile.duration_s(),
-        velocity_mm_s: profile.velocity_mm_s,
-        acceleration_mm_s2: profile.acceleration_mm_s2,
-        requested: RequestedLimits {
-            period_s: setup.limits.period_s,
-            max_velocity_mm_s: setup.limits.max_velocity_mm_s,
-            max_acceleration_mm_s2: setup.limits.max_acceleration_mm_s2,
-            speed_scale,
-        },
-        method: methods.primary,
-        methods_planned: methods.all().collect(),
-        start: PoseSummary::of(&setup.start),
-        end: PoseSummary::of(&setup.end),
-        geodesic_distance_rad,
-        coplanarity_residual: analysis[0].coplanarity_residual,
-        rotation_travelled_rad,
-        comparison,
-        analysis,
-        fit: setup.fit.clone(),
-        robot,
-        warnings,
-    })
 }

@@ -10,8 +10,12 @@ use crate::report::{self, JointLimitsForPlot, PaperRow, Recorder, ReportInput};
 use crate::so3;
 
 use super::setup::curve_samples;
+use super::summary::Measure;
 use super::ticks::{tick_of, Stepper};
-use super::{Plan, PlanError};
+use super::{Core, PlanError};
+use crate::analysis::Track;
+use crate::io::summary::Summary;
+use crate::robot::RobotChecks;
 
 /// How the trajectory files are named.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -164,13 +168,16 @@ impl<'f> Lanes<'f> {
     }
 }
 
-/// Writes every file of `plan` into `out` (not committed) and returns their names relative to
-/// the folder: the trajectories, `joints.csv`, `summary.json`, then the report's files.
+/// Writes every file of a plan into `out` (not committed) and returns their names relative to
+/// the folder (the trajectories, `joints.csv`, `summary.json`, then the report's files) and
+/// the summary: `known`, or measured in the same pass when `None` (and then a joint limit
+/// refuses the plan after the pass, before `summary.json` is written).
 pub(crate) fn write_plan(
-    plan: &Plan,
+    plan: &Core,
+    known: Option<&Summary>,
     out: &mut OutputDir,
     options: &WriteOptions,
-) -> Result<Vec<String>, PlanError> {
+) -> Result<(Vec<String>, Summary), PlanError> {
     let setup = &plan.setup;
     let methods: Vec<Method> = setup.methods.all().collect();
     let mut names: Vec<String> = methods
@@ -206,9 +213,19 @@ pub(crate) fn write_plan(
         )
     });
     let n_trajectories = methods.len();
-    let mut plan_into = |lanes: &mut Lanes<'_>| stream(plan, lanes, recorder.as_mut());
-    if options.writer_threads {
-        std::thread::scope(|scope| -> Result<(), PlanError> {
+    let mut measure = match known {
+        Some(s) => Summarised::Known(s),
+        None => Summarised::Measuring(Measure::new(plan)),
+    };
+    let mut plan_into = |lanes: &mut Lanes<'_>| {
+        let m = match &mut measure {
+            Summarised::Measuring(m) => Some(m),
+            Summarised::Known(_) => None,
+        };
+        stream(plan, lanes, recorder.as_mut(), m)
+    };
+    let streamed = if options.writer_threads {
+        std::thread::scope(|scope| -> Result<Streamed, PlanError> {
             let mut senders = Vec::with_capacity(files.len());
             let mut handles = Vec::with_capacity(files.len());
             for file in files.iter_mut() {
@@ -239,7 +256,7 @@ pub(crate) fn write_plan(
             }
             written?;
             planned
-        })?;
+        })?
     } else {
         let mut lanes = Lanes::new(
             files.iter_mut().map(|file| Lane {
@@ -261,12 +278,20 @@ pub(crate) fn write_plan(
             }
         }
         written?;
-        planned?;
-    }
+        planned?
+    };
     for f in files {
         out.close(f)?;
     }
-    let json = serde_json::to_vec_pretty(&plan.summary).map_err(|e| OutputError::Io {
+    let measured;
+    let summary = match measure {
+        Summarised::Known(s) => s,
+        Summarised::Measuring(m) => {
+            measured = m.summarise(plan, &streamed.tracks, streamed.checks.as_ref())?;
+            &measured
+        }
+    };
+    let json = serde_json::to_vec_pretty(summary).map_err(|e| OutputError::Io {
         path: out.dir().join("summary.json"),
         source: e.into(),
     })?;
@@ -274,7 +299,7 @@ pub(crate) fn write_plan(
     names.push("summary.json".to_string());
     if let Some(recorder) = recorder.as_ref() {
         let input = ReportInput {
-            summary: &plan.summary,
+            summary,
             recorder,
             points: &setup.points,
             curve_samples: curve_samples(&setup.section, 2000),
@@ -287,20 +312,37 @@ pub(crate) fn write_plan(
         };
         names.extend(report::write_report(out, &input)?);
     }
-    Ok(names)
+    Ok((names, summary.clone()))
 }
 
-/// Streams every tick of every method into the lanes (and the recorder).
+/// The summary of a write: known already (`Plan::write`), or measured by its pass
+/// (`Plan::new_and_write`).
+enum Summarised<'a> {
+    Known(&'a Summary),
+    Measuring(Measure),
+}
+
+/// What the stream leaves for the summary: the tracks and the robot's checks.
+struct Streamed {
+    tracks: Vec<Track>,
+    checks: Option<RobotChecks>,
+}
+
+/// Streams every tick of every method into the lanes (and the recorder, and the measure).
 fn stream(
-    plan: &Plan,
+    plan: &Core,
     lanes: &mut Lanes<'_>,
     mut recorder: Option<&mut Recorder>,
-) -> Result<(), PlanError> {
+    mut measure: Option<&mut Measure>,
+) -> Result<Streamed, PlanError> {
     let mut stepper: Stepper<'_> = plan.stepper(plan.interpolators.iter().collect(), true)?;
     let mut distances = vec![0.0; plan.interpolators.len()];
     while let Some(step) = stepper.step() {
         let step = step?;
         let samples = stepper.samples();
+        if let Some(m) = measure.as_deref_mut() {
+            m.push(plan, &step, samples)?;
+        }
         for (i, sample) in samples.iter().enumerate() {
             let joints = if i == 0 { step.joints.as_ref() } else { None };
             let tick = tick_of(&step, sample, joints);
@@ -329,5 +371,6 @@ fn stream(
             );
         }
     }
-    Ok(())
+    let (tracks, checks) = stepper.finish();
+    Ok(Streamed { tracks, checks })
 }

@@ -209,8 +209,9 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
     });
     drop(poses);
 
-    // The whole plan: three methods, analysis, IK (Plan::new), every CSV (Plan::write_into),
-    // written to a scratch folder and discarded (never committed).
+    // The whole plan: three methods, analysis, IK and every CSV in one pass
+    // (Plan::from_setup_into, as `lieplan plan` does), written to a scratch folder and
+    // discarded (never committed).
     let scratch = std::env::temp_dir().join(format!("lieplan-bench-{}", std::process::id()));
     let mut setup = prepared.clone();
     setup.limits = limits;
@@ -224,8 +225,7 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
         let written = OutputDir::new(&scratch)
             .map_err(Error::from)
             .and_then(|mut out| {
-                let plan = Plan::from_setup(setup.clone(), "<bench>".into())?;
-                plan.write_into(&mut out, &options)?;
+                Plan::from_setup_into(setup.clone(), "<bench>".into(), &mut out, &options)?;
                 Ok(()) // `out` uncommitted: its temporary files are removed
             });
         if let Err(e) = written {
@@ -291,8 +291,7 @@ pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, E
     let result: Result<(), Error> = pool.install(|| {
         (0..lines).into_par_iter().try_for_each(|i| {
             let mut out = OutputDir::new(&base.join(i.to_string()))?;
-            let plan = Plan::from_setup(setup.clone(), "<bench>".into())?;
-            plan.write_into(&mut out, &options)?;
+            Plan::from_setup_into(setup.clone(), "<bench>".into(), &mut out, &options)?;
             Ok(())
         })
     });

@@ -235,13 +235,14 @@ fn robot_line(r: &RobotReport) -> String {
 fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Error> {
     // refuse an unusable output folder before planning
     drop(OutputDir::new(out_dir)?);
-    let plan = Plan::new(&PlanConfig::read(config_path)?)?;
+    let config = PlanConfig::read(config_path)?;
     let options = WriteOptions {
         report,
         title: Some(format!("lieplan plan {}", config_path.display())),
         ..WriteOptions::default()
     };
-    plan.write(out_dir, &options)?;
+    // one pass: the summary is measured while the files are written
+    let plan = Plan::new_and_write(&config, out_dir, &options)?;
     print_summary(plan.summary());
     say!("wrote {}", out_dir.display());
     if report {
