@@ -7,14 +7,17 @@
 //! network. `docs/report.md` lists the figures and what each shows.
 //!
 //! File-name grammar: `recorder.rs` what is kept per tick, `plot.rs` the one chart routine,
-//! `figures.rs` one function per figure, named as its file, `html.rs` the page,
-//! `fixture.rs` a synthetic plan for tests and benches.
+//! `figures/` one file per figure, named as the figure, `html.rs` the page, `fixture.rs` a
+//! synthetic plan for tests and benches; a scan's page and raster figure are `scan_page.rs`
+//! and `scan_figure.rs`.
 
 mod figures;
 pub mod fixture;
 mod html;
 mod plot;
 mod recorder;
+pub mod scan_figure;
+pub mod scan_page;
 
 use nalgebra::Vector3;
 

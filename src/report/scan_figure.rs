@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use plotters::prelude::*;
 
-use super::legs::Phase;
+use crate::tick::Phase;
 
 /// Most measured points drawn (an evenly strided subset beyond it), to keep the SVG small.
 pub const MAX_FIGURE_POINTS: usize = 6000;

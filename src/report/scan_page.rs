@@ -3,8 +3,8 @@
 
 use std::fmt::Write;
 
-use super::summary::{RangeCheck, RateCheck, ScanSummary};
-use crate::report::escape_html;
+use super::escape_html;
+use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
 
 fn rate_row(out: &mut String, name: &str, unit: &str, c: &RateCheck) {
     let (limit, ratio) = match (c.limit, c.ratio) {

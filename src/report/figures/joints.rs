@@ -1,0 +1,186 @@
+//! The joints and joint speeds against their limits (Figs. 9-10).
+
+use super::*;
+
+pub(super) fn joints(input: &ReportInput<'_>, velocity: bool) -> Result<Figure, ReportError> {
+    let rec = input.recorder;
+    let limits = rec.joint_limits();
+    let counts = rec.limit_counts();
+    let (title, file, unit) = if velocity {
+        (
+            "Joint speeds against their limits (Fig. 10)",
+            "figures/joint-velocities.svg",
+            "deg/s",
+        )
+    } else {
+        (
+            "Joint angles against their limits (Fig. 9)",
+            "figures/joints.svg",
+            "deg",
+        )
+    };
+    let deg = 1f64.to_degrees();
+    let mut panels = Vec::new();
+    let mut beyond = Vec::new();
+    for j in 0..6 {
+        let series = if velocity {
+            Series::JointVelocity(j)
+        } else {
+            Series::Joint(j)
+        };
+        let base = curve(rec, series, X::Time, deg, None, method_colour(0), 2);
+        let (lo, hi) = match limits {
+            Some(l) if velocity => (-l.velocity_rad_s[j] * deg, l.velocity_rad_s[j] * deg),
+            Some(l) => (l.position_rad[j][0] * deg, l.position_rad[j][1] * deg),
+            None => (f64::NAN, f64::NAN),
+        };
+        let outside: Vec<(f64, f64)> = base
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.1 < lo || p.1 > hi)
+            .collect();
+        let count = if velocity {
+            counts.velocity[j]
+        } else {
+            counts.position[j]
+        };
+        if count > 0 {
+            beyond.push(format!("J{}: {count} ticks", j + 1));
+        }
+        let symbol = if velocity { "q̇" } else { "q" };
+        for zoomed in [false, true] {
+            let mut panel = Panel::new(
+                if zoomed {
+                    format!("J{}, zoomed to its motion", j + 1)
+                } else if lo.is_finite() {
+                    format!(
+                        "J{} and its limits [{}, {}] {unit}",
+                        j + 1,
+                        sig(lo, 4),
+                        sig(hi, 4)
+                    )
+                } else {
+                    format!("J{} (no limits given)", j + 1)
+                },
+                x_desc(X::Time),
+                format!("{symbol}{} ({unit})", j + 1),
+            );
+            panel.x_range = Some(tick_range(rec, X::Time));
+            let (dmin, dmax) = base
+                .points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.1), b.max(p.1))
+                });
+            if zoomed {
+                panel.y_range = Some(padded((dmin, dmax), 0.08));
+            } else if lo.is_finite() && hi.is_finite() {
+                panel.y_range = Some(padded((dmin.min(lo), dmax.max(hi)), 0.08));
+            }
+            panel.curves.push(Curve {
+                label: None,
+                colour: base.colour,
+                width: base.width,
+                points: base.points.clone(),
+            });
+            if lo.is_finite() && hi.is_finite() {
+                let (ylo, yhi) = panel.y_range.unwrap_or((lo, hi));
+                for (v, name) in [(lo, "lower"), (hi, "upper")] {
+                    if !zoomed || (ylo..=yhi).contains(&v) {
+                        panel.ref_lines.push(RefLine::Horizontal(
+                            v,
+                            LIMIT_COLOUR,
+                            format!("{name} limit {}", sig(v, 4)),
+                        ));
+                    }
+                }
+            }
+            if !outside.is_empty() {
+                panel.scatters.push(Scatter {
+                    label: Some("beyond the limit".into()),
+                    colour: LIMIT_COLOUR,
+                    radius: 4,
+                    points: outside.clone(),
+                    cross: true,
+                });
+            }
+            panels.push(panel);
+        }
+    }
+    let notes = vec![
+        if limits.is_none() {
+            "No joint limits were given.".to_string()
+        } else if beyond.is_empty() {
+            "No tick beyond a limit.".to_string()
+        } else {
+            format!("Ticks beyond a limit (marked ×): {}.", beyond.join(", "))
+        },
+        binning_note(rec),
+    ];
+    let svg = figure(1260, title, &[2; 6], &panels, &notes)?;
+    Ok(Figure {
+        file: file.into(),
+        title: title.into(),
+        caption: if velocity {
+            "Each joint's speed with its limits dashed (left) and zoomed (right): look for smooth curves inside the limits; a spike is a branch change or a wrist singularity; ticks beyond a limit are marked ×.".to_string()
+        } else {
+            "Each joint's angle with its limits dashed (left) and zoomed (right): look for smooth curves well inside the limits; a jump means a branch change; ticks beyond a limit are marked ×.".to_string()
+        },
+        svg,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_section_in_y_constant_is_drawn_in_the_x_z_plane() {
+        let pts: Vec<_> = (0..50)
+            .map(|i| {
+                let x = i as f64;
+                Vector3::new(x, 3.0, 0.01 * x * x)
+            })
+            .collect();
+        let p = projection(&pts);
+        assert_eq!(p.name, "the x-z plane (y constant)");
+        assert_eq!((p.u, p.w), (Vector3::x(), Vector3::z()));
+        // a straight line along x: also the x-z plane
+        let line: Vec<_> = (0..5).map(|i| Vector3::new(i as f64, 1.0, 2.0)).collect();
+        assert_eq!(projection(&line).name, "the x-z plane (y constant)");
+        // a tilted plane: the best-fit one, with unit, orthogonal screen axes
+        let tilted: Vec<_> = (0..50)
+            .map(|i| {
+                let x = i as f64;
+                Vector3::new(x, x, 0.01 * x * x)
+            })
+            .collect();
+        let p = projection(&tilted);
+        assert!(p.name.starts_with("the best-fit plane"));
+        assert!((p.u.norm() - 1.0).abs() < 1e-12 && (p.w.norm() - 1.0).abs() < 1e-12);
+        assert!(p.u.dot(&p.w).abs() < 1e-12);
+    }
+
+    #[test]
+    fn numbers_keep_their_significant_digits() {
+        assert_eq!(sig(100.0, 6), "100");
+        assert_eq!(sig(0.001, 4), "0.001");
+        assert_eq!(sig(1004.9, 7), "1004.9");
+        assert_eq!(sig(0.338499123, 6), "0.338499");
+        assert_eq!(sig(6.1234e-9, 3), "6.12e-9");
+        assert_eq!(sig(1e-9, 3), "1e-9");
+        assert_eq!(sig(0.0, 3), "0");
+        assert_eq!(nice_floor(437.0), 200.0);
+        assert_eq!(nice_floor(0.2), 1.0);
+        assert_eq!(nice_floor(55.0), 50.0);
+        assert_eq!(max_label(6.124e-3, 5524), "max 6.1240e-3 rad at k = 5524");
+    }
+
+    #[test]
+    fn distinct_cells_drop_only_repeated_pixels() {
+        let pts = vec![(0.0, 0.0), (0.1, 0.0), (1.0, 0.0), (0.0, 0.0)];
+        assert_eq!(distinct_cells(pts.clone().into_iter(), 1.0, true).len(), 3);
+        assert_eq!(distinct_cells(pts.into_iter(), 1.0, false).len(), 2);
+    }
+}

@@ -1,0 +1,220 @@
+//! One function per figure, named as its file. Each returns the SVG with its title and the
+//! one-line caption the page shows under it.
+//!
+//! One file per figure, named as the figure; this file holds what they share.
+
+mod angular;
+mod axes;
+mod distance;
+mod joints;
+mod path;
+mod poses_at_max;
+mod profile;
+mod rate;
+
+use angular::*;
+use axes::*;
+use distance::*;
+use joints::*;
+use path::*;
+use poses_at_max::*;
+use profile::*;
+use rate::*;
+
+use std::collections::HashSet;
+
+use nalgebra::{Rotation3, SymmetricEigen, Vector3};
+use plotters::prelude::RGBColor;
+
+use super::plot::{
+    figure, method_colour, method_width, padded, Curve, Label, Mark, Panel, RefLine, Scatter,
+    Segment, AXIS_COLOURS, LIMIT_COLOUR,
+};
+use super::recorder::{Recorder, Series};
+use super::{ReportError, ReportInput};
+use crate::plan::Method;
+
+/// The figures of every report, in page order (paths relative to the output folder).
+pub const FIGURE_FILES: [&str; 10] = [
+    "figures/profile.svg",
+    "figures/path.svg",
+    "figures/axes.svg",
+    "figures/distance.svg",
+    "figures/poses-at-max.svg",
+    "figures/rate-x.svg",
+    "figures/rate-y.svg",
+    "figures/rate-z.svg",
+    "figures/angular-velocity.svg",
+    "figures/angular-acceleration.svg",
+];
+
+/// The figures added when a robot follows the plan.
+pub const ROBOT_FIGURE_FILES: [&str; 2] = ["figures/joints.svg", "figures/joint-velocities.svg"];
+
+/// A drawn figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Path relative to the output folder, `figures/<name>.svg`.
+    pub file: String,
+    /// The figure's title (also drawn in it).
+    pub title: String,
+    /// One line for the page: what the figure shows and what to look for.
+    pub caption: String,
+    /// The SVG document.
+    pub svg: String,
+}
+
+const GREY: RGBColor = RGBColor(120, 120, 120);
+const LIGHT_GREY: RGBColor = RGBColor(200, 200, 200);
+const DARK: RGBColor = RGBColor(30, 30, 30);
+
+/// Every figure for `input`, in page order.
+pub(crate) fn all(input: &ReportInput<'_>) -> Result<Vec<Figure>, ReportError> {
+    let rec = input.recorder;
+    let mut out = vec![
+        profile(input)?,
+        path(input)?,
+        axes(input)?,
+        distance(input)?,
+    ];
+    out.push(poses_at_max(input)?);
+    for axis in 0..3 {
+        out.push(rate(input, axis)?);
+    }
+    out.push(angular(input, false)?);
+    out.push(angular(input, true)?);
+    if rec.has_joints() {
+        out.push(joints(input, false)?);
+        out.push(joints(input, true)?);
+    }
+    Ok(out)
+}
+
+#[derive(Clone, Copy)]
+enum X {
+    Tick,
+    Time,
+}
+
+fn x_of(rec: &Recorder, x: X, k: u64) -> f64 {
+    match x {
+        X::Tick => k as f64,
+        X::Time => k as f64 * rec.period_s(),
+    }
+}
+
+fn x_desc(x: X) -> &'static str {
+    match x {
+        X::Tick => "tick k",
+        X::Time => "time t (s)",
+    }
+}
+
+fn curve(
+    rec: &Recorder,
+    series: Series,
+    x: X,
+    scale: f64,
+    label: Option<String>,
+    colour: RGBColor,
+    width: u32,
+) -> Curve {
+    let points = rec
+        .envelope(series)
+        .map(|e| {
+            e.points
+                .iter()
+                .map(|&(k, v)| (x_of(rec, x, k), v * scale))
+                .collect()
+        })
+        .unwrap_or_default();
+    Curve {
+        label,
+        colour,
+        width,
+        points,
+    }
+}
+
+/// The name of method i in legends; the first is the reference the rivals are measured from.
+fn method_label(methods: &[Method], i: usize) -> String {
+    match (i, methods.get(i)) {
+        (0, Some(Method::LieAlgebra)) => "lie-algebra (Algorithm 1)".to_string(),
+        (0, Some(m)) => format!("{} (reference)", m.name()),
+        (_, Some(m)) => m.name().to_string(),
+        (_, None) => format!("method {i}"),
+    }
+}
+
+fn reference_name(methods: &[Method]) -> String {
+    match methods.first() {
+        Some(Method::LieAlgebra) | None => "Algorithm 1".to_string(),
+        Some(m) => m.name().to_string(),
+    }
+}
+
+/// How the ticks were drawn, for the foot of every figure against k or t.
+fn binning_note(rec: &Recorder) -> String {
+    let ticks = rec.ticks();
+    if ticks <= rec.columns() as u64 {
+        format!("Every one of the {ticks} ticks is drawn.")
+    } else {
+        format!(
+            "{ticks} ticks in {} columns: each column is drawn through its first, smallest, largest and last value, so no spike is lost.",
+            rec.columns()
+        )
+    }
+}
+
+/// The phase boundaries N0 and N1 as vertical lines.
+fn phase_lines(input: &ReportInput<'_>, x: X) -> Vec<RefLine> {
+    let s = input.summary;
+    let n0 = s.n_accel;
+    let n1 = s.n_accel + s.n_cruise;
+    let rec = input.recorder;
+    if n0 == n1 {
+        vec![RefLine::Vertical(
+            x_of(rec, x, n0),
+            format!("N0 = N1 = {n0}"),
+        )]
+    } else {
+        vec![
+            RefLine::Vertical(x_of(rec, x, n0), format!("N0 = {n0}")),
+            RefLine::Vertical(x_of(rec, x, n1), format!("N1 = {n1}")),
+        ]
+    }
+}
+
+fn tick_range(rec: &Recorder, x: X) -> (f64, f64) {
+    let hi = x_of(rec, x, rec.n()).max(x_of(rec, x, 1));
+    (0.0, hi)
+}
+
+/// A number to `sig` significant digits, trailing zeros dropped: fixed notation between 1e-3
+/// and 1e6, exponent notation outside (`6.12e-9`).
+pub(crate) fn sig(x: f64, sig: usize) -> String {
+    fn trim(s: &str) -> &str {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            s
+        }
+    }
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let a = x.abs();
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (sig as i32 - 1 - a.log10().floor() as i32).max(0) as usize;
+        trim(&format!("{x:.decimals$}")).to_string()
+    } else {
+        let s = format!("{:.*e}", sig.saturating_sub(1), x);
+        match s.split_once('e') {
+            Some((mantissa, exponent)) => format!("{}e{exponent}", trim(mantissa)),
+            None => s,
+        }
+    }
+}

@@ -1,0 +1,57 @@
+//! The profile figure: speed and acceleration of the quantised trapezoid (eqs. 16-21).
+
+use super::*;
+
+pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
+    let rec = input.recorder;
+    let s = input.summary;
+    let title = "Speed and acceleration along the path (Fig. 3)".to_string();
+    let blue = method_colour(0);
+    let mut speed = Panel::new("Speed v_k = s_k / T", x_desc(X::Time), "v (mm/s)");
+    speed
+        .curves
+        .push(curve(rec, Series::Speed, X::Time, 1.0, None, blue, 2));
+    speed.ref_lines = phase_lines(input, X::Time);
+    speed.x_range = Some(tick_range(rec, X::Time));
+    let mut accel = Panel::new(
+        "Path acceleration (v_k − v_{k−1}) / T",
+        x_desc(X::Time),
+        "a (mm/s²)",
+    );
+    accel.curves.push(curve(
+        rec,
+        Series::PathAcceleration,
+        X::Time,
+        1.0,
+        None,
+        RGBColor(214, 39, 40),
+        2,
+    ));
+    accel.ref_lines = phase_lines(input, X::Time);
+    accel.x_range = Some(tick_range(rec, X::Time));
+    let notes = vec![
+        format!(
+            "Used: v' = {} mm/s, a' = {} mm/s², T = {} s; N = {}, duration {} s, path {} mm.",
+            sig(s.velocity_mm_s, 6),
+            sig(s.acceleration_mm_s2, 6),
+            sig(s.period_s, 4),
+            s.n,
+            sig(s.duration_s, 6),
+            sig(s.length_mm, 6)
+        ),
+        binning_note(rec),
+    ];
+    let svg = figure(720, &title, &[1, 1], &[speed, accel], &notes)?;
+    Ok(Figure {
+        file: "figures/profile.svg".into(),
+        title,
+        caption: format!(
+            "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise.",
+            s.n_accel,
+            sig(s.velocity_mm_s, 6),
+            s.n_accel + s.n_cruise,
+            sig(s.acceleration_mm_s2, 6)
+        ),
+        svg,
+    })
+}

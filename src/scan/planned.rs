@@ -1,0 +1,276 @@
+//! [`Scan`]: a whole-blade scan as a value, planned and checked by [`Scan::new`], its ticks an
+//! iterator ([`Scan::ticks`]), its files written by [`Scan::write`] only.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::io::csv::RowWriter;
+use crate::io::output::{OutputDir, OutputError};
+use crate::planner::{judge, Judged, WriteOptions};
+use crate::robot::RobotReport;
+
+use super::config::{ScanConfig, ScanSetup};
+use super::legs::{AxesAt, Leg, Phase};
+use super::line::{LineGeometry, ProbeTable};
+use super::lines::{build_legs, line_ends, place_axes, plan_one, progress, Planned};
+use super::summarise::summarise;
+use super::surface::Surface;
+use super::{raster, ScanError, ScanSummary, ScanTicks};
+use super::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
+use crate::report::{scan_figure, scan_page};
+
+/// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
+#[derive(Debug, Clone)]
+struct LineData {
+    u_start: f64,
+    u_end: f64,
+    normal_sign: f64,
+    x_sense: f64,
+    table: ProbeTable,
+    profile: crate::profile::Profile,
+    axes: AxesAt,
+}
+
+/// A whole-blade scan, planned and checked: every line, every leg between lines, the axes, the
+/// robot's verdict and the summary. Its ticks ([`Scan::ticks`]) are computed again each time
+/// they are iterated (constant memory, the same values every time); files are written by
+/// [`Scan::write`] only.
+#[derive(Debug)]
+pub struct Scan {
+    setup: ScanSetup,
+    lines: Vec<LineData>,
+    legs: Vec<Leg>,
+    summary: ScanSummary,
+    /// Tool points for the figure (part frame), by phase.
+    figure_path: Vec<(Phase, Vec<Vector3<f64>>)>,
+    /// The sum of the lines' mean outward normals: the side the figure is seen from.
+    outside: Vector3<f64>,
+}
+
+impl Scan {
+    /// Plans the scan of `config` (point files relative to the config's file): reads and fits
+    /// every section, plans each line (in parallel), places the axes, builds the legs, runs
+    /// every tick through the robot and every limit, and builds the summary. Writes nothing.
+    ///
+    /// # Errors
+    /// Every refusal names its cause: the config key, the point file and line, the section,
+    /// the tick; see [`ScanError`].
+    pub fn new(config: &ScanConfig) -> Result<Scan, ScanError> {
+        Scan::from_setup(config.prepare(&config.source)?)
+    }
+
+    /// [`Scan::new`] on a prepared setup (sections already fitted), for callers that build
+    /// the sections in memory.
+    ///
+    /// # Errors
+    /// As [`Scan::new`], less the config and point-file errors.
+    pub fn from_setup(setup: ScanSetup) -> Result<Scan, ScanError> {
+        let n = setup.sections.len();
+        if n < 2 {
+            return Err(ScanError::Line {
+                line: 0,
+                section: setup.sections.first().map_or(0, |s| s.id),
+                message: "the surface normal needs at least 2 sections".to_string(),
+            });
+        }
+        let surface = Surface::of_sections(&setup.sections);
+        let ends = line_ends(&setup);
+        let bar = progress(n);
+        // every line planned, then the first refusal in scan order: rayon's own Result collect
+        // returns whichever error a thread meets first, so the message changed from run to run
+        let planned: Vec<Result<Planned<'_>, ScanError>> = ends
+            .par_iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let p = plan_one(&setup, surface, i, *e);
+                bar.inc(1);
+                p
+            })
+            .collect();
+        bar.finish_and_clear();
+        let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
+
+        let (axes_at, mut warnings) = place_axes(&setup, &planned)?;
+        let legs = build_legs(&setup, &planned, &axes_at)?;
+        let line_refs: Vec<raster::LineRef<'_>> = planned
+            .iter()
+            .zip(&axes_at)
+            .enumerate()
+            .map(|(i, (p, a))| raster::LineRef {
+                geometry: p.geometry,
+                table: &p.table,
+                profile: p.plan.profile,
+                section_id: setup.sections[i].id,
+                axes: *a,
+            })
+            .collect();
+        let st = raster::ticks(&setup, setup.robot.as_ref(), line_refs, &legs)?.finish()?;
+        // the robot: refuse a plan that exceeds a joint limit, warn about the rest
+        let robot: Option<RobotReport> = match (&setup.robot, &st.robot) {
+            (Some(robot), Some(checks)) => Some(judge(robot, checks, Judged::Scan, &mut warnings)?),
+            _ => None,
+        };
+        let summary = summarise(&setup, &planned, &axes_at, &legs, &st, robot, warnings);
+        let outside = planned
+            .iter()
+            .map(|p| p.table.mean_normal)
+            .sum::<Vector3<f64>>();
+        let lines: Vec<LineData> = planned
+            .into_iter()
+            .zip(&axes_at)
+            .map(|(p, a)| LineData {
+                u_start: p.geometry.u_start,
+                u_end: p.geometry.u_end,
+                normal_sign: p.geometry.normal_sign,
+                x_sense: p.geometry.x_sense,
+                table: p.table,
+                profile: p.plan.profile,
+                axes: *a,
+            })
+            .collect();
+        Ok(Scan {
+            setup,
+            lines,
+            legs,
+            summary,
+            figure_path: st.figure_path,
+            outside,
+        })
+    }
+
+    /// The typed summary; `summary.json` is its serialisation.
+    pub fn summary(&self) -> &ScanSummary {
+        &self.summary
+    }
+
+    /// What the config became: sections, limits, probe, axes, robot.
+    pub fn setup(&self) -> &ScanSetup {
+        &self.setup
+    }
+
+    /// Ticks of the whole scan: the rows of `scan.csv`.
+    pub fn len(&self) -> usize {
+        usize::try_from(self.summary.ticks).unwrap_or(usize::MAX)
+    }
+
+    /// Never true: a planned scan has at least two lines of ticks.
+    pub fn is_empty(&self) -> bool {
+        self.summary.ticks == 0
+    }
+
+    /// Every tick of the scan in order, with the robot's joints when one is configured:
+    /// exactly the values of `scan.csv`.
+    pub fn ticks(&self) -> ScanTicks<'_> {
+        let surface = Surface::of_sections(&self.setup.sections);
+        let lines = self
+            .lines
+            .iter()
+            .enumerate()
+            .map(|(index, l)| raster::LineRef {
+                geometry: LineGeometry {
+                    surface,
+                    index,
+                    u_start: l.u_start,
+                    u_end: l.u_end,
+                    normal_sign: l.normal_sign,
+                    x_sense: l.x_sense,
+                    probe: self.setup.probe,
+                },
+                table: &l.table,
+                profile: l.profile,
+                section_id: self.setup.sections[index].id,
+                axes: l.axes,
+            })
+            .collect();
+        match raster::ticks(&self.setup, self.setup.robot.as_ref(), lines, &self.legs) {
+            Ok(t) => t,
+            Err(e) => raster::ScanTicks::failed(&self.setup, e),
+        }
+    }
+
+    /// Writes `scan.csv`, `summary.json` and, unless `options.report` is false,
+    /// `figures/raster.svg` and `report.html` into the folder `dir`, atomically (the folder
+    /// changes only when every file is complete). Returns the paths written.
+    ///
+    /// # Errors
+    /// The folder cannot be used or a file cannot be written (the folder is then left as it
+    /// was).
+    pub fn write(
+        &self,
+        dir: impl AsRef<Path>,
+        options: &WriteOptions,
+    ) -> Result<Vec<std::path::PathBuf>, ScanError> {
+        let mut out = OutputDir::new(dir.as_ref())?;
+        self.write_into(&mut out, options)?;
+        Ok(out.commit()?)
+    }
+
+    /// Writes the scan's files into `out` without committing it; returns their names.
+    pub fn write_into(
+        &self,
+        out: &mut OutputDir,
+        options: &WriteOptions,
+    ) -> Result<Vec<String>, ScanError> {
+        let mut file = out.create("scan.csv")?;
+        let mut header = SCAN_HEADER.to_string();
+        if self.setup.robot.is_some() {
+            header.push_str(SCAN_JOINT_COLUMNS);
+        }
+        header.push('\n');
+        file.write_all(header.as_bytes())?;
+        let mut row = RowWriter::new();
+        let mut ticks = self.ticks();
+        let mut written = 0u64;
+        for tick in ticks.by_ref() {
+            row.clear();
+            row.scan_tick(&tick);
+            file.write_all(row.as_bytes())?;
+            written += 1;
+        }
+        if let Some(e) = ticks.error() {
+            return Err(ScanError::Line {
+                line: 0,
+                section: self.setup.sections[0].id,
+                message: format!("the ticks stopped at tick {written} while writing: {e}"),
+            });
+        }
+        out.close(file)?;
+        let json = serde_json::to_vec_pretty(&self.summary).map_err(|e| OutputError::Io {
+            path: out.dir().join("summary.json"),
+            source: e.into(),
+        })?;
+        out.write("summary.json", &json)?;
+        let mut files = vec!["scan.csv".to_string(), "summary.json".to_string()];
+        if options.report {
+            let n = self.lines.len();
+            let measured: Vec<Vector3<f64>> = self
+                .setup
+                .sections
+                .iter()
+                .flat_map(|s| s.points.iter().copied())
+                .collect();
+            let svg = scan_figure::raster_svg(
+                &measured,
+                &self.figure_path,
+                &self.outside,
+                &format!(
+                    "lieplan scan: {n} lines, {} ticks, {:.1} s (probe path over the measured points, best plane)",
+                    self.summary.ticks, self.summary.duration_s
+                ),
+            )
+            .map_err(ScanError::Figure)?;
+            out.write("figures/raster.svg", svg.as_bytes())?;
+            let title = options
+                .title
+                .clone()
+                .unwrap_or_else(|| format!("lieplan scan: {n} lines"));
+            let page = scan_page::page(&self.summary, &title);
+            out.write("report.html", page.as_bytes())?;
+            files.push("figures/raster.svg".to_string());
+            files.push("report.html".to_string());
+        }
+        Ok(files)
+    }
+}

@@ -1,0 +1,380 @@
+//! The scan's summary from its lines, legs and stitch: per line, per transition, every limit
+//! check, the slowdowns and the warnings; and the human summary `lieplan scan` prints.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use super::config::ScanSetup;
+use super::legs::{AxesAt, Leg, Motion, Phase};
+use super::line::ProbeSample;
+use super::lines::{Planned, ORIENTATION_SAMPLES};
+use super::raster;
+use super::summary::{Checks, FitInfo, LineSummary, RateCheck, Slowdown, TransitionSummary};
+use super::{summary, ScanSummary};
+use crate::robot::RobotReport;
+
+pub(crate) fn summarise(
+    setup: &ScanSetup,
+    planned: &[Planned<'_>],
+    axes_at: &[AxesAt],
+    legs: &[Leg],
+    st: &raster::Stitched,
+    robot: Option<RobotReport>,
+    mut warnings: Vec<String>,
+) -> ScanSummary {
+    let period = setup.limits.period_s;
+    let mut slowdowns = Vec::new();
+    let mut per_line = Vec::with_capacity(planned.len());
+    for (i, p) in planned.iter().enumerate() {
+        let section = &setup.sections[i];
+        let report = section.curve.fit_report();
+        let (d0, d1) = section.curve.domain();
+        let curve_length = section.curve.arc_length(d0, d1).abs();
+        let ticks = st.lines.get(i).copied().unwrap_or_default();
+        if p.plan.speed_scale < 1.0 {
+            let at = p.slowdown_point.unwrap_or(p.start.surface.position);
+            let full_v = crate::profile::Profile::new(p.table.length_mm(), &setup.limits)
+                .map_or(setup.limits.max_velocity_mm_s, |f| f.velocity_mm_s);
+            slowdowns.push(Slowdown {
+                line: i,
+                section: section.id,
+                full_speed_angular_velocity_deg_s: p.plan.full_speed_angular_rad_s.to_degrees(),
+                limit_deg_s: setup.max_angular_velocity_deg_s,
+                at_mm: p.plan.full_speed_angular_at_mm,
+                at_point_mm: [at.x, at.y, at.z],
+                speed_scale: p.plan.speed_scale,
+                velocity_mm_s: [full_v, p.plan.profile.velocity_mm_s],
+            });
+            warnings.push(format!(
+                "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm): speed scaled by {:.6} ({:.3} -> {:.3} mm/s)",
+                section.id,
+                setup.max_angular_velocity_deg_s,
+                p.plan.full_speed_angular_rad_s.to_degrees(),
+                p.plan.full_speed_angular_at_mm,
+                at.x, at.y, at.z,
+                p.plan.speed_scale,
+                full_v,
+                p.plan.profile.velocity_mm_s
+            ));
+        }
+        if p.against_outside > 0 {
+            warnings.push(format!(
+                "line {i} (section {}): at {} of {ORIENTATION_SAMPLES} samples the outward normal faces against probe.outside (the majority decides)",
+                section.id, p.against_outside
+            ));
+        }
+        let sp = |s: &ProbeSample| {
+            let x = s.surface.position;
+            [x.x, x.y, x.z]
+        };
+        per_line.push(LineSummary {
+            line: i,
+            section: section.id,
+            points: section.points.len(),
+            fit: FitInfo {
+                kind: report.kind.to_string(),
+                degree: report.degree,
+                rms_mm: report.rms_mm,
+                max_mm: report.max_mm,
+            },
+            travel: p.travel,
+            curve_length_mm: curve_length,
+            surface_length_mm: p.table.surface_length_mm,
+            probe_path_length_mm: p.table.length_mm(),
+            coverage: p.table.surface_length_mm / curve_length,
+            start_mm: sp(&p.start),
+            end_mm: sp(&p.end),
+            first_tick: ticks.first,
+            last_tick: ticks.last,
+            ticks: ticks.last + 1 - ticks.first,
+            duration_s: (ticks.last - ticks.first) as f64 * period,
+            n_accel: p.plan.profile.n_accel,
+            n_cruise: p.plan.profile.n_cruise,
+            velocity_mm_s: p.plan.profile.velocity_mm_s,
+            acceleration_mm_s2: p.plan.profile.acceleration_mm_s2,
+            speed_scale: p.plan.speed_scale,
+            max_angular_velocity_deg_s: p.plan.angular_rad_s.to_degrees(),
+            max_step_error_mm: p.plan.max_step_error_mm,
+            max_normal_error_deg: ticks.normal_error_deg,
+            max_standoff_error_mm: ticks.standoff_error_mm,
+            mean_normal: p.table.mean_normal.into(),
+            normals_against_outside: p.against_outside,
+            track_mm: setup.track.as_ref().map(|_| axes_at[i].track_mm),
+            rotary_deg: setup
+                .rotary
+                .as_ref()
+                .map(|_| axes_at[i].rotary_rad.to_degrees()),
+        });
+    }
+    // the moves between lines, from the legs: everything between two lines is one move
+    let blank = TransitionSummary {
+        from_line: None,
+        to_line: None,
+        ticks: 0,
+        duration_s: 0.0,
+        transit_mm: 0.0,
+        rotation_deg: 0.0,
+        track_mm: 0.0,
+        rotary_deg: 0.0,
+    };
+    let mut transitions = Vec::with_capacity(planned.len() + 1);
+    let mut current = blank.clone();
+    for leg in legs {
+        match leg.motion {
+            Motion::Scan { line } => {
+                current.to_line = Some(line);
+                transitions.push(std::mem::replace(
+                    &mut current,
+                    TransitionSummary {
+                        from_line: Some(line),
+                        ..blank.clone()
+                    },
+                ));
+            }
+            Motion::Transit { from, to, log, .. } => {
+                current.transit_mm = (to - from).norm();
+                current.rotation_deg = log.norm().to_degrees();
+                current.track_mm = leg.axes[1].track_mm - leg.axes[0].track_mm;
+                current.rotary_deg = (leg.axes[1].rotary_rad - leg.axes[0].rotary_rad).to_degrees();
+            }
+            Motion::Straight { .. } => {}
+        }
+    }
+    transitions.push(current);
+    for (t, ticks) in transitions.iter_mut().zip(&st.transition_ticks) {
+        t.ticks = *ticks;
+        t.duration_s = *ticks as f64 * period;
+    }
+
+    let (track_position_mm, track_velocity_mm_s, track_acceleration_mm_s2) = raster::axis_checks(
+        st.track,
+        setup.track.as_ref().map(|t| t.max_velocity_mm_s),
+        setup.track.as_ref().and_then(|t| t.max_acceleration_mm_s2),
+    );
+    let (rotary_position_deg, rotary_velocity_deg_s, rotary_acceleration_deg_s2) =
+        raster::axis_checks(
+            st.rotary
+                .map(|(r, v, a)| (r, v.to_degrees(), a.to_degrees())),
+            setup.rotary.as_ref().map(|r| r.max_velocity_deg_s),
+            setup
+                .rotary
+                .as_ref()
+                .and_then(|r| r.max_acceleration_deg_s2),
+        );
+    let w_lim = setup.max_angular_velocity_deg_s;
+    let mut checks = Checks {
+        probe_speed_scan_mm_s: RateCheck::new(
+            st.probe_speed_scan,
+            Some(setup.limits.max_velocity_mm_s),
+        ),
+        probe_speed_transitions_mm_s: RateCheck::new(
+            st.probe_speed_transitions,
+            Some(setup.transit_limits.max_velocity_mm_s),
+        ),
+        tool_speed_base_mm_s: RateCheck::new(st.tool_speed_base, None),
+        angular_velocity_part_deg_s: RateCheck::new(st.angular_part.to_degrees(), Some(w_lim)),
+        angular_velocity_base_deg_s: RateCheck::new(st.angular_base.to_degrees(), Some(w_lim)),
+        track_position_mm,
+        track_velocity_mm_s,
+        track_acceleration_mm_s2,
+        rotary_position_deg,
+        rotary_velocity_deg_s,
+        rotary_acceleration_deg_s2,
+        max_normal_error_deg: st.max_normal_error_deg,
+        max_standoff_error_mm: st.max_standoff_error_mm,
+        max_tool_step_mm: st.max_tool_step_mm,
+        all_within: true,
+    };
+    let rates = [
+        Some(checks.probe_speed_scan_mm_s),
+        Some(checks.probe_speed_transitions_mm_s),
+        Some(checks.angular_velocity_part_deg_s),
+        Some(checks.angular_velocity_base_deg_s),
+        checks.track_velocity_mm_s,
+        checks.track_acceleration_mm_s2,
+        checks.rotary_velocity_deg_s,
+        checks.rotary_acceleration_deg_s2,
+    ];
+    let ranges = [checks.track_position_mm, checks.rotary_position_deg];
+    let robot_ok = st
+        .robot
+        .as_ref()
+        .is_none_or(|c| c.first_violation.is_none());
+    checks.all_within = rates.iter().flatten().all(|c| c.within)
+        && ranges.iter().flatten().all(|c| c.within)
+        && robot_ok;
+    if !checks.all_within {
+        warnings.push("a limit check failed: see checks in summary.json".to_string());
+    }
+
+    let mut phase_ticks = BTreeMap::new();
+    let mut phase_duration_s = BTreeMap::new();
+    for phase in [Phase::Scan, Phase::Retract, Phase::Transit, Phase::Approach] {
+        let ticks = st.phase_ticks[phase as usize];
+        phase_ticks.insert(phase.name().to_string(), ticks);
+        phase_duration_s.insert(phase.name().to_string(), ticks as f64 * period);
+    }
+    let mut probe = BTreeMap::new();
+    probe.insert(
+        "standoff_mm".to_string(),
+        serde_json::json!(setup.probe.standoff_mm),
+    );
+    probe.insert(
+        "tilt_deg".to_string(),
+        serde_json::json!(setup.probe.tilt_rad.to_degrees()),
+    );
+    probe.insert("x_axis".to_string(), serde_json::json!(setup.probe.x_axis));
+    probe.insert(
+        "retract_mm".to_string(),
+        serde_json::json!(setup.retract_mm),
+    );
+    probe.insert(
+        "orientation".to_string(),
+        serde_json::json!("surface-normal"),
+    );
+    let mut requested = BTreeMap::new();
+    for (k, v) in [
+        ("period_s", setup.limits.period_s),
+        ("max_velocity_mm_s", setup.limits.max_velocity_mm_s),
+        (
+            "max_acceleration_mm_s2",
+            setup.limits.max_acceleration_mm_s2,
+        ),
+        ("max_angular_velocity_deg_s", w_lim),
+        (
+            "transitions_max_velocity_mm_s",
+            setup.transit_limits.max_velocity_mm_s,
+        ),
+        (
+            "transitions_max_acceleration_mm_s2",
+            setup.transit_limits.max_acceleration_mm_s2,
+        ),
+    ] {
+        requested.insert(k.to_string(), v);
+    }
+    ScanSummary {
+        schema_version: summary::SCHEMA_VERSION,
+        lines: planned.len(),
+        ticks: st.ticks,
+        period_s: period,
+        duration_s: st.ticks.saturating_sub(1) as f64 * period,
+        phase_ticks,
+        phase_duration_s,
+        surface_length_mm: per_line.iter().map(|l| l.surface_length_mm).sum(),
+        probe_path_length_mm: per_line.iter().map(|l| l.probe_path_length_mm).sum(),
+        min_coverage: per_line
+            .iter()
+            .map(|l| l.coverage)
+            .fold(f64::INFINITY, f64::min),
+        probe,
+        requested,
+        slowdowns,
+        checks,
+        per_line,
+        transitions,
+        robot,
+        warnings,
+    }
+}
+
+/// The human summary printed by `lieplan scan`.
+impl fmt::Display for ScanSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let c = &self.checks;
+        writeln!(
+            f,
+            "{} lines, {} ticks (T = {} s), {:.3} s: scan {:.3} s, retract/approach {:.3} s, transit {:.3} s",
+            self.lines,
+            self.ticks,
+            self.period_s,
+            self.duration_s,
+            self.phase_duration_s.get("scan").copied().unwrap_or(0.0),
+            self.phase_duration_s.get("retract").copied().unwrap_or(0.0)
+                + self.phase_duration_s.get("approach").copied().unwrap_or(0.0),
+            self.phase_duration_s.get("transit").copied().unwrap_or(0.0),
+        )?;
+        writeln!(
+            f,
+            "surface scanned {:.3} mm (probe path {:.3} mm), coverage >= {:.6}",
+            self.surface_length_mm, self.probe_path_length_mm, self.min_coverage
+        )?;
+        writeln!(
+            f,
+            "normal error <= {:.3e} deg, standoff error <= {:.3e} mm on scan ticks",
+            c.max_normal_error_deg, c.max_standoff_error_mm
+        )?;
+        let rate = |f: &mut fmt::Formatter<'_>, name: &str, r: &RateCheck, unit: &str| match r.limit
+        {
+            Some(l) => writeln!(
+                f,
+                "{name}: max {:.4} {unit} of {l} ({:.1}%){}",
+                r.max,
+                100.0 * r.max / l,
+                if r.within { "" } else { "  EXCEEDED" }
+            ),
+            None => writeln!(f, "{name}: max {:.4} {unit}", r.max),
+        };
+        rate(f, "probe speed on lines", &c.probe_speed_scan_mm_s, "mm/s")?;
+        rate(
+            f,
+            "probe speed between lines",
+            &c.probe_speed_transitions_mm_s,
+            "mm/s",
+        )?;
+        rate(
+            f,
+            "angular speed (part)",
+            &c.angular_velocity_part_deg_s,
+            "deg/s",
+        )?;
+        rate(
+            f,
+            "angular speed (robot base)",
+            &c.angular_velocity_base_deg_s,
+            "deg/s",
+        )?;
+        if let (Some(p), Some(v)) = (&c.track_position_mm, &c.track_velocity_mm_s) {
+            writeln!(
+                f,
+                "track: {:.3} .. {:.3} mm within [{}, {}]",
+                p.min, p.max, p.limits[0], p.limits[1]
+            )?;
+            rate(f, "track speed", v, "mm/s")?;
+        }
+        if let (Some(p), Some(v)) = (&c.rotary_position_deg, &c.rotary_velocity_deg_s) {
+            writeln!(
+                f,
+                "rotary: {:.3} .. {:.3} deg within [{}, {}]",
+                p.min, p.max, p.limits[0], p.limits[1]
+            )?;
+            rate(f, "rotary speed", v, "deg/s")?;
+        }
+        if let Some(r) = &self.robot {
+            writeln!(
+                f,
+                "robot {}: largest joint speed {:.1}% of its limit, {} branch changes, smallest |q5| {:.2} deg",
+                r.robot.model,
+                100.0 * r.checks.max_joint_speed_ratio,
+                r.checks.branch_changes,
+                r.checks.min_abs_q5_deg.unwrap_or(f64::NAN),
+            )?;
+        }
+        if self.slowdowns.is_empty() {
+            writeln!(f, "no line slowed down for the angular speed limit")?;
+        } else {
+            writeln!(
+                f,
+                "{} lines slowed down for the angular speed limit (smallest scale {:.4})",
+                self.slowdowns.len(),
+                self.slowdowns
+                    .iter()
+                    .map(|s| s.speed_scale)
+                    .fold(1.0, f64::min)
+            )?;
+        }
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
+        }
+        Ok(())
+    }
+}
