@@ -10,7 +10,7 @@ mod common;
 use std::f64::consts::PI;
 
 use lieplan::robot::{
-    demo_robot_config, presets, rotation_from_euler_xyz, LimitKind, Robot, RobotConfig, RobotError,
+    demo_robot_config, presets, LimitKind, Robot, RobotConfig, RobotError,
     FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
 };
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -136,7 +136,7 @@ fn project(m: Matrix3<f64>) -> Rotation3<f64> {
 
 /// A rotation chosen so the tool points down, used by several tests.
 fn tool_down() -> Rotation3<f64> {
-    rotation_from_euler_xyz(PI, 0.2, 0.3)
+    lieplan::so3::from_euler_xyz(PI, 0.2, 0.3)
 }
 
 fn simple_irb2400(extra: &str) -> String {
@@ -260,7 +260,7 @@ fn config_errors_name_the_key() {
         ),
         (
             "tool = { position_mm = [0.0, 0.0, 0.0], quaternion_wxyz = [2.0, 0.0, 0.0, 0.0] }\n",
-            "robot.tool.quaternion_wxyz must have norm 1 (within 1e-3), got 2",
+            "robot.tool.quaternion_wxyz norm is 2.000000000, not within 1e-6 of 1",
         ),
         (
             "singularity_threshold_deg = 0.0\n",
@@ -340,9 +340,9 @@ fn frame_matrix_must_be_a_rotation() {
 fn frame_orientation_keys_agree() {
     // The same rotation as Euler X-Y-Z angles, a matrix and a quaternion gives the same robot.
     let (a, b, c) = (20.0f64, -35.0f64, 110.0f64);
-    let r = rotation_from_euler_xyz(a.to_radians(), b.to_radians(), c.to_radians());
+    let r = lieplan::so3::from_euler_xyz(a.to_radians(), b.to_radians(), c.to_radians());
     // Convention R = Rx(a) Ry(b) Rz(c), checked on a simple case.
-    let rx = rotation_from_euler_xyz(PI / 2.0, 0.0, 0.0);
+    let rx = lieplan::so3::from_euler_xyz(PI / 2.0, 0.0, 0.0);
     assert!((rx * Vector3::y() - Vector3::z()).norm() < 1e-15);
     let q = UnitQuaternion::from_rotation_matrix(&r);
     let m = r.matrix();
@@ -568,7 +568,7 @@ fn pure_j1_rotation_is_closed_form() {
 #[test]
 fn straight_line_joints_reproduce_the_line() {
     let robot = Robot::from_config(&demo_robot_config()).expect("demo robot");
-    let r = rotation_from_euler_xyz(PI, 0.25, 0.0);
+    let r = lieplan::so3::from_euler_xyz(PI, 0.25, 0.0);
     let a = Vector3::new(-350.0, -40.0, 30.0);
     let b = Vector3::new(350.0, 60.0, 90.0);
     let n = 7000u64; // ~100 mm/s at 1 ms

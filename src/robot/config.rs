@@ -4,23 +4,17 @@
 //! library's units (mm, rad) happens in [`RobotConfig::resolve`]; conversion to the metres of
 //! rs-opw-kinematics happens only where it is called.
 
-use nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
+use nalgebra::{Matrix3, Translation3};
 use serde::{Deserialize, Serialize};
 
 use super::presets::{self, DatasheetLimits};
 use super::RobotError;
+use crate::{so3, tol};
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 
 /// Default singularity threshold on |q5|, deg: J4/J6 rates grow like 1/sin(q5), and at 5° they
 /// are already about 11× the tool's angular rate.
 pub const DEFAULT_SINGULARITY_THRESHOLD_DEG: f64 = 5.0;
-
-/// Largest deviation from orthonormality, max |MᵀM − I|, accepted for a frame `matrix` before it
-/// is projected onto SO(3): 4-digit rounding of a rotation leaves about 1e-4.
-pub const FRAME_MATRIX_TOLERANCE: f64 = 1e-3;
-
-/// Largest |‖q‖ − 1| accepted for a frame `quaternion_wxyz` before it is normalised.
-pub const FRAME_QUATERNION_TOLERANCE: f64 = 1e-3;
 
 /// `[robot]`: the arm, where it stands, the tool it carries, and its limits.
 ///
@@ -111,8 +105,10 @@ fn default_signs() -> [i32; 6] {
 ///
 /// `euler_xyz_deg = [α, β, γ]` means R = Rx(α)·Ry(β)·Rz(γ) (the paper's eq. 18 convention);
 /// `matrix` is row by row and is projected onto SO(3) (it must be within
-/// [`FRAME_MATRIX_TOLERANCE`] of orthonormal, det > 0); `quaternion_wxyz` is normalised (its
-/// norm must be within [`FRAME_QUATERNION_TOLERANCE`] of 1).
+/// [`tol::USER_MATRIX_ORTHOGONALITY`] of orthonormal, det > 0); `quaternion_wxyz` is normalised
+/// (its norm must be within [`tol::USER_QUATERNION_NORM`] of 1): the same rules and tolerances
+/// as the orientations of a plan, by the same parser ([`so3::try_from_matrix`],
+/// [`so3::try_from_quaternion_wxyz`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrameConfig {
@@ -404,23 +400,10 @@ fn validate_opw(opw: &OpwConfig) -> Result<Parameters, RobotError> {
     })
 }
 
-/// X-Y-Z Euler angles (rad) to a rotation: R = Rx(α)·Ry(β)·Rz(γ), the paper's eq. (18).
-pub fn rotation_from_euler_xyz(alpha: f64, beta: f64, gamma: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector3::x_axis(), alpha)
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), beta)
-        * Rotation3::from_axis_angle(&Vector3::z_axis(), gamma)
-}
-
-/// Nearest rotation to `m` in the Frobenius norm (SVD, det fixed to +1). `None` if the SVD fails.
-pub(crate) fn project_to_so3(m: &Matrix3<f64>) -> Option<Rotation3<f64>> {
-    let svd = m.svd(true, true);
-    let u = svd.u?;
-    let v_t = svd.v_t?;
-    let mut d = Matrix3::identity();
-    if (u * v_t).determinant() < 0.0 {
-        d[(2, 2)] = -1.0;
-    }
-    Some(Rotation3::from_matrix_unchecked(u * d * v_t))
+/// so3's refusal as the reason after a key that already names the matrix or quaternion.
+fn reason(e: &so3::So3Error, what: &str) -> String {
+    let text = e.to_string();
+    text.strip_prefix(what).map(str::to_string).unwrap_or(text)
 }
 
 fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3<f64>, RobotError> {
@@ -444,52 +427,21 @@ fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3
             ),
         ));
     }
+    // one pose parser for every frame and orientation: so3's, with its tolerances
+    // (tol::USER_MATRIX_ORTHOGONALITY, tol::USER_QUATERNION_NORM)
     let rotation = if let Some(e) = f.euler_xyz_deg {
         for (i, v) in e.iter().copied().enumerate() {
             check_finite(&format!("{key}.euler_xyz_deg[{i}]"), v)?;
         }
-        rotation_from_euler_xyz(e[0].to_radians(), e[1].to_radians(), e[2].to_radians())
+        so3::from_euler_xyz(e[0].to_radians(), e[1].to_radians(), e[2].to_radians())
     } else if let Some(rows) = f.matrix {
         let mkey = format!("{key}.matrix");
-        for (r, row) in rows.iter().enumerate() {
-            for (c, v) in row.iter().copied().enumerate() {
-                check_finite(&format!("{mkey}[{r}][{c}]"), v)?;
-            }
-        }
         let m = Matrix3::from_fn(|r, c| rows[r][c]);
-        let deviation = (m.transpose() * m - Matrix3::identity()).abs().max();
-        if deviation > FRAME_MATRIX_TOLERANCE {
-            return Err(invalid(
-                mkey,
-                format!(
-                    "is not a rotation: max |MᵀM − I| = {deviation:.3e} > {FRAME_MATRIX_TOLERANCE:e}"
-                ),
-            ));
-        }
-        let det = m.determinant();
-        if det <= 0.0 {
-            return Err(invalid(
-                mkey,
-                format!("is not a rotation: det = {det:.6} (a reflection)"),
-            ));
-        }
-        project_to_so3(&m).ok_or_else(|| invalid(mkey, "could not be projected onto SO(3)"))?
+        so3::try_from_matrix(&m, tol::USER_MATRIX_ORTHOGONALITY)
+            .map_err(|e| invalid(mkey, reason(&e, "matrix ")))?
     } else if let Some(q) = f.quaternion_wxyz {
-        let qkey = format!("{key}.quaternion_wxyz");
-        for (i, v) in q.iter().copied().enumerate() {
-            check_finite(&format!("{qkey}[{i}]"), v)?;
-        }
-        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if (norm - 1.0).abs() > FRAME_QUATERNION_TOLERANCE {
-            return Err(invalid(
-                qkey,
-                format!("must have norm 1 (within {FRAME_QUATERNION_TOLERANCE:e}), got {norm}"),
-            ));
-        }
-        let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            q[0], q[1], q[2], q[3],
-        ));
-        uq.to_rotation_matrix()
+        so3::try_from_quaternion_wxyz(q)
+            .map_err(|e| invalid(format!("{key}.quaternion_wxyz"), reason(&e, "quaternion ")))?
     } else {
         // `given == 1` above makes this unreachable; keep a typed error rather than a panic.
         return Err(invalid(key, "has no orientation"));

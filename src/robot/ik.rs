@@ -430,7 +430,10 @@ mod tests {
                 // tolerances (1e-6 mm, 1e-9 rad); the largest errors are printed.
                 let (rb, pb) = flange_pose_mm(&kin.forward(&fast.q));
                 let dp = (pb - p).norm();
-                let dr = crate::robot::rotation_angle_between(&rb, &r);
+                let dr = crate::so3::distance(
+                    &nalgebra::Rotation3::from_matrix_unchecked(rb),
+                    &nalgebra::Rotation3::from_matrix_unchecked(r),
+                );
                 assert!(
                     dp < crate::robot::FK_POSITION_TOLERANCE_MM
                         && dr < crate::robot::FK_ROTATION_TOLERANCE_RAD,

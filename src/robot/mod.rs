@@ -43,10 +43,7 @@ mod ik;
 pub mod presets;
 mod report;
 
-pub use config::{
-    rotation_from_euler_xyz, FrameConfig, OpwConfig, RobotConfig,
-    DEFAULT_SINGULARITY_THRESHOLD_DEG, FRAME_MATRIX_TOLERANCE, FRAME_QUATERNION_TOLERANCE,
-};
+pub use config::{FrameConfig, OpwConfig, RobotConfig, DEFAULT_SINGULARITY_THRESHOLD_DEG};
 pub use demo::demo_robot_config;
 pub use error::RobotError;
 pub use follower::{
@@ -133,18 +130,6 @@ fn glam_quat(r: &Matrix3<f64>) -> DQuat {
         DVec3::new(r[(0, 1)], r[(1, 1)], r[(2, 1)]),
         DVec3::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]),
     ))
-}
-
-/// Rotation angle of aᵀb, rad, accurate to roundoff at small angles (from the skew part by
-/// atan2, not from acos of the trace).
-fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
-    let m = a.transpose() * b;
-    let v = Vector3::new(
-        m[(2, 1)] - m[(1, 2)],
-        m[(0, 2)] - m[(2, 0)],
-        m[(1, 0)] - m[(0, 1)],
-    );
-    (0.5 * v.norm()).atan2(0.5 * (m.trace() - 1.0))
 }
 
 impl Robot {
@@ -276,7 +261,7 @@ impl Robot {
         let (p, r) = self.forward_tool_matrix(q)?;
         Some((
             (p - position_mm).norm(),
-            rotation_angle_between(&r, rotation.matrix()),
+            crate::so3::distance(&Rotation3::from_matrix_unchecked(r), rotation),
         ))
     }
 
@@ -445,18 +430,5 @@ mod tests {
         // A value no turn brings into [10°, 20°].
         let (_, ok) = nearest_turn_within(0.0, 0.0, [10f64.to_radians(), 20f64.to_radians()]);
         assert!(!ok);
-    }
-
-    #[test]
-    fn rotation_angle_small_and_large() {
-        let a = Rotation3::from_euler_angles(0.1, 0.2, 0.3);
-        for angle in [1e-12, 1e-6, 0.5, 3.0] {
-            let b = a * Rotation3::from_axis_angle(&Vector3::y_axis(), angle);
-            let got = rotation_angle_between(a.matrix(), b.matrix());
-            assert!(
-                (got - angle).abs() <= 1e-15 + 1e-14 * angle,
-                "{got} vs {angle}"
-            );
-        }
     }
 }
