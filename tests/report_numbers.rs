@@ -1,0 +1,241 @@
+//! Issue 20, "Paths no test reaches": the numbers a real run's report.html prints, read off the
+//! page's text and compared with the same run's summary.json, for the demo and for
+//! examples/blade-section, both through the binary.
+//!
+//! The page prints most numbers to a few significant digits. Each is checked two ways: as a
+//! number (the printed value is the summary's within half a unit of its last significant
+//! digit) and as text (the summary's value rounded to that many significant digits, trailing
+//! zeros dropped, is exactly what the page shows).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "lieplan-report-numbers-{}-{name}",
+        std::process::id()
+    ));
+    let _ = fs::remove_dir_all(&dir);
+    dir
+}
+
+fn lieplan(args: &[&std::ffi::OsStr]) {
+    let run = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
+/// `x` to `digits` significant digits, positional for 1e-3 ≤ |x| < 1e6 and `m.mmme±x`
+/// otherwise, trailing zeros (and a bare point) dropped.
+fn rounded(x: f64, digits: i32) -> String {
+    fn trim(s: String) -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (digits - 1 - a.log10().floor() as i32).max(0) as usize;
+        trim(format!("{x:.decimals$}"))
+    } else {
+        let s = format!("{:.*e}", (digits - 1) as usize, x);
+        let (m, e) = s.split_once('e').unwrap();
+        format!("{}e{e}", trim(m.to_string()))
+    }
+}
+
+/// The page's `text` is `value` to `digits` significant digits.
+fn assert_sig(what: &str, text: &str, value: f64, digits: i32) {
+    let printed: f64 = text
+        .parse()
+        .unwrap_or_else(|_| panic!("{what}: {text:?} is no number"));
+    // half a unit of the last significant digit, plus the ulp-level error of the parse
+    let unit = 10f64.powi(value.abs().log10().floor() as i32 - digits + 1);
+    assert!(
+        (printed - value).abs() <= 0.5 * unit * (1.0 + 1e-9),
+        "{what}: page {text}, summary {value}"
+    );
+    assert_eq!(
+        text,
+        rounded(value, digits),
+        "{what}: page {text}, summary {value}"
+    );
+}
+
+/// The text between `start` (its first occurrence) and the next `end`.
+fn between<'a>(page: &'a str, start: &str, end: &str) -> &'a str {
+    let i = page
+        .find(start)
+        .unwrap_or_else(|| panic!("{start:?} not on the page"))
+        + start.len();
+    &page[i..i + page[i..].find(end).unwrap()]
+}
+
+/// Cells of the first table row that starts with `<tr><td>{first}</td>`.
+fn row_cells(page: &str, first: &str) -> Vec<String> {
+    let row = between(page, &format!("<tr><td>{first}</td>"), "</tr>");
+    row.split("</td>")
+        .filter(|c| !c.is_empty())
+        .map(|c| c[c.find('>').unwrap() + 1..].to_string())
+        .collect()
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("{v} is no number"))
+}
+
+fn u(v: &Value) -> u64 {
+    v.as_u64().unwrap_or_else(|| panic!("{v} is no count"))
+}
+
+/// Every number of the page's header, summary table, comparison table and robot section
+/// against summary.json; `trajectory` is the CSV whose rows are the ticks.
+fn check_report(dir: &Path, trajectory: &str) {
+    let page = fs::read_to_string(dir.join("report.html")).unwrap();
+    let s: Value = serde_json::from_slice(&fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let (n, period, duration, length) = (
+        u(&s["n"]),
+        f(&s["period_s"]),
+        f(&s["duration_s"]),
+        f(&s["length_mm"]),
+    );
+
+    // independent of both: N + 1 rows of ticks, and t = kT
+    let rows = fs::read_to_string(dir.join(trajectory))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows as u64, n + 1, "{trajectory}");
+    assert!((duration - n as f64 * period).abs() <= 1e-12 * duration);
+
+    // the header: "lieplan V · method M · L mm in D s · N+1 ticks of T s"
+    let sub: Vec<&str> = between(&page, "<p class=\"sub\">", "</p>")
+        .split(" · ")
+        .collect();
+    assert_eq!(sub.len(), 4, "{sub:?}");
+    assert_eq!(sub[1], format!("method {}", s["method"].as_str().unwrap()));
+    let (l_text, d_text) = sub[2]
+        .strip_suffix(" s")
+        .and_then(|t| t.split_once(" mm in "))
+        .unwrap();
+    assert_sig("header length", l_text, length, 6);
+    assert_sig("header duration", d_text, duration, 6);
+    let (ticks, t_text) = sub[3]
+        .strip_suffix(" s")
+        .and_then(|t| t.split_once(" ticks of "))
+        .unwrap();
+    assert_eq!(ticks, (n + 1).to_string());
+    assert_sig("header period", t_text, period, 4);
+
+    // the summary table
+    let ticks = between(&page, "<tr><th>ticks</th><td>", "</td>");
+    let (n0, cruise) = (u(&s["n_accel"]), u(&s["n_cruise"]));
+    assert_eq!(
+        ticks,
+        format!("N = {n} (points k = 0…{n}); N0 = {n0} ticks of acceleration, {cruise} of cruise, N1 = {}", n0 + cruise)
+    );
+    assert_eq!(2 * n0 + cruise, n, "N = 2·N0 + cruise");
+    let (t_text, d_text) = between(&page, "<tr><th>period T, duration</th><td>", "</td>")
+        .strip_suffix(" s")
+        .and_then(|t| t.split_once(" s, "))
+        .unwrap();
+    assert_sig("period", t_text, period, 4);
+    assert_sig("duration", d_text, duration, 7);
+    let l_text = between(&page, "<tr><th>path length L</th><td>", " mm</td>");
+    assert_sig("length", l_text, length, 7);
+
+    // the comparison: each rival's largest distance from the plan's method, and where
+    // (its table follows the analysis table, whose rows also start with the methods' names)
+    let comparison = s["comparison"].as_object().unwrap();
+    assert!(!comparison.is_empty());
+    let table = &page[page.find("<th>largest distance (rad)</th>").unwrap()..];
+    for (name, c) in comparison {
+        let cells = row_cells(table, name);
+        assert_eq!(cells.len(), 4, "{name}: {cells:?}");
+        let (d, at) = (f(&c["max_distance_rad"]), u(&c["at"]));
+        assert!(at <= n);
+        assert_sig(&format!("{name} distance"), &cells[0], d, 6);
+        assert_sig(
+            &format!("{name} distance deg"),
+            &cells[1],
+            d.to_degrees(),
+            6,
+        );
+        assert_eq!(cells[2], at.to_string(), "{name}: tick");
+        assert_sig(&format!("{name} at t"), &cells[3], at as f64 * period, 6);
+    }
+
+    // the robot: "R of its limit, joint Jj: R·l deg/s against l deg/s, at tick k"
+    let r = &s["robot"];
+    let ratio = f(&r["max_joint_speed_ratio"]);
+    let joint = u(&r["max_joint_speed_joint"]);
+    let limit = f(&r["max_joint_velocity_deg_s"][joint as usize - 1]);
+    let text = between(&page, "<tr><th>largest joint speed</th><td>", "</td>");
+    let (ratio_text, rest) = text.split_once(" of its limit, joint J").unwrap();
+    assert_sig("joint speed ratio", ratio_text, ratio, 4);
+    let (j_text, rest) = rest.split_once(": ").unwrap();
+    assert_eq!(j_text, joint.to_string());
+    let (speed_text, rest) = rest.split_once(" deg/s against ").unwrap();
+    assert_sig("joint speed", speed_text, ratio * limit, 4);
+    let (limit_text, tick_text) = rest.split_once(" deg/s, at tick ").unwrap();
+    assert_sig("joint limit", limit_text, limit, 4);
+    assert_eq!(tick_text, u(&r["max_joint_speed_tick"]).to_string());
+    assert!(ratio <= 1.0 && !text.contains("beyond"));
+    let scale = between(
+        &page,
+        "<tr><th>speed scale that keeps every rate limit</th><td>",
+        "</td>",
+    );
+    assert_sig("speed scale", scale, f(&r["speed_scale"]), 6);
+
+    // the warnings' count
+    let warnings = s["warnings"].as_array().unwrap().len();
+    assert!(page.contains(&format!("<h2 id=\"warnings\">Warnings ({warnings})</h2>")));
+}
+
+#[test]
+fn the_demos_report_prints_its_summarys_numbers() {
+    let dir = scratch("demo");
+    lieplan(&["demo".as_ref(), "--out".as_ref(), dir.as_os_str()]);
+    check_report(&dir, "trajectory-lie-algebra.csv");
+}
+
+#[test]
+fn the_blade_section_examples_report_prints_its_summarys_numbers() {
+    let dir = scratch("blade-section");
+    let config =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-section/blade-section.toml");
+    lieplan(&[
+        "plan".as_ref(),
+        config.as_os_str(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    check_report(&dir, "trajectory.csv");
+}
+
+#[test]
+fn the_rounding_rule_is_significant_digits() {
+    // the rule the checks above assume, on values whose rounding is known by hand
+    assert_eq!(rounded(1004.9, 6), "1004.9");
+    assert_eq!(rounded(0.008298441255541373, 6), "0.00829844");
+    assert_eq!(rounded(11.049000000000001, 7), "11.049");
+    assert_eq!(rounded(0.04622412623254528, 4), "0.04622");
+    assert_eq!(rounded(2.5e-5, 3), "2.5e-5");
+    assert_eq!(rounded(150.0, 4), "150");
+}
