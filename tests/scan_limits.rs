@@ -420,17 +420,19 @@ fn run_cli(config: &Path, out: &Path) -> std::process::Output {
         .unwrap()
 }
 
-/// The only way into `all_within = false`: every transit is planned as one trapezoid whose
-/// limits are the tightest of its axes' (limit / distance), the quantised trapezoid never
-/// exceeds its own limits, lines are slowed or refused for the angular limit, and positions
-/// are clamped or refused. What is left is the round-off of the measurement itself: an axis
-/// far from its zero, differenced at a short period. Here the track sits ~1 km out (reference
-/// 10⁶ mm away, position ulp ~1.2e-10 mm) and T = 0.1 ms, the track paces every transit at
-/// exactly its limit (D/(vT) = 10/(5·1e-4) = 20000 ticks, an integer), and the position
-/// differences' round-off, ~1e-10 mm / 1e-4 s ≈ 1e-6 mm/s, is far beyond the check's slack
-/// of 2e-9 · 5 mm/s = 1e-8 mm/s.
+/// A track far from its zero, differenced at a short period: the track sits ~1 km out
+/// (reference 10⁶ mm away, position ulp ~1.2e-10 mm) and T = 0.1 ms, the track paces every
+/// transit at exactly its limit (D/(vT) = 10/(5·1e-4) = 20000 ticks, an integer), and the
+/// position differences' round-off, ~1e-10 mm / 1e-4 s ≈ 1e-6 mm/s, is far beyond the 2e-9
+/// relative slack: the check allows the measurement's own round-off (4ε·|x|/T) and says
+/// within. This used to fail the scan (found by this test's first version).
+///
+/// No input reaches `all_within = false` any more (every transit is planned within the
+/// tightest of its axes' limits, lines are slowed or refused, positions clamped or refused),
+/// so the EXCEEDED rendering is checked on this scan's real summary with one check made to
+/// exceed: the page and the printed summary show it on its row with its numbers.
 #[test]
-fn a_speed_beyond_its_limit_is_reported_exceeded_on_its_row() {
+fn a_speed_at_its_limit_far_from_zero_is_within_and_an_exceeded_one_is_shown() {
     let text = config(&[
         ("period_s = 0.001", "period_s = 0.0001"),
         ("limits_mm = [-100.0, 100.0]", "limits_mm = [-2000000.0, 2000000.0]"),
@@ -447,9 +449,8 @@ fn a_speed_beyond_its_limit_is_reported_exceeded_on_its_row() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let stdout = String::from_utf8(run.stdout).unwrap();
 
-    // the verdict agrees with the ticks (scan.csv's rows are the ticks: tests/scan.rs)
+    // the ticks measure a speed above the limit by round-off only, and the check says within
     let scan = Scan::new(&ScanConfig::parse(&text, &path).unwrap()).unwrap();
     let ticks: Vec<ScanTick> = scan.ticks().collect();
     let speed = ticks
@@ -461,50 +462,42 @@ fn a_speed_beyond_its_limit_is_reported_exceeded_on_its_row() {
         speed < 5.0 * (1.0 + 1e-6),
         "beyond by more than round-off: {speed}"
     );
-
     let summary: serde_json::Value =
         serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
     let c = &summary["checks"]["track_velocity_mm_s"];
-    assert_eq!(c["within"], false);
-    assert_eq!(summary["checks"]["all_within"], false);
-    let (max, limit, ratio) = (
-        c["max"].as_f64().unwrap(),
-        c["limit"].as_f64().unwrap(),
-        c["ratio"].as_f64().unwrap(),
-    );
-    assert!(close(max, speed, 1e-12), "{max} against the ticks' {speed}");
-    assert!(summary["warnings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|w| w == "a limit check failed: see checks in summary.json"));
+    assert!(close(c["max"].as_f64().unwrap(), speed, 1e-12));
+    assert_eq!(c["within"], true);
+    assert_eq!(summary["checks"]["all_within"], true);
 
-    // report.html: the row says EXCEEDED, with summary.json's numbers as the page rounds them
-    let page = fs::read_to_string(out.join("report.html")).unwrap();
+    // a check that exceeds: the row says EXCEEDED with the summary's numbers as the page
+    // rounds them, and so does the printed summary
+    let mut exceeded = scan.summary().clone();
+    let check = exceeded.checks.track_velocity_mm_s.as_mut().unwrap();
+    check.max = 5.05;
+    check.ratio = Some(1.01);
+    check.within = false;
+    exceeded.checks.all_within = false;
+    let page = lieplan::report::scan_page::page(&exceeded, "exceeded");
     let row = report_row(&page, "track speed").expect("a track speed row");
     assert_eq!(
         row,
         [
             "track speed".to_string(),
-            format!("{max:.4} mm/s"),
-            format!("{limit:.4} mm/s"),
-            format!("{:.1} %", 100.0 * ratio),
+            "5.0500 mm/s".to_string(),
+            "5.0000 mm/s".to_string(),
+            "101.0 %".to_string(),
             "EXCEEDED".to_string()
         ]
     );
     assert!(page.contains("<td class=bad>EXCEEDED</td>"));
-    // the one failing row is the only one: every other check still reads within
     assert_eq!(
         page.matches("EXCEEDED").count(),
         2,
         "the table row and the summary text"
     );
-    let line = format!(
-        "track speed: max {max:.4} mm/s of {limit} ({:.1}%)  EXCEEDED",
-        100.0 * ratio
-    );
-    assert!(page.contains(&line), "the summary text in the page: {line}");
-    assert!(stdout.contains(&line), "the printed summary: {stdout}");
+    let line = "track speed: max 5.0500 mm/s of 5 (101.0%)  EXCEEDED";
+    assert!(page.contains(line), "the summary text in the page");
+    assert!(exceeded.to_string().contains(line), "the printed summary");
 }
 
 /// The acceleration case of the same round-off, at a realistic scale: the track ~1 m from its
@@ -523,7 +516,7 @@ fn acceleration_at_the_limit() -> String {
 }
 
 #[test]
-fn an_acceleration_check_agrees_with_the_ticks_and_fails_the_scan() {
+fn an_acceleration_check_agrees_with_the_ticks_and_allows_their_round_off() {
     let text = acceleration_at_the_limit();
     let scan = plan("acceleration-exceeded", &text).unwrap();
     let (track, _, ticks) = measure(&scan);
@@ -543,29 +536,20 @@ fn an_acceleration_check_agrees_with_the_ticks_and_fails_the_scan() {
         .fold(0.0, f64::max);
     assert!(close(planned, 10.0, 1e-12), "planned {planned}");
     // the measurement differs from it by round-off only (4e-7 mm/s² estimated above; 1e-7
-    // relative bounds it), and the check's verdict follows the measurement and its slack
+    // relative bounds it), beyond the 2e-9 relative slack but within the round-off allowed
+    // (16ε·|x|/T² = 16 · 2.2e-16 · ~1000 mm / 1e-6 s² ≈ 3.6e-3 mm/s²)
     assert!(close(c.max, planned, 1e-7), "{} against {planned}", c.max);
-    assert_eq!(c.within, c.max <= 10.0 * (1.0 + 2e-9));
-    // (this is the bug of `a_transit_planned_at_the_acceleration_limit_is_within`: once the
-    // slack covers the round-off, no input reaches all_within = false and this test goes)
     assert!(
-        !c.within,
-        "the round-off no longer reaches past the slack: {c:?}"
+        c.max > 10.0 * (1.0 + 2e-9),
+        "the round-off this case is about"
     );
-    assert!(!scan.summary().checks.all_within);
-
-    // the report says a check failed
-    let out = scratch("acceleration-exceeded-out");
-    scan.write(&out, &WriteOptions::default()).unwrap();
-    let page = fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(page.contains("a limit check failed: see checks in summary.json"));
+    assert!(c.within, "{c:?}");
+    assert!(scan.summary().checks.all_within);
 }
 
-/// Bug: the scan's report.html (src/scan/report.rs) and its printed summary have no row for
-/// `track_acceleration_mm_s2` or `rotary_acceleration_deg_s2`, so a scan failing only its
-/// acceleration check shows "within" on every row and EXCEEDED nowhere.
+/// The scan's report.html and printed summary have a row for `track_acceleration_mm_s2` and
+/// `rotary_acceleration_deg_s2` (found missing by this test's first version).
 #[test]
-#[ignore = "bug: report.html has no rows for the track and rotary acceleration checks"]
 fn an_acceleration_beyond_its_limit_is_reported_exceeded_on_its_row() {
     let scan = plan("acceleration-row", &acceleration_at_the_limit()).unwrap();
     let out = scratch("acceleration-row-out");
@@ -582,11 +566,10 @@ fn an_acceleration_beyond_its_limit_is_reported_exceeded_on_its_row() {
     assert_eq!(row.last().map(String::as_str), Some(verdict));
 }
 
-/// Bug: a transit planned exactly at the track's acceleration limit (a' = A, the quantised
-/// triangle's own guarantee) is judged beyond it, because RATE_SLACK_REL (2e-9 of the limit)
-/// does not cover the round-off of second differences of positions far from zero (~4·ulp(x)/T²).
+/// A transit planned exactly at the track's acceleration limit (a' = A, the quantised
+/// triangle's own guarantee) is within: the check allows the round-off of second differences
+/// of positions far from zero (it did not, when this test was written).
 #[test]
-#[ignore = "bug: the rate checks' slack is relative to the limit, the round-off to the position"]
 fn a_transit_planned_at_the_acceleration_limit_is_within() {
     let scan = plan("acceleration-within", &acceleration_at_the_limit()).unwrap();
     assert!(scan.summary().checks.all_within);

@@ -95,11 +95,17 @@ pub fn page(summary: &ScanSummary, title: &str) -> String {
     if let Some(r) = &c.track_velocity_mm_s {
         rate_row(&mut o, "track speed", "mm/s", r);
     }
+    if let Some(r) = &c.track_acceleration_mm_s2 {
+        rate_row(&mut o, "track acceleration", "mm/s²", r);
+    }
     if let Some(r) = &c.rotary_position_deg {
         range_row(&mut o, "rotary position", "deg", r);
     }
     if let Some(r) = &c.rotary_velocity_deg_s {
         rate_row(&mut o, "rotary speed", "deg/s", r);
+    }
+    if let Some(r) = &c.rotary_acceleration_deg_s2 {
+        rate_row(&mut o, "rotary acceleration", "deg/s²", r);
     }
     let _ = writeln!(
         o,

@@ -454,18 +454,31 @@ fn build<'a>(
     }
 }
 
-/// The rate checks of a stitch's axis maxima.
+/// The rate checks of a stitch's axis maxima, measured by backward differences of positions
+/// within `range` at period `period_s`: their round-off, bounded by 4ε·|x|max/T for a speed
+/// and 16ε·|x|max/T² for an acceleration (each difference of two positions is exact to
+/// 2 ulp), is allowed on top of the relative slack.
 pub fn axis_checks(
     measured: Option<(RangeCheck, f64, f64)>,
     v_limit: Option<f64>,
     a_limit: Option<f64>,
+    period_s: f64,
 ) -> (Option<RangeCheck>, Option<RateCheck>, Option<RateCheck>) {
     match measured {
         None => (None, None, None),
-        Some((range, v, a)) => (
-            Some(range),
-            Some(RateCheck::new(v, v_limit)),
-            Some(RateCheck::new(a, a_limit)),
-        ),
+        Some((range, v, a)) => {
+            let far = range.min.abs().max(range.max.abs());
+            let far = if far.is_finite() { far } else { 0.0 };
+            let ulp = f64::EPSILON * far;
+            (
+                Some(range),
+                Some(RateCheck::measured(v, v_limit, 4.0 * ulp / period_s)),
+                Some(RateCheck::measured(
+                    a,
+                    a_limit,
+                    16.0 * ulp / (period_s * period_s),
+                )),
+            )
+        }
     }
 }

@@ -150,6 +150,7 @@ pub(crate) fn summarise(
         st.track,
         setup.track.as_ref().map(|t| t.max_velocity_mm_s),
         setup.track.as_ref().and_then(|t| t.max_acceleration_mm_s2),
+        period,
     );
     let (rotary_position_deg, rotary_velocity_deg_s, rotary_acceleration_deg_s2) =
         raster::axis_checks(
@@ -160,6 +161,7 @@ pub(crate) fn summarise(
                 .rotary
                 .as_ref()
                 .and_then(|r| r.max_acceleration_deg_s2),
+            period,
         );
     let w_lim = setup.max_angular_velocity_deg_s;
     let mut checks = Checks {
@@ -341,6 +343,9 @@ impl fmt::Display for ScanSummary {
             )?;
             rate(f, "track speed", v, "mm/s")?;
         }
+        if let Some(a) = &c.track_acceleration_mm_s2 {
+            rate(f, "track acceleration", a, "mm/s^2")?;
+        }
         if let (Some(p), Some(v)) = (&c.rotary_position_deg, &c.rotary_velocity_deg_s) {
             writeln!(
                 f,
@@ -348,6 +353,9 @@ impl fmt::Display for ScanSummary {
                 p.min, p.max, p.limits[0], p.limits[1]
             )?;
             rate(f, "rotary speed", v, "deg/s")?;
+        }
+        if let Some(a) = &c.rotary_acceleration_deg_s2 {
+            rate(f, "rotary acceleration", a, "deg/s^2")?;
         }
         if let Some(r) = &self.robot {
             writeln!(

@@ -30,11 +30,20 @@ pub struct RateCheck {
 impl RateCheck {
     /// The check of `max` against `limit`.
     pub fn new(max: f64, limit: Option<f64>) -> RateCheck {
+        RateCheck::measured(max, limit, 0.0)
+    }
+
+    /// The check of `max`, measured with an absolute round-off of at most `round_off` (same
+    /// unit), against `limit`: within when max ≤ limit·(1 + [`RATE_SLACK_REL`]) + round_off.
+    /// A rate differenced from positions far from zero carries the positions' round-off:
+    /// about ε·|x|/T for a speed and 4ε·|x|/T² for an acceleration (tests/scan_limits.rs: a
+    /// transit planned exactly at 10 mm/s² with the track 1 m out measured 10.000000429).
+    pub fn measured(max: f64, limit: Option<f64>, round_off: f64) -> RateCheck {
         RateCheck {
             max,
             limit,
             ratio: limit.map(|l| max / l),
-            within: limit.is_none_or(|l| max <= l * (1.0 + RATE_SLACK_REL)),
+            within: limit.is_none_or(|l| max <= l * (1.0 + RATE_SLACK_REL) + round_off),
         }
     }
 }
