@@ -946,6 +946,34 @@ fn bench_runs_at_small_sizes() {
         let v = j[key].as_f64().unwrap_or_else(|| panic!("{key}: {j}"));
         assert!(v.is_finite() && v > 0.0, "{key} = {v}");
     }
+    // the scan stage times the example scan: its tick count is the scan's own
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan/blade-scan.toml");
+    let scan = lieplan::Scan::new(&lieplan::ScanConfig::read(&example).unwrap()).unwrap();
+    assert_eq!(
+        j["scan"]["ticks"].as_u64(),
+        Some(scan.summary().ticks),
+        "{j}"
+    );
+    for key in ["plan_s", "write_s"] {
+        let v = j["scan"][key].as_f64().unwrap();
+        assert!(v.is_finite() && v > 0.0, "scan {key} = {v}");
+    }
+    // Linux reports the peak resident memory; a bench this small stays well under a GiB
+    let rss = j["peak_rss_mib"].as_f64().expect("VmHWM on Linux");
+    assert!(rss > 1.0 && rss < 1024.0, "{rss} MiB");
+    // a missing scan config skips the stage and says so
+    let o = lieplan(&[
+        "bench",
+        "--ticks",
+        "1000",
+        "--repetitions",
+        "1",
+        "--scan",
+        "no-such-scan.toml",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout)
+        .contains("scan stage skipped: no-such-scan.toml not found"));
     let child = Command::new(env!("CARGO_BIN_EXE_lieplan"))
         .args(["bench", "--lines", "2", "--ticks", "1000"])
         .stdout(std::process::Stdio::piped())

@@ -19,7 +19,8 @@ use lieplan::plan::Method;
 use lieplan::planner::PlanSetup;
 use lieplan::profile::{Limits, Profile};
 use lieplan::robot::Robot;
-use lieplan::{demo, so3, Error, FileNames, Plan, WriteOptions};
+use lieplan::{demo, so3, Error, FileNames, Plan, Scan, ScanConfig, WriteOptions};
+use std::path::Path;
 
 /// Nanoseconds per tick of each stage (the keys of `lieplan bench --json`).
 #[derive(Debug, Clone, Serialize)]
@@ -43,6 +44,60 @@ pub struct BenchResult {
     pub one_line_one_thread_s: f64,
     /// Two such lines on two threads, s: no longer than one on one when lines scale.
     pub two_lines_two_threads_s: f64,
+    /// The scan stage, when its config exists.
+    pub scan: Option<ScanStage>,
+    /// Peak resident memory of the whole bench, MiB (Linux's VmHWM), when the platform says.
+    pub peak_rss_mib: Option<f64>,
+}
+
+/// A whole-blade scan timed: planning (every line, the axes, the legs, the robot and every
+/// check: `Scan::new`) and writing its files into a scratch folder, minimum of the runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScanStage {
+    /// The config timed.
+    pub config: String,
+    /// Ticks of the scan.
+    pub ticks: u64,
+    /// `Scan::new`, s.
+    pub plan_s: f64,
+    /// `Scan::write_into` (scan.csv, summary.json, figure, page), s.
+    pub write_s: f64,
+}
+
+/// Peak resident set size of this process, MiB, from /proc/self/status (Linux).
+pub fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// Times the scan of `config`; `None` when the file does not exist.
+fn scan_stage(config: &Path, reps: u32) -> Result<Option<ScanStage>, Error> {
+    if !config.is_file() {
+        return Ok(None);
+    }
+    let parsed = ScanConfig::read(config)?;
+    let scratch = std::env::temp_dir().join(format!("lieplan-bench-scan-{}", std::process::id()));
+    let (mut plan_s, mut write_s, mut ticks) = (f64::INFINITY, f64::INFINITY, 0);
+    for _ in 0..reps.clamp(1, 3) {
+        let t0 = Instant::now();
+        let scan = Scan::new(&parsed)?;
+        plan_s = plan_s.min(t0.elapsed().as_secs_f64());
+        let mut out = OutputDir::new(&scratch)?;
+        let t1 = Instant::now();
+        scan.write_into(&mut out, &WriteOptions::default())?;
+        write_s = write_s.min(t1.elapsed().as_secs_f64());
+        ticks = scan.summary().ticks;
+        drop(out); // uncommitted: its temporary files are removed
+    }
+    let _ = std::fs::remove_dir(&scratch);
+    Ok(Some(ScanStage {
+        config: config.display().to_string(),
+        ticks,
+        plan_s,
+        write_s,
+    }))
 }
 
 /// The CPU's model name, or "unknown".
@@ -81,7 +136,7 @@ fn limits_for(ticks: u64, length_mm: f64) -> Limits {
 }
 
 /// Runs every stage on `ticks` ticks (at least 1000) and returns ns per tick.
-pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
+pub fn run_bench(ticks: u64, reps: u32, scan: &Path) -> Result<BenchResult, Error> {
     let ticks = ticks.max(1000);
     let prepared = PlanSetup::new(&demo::plan_config())?;
     let limits = limits_for(ticks, prepared.section.length_mm);
@@ -260,6 +315,8 @@ pub fn run_bench(ticks: u64, reps: u32) -> Result<BenchResult, Error> {
         plan_ns,
         one_line_one_thread_s: one,
         two_lines_two_threads_s: two,
+        scan: scan_stage(scan, reps)?,
+        peak_rss_mib: peak_rss_mib(),
     })
 }
 

@@ -69,6 +69,9 @@ pub enum Command {
         /// parallel on every core, and print the wall time.
         #[arg(long)]
         lines: Option<usize>,
+        /// The scan config timed by the scan stage (skipped, and said so, when it is missing).
+        #[arg(long, default_value = "examples/blade-scan/blade-scan.toml")]
+        scan: PathBuf,
     },
     /// Plan a whole-blade raster scan from a TOML config (see docs/scan.md).
     Scan {
@@ -136,7 +139,8 @@ fn execute(command: Command) -> Result<(), Error> {
             repetitions,
             json,
             lines: None,
-        } => run_bench(ticks, repetitions.max(1), json),
+            scan,
+        } => run_bench(ticks, repetitions.max(1), json, &scan),
     }
 }
 
@@ -288,8 +292,8 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
     Ok(())
 }
 
-fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
-    let r = bench::run_bench(ticks, repetitions)?;
+fn run_bench(ticks: u64, repetitions: u32, json: bool, scan: &Path) -> Result<(), Error> {
+    let r = bench::run_bench(ticks, repetitions, scan)?;
     if json {
         say!("{}", serde_json::to_string(&r).unwrap_or_default());
         return Ok(());
@@ -318,6 +322,20 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool) -> Result<(), Error> {
         r.one_line_one_thread_s,
         r.two_lines_two_threads_s
     );
+    match &r.scan {
+        Some(s) => say!(
+            "scan {}: {} ticks, planned in {:.3} s (Scan::new), written in {:.3} s (scan.csv, summary, figure, page)",
+            s.config,
+            s.ticks,
+            s.plan_s,
+            s.write_s
+        ),
+        None => say!("scan stage skipped: {} not found", scan.display()),
+    }
+    match r.peak_rss_mib {
+        Some(m) => say!("peak resident memory {m:.1} MiB (VmHWM)"),
+        None => say!("peak resident memory: not reported by this platform"),
+    }
     Ok(())
 }
 
@@ -328,6 +346,9 @@ fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
         "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
         s * 1e9 / (lines as f64 * ticks as f64)
     );
+    if let Some(m) = bench::peak_rss_mib() {
+        say!("peak resident memory {m:.1} MiB (VmHWM)");
+    }
     Ok(())
 }
 
