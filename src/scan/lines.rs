@@ -2,9 +2,7 @@
 //! and its profile ([`plan_one`], in parallel), the lines' ends and direction, the rotary angle
 //! and track position of every line, and the legs between lines.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
-use std::io::IsTerminal;
 
 use super::axes;
 use super::config::ScanSetup;
@@ -353,16 +351,4 @@ pub(crate) fn build_legs(
         axes[last],
     )?);
     Ok(legs)
-}
-
-pub(crate) fn progress(lines: usize) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(lines as u64), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("planning lines {bar:40} {pos}/{len} sections")
-    {
-        bar.set_style(style);
-    }
-    bar
 }

@@ -14,7 +14,7 @@ use crate::robot::RobotReport;
 use super::config::{ScanConfig, ScanSetup};
 use super::legs::{AxesAt, Leg, Phase};
 use super::line::{LineGeometry, ProbeTable};
-use super::lines::{build_legs, line_ends, place_axes, plan_one, progress, Planned};
+use super::lines::{build_legs, line_ends, place_axes, plan_one, Planned};
 use super::summarise::summarise;
 use super::surface::Surface;
 use super::{raster, ScanError, ScanSummary, ScanTicks};
@@ -61,12 +61,26 @@ impl Scan {
         Scan::from_setup(config.prepare(&config.source)?)
     }
 
+    /// [`Scan::new`], calling `line_planned(lines)` once per line as the lines are planned
+    /// (from several threads; `lines` is how many there are in all): for a progress bar. The
+    /// library itself never prints.
+    pub fn with_progress(
+        config: &ScanConfig,
+        line_planned: &(dyn Fn(usize) + Sync),
+    ) -> Result<Scan, ScanError> {
+        Scan::plan(config.prepare(&config.source)?, line_planned)
+    }
+
     /// [`Scan::new`] on a prepared setup (sections already fitted), for callers that build
     /// the sections in memory.
     ///
     /// # Errors
     /// As [`Scan::new`], less the config and point-file errors.
     pub fn from_setup(setup: ScanSetup) -> Result<Scan, ScanError> {
+        Scan::plan(setup, &|_| {})
+    }
+
+    fn plan(setup: ScanSetup, line_planned: &(dyn Fn(usize) + Sync)) -> Result<Scan, ScanError> {
         let n = setup.sections.len();
         if n < 2 {
             return Err(ScanError::Line {
@@ -77,7 +91,6 @@ impl Scan {
         }
         let surface = Surface::of_sections(&setup.sections);
         let ends = line_ends(&setup);
-        let bar = progress(n);
         // every line planned, then the first refusal in scan order: rayon's own Result collect
         // returns whichever error a thread meets first, so the message changed from run to run
         let planned: Vec<Result<Planned<'_>, ScanError>> = ends
@@ -85,11 +98,10 @@ impl Scan {
             .enumerate()
             .map(|(i, e)| {
                 let p = plan_one(&setup, surface, i, *e);
-                bar.inc(1);
+                line_planned(n);
                 p
             })
             .collect();
-        bar.finish_and_clear();
         let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
 
         let (axes_at, mut warnings) = place_axes(&setup, &planned)?;

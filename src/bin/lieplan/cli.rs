@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use lieplan::io::output::OutputDir;
 use lieplan::io::summary::Summary;
@@ -352,10 +353,31 @@ fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
     Ok(())
 }
 
+/// A bar of the lines planned, on stderr when it is a terminal (hidden otherwise).
+fn progress() -> ProgressBar {
+    use std::io::IsTerminal as _;
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("planning lines {bar:40} {pos}/{len} sections")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
 fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
     let started = Instant::now();
     drop(OutputDir::new(out_dir)?);
-    let scan = Scan::new(&ScanConfig::read(config_path)?)?;
+    let config = ScanConfig::read(config_path)?;
+    let bar = progress();
+    let scan = Scan::with_progress(&config, &|lines| {
+        bar.set_length(lines as u64);
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    let scan = scan?;
     scan.write(out_dir, &WriteOptions::default())?;
     say_raw!("{}", scan.summary());
     say!(
