@@ -160,7 +160,7 @@ fn shuffled<T: Clone>(items: &[T], seed: u64) -> Vec<T> {
 #[test]
 fn line_length_and_placement_are_exact() {
     let c = line(v(1.0, 2.0, 3.0), v(301.0, 2.0, 403.0)).unwrap();
-    assert_eq!(c.kind(), "line");
+    assert_eq!(c.kind().name(), "line");
     // 3-4-5 triangle scaled by 100: the length is exactly representable.
     assert_eq!(c.length_mm(), 500.0);
     let s = Section::new(c, None, None, None).unwrap();
@@ -215,7 +215,7 @@ fn spline_reproduces_a_circle_sampled_every_degree() {
     for end_deg in [90, 270, 360] {
         let (c, e1, e2, pts) = circle(r, end_deg, 1);
         let curve = fit_spline(&pts).unwrap();
-        assert_eq!(curve.kind(), "spline");
+        assert_eq!(curve.kind().name(), "spline");
         let normal = e1.cross(&e2);
         let (a, b) = curve.domain();
         let mut worst = 0.0f64;
@@ -416,7 +416,7 @@ fn polynomials_of_degree_1_to_5_are_recovered_exactly() {
             // The axis given scaled: it is normalised.
             let curve = fit_polynomial(&pts, degree, Some(axis * 7.0)).unwrap();
             let report = curve.fit_report();
-            assert_eq!(report.kind, "polynomial");
+            assert_eq!(report.kind.name(), "polynomial");
             assert_eq!(report.degree, Some(degree));
             assert_eq!(report.points, n);
             assert!(
@@ -825,10 +825,13 @@ fn fit_report_serialises_for_the_summary() {
     let r = line(v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0))
         .unwrap()
         .fit_report();
-    assert_eq!((r.kind, r.degree, r.points), ("line", None, 2));
+    assert_eq!((r.kind.name(), r.degree, r.points), ("line", None, 2));
     let c = fit_polynomial(&paper_quadratic(0.01), 2, None).unwrap();
     let r = c.fit_report();
-    assert_eq!((r.kind, r.degree, r.points), ("polynomial", Some(2), 201));
+    assert_eq!(
+        (r.kind.name(), r.degree, r.points),
+        ("polynomial", Some(2), 201)
+    );
 }
 
 // ---------------------------------------------------------------- soak

@@ -63,7 +63,7 @@ pub struct RequestedLimits {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FitSummary {
     /// line | polynomial | spline | polyline.
-    pub kind: String,
+    pub kind: crate::path::FitKind,
     /// Polynomial degree, or null.
     pub degree: Option<u32>,
     /// RMS distance of the measured points from the fit, mm.

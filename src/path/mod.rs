@@ -183,11 +183,52 @@ pub enum Curve {
     Polyline(Polyline),
 }
 
+/// What kind of curve a path is: as `path.fit` and `sections.fit` name it, and as
+/// `summary.json`'s `fit.kind` prints it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FitKind {
+    /// A straight line from `path.line` (not a fit).
+    Line,
+    /// The least-squares polynomial of `path.degree` along an axis.
+    Polynomial,
+    /// The interpolating C² cubic spline.
+    Spline,
+    /// The polyline through the points.
+    Polyline,
+}
+
+impl FitKind {
+    /// The kinds a point file can be fitted with, as configs name them.
+    pub const OF_POINTS: [FitKind; 3] = [FitKind::Polynomial, FitKind::Spline, FitKind::Polyline];
+
+    /// The name in configs and in `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitKind::Line => "line",
+            FitKind::Polynomial => "polynomial",
+            FitKind::Spline => "spline",
+            FitKind::Polyline => "polyline",
+        }
+    }
+
+    /// The point fit called `name`, if there is one (`line` is not a fit of points).
+    pub fn of_points(name: &str) -> Option<FitKind> {
+        FitKind::OF_POINTS.into_iter().find(|k| k.name() == name)
+    }
+}
+
+impl std::fmt::Display for FitKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How well a curve represents the points it was built from (for the summary's `fit` entry).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FitReport {
-    /// "line", "polynomial", "spline" or "polyline".
-    pub kind: &'static str,
+    /// The kind of curve.
+    pub kind: FitKind,
     /// Polynomial degree; `None` for other kinds.
     pub degree: Option<u32>,
     /// Root-mean-square distance between each point and its fitted point X(u_i), mm.
@@ -200,13 +241,13 @@ pub struct FitReport {
 }
 
 impl Curve {
-    /// "line", "polynomial", "spline" or "polyline".
-    pub fn kind(&self) -> &'static str {
+    /// The kind of curve.
+    pub fn kind(&self) -> FitKind {
         match self {
-            Curve::Line(_) => "line",
-            Curve::Polynomial(_) => "polynomial",
-            Curve::Spline(_) => "spline",
-            Curve::Polyline(_) => "polyline",
+            Curve::Line(_) => FitKind::Line,
+            Curve::Polynomial(_) => FitKind::Polynomial,
+            Curve::Spline(_) => FitKind::Spline,
+            Curve::Polyline(_) => FitKind::Polyline,
         }
     }
 

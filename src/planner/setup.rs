@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::io::config::Config;
+use crate::io::config::{AxisConfig, Config, KeyErrors, PathConfig};
 use crate::io::summary::FitSummary;
-use crate::path::Section;
+use crate::path::{self, Curve, FitKind, PathError, Section};
 use crate::plan::Methods;
 use crate::profile::Limits;
 use crate::robot::Robot;
@@ -119,173 +119,20 @@ pub struct PlanSetup {
 
 impl PlanSetup {
     /// Checks and prepares `plan_config`: every key, the points read and fitted, the robot.
+    /// The steps, in order: the limits, the end poses and the methods; the path (a line, or
+    /// points read and fitted); the section between its ends; the robot.
     pub fn new(plan_config: &PlanConfig) -> Result<PlanSetup, PlanError> {
         let config = &plan_config.config;
-        let file = plan_config.source.as_path();
-        let points = plan_config.points.clone();
-        use crate::io::config::{AxisConfig, KeyErrors};
-        use crate::path;
-        let errors = KeyErrors { file };
+        let errors = KeyErrors {
+            file: plan_config.source.as_path(),
+        };
         let limits = config.motion.limits(&errors)?;
-        let start = config
-            .orientation
-            .start
-            .rotation("orientation.start", &errors)?;
-        let end = config
-            .orientation
-            .end
-            .rotation("orientation.end", &errors)?;
-        let methods = config.orientation.methods(&errors)?;
-        let pc = &config.path;
-        let vec3 = |key: &str, v: &[f64; 3]| -> Result<Vector3<f64>, PlanError> {
-            if v.iter().all(|x| x.is_finite()) {
-                Ok(Vector3::from(*v))
-            } else {
-                Err(errors
-                    .at(key, format!("values must be finite, got {v:?}"))
-                    .into())
-            }
-        };
-        let start_mm = pc
-            .start_mm
-            .as_ref()
-            .map(|v| vec3("path.start_mm", v))
-            .transpose()?;
-        let end_mm = pc
-            .end_mm
-            .as_ref()
-            .map(|v| vec3("path.end_mm", v))
-            .transpose()?;
-        let path_err =
-            |key: &str, e: path::PathError| -> PlanError { errors.at(key, e.to_string()).into() };
-        if let Some(degree) = pc.degree {
-            if !(1..=5).contains(&degree) {
-                return Err(errors
-                    .at("path.degree", format!("must be 1 to 5, got {degree}"))
-                    .into());
-            }
-        }
-        let (curve, measured, first) = match (&pc.line, &pc.points, points) {
-            (Some(_), Some(_), _) | (Some(_), None, Some(_)) => {
-                return Err(errors
-                    .at("path", "give either points or line, not both")
-                    .into())
-            }
-            (Some(line), None, None) => {
-                for key in ["fit", "degree", "axis"] {
-                    let given = match key {
-                        "fit" => pc.fit.is_some(),
-                        "degree" => pc.degree.is_some(),
-                        _ => pc.axis.is_some(),
-                    };
-                    if given {
-                        return Err(errors
-                            .at(
-                                format!("path.{key}"),
-                                "applies to point files, not to a line",
-                            )
-                            .into());
-                    }
-                }
-                let from = vec3("path.line.from_mm", &line.from_mm)?;
-                let to = vec3("path.line.to_mm", &line.to_mm)?;
-                (
-                    path::line(from, to).map_err(|e| path_err("path.line", e))?,
-                    Vec::new(),
-                    Some(from),
-                )
-            }
-            (_, points_file, given) => {
-                let pts = match (given, points_file) {
-                    (Some(p), _) => p,
-                    (None, Some(name)) => {
-                        let set = crate::io::points::read_points(&plan_config.base_dir.join(name))?;
-                        // refuse too few distinct points here, where the file and its lines
-                        // are known, rather than later in the fit
-                        let (needed, what) = match pc.fit.as_deref() {
-                            None | Some("polynomial") => {
-                                let d = pc.degree.unwrap_or(2);
-                                (d as usize + 1, format!("a degree-{d} polynomial"))
-                            }
-                            Some(other) => (2, format!("a {other}")),
-                        };
-                        set.require_distinct(needed, &what)?;
-                        set.points
-                    }
-                    (None, None) => {
-                        return Err(errors
-                            .at(
-                                "path",
-                                "give points = \"file\" or line = { from_mm, to_mm }",
-                            )
-                            .into())
-                    }
-                };
-                let fit = pc.fit.as_deref().unwrap_or("polynomial");
-                let curve = match fit {
-                    "polynomial" => {
-                        let degree = pc.degree.unwrap_or(2);
-                        let axis = match &pc.axis {
-                            None => None,
-                            Some(AxisConfig::Vector(v)) => Some(vec3("path.axis", v)?),
-                            Some(AxisConfig::Name(n)) => Some(match n.as_str() {
-                                "x" => Vector3::x(),
-                                "y" => Vector3::y(),
-                                "z" => Vector3::z(),
-                                other => {
-                                    return Err(errors
-                                        .at("path.axis", format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""))
-                                        .into())
-                                }
-                            }),
-                        };
-                        path::fit_polynomial(&pts, degree, axis)
-                    }
-                    "spline" | "polyline" => {
-                        for (key, given) in [("degree", pc.degree.is_some()), ("axis", pc.axis.is_some())] {
-                            if given {
-                                return Err(errors
-                                    .at(format!("path.{key}"), format!("applies to fit = \"polynomial\" only, not \"{fit}\""))
-                                    .into());
-                            }
-                        }
-                        if fit == "spline" {
-                            path::fit_spline(&pts)
-                        } else {
-                            path::polyline(&pts)
-                        }
-                    }
-                    other => {
-                        return Err(errors
-                            .at("path.fit", format!("unknown fit \"{other}\" (known: polynomial, spline, polyline)"))
-                            .into())
-                    }
-                }
-                .map_err(|e| match &pc.points {
-                    Some(name) if !name.is_empty() => path_err(&format!("path.points (\"{name}\")"), e),
-                    _ => path_err("path.points", e),
-                })?;
-                let first = pts.first().copied();
-                (curve, pts, first)
-            }
-        };
-        let report = curve.fit_report();
-        let (u0, u1) = curve.domain();
-        let curve_length_mm = curve.arc_length(u0, u1).abs();
-        let section =
-            Section::new(curve, start_mm, end_mm, first).map_err(|e| path_err("path", e))?;
-        let (x0, xn) = section_ends(&section);
-        let fit = Some(FitSummary {
-            kind: report.kind.to_string(),
-            degree: report.degree,
-            rms_mm: report.rms_mm,
-            max_mm: report.max_mm,
-            points: report.points,
-            curve_length_mm,
-            length_mm: section.length_mm,
-            start_mm: [x0.x, x0.y, x0.z],
-            end_mm: [xn.x, xn.y, xn.z],
-        });
+        let orientation = &config.orientation;
+        let start = orientation.start.rotation("orientation.start", &errors)?;
+        let end = orientation.end.rotation("orientation.end", &errors)?;
+        let methods = orientation.methods(&errors)?;
+        let (curve, points, first) = path_curve(plan_config, &errors)?;
+        let (section, fit) = section_of(curve, &config.path, first, &errors)?;
         let (robot, auto_slow) = match &config.robot {
             Some(rc) => {
                 let robot =
@@ -304,9 +151,197 @@ impl PlanSetup {
             methods,
             robot,
             auto_slow,
-            points: measured,
+            points,
         })
     }
+}
+
+/// `v` as a vector, refused unless every entry is finite (naming `key`).
+fn finite_vec3(errors: &KeyErrors<'_>, key: &str, v: &[f64; 3]) -> Result<Vector3<f64>, PlanError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(Vector3::from(*v))
+    } else {
+        Err(errors
+            .at(key, format!("values must be finite, got {v:?}"))
+            .into())
+    }
+}
+
+/// A path error at `key`.
+fn path_err(errors: &KeyErrors<'_>, key: &str, e: PathError) -> PlanError {
+    errors.at(key, e.to_string()).into()
+}
+
+/// `path.fit` as a kind (default polynomial), checked before any file is read, with the keys
+/// that apply to it: `degree` (1 to 5) and `axis` only to a polynomial.
+fn fit_kind(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<FitKind, PlanError> {
+    if let Some(degree) = pc.degree {
+        if !(1..=5).contains(&degree) {
+            return Err(errors
+                .at("path.degree", format!("must be 1 to 5, got {degree}"))
+                .into());
+        }
+    }
+    let kind = match pc.fit.as_deref() {
+        None => FitKind::Polynomial,
+        Some(name) => FitKind::of_points(name).ok_or_else(|| {
+            errors.at(
+                "path.fit",
+                format!("unknown fit \"{name}\" (known: polynomial, spline, polyline)"),
+            )
+        })?,
+    };
+    if kind != FitKind::Polynomial {
+        for (key, given) in [("degree", pc.degree.is_some()), ("axis", pc.axis.is_some())] {
+            if given {
+                return Err(errors
+                    .at(
+                        format!("path.{key}"),
+                        format!("applies to fit = \"polynomial\" only, not \"{kind}\""),
+                    )
+                    .into());
+            }
+        }
+    }
+    Ok(kind)
+}
+
+/// `path.axis`: a vector, or "x", "y", "z"; `None` for the points' principal direction.
+fn fit_axis(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<Option<Vector3<f64>>, PlanError> {
+    Ok(match &pc.axis {
+        None => None,
+        Some(AxisConfig::Vector(v)) => Some(finite_vec3(errors, "path.axis", v)?),
+        Some(AxisConfig::Name(n)) => Some(match n.as_str() {
+            "x" => Vector3::x(),
+            "y" => Vector3::y(),
+            "z" => Vector3::z(),
+            other => {
+                return Err(errors
+                    .at(
+                        "path.axis",
+                        format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
+                    )
+                    .into())
+            }
+        }),
+    })
+}
+
+/// The path's curve, the measured points it was fitted to (empty for a line) and the point
+/// whose nearer end is X_0 by default: `path.line` (its `from_mm`), or the points (given in
+/// memory, or read from `path.points`; the first of them) fitted as `path.fit` says.
+fn path_curve(
+    plan_config: &PlanConfig,
+    errors: &KeyErrors<'_>,
+) -> Result<(Curve, Vec<Vector3<f64>>, Option<Vector3<f64>>), PlanError> {
+    let pc = &plan_config.config.path;
+    match (&pc.line, &pc.points, &plan_config.points) {
+        (Some(_), Some(_), _) | (Some(_), None, Some(_)) => Err(errors
+            .at("path", "give either points or line, not both")
+            .into()),
+        (Some(line), None, None) => {
+            for (key, given) in [
+                ("fit", pc.fit.is_some()),
+                ("degree", pc.degree.is_some()),
+                ("axis", pc.axis.is_some()),
+            ] {
+                if given {
+                    return Err(errors
+                        .at(
+                            format!("path.{key}"),
+                            "applies to point files, not to a line",
+                        )
+                        .into());
+                }
+            }
+            let from = finite_vec3(errors, "path.line.from_mm", &line.from_mm)?;
+            let to = finite_vec3(errors, "path.line.to_mm", &line.to_mm)?;
+            let curve = path::line(from, to).map_err(|e| path_err(errors, "path.line", e))?;
+            // no measured points; `from` stands for the file's first point: X_0 by default
+            Ok((curve, Vec::new(), Some(from)))
+        }
+        (_, file, given) => {
+            let kind = fit_kind(pc, errors)?;
+            let points = match (given, file) {
+                (Some(p), _) => p.clone(),
+                (None, Some(name)) => {
+                    let set = crate::io::points::read_points(&plan_config.base_dir.join(name))?;
+                    // refuse too few distinct points here, where the file and its lines are
+                    // known, rather than later in the fit
+                    let (needed, what) = match kind {
+                        FitKind::Polynomial => {
+                            let d = pc.degree.unwrap_or(2);
+                            (d as usize + 1, format!("a degree-{d} polynomial"))
+                        }
+                        other => (2, format!("a {other}")),
+                    };
+                    set.require_distinct(needed, &what)?;
+                    set.points
+                }
+                (None, None) => {
+                    return Err(errors
+                        .at(
+                            "path",
+                            "give points = \"file\" or line = { from_mm, to_mm }",
+                        )
+                        .into())
+                }
+            };
+            let curve = match kind {
+                FitKind::Polynomial => {
+                    path::fit_polynomial(&points, pc.degree.unwrap_or(2), fit_axis(pc, errors)?)
+                }
+                FitKind::Spline => path::fit_spline(&points),
+                FitKind::Polyline | FitKind::Line => path::polyline(&points),
+            }
+            .map_err(|e| match &pc.points {
+                Some(name) if !name.is_empty() => {
+                    path_err(errors, &format!("path.points (\"{name}\")"), e)
+                }
+                _ => path_err(errors, "path.points", e),
+            })?;
+            let first = points.first().copied();
+            Ok((curve, points, first))
+        }
+    }
+}
+
+/// The scanned section of `curve` between `path.start_mm` and `path.end_mm` (default: from the
+/// end nearer `first`, the first measured point), and the summary's `fit` entry.
+fn section_of(
+    curve: Curve,
+    pc: &PathConfig,
+    first: Option<Vector3<f64>>,
+    errors: &KeyErrors<'_>,
+) -> Result<(Section, Option<FitSummary>), PlanError> {
+    let start_mm = pc
+        .start_mm
+        .as_ref()
+        .map(|v| finite_vec3(errors, "path.start_mm", v))
+        .transpose()?;
+    let end_mm = pc
+        .end_mm
+        .as_ref()
+        .map(|v| finite_vec3(errors, "path.end_mm", v))
+        .transpose()?;
+    let report = curve.fit_report();
+    let (u0, u1) = curve.domain();
+    let curve_length_mm = curve.arc_length(u0, u1).abs();
+    let section =
+        Section::new(curve, start_mm, end_mm, first).map_err(|e| path_err(errors, "path", e))?;
+    let (x0, xn) = section_ends(&section);
+    let fit = Some(FitSummary {
+        kind: report.kind,
+        degree: report.degree,
+        rms_mm: report.rms_mm,
+        max_mm: report.max_mm,
+        points: report.points,
+        curve_length_mm,
+        length_mm: section.length_mm,
+        start_mm: [x0.x, x0.y, x0.z],
+        end_mm: [xn.x, xn.y, xn.z],
+    });
+    Ok((section, fit))
 }
 
 /// A warning when a polynomial fit's terms cancel so much that its arc length is known only

@@ -322,7 +322,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
             .collect(),
         analysis,
         fit: Some(FitSummary {
-            kind: "polynomial".into(),
+            kind: crate::path::FitKind::Polynomial,
             degree: Some(2),
             rms_mm: rms,
             max_mm: max_residual,

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::config::{AxisConfig, ConfigError, KeyErrors, MotionConfig};
 use crate::io::points::{read_points, PointsError};
-use crate::path::{self, Curve};
+use crate::path::{self, Curve, FitKind};
 use crate::profile::Limits;
 use crate::robot::{Robot, RobotConfig};
 
@@ -296,8 +296,8 @@ pub struct ScanSetup {
     pub rotary: Option<Rotary>,
     /// The robot, if any.
     pub robot: Option<Robot>,
-    /// Fit kind ("polynomial" or "spline") and degree, for the summary.
-    pub fit_kind: String,
+    /// Fit kind (polynomial or spline), for the summary.
+    pub fit_kind: FitKind,
     /// Polynomial degree.
     pub degree: Option<u32>,
 }
@@ -454,9 +454,12 @@ impl ScanConfig {
             None => None,
         };
         let s = &self.sections;
-        let fit_kind = s.fit.clone().unwrap_or_else(|| "polynomial".to_string());
-        let degree = match fit_kind.as_str() {
-            "polynomial" => {
+        let fit_kind = match s.fit.as_deref() {
+            None => Some(FitKind::Polynomial),
+            Some(name) => FitKind::of_points(name).filter(|k| *k != FitKind::Polyline),
+        };
+        let degree = match fit_kind {
+            Some(FitKind::Polynomial) => {
                 let d = s.degree.unwrap_or(3);
                 if !(1..=5).contains(&d) {
                     return Err(errors
@@ -465,7 +468,7 @@ impl ScanConfig {
                 }
                 Some(d)
             }
-            "spline" => {
+            Some(FitKind::Spline) => {
                 for (key, given) in [("degree", s.degree.is_some()), ("axis", s.axis.is_some())] {
                     if given {
                         return Err(errors
@@ -478,15 +481,17 @@ impl ScanConfig {
                 }
                 None
             }
-            other => {
+            _ => {
+                let other = s.fit.as_deref().unwrap_or_default();
                 return Err(errors
                     .at(
                         "sections.fit",
                         format!("unknown fit \"{other}\" (known: polynomial, spline; the surface normal needs a tangent that turns smoothly, which a polyline has not)"),
                     )
-                    .into())
+                    .into());
             }
         };
+        let fit_kind = fit_kind.unwrap_or(FitKind::Polynomial);
         let axis = match &s.axis {
             None => None,
             Some(AxisConfig::Vector(v)) => Some(vec3(&errors, "sections.axis", v)?),

@@ -72,7 +72,7 @@ pub(crate) fn summarise(
             section: section.id,
             points: section.points.len(),
             fit: FitInfo {
-                kind: report.kind.to_string(),
+                kind: report.kind,
                 degree: report.degree,
                 rms_mm: report.rms_mm,
                 max_mm: report.max_mm,

@@ -65,7 +65,7 @@ pub struct RangeCheck {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FitInfo {
     /// polynomial | spline.
-    pub kind: String,
+    pub kind: crate::path::FitKind,
     /// Polynomial degree, or null.
     pub degree: Option<u32>,
     /// RMS distance of the points from the fit, mm (0 for a spline, which interpolates).
