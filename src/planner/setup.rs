@@ -131,7 +131,11 @@ impl PlanSetup {
         let start = orientation.start.rotation("orientation.start", &errors)?;
         let end = orientation.end.rotation("orientation.end", &errors)?;
         let methods = orientation.methods(&errors)?;
-        let (curve, points, first) = path_curve(plan_config, &errors)?;
+        let PathCurve {
+            curve,
+            points,
+            first,
+        } = path_curve(plan_config, &errors)?;
         let (section, fit) = section_of(curve, &config.path, first, &errors)?;
         let (robot, auto_slow) = match &config.robot {
             Some(rc) => {
@@ -227,13 +231,18 @@ fn fit_axis(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<Option<Vector3<f6
     })
 }
 
+/// What the path section of a config gives: the curve, the measured points it was fitted to
+/// (empty for a line), and the point whose nearer end of the curve is X_0 by default.
+struct PathCurve {
+    curve: Curve,
+    points: Vec<Vector3<f64>>,
+    first: Option<Vector3<f64>>,
+}
+
 /// The path's curve, the measured points it was fitted to (empty for a line) and the point
 /// whose nearer end is X_0 by default: `path.line` (its `from_mm`), or the points (given in
 /// memory, or read from `path.points`; the first of them) fitted as `path.fit` says.
-fn path_curve(
-    plan_config: &PlanConfig,
-    errors: &KeyErrors<'_>,
-) -> Result<(Curve, Vec<Vector3<f64>>, Option<Vector3<f64>>), PlanError> {
+fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCurve, PlanError> {
     let pc = &plan_config.config.path;
     match (&pc.line, &pc.points, &plan_config.points) {
         (Some(_), Some(_), _) | (Some(_), None, Some(_)) => Err(errors
@@ -258,7 +267,11 @@ fn path_curve(
             let to = finite_vec3(errors, "path.line.to_mm", &line.to_mm)?;
             let curve = path::line(from, to).map_err(|e| path_err(errors, "path.line", e))?;
             // no measured points; `from` stands for the file's first point: X_0 by default
-            Ok((curve, Vec::new(), Some(from)))
+            Ok(PathCurve {
+                curve,
+                points: Vec::new(),
+                first: Some(from),
+            })
         }
         (_, file, given) => {
             let kind = fit_kind(pc, errors)?;
@@ -301,7 +314,11 @@ fn path_curve(
                 _ => path_err(errors, "path.points", e),
             })?;
             let first = points.first().copied();
-            Ok((curve, points, first))
+            Ok(PathCurve {
+                curve,
+                points,
+                first,
+            })
         }
     }
 }
