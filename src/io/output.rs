@@ -197,6 +197,12 @@ impl OutputDir {
     /// A file lieplan did not write is never replaced: the folder's [`MANIFEST`] lists the
     /// files earlier runs wrote, and an existing file of the same name that is not in it is
     /// refused before anything is renamed.
+    ///
+    /// A folder describes one run: once the new files are in place, the files an earlier run
+    /// wrote (by the manifest) that this run did not write are removed, and the manifest then
+    /// lists exactly this run's files. The manifest is trusted no further than that: a name in
+    /// it is removed only if it is a plain relative path inside the folder naming a regular
+    /// file (not a link, not a folder); anything else is ignored.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
         let manifest_path = self.dir.join(MANIFEST);
         let mut known = read_manifest(&manifest_path);
@@ -219,12 +225,7 @@ impl OutputDir {
             }
         }
         known.sort();
-        let temp = self
-            .dir
-            .join(format!(".lieplan-{}-{MANIFEST}.tmp", std::process::id()));
-        let text: String = known.iter().map(|f| format!("{f}\n")).collect();
-        fs::write(&temp, format!("{MANIFEST_HEADER}{text}")).map_err(io_err(&temp))?;
-        fs::rename(&temp, &manifest_path).map_err(io_err(&manifest_path))?;
+        self.write_manifest(&known)?;
         let mut done = Vec::with_capacity(self.pending.len());
         for (temp, final_path) in &self.pending {
             fs::rename(temp, final_path).map_err(io_err(final_path))?;
@@ -232,6 +233,13 @@ impl OutputDir {
         }
         self.pending.clear();
         self.committed = true;
+        // the earlier runs' files this run did not write, then the manifest of this run alone
+        let mut written: Vec<String> = done.iter().map(|p| self.relative(p)).collect();
+        written.sort();
+        for stale in known.iter().filter(|k| !written.contains(k)) {
+            self.remove_stale(stale)?;
+        }
+        self.write_manifest(&written)?;
         // and the renames themselves (the folder entries) on disk
         let mut dirs: Vec<PathBuf> = done
             .iter()
@@ -245,6 +253,54 @@ impl OutputDir {
                 .map_err(io_err(&d))?;
         }
         Ok(done)
+    }
+
+    /// Writes the manifest listing `files` (relative names), atomically.
+    fn write_manifest(&self, files: &[String]) -> Result<(), OutputError> {
+        let manifest_path = self.dir.join(MANIFEST);
+        let temp = self
+            .dir
+            .join(format!(".lieplan-{}-{MANIFEST}.tmp", std::process::id()));
+        let text: String = files.iter().map(|f| format!("{f}\n")).collect();
+        fs::write(&temp, format!("{MANIFEST_HEADER}{text}")).map_err(io_err(&temp))?;
+        fs::rename(&temp, &manifest_path).map_err(io_err(&manifest_path))
+    }
+
+    /// Removes an earlier run's file named `rel` by the manifest, if it is a plain relative
+    /// path inside the folder to a regular file; then its folder, if that is now empty and
+    /// inside the folder. Anything else the manifest says is ignored.
+    fn remove_stale(&self, rel: &str) -> Result<(), OutputError> {
+        let path = Path::new(rel);
+        let plain = !rel.is_empty()
+            && path
+                .components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)))
+            && rel != MANIFEST;
+        if !plain {
+            return Ok(());
+        }
+        let full = self.dir.join(path);
+        // every folder on the way must be a real folder, not a link out of the output folder
+        let mut d = self.dir.clone();
+        for c in path.parent().into_iter().flat_map(Path::components) {
+            d.push(c);
+            match fs::symlink_metadata(&d) {
+                Ok(m) if m.file_type().is_dir() => {}
+                _ => return Ok(()),
+            }
+        }
+        match fs::symlink_metadata(&full) {
+            Ok(m) if m.file_type().is_file() => {
+                fs::remove_file(&full).map_err(io_err(&full))?;
+            }
+            _ => return Ok(()),
+        }
+        if let Some(parent) = full.parent() {
+            if parent != self.dir {
+                let _ = fs::remove_dir(parent); // only when empty
+            }
+        }
+        Ok(())
     }
 
     fn relative(&self, path: &Path) -> String {
