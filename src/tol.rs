@@ -31,6 +31,23 @@ pub const USER_QUATERNION_NORM: f64 = 1e-6;
 /// (eq. 19 counts ticks; a path length read from a file carries round-off).
 pub const TICK_CEIL_REL: f64 = 1e-9;
 
+/// The largest |coordinate| accepted from an input (point files, path ends, frames), mm:
+/// 1000 km, far beyond any cell, and small enough that squares and sums of coordinates stay
+/// exact to far below a micrometre of relative error (a spline through 1e300 mm overflows).
+pub const MAX_ABS_COORDINATE_MM: f64 = 1e9;
+
+/// The largest |angle| accepted in `euler_xyz_deg`, deg: 1e6 deg is 2,778 turns; beyond,
+/// the angle's reduction modulo a turn loses the degree's digits (at 1e300 it has none).
+pub const MAX_ABS_ANGLE_DEG: f64 = 1e6;
+
+/// The largest |rotation vector| accepted, rad: as [`MAX_ABS_ANGLE_DEG`] (θ² overflows
+/// above about 1.3e154 and every pose became NaN).
+pub const MAX_ABS_ROTATION_VECTOR_RAD: f64 = 1e6 * std::f64::consts::PI / 180.0;
+
+/// The longest controller period accepted, s: a minute. Far beyond any controller, and a plan
+/// then still ends (`period_s = 1e308` gave an infinite duration and a report that never ended).
+pub const MAX_PERIOD_S: f64 = 60.0;
+
 /// The largest plan accepted, in ticks (about 28 h at 1 ms).
 pub const MAX_TICKS: u64 = 100_000_000;
 

@@ -218,6 +218,16 @@ impl MotionConfig {
                 return Err(errors.at(key, format!("must be a finite number > 0, got {value}")));
             }
         }
+        if self.period_s > tol::MAX_PERIOD_S {
+            return Err(errors.at(
+                "motion.period_s",
+                format!(
+                    "must be at most {} s, got {}",
+                    tol::MAX_PERIOD_S,
+                    self.period_s
+                ),
+            ));
+        }
         Ok(Limits {
             period_s: self.period_s,
             max_velocity_mm_s: self.max_velocity_mm_s,
@@ -267,6 +277,12 @@ impl PoseConfig {
         }
         if let Some(e) = &self.euler_xyz_deg {
             finite("euler_xyz_deg", e)?;
+            if e.iter().any(|a| a.abs() > tol::MAX_ABS_ANGLE_DEG) {
+                return Err(errors.at(
+                    format!("{key}.euler_xyz_deg"),
+                    format!("angles must be within ±1e6 deg, got {e:?}"),
+                ));
+            }
             return Ok(so3::from_euler_xyz(
                 e[0].to_radians(),
                 e[1].to_radians(),
@@ -279,6 +295,16 @@ impl PoseConfig {
         }
         let w = self.rotation_vector.unwrap_or_default();
         finite("rotation_vector", &w)?;
+        let norm = Vector3::from(w).norm();
+        if norm > tol::MAX_ABS_ROTATION_VECTOR_RAD {
+            return Err(errors.at(
+                format!("{key}.rotation_vector"),
+                format!(
+                    "its angle must be at most {:.6e} rad (1e6 deg), got {norm:e}",
+                    tol::MAX_ABS_ROTATION_VECTOR_RAD
+                ),
+            ));
+        }
         Ok(so3::exp(&Vector3::from(w)))
     }
 

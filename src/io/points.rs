@@ -47,6 +47,20 @@ pub enum PointsError {
         /// The offending text.
         text: String,
     },
+    /// A coordinate beyond ±[`crate::tol::MAX_ABS_COORDINATE_MM`].
+    #[error(
+        "{file}:{line}: {column} value \"{text}\" is out of range (|x| <= 1e9 mm is accepted)"
+    )]
+    OutOfRange {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// "x", "y" or "z".
+        column: String,
+        /// The offending text.
+        text: String,
+    },
     /// A coordinate that is NaN or infinite (or overflows f64, like `1e400`).
     #[error(
         "{file}:{line}: {column} value \"{text}\" is not finite (NaN and infinity are refused)"
@@ -541,7 +555,13 @@ impl Columns {
             });
         }
         match text.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) if v.is_finite() && v.abs() <= crate::tol::MAX_ABS_COORDINATE_MM => Ok(v),
+            Ok(v) if v.is_finite() => Err(PointsError::OutOfRange {
+                file: file.to_string(),
+                line,
+                column: column.to_string(),
+                text: text.to_string(),
+            }),
             Ok(_) => Err(PointsError::NonFinite {
                 file: file.to_string(),
                 line,

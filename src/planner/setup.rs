@@ -160,15 +160,22 @@ impl PlanSetup {
     }
 }
 
-/// `v` as a vector, refused unless every entry is finite (naming `key`).
+/// `v` as a vector, refused unless every entry is finite and within
+/// ±[`tol::MAX_ABS_COORDINATE_MM`] (naming `key`).
 fn finite_vec3(errors: &KeyErrors<'_>, key: &str, v: &[f64; 3]) -> Result<Vector3<f64>, PlanError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(Vector3::from(*v))
-    } else {
-        Err(errors
+    if !v.iter().all(|x| x.is_finite()) {
+        return Err(errors
             .at(key, format!("values must be finite, got {v:?}"))
-            .into())
+            .into());
     }
+    if v.iter()
+        .any(|x| x.abs() > crate::tol::MAX_ABS_COORDINATE_MM)
+    {
+        return Err(errors
+            .at(key, format!("values must be within ±1e9, got {v:?}"))
+            .into());
+    }
+    Ok(Vector3::from(*v))
 }
 
 /// A path error at `key`.

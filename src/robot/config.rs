@@ -409,6 +409,12 @@ fn reason(e: &so3::So3Error, what: &str) -> String {
 fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3<f64>, RobotError> {
     for (i, v) in f.position_mm.iter().copied().enumerate() {
         check_finite(&format!("{key}.position_mm[{i}]"), v)?;
+        if v.abs() > tol::MAX_ABS_COORDINATE_MM {
+            return Err(invalid(
+                format!("{key}.position_mm[{i}]"),
+                format!("must be within ±1e9 mm, got {v}"),
+            ));
+        }
     }
     let given = [
         f.euler_xyz_deg.is_some(),

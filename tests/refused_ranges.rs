@@ -1,0 +1,171 @@
+//! Issue 16, "Refused, not planned": inputs whose values are finite but far outside any cell
+//! are refused by name before anything reads them, so every value a plan computes stays
+//! finite and no input makes lieplan run without end (the report included). Each case runs
+//! the binary: exit 1, one line on stderr naming the config key (or the file and line), and
+//! no output folder.
+
+use std::fs;
+use std::path::PathBuf;
+use std::process::Command;
+
+const BASE: &str = r#"
+[motion]
+period_s = 0.001
+max_velocity_mm_s = 100.0
+max_acceleration_mm_s2 = 100.0
+
+[path]
+line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }
+
+[orientation]
+method = "lie-algebra"
+start = { euler_xyz_deg = [180.0, 0.0, 0.0] }
+end = { euler_xyz_deg = [170.0, 10.0, 0.0] }
+"#;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lieplan-ranges-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Plans `text` (with `points.csv` = `points` beside it) and returns stderr; asserts the
+/// refusal's shape.
+fn refused(name: &str, text: &str, points: Option<&str>) -> String {
+    let dir = scratch(name);
+    let config = dir.join("plan.toml");
+    fs::write(&config, text).unwrap();
+    if let Some(p) = points {
+        fs::write(dir.join("points.csv"), p).unwrap();
+    }
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args([
+            "plan",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{name}: one line: {stderr}");
+    assert!(!out.exists(), "{name}: wrote {}", out.display());
+    fs::remove_dir_all(&dir).unwrap();
+    stderr
+}
+
+fn with(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "{from}");
+    BASE.replace(from, to)
+}
+
+#[test]
+fn a_huge_rotation_vector_is_refused_by_name() {
+    let e = refused(
+        "rotvec",
+        &with(
+            "end = { euler_xyz_deg = [170.0, 10.0, 0.0] }",
+            "end = { rotation_vector = [1e300, 0.0, 0.0] }",
+        ),
+        None,
+    );
+    assert!(e.contains("orientation.end.rotation_vector"), "{e}");
+    assert!(e.contains("at most"), "{e}");
+    // just inside the range: planned (a finite, meaningful pose)
+    let ok = with(
+        "end = { euler_xyz_deg = [170.0, 10.0, 0.0] }",
+        "end = { rotation_vector = [17000.0, 0.0, 0.0] }",
+    );
+    let dir = scratch("rotvec-ok");
+    fs::write(dir.join("plan.toml"), ok).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["plan", dir.join("plan.toml").to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .arg("--no-report")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = fs::read_to_string(dir.join("out/trajectory.csv")).unwrap();
+    assert!(!csv.contains("NaN") && !csv.contains("inf"));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_huge_period_is_refused_by_name() {
+    let e = refused(
+        "period",
+        &with("period_s = 0.001", "period_s = 1e308"),
+        None,
+    );
+    assert!(e.contains("motion.period_s: must be at most 60 s"), "{e}");
+}
+
+#[test]
+fn huge_euler_angles_are_refused_by_name() {
+    let e = refused(
+        "euler",
+        &with(
+            "start = { euler_xyz_deg = [180.0, 0.0, 0.0] }",
+            "start = { euler_xyz_deg = [1e300, 0.0, 0.0] }",
+        ),
+        None,
+    );
+    assert!(
+        e.contains("orientation.start.euler_xyz_deg: angles must be within ±1e6 deg"),
+        "{e}"
+    );
+}
+
+#[test]
+fn huge_coordinates_are_refused_by_name() {
+    let e = refused(
+        "line",
+        &with("to_mm = [50.0, 0.0, 0.0]", "to_mm = [1e10, 0.0, 0.0]"),
+        None,
+    );
+    assert!(
+        e.contains("path.line.to_mm: values must be within ±1e9"),
+        "{e}"
+    );
+    // in a point file: the file and line are named, before any fit
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"points.csv\"\nfit = \"spline\"",
+    );
+    let e = refused(
+        "points",
+        &text,
+        Some("x,y,z\n0,0,0\n1,0,0\n1e300,0,1\n3,0,0\n"),
+    );
+    assert!(
+        e.contains("points.csv:4: x value \"1e300\" is out of range"),
+        "{e}"
+    );
+    // a robot frame
+    let robot = format!(
+        "{BASE}\n[robot]\nmodel = \"irb2400_10\"\nbase = {{ position_mm = [0.0, -2e10, 0.0], euler_xyz_deg = [0.0, 0.0, 0.0] }}\ninitial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0]\n"
+    );
+    let e = refused("frame", &robot, None);
+    assert!(
+        e.contains("robot.base.position_mm[1]") && e.contains("within ±1e9 mm"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_range_check_gives_the_right_reason_for_tiny_and_huge_points() {
+    // Issue 16: a spline through 1e300 coordinates was "singular"; the range check comes first
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"points.csv\"\nfit = \"spline\"",
+    );
+    let e = refused(
+        "all-huge",
+        &text,
+        Some("x,y,z\n1e300,0,0\n2e300,0,0\n3e300,1e300,0\n"),
+    );
+    assert!(e.contains("is out of range"), "{e}");
+}
