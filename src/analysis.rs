@@ -193,9 +193,13 @@ pub fn warnings(
     summaries: &[MethodSummary],
 ) -> Vec<String> {
     let mut out = Vec::new();
+    // only Algorithm 1 interpolates the principal logs: warn when it was planned
+    let lie_algebra = summaries
+        .iter()
+        .any(|s| s.method == Method::LieAlgebra.name());
     for (name, r) in [("start", start), ("end", end)] {
         let theta = so3::angle(r);
-        if std::f64::consts::PI - theta < tol::NEAR_PI_WARN_RAD {
+        if lie_algebra && std::f64::consts::PI - theta < tol::NEAR_PI_WARN_RAD {
             out.push(format!(
                 "the {name} rotation is {:.3e} rad from a rotation by pi: its principal log may flip \
                  to the opposite branch under a tiny change, and lie-algebra interpolation with it",

@@ -994,3 +994,51 @@ fn bench_runs_at_small_sizes() {
     let scratch = std::env::temp_dir().join(format!("lieplan-bench-lines-{pid}"));
     assert!(!scratch.exists(), "{}", scratch.display());
 }
+
+/// Issue 16: bench refuses what means nothing (exit 2, a usage error) and honours --json with
+/// --lines.
+#[test]
+fn bench_refuses_meaningless_sizes_and_honours_json_everywhere() {
+    for args in [
+        ["bench", "--ticks", "0"],
+        ["bench", "--ticks", "999"],
+        ["bench", "--repetitions", "0"],
+        ["bench", "--lines", "0"],
+    ] {
+        let o = lieplan(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("invalid value"));
+    }
+    let o = lieplan(&["bench", "--lines", "2", "--ticks", "1000", "--json"]);
+    assert_eq!(o.status.code(), Some(0));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(j["lines"], 2);
+    assert_eq!(j["ticks_per_line"], 1000);
+    let (wall, per_tick) = (
+        j["wall_s"].as_f64().unwrap(),
+        j["ns_per_tick"].as_f64().unwrap(),
+    );
+    assert!(wall > 0.0 && wall.is_finite());
+    // ns per tick is the wall time over lines × ticks, to round-off
+    assert!((per_tick - wall * 1e9 / 2000.0).abs() <= 1e-9 * per_tick);
+}
+
+/// Issue 16: the demo's first line says what happens to the printed A_N and where it is
+/// explained, instead of a bare "is refused" on a successful run.
+#[test]
+fn the_demo_says_which_a_n_it_plans_with() {
+    let out = std::env::temp_dir().join(format!("lieplan-cli-demo-first-{}", std::process::id()));
+    let o = lieplan(&["demo", "--no-report", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let first = stdout.lines().next().unwrap();
+    assert!(
+        first.starts_with("eq. (32)'s A_N as printed is not a rotation (")
+            && first.ends_with("planning with the corrected A_N (docs/errata.md)"),
+        "{first}"
+    );
+    assert!(Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs/errata.md")
+        .is_file());
+    let _ = std::fs::remove_dir_all(&out);
+}

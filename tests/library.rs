@@ -223,3 +223,29 @@ fn a_plan_from_text_resolves_points_against_its_folder() {
         .unwrap();
     assert!(e.to_string().contains("unknown field `speed`"), "{e}");
 }
+
+/// Issue 16: the warning about the principal log near π concerns Algorithm 1 only: a plan
+/// that does not plan it is not warned.
+#[test]
+fn the_near_pi_warning_is_given_only_when_algorithm_1_is_planned() {
+    let text = |method: &str, compare: &str| {
+        format!(
+            "[motion]\nperiod_s = 0.001\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0\n\
+             [path]\nline = {{ from_mm = [0.0, 0.0, 0.0], to_mm = [20.0, 0.0, 0.0] }}\n\
+             [orientation]\nmethod = \"{method}\"\ncompare = {compare}\n\
+             start = {{ euler_xyz_deg = [180.0, 0.0, 0.0] }}\nend = {{ euler_xyz_deg = [170.0, 10.0, 0.0] }}\n"
+        )
+    };
+    let warned = |method: &str, compare: &str| {
+        let plan =
+            Plan::new(&PlanConfig::from_toml_str(&text(method, compare), ".").unwrap()).unwrap();
+        plan.summary()
+            .warnings
+            .iter()
+            .any(|w| w.contains("from a rotation by pi"))
+    };
+    assert!(!warned("euler-xyz", "[]"));
+    assert!(!warned("geodesic", "[\"euler-xyz\"]"));
+    assert!(warned("lie-algebra", "[]"));
+    assert!(warned("euler-xyz", "[\"lie-algebra\"]"));
+}

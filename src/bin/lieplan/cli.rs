@@ -57,19 +57,19 @@ pub enum Command {
     },
     /// Time each stage of a plan in-process, in nanoseconds per tick.
     Bench {
-        /// Ticks per stage.
-        #[arg(long, default_value_t = 1_000_000)]
+        /// Ticks per stage, at least 1000 (the profile adds its ramps: about 1 % more run).
+        #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1000..))]
         ticks: u64,
         /// Repetitions of each stage; the minimum is reported.
-        #[arg(long, default_value_t = 5)]
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
         repetitions: u32,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
         /// Instead: plan and write this many independent lines of --ticks ticks each, in
         /// parallel on every core, and print the wall time.
-        #[arg(long)]
-        lines: Option<usize>,
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        lines: Option<u64>,
         /// The scan config timed by the scan stage (skipped, and said so, when it is missing).
         #[arg(long, default_value = "examples/blade-scan/blade-scan.toml")]
         scan: PathBuf,
@@ -133,15 +133,16 @@ fn execute(command: Command) -> Result<(), Error> {
         Command::Bench {
             ticks,
             lines: Some(lines),
+            json,
             ..
-        } => run_lines(lines, ticks),
+        } => run_lines(lines as usize, ticks, json),
         Command::Bench {
             ticks,
             repetitions,
             json,
             lines: None,
             scan,
-        } => run_bench(ticks, repetitions.max(1), json, &scan),
+        } => run_bench(ticks, repetitions, json, &scan),
     }
 }
 
@@ -265,7 +266,7 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
         &demo::matrix(&demo::AN_PRINTED),
         lieplan::tol::USER_MATRIX_ORTHOGONALITY,
     ) {
-        say!("eq. (32) as printed is refused: {e}; using the corrected A_N (ERRATA.md)");
+        say!("eq. (32)'s A_N as printed is not a rotation ({e}); planning with the corrected A_N (docs/errata.md)");
     }
     let plan = Plan::new(&demo::plan_config())?;
     let planned = started.elapsed();
@@ -340,9 +341,21 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool, scan: &Path) -> Result<()
     Ok(())
 }
 
-fn run_lines(lines: usize, ticks: u64) -> Result<(), Error> {
+fn run_lines(lines: usize, ticks: u64, json: bool) -> Result<(), Error> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let s = bench::parallel_lines(lines, ticks, threads)?;
+    if json {
+        let j = serde_json::json!({
+            "lines": lines,
+            "ticks_per_line": ticks,
+            "threads": threads,
+            "wall_s": s,
+            "ns_per_tick": s * 1e9 / (lines as f64 * ticks as f64),
+            "peak_rss_mib": bench::peak_rss_mib(),
+        });
+        say!("{j}");
+        return Ok(());
+    }
     say!(
         "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
         s * 1e9 / (lines as f64 * ticks as f64)
