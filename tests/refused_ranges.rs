@@ -169,3 +169,32 @@ fn the_range_check_gives_the_right_reason_for_tiny_and_huge_points() {
     );
     assert!(e.contains("is out of range"), "{e}");
 }
+
+/// Issue 16: a scan config given to `plan` (and the reverse) says which command it is for.
+#[test]
+fn a_config_of_the_other_command_says_so() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("lieplan-ranges-{}-kind", std::process::id()));
+    for (command, config, hint) in [
+        (
+            "plan",
+            "examples/blade-scan/blade-scan.toml",
+            "(this looks like a scan config: use `lieplan scan`)",
+        ),
+        (
+            "scan",
+            "examples/blade-section/blade-section.toml",
+            "(this looks like a plan config: use `lieplan plan`)",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+            .args([command, root.join(config).to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{stderr}");
+        assert!(stderr.trim_end().ends_with(hint), "{command}: {stderr}");
+        assert!(!out.exists());
+    }
+}

@@ -251,12 +251,8 @@ fn config_errors_name_the_key() {
             "robot.tool.position_mm[1] must be finite, got inf",
         ),
         (
-            "base = { position_mm = [0.0, 0.0, 0.0] }\n",
-            "robot.base needs exactly one of euler_xyz_deg, matrix, quaternion_wxyz (got none)",
-        ),
-        (
             "base = { position_mm = [0.0, 0.0, 0.0], euler_xyz_deg = [0.0, 0.0, 0.0], quaternion_wxyz = [1.0, 0.0, 0.0, 0.0] }\n",
-            "robot.base needs exactly one of euler_xyz_deg, matrix, quaternion_wxyz (got several)",
+            "robot.base needs at most one of euler_xyz_deg, matrix, quaternion_wxyz (got several)",
         ),
         (
             "tool = { position_mm = [0.0, 0.0, 0.0], quaternion_wxyz = [2.0, 0.0, 0.0, 0.0] }\n",
@@ -1261,5 +1257,27 @@ fn follower_time_per_tick() {
         "follower: {:.0} ns per tick ({} ticks x {reps}; checksum {sink:.3})",
         per_tick * 1e9,
         poses.len()
+    );
+}
+
+/// Issue 16: a frame given by its position alone is not rotated, as a frame left out is the
+/// identity (it was refused as having no orientation).
+#[test]
+fn a_frame_with_a_position_alone_is_not_rotated() {
+    let robot = build(&simple_irb2400(
+        "base = { position_mm = [10.0, -20.0, 30.0] }\ntool = { position_mm = [0.0, 0.0, 150.0] }\n",
+    ))
+    .expect("a position alone is a frame");
+    let base = robot.platform_from_base();
+    assert_eq!(base.translation.vector, Vector3::new(10.0, -20.0, 30.0));
+    assert_eq!(
+        base.rotation.to_rotation_matrix().matrix(),
+        &Matrix3::identity()
+    );
+    let tool = robot.flange_from_tool();
+    assert_eq!(tool.translation.vector, Vector3::new(0.0, 0.0, 150.0));
+    assert_eq!(
+        tool.rotation.to_rotation_matrix().matrix(),
+        &Matrix3::identity()
     );
 }

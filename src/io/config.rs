@@ -177,15 +177,71 @@ pub fn read_toml<T: serde::de::DeserializeOwned>(file: &Path) -> Result<T, Confi
     parse_toml(&text, file)
 }
 
+/// Which of lieplan's two configs some TOML text looks like, by its top-level tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConfigKind {
+    /// `lieplan plan`: `[path]`, `[orientation]`.
+    Plan,
+    /// `lieplan scan`: `[sections]`, `[probe]`.
+    Scan,
+}
+
+impl ConfigKind {
+    /// The kind `text` looks like, when its top-level tables say so unambiguously.
+    pub fn of(text: &str) -> Option<ConfigKind> {
+        let table: toml::Table = toml::from_str(text).ok()?;
+        let has = |k: &str| table.contains_key(k);
+        let plan = has("path") || has("orientation");
+        let scan = has("sections") || has("probe");
+        match (plan, scan) {
+            (true, false) => Some(ConfigKind::Plan),
+            (false, true) => Some(ConfigKind::Scan),
+            _ => None,
+        }
+    }
+}
+
+/// A parse error of `text` as a config of kind `wanted`, with a hint when the text is the
+/// other kind of config (a scan config given to `lieplan plan`, or the reverse).
+pub fn with_kind_hint(error: ConfigError, text: &str, wanted: ConfigKind) -> ConfigError {
+    let hint = match (wanted, ConfigKind::of(text)) {
+        (ConfigKind::Plan, Some(ConfigKind::Scan)) => {
+            "this looks like a scan config: use `lieplan scan`"
+        }
+        (ConfigKind::Scan, Some(ConfigKind::Plan)) => {
+            "this looks like a plan config: use `lieplan plan`"
+        }
+        _ => return error,
+    };
+    match error {
+        ConfigError::Syntax {
+            file,
+            line,
+            column,
+            message,
+        } => ConfigError::Syntax {
+            file,
+            line,
+            column,
+            message: format!("{message} ({hint})"),
+        },
+        other => other,
+    }
+}
+
 impl Config {
     /// Parses config text; `file` names it in errors.
     pub fn parse(text: &str, file: &Path) -> Result<Config, ConfigError> {
-        parse_toml(text, file)
+        parse_toml(text, file).map_err(|e| with_kind_hint(e, text, ConfigKind::Plan))
     }
 
     /// Reads and parses a config file.
     pub fn read(file: &Path) -> Result<Config, ConfigError> {
-        read_toml(file)
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        Config::parse(&text, file)
     }
 }
 

@@ -101,7 +101,7 @@ fn default_signs() -> [i32; 6] {
     [1; 6]
 }
 
-/// A rigid frame: `position_mm` and exactly one orientation key.
+/// A rigid frame: `position_mm` and at most one orientation key (none: not rotated).
 ///
 /// `euler_xyz_deg = [α, β, γ]` means R = Rx(α)·Ry(β)·Rz(γ) (the paper's eq. 18 convention);
 /// `matrix` is row by row and is projected onto SO(3) (it must be within
@@ -424,13 +424,10 @@ fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3
     .iter()
     .filter(|g| **g)
     .count();
-    if given != 1 {
+    if given > 1 {
         return Err(invalid(
             key,
-            format!(
-                "needs exactly one of euler_xyz_deg, matrix, quaternion_wxyz (got {})",
-                if given == 0 { "none" } else { "several" }
-            ),
+            "needs at most one of euler_xyz_deg, matrix, quaternion_wxyz (got several)",
         ));
     }
     // one pose parser for every frame and orientation: so3's, with its tolerances
@@ -449,8 +446,8 @@ fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3
         so3::try_from_quaternion_wxyz(q)
             .map_err(|e| invalid(format!("{key}.quaternion_wxyz"), reason(&e, "quaternion ")))?
     } else {
-        // `given == 1` above makes this unreachable; keep a typed error rather than a panic.
-        return Err(invalid(key, "has no orientation"));
+        // a position alone: the frame is not rotated, as a frame left out is the identity
+        nalgebra::Rotation3::identity()
     };
     Ok(nalgebra::IsometryMatrix3::from_parts(
         Translation3::new(f.position_mm[0], f.position_mm[1], f.position_mm[2]),

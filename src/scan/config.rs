@@ -367,7 +367,9 @@ impl ScanConfig {
     /// assert!(e.unwrap_err().to_string().starts_with("scan.toml:10:1: unknown field `standof_mm`"));
     /// ```
     pub fn parse(text: &str, file: &Path) -> Result<ScanConfig, ConfigError> {
-        let mut config: ScanConfig = crate::io::config::parse_toml(text, file)?;
+        use crate::io::config::{parse_toml, with_kind_hint, ConfigKind};
+        let mut config: ScanConfig =
+            parse_toml(text, file).map_err(|e| with_kind_hint(e, text, ConfigKind::Scan))?;
         config.source = file.to_path_buf();
         Ok(config)
     }
@@ -379,9 +381,11 @@ impl ScanConfig {
     /// line, column) for TOML syntax, unknown or missing keys and wrong types.
     pub fn read(file: impl AsRef<Path>) -> Result<ScanConfig, ConfigError> {
         let file = file.as_ref();
-        let mut config: ScanConfig = crate::io::config::read_toml(file)?;
-        config.source = file.to_path_buf();
-        Ok(config)
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        ScanConfig::parse(&text, file)
     }
 
     /// Checks every value, reads the point files (relative to `file`'s folder), fits each
