@@ -148,3 +148,60 @@ proptest! {
         prop_assert_eq!(p.distance_mm(n), l);
     }
 }
+
+/// The paper's plan (T = 1 ms, v = a = 100, L = 1004.9 mm: N0 = 1000, N1 = 10049, N = 11049,
+/// v' = a' = 100) read through `fraction`, `speed_mm_s` and the ends of `step_mm`, against
+/// values worked out by hand from eqs. (17), (19) and (21):
+/// - S_N0 = a'T²N0²/2 = 50 mm, S_N1 = v'T(N0/2 + N1 − N0) = 954.9 mm, and 500 ticks before the
+///   end S = L − a'T²·500²/2 = 992.4 mm, so l_k = S_k / L;
+/// - the speed during tick k is s_k/T: a'T(2k − 1)/2 while accelerating (0.05 mm/s at k = 1,
+///   99.95 mm/s at k = N0), v' = 100 mm/s while cruising, and 0 outside 1..=N.
+///
+/// Each value is a handful of roundings of numbers of order 1e3 at most: a relative 1e-12 is
+/// far above that round-off (~1e-15) and far below any change of formula (≥ 1e-4 here).
+#[test]
+fn the_paper_plan_in_closed_form_fractions_and_speeds() {
+    let p = Profile::new(1004.9, &limits(1e-3, 100.0, 100.0)).unwrap();
+    let close = |got: f64, want: f64| (got - want).abs() <= 1e-12 * want.abs().max(1.0);
+    let l = 1004.9;
+    for (k, s) in [(1000, 50.0), (10049, 954.9), (11049 - 500, 992.4)] {
+        assert!(close(p.distance_mm(k), s), "S_{k} = {}", p.distance_mm(k));
+        assert!(close(p.fraction(k), s / l), "l_{k} = {}", p.fraction(k));
+    }
+    // l_k is strictly inside (0, 1) between the ends, and increasing
+    assert!(p.fraction(1) > 0.0 && p.fraction(1) < p.fraction(2) && p.fraction(11048) < 1.0);
+    for (k, v) in [
+        (0, 0.0),
+        (1, 0.05),
+        (1000, 99.95),
+        (1001, 100.0),
+        (5000, 100.0),
+        (10049, 100.0),
+        (10050, 99.95),
+        (11049, 0.05),
+        (11050, 0.0),
+    ] {
+        assert!(close(p.speed_mm_s(k), v), "v_{k} = {}", p.speed_mm_s(k));
+        assert!(close(p.speed_mm_s(k), p.step_mm(k) / 1e-3));
+    }
+}
+
+/// s_k is 0 outside 1..=N (eq. 19 has no tick 0 and none after N), on both sides at once:
+/// k = 0, k = N + 1 and the largest k.
+#[test]
+fn no_step_outside_the_ticks() {
+    for (l, v, a) in [
+        (1004.9, 100.0, 100.0),
+        (10.0, 100.0, 100.0),
+        (0.05, 100.0, 100.0),
+    ] {
+        let p = Profile::new(l, &limits(1e-3, v, a)).unwrap();
+        let n = p.n();
+        assert_eq!(p.step_mm(0), 0.0);
+        assert_eq!(p.step_mm(n + 1), 0.0);
+        assert_eq!(p.step_mm(u64::MAX), 0.0);
+        assert!(p.step_mm(n) > 0.0 && p.step_mm(1) > 0.0);
+        assert_eq!(p.distance_mm(n + 1), l);
+        assert_eq!(p.fraction(n + 1), 1.0);
+    }
+}
