@@ -303,3 +303,188 @@ proptest! {
         prop_assert!((so3::from_euler_xyz(a2, b2, g2).matrix() - r.matrix()).amax() < 4e-12);
     }
 }
+
+/// angle(R) = |ω| and axis_angle(R) = (ω/|ω|, |ω|) for R = exp(ω), on every fixture, with the
+/// tolerances of log's round trip above (relative 1e-15 below the series switch at 1e-4 rad,
+/// where log keeps relative accuracy; 2e-15 absolute elsewhere, a few ulps of π). The identity
+/// has no axis (`None`, and angle exactly 0), while 1e-150 rad, the smallest fixture, still has
+/// its axis to round-off.
+#[test]
+fn angle_and_axis_angle_read_every_fixture() {
+    for f in fixtures() {
+        let r = so3::exp(&f.omega);
+        let tol = if f.angle < 1e-4 {
+            1e-15 * f.angle
+        } else {
+            2e-15
+        };
+        let theta = so3::angle(&r);
+        assert!((theta - f.angle).abs() <= tol, "{}: angle {theta}", f.name);
+        match so3::axis_angle(&r) {
+            None => assert_eq!((f.angle, theta), (0.0, 0.0), "{}: no axis", f.name),
+            Some((k, t)) => {
+                assert!(f.angle > 0.0, "{}: the identity has no axis", f.name);
+                assert!((t - f.angle).abs() <= tol, "{}: {t}", f.name);
+                // the axis is a unit vector along ω (up to the sign at π, where ±K̂ are both
+                // right: compare K̂·θ through exp instead)
+                assert!(
+                    (k.norm() - 1.0).abs() < 4e-16,
+                    "{}: |K| = {}",
+                    f.name,
+                    k.norm()
+                );
+                assert!(
+                    (so3::exp(&(k * t)).matrix() - r.matrix()).amax() < ROUND_OFF,
+                    "{}",
+                    f.name
+                );
+                if PI - f.angle > 1e-6 {
+                    let k_true = f.omega / f.angle;
+                    assert!((k - k_true).norm() < 4e-15, "{}: {k} vs {k_true}", f.name);
+                }
+            }
+        }
+    }
+    assert_eq!(so3::axis_angle(&Rotation3::identity()), None);
+    assert_eq!(so3::angle(&Rotation3::identity()), 0.0);
+}
+
+/// orthonormality_error = max(|MᵀM − I| entrywise, |det M − 1|) on matrices whose two parts
+/// are known exactly: diag(1, 1, 1.01) (MᵀM − I = diag(0, 0, 0.0201), det − 1 = 0.01), a
+/// reflection diag(1, 1, −1) (MᵀM = I, det − 1 = −2) and 2·I (3 and 7). The products are of
+/// small binary fractions: 1e-15 covers the rounding of 1.01² and nothing else.
+#[test]
+fn orthonormality_error_is_the_larger_of_its_two_parts() {
+    let d = |x: f64, y: f64, z: f64| Matrix3::from_diagonal(&Vector3::new(x, y, z));
+    assert_eq!(so3::orthonormality_error(&Matrix3::identity()), 0.0);
+    assert!((so3::orthonormality_error(&d(1.0, 1.0, 1.01)) - 0.0201).abs() < 1e-15);
+    assert_eq!(so3::orthonormality_error(&d(1.0, 1.0, -1.0)), 2.0);
+    assert_eq!(so3::orthonormality_error(&d(2.0, 2.0, 2.0)), 7.0);
+    assert_eq!(so3::orthonormality_error(&d(0.5, 1.0, 1.0)), 0.75);
+}
+
+/// At θ = π exactly (R = 2K̂K̂ᵀ − I, no trig round-off, w = 0 exactly) the quaternion's sign
+/// follows log's choice: imag(q)·π = log(R), whichever of ±K̂ built R, and w ≥ 0 elsewhere
+/// (checked on the fixtures above). Each entry is a product of two unit-vector components:
+/// ROUND_OFF covers it.
+#[test]
+fn quaternion_at_pi_agrees_with_log_for_both_signs_of_the_axis() {
+    for k in [
+        Vector3::x(),
+        Vector3::y(),
+        Vector3::z(),
+        Vector3::new(-0.6, 0.0, 0.8),
+        Vector3::new(0.8, -0.6, 0.0),
+        Vector3::new(1.0, -2.0, 0.5).normalize(),
+    ] {
+        let mut seen = None;
+        for axis in [k, -k] {
+            let m = 2.0 * axis * axis.transpose() - Matrix3::identity();
+            let r = Rotation3::from_matrix_unchecked(m);
+            let q = so3::to_quaternion(&r);
+            let w = so3::log(&r);
+            assert!(q.w.abs() < 1e-15, "{k}: w = {}", q.w);
+            assert!(
+                (q.imag() * PI - w).amax() < ROUND_OFF * PI,
+                "{k}: q = {q:?}, log = {w}"
+            );
+            assert!(q.imag()[q.imag().iamax()] > 0.0, "{k}: {q:?}");
+            // the same answer for K̂ and −K̂: the choice depends on R only
+            if let Some(first) = seen {
+                assert_eq!(q, first, "{k}");
+            }
+            seen = Some(q);
+        }
+    }
+}
+
+/// Gimbal lock by the book: cos β = 0 exactly (the first row is (±0, ±0, 1)) is the only case
+/// where γ is set to 0 and α carries the turn; the smallest normal cos β, f64::MIN_POSITIVE, is
+/// not gimbal lock and γ comes from the first row (tol::EULER_GIMBAL_COS). The matrices are
+/// written entry by entry as Rx(α)·Ry(π/2) (and that times Rz(π/2)), so they are rotations
+/// exactly; a signed zero in the first row (−0.0, as cos β·cos γ gives for cos γ < 0) must not
+/// turn atan2(−0, −0) = −π into γ.
+#[test]
+fn euler_gimbal_lock_is_cos_beta_zero_exactly() {
+    let a = 0.7f64;
+    let (sa, ca) = a.sin_cos();
+    for m00 in [0.0, -0.0] {
+        let m = Matrix3::new(m00, 0.0, 1.0, sa, ca, 0.0, -ca, sa, 0.0);
+        let (a2, b2, g2) = so3::to_euler_xyz(&Rotation3::from_matrix_unchecked(m));
+        assert_eq!(g2, 0.0, "m00 = {m00}: γ = {g2}");
+        assert_eq!(b2, PI / 2.0);
+        assert!((a2 - a).abs() < 1e-15, "{a2}");
+    }
+    // cos β = f64::MIN_POSITIVE: the first row (0, −cos β, 1) gives γ = atan2(cos β, 0) = π/2
+    let m = Matrix3::new(0.0, -f64::MIN_POSITIVE, 1.0, sa, ca, 0.0, -ca, sa, 0.0);
+    let r = Rotation3::from_matrix_unchecked(m);
+    let (a2, b2, g2) = so3::to_euler_xyz(&r);
+    assert_eq!(g2, PI / 2.0, "γ = {g2}");
+    assert!((b2 - PI / 2.0).abs() < 1e-15);
+    assert!((so3::from_euler_xyz(a2, b2, g2).matrix() - m).amax() < ROUND_OFF);
+}
+
+/// The orthogonality test is "above the tolerance": a matrix whose |MᵀM − I| (Frobenius) equals
+/// the tolerance exactly is accepted, one ulp of tolerance less refuses it.
+#[test]
+fn a_matrix_at_exactly_the_tolerance_is_accepted() {
+    let m = Matrix3::identity() * 1.01;
+    let deviation = (m.transpose() * m - Matrix3::identity()).norm();
+    let r = so3::try_from_matrix(&m, deviation).unwrap();
+    assert!((r.matrix() - Matrix3::identity()).amax() < ROUND_OFF);
+    assert!(matches!(
+        so3::try_from_matrix(&m, deviation * (1.0 - f64::EPSILON)),
+        Err(so3::So3Error::NotOrthogonal { .. })
+    ));
+}
+
+/// Every off-diagonal entry of exp(ω) is relatively accurate, not only to 1e-15 absolute: for ω
+/// in the xy-plane they are A·ω_x, A·ω_y (A = sin θ/θ) and B·ω_x·ω_y (B = (1 − cos θ)/θ²),
+/// entries as small as 1e-17 at θ = 1e-8. The reference is nalgebra's unit quaternion
+/// (half-angle sines, no series): both sides are a few roundings, ~2e-16 relative measured;
+/// 2e-15 relative leaves a 10× margin and still sees a wrong θ² term of B (1e-9 relative at the
+/// series switch) that the absolute checks above cannot.
+#[test]
+fn exp_off_diagonal_entries_are_relatively_accurate_on_both_sides_of_the_series_switch() {
+    for theta in [
+        1e-8, 1e-6, 3e-5, 0.99e-4, 1e-4, 1.01e-4, 1e-3, 0.0141, 0.3, 1.0, 2.0, 3.0,
+    ] {
+        let w = Vector3::new(0.6, 0.8, 0.0) * theta;
+        let r = so3::exp(&w);
+        let q = UnitQuaternion::from_scaled_axis(w).to_rotation_matrix();
+        for (i, j) in [(0, 1), (1, 0), (0, 2), (2, 0), (1, 2), (2, 1)] {
+            let (got, want) = (r.matrix()[(i, j)], q.matrix()[(i, j)]);
+            assert!(
+                (got - want).abs() <= 2e-15 * want.abs(),
+                "θ = {theta:e}, entry ({i}, {j}): {got:e} vs {want:e}"
+            );
+        }
+    }
+}
+
+/// exp about x is [[1, 0, 0], [0, cos θ, −sin θ], [0, sin θ, cos θ]]. Against the platform's sin
+/// (< 1 ulp) the entry A·θ is within 1.3e-16 relative below θ = √2·1e-2 (measured over 2000
+/// angles), so 4e-16 relative is a 3× margin; a Taylor series of A stopped at θ⁴ and used above
+/// the 1e-4 rad switch would be off by θ⁶/5040, 1.2e-15 at θ = 0.014.
+#[test]
+fn exp_about_an_axis_is_the_planar_rotation_to_an_ulp() {
+    for theta in [
+        1e-8f64, 0.99e-4, 1.01e-4, 0.01, 0.0139, 0.014, 0.0141, 0.5, 2.0,
+    ] {
+        let r = so3::exp(&Vector3::new(theta, 0.0, 0.0));
+        let m = r.matrix();
+        let (s, c) = theta.sin_cos();
+        assert!(
+            (m[(2, 1)] - s).abs() <= 4e-16 * s,
+            "θ = {theta}: {} vs {s}",
+            m[(2, 1)]
+        );
+        assert!((m[(1, 2)] + s).abs() <= 4e-16 * s, "θ = {theta}");
+        assert!(
+            (m[(1, 1)] - c).abs() <= 2.3e-16,
+            "θ = {theta}: {} vs {c}",
+            m[(1, 1)]
+        );
+        assert_eq!((m[(0, 0)], m[(0, 1)], m[(1, 0)]), (1.0, 0.0, 0.0));
+    }
+}
