@@ -1,0 +1,239 @@
+//! The closed-form IK fast path (src/robot/ik.rs) seen from outside, written against the
+//! mutants cargo-mutants left alive (docs/mutation.md): the follower's answer is checked
+//! against the joints that generated the poses, the fast path must not fall back to rs-opw on
+//! a clearly regular path (a wrong fast answer is caught by the FK check and silently replaced,
+//! so only `ik_fallback_ticks` shows it), and the configuration labels against their
+//! definitions computed here from the OPW parameters.
+//!
+//! Tolerances: positions O(1e3) mm through a few dozen flops give ~1e-12 mm and ~1e-15 rad of
+//! round-off; joints are compared to 1e-9 rad (as tests/robot.rs does), far below the 1e-3 rad
+//! per tick that the paths move and far above round-off.
+
+use lieplan::robot::{Configuration, Robot, RobotConfig};
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct Top {
+    robot: RobotConfig,
+}
+
+/// (name, opw inline table) of three geometries that exercise every term of the closed form:
+/// a1 ≠ 0 with a2 < 0 (irb2400_10), b ≠ 0 with a1 = a2 = 0 (staubli_tx40), and sign
+/// corrections with an offset on J2 (kuka_kr6_r700_sixx), the parameters of rs-opw's presets.
+const GEOMETRIES: [(&str, &str); 3] = [
+    (
+        "irb2400_10",
+        "{ a1_mm = 100.0, a2_mm = -135.0, b_mm = 0.0, c1_mm = 615.0, c2_mm = 705.0, c3_mm = 755.0, \
+         c4_mm = 85.0, offsets_deg = [0.0, 0.0, -90.0, 0.0, 0.0, 0.0], \
+         sign_corrections = [1, 1, 1, 1, 1, 1] }",
+    ),
+    (
+        "staubli_tx40",
+        "{ a1_mm = 0.0, a2_mm = 0.0, b_mm = 35.0, c1_mm = 320.0, c2_mm = 225.0, c3_mm = 225.0, \
+         c4_mm = 65.0, offsets_deg = [0.0, 0.0, -90.0, 0.0, 0.0, 0.0], \
+         sign_corrections = [1, 1, 1, 1, 1, 1] }",
+    ),
+    (
+        "kuka_kr6_r700_sixx",
+        "{ a1_mm = 25.0, a2_mm = -35.0, b_mm = 0.0, c1_mm = 400.0, c2_mm = 315.0, c3_mm = 365.0, \
+         c4_mm = 80.0, offsets_deg = [0.0, -90.0, 0.0, 0.0, 0.0, 0.0], \
+         sign_corrections = [-1, 1, 1, -1, 1, -1] }",
+    ),
+];
+
+/// A robot of `opw` with base = platform, tool = flange, wide limits (so no limit interferes)
+/// and the first tick started near `initial_rad`.
+fn robot(opw: &str, initial_rad: &[f64; 6]) -> Robot {
+    let deg = initial_rad.map(f64::to_degrees);
+    let text = format!(
+        "[robot]\nopw = {opw}\ninitial_joints_deg = {deg:?}\n\
+         joint_limits_deg = [[-720.0, 720.0], [-720.0, 720.0], [-720.0, 720.0], [-720.0, 720.0], \
+         [-720.0, 720.0], [-720.0, 720.0]]\n\
+         max_joint_velocity_deg_s = [1e6, 1e6, 1e6, 1e6, 1e6, 1e6]\n"
+    );
+    let top: Top = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    Robot::from_config(&top.robot).expect("robot")
+}
+
+/// Joint path q(k) = q0 + k·δ with δ of 1e-3 rad per tick on every joint (signs mixed), as tool
+/// poses by rs-opw's FK.
+fn drift(q0: &[f64; 6], k: u64) -> [f64; 6] {
+    const D: [f64; 6] = [1e-3, -1e-3, 0.7e-3, 1e-3, -0.5e-3, 1e-3];
+    std::array::from_fn(|j| q0[j] + k as f64 * D[j])
+}
+
+/// Follows `n` ticks of the drift from `q0` and returns the checks, asserting on the way that
+/// every tick's joints are the generating ones.
+fn follow(robot: &Robot, q0: &[f64; 6], n: u64, what: &str) -> lieplan::robot::RobotChecks {
+    let mut f = robot.follower(1e-3).expect("follower");
+    for k in 0..=n {
+        let q = drift(q0, k);
+        let (p, r) = robot.forward_tool(&q).expect("fk");
+        let s = f.step(k, k as f64 * 1e-3, &p, &r).expect("reachable");
+        for (j, (got, want)) in s.q.iter().zip(&q).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-9,
+                "{what}, tick {k}, joint {}: {got} vs {want}",
+                j + 1
+            );
+        }
+    }
+    f.finish()
+}
+
+/// All eight closed-form branches of three geometries: the follower started on a branch stays
+/// on it, tick by tick equal to the joints that generated the poses, with no tick handed to
+/// rs-opw (the poses are clear of every singularity: the wrist bent by ~1 rad, the wrist centre
+/// far from J1's axis and from J2, the arm neither stretched nor folded), and each branch
+/// carries its own configuration label.
+#[test]
+fn the_fast_path_follows_all_eight_branches_without_falling_back() {
+    // Start joints per geometry with the wrist centre close enough to J1's axis that the back
+    // shoulder reaches too (8 solutions).
+    let starts = [
+        [0.4, 0.3, 0.2, 0.5, 1.0, -0.3],
+        [0.4, -0.2, 0.9, 0.5, 1.0, -0.3],
+        [0.4, -1.0, -0.5, 0.5, 1.0, -0.3],
+    ];
+    for ((name, opw), q0) in GEOMETRIES.into_iter().zip(starts) {
+        let probe = robot(opw, &q0);
+        let (p, r) = probe.forward_tool(&q0).expect("fk");
+        let all = probe.solutions(&p, &r);
+        assert_eq!(all.len(), 8, "{name}: 8 solutions");
+        let mut labels = Vec::new();
+        for s in &all {
+            let rb = robot(opw, s);
+            let c = follow(&rb, s, 60, name);
+            let label = rb.configuration(s);
+            assert_eq!(c.ik_fallback_ticks, 0, "{name} {label:?}: {c:?}");
+            assert_eq!(c.branch_changes, 0, "{name} {label:?}");
+            assert_eq!(c.initial_configuration, Some(label), "{name}");
+            assert!(c.fk_within_tolerance, "{name}: {c:?}");
+            labels.push((label.shoulder, label.elbow, label.wrist));
+        }
+        labels.sort();
+        labels.dedup();
+        assert_eq!(labels.len(), 8, "{name}: 8 distinct labels {labels:?}");
+        assert!(labels
+            .iter()
+            .all(|(s, e, w)| s.abs() == 1 && e.abs() == 1 && w.abs() == 1));
+    }
+}
+
+/// The configuration labels by their definitions (module docs of ik.rs), computed here from
+/// the OPW parameters by a chain of elementary transforms, not by the library's formula:
+/// shoulder = sign of the wrist centre's x in the frame turned by θ1, elbow = sign of
+/// sin(θ3 + ψ3) with ψ3 = atan2(a2, c3), wrist = sign of sin θ5; θ = q·sign − offset.
+/// Values are kept a clear distance from 0 (|x| > 1 mm, |sin| > 1e-3), and exactly on a
+/// boundary the label is 0.
+#[test]
+fn configuration_labels_match_their_definitions() {
+    for (name, opw) in GEOMETRIES {
+        let rb = robot(opw, &[0.0; 6]);
+        let o = rb.params_summary().opw;
+        let theta = |q: &[f64; 6], j: usize| {
+            q[j] * f64::from(o.sign_corrections[j]) - o.offsets_deg[j].to_radians()
+        };
+        let psi3 = o.a2_mm.atan2(o.c3_mm);
+        let sign = |x: f64| if x > 0.0 { 1i8 } else { -1i8 };
+        let mut checked = 0;
+        for i in 0..400u32 {
+            // a deterministic spread of joints over (−π, π)
+            let q: [f64; 6] = std::array::from_fn(|j| {
+                let u = ((i as f64 + 1.0) * (0.618_033_988_75 + 0.1 * j as f64)).fract();
+                (2.0 * u - 1.0) * 3.1
+            });
+            // wrist centre in the frame turned by θ1: the planar chain of J2, J3 (OPW Fig. 1)
+            let (t2, t3) = (theta(&q, 1), theta(&q, 2));
+            let x = o.a1_mm
+                + o.c2_mm * t2.sin()
+                + o.a2_mm * (t2 + t3).cos()
+                + o.c3_mm * (t2 + t3).sin();
+            let elbow = (t3 + psi3).sin();
+            let wrist = theta(&q, 4).sin();
+            if x.abs() < 1.0 || elbow.abs() < 1e-3 || wrist.abs() < 1e-3 {
+                continue;
+            }
+            let want = Configuration {
+                shoulder: sign(x),
+                elbow: sign(elbow),
+                wrist: sign(wrist),
+            };
+            assert_eq!(rb.configuration(&q), want, "{name}: q = {q:?}");
+            checked += 1;
+        }
+        assert!(checked > 300, "{name}: only {checked} checked");
+        // exactly on the wrist boundary (θ5 = 0) and on the elbow boundary (θ3 = −ψ3)
+        let mut q = [0.3, 0.2, 0.1, 0.4, 0.0, 0.5];
+        q[4] = o.offsets_deg[4].to_radians() * f64::from(o.sign_corrections[4]);
+        assert_eq!(rb.configuration(&q).wrist, 0, "{name}");
+        q[2] = (o.offsets_deg[2].to_radians() - psi3) * f64::from(o.sign_corrections[2]);
+        assert_eq!(rb.configuration(&q).elbow, 0, "{name}");
+    }
+}
+
+/// The wrist pole on a path: J5 goes from 0.2 rad to −0.2 rad in 400 ticks and is exactly 0 at
+/// tick 200 (0.2 − 0.4·0.5 is exact in binary). Only that tick has |sin θ5| below the fast
+/// path's 1e-6 (neighbours are 1e-3 away), so exactly one tick goes to rs-opw.
+#[test]
+fn exactly_the_pole_tick_falls_back() {
+    let (_, opw) = GEOMETRIES[0];
+    let joints = |k: u64| {
+        let s = k as f64 / 400.0;
+        [
+            0.3 + 0.2 * s,
+            0.35,
+            0.2,
+            0.4 + 0.3 * s,
+            0.2 - 0.4 * s,
+            -0.5 + 0.2 * s,
+        ]
+    };
+    let rb = robot(opw, &joints(0));
+    let mut f = rb.follower(0.01).expect("follower");
+    for k in 0..=400u64 {
+        let (p, r) = rb.forward_tool(&joints(k)).expect("fk");
+        f.step(k, k as f64 * 0.01, &p, &r).expect("reachable");
+    }
+    let c = f.finish();
+    assert_eq!(c.ik_fallback_ticks, 1, "{c:?}");
+    assert_eq!(c.min_abs_q5_tick, Some(200));
+}
+
+/// differs_from and or_earlier over every pair of indicator values, against their definitions:
+/// two labels differ when some indicator is +1 in one and −1 in the other (0 matches both);
+/// or_earlier takes each 0 from the earlier label.
+#[test]
+fn configuration_algebra_over_every_pair() {
+    let values = [-1i8, 0, 1];
+    let mut all = Vec::new();
+    for s in values {
+        for e in values {
+            for w in values {
+                all.push(Configuration {
+                    shoulder: s,
+                    elbow: e,
+                    wrist: w,
+                });
+            }
+        }
+    }
+    let clash = |a: i8, b: i8| (a == 1 && b == -1) || (a == -1 && b == 1);
+    for a in &all {
+        for b in &all {
+            let want =
+                clash(a.shoulder, b.shoulder) || clash(a.elbow, b.elbow) || clash(a.wrist, b.wrist);
+            assert_eq!(a.differs_from(b), want, "{a:?} vs {b:?}");
+            let pick = |x: i8, y: i8| if x == 0 { y } else { x };
+            assert_eq!(
+                a.or_earlier(b),
+                Configuration {
+                    shoulder: pick(a.shoulder, b.shoulder),
+                    elbow: pick(a.elbow, b.elbow),
+                    wrist: pick(a.wrist, b.wrist),
+                },
+                "{a:?} after {b:?}"
+            );
+        }
+    }
+}
