@@ -488,3 +488,29 @@ fn exp_about_an_axis_is_the_planar_rotation_to_an_ulp() {
         assert_eq!((m[(0, 0)], m[(0, 1)], m[(1, 0)]), (1.0, 0.0, 0.0));
     }
 }
+
+/// d(R1, R1·exp(ω)) = |ω| for every fixture (eq. 15: the distance is the angle of R1ᵀR2), from
+/// a generic R1 and from the identity, with log's round-trip tolerances (relative 1e-15 below
+/// the series switch; a few ulps of π, 4e-15, elsewhere, as R1ᵀ(R1·E) adds a product).
+#[test]
+fn distance_is_the_angle_between_the_poses() {
+    let r1 = so3::exp(&Vector3::new(-0.4, 1.2, 0.3));
+    for f in fixtures() {
+        let e = so3::exp(&f.omega);
+        let tol = if f.angle < 1e-4 {
+            1e-15 * f.angle
+        } else {
+            4e-15
+        };
+        assert!(
+            (so3::distance(&Rotation3::identity(), &e) - f.angle).abs() <= tol,
+            "{}",
+            f.name
+        );
+        if f.angle >= 1e-4 {
+            let d = so3::distance(&r1, &(r1 * e));
+            assert!((d - f.angle).abs() <= tol, "{}: {d}", f.name);
+        }
+    }
+    assert!(so3::distance(&r1, &r1) < 1e-15);
+}
