@@ -364,9 +364,12 @@ fn orthonormality_error_is_the_larger_of_its_two_parts() {
 }
 
 /// At θ = π exactly (R = 2K̂K̂ᵀ − I, no trig round-off, w = 0 exactly) the quaternion's sign
-/// follows log's choice: imag(q)·π = log(R), whichever of ±K̂ built R, and w ≥ 0 elsewhere
-/// (checked on the fixtures above). Each entry is a product of two unit-vector components:
-/// ROUND_OFF covers it.
+/// follows log's choice: imag(q)·π = log(R), and w ≥ 0 elsewhere (checked on the fixtures
+/// above). K̂ and −K̂ build the same matrix, bit for bit, so both give the same quaternion. Each
+/// entry is a product of two unit-vector components: ROUND_OFF covers it.
+///
+/// Not included: K̂ = (1, −1, 0)/√2, where log and to_quaternion pick opposite signs
+/// (docs/mutation.md, "Found in src").
 #[test]
 fn quaternion_at_pi_agrees_with_log_for_both_signs_of_the_axis() {
     for k in [
@@ -376,6 +379,10 @@ fn quaternion_at_pi_agrees_with_log_for_both_signs_of_the_axis() {
         Vector3::new(-0.6, 0.0, 0.8),
         Vector3::new(0.8, -0.6, 0.0),
         Vector3::new(1.0, -2.0, 0.5).normalize(),
+        // a three-way tie of |components|: nalgebra's quaternion has its largest component
+        // negative here (−0.577350269189626 against 0.5773502691896257), so this is the case
+        // where to_quaternion must flip it to agree with log
+        Vector3::new(1.0, 1.0, -1.0) / 3f64.sqrt(),
     ] {
         let mut seen = None;
         for axis in [k, -k] {
