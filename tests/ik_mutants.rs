@@ -9,7 +9,8 @@
 //! round-off; joints are compared to 1e-9 rad (as tests/robot.rs does), far below the 1e-3 rad
 //! per tick that the paths move and far above round-off.
 
-use lieplan::robot::{Configuration, Robot, RobotConfig};
+use lieplan::robot::{rotation_from_euler_xyz, Configuration, Robot, RobotConfig, RobotError};
+use nalgebra::Vector3;
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -235,5 +236,44 @@ fn configuration_algebra_over_every_pair() {
                 "{a:?} after {b:?}"
             );
         }
+    }
+}
+
+/// The unreachable message's detail, against the geometry computed here: wrist centre
+/// c = p − c4·ẑ (base = platform, tool = flange), ρ = √(c_x² + c_y² − b²) its distance from J1's
+/// axis in the plane of the arm, |(ρ ∓ a1, c_z − c1)| its distance from J2 on the front and back
+/// shoulder, and the reach |c2 − κ| … c2 + κ with κ = |(a2, c3)|. Two geometries, one with
+/// b ≠ 0 (staubli_tx40) so that the b² term counts. Printed to 3 decimals, as the message does:
+/// the values are sums of a few products of numbers below 1e4, far from a rounding tie.
+#[test]
+fn the_unreachable_detail_is_the_reach_geometry() {
+    let r = rotation_from_euler_xyz(std::f64::consts::PI, 0.2, 0.3);
+    for ((name, opw), p) in GEOMETRIES[..2].iter().zip([
+        Vector3::new(2400.0, 100.0, 700.0),
+        Vector3::new(700.0, -250.0, 500.0),
+    ]) {
+        let rb = robot(opw, &[0.0; 6]);
+        let o = rb.params_summary().opw;
+        let mut f = rb.follower(1e-3).expect("follower");
+        let detail = match f.step(0, 0.0, &p, &r) {
+            Err(RobotError::Unreachable { detail, .. }) => detail,
+            other => panic!("{name}: expected out of reach, got {other:?}"),
+        };
+        let c = p - r * Vector3::z() * o.c4_mm;
+        let rho = (c.x * c.x + c.y * c.y - o.b_mm * o.b_mm).sqrt();
+        let dz = c.z - o.c1_mm;
+        let kappa = o.a2_mm.hypot(o.c3_mm);
+        let want = format!(
+            "the wrist centre ({:.3}, {:.3}, {:.3}) mm in the base frame is {:.3} mm from J2 \
+             (front) and {:.3} mm (back); the arm reaches from {:.3} to {:.3} mm",
+            c.x,
+            c.y,
+            c.z,
+            (rho - o.a1_mm).hypot(dz),
+            (rho + o.a1_mm).hypot(dz),
+            (o.c2_mm - kappa).abs(),
+            o.c2_mm + kappa
+        );
+        assert_eq!(detail, want, "{name}");
     }
 }
