@@ -277,3 +277,47 @@ fn the_unreachable_detail_is_the_reach_geometry() {
         assert_eq!(detail, want, "{name}");
     }
 }
+
+/// The fast path's shoulder-singularity band: it declines when the wrist centre is within
+/// 1e-6·S of J1's axis (S = |a1| + |a2| + |b| + |c1| + |c2| + |c3| + |c4|, the robot's size;
+/// ARM_SINGULAR_REL in ik.rs) and answers outside it. A pose at 0.97e-6·S must go to rs-opw, one
+/// at 1.05e-6·S must not (the distances are ~2 mm·1e-3, placed to ~1e-12 mm: far from the
+/// band's edge). For b ≠ 0 the distance is ρ = √(c_x² + c_y² − b²), the offset of the wrist
+/// centre in the plane of the arm.
+#[test]
+fn the_shoulder_singularity_band_scales_with_the_robot() {
+    let r = rotation_from_euler_xyz(2.8, 0.3, -0.4);
+    for (name, opw) in GEOMETRIES[..2].iter() {
+        let rb = robot(opw, &[0.0; 6]);
+        let o = rb.params_summary().opw;
+        let size = [o.a1_mm, o.a2_mm, o.b_mm, o.c1_mm, o.c2_mm, o.c3_mm, o.c4_mm]
+            .iter()
+            .map(|v| v.abs())
+            .sum::<f64>();
+        // wrist centre 300 mm above J2 and ρ from the axis; the flange c4 further along ẑ
+        let pose = |rho: f64| {
+            let c = Vector3::new((rho * rho + o.b_mm * o.b_mm).sqrt(), 0.0, o.c1_mm + 300.0);
+            c + r * Vector3::z() * o.c4_mm
+        };
+        for (rel, fallbacks) in [(0.97e-6, 1), (1.05e-6, 0)] {
+            let p = pose(rel * size);
+            let mut f = rb.follower(1e-3).expect("follower");
+            f.step(0, 0.0, &p, &r).expect("tick 0");
+            f.step(1, 1e-3, &p, &r).expect("tick 1");
+            let c = f.finish();
+            assert_eq!(c.ik_fallback_ticks, fallbacks, "{name} at {rel:e}·S: {c:?}");
+        }
+    }
+}
+
+/// The labels' round-off band: |sin θ5| ≤ 64 ulps counts as on the boundary (0), twice that is
+/// a side. sin(2⁻⁴⁶) rounds to 2⁻⁴⁶ = 64·ε exactly (the cubic term is 2⁻⁹² relative).
+#[test]
+fn the_wrist_label_has_a_64_ulp_band() {
+    let (_, opw) = GEOMETRIES[0]; // no offset or sign on J5: θ5 = q5
+    let rb = robot(opw, &[0.0; 6]);
+    let band = 64.0 * f64::EPSILON;
+    let at = |q5: f64| rb.configuration(&[0.3, 0.2, 0.1, 0.4, q5, 0.5]).wrist;
+    assert_eq!((at(band), at(-band), at(0.0)), (0, 0, 0));
+    assert_eq!((at(2.0 * band), at(-2.0 * band)), (1, -1));
+}
