@@ -321,3 +321,51 @@ fn the_wrist_label_has_a_64_ulp_band() {
     assert_eq!((at(band), at(-band), at(0.0)), (0, 0, 0));
     assert_eq!((at(2.0 * band), at(-2.0 * band)), (1, -1));
 }
+
+/// The shoulder label's band scales with the robot: the wrist centre on J1's axis to round-off
+/// (|x| ≤ 64 ulps·S in the frame turned by θ1) is 0. irb2400_10 with θ2 = 0 and
+/// sin(θ3 + ψ3) = −a1/κ puts it there (x = a1 + κ·sin(θ3 + ψ3) computes to ~1e-13 mm, far
+/// inside 64ε·S = 3.4e-11 mm); 1 mm either way of the axis is a side.
+#[test]
+fn the_shoulder_label_is_zero_on_the_axis_to_round_off() {
+    let (_, opw) = GEOMETRIES[0];
+    let rb = robot(opw, &[0.0; 6]);
+    let o = rb.params_summary().opw;
+    let kappa = o.a2_mm.hypot(o.c3_mm);
+    let psi3 = o.a2_mm.atan2(o.c3_mm);
+    let q_for = |x: f64| {
+        // θ2 = 0, θ3 = asin((x − a1)/κ) − ψ3, user q3 = θ3 + offset (sign +1)
+        let t3 = ((x - o.a1_mm) / kappa).asin() - psi3;
+        [0.2, 0.0, t3 + o.offsets_deg[2].to_radians(), 0.4, 0.8, 0.5]
+    };
+    let on_axis = q_for(0.0);
+    let x = o.a1_mm + kappa * (on_axis[2] - o.offsets_deg[2].to_radians() + psi3).sin();
+    assert!(x.abs() < 64.0 * f64::EPSILON * 2395.0, "x = {x:e}");
+    assert_eq!(rb.configuration(&on_axis).shoulder, 0, "x = {x:e}");
+    assert_eq!(rb.configuration(&q_for(1.0)).shoulder, 1);
+    assert_eq!(rb.configuration(&q_for(-1.0)).shoulder, -1);
+}
+
+/// The wrist bend reported by the follower is min(|θ5|, π − |θ5|): at q5 = 3.1 rad (θ5 = q5 on
+/// irb2400_10) it is π − 3.1 = 2.38°, below the default 5° threshold, so every tick is singular;
+/// at q5 = 0.5 rad it is 0.5 rad. Degrees of a difference of two numbers near π: 1e-12.
+#[test]
+fn the_wrist_bend_folds_at_pi() {
+    let (_, opw) = GEOMETRIES[0];
+    for (q5, bend_rad, singular) in [(3.1, std::f64::consts::PI - 3.1, 11), (0.5, 0.5, 0)] {
+        let q = [0.3, 0.35, 0.2, 0.4, q5, -0.5];
+        let rb = robot(opw, &q);
+        let mut f = rb.follower(1e-3).expect("follower");
+        for k in 0..=10u64 {
+            let (p, r) = rb.forward_tool(&q).expect("fk");
+            f.step(k, k as f64 * 1e-3, &p, &r).expect("reachable");
+        }
+        let c = f.finish();
+        let min = c.min_abs_q5_deg.expect("ticks");
+        assert!(
+            (min - bend_rad.to_degrees()).abs() < 1e-12,
+            "q5 = {q5}: {min}"
+        );
+        assert_eq!(c.singular_ticks, singular, "q5 = {q5}: {c:?}");
+    }
+}
