@@ -369,3 +369,35 @@ fn the_wrist_bend_folds_at_pi() {
         assert_eq!(c.singular_ticks, singular, "q5 = {q5}: {c:?}");
     }
 }
+
+/// A shoulder out of reach is skipped, not declined. Tick 0 puts the arm on the back shoulder
+/// (irb2400_10, wrist centre 300 mm from J1's axis); tick 1 pushes the wrist centre out to
+/// 1450 mm, where the back shoulder's J2 distance ρ + a1 = 1550 mm exceeds the reach
+/// c2 + κ = 1472 mm while the front's ρ − a1 = 1350 mm does not. The back shoulder, nearest the
+/// previous J1, is tried first and found out of reach; the fast path must go on to the front
+/// shoulder (a branch change) rather than hand the tick to rs-opw.
+#[test]
+fn a_shoulder_out_of_reach_is_skipped_not_declined() {
+    let (_, opw) = GEOMETRIES[0];
+    let r = rotation_from_euler_xyz(2.8, 0.3, -0.4);
+    let probe = robot(opw, &[0.0; 6]);
+    let o = probe.params_summary().opw;
+    let phi = 0.6f64;
+    let flange = |rho: f64, dz: f64| {
+        Vector3::new(rho * phi.cos(), rho * phi.sin(), o.c1_mm + dz) + r * Vector3::z() * o.c4_mm
+    };
+    let (pa, pb) = (flange(300.0, 300.0), flange(1450.0, 0.0));
+    let back = probe
+        .solutions(&pa, &r)
+        .into_iter()
+        .find(|q| probe.configuration(q).shoulder == -1)
+        .expect("a back-shoulder solution");
+    let rb = robot(opw, &back);
+    let mut f = rb.follower(1e-3).expect("follower");
+    f.step(0, 0.0, &pa, &r).expect("tick 0");
+    f.step(1, 1e-3, &pb, &r).expect("tick 1");
+    let c = f.finish();
+    assert_eq!(c.initial_configuration.map(|c| c.shoulder), Some(-1));
+    assert_eq!(c.branch_changes, 1, "{c:?}");
+    assert_eq!(c.ik_fallback_ticks, 0, "{c:?}");
+}
