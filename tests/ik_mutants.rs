@@ -401,3 +401,21 @@ fn a_shoulder_out_of_reach_is_skipped_not_declined() {
     assert_eq!(c.branch_changes, 1, "{c:?}");
     assert_eq!(c.ik_fallback_ticks, 0, "{c:?}");
 }
+
+/// Near the wrist pole but not on it: |sin θ5| = 5e-7, inside the fast path's 1e-6 band
+/// (WRIST_POLE_SIN in ik.rs), goes to rs-opw even though a closed-form answer would still pass
+/// the FK check there (its J4 error is ~ε/5e-7 ≈ 4e-10 rad, below the 1e-9 rad tolerance).
+#[test]
+fn a_tick_inside_the_wrist_pole_band_falls_back() {
+    let (_, opw) = GEOMETRIES[0];
+    let q = |q5: f64| [0.3, 0.35, 0.2, 0.4, q5, -0.5];
+    let rb = robot(opw, &q(0.01));
+    let mut f = rb.follower(1e-2).expect("follower");
+    for (k, q5) in [(0u64, 0.01), (1, 5e-7), (2, 0.01)] {
+        let (p, r) = rb.forward_tool(&q(q5)).expect("fk");
+        f.step(k, k as f64 * 1e-2, &p, &r).expect("reachable");
+    }
+    let c = f.finish();
+    assert_eq!(c.ik_fallback_ticks, 1, "{c:?}");
+    assert!(c.fk_within_tolerance, "{c:?}");
+}
