@@ -9,7 +9,7 @@
 //! round-off; joints are compared to 1e-9 rad (as tests/robot.rs does), far below the 1e-3 rad
 //! per tick that the paths move and far above round-off.
 
-use lieplan::robot::{rotation_from_euler_xyz, Configuration, Robot, RobotConfig, RobotError};
+use lieplan::robot::{Configuration, Robot, RobotConfig, RobotError};
 use nalgebra::Vector3;
 use serde::Deserialize;
 
@@ -247,7 +247,7 @@ fn configuration_algebra_over_every_pair() {
 /// the values are sums of a few products of numbers below 1e4, far from a rounding tie.
 #[test]
 fn the_unreachable_detail_is_the_reach_geometry() {
-    let r = rotation_from_euler_xyz(std::f64::consts::PI, 0.2, 0.3);
+    let r = lieplan::so3::from_euler_xyz(std::f64::consts::PI, 0.2, 0.3);
     for ((name, opw), p) in GEOMETRIES[..2].iter().zip([
         Vector3::new(2400.0, 100.0, 700.0),
         Vector3::new(700.0, -250.0, 500.0),
@@ -286,7 +286,7 @@ fn the_unreachable_detail_is_the_reach_geometry() {
 /// centre in the plane of the arm.
 #[test]
 fn the_shoulder_singularity_band_scales_with_the_robot() {
-    let r = rotation_from_euler_xyz(2.8, 0.3, -0.4);
+    let r = lieplan::so3::from_euler_xyz(2.8, 0.3, -0.4);
     for (name, opw) in GEOMETRIES[..2].iter() {
         let rb = robot(opw, &[0.0; 6]);
         let o = rb.params_summary().opw;
@@ -379,7 +379,7 @@ fn the_wrist_bend_folds_at_pi() {
 #[test]
 fn a_shoulder_out_of_reach_is_skipped_not_declined() {
     let (_, opw) = GEOMETRIES[0];
-    let r = rotation_from_euler_xyz(2.8, 0.3, -0.4);
+    let r = lieplan::so3::from_euler_xyz(2.8, 0.3, -0.4);
     let probe = robot(opw, &[0.0; 6]);
     let o = probe.params_summary().opw;
     let phi = 0.6f64;
