@@ -179,6 +179,21 @@ pub fn geodesic(r1: &Rotation3<f64>, r2: &Rotation3<f64>, t: f64) -> Rotation3<f
     r1 * exp(&(t * log(&(r1.inverse() * r2))))
 }
 
+/// The rotation angle of R1ᵀR2, rad, in [0, π], by the short route: θ = atan2(|vee(M − Mᵀ)|/2,
+/// (tr M − 1)/2) for M = R1ᵀR2, without the axis that [`distance`]'s log also finds. Accurate
+/// to round-off at small angles (the skew part carries them) and to an ulp of π near π; about
+/// a third of the cost of [`distance`], for checks run on every tick (the robot's FK round
+/// trip).
+pub fn angle_between(r1: &Rotation3<f64>, r2: &Rotation3<f64>) -> f64 {
+    let m = r1.matrix().transpose() * r2.matrix();
+    let v = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    );
+    (0.5 * v.norm()).atan2(0.5 * (m.trace() - 1.0))
+}
+
 /// The geodesic distance d(R1, R2) = |log(R1ᵀR2)| of eq. (15), in rad, in [0, π].
 /// Bi-invariant: d(Q R1 P, Q R2 P) = d(R1, R2).
 pub fn distance(r1: &Rotation3<f64>, r2: &Rotation3<f64>) -> f64 {

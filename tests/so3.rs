@@ -521,3 +521,27 @@ fn distance_is_the_angle_between_the_poses() {
     }
     assert!(so3::distance(&r1, &r1) < 1e-15);
 }
+
+/// `angle_between` (the short route the robot's FK check takes every tick) against the
+/// geodesic distance by the log, on every fixture composed with a generic pose: the same
+/// angle to round-off of the angle (2e-15 rad absolute, 1e-14 relative), at 0, near the
+/// series switch, the 120° branch switch and within 1e-12 of π.
+#[test]
+fn angle_between_is_the_geodesic_distance() {
+    let a = so3::exp(&Vector3::new(0.3, -0.2, 0.5));
+    for f in common::fixtures() {
+        let b = a * so3::exp(&f.omega);
+        let short = so3::angle_between(&a, &b);
+        let long = so3::distance(&a, &b);
+        assert!(
+            (short - long).abs() <= 2e-15 + 1e-14 * long,
+            "{}: {short} vs {long}",
+            f.name
+        );
+        assert!(
+            (short - f.angle).abs() <= 4e-15 + 1e-14 * f.angle,
+            "{}",
+            f.name
+        );
+    }
+}

@@ -430,7 +430,7 @@ mod tests {
                 // tolerances (1e-6 mm, 1e-9 rad); the largest errors are printed.
                 let (rb, pb) = flange_pose_mm(&kin.forward(&fast.q));
                 let dp = (pb - p).norm();
-                let dr = crate::so3::distance(
+                let dr = crate::so3::angle_between(
                     &nalgebra::Rotation3::from_matrix_unchecked(rb),
                     &nalgebra::Rotation3::from_matrix_unchecked(r),
                 );

@@ -261,7 +261,7 @@ impl Robot {
         let (p, r) = self.forward_tool_matrix(q)?;
         Some((
             (p - position_mm).norm(),
-            crate::so3::distance(&Rotation3::from_matrix_unchecked(r), rotation),
+            crate::so3::angle_between(&Rotation3::from_matrix_unchecked(r), rotation),
         ))
     }
 
