@@ -662,6 +662,25 @@ fn a_closed_stdout_is_no_panic() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_ne!(o.status.code(), Some(101), "panicked: {stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
+    // a reader that went away is no failure: exit 0, and the results are committed whole
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    let out = dir.join("out");
+    let manifest = fs::read_to_string(out.join(".lieplan-files")).expect("committed");
+    for name in ["trajectory.csv", "summary.json"] {
+        assert!(manifest.lines().any(|l| l == name), "{name} in {manifest}");
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    let rows = fs::read_to_string(out.join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        rows as u64,
+        summary["n"].as_u64().unwrap() + 2,
+        "header + N + 1 rows"
+    );
     fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -665,8 +665,27 @@ fn a_report_is_written_through_the_output_folder() {
     // nothing final before the commit
     assert!(!dir.join("report.html").exists());
     out.commit().expect("commit");
-    for name in &names {
-        assert!(dir.join(name).is_file(), "{name}");
+    // every file on disk is what render_report draws in memory, byte for byte, and parses:
+    // each figure as XML with an <svg> root, the page naming every figure it shows
+    let rendered = render_report(&f.input()).expect("render");
+    assert_eq!(
+        rendered.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
+        names.iter().map(String::as_str).collect::<Vec<_>>()
+    );
+    let page = std::fs::read_to_string(dir.join("report.html")).expect("page");
+    for r in &rendered {
+        let bytes = std::fs::read(dir.join(&r.name)).expect("written");
+        assert_eq!(bytes, r.bytes, "{} differs from the rendering", r.name);
+        if r.name.ends_with(".svg") {
+            let els = parse_xml(std::str::from_utf8(&bytes).unwrap())
+                .unwrap_or_else(|e| panic!("{}: {e}", r.name));
+            assert_eq!(els[0].name, "svg", "{}", r.name);
+            assert!(
+                page.contains(&format!("src=\"{}\"", r.name)),
+                "the page shows {}",
+                r.name
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

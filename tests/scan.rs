@@ -107,7 +107,25 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let (header, rows) = parse_csv(&fs::read_to_string(out.join("scan.csv")).unwrap());
     let svg = fs::read_to_string(out.join("figures/raster.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("</svg>"));
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    // the raster shows every leg: one polyline per line (blue), per transit (green), per
+    // approach and retract (orange), each colour once more for its legend entry
+    let lines = summary["lines"].as_u64().unwrap() as usize;
+
+    let polylines = |rgb: &str| {
+        svg.split("<polyline")
+            .skip(1)
+            .filter(|p| p.contains(&format!("stroke=\"{rgb}\"")))
+            .count()
+    };
+
+    assert_eq!(polylines("#1F77B4"), lines + 1, "scan lines");
+    assert_eq!(polylines("#2CA02C"), lines - 1 + 1, "transits");
+    assert_eq!(
+        polylines("#FF7F0E"),
+        2 * lines + 1,
+        "approaches and retracts"
+    );
     fs::remove_dir_all(&out).unwrap();
     Ok(Run {
         summary,
