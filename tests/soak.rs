@@ -1276,6 +1276,35 @@ fn random_plans_keep_the_contract() {
         failures.len()
     );
     println!("soak: worst error / tolerance: {worst:?}");
+    // the filters are bounded: a soak whose draws are mostly refused or skipped tests little,
+    // so (on a run of at least 1000 cases, not a single replayed case) at least 90 % of the
+    // cases must plan, at least 5 % go end to end through Plan and follow a robot, and slerp's
+    // cross-check may be skipped on at most 20 % (measured on the default seed: 100 %,
+    // 10.6 %, 11.3 % and 8.8 %)
+    if env.cases >= 1000 {
+        let share = |n: u64| n as f64 / env.cases as f64;
+        assert!(
+            share(tally.plans) >= 0.9,
+            "only {} of {} cases planned",
+            tally.plans,
+            env.cases
+        );
+        assert!(
+            share(tally.via_run) >= 0.05,
+            "only {} through Plan",
+            tally.via_run
+        );
+        assert!(
+            share(tally.robot_ok) >= 0.05,
+            "only {} followed by the robot",
+            tally.robot_ok
+        );
+        assert!(
+            share(tally.slerp_skipped) <= 0.2,
+            "slerp skipped {}",
+            tally.slerp_skipped
+        );
+    }
     assert!(
         failures.is_empty(),
         "{} of {} cases failed; the first:\n{}",
