@@ -1042,3 +1042,67 @@ fn the_demo_says_which_a_n_it_plans_with() {
         .is_file());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Issue 16: refusals the library cannot place name the config and key, or `--out`.
+#[test]
+fn refusals_name_the_config_key_or_the_out_argument() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("lieplan-cli-blame-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // an unreachable tick: the config and its [robot]
+    let unreachable = root.join("tests/data/invalid_unreachable.toml");
+    let o = lieplan(&[
+        "plan",
+        unreachable.to_str().unwrap(),
+        "--out",
+        dir.join("a").to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        e.starts_with(&format!(
+            "error: {}: [robot]: tick 0 ",
+            unreachable.display()
+        )),
+        "{e}"
+    );
+    // a joint speed limit: the key and the joint's index in it
+    let text = std::fs::read_to_string(root.join("examples/line-auto-slow/line-auto-slow.toml"))
+        .unwrap()
+        .replace("auto_slow = true", "auto_slow = false");
+    let config = dir.join("fast.toml");
+    std::fs::write(&config, text).unwrap();
+    let o = lieplan(&[
+        "plan",
+        config.to_str().unwrap(),
+        "--out",
+        dir.join("b").to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        e.starts_with(&format!(
+            "error: {}: robot.max_joint_velocity_deg_s[5]: joint 6 exceeds its velocity limit",
+            config.display()
+        )),
+        "{e}"
+    );
+    // an --out that is a file: the argument and the path
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let o = lieplan(&[
+        "plan",
+        config.to_str().unwrap(),
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        e.starts_with(&format!("error: --out {}: ", file.display())),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -640,9 +640,14 @@ fn a_joint_speed_limit_too_low_refuses_the_scan_naming_tick_joint_and_excess() {
     let out = path.parent().unwrap().join("out");
     let run = run_cli(&path, &out);
     assert_eq!(run.status.code(), Some(1));
+    // the command line names the config and the key at fault (issue 16) before the message
     assert_eq!(
         String::from_utf8(run.stderr).unwrap(),
-        format!("error: {expected}\n")
+        format!(
+            "error: {}: robot.max_joint_velocity_deg_s[{}]: {expected}\n",
+            path.display(),
+            joint - 1
+        )
     );
     assert!(!out.join("scan.csv").exists());
 }

@@ -113,12 +113,64 @@ pub fn main() -> i32 {
     }
 }
 
-fn execute(command: Command) -> Result<(), Error> {
+/// A refusal as the one line the command prints: the library's message, with the config file
+/// and key (or the `--out` argument) in front where the library cannot know them.
+#[derive(Debug)]
+struct Failure(String);
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl<E: Into<Error>> From<E> for Failure {
+    fn from(e: E) -> Failure {
+        Failure(e.into().to_string())
+    }
+}
+
+/// `e` with what it is about named: a joint limit by its `robot.` key and joint (0-based
+/// index, as TOML arrays are written), an unreachable tick by the config's `[robot]`, an
+/// output folder by `--out`.
+fn blame(e: impl Into<Error>, config: &Path, out: &Path) -> Failure {
+    use lieplan::planner::LimitError;
+    use lieplan::robot::{LimitKind, RobotError};
+    use lieplan::ScanError;
+    let e = e.into();
+    let file = config.display();
+    let limit = match &e {
+        Error::Limit(l) | Error::Scan(ScanError::Limit(l)) => Some(l),
+        _ => None,
+    };
+    let unreachable = matches!(
+        &e,
+        Error::Robot(RobotError::Unreachable { .. })
+            | Error::Scan(ScanError::Robot(RobotError::Unreachable { .. }))
+    );
+    let output = matches!(&e, Error::Output(_) | Error::Scan(ScanError::Output(_)));
+    Failure(match limit {
+        Some(LimitError::JointLimit { violation, .. }) => {
+            let key = match violation.kind {
+                LimitKind::Position => "joint_limits_deg",
+                LimitKind::Velocity => "max_joint_velocity_deg_s",
+                LimitKind::Acceleration => "max_joint_acceleration_deg_s2",
+            };
+            format!("{file}: robot.{key}[{}]: {e}", violation.joint - 1)
+        }
+        Some(LimitError::AutoSlowFailed { .. }) => format!("{file}: robot.auto_slow: {e}"),
+        None if unreachable => format!("{file}: [robot]: {e}"),
+        None if output => format!("--out {}: {e}", out.display()),
+        None => e.to_string(),
+    })
+}
+
+fn execute(command: Command) -> Result<(), Failure> {
     match command {
         Command::Demo {
             write_config: Some(dir),
             ..
-        } => write_demo_config(&dir),
+        } => Ok(write_demo_config(&dir)?),
         Command::Demo {
             out,
             write_config: None,
@@ -135,14 +187,14 @@ fn execute(command: Command) -> Result<(), Error> {
             lines: Some(lines),
             json,
             ..
-        } => run_lines(lines as usize, ticks, json),
+        } => Ok(run_lines(lines as usize, ticks, json)?),
         Command::Bench {
             ticks,
             repetitions,
             json,
             lines: None,
             scan,
-        } => run_bench(ticks, repetitions, json, &scan),
+        } => Ok(run_bench(ticks, repetitions, json, &scan)?),
     }
 }
 
@@ -238,9 +290,9 @@ fn robot_line(r: &RobotReport) -> String {
     )
 }
 
-fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Error> {
+fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Failure> {
     // refuse an unusable output folder before planning
-    drop(OutputDir::new(out_dir)?);
+    drop(OutputDir::new(out_dir).map_err(|e| blame(e, config_path, out_dir))?);
     let config = PlanConfig::read(config_path)?;
     let options = WriteOptions {
         report,
@@ -248,7 +300,8 @@ fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Erro
         ..WriteOptions::default()
     };
     // one pass: the summary is measured while the files are written
-    let plan = Plan::new_and_write(&config, out_dir, &options)?;
+    let plan = Plan::new_and_write(&config, out_dir, &options)
+        .map_err(|e| blame(e, config_path, out_dir))?;
     print_summary(plan.summary());
     say!("wrote {}", out_dir.display());
     if report {
@@ -257,9 +310,10 @@ fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Erro
     Ok(())
 }
 
-fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
+fn run_demo(out_dir: &Path, report: bool) -> Result<(), Failure> {
     let started = Instant::now();
-    drop(OutputDir::new(out_dir)?);
+    let builtin = Path::new("<built-in demo>");
+    drop(OutputDir::new(out_dir).map_err(|e| blame(e, builtin, out_dir))?);
     // The paper's A_N as printed is no rotation: show that it is refused, then go on with the
     // corrected matrix.
     if let Err(e) = lieplan::so3::try_from_matrix(
@@ -278,7 +332,8 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Error> {
         paper_table: Some(table.clone()),
         ..WriteOptions::default()
     };
-    plan.write(out_dir, &options)?;
+    plan.write(out_dir, &options)
+        .map_err(|e| blame(e, builtin, out_dir))?;
     print_summary(plan.summary());
     say!();
     say_raw!("{}", demo::format_table(&table));
@@ -380,9 +435,9 @@ fn progress() -> ProgressBar {
     bar
 }
 
-fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
+fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Failure> {
     let started = Instant::now();
-    drop(OutputDir::new(out_dir)?);
+    drop(OutputDir::new(out_dir).map_err(|e| blame(e, config_path, out_dir))?);
     let config = ScanConfig::read(config_path)?;
     let bar = progress();
     let scan = Scan::with_progress(&config, &|lines| {
@@ -390,8 +445,9 @@ fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Error> {
         bar.inc(1);
     });
     bar.finish_and_clear();
-    let scan = scan?;
-    scan.write(out_dir, &WriteOptions::default())?;
+    let scan = scan.map_err(|e| blame(e, config_path, out_dir))?;
+    scan.write(out_dir, &WriteOptions::default())
+        .map_err(|e| blame(e, config_path, out_dir))?;
     say_raw!("{}", scan.summary());
     say!(
         "wrote {} in {:.1} ms",
