@@ -19,8 +19,18 @@ pub enum ProfileError {
     #[error("{name} must be a finite number > 0, got {value}")]
     NotPositive { name: &'static str, value: f64 },
     /// The plan would exceed the tick limit.
-    #[error("the plan needs {ticks} ticks, beyond the limit of {limit} ticks")]
+    #[error("the plan needs {} ticks, beyond the limit of {limit} ticks", tick_count(*.ticks))]
     TooManyTicks { ticks: f64, limit: u64 },
+}
+
+/// A tick count as a person reads it: whole below 10¹², in scientific notation above (a
+/// count of 1e300 printed whole has 301 digits).
+fn tick_count(ticks: f64) -> String {
+    if ticks < 1e12 {
+        format!("{ticks:.0}")
+    } else {
+        format!("{ticks:.3e}")
+    }
 }
 
 /// The limits a profile is planned under.

@@ -205,3 +205,24 @@ fn no_step_outside_the_ticks() {
         assert_eq!(p.fraction(n + 1), 1.0);
     }
 }
+
+/// Issue 16: a huge tick count is printed in scientific notation, not as 300 digits.
+#[test]
+fn huge_tick_counts_read_as_a_person_writes_them() {
+    let text = Profile::new(1e300, &limits(1e-3, 1.0, 1.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        // 1e300 mm at 1 mm/s and T = 1 ms: 1e303 ticks
+        text.starts_with("the plan needs 1.000e303 ticks, beyond the limit of 100000000 ticks"),
+        "{text}"
+    );
+    assert!(text.len() < 100, "{text}");
+    // below 10¹² the count stays whole: 1e8 mm at 1 mm/s is about 1e11 ticks
+    let text = e_string(1e8);
+    let count = text.split(' ').nth(3).unwrap();
+    assert!(
+        count.chars().all(|c| c.is_ascii_digit()) && count.len() == 12,
+        "{text}"
+    );
+}
