@@ -1106,3 +1106,25 @@ fn refusals_name_the_config_key_or_the_out_argument() {
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 16: `demo --write-config` writes demo.toml as a person would: each matrix and each
+/// list on one line, and it cites the repository's own errata.
+#[test]
+fn the_written_demo_config_reads_as_a_person_writes_it() {
+    let dir = std::env::temp_dir().join(format!("lieplan-cli-wc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = lieplan(&["demo", "--write-config", dir.to_str().unwrap()]);
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(dir.join("demo.toml")).unwrap();
+    assert!(text.contains(
+        "matrix = [[-0.9407, 0.2361, 0.2434], [0.2434, 0.9699, 0.0], [-0.2361, 0.0593, -0.9699]]\n"
+    ));
+    assert!(text.contains("initial_joints_deg = [29.0, 23.0, -8.0, -12.0, 82.0, 16.0]\n"));
+    assert!(text.contains("docs/errata.md") && !text.contains("ERRATA.md"));
+    // no line is a lone number: nothing is broken over lines
+    assert!(
+        text.lines().all(|l| l.trim().parse::<f64>().is_err()),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -201,13 +201,12 @@ fn execute(command: Command) -> Result<(), Failure> {
 fn write_demo_config(dir: &Path) -> Result<(), Error> {
     let mut out = OutputDir::new(dir)?;
     let config = demo::config();
-    let text =
-        toml::to_string_pretty(&config).map_err(|e| lieplan::io::output::OutputError::Io {
-            path: dir.join("demo.toml"),
-            source: std::io::Error::other(e),
-        })?;
+    let text = toml::to_string(&config).map_err(|e| lieplan::io::output::OutputError::Io {
+        path: dir.join("demo.toml"),
+        source: std::io::Error::other(e),
+    })?;
     let header =
-        "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected per ERRATA.md)\n\
+        "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected: docs/errata.md)\n\
                   # Run: lieplan plan demo.toml --out DIR\n";
     out.write("demo.toml", format!("{header}{text}").as_bytes())?;
     out.write(demo::POINTS_FILE, demo::points_csv().as_bytes())?;
