@@ -198,3 +198,45 @@ fn a_config_of_the_other_command_says_so() {
         assert!(!out.exists());
     }
 }
+
+/// Issue 16: consecutive duplicate points dropped by a spline are counted and said, not hidden
+/// behind the raw count.
+#[test]
+fn dropped_duplicate_points_are_counted_and_warned_about() {
+    let dir = scratch("duplicates");
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"points.csv\"\nfit = \"spline\"",
+    );
+    fs::write(dir.join("plan.toml"), &text).unwrap();
+    // 6 points read, 2 of them repeat the point before: 4 used
+    fs::write(
+        dir.join("points.csv"),
+        "x,y,z\n0,0,0\n0,0,0\n10,1,0\n20,0,0\n20,0,0\n30,1,0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args([
+            "plan",
+            dir.join("plan.toml").to_str().unwrap(),
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["fit"]["points"], 6);
+    assert_eq!(s["fit"]["points_read"], 6);
+    assert_eq!(s["fit"]["points_used"], 4);
+    let warned = s["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str().unwrap()
+            == "2 of the 6 points were dropped before the spline fit: each repeats the point before it (fit.points_used = 4)"
+    });
+    assert!(warned, "{}", s["warnings"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 of the 6 points were dropped"));
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -70,8 +70,13 @@ pub struct FitSummary {
     pub rms_mm: f64,
     /// Largest such distance, mm.
     pub max_mm: f64,
-    /// Number of measured points.
+    /// Number of measured points (the same as `points_read`; kept for readers of schema 1).
     pub points: usize,
+    /// Points read from the file (or given).
+    pub points_read: usize,
+    /// Points the fit used: a spline or polyline drops consecutive duplicates
+    /// (`points_read - points_used` of them; a warning says so).
+    pub points_used: usize,
     /// Length of the whole fitted curve over the points' range, mm.
     pub curve_length_mm: f64,
     /// Length of the scanned section, mm.

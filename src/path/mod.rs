@@ -238,6 +238,10 @@ pub struct FitReport {
     pub max_mm: f64,
     /// Points the curve was built from (2 for a line).
     pub points: usize,
+    /// Points it was built through: for a spline or polyline the points less consecutive
+    /// duplicates (dropped, since a curve cannot pass twice through one place in a row); all
+    /// of them for a polynomial.
+    pub points_used: usize,
 }
 
 impl Curve {
@@ -260,6 +264,7 @@ impl Curve {
                 rms_mm: 0.0,
                 max_mm: 0.0,
                 points: 2,
+                points_used: 2,
             },
             Curve::Polynomial(p) => FitReport {
                 kind: self.kind(),
@@ -267,6 +272,7 @@ impl Curve {
                 rms_mm: p.rms_mm(),
                 max_mm: p.max_mm(),
                 points: p.points(),
+                points_used: p.points(),
             },
             Curve::Spline(s) => FitReport {
                 kind: self.kind(),
@@ -274,6 +280,7 @@ impl Curve {
                 rms_mm: 0.0,
                 max_mm: 0.0,
                 points: s.input_points(),
+                points_used: s.used_points(),
             },
             Curve::Polyline(p) => FitReport {
                 kind: self.kind(),
@@ -281,6 +288,7 @@ impl Curve {
                 rms_mm: 0.0,
                 max_mm: 0.0,
                 points: p.input_points(),
+                points_used: p.used_points(),
             },
         }
     }

@@ -62,6 +62,11 @@ impl Polyline {
         self.input_points
     }
 
+    /// Points the polyline passes through: the input less consecutive duplicates.
+    pub fn used_points(&self) -> usize {
+        self.points.len()
+    }
+
     /// [0, total length].
     pub fn domain(&self) -> (f64, f64) {
         (0.0, self.knots[self.knots.len() - 1])

@@ -132,6 +132,11 @@ impl CubicSpline {
         self.input_points
     }
 
+    /// Points the spline passes through: the input less consecutive duplicates.
+    pub fn used_points(&self) -> usize {
+        self.knots.len()
+    }
+
     /// [0, total chord length].
     pub fn domain(&self) -> (f64, f64) {
         (0.0, self.knots[self.knots.len() - 1])

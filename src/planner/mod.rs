@@ -86,6 +86,15 @@ impl Core {
         if let Some(w) = round_off_warning(&setup.section) {
             warnings.push(w);
         }
+        if let Some(f) = setup.fit.as_ref().filter(|f| f.points_used < f.points_read) {
+            warnings.push(format!(
+                "{} of the {} points were dropped before the {} fit: each repeats the point before it (fit.points_used = {})",
+                f.points_read - f.points_used,
+                f.points_read,
+                f.kind,
+                f.points_used
+            ));
+        }
         let speed_scale = match &setup.robot {
             Some(_) if setup.auto_slow => {
                 let s = find_speed_scale(&setup, &interpolators[0])?;

@@ -360,6 +360,8 @@ fn section_of(
         rms_mm: report.rms_mm,
         max_mm: report.max_mm,
         points: report.points,
+        points_read: report.points,
+        points_used: report.points_used,
         curve_length_mm,
         length_mm: section.length_mm,
         start_mm: [x0.x, x0.y, x0.z],

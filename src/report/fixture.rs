@@ -327,6 +327,8 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
             rms_mm: rms,
             max_mm: max_residual,
             points: points.len(),
+            points_read: points.len(),
+            points_used: points.len(),
             curve_length_mm: plan.length_mm,
             length_mm: plan.length_mm,
             start_mm: [p0.x, p0.y, p0.z],
