@@ -1,7 +1,7 @@
 //! lieplan: pose planning for a six-axis manipulator carrying an ultrasonic probe.
 //!
 //! The method follows "A Manipulator Pose Planning Algorithm Based on Matrix Information
-//! Geometry" (2024), with the corrections recorded in `docs/errata.md`:
+//! Geometry" (2024), with the corrections recorded in `docs/paper.md`:
 //! positions are placed along a scan curve on a trapezoidal velocity profile quantised to the
 //! controller period (eqs. 16-21, [`profile`], [`path`]); orientations come from linear
 //! interpolation in so(3) (Algorithm 1, eqs. 22-24) beside geodesic and Euler-angle rivals

@@ -348,7 +348,7 @@ fn temporaries_of_a_killed_run_are_removed_by_the_next() {
 
 // ---------------------------------------------------------------------------------------------
 // The demo's printed paper table and its summary.json, checked against the paper's printed
-// values, the trapezoid of eq. (19) (docs/errata.md), and orientations recomputed from the
+// values, the trapezoid of eq. (19) (docs/paper.md), and orientations recomputed from the
 // trajectory CSVs by nalgebra's quaternion routines, which share no code with lieplan's so3.
 
 /// The rows of the demo's paper table (src/demo.rs `paper_table`), in order. The demo always
@@ -562,7 +562,7 @@ fn ceil_tol(x: f64) -> f64 {
 /// summary.json against the trapezoid of eq. (19) and the CSVs, and the comparison of the
 /// methods recomputed by an independent route.
 fn demo_summary_values_hold(s: &serde_json::Value, out: &Path) {
-    let (t, v, a) = (0.001, 100.0, 100.0); // the paper's Section 3 (docs/errata.md, units)
+    let (t, v, a) = (0.001, 100.0, 100.0); // the paper's Section 3 (docs/paper.md, units)
     assert_eq!(num(&s["period_s"]), t);
     let req = &s["requested"];
     assert_eq!(
@@ -722,7 +722,7 @@ fn demo_summary_values_hold(s: &serde_json::Value, out: &Path) {
             max[i].1
         );
     }
-    // docs/errata.md: about 0.006 rad (slerp) and 0.008 rad (Euler), both near point 5,500
+    // docs/paper.md: about 0.006 rad (slerp) and 0.008 rad (Euler), both near point 5,500
     assert!((max[0].0 - 0.006).abs() < 5e-4 && (max[1].0 - 0.008).abs() < 5e-4);
     // rotation travelled Σ d(A_{k−1}, A_k) over 11049 steps, each resolved to ~2e-16 rad
     for (i, m) in ["lie-algebra", "geodesic", "euler-xyz"].iter().enumerate() {
@@ -1034,11 +1034,11 @@ fn the_demo_says_which_a_n_it_plans_with() {
     let first = stdout.lines().next().unwrap();
     assert!(
         first.starts_with("eq. (32)'s A_N as printed is not a rotation (")
-            && first.ends_with("planning with the corrected A_N (docs/errata.md)"),
+            && first.ends_with("planning with the corrected A_N (docs/paper.md)"),
         "{first}"
     );
     assert!(Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("docs/errata.md")
+        .join("docs/paper.md")
         .is_file());
     let _ = std::fs::remove_dir_all(&out);
 }
@@ -1120,7 +1120,7 @@ fn the_written_demo_config_reads_as_a_person_writes_it() {
         "matrix = [[-0.9407, 0.2361, 0.2434], [0.2434, 0.9699, 0.0], [-0.2361, 0.0593, -0.9699]]\n"
     ));
     assert!(text.contains("initial_joints_deg = [29.0, 23.0, -8.0, -12.0, 82.0, 16.0]\n"));
-    assert!(text.contains("docs/errata.md") && !text.contains("ERRATA.md"));
+    assert!(text.contains("docs/paper.md") && !text.contains("ERRATA.md"));
     // no line is a lone number: nothing is broken over lines
     assert!(
         text.lines().all(|l| l.trim().parse::<f64>().is_err()),

@@ -206,7 +206,7 @@ fn write_demo_config(dir: &Path) -> Result<(), Error> {
         source: std::io::Error::other(e),
     })?;
     let header =
-        "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected: docs/errata.md)\n\
+        "# lieplan demo: the paper's Section 4 (eqs. 31-32, A_N corrected: docs/paper.md)\n\
                   # Run: lieplan plan demo.toml --out DIR\n";
     out.write("demo.toml", format!("{header}{text}").as_bytes())?;
     out.write(demo::POINTS_FILE, demo::points_csv().as_bytes())?;
@@ -319,7 +319,7 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Failure> {
         &demo::matrix(&demo::AN_PRINTED),
         lieplan::tol::USER_MATRIX_ORTHOGONALITY,
     ) {
-        say!("eq. (32)'s A_N as printed is not a rotation ({e}); planning with the corrected A_N (docs/errata.md)");
+        say!("eq. (32)'s A_N as printed is not a rotation ({e}); planning with the corrected A_N (docs/paper.md)");
     }
     let plan = Plan::new(&demo::plan_config())?;
     let planned = started.elapsed();
