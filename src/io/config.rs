@@ -60,6 +60,33 @@ pub enum AxisConfig {
     Name(String),
 }
 
+impl AxisConfig {
+    /// The fit axis as a vector: a given one (refused unless finite) or the named coordinate
+    /// axis; `key` (`path.axis`, `sections.axis`) names it in errors. One parser for plan and
+    /// scan configs.
+    pub fn direction(
+        &self,
+        key: &str,
+        errors: &KeyErrors<'_>,
+    ) -> Result<Vector3<f64>, ConfigError> {
+        match self {
+            AxisConfig::Vector(v) if v.iter().all(|x| x.is_finite()) => Ok(Vector3::from(*v)),
+            AxisConfig::Vector(v) => {
+                Err(errors.at(key, format!("values must be finite, got {v:?}")))
+            }
+            AxisConfig::Name(n) => match n.as_str() {
+                "x" => Ok(Vector3::x()),
+                "y" => Ok(Vector3::y()),
+                "z" => Ok(Vector3::z()),
+                other => Err(errors.at(
+                    key,
+                    format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
+                )),
+            },
+        }
+    }
+}
+
 /// A straight path given by its ends.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]

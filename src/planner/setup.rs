@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::io::config::{AxisConfig, Config, KeyErrors, PathConfig};
+use crate::io::config::{Config, KeyErrors, PathConfig};
 use crate::io::summary::FitSummary;
 use crate::path::{self, Curve, FitKind, PathError, Section};
 use crate::plan::Methods;
@@ -217,27 +217,6 @@ fn fit_kind(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<FitKind, PlanErro
     Ok(kind)
 }
 
-/// `path.axis`: a vector, or "x", "y", "z"; `None` for the points' principal direction.
-fn fit_axis(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<Option<Vector3<f64>>, PlanError> {
-    Ok(match &pc.axis {
-        None => None,
-        Some(AxisConfig::Vector(v)) => Some(finite_vec3(errors, "path.axis", v)?),
-        Some(AxisConfig::Name(n)) => Some(match n.as_str() {
-            "x" => Vector3::x(),
-            "y" => Vector3::y(),
-            "z" => Vector3::z(),
-            other => {
-                return Err(errors
-                    .at(
-                        "path.axis",
-                        format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
-                    )
-                    .into())
-            }
-        }),
-    })
-}
-
 /// What the path section of a config gives: the curve, the measured points it was fitted to
 /// (empty for a line), and the point whose nearer end of the curve is X_0 by default.
 struct PathCurve {
@@ -309,7 +288,12 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
             };
             let curve = match kind {
                 FitKind::Polynomial => {
-                    path::fit_polynomial(&points, pc.degree.unwrap_or(2), fit_axis(pc, errors)?)
+                    let axis = pc
+                        .axis
+                        .as_ref()
+                        .map(|a| a.direction("path.axis", errors))
+                        .transpose()?;
+                    path::fit_polynomial(&points, pc.degree.unwrap_or(2), axis)
                 }
                 FitKind::Spline => path::fit_spline(&points),
                 FitKind::Polyline | FitKind::Line => path::polyline(&points),

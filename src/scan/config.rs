@@ -496,23 +496,11 @@ impl ScanConfig {
             }
         };
         let fit_kind = fit_kind.unwrap_or(FitKind::Polynomial);
-        let axis = match &s.axis {
-            None => None,
-            Some(AxisConfig::Vector(v)) => Some(vec3(&errors, "sections.axis", v)?),
-            Some(AxisConfig::Name(n)) => Some(match n.as_str() {
-                "x" => Vector3::x(),
-                "y" => Vector3::y(),
-                "z" => Vector3::z(),
-                other => {
-                    return Err(errors
-                        .at(
-                            "sections.axis",
-                            format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
-                        )
-                        .into())
-                }
-            }),
-        };
+        let axis = s
+            .axis
+            .as_ref()
+            .map(|a| a.direction("sections.axis", &errors))
+            .transpose()?;
         let start_near_mm = s
             .start_near_mm
             .as_ref()
