@@ -793,6 +793,39 @@ fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
     );
 }
 
+/// The mistyped points of both fuzz configs above are spikes: with the outlier rejection on
+/// (the default; the configs turn it off to keep the step refusal tested), they are rejected,
+/// each named by its file line, and the scans plan.
+#[test]
+fn the_fuzzed_spikes_are_rejected_and_the_scans_plan() {
+    for (config, lines) in [("fuzz_scan_fold", "line 100"), ("fuzz_scan_kink", "line ")] {
+        let text = fs::read_to_string(data(&format!("{config}.toml")))
+            .unwrap()
+            .replace("outlier_threshold = \"off\"", "");
+        let dir = scratch(&format!("{config}-rejected"));
+        fs::create_dir_all(&dir).unwrap();
+        fs::copy(
+            data(&format!("{config}.csv")),
+            dir.join(format!("{config}.csv")),
+        )
+        .unwrap();
+        fs::write(dir.join("scan.toml"), text).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+            .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+            .arg(dir.join("out"))
+            .output()
+            .expect("the binary runs");
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(0), "{config}: {stderr}");
+        let summary = fs::read_to_string(dir.join("out/summary.json")).unwrap();
+        assert!(
+            summary.contains("rejected as outliers") && summary.contains(lines),
+            "{config}: {summary}"
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
 /// Origin: fuzz target `scan`, slow unit 806bc6af (`tests/data/fuzz_scan_fold.*`): a folded
 /// surface turned line 2 at 711 rad/s at full speed. The first slowdown round cut its speed
 /// 680-fold for a 15-fold drop in angular speed, and the second planned 93 million ticks

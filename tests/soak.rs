@@ -1004,6 +1004,7 @@ fn check_run(
         robot: robot.cloned(),
         auto_slow: false,
         points: Vec::new(),
+        points_source: None,
     };
     let options = WriteOptions {
         report: false,

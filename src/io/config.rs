@@ -105,12 +105,21 @@ pub struct LineConfig {
 pub struct PathConfig {
     /// The point file, relative to the config file.
     pub points: Option<String>,
-    /// "polynomial" | "spline" | "polyline".
+    /// "polynomial" | "smoothing-spline" | "spline" | "polyline".
     pub fit: Option<String>,
     /// Polynomial degree, 1 to 5.
     pub degree: Option<u32>,
     /// Polynomial fit axis; default the points' principal direction.
     pub axis: Option<AxisConfig>,
+    /// "smoothing-spline" only: the laser's noise, mm; λ is chosen so that the residual rms
+    /// equals it (`path::Smoothing::Noise`).
+    pub noise_mm: Option<f64>,
+    /// "smoothing-spline" only: "auto" (generalised cross-validation, the default) or λ, mm³.
+    pub smoothing: Option<crate::io::fit_config::SmoothingConfig>,
+    /// Robust standard deviations beyond which a point is rejected (default 6), or "off".
+    pub outlier_threshold: Option<crate::io::fit_config::ThresholdConfig>,
+    /// Refuse the fit if more than this fraction of the points are rejected (default 0.05).
+    pub max_rejected_fraction: Option<f64>,
     /// The curve point nearest this becomes X_0, mm.
     #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub start_mm: Option<[f64; 3]>,
@@ -285,6 +294,22 @@ impl KeyErrors<'_> {
             file: self.file.to_path_buf(),
             key: key.into(),
             message: message.into(),
+        }
+    }
+}
+
+impl PathConfig {
+    /// The fit keys, for [`crate::io::fit_config::FitKeys::spec`].
+    pub fn fit_keys(&self) -> crate::io::fit_config::FitKeys<'_> {
+        crate::io::fit_config::FitKeys {
+            table: "path",
+            fit: self.fit.as_deref(),
+            degree: self.degree,
+            axis: self.axis.as_ref(),
+            noise_mm: self.noise_mm,
+            smoothing: self.smoothing.as_ref(),
+            outlier_threshold: self.outlier_threshold.as_ref(),
+            max_rejected_fraction: self.max_rejected_fraction,
         }
     }
 }

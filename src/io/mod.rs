@@ -4,6 +4,7 @@
 pub mod config;
 pub mod csv;
 pub mod exact;
+pub mod fit_config;
 pub mod output;
 pub mod points;
 pub mod summary;

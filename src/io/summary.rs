@@ -62,21 +62,11 @@ pub struct RequestedLimits {
 /// The fitted scan curve.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FitSummary {
-    /// line | polynomial | spline | polyline.
-    pub kind: crate::path::FitKind,
-    /// Polynomial degree, or null.
-    pub degree: Option<u32>,
-    /// RMS distance of the measured points from the fit, mm.
-    pub rms_mm: f64,
-    /// Largest such distance, mm.
-    pub max_mm: f64,
+    /// How well the curve fits its points (its keys appear in `fit` itself).
+    #[serde(flatten)]
+    pub quality: FitQuality,
     /// Number of measured points (the same as `points_read`; kept for readers of schema 1).
     pub points: usize,
-    /// Points read from the file (or given).
-    pub points_read: usize,
-    /// Points the fit used: a spline or polyline drops consecutive duplicates
-    /// (`points_read - points_used` of them; a warning says so).
-    pub points_used: usize,
     /// Length of the whole fitted curve over the points' range, mm.
     pub curve_length_mm: f64,
     /// Length of the scanned section, mm.
@@ -84,6 +74,171 @@ pub struct FitSummary {
     /// X_0 and X_N, mm.
     pub start_mm: [f64; 3],
     pub end_mm: [f64; 3],
+}
+
+/// How a curve fits the points it was fitted to: plan's `fit` and each scan line's `fit`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FitQuality {
+    /// line | polynomial | smoothing-spline | spline | polyline.
+    pub kind: crate::path::FitKind,
+    /// Polynomial degree, or null.
+    pub degree: Option<u32>,
+    /// RMS distance of the points used from the fit, mm (0 for the kinds through every point).
+    pub rms_mm: f64,
+    /// Largest such distance, mm.
+    pub max_mm: f64,
+    /// Points read from the file (or given).
+    pub points_read: usize,
+    /// Points the fit used: `points_read` less consecutive duplicates (dropped by a spline,
+    /// smoothing spline or polyline) and less the points rejected; a warning says how many.
+    pub points_used: usize,
+    /// Points rejected as outliers (polynomial, smoothing spline).
+    pub points_rejected: usize,
+    /// File lines (1-based) of the first [`LINES_LISTED`] rejected points.
+    pub rejected_lines: Vec<usize>,
+    /// Points a fit through every point (spline, polyline) kept although they look like
+    /// spikes; a warning names them.
+    pub points_suspect: usize,
+    /// File lines of the first [`LINES_LISTED`] of them.
+    pub suspect_lines: Vec<usize>,
+    /// The outlier test: threshold (robust standard deviations), σ̂ (mm), convergence; null
+    /// with `outlier_threshold = "off"` and for a line.
+    pub outliers: Option<OutlierSummary>,
+    /// The smoothing of a smoothing spline, or null.
+    pub smoothing: Option<crate::path::SmoothingReport>,
+}
+
+/// Rejected and suspect points are listed by file line up to this many.
+pub const LINES_LISTED: usize = 10;
+
+/// The outlier test of a fit (the summary's `fit.outliers`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OutlierSummary {
+    /// In robust standard deviations.
+    pub threshold: f64,
+    /// σ̂ = 1.4826 · median residual, mm.
+    pub robust_sigma_mm: f64,
+    /// Whether the rejection's iteration stopped changing (always true for spline, polyline).
+    pub converged: bool,
+}
+
+/// The file lines of a fit's rejected and suspect points (the first [`LINES_LISTED`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OutlierLines {
+    pub rejected: Vec<usize>,
+    pub suspect: Vec<usize>,
+}
+
+impl OutlierLines {
+    /// `lines[i]` is the file line of point i.
+    pub fn of(rejection: &crate::path::Rejection, lines: &[usize]) -> OutlierLines {
+        let map = |v: &[usize]| -> Vec<usize> {
+            v.iter()
+                .take(LINES_LISTED)
+                .map(|&i| lines.get(i).copied().unwrap_or(i + 1))
+                .collect()
+        };
+        OutlierLines {
+            rejected: map(&rejection.rejected),
+            suspect: map(&rejection.suspects),
+        }
+    }
+}
+
+impl FitSummary {
+    /// The summary of a fit: its report, the lines of its outliers, the curve's and the
+    /// section's lengths (mm) and the section's ends X_0, X_N (mm).
+    pub fn new(
+        report: &crate::path::FitReport,
+        lines: OutlierLines,
+        curve_length_mm: f64,
+        length_mm: f64,
+        start_mm: [f64; 3],
+        end_mm: [f64; 3],
+    ) -> FitSummary {
+        FitSummary {
+            quality: FitQuality::new(report, lines),
+            points: report.points,
+            curve_length_mm,
+            length_mm,
+            start_mm,
+            end_mm,
+        }
+    }
+}
+
+impl FitQuality {
+    /// The quality of a fit: its report and the file lines of its outliers.
+    pub fn new(report: &crate::path::FitReport, lines: OutlierLines) -> FitQuality {
+        FitQuality {
+            kind: report.kind,
+            degree: report.degree,
+            rms_mm: report.rms_mm,
+            max_mm: report.max_mm,
+            points_read: report.points,
+            points_used: report.points_used,
+            points_rejected: report.points_rejected,
+            rejected_lines: lines.rejected,
+            points_suspect: report.points_suspect,
+            suspect_lines: lines.suspect,
+            outliers: match (report.outlier_threshold, report.robust_sigma_mm) {
+                (Some(threshold), Some(robust_sigma_mm)) => Some(OutlierSummary {
+                    threshold,
+                    robust_sigma_mm,
+                    converged: report.outliers_converged,
+                }),
+                _ => None,
+            },
+            smoothing: report.smoothing.clone(),
+        }
+    }
+
+    /// What a reader should know about the fit of `source` (the point file): duplicates
+    /// dropped, outliers rejected, spikes kept, an iteration that did not settle.
+    pub fn warnings(&self, source: &str) -> Vec<String> {
+        let mut w = Vec::new();
+        let lines = |v: &[usize], total: usize| {
+            let list: Vec<String> = v.iter().map(ToString::to_string).collect();
+            let more = if total > v.len() { ", …" } else { "" };
+            let word = if total == 1 { "line" } else { "lines" };
+            format!("{word} {}{more}", list.join(", "))
+        };
+        let duplicates = self
+            .points_read
+            .saturating_sub(self.points_used + self.points_rejected);
+        if duplicates > 0 {
+            w.push(format!(
+                "{duplicates} of the {} points were dropped before the {} fit: each repeats the point before it (fit.points_used = {})",
+                self.points_read, self.kind, self.points_used
+            ));
+        }
+        if let (n @ 1.., Some(o)) = (self.points_rejected, &self.outliers) {
+            w.push(format!(
+                "{source}: {n} of the {} points rejected as outliers, more than {} robust standard deviations ({:.3e} mm) from the {} fit ({}; fit.points_rejected)",
+                self.points_read,
+                o.threshold,
+                o.robust_sigma_mm,
+                self.kind,
+                lines(&self.rejected_lines, n)
+            ));
+        }
+        if let (n @ 1.., Some(o)) = (self.points_suspect, &self.outliers) {
+            w.push(format!(
+                "{source}: {n} point(s) look like spikes, more than {} robust standard deviations ({:.3e} mm) from the curve through their neighbours ({}), and the {} passes through every point: fit = \"smoothing-spline\" rejects them, outlier_threshold = \"off\" silences this",
+                o.threshold,
+                o.robust_sigma_mm,
+                lines(&self.suspect_lines, n),
+                self.kind
+            ));
+        }
+        if matches!(&self.outliers, Some(o) if !o.converged) {
+            w.push(format!(
+                "{source}: the outlier rejection did not settle in {} rounds: the points kept still changed (fit.outliers.converged = false)",
+                crate::path::outliers::MAX_ROUNDS
+            ));
+        }
+        w
+    }
 }
 
 /// The whole `summary.json`.

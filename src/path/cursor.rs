@@ -64,6 +64,11 @@ impl<'a> ArcCursor<'a> {
                 let i = s.locate(u, 0);
                 (i, s.eval_in(i, u))
             }
+            Curve::SmoothingSpline(s) => {
+                let s = s.spline();
+                let i = s.locate(u, 0);
+                (i, s.eval_in(i, u))
+            }
             c => (0, (c.point(u), c.derivative(u), Vector3::zeros())),
         };
         let mut cursor = ArcCursor {
@@ -142,6 +147,7 @@ impl<'a> ArcCursor<'a> {
             }
             Curve::Polynomial(p) => self.advance(p, s),
             Curve::Spline(sp) => self.advance(sp, s),
+            Curve::SmoothingSpline(sp) => self.advance(sp.spline(), s),
         }
     }
 

@@ -15,6 +15,12 @@
 //! - [`fit_spline`] (`spline.rs`): a C² not-a-knot cubic spline through the points, chord-length
 //!   parametrised, for sections that are no graph of a function (a leading edge).
 //! - [`polyline`](fn@polyline) (`polyline.rs`): straight segments; u is the arc length.
+//! - [`SmoothingSpline`] (`smoothing_spline.rs`, on the Reinsch solver of `smoothing.rs`): a
+//!   C² cubic smoothing spline for measured (noisy) points, chord-length parametrised, λ
+//!   chosen by generalised cross-validation or by the laser's noise.
+//!
+//! [`fit_points`] (`fit.rs`) fits a point file as a [`FitSpec`] says, with the robust
+//! rejection of spikes (`outliers.rs`) for the fits that do not pass through every point.
 //!
 //! Units: every length and coordinate is in mm; the parameter u is in mm too (chord or arc
 //! length, or the coordinate along the fit axis).
@@ -35,17 +41,25 @@
 //! ```
 
 mod cursor;
+mod fit;
 mod line;
 mod nearest;
+pub mod outliers;
 mod polyline;
 mod polynomial;
 mod quadrature;
+pub mod smoothing;
+pub mod smoothing_spline;
 mod spline;
 
 pub use cursor::{ArcCursor, Placed};
+pub use fit::{fit_points, FitSpec, Fitted};
 pub use line::Line;
+pub use outliers::{OutlierRule, Rejection};
 pub use polyline::Polyline;
 pub use polynomial::PolynomialFit;
+pub use smoothing::Smoothing;
+pub use smoothing_spline::{Ends, SmoothingSpline};
 pub use spline::CubicSpline;
 
 use nalgebra::Vector3;
@@ -154,6 +168,22 @@ pub enum PathError {
         /// Which system.
         what: &'static str,
     },
+    /// More points lie beyond the outlier threshold than `max_rejected_fraction` allows.
+    #[error(
+        "{rejected} of {points} points lie more than {threshold} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {max_rejected_fraction} allows: the fit does not describe these points (another fit kind or degree?), or the noise is not what the threshold assumes"
+    )]
+    TooManyOutliers {
+        /// Points beyond the threshold.
+        rejected: usize,
+        /// Points given.
+        points: usize,
+        /// In robust standard deviations.
+        threshold: f64,
+        /// σ̂, mm.
+        sigma_mm: f64,
+        /// The limit, a fraction of `points`.
+        max_rejected_fraction: f64,
+    },
     /// Newton's method did not reach the requested arc length (should not happen for a curve
     /// built by this module).
     #[error(
@@ -181,12 +211,14 @@ pub enum Curve {
     Spline(CubicSpline),
     /// Straight segments through the points, u = arc length.
     Polyline(Polyline),
+    /// A C² cubic smoothing spline, u = chord length of the points fitted.
+    SmoothingSpline(SmoothingSpline),
 }
 
 /// What kind of curve a path is: as `path.fit` and `sections.fit` name it, and as
 /// `summary.json`'s `fit.kind` prints it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum FitKind {
     /// A straight line from `path.line` (not a fit).
     Line,
@@ -196,11 +228,18 @@ pub enum FitKind {
     Spline,
     /// The polyline through the points.
     Polyline,
+    /// The cubic smoothing spline (`"smoothing-spline"`).
+    SmoothingSpline,
 }
 
 impl FitKind {
     /// The kinds a point file can be fitted with, as configs name them.
-    pub const OF_POINTS: [FitKind; 3] = [FitKind::Polynomial, FitKind::Spline, FitKind::Polyline];
+    pub const OF_POINTS: [FitKind; 4] = [
+        FitKind::Polynomial,
+        FitKind::SmoothingSpline,
+        FitKind::Spline,
+        FitKind::Polyline,
+    ];
 
     /// The name in configs and in `summary.json`.
     pub fn name(self) -> &'static str {
@@ -209,6 +248,7 @@ impl FitKind {
             FitKind::Polynomial => "polynomial",
             FitKind::Spline => "spline",
             FitKind::Polyline => "polyline",
+            FitKind::SmoothingSpline => "smoothing-spline",
         }
     }
 
@@ -238,10 +278,36 @@ pub struct FitReport {
     pub max_mm: f64,
     /// Points the curve was built from (2 for a line).
     pub points: usize,
-    /// Points it was built through: for a spline or polyline the points less consecutive
-    /// duplicates (dropped, since a curve cannot pass twice through one place in a row); all
-    /// of them for a polynomial.
+    /// Points it was built from: for a spline, a smoothing spline or a polyline the points
+    /// less consecutive duplicates (dropped, since a curve cannot pass twice through one place
+    /// in a row); less the outliers rejected for a polynomial and a smoothing spline.
     pub points_used: usize,
+    /// Points rejected as outliers (`outliers.rs`).
+    pub points_rejected: usize,
+    /// Points a fit through every point (spline, polyline) kept although they look like spikes.
+    pub points_suspect: usize,
+    /// The robust noise estimate σ̂ the outliers were judged by, mm; `None` without rejection.
+    pub robust_sigma_mm: Option<f64>,
+    /// The rejection threshold in robust standard deviations; `None` without rejection.
+    pub outlier_threshold: Option<f64>,
+    /// Whether the rejection's iteration converged (true without rejection).
+    pub outliers_converged: bool,
+    /// The smoothing of a smoothing spline.
+    pub smoothing: Option<SmoothingReport>,
+}
+
+/// How a smoothing spline was smoothed (the summary's `fit.smoothing`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SmoothingReport {
+    /// "gcv" (generalised cross-validation), "noise" (the residual rms set to `noise_mm`) or
+    /// "lambda" (given).
+    pub criterion: &'static str,
+    /// The noise asked for, mm (criterion "noise").
+    pub noise_mm: Option<f64>,
+    /// λ, mm³: Σ|p_i − X(t_i)|² + λ∫|X''|² dt is minimised.
+    pub lambda_mm3: f64,
+    /// tr A(λ), from the points used (interpolation) down to 2 (a straight line).
+    pub effective_dof: f64,
 }
 
 impl Curve {
@@ -252,45 +318,73 @@ impl Curve {
             Curve::Polynomial(_) => FitKind::Polynomial,
             Curve::Spline(_) => FitKind::Spline,
             Curve::Polyline(_) => FitKind::Polyline,
+            Curve::SmoothingSpline(_) => FitKind::SmoothingSpline,
         }
     }
 
-    /// Residuals and size of the fit; see [`FitReport`].
+    /// Residuals and size of the fit; see [`FitReport`] (nothing rejected: [`Fitted::report`]
+    /// adds the rejection).
     pub fn fit_report(&self) -> FitReport {
+        let plain = |degree, rms_mm, max_mm, points, points_used| FitReport {
+            kind: self.kind(),
+            degree,
+            rms_mm,
+            max_mm,
+            points,
+            points_used,
+            points_rejected: 0,
+            points_suspect: 0,
+            robust_sigma_mm: None,
+            outlier_threshold: None,
+            outliers_converged: true,
+            smoothing: None,
+        };
         match self {
-            Curve::Line(_) => FitReport {
-                kind: self.kind(),
-                degree: None,
-                rms_mm: 0.0,
-                max_mm: 0.0,
-                points: 2,
-                points_used: 2,
+            Curve::SmoothingSpline(s) => FitReport {
+                smoothing: Some(SmoothingReport {
+                    criterion: s.rule().name(),
+                    noise_mm: match s.rule() {
+                        Smoothing::Noise { rms_mm } => Some(rms_mm),
+                        _ => None,
+                    },
+                    lambda_mm3: s.lambda_mm3(),
+                    effective_dof: s.effective_dof(),
+                }),
+                ..plain(
+                    None,
+                    s.rms_mm(),
+                    s.max_mm(),
+                    s.spline().input_points(),
+                    s.spline().used_points(),
+                )
             },
-            Curve::Polynomial(p) => FitReport {
-                kind: self.kind(),
-                degree: Some(p.degree()),
-                rms_mm: p.rms_mm(),
-                max_mm: p.max_mm(),
-                points: p.points(),
-                points_used: p.points(),
-            },
-            Curve::Spline(s) => FitReport {
-                kind: self.kind(),
-                degree: None,
-                rms_mm: 0.0,
-                max_mm: 0.0,
-                points: s.input_points(),
-                points_used: s.used_points(),
-            },
-            Curve::Polyline(p) => FitReport {
-                kind: self.kind(),
-                degree: None,
-                rms_mm: 0.0,
-                max_mm: 0.0,
-                points: p.input_points(),
-                points_used: p.used_points(),
-            },
+            Curve::Line(_) => plain(None, 0.0, 0.0, 2, 2),
+            Curve::Polynomial(p) => plain(
+                Some(p.degree()),
+                p.rms_mm(),
+                p.max_mm(),
+                p.points(),
+                p.points(),
+            ),
+            Curve::Spline(s) => plain(None, 0.0, 0.0, s.input_points(), s.used_points()),
+            Curve::Polyline(p) => plain(None, 0.0, 0.0, p.input_points(), p.used_points()),
         }
+    }
+
+    /// The knots strictly between `u_a` and `u_b` (either order), increasing: where a spline's
+    /// pieces meet and its third derivative jumps (none for the other kinds, which are smooth
+    /// or, for a polyline, are cut at their vertices by their own code). Tables over u that
+    /// assume smoothness place their nodes there.
+    pub fn knots_between(&self, u_a: f64, u_b: f64) -> &[f64] {
+        let (lo, hi) = if u_a <= u_b { (u_a, u_b) } else { (u_b, u_a) };
+        let knots = match self {
+            Curve::Spline(s) => s.knots(),
+            Curve::SmoothingSpline(s) => s.spline().knots(),
+            _ => return &[],
+        };
+        let from = knots.partition_point(|&k| k <= lo);
+        let to = knots.partition_point(|&k| k < hi);
+        &knots[from..to.max(from)]
     }
 
     /// Parameter range [u_min, u_max], mm: [0, length] for a line and a polyline, [0, total
@@ -300,6 +394,7 @@ impl Curve {
             Curve::Line(l) => (0.0, l.length_mm()),
             Curve::Polynomial(p) => p.domain(),
             Curve::Spline(s) => s.domain(),
+            Curve::SmoothingSpline(s) => s.spline().domain(),
             Curve::Polyline(p) => p.domain(),
         }
     }
@@ -311,6 +406,7 @@ impl Curve {
             Curve::Line(l) => l.point(u),
             Curve::Polynomial(p) => p.point(u),
             Curve::Spline(s) => s.point(u),
+            Curve::SmoothingSpline(s) => s.spline().point(u),
             Curve::Polyline(p) => p.point(u),
         }
     }
@@ -321,6 +417,7 @@ impl Curve {
             Curve::Line(l) => l.direction(),
             Curve::Polynomial(p) => p.derivative(u),
             Curve::Spline(s) => s.derivative(u),
+            Curve::SmoothingSpline(s) => s.spline().derivative(u),
             Curve::Polyline(p) => p.derivative(u),
         }
     }
@@ -331,6 +428,7 @@ impl Curve {
             Curve::Line(_) | Curve::Polyline(_) => Vector3::zeros(),
             Curve::Polynomial(p) => p.second_derivative(u),
             Curve::Spline(s) => s.second_derivative(u),
+            Curve::SmoothingSpline(s) => s.spline().second_derivative(u),
         }
     }
 
@@ -343,6 +441,11 @@ impl Curve {
             Curve::Line(_) | Curve::Polyline(_) => u_b - u_a,
             Curve::Polynomial(p) => arc_between(p, u_a, u_b, &mut 0),
             Curve::Spline(s) => {
+                let mut hint = s.locate(u_a, 0);
+                arc_between(s, u_a, u_b, &mut hint)
+            }
+            Curve::SmoothingSpline(s) => {
+                let s = s.spline();
                 let mut hint = s.locate(u_a, 0);
                 arc_between(s, u_a, u_b, &mut hint)
             }
@@ -366,6 +469,7 @@ impl Curve {
             Curve::Line(l) => l.closest_parameter(p),
             Curve::Polynomial(f) => f.closest_parameter(p),
             Curve::Spline(s) => s.closest_parameter(p),
+            Curve::SmoothingSpline(s) => s.spline().closest_parameter(p),
             Curve::Polyline(l) => l.closest_parameter(p),
         }
     }
@@ -587,11 +691,19 @@ pub(crate) fn distinct_up_to(points: &[Vector3<f64>], limit: usize) -> usize {
 }
 
 pub(crate) fn drop_consecutive_duplicates(points: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
-    let mut kept: Vec<Vector3<f64>> = Vec::with_capacity(points.len());
-    for p in points {
+    consecutive_distinct_indices(points)
+        .into_iter()
+        .map(|i| points[i])
+        .collect()
+}
+
+/// Indices of the points [`drop_consecutive_duplicates`] keeps.
+pub(crate) fn consecutive_distinct_indices(points: &[Vector3<f64>]) -> Vec<usize> {
+    let mut kept: Vec<usize> = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
         match kept.last() {
-            Some(q) if (p - q).norm() <= DUPLICATE_MM => {}
-            _ => kept.push(*p),
+            Some(&q) if (p - points[q]).norm() <= DUPLICATE_MM => {}
+            _ => kept.push(i),
         }
     }
     kept

@@ -90,6 +90,53 @@ impl CubicSpline {
                 ]
             })
             .collect();
+        CubicSpline::from_spans(knots, spans, points.len())
+    }
+
+    /// The natural cubic spline with values `values` and second derivatives `second` at the
+    /// increasing `knots` (mm): on span i, X = a + bτ + cτ² + dτ³ with a = g_i, c = γ_i/2,
+    /// d = (γ_{i+1} − γ_i)/(6h_i), b = (g_{i+1} − g_i)/h_i − h_i(2γ_i + γ_{i+1})/6. What the
+    /// smoothing spline's Reinsch solution gives (`smoothing.rs`); `input_points` is what
+    /// [`CubicSpline::input_points`] reports. Needs at least two knots, as many values and
+    /// second derivatives.
+    pub(crate) fn natural(
+        knots: Vec<f64>,
+        values: &[Vector3<f64>],
+        second: &[Vector3<f64>],
+        input_points: usize,
+    ) -> Result<CubicSpline, PathError> {
+        let n = knots.len();
+        if n < 2 || values.len() != n || second.len() != n {
+            return Err(PathError::TooFewPoints {
+                kind: "spline".into(),
+                needed: 2,
+                got: input_points,
+                distinct: n,
+            });
+        }
+        let spans = (0..n - 1)
+            .map(|i| {
+                let h = knots[i + 1] - knots[i];
+                let (g0, g1, c0, c1) = (values[i], values[i + 1], second[i], second[i + 1]);
+                [
+                    g0,
+                    (g1 - g0) / h - (c0 * 2.0 + c1) * (h / 6.0),
+                    c0 * 0.5,
+                    (c1 - c0) / (6.0 * h),
+                ]
+            })
+            .collect();
+        CubicSpline::from_spans(knots, spans, input_points)
+    }
+
+    /// The spline of the given spans, its arc length integrated span by span.
+    fn from_spans(
+        knots: Vec<f64>,
+        spans: Vec<[Vector3<f64>; 4]>,
+        input_points: usize,
+    ) -> Result<CubicSpline, PathError> {
+        let n = knots.len();
+        let total = knots[n - 1];
         if !total.is_finite() || spans.iter().flatten().any(|c| !super::is_finite(c)) {
             return Err(PathError::NonFinite {
                 what: "the spline's coefficients (coordinates too large?)".into(),
@@ -100,7 +147,7 @@ impl CubicSpline {
             spans,
             cumulative: Vec::with_capacity(n),
             panels: Vec::with_capacity(n - 1),
-            input_points: points.len(),
+            input_points,
         };
         let mut arc = 0.0;
         spline.cumulative.push(0.0);
@@ -180,6 +227,21 @@ impl CubicSpline {
             }
         };
         nearest::closest(&|u| self.eval_in(self.span(u), u), &sample, count, p)
+    }
+}
+
+impl CubicSpline {
+    /// The parameter in [lo, hi] of the curve point nearest `p` (a local search: 64 samples,
+    /// then safeguarded Newton), for the distance of a point the fit left out.
+    pub(crate) fn closest_parameter_in(&self, p: &Vector3<f64>, lo: f64, hi: f64) -> f64 {
+        let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        let sample = |k: usize| lo + (hi - lo) * (k as f64 / SAMPLES_PER_SPAN as f64);
+        nearest::closest(
+            &|u| self.eval_in(self.span(u), u),
+            &sample,
+            SAMPLES_PER_SPAN + 1,
+            p,
+        )
     }
 }
 

@@ -86,14 +86,9 @@ impl Core {
         if let Some(w) = round_off_warning(&setup.section) {
             warnings.push(w);
         }
-        if let Some(f) = setup.fit.as_ref().filter(|f| f.points_used < f.points_read) {
-            warnings.push(format!(
-                "{} of the {} points were dropped before the {} fit: each repeats the point before it (fit.points_used = {})",
-                f.points_read - f.points_used,
-                f.points_read,
-                f.kind,
-                f.points_used
-            ));
+        if let Some(f) = &setup.fit {
+            let name = setup.points_source.as_deref().unwrap_or("the points");
+            warnings.extend(f.quality.warnings(name));
         }
         let speed_scale = match &setup.robot {
             Some(_) if setup.auto_slow => {

@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Rotation3, Vector3};
 
 use crate::io::config::{Config, KeyErrors, PathConfig};
-use crate::io::summary::FitSummary;
-use crate::path::{self, Curve, FitKind, PathError, Section};
+use crate::io::fit_config::FitRules;
+use crate::io::summary::{FitSummary, OutlierLines};
+use crate::path::{self, Curve, FitKind, FitReport, FitSpec, PathError, Section};
 use crate::plan::Methods;
 use crate::profile::Limits;
 use crate::robot::Robot;
@@ -115,6 +116,8 @@ pub struct PlanSetup {
     pub auto_slow: bool,
     /// The measured points the curve was fitted to (empty for a line), for the report.
     pub points: Vec<Vector3<f64>>,
+    /// `path.points` as the config names it (`None` for a line or points given in memory).
+    pub points_source: Option<String>,
 }
 
 impl PlanSetup {
@@ -133,10 +136,12 @@ impl PlanSetup {
         let methods = orientation.methods(&errors)?;
         let PathCurve {
             curve,
+            report,
             points,
             first,
+            outliers,
         } = path_curve(plan_config, &errors)?;
-        let (section, fit) = section_of(curve, &config.path, first, &errors)?;
+        let (section, fit) = section_of(curve, report, outliers, &config.path, first, &errors)?;
         let (robot, auto_slow) = match &config.robot {
             Some(rc) => {
                 let robot =
@@ -156,6 +161,7 @@ impl PlanSetup {
             robot,
             auto_slow,
             points,
+            points_source: config.path.points.clone(),
         })
     }
 }
@@ -183,46 +189,28 @@ fn path_err(errors: &KeyErrors<'_>, key: &str, e: PathError) -> PlanError {
     errors.at(key, e.to_string()).into()
 }
 
-/// `path.fit` as a kind (default polynomial), checked before any file is read, with the keys
-/// that apply to it: `degree` (1 to 5) and `axis` only to a polynomial.
-fn fit_kind(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<FitKind, PlanError> {
-    if let Some(degree) = pc.degree {
-        if !(1..=5).contains(&degree) {
-            return Err(errors
-                .at("path.degree", format!("must be 1 to 5, got {degree}"))
-                .into());
-        }
-    }
-    let kind = match pc.fit.as_deref() {
-        None => FitKind::Polynomial,
-        Some(name) => FitKind::of_points(name).ok_or_else(|| {
-            errors.at(
-                "path.fit",
-                format!("unknown fit \"{name}\" (known: polynomial, spline, polyline)"),
-            )
-        })?,
-    };
-    if kind != FitKind::Polynomial {
-        for (key, given) in [("degree", pc.degree.is_some()), ("axis", pc.axis.is_some())] {
-            if given {
-                return Err(errors
-                    .at(
-                        format!("path.{key}"),
-                        format!("applies to fit = \"polynomial\" only, not \"{kind}\""),
-                    )
-                    .into());
-            }
-        }
-    }
-    Ok(kind)
+/// `path.fit` and its keys as a [`FitSpec`], checked before any file is read.
+fn fit_spec(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<FitSpec, PlanError> {
+    Ok(pc.fit_keys().spec(
+        FitRules {
+            kinds: &FitKind::OF_POINTS,
+            why: "",
+            default_degree: 2,
+        },
+        errors,
+    )?)
 }
 
 /// What the path section of a config gives: the curve, the measured points it was fitted to
 /// (empty for a line), and the point whose nearer end of the curve is X_0 by default.
 struct PathCurve {
     curve: Curve,
+    /// How well it fits its points, with the rejection.
+    report: FitReport,
     points: Vec<Vector3<f64>>,
     first: Option<Vector3<f64>>,
+    /// The fit's outliers and suspects, by file line.
+    outliers: OutlierLines,
 }
 
 /// The path's curve, the measured points it was fitted to (empty for a line) and the point
@@ -239,6 +227,10 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                 ("fit", pc.fit.is_some()),
                 ("degree", pc.degree.is_some()),
                 ("axis", pc.axis.is_some()),
+                ("noise_mm", pc.noise_mm.is_some()),
+                ("smoothing", pc.smoothing.is_some()),
+                ("outlier_threshold", pc.outlier_threshold.is_some()),
+                ("max_rejected_fraction", pc.max_rejected_fraction.is_some()),
             ] {
                 if given {
                     return Err(errors
@@ -254,28 +246,29 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
             let curve = path::line(from, to).map_err(|e| path_err(errors, "path.line", e))?;
             // no measured points; `from` stands for the file's first point: X_0 by default
             Ok(PathCurve {
+                report: curve.fit_report(),
                 curve,
                 points: Vec::new(),
                 first: Some(from),
+                outliers: OutlierLines::default(),
             })
         }
         (_, file, given) => {
-            let kind = fit_kind(pc, errors)?;
-            let points = match (given, file) {
-                (Some(p), _) => p.clone(),
+            let spec = fit_spec(pc, errors)?;
+            let (points, lines) = match (given, file) {
+                (Some(p), _) => (p.clone(), (1..=p.len()).collect()),
                 (None, Some(name)) => {
                     let set = crate::io::points::read_points(&plan_config.base_dir.join(name))?;
                     // refuse too few distinct points here, where the file and its lines are
                     // known, rather than later in the fit
-                    let (needed, what) = match kind {
-                        FitKind::Polynomial => {
-                            let d = pc.degree.unwrap_or(2);
-                            (d as usize + 1, format!("a degree-{d} polynomial"))
+                    let what = match spec {
+                        FitSpec::Polynomial { degree, .. } => {
+                            format!("a degree-{degree} polynomial")
                         }
-                        other => (2, format!("a {other}")),
+                        other => format!("a {}", other.kind()),
                     };
-                    set.require_distinct(needed, &what)?;
-                    set.points
+                    set.require_distinct(spec.min_points(), &what)?;
+                    (set.points, set.lines)
                 }
                 (None, None) => {
                     return Err(errors
@@ -286,29 +279,20 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                         .into())
                 }
             };
-            let curve = match kind {
-                FitKind::Polynomial => {
-                    let axis = pc
-                        .axis
-                        .as_ref()
-                        .map(|a| a.direction("path.axis", errors))
-                        .transpose()?;
-                    path::fit_polynomial(&points, pc.degree.unwrap_or(2), axis)
-                }
-                FitKind::Spline => path::fit_spline(&points),
-                FitKind::Polyline | FitKind::Line => path::polyline(&points),
-            }
-            .map_err(|e| match &pc.points {
+            let fitted = path::fit_points(&points, &spec).map_err(|e| match &pc.points {
                 Some(name) if !name.is_empty() => {
                     path_err(errors, &format!("path.points (\"{name}\")"), e)
                 }
                 _ => path_err(errors, "path.points", e),
             })?;
+            let outliers = OutlierLines::of(&fitted.rejection, &lines);
             let first = points.first().copied();
             Ok(PathCurve {
-                curve,
+                report: fitted.report(),
+                curve: fitted.curve,
                 points,
                 first,
+                outliers,
             })
         }
     }
@@ -318,6 +302,8 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
 /// end nearer `first`, the first measured point), and the summary's `fit` entry.
 fn section_of(
     curve: Curve,
+    report: FitReport,
+    outliers: OutlierLines,
     pc: &PathConfig,
     first: Option<Vector3<f64>>,
     errors: &KeyErrors<'_>,
@@ -332,25 +318,19 @@ fn section_of(
         .as_ref()
         .map(|v| finite_vec3(errors, "path.end_mm", v))
         .transpose()?;
-    let report = curve.fit_report();
     let (u0, u1) = curve.domain();
     let curve_length_mm = curve.arc_length(u0, u1).abs();
     let section =
         Section::new(curve, start_mm, end_mm, first).map_err(|e| path_err(errors, "path", e))?;
     let (x0, xn) = section_ends(&section);
-    let fit = Some(FitSummary {
-        kind: report.kind,
-        degree: report.degree,
-        rms_mm: report.rms_mm,
-        max_mm: report.max_mm,
-        points: report.points,
-        points_read: report.points,
-        points_used: report.points_used,
+    let fit = Some(FitSummary::new(
+        &report,
+        outliers,
         curve_length_mm,
-        length_mm: section.length_mm,
-        start_mm: [x0.x, x0.y, x0.z],
-        end_mm: [xn.x, xn.y, xn.z],
-    });
+        section.length_mm,
+        [x0.x, x0.y, x0.z],
+        [xn.x, xn.y, xn.z],
+    ));
     Ok((section, fit))
 }
 

@@ -160,8 +160,9 @@ fn summary_section(out: &mut String, input: &ReportInput<'_>) {
                 "fit",
                 &escape_html(&format!(
                     "{}{}, {} measured points",
-                    f.kind,
-                    f.degree
+                    f.quality.kind,
+                    f.quality
+                        .degree
                         .map(|d| format!(" of degree {d}"))
                         .unwrap_or_default(),
                     f.points
@@ -172,8 +173,8 @@ fn summary_section(out: &mut String, input: &ReportInput<'_>) {
                 "fit residuals",
                 &format!(
                     "RMS {} mm, largest {} mm",
-                    sig(f.rms_mm, 4),
-                    sig(f.max_mm, 4)
+                    sig(f.quality.rms_mm, 4),
+                    sig(f.quality.max_mm, 4)
                 ),
             );
             row(

@@ -12,8 +12,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::io::config::{AxisConfig, ConfigError, KeyErrors, MotionConfig};
+use crate::io::fit_config::{FitKeys, FitRules};
 use crate::io::points::{read_points, PointsError};
-use crate::path::{self, Curve, FitKind};
+use crate::io::summary::{FitQuality, OutlierLines};
+use crate::path::{self, Curve, FitKind, FitSpec};
 use crate::profile::Limits;
 use crate::robot::{Robot, RobotConfig};
 
@@ -44,13 +46,22 @@ pub struct SectionsConfig {
     pub points: Option<String>,
     /// Instead of `points`: one point file per section, scanned in list order.
     pub files: Option<Vec<String>>,
-    /// "polynomial" (default) | "spline".
+    /// "polynomial" (default) | "smoothing-spline" | "spline".
     pub fit: Option<String>,
     /// Polynomial degree, 1 to 5 (default 3).
     pub degree: Option<u32>,
     /// Polynomial fit axis: "x", "y", "z" or a vector; default each section's principal
     /// direction.
     pub axis: Option<AxisConfig>,
+    /// "smoothing-spline" only: the laser's noise, mm; λ is chosen so that the residual rms
+    /// equals it (`path::Smoothing::Noise`).
+    pub noise_mm: Option<f64>,
+    /// "smoothing-spline" only: "auto" (generalised cross-validation, the default) or λ, mm³.
+    pub smoothing: Option<crate::io::fit_config::SmoothingConfig>,
+    /// Robust standard deviations beyond which a point is rejected (default 6), or "off".
+    pub outlier_threshold: Option<crate::io::fit_config::ThresholdConfig>,
+    /// Refuse the fit if more than this fraction of the points are rejected (default 0.05).
+    pub max_rejected_fraction: Option<f64>,
     /// The first section starts at its end nearer this point, mm (default: the end nearer the
     /// first point of that section in the file).
     #[serde(default, deserialize_with = "crate::io::exact::option_array")]
@@ -268,6 +279,8 @@ pub struct MeasuredSection {
     pub points: Vec<Vector3<f64>>,
     /// The fitted curve.
     pub curve: Curve,
+    /// How it fits the points, with the outliers rejected by file line.
+    pub fit: FitQuality,
 }
 
 /// A config turned into what a scan needs: points read and fitted, limits checked, the axes
@@ -300,6 +313,22 @@ pub struct ScanSetup {
     pub fit_kind: FitKind,
     /// Polynomial degree.
     pub degree: Option<u32>,
+}
+
+impl SectionsConfig {
+    /// The fit keys, for [`FitKeys::spec`].
+    pub fn fit_keys(&self) -> FitKeys<'_> {
+        FitKeys {
+            table: "sections",
+            fit: self.fit.as_deref(),
+            degree: self.degree,
+            axis: self.axis.as_ref(),
+            noise_mm: self.noise_mm,
+            smoothing: self.smoothing.as_ref(),
+            outlier_threshold: self.outlier_threshold.as_ref(),
+            max_rejected_fraction: self.max_rejected_fraction,
+        }
+    }
 }
 
 fn finite_positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<f64, ConfigError> {
@@ -458,49 +487,19 @@ impl ScanConfig {
             None => None,
         };
         let s = &self.sections;
-        let fit_kind = match s.fit.as_deref() {
-            None => Some(FitKind::Polynomial),
-            Some(name) => FitKind::of_points(name).filter(|k| *k != FitKind::Polyline),
+        let spec = SectionsConfig::fit_keys(s).spec(
+            FitRules {
+                kinds: &[FitKind::Polynomial, FitKind::SmoothingSpline, FitKind::Spline],
+                why: "; the surface normal needs a tangent that turns smoothly, which a polyline has not",
+                default_degree: 3,
+            },
+            &errors,
+        )?;
+        let fit_kind = spec.kind();
+        let degree = match spec {
+            FitSpec::Polynomial { degree, .. } => Some(degree),
+            _ => None,
         };
-        let degree = match fit_kind {
-            Some(FitKind::Polynomial) => {
-                let d = s.degree.unwrap_or(3);
-                if !(1..=5).contains(&d) {
-                    return Err(errors
-                        .at("sections.degree", format!("must be 1 to 5, got {d}"))
-                        .into());
-                }
-                Some(d)
-            }
-            Some(FitKind::Spline) => {
-                for (key, given) in [("degree", s.degree.is_some()), ("axis", s.axis.is_some())] {
-                    if given {
-                        return Err(errors
-                            .at(
-                                format!("sections.{key}"),
-                                "applies to fit = \"polynomial\" only, not \"spline\"",
-                            )
-                            .into());
-                    }
-                }
-                None
-            }
-            _ => {
-                let other = s.fit.as_deref().unwrap_or_default();
-                return Err(errors
-                    .at(
-                        "sections.fit",
-                        format!("unknown fit \"{other}\" (known: polynomial, spline; the surface normal needs a tangent that turns smoothly, which a polyline has not)"),
-                    )
-                    .into());
-            }
-        };
-        let fit_kind = fit_kind.unwrap_or(FitKind::Polynomial);
-        let axis = s
-            .axis
-            .as_ref()
-            .map(|a| a.direction("sections.axis", &errors))
-            .transpose()?;
         let start_near_mm = s
             .start_near_mm
             .as_ref()
@@ -523,10 +522,16 @@ impl ScanConfig {
                 )
                 .into());
         }
-        let needed = degree.map_or(2, |d| d as usize + 1);
+        let needed = spec.min_points();
         let sections: Vec<MeasuredSection> = raw
             .into_par_iter()
-            .map(|(id, source, points)| {
+            .map(|raw| {
+                let RawSection {
+                    id,
+                    source,
+                    points,
+                    lines,
+                } = raw;
                 let distinct = path::distinct_count(&points);
                 if distinct < needed {
                     return Err(ScanError::Fit {
@@ -534,24 +539,26 @@ impl ScanConfig {
                         message: format!(
                             "{} point(s), {distinct} distinct: a {} needs {needed}",
                             points.len(),
-                            degree
-                                .map_or("spline".to_string(), |d| format!("degree-{d} polynomial"))
+                            degree.map_or(spec.kind().to_string(), |d| format!(
+                                "degree-{d} polynomial"
+                            ))
                         ),
                     });
                 }
-                let curve = match degree {
-                    Some(d) => path::fit_polynomial(&points, d, axis),
-                    None => path::fit_spline(&points),
-                }
-                .map_err(|e| ScanError::Fit {
+                let fitted = path::fit_points(&points, &spec).map_err(|e| ScanError::Fit {
                     source_name: source.clone(),
                     message: e.to_string(),
                 })?;
+                let fit = FitQuality::new(
+                    &fitted.report(),
+                    OutlierLines::of(&fitted.rejection, &lines),
+                );
                 Ok(MeasuredSection {
                     id,
                     source,
                     points,
-                    curve,
+                    curve: fitted.curve,
+                    fit,
                 })
             })
             .collect::<Result<_, _>>()?;
@@ -573,7 +580,13 @@ impl ScanConfig {
     }
 }
 
-type RawSection = (i64, String, Vec<Vector3<f64>>);
+/// One section as read: its id, its source for messages, its points and their file lines.
+struct RawSection {
+    id: i64,
+    source: String,
+    points: Vec<Vector3<f64>>,
+    lines: Vec<usize>,
+}
 
 fn read_sections(
     s: &SectionsConfig,
@@ -600,13 +613,20 @@ fn read_sections(
                     )
                     .into());
             };
-            let mut grouped: BTreeMap<i64, Vec<Vector3<f64>>> = BTreeMap::new();
-            for (p, id) in set.points.iter().zip(ids) {
-                grouped.entry(*id).or_default().push(*p);
+            let mut grouped: BTreeMap<i64, (Vec<Vector3<f64>>, Vec<usize>)> = BTreeMap::new();
+            for ((p, id), line) in set.points.iter().zip(ids).zip(&set.lines) {
+                let entry = grouped.entry(*id).or_default();
+                entry.0.push(*p);
+                entry.1.push(*line);
             }
             Ok(grouped
                 .into_iter()
-                .map(|(id, pts)| (id, format!("{name}, section {id}"), pts))
+                .map(|(id, (points, lines))| RawSection {
+                    id,
+                    source: format!("{name}, section {id}"),
+                    points,
+                    lines,
+                })
                 .collect())
         }
         (None, Some(files)) => files
@@ -614,7 +634,12 @@ fn read_sections(
             .enumerate()
             .map(|(i, name)| {
                 let set = read_points(&base.join(name)).map_err(ScanError::from)?;
-                Ok((i as i64, name.clone(), set.points))
+                Ok(RawSection {
+                    id: i as i64,
+                    source: name.clone(),
+                    points: set.points,
+                    lines: set.lines,
+                })
             })
             .collect(),
     }

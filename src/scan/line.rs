@@ -3,8 +3,11 @@
 //! where the surface bends too sharply for the angular speed limit.
 //!
 //! The probe path q(v) = X(v) − h·b(v) (X the surface point, b the unit beam direction, h the
-//! standoff, v ∈ [0, V] the curve parameter counted from the line's start) is tabulated on M
-//! equal panels: at each node its speed σ = |dq/dv| by a central difference (step
+//! standoff, v ∈ [0, V] the curve parameter counted from the line's start) is tabulated on
+//! panels of at most [`PANEL_MM`] whose nodes include the section curve's knots (a spline's
+//! third derivative jumps there, so q's speed has a kink, which a panel straddling it would
+//! smooth over: on a smoothing spline of examples/blade-scan, uniform panels put the ticks
+//! 0.05 % too far apart): at each node its speed σ = |dq/dv| by a central difference (step
 //! [`FD_STEP_MM`], relative error ~1e-9), and its arc length by Simpson's rule on each panel
 //! (σ at the panel's middle too). The tick with arc length S_k is found by inverting the
 //! cubic Hermite interpolant of s(v) through the nodes' (s, σ) (Newton, bracketed), then the
@@ -156,8 +159,8 @@ impl LineGeometry<'_> {
 /// Arc length of the probe path against the line's parameter, tabulated.
 #[derive(Debug, Clone)]
 pub struct ProbeTable {
-    /// Panel width in v, mm.
-    pub h: f64,
+    /// The nodes v_j, mm of curve parameter from the line's start (v_0 = 0, v_M = V).
+    pub v: Vec<f64>,
     /// s at the nodes, mm (s_0 = 0).
     pub s: Vec<f64>,
     /// ds/dv at the nodes.
@@ -173,11 +176,45 @@ pub struct ProbeTable {
 }
 
 impl ProbeTable {
+    /// The nodes v_0 = 0 < … < v_M = V: the curve's knots inside the line, each gap cut into
+    /// equal panels of at most [`PANEL_MM`] (smaller for a short line, so that M ≥ about
+    /// [`MIN_PANELS`]; larger for a huge one, so that M ≤ about [`MAX_PANELS`]).
+    fn nodes(line: &LineGeometry<'_>) -> Vec<f64> {
+        let big_v = line.parameter_length();
+        let panel = PANEL_MM
+            .min(big_v / MIN_PANELS as f64)
+            .max(big_v / MAX_PANELS as f64);
+        let curve = line.surface.curve(line.index);
+        let dir = line.direction();
+        let mut breaks: Vec<f64> = curve
+            .knots_between(line.u_start, line.u_end)
+            .iter()
+            .map(|&u| (u - line.u_start) * dir)
+            .filter(|&v| v > 0.0 && v < big_v)
+            .collect();
+        if dir < 0.0 {
+            breaks.reverse();
+        }
+        breaks.push(big_v);
+        let mut nodes = Vec::with_capacity((big_v / panel) as usize + breaks.len() + 1);
+        nodes.push(0.0);
+        let mut from = 0.0;
+        for &to in &breaks {
+            let count = ((to - from) / panel).ceil().max(1.0) as usize;
+            let h = (to - from) / count as f64;
+            for k in 1..count {
+                nodes.push(from + h * k as f64);
+            }
+            nodes.push(to);
+            from = to;
+        }
+        nodes
+    }
+
     /// Tabulates the probe path of `line`.
     pub fn build(line: &LineGeometry<'_>) -> Result<ProbeTable, SurfaceError> {
-        let big_v = line.parameter_length();
-        let panels = ((big_v / PANEL_MM).ceil() as usize).clamp(MIN_PANELS, MAX_PANELS);
-        let h = big_v / panels as f64;
+        let nodes = ProbeTable::nodes(line);
+        let panels = nodes.len() - 1;
         let mut warm = Warm::default();
         let d = FD_STEP_MM;
         let speed = |v: f64, warm: &mut Warm| -> Result<(f64, f64), SurfaceError> {
@@ -199,7 +236,8 @@ impl ProbeTable {
         let mut max_turn_at = 0.0;
         let mut normal_sum = prev.surface.normal * 0.0;
         for j in 1..=panels {
-            let v = if j == panels { big_v } else { h * j as f64 };
+            let v = nodes[j];
+            let h = v - nodes[j - 1];
             let (sig_mid, surf_mid) = speed(v - 0.5 * h, &mut warm)?;
             let here = line.at(v, &mut warm)?;
             let (sig, surf) = speed(v, &mut warm)?;
@@ -220,7 +258,7 @@ impl ProbeTable {
         }
         let mean_normal = normal_sum.try_normalize(0.0).unwrap_or(prev.surface.normal);
         Ok(ProbeTable {
-            h,
+            v: nodes,
             s,
             sigma,
             max_turn_rad_mm: max_turn,
@@ -250,7 +288,7 @@ impl ProbeTable {
         }
         if s_mm >= self.length_mm() {
             *hint = m - 1;
-            return self.h * m as f64;
+            return self.v[m];
         }
         let mut j = (*hint).min(m - 1);
         while j > 0 && self.s[j] > s_mm {
@@ -261,7 +299,8 @@ impl ProbeTable {
         }
         *hint = j;
         let (s0, s1) = (self.s[j], self.s[j + 1]);
-        let (m0, m1) = (self.h * self.sigma[j], self.h * self.sigma[j + 1]);
+        let h = self.v[j + 1] - self.v[j];
+        let (m0, m1) = (h * self.sigma[j], h * self.sigma[j + 1]);
         let ds = s1 - s0;
         let target = s_mm - s0;
         // H(τ) − s0 = ds(3τ² − 2τ³) + m0(τ³ − 2τ² + τ) + m1(τ³ − τ²)
@@ -299,7 +338,7 @@ impl ProbeTable {
                 break;
             }
         }
-        self.h * (j as f64 + tau)
+        self.v[j] + h * tau
     }
 }
 

@@ -9,7 +9,7 @@ use super::legs::{AxesAt, Leg, Motion, Phase};
 use super::line::ProbeSample;
 use super::lines::{Planned, ORIENTATION_SAMPLES};
 use super::raster;
-use super::summary::{Checks, FitInfo, LineSummary, RateCheck, Slowdown, TransitionSummary};
+use super::summary::{Checks, LineSummary, RateCheck, Slowdown, TransitionSummary};
 use super::{summary, ScanSummary};
 use crate::robot::RobotReport;
 
@@ -27,7 +27,7 @@ pub(crate) fn summarise(
     let mut per_line = Vec::with_capacity(planned.len());
     for (i, p) in planned.iter().enumerate() {
         let section = &setup.sections[i];
-        let report = section.curve.fit_report();
+        warnings.extend(section.fit.warnings(&section.source));
         let (d0, d1) = section.curve.domain();
         let curve_length = section.curve.arc_length(d0, d1).abs();
         let ticks = st.lines.get(i).copied().unwrap_or_default();
@@ -71,12 +71,7 @@ pub(crate) fn summarise(
             line: i,
             section: section.id,
             points: section.points.len(),
-            fit: FitInfo {
-                kind: report.kind,
-                degree: report.degree,
-                rms_mm: report.rms_mm,
-                max_mm: report.max_mm,
-            },
+            fit: section.fit.clone(),
             travel: p.travel,
             curve_length_mm: curve_length,
             surface_length_mm: p.table.surface_length_mm,

@@ -61,19 +61,6 @@ pub struct RangeCheck {
     pub within: bool,
 }
 
-/// The fit of a section.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct FitInfo {
-    /// polynomial | spline.
-    pub kind: crate::path::FitKind,
-    /// Polynomial degree, or null.
-    pub degree: Option<u32>,
-    /// RMS distance of the points from the fit, mm (0 for a spline, which interpolates).
-    pub rms_mm: f64,
-    /// Largest distance, mm.
-    pub max_mm: f64,
-}
-
 /// Where a line was slowed down for the angular speed limit, and by how much.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Slowdown {
@@ -104,8 +91,8 @@ pub struct LineSummary {
     pub section: i64,
     /// Measured points.
     pub points: usize,
-    /// The fit.
-    pub fit: FitInfo,
+    /// The fit: kind, residuals, points used and rejected, smoothing.
+    pub fit: crate::io::summary::FitQuality,
     /// +1 when the line runs the way the first one does, −1 when against it.
     pub travel: i8,
     /// Length of the fitted section over its domain, mm.

@@ -234,13 +234,29 @@ fn print_summary(s: &Summary) {
         s.requested.max_acceleration_mm_s2
     );
     if let Some(f) = &s.fit {
-        let degree = f.degree.map(|d| format!(" degree {d}")).unwrap_or_default();
+        let q = &f.quality;
+        let degree = q.degree.map(|d| format!(" degree {d}")).unwrap_or_default();
+        let smoothing = q
+            .smoothing
+            .as_ref()
+            .map(|m| {
+                format!(
+                    " ({}: λ {:.3e} mm^3, {:.1} degrees of freedom)",
+                    m.criterion, m.lambda_mm3, m.effective_dof
+                )
+            })
+            .unwrap_or_default();
+        let rejected = match q.points_rejected {
+            0 => String::new(),
+            n => format!(", {n} rejected"),
+        };
         say!(
-            "fit {}{degree} through {} points: rms {:.3e} mm, max {:.3e} mm",
-            f.kind,
-            f.points,
-            f.rms_mm,
-            f.max_mm
+            "fit {}{degree}{smoothing} of {} points ({} used{rejected}): rms {:.3e} mm, max {:.3e} mm",
+            q.kind,
+            q.points_read,
+            q.points_used,
+            q.rms_mm,
+            q.max_mm
         );
     }
     for a in &s.analysis {

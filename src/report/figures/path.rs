@@ -235,11 +235,11 @@ pub(super) fn path(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         match input.summary.fit.as_ref() {
             Some(f) => format!(
                 "Fit: {}{}, {} points, RMS residual {} mm, largest {} mm.",
-                f.kind,
-                f.degree.map(|d| format!(" of degree {d}")).unwrap_or_default(),
+                f.quality.kind,
+                f.quality.degree.map(|d| format!(" of degree {d}")).unwrap_or_default(),
                 f.points,
-                sig(f.rms_mm, 3),
-                sig(f.max_mm, 3)
+                sig(f.quality.rms_mm, 3),
+                sig(f.quality.max_mm, 3)
             ),
             None => "A straight line: no measured points.".to_string(),
         },

@@ -1,0 +1,206 @@
+//! The fit keys of `[path]` (plan) and `[sections]` (scan), parsed by one function into a
+//! [`FitSpec`]: `fit`, `degree`, `axis`, `noise_mm`, `smoothing`, `outlier_threshold`,
+//! `max_rejected_fraction`.
+
+use serde::{Deserialize, Serialize};
+
+use super::config::{AxisConfig, ConfigError, KeyErrors};
+use crate::path::{outliers, FitKind, FitSpec, OutlierRule, Smoothing};
+
+/// `smoothing`: "auto" (generalised cross-validation) or λ in mm³.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum SmoothingConfig {
+    /// λ, mm³ (≥ 0).
+    Lambda(f64),
+    /// "auto".
+    Name(String),
+}
+
+/// `outlier_threshold`: robust standard deviations (> 0), or "off".
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum ThresholdConfig {
+    /// In robust standard deviations.
+    Value(f64),
+    /// "off".
+    Name(String),
+}
+
+/// The fit keys as a config gives them, borrowed from `[path]` or `[sections]`.
+#[derive(Debug, Clone, Copy)]
+pub struct FitKeys<'a> {
+    /// "path" or "sections": the table, for error messages.
+    pub table: &'a str,
+    pub fit: Option<&'a str>,
+    pub degree: Option<u32>,
+    pub axis: Option<&'a AxisConfig>,
+    pub noise_mm: Option<f64>,
+    pub smoothing: Option<&'a SmoothingConfig>,
+    pub outlier_threshold: Option<&'a ThresholdConfig>,
+    pub max_rejected_fraction: Option<f64>,
+}
+
+/// What [`FitKeys::spec`] allows.
+#[derive(Debug, Clone, Copy)]
+pub struct FitRules<'a> {
+    /// The kinds this command accepts (scan has no polyline: its normal needs a smooth tangent).
+    pub kinds: &'a [FitKind],
+    /// Said after the known kinds when an unknown one is given.
+    pub why: &'a str,
+    /// The polynomial degree without `degree`.
+    pub default_degree: u32,
+}
+
+impl FitKeys<'_> {
+    /// The fit the keys describe, every key checked: a kind the command knows (default
+    /// polynomial); `degree` 1 to 5 and `axis` only for a polynomial; `noise_mm` (≥ 0) or
+    /// `smoothing` ("auto" or λ ≥ 0), not both, only for a smoothing spline (default "auto");
+    /// `outlier_threshold` (> 0 or "off") and `max_rejected_fraction` (0 to 1) for every
+    /// kind (for a spline or polyline the threshold flags spikes in a warning; they are kept).
+    pub fn spec(
+        &self,
+        rules: FitRules<'_>,
+        errors: &KeyErrors<'_>,
+    ) -> Result<FitSpec, ConfigError> {
+        let key = |k: &str| format!("{}.{k}", self.table);
+        let kind = match self.fit {
+            None => FitKind::Polynomial,
+            Some(name) => FitKind::of_points(name)
+                .filter(|k| rules.kinds.contains(k))
+                .ok_or_else(|| {
+                    let known: Vec<&str> = rules.kinds.iter().map(|k| k.name()).collect();
+                    errors.at(
+                        key("fit"),
+                        format!(
+                            "unknown fit \"{name}\" (known: {}{})",
+                            known.join(", "),
+                            rules.why
+                        ),
+                    )
+                })?,
+        };
+        if let Some(degree) = self.degree {
+            if !(1..=5).contains(&degree) {
+                return Err(errors.at(key("degree"), format!("must be 1 to 5, got {degree}")));
+            }
+        }
+        let only = |name: &str, given: bool, owner: FitKind| {
+            if given && kind != owner {
+                Err(errors.at(
+                    key(name),
+                    format!("applies to fit = \"{owner}\" only, not \"{kind}\""),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        only("degree", self.degree.is_some(), FitKind::Polynomial)?;
+        only("axis", self.axis.is_some(), FitKind::Polynomial)?;
+        only(
+            "noise_mm",
+            self.noise_mm.is_some(),
+            FitKind::SmoothingSpline,
+        )?;
+        only(
+            "smoothing",
+            self.smoothing.is_some(),
+            FitKind::SmoothingSpline,
+        )?;
+        let outliers = self.outlier_rule(errors)?;
+        Ok(match kind {
+            FitKind::Polynomial => FitSpec::Polynomial {
+                degree: self.degree.unwrap_or(rules.default_degree),
+                axis: self
+                    .axis
+                    .map(|a| a.direction(&key("axis"), errors))
+                    .transpose()?,
+                outliers,
+            },
+            FitKind::SmoothingSpline => FitSpec::SmoothingSpline {
+                smoothing: self.smoothing_rule(errors)?,
+                outliers,
+            },
+            FitKind::Spline => FitSpec::Spline { outliers },
+            FitKind::Polyline | FitKind::Line => FitSpec::Polyline { outliers },
+        })
+    }
+
+    /// `noise_mm` / `smoothing` as a rule (default GCV).
+    fn smoothing_rule(&self, errors: &KeyErrors<'_>) -> Result<Smoothing, ConfigError> {
+        let key = |k: &str| format!("{}.{k}", self.table);
+        match (self.noise_mm, self.smoothing) {
+            (Some(_), Some(_)) => {
+                Err(errors.at(key("smoothing"), "give noise_mm or smoothing, not both"))
+            }
+            (Some(noise), None) if noise.is_finite() && noise >= 0.0 => {
+                Ok(Smoothing::Noise { rms_mm: noise })
+            }
+            (Some(noise), None) => Err(errors.at(
+                key("noise_mm"),
+                format!("must be a finite number ≥ 0 (the laser's noise, mm), got {noise}"),
+            )),
+            (None, None) => Ok(Smoothing::Gcv),
+            (None, Some(SmoothingConfig::Name(n))) if n == "auto" => Ok(Smoothing::Gcv),
+            (None, Some(SmoothingConfig::Lambda(l))) if l.is_finite() && *l >= 0.0 => {
+                Ok(Smoothing::Lambda(*l))
+            }
+            (None, Some(other)) => Err(errors.at(
+                key("smoothing"),
+                format!(
+                    "must be \"auto\" (generalised cross-validation) or λ ≥ 0 in mm³, got {}",
+                    match other {
+                        SmoothingConfig::Name(n) => format!("\"{n}\""),
+                        SmoothingConfig::Lambda(l) => l.to_string(),
+                    }
+                ),
+            )),
+        }
+    }
+
+    /// `outlier_threshold` / `max_rejected_fraction` as a rule (default on, 6, 5 %).
+    pub fn outlier_rule(&self, errors: &KeyErrors<'_>) -> Result<OutlierRule, ConfigError> {
+        let key = |k: &str| format!("{}.{k}", self.table);
+        let fraction = match self.max_rejected_fraction {
+            None => outliers::DEFAULT_MAX_REJECTED_FRACTION,
+            Some(f) if (0.0..=1.0).contains(&f) => f,
+            Some(f) => {
+                return Err(errors.at(
+                    key("max_rejected_fraction"),
+                    format!("must be 0 to 1 (a fraction of the points), got {f}"),
+                ))
+            }
+        };
+        match self.outlier_threshold {
+            None => Ok(OutlierRule::Reject {
+                threshold: outliers::DEFAULT_THRESHOLD,
+                max_rejected_fraction: fraction,
+            }),
+            Some(ThresholdConfig::Name(n)) if n == "off" => {
+                if self.max_rejected_fraction.is_some() {
+                    return Err(errors.at(
+                        key("max_rejected_fraction"),
+                        "has no effect with outlier_threshold = \"off\"",
+                    ));
+                }
+                Ok(OutlierRule::Off)
+            }
+            Some(ThresholdConfig::Value(t)) if t.is_finite() && *t > 0.0 => {
+                Ok(OutlierRule::Reject {
+                    threshold: *t,
+                    max_rejected_fraction: fraction,
+                })
+            }
+            Some(other) => Err(errors.at(
+                key("outlier_threshold"),
+                format!(
+                    "must be a number > 0 (robust standard deviations) or \"off\", got {}",
+                    match other {
+                        ThresholdConfig::Name(n) => format!("\"{n}\""),
+                        ThresholdConfig::Value(v) => v.to_string(),
+                    }
+                ),
+            )),
+        }
+    }
+}

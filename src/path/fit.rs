@@ -1,0 +1,281 @@
+//! One entry for fitting measured points, used by plan (`[path]`) and scan (`[sections]`):
+//! the kind of curve, its options, and the outlier rejection around it.
+
+use nalgebra::Vector3;
+
+use super::outliers::{robust_fit, OutlierRule, Rejection};
+use super::smoothing::Smoothing;
+use super::smoothing_spline::{Ends, SmoothingSpline};
+use super::{CubicSpline, Curve, FitKind, FitReport, PathError, Polyline, PolynomialFit};
+
+/// How to fit a point file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FitSpec {
+    /// The least-squares polynomial of this degree (1 to 5) along `axis` (default the points'
+    /// principal direction), with outlier rejection.
+    Polynomial {
+        degree: u32,
+        axis: Option<Vector3<f64>>,
+        outliers: OutlierRule,
+    },
+    /// The cubic smoothing spline, with outlier rejection.
+    SmoothingSpline {
+        smoothing: Smoothing,
+        outliers: OutlierRule,
+    },
+    /// The interpolating spline: through every point, so every point is taken as truth; the
+    /// rule's threshold flags spikes (by a leave-one-out residual) without removing them.
+    Spline { outliers: OutlierRule },
+    /// The polyline: through every point; spikes flagged as for the spline.
+    Polyline { outliers: OutlierRule },
+}
+
+impl FitSpec {
+    /// The kind of curve it gives.
+    pub fn kind(&self) -> FitKind {
+        match self {
+            FitSpec::Polynomial { .. } => FitKind::Polynomial,
+            FitSpec::SmoothingSpline { .. } => FitKind::SmoothingSpline,
+            FitSpec::Spline { .. } => FitKind::Spline,
+            FitSpec::Polyline { .. } => FitKind::Polyline,
+        }
+    }
+
+    /// The outlier rule.
+    pub fn outliers(&self) -> OutlierRule {
+        match *self {
+            FitSpec::Polynomial { outliers, .. }
+            | FitSpec::SmoothingSpline { outliers, .. }
+            | FitSpec::Spline { outliers }
+            | FitSpec::Polyline { outliers } => outliers,
+        }
+    }
+
+    /// Points needed, distinct (for the reader's early refusal).
+    pub fn min_points(&self) -> usize {
+        match self {
+            FitSpec::Polynomial { degree, .. } => *degree as usize + 1,
+            _ => 2,
+        }
+    }
+}
+
+/// A curve fitted to points, with the points it rejected.
+#[derive(Debug, Clone)]
+pub struct Fitted {
+    pub curve: Curve,
+    /// Points given to [`fit_points`].
+    pub input_points: usize,
+    pub rejection: Rejection,
+}
+
+impl Fitted {
+    /// The curve's [`FitReport`] with the rejection's counts.
+    pub fn report(&self) -> FitReport {
+        let mut r = self.curve.fit_report();
+        r.points = self.input_points;
+        r.points_rejected = self.rejection.rejected.len();
+        r.points_suspect = self.rejection.suspects.len();
+        r.robust_sigma_mm = self.rejection.robust_sigma_mm;
+        r.outlier_threshold = self.rejection.threshold;
+        r.outliers_converged = self.rejection.converged;
+        r
+    }
+}
+
+/// Fits `points` (in file order) as `spec` says; see [`FitSpec`] and `outliers.rs`.
+pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, PathError> {
+    super::check_finite_points(points)?;
+    match *spec {
+        FitSpec::Spline { outliers } => Ok(Fitted {
+            curve: Curve::Spline(CubicSpline::through(points)?),
+            input_points: points.len(),
+            rejection: suspects_in(points, outliers),
+        }),
+        FitSpec::Polyline { outliers } => Ok(Fitted {
+            curve: Curve::Polyline(Polyline::through(points)?),
+            input_points: points.len(),
+            rejection: suspects_in(points, outliers),
+        }),
+        FitSpec::Polynomial {
+            degree,
+            axis,
+            outliers,
+        } => {
+            let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
+                let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
+                let fit = PolynomialFit::fit(&chosen, degree, axis)?;
+                let a = fit.axis();
+                let residuals = points
+                    .iter()
+                    .map(|p| (p - fit.point(p.dot(&a))).norm())
+                    .collect();
+                Ok((fit, residuals))
+            })?;
+            Ok(Fitted {
+                curve: Curve::Polynomial(fit),
+                input_points: points.len(),
+                rejection,
+            })
+        }
+        FitSpec::SmoothingSpline {
+            smoothing,
+            outliers,
+        } => {
+            let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
+                let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
+                let (fit, res) =
+                    SmoothingSpline::fit_with_residuals(&chosen, smoothing, Ends::Extended)?;
+                let residuals = residuals_of(points, kept, &fit, &res);
+                Ok((fit, residuals))
+            })?;
+            Ok(Fitted {
+                curve: Curve::SmoothingSpline(fit),
+                input_points: points.len(),
+                rejection,
+            })
+        }
+    }
+}
+
+/// An interpolating fit's rejection: nothing rejected, spikes flagged.
+fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule) -> Rejection {
+    match rule {
+        OutlierRule::Off => Rejection::all_kept(),
+        OutlierRule::Reject { threshold, .. } => {
+            let (suspects, sigma) = super::outliers::spikes_in_interpolation(points, threshold);
+            Rejection {
+                suspects,
+                robust_sigma_mm: Some(sigma),
+                threshold: Some(threshold),
+                ..Rejection::all_kept()
+            }
+        }
+    }
+}
+
+/// Every point's residual against a smoothing spline fitted to `kept`, scaled to the noise's
+/// standard deviation: for a point it used, r_i/√(1 − A_ii) (a consecutive duplicate shares its
+/// twin's); for one it left out, its distance d to the curve near it, over √(1 + A) with A the
+/// nearest knot's leverage (the variance of a prediction error is σ² plus the fit's own,
+/// at most σ²A).
+fn residuals_of(
+    points: &[Vector3<f64>],
+    kept: &[usize],
+    fit: &SmoothingSpline,
+    res: &super::smoothing_spline::Residuals,
+) -> Vec<f64> {
+    let spline = fit.spline();
+    let knots = spline.knots();
+    let mut out = vec![0.0; points.len()];
+    // the original index and knot of each knot, in order
+    let knot_of: Vec<(usize, f64)> = res
+        .kept_index
+        .iter()
+        .zip(knots)
+        .map(|(&j, &t)| (kept[j], t))
+        .collect();
+    // residual of the used points; duplicates inherit
+    let mut next_knot = 0;
+    for (j, &i) in kept.iter().enumerate() {
+        while next_knot + 1 < res.kept_index.len() && res.kept_index[next_knot + 1] <= j {
+            next_knot += 1;
+        }
+        out[i] = res.standardised_mm[next_knot];
+    }
+    // the points left out: the nearest curve point between the knots around them
+    let mut k = 0;
+    for (i, p) in points.iter().enumerate() {
+        if kept.binary_search(&i).is_ok() {
+            continue;
+        }
+        while k < knot_of.len() && knot_of[k].0 < i {
+            k += 1;
+        }
+        let (d, near) = if k == 0 || k == knot_of.len() {
+            // beyond an end: the distance to the straight line the natural spline continues
+            // as (g'' = 0 beyond its end knots)
+            let near = if k == 0 { 0 } else { k - 1 };
+            let t = knot_of[near].1;
+            let (x, tangent) = (spline.point(t), spline.derivative(t));
+            let r = p - x;
+            let along = tangent.norm();
+            let off = if along > 0.0 {
+                let unit = tangent / along;
+                (r - unit * r.dot(&unit)).norm()
+            } else {
+                r.norm()
+            };
+            (off, near)
+        } else {
+            let u = spline.closest_parameter_in(p, knot_of[k - 1].1, knot_of[k].1);
+            ((p - spline.point(u)).norm(), k - 1)
+        };
+        out[i] = d / (1.0 + res.leverage[near]).sqrt();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn noisy_parabola(n: usize, spikes: &[usize]) -> Vec<Vector3<f64>> {
+        (0..n)
+            .map(|i| {
+                let x = -50.0 + 100.0 * i as f64 / (n - 1) as f64;
+                // deterministic ±5 µm noise
+                let e = 0.005 * (((i * 7919) % 101) as f64 / 50.0 - 1.0);
+                let spike = if spikes.contains(&i) { 1.5 } else { 0.0 };
+                Vector3::new(x, 0.0, 0.01 * x * x + e + spike)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn spikes_are_rejected_by_polynomial_and_smoothing_spline() {
+        let spikes = [50, 51, 200, 333, 480, 599];
+        let pts = noisy_parabola(601, &spikes);
+        for spec in [
+            FitSpec::Polynomial {
+                degree: 2,
+                axis: Some(Vector3::x()),
+                outliers: OutlierRule::default(),
+            },
+            FitSpec::SmoothingSpline {
+                smoothing: Smoothing::Gcv,
+                outliers: OutlierRule::default(),
+            },
+            FitSpec::SmoothingSpline {
+                smoothing: Smoothing::Noise { rms_mm: 0.0029 },
+                outliers: OutlierRule::default(),
+            },
+        ] {
+            let f = fit_points(&pts, &spec).unwrap();
+            assert_eq!(f.rejection.rejected, spikes, "{spec:?}");
+            let r = f.report();
+            assert_eq!((r.points, r.points_used, r.points_rejected), (601, 595, 6));
+            // the noise is uniform ±5 µm (σ 2.9 µm); the natural end conditions bias a strongly
+            // smoothed spline towards a straight line within its bandwidth (λh)^¼ ≈ 1.4 mm of
+            // each end (λ ≈ 23 mm³ for the noise rule): up to 16 µm there on this parabola
+            assert!(r.rms_mm < 0.004, "{spec:?}: {}", r.rms_mm);
+            assert!(r.max_mm < 0.02, "{spec:?}: {}", r.max_mm);
+        }
+    }
+
+    #[test]
+    fn without_rejection_the_spikes_stay() {
+        let pts = noisy_parabola(601, &[300]);
+        let f = fit_points(
+            &pts,
+            &FitSpec::Polynomial {
+                degree: 2,
+                axis: Some(Vector3::x()),
+                outliers: OutlierRule::Off,
+            },
+        )
+        .unwrap();
+        assert!(f.rejection.rejected.is_empty());
+        assert!(f.report().max_mm > 1.4);
+    }
+}

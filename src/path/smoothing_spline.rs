@@ -1,0 +1,279 @@
+//! The parametric cubic smoothing spline of a measured section: each coordinate smoothed with
+//! one λ against the chord-length parameter of the points, the result a C² natural cubic
+//! spline with a knot at every point (the same pieces, arc length and placement as
+//! [`super::CubicSpline`]).
+//!
+//! Knots t_0 = 0, t_i = t_{i−1} + |p_i − p_{i−1}| (consecutive duplicates dropped first, as
+//! for the interpolating spline). x(t), y(t), z(t) minimise Σ_i |p_i − X(t_i)|² + λ ∫ |X''|² dt
+//! together (`smoothing.rs`): the residual is the 3-D distance, and λ (mm³) is chosen by
+//! generalised cross-validation or so that the residual rms equals the laser's noise.
+
+use nalgebra::Vector3;
+
+use super::smoothing::{Smoothed, Smoother, Smoothing};
+use super::{consecutive_distinct_indices, CubicSpline, PathError};
+
+/// A smoothing spline and what its smoothing was; see the module docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmoothingSpline {
+    spline: CubicSpline,
+    rule: Smoothing,
+    lambda_mm3: f64,
+    effective_dof: f64,
+    rms_mm: f64,
+    max_mm: f64,
+}
+
+/// What [`SmoothingSpline::fit`] gives beside the curve, for the outlier test: per knot, the
+/// standardised residual and the leverage A_ii.
+#[derive(Debug, Clone)]
+pub(crate) struct Residuals {
+    /// Index in the points given of each knot (consecutive duplicates dropped).
+    pub kept_index: Vec<usize>,
+    /// |p_i − X(t_i)| / √(1 − A_ii) per knot, mm: the standardised residual, whose variance
+    /// is the noise's at every knot (the plain residual's is σ²(1 − A_ii)); +∞ where A_ii
+    /// rounds to 1 and the point is off the curve.
+    pub standardised_mm: Vec<f64>,
+    /// A_ii per knot.
+    pub leverage: Vec<f64>,
+}
+
+/// What the spline does at the ends of the points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ends {
+    /// The smoothing spline of the points alone: natural (X'' = 0 at both ends). Its ends are
+    /// pulled towards a straight line over about (λh)^¼ (h the point spacing): on a blade
+    /// section smoothed to 5 µm that is 41 µm at the first point, 8σ.
+    Natural,
+    /// The points continued beyond each end by [`EXTENSION_POINTS`] mirrored ones: the local
+    /// quadratic through the end's points, least squares, with each real point's residual
+    /// reflected through the end (t_{−i} = 2t_0 − t_i, p_{−i} = q(t_{−i}) − (p_i − q(t_i))).
+    /// The natural ends then lie beyond the data, and the curve is kept between the real
+    /// points only: the same blade section's end error falls to 12 µm (tests/smoothing.rs).
+    Extended,
+}
+
+/// Mirrored points added beyond each end by [`Ends::Extended`] (fewer when there are fewer
+/// than 2·this + 1 points; none below 7): 10 points span several times the natural ends'
+/// reach at the smoothing a laser's noise asks for.
+pub const EXTENSION_POINTS: usize = 10;
+
+impl SmoothingSpline {
+    /// The smoothing spline of `points` in order, its ends [`Ends::Extended`]; refuses
+    /// non-finite points, fewer than two distinct consecutive points and a λ or noise that is
+    /// negative or not finite.
+    pub fn fit(points: &[Vector3<f64>], rule: Smoothing) -> Result<SmoothingSpline, PathError> {
+        Self::fit_with_residuals(points, rule, Ends::Extended).map(|(s, _)| s)
+    }
+
+    /// As [`SmoothingSpline::fit`] with the given treatment of the ends ([`Ends::Natural`] is
+    /// scipy's `make_smoothing_spline` per coordinate).
+    pub fn fit_with_ends(
+        points: &[Vector3<f64>],
+        rule: Smoothing,
+        ends: Ends,
+    ) -> Result<SmoothingSpline, PathError> {
+        Self::fit_with_residuals(points, rule, ends).map(|(s, _)| s)
+    }
+
+    /// As [`SmoothingSpline::fit_with_ends`], with the standardised residuals of the points
+    /// kept after dropping consecutive duplicates (in their order).
+    pub(crate) fn fit_with_residuals(
+        points: &[Vector3<f64>],
+        rule: Smoothing,
+        ends: Ends,
+    ) -> Result<(SmoothingSpline, Residuals), PathError> {
+        super::check_finite_points(points)?;
+        let kept_index = consecutive_distinct_indices(points);
+        let p: Vec<Vector3<f64>> = kept_index.iter().map(|&i| points[i]).collect();
+        let m = p.len();
+        if m < 2 {
+            return Err(PathError::TooFewPoints {
+                kind: "smoothing spline".into(),
+                needed: 2,
+                got: points.len(),
+                distinct: m,
+            });
+        }
+        let mut knots = Vec::with_capacity(m);
+        let mut t = 0.0;
+        knots.push(t);
+        for w in p.windows(2) {
+            t += (w[1] - w[0]).norm();
+            knots.push(t);
+        }
+        let k = match ends {
+            Ends::Natural => 0,
+            Ends::Extended => EXTENSION_POINTS.min((m - 1) / 2),
+        };
+        let k = if k < 3 { 0 } else { k };
+        let (all_t, all_p) = if k == 0 {
+            (knots.clone(), p.clone())
+        } else {
+            extended(&knots, &p, k)
+        };
+        let smoother = Smoother::new(&all_t)?.counting(k..k + m);
+        let columns: [Vec<f64>; 3] = [
+            all_p.iter().map(|q| q.x).collect(),
+            all_p.iter().map(|q| q.y).collect(),
+            all_p.iter().map(|q| q.z).collect(),
+        ];
+        let cols: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+        let s: Smoothed = smoother.fit(rule, &cols)?;
+        // the real points are k..k + m of the extended set
+        let real = k..k + m;
+        let values: Vec<Vector3<f64>> = real
+            .clone()
+            .map(|i| Vector3::new(s.values[0][i], s.values[1][i], s.values[2][i]))
+            .collect();
+        let second: Vec<Vector3<f64>> = real
+            .clone()
+            .map(|i| Vector3::new(s.second[0][i], s.second[1][i], s.second[2][i]))
+            .collect();
+        let leverage: Vec<f64> = s.leverage[real].to_vec();
+        let distances: Vec<f64> = p.iter().zip(&values).map(|(a, b)| (a - b).norm()).collect();
+        let rms_mm = (distances.iter().map(|d| d * d).sum::<f64>() / m as f64).sqrt();
+        let max_mm = distances.iter().copied().fold(0.0, f64::max);
+        // r_i / √(1 − A_ii): each with variance σ² under Gaussian noise (the residual's own
+        // variance is σ²(1 − A_ii), larger at the ends, where the spline is freer)
+        let standardised_mm = distances
+            .iter()
+            .zip(&leverage)
+            .map(|(d, a)| {
+                let free = 1.0 - a;
+                if free > 1e-12 {
+                    d / free.sqrt()
+                } else if *d == 0.0 {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        let effective_dof = s.effective_dof;
+        let spline = CubicSpline::natural(knots, &values, &second, points.len())?;
+        Ok((
+            SmoothingSpline {
+                spline,
+                rule,
+                lambda_mm3: s.lambda,
+                effective_dof,
+                rms_mm,
+                max_mm,
+            },
+            Residuals {
+                kept_index,
+                standardised_mm,
+                leverage,
+            },
+        ))
+    }
+
+    /// The C² spline itself (its knots are the chord-length parameters of the points kept).
+    pub fn spline(&self) -> &CubicSpline {
+        &self.spline
+    }
+
+    /// How λ was chosen.
+    pub fn rule(&self) -> Smoothing {
+        self.rule
+    }
+
+    /// λ, mm³.
+    pub fn lambda_mm3(&self) -> f64 {
+        self.lambda_mm3
+    }
+
+    /// Σ A_ii over the points fitted (tr A(λ) with natural ends): from the number of points
+    /// (interpolation) down to about 2 (a straight line).
+    pub fn effective_dof(&self) -> f64 {
+        self.effective_dof
+    }
+
+    /// RMS distance between the points fitted and their smoothed points X(t_i), mm.
+    pub fn rms_mm(&self) -> f64 {
+        self.rms_mm
+    }
+
+    /// Largest such distance, mm.
+    pub fn max_mm(&self) -> f64 {
+        self.max_mm
+    }
+}
+
+/// The knots and points continued by k mirrored points beyond each end; see [`Ends::Extended`].
+fn extended(t: &[f64], p: &[Vector3<f64>], k: usize) -> (Vec<f64>, Vec<Vector3<f64>>) {
+    let m = t.len();
+    // the quadratic through points[range] in τ = t − t_end, least squares, per coordinate
+    let quadratic = |range: std::ops::Range<usize>, at: f64| {
+        let rows = range.len();
+        let mut a = nalgebra::DMatrix::zeros(rows, 3);
+        let mut b = nalgebra::DMatrix::zeros(rows, 3);
+        for (r, i) in range.enumerate() {
+            let tau = t[i] - at;
+            a[(r, 0)] = 1.0;
+            a[(r, 1)] = tau;
+            a[(r, 2)] = tau * tau;
+            for c in 0..3 {
+                b[(r, c)] = p[i][c];
+            }
+        }
+        // the SVD's least squares (k + 1 ≥ 4 distinct τ: full rank)
+        let coefficients = a
+            .svd(true, true)
+            .solve(&b, 1e-14)
+            .unwrap_or_else(|_| nalgebra::DMatrix::zeros(3, 3));
+        move |s: f64| {
+            let tau = s - at;
+            Vector3::from_fn(|c, _| {
+                coefficients[(0, c)] + coefficients[(1, c)] * tau + coefficients[(2, c)] * tau * tau
+            })
+        }
+    };
+    let head = quadratic(0..k + 1, t[0]);
+    let tail = quadratic(m - 1 - k..m, t[m - 1]);
+    let mut all_t = Vec::with_capacity(m + 2 * k);
+    let mut all_p = Vec::with_capacity(m + 2 * k);
+    for i in (1..=k).rev() {
+        let s = 2.0 * t[0] - t[i];
+        all_t.push(s);
+        all_p.push(head(s) - (p[i] - head(t[i])));
+    }
+    all_t.extend_from_slice(t);
+    all_p.extend_from_slice(p);
+    for i in 1..=k {
+        let j = m - 1 - i;
+        let s = 2.0 * t[m - 1] - t[j];
+        all_t.push(s);
+        all_p.push(tail(s) - (p[j] - tail(t[j])));
+    }
+    (all_t, all_p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_free_circle_is_recovered_and_noise_rule_matches() {
+        // a quarter circle of radius 50 mm sampled every degree
+        let pts: Vec<_> = (0..=90)
+            .map(|d| {
+                let a = f64::from(d).to_radians();
+                Vector3::new(50.0 * a.cos(), 50.0 * a.sin(), 0.0)
+            })
+            .collect();
+        let s = SmoothingSpline::fit(&pts, Smoothing::Noise { rms_mm: 1e-4 }).unwrap();
+        assert!((s.rms_mm() - 1e-4).abs() < 1e-12, "{}", s.rms_mm());
+        let c = s.spline();
+        let (a, b) = c.domain();
+        for k in 0..=200 {
+            let u = a + (b - a) * f64::from(k) / 200.0;
+            let r = c.point(u).norm();
+            assert!((r - 50.0).abs() < 1e-3, "r = {r}");
+        }
+        let zero = SmoothingSpline::fit(&pts, Smoothing::Noise { rms_mm: 0.0 }).unwrap();
+        assert_eq!(zero.rms_mm(), 0.0);
+        assert!((zero.effective_dof() - 91.0).abs() < 1e-9);
+    }
+}
