@@ -32,6 +32,28 @@ def blade_section():
     write("blade-section/section.csv", "blade section, laser every 0.5 mm, noise 5 um", rows)
 
 
+def blade_section_spikes():
+    # The blade section's very points (same seed, same noise) with six of the 601 moved 1.5 mm
+    # along z (1 % spikes: dust or multipath in the laser's beam), at seeded places.
+    rng = random.Random(2350)
+    rows = []
+    x = -150.0
+    while x <= 150.0 + 1e-9:
+        z = 4e-4 * x * x - 0.02 * x + rng.gauss(0.0, 0.005)
+        rows.append([x, 0.0, z])
+        x += 0.5
+    spikes = sorted(random.Random(601).sample(range(len(rows)), 6))
+    for i in spikes:
+        rows[i][2] += 1.5
+    write(
+        "blade-section-spikes/section.csv",
+        "the blade section with six points moved 1.5 mm (lines "
+        + ", ".join(str(i + 4) for i in spikes)
+        + ")",
+        rows,
+    )
+
+
 def leading_edge():
     # A leading edge: two flanks joined by a half circle of radius 12 mm; not a graph of a
     # function of any axis. Points in scan order (flank, nose, flank), every ~1 mm.
@@ -64,5 +86,6 @@ def cubic_unordered():
 
 if __name__ == "__main__":
     blade_section()
+    blade_section_spikes()
     leading_edge()
     cubic_unordered()

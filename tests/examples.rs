@@ -4,6 +4,8 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
+use nalgebra::Vector3;
+
 fn plan(name: &str) -> (serde_json::Value, String) {
     let (s, stdout, _) = plan_with_joints(name);
     (s, stdout)
@@ -138,6 +140,7 @@ fn every_example_has_a_test_here() {
         [
             "blade-scan", // tests/scan.rs
             "blade-section",
+            "blade-section-spikes",
             "cubic-unordered",
             "leading-edge",
             "line-auto-slow"
@@ -155,6 +158,141 @@ fn blade_section_fits_to_the_laser_noise_and_the_robot_follows() {
     assert_eq!(s["robot"]["reachable"], true);
     assert!(s["robot"]["max_joint_speed_ratio"].as_f64().unwrap() < 1.0);
     assert_eq!(s["robot"]["branch_changes"], 0);
+}
+
+/// Tick positions (x, y, z) of a plan's trajectory.csv.
+fn positions(name: &str) -> Vec<[f64; 3]> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name);
+    let out = std::env::temp_dir().join(format!("lieplan-positions-{}-{name}", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args([
+            "plan",
+            root.join(format!("{name}.toml")).to_str().unwrap(),
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (x, y, z) = (col("x"), col("y"), col("z"));
+    let rows = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|f| f.parse().unwrap()).collect();
+            [v[x], v[y], v[z]]
+        })
+        .collect();
+    fs::remove_dir_all(&out).unwrap();
+    rows
+}
+
+#[test]
+fn blade_section_spikes_are_rejected_and_the_path_keeps_to_the_spike_free_fit() {
+    let (s, _) = plan("blade-section-spikes");
+    let fit = &s["fit"];
+    assert_eq!(fit["points_rejected"], 6);
+    // the lines generate.py moved (its header says so)
+    assert_eq!(
+        fit["rejected_lines"],
+        serde_json::json!([41, 115, 201, 481, 563, 584])
+    );
+    assert_eq!(fit["points_used"], 595);
+    let rms = fit["rms_mm"].as_f64().unwrap();
+    assert!((0.004..0.006).contains(&rms), "{rms}");
+    let warned = s["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str()
+            .unwrap()
+            .contains("6 of the 601 points rejected as outliers")
+    });
+    assert!(warned, "{}", s["warnings"]);
+    // every tick within 10 µm of the spike-free plan's path (its ticks 0.1 mm apart: the
+    // chord between two of them strays from the parabola by κh²/8 < 1e-9 mm)
+    let clean = positions("blade-section");
+    let spiky = positions("blade-section-spikes");
+    let distance = |p: &[f64; 3]| {
+        clean
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (Vector3::from(w[0]), Vector3::from(w[1]));
+                let q = Vector3::from(*p);
+                let d = b - a;
+                let t = ((q - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                (a + d * t - q).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let worst = spiky.iter().step_by(7).map(distance).fold(0.0, f64::max);
+    assert!(
+        worst < 0.010,
+        "the path strays {worst} mm from the spike-free fit's"
+    );
+}
+
+/// The spiky points through the other fits: the interpolating spline keeps the spikes and its
+/// warning names their lines; the smoothing spline rejects them, and its path is as long as
+/// the spike-free quadratic's to 2 µm (the spiky spline's is 13.7 mm longer).
+#[test]
+fn spikes_through_a_spline_are_named_and_a_smoothing_spline_rejects_them() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-section-spikes");
+    let text = fs::read_to_string(root.join("blade-section-spikes.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("lieplan-spikes-{}", std::process::id()));
+    fs::create_dir_all(&dir).unwrap();
+    fs::copy(root.join("section.csv"), dir.join("section.csv")).unwrap();
+    let fit = |kind: &str| {
+        let config = dir.join(format!("{kind}.toml"));
+        let text = text
+            .replace("fit = \"polynomial\"", &format!("fit = \"{kind}\""))
+            .replace("degree = 2\n", "")
+            .replace("axis = \"x\"\n", "");
+        fs::write(&config, text).unwrap();
+        let out = dir.join(format!("out-{kind}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+            .args(["plan", config.to_str().unwrap(), "--no-report", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{kind}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let s: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        s
+    };
+    let lines = serde_json::json!([41, 115, 201, 481, 563, 584]);
+    let spline = fit("spline");
+    assert_eq!(spline["fit"]["points_suspect"], 6);
+    assert_eq!(spline["fit"]["suspect_lines"], lines);
+    assert!(spline["warnings"][0]
+        .as_str()
+        .unwrap()
+        .contains("look like spikes"));
+    let smooth = fit("smoothing-spline");
+    assert_eq!(smooth["fit"]["rejected_lines"], lines);
+    let (clean, _) = plan("blade-section");
+    let length = |s: &serde_json::Value| s["length_mm"].as_f64().unwrap();
+    assert!(
+        (length(&smooth) - length(&clean)).abs() < 0.002,
+        "{}",
+        length(&smooth)
+    );
+    assert!(
+        length(&spline) - length(&clean) > 13.0,
+        "{}",
+        length(&spline)
+    );
+    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -133,6 +133,19 @@ fn line_auto_slow_outputs_are_unchanged() {
 }
 
 #[test]
+fn blade_section_spikes_outputs_are_unchanged() {
+    example("blade-section-spikes");
+}
+
+#[test]
+fn blade_scan_smoothing_outputs_are_unchanged() {
+    check(
+        "blade-scan-smoothing",
+        &["scan", "examples/blade-scan/blade-scan-smoothing.toml"],
+    );
+}
+
+#[test]
 fn blade_scan_outputs_are_unchanged() {
     check(
         "blade-scan",
@@ -142,15 +155,14 @@ fn blade_scan_outputs_are_unchanged() {
 
 #[test]
 fn every_example_is_covered() {
+    // every config of examples/ (a folder may hold more than one: blade-scan-smoothing)
     let mut names: Vec<String> = fs::read_dir(root().join("examples"))
         .unwrap()
-        .filter_map(|e| {
-            let e = e.unwrap();
-            e.file_type()
-                .unwrap()
-                .is_dir()
-                .then(|| e.file_name().into_string().unwrap())
-        })
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
     names.sort();
     let mut golden: Vec<String> = fs::read_dir(root().join("tests/golden"))
@@ -162,5 +174,5 @@ fn every_example_is_covered() {
         .filter(|n| n != "demo")
         .collect();
     golden.sort();
-    assert_eq!(names, golden, "every example folder has its golden digests");
+    assert_eq!(names, golden, "every example config has its golden digests");
 }

@@ -598,6 +598,42 @@ fn lines_that_bend_too_sharply_are_slowed_and_reported() {
         .all(|sd| sd["line"].as_u64().unwrap() >= 25));
 }
 
+/// The example's noisy sections, smoothed instead of fitted by a quintic
+/// (examples/blade-scan/blade-scan-smoothing.toml): the scan plans within every limit and
+/// rejects nothing; the interpolating spline through the same points is refused for the
+/// orientation step its noise makes.
+#[test]
+fn the_noisy_blade_scans_with_a_smoothing_spline_and_not_with_the_interpolating_one() {
+    let config =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan/blade-scan-smoothing.toml");
+    let run = run(&config, "smoothing").unwrap();
+    let s = &run.summary;
+    assert_eq!(s["checks"]["all_within"], true, "{}", s["checks"]);
+    for line in s["per_line"].as_array().unwrap() {
+        let fit = &line["fit"];
+        assert_eq!(fit["kind"], "smoothing-spline");
+        assert_eq!(fit["smoothing"]["criterion"], "noise");
+        assert_eq!(fit["points_rejected"], 0, "line {}", line["line"]);
+        // the noise rule leaves the laser's 5 µm of residual
+        assert!((fit["rms_mm"].as_f64().unwrap() - 0.005).abs() < 1e-9);
+    }
+    let text = fs::read_to_string(&config)
+        .unwrap()
+        .replace("fit = \"smoothing-spline\"", "fit = \"spline\"")
+        .replace("noise_mm = 0.005", "");
+    let dir = scratch("interpolating");
+    fs::create_dir_all(&dir).unwrap();
+    fs::copy(config.with_file_name("blade.csv"), dir.join("blade.csv")).unwrap();
+    fs::write(dir.join("scan.toml"), text).unwrap();
+    let e = ScanConfig::read(&dir.join("scan.toml"))
+        .map_err(ScanError::from)
+        .and_then(|c| lieplan::Scan::new(&c).map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("line 0") && e.contains("step"), "{e}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
 // ---- closed forms -------------------------------------------------------------------------
 
 /// Writes `points.csv` (section,x,y,z) and `scan.toml` into a scratch folder.
