@@ -625,7 +625,7 @@ fn the_noisy_blade_scans_with_a_smoothing_spline_and_not_with_the_interpolating_
     fs::create_dir_all(&dir).unwrap();
     fs::copy(config.with_file_name("blade.csv"), dir.join("blade.csv")).unwrap();
     fs::write(dir.join("scan.toml"), text).unwrap();
-    let e = ScanConfig::read(&dir.join("scan.toml"))
+    let e = ScanConfig::read(dir.join("scan.toml"))
         .map_err(ScanError::from)
         .and_then(|c| lieplan::Scan::new(&c).map(|_| ()))
         .unwrap_err()
