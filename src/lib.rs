@@ -61,6 +61,7 @@ pub mod tick;
 pub mod tol;
 
 pub use error::Error;
+pub use io::sink::OutputFormat;
 pub use plan::{Method, Methods};
 pub use planner::{FileNames, Plan, PlanConfig, PlanError, Ticks, WriteOptions};
 pub use scan::{Scan, ScanConfig, ScanError, ScanTicks};

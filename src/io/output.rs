@@ -33,6 +33,13 @@ pub enum OutputError {
     /// A file name outside the output folder, or one given twice.
     #[error("invalid output file name {0:?}")]
     BadName(String),
+    /// The Parquet writer failed (an I/O error underneath, or a table it refused).
+    #[error("{path}: writing Parquet: {source}")]
+    Parquet {
+        path: PathBuf,
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
@@ -63,6 +70,22 @@ impl PendingFile {
     /// The temporary path (for error messages).
     pub fn temp_path(&self) -> &Path {
         &self.temp
+    }
+}
+
+/// The Parquet writer writes through the file's buffer; errors are plain `io::Error`s (the
+/// writer names the file in [`OutputError::Parquet`]).
+impl Write for PendingFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.writer.write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.flush()
     }
 }
 

@@ -1,10 +1,12 @@
-//! Writing a plan: its files formatted from the ticks, each on a thread of its own or on the
-//! calling thread, `summary.json`, and the report drawn from the same ticks.
+//! Writing a plan: its tables (CSV or Parquet, [`OutputFormat`]) filled from the ticks, each on
+//! a thread of its own or on the calling thread, `summary.json`, and the report drawn from the
+//! same ticks.
 
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
-use crate::io::csv::{Record, RowWriter, JOINTS_HEADER, TRAJECTORY_HEADER};
-use crate::io::output::{OutputDir, OutputError, PendingFile};
+use crate::io::csv::Record;
+use crate::io::output::{OutputDir, OutputError};
+use crate::io::sink::{OutputFormat, Table, TableKind};
 use crate::plan::Method;
 use crate::report::{self, JointLimitsForPlot, PaperRow, Recorder, ReportInput};
 use crate::so3;
@@ -29,11 +31,21 @@ pub enum FileNames {
 }
 
 impl FileNames {
-    /// The file of `method`; `primary` when it is the plan's own.
+    /// The CSV file of `method`; `primary` when it is the plan's own.
     pub fn trajectory(self, method: Method, primary: bool) -> String {
+        self.trajectory_in(method, primary, OutputFormat::Csv)
+    }
+
+    /// The file of `method` in `format` (`trajectory.parquet`, …).
+    pub fn trajectory_in(self, method: Method, primary: bool, format: OutputFormat) -> String {
+        format.file_name(&self.trajectory_stem(method, primary))
+    }
+
+    /// The name of `method`'s file without its extension.
+    pub fn trajectory_stem(self, method: Method, primary: bool) -> String {
         match (self, primary) {
-            (FileNames::Plan, true) => "trajectory.csv".to_string(),
-            _ => format!("trajectory-{}.csv", method.name()),
+            (FileNames::Plan, true) => "trajectory".to_string(),
+            _ => format!("trajectory-{}", method.name()),
         }
     }
 }
@@ -53,6 +65,9 @@ pub struct WriteOptions {
     pub title: Option<String>,
     /// The paper's printed values beside lieplan's, shown in the report (`lieplan demo`).
     pub paper_table: Option<Vec<PaperRow>>,
+    /// The format of the tables (trajectories, joints, scan): CSV (the default) or Parquet.
+    /// `summary.json` and the report are the same in both.
+    pub format: OutputFormat,
 }
 
 impl Default for WriteOptions {
@@ -63,6 +78,7 @@ impl Default for WriteOptions {
             writer_threads: true,
             title: None,
             paper_table: None,
+            format: OutputFormat::Csv,
         }
     }
 }
@@ -74,6 +90,7 @@ const BATCH: usize = 1024;
 /// One output file's side of the planning loop: rows are batched and either sent to the thread
 /// that formats and writes that file, so float formatting (most of a plan's time) runs on
 /// the other cores while the loop plans the next ticks, or formatted and written in place.
+/// The file is a [`Table`]: the same batches feed a CSV or a Parquet file.
 struct Lane<'f> {
     sink: Sink<'f>,
     batch: Vec<Record>,
@@ -84,8 +101,7 @@ enum Sink<'f> {
     Thread(SyncSender<Vec<Record>>),
     /// On the planning thread; the first write error is kept for [`Lane::finish`].
     Inline {
-        file: &'f mut PendingFile,
-        row: RowWriter,
+        table: &'f mut Table,
         error: Option<OutputError>,
     },
 }
@@ -108,16 +124,13 @@ impl Lane<'_> {
                 let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
                 tx.send(full).is_ok()
             }
-            Sink::Inline { file, row, error } => {
+            Sink::Inline { table, error } => {
                 if error.is_some() {
                     return false;
                 }
-                row.clear();
-                for r in &self.batch {
-                    row.record(r);
-                }
+                let written = table.records(&self.batch);
                 self.batch.clear();
-                match file.write_all(row.as_bytes()) {
+                match written {
                     Ok(()) => true,
                     Err(e) => {
                         *error = Some(e);
@@ -140,15 +153,10 @@ impl Lane<'_> {
     }
 }
 
-/// The writer thread of one file: formats every batch into one buffer and writes it.
-fn drain(rx: Receiver<Vec<Record>>, file: &mut PendingFile) -> Result<(), OutputError> {
-    let mut row = RowWriter::new();
+/// The writer thread of one file: writes every batch into its table.
+fn drain(rx: Receiver<Vec<Record>>, table: &mut Table) -> Result<(), OutputError> {
     for batch in rx {
-        row.clear();
-        for r in &batch {
-            row.record(r);
-        }
-        file.write_all(row.as_bytes())?;
+        table.records(&batch)?;
     }
     Ok(())
 }
@@ -169,9 +177,10 @@ impl<'f> Lanes<'f> {
 }
 
 /// Writes every file of a plan into `out` (not committed) and returns their names relative to
-/// the folder (the trajectories, `joints.csv`, `summary.json`, then the report's files) and
-/// the summary: `known`, or measured in the same pass when `None` (and then a joint limit
-/// refuses the plan after the pass, before `summary.json` is written).
+/// the folder (the trajectories, `joints.csv` or `.parquet`, `summary.json`, then the report's
+/// files) and the summary: `known`, or measured in the same pass when `None` (and then a joint
+/// limit refuses the plan after the pass, before `summary.json` is written). A Parquet table
+/// is finished (its footer, with the summary's text, written) only once the summary is known.
 pub(crate) fn write_plan(
     plan: &Core,
     known: Option<&Summary>,
@@ -180,24 +189,23 @@ pub(crate) fn write_plan(
 ) -> Result<(Vec<String>, Summary), PlanError> {
     let setup = &plan.setup;
     let methods: Vec<Method> = setup.methods.all().collect();
-    let mut names: Vec<String> = methods
+    let format = options.format;
+    let mut stems: Vec<(String, TableKind)> = methods
         .iter()
         .enumerate()
-        .map(|(i, m)| options.file_names.trajectory(*m, i == 0))
+        .map(|(i, m)| {
+            let stem = options.file_names.trajectory_stem(*m, i == 0);
+            (stem, TableKind::Trajectory)
+        })
         .collect();
     if setup.robot.is_some() {
-        names.push("joints.csv".to_string());
+        stems.push(("joints".to_string(), TableKind::Joints));
     }
-    let mut files = Vec::with_capacity(names.len());
-    for (i, name) in names.iter().enumerate() {
-        let mut f = out.create(name)?;
-        let header = if i < methods.len() {
-            TRAJECTORY_HEADER
-        } else {
-            JOINTS_HEADER
-        };
-        f.write_all(header.as_bytes())?;
-        files.push(f);
+    let mut names: Vec<String> = stems.iter().map(|(s, _)| format.file_name(s)).collect();
+    let mut files = Vec::with_capacity(stems.len());
+    for (stem, kind) in &stems {
+        let rows = plan.profile.n() + 1;
+        files.push(Table::create(out, stem, *kind, format, rows)?);
     }
     let mut recorder = options.report.then(|| {
         Recorder::new(
@@ -228,10 +236,10 @@ pub(crate) fn write_plan(
         std::thread::scope(|scope| -> Result<Streamed, PlanError> {
             let mut senders = Vec::with_capacity(files.len());
             let mut handles = Vec::with_capacity(files.len());
-            for file in files.iter_mut() {
+            for table in files.iter_mut() {
                 let (tx, rx) = sync_channel::<Vec<Record>>(4);
                 senders.push(tx);
-                handles.push(scope.spawn(move || drain(rx, file)));
+                handles.push(scope.spawn(move || drain(rx, table)));
             }
             let mut lanes = Lanes::new(
                 senders.into_iter().map(|tx| Lane {
@@ -259,12 +267,8 @@ pub(crate) fn write_plan(
         })?
     } else {
         let mut lanes = Lanes::new(
-            files.iter_mut().map(|file| Lane {
-                sink: Sink::Inline {
-                    file,
-                    row: RowWriter::new(),
-                    error: None,
-                },
+            files.iter_mut().map(|table| Lane {
+                sink: Sink::Inline { table, error: None },
                 batch: Vec::with_capacity(BATCH),
             }),
             n_trajectories,
@@ -280,9 +284,6 @@ pub(crate) fn write_plan(
         written?;
         planned?
     };
-    for f in files {
-        out.close(f)?;
-    }
     let measured;
     let summary = match measure {
         Summarised::Known(s) => s,
@@ -295,6 +296,11 @@ pub(crate) fn write_plan(
         path: out.dir().join("summary.json"),
         source: e.into(),
     })?;
+    // the tables' footers (a Parquet file's with the summary's text), then summary.json
+    let text = String::from_utf8_lossy(&json);
+    for table in files {
+        table.finish(out, Some(&text))?;
+    }
     out.write("summary.json", &json)?;
     names.push("summary.json".to_string());
     if let Some(recorder) = recorder.as_ref() {

@@ -6,8 +6,8 @@ use std::path::Path;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use crate::io::csv::RowWriter;
 use crate::io::output::{OutputDir, OutputError};
+use crate::io::sink::{Table, TableKind};
 use crate::planner::{judge, Judged, WriteOptions};
 use crate::robot::RobotReport;
 
@@ -18,7 +18,6 @@ use super::lines::{build_legs, line_ends, place_axes, plan_one, Planned};
 use super::summarise::summarise;
 use super::surface::Surface;
 use super::{raster, ScanError, ScanSummary, ScanTicks};
-use super::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
 use crate::report::{scan_figure, scan_page};
 
 /// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
@@ -202,7 +201,8 @@ impl Scan {
         }
     }
 
-    /// Writes `scan.csv`, `summary.json` and, unless `options.report` is false,
+    /// Writes `scan.csv` (`scan.parquet` when `options.format` says so), `summary.json` and,
+    /// unless `options.report` is false,
     /// `figures/raster.svg` and `report.html` into the folder `dir`, atomically (the folder
     /// changes only when every file is complete). Returns the paths written.
     ///
@@ -225,20 +225,14 @@ impl Scan {
         out: &mut OutputDir,
         options: &WriteOptions,
     ) -> Result<Vec<String>, ScanError> {
-        let mut file = out.create("scan.csv")?;
-        let mut header = SCAN_HEADER.to_string();
-        if self.setup.robot.is_some() {
-            header.push_str(SCAN_JOINT_COLUMNS);
-        }
-        header.push('\n');
-        file.write_all(header.as_bytes())?;
-        let mut row = RowWriter::new();
+        let kind = TableKind::Scan {
+            joints: self.setup.robot.is_some(),
+        };
+        let mut table = Table::create(out, "scan", kind, options.format, self.summary.ticks)?;
         let mut ticks = self.ticks();
         let mut written = 0u64;
         for tick in ticks.by_ref() {
-            row.clear();
-            row.scan_tick(&tick);
-            file.write_all(row.as_bytes())?;
+            table.scan_tick(&tick)?;
             written += 1;
         }
         if let Some(e) = ticks.error() {
@@ -248,13 +242,13 @@ impl Scan {
                 message: format!("the ticks stopped at tick {written} while writing: {e}"),
             });
         }
-        out.close(file)?;
         let json = serde_json::to_vec_pretty(&self.summary).map_err(|e| OutputError::Io {
             path: out.dir().join("summary.json"),
             source: e.into(),
         })?;
+        table.finish(out, Some(&String::from_utf8_lossy(&json)))?;
         out.write("summary.json", &json)?;
-        let mut files = vec!["scan.csv".to_string(), "summary.json".to_string()];
+        let mut files = vec![options.format.file_name("scan"), "summary.json".to_string()];
         if options.report {
             let n = self.lines.len();
             let measured: Vec<Vector3<f64>> = self
