@@ -12,14 +12,18 @@ use std::time::Instant;
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
+use lieplan::io::csv::Record;
 use lieplan::io::csv::{RowWriter, TrajectoryRow};
 use lieplan::io::output::OutputDir;
+use lieplan::io::sink::{Table, TableKind};
 use lieplan::path::{self, Section};
 use lieplan::plan::Method;
 use lieplan::planner::PlanSetup;
 use lieplan::profile::{Limits, Profile};
 use lieplan::robot::Robot;
-use lieplan::{demo, so3, Error, FileNames, Plan, Scan, ScanConfig, WriteOptions};
+use lieplan::{
+    demo, so3, Error, FileNames, OutputFormat, Plan, Scan, ScanConfig, Tick, WriteOptions,
+};
 use std::path::Path;
 
 /// Nanoseconds per tick of each stage (the keys of `lieplan bench --json`).
@@ -40,8 +44,15 @@ pub struct BenchResult {
     pub ik_ns: f64,
     pub csv_ns: f64,
     pub plan_ns: f64,
+    /// The sink alone: a tick's trajectory and joints rows (47 columns) encoded and written
+    /// as CSV, ns per tick (the ticks computed beforehand).
+    pub csv_sink_ns: f64,
+    /// The same rows as Parquet, ns per tick.
+    pub parquet_sink_ns: f64,
     /// One line of `ticks` ticks planned and written on one thread, s.
     pub one_line_one_thread_s: f64,
+    /// The same line writing Parquet, s.
+    pub one_line_parquet_s: f64,
     /// Two such lines on two threads, s: no longer than one on one when lines scale.
     pub two_lines_two_threads_s: f64,
     /// The scan stage, when its config exists.
@@ -292,12 +303,17 @@ pub fn run_bench(ticks: u64, reps: u32, scan: &Path) -> Result<BenchResult, Erro
         return Err(e);
     }
 
+    let (csv_sink_ns, parquet_sink_ns) = sink_stage(count, reps)?;
+
     let line_ticks = ticks.min(100_000);
     let mut one = f64::INFINITY;
     let mut two = f64::INFINITY;
+    let mut one_parquet = f64::INFINITY;
     for _ in 0..reps.min(3) {
-        one = one.min(parallel_lines(1, line_ticks, 1)?);
-        two = two.min(parallel_lines(2, line_ticks, 2)?);
+        one = one.min(parallel_lines(1, line_ticks, 1, OutputFormat::Csv)?.wall_s);
+        one_parquet =
+            one_parquet.min(parallel_lines(1, line_ticks, 1, OutputFormat::Parquet)?.wall_s);
+        two = two.min(parallel_lines(2, line_ticks, 2, OutputFormat::Csv)?.wall_s);
     }
 
     Ok(BenchResult {
@@ -313,20 +329,101 @@ pub fn run_bench(ticks: u64, reps: u32, scan: &Path) -> Result<BenchResult, Erro
         ik_ns,
         csv_ns,
         plan_ns,
+        csv_sink_ns,
+        parquet_sink_ns,
         one_line_one_thread_s: one,
+        one_line_parquet_s: one_parquet,
         two_lines_two_threads_s: two,
         scan: scan_stage(scan, reps)?,
         peak_rss_mib: peak_rss_mib(),
     })
 }
 
+/// The ticks of the sink stage: about 20,000 (the demo's section, Algorithm 1, the demo robot),
+/// replayed until the stage has written its ticks (memory stays small).
+const SINK_TICKS: u64 = 20_000;
+
+/// The sink alone, CSV then Parquet: `total` ticks' trajectory and joints rows (computed
+/// beforehand) written through [`Table`] in batches of 1024, as a plan's lanes do, into a
+/// scratch folder that is never committed; ns per tick, minimum of the runs.
+fn sink_stage(total: u64, reps: u32) -> Result<(f64, f64), Error> {
+    let mut setup = PlanSetup::new(&demo::plan_config())?;
+    setup.limits = limits_for(SINK_TICKS, setup.section.length_mm);
+    setup.methods.rivals.clear();
+    let plan = Plan::from_setup(setup, "<bench>".into())?;
+    let ticks: Vec<Tick> = plan.ticks().collect();
+    let scratch = std::env::temp_dir().join(format!("lieplan-bench-sink-{}", std::process::id()));
+    let time = |format: OutputFormat| -> Result<f64, Error> {
+        let mut best = f64::INFINITY;
+        for _ in 0..reps.min(3) {
+            let mut out = OutputDir::new(&scratch)?;
+            let t0 = Instant::now();
+            let mut trajectory =
+                Table::create(&mut out, "trajectory", TableKind::Trajectory, format, total)?;
+            let mut joints = Table::create(&mut out, "joints", TableKind::Joints, format, total)?;
+            let (mut bt, mut bj) = (Vec::with_capacity(1024), Vec::with_capacity(1024));
+            for i in 0..total {
+                let tick = ticks[(i % ticks.len() as u64) as usize];
+                bt.push(Record::Trajectory(tick));
+                bj.push(Record::Joints(tick));
+                if bt.len() == 1024 {
+                    trajectory.records(&bt)?;
+                    joints.records(&bj)?;
+                    bt.clear();
+                    bj.clear();
+                }
+            }
+            trajectory.records(&bt)?;
+            joints.records(&bj)?;
+            trajectory.finish(&mut out, Some("{}"))?;
+            joints.finish(&mut out, Some("{}"))?;
+            best = best.min(t0.elapsed().as_secs_f64());
+            drop(out); // uncommitted: its temporary files are removed
+        }
+        Ok(best * 1e9 / total as f64)
+    };
+    let csv = time(OutputFormat::Csv)?;
+    let parquet = time(OutputFormat::Parquet)?;
+    let _ = std::fs::remove_dir(&scratch);
+    Ok((csv, parquet))
+}
+
+/// What [`parallel_lines`] measured.
+#[derive(Debug, Clone, Copy)]
+pub struct LinesRun {
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Bytes of every file the lines wrote (each line's tables and summary.json).
+    pub bytes: u64,
+}
+
+/// Bytes of the files directly in `dir` (a line's temporary files before they are dropped).
+fn dir_bytes(dir: &Path) -> u64 {
+    std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .filter_map(|e| e.metadata().ok())
+                .filter(|m| m.is_file())
+                .map(|m| m.len())
+                .sum()
+        })
+        .unwrap_or(0)
+}
+
 /// Wall time of planning and writing `lines` independent scan lines of about `ticks` ticks
 /// each (the demo's section and poses, Algorithm 1 only, the demo robot, `joints.csv`, no
 /// report) on a pool of `threads` threads (rayon), in seconds, each line wholly on the thread
-/// that plans it (no writer threads). Each line writes into its own scratch folder, which is
-/// then discarded.
-pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, Error> {
+/// that plans it (no writer threads), its tables in `format`. Each line writes into its own
+/// scratch folder, which is then discarded (never committed: no file is synced to disk).
+pub fn parallel_lines(
+    lines: usize,
+    ticks: u64,
+    threads: usize,
+    format: OutputFormat,
+) -> Result<LinesRun, Error> {
     use rayon::prelude::*;
+    use std::sync::atomic::{AtomicU64, Ordering};
     let mut setup = PlanSetup::new(&demo::plan_config())?;
     setup.limits = limits_for(ticks, setup.section.length_mm);
     setup.methods.rivals.clear();
@@ -334,8 +431,10 @@ pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, E
         report: false,
         // one line per thread of the pool: its rows are formatted on that thread
         writer_threads: false,
+        format,
         ..WriteOptions::default()
     };
+    let bytes = AtomicU64::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
@@ -347,12 +446,17 @@ pub fn parallel_lines(lines: usize, ticks: u64, threads: usize) -> Result<f64, E
     let t0 = Instant::now();
     let result: Result<(), Error> = pool.install(|| {
         (0..lines).into_par_iter().try_for_each(|i| {
-            let mut out = OutputDir::new(&base.join(i.to_string()))?;
+            let dir = base.join(i.to_string());
+            let mut out = OutputDir::new(&dir)?;
             Plan::from_setup_into(setup.clone(), "<bench>".into(), &mut out, &options)?;
+            bytes.fetch_add(dir_bytes(&dir), Ordering::Relaxed);
             Ok(())
         })
     });
     let elapsed = t0.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&base);
-    result.map(|()| elapsed)
+    result.map(|()| LinesRun {
+        wall_s: elapsed,
+        bytes: bytes.into_inner(),
+    })
 }

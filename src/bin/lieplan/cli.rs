@@ -4,13 +4,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use lieplan::io::output::OutputDir;
 use lieplan::io::summary::Summary;
 use lieplan::robot::RobotReport;
-use lieplan::{demo, Error, FileNames, Plan, PlanConfig, Scan, ScanConfig, WriteOptions};
+use lieplan::{
+    demo, Error, FileNames, OutputFormat, Plan, PlanConfig, Scan, ScanConfig, WriteOptions,
+};
 
 use crate::bench;
 
@@ -40,6 +42,26 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// `--format`: the format of the tables a run writes (the library's [`OutputFormat`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum Format {
+    /// trajectory.csv, joints.csv, scan.csv (the default).
+    #[default]
+    Csv,
+    /// trajectory.parquet, joints.parquet, scan.parquet: the same columns, float64, int64 k
+    /// and section, dictionary-encoded phase, the summary in the file's metadata.
+    Parquet,
+}
+
+impl From<Format> for OutputFormat {
+    fn from(f: Format) -> OutputFormat {
+        match f {
+            Format::Csv => OutputFormat::Csv,
+            Format::Parquet => OutputFormat::Parquet,
+        }
+    }
+}
+
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -54,6 +76,9 @@ pub enum Command {
         /// Skip the figures and report.html.
         #[arg(long)]
         no_report: bool,
+        /// The tables' format.
+        #[arg(long, value_enum, default_value_t = Format::Csv)]
+        format: Format,
     },
     /// Time each stage of a plan in-process, in nanoseconds per tick.
     Bench {
@@ -70,6 +95,9 @@ pub enum Command {
         /// parallel on every core, and print the wall time.
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         lines: Option<u64>,
+        /// With --lines: the format each line writes its tables in.
+        #[arg(long, value_enum, default_value_t = Format::Csv, requires = "lines")]
+        format: Format,
         /// The scan config timed by the scan stage (skipped, and said so, when it is missing).
         #[arg(long, default_value = "examples/blade-scan/blade-scan.toml")]
         scan: PathBuf,
@@ -81,6 +109,9 @@ pub enum Command {
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
+        /// The table's format.
+        #[arg(long, value_enum, default_value_t = Format::Csv)]
+        format: Format,
     },
     /// Plan from a TOML config (see README, "Config").
     Plan {
@@ -92,6 +123,9 @@ pub enum Command {
         /// Skip the figures and report.html.
         #[arg(long)]
         no_report: bool,
+        /// The tables' format.
+        #[arg(long, value_enum, default_value_t = Format::Csv)]
+        format: Format,
     },
 }
 
@@ -175,25 +209,33 @@ fn execute(command: Command) -> Result<(), Failure> {
             out,
             write_config: None,
             no_report,
-        } => run_demo(&out, !no_report),
+            format,
+        } => run_demo(&out, !no_report, format.into()),
         Command::Plan {
             config,
             out,
             no_report,
-        } => run_plan(&config, &out, !no_report),
-        Command::Scan { config, out } => run_scan(&config, &out),
+            format,
+        } => run_plan(&config, &out, !no_report, format.into()),
+        Command::Scan {
+            config,
+            out,
+            format,
+        } => run_scan(&config, &out, format.into()),
         Command::Bench {
             ticks,
             lines: Some(lines),
             json,
+            format,
             ..
-        } => Ok(run_lines(lines as usize, ticks, json)?),
+        } => Ok(run_lines(lines as usize, ticks, json, format.into())?),
         Command::Bench {
             ticks,
             repetitions,
             json,
             lines: None,
             scan,
+            ..
         } => Ok(run_bench(ticks, repetitions, json, &scan)?),
     }
 }
@@ -289,13 +331,19 @@ fn robot_line(r: &RobotReport) -> String {
     )
 }
 
-fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Failure> {
+fn run_plan(
+    config_path: &Path,
+    out_dir: &Path,
+    report: bool,
+    format: OutputFormat,
+) -> Result<(), Failure> {
     // refuse an unusable output folder before planning
     drop(OutputDir::new(out_dir).map_err(|e| blame(e, config_path, out_dir))?);
     let config = PlanConfig::read(config_path)?;
     let options = WriteOptions {
         report,
         title: Some(format!("lieplan plan {}", config_path.display())),
+        format,
         ..WriteOptions::default()
     };
     // one pass: the summary is measured while the files are written
@@ -309,7 +357,7 @@ fn run_plan(config_path: &Path, out_dir: &Path, report: bool) -> Result<(), Fail
     Ok(())
 }
 
-fn run_demo(out_dir: &Path, report: bool) -> Result<(), Failure> {
+fn run_demo(out_dir: &Path, report: bool, format: OutputFormat) -> Result<(), Failure> {
     let started = Instant::now();
     let builtin = Path::new("<built-in demo>");
     drop(OutputDir::new(out_dir).map_err(|e| blame(e, builtin, out_dir))?);
@@ -329,6 +377,7 @@ fn run_demo(out_dir: &Path, report: bool) -> Result<(), Failure> {
         file_names: FileNames::EveryMethod,
         title: Some("lieplan demo: the paper's Section 4".to_string()),
         paper_table: Some(table.clone()),
+        format,
         ..WriteOptions::default()
     };
     plan.write(out_dir, &options)
@@ -370,12 +419,18 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool, scan: &Path) -> Result<()
         ("IK, continuing", r.ik_ns),
         ("CSV row (27 columns)", r.csv_ns),
         ("whole plan (3 methods, IK, all CSVs)", r.plan_ns),
+        ("sink alone, CSV (trajectory + joints)", r.csv_sink_ns),
+        (
+            "sink alone, Parquet (trajectory + joints)",
+            r.parquet_sink_ns,
+        ),
     ] {
         say!("{stage:<40} {ns:>10.1} ns/tick");
     }
     say!(
-        "one line on one thread {:.3} s, two lines on two threads {:.3} s",
+        "one line on one thread {:.3} s ({:.3} s writing Parquet), two lines on two threads {:.3} s",
         r.one_line_one_thread_s,
+        r.one_line_parquet_s,
         r.two_lines_two_threads_s
     );
     match &r.scan {
@@ -395,24 +450,29 @@ fn run_bench(ticks: u64, repetitions: u32, json: bool, scan: &Path) -> Result<()
     Ok(())
 }
 
-fn run_lines(lines: usize, ticks: u64, json: bool) -> Result<(), Error> {
+fn run_lines(lines: usize, ticks: u64, json: bool, format: OutputFormat) -> Result<(), Error> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let s = bench::parallel_lines(lines, ticks, threads)?;
+    let run = bench::parallel_lines(lines, ticks, threads, format)?;
+    let s = run.wall_s;
     if json {
         let j = serde_json::json!({
             "lines": lines,
             "ticks_per_line": ticks,
             "threads": threads,
+            "format": format.extension(),
             "wall_s": s,
             "ns_per_tick": s * 1e9 / (lines as f64 * ticks as f64),
+            "bytes": run.bytes,
             "peak_rss_mib": bench::peak_rss_mib(),
         });
         say!("{j}");
         return Ok(());
     }
+    let ext = format.extension();
     say!(
-        "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.csv + joints.csv + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick)",
-        s * 1e9 / (lines as f64 * ticks as f64)
+        "{lines} lines of {ticks} ticks (Algorithm 1, IK, trajectory.{ext} + joints.{ext} + summary.json each) planned and written in {s:.2} s on {threads} threads ({:.0} ns per tick), {:.1} MB written",
+        s * 1e9 / (lines as f64 * ticks as f64),
+        run.bytes as f64 / 1e6
     );
     if let Some(m) = bench::peak_rss_mib() {
         say!("peak resident memory {m:.1} MiB (VmHWM)");
@@ -434,7 +494,7 @@ fn progress() -> ProgressBar {
     bar
 }
 
-fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Failure> {
+fn run_scan(config_path: &Path, out_dir: &Path, format: OutputFormat) -> Result<(), Failure> {
     let started = Instant::now();
     drop(OutputDir::new(out_dir).map_err(|e| blame(e, config_path, out_dir))?);
     let config = ScanConfig::read(config_path)?;
@@ -445,7 +505,11 @@ fn run_scan(config_path: &Path, out_dir: &Path) -> Result<(), Failure> {
     });
     bar.finish_and_clear();
     let scan = scan.map_err(|e| blame(e, config_path, out_dir))?;
-    scan.write(out_dir, &WriteOptions::default())
+    let options = WriteOptions {
+        format,
+        ..WriteOptions::default()
+    };
+    scan.write(out_dir, &options)
         .map_err(|e| blame(e, config_path, out_dir))?;
     say_raw!("{}", scan.summary());
     say!(
