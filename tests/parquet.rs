@@ -1,0 +1,315 @@
+//! `--format parquet` (issue 17): the demo, every example plan and the blade scan written as
+//! CSV and as Parquet, then read back by pyarrow (tests/oracle/parquet_oracle.py), an
+//! independent reader: the same tables, columns and rows, int64 `k` and `section`, a
+//! dictionary-encoded string `phase`, every float bit for bit the CSV's, the summary in the
+//! file's metadata. The interpreter is `$LIEPLAN_PYTHON` or scripts/test.sh's venv
+//! (tests/common, `python`); LIEPLAN_SKIP_PYARROW=1 skips that test visibly. Also: an unknown
+//! `--format` is a usage error, and a run that fails while writing Parquet leaves no file.
+
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use lieplan::io::output::OutputDir;
+use lieplan::planner::PlanError;
+use lieplan::{demo, FileNames, OutputFormat, Plan, WriteOptions};
+
+mod common;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lieplan-parquet-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Runs the binary with `args` plus `--out out` from the crate's root.
+fn run(args: &[&str], out: &Path) {
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .current_dir(root())
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the lieplan binary runs");
+    assert!(
+        o.status.success(),
+        "lieplan {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Every case of tests/golden.rs: the demo, each example folder's config (a scan when it has
+/// `[sections]`), as the binary's arguments without `--format` and `--out`.
+fn cases() -> Vec<(String, Vec<String>)> {
+    let mut cases = vec![(
+        "demo".to_string(),
+        vec!["demo".to_string(), "--no-report".to_string()],
+    )];
+    let mut names: Vec<String> = fs::read_dir(root().join("examples"))
+        .unwrap()
+        .filter_map(|e| {
+            let e = e.unwrap();
+            e.file_type()
+                .unwrap()
+                .is_dir()
+                .then(|| e.file_name().into_string().unwrap())
+        })
+        .collect();
+    names.sort();
+    for name in names {
+        let config = format!("examples/{name}/{name}.toml");
+        let text = fs::read_to_string(root().join(&config)).unwrap();
+        let args = if text
+            .lines()
+            .any(|l| l.trim_start().starts_with("[sections]"))
+        {
+            vec!["scan".to_string(), config]
+        } else {
+            vec!["plan".to_string(), config, "--no-report".to_string()]
+        };
+        cases.push((name, args));
+    }
+    cases
+}
+
+#[test]
+fn pyarrow_reads_every_parquet_file_equal_to_the_csv() {
+    let python = match common::python() {
+        Ok(p) => p,
+        Err(why) => {
+            common::skip(
+                "pyarrow_reads_every_parquet_file_equal_to_the_csv",
+                "LIEPLAN_SKIP_PYARROW",
+                &why,
+            );
+            return;
+        }
+    };
+    let base = scratch("oracle");
+    let mut request = Vec::new();
+    let cases = cases();
+    assert!(cases.len() >= 6, "the demo and every example: {cases:?}");
+    assert!(cases.iter().any(|(_, a)| a[0] == "scan"), "the blade scan");
+    for (name, args) in &cases {
+        let csv_dir = base.join(format!("{name}-csv"));
+        let parquet_dir = base.join(format!("{name}-parquet"));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        run(&[&args[..], &["--format", "csv"]].concat(), &csv_dir);
+        run(
+            &[&args[..], &["--format", "parquet"]].concat(),
+            &parquet_dir,
+        );
+        // the manifest lists the Parquet files, and no CSV
+        let manifest = fs::read_to_string(parquet_dir.join(".lieplan-files")).unwrap();
+        assert!(
+            manifest.lines().any(|l| l.ends_with(".parquet")),
+            "{name}: {manifest}"
+        );
+        assert!(!manifest.contains(".csv"), "{name}: {manifest}");
+        request.push(serde_json::json!({
+            "name": name,
+            "csv_dir": csv_dir,
+            "parquet_dir": parquet_dir,
+        }));
+    }
+    let script = root().join("tests/oracle/parquet_oracle.py");
+    let mut child = Command::new(&python)
+        .arg(script)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(
+            serde_json::json!({ "cases": request })
+                .to_string()
+                .as_bytes(),
+        )
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "pyarrow oracle failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let answer: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // demo 4 tables, blade-section 2, cubic-unordered 1, leading-edge 1, line-auto-slow 2, scan 1
+    let files = answer["files"].as_u64().unwrap();
+    assert!(files >= 11, "{answer}");
+    assert!(answer["values"].as_u64().unwrap() > 1_000_000, "{answer}");
+    fs::remove_dir_all(&base).unwrap();
+}
+
+#[test]
+fn an_unknown_format_is_a_usage_error() {
+    for args in [
+        &["demo", "--format", "bogus"][..],
+        &[
+            "plan",
+            "examples/leading-edge/leading-edge.toml",
+            "--out",
+            "x",
+            "--format",
+            "CSV2",
+        ],
+        &[
+            "scan",
+            "examples/blade-scan/blade-scan.toml",
+            "--out",
+            "x",
+            "--format",
+            "json",
+        ],
+        &["bench", "--lines", "1", "--format", "arrow"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+            .current_dir(root())
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("invalid value") && err.contains("--format"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!root().join("x").exists());
+}
+
+/// The Parquet bytes do not depend on where the rows were encoded: on writer threads or on the
+/// planning thread.
+#[test]
+fn inline_and_threaded_parquet_are_the_same_bytes() {
+    let plan = Plan::new(&demo::plan_config()).unwrap();
+    let dir = scratch("threads");
+    let mut outputs = Vec::new();
+    for threads in [true, false] {
+        let folder = dir.join(threads.to_string());
+        let options = WriteOptions {
+            report: false,
+            file_names: FileNames::EveryMethod,
+            writer_threads: threads,
+            format: OutputFormat::Parquet,
+            ..WriteOptions::default()
+        };
+        let written = plan.write(&folder, &options).unwrap();
+        let mut files: Vec<(String, Vec<u8>)> = written
+            .iter()
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                (name, fs::read(p).unwrap())
+            })
+            .collect();
+        files.sort();
+        outputs.push(files);
+    }
+    let names: Vec<&str> = outputs[0].iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "joints.parquet",
+            "summary.json",
+            "trajectory-euler-xyz.parquet",
+            "trajectory-geodesic.parquet",
+            "trajectory-lie-algebra.parquet"
+        ]
+    );
+    assert!(outputs[0] == outputs[1], "the two ways differ");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A full disk while writing Parquet, on writer threads and inline: the error names the
+/// temporary file and the cause, and the folder is left as it was (here: not even made), so no
+/// partial `.parquet` exists. Needs `mount -t tmpfs` (root); fails otherwise unless
+/// LIEPLAN_SKIP_TMPFS=1.
+#[test]
+fn a_failed_parquet_write_leaves_no_file() {
+    let dir = scratch("full");
+    let disk = dir.join("disk");
+    fs::create_dir_all(&disk).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
+        .arg(&disk)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        common::skip(
+            "a_failed_parquet_write_leaves_no_file",
+            "LIEPLAN_SKIP_TMPFS",
+            "cannot mount a tmpfs here (not root?)",
+        );
+        return;
+    }
+    let plan = Plan::new(&demo::plan_config()).unwrap();
+    let mut errors = Vec::new();
+    for threads in [true, false] {
+        let options = WriteOptions {
+            report: false,
+            file_names: FileNames::EveryMethod,
+            writer_threads: threads,
+            format: OutputFormat::Parquet,
+            ..WriteOptions::default()
+        };
+        // the demo's 9 MB of Parquet cannot fit in 1 MiB
+        let result: Result<_, PlanError> = plan.write(disk.join("out"), &options);
+        errors.push(match result {
+            Ok(_) => Err("9 MB fitted in 1 MiB".to_string()),
+            Err(e) => Ok(e.to_string()),
+        });
+        let left: Vec<_> = fs::read_dir(&disk)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        errors.push(if left.is_empty() {
+            Ok(String::new())
+        } else {
+            Err(format!("left behind: {left:?}"))
+        });
+    }
+    // a Parquet table finished into an OutputDir that is then dropped: nothing stays either
+    let mut out = OutputDir::new(&disk.join("dropped")).unwrap();
+    let options = WriteOptions {
+        report: false,
+        format: OutputFormat::Parquet,
+        ..WriteOptions::default()
+    };
+    let small = Plan::new(
+        &lieplan::PlanConfig::read(root().join("examples/leading-edge/leading-edge.toml")).unwrap(),
+    )
+    .unwrap();
+    let names = small.write_into(&mut out, &options).unwrap();
+    drop(out);
+    let left_after_drop = disk.join("dropped").exists();
+    let _ = Command::new("umount").arg(&disk).status();
+    for e in &errors {
+        match e {
+            Ok(text) if text.is_empty() => {}
+            Ok(text) => assert!(
+                text.contains("No space left on device") && text.contains(".lieplan-"),
+                "{text}"
+            ),
+            Err(why) => panic!("{why}"),
+        }
+    }
+    assert!(
+        names[0] == "trajectory.parquet"
+            && names.contains(&"summary.json".to_string())
+            && names
+                .iter()
+                .all(|n| n.ends_with(".parquet") || n == "summary.json"),
+        "{names:?}"
+    );
+    assert!(!left_after_drop, "an uncommitted folder stayed");
+    fs::remove_dir_all(&dir).unwrap();
+}
