@@ -313,3 +313,83 @@ fn a_failed_parquet_write_leaves_no_file() {
     assert!(!left_after_drop, "an uncommitted folder stayed");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A plan longer than one row group (about 150,000 ticks, three row groups of at most 65,536
+/// rows) read back with the parquet crate's own reader: every value of every row equals
+/// `plan.ticks()`, across the row groups' seams, and the summary is in the footer.
+#[test]
+fn a_long_plan_spans_row_groups_and_reads_back_equal_to_its_ticks() {
+    use lieplan::io::parquet::{ROW_GROUP_ROWS, SUMMARY_KEY};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::RowAccessor;
+
+    let mut setup = lieplan::planner::PlanSetup::new(&demo::plan_config()).unwrap();
+    setup.methods.rivals.clear();
+    // the demo's 1004.9 mm at 6.7 m/s: about 150,000 ticks of 1 ms
+    setup.limits.max_velocity_mm_s = 6.7;
+    setup.limits.max_acceleration_mm_s2 = 100.0;
+    let plan = Plan::from_setup(setup, "<long>".into()).unwrap();
+    assert!(plan.len() > 2 * ROW_GROUP_ROWS, "{} ticks", plan.len());
+    let dir = scratch("long");
+    let options = WriteOptions {
+        report: false,
+        writer_threads: false,
+        format: OutputFormat::Parquet,
+        ..WriteOptions::default()
+    };
+    plan.write(&dir, &options).unwrap();
+    let summary = fs::read_to_string(dir.join("summary.json")).unwrap();
+    for (name, columns) in [("trajectory.parquet", 27), ("joints.parquet", 20)] {
+        let reader =
+            SerializedFileReader::try_from(fs::File::open(dir.join(name)).unwrap()).unwrap();
+        let meta = reader.metadata();
+        assert_eq!(
+            meta.file_metadata().num_rows() as usize,
+            plan.len(),
+            "{name}"
+        );
+        assert_eq!(
+            meta.num_row_groups(),
+            plan.len().div_ceil(ROW_GROUP_ROWS),
+            "{name}"
+        );
+        let kv = meta.file_metadata().key_value_metadata().unwrap();
+        let stored = kv.iter().find(|kv| kv.key == SUMMARY_KEY).unwrap();
+        assert_eq!(stored.value.as_deref(), Some(summary.as_str()), "{name}");
+        let rows = reader.get_row_iter(None).unwrap();
+        let mut n = 0;
+        for (row, tick) in rows.zip(plan.ticks()) {
+            let row = row.unwrap();
+            assert_eq!(row.len(), columns);
+            assert_eq!(row.get_long(0).unwrap(), tick.k as i64);
+            let want: Vec<f64> = if columns == 27 {
+                let mut v = vec![tick.t_s, tick.s_mm, tick.v_mm_s, tick.l];
+                v.extend(tick.position_mm);
+                v.extend(tick.rotation.iter().flatten());
+                v.extend(tick.quaternion_wxyz);
+                v.extend(tick.rotation_vector_rad);
+                v.extend(tick.angular_velocity_rad_s);
+                v
+            } else {
+                let mut v = vec![tick.t_s];
+                v.extend(tick.joints_rad.unwrap());
+                v.extend(tick.joint_velocities_rad_s.unwrap());
+                v.extend(tick.joint_accelerations_rad_s2.unwrap());
+                v
+            };
+            for (i, w) in want.iter().enumerate() {
+                let got = row.get_double(i + 1).unwrap();
+                assert_eq!(
+                    got.to_bits(),
+                    w.to_bits(),
+                    "{name} k = {} column {}",
+                    tick.k,
+                    i + 1
+                );
+            }
+            n += 1;
+        }
+        assert_eq!(n, plan.len(), "{name}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -4,8 +4,8 @@
 //! back to the same f64, so the two files hold equal values).
 //!
 //! Rows are buffered column by column and written as a row group every [`ROW_GROUP_ROWS`]
-//! rows, so memory stays bounded (about 8 bytes × columns × [`ROW_GROUP_ROWS`], 15 MiB for a
-//! trajectory) however long the plan. The run's `summary.json` is only known after the last
+//! rows, so memory stays bounded (8 bytes × columns × [`ROW_GROUP_ROWS`]: 13.5 MiB for a
+//! trajectory, 10 MiB for the joints; less for a shorter table) however long the plan. The run's `summary.json` is only known after the last
 //! tick: [`ParquetTable::finish`] stores its text in the file's key-value metadata under
 //! [`SUMMARY_KEY`] just before the footer is written. Written with the `parquet` crate's
 //! low-level column writers (no Arrow).
