@@ -50,19 +50,21 @@ fn cases() -> Vec<(String, Vec<String>)> {
         "demo".to_string(),
         vec!["demo".to_string(), "--no-report".to_string()],
     )];
-    let mut names: Vec<String> = fs::read_dir(root().join("examples"))
+    // every config of examples/ (a folder may hold more than one: blade-scan-smoothing)
+    let mut configs: Vec<(String, String)> = fs::read_dir(root().join("examples"))
         .unwrap()
-        .filter_map(|e| {
-            let e = e.unwrap();
-            e.file_type()
-                .unwrap()
-                .is_dir()
-                .then(|| e.file_name().into_string().unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| {
+            let folder = p.parent().unwrap().file_name().unwrap().to_string_lossy();
+            let stem = p.file_stem().unwrap().to_string_lossy();
+            (stem.to_string(), format!("examples/{folder}/{stem}.toml"))
         })
         .collect();
-    names.sort();
-    for name in names {
-        let config = format!("examples/{name}/{name}.toml");
+    configs.sort();
+    for (name, config) in configs {
         let text = fs::read_to_string(root().join(&config)).unwrap();
         let args = if text
             .lines()
