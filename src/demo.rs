@@ -105,6 +105,8 @@ pub fn config() -> Config {
             period_s: 0.001,
             max_velocity_mm_s: 100.0,
             max_acceleration_mm_s2: 100.0,
+            profile: None,
+            max_jerk_mm_s3: None,
         },
         path: PathConfig {
             points: Some(POINTS_FILE.to_string()),

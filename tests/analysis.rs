@@ -21,6 +21,7 @@ fn demo_profile() -> Profile {
         period_s: 1e-3,
         max_velocity_mm_s: 100.0,
         max_acceleration_mm_s2: 100.0,
+        max_jerk_mm_s3: None,
     };
     Profile::new(1004.9, &limits).unwrap()
 }

@@ -10,6 +10,7 @@ fn limits(t: f64, v: f64, a: f64) -> Limits {
         period_s: t,
         max_velocity_mm_s: v,
         max_acceleration_mm_s2: a,
+        max_jerk_mm_s3: None,
     }
 }
 

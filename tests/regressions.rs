@@ -516,6 +516,7 @@ fn closest_parameter_of_a_point_on_a_spline_finds_it() {
             period_s: *t,
             max_velocity_mm_s: *v,
             max_acceleration_mm_s2: *a,
+            max_jerk_mm_s3: None,
         };
         let profile = Profile::new(section.length_mm, &limits).unwrap();
         let mut cursor = section.cursor();

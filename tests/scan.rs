@@ -362,6 +362,7 @@ fn the_probe_not_the_surface_point_follows_the_trapezoid() {
             n_cruise: u("n_cruise"),
             velocity_mm_s: f("velocity_mm_s"),
             acceleration_mm_s2: f("acceleration_mm_s2"),
+            shape: lieplan::profile::Shape::Trapezoid,
         };
         let (first, last) = (u("first_tick") as usize, u("last_tick") as usize);
         assert_eq!((last - first) as u64, profile.n());

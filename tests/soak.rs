@@ -400,6 +400,7 @@ fn random_limits(rng: &mut Rng) -> Limits {
         period_s: rng.log_range(1e-4, 1e-2),
         max_velocity_mm_s: rng.log_range(1.0, 2000.0),
         max_acceleration_mm_s2: rng.log_range(1.0, 20000.0),
+        max_jerk_mm_s3: None,
     }
 }
 
@@ -1322,6 +1323,7 @@ fn a_profile_beyond_the_tick_limit_is_refused_by_name() {
         period_s: 1e-3,
         max_velocity_mm_s: 1.0,
         max_acceleration_mm_s2: 1.0,
+        max_jerk_mm_s3: None,
     };
     match Profile::new(1e6, &limits) {
         Err(ProfileError::TooManyTicks { ticks, limit }) => {

@@ -38,7 +38,7 @@ pub enum ConfigError {
     },
 }
 
-/// `[motion]`: the limits of the quantised trapezoid.
+/// `[motion]`: the limits of the quantised trapezoid or s-curve.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MotionConfig {
@@ -48,6 +48,22 @@ pub struct MotionConfig {
     pub max_velocity_mm_s: f64,
     /// Acceleration limit along the path, mm/s².
     pub max_acceleration_mm_s2: f64,
+    /// "trapezoid" (default) or "s-curve".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<ProfileKind>,
+    /// Jerk limit along the path, mm/s³: required by (and only for) the s-curve.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_jerk_mm_s3: Option<f64>,
+}
+
+/// `motion.profile`.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ProfileKind {
+    /// The paper's quantised trapezoid (eqs. 16-21).
+    Trapezoid,
+    /// The seven-phase jerk-limited profile, quantised the same way (`profile/scurve.rs`).
+    SCurve,
 }
 
 /// The fit axis of a polynomial: a vector, or "x", "y", "z".
@@ -336,10 +352,33 @@ impl MotionConfig {
                 ),
             ));
         }
+        let max_jerk_mm_s3 = match (self.profile, self.max_jerk_mm_s3) {
+            (None | Some(ProfileKind::Trapezoid), None) => None,
+            (None | Some(ProfileKind::Trapezoid), Some(_)) => {
+                return Err(errors.at(
+                    "motion.max_jerk_mm_s3",
+                    "applies to profile = \"s-curve\" only (the trapezoid's jerk is unbounded at its corners)",
+                ))
+            }
+            (Some(ProfileKind::SCurve), None) => {
+                return Err(errors.at(
+                    "motion.max_jerk_mm_s3",
+                    "is required with profile = \"s-curve\"",
+                ))
+            }
+            (Some(ProfileKind::SCurve), Some(j)) if j.is_finite() && j > 0.0 => Some(j),
+            (Some(ProfileKind::SCurve), Some(j)) => {
+                return Err(errors.at(
+                    "motion.max_jerk_mm_s3",
+                    format!("must be a finite number > 0, got {j}"),
+                ))
+            }
+        };
         Ok(Limits {
             period_s: self.period_s,
             max_velocity_mm_s: self.max_velocity_mm_s,
             max_acceleration_mm_s2: self.max_acceleration_mm_s2,
+            max_jerk_mm_s3,
         })
     }
 }

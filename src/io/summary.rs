@@ -54,9 +54,57 @@ pub struct RequestedLimits {
     pub period_s: f64,
     pub max_velocity_mm_s: f64,
     pub max_acceleration_mm_s2: f64,
+    /// The s-curve's jerk limit, mm/s³ (absent for the trapezoid; scaled by speed_scale³).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_jerk_mm_s3: Option<f64>,
     /// The factor applied to the speed limit by auto_slow (1 when not slowed); the
     /// acceleration limit was scaled by its square.
     pub speed_scale: f64,
+}
+
+/// The s-curve's phases (the summary's `s_curve`, absent for the trapezoid): which of the
+/// seven exist, their ticks and the jerk used.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct SCurveSummary {
+    /// Ticks of each of the four jerk phases (n_j ≥ 1).
+    pub n_jerk: u64,
+    /// Ticks of constant acceleration (and of constant deceleration); 0 on short paths.
+    pub n_constant_acceleration: u64,
+    /// The jerk used j' = a'/(n_j·T), mm/s³ (≤ the limit).
+    pub jerk_mm_s3: f64,
+    /// The phases that last at least one tick, in order, of: acceleration-rise,
+    /// acceleration-hold, acceleration-fall, cruise, deceleration-rise, deceleration-hold,
+    /// deceleration-fall.
+    pub phases: Vec<&'static str>,
+}
+
+impl SCurveSummary {
+    /// The s-curve of `profile`, or `None` for a trapezoid.
+    pub fn of(profile: &crate::profile::Profile) -> Option<SCurveSummary> {
+        let crate::profile::Shape::SCurve(c) = &profile.shape else {
+            return None;
+        };
+        let hold = c.n_constant_acceleration(profile);
+        let mut phases = vec!["acceleration-rise"];
+        if hold > 0 {
+            phases.push("acceleration-hold");
+        }
+        phases.push("acceleration-fall");
+        if profile.n_cruise > 0 {
+            phases.push("cruise");
+        }
+        phases.push("deceleration-rise");
+        if hold > 0 {
+            phases.push("deceleration-hold");
+        }
+        phases.push("deceleration-fall");
+        Some(SCurveSummary {
+            n_jerk: c.n_jerk,
+            n_constant_acceleration: hold,
+            jerk_mm_s3: c.jerk_mm_s3,
+            phases,
+        })
+    }
 }
 
 /// The fitted scan curve.
@@ -258,8 +306,11 @@ pub struct Summary {
     pub duration_s: f64,
     /// The speed actually used, mm/s.
     pub velocity_mm_s: f64,
-    /// The acceleration actually used, mm/s².
+    /// The acceleration actually used, mm/s² (the s-curve's peak).
     pub acceleration_mm_s2: f64,
+    /// With `motion.profile = "s-curve"`: its phases and jerk (absent for the trapezoid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub s_curve: Option<SCurveSummary>,
     pub requested: RequestedLimits,
     /// The method of the plan (of `trajectory.csv`).
     pub method: Method,

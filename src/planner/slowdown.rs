@@ -14,13 +14,14 @@ use super::PlanError;
 /// Rounds of [`find_speed_scale`] before it gives up.
 pub const AUTO_SLOW_ROUNDS: usize = 32;
 
-/// `limits` with the speed scaled by `scale` and the acceleration by `scale²` (a uniform time
-/// scaling of the motion by 1/scale); the period is unchanged.
+/// `limits` with the speed scaled by `scale`, the acceleration by `scale²` and the jerk by
+/// `scale³` (a uniform time scaling of the motion by 1/scale); the period is unchanged.
 pub fn scaled(limits: &Limits, scale: f64) -> Limits {
     Limits {
         period_s: limits.period_s,
         max_velocity_mm_s: limits.max_velocity_mm_s * scale,
         max_acceleration_mm_s2: limits.max_acceleration_mm_s2 * scale * scale,
+        max_jerk_mm_s3: limits.max_jerk_mm_s3.map(|j| j * scale * scale * scale),
     }
 }
 

@@ -106,10 +106,12 @@ impl Measure {
             duration_s: profile.duration_s(),
             velocity_mm_s: profile.velocity_mm_s,
             acceleration_mm_s2: profile.acceleration_mm_s2,
+            s_curve: crate::io::summary::SCurveSummary::of(profile),
             requested: RequestedLimits {
                 period_s: setup.limits.period_s,
                 max_velocity_mm_s: setup.limits.max_velocity_mm_s,
                 max_acceleration_mm_s2: setup.limits.max_acceleration_mm_s2,
+                max_jerk_mm_s3: setup.limits.max_jerk_mm_s3,
                 speed_scale: core.speed_scale,
             },
             method: methods.primary,

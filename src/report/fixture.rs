@@ -114,6 +114,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         period_s: plan.period_s,
         max_velocity_mm_s: plan.max_velocity_mm_s,
         max_acceleration_mm_s2: plan.max_acceleration_mm_s2,
+        max_jerk_mm_s3: None,
     };
     let profile =
         Profile::new(plan.length_mm, &limits).map_err(|e| ReportError::Fixture(e.to_string()))?;
@@ -298,10 +299,12 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         duration_s: profile.duration_s(),
         velocity_mm_s: profile.velocity_mm_s,
         acceleration_mm_s2: profile.acceleration_mm_s2,
+        s_curve: None,
         requested: RequestedLimits {
             period_s: plan.period_s,
             max_velocity_mm_s: plan.max_velocity_mm_s,
             max_acceleration_mm_s2: plan.max_acceleration_mm_s2,
+            max_jerk_mm_s3: None,
             speed_scale: 1.0,
         },
         method: methods[0],

@@ -35,6 +35,12 @@ pub struct ScanMotionConfig {
     /// Limit on the tool's angular speed, deg/s, on every tick (scan lines and transitions),
     /// relative to the part and relative to the robot base.
     pub max_angular_velocity_deg_s: f64,
+    /// "trapezoid" (default) or "s-curve", on the lines and the transitions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<crate::io::config::ProfileKind>,
+    /// Jerk limit on the scan lines, mm/s³: required by (and only for) the s-curve.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_jerk_mm_s3: Option<f64>,
 }
 
 /// `[sections]`: the measured sections and how each is fitted.
@@ -113,6 +119,9 @@ pub struct TransitionsConfig {
     pub max_velocity_mm_s: Option<f64>,
     /// Acceleration limit on the transitions, mm/s² (default `motion.max_acceleration_mm_s2`).
     pub max_acceleration_mm_s2: Option<f64>,
+    /// Jerk limit on the transitions with `motion.profile = "s-curve"`, mm/s³ (default
+    /// `motion.max_jerk_mm_s3`).
+    pub max_jerk_mm_s3: Option<f64>,
 }
 
 fn default_retract_mm() -> f64 {
@@ -125,6 +134,7 @@ impl Default for TransitionsConfig {
             retract_mm: default_retract_mm(),
             max_velocity_mm_s: None,
             max_acceleration_mm_s2: None,
+            max_jerk_mm_s3: None,
         }
     }
 }
@@ -430,6 +440,8 @@ impl ScanConfig {
             period_s: m.period_s,
             max_velocity_mm_s: m.max_velocity_mm_s,
             max_acceleration_mm_s2: m.max_acceleration_mm_s2,
+            profile: m.profile,
+            max_jerk_mm_s3: m.max_jerk_mm_s3,
         }
         .limits(&errors)?;
         let max_angular_velocity_rad_s = finite_positive(
@@ -449,6 +461,21 @@ impl ScanConfig {
             max_acceleration_mm_s2: match t.max_acceleration_mm_s2 {
                 Some(a) => finite_positive(&errors, "transitions.max_acceleration_mm_s2", a)?,
                 None => limits.max_acceleration_mm_s2,
+            },
+            max_jerk_mm_s3: match (limits.max_jerk_mm_s3, t.max_jerk_mm_s3) {
+                (None, Some(_)) => {
+                    return Err(errors
+                        .at(
+                            "transitions.max_jerk_mm_s3",
+                            "applies to motion.profile = \"s-curve\" only",
+                        )
+                        .into())
+                }
+                (None, None) => None,
+                (Some(_), Some(j)) => {
+                    Some(finite_positive(&errors, "transitions.max_jerk_mm_s3", j)?)
+                }
+                (Some(j), None) => Some(j),
             },
         };
         let probe = self.probe.checked(&errors)?;

@@ -177,6 +177,7 @@ pub fn transit_profile(
             period_s: limits.period_s,
             max_velocity_mm_s: v,
             max_acceleration_mm_s2: a,
+            max_jerk_mm_s3: None,
         },
     )
     .map(Some)
@@ -218,6 +219,7 @@ mod tests {
             period_s: 1e-3,
             max_velocity_mm_s: 100.0,
             max_acceleration_mm_s2: 1000.0,
+            max_jerk_mm_s3: None,
         };
         // 10 mm at 100 mm/s: 0.1 s; 1 rad at 2 rad/s: 0.5 s → the rotation paces it
         let p = transit_profile(&limits, 2.0, None, None, 10.0, 1.0, 0.0, 0.0)

@@ -87,6 +87,7 @@ pub(crate) fn summarise(
             n_cruise: p.plan.profile.n_cruise,
             velocity_mm_s: p.plan.profile.velocity_mm_s,
             acceleration_mm_s2: p.plan.profile.acceleration_mm_s2,
+            s_curve: crate::io::summary::SCurveSummary::of(&p.plan.profile),
             speed_scale: p.plan.speed_scale,
             max_angular_velocity_deg_s: p.plan.angular_rad_s.to_degrees(),
             max_step_error_mm: p.plan.max_step_error_mm,
@@ -248,6 +249,18 @@ pub(crate) fn summarise(
         ),
     ] {
         requested.insert(k.to_string(), v);
+    }
+    // the s-curve's jerk limits (absent for the trapezoid)
+    for (k, v) in [
+        ("max_jerk_mm_s3", setup.limits.max_jerk_mm_s3),
+        (
+            "transitions_max_jerk_mm_s3",
+            setup.transit_limits.max_jerk_mm_s3,
+        ),
+    ] {
+        if let Some(v) = v {
+            requested.insert(k.to_string(), v);
+        }
     }
     ScanSummary {
         schema_version: summary::SCHEMA_VERSION,

@@ -118,6 +118,9 @@ pub struct LineSummary {
     pub n_cruise: u64,
     pub velocity_mm_s: f64,
     pub acceleration_mm_s2: f64,
+    /// With `motion.profile = "s-curve"`: the line's phases and jerk (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub s_curve: Option<crate::io::summary::SCurveSummary>,
     /// Factor applied to the speed limit for the angular limit (1: not slowed).
     pub speed_scale: f64,
     /// Largest tool angular speed on the line as planned, deg/s.

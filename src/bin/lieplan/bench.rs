@@ -143,6 +143,7 @@ fn limits_for(ticks: u64, length_mm: f64) -> Limits {
         period_s,
         max_velocity_mm_s: v,
         max_acceleration_mm_s2: v / (0.01 * ticks.max(2) as f64 * period_s),
+        max_jerk_mm_s3: None,
     }
 }
 

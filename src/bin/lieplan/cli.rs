@@ -275,6 +275,15 @@ fn print_summary(s: &Summary) {
         s.requested.max_velocity_mm_s,
         s.requested.max_acceleration_mm_s2
     );
+    if let (Some(c), Some(limit)) = (&s.s_curve, s.requested.max_jerk_mm_s3) {
+        say!(
+            "s-curve: jerk {:.6} mm/s^3 (limit {limit} mm/s^3), {} ticks per jerk phase, {} of constant acceleration; phases {}",
+            c.jerk_mm_s3,
+            c.n_jerk,
+            c.n_constant_acceleration,
+            c.phases.join(", ")
+        );
+    }
     if let Some(f) = &s.fit {
         let q = &f.quality;
         let degree = q.degree.map(|d| format!(" degree {d}")).unwrap_or_default();

@@ -7,10 +7,17 @@
 //! lasts M − N0 ticks; otherwise the profile is a triangle with
 //! N0 = M = max(ceil(sqrt(L/(aT²))), ceil(L/(vT))) and no cruise. The speed actually used is
 //! v' = L/(M·T) ≤ v and the acceleration a' = v'/(N0·T) ≤ a; N = 2·N0 + cruise.
+//!
+//! With a jerk limit ([`Limits::max_jerk_mm_s3`]) the profile is the seven-phase s-curve of
+//! `scurve.rs` instead, quantised the same way: every phase a whole number of ticks.
+
+mod scurve;
 
 use thiserror::Error;
 
 use crate::tol;
+
+pub use scurve::SCurve;
 
 /// Why a profile cannot be planned.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -42,9 +49,34 @@ pub struct Limits {
     pub max_velocity_mm_s: f64,
     /// Acceleration limit a along the path, mm/s².
     pub max_acceleration_mm_s2: f64,
+    /// Jerk limit j along the path, mm/s³: `Some` plans the s-curve (`[motion] profile =
+    /// "s-curve"`), `None` the trapezoid.
+    pub max_jerk_mm_s3: Option<f64>,
 }
 
-/// A quantised trapezoid (or triangle) over a path of length L.
+impl Limits {
+    /// The trapezoid's limits: no jerk limit.
+    pub fn trapezoid(period_s: f64, max_velocity_mm_s: f64, max_acceleration_mm_s2: f64) -> Limits {
+        Limits {
+            period_s,
+            max_velocity_mm_s,
+            max_acceleration_mm_s2,
+            max_jerk_mm_s3: None,
+        }
+    }
+}
+
+/// The shape of a profile's acceleration phase (and, mirrored, of its deceleration).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// The trapezoid: constant acceleration a' for N0 ticks.
+    Trapezoid,
+    /// The s-curve: jerk j' for `n_jerk` ticks, constant acceleration a' for
+    /// N0 − 2·`n_jerk` ticks, −j' for `n_jerk` ticks.
+    SCurve(SCurve),
+}
+
+/// A quantised trapezoid (or triangle), or s-curve, over a path of length L.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Profile {
     /// Path length L, mm.
@@ -57,8 +89,11 @@ pub struct Profile {
     pub n_cruise: u64,
     /// Speed actually used v' = L/(M·T), mm/s; never above the limit.
     pub velocity_mm_s: f64,
-    /// Acceleration actually used a' = v'/(N0·T), mm/s²; never above the limit.
+    /// Acceleration actually used a' = v'/(N0·T), mm/s², never above the limit (the s-curve's
+    /// peak acceleration, v'/((N0 − n_jerk)·T)).
     pub acceleration_mm_s2: f64,
+    /// Trapezoid or s-curve.
+    pub shape: Shape,
 }
 
 /// ceil(x) with a relative tolerance: values within [`tol::TICK_CEIL_REL`] above an integer
@@ -88,7 +123,7 @@ impl Profile {
     ///
     /// ```
     /// use lieplan::profile::{Limits, Profile};
-    /// let limits = Limits { period_s: 1e-3, max_velocity_mm_s: 100.0, max_acceleration_mm_s2: 100.0 };
+    /// let limits = Limits { period_s: 1e-3, max_velocity_mm_s: 100.0, max_acceleration_mm_s2: 100.0, max_jerk_mm_s3: None };
     /// let p = Profile::new(1004.9, &limits).unwrap();
     /// assert_eq!((p.n_accel, p.n_cruise, p.n()), (1000, 9049, 11049));
     /// ```
@@ -97,6 +132,10 @@ impl Profile {
         let t = positive("period_s", limits.period_s)?;
         let v = positive("max_velocity_mm_s", limits.max_velocity_mm_s)?;
         let a = positive("max_acceleration_mm_s2", limits.max_acceleration_mm_s2)?;
+        if let Some(j) = limits.max_jerk_mm_s3 {
+            let j = positive("max_jerk_mm_s3", j)?;
+            return scurve::plan(l, t, v, a, j);
+        }
         let too_many = |ticks: f64| ProfileError::TooManyTicks {
             ticks,
             limit: tol::MAX_TICKS,
@@ -124,6 +163,7 @@ impl Profile {
             n_cruise: (m - n0) as u64,
             velocity_mm_s: velocity,
             acceleration_mm_s2: acceleration,
+            shape: Shape::Trapezoid,
         })
     }
 
@@ -143,7 +183,7 @@ impl Profile {
     }
 
     /// s_k, the arc length travelled during tick k (eq. 19 with the index ranges of ERRATA.md),
-    /// mm, for k = 1..=N; 0 for k = 0 or k > N.
+    /// mm, for k = 1..=N; 0 for k = 0 or k > N. (For the s-curve: S_k − S_{k−1}.)
     ///
     /// k ≤ N0: a'T²(2k − 1)/2; N0 < k ≤ N1: v'T; N1 < k ≤ N: a'T²(2(N + 1 − k) − 1)/2.
     /// Symmetric (eq. 20): s_k = s_{N+1−k}.
@@ -152,6 +192,9 @@ impl Profile {
         let n = self.n();
         if k == 0 || k > n {
             return 0.0;
+        }
+        if let Shape::SCurve(_) = self.shape {
+            return self.distance_mm(k) - self.distance_mm(k - 1);
         }
         let half_at2 = 0.5 * self.acceleration_mm_s2 * self.period_s * self.period_s;
         if k <= self.n_accel {
@@ -175,6 +218,9 @@ impl Profile {
         }
         if k >= n {
             return self.length_mm;
+        }
+        if let Shape::SCurve(c) = &self.shape {
+            return c.distance_mm(self, k);
         }
         let half_at2 = 0.5 * self.acceleration_mm_s2 * self.period_s * self.period_s;
         let vt = self.velocity_mm_s * self.period_s;
