@@ -14,6 +14,7 @@ fn bench(c: &mut Criterion) {
         period_s: 1e-3,
         max_velocity_mm_s: 100.0,
         max_acceleration_mm_s2: 100.0,
+        max_jerk_mm_s3: None,
     };
     let curves = [
         (
@@ -53,6 +54,7 @@ fn bench(c: &mut Criterion) {
         period_s: 2e-3,
         max_velocity_mm_s: 80.0,
         max_acceleration_mm_s2: 400.0,
+        max_jerk_mm_s3: None,
     };
     let p = Profile::new(section.length_mm, &limits).unwrap();
     bench_placement(c, "wild_quintic", &section, &p);

@@ -9,6 +9,7 @@ fn bench(c: &mut Criterion) {
         period_s: 1e-3,
         max_velocity_mm_s: 100.0,
         max_acceleration_mm_s2: 100.0,
+        max_jerk_mm_s3: None,
     };
     c.bench_function("profile plan", |b| {
         b.iter(|| Profile::new(black_box(1004.9), &limits))
