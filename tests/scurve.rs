@@ -268,5 +268,49 @@ fn a_scan_with_an_s_curve_plans_its_lines_and_legs() {
         assert!(c["n_jerk"].as_u64().unwrap() >= 1, "{line}");
         assert!(c["jerk_mm_s3"].as_f64().unwrap() <= 5000.0);
     }
+    // the transit legs (straight in the part frame) keep the transitions' jerk on their ticks:
+    // the tool point's speed along the leg and its backward differences, at rest at both ends
+    let t = s["period_s"].as_f64().unwrap();
+    let ticks: Vec<lieplan::ScanTick> = scan.ticks().collect();
+    let mut worst = [0.0f64; 3];
+    let mut k = 0;
+    while k < ticks.len() {
+        if ticks[k].phase != lieplan::Phase::Transit {
+            k += 1;
+            continue;
+        }
+        // the leg: from the tick before its first transit tick to its last
+        let start = k.saturating_sub(1);
+        while k < ticks.len() && ticks[k].phase == lieplan::Phase::Transit {
+            k += 1;
+        }
+        let p: Vec<nalgebra::Vector3<f64>> = ticks[start..k]
+            .iter()
+            .map(|x| nalgebra::Vector3::from(x.position_mm))
+            .collect();
+        let speed: Vec<f64> = std::iter::once(0.0)
+            .chain(p.windows(2).map(|w| (w[1] - w[0]).norm() / t))
+            .chain([0.0, 0.0])
+            .collect();
+        let acc: Vec<f64> = speed.windows(2).map(|w| (w[1] - w[0]) / t).collect();
+        let jerk: Vec<f64> = acc.windows(2).map(|w| (w[1] - w[0]) / t).collect();
+        for (w, x) in worst.iter_mut().zip([&speed, &acc, &jerk]) {
+            *w = x.iter().fold(*w, |m, y| m.max(y.abs()));
+        }
+    }
+    // round-off of positions of ~1 m differenced: 8ε·1000 mm / T³ = 2.8e-5 mm/s³ at T = 4 ms
+    let e = 8.0 * f64::EPSILON * 1000.0;
+    assert!(worst[0] <= 200.0 + e / t, "transit speed {}", worst[0]);
+    assert!(
+        worst[1] <= 2000.0 + e / (t * t),
+        "transit acceleration {}",
+        worst[1]
+    );
+    assert!(
+        worst[2] <= 20000.0 + e / (t * t * t),
+        "transit jerk {}",
+        worst[2]
+    );
+    assert!(worst[2] > 1000.0, "the transits moved: {worst:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -279,6 +279,16 @@ impl FitQuality {
                 self.kind
             ));
         }
+        if matches!(&self.smoothing, Some(m) if m.lambda_at_limit) {
+            w.push(format!(
+                "{source}: the smoothing reached the top of the λ range searched ({:.3e} mm³): the points scatter less about a smooth curve than {} asks for (fit.smoothing.lambda_at_limit)",
+                self.smoothing.as_ref().map_or(0.0, |m| m.lambda_mm3),
+                match self.smoothing.as_ref().and_then(|m| m.noise_mm) {
+                    Some(n) => format!("noise_mm = {n}"),
+                    None => "cross-validation".to_string(),
+                }
+            ));
+        }
         if matches!(&self.outliers, Some(o) if !o.converged) {
             w.push(format!(
                 "{source}: the outlier rejection did not settle in {} rounds: the points kept still changed (fit.outliers.converged = false)",

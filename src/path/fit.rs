@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use super::outliers::{robust_fit, OutlierRule, Rejection};
+use super::outliers::{robust_fit, OutlierRule, Rejection, SUSPECT_MIN_SPACING_FRACTION};
 use super::smoothing::Smoothing;
 use super::smoothing_spline::{Ends, SmoothingSpline};
 use super::{CubicSpline, Curve, FitKind, FitReport, PathError, Polyline, PolynomialFit};
@@ -138,19 +138,50 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
     }
 }
 
-/// An interpolating fit's rejection: nothing rejected, spikes flagged.
+/// An interpolating fit's rejection: nothing rejected, spikes flagged. The detector is the
+/// smoothing spline's own robust fit (cross-validated λ, the rule's threshold and fraction):
+/// a point it rejects whose residual is also above [`SUSPECT_MIN_SPACING_FRACTION`] of the
+/// spacing of its neighbours is a suspect. Judged by a fit that leaves rejected points out and
+/// refits, a run of two or three spikes is named as itself (a leave-one-out residual through the
+/// neighbours named the clean points beside a pair instead). A detector that cannot fit (too few
+/// points) or would reject more than the fraction (exact points, whose noise is round-off, where
+/// the curvature jumps) flags nothing: it is advice, never a refusal.
 fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule) -> Rejection {
-    match rule {
-        OutlierRule::Off => Rejection::all_kept(),
-        OutlierRule::Reject { threshold, .. } => {
-            let (suspects, sigma) = super::outliers::spikes_in_interpolation(points, threshold);
-            Rejection {
-                suspects,
-                robust_sigma_mm: Some(sigma),
-                threshold: Some(threshold),
-                ..Rejection::all_kept()
-            }
-        }
+    let OutlierRule::Reject { threshold, .. } = rule else {
+        return Rejection::all_kept();
+    };
+    // the rule's threshold and fraction: exact points where the curvature jumps leave
+    // residuals of round-off beside larger ones, and rejecting those would eat the curve
+    // point by point; beyond the fraction the detector has no noise to judge by
+    let detector = rule;
+    let mut last: Vec<f64> = Vec::new();
+    let found = robust_fit(points.len(), detector, |kept| {
+        let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
+        let (fit, res) =
+            SmoothingSpline::fit_with_residuals(&chosen, Smoothing::Gcv, Ends::Extended)?;
+        let residuals = residuals_of(points, kept, &fit, &res);
+        last.clone_from(&residuals);
+        Ok((fit, residuals))
+    });
+    let Ok((_, rejection)) = found else {
+        return Rejection::all_kept();
+    };
+    let n = points.len();
+    let spacing = |i: usize| {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        (points[b] - points[a]).norm() / (b - a).max(1) as f64
+    };
+    let suspects = rejection
+        .rejected
+        .iter()
+        .copied()
+        .filter(|&i| last[i] > SUSPECT_MIN_SPACING_FRACTION * spacing(i))
+        .collect();
+    Rejection {
+        suspects,
+        robust_sigma_mm: rejection.robust_sigma_mm,
+        threshold: Some(threshold),
+        ..Rejection::all_kept()
     }
 }
 
@@ -261,6 +292,59 @@ mod tests {
             assert!(r.rms_mm < 0.004, "{spec:?}: {}", r.rms_mm);
             assert!(r.max_mm < 0.02, "{spec:?}: {}", r.max_mm);
         }
+    }
+
+    #[test]
+    fn spikes_through_a_spline_are_flagged_as_themselves_alone_or_in_runs() {
+        // a 40 mm arc, noise ±2 µm, 0.5 mm spikes along the normal: alone, in pairs, a triple
+        let base: Vec<Vector3<f64>> = (0..300)
+            .map(|i| {
+                let a = f64::from(i) * 0.01;
+                let e = 0.002 * (((i * 7919) % 101) as f64 / 50.0 - 1.0);
+                Vector3::new((40.0 + e) * a.cos(), (40.0 + e) * a.sin(), 0.0)
+            })
+            .collect();
+        for spikes in [
+            vec![77],
+            vec![77, 78],
+            vec![77, 79],
+            vec![150, 151, 152],
+            vec![40, 200],
+        ] {
+            let mut pts = base.clone();
+            for &i in &spikes {
+                pts[i] *= 1.0 + 0.5 / 40.0;
+            }
+            let f = fit_points(
+                &pts,
+                &FitSpec::Spline {
+                    outliers: OutlierRule::default(),
+                },
+            )
+            .unwrap();
+            assert_eq!(f.rejection.suspects, spikes, "spikes at {spikes:?}");
+            assert!(f.rejection.rejected.is_empty());
+        }
+        // exact points where the curvature jumps (a flank meeting an arc) are no suspects
+        let mut exact: Vec<Vector3<f64>> = (0..40)
+            .map(|i| Vector3::new(f64::from(40 - i), 12.0, 0.0))
+            .collect();
+        exact.extend((0..=36).map(|i| {
+            let a = f64::from(90 + 5 * i).to_radians();
+            Vector3::new(12.0 * a.cos(), 12.0 * a.sin(), 0.0)
+        }));
+        let f = fit_points(
+            &exact,
+            &FitSpec::Spline {
+                outliers: OutlierRule::default(),
+            },
+        )
+        .unwrap();
+        assert!(
+            f.rejection.suspects.is_empty(),
+            "{:?}",
+            f.rejection.suspects
+        );
     }
 
     #[test]

@@ -308,6 +308,9 @@ pub struct SmoothingReport {
     pub lambda_mm3: f64,
     /// tr A(λ), from the points used (interpolation) down to 2 (a straight line).
     pub effective_dof: f64,
+    /// λ stopped at the top of the range searched: the criterion asked for more smoothing (a
+    /// warning says so).
+    pub lambda_at_limit: bool,
 }
 
 impl Curve {
@@ -349,6 +352,7 @@ impl Curve {
                     },
                     lambda_mm3: s.lambda_mm3(),
                     effective_dof: s.effective_dof(),
+                    lambda_at_limit: s.at_limit(),
                 }),
                 ..plain(
                     None,

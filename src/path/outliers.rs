@@ -9,8 +9,6 @@
 //! half the points being spikes), and keeps the points with r_i ≤ threshold · max(σ̂,
 //! [`SIGMA_FLOOR_MM`]). A point left out in one round comes back if a later fit passes near it.
 
-use nalgebra::Vector3;
-
 use super::PathError;
 
 /// Rejection threshold in robust standard deviations unless `outlier_threshold` says
@@ -67,7 +65,8 @@ pub struct Rejection {
     /// Whether the set kept stopped changing within [`MAX_ROUNDS`].
     pub converged: bool,
     /// For a fit through every point (spline, polyline): indices (ascending) of the points
-    /// that look like spikes ([`spikes_in_interpolation`]); they are kept.
+    /// that look like spikes (`fit.rs`: what a smoothing spline's robust fit rejects); they are
+    /// kept.
     pub suspects: Vec<usize>,
 }
 
@@ -157,83 +156,16 @@ pub(crate) fn robust_fit<M>(
     }
 }
 
-/// A point through which an interpolating fit passes is flagged only if its leave-one-out
-/// residual also exceeds this fraction of the local point spacing: exact points on a curve
-/// whose curvature jumps (a flank meeting a nose) have residuals far above their σ̂ of
-/// round-off, up to 0.8 % of the spacing on examples/leading-edge; a spike worth the name
-/// stands out of the curve by more.
+/// A point through which an interpolating fit passes is flagged only if its residual against
+/// the detecting smoothing spline (`fit.rs`, `suspects_in`) also exceeds this fraction of the
+/// spacing of its neighbours: exact points on a curve whose curvature jumps (a flank meeting a
+/// nose) have residuals far above their σ̂ of round-off; a spike worth the name stands out of
+/// the curve by more.
 pub const SUSPECT_MIN_SPACING_FRACTION: f64 = 0.05;
-
-/// Points that look like spikes to a curve through every point, and σ̂ (mm): each point's
-/// leave-one-out residual is its distance to the cubic through its two neighbours on either
-/// side (chord-length parametrised, consecutive duplicates dropped, the two points at each end
-/// not judged), and a point is flagged when that residual exceeds `threshold` · max(σ̂,
-/// [`SIGMA_FLOOR_MM`]) and [`SUSPECT_MIN_SPACING_FRACTION`] of the mean spacing of those
-/// neighbours, and is the largest within two points of it (a spike also raises its
-/// neighbours' residuals, by up to 2/3 of its own). Fewer than 5 distinct points: none.
-pub fn spikes_in_interpolation(points: &[Vector3<f64>], threshold: f64) -> (Vec<usize>, f64) {
-    let index = super::consecutive_distinct_indices(points);
-    let p: Vec<Vector3<f64>> = index.iter().map(|&i| points[i]).collect();
-    let m = p.len();
-    if m < 5 {
-        return (Vec::new(), 0.0);
-    }
-    let mut t = vec![0.0; m];
-    for j in 1..m {
-        t[j] = t[j - 1] + (p[j] - p[j - 1]).norm();
-    }
-    let residual: Vec<f64> = (2..m - 2)
-        .map(|j| {
-            let nodes = [j - 2, j - 1, j + 1, j + 2];
-            let mut predicted = Vector3::zeros();
-            for &a in &nodes {
-                let weight: f64 = nodes
-                    .iter()
-                    .filter(|&&b| b != a)
-                    .map(|&b| (t[j] - t[b]) / (t[a] - t[b]))
-                    .product();
-                predicted += p[a] * weight;
-            }
-            (p[j] - predicted).norm()
-        })
-        .collect();
-    let sigma = robust_sigma(&residual);
-    let limit = threshold * sigma.max(SIGMA_FLOOR_MM);
-    let at = |j: usize| residual[j - 2];
-    let suspects = (2..m - 2)
-        .filter(|&j| {
-            let r = at(j);
-            let spacing = 0.25 * (t[j + 2] - t[j - 2]);
-            r > limit
-                && r > SUSPECT_MIN_SPACING_FRACTION * spacing
-                && (j.saturating_sub(2).max(2)..=(j + 2).min(m - 3))
-                    .all(|k| k == j || at(k) < r || (at(k) == r && k > j))
-        })
-        .map(|j| index[j])
-        .collect();
-    (suspects, sigma)
-}
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_spike_through_a_spline_is_flagged_alone() {
-        let mut pts: Vec<Vector3<f64>> = (0..200)
-            .map(|i| {
-                let a = f64::from(i) * 0.01;
-                let e = 0.002 * (((i * 7919) % 101) as f64 / 50.0 - 1.0);
-                Vector3::new(40.0 * a.cos(), (40.0 + e) * a.sin(), 0.0)
-            })
-            .collect();
-        pts[77].y += 0.5;
-        pts[150] *= 1.0 + 0.5 / 40.0; // along the normal (radially)
-        let (suspects, sigma) = spikes_in_interpolation(&pts, DEFAULT_THRESHOLD);
-        assert_eq!(suspects, vec![77, 150]);
-        assert!(sigma > 1e-4 && sigma < 0.01, "{sigma}");
-        assert!(spikes_in_interpolation(&pts[..4], 6.0).0.is_empty());
-    }
 
     #[test]
     fn sigma_of_a_known_sample() {

@@ -69,6 +69,13 @@ pub struct Smoothed {
     pub effective_dof: f64,
     /// A_ii, the leverage of each point: the leave-one-out residual is (y_i − g_i)/(1 − A_ii).
     pub leverage: Vec<f64>,
+    /// 1 − A_ii, computed directly (no cancellation where A_ii is near 1).
+    pub free: Vec<f64>,
+    /// Whether [`Smoother::fit`] stopped at the top of its λ range
+    /// ([`Smoother::lambda_range`]): the criterion asked for more smoothing than searched.
+    /// For n above about 200 points that curve is not yet the straight line (the smallest
+    /// penalty eigenvalue falls as n⁻⁴).
+    pub at_limit: bool,
     /// V(λ) = n·RSS / (n − tr A)², mm² (+∞ at interpolation, where n = tr A).
     pub gcv: f64,
 }
@@ -187,6 +194,29 @@ impl Smoother {
     /// The smoothing spline of `columns` (each of [`Smoother::len`] values) at this λ ≥ 0.
     /// Refuses a λ that is negative or not finite and columns of the wrong length.
     pub fn solve(&self, lambda: f64, columns: &[&[f64]]) -> Result<Smoothed, PathError> {
+        self.solve_with(lambda, columns, true)
+    }
+
+    /// RSS alone at λ (no trace, no leverages: half the work), for the noise rule's bisection.
+    fn rss(&self, lambda: f64, columns: &[&[f64]]) -> Result<f64, PathError> {
+        let rss = self.solve_with(lambda, columns, false)?.rss;
+        if rss.is_finite() {
+            Ok(rss)
+        } else {
+            Err(PathError::NonFinite {
+                what: format!("the smoothing spline at λ = {lambda} mm³"),
+            })
+        }
+    }
+
+    /// [`Smoother::solve`], the influence matrix's diagonal only when `influence` (otherwise
+    /// `leverage`, `free`, `effective_dof` and `gcv` are left empty or NaN).
+    fn solve_with(
+        &self,
+        lambda: f64,
+        columns: &[&[f64]],
+        influence: bool,
+    ) -> Result<Smoothed, PathError> {
         let n = self.len();
         if !(lambda.is_finite() && lambda >= 0.0) {
             return Err(PathError::NonFinite {
@@ -231,7 +261,31 @@ impl Smoother {
             values.push(g);
             second.push(full);
         }
-        let (_, leverage) = self.influence(lambda, &factors);
+        if !influence {
+            return Ok(Smoothed {
+                lambda,
+                values,
+                second,
+                rss,
+                effective_dof: f64::NAN,
+                leverage: Vec::new(),
+                free: Vec::new(),
+                gcv: f64::NAN,
+                at_limit: false,
+            });
+        }
+        let free = self.influence(lambda, &factors);
+        // A is a smoother: 0 ≤ A_ii ≤ 1. Outside that (by more than round-off) the banded
+        // system was too ill-conditioned at this λ (knots nearly coincident): refuse the λ
+        if free
+            .iter()
+            .any(|f| !(f.is_finite() && *f >= -1e-9 && *f <= 1.0 + 1e-9))
+        {
+            return Err(PathError::SingularSystem {
+                what: "smoothing spline's (knots too close for this λ)",
+            });
+        }
+        let leverage: Vec<f64> = free.iter().map(|f| 1.0 - f).collect();
         let effective_dof: f64 = leverage[self.counted.clone()].iter().sum();
         let n_f = self.counted.len() as f64;
         let denom = n_f - effective_dof;
@@ -252,7 +306,9 @@ impl Smoother {
             rss,
             effective_dof,
             leverage,
+            free,
             gcv,
+            at_limit: false,
         })
     }
 
@@ -273,20 +329,23 @@ impl Smoother {
                 }
                 // below: the residual rms short of the noise (RSS(λ) increases with λ)
                 let target = rms_mm * rms_mm * self.counted.len() as f64;
-                let below = |f: &Smoothed| f.rss < target;
+                let below = |rss: f64| rss < target;
                 let (lo, hi) = self.lambda_range();
                 let (mut a, mut b) = (lo.ln(), hi.ln());
-                let top = self.solve(hi, columns)?;
-                if below(&top) {
+                if below(self.rss(hi, columns)?) {
+                    // the points scatter less than the noise even about the smoothest curve
+                    // searched: that curve, flagged
+                    let mut top = self.solve(hi, columns)?;
+                    top.at_limit = true;
                     return Ok(top);
                 }
-                if !below(&self.solve(lo, columns)?) {
+                if !below(self.rss(lo, columns)?) {
                     return self.solve(0.0, columns);
                 }
-                // bisect log λ to a relative width of 1e-12
+                // bisect log λ to a relative width of 1e-12 (RSS only: half a solve each)
                 while b - a > 1e-12 * a.abs().max(1.0) {
                     let mid = 0.5 * (a + b);
-                    if below(&self.solve(mid.exp(), columns)?) {
+                    if below(self.rss(mid.exp(), columns)?) {
                         a = mid;
                     } else {
                         b = mid;
@@ -303,8 +362,12 @@ impl Smoother {
                 let steps =
                     ((b - a) / std::f64::consts::LN_10 * GCV_GRID_PER_DECADE).ceil() as usize;
                 let at = |k: usize| a + (b - a) * k as f64 / steps as f64;
-                let score =
-                    |x: f64| -> Result<f64, PathError> { Ok(self.solve(x.exp(), columns)?.gcv) };
+                // a λ at which the system fails (nearly coincident knots) scores +∞
+                let score = |x: f64| -> Result<f64, PathError> {
+                    Ok(self
+                        .solve(x.exp(), columns)
+                        .map_or(f64::INFINITY, |f| f.gcv))
+                };
                 let mut best = (0, f64::INFINITY);
                 for k in 0..=steps {
                     let v = score(at(k))?;
@@ -319,7 +382,8 @@ impl Smoother {
                 let mut x1 = hi_x - phi * (hi_x - lo_x);
                 let mut x2 = lo_x + phi * (hi_x - lo_x);
                 let (mut f1, mut f2) = (score(x1)?, score(x2)?);
-                while hi_x - lo_x > 1e-9 {
+                // to 1e-6 in ln λ: V is flat at its minimum
+                while hi_x - lo_x > 1e-6 {
                     if f1 <= f2 {
                         hi_x = x2;
                         x2 = x1;
@@ -337,11 +401,14 @@ impl Smoother {
                 let x = if f1 <= f2 { x1 } else { x2 };
                 let fit = self.solve(x.exp(), columns)?;
                 // the grid point itself may beat the refinement at an edge of the range
-                if best.1 < fit.gcv {
-                    self.solve(at(best.0).exp(), columns)
+                let mut fit = if best.1 < fit.gcv {
+                    self.solve(at(best.0).exp(), columns)?
                 } else {
-                    Ok(fit)
-                }
+                    fit
+                };
+                // V decreasing to the top of the range: the smoothest curve searched, flagged
+                fit.at_limit = best.0 == steps;
+                Ok(fit)
             }
         }
     }
@@ -385,7 +452,7 @@ impl Smoother {
 
     /// tr A and the diagonal of A, from the band of M⁻¹ (Hutchinson & de Hoog 1985):
     /// A = I − λ Q M⁻¹ Qᵀ.
-    fn influence(&self, lambda: f64, f: &Factors) -> (f64, Vec<f64>) {
+    fn influence(&self, lambda: f64, f: &Factors) -> Vec<f64> {
         let n = self.len();
         let m = n - 2;
         // s0[i] = S_ii, s1[i] = S_{i,i+1}, s2[i] = S_{i,i+2}, S = M⁻¹, from the last row up:
@@ -414,8 +481,9 @@ impl Smoother {
         };
         let inv: Vec<f64> = self.h.iter().map(|hi| 1.0 / hi).collect();
         // Row i of Q: columns i − 2 (1/h_{i−1}), i − 1 (−1/h_{i−1} − 1/h_i), i (1/h_i), within 0..m.
-        let mut leverage = Vec::with_capacity(n);
-        let mut trace_iqa = 0.0;
+        // 1 − A_ii = λ (Q M⁻¹ Qᵀ)_ii, kept as computed (1 − A_ii recomputed from A_ii would
+        // cancel where A_ii is near 1)
+        let mut free = Vec::with_capacity(n);
         for i in 0..n {
             let mut entries: [(usize, f64); 3] = [(usize::MAX, 0.0); 3];
             if i >= 2 {
@@ -433,11 +501,9 @@ impl Smoother {
                     quad += qj * qk * band(j, k);
                 }
             }
-            let one_minus = lambda * quad;
-            trace_iqa += one_minus;
-            leverage.push(1.0 - one_minus);
+            free.push(lambda * quad);
         }
-        (n as f64 - trace_iqa, leverage)
+        free
     }
 }
 

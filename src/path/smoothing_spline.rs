@@ -22,6 +22,7 @@ pub struct SmoothingSpline {
     effective_dof: f64,
     rms_mm: f64,
     max_mm: f64,
+    at_limit: bool,
 }
 
 /// What [`SmoothingSpline::fit`] gives beside the curve, for the outlier test: per knot, the
@@ -84,7 +85,7 @@ impl SmoothingSpline {
         ends: Ends,
     ) -> Result<(SmoothingSpline, Residuals), PathError> {
         super::check_finite_points(points)?;
-        let kept_index = consecutive_distinct_indices(points);
+        let kept_index = near_distinct(points, &consecutive_distinct_indices(points));
         let p: Vec<Vector3<f64>> = kept_index.iter().map(|&i| points[i]).collect();
         let m = p.len();
         if m < 2 {
@@ -110,7 +111,7 @@ impl SmoothingSpline {
         let (all_t, all_p) = if k == 0 {
             (knots.clone(), p.clone())
         } else {
-            extended(&knots, &p, k)
+            extended(&knots, &p, k)?
         };
         let smoother = Smoother::new(&all_t)?.counting(k..k + m);
         let columns: [Vec<f64>; 3] = [
@@ -130,7 +131,8 @@ impl SmoothingSpline {
             .clone()
             .map(|i| Vector3::new(s.second[0][i], s.second[1][i], s.second[2][i]))
             .collect();
-        let leverage: Vec<f64> = s.leverage[real].to_vec();
+        let leverage: Vec<f64> = s.leverage[real.clone()].to_vec();
+        let free: Vec<f64> = s.free[real].to_vec();
         let distances: Vec<f64> = p.iter().zip(&values).map(|(a, b)| (a - b).norm()).collect();
         let rms_mm = (distances.iter().map(|d| d * d).sum::<f64>() / m as f64).sqrt();
         let max_mm = distances.iter().copied().fold(0.0, f64::max);
@@ -138,11 +140,10 @@ impl SmoothingSpline {
         // variance is σ²(1 − A_ii), larger at the ends, where the spline is freer)
         let standardised_mm = distances
             .iter()
-            .zip(&leverage)
-            .map(|(d, a)| {
-                let free = 1.0 - a;
-                if free > 1e-12 {
-                    d / free.sqrt()
+            .zip(&free)
+            .map(|(d, f)| {
+                if *f > 0.0 {
+                    d / f.sqrt()
                 } else if *d == 0.0 {
                     0.0
                 } else {
@@ -160,6 +161,7 @@ impl SmoothingSpline {
                 effective_dof,
                 rms_mm,
                 max_mm,
+                at_limit: s.at_limit,
             },
             Residuals {
                 kept_index,
@@ -190,6 +192,11 @@ impl SmoothingSpline {
         self.effective_dof
     }
 
+    /// Whether λ stopped at the top of the range searched (see [`Smoothed::at_limit`]).
+    pub fn at_limit(&self) -> bool {
+        self.at_limit
+    }
+
     /// RMS distance between the points fitted and their smoothed points X(t_i), mm.
     pub fn rms_mm(&self) -> f64 {
         self.rms_mm
@@ -201,16 +208,53 @@ impl SmoothingSpline {
     }
 }
 
+/// A consecutive point closer than this fraction of the mean spacing is one point with the
+/// one before it: two knots 1e-5 of the spacing apart make the banded system at a smoothing
+/// λ so ill-conditioned that the leverages leave [0, 1] (found in review: a sample repeated
+/// to six decimals).
+pub const NEAR_DUPLICATE_REL: f64 = 1e-4;
+
+/// `kept` (indices into `points`, consecutive duplicates already dropped) less each point
+/// within [`NEAR_DUPLICATE_REL`] of the mean spacing of the one kept before it.
+fn near_distinct(points: &[Vector3<f64>], kept: &[usize]) -> Vec<usize> {
+    if kept.len() < 3 {
+        return kept.to_vec();
+    }
+    let total: f64 = kept
+        .windows(2)
+        .map(|w| (points[w[1]] - points[w[0]]).norm())
+        .sum();
+    let min_gap = NEAR_DUPLICATE_REL * total / (kept.len() - 1) as f64;
+    let mut out: Vec<usize> = Vec::with_capacity(kept.len());
+    for &i in kept {
+        match out.last() {
+            Some(&j) if (points[i] - points[j]).norm() < min_gap => {}
+            _ => out.push(i),
+        }
+    }
+    out
+}
+
 /// The knots and points continued by k mirrored points beyond each end; see [`Ends::Extended`].
-fn extended(t: &[f64], p: &[Vector3<f64>], k: usize) -> (Vec<f64>, Vec<Vector3<f64>>) {
+fn extended(
+    t: &[f64],
+    p: &[Vector3<f64>],
+    k: usize,
+) -> Result<(Vec<f64>, Vec<Vector3<f64>>), PathError> {
     let m = t.len();
-    // the quadratic through points[range] in τ = t − t_end, least squares, per coordinate
+    // the quadratic through points[range] in τ = (t − t_end)/scale (τ within [−1, 1]: well
+    // conditioned), least squares per coordinate, by the SVD with a relative cut-off
     let quadratic = |range: std::ops::Range<usize>, at: f64| {
+        let scale = range
+            .clone()
+            .map(|i| (t[i] - at).abs())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
         let rows = range.len();
         let mut a = nalgebra::DMatrix::zeros(rows, 3);
         let mut b = nalgebra::DMatrix::zeros(rows, 3);
         for (r, i) in range.enumerate() {
-            let tau = t[i] - at;
+            let tau = (t[i] - at) / scale;
             a[(r, 0)] = 1.0;
             a[(r, 1)] = tau;
             a[(r, 2)] = tau * tau;
@@ -218,20 +262,20 @@ fn extended(t: &[f64], p: &[Vector3<f64>], k: usize) -> (Vec<f64>, Vec<Vector3<f
                 b[(r, c)] = p[i][c];
             }
         }
-        // the SVD's least squares (k + 1 ≥ 4 distinct τ: full rank)
-        let coefficients = a
-            .svd(true, true)
-            .solve(&b, 1e-14)
-            .unwrap_or_else(|_| nalgebra::DMatrix::zeros(3, 3));
-        move |s: f64| {
-            let tau = s - at;
+        let svd = a.svd(true, true);
+        let eps = 1e-14 * svd.singular_values.max();
+        let coefficients = svd.solve(&b, eps).map_err(|_| PathError::SingularSystem {
+            what: "smoothing spline's end extension",
+        })?;
+        Ok(move |s: f64| {
+            let tau = (s - at) / scale;
             Vector3::from_fn(|c, _| {
                 coefficients[(0, c)] + coefficients[(1, c)] * tau + coefficients[(2, c)] * tau * tau
             })
-        }
+        })
     };
-    let head = quadratic(0..k + 1, t[0]);
-    let tail = quadratic(m - 1 - k..m, t[m - 1]);
+    let head = quadratic(0..k + 1, t[0])?;
+    let tail = quadratic(m - 1 - k..m, t[m - 1])?;
     let mut all_t = Vec::with_capacity(m + 2 * k);
     let mut all_p = Vec::with_capacity(m + 2 * k);
     for i in (1..=k).rev() {
@@ -247,7 +291,7 @@ fn extended(t: &[f64], p: &[Vector3<f64>], k: usize) -> (Vec<f64>, Vec<Vector3<f
         all_t.push(s);
         all_p.push(tail(s) - (p[j] - tail(t[j])));
     }
-    (all_t, all_p)
+    Ok((all_t, all_p))
 }
 
 #[cfg(test)]

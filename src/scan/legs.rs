@@ -127,8 +127,8 @@ pub fn transit_log(
     w
 }
 
-/// The synchronised trapezoid of a transit over the unit fraction, or `None` when nothing
-/// moves. Distances: tool path `path_mm` (part frame), tool rotation `angle_rad` (part frame),
+/// The synchronised trapezoid (or s-curve, with a jerk limit) of a transit over the unit
+/// fraction, or `None` when nothing moves. Distances: tool path `path_mm` (part frame), tool rotation `angle_rad` (part frame),
 /// track `track_mm`, rotary `rotary_rad` (absolute values).
 #[allow(clippy::too_many_arguments)]
 pub fn transit_profile(
@@ -171,13 +171,18 @@ pub fn transit_profile(
     if !a.is_finite() {
         a = v / ramp_s;
     }
+    // an s-curve's jerk per unit fraction: the binding acceleration times the linear limits'
+    // j/a (exactly j/path_mm when the path binds; the same rise time for every other axis)
+    let jerk = limits
+        .max_jerk_mm_s3
+        .map(|j| a * j / limits.max_acceleration_mm_s2);
     Profile::new(
         1.0,
         &Limits {
             period_s: limits.period_s,
             max_velocity_mm_s: v,
             max_acceleration_mm_s2: a,
-            max_jerk_mm_s3: None,
+            max_jerk_mm_s3: jerk,
         },
     )
     .map(Some)
@@ -231,5 +236,24 @@ mod tests {
                 .unwrap()
                 .is_none()
         );
+    }
+
+    #[test]
+    fn an_s_curve_transit_keeps_the_jerk_of_its_binding_axis() {
+        let limits = Limits {
+            period_s: 1e-3,
+            max_velocity_mm_s: 100.0,
+            max_acceleration_mm_s2: 1000.0,
+            max_jerk_mm_s3: Some(5000.0),
+        };
+        // 300 mm of path binds: the fraction's jerk times the path is the jerk limit
+        let p = transit_profile(&limits, 20.0, None, None, 300.0, 0.1, 0.0, 0.0)
+            .unwrap()
+            .unwrap();
+        let crate::profile::Shape::SCurve(c) = p.shape else {
+            panic!("a trapezoid: {p:?}")
+        };
+        assert!(c.jerk_mm_s3 * 300.0 <= 5000.0 * (1.0 + 1e-12));
+        assert!(p.acceleration_mm_s2 * 300.0 <= 1000.0 * (1.0 + 1e-12));
     }
 }
