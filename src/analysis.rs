@@ -185,8 +185,9 @@ impl Default for Comparison {
 }
 
 /// The warnings of the orientation analysis: a method that travels more than
-/// [`tol::TRAVEL_RATIO_WARN`] times the geodesic distance, and end poses within
-/// [`tol::NEAR_PI_WARN_RAD`] of a rotation by π. The plan goes on; the user is told.
+/// [`tol::TRAVEL_RATIO_WARN`] times the geodesic distance, end poses within
+/// [`tol::NEAR_PI_WARN_RAD`] of a rotation by π (with Algorithm 1), and end poses within it of
+/// a half turn apart (with the geodesic). The plan goes on; the user is told.
 pub fn warnings(
     start: &Rotation3<f64>,
     end: &Rotation3<f64>,
@@ -206,6 +207,17 @@ pub fn warnings(
                 std::f64::consts::PI - theta
             ));
         }
+    }
+    // the geodesic between poses a half turn apart: two shortest rotations, opposite ways
+    let geodesic = summaries
+        .iter()
+        .any(|s| s.method == Method::Geodesic.name());
+    let apart = so3::distance(start, end);
+    if geodesic && std::f64::consts::PI - apart < tol::NEAR_PI_WARN_RAD {
+        out.push(format!(
+            "the end poses are {:.3e} rad from a half turn apart: two rotations are then (nearly)              equally short, turning opposite ways, and the geodesic takes one (at exactly pi, the              one about the axis whose largest component is positive; docs/so3.md)",
+            std::f64::consts::PI - apart
+        ));
     }
     for s in summaries {
         if let Some(ratio) = s.travel_ratio {

@@ -162,3 +162,36 @@ fn parallel_end_logs_span_no_plane() {
     t.push(b);
     assert_eq!(t.finish(so3::distance(&a, &b)).coplanarity_residual, None);
 }
+
+/// End poses a half turn apart: the geodesic has two equally short ways and takes one; the
+/// summary says so when the geodesic is planned, and not otherwise.
+#[test]
+fn a_half_turn_between_the_end_poses_is_warned_of_when_the_geodesic_is_planned() {
+    let text = |method: &str, compare: &str| {
+        format!(
+            "[motion]\nperiod_s = 0.001\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0\n\
+             [path]\nline = {{ from_mm = [0.0, 0.0, 0.0], to_mm = [100.0, 0.0, 0.0] }}\n\
+             [orientation]\nmethod = \"{method}\"\nstart = {{ euler_xyz_deg = [0.0, 0.0, 10.0] }}\n\
+             end = {{ euler_xyz_deg = [180.0, 0.0, 10.0] }}\ncompare = [{compare}]\n"
+        )
+    };
+    let warnings = |method: &str, compare: &str| {
+        let file = std::path::Path::new("half-turn.toml");
+        let config = lieplan::io::config::Config::parse(&text(method, compare), file).unwrap();
+        let plan =
+            lieplan::Plan::new(&lieplan::PlanConfig::from_config(config, file, None)).unwrap();
+        plan.summary().warnings.clone()
+    };
+    let says = |w: &[String]| w.iter().any(|w| w.contains("half turn apart"));
+    assert!(
+        says(&warnings("geodesic", "")),
+        "{:?}",
+        warnings("geodesic", "")
+    );
+    assert!(says(&warnings("lie-algebra", "\"geodesic\"")));
+    assert!(
+        !says(&warnings("euler-xyz", "")),
+        "{:?}",
+        warnings("euler-xyz", "")
+    );
+}
