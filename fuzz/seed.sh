@@ -5,7 +5,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 corpus="$root/fuzz/corpus"
-mkdir -p "$corpus/points" "$corpus/config" "$corpus/plan" "$corpus/scan"
+mkdir -p "$corpus/points" "$corpus/config" "$corpus/plan" "$corpus/scan" "$corpus/report"
 seed() { # seed TARGET < bytes: named by content, as libFuzzer names its units
     local tmp
     tmp=$(mktemp "$corpus/$1/.seed.XXXXXX")
@@ -36,6 +36,8 @@ for f in "$root"/tests/data/*.toml "$root"/examples/*/*.toml "$demo"/demo/*.toml
         seed plan < "$f"
     fi
 done
+# report: the plan seeds (the same input: config, NUL, points)
+cp "$corpus"/plan/* "$corpus/report/"
 # scan: the example's config with the first 3 and 5 sections (every 8th point), with and
 # without its robot, track and rotary
 scan_cfg="$root/examples/blade-scan/blade-scan.toml"
@@ -50,6 +52,6 @@ printf '%s\n' '[motion]' 'period_s = 0.001' 'max_velocity_mm_s = 100.0' \
     'line = { from_mm = [0.0, 0.0, 0.0], to_mm = [5.0, 0.0, 0.0] }' '[orientation]' \
     'method = "geodesic"' 'start = { euler_xyz_deg = [0.0, 0.0, 0.0] }' \
     'end = { euler_xyz_deg = [0.0, 0.0, 10.0] }' | seed plan
-for t in points config plan scan; do
+for t in points config plan scan report; do
     echo "$t: $(find "$corpus/$t" -type f | wc -l) inputs in $corpus/$t"
 done
