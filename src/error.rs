@@ -3,6 +3,8 @@
 //! them), so a caller can `?` anything of lieplan into one type. No module imports it; each
 //! returns its own.
 
+use std::path::Path;
+
 use thiserror::Error;
 
 use crate::planner::{LimitError, PlanError};
@@ -61,6 +63,42 @@ impl From<PlanError> for Error {
             PlanError::Report(e) => Error::Report(e),
             PlanError::Output(e) => Error::Output(e),
             other => Error::Plan(other),
+        }
+    }
+}
+
+impl Error {
+    /// The one line `lieplan plan`, `scan` and `demo` print after "error: ": the message, with
+    /// what it is about named where the layer that failed cannot know it: a joint limit by its
+    /// `robot.` key and joint (0-based index, as TOML arrays are written) in `config`, an
+    /// unreachable tick by `config`'s `[robot]`, an output folder by `--out out`. Shared by
+    /// the command line and the Python binding, so both say the same.
+    pub fn blamed(&self, config: &Path, out: &Path) -> String {
+        use crate::robot::{LimitKind, RobotError};
+        let file = config.display();
+        let limit = match self {
+            Error::Limit(l) | Error::Scan(ScanError::Limit(l)) => Some(l),
+            _ => None,
+        };
+        let unreachable = matches!(
+            self,
+            Error::Robot(RobotError::Unreachable { .. })
+                | Error::Scan(ScanError::Robot(RobotError::Unreachable { .. }))
+        );
+        let output = matches!(self, Error::Output(_) | Error::Scan(ScanError::Output(_)));
+        match limit {
+            Some(LimitError::JointLimit { violation, .. }) => {
+                let key = match violation.kind {
+                    LimitKind::Position => "joint_limits_deg",
+                    LimitKind::Velocity => "max_joint_velocity_deg_s",
+                    LimitKind::Acceleration => "max_joint_acceleration_deg_s2",
+                };
+                format!("{file}: robot.{key}[{}]: {self}", violation.joint - 1)
+            }
+            Some(LimitError::AutoSlowFailed { .. }) => format!("{file}: robot.auto_slow: {self}"),
+            None if unreachable => format!("{file}: [robot]: {self}"),
+            None if output => format!("--out {}: {self}", out.display()),
+            None => self.to_string(),
         }
     }
 }

@@ -164,39 +164,10 @@ impl<E: Into<Error>> From<E> for Failure {
     }
 }
 
-/// `e` with what it is about named: a joint limit by its `robot.` key and joint (0-based
-/// index, as TOML arrays are written), an unreachable tick by the config's `[robot]`, an
-/// output folder by `--out`.
+/// `e` with what it is about named ([`Error::blamed`]: the library's wording, shared with
+/// the Python binding).
 fn blame(e: impl Into<Error>, config: &Path, out: &Path) -> Failure {
-    use lieplan::planner::LimitError;
-    use lieplan::robot::{LimitKind, RobotError};
-    use lieplan::ScanError;
-    let e = e.into();
-    let file = config.display();
-    let limit = match &e {
-        Error::Limit(l) | Error::Scan(ScanError::Limit(l)) => Some(l),
-        _ => None,
-    };
-    let unreachable = matches!(
-        &e,
-        Error::Robot(RobotError::Unreachable { .. })
-            | Error::Scan(ScanError::Robot(RobotError::Unreachable { .. }))
-    );
-    let output = matches!(&e, Error::Output(_) | Error::Scan(ScanError::Output(_)));
-    Failure(match limit {
-        Some(LimitError::JointLimit { violation, .. }) => {
-            let key = match violation.kind {
-                LimitKind::Position => "joint_limits_deg",
-                LimitKind::Velocity => "max_joint_velocity_deg_s",
-                LimitKind::Acceleration => "max_joint_acceleration_deg_s2",
-            };
-            format!("{file}: robot.{key}[{}]: {e}", violation.joint - 1)
-        }
-        Some(LimitError::AutoSlowFailed { .. }) => format!("{file}: robot.auto_slow: {e}"),
-        None if unreachable => format!("{file}: [robot]: {e}"),
-        None if output => format!("--out {}: {e}", out.display()),
-        None => e.to_string(),
-    })
+    Failure(e.into().blamed(config, out))
 }
 
 fn execute(command: Command) -> Result<(), Failure> {
