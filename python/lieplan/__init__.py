@@ -1,0 +1,234 @@
+"""lieplan: pose planning for a six-axis arm carrying an ultrasonic probe.
+
+numpy in, numpy out (float64), computed by the Rust library with the GIL released.
+
+- ``lieplan.so3``: exp, log, distance, Euler angles, interpolation of rotation matrices.
+- ``lieplan.profile(...)``: the quantised trapezoid (eqs. 16-21 of the paper).
+- ``lieplan.plan(config)``, ``lieplan.scan(config)``, ``lieplan.demo()``: what the CLI's
+  ``lieplan plan``, ``lieplan scan`` and ``lieplan demo`` compute, as arrays.
+
+Every refusal raises :class:`lieplan.Error` (a ``ValueError``) with the CLI's message.
+Units: mm, s, rad, unless a name says ``_deg``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+from . import _native, so3
+from ._native import Error
+
+__all__ = ["Error", "Plan", "Profile", "Scan", "demo", "plan", "profile", "scan", "so3"]
+
+Config = Union["os.PathLike[str]", str, Dict[str, Any]]
+
+
+def _source(config: Config, base_dir: Optional["os.PathLike[str] | str"]):
+    """(kind, value, base_dir) for the native planners."""
+    base = None if base_dir is None else os.fspath(base_dir)
+    if isinstance(config, os.PathLike):
+        if base_dir is not None:
+            raise TypeError("base_dir= is for a str or dict config; a file's points are relative to it")
+        return "path", os.fspath(config), None
+    if isinstance(config, str):
+        return "toml", config, base
+    if isinstance(config, dict):
+        try:
+            text = json.dumps(config, allow_nan=False)
+        except (TypeError, ValueError) as e:
+            raise Error(f"the config dict is not plain TOML data: {e}") from None
+        return "json", text, base
+    raise TypeError(f"config must be an os.PathLike, a str of TOML text or a dict, not {type(config).__name__}")
+
+
+class Profile:
+    """The quantised trapezoid of a path: ``n`` ticks (the plan has n + 1 points k = 0..n),
+    ``n_accel`` ticks accelerating (as many decelerating), ``n_cruise`` cruising, and the
+    arrays ``t`` (s), ``s`` (mm), ``v`` (mm/s), ``l`` (S_k / L), each of shape (n + 1,)."""
+
+    __slots__ = ("n", "n_accel", "n_cruise", "t", "s", "v", "l")
+
+    def __init__(self, n, n_accel, n_cruise, t, s, v, l):
+        self.n, self.n_accel, self.n_cruise = n, n_accel, n_cruise
+        self.t, self.s, self.v, self.l = t, s, v, l
+
+    def __repr__(self) -> str:
+        return f"Profile(n={self.n}, n_accel={self.n_accel}, n_cruise={self.n_cruise})"
+
+
+def profile(
+    length_mm: float,
+    max_velocity_mm_s: float,
+    max_acceleration_mm_s2: float,
+    period_s: float,
+    max_jerk_mm_s3: Optional[float] = None,
+) -> Profile:
+    """The speed profile of a path of ``length_mm`` under the limits, quantised to
+    ``period_s`` (the paper's eqs. 16-21).
+
+    Returns a :class:`Profile`: ``n``, ``n_accel``, ``n_cruise`` and the arrays ``t``, ``s``,
+    ``v``, ``l`` of shape (n + 1,), the columns of the same name in trajectory.csv.
+
+    ``max_jerk_mm_s3`` asks for the s-curve profile, which is not implemented yet: giving it
+    raises :class:`lieplan.Error`. Limits that are not finite and > 0 raise it too.
+    """
+    return Profile(
+        *_native.profile(
+            float(length_mm),
+            float(max_velocity_mm_s),
+            float(max_acceleration_mm_s2),
+            float(period_s),
+            None if max_jerk_mm_s3 is None else float(max_jerk_mm_s3),
+        )
+    )
+
+
+class Plan:
+    """A planned path: what ``lieplan plan`` computes, nothing written.
+
+    - ``summary``: a dict, equal to summary.json.
+    - ``ticks``: a dict of arrays, one per column of trajectory.csv named as its header
+      (``k`` int64, the rest float64, shape (n + 1,)), plus ``rotation`` (n + 1, 3, 3) and,
+      with a robot, ``joints`` (n + 1, 6) and the columns of joints.csv (``q1``..``q6``,
+      ``qd1``..``qd6``, ``qdd1``..``qdd6``).
+    - ``methods``: the plan's method and its rivals, e.g. ``["lie-algebra", "geodesic"]``.
+    - ``rival(method)``: the ticks of a compared method (trajectory-<method>.csv; no joints).
+    - ``write(dir, report=True)``: the CLI's files into ``dir``, atomically.
+    """
+
+    __slots__ = ("_native", "_summary", "_ticks")
+
+    def __init__(self, native):
+        self._native = native
+        self._summary = None
+        self._ticks = None
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        if self._summary is None:
+            self._summary = json.loads(self._native.summary_json())
+        return self._summary
+
+    @property
+    def ticks(self) -> Dict[str, np.ndarray]:
+        if self._ticks is None:
+            self._ticks = self._native.ticks()
+        return self._ticks
+
+    @property
+    def methods(self) -> List[str]:
+        return self._native.methods()
+
+    def rival(self, method: str) -> Dict[str, np.ndarray]:
+        """The ticks of ``method`` ("lie-algebra", "geodesic" or "euler-xyz"; one the plan
+        compares) on the same profile and positions: trajectory-<method>.csv's columns and
+        ``rotation``; no joints."""
+        return self._native.rival(method)
+
+    def write(self, dir: "os.PathLike[str] | str", report: bool = True) -> List[str]:
+        """Writes trajectory.csv, the rivals' trajectories, joints.csv (with a robot),
+        summary.json and, with ``report``, report.html and figures/ into ``dir``, as
+        ``lieplan plan`` does (the demo: as ``lieplan demo`` does). Returns the paths."""
+        return [os.fspath(p) for p in self._native.write(os.fspath(dir), bool(report))]
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return f"Plan(n={s['n']}, method={s['method']!r}, length_mm={s['length_mm']})"
+
+
+class Scan:
+    """A planned whole-blade raster scan: what ``lieplan scan`` computes, nothing written.
+
+    - ``summary``: a dict, equal to summary.json.
+    - ``ticks``: a dict of arrays named as scan.csv's columns: ``k``, ``section`` (int64),
+      ``phase`` (str: "scan", "retract", "transit", "approach"), the rest float64, shape (n,);
+      plus ``rotation`` (n, 3, 3) and, with a robot, ``joints`` (n, 6) and ``q1``..``q6``.
+    - ``write(dir, report=True)``: scan.csv, summary.json and the report into ``dir``.
+    """
+
+    __slots__ = ("_native", "_summary", "_ticks")
+
+    def __init__(self, native):
+        self._native = native
+        self._summary = None
+        self._ticks = None
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        if self._summary is None:
+            self._summary = json.loads(self._native.summary_json())
+        return self._summary
+
+    @property
+    def ticks(self) -> Dict[str, np.ndarray]:
+        if self._ticks is None:
+            ticks = self._native.ticks()
+            ticks["phase"] = np.array(_native.NativeScan.phases())[ticks["phase"]]
+            self._ticks = ticks
+        return self._ticks
+
+    def write(self, dir: "os.PathLike[str] | str", report: bool = True) -> List[str]:
+        """Writes the files of ``lieplan scan`` into ``dir``, atomically. Returns the paths."""
+        return [os.fspath(p) for p in self._native.write(os.fspath(dir), bool(report))]
+
+    def __str__(self) -> str:
+        return self._native.summary_text()
+
+
+def plan(config: Config, base_dir: Optional["os.PathLike[str] | str"] = None) -> Plan:
+    """Plans a path as ``lieplan plan CONFIG`` does, and returns a :class:`Plan`.
+
+    ``config`` is a path (``os.PathLike``, e.g. ``pathlib.Path``) to a TOML file, a ``str`` of
+    TOML text, or a dict of the same structure. Point files are relative to the file's folder
+    or, for text and dicts, to ``base_dir`` (default: the current folder).
+
+    The keys (README, "Config"; units in the names, angles in degrees where they say ``_deg``)::
+
+        [motion]       period_s, max_velocity_mm_s, max_acceleration_mm_s2
+        [path]         points = "file.csv" (x,y,z in mm; .xyz/.txt too), fit = "polynomial" |
+                       "smoothing-spline" | "spline" | "polyline", degree, axis, noise_mm,
+                       smoothing, outlier_threshold, max_rejected_fraction, start_mm, end_mm;
+                       or line = { from_mm = [x, y, z], to_mm = [x, y, z] }
+        [orientation]  method = "lie-algebra" | "geodesic" | "euler-xyz",
+                       compare = ["geodesic", "euler-xyz"],
+                       start, end = { euler_xyz_deg = [a, b, c] } | { matrix = [[...], ...] }
+                       | { quaternion_wxyz = [w, x, y, z] } | { rotation_vector = [x, y, z] }
+        [robot]        (optional) model, opw, base, tool, initial_joints_deg, joint_limits_deg,
+                       max_joint_velocity_deg_s, max_joint_acceleration_deg_s2, auto_slow,
+                       singularity_threshold_deg
+
+    As a dict: ``{"motion": {"period_s": 0.001, ...}, "path": {...}, "orientation": {...}}``.
+
+    Raises :class:`lieplan.Error` with the CLI's one-line message (file and key named) when
+    the config is refused or the plan is infeasible.
+    """
+    return Plan(_native.plan(*_source(config, base_dir)))
+
+
+def scan(config: Config, base_dir: Optional["os.PathLike[str] | str"] = None) -> Scan:
+    """Plans a whole-blade raster scan as ``lieplan scan CONFIG`` does, and returns a
+    :class:`Scan`. ``config`` and ``base_dir`` as for :func:`plan`.
+
+    The keys (docs/scan.md)::
+
+        [motion]       period_s, max_velocity_mm_s, max_acceleration_mm_s2,
+                       max_angular_velocity_deg_s, ...
+        [sections]     points = "blade.csv" (x,y,z,section), fit, degree, ...
+        [probe]        standoff_mm, outside = { direction = [x, y, z] } | ...
+        [transitions], [track], [rotary], [robot]  (optional)
+
+    Raises :class:`lieplan.Error` with the CLI's one-line message.
+    """
+    return Scan(_native.scan(*_source(config, base_dir)))
+
+
+def demo() -> Plan:
+    """The paper's Section 4 (``lieplan demo``) as a :class:`Plan`: A_0 of eq. 31, A_N of
+    eq. 32 corrected, v = 100 mm/s, a = 100 mm/s², T = 1 ms, the built-in 1004.9 mm section,
+    the three methods and the demo robot. Its ``ticks`` are trajectory-lie-algebra.csv's and
+    joints.csv's; ``rival("geodesic")`` and ``rival("euler-xyz")`` the other two."""
+    return Plan(_native.demo())
