@@ -2,7 +2,9 @@
 # The README's test command. On a fresh machine it installs what the tests need and is
 # missing (Debian's Chromium for tests/browser.rs; a venv under target/venv with the pinned
 # Python oracles of tests/oracle/requirements.txt), then runs `cargo test --release` with
-# LIEPLAN_PYTHON pointing at that venv. Extra arguments go to cargo test.
+# LIEPLAN_PYTHON pointing at that venv, then builds the Python package (python/) with maturin
+# into that venv and runs `pytest python/tests` against the CLI just built. Extra arguments go
+# to cargo test (`--locked` also to the builds of the CLI and the wheel).
 #
 # A test that cannot run fails, unless its LIEPLAN_SKIP_* variable is set: it then prints
 # "SKIPPED" and is listed at the end of this script's output (tests/common/mod.rs, `skip`).
@@ -38,6 +40,29 @@ rm -f "$skipped"
 export LIEPLAN_SKIPPED_FILE="$skipped"
 status=0
 cargo test --release "$@" || status=$?
+
+# 4. the Python package: its wheel built into the venv, its tests against the CLI's files
+locked=()
+for a in "$@"; do [ "$a" = --locked ] && locked=(--locked); done
+if [ "${LIEPLAN_SKIP_PYTHON:-}" != 1 ]; then
+  wheels="$PWD/target/wheels"
+  rm -rf "$wheels"
+  echo "scripts/test.sh: building the Python package into $venv" >&2
+  if cargo build --release --bin lieplan "${locked[@]}" &&
+    "$venv/bin/maturin" build --quiet --release "${locked[@]}" --manifest-path python/Cargo.toml \
+      --interpreter "$venv/bin/python" -o "$wheels" &&
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall \
+      --no-deps "$wheels"/lieplan-*.whl; then
+    LIEPLAN_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/lieplan" \
+      "$venv/bin/python" -m pytest -q python/tests || status=1
+  else
+    echo "scripts/test.sh: the Python package did not build" >&2
+    status=1
+  fi
+else
+  echo "python/tests: the Python package's tests (LIEPLAN_SKIP_PYTHON=1)" >>"$skipped"
+  echo "SKIPPED python/tests (LIEPLAN_SKIP_PYTHON=1)" >&2
+fi
 if [ -s "$skipped" ]; then
   echo "scripts/test.sh: $(sort -u "$skipped" | wc -l) tests SKIPPED (they passed without running):" >&2
   sort -u "$skipped" | sed 's/^/  /' >&2
