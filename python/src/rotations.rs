@@ -11,46 +11,46 @@ use lieplan::{tol, Method};
 
 use crate::{detached, Refusal};
 
-/// Batches at least this long are split over rayon's threads; shorter ones stay on the
-/// calling thread (the split costs more than it gains).
-const PARALLEL_FROM: usize = 4096;
+/// Poses per rayon task: batches longer than one block are split over rayon's threads, a
+/// block at a time (each block a plain loop); shorter ones stay on the calling thread.
+const BLOCK: usize = 4096;
 
-/// Applies `f` to every pose of `input` (`I` floats each), writing `O` floats each. The first
-/// pose refused (by index, whatever the threads did) names the error.
+/// Applies `f` to every pose of `input` (`I` floats each), writing `O` floats each into `out`.
+/// The first pose refused (by index, whatever the threads did) names the error.
 fn batch<const I: usize, const O: usize>(
     input: &[f64],
+    out: &mut [f64],
     f: impl Fn(&[f64; I]) -> Result<[f64; O], So3Error> + Sync,
-) -> Result<Vec<f64>, (usize, So3Error)> {
-    let n = input.len() / I;
-    let mut out = vec![0.0; n * O];
-    let one = |(i, (x, y)): (usize, (&[f64], &mut [f64]))| -> Result<(), (usize, So3Error)> {
-        let x: &[f64; I] = x
-            .try_into()
-            .map_err(|_| (i, So3Error::NonFiniteInput { what: "pose" }))?;
-        y.copy_from_slice(&f(x).map_err(|e| (i, e))?);
+) -> Result<(), (usize, So3Error)> {
+    // poses first..: a plain loop over one block
+    let block = |first: usize, x: &[f64], y: &mut [f64]| -> Result<(), (usize, So3Error)> {
+        for (i, (x, y)) in x.chunks_exact(I).zip(y.chunks_exact_mut(O)).enumerate() {
+            let x: &[f64; I] = x
+                .try_into()
+                .map_err(|_| (first + i, So3Error::NonFiniteInput { what: "pose" }))?;
+            y.copy_from_slice(&f(x).map_err(|e| (first + i, e))?);
+        }
         Ok(())
     };
-    if n >= PARALLEL_FROM {
-        let parallel = input
-            .par_chunks_exact(I)
-            .zip(out.par_chunks_exact_mut(O))
-            .enumerate()
-            .try_for_each(one);
-        if parallel.is_err() {
-            // report the first refused pose, not whichever thread failed first
-            let mut scratch = vec![0.0; O];
-            for (i, x) in input.chunks_exact(I).enumerate() {
-                one((i, (x, &mut scratch)))?;
-            }
-        }
-    } else {
-        input
-            .chunks_exact(I)
-            .zip(out.chunks_exact_mut(O))
-            .enumerate()
-            .try_for_each(one)?;
+    if input.len() / I <= BLOCK {
+        return block(0, input, out);
     }
-    Ok(out)
+    let parallel = input
+        .par_chunks(I * BLOCK)
+        .zip(out.par_chunks_mut(O * BLOCK))
+        .enumerate()
+        .try_for_each(|(b, (x, y))| block(b * BLOCK, x, y));
+    if parallel.is_err() {
+        // report the first refused pose, not whichever thread failed first
+        for (b, (x, y)) in input
+            .chunks(I * BLOCK)
+            .zip(out.chunks_mut(O * BLOCK))
+            .enumerate()
+        {
+            block(b * BLOCK, x, y)?;
+        }
+    }
+    Ok(())
 }
 
 fn matrix(m: &[f64; 9]) -> Matrix3<f64> {
@@ -120,14 +120,25 @@ fn refused(single: bool, name: &str) -> impl Fn((usize, So3Error)) -> Refusal + 
     }
 }
 
-fn array<'py>(
+/// Fills a new array of shape `lead + tail` by `fill` with the GIL released. The array is
+/// numpy's own allocation: numpy asks for huge pages on large arrays, which makes the first
+/// touch of 10^6 matrices several times cheaper than a Vec's fresh pages.
+fn filled<'py>(
     py: Python<'py>,
     mut shape: Vec<usize>,
     tail: &[usize],
-    data: Vec<f64>,
+    fill: impl FnOnce(&mut [f64]) -> Result<(), Refusal> + Send,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     shape.extend_from_slice(tail);
-    numpy::PyArray1::from_vec(py, data).reshape(shape)
+    let array = PyArrayDyn::<f64>::zeros(py, shape, false);
+    {
+        let mut rw = array.readwrite();
+        let out = rw
+            .as_slice_mut()
+            .map_err(|e| crate::Error::new_err(e.to_string()))?;
+        detached(py, || fill(out))?;
+    }
+    Ok(array)
 }
 
 #[pyfunction]
@@ -137,14 +148,13 @@ fn exp<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (lead, data) = poses(&omega, &[3], "omega")?;
     let single = lead.is_empty();
-    let out = detached(py, || {
-        batch::<3, 9>(data, |w| {
+    filled(py, lead, &[3, 3], |out| {
+        batch::<3, 9>(data, out, |w| {
             finite(w, "rotation vector")?;
             Ok(rows(&so3::exp(&Vector3::from(*w))))
         })
         .map_err(refused(single, "omega"))
-    })?;
-    array(py, lead, &[3, 3], out)
+    })
 }
 
 #[pyfunction]
@@ -154,10 +164,10 @@ fn log<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (lead, data) = poses(&r, &[3, 3], "R")?;
     let single = lead.is_empty();
-    let out = detached(py, || {
-        batch::<9, 3>(data, |m| Ok(so3::log(&rotation(m)?).into())).map_err(refused(single, "R"))
-    })?;
-    array(py, lead, &[3], out)
+    filled(py, lead, &[3], |out| {
+        batch::<9, 3>(data, out, |m| Ok(so3::log(&rotation(m)?).into()))
+            .map_err(refused(single, "R"))
+    })
 }
 
 /// Both matrices of a pair side by side: (R1 row by row, R2 row by row).
@@ -168,8 +178,8 @@ fn distance<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (lead, data) = poses(&pairs, &[2, 3, 3], "R1, R2")?;
     let single = lead.is_empty();
-    let out = detached(py, || {
-        batch::<18, 1>(data, |p| {
+    filled(py, lead, &[], |out| {
+        batch::<18, 1>(data, out, |p| {
             let (a, b) = p.split_at(9);
             let a = rotation(
                 a.try_into()
@@ -182,8 +192,7 @@ fn distance<'py>(
             Ok([so3::distance(&a, &b)])
         })
         .map_err(refused(single, "R1, R2"))
-    })?;
-    array(py, lead, &[], out)
+    })
 }
 
 #[pyfunction]
@@ -193,14 +202,13 @@ fn from_euler_xyz<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (lead, data) = poses(&angles, &[3], "angles_rad")?;
     let single = lead.is_empty();
-    let out = detached(py, || {
-        batch::<3, 9>(data, |a| {
+    filled(py, lead, &[3, 3], |out| {
+        batch::<3, 9>(data, out, |a| {
             finite(a, "Euler angles")?;
             Ok(rows(&so3::from_euler_xyz(a[0], a[1], a[2])))
         })
         .map_err(refused(single, "angles_rad"))
-    })?;
-    array(py, lead, &[3, 3], out)
+    })
 }
 
 #[pyfunction]
@@ -210,14 +218,13 @@ fn to_euler_xyz<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (lead, data) = poses(&r, &[3, 3], "R")?;
     let single = lead.is_empty();
-    let out = detached(py, || {
-        batch::<9, 3>(data, |m| {
+    filled(py, lead, &[3], |out| {
+        batch::<9, 3>(data, out, |m| {
             let (a, b, c) = so3::to_euler_xyz(&rotation(m)?);
             Ok([a, b, c])
         })
         .map_err(refused(single, "R"))
-    })?;
-    array(py, lead, &[3], out)
+    })
 }
 
 #[pyfunction]
@@ -250,15 +257,14 @@ fn interpolate<'py>(
             "l must have shape (n,), got {lead:?}"
         )));
     }
-    let out = detached(py, || {
-        let interpolator = method.interpolator(&start, &stop);
-        batch::<1, 9>(data, |l| {
+    let interpolator = method.interpolator(&start, &stop);
+    filled(py, lead, &[3, 3], |out| {
+        batch::<1, 9>(data, out, |l| {
             finite(l, "l")?;
             Ok(rows(&interpolator.pose(l[0])))
         })
         .map_err(refused(false, "l"))
-    })?;
-    array(py, lead, &[3, 3], out)
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
