@@ -15,8 +15,9 @@ use pyo3::prelude::*;
 mod planning;
 mod rotations;
 
+// named lieplan.Error (the package re-exports it): tracebacks say `lieplan.Error: ...`
 create_exception!(
-    _native,
+    lieplan,
     Error,
     PyValueError,
     "A refusal of lieplan: the CLI's one-line message (a ValueError)."

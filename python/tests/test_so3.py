@@ -188,6 +188,7 @@ def test_interpolate_shape_and_ends():
 
 def test_a_matrix_that_is_not_a_rotation_raises_the_library_message():
     assert issubclass(lieplan.Error, ValueError)
+    assert f"{lieplan.Error.__module__}.{lieplan.Error.__name__}" == "lieplan.Error"
     with pytest.raises(lieplan.Error, match=r"^matrix is not a rotation: its determinant is -1\.000000"):
         so3.log(np.diag([1.0, 1.0, -1.0]))
     with pytest.raises(lieplan.Error, match=r"^matrix is not orthogonal: \|MᵀM - I\| = .* exceeds the tolerance 1\.0e-3$"):
