@@ -68,13 +68,14 @@ def profile(
     max_jerk_mm_s3: Optional[float] = None,
 ) -> Profile:
     """The speed profile of a path of ``length_mm`` under the limits, quantised to
-    ``period_s`` (the paper's eqs. 16-21).
+    ``period_s`` (the paper's eqs. 16-21, or the s-curve with a jerk).
 
     Returns a :class:`Profile`: ``n``, ``n_accel``, ``n_cruise`` and the arrays ``t``, ``s``,
     ``v``, ``l`` of shape (n + 1,), the columns of the same name in trajectory.csv.
 
-    ``max_jerk_mm_s3`` asks for the s-curve profile, which is not implemented yet: giving it
-    raises :class:`lieplan.Error`. Limits that are not finite and > 0 raise it too.
+    ``max_jerk_mm_s3`` (mm/s³) plans the jerk-limited s-curve instead (``[motion] profile =
+    "s-curve"``: seven phases of whole ticks). Limits that are not finite and > 0 raise
+    :class:`lieplan.Error`.
     """
     return Profile(
         *_native.profile(

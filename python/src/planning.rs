@@ -452,7 +452,7 @@ fn scan(
     })
 }
 
-/// The quantised trapezoid: (n, n_accel, n_cruise, t, s, v, l).
+/// The quantised trapezoid or s-curve: (n, n_accel, n_cruise, t, s, v, l).
 type ProfileArrays = (u64, u64, u64, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
 
 #[pyfunction]
@@ -475,15 +475,12 @@ fn profile<'py>(
     Bound<'py, PyArray1<f64>>,
 )> {
     let (n, n_accel, n_cruise, t, s, v, l): ProfileArrays = detached(py, || {
-        if let Some(j) = max_jerk_mm_s3 {
-            return Err(format!(
-                "max_jerk_mm_s3 = {j}: the s-curve profile is not implemented yet (only the trapezoid: leave max_jerk_mm_s3 out)"
-            ));
-        }
+        // a jerk limit plans the library's s-curve (src/profile/scurve.rs)
         let limits = Limits {
             period_s,
             max_velocity_mm_s,
             max_acceleration_mm_s2,
+            max_jerk_mm_s3,
         };
         let p = Profile::new(length_mm, &limits).map_err(|e| Error::from(e).to_string())?;
         let ticks = 0..=p.n();

@@ -177,8 +177,21 @@ def test_profile_equals_the_demo_columns(demo_out):
 def test_profile_refusals():
     with pytest.raises(lieplan.Error, match=r"^max_velocity_mm_s must be a finite number > 0, got -1$"):
         lieplan.profile(10.0, -1.0, 100.0, 0.001)
-    with pytest.raises(lieplan.Error, match="s-curve profile is not implemented yet"):
-        lieplan.profile(10.0, 100.0, 100.0, 0.001, max_jerk_mm_s3=1000.0)
+    with pytest.raises(lieplan.Error, match=r"^max_jerk_mm_s3 must be a finite number > 0, got -5$"):
+        lieplan.profile(10.0, 100.0, 100.0, 0.001, max_jerk_mm_s3=-5.0)
+
+
+def test_an_s_curve_keeps_its_limits_on_the_ticks():
+    # the demo path with a 1000 mm/s³ jerk: ramps of 0.1 s (docs/profile.md)
+    p = lieplan.profile(1004.9, 100.0, 100.0, 0.001, max_jerk_mm_s3=1000.0)
+    assert (p.n, p.n_accel, p.n_cruise) == (11149, 1100, 8949)
+    assert p.s[-1] == 1004.9 and p.l[-1] == 1.0
+    speed = np.concatenate([[0.0], np.diff(p.s) / 0.001, [0.0, 0.0]])
+    acc = np.diff(speed) / 0.001
+    jerk = np.diff(acc) / 0.001
+    # round-off of S ≈ 1000 mm differenced three times over T = 1 ms: 8ε·1005/T³ ≈ 1.8e-3
+    assert np.abs(jerk).max() <= 1000.0 + 2e-3
+    assert np.abs(acc).max() <= 100.0 + 1e-6
 
 
 def test_a_panic_is_an_exception_not_an_abort():
