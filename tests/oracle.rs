@@ -4,10 +4,6 @@
 //! `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common, `python`); LIEPLAN_SKIP_SCIPY=1
 //! skips visibly.
 
-use std::io::Write;
-use std::path::Path;
-use std::process::{Command, Stdio};
-
 use lieplan::planner::PlanSetup;
 use lieplan::Plan;
 use lieplan::{demo, so3};
@@ -25,27 +21,11 @@ fn scipy(request: &serde_json::Value) -> Option<serde_json::Value> {
             return None;
         }
     };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/scipy_oracle.py");
-    let mut child = Command::new(&python)
-        .arg(script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "scipy oracle failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    Some(serde_json::from_slice(&out.stdout).unwrap())
+    Some(common::run_oracle(
+        &python,
+        "tests/oracle/scipy_oracle.py",
+        request,
+    ))
 }
 
 #[test]

@@ -7,7 +7,6 @@
 //! `--format` is a usage error, and a run that fails while writing Parquet leaves no file.
 
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
@@ -119,31 +118,11 @@ fn pyarrow_reads_every_parquet_file_equal_to_the_csv() {
             "parquet_dir": parquet_dir,
         }));
     }
-    let script = root().join("tests/oracle/parquet_oracle.py");
-    let mut child = Command::new(&python)
-        .arg(script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(
-            serde_json::json!({ "cases": request })
-                .to_string()
-                .as_bytes(),
-        )
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "pyarrow oracle failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
-        String::from_utf8_lossy(&out.stderr)
+    let answer = common::run_oracle(
+        &python,
+        "tests/oracle/parquet_oracle.py",
+        &serde_json::json!({ "cases": request }),
     );
-    let answer: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // demo 4 tables, blade-section 2, cubic-unordered 1, leading-edge 1, line-auto-slow 2, scan 1
     let files = answer["files"].as_u64().unwrap();
     assert!(files >= 11, "{answer}");

@@ -4,9 +4,7 @@
 //! within 2 % + 4T (Ruckig does not quantise its phases). LIEPLAN_SKIP_RUCKIG=1 skips the
 //! Ruckig case visibly.
 
-use std::io::Write;
 use std::path::Path;
-use std::process::{Command, Stdio};
 
 use lieplan::profile::{Limits, Profile, Shape};
 use proptest::prelude::*;
@@ -141,28 +139,11 @@ fn the_duration_is_ruckigs_time_optimum_quantised() {
             return;
         }
     };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/ruckig_oracle.py");
-    let mut child = Command::new(&python)
-        .arg(script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
-    let request = serde_json::json!({ "cases": cases }).to_string();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "ruckig oracle failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = common::run_oracle(
+        &python,
+        "tests/oracle/ruckig_oracle.py",
+        &serde_json::json!({ "cases": cases }),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let durations = v["durations"].as_array().unwrap();
     let mut worst: f64 = 0.0;
     for (c, d) in cases.iter().zip(durations) {

@@ -4,10 +4,6 @@
 //! The interpreter is `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common, `python`);
 //! LIEPLAN_SKIP_SCIPY=1 skips the scipy cases visibly.
 
-use std::io::Write;
-use std::path::Path;
-use std::process::{Command, Stdio};
-
 use lieplan::path::smoothing::{Smoother, Smoothing};
 use lieplan::path::{fit_points, Ends, FitSpec, OutlierRule, SmoothingSpline};
 use nalgebra::Vector3;
@@ -24,28 +20,11 @@ fn scipy(cases: Vec<Value>) -> Option<Vec<Value>> {
             return None;
         }
     };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/smoothing_oracle.py");
-    let mut child = Command::new(&python)
-        .arg(script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
-    let request = json!({ "cases": cases }).to_string();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "smoothing oracle failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = common::run_oracle(
+        &python,
+        "tests/oracle/smoothing_oracle.py",
+        &json!({ "cases": cases }),
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     Some(v["results"].as_array().unwrap().clone())
 }
 

@@ -139,6 +139,40 @@ pub fn python() -> Result<std::path::PathBuf, String> {
     }
 }
 
+/// Runs the Python oracle `script` (a path under tests/oracle/) with `python`, the JSON
+/// `request` on its stdin, and returns its JSON answer; fails the test with the script's
+/// stderr (and the fix) when it does not succeed. Every oracle test speaks to Python this way.
+pub fn run_oracle(
+    python: &std::path::Path,
+    script: &str,
+    request: &serde_json::Value,
+) -> serde_json::Value {
+    use std::io::Write as _;
+    use std::process::{Command, Stdio};
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(script);
+    let mut child = Command::new(python)
+        .arg(&script)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
+    child
+        .stdin
+        .take()
+        .expect("the oracle's stdin")
+        .write_all(request.to_string().as_bytes())
+        .expect("the request written");
+    let out = child.wait_with_output().expect("the oracle finishes");
+    assert!(
+        out.status.success(),
+        "{} failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
+        script.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("the oracle answers JSON")
+}
+
 /// The property tests' config: `cases` cases from a fixed seed, so that a CI failure replays
 /// (`PROPTEST_RNG_SEED` overrides it), and `prop_assume!` may discard at most a tenth of the
 /// cases, so a filter that rejects nearly everything fails instead of testing nothing.
