@@ -86,6 +86,21 @@ impl Fitted {
 /// Fits `points` (in file order) as `spec` says; see [`FitSpec`] and `outliers.rs`.
 pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, PathError> {
     super::check_finite_points(points)?;
+    // before any fit computes with them: points a few 1e-300 mm apart would underflow in the
+    // fits' own arithmetic and be refused for the wrong reason ("not finite", "1 distinct")
+    if let Some(first) = points.first() {
+        let (lo, hi) = points
+            .iter()
+            .fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        // the largest coordinate span (a norm would square 1e-300 to 0)
+        let extent_mm = (hi - lo).amax();
+        if extent_mm < super::MIN_LENGTH_MM {
+            return Err(PathError::PointsTooClose {
+                extent_mm,
+                min_mm: super::MIN_LENGTH_MM,
+            });
+        }
+    }
     match *spec {
         FitSpec::Spline { outliers } => Ok(Fitted {
             curve: Curve::Spline(CubicSpline::through(points)?),

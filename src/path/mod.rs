@@ -168,6 +168,16 @@ pub enum PathError {
         /// Which system.
         what: &'static str,
     },
+    /// The points all lie within [`MIN_LENGTH_MM`] of each other: no curve to fit.
+    #[error(
+        "the points span only {extent_mm:e} mm (their largest coordinate range), below the {min_mm:e} mm any path needs: they are one place, not a section"
+    )]
+    PointsTooClose {
+        /// The largest coordinate range of the points, mm.
+        extent_mm: f64,
+        /// [`MIN_LENGTH_MM`].
+        min_mm: f64,
+    },
     /// More points lie beyond the outlier threshold than `max_rejected_fraction` allows.
     #[error(
         "{rejected} of {points} points lie more than {threshold} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {max_rejected_fraction} allows: the fit does not describe these points (another fit kind or degree?), or the noise is not what the threshold assumes"
