@@ -40,6 +40,7 @@ mod demo;
 mod error;
 mod follower;
 mod ik;
+mod links;
 pub mod presets;
 mod report;
 
@@ -51,6 +52,7 @@ pub use follower::{
     FK_ROTATION_TOLERANCE_RAD, MAX_SINGULAR_RANGES,
 };
 pub use ik::Configuration;
+pub use links::{ArmLinks, LINK_POINT_NAMES};
 pub use report::RobotReport;
 
 use config::{LimitsSource, Resolved};
