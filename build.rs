@@ -32,7 +32,6 @@ fn fail(line: &str) -> ! {
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-env-changed=CARGO_FEATURE_REPORT");
     if std::env::var_os("CARGO_FEATURE_REPORT").is_none() {
         return;
     }
