@@ -945,7 +945,15 @@ fn the_scan_report_page_shows_the_raster_and_every_line() {
     assert!(files.contains(&dir.join("report.html")));
     let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(page.contains("<img src=\"figures/raster.svg\""));
-    assert!(!page.contains("<script") && !page.contains("http"));
+    // no network: the only scripts are the inlined 3D view's (with the `report` feature)
+    let lower = page.to_lowercase();
+    assert!(!lower.contains("<script src") && !lower.contains("src=\"http"));
+    assert!(!lower.contains("href=\"http"));
+    assert_eq!(page.contains("id=\"view3d\""), cfg!(feature = "report"));
+    assert!(page.contains("id=\"verdict\""));
+    if !cfg!(feature = "report") {
+        assert!(!page.contains("<script"));
+    }
     let rows = page.matches("<tr><td class=n>").count();
     assert_eq!(
         rows,

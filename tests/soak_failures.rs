@@ -231,14 +231,15 @@ fn a_killed_run_leaves_earlier_results_whole() {
     fs::remove_dir_all(&dir).expect("clean up");
 }
 
-/// A tmpfs of 1 MiB, unmounted on drop.
+/// A tmpfs of 4 MiB, unmounted on drop (a report with its 3D view is about 1.4 MB, and a
+/// run writes its files beside the earlier ones before it replaces them).
 struct Tmpfs(PathBuf);
 
 impl Tmpfs {
     fn mount(dir: &Path) -> Option<Tmpfs> {
         fs::create_dir_all(dir).ok()?;
         let ok = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs", dir.to_str()?])
+            .args(["-t", "tmpfs", "-o", "size=4m", "tmpfs", dir.to_str()?])
             .stderr(Stdio::null())
             .status()
             .map(|s| s.success())
@@ -268,7 +269,7 @@ fn a_full_disk_leaves_earlier_results_whole() {
         return;
     };
     let out = disk.0.join("out");
-    // 20 mm without the robot fits in 1 MiB with its report (~0.6 MB)
+    // 20 mm without the robot fits in 4 MiB with its report (~1.4 MB with the 3D view)
     let good = config(&dir, "good.toml", [0.0; 3], [20.0, 0.0, 0.0], false);
     let o = lieplan(&[
         "plan",

@@ -8,6 +8,7 @@ use crate::io::csv::Record;
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::sink::{OutputFormat, Table, TableKind};
 use crate::plan::Method;
+use crate::report::view3d::PlanView;
 use crate::report::{self, JointLimitsForPlot, PaperRow, Recorder, ReportInput};
 use crate::so3;
 
@@ -220,6 +221,14 @@ pub(crate) fn write_plan(
             }),
         )
     });
+    let mut view = options.report.then(|| {
+        PlanView::new(
+            plan.profile.n(),
+            plan.profile.period_s,
+            &methods,
+            setup.robot.as_ref(),
+        )
+    });
     let n_trajectories = methods.len();
     let mut measure = match known {
         Some(s) => Summarised::Known(s),
@@ -230,7 +239,7 @@ pub(crate) fn write_plan(
             Summarised::Measuring(m) => Some(m),
             Summarised::Known(_) => None,
         };
-        stream(plan, lanes, recorder.as_mut(), m)
+        stream(plan, lanes, recorder.as_mut(), view.as_mut(), m)
     };
     let streamed = if options.writer_threads {
         std::thread::scope(|scope| -> Result<Streamed, PlanError> {
@@ -304,17 +313,20 @@ pub(crate) fn write_plan(
     out.write("summary.json", &json)?;
     names.push("summary.json".to_string());
     if let Some(recorder) = recorder.as_ref() {
+        let curve = curve_samples(&setup.section, 2000);
+        let view = view.map(|v| v.finish(&curve, &setup.points));
         let input = ReportInput {
             summary,
             recorder,
             points: &setup.points,
-            curve_samples: curve_samples(&setup.section, 2000),
+            curve_samples: curve,
             paper_table: options.paper_table.as_deref(),
             files: names.clone(),
             title: options
                 .title
                 .clone()
                 .unwrap_or_else(|| format!("lieplan plan {}", plan.source.display())),
+            view,
         };
         names.extend(report::write_report(out, &input)?);
     }
@@ -334,11 +346,13 @@ struct Streamed {
     checks: Option<RobotChecks>,
 }
 
-/// Streams every tick of every method into the lanes (and the recorder, and the measure).
+/// Streams every tick of every method into the lanes (and the recorder, the 3D view, and the
+/// measure).
 fn stream(
     plan: &Core,
     lanes: &mut Lanes<'_>,
     mut recorder: Option<&mut Recorder>,
+    mut view: Option<&mut PlanView<'_>>,
     mut measure: Option<&mut Measure>,
 ) -> Result<Streamed, PlanError> {
     let mut stepper: Stepper<'_> = plan.stepper(plan.interpolators.iter().collect(), true)?;
@@ -374,6 +388,15 @@ fn stream(
                 samples,
                 &distances,
                 step.joints.as_ref().map(|j| (&j.q, &j.qd)),
+            );
+        }
+        if let Some(v) = view.as_deref_mut() {
+            v.push(
+                step.k,
+                step.v_mm_s,
+                &step.position,
+                samples,
+                step.joints.as_ref().map(|j| &j.q),
             );
         }
     }

@@ -84,6 +84,7 @@ impl Fixture {
             paper_table: Some(&self.paper_table),
             files: self.files.clone(),
             title: "lieplan report: synthetic plan on the paper's poses".to_string(),
+            view: None,
         }
     }
 }

@@ -1,4 +1,5 @@
-//! `report.html`: one page, inline CSS, no script, no network. Every text that comes from the
+//! `report.html`: one page, inline CSS, no network; its only script is the 3D view's
+//! (`view3d`, with the `report` feature), inlined. Every text that comes from the
 //! run (names, warnings, file names, the robot's JSON) is escaped.
 
 use std::fmt::Write as _;
@@ -454,7 +455,13 @@ pub(crate) fn page(input: &ReportInput<'_>, figures: &[Figure]) -> String {
         s.n + 1,
         sig(s.period_s, 4)
     );
-    out.push_str("<nav><a href=\"#summary\">Summary</a><a href=\"#orientation\">Orientation</a>");
+    out.push_str(&super::verdict::html(&super::verdict::of_plan(s)));
+    out.push_str("<nav>");
+    #[cfg(feature = "report")]
+    if input.view.is_some() {
+        out.push_str("<a href=\"#view-3d\">3D view</a>");
+    }
+    out.push_str("<a href=\"#summary\">Summary</a><a href=\"#orientation\">Orientation</a>");
     if s.robot.is_some() {
         out.push_str("<a href=\"#robot\">Robot</a>");
     }
@@ -464,6 +471,13 @@ pub(crate) fn page(input: &ReportInput<'_>, figures: &[Figure]) -> String {
     }
     out.push_str("<a href=\"#files\">Files</a></nav>\n");
 
+    #[cfg(feature = "report")]
+    if let Some(view) = &input.view {
+        out.push_str(&super::view3d::section_html(
+            view,
+            "The plan in 3D: the fitted curve, the measured points, the tool frames of every method, and the arm from its forward kinematics",
+        ));
+    }
     summary_section(&mut out, input);
     orientation_section(&mut out, input);
     if let Some(robot) = &s.robot {

@@ -3,8 +3,9 @@
 //!
 //! A run streams every tick into a [`Recorder`] (bounded memory: a min/max envelope per pixel
 //! column, a few poses), then calls [`write_report`]. The figures are drawn by plotters'
-//! SVG backend (text is SVG `<text>`; no font library), the page needs no script and no
-//! network. `docs/report.md` lists the figures and what each shows.
+//! SVG backend (text is SVG `<text>`; no font library) and need no script; the page needs no
+//! network. At its top are the [`verdict`] and, with the `report` feature, the interactive 3D
+//! view ([`view3d`]: three.js inlined). `docs/report.md` lists the figures and what each shows.
 //!
 //! File-name grammar: `recorder.rs` what is kept per tick, `plot.rs` the one chart routine,
 //! `figures/` one file per figure, named as the figure, `html.rs` the page, `fixture.rs` a
@@ -18,6 +19,8 @@ mod plot;
 mod recorder;
 pub mod scan_figure;
 pub mod scan_page;
+pub mod verdict;
+pub mod view3d;
 
 use nalgebra::Vector3;
 
@@ -77,6 +80,8 @@ pub struct ReportInput<'a> {
     pub files: Vec<String>,
     /// The page's title.
     pub title: String,
+    /// The data of the interactive 3D view (drawn with the `report` feature only).
+    pub view: Option<view3d::ViewData>,
 }
 
 /// One file of the report, rendered in memory.

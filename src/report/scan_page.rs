@@ -1,9 +1,10 @@
-//! `report.html` of a scan: one offline page (inline CSS, no script) with the totals and limit
-//! checks, the raster figure over the measured points, a table per line and every warning.
+//! `report.html` of a scan: one offline page (inline CSS; its only script the inlined 3D view)
+//! with the verdict, the 3D view, the totals and limit checks, the raster figure over the measured points, a table per line and every warning.
 
 use std::fmt::Write;
 
 use super::escape_html;
+use super::view3d::ViewData;
 use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
 
 fn rate_row(out: &mut String, name: &str, unit: &str, c: &RateCheck) {
@@ -35,8 +36,14 @@ fn range_row(out: &mut String, name: &str, unit: &str, c: &RangeCheck) {
     );
 }
 
-/// The page, given the summary and the human summary text (`ScanSummary`'s `Display`).
+/// The page, given the summary and the human summary text (`ScanSummary`'s `Display`),
+/// without the 3D view.
 pub fn page(summary: &ScanSummary, title: &str) -> String {
+    page_with_view(summary, title, None)
+}
+
+/// The page with the 3D view of `view` (drawn with the `report` feature only).
+pub fn page_with_view(summary: &ScanSummary, title: &str, view: Option<&ViewData>) -> String {
     let mut o = String::with_capacity(64 * 1024);
     let _ = write!(
         o,
@@ -49,6 +56,16 @@ pub fn page(summary: &ScanSummary, title: &str) -> String {
          <h1>{t}</h1>\n<p><a href=\"scan.csv\">scan.csv</a> · <a href=\"summary.json\">summary.json</a></p>\n",
         t = escape_html(title)
     );
+    o.push_str(&super::verdict::html(&super::verdict::of_scan(summary)));
+    #[cfg(feature = "report")]
+    if let Some(view) = view {
+        o.push_str(&super::view3d::section_html(
+            view,
+            "The scan in 3D: the blade surface from its sections, the measured points, the probe path and beam, and the arm on its track with the blade turning on the rotary",
+        ));
+    }
+    #[cfg(not(feature = "report"))]
+    let _ = view;
     // the human summary without its warnings, which have their own section below
     let text: String = summary
         .to_string()

@@ -18,6 +18,7 @@ use super::lines::{build_legs, line_ends, place_axes, plan_one, Planned};
 use super::summarise::summarise;
 use super::surface::Surface;
 use super::{raster, ScanError, ScanSummary, ScanTicks};
+use crate::report::view3d::ScanView;
 use crate::report::{scan_figure, scan_page};
 
 /// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
@@ -231,8 +232,14 @@ impl Scan {
         let mut table = Table::create(out, "scan", kind, options.format, self.summary.ticks)?;
         let mut ticks = self.ticks();
         let mut written = 0u64;
+        let mut view = options
+            .report
+            .then(|| ScanView::new(&self.setup, self.summary.ticks));
         for tick in ticks.by_ref() {
             table.scan_tick(&tick)?;
+            if let Some(v) = view.as_mut() {
+                v.push(&tick);
+            }
             written += 1;
         }
         if let Some(e) = ticks.error() {
@@ -272,7 +279,8 @@ impl Scan {
                 .title
                 .clone()
                 .unwrap_or_else(|| format!("lieplan scan: {n} lines"));
-            let page = scan_page::page(&self.summary, &title);
+            let view = view.map(ScanView::finish);
+            let page = scan_page::page_with_view(&self.summary, &title, view.as_ref());
             out.write("report.html", page.as_bytes())?;
             files.push("figures/raster.svg".to_string());
             files.push("report.html".to_string());
