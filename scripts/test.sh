@@ -1,13 +1,23 @@
 #!/usr/bin/env bash
 # The README's test command. On a fresh machine it installs what the tests need and is
-# missing (Debian's Chromium for tests/browser.rs; a venv under target/venv with the pinned
-# Python oracles of tests/oracle/requirements.txt), then runs `cargo test --release` with
+# missing (Debian's nodejs and npm for build.rs; Debian's Chromium for tests/browser.rs; a
+# venv under target/venv with the pinned Python oracles of tests/oracle/requirements.txt),
+# then runs `cargo test --release` with
 # LIEPLAN_PYTHON pointing at that venv. Extra arguments go to cargo test.
 #
 # A test that cannot run fails, unless its LIEPLAN_SKIP_* variable is set: it then prints
 # "SKIPPED" and is listed at the end of this script's output (tests/common/mod.rs, `skip`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# 0. node and npm: build.rs installs three.js for the report's 3D view with `npm ci` in web/
+if ! command -v npm >/dev/null 2>&1; then
+  sudo=""
+  [ "$(id -u)" = 0 ] || sudo="sudo"
+  echo "scripts/test.sh: installing Debian's nodejs and npm" >&2
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq nodejs npm >/dev/null
+fi
 
 # 1. Chromium, the browser of tests/browser.rs
 if ! command -v chromium >/dev/null 2>&1 && [ "${LIEPLAN_SKIP_BROWSER:-}" != 1 ]; then
