@@ -1,6 +1,8 @@
 //! Shared test helpers: proptest strategies and fixtures.
 #![allow(dead_code)]
 
+pub mod browser;
+
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::PI;
