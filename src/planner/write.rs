@@ -221,7 +221,8 @@ pub(crate) fn write_plan(
             }),
         )
     });
-    let mut view = options.report.then(|| {
+    // the 3D view's frames, sampled in the same pass (drawn with the `report` feature)
+    let mut view = (options.report && cfg!(feature = "report")).then(|| {
         PlanView::new(
             plan.profile.n(),
             plan.profile.period_s,

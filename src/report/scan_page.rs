@@ -1,5 +1,6 @@
 //! `report.html` of a scan: one offline page (inline CSS; its only script the inlined 3D view)
-//! with the verdict, the 3D view, the totals and limit checks, the raster figure over the measured points, a table per line and every warning.
+//! with the verdict, the 3D view, the totals and limit checks, the raster figure over the
+//! measured points, a table per line and every warning.
 
 use std::fmt::Write;
 

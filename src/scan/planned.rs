@@ -232,8 +232,8 @@ impl Scan {
         let mut table = Table::create(out, "scan", kind, options.format, self.summary.ticks)?;
         let mut ticks = self.ticks();
         let mut written = 0u64;
-        let mut view = options
-            .report
+        // the 3D view's frames, sampled in the same pass (drawn with the `report` feature)
+        let mut view = (options.report && cfg!(feature = "report"))
             .then(|| ScanView::new(&self.setup, self.summary.ticks));
         for tick in ticks.by_ref() {
             table.scan_tick(&tick)?;
