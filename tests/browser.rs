@@ -1,9 +1,11 @@
 //! The report as a user sees it: headless Chromium opens `report.html`, every image on the
 //! page must load (no broken image) with no console error, and a screenshot is saved.
 //!
-//! The page needs no script; the test opens a copy of it with a small script injected that,
-//! once the page has loaded, writes the state of `document.images` and any error into the DOM,
-//! which `--dump-dom` prints.
+//! The figures need no script (the page's only script is the inlined 3D view); the test opens
+//! a copy of the page with a small script injected that, once the page has loaded, writes the
+//! state of `document.images` and any error into the DOM, which `--dump-dom` prints.
+//!
+//! The 3D view is checked in `tests/browser_view3d.rs`; the helpers are `common/browser.rs`.
 //!
 //! Needs Debian's `chromium` (`apt-get install -y chromium`; `.ci/run` installs it). Without
 //! it the tests fail with a message saying so, unless `LIEPLAN_SKIP_BROWSER=1` skips them
@@ -12,136 +14,13 @@
 //! `chromium-browser` on the PATH. Screenshots go to `$CARGO_TARGET_TMPDIR/browser/`.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
 use lieplan::io::output::OutputDir;
 use lieplan::report::{self, fixture, write_report};
 
 mod common;
-
-/// Longest a browser run may take before it is killed.
-const BROWSER_TIMEOUT: Duration = Duration::from_secs(120);
-
-fn find_chromium() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("LIEPLAN_CHROMIUM") {
-        let p = PathBuf::from(p);
-        return p.is_file().then_some(p);
-    }
-    let fixed = PathBuf::from("/usr/bin/chromium");
-    if fixed.is_file() {
-        return Some(fixed);
-    }
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .flat_map(|d| [d.join("chromium"), d.join("chromium-browser")])
-        .find(|p| p.is_file())
-}
-
-/// The browser, or `None` when the test is skipped visibly (`LIEPLAN_SKIP_BROWSER=1`, see
-/// `common::skip`); without it and without a browser the test fails with the fix.
-fn chromium_or_skip(test: &str) -> Option<PathBuf> {
-    let found = find_chromium();
-    if found.is_none() {
-        common::skip(
-            test,
-            "LIEPLAN_SKIP_BROWSER",
-            "headless Chromium was not found ($LIEPLAN_CHROMIUM if set, else /usr/bin/chromium, \
-             chromium and chromium-browser on the PATH; `apt-get install -y chromium`)",
-        );
-    }
-    found
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("browser")
-        .join(format!("{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
-}
-
-/// Runs Chromium headless with the flags that work here and a fresh profile; returns stdout.
-fn run_chromium(chromium: &Path, work: &Path, label: &str, args: &[String]) -> String {
-    let profile = work.join(format!("profile-{label}"));
-    let _ = std::fs::remove_dir_all(&profile);
-    std::fs::create_dir_all(&profile).expect("profile folder");
-    let out_path = work.join(format!("chromium-{label}.stdout"));
-    let err_path = work.join(format!("chromium-{label}.stderr"));
-    let stdout = std::fs::File::create(&out_path).expect("stdout file");
-    let stderr = std::fs::File::create(&err_path).expect("stderr file");
-    let mut child = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--no-first-run",
-            "--hide-scrollbars",
-            "--timeout=60000",
-        ])
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(stdout)
-        .stderr(stderr)
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {}: {e}", chromium.display()));
-    let start = Instant::now();
-    let status = loop {
-        match child.try_wait().expect("wait for chromium") {
-            Some(status) => break status,
-            None if start.elapsed() > BROWSER_TIMEOUT => {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!(
-                    "chromium did not finish within {BROWSER_TIMEOUT:?}; stderr:\n{}",
-                    std::fs::read_to_string(&err_path).unwrap_or_default()
-                );
-            }
-            None => std::thread::sleep(Duration::from_millis(50)),
-        }
-    };
-    let stdout = std::fs::read_to_string(&out_path).unwrap_or_default();
-    assert!(
-        status.success(),
-        "chromium failed ({status}); stderr:\n{}",
-        std::fs::read_to_string(&err_path).unwrap_or_default()
-    );
-    stdout
-}
-
-/// Injected right after `<head>`: records errors and console errors from the start, and on
-/// load writes one line about every image into the page.
-const CHECK_SCRIPT: &str = r#"<script>
-window.__lieplanErrors = [];
-window.addEventListener('error', function (e) {
-  var what = e.message || ((e.target && (e.target.src || e.target.href)) || e.type);
-  window.__lieplanErrors.push('error: ' + what);
-}, true);
-(function () {
-  var original = console.error;
-  console.error = function () {
-    window.__lieplanErrors.push('console: ' + Array.prototype.join.call(arguments, ' '));
-    return original.apply(console, arguments);
-  };
-})();
-window.addEventListener('load', function () {
-  var imgs = Array.prototype.slice.call(document.images);
-  var broken = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); })
-                   .map(function (i) { return i.getAttribute('src'); });
-  var widths = imgs.map(function (i) { return i.naturalWidth; });
-  var out = document.createElement('pre');
-  out.id = 'lieplan-check';
-  // split so that the script's own text never matches what the test looks for
-  out.textContent = 'LIEPLAN-' + 'CHECK images=' + imgs.length + ' broken=' + broken.length +
-    ' widths=' + widths.join(',') + ' errors=' + window.__lieplanErrors.length +
-    ' detail=' + JSON.stringify({broken: broken, errors: window.__lieplanErrors}) + ' END';
-  document.body.appendChild(out);
-});
-</script>"#;
+use common::browser::*;
 
 struct PageCheck {
     images: usize,
@@ -154,10 +33,7 @@ struct PageCheck {
 /// Opens a copy of `dir/report.html` with the check script and reads its verdict.
 fn check_page(chromium: &Path, dir: &Path, work: &Path) -> PageCheck {
     let html = std::fs::read_to_string(dir.join("report.html")).expect("report.html");
-    assert!(
-        !html.to_lowercase().contains("<script"),
-        "the report itself must not need a script"
-    );
+    assert_offline(&html);
     let injected = html.replacen("<head>", &format!("<head>\n{CHECK_SCRIPT}"), 1);
     assert_ne!(injected, html, "report.html has no <head>");
     let copy = dir.join("report-browser-check.html");
