@@ -240,11 +240,7 @@ fn gaussian_noise_alone_rejects_nothing_on_a_million_points() {
     ] {
         let f = fit_points(&points, &spec).unwrap();
         let r = f.report();
-        assert_eq!(
-            r.points_rejected, 0,
-            "{spec:?}: {:?}",
-            &f.rejection.rejected
-        );
+        assert_eq!(r.points_rejected, 0, "{spec:?}: {:?}", f.rejection.rejected);
         let sigma = r.robust_sigma_mm.unwrap();
         assert!((sigma - 0.005).abs() < 1e-4, "{spec:?}: σ̂ = {sigma}");
     }
