@@ -6,6 +6,23 @@ use std::process::Command;
 
 use nalgebra::Vector3;
 
+/// `lieplan plan CONFIG --out OUT [extra]`, which must succeed; its stdout.
+fn run_plan(config: &Path, out: &Path, extra: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["plan", config.to_str().unwrap(), "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        config.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 fn plan(name: &str) -> (serde_json::Value, String) {
     let (s, stdout, _) = plan_with_joints(name);
     (s, stdout)
@@ -19,20 +36,7 @@ fn plan_with_joints(name: &str) -> (serde_json::Value, String, Vec<Vec<f64>>) {
         .join(name)
         .join(format!("{name}.toml"));
     let out = std::env::temp_dir().join(format!("lieplan-example-{}-{name}", std::process::id()));
-    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args([
-            "plan",
-            config.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{name}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let stdout = run_plan(&config, &out, &[]);
     let s = serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     // joints.csv exists when the config has a robot
     let joints_csv = fs::read_to_string(out.join("joints.csv")).unwrap_or_default();
@@ -47,7 +51,7 @@ fn plan_with_joints(name: &str) -> (serde_json::Value, String, Vec<Vec<f64>>) {
         .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
         .collect();
     fs::remove_dir_all(&out).unwrap();
-    (s, String::from_utf8_lossy(&o.stdout).into_owned(), joints)
+    (s, stdout, joints)
 }
 
 /// The joint limits re-derived from joints.csv's q columns (rad), not from the follower's own
@@ -166,21 +170,7 @@ fn positions(name: &str) -> Vec<[f64; 3]> {
         .join("examples")
         .join(name);
     let out = std::env::temp_dir().join(format!("lieplan-positions-{}-{name}", std::process::id()));
-    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args([
-            "plan",
-            root.join(format!("{name}.toml")).to_str().unwrap(),
-            "--no-report",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{name}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    run_plan(&root.join(format!("{name}.toml")), &out, &["--no-report"]);
     let text = fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -256,16 +246,7 @@ fn spikes_through_a_spline_are_named_and_a_smoothing_spline_rejects_them() {
             .replace("axis = \"x\"\n", "");
         fs::write(&config, text).unwrap();
         let out = dir.join(format!("out-{kind}"));
-        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-            .args(["plan", config.to_str().unwrap(), "--no-report", "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{kind}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        run_plan(&config, &out, &["--no-report"]);
         let s: serde_json::Value =
             serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
         s

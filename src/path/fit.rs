@@ -41,16 +41,6 @@ impl FitSpec {
         }
     }
 
-    /// The outlier rule.
-    pub fn outliers(&self) -> OutlierRule {
-        match *self {
-            FitSpec::Polynomial { outliers, .. }
-            | FitSpec::SmoothingSpline { outliers, .. }
-            | FitSpec::Spline { outliers }
-            | FitSpec::Polyline { outliers } => outliers,
-        }
-    }
-
     /// Points needed, distinct (for the reader's early refusal).
     pub fn min_points(&self) -> usize {
         match self {
