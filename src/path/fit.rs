@@ -291,11 +291,11 @@ mod tests {
             assert_eq!(f.rejection.rejected, spikes, "{spec:?}");
             let r = f.report();
             assert_eq!((r.points, r.points_used, r.points_rejected), (601, 595, 6));
-            // the noise is uniform ±5 µm (σ 2.9 µm); the natural end conditions bias a strongly
-            // smoothed spline towards a straight line within its bandwidth (λh)^¼ ≈ 1.4 mm of
-            // each end (λ ≈ 23 mm³ for the noise rule): up to 16 µm there on this parabola
+            // the noise is uniform ±5 µm (σ 2.9 µm): every point kept lies within 10 µm of the
+            // fit (measured: 5.1, 5.0 and 8.8 µm; with natural ends the noise rule's strong
+            // smoothing put the end points 16 µm off, which the extended ends remove)
             assert!(r.rms_mm < 0.004, "{spec:?}: {}", r.rms_mm);
-            assert!(r.max_mm < 0.02, "{spec:?}: {}", r.max_mm);
+            assert!(r.max_mm < 0.01, "{spec:?}: {}", r.max_mm);
         }
     }
 
