@@ -141,19 +141,32 @@ fn filled<'py>(
     Ok(array)
 }
 
+/// The array `a` of poses of shape (…, *tail_in) mapped pose by pose through `f` into a new
+/// array of shape (…, *tail_out): the one path of exp, log, distance and the Euler maps
+/// (shape checks, the GIL released, rayon blocks, the first refusal named by its index).
+fn map_poses<'py, const I: usize, const O: usize>(
+    py: Python<'py>,
+    a: &PyReadonlyArrayDyn<'py, f64>,
+    tail_in: &[usize],
+    tail_out: &[usize],
+    name: &str,
+    f: impl Fn(&[f64; I]) -> Result<[f64; O], So3Error> + Sync + Send,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let (lead, data) = poses(a, tail_in, name)?;
+    let single = lead.is_empty();
+    filled(py, lead, tail_out, |out| {
+        batch::<I, O>(data, out, f).map_err(refused(single, name))
+    })
+}
+
 #[pyfunction]
 fn exp<'py>(
     py: Python<'py>,
     omega: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let (lead, data) = poses(&omega, &[3], "omega")?;
-    let single = lead.is_empty();
-    filled(py, lead, &[3, 3], |out| {
-        batch::<3, 9>(data, out, |w| {
-            finite(w, "rotation vector")?;
-            Ok(rows(&so3::exp(&Vector3::from(*w))))
-        })
-        .map_err(refused(single, "omega"))
+    map_poses::<3, 9>(py, &omega, &[3], &[3, 3], "omega", |w| {
+        finite(w, "rotation vector")?;
+        Ok(rows(&so3::exp(&Vector3::from(*w))))
     })
 }
 
@@ -162,11 +175,8 @@ fn log<'py>(
     py: Python<'py>,
     r: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let (lead, data) = poses(&r, &[3, 3], "R")?;
-    let single = lead.is_empty();
-    filled(py, lead, &[3], |out| {
-        batch::<9, 3>(data, out, |m| Ok(so3::log(&rotation(m)?).into()))
-            .map_err(refused(single, "R"))
+    map_poses::<9, 3>(py, &r, &[3, 3], &[3], "R", |m| {
+        Ok(so3::log(&rotation(m)?).into())
     })
 }
 
@@ -176,22 +186,17 @@ fn distance<'py>(
     py: Python<'py>,
     pairs: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let (lead, data) = poses(&pairs, &[2, 3, 3], "R1, R2")?;
-    let single = lead.is_empty();
-    filled(py, lead, &[], |out| {
-        batch::<18, 1>(data, out, |p| {
-            let (a, b) = p.split_at(9);
-            let a = rotation(
-                a.try_into()
-                    .map_err(|_| So3Error::NonFiniteInput { what: "R1" })?,
-            )?;
-            let b = rotation(
-                b.try_into()
-                    .map_err(|_| So3Error::NonFiniteInput { what: "R2" })?,
-            )?;
-            Ok([so3::distance(&a, &b)])
-        })
-        .map_err(refused(single, "R1, R2"))
+    map_poses::<18, 1>(py, &pairs, &[2, 3, 3], &[], "R1, R2", |p| {
+        let (a, b) = p.split_at(9);
+        let a = rotation(
+            a.try_into()
+                .map_err(|_| So3Error::NonFiniteInput { what: "R1" })?,
+        )?;
+        let b = rotation(
+            b.try_into()
+                .map_err(|_| So3Error::NonFiniteInput { what: "R2" })?,
+        )?;
+        Ok([so3::distance(&a, &b)])
     })
 }
 
@@ -200,14 +205,9 @@ fn from_euler_xyz<'py>(
     py: Python<'py>,
     angles: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let (lead, data) = poses(&angles, &[3], "angles_rad")?;
-    let single = lead.is_empty();
-    filled(py, lead, &[3, 3], |out| {
-        batch::<3, 9>(data, out, |a| {
-            finite(a, "Euler angles")?;
-            Ok(rows(&so3::from_euler_xyz(a[0], a[1], a[2])))
-        })
-        .map_err(refused(single, "angles_rad"))
+    map_poses::<3, 9>(py, &angles, &[3], &[3, 3], "angles_rad", |a| {
+        finite(a, "Euler angles")?;
+        Ok(rows(&so3::from_euler_xyz(a[0], a[1], a[2])))
     })
 }
 
@@ -216,14 +216,9 @@ fn to_euler_xyz<'py>(
     py: Python<'py>,
     r: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let (lead, data) = poses(&r, &[3, 3], "R")?;
-    let single = lead.is_empty();
-    filled(py, lead, &[3], |out| {
-        batch::<9, 3>(data, out, |m| {
-            let (a, b, c) = so3::to_euler_xyz(&rotation(m)?);
-            Ok([a, b, c])
-        })
-        .map_err(refused(single, "R"))
+    map_poses::<9, 3>(py, &r, &[3, 3], &[3], "R", |m| {
+        let (a, b, c) = so3::to_euler_xyz(&rotation(m)?);
+        Ok([a, b, c])
     })
 }
 
