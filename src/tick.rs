@@ -99,3 +99,78 @@ pub struct ScanTick {
     /// The robot's joints, rad, when a robot follows the scan.
     pub joints_rad: Option<[f64; 6]>,
 }
+
+/// The float columns of `trajectory.csv` after `k`, in order: t, s, v, l, x, y, z, r11..r33,
+/// qw..qz, the rotation vector, the angular velocity.
+pub const TRAJECTORY_FLOATS: usize = 26;
+
+/// The float columns of `scan.csv` after `k, t, section, phase` and before the joints, in
+/// order: x, y, z, r11..r33, qw..qz, track_mm, track_mm_s, rotary_deg, rotary_deg_s.
+pub const SCAN_FLOATS: usize = 20;
+
+impl Tick {
+    /// Its `trajectory.csv` columns after `k` ([`TRAJECTORY_FLOATS`] of them, in order): the one
+    /// definition the CSV and Parquet writers share.
+    pub fn trajectory_floats(&self) -> [f64; TRAJECTORY_FLOATS] {
+        let (p, r, q) = (&self.position_mm, &self.rotation, &self.quaternion_wxyz);
+        let (w, o) = (&self.rotation_vector_rad, &self.angular_velocity_rad_s);
+        [
+            self.t_s,
+            self.s_mm,
+            self.v_mm_s,
+            self.l,
+            p[0],
+            p[1],
+            p[2],
+            r[0][0],
+            r[0][1],
+            r[0][2],
+            r[1][0],
+            r[1][1],
+            r[1][2],
+            r[2][0],
+            r[2][1],
+            r[2][2],
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            w[0],
+            w[1],
+            w[2],
+            o[0],
+            o[1],
+            o[2],
+        ]
+    }
+}
+
+impl ScanTick {
+    /// Its `scan.csv` float columns between `phase` and the joints ([`SCAN_FLOATS`] of them, in
+    /// order): the one definition the CSV and Parquet writers share.
+    pub fn pose_and_axes(&self) -> [f64; SCAN_FLOATS] {
+        let (p, r, q) = (&self.position_mm, &self.rotation, &self.quaternion_wxyz);
+        [
+            p[0],
+            p[1],
+            p[2],
+            r[0][0],
+            r[0][1],
+            r[0][2],
+            r[1][0],
+            r[1][1],
+            r[1][2],
+            r[2][0],
+            r[2][1],
+            r[2][2],
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            self.track_mm,
+            self.track_mm_s,
+            self.rotary_deg,
+            self.rotary_deg_s,
+        ]
+    }
+}

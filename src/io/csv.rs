@@ -131,14 +131,7 @@ impl RowWriter {
     /// Appends the `trajectory*.csv` row of a tick (27 columns) and a newline.
     pub fn tick(&mut self, t: &Tick) {
         self.int(t.k);
-        self.floats(&[t.t_s, t.s_mm, t.v_mm_s, t.l]);
-        self.floats(&t.position_mm);
-        for row in &t.rotation {
-            self.floats(row);
-        }
-        self.floats(&t.quaternion_wxyz);
-        self.floats(&t.rotation_vector_rad);
-        self.floats(&t.angular_velocity_rad_s);
+        self.floats(&t.trajectory_floats());
         self.buf.push(b'\n');
     }
 
@@ -163,12 +156,7 @@ impl RowWriter {
         }
         self.buf.push(b',');
         self.buf.extend_from_slice(t.phase.name().as_bytes());
-        self.floats(&t.position_mm);
-        for row in &t.rotation {
-            self.floats(row);
-        }
-        self.floats(&t.quaternion_wxyz);
-        self.floats(&[t.track_mm, t.track_mm_s, t.rotary_deg, t.rotary_deg_s]);
+        self.floats(&t.pose_and_axes());
         if let Some(q) = &t.joints_rad {
             self.floats(q);
         }

@@ -236,38 +236,7 @@ impl ParquetTable {
         match self.kind {
             TableKind::Trajectory => {
                 self.push_int(0, to_i64(t.k));
-                let r = &t.rotation;
-                self.push_floats(
-                    0,
-                    &[
-                        t.t_s,
-                        t.s_mm,
-                        t.v_mm_s,
-                        t.l,
-                        t.position_mm[0],
-                        t.position_mm[1],
-                        t.position_mm[2],
-                        r[0][0],
-                        r[0][1],
-                        r[0][2],
-                        r[1][0],
-                        r[1][1],
-                        r[1][2],
-                        r[2][0],
-                        r[2][1],
-                        r[2][2],
-                        t.quaternion_wxyz[0],
-                        t.quaternion_wxyz[1],
-                        t.quaternion_wxyz[2],
-                        t.quaternion_wxyz[3],
-                        t.rotation_vector_rad[0],
-                        t.rotation_vector_rad[1],
-                        t.rotation_vector_rad[2],
-                        t.angular_velocity_rad_s[0],
-                        t.angular_velocity_rad_s[1],
-                        t.angular_velocity_rad_s[2],
-                    ],
-                );
+                self.push_floats(0, &t.trajectory_floats());
             }
             TableKind::Joints => {
                 let (Some(q), Some(qd), Some(qdd)) = (
@@ -309,37 +278,12 @@ impl ParquetTable {
         let phase = Phase::ALL.iter().position(|p| *p == t.phase).unwrap_or(0);
         self.phases.push(self.phase_names[phase].clone());
         self.push_floats(0, &[t.t_s]);
-        let r = &t.rotation;
-        self.push_floats(
-            1,
-            &[
-                t.position_mm[0],
-                t.position_mm[1],
-                t.position_mm[2],
-                r[0][0],
-                r[0][1],
-                r[0][2],
-                r[1][0],
-                r[1][1],
-                r[1][2],
-                r[2][0],
-                r[2][1],
-                r[2][2],
-                t.quaternion_wxyz[0],
-                t.quaternion_wxyz[1],
-                t.quaternion_wxyz[2],
-                t.quaternion_wxyz[3],
-                t.track_mm,
-                t.track_mm_s,
-                t.rotary_deg,
-                t.rotary_deg_s,
-            ],
-        );
+        self.push_floats(1, &t.pose_and_axes());
         if joints {
             // a tick without joints in a table with them: NaN, as no value (never happens: a
             // scan with a robot has joints on every tick)
             let q = t.joints_rad.unwrap_or([f64::NAN; 6]);
-            self.push_floats(21, &q);
+            self.push_floats(1 + crate::tick::SCAN_FLOATS, &q);
         }
         self.row_done()
     }
