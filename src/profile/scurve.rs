@@ -12,9 +12,10 @@
 //! and jerk taken from the ticks never exceed v' ≤ v, a' ≤ a, j' ≤ j: quantisation can only
 //! lengthen the motion, never break a limit (tests/profile.rs checks it tick by tick).
 //!
-//! Choosing the counts: for a speed v', the fewest N0 with n_j·T·a ≥ … is
-//! N0(v') = min over n_j of n_j + max(n_j, ⌈v'/(aT)⌉, ⌈v'/(j·n_j·T²)⌉) (the acceleration and the
-//! jerk limits), evaluated where that minimum can be (n_j near √(v'/(jT²)) or ⌈v'/(j T²)/⌈v'/(aT)⌉⌉).
+//! Choosing the counts: for a cruise speed v', n_j + n_a ≥ v'/(aT) keeps a' ≤ a and
+//! n_j·(n_j + n_a) ≥ v'/(jT²) keeps j' ≤ j, so the fewest acceleration ticks are
+//! N0(v') = min over n_j of n_j + max(n_j, ⌈v'/(aT)⌉, ⌈v'/(j·n_j·T²)⌉), evaluated where that
+//! minimum can be (n_j near √(v'/(jT²)) and near ⌈v'/(jT²)/⌈v'/(aT)⌉⌉, and n_j = 1).
 //! With M = ⌈L/(vT)⌉ the profile cruises if N0(L/(MT)) ≤ M; otherwise M grows to the first
 //! count at which it does (the speed v is then not reached). A few larger M are tried too and the
 //! shortest N kept.
