@@ -107,6 +107,7 @@ pub fn config() -> Config {
             max_acceleration_mm_s2: 100.0,
             profile: None,
             max_jerk_mm_s3: None,
+            slowdown: None,
         },
         path: PathConfig {
             points: Some(POINTS_FILE.to_string()),

@@ -1,5 +1,6 @@
-//! auto_slow: the replanned profile keeps every joint limit, and is no slower than needed —
-//! planned a little over one tick faster, the same path breaks a limit.
+//! auto_slow with `slowdown = "whole-line"`: the replanned profile keeps every joint limit,
+//! and is no slower than needed — planned a little over one tick faster, the same path breaks
+//! a limit. (The default, `slowdown = "local"`, is tested in tests/slowdown.rs.)
 
 use lieplan::{Plan, PlanConfig};
 use std::path::Path;
@@ -8,7 +9,11 @@ use std::path::Path;
 fn auto_slow_is_within_limits_and_no_slower_than_one_tick_needs() {
     let file =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/line-auto-slow/line-auto-slow.toml");
-    let config = PlanConfig::read(&file).unwrap();
+    let text = std::fs::read_to_string(&file).unwrap().replace(
+        "max_acceleration_mm_s2 = 20000.0",
+        "max_acceleration_mm_s2 = 20000.0\nslowdown = \"whole-line\"",
+    );
+    let config = PlanConfig::from_toml_str(&text, file.parent().unwrap()).unwrap();
     let plan = Plan::new(&config).unwrap();
     assert!(plan.setup().auto_slow);
     let s = plan.summary();

@@ -131,12 +131,15 @@ fn a_position_limit_with_auto_slow_is_refused_as_slowing_cannot_help() {
 /// A reorientation over a path of 1 µm: the quantised profile's floor of one tick per phase
 /// (N = 2: l = 0, ½, 1) holds for every speed scale s down to L/(vT) = 1e-3 and
 /// sqrt(L/(aT²)) = 0.01, so slowing down leaves the ticks, and the joints' speeds, exactly as
-/// they were. auto_slow scales by the same factor every round and gives up after 32.
+/// they were. auto_slow with `slowdown = "whole-line"` scales by the same factor every round
+/// and gives up after 32. (The local profile is not held to that floor: it quantises the
+/// whole motion at once and finds more ticks, tests/slowdown.rs.)
 const REORIENT: &str = r#"
 [motion]
 period_s = 0.001
 max_velocity_mm_s = 1000.0
 max_acceleration_mm_s2 = 10000000.0
+slowdown = "whole-line"
 
 [path]
 line = { from_mm = [0.0, 0.0, 50.0], to_mm = [0.001, 0.0, 50.0] }
@@ -268,10 +271,26 @@ fn a_joint_acceleration_limit_refuses_the_plan_naming_the_first_tick() {
 
 #[test]
 fn auto_slow_replans_within_the_joint_acceleration_limits() {
+    for slowdown in ["whole-line", "local"] {
+        replans_within_the_joint_acceleration_limits(slowdown);
+    }
+}
+
+/// auto_slow with `motion.slowdown = slowdown` keeps every joint acceleration limit, tick by
+/// tick, and comes within 2 % of one of them.
+fn replans_within_the_joint_acceleration_limits(slowdown: &str) {
     let (text, dir, free, limits) = accel_limited();
+    let text = text.replace(
+        "[motion]\n",
+        &format!("[motion]\nslowdown = \"{slowdown}\"\n"),
+    );
     let slowed = plan(&format!("{text}auto_slow = true\n"), &dir).unwrap();
     let s = slowed.summary();
-    assert!(s.requested.speed_scale < 1.0);
+    if slowdown == "whole-line" {
+        assert!(s.requested.speed_scale < 1.0);
+    } else {
+        assert!(s.slowdown.is_some(), "a local slowdown");
+    }
     assert!(s.duration_s > free.summary().duration_s);
     let amax = limits.map(f64::to_radians);
     let r = rates(&joints(&slowed), s.period_s);
@@ -304,8 +323,14 @@ fn auto_slow_replans_within_the_joint_acceleration_limits() {
     // no slower than the limit needs: the profile's acceleration moves in steps of one
     // tick of ramp (~1/N0 of it) and the search keeps a factor 1 − 1e-6 of margin
     assert!(worst > 0.98, "slowed further than needed: {worst}");
-    assert!(s
-        .warnings
-        .iter()
-        .any(|w| w.starts_with("auto_slow: speed limit scaled by")));
+    let warning = if slowdown == "whole-line" {
+        "auto_slow: speed limit scaled by"
+    } else {
+        "auto_slow: slowed locally on"
+    };
+    assert!(
+        s.warnings.iter().any(|w| w.starts_with(warning)),
+        "{:?}",
+        s.warnings
+    );
 }

@@ -308,8 +308,14 @@ fn cubic_unordered_scans_the_middle_from_the_high_y_end() {
 #[test]
 fn line_auto_slow_is_replanned_within_the_joint_limits() {
     let (s, stdout, joints) = plan_with_joints("line-auto-slow");
-    let scale = s["requested"]["speed_scale"].as_f64().unwrap();
-    assert!(scale < 0.5 && scale > 0.4, "{scale}");
+    // slowed locally (the default), not scaled as a whole: J6's speed binds along the path
+    assert_eq!(s["requested"]["speed_scale"].as_f64(), Some(1.0));
+    let stretches = s["slowdown"]["stretches"].as_array().unwrap();
+    assert!(!stretches.is_empty());
+    assert!(
+        stretches.iter().all(|st| st["binding"] == "J6-speed"),
+        "{stretches:?}"
+    );
     let ratio = s["robot"]["max_joint_speed_ratio"].as_f64().unwrap();
     assert!(ratio <= 1.0 && ratio > 0.99, "slowed just enough: {ratio}");
     // and so it is by the joints written, not only by the follower's own ratio

@@ -788,8 +788,10 @@ fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
         ),
         "{stderr}"
     );
+    // the local slowdown's first round (the default) caps the tick where it turns fastest
+    // by the same factor as the whole-line rule did, so it finds the step as soon
     assert!(
-        stderr.contains("from 766.5") && stderr.contains("to 474.2"),
+        stderr.contains("from 766.5") && stderr.contains("to 474.1"),
         "{stderr}"
     );
 }

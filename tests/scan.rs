@@ -144,6 +144,32 @@ fn example() -> &'static Run {
     RUN.get_or_init(|| run(&example_config(), "example").unwrap_or_else(|e| panic!("{e}")))
 }
 
+/// The example with `motion.slowdown = "whole-line"`: each slowed line one uniformly slower
+/// trapezoid, whose counts the summary holds (the default, "local", is tested in
+/// tests/slowdown.rs).
+fn example_whole_line() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = scratch("whole-line-config");
+        fs::create_dir_all(&dir).unwrap();
+        let text = fs::read_to_string(example_config()).unwrap();
+        let points = example_config().with_file_name("blade.csv");
+        let text = text
+            .replace(
+                "points = \"blade.csv\"",
+                &format!("points = {:?}", points.to_str().unwrap()),
+            )
+            .replace(
+                "max_angular_velocity_deg_s = 60.0",
+                "max_angular_velocity_deg_s = 60.0\nslowdown = \"whole-line\"",
+            );
+        assert!(text.contains("slowdown = \"whole-line\"") && text.contains("blade.csv\""));
+        let config = dir.join("blade-scan-whole-line.toml");
+        fs::write(&config, text).unwrap();
+        run(&config, "whole-line").unwrap_or_else(|e| panic!("{e}"))
+    })
+}
+
 /// The example's sections fitted as the config says (degree 5 along y), in section order.
 fn example_curves() -> &'static Vec<Curve> {
     static CURVES: OnceLock<Vec<Curve>> = OnceLock::new();
@@ -351,7 +377,7 @@ fn the_probe_not_the_surface_point_follows_the_trapezoid() {
     // probe's chord differs from its arc by κ²s³/24 < 1e-6 mm (s ≤ 0.4 mm, κ ≤ 1/40 mm⁻¹) and
     // the table's Hermite error is ~1e-8 mm; the surface point's chord is shorter by the factor
     // R/(R + h), tens of percent, so the test tells the two apart.
-    let run = example();
+    let run = example_whole_line();
     for line in run.summary["per_line"].as_array().unwrap() {
         let f = |k: &str| line[k].as_f64().unwrap();
         let u = |k: &str| line[k].as_u64().unwrap();
@@ -559,7 +585,7 @@ fn lines_alternate_direction_and_axes_step_per_section() {
 
 #[test]
 fn lines_that_bend_too_sharply_are_slowed_and_reported() {
-    let run = example();
+    let run = example_whole_line();
     let s = &run.summary;
     let slowdowns = s["slowdowns"].as_array().unwrap();
     assert!(!slowdowns.is_empty());

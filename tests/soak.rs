@@ -1004,6 +1004,7 @@ fn check_run(
         methods: Methods::new(case.method, case.rivals.iter().copied()),
         robot: robot.cloned(),
         auto_slow: false,
+        slowdown: lieplan::io::config::SlowdownKind::Local,
         points: Vec::new(),
         points_source: None,
     };

@@ -54,6 +54,33 @@ pub struct MotionConfig {
     /// Jerk limit along the path, mm/s³: required by (and only for) the s-curve.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_jerk_mm_s3: Option<f64>,
+    /// How auto_slow slows the motion: "local" (default) or "whole-line".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slowdown: Option<SlowdownKind>,
+}
+
+/// `motion.slowdown`: how a motion that breaks a limit is slowed.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlowdownKind {
+    /// Only where the path needs it: a speed limit along the path from every constraint and
+    /// the time-optimal profile under it (`profile/local.rs`).
+    #[default]
+    Local,
+    /// The whole motion (a plan, or a scan line) uniformly slower: the speed limit scaled by
+    /// one factor, the acceleration by its square (the rule before `local`, kept for
+    /// comparison).
+    WholeLine,
+}
+
+impl SlowdownKind {
+    /// The name as the config writes it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SlowdownKind::Local => "local",
+            SlowdownKind::WholeLine => "whole-line",
+        }
+    }
 }
 
 /// `motion.profile`.

@@ -107,6 +107,58 @@ impl SCurveSummary {
     }
 }
 
+/// A stretch of the path that a local profile slowed (the summary's `slowdown.stretches`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StretchSummary {
+    /// Start and end of the stretch, mm along the path (the probe's path on a scan line).
+    pub from_mm: f64,
+    pub to_mm: f64,
+    /// The lowest speed planned on it, mm/s (the cap × the quantisation's σ).
+    pub speed_mm_s: f64,
+    /// The constraint that sets it, written "angular-speed", "J1-speed" … "J6-speed",
+    /// "J1-acceleration" …, "path-speed".
+    pub binding: crate::profile::Binding,
+}
+
+/// How a local profile slowed a motion (the plan summary's `slowdown`, a scan slowdown's
+/// `stretches`); absent when nothing was slowed or `slowdown = "whole-line"`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct SlowdownSummary {
+    /// "local".
+    pub mode: &'static str,
+    /// The stretches slowed, in path order.
+    pub stretches: Vec<StretchSummary>,
+    /// The continuous motion's duration, s; the plan lasts N·T, at most a tick longer.
+    pub continuous_duration_s: f64,
+    /// σ = continuous duration / (N·T) ≤ 1: the quantised motion runs this much slower.
+    pub time_scale: f64,
+}
+
+impl SlowdownSummary {
+    /// The local profile's slowdown, or `None` for a trapezoid or s-curve.
+    pub fn of(profile: &crate::profile::Profile) -> Option<SlowdownSummary> {
+        let crate::profile::Shape::Local(local) = &profile.shape else {
+            return None;
+        };
+        let sigma = local.time_scale();
+        Some(SlowdownSummary {
+            mode: "local",
+            stretches: local
+                .stretches()
+                .iter()
+                .map(|s| StretchSummary {
+                    from_mm: s.from_mm,
+                    to_mm: s.to_mm,
+                    speed_mm_s: s.speed_mm_s * sigma,
+                    binding: s.binding,
+                })
+                .collect(),
+            continuous_duration_s: local.continuous_duration_s(),
+            time_scale: sigma,
+        })
+    }
+}
+
 /// The fitted scan curve.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FitSummary {
@@ -321,6 +373,9 @@ pub struct Summary {
     /// With `motion.profile = "s-curve"`: its phases and jerk (absent for the trapezoid).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub s_curve: Option<SCurveSummary>,
+    /// With auto_slow and `slowdown = "local"`: the stretches slowed (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slowdown: Option<SlowdownSummary>,
     pub requested: RequestedLimits,
     /// The method of the plan (of `trajectory.csv`).
     pub method: Method,

@@ -20,11 +20,14 @@ use std::path::{Path, PathBuf};
 pub use crate::robot::RobotReport;
 pub use error::PlanError;
 pub use setup::{curve_samples, round_off_warning, section_ends, PlanConfig, PlanSetup};
-pub use slowdown::{find_speed_scale, scaled, AUTO_SLOW_ROUNDS};
+pub use slowdown::{
+    find_local_profile, find_speed_scale, local_warning, scaled, AUTO_SLOW_ROUNDS, LOCAL_ROUNDS,
+};
 pub use ticks::Ticks;
 pub use verdict::{judge, limit_error, Judged, LimitError};
 pub use write::{FileNames, WriteOptions};
 
+use crate::io::config::SlowdownKind;
 use crate::io::output::OutputDir;
 use crate::io::summary::Summary;
 use crate::plan::{Interpolator, Method, Methods};
@@ -90,7 +93,14 @@ impl Core {
             let name = setup.points_source.as_deref().unwrap_or("the points");
             warnings.extend(f.quality.warnings(name));
         }
-        let speed_scale = match &setup.robot {
+        let (profile, speed_scale) = match &setup.robot {
+            Some(_) if setup.auto_slow && setup.slowdown == SlowdownKind::Local => {
+                let (profile, s) = find_local_profile(&setup, &interpolators[0])?;
+                if let Some(w) = local_warning(&profile, s) {
+                    warnings.push(w);
+                }
+                (profile, s)
+            }
             Some(_) if setup.auto_slow => {
                 let s = find_speed_scale(&setup, &interpolators[0])?;
                 if s < 1.0 {
@@ -99,11 +109,11 @@ impl Core {
                         s * s
                     ));
                 }
-                s
+                let limits = scaled(&setup.limits, s);
+                (Profile::new(setup.section.length_mm, &limits)?, s)
             }
-            _ => 1.0,
+            _ => (Profile::new(setup.section.length_mm, &setup.limits)?, 1.0),
         };
-        let profile = Profile::new(setup.section.length_mm, &scaled(&setup.limits, speed_scale))?;
         Ok(Core {
             setup,
             interpolators,
@@ -129,7 +139,7 @@ impl Core {
         };
         ticks::Stepper::new(
             &setup.section,
-            self.profile,
+            self.profile.clone(),
             interpolators,
             &setup.start,
             &setup.end,

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::io::config::{Config, KeyErrors, PathConfig};
+use crate::io::config::{Config, KeyErrors, PathConfig, SlowdownKind};
 use crate::io::fit_config::FitRules;
 use crate::io::summary::{FitSummary, OutlierLines};
 use crate::path::{self, Curve, FitKind, FitReport, FitSpec, PathError, Section};
@@ -114,6 +114,8 @@ pub struct PlanSetup {
     pub methods: Methods,
     pub robot: Option<Robot>,
     pub auto_slow: bool,
+    /// `motion.slowdown`.
+    pub slowdown: SlowdownKind,
     /// The measured points the curve was fitted to (empty for a line), for the report.
     pub points: Vec<Vector3<f64>>,
     /// `path.points` as the config names it (`None` for a line or points given in memory).
@@ -160,6 +162,7 @@ impl PlanSetup {
             methods,
             robot,
             auto_slow,
+            slowdown: config.motion.slowdown.unwrap_or_default(),
             points,
             points_source: config.path.points.clone(),
         })

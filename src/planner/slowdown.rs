@@ -1,10 +1,12 @@
 //! Slowing a motion down: the speed scaling shared by plans and scan lines (joint speed ∝ path
-//! speed, joint acceleration ∝ its square), and auto_slow's search for the speed at which the
-//! robot keeps every joint limit.
+//! speed, joint acceleration ∝ its square), auto_slow's search for the speed at which the
+//! robot keeps every joint limit (`slowdown = "whole-line"`), and its search for the speed
+//! limit along the path under which the robot keeps them, slowing only where it must
+//! (`slowdown = "local"`, [`find_local_profile`]).
 
 use crate::plan::Interpolator;
-use crate::profile::{Limits, Profile};
-use crate::robot::LimitKind;
+use crate::profile::{Binding, CapBins, Cut, Limits, Profile, SpeedLimit};
+use crate::robot::{LimitKind, Robot};
 
 use super::setup::PlanSetup;
 use super::ticks::Stepper;
@@ -66,4 +68,229 @@ pub fn find_speed_scale(setup: &PlanSetup, primary: &Interpolator) -> Result<f64
         }
     }
     Err(LimitError::AutoSlowFailed { scale }.into())
+}
+
+/// Rounds of [`find_local_profile`] that lower the speed limit only where the ticks broke a
+/// joint limit, before the remaining rounds scale the whole motion (an acceleration limit
+/// broken by the path's own acceleration, which a lower cap only moves, needs that).
+pub const LOCAL_ROUNDS: usize = 12;
+
+/// Margin below a limit that a cap aims at: the ticks' rounding cannot then leave the last
+/// violation in place forever (as [`find_speed_scale`]'s 1e-6).
+const CAP_MARGIN: f64 = 1.0 - 1e-6;
+
+/// The caps that keep each joint's speed within its limit, from the joints' rate per mm of
+/// path on each tick of a dry run (|Δq_j| / Δs over the tick: dq/ds): v ≤ q̇_max,j·Δs/|Δq_j|.
+/// And, on ticks that broke a limit, the cap that the tick's own speed scaled by the
+/// violation asks for: v_k·q̇_max/|q̇| for a speed, v_k·√(q̈_max/|q̈|) for an acceleration (over
+/// the two ticks the backward difference spans).
+pub(crate) struct JointCaps<'r> {
+    robot: &'r Robot,
+    period_s: f64,
+    /// Rates per mm from every tick (round 0) or only the violations (later rounds).
+    from_geometry: bool,
+    last: Option<(f64, [f64; 6])>,
+    before_last_s: f64,
+    pub bins: CapBins,
+}
+
+impl<'r> JointCaps<'r> {
+    /// Caps over `bins` equal bins of the path of `profile`.
+    pub fn new(
+        robot: &'r Robot,
+        profile: &Profile,
+        from_geometry: bool,
+        bins: u64,
+    ) -> JointCaps<'r> {
+        JointCaps {
+            robot,
+            period_s: profile.period_s,
+            from_geometry,
+            last: None,
+            before_last_s: 0.0,
+            bins: CapBins::new(profile.length_mm, bins),
+        }
+    }
+
+    /// One tick of the dry run: its arc length and joints.
+    pub fn push(&mut self, s_mm: f64, joints: &crate::robot::JointSample) {
+        let qd_max = self.robot.max_joint_velocity_rad_s();
+        if let Some((s_prev, q_prev)) = self.last {
+            let ds = s_mm - s_prev;
+            let v_tick = ds / self.period_s;
+            for j in 0..6 {
+                let dq = (joints.q[j] - q_prev[j]).abs();
+                if self.from_geometry && ds > 0.0 && dq > 0.0 {
+                    let cap = qd_max[j] * ds / dq * CAP_MARGIN;
+                    self.bins
+                        .lower(s_prev, s_mm, cap, Binding::JointSpeed(j as u8));
+                }
+                let ratio = joints.qd[j].abs() / qd_max[j];
+                if ratio > 1.0 && v_tick > 0.0 {
+                    let cap = v_tick / ratio * CAP_MARGIN;
+                    self.bins
+                        .lower(s_prev, s_mm, cap, Binding::JointSpeed(j as u8));
+                }
+                if let Some(qdd_max) = self.robot.max_joint_acceleration_rad_s2() {
+                    let ratio = joints.qdd[j].abs() / qdd_max[j];
+                    if ratio > 1.0 && v_tick > 0.0 {
+                        let cap = v_tick / ratio.sqrt() * CAP_MARGIN;
+                        let b = Binding::JointAcceleration(j as u8);
+                        self.bins.lower(self.before_last_s, s_mm, cap, b);
+                    }
+                }
+            }
+            self.before_last_s = s_prev;
+        }
+        self.last = Some((s_mm, joints.q));
+    }
+}
+
+/// A dry run of `profile` through the robot: its checks and the caps its ticks ask for.
+fn dry_run_caps<'s>(
+    setup: &'s PlanSetup,
+    primary: &'s Interpolator,
+    robot: &'s Robot,
+    profile: &Profile,
+    from_geometry: bool,
+    bins: u64,
+) -> Result<(crate::robot::RobotChecks, CapBins), PlanError> {
+    let mut caps = JointCaps::new(robot, profile, from_geometry, bins);
+    let mut stepper = Stepper::new(
+        &setup.section,
+        profile.clone(),
+        vec![primary],
+        &setup.start,
+        &setup.end,
+        Some(robot),
+    )?;
+    while let Some(step) = stepper.step() {
+        let step = step?;
+        if let Some(j) = &step.joints {
+            caps.push(step.s_mm, j);
+        }
+    }
+    let checks = stepper
+        .finish()
+        .1
+        .ok_or(LimitError::AutoSlowFailed { scale: 1.0 })?;
+    Ok((checks, caps.bins))
+}
+
+/// auto_slow with `slowdown = "local"`: the profile that slows only where a joint needs it.
+///
+/// A dry run at full speed gives each joint's rate per mm of path on every tick, hence a
+/// speed limit along the path v_max(s) = min_j q̇_max,j / |dq_j/ds| (and the motion's own v);
+/// [`Profile::local`] plans the time-optimal motion under it. Dry runs of that motion then
+/// lower the caps where a tick still breaks a limit (a speed measured as a mean over a tick,
+/// or a joint acceleration, which the caps do not model), [`LOCAL_ROUNDS`] times, after which
+/// the whole motion is scaled as [`find_speed_scale`] does. Returns the profile and the scale
+/// of that last resort (1 when the caps sufficed).
+///
+/// With a jerk limit (s-curve) the local profile is not available: the whole motion is
+/// scaled, as with `slowdown = "whole-line"`.
+///
+/// # Errors
+/// As [`find_speed_scale`].
+pub fn find_local_profile(
+    setup: &PlanSetup,
+    primary: &Interpolator,
+) -> Result<(Profile, f64), PlanError> {
+    let full = Profile::new(setup.section.length_mm, &setup.limits)?;
+    let Some(robot) = setup.robot.as_ref() else {
+        return Ok((full, 1.0));
+    };
+    if setup.limits.max_jerk_mm_s3.is_some() {
+        let s = find_speed_scale(setup, primary)?;
+        return Ok((
+            Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?,
+            s,
+        ));
+    }
+    let position_error = |checks: &crate::robot::RobotChecks| {
+        checks
+            .first_violation
+            .as_ref()
+            .filter(|v| v.kind == LimitKind::Position)
+            .map(|v| limit_error(v, checks.speed_scale, Judged::Plan { auto_slow: true }))
+    };
+    let n_bins = full.n().max(64);
+    let (checks, bins) = dry_run_caps(setup, primary, robot, &full, true, n_bins)?;
+    if checks.first_violation.is_none() {
+        return Ok((full, 1.0));
+    }
+    if let Some(e) = position_error(&checks) {
+        return Err(e.into());
+    }
+    let limits = &setup.limits;
+    let mut limit = SpeedLimit::uniform(setup.section.length_mm, limits.max_velocity_mm_s)?
+        .lowered(&bins.cuts());
+    let mut scale = 1.0;
+    for round in 0..LOCAL_ROUNDS + AUTO_SLOW_ROUNDS {
+        let scaled_limit = if scale < 1.0 {
+            let cuts: Vec<Cut> = limit
+                .nodes_mm()
+                .windows(2)
+                .zip(limit.caps_mm_s().iter().zip(limit.bindings()))
+                .map(|(w, (&c, &b))| Cut {
+                    from_mm: w[0],
+                    to_mm: w[1],
+                    cap_mm_s: c * scale,
+                    binding: b,
+                })
+                .collect();
+            limit.lowered(&cuts)
+        } else {
+            limit.clone()
+        };
+        let profile = Profile::local(
+            &scaled_limit,
+            limits.period_s,
+            limits.max_velocity_mm_s * scale,
+            limits.max_acceleration_mm_s2 * scale * scale,
+        )?;
+        let (checks, bins) = dry_run_caps(setup, primary, robot, &profile, false, n_bins)?;
+        if checks.first_violation.is_none() {
+            return Ok((profile, scale));
+        }
+        if let Some(e) = position_error(&checks) {
+            return Err(e.into());
+        }
+        if round < LOCAL_ROUNDS && !bins.is_empty() {
+            limit = limit.lowered(&bins.cuts());
+        } else {
+            scale *= (checks.speed_scale * CAP_MARGIN).min(CAP_MARGIN);
+        }
+    }
+    Err(LimitError::AutoSlowFailed { scale }.into())
+}
+
+/// The warning that says where a local profile slowed the motion (none when it did not):
+/// how many stretches, the slowest with its speed and binding constraint, and the scale of
+/// the last resort when the whole motion had to be scaled too.
+pub fn local_warning(profile: &Profile, whole_scale: f64) -> Option<String> {
+    let crate::profile::Shape::Local(local) = &profile.shape else {
+        return None;
+    };
+    let stretches = local.stretches();
+    let slowest = stretches
+        .iter()
+        .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s))?;
+    let mut w = format!(
+        "auto_slow: slowed locally on {} stretch{} of the path (slowest {:.6} mm/s from {:.3} to {:.3} mm, {} binding) so that every joint stays within its limits; {:.6} s",
+        stretches.len(),
+        if stretches.len() == 1 { "" } else { "es" },
+        slowest.speed_mm_s * local.time_scale(),
+        slowest.from_mm,
+        slowest.to_mm,
+        slowest.binding.name(),
+        profile.duration_s(),
+    );
+    if whole_scale < 1.0 {
+        w.push_str(&format!(
+            "; the whole motion was also scaled by {whole_scale:.6} (acceleration by {:.6})",
+            whole_scale * whole_scale
+        ));
+    }
+    Some(w)
 }

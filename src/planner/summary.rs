@@ -107,6 +107,7 @@ impl Measure {
             velocity_mm_s: profile.velocity_mm_s,
             acceleration_mm_s2: profile.acceleration_mm_s2,
             s_curve: crate::io::summary::SCurveSummary::of(profile),
+            slowdown: crate::io::summary::SlowdownSummary::of(profile),
             requested: RequestedLimits {
                 period_s: setup.limits.period_s,
                 max_velocity_mm_s: setup.limits.max_velocity_mm_s,

@@ -58,7 +58,7 @@ impl<'p> Stepper<'p> {
             .map(|i| Track::new(i.method(), profile.period_s, start, end))
             .collect();
         Ok(Stepper {
-            profile,
+            profile: profile.clone(),
             cursor: section.cursor(),
             samples: Vec::with_capacity(interpolators.len()),
             interpolators,

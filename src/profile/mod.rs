@@ -11,13 +11,17 @@
 //! With a jerk limit ([`Limits::max_jerk_mm_s3`]) the profile is the seven-phase s-curve of
 //! `scurve.rs` instead, quantised the same way: every phase a whole number of ticks.
 
+mod local;
 mod scurve;
+mod speed_limit;
 
 use thiserror::Error;
 
 use crate::tol;
 
+pub use local::{LocalProfile, SlowStretch};
 pub use scurve::SCurve;
+pub use speed_limit::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 
 /// Why a profile cannot be planned.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -66,18 +70,24 @@ impl Limits {
     }
 }
 
-/// The shape of a profile's acceleration phase (and, mirrored, of its deceleration).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The shape of a profile's acceleration phase (and, mirrored, of its deceleration), or the
+/// local profile that slows only where a speed limit along the path asks.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
     /// The trapezoid: constant acceleration a' for N0 ticks.
     Trapezoid,
     /// The s-curve: jerk j' for `n_jerk` ticks, constant acceleration a' for
     /// N0 − 2·`n_jerk` ticks, −j' for `n_jerk` ticks.
     SCurve(SCurve),
+    /// The time-optimal profile under a speed limit along the path (`local.rs`): `n_accel` is
+    /// then the ticks of its first acceleration from rest, `n_cruise` the rest less as many
+    /// again, `velocity_mm_s` its highest speed and `acceleration_mm_s2` the acceleration
+    /// limit × σ².
+    Local(std::sync::Arc<LocalProfile>),
 }
 
-/// A quantised trapezoid (or triangle), or s-curve, over a path of length L.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A quantised trapezoid (or triangle), or s-curve, or local profile over a path of length L.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
     /// Path length L, mm.
     pub length_mm: f64,
@@ -193,7 +203,7 @@ impl Profile {
         if k == 0 || k > n {
             return 0.0;
         }
-        if let Shape::SCurve(_) = self.shape {
+        if let Shape::SCurve(_) | Shape::Local(_) = self.shape {
             return self.distance_mm(k) - self.distance_mm(k - 1);
         }
         let half_at2 = 0.5 * self.acceleration_mm_s2 * self.period_s * self.period_s;
@@ -219,8 +229,10 @@ impl Profile {
         if k >= n {
             return self.length_mm;
         }
-        if let Shape::SCurve(c) = &self.shape {
-            return c.distance_mm(self, k);
+        match &self.shape {
+            Shape::SCurve(c) => return c.distance_mm(self, k),
+            Shape::Local(local) => return local.distance_mm(k, self.period_s),
+            Shape::Trapezoid => {}
         }
         let half_at2 = 0.5 * self.acceleration_mm_s2 * self.period_s * self.period_s;
         let vt = self.velocity_mm_s * self.period_s;

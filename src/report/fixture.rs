@@ -301,6 +301,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         velocity_mm_s: profile.velocity_mm_s,
         acceleration_mm_s2: profile.acceleration_mm_s2,
         s_curve: None,
+        slowdown: None,
         requested: RequestedLimits {
             period_s: plan.period_s,
             max_velocity_mm_s: plan.max_velocity_mm_s,

@@ -41,6 +41,9 @@ pub struct ScanMotionConfig {
     /// Jerk limit on the scan lines, mm/s³: required by (and only for) the s-curve.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_jerk_mm_s3: Option<f64>,
+    /// How a line that breaks a limit is slowed: "local" (default) or "whole-line".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slowdown: Option<crate::io::config::SlowdownKind>,
 }
 
 /// `[sections]`: the measured sections and how each is fitted.
@@ -323,6 +326,8 @@ pub struct ScanSetup {
     pub fit_kind: FitKind,
     /// Polynomial degree.
     pub degree: Option<u32>,
+    /// `motion.slowdown`: how a line that turns too fast is slowed.
+    pub slowdown: crate::io::config::SlowdownKind,
 }
 
 impl SectionsConfig {
@@ -442,6 +447,7 @@ impl ScanConfig {
             max_acceleration_mm_s2: m.max_acceleration_mm_s2,
             profile: m.profile,
             max_jerk_mm_s3: m.max_jerk_mm_s3,
+            slowdown: m.slowdown,
         }
         .limits(&errors)?;
         let max_angular_velocity_rad_s = finite_positive(
@@ -603,6 +609,7 @@ impl ScanConfig {
             robot,
             fit_kind,
             degree,
+            slowdown: m.slowdown.unwrap_or_default(),
         })
     }
 }

@@ -67,7 +67,7 @@ pub enum Motion {
 }
 
 /// One leg: a phase, the line it belongs to, its profile and motion, the axes at its ends.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Leg {
     /// The phase of its ticks.
     pub phase: Phase,

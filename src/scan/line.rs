@@ -17,6 +17,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+use crate::io::config::SlowdownKind;
 use crate::planner::scaled;
 use crate::profile::{Limits, Profile, ProfileError};
 use crate::so3;
@@ -370,7 +371,7 @@ impl<'a> LineCursor<'a> {
 }
 
 /// A line's profile after the angular speed check.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LinePlan {
     /// The profile actually planned.
     pub profile: Profile,
@@ -447,12 +448,27 @@ fn measure(
 /// v' actually planned, times ω_max/ω less 1e-6, so each round lowers v' and adds at least one
 /// tick (a tick's rotation is proportional to the speed to first order: one round usually
 /// suffices).
+///
+/// With `slowdown` = [`SlowdownKind::Local`] (and no jerk limit) the line is slowed only where
+/// it turns too fast instead (`line_slowdown.rs`); with an s-curve the whole line is scaled
+/// either way.
 pub fn plan_line(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
     limits: &Limits,
     max_angular_rad_s: f64,
+    slowdown: SlowdownKind,
 ) -> Result<LinePlan, LineError> {
+    if slowdown == SlowdownKind::Local && limits.max_jerk_mm_s3.is_none() {
+        return super::line_slowdown::plan_line_local(
+            line,
+            table,
+            limits,
+            max_angular_rad_s,
+            MAX_CUT_PER_ROUND,
+            STEP_SPEED_CUT,
+        );
+    }
     let length = table.length_mm();
     let full = Profile::new(length, limits)?;
     let (w_full, at_full, err_full) = measure(line, table, &full)?;

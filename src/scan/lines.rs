@@ -78,6 +78,7 @@ pub(crate) fn plan_one<'a>(
         &table,
         &setup.limits,
         setup.max_angular_velocity_rad_s,
+        setup.slowdown,
     )
     .map_err(|e| match e {
         line::LineError::Surface(s) => surface_err(s),
@@ -336,7 +337,7 @@ pub(crate) fn build_legs(
         legs.push(Leg {
             phase: Phase::Scan,
             line: i,
-            profile: p.plan.profile,
+            profile: p.plan.profile.clone(),
             motion: Motion::Scan { line: i },
             axes: [axes[i], axes[i]],
         });

@@ -25,6 +25,7 @@ pub mod axes;
 pub mod config;
 pub mod legs;
 pub mod line;
+mod line_slowdown;
 mod lines;
 mod planned;
 pub mod raster;

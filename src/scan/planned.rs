@@ -113,7 +113,7 @@ impl Scan {
             .map(|(i, (p, a))| raster::LineRef {
                 geometry: p.geometry,
                 table: &p.table,
-                profile: p.plan.profile,
+                profile: p.plan.profile.clone(),
                 section_id: setup.sections[i].id,
                 axes: *a,
             })
@@ -191,7 +191,7 @@ impl Scan {
                     probe: self.setup.probe,
                 },
                 table: &l.table,
-                profile: l.profile,
+                profile: l.profile.clone(),
                 section_id: self.setup.sections[index].id,
                 axes: l.axes,
             })

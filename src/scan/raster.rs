@@ -377,7 +377,7 @@ impl Iterator for ScanTicks<'_> {
 }
 
 /// A planned line as the stitch needs it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct LineRef<'a> {
     pub geometry: LineGeometry<'a>,
     pub table: &'a ProbeTable,

@@ -44,17 +44,44 @@ pub(crate) fn summarise(
                 at_point_mm: [at.x, at.y, at.z],
                 speed_scale: p.plan.speed_scale,
                 velocity_mm_s: [full_v, p.plan.profile.velocity_mm_s],
+                mode: if matches!(p.plan.profile.shape, crate::profile::Shape::Local(_)) {
+                    "local"
+                } else {
+                    "whole-line"
+                },
+                local: crate::io::summary::SlowdownSummary::of(&p.plan.profile),
             });
+            let how = match &p.plan.profile.shape {
+                crate::profile::Shape::Local(local) => {
+                    let n = local.stretches().len();
+                    let slowest = local
+                        .stretches()
+                        .iter()
+                        .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s));
+                    match slowest {
+                        Some(st) => format!(
+                            "slowed only there: {n} stretch{} of the probe path, the slowest at {:.3} mm/s from {:.3} to {:.3} mm ({:.6} of full speed)",
+                            if n == 1 { "" } else { "es" },
+                            st.speed_mm_s * local.time_scale(),
+                            st.from_mm,
+                            st.to_mm,
+                            p.plan.speed_scale
+                        ),
+                        None => "slowed locally".to_string(),
+                    }
+                }
+                _ => format!(
+                    "speed scaled by {:.6} ({:.3} -> {:.3} mm/s)",
+                    p.plan.speed_scale, full_v, p.plan.profile.velocity_mm_s
+                ),
+            };
             warnings.push(format!(
-                "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm): speed scaled by {:.6} ({:.3} -> {:.3} mm/s)",
+                "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm): {how}",
                 section.id,
                 setup.max_angular_velocity_deg_s,
                 p.plan.full_speed_angular_rad_s.to_degrees(),
                 p.plan.full_speed_angular_at_mm,
                 at.x, at.y, at.z,
-                p.plan.speed_scale,
-                full_v,
-                p.plan.profile.velocity_mm_s
             ));
         }
         if p.against_outside > 0 {

@@ -78,8 +78,14 @@ pub struct Slowdown {
     pub at_point_mm: [f64; 3],
     /// Factor applied to the speed limit (the acceleration limit by its square).
     pub speed_scale: f64,
-    /// Speed planned at full speed and after the slowdown, mm/s.
+    /// Speed planned at full speed and after the slowdown, mm/s (with `slowdown = "local"`
+    /// the highest speed of the line, which the stretches slow).
     pub velocity_mm_s: [f64; 2],
+    /// "local" or "whole-line".
+    pub mode: &'static str,
+    /// With `slowdown = "local"`: the stretches slowed (absent for "whole-line").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub local: Option<crate::io::summary::SlowdownSummary>,
 }
 
 /// One line.

@@ -1,0 +1,182 @@
+//! A scan line slowed only where its surface bends too sharply (`motion.slowdown = "local"`,
+//! the default): the angular speed limit ω_max becomes a speed limit along the probe path,
+//! v_max(s) = ω_max / |dR/ds| (|dR/ds| the tool's turning per mm of its path, measured tick by
+//! tick on a dry run at full speed as the angle between neighbouring ticks' orientations over
+//! their arc length), and the line runs the time-optimal profile under it
+//! ([`Profile::local`]). On an arc of radius R scanned at standoff h the tool point follows a
+//! circle of radius ρ = R + h while turning by 1/ρ rad per mm, so the line slows to ω_max·ρ
+//! there, and only there.
+//!
+//! A cap measured over a tick is the tick's mean turning rate; where the rate varies within a
+//! tick, dry runs of the slowed motion find the ticks still above ω_max and lower the caps
+//! there by ω_max/ω, round after round, as the whole-line rule does for the whole line (and
+//! with its test for a step in the orientation, which no speed removes).
+
+use crate::profile::{Binding, CapBins, Limits, Profile, SpeedLimit};
+use crate::so3;
+
+use super::line::{LineCursor, LineError, LineGeometry, LinePlan, ProbeTable};
+
+/// Rounds of dry runs allowed to bring every tick within ω_max.
+const MAX_ROUNDS: usize = 32;
+
+/// Margin below ω_max that a cap aims at, so that the ticks' rounding cannot leave the last
+/// violation in place.
+const CAP_MARGIN: f64 = 1.0 - 1e-6;
+
+/// What a dry run found: the largest angular speed, where, the speed of that tick, the
+/// largest step error.
+struct Measured {
+    max_w: f64,
+    at_mm: f64,
+    v_at_mm_s: f64,
+    max_step_error_mm: f64,
+}
+
+/// A dry run of `profile` along the line: with `from_geometry`, every tick caps its interval
+/// at ω_max·Δs/angle; in every case, a tick above ω_max caps its interval at its speed
+/// × ω_max/ω (never below `min_cut` of its speed).
+fn dry_run(
+    line: &LineGeometry<'_>,
+    table: &ProbeTable,
+    profile: &Profile,
+    max_angular_rad_s: f64,
+    bins: &mut CapBins,
+    from_geometry: bool,
+    min_cut: f64,
+) -> Result<Measured, LineError> {
+    let mut cursor = LineCursor::new(*line, table);
+    let mut prev = cursor.at(0.0)?;
+    let mut s_prev = 0.0;
+    let t = profile.period_s;
+    let mut m = Measured {
+        max_w: 0.0,
+        at_mm: 0.0,
+        v_at_mm_s: 0.0,
+        max_step_error_mm: 0.0,
+    };
+    for k in 1..=profile.n() {
+        let s = profile.distance_mm(k);
+        let here = cursor.at(s)?;
+        let angle = so3::distance(&prev.rotation, &here.rotation);
+        let ds = s - s_prev;
+        let v_tick = ds / t;
+        let w = angle / t;
+        if w > m.max_w {
+            m = Measured {
+                max_w: w,
+                at_mm: s,
+                v_at_mm_s: v_tick,
+                ..m
+            };
+        }
+        if from_geometry && angle > 0.0 && ds > 0.0 {
+            let cap = (max_angular_rad_s * ds / angle * CAP_MARGIN).max(v_tick * min_cut);
+            bins.lower(s_prev, s, cap, Binding::AngularSpeed);
+        }
+        if w > max_angular_rad_s && v_tick > 0.0 {
+            let cap = v_tick * (max_angular_rad_s / w * CAP_MARGIN).max(min_cut);
+            bins.lower(s_prev, s, cap, Binding::AngularSpeed);
+        }
+        let err = ((here.position - prev.position).norm() - ds).abs();
+        m.max_step_error_mm = m.max_step_error_mm.max(err);
+        prev = here;
+        s_prev = s;
+    }
+    Ok(m)
+}
+
+/// Plans the line at full speed and, where a tick would turn the tool faster than
+/// `max_angular_rad_s`, slows it there only (see the module's doc). `speed_scale` of the
+/// result is the slowest stretch's speed over the full speed (1 when not slowed).
+///
+/// # Errors
+/// As [`super::line::plan_line`]: a step in the orientation, or no speed within
+/// [`MAX_ROUNDS`] rounds.
+pub(crate) fn plan_line_local(
+    line: &LineGeometry<'_>,
+    table: &ProbeTable,
+    limits: &Limits,
+    max_angular_rad_s: f64,
+    max_cut_per_round: f64,
+    step_speed_cut: f64,
+) -> Result<LinePlan, LineError> {
+    let length = table.length_mm();
+    let full = Profile::new(length, limits)?;
+    let n_bins = full.n().max(64);
+    let mut bins = CapBins::new(length, n_bins);
+    let m = dry_run(
+        line,
+        table,
+        &full,
+        max_angular_rad_s,
+        &mut bins,
+        true,
+        max_cut_per_round,
+    )?;
+    let mut plan = LinePlan {
+        profile: full.clone(),
+        speed_scale: 1.0,
+        full_speed_angular_rad_s: m.max_w,
+        full_speed_angular_at_mm: m.at_mm,
+        angular_rad_s: m.max_w,
+        max_step_error_mm: m.max_step_error_mm,
+    };
+    if m.max_w <= max_angular_rad_s {
+        return Ok(plan);
+    }
+    let full_speed = full.velocity_mm_s;
+    let mut limit = SpeedLimit::uniform(length, limits.max_velocity_mm_s)?.lowered(&bins.cuts());
+    let mut last = m;
+    for _ in 0..MAX_ROUNDS {
+        let profile = Profile::local(
+            &limit,
+            limits.period_s,
+            limits.max_velocity_mm_s,
+            limits.max_acceleration_mm_s2,
+        )?;
+        let mut bins = CapBins::new(length, n_bins);
+        let m = dry_run(
+            line,
+            table,
+            &profile,
+            max_angular_rad_s,
+            &mut bins,
+            false,
+            max_cut_per_round,
+        )?;
+        let slowest = match &profile.shape {
+            crate::profile::Shape::Local(l) => l
+                .stretches()
+                .iter()
+                .map(|s| s.speed_mm_s * l.time_scale())
+                .fold(f64::INFINITY, f64::min),
+            _ => full_speed,
+        };
+        plan.profile = profile;
+        plan.speed_scale = (slowest / full_speed).min(1.0);
+        plan.angular_rad_s = m.max_w;
+        plan.max_step_error_mm = m.max_step_error_mm;
+        if m.max_w <= max_angular_rad_s {
+            return Ok(plan);
+        }
+        // a step: the tick at the worst place was slowed by f and turned no slower by √f
+        let f = m.v_at_mm_s / last.v_at_mm_s;
+        if f < step_speed_cut && m.max_w > f.sqrt() * last.max_w {
+            return Err(LineError::OrientationStep {
+                at_mm: m.at_mm,
+                scale: m.v_at_mm_s / full_speed,
+                from_deg_s: last.max_w.to_degrees(),
+                to_deg_s: m.max_w.to_degrees(),
+                limit_deg_s: max_angular_rad_s.to_degrees(),
+            });
+        }
+        limit = limit.lowered(&bins.cuts());
+        last = m;
+    }
+    Err(LineError::SlowdownFailed {
+        rounds: MAX_ROUNDS,
+        limit_deg_s: max_angular_rad_s.to_degrees(),
+        scale: plan.speed_scale,
+    })
+}
