@@ -312,3 +312,70 @@ fn a_joint_speed_limit_slows_locally_within_toppras_optimum() {
         "local {t_local} s, TOPP-RA {optimum} s"
     );
 }
+
+use lieplan::profile::{Binding, Cut, Limits, Profile, Shape, SpeedLimit};
+use proptest::prelude::*;
+
+fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    (lo.ln()..hi.ln()).prop_map(f64::exp)
+}
+
+proptest! {
+    #![proptest_config(common::proptest_config(200))]
+
+    /// Random speed limits along the path: on the ticks, S_0 = 0, S_N = L exactly, S never
+    /// decreases, each tick's speed Δs/T is at most the highest cap on the stretch it covers
+    /// (the mean of a motion that keeps every cap), its change over T at most a, and the
+    /// motion no slower than the whole-line rule's (one trapezoid at the lowest cap) nor
+    /// faster than the trapezoid at full speed.
+    #[test]
+    fn a_local_profile_keeps_every_cap_and_the_acceleration_on_its_ticks(
+        l in log_uniform(0.5, 500.0),
+        t in log_uniform(1e-4, 4e-3),
+        v in log_uniform(5.0, 500.0),
+        a in log_uniform(50.0, 20000.0),
+        cuts in prop::collection::vec((0.0..1.0f64, 0.0..0.3f64, 0.02..1.0f64), 0..6),
+    ) {
+        let cuts: Vec<Cut> = cuts
+            .iter()
+            .map(|&(from, len, f)| Cut {
+                from_mm: from * l,
+                to_mm: (from + len).min(1.0) * l,
+                cap_mm_s: f * v,
+                binding: Binding::AngularSpeed,
+            })
+            .collect();
+        let limit = SpeedLimit::uniform(l, v).unwrap().lowered(&cuts);
+        let p = Profile::local(&limit, t, v, a).unwrap();
+        let n = p.n();
+        prop_assume!(n <= 1_000_000);
+        prop_assert_eq!(p.distance_mm(0), 0.0);
+        prop_assert_eq!(p.distance_mm(n), l);
+        let (nodes, caps) = (limit.nodes_mm(), limit.caps_mm_s());
+        let mut prev_v = 0.0;
+        for k in 1..=n {
+            let (s0, s1) = (p.distance_mm(k - 1), p.distance_mm(k));
+            prop_assert!(s1 >= s0, "k = {}: S falls from {} to {}", k, s0, s1);
+            let vk = (s1 - s0) / t;
+            // the highest cap on the intervals that [s0, s1] meets
+            let first = nodes.partition_point(|&x| x <= s0).saturating_sub(1);
+            let last = nodes.partition_point(|&x| x < s1).max(first + 1);
+            let cap = caps[first..last.min(caps.len())].iter().cloned().fold(0.0, f64::max);
+            // round-off: S_k to ε·L each, over T
+            let slack = 4.0 * f64::EPSILON * l / t;
+            prop_assert!(vk <= cap * (1.0 + 1e-9) + slack, "k = {}: {} mm/s over cap {}", k, vk, cap);
+            prop_assert!((vk - prev_v).abs() <= a * t * (1.0 + 1e-9) + 2.0 * slack,
+                "k = {}: acceleration {}", k, (vk - prev_v) / t);
+            prev_v = vk;
+        }
+        // and it comes to rest: the last tick's speed is within a·T of 0
+        prop_assert!(prev_v <= a * t * (1.0 + 1e-9) + 4.0 * f64::EPSILON * l / t);
+        let lowest = caps.iter().cloned().fold(f64::INFINITY, f64::min);
+        let whole = Profile::new(l, &Limits::trapezoid(t, lowest, a)).unwrap();
+        let full = Profile::new(l, &Limits::trapezoid(t, v, a)).unwrap();
+        let Shape::Local(local) = &p.shape else { panic!("a local profile") };
+        // continuous time against the trapezoids' quantised N·T: within a tick or two of them
+        prop_assert!(local.continuous_duration_s() <= whole.duration_s() + 2.0 * t);
+        prop_assert!(p.duration_s() >= full.duration_s() - 2.0 * t);
+    }
+}
