@@ -920,12 +920,6 @@ fn invalid_configs_are_refused_by_key() {
             3,
             "rotary.face_direction: is required without a [robot]",
         ),
-        (
-            "auto-slow",
-            format!("{CASE_CONFIG}\n[robot]\nmodel = \"irb2400_10\"\ninitial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0]\nauto_slow = true\n"),
-            3,
-            "robot.auto_slow: is not supported by scan",
-        ),
     ];
     for (name, config, sections, expected) in cases {
         let message = refusal(name, config, *sections);

@@ -710,3 +710,73 @@ fn a_refused_scan_leaves_an_earlier_scans_folder_byte_identical() {
         assert!(after[name] == *bytes, "{} changed", name.display());
     }
 }
+
+/// `robot.auto_slow = true` in a scan (issue 15): joint speed limits that the permissive
+/// scan's lines break (80 % of each joint's largest speed on a line) but its transitions keep
+/// (5 % above their largest) are met by slowing the lines, locally (the default) or each as a
+/// whole; every joint speed, taken from the ticks' joints, is then within its limit, and the
+/// local scan is no slower than the whole-line one.
+#[test]
+fn auto_slow_slows_the_lines_that_break_a_joint_speed_limit() {
+    let permissive = format!("{BASE}{ROBOT}");
+    let scan = plan("robot-auto-permissive", &permissive).unwrap();
+    let ticks: Vec<ScanTick> = scan.ticks().collect();
+    let (mut line_max, mut leg_max) = ([0.0f64; 6], [0.0f64; 6]);
+    for w in ticks.windows(2) {
+        let (a, b) = (w[0].joints_rad.unwrap(), w[1].joints_rad.unwrap());
+        for j in 0..6 {
+            let qd = ((b[j] - a[j]) / PERIOD_S).to_degrees().abs();
+            if w[1].phase == Phase::Scan && w[0].phase == Phase::Scan {
+                line_max[j] = line_max[j].max(qd);
+            } else {
+                leg_max[j] = leg_max[j].max(qd);
+            }
+        }
+    }
+    let limits: [f64; 6] =
+        std::array::from_fn(|j| (0.8 * line_max[j]).max(1.05 * leg_max[j]).max(1.0));
+    assert!(
+        (0..6).any(|j| line_max[j] > limits[j]),
+        "a joint whose lines are faster than its transitions: {line_max:?} {leg_max:?}"
+    );
+    let limited = format!(
+        "{permissive}max_joint_velocity_deg_s = [{}]\n",
+        limits.map(|l| format!("{l:?}")).join(", ")
+    );
+    // without auto_slow: refused
+    assert!(plan("robot-auto-refused", &limited).is_err());
+    let mut durations = Vec::new();
+    for slowdown in ["local", "whole-line"] {
+        let text = format!("{limited}auto_slow = true\n").replace(
+            "max_angular_velocity_deg_s = 60.0",
+            &format!("max_angular_velocity_deg_s = 60.0\nslowdown = \"{slowdown}\""),
+        );
+        let scan = plan(&format!("robot-auto-{slowdown}"), &text)
+            .unwrap_or_else(|e| panic!("{slowdown}: {e}"));
+        let (max, ticks) = joint_speeds(&scan);
+        for j in 0..6 {
+            // 1e-9: the follower's differences are the same subtraction
+            assert!(
+                max[j] <= limits[j] * (1.0 + 1e-9),
+                "{slowdown}: joint {} at {} deg/s, limit {}",
+                j + 1,
+                max[j],
+                limits[j]
+            );
+        }
+        let warned = scan
+            .summary()
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("auto_slow:") && w.contains(slowdown));
+        assert!(warned, "{slowdown}: {:?}", scan.summary().warnings);
+        durations.push(ticks.len());
+    }
+    assert!(
+        durations[0] <= durations[1],
+        "local {} ticks, whole-line {}",
+        durations[0],
+        durations[1]
+    );
+    eprintln!("ticks: local {}, whole-line {}", durations[0], durations[1]);
+}

@@ -307,6 +307,7 @@ pub struct Cut {
 
 /// A speed limit along [0, L] collected on equal bins (the lowest cap seen in each), so that
 /// a dry run of N ticks needs O(min(N, [`MAX_INTERVALS`])) memory.
+#[derive(Debug, Clone, PartialEq)]
 pub struct CapBins {
     length_mm: f64,
     caps_mm_s: Vec<f64>,

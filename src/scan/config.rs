@@ -507,14 +507,6 @@ impl ScanConfig {
         }
         let robot = match &self.robot {
             Some(rc) => {
-                if rc.auto_slow {
-                    return Err(errors
-                        .at(
-                            "robot.auto_slow",
-                            "is not supported by scan: lower the motion limits instead (a joint limit exceeded is reported with the speed scale that keeps it)",
-                        )
-                        .into());
-                }
                 Some(Robot::from_config(rc).map_err(|e| errors.at("robot", e.to_string()))?)
             }
             None => None,

@@ -17,6 +17,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+pub use super::robot_slowdown::LineSlowing;
 use crate::io::config::SlowdownKind;
 use crate::planner::scaled;
 use crate::profile::{Limits, Profile, ProfileError};
@@ -458,6 +459,7 @@ pub fn plan_line(
     limits: &Limits,
     max_angular_rad_s: f64,
     slowdown: SlowdownKind,
+    robot: &LineSlowing,
 ) -> Result<LinePlan, LineError> {
     if slowdown == SlowdownKind::Local && limits.max_jerk_mm_s3.is_none() {
         return super::line_slowdown::plan_line_local(
@@ -465,17 +467,27 @@ pub fn plan_line(
             table,
             limits,
             max_angular_rad_s,
+            &robot.cuts,
             MAX_CUT_PER_ROUND,
             STEP_SPEED_CUT,
         );
     }
+    // the robot's scale first (robot.auto_slow, whole-line): the angular check then runs on
+    // the slower line
+    let robot_scaled;
+    let limits = if robot.scale < 1.0 {
+        robot_scaled = scaled(limits, robot.scale);
+        &robot_scaled
+    } else {
+        limits
+    };
     let length = table.length_mm();
     let full = Profile::new(length, limits)?;
     let (w_full, at_full, err_full) = measure(line, table, &full)?;
     let full_speed_mm_s = full.velocity_mm_s;
     let mut plan = LinePlan {
         profile: full,
-        speed_scale: 1.0,
+        speed_scale: robot.scale,
         full_speed_angular_rad_s: w_full,
         full_speed_angular_at_mm: at_full,
         angular_rad_s: w_full,
@@ -506,7 +518,7 @@ pub fn plan_line(
         }
         w = w_new;
         plan.profile = profile;
-        plan.speed_scale = scale;
+        plan.speed_scale = scale * robot.scale;
         plan.angular_rad_s = w_new;
         plan.max_step_error_mm = err;
     }

@@ -87,7 +87,8 @@ fn dry_run(
 }
 
 /// Plans the line at full speed and, where a tick would turn the tool faster than
-/// `max_angular_rad_s`, slows it there only (see the module's doc). `speed_scale` of the
+/// `max_angular_rad_s`, slows it there only (see the module's doc); `robot_cuts` are the caps
+/// that `robot.auto_slow` found for the joints (`robot_slowdown.rs`), kept from the start. `speed_scale` of the
 /// result is the slowest stretch's speed over the full speed (1 when not slowed).
 ///
 /// # Errors
@@ -98,6 +99,7 @@ pub(crate) fn plan_line_local(
     table: &ProbeTable,
     limits: &Limits,
     max_angular_rad_s: f64,
+    robot_cuts: &[crate::profile::Cut],
     max_cut_per_round: f64,
     step_speed_cut: f64,
 ) -> Result<LinePlan, LineError> {
@@ -122,11 +124,13 @@ pub(crate) fn plan_line_local(
         angular_rad_s: m.max_w,
         max_step_error_mm: m.max_step_error_mm,
     };
-    if m.max_w <= max_angular_rad_s {
+    if m.max_w <= max_angular_rad_s && robot_cuts.is_empty() {
         return Ok(plan);
     }
     let full_speed = full.velocity_mm_s;
-    let mut limit = SpeedLimit::uniform(length, limits.max_velocity_mm_s)?.lowered(&bins.cuts());
+    let mut limit = SpeedLimit::uniform(length, limits.max_velocity_mm_s)?
+        .lowered(&bins.cuts())
+        .lowered(robot_cuts);
     let mut last = m;
     for _ in 0..MAX_ROUNDS {
         let profile = Profile::local(

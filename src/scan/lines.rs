@@ -21,6 +21,8 @@ pub(crate) struct Planned<'a> {
     pub against_outside: usize,
     pub slowdown_point: Option<Vector3<f64>>,
     pub travel: i8,
+    /// Slowed for the robot's joints (`robot.auto_slow`).
+    pub robot_slowed: bool,
 }
 
 /// Samples used to decide which way the normal faces.
@@ -31,6 +33,7 @@ pub(crate) fn plan_one<'a>(
     surface: Surface<'a>,
     index: usize,
     (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
+    robot: &line::LineSlowing,
 ) -> Result<Planned<'a>, ScanError> {
     let id = setup.sections[index].id;
     let surface_err = |e: SurfaceError| ScanError::Surface {
@@ -79,6 +82,7 @@ pub(crate) fn plan_one<'a>(
         &setup.limits,
         setup.max_angular_velocity_rad_s,
         setup.slowdown,
+        robot,
     )
     .map_err(|e| match e {
         line::LineError::Surface(s) => surface_err(s),
@@ -117,6 +121,7 @@ pub(crate) fn plan_one<'a>(
         against_outside,
         slowdown_point,
         travel,
+        robot_slowed: robot.is_slowed(),
     })
 }
 

@@ -29,6 +29,7 @@ mod line_slowdown;
 mod lines;
 mod planned;
 pub mod raster;
+mod robot_slowdown;
 mod summarise;
 pub mod summary;
 pub mod surface;

@@ -6,6 +6,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use super::robot_slowdown::{slow_for_robot, LineSlowing, ROBOT_ROUNDS};
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::sink::{Table, TableKind};
 use crate::planner::{judge, Judged, WriteOptions};
@@ -91,33 +92,49 @@ impl Scan {
         }
         let surface = Surface::of_sections(&setup.sections);
         let ends = line_ends(&setup);
-        // every line planned, then the first refusal in scan order: rayon's own Result collect
-        // returns whichever error a thread meets first, so the message changed from run to run
-        let planned: Vec<Result<Planned<'_>, ScanError>> = ends
-            .par_iter()
-            .enumerate()
-            .map(|(i, e)| {
-                let p = plan_one(&setup, surface, i, *e);
-                line_planned(n);
-                p
-            })
-            .collect();
-        let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
-
-        let (axes_at, mut warnings) = place_axes(&setup, &planned)?;
-        let legs = build_legs(&setup, &planned, &axes_at)?;
-        let line_refs: Vec<raster::LineRef<'_>> = planned
-            .iter()
-            .zip(&axes_at)
-            .enumerate()
-            .map(|(i, (p, a))| raster::LineRef {
-                geometry: p.geometry,
-                table: &p.table,
-                profile: p.plan.profile.clone(),
-                section_id: setup.sections[i].id,
-                axes: *a,
-            })
-            .collect();
+        let mut slowing = vec![LineSlowing::default(); n];
+        let auto_slow = setup.robot.as_ref().filter(|r| r.auto_slow());
+        let mut round = 0;
+        let (planned, axes_at, mut warnings, legs) = loop {
+            // every line planned, then the first refusal in scan order: rayon's own Result
+            // collect returns whichever error a thread meets first, so the message changed
+            // from run to run. Lines the robot did not slow plan as they did the round before.
+            let planned: Vec<Result<Planned<'_>, ScanError>> = ends
+                .par_iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    let p = plan_one(&setup, surface, i, *e, &slowing[i]);
+                    if round == 0 {
+                        line_planned(n);
+                    }
+                    p
+                })
+                .collect();
+            let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
+            let (axes_at, warnings) = place_axes(&setup, &planned)?;
+            let legs = build_legs(&setup, &planned, &axes_at)?;
+            // robot.auto_slow: slow the lines whose ticks break a joint limit, and again
+            match auto_slow {
+                Some(robot) if round < ROBOT_ROUNDS => {
+                    let refs = line_refs(&setup, &planned, &axes_at);
+                    if !slow_for_robot(&setup, robot, refs, &legs, &mut slowing)? {
+                        break (planned, axes_at, warnings, legs);
+                    }
+                    round += 1;
+                }
+                _ => break (planned, axes_at, warnings, legs),
+            }
+        };
+        let line_refs = line_refs(&setup, &planned, &axes_at);
+        if round > 0 {
+            let slowed = slowing.iter().filter(|s| s.is_slowed()).count();
+            warnings.push(format!(
+                "auto_slow: {slowed} line{} slowed ({}) so that every joint stays within its limits, in {round} round{}",
+                if slowed == 1 { "" } else { "s" },
+                setup.slowdown.name(),
+                if round == 1 { "" } else { "s" },
+            ));
+        }
         let st = raster::ticks(&setup, setup.robot.as_ref(), line_refs, &legs)?.finish()?;
         // the robot: refuse a plan that exceeds a joint limit, warn about the rest
         let robot: Option<RobotReport> = match (&setup.robot, &st.robot) {
@@ -287,4 +304,24 @@ impl Scan {
         }
         Ok(files)
     }
+}
+
+/// The planned lines as the stitch needs them.
+fn line_refs<'a>(
+    setup: &ScanSetup,
+    planned: &'a [Planned<'a>],
+    axes_at: &[AxesAt],
+) -> Vec<raster::LineRef<'a>> {
+    planned
+        .iter()
+        .zip(axes_at)
+        .enumerate()
+        .map(|(i, (p, a))| raster::LineRef {
+            geometry: p.geometry,
+            table: &p.table,
+            profile: p.plan.profile.clone(),
+            section_id: setup.sections[i].id,
+            axes: *a,
+        })
+        .collect()
 }

@@ -75,14 +75,26 @@ pub(crate) fn summarise(
                     p.plan.speed_scale, full_v, p.plan.profile.velocity_mm_s
                 ),
             };
-            warnings.push(format!(
-                "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm): {how}",
-                section.id,
-                setup.max_angular_velocity_deg_s,
-                p.plan.full_speed_angular_rad_s.to_degrees(),
-                p.plan.full_speed_angular_at_mm,
-                at.x, at.y, at.z,
-            ));
+            if p.plan.full_speed_angular_rad_s > setup.max_angular_velocity_rad_s {
+                let robot = if p.robot_slowed {
+                    " and for the robot's joints (robot.auto_slow)"
+                } else {
+                    ""
+                };
+                warnings.push(format!(
+                    "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm){robot}: {how}",
+                    section.id,
+                    setup.max_angular_velocity_deg_s,
+                    p.plan.full_speed_angular_rad_s.to_degrees(),
+                    p.plan.full_speed_angular_at_mm,
+                    at.x, at.y, at.z,
+                ));
+            } else {
+                warnings.push(format!(
+                    "line {i} (section {}): slowed so that every joint of the robot stays within its limits (robot.auto_slow): {how}",
+                    section.id,
+                ));
+            }
         }
         if p.against_outside > 0 {
             warnings.push(format!(

@@ -1,0 +1,155 @@
+//! `robot.auto_slow = true` in a scan: the lines on which a joint would break its speed or
+//! acceleration limit are slowed, locally (`motion.slowdown = "local"`, the default: the
+//! ticks that broke a limit cap the line's speed there by the factor they ask for) or as a
+//! whole (`"whole-line"`: that line's speed limit scaled by it, its acceleration by its
+//! square), and the scan is planned again, until every joint keeps its limits.
+//!
+//! The joints are followed over the whole stitched scan (lines and legs, one continuous arm
+//! motion), so a dry run of the scan's ticks finds the violations: qd_k = (q_k − q_{k−1})/T
+//! and qdd_k = (qd_k − qd_{k−1})/T, the follower's own backward differences. A violation on a
+//! transition leg is not slowed (the transitions have their own limits,
+//! `[transitions] max_velocity_mm_s` and `max_acceleration_mm_s2`): the scan is refused,
+//! naming it, as without auto_slow.
+
+use std::collections::HashMap;
+
+use crate::io::config::SlowdownKind;
+use crate::profile::{Binding, CapBins, Cut};
+use crate::robot::Robot;
+use crate::tick::Phase;
+
+use super::config::ScanSetup;
+use super::legs::Leg;
+use super::raster::{self, LineRef};
+use super::ScanError;
+
+/// Rounds of replanning the scan before the last violation is reported as it is.
+pub(crate) const ROBOT_ROUNDS: usize = 16;
+
+/// Margin below a limit that a cap or scale aims at (the ticks' rounding must not leave the
+/// last violation in place).
+const MARGIN: f64 = 1.0 - 1e-6;
+
+/// How one line is slowed for the robot: caps along its probe path (local) and a factor on
+/// its speed limit (whole-line; 1 when not slowed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineSlowing {
+    pub cuts: Vec<Cut>,
+    pub scale: f64,
+}
+
+impl Default for LineSlowing {
+    fn default() -> LineSlowing {
+        LineSlowing {
+            cuts: Vec::new(),
+            scale: 1.0,
+        }
+    }
+}
+
+impl LineSlowing {
+    /// True when the robot slowed the line.
+    pub fn is_slowed(&self) -> bool {
+        !self.cuts.is_empty() || self.scale < 1.0
+    }
+}
+
+/// A dry run of the stitched scan through the robot; for every line with a tick beyond a
+/// joint's speed or acceleration limit, adds to `slowing` what removes it. Returns true when
+/// some line was slowed further (false: nothing to slow, or only legs or positions break a
+/// limit, which the verdict then refuses).
+pub(crate) fn slow_for_robot(
+    setup: &ScanSetup,
+    robot: &Robot,
+    lines: Vec<LineRef<'_>>,
+    legs: &[Leg],
+    slowing: &mut [LineSlowing],
+) -> Result<bool, ScanError> {
+    let period = setup.limits.period_s;
+    let line_of: HashMap<i64, usize> = setup
+        .sections
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.id, i))
+        .collect();
+    let profiles: Vec<_> = lines.iter().map(|l| l.profile.clone()).collect();
+    let mut bins: Vec<Option<CapBins>> = vec![None; lines.len()];
+    let mut scales = vec![1.0f64; lines.len()];
+    let vmax = *robot.max_joint_velocity_rad_s();
+    let amax = robot.max_joint_acceleration_rad_s2().copied();
+    let mut ticks = raster::ticks(setup, Some(robot), lines, legs)?;
+    let (mut q_prev, mut qd_prev): (Option<[f64; 6]>, [f64; 6]) = (None, [0.0; 6]);
+    let (mut line, mut j) = (None::<usize>, 0u64);
+    for tick in ticks.by_ref() {
+        let Some(q) = tick.joints_rad else { break };
+        if tick.phase == Phase::Scan {
+            let here = line_of.get(&tick.section).copied();
+            if line != here || j == 0 && line.is_none() {
+                line = here;
+                j = 0;
+            }
+        } else {
+            line = None;
+            j = 0;
+        }
+        let qd: [f64; 6] = match q_prev {
+            Some(p) => std::array::from_fn(|i| (q[i] - p[i]) / period),
+            None => [0.0; 6],
+        };
+        let qdd: [f64; 6] = std::array::from_fn(|i| (qd[i] - qd_prev[i]) / period);
+        if let (Some(i), true) = (line, j >= 1) {
+            let p = &profiles[i];
+            let (s0, s1) = (p.distance_mm(j - 1), p.distance_mm(j));
+            let s_before = p.distance_mm(j.saturating_sub(2));
+            let v_tick = (s1 - s0) / period;
+            for jt in 0..6 {
+                let rv = qd[jt].abs() / vmax[jt];
+                let ra = amax.map_or(0.0, |a| qdd[jt].abs() / a[jt]);
+                if rv <= 1.0 && ra <= 1.0 {
+                    continue;
+                }
+                let f = (1.0 / rv.max(1.0)).min(1.0 / ra.max(1.0).sqrt()) * MARGIN;
+                scales[i] = scales[i].min(f);
+                let b = bins[i].get_or_insert_with(|| CapBins::new(p.length_mm, p.n().max(64)));
+                if rv > 1.0 {
+                    b.lower(s0, s1, v_tick / rv * MARGIN, Binding::JointSpeed(jt as u8));
+                }
+                if ra > 1.0 {
+                    let cap = v_tick / ra.sqrt() * MARGIN;
+                    b.lower(s_before, s1, cap, Binding::JointAcceleration(jt as u8));
+                }
+            }
+        }
+        if tick.phase == Phase::Scan {
+            j += 1;
+        }
+        q_prev = Some(q);
+        qd_prev = qd;
+    }
+    if ticks.error().is_some() {
+        // the scan's own pass meets the same error and reports it
+        return Ok(false);
+    }
+    let mut changed = false;
+    for (i, s) in slowing.iter_mut().enumerate() {
+        match setup.slowdown {
+            SlowdownKind::Local => {
+                if let Some(b) = &bins[i] {
+                    s.cuts.extend(b.cuts());
+                    changed = true;
+                }
+            }
+            SlowdownKind::WholeLine => {
+                if scales[i] < 1.0 {
+                    // relative to the speed v' actually planned (≤ the scaled limit, and lower
+                    // still where the angular limit slowed the line): the new limit falls below
+                    // v', so the quantised profile gains a tick rather than staying as it was
+                    let planned = profiles[i].velocity_mm_s / setup.limits.max_velocity_mm_s;
+                    s.scale = s.scale.min(planned) * scales[i];
+                    changed = true;
+                }
+            }
+        }
+    }
+    Ok(changed)
+}
