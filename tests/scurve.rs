@@ -246,6 +246,17 @@ fn a_scan_with_an_s_curve_plans_its_lines_and_legs() {
     assert_eq!(s["requested"]["transitions_max_jerk_mm_s3"], 20000.0);
     for line in s["per_line"].as_array().unwrap() {
         let c = &line["s_curve"];
+        if c.is_null() {
+            // a line slowed locally: plateaus and jerk-limited transitions, not one s-curve
+            let i = &line["line"];
+            let slowed = s["slowdowns"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|sd| sd["line"] == *i && sd["mode"] == "local");
+            assert!(slowed, "{line}");
+            continue;
+        }
         assert!(c["n_jerk"].as_u64().unwrap() >= 1, "{line}");
         assert!(c["jerk_mm_s3"].as_f64().unwrap() <= 5000.0);
     }

@@ -379,3 +379,65 @@ proptest! {
         prop_assert!(p.duration_s() >= full.duration_s() - 2.0 * t);
     }
 }
+
+proptest! {
+    #![proptest_config(common::proptest_config(200))]
+
+    /// With a jerk limit: plateaus and jerk-limited transitions. On the ticks S_0 = 0,
+    /// S_N = L, S never decreases, speed within the highest cap of the stretch a tick covers,
+    /// acceleration within a and jerk within j (the ticks' differences are means of the
+    /// continuous motion's), and no faster than the time-optimal trapezoid under the same caps
+    /// (the jerk limit can only lengthen the motion).
+    #[test]
+    fn a_jerk_limited_local_profile_keeps_every_limit_on_its_ticks(
+        l in log_uniform(0.5, 500.0),
+        t in log_uniform(5e-4, 4e-3),
+        v in log_uniform(5.0, 500.0),
+        a in log_uniform(50.0, 20000.0),
+        j_over_a in log_uniform(5.0, 500.0),
+        cuts in prop::collection::vec((0.0..1.0f64, 0.0..0.3f64, 0.02..1.0f64), 0..5),
+    ) {
+        let j = a * j_over_a;
+        let cuts: Vec<Cut> = cuts
+            .iter()
+            .map(|&(from, len, f)| Cut {
+                from_mm: from * l,
+                to_mm: (from + len).min(1.0) * l,
+                cap_mm_s: f * v,
+                binding: Binding::AngularSpeed,
+            })
+            .collect();
+        let limit = SpeedLimit::uniform(l, v).unwrap().lowered(&cuts);
+        let limits = Limits { period_s: t, max_velocity_mm_s: v, max_acceleration_mm_s2: a, max_jerk_mm_s3: Some(j) };
+        let p = Profile::local_limited(&limit, &limits).unwrap();
+        let n = p.n();
+        prop_assume!(n <= 500_000);
+        prop_assert_eq!(p.distance_mm(0), 0.0);
+        prop_assert_eq!(p.distance_mm(n), l);
+        let (nodes, caps) = (limit.nodes_mm(), limit.caps_mm_s());
+        let (mut prev_v, mut prev_a) = (0.0, 0.0);
+        // round-off: S_k to ε·L each, over T, T² and T³
+        let eps = 4.0 * f64::EPSILON * l;
+        for k in 1..=n + 1 {
+            let (s0, s1) = (p.distance_mm(k - 1), p.distance_mm(k));
+            prop_assert!(s1 >= s0);
+            let vk = (s1 - s0) / t;
+            if k <= n {
+                let first = nodes.partition_point(|&x| x <= s0).saturating_sub(1);
+                let last = nodes.partition_point(|&x| x < s1).max(first + 1);
+                let cap = caps[first..last.min(caps.len())].iter().cloned().fold(0.0, f64::max);
+                prop_assert!(vk <= cap * (1.0 + 1e-9) + eps / t, "k = {}: {} over {}", k, vk, cap);
+            }
+            let ak = (vk - prev_v) / t;
+            prop_assert!(ak.abs() <= a * (1.0 + 1e-9) + 2.0 * eps / (t * t), "k = {}: a = {}", k, ak);
+            let jk = (ak - prev_a) / t;
+            prop_assert!(jk.abs() <= j * (1.0 + 1e-9) + 4.0 * eps / (t * t * t), "k = {}: j = {} > {}", k, jk, j);
+            prev_v = vk;
+            prev_a = ak;
+        }
+        let optimal = Profile::local(&limit, t, v, a).unwrap();
+        let Shape::Local(ours) = &p.shape else { panic!("a local profile") };
+        let Shape::Local(opt) = &optimal.shape else { panic!("a local profile") };
+        prop_assert!(ours.continuous_duration_s() >= opt.continuous_duration_s() * (1.0 - 1e-9));
+    }
+}

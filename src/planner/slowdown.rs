@@ -146,6 +146,15 @@ impl<'r> JointCaps<'r> {
     }
 }
 
+/// The refusal of a position limit (slowing cannot help), if `checks` hold one.
+fn position_error(checks: &crate::robot::RobotChecks) -> Option<LimitError> {
+    checks
+        .first_violation
+        .as_ref()
+        .filter(|v| v.kind == LimitKind::Position)
+        .map(|v| limit_error(v, checks.speed_scale, Judged::Plan { auto_slow: true }))
+}
+
 /// A dry run of `profile` through the robot: its checks and the caps its ticks ask for.
 fn dry_run_caps<'s>(
     setup: &'s PlanSetup,
@@ -187,8 +196,8 @@ fn dry_run_caps<'s>(
 /// the whole motion is scaled as [`find_speed_scale`] does. Returns the profile and the scale
 /// of that last resort (1 when the caps sufficed).
 ///
-/// With a jerk limit (s-curve) the local profile is not available: the whole motion is
-/// scaled, as with `slowdown = "whole-line"`.
+/// With a jerk limit (s-curve) the local profile is made of plateaus and jerk-limited
+/// transitions between them ([`Profile::local_limited`]).
 ///
 /// # Errors
 /// As [`find_speed_scale`].
@@ -200,20 +209,6 @@ pub fn find_local_profile(
     let Some(robot) = setup.robot.as_ref() else {
         return Ok((full, 1.0));
     };
-    if setup.limits.max_jerk_mm_s3.is_some() {
-        let s = find_speed_scale(setup, primary)?;
-        return Ok((
-            Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?,
-            s,
-        ));
-    }
-    let position_error = |checks: &crate::robot::RobotChecks| {
-        checks
-            .first_violation
-            .as_ref()
-            .filter(|v| v.kind == LimitKind::Position)
-            .map(|v| limit_error(v, checks.speed_scale, Judged::Plan { auto_slow: true }))
-    };
     let n_bins = full.n().max(64);
     let (checks, bins) = dry_run_caps(setup, primary, robot, &full, true, n_bins)?;
     if checks.first_violation.is_none() {
@@ -222,6 +217,29 @@ pub fn find_local_profile(
     if let Some(e) = position_error(&checks) {
         return Err(e.into());
     }
+    let local = local_rounds(setup, primary, robot, &bins, n_bins)?;
+    // with a jerk limit the local profile's plateaus are not time-optimal: the whole-line
+    // rule may be shorter, and is then taken
+    if setup.limits.max_jerk_mm_s3.is_some() {
+        if let Ok(s) = find_speed_scale(setup, primary) {
+            let whole = Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?;
+            if whole.n() < local.0.n() {
+                return Ok((whole, s));
+            }
+        }
+    }
+    Ok(local)
+}
+
+/// The rounds of [`find_local_profile`] after the first dry run: the caps `bins` it found,
+/// lowered where the ticks still break a limit, then the whole motion scaled.
+fn local_rounds(
+    setup: &PlanSetup,
+    primary: &Interpolator,
+    robot: &Robot,
+    bins: &CapBins,
+    n_bins: u64,
+) -> Result<(Profile, f64), PlanError> {
     let limits = &setup.limits;
     let mut limit = SpeedLimit::uniform(setup.section.length_mm, limits.max_velocity_mm_s)?
         .lowered(&bins.cuts());
@@ -243,12 +261,7 @@ pub fn find_local_profile(
         } else {
             limit.clone()
         };
-        let profile = Profile::local(
-            &scaled_limit,
-            limits.period_s,
-            limits.max_velocity_mm_s * scale,
-            limits.max_acceleration_mm_s2 * scale * scale,
-        )?;
+        let profile = Profile::local_limited(&scaled_limit, &scaled(limits, scale))?;
         let (checks, bins) = dry_run_caps(setup, primary, robot, &profile, false, n_bins)?;
         if checks.first_violation.is_none() {
             return Ok((profile, scale));

@@ -32,15 +32,17 @@ use super::speed_limit::{Binding, SpeedLimit};
 use super::{ceil_tol, Profile, ProfileError, Shape};
 use crate::tol;
 
-/// One piece of the continuous motion: from arc length `s0_mm` at speed `v0_mm_s`, at constant
-/// acceleration `a_mm_s2` (+a, 0 or −a) for `duration_s`, starting at time `t0_s`.
+/// One piece of the continuous motion, starting at time `t0_s` from arc length `s0_mm` at speed
+/// `v0_mm_s` and acceleration `a_mm_s2`, at constant jerk `jerk_mm_s3` (0 for the trapezoid's
+/// pieces, whose acceleration is +a, 0 or −a), up to `s1_mm`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Piece {
-    t0_s: f64,
-    s0_mm: f64,
-    s1_mm: f64,
-    v0_mm_s: f64,
-    a_mm_s2: f64,
+pub(super) struct Piece {
+    pub t0_s: f64,
+    pub s0_mm: f64,
+    pub s1_mm: f64,
+    pub v0_mm_s: f64,
+    pub a_mm_s2: f64,
+    pub jerk_mm_s3: f64,
 }
 
 impl Piece {
@@ -48,8 +50,14 @@ impl Piece {
     #[inline]
     fn distance_mm(&self, t_s: f64) -> f64 {
         let dt = (t_s - self.t0_s).max(0.0);
-        let s = self.s0_mm + dt * (self.v0_mm_s + 0.5 * self.a_mm_s2 * dt);
+        let s = self.s0_mm
+            + dt * (self.v0_mm_s + dt * (0.5 * self.a_mm_s2 + dt * self.jerk_mm_s3 / 6.0));
         s.clamp(self.s0_mm, self.s1_mm)
+    }
+
+    /// True for a cruise: no acceleration, no jerk.
+    fn is_cruise(&self) -> bool {
+        self.a_mm_s2 == 0.0 && self.jerk_mm_s3 == 0.0
     }
 }
 
@@ -131,6 +139,27 @@ impl Profile {
         max_velocity_mm_s: f64,
         max_acceleration_mm_s2: f64,
     ) -> Result<Profile, ProfileError> {
+        Profile::local_limited(
+            limit,
+            &super::Limits::trapezoid(period_s, max_velocity_mm_s, max_acceleration_mm_s2),
+        )
+    }
+
+    /// [`Profile::local`] under `limits`: with a jerk limit, plateaus and jerk-limited
+    /// transitions between them (`local_scurve.rs`; not time-optimal), else the
+    /// forward-backward pass.
+    ///
+    /// # Errors
+    /// As [`Profile::local`].
+    pub fn local_limited(
+        limit: &SpeedLimit,
+        limits: &super::Limits,
+    ) -> Result<Profile, ProfileError> {
+        let (period_s, max_velocity_mm_s, max_acceleration_mm_s2) = (
+            limits.period_s,
+            limits.max_velocity_mm_s,
+            limits.max_acceleration_mm_s2,
+        );
         let positive = |name: &'static str, value: f64| {
             if value.is_finite() && value > 0.0 {
                 Ok(value)
@@ -145,6 +174,10 @@ impl Profile {
         let mut limit = limit.clone();
         limit.lower(0.0, l, v, Binding::PathSpeed);
         let limit = limit.merged();
+        if let Some(j) = limits.max_jerk_mm_s3 {
+            let j = positive("max_jerk_mm_s3", j)?;
+            return super::local_scurve::plan(&limit, t, v, a, j);
+        }
         let (nodes, caps) = (limit.nodes_mm(), limit.caps_mm_s());
         let m = caps.len();
         // v² at the nodes: the caps, then what acceleration allows from rest and to rest
@@ -181,6 +214,7 @@ impl Profile {
                 s1_mm: s1,
                 v0_mm_s: v0,
                 a_mm_s2: acc,
+                jerk_mm_s3: 0.0,
             });
             t0 += dt;
         };
@@ -205,7 +239,25 @@ impl Profile {
                 push(sd, s1, c, w1.sqrt(), -a);
             }
         }
-        let continuous_s = t0;
+        let stretches = slow_stretches(&limit, v);
+        finish(pieces, t0, t, l, v, a, peak_mm_s, stretches)
+    }
+}
+
+/// The quantised profile of the continuous motion `pieces` (duration `continuous_s`): N ticks,
+/// the time scale σ, the counts and speeds the summary reads.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn finish(
+    pieces: Vec<Piece>,
+    continuous_s: f64,
+    t: f64,
+    l: f64,
+    v: f64,
+    a: f64,
+    peak_mm_s: f64,
+    stretches: Vec<SlowStretch>,
+) -> Result<Profile, ProfileError> {
+    {
         if pieces.is_empty() || !continuous_s.is_finite() {
             return Err(ProfileError::NotPositive {
                 name: "duration of the profile (s)",
@@ -223,10 +275,9 @@ impl Profile {
         // the first acceleration from rest: its ticks stand for the trapezoid's N0
         let accel_end_t = pieces
             .iter()
-            .position(|p| p.a_mm_s2 <= 0.0)
+            .position(|p| p.is_cruise() || p.a_mm_s2 < 0.0)
             .map_or(continuous_s, |i| pieces[i].t0_s);
         let n_accel = ((accel_end_t / (time_scale * t)).floor() as u64).min(n as u64 / 2);
-        let stretches = slow_stretches(&limit, v);
         let n = n as u64;
         Ok(Profile {
             length_mm: l,

@@ -12,6 +12,7 @@
 //! `scurve.rs` instead, quantised the same way: every phase a whole number of ticks.
 
 mod local;
+mod local_scurve;
 mod scurve;
 mod speed_limit;
 

@@ -450,9 +450,10 @@ fn measure(
 /// tick (a tick's rotation is proportional to the speed to first order: one round usually
 /// suffices).
 ///
-/// With `slowdown` = [`SlowdownKind::Local`] (and no jerk limit) the line is slowed only where
-/// it turns too fast instead (`line_slowdown.rs`); with an s-curve the whole line is scaled
-/// either way.
+/// With `slowdown` = [`SlowdownKind::Local`] the line is slowed only where it turns too fast
+/// instead (`line_slowdown.rs`). With a jerk limit the local profile's plateaus are not
+/// time-optimal (a slow stretch is crossed at its lowest cap, `profile/local_scurve.rs`): where
+/// the whole-line rule gives the shorter line, and the robot asked for no caps, that is taken.
 pub fn plan_line(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
@@ -461,8 +462,8 @@ pub fn plan_line(
     slowdown: SlowdownKind,
     robot: &LineSlowing,
 ) -> Result<LinePlan, LineError> {
-    if slowdown == SlowdownKind::Local && limits.max_jerk_mm_s3.is_none() {
-        return super::line_slowdown::plan_line_local(
+    if slowdown == SlowdownKind::Local {
+        let local = super::line_slowdown::plan_line_local(
             line,
             table,
             limits,
@@ -470,8 +471,28 @@ pub fn plan_line(
             &robot.cuts,
             MAX_CUT_PER_ROUND,
             STEP_SPEED_CUT,
-        );
+        )?;
+        let slowed = matches!(local.profile.shape, crate::profile::Shape::Local(_));
+        if limits.max_jerk_mm_s3.is_some() && slowed && robot.cuts.is_empty() {
+            if let Ok(whole) = plan_line_whole(line, table, limits, max_angular_rad_s, robot) {
+                if whole.profile.n() < local.profile.n() {
+                    return Ok(whole);
+                }
+            }
+        }
+        return Ok(local);
     }
+    plan_line_whole(line, table, limits, max_angular_rad_s, robot)
+}
+
+/// [`plan_line`] with `slowdown = "whole-line"`.
+fn plan_line_whole(
+    line: &LineGeometry<'_>,
+    table: &ProbeTable,
+    limits: &Limits,
+    max_angular_rad_s: f64,
+    robot: &LineSlowing,
+) -> Result<LinePlan, LineError> {
     // the robot's scale first (robot.auto_slow, whole-line): the angular check then runs on
     // the slower line
     let robot_scaled;

@@ -133,12 +133,7 @@ pub(crate) fn plan_line_local(
         .lowered(robot_cuts);
     let mut last = m;
     for _ in 0..MAX_ROUNDS {
-        let profile = Profile::local(
-            &limit,
-            limits.period_s,
-            limits.max_velocity_mm_s,
-            limits.max_acceleration_mm_s2,
-        )?;
+        let profile = Profile::local_limited(&limit, limits)?;
         let mut bins = CapBins::new(length, n_bins);
         let m = dry_run(
             line,
