@@ -174,3 +174,62 @@ impl ScanTick {
         ]
     }
 }
+
+/// One pulse of a C-scan (issue 19): a row of `triggers.csv`. The pose and point are in the
+/// part frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Trigger {
+    /// Scan line, 0-based in scan order.
+    pub line: usize,
+    /// Pulse index on the line, 0-based.
+    pub i: u64,
+    /// i·pitch: the surface arc length of the beam's path from the line's start, mm.
+    pub u_mm: f64,
+    /// The line's place across the part, mm (docs/cscan.md).
+    pub v_mm: f64,
+    /// The time the beam's surface point reaches `u_mm`, s (between ticks).
+    pub t_s: f64,
+    /// The tick at or before `t_s` (a row of `scan.csv`).
+    pub k: u64,
+    /// Where the beam meets the part, mm.
+    pub surface_mm: [f64; 3],
+    /// The outward unit normal there.
+    pub normal: [f64; 3],
+    /// The tool orientation at `t_s`, row by row (the geodesic between ticks k and k + 1).
+    pub rotation: [[f64; 3]; 3],
+    /// Track position at `t_s`, mm (0 without a track).
+    pub track_mm: f64,
+    /// Rotary angle at `t_s`, deg (0 without a rotary).
+    pub rotary_deg: f64,
+}
+
+/// The float columns of `triggers.csv` after `k`: x, y, z, nx, ny, nz, r11..r33, track_mm,
+/// rotary_deg.
+pub const TRIGGER_FLOATS: usize = 17;
+
+impl Trigger {
+    /// Its `triggers.csv` columns after `k` ([`TRIGGER_FLOATS`] of them, in order): the one
+    /// definition the CSV and Parquet writers share.
+    pub fn point_pose_and_axes(&self) -> [f64; TRIGGER_FLOATS] {
+        let (p, n, r) = (&self.surface_mm, &self.normal, &self.rotation);
+        [
+            p[0],
+            p[1],
+            p[2],
+            n[0],
+            n[1],
+            n[2],
+            r[0][0],
+            r[0][1],
+            r[0][2],
+            r[1][0],
+            r[1][1],
+            r[1][2],
+            r[2][0],
+            r[2][1],
+            r[2][2],
+            self.track_mm,
+            self.rotary_deg,
+        ]
+    }
+}

@@ -4,7 +4,7 @@
 
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
-use crate::tick::{ScanTick, Tick};
+use crate::tick::{ScanTick, Tick, Trigger};
 
 /// The header of `trajectory*.csv`.
 pub const TRAJECTORY_HEADER: &str =
@@ -115,6 +115,10 @@ impl RowWriter {
 /// The header of `scan.csv` (without a robot), without the newline.
 pub const SCAN_HEADER: &str = "k,t,section,phase,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,track_mm,track_mm_s,rotary_deg,rotary_deg_s";
 
+/// The header of `triggers.csv` (issue 19), without the newline.
+pub const TRIGGERS_HEADER: &str =
+    "line,i,u_mm,v_mm,t,k,x,y,z,nx,ny,nz,r11,r12,r13,r21,r22,r23,r31,r32,r33,track_mm,rotary_deg";
+
 /// The columns appended to [`SCAN_HEADER`] when a robot is configured.
 pub const SCAN_JOINT_COLUMNS: &str = ",q1,q2,q3,q4,q5,q6";
 
@@ -160,6 +164,18 @@ impl RowWriter {
         if let Some(q) = &t.joints_rad {
             self.floats(q);
         }
+        self.buf.push(b'\n');
+    }
+
+    /// Appends the `triggers.csv` row of a pulse (23 columns) and a newline.
+    pub fn trigger(&mut self, t: &Trigger) {
+        self.int(t.line as u64);
+        self.buf.push(b',');
+        self.int(t.i);
+        self.floats(&[t.u_mm, t.v_mm, t.t_s]);
+        self.buf.push(b',');
+        self.int(t.k);
+        self.floats(&t.point_pose_and_axes());
         self.buf.push(b'\n');
     }
 

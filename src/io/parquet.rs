@@ -21,7 +21,7 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::{ColumnPath, Type};
 
 use crate::io::output::{OutputError, PendingFile};
-use crate::tick::{Phase, ScanTick, Tick};
+use crate::tick::{Phase, ScanTick, Tick, Trigger};
 
 /// Rows per row group: 64 Ki. Large enough for column-wise reads to stream, small enough that
 /// the buffered columns of a 47-column plan stay under 25 MiB.
@@ -41,6 +41,8 @@ pub enum TableKind {
     /// `scan`: the 24 columns of [`crate::io::csv::SCAN_HEADER`], and the six joints when
     /// `joints` (a robot follows the scan).
     Scan { joints: bool },
+    /// `triggers`: the 23 columns of [`crate::io::csv::TRIGGERS_HEADER`] (issue 19).
+    Triggers,
 }
 
 impl TableKind {
@@ -53,12 +55,13 @@ impl TableKind {
             TableKind::Joints => JOINTS_HEADER.trim_end().split(',').collect(),
             TableKind::Scan { joints: false } => SCAN_HEADER.split(',').collect(),
             TableKind::Scan { joints: true } => SCAN_HEADER.split(',').chain(joints).collect(),
+            TableKind::Triggers => crate::io::csv::TRIGGERS_HEADER.split(',').collect(),
         }
     }
 
     fn column_type(name: &str) -> Kind {
         match name {
-            "k" | "section" => Kind::Int,
+            "k" | "section" | "line" | "i" => Kind::Int,
             "phase" => Kind::Text,
             _ => Kind::Float,
         }
@@ -252,7 +255,7 @@ impl ParquetTable {
                 self.push_floats(7, qd);
                 self.push_floats(13, qdd);
             }
-            TableKind::Scan { .. } => {
+            TableKind::Scan { .. } | TableKind::Triggers => {
                 return Err(OutputError::Parquet {
                     path: self.writer.inner().temp_path().to_path_buf(),
                     source: ParquetError::General("a plan tick sent to a scan table".into()),
@@ -285,6 +288,26 @@ impl ParquetTable {
             let q = t.joints_rad.unwrap_or([f64::NAN; 6]);
             self.push_floats(1 + crate::tick::SCAN_FLOATS, &q);
         }
+        self.row_done()
+    }
+
+    /// Appends the row of a C-scan pulse.
+    ///
+    /// # Errors
+    /// As [`ParquetTable::push_tick`]; only a triggers table takes a pulse.
+    pub fn push_trigger(&mut self, t: &Trigger) -> Result<(), OutputError> {
+        if self.kind != TableKind::Triggers {
+            return Err(OutputError::Parquet {
+                path: self.writer.inner().temp_path().to_path_buf(),
+                source: ParquetError::General("a pulse sent to a tick table".into()),
+            });
+        }
+        // ints in schema order: line, i, k; floats: u_mm, v_mm, t, then the point and pose
+        self.push_int(0, to_i64(t.line as u64));
+        self.push_int(1, to_i64(t.i));
+        self.push_int(2, to_i64(t.k));
+        self.push_floats(0, &[t.u_mm, t.v_mm, t.t_s]);
+        self.push_floats(3, &t.point_pose_and_axes());
         self.row_done()
     }
 

@@ -5,11 +5,13 @@
 //! describes one run.
 
 use crate::io::csv::TRAJECTORY_HEADER;
-use crate::io::csv::{Record, RowWriter, JOINTS_HEADER, SCAN_HEADER, SCAN_JOINT_COLUMNS};
+use crate::io::csv::{
+    Record, RowWriter, JOINTS_HEADER, SCAN_HEADER, SCAN_JOINT_COLUMNS, TRIGGERS_HEADER,
+};
 use crate::io::output::{OutputDir, OutputError, PendingFile};
 use crate::io::parquet::ParquetTable;
 pub use crate::io::parquet::TableKind;
-use crate::tick::ScanTick;
+use crate::tick::{ScanTick, Trigger};
 
 /// The format of a run's tables (`trajectory*`, `joints`, `scan`); `summary.json` and the
 /// report are the same in both.
@@ -88,6 +90,10 @@ impl Table {
                         }
                         file.write_all(b"\n")?;
                     }
+                    TableKind::Triggers => {
+                        file.write_all(TRIGGERS_HEADER.as_bytes())?;
+                        file.write_all(b"\n")?;
+                    }
                 }
                 Ok(Table::Csv {
                     kind,
@@ -137,6 +143,21 @@ impl Table {
                 file.write_all(row.as_bytes())
             }
             Table::Parquet(t) => t.push_scan_tick(tick),
+        }
+    }
+
+    /// Appends the row of a C-scan pulse (`triggers.csv`).
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn trigger(&mut self, t: &Trigger) -> Result<(), OutputError> {
+        match self {
+            Table::Csv { file, row, .. } => {
+                row.clear();
+                row.trigger(t);
+                file.write_all(row.as_bytes())
+            }
+            Table::Parquet(t2) => t2.push_trigger(t),
         }
     }
 

@@ -47,7 +47,7 @@ mod nearest;
 pub mod outliers;
 mod polyline;
 mod polynomial;
-mod quadrature;
+pub(crate) mod quadrature;
 pub mod smoothing;
 pub mod smoothing_spline;
 mod spline;

@@ -194,6 +194,8 @@ pub struct ScanConfig {
     pub track: Option<TrackConfig>,
     pub rotary: Option<RotaryConfig>,
     pub robot: Option<RobotConfig>,
+    /// `[cscan]`: the acquisition grid (issue 19), optional.
+    pub cscan: Option<super::cscan::CscanConfig>,
     /// The file the config was read from (or that names it in errors): point files are
     /// relative to its folder. Not a key.
     #[serde(skip)]
@@ -323,6 +325,8 @@ pub struct ScanSetup {
     pub fit_kind: FitKind,
     /// Polynomial degree.
     pub degree: Option<u32>,
+    /// The acquisition grid, if `[cscan]` is given.
+    pub cscan: Option<super::cscan::Cscan>,
 }
 
 impl SectionsConfig {
@@ -479,6 +483,11 @@ impl ScanConfig {
             },
         };
         let probe = self.probe.checked(&errors)?;
+        let cscan = self
+            .cscan
+            .as_ref()
+            .map(|c| c.checked(&errors))
+            .transpose()?;
         let track = self
             .track
             .as_ref()
@@ -603,6 +612,7 @@ impl ScanConfig {
             robot,
             fit_kind,
             degree,
+            cscan,
         })
     }
 }

@@ -278,6 +278,33 @@ impl ProbeTable {
         self.s.len() - 1
     }
 
+    /// The probe arc length s(v) and its derivative ds/dv at the parameter `v_mm` (clamped to
+    /// [0, V]), from the same cubic Hermite interpolant [`ProbeTable::invert`] inverts (so
+    /// `arc_at(invert(s)) = s` to round-off), searching from panel `*hint` (updated).
+    pub fn arc_at(&self, v_mm: f64, hint: &mut usize) -> (f64, f64) {
+        let m = self.panels();
+        let v = v_mm.clamp(0.0, self.v[m]);
+        let mut j = (*hint).min(m - 1);
+        while j > 0 && self.v[j] > v {
+            j -= 1;
+        }
+        while j + 1 < m && self.v[j + 1] <= v {
+            j += 1;
+        }
+        *hint = j;
+        let h = self.v[j + 1] - self.v[j];
+        let tau = ((v - self.v[j]) / h).clamp(0.0, 1.0);
+        let (m0, m1) = (h * self.sigma[j], h * self.sigma[j + 1]);
+        let ds = self.s[j + 1] - self.s[j];
+        let (t2, t3) = (tau * tau, tau * tau * tau);
+        let s =
+            self.s[j] + ds * (3.0 * t2 - 2.0 * t3) + m0 * (t3 - 2.0 * t2 + tau) + m1 * (t3 - t2);
+        let d = ds * (6.0 * tau - 6.0 * t2)
+            + m0 * (3.0 * t2 - 4.0 * tau + 1.0)
+            + m1 * (3.0 * t2 - 2.0 * tau);
+        (s, d / h)
+    }
+
     /// The parameter v at probe arc length `s_mm`, searching forward from panel `*hint` (which
     /// is updated). `s_mm` is clamped to [0, length]; the end returns V exactly.
     pub fn invert(&self, s_mm: f64, hint: &mut usize) -> f64 {

@@ -6,10 +6,12 @@ use nalgebra::Vector3;
 
 use super::axes;
 use super::config::ScanSetup;
+use super::cscan;
 use super::legs::{self, AxesAt, Leg, Motion, Phase};
 use super::line::{self, LineGeometry, LinePlan, ProbeSample, ProbeTable};
 use super::surface::{Surface, SurfaceError, Warm};
 use super::ScanError;
+use crate::planner::scaled;
 
 /// One line, planned.
 pub(crate) struct Planned<'a> {
@@ -21,6 +23,9 @@ pub(crate) struct Planned<'a> {
     pub against_outside: usize,
     pub slowdown_point: Option<Vector3<f64>>,
     pub travel: i8,
+    /// With `[cscan]`: the largest surface speed / tool speed ratio and the factor applied to
+    /// the speed limit for `cscan.max_prf_hz` (1 when not slowed for the pulser).
+    pub pulser: Option<(f64, f64)>,
 }
 
 /// Samples used to decide which way the normal faces.
@@ -73,20 +78,34 @@ pub(crate) fn plan_one<'a>(
         .filter(|v| *v * geometry.normal_sign < 0.0)
         .count();
     let table = ProbeTable::build(&geometry).map_err(surface_err)?;
-    let plan = line::plan_line(
-        &geometry,
-        &table,
-        &setup.limits,
-        setup.max_angular_velocity_rad_s,
-    )
-    .map_err(|e| match e {
-        line::LineError::Surface(s) => surface_err(s),
-        other => ScanError::Line {
-            line: index,
-            section: id,
-            message: other.to_string(),
-        },
-    })?;
+    // the pulser's limit, as a whole-line speed scale: the tool speed at which the largest
+    // surface speed / pitch equals max_prf_hz (less 1e-6, so that the ticks keep it)
+    let mut limits = setup.limits;
+    let pulser = setup.cscan.map(|c| {
+        let (ratio, _) = cscan::max_surface_speed_ratio(&geometry, &table);
+        let scale = match c.max_prf_hz {
+            Some(prf) => {
+                let cap = cscan::pulser_speed_cap_mm_s(c.pitch_mm, prf, ratio) * (1.0 - 1e-6);
+                (cap / setup.limits.max_velocity_mm_s).min(1.0)
+            }
+            None => 1.0,
+        };
+        (ratio, scale)
+    });
+    if let Some((_, scale)) = pulser {
+        if scale < 1.0 {
+            limits = scaled(&setup.limits, scale);
+        }
+    }
+    let plan = line::plan_line(&geometry, &table, &limits, setup.max_angular_velocity_rad_s)
+        .map_err(|e| match e {
+            line::LineError::Surface(s) => surface_err(s),
+            other => ScanError::Line {
+                line: index,
+                section: id,
+                message: other.to_string(),
+            },
+        })?;
     let mut cursor = line::LineCursor::new(geometry, &table);
     let start = cursor.at(0.0).map_err(surface_err)?;
     // the end exactly as the stitch reaches it: through every tick of the profile
@@ -116,6 +135,7 @@ pub(crate) fn plan_one<'a>(
         against_outside,
         slowdown_point,
         travel,
+        pulser,
     })
 }
 

@@ -21,8 +21,10 @@
 //! `summary.rs` (the `summary.json` types), `summarise.rs` (building it), The scan's figure and page
 //! are drawn by `report/scan_figure.rs` and `report/scan_page.rs`.
 
+mod acquisition;
 pub mod axes;
 pub mod config;
+pub mod cscan;
 pub mod legs;
 pub mod line;
 mod lines;

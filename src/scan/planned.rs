@@ -11,7 +11,9 @@ use crate::io::sink::{Table, TableKind};
 use crate::planner::{judge, Judged, WriteOptions};
 use crate::robot::RobotReport;
 
+use super::acquisition::{self, GridLine};
 use super::config::{ScanConfig, ScanSetup};
+use super::cscan::{self, spacing::PairSpacing, PulseLine, ScanPulses};
 use super::legs::{AxesAt, Leg, Phase};
 use super::line::{LineGeometry, ProbeTable};
 use super::lines::{build_legs, line_ends, place_axes, plan_one, Planned};
@@ -31,6 +33,8 @@ struct LineData {
     table: ProbeTable,
     profile: crate::profile::Profile,
     axes: AxesAt,
+    /// With `[cscan]`: its surface arc table, place across the part and first tick.
+    grid: Option<GridLine>,
 }
 
 /// A whole-blade scan, planned and checked: every line, every leg between lines, the axes, the
@@ -47,6 +51,8 @@ pub struct Scan {
     figure_path: Vec<(Phase, Vec<Vector3<f64>>)>,
     /// The sum of the lines' mean outward normals: the side the figure is seen from.
     outside: Vector3<f64>,
+    /// With `[cscan]`: the pairs' spacings, for the coverage map.
+    pairs: Vec<PairSpacing>,
 }
 
 impl Scan {
@@ -124,7 +130,23 @@ impl Scan {
             (Some(robot), Some(checks)) => Some(judge(robot, checks, Judged::Scan, &mut warnings)?),
             _ => None,
         };
-        let summary = summarise(&setup, &planned, &axes_at, &legs, &st, robot, warnings);
+        let mut summary = summarise(&setup, &planned, &axes_at, &legs, &st, robot, warnings);
+        let grid = match &setup.cscan {
+            Some(c) => {
+                let first: Vec<u64> = st.lines.iter().map(|l| l.first).collect();
+                let grid = acquisition::measure(&setup, c, &planned, &axes_at, &first)?;
+                summary
+                    .warnings
+                    .extend(cscan::summary::warnings(&grid.summary));
+                summary.cscan = Some(grid.summary.clone());
+                Some(grid)
+            }
+            None => None,
+        };
+        let (mut grid_lines, pairs) = match grid {
+            Some(g) => (g.lines.into_iter().map(Some).collect(), g.pairs),
+            None => (vec![None; planned.len()], Vec::new()),
+        };
         let outside = planned
             .iter()
             .map(|p| p.table.mean_normal)
@@ -132,7 +154,9 @@ impl Scan {
         let lines: Vec<LineData> = planned
             .into_iter()
             .zip(&axes_at)
-            .map(|(p, a)| LineData {
+            .zip(grid_lines.iter_mut())
+            .map(|((p, a), g)| LineData {
+                grid: g.take(),
                 u_start: p.geometry.u_start,
                 u_end: p.geometry.u_end,
                 normal_sign: p.geometry.normal_sign,
@@ -149,6 +173,7 @@ impl Scan {
             summary,
             figure_path: st.figure_path,
             outside,
+            pairs,
         })
     }
 
@@ -199,6 +224,59 @@ impl Scan {
         match raster::ticks(&self.setup, self.setup.robot.as_ref(), lines, &self.legs) {
             Ok(t) => t,
             Err(e) => raster::ScanTicks::failed(&self.setup, e),
+        }
+    }
+
+    /// Every pulse of the C-scan in order (none without `[cscan]`): exactly the rows of
+    /// `triggers.csv`, computed again each time (constant memory).
+    pub fn pulses(&self) -> ScanPulses<'_> {
+        let surface = Surface::of_sections(&self.setup.sections);
+        let (pitch, lines) = match &self.setup.cscan {
+            Some(c) => (
+                c.pitch_mm,
+                self.lines
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(index, l)| {
+                        let g = l.grid.as_ref()?;
+                        Some(PulseLine {
+                            geometry: self.geometry(surface, index, l),
+                            table: &l.table,
+                            arc: &g.arc,
+                            profile: l.profile,
+                            line: index,
+                            v_mm: g.v_mm,
+                            first_tick: g.first_tick,
+                            track_mm: l.axes.track_mm,
+                            rotary_deg: l.axes.rotary_rad.to_degrees(),
+                        })
+                    })
+                    .collect(),
+            ),
+            None => (1.0, Vec::new()),
+        };
+        ScanPulses::new(lines, pitch, self.setup.limits.period_s)
+    }
+
+    /// The spacing of every pair of neighbouring lines (empty without `[cscan]`).
+    pub fn line_spacings(&self) -> &[PairSpacing] {
+        &self.pairs
+    }
+
+    fn geometry<'a>(
+        &'a self,
+        surface: Surface<'a>,
+        index: usize,
+        l: &LineData,
+    ) -> LineGeometry<'a> {
+        LineGeometry {
+            surface,
+            index,
+            u_start: l.u_start,
+            u_end: l.u_end,
+            normal_sign: l.normal_sign,
+            x_sense: l.x_sense,
+            probe: self.setup.probe,
         }
     }
 
@@ -256,6 +334,25 @@ impl Scan {
         table.finish(out, Some(&String::from_utf8_lossy(&json)))?;
         out.write("summary.json", &json)?;
         let mut files = vec![options.format.file_name("scan"), "summary.json".to_string()];
+        if let Some(cs) = &self.summary.cscan {
+            let mut table = Table::create(
+                out,
+                "triggers",
+                TableKind::Triggers,
+                options.format,
+                cs.pulses,
+            )?;
+            for (written, p) in self.pulses().enumerate() {
+                let p = p.map_err(|e| ScanError::Line {
+                    line: 0,
+                    section: self.setup.sections[0].id,
+                    message: format!("the pulses stopped at pulse {written} while writing: {e}"),
+                })?;
+                table.trigger(&p)?;
+            }
+            table.finish(out, Some(&String::from_utf8_lossy(&json)))?;
+            files.push(options.format.file_name("triggers"));
+        }
         if options.report {
             let n = self.lines.len();
             let measured: Vec<Vector3<f64>> = self

@@ -283,6 +283,7 @@ pub(crate) fn summarise(
         per_line,
         transitions,
         robot,
+        cscan: None,
         warnings,
     }
 }
@@ -386,6 +387,25 @@ impl fmt::Display for ScanSummary {
                     .iter()
                     .map(|s| s.speed_scale)
                     .fold(1.0, f64::min)
+            )?;
+        }
+        if let Some(cs) = &self.cscan {
+            writeln!(
+                f,
+                "cscan: {} pulses every {} mm (spacing error <= {:.1e} mm), pulse rate {:.1} Hz{}, covered {:.2}%, {} gap(s){}",
+                cs.pulses,
+                cs.pitch_mm,
+                cs.max_spacing_error_mm,
+                cs.pulse_rate_hz.max,
+                cs.pulse_rate_hz
+                    .limit
+                    .map_or(String::new(), |l| format!(" of {l} Hz")),
+                100.0 * cs.covered_fraction,
+                cs.gaps.len(),
+                cs.line_spacing.map_or(String::new(), |s| format!(
+                    ", lines {:.3} .. {:.3} mm apart (allowed {:.3} mm)",
+                    s.min.spacing_mm, s.max.spacing_mm, s.allowed_mm
+                )),
             )?;
         }
         for w in &self.warnings {

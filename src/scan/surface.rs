@@ -171,6 +171,26 @@ impl<'a> Surface<'a> {
         Err(fail)
     }
 
+    /// Where section `j` crosses the normal plane of section `i` at its point `x` (unit
+    /// tangent `t`, parameter `u`, for the error): the parameter on `j` and the point, by
+    /// Newton from `*warm` (updated) or, when it is `None`, from the nearest point of `j`.
+    /// The parameter may lie outside `j`'s domain (the curve extended): callers check.
+    ///
+    /// # Errors
+    /// [`SurfaceError::NoCrossing`] when Newton does not converge.
+    pub fn crossing_on(
+        &self,
+        i: usize,
+        j: usize,
+        u: f64,
+        x: &Vector3<f64>,
+        t: &Vector3<f64>,
+        warm: &mut Option<f64>,
+    ) -> Result<(f64, Vector3<f64>), SurfaceError> {
+        let p = self.crossing(i, j, u, x, t, warm)?;
+        Ok((warm.unwrap_or(u), p))
+    }
+
     /// The surface point of section `i` at parameter `u`, with its tangent, span direction and
     /// (unoriented) normal. `warm` carries the plane crossings from one call to the next: pass
     /// the same one for nearby points of the same section (a fresh [`Warm::default`] starts
