@@ -325,3 +325,74 @@ fn invalid_grids_are_refused_by_key() {
     let e = refusal("bad-key", &format!("{GRID}pich_mm = 1.0\n"));
     assert!(e.contains("unknown field `pich_mm`"), "{e}");
 }
+
+#[test]
+fn index_mm_1_2_fills_the_gaps_with_lines_interpolated_on_the_surface() {
+    let xs = [0.0, 4.0, 8.0, 12.0, 16.0];
+    let scan = plan("index", &xs, &format!("{GRID}index_mm = 1.2\n"));
+    let s = scan.summary();
+    let cs = s.cscan.as_ref().unwrap();
+    // 16 mm across in ⌈16/1.2⌉ = 14 steps of 16/14 = 1.143 mm ≤ 1.2: 15 lines; 4 mm being
+    // 3.5 steps, lines 0, 7 and 14 fall on the measured sections 0, 2 and 4, the 12 others
+    // are interpolated
+    assert_eq!(s.lines, 15);
+    assert_eq!(cs.measured_sections, 5);
+    assert!(cs.gaps.is_empty(), "{:?}", cs.gaps);
+    assert!((cs.covered_fraction - 1.0).abs() < 1e-12);
+    let step = 16.0 / 14.0;
+    let spacing = cs.line_spacing.unwrap();
+    // the interpolated lines lie on the generators' chords: spacing exact to the fits' error
+    assert!(
+        (spacing.min.spacing_mm - step).abs() < 1e-6
+            && (spacing.max.spacing_mm - step).abs() < 1e-6,
+        "{spacing:?}"
+    );
+    assert_eq!(cs.interpolated_lines.len(), 12);
+    for l in &cs.interpolated_lines {
+        let v = step * l.line as f64;
+        let j = (v / 4.0).floor() as i64;
+        assert_eq!(l.between_sections, [j, j + 1], "{l:?}");
+        assert!((l.fraction - (v - 4.0 * j as f64) / 4.0).abs() < 1e-6);
+        assert_eq!(s.per_line[l.line].interpolated_between, Some([j, j + 1]));
+        assert_eq!(s.per_line[l.line].section, l.line as i64);
+    }
+    assert_eq!(s.per_line[0].interpolated_between, None);
+    for (line, section) in [(0, 0), (7, 2), (14, 4)] {
+        assert_eq!(s.per_line[line].section, section);
+        assert_eq!(s.per_line[line].interpolated_between, None);
+    }
+    // scan.csv's section column holds the line number of an interpolated line, and every
+    // pulse of every line lies on the cylinder at its line's x
+    let mut seen = std::collections::BTreeSet::new();
+    for t in scan
+        .ticks()
+        .filter(|t| t.phase == lieplan::scan::Phase::Scan)
+    {
+        seen.insert(t.section);
+    }
+    let want: Vec<i64> = (0..15)
+        .map(|l| {
+            if l == 7 {
+                2
+            } else if l == 14 {
+                4
+            } else {
+                l
+            }
+        })
+        .collect();
+    let mut want_sorted = want.clone();
+    want_sorted.sort_unstable();
+    want_sorted.dedup();
+    assert_eq!(seen.into_iter().collect::<Vec<_>>(), want_sorted);
+    let mut worst = 0.0f64;
+    for p in pulses(&scan) {
+        let radius = (p.surface_mm[1].powi(2) + p.surface_mm[2].powi(2)).sqrt();
+        worst = worst
+            .max((radius - R).abs())
+            .max((p.surface_mm[0] - step * p.line as f64).abs());
+    }
+    // splines through points 0.13 mm (measured) and 0.25 mm (interpolated) apart on the
+    // circle: ~1e-8 mm off it
+    assert!(worst < 1e-6, "{worst} mm");
+}

@@ -60,6 +60,7 @@ pub(crate) fn measure(
     planned: &[Planned<'_>],
     axes_at: &[AxesAt],
     first_ticks: &[u64],
+    measured_sections: usize,
 ) -> Result<Grid, ScanError> {
     let arcs: Vec<SurfaceArc> = planned
         .par_iter()
@@ -136,7 +137,20 @@ pub(crate) fn measure(
             pulser_speed_scale: p.pulser.map_or(1.0, |(_, s)| s),
         })
         .collect();
-    let summary = summary::build(cscan, &facts, &stats, &pairs);
+    let mut summary = summary::build(cscan, &facts, &stats, &pairs);
+    summary.measured_sections = measured_sections;
+    summary.interpolated_lines = setup
+        .sections
+        .iter()
+        .enumerate()
+        .filter_map(|(line, s)| {
+            s.interpolated.map(|b| summary::InterpolatedLine {
+                line,
+                between_sections: b.sections,
+                fraction: b.fraction,
+            })
+        })
+        .collect();
     let lines = arcs
         .into_iter()
         .enumerate()

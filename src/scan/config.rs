@@ -293,6 +293,9 @@ pub struct MeasuredSection {
     pub curve: Curve,
     /// How it fits the points, with the outliers rejected by file line.
     pub fit: FitQuality,
+    /// For a line interpolated on the surface (`cscan.index_mm`): the measured sections it
+    /// lies between; `None` for a measured section.
+    pub interpolated: Option<super::cscan::index::Between>,
 }
 
 /// A config turned into what a scan needs: points read and fitted, limits checked, the axes
@@ -327,6 +330,8 @@ pub struct ScanSetup {
     pub degree: Option<u32>,
     /// The acquisition grid, if `[cscan]` is given.
     pub cscan: Option<super::cscan::Cscan>,
+    /// How the sections were fitted (lines interpolated by `cscan.index_mm` are fitted so).
+    pub fit_spec: FitSpec,
 }
 
 impl SectionsConfig {
@@ -595,6 +600,7 @@ impl ScanConfig {
                     points,
                     curve: fitted.curve,
                     fit,
+                    interpolated: None,
                 })
             })
             .collect::<Result<_, _>>()?;
@@ -613,6 +619,7 @@ impl ScanConfig {
             fit_kind,
             degree,
             cscan,
+            fit_spec: spec,
         })
     }
 }

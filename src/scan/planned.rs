@@ -86,7 +86,18 @@ impl Scan {
         Scan::plan(setup, &|_| {})
     }
 
-    fn plan(setup: ScanSetup, line_planned: &(dyn Fn(usize) + Sync)) -> Result<Scan, ScanError> {
+    fn plan(
+        mut setup: ScanSetup,
+        line_planned: &(dyn Fn(usize) + Sync),
+    ) -> Result<Scan, ScanError> {
+        // cscan.index_mm: the lines at that spacing, interpolated between the measured sections
+        let measured_sections = setup.sections.len();
+        if let (Some(index_mm), true) = (
+            setup.cscan.and_then(|c| c.index_mm),
+            setup.sections.len() >= 2,
+        ) {
+            setup.sections = cscan::index::interpolate(&setup.sections, index_mm, &setup.fit_spec)?;
+        }
         let n = setup.sections.len();
         if n < 2 {
             return Err(ScanError::Line {
@@ -134,7 +145,8 @@ impl Scan {
         let grid = match &setup.cscan {
             Some(c) => {
                 let first: Vec<u64> = st.lines.iter().map(|l| l.first).collect();
-                let grid = acquisition::measure(&setup, c, &planned, &axes_at, &first)?;
+                let grid =
+                    acquisition::measure(&setup, c, &planned, &axes_at, &first, measured_sections)?;
                 summary
                     .warnings
                     .extend(cscan::summary::warnings(&grid.summary));

@@ -70,6 +70,7 @@ pub(crate) fn summarise(
         per_line.push(LineSummary {
             line: i,
             section: section.id,
+            interpolated_between: section.interpolated.map(|b| b.sections),
             points: section.points.len(),
             fit: section.fit.clone(),
             travel: p.travel,

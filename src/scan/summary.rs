@@ -87,9 +87,14 @@ pub struct Slowdown {
 pub struct LineSummary {
     /// Index in scan order.
     pub line: usize,
-    /// Section id (the `section` column, or the index in `sections.files`).
+    /// Section id (the `section` column, or the index in `sections.files`); for a line
+    /// interpolated by `cscan.index_mm`, its line number.
     pub section: i64,
-    /// Measured points.
+    /// For a line interpolated by `cscan.index_mm`: the measured sections it lies between
+    /// (absent for a measured section).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interpolated_between: Option<[i64; 2]>,
+    /// Measured points (for an interpolated line, the points it was fitted to).
     pub points: usize,
     /// The fit: kind, residuals, points used and rejected, smoothing.
     pub fit: crate::io::summary::FitQuality,

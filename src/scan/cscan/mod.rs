@@ -16,6 +16,7 @@
 //! geodesic R_k·exp(τ·log(R_kᵀR_{k+1})) (eq. 14) between the ticks' poses.
 
 pub mod config;
+pub mod index;
 pub mod spacing;
 pub mod summary;
 

@@ -81,8 +81,23 @@ pub struct CscanSummary {
     pub covered_fraction: f64,
     /// Every place where neighbouring lines are further apart than the overlap allows.
     pub gaps: Vec<Gap>,
+    /// Measured sections in the config.
+    pub measured_sections: usize,
+    /// The lines interpolated by `index_mm` (empty without it), in scan order.
+    pub interpolated_lines: Vec<InterpolatedLine>,
     /// Per line.
     pub per_line: Vec<CscanLine>,
+}
+
+/// A line interpolated between measured sections (`cscan.index_mm`).
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct InterpolatedLine {
+    /// Its line number (also its `section` in scan.csv).
+    pub line: usize,
+    /// The ids of the measured sections it lies between.
+    pub between_sections: [i64; 2],
+    /// Its place between them, (v − v_a)/(v_b − v_a).
+    pub fraction: f64,
 }
 
 /// Per line, what [`build`] needs besides the pulses' stats.
@@ -165,6 +180,8 @@ pub fn build(
             1.0
         },
         gaps: pairs.iter().flat_map(|p| p.gaps.iter().copied()).collect(),
+        measured_sections: lines.len(),
+        interpolated_lines: Vec::new(),
         per_line,
     }
 }

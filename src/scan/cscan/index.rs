@@ -1,0 +1,296 @@
+//! `cscan.index_mm` (issue 19, docs/cscan.md): scan lines at a chosen spacing across the part,
+//! each a section interpolated on the fitted surface between the measured ones.
+//!
+//! The measured sections' places across the part: v_0 = 0 and v_{j+1} = v_j + the mean
+//! spacing of sections j and j+1 (the chord in the normal plane of section j, as
+//! [`super::spacing`] measures it, at [`STATIONS_PER_MM`] stations per mm of section j).
+//! The lines: count = ⌈v_last/index_mm⌉ intervals, so the lines sit at v = k·v_last/count,
+//! k = 0..=count, at most `index_mm` apart, the first and last on the first and last measured
+//! sections. A line at v with v_j < v < v_{j+1} is section j's stations moved across: at each
+//! station X of section j (unit tangent T) the sections j−1 … j+2 cross the normal plane of X
+//! at Q_{j−1} … Q_{j+2} (those that exist), and with f = (v − v_j)/(v_{j+1} − v_j) the point
+//! is P = (1 − f)·A(t*) + f·B(t*), t* = f·|Q_{j+1} − X| along the chord-length parameter, where
+//! A and B are the parabolas through the crossings that the surface's span direction uses at
+//! sections j and j+1 ([`crate::scan::surface`]: the two neighbours inside, one-sided at the
+//! first and last section; the chord with two sections). P = X at f = 0, Q_{j+1} at f = 1,
+//! and its span tangent there is the surface's. The points are then fitted as the measured
+//! sections are (the config's fit, without outlier rejection; a smoothing spline becomes the
+//! interpolating spline: the points carry no measurement noise to smooth), and the line is
+//! planned as any other.
+//! A line whose v is within 1e-9 of a measured section's is that section.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::io::summary::{FitQuality, OutlierLines};
+use crate::path::outliers::OutlierRule;
+use crate::path::{self, FitSpec};
+use crate::scan::config::MeasuredSection;
+use crate::scan::surface::Surface;
+use crate::scan::ScanError;
+
+/// Stations per mm of the lower section's parameter: an interpolating spline through points
+/// 0.25 mm apart on a radius of 30 mm is within ~1e-8 mm of the circle (1 mm apart: 1e-6).
+pub const STATIONS_PER_MM: f64 = 4.0;
+
+/// Fewest and most stations of a pair.
+const MIN_STATIONS: usize = 33;
+const MAX_STATIONS: usize = 20_000;
+
+/// Most lines `index_mm` may ask for.
+pub const MAX_LINES: usize = 100_000;
+
+/// Where an interpolated line lies: between which measured sections, at what fraction.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Between {
+    /// The ids of the measured sections on either side.
+    pub sections: [i64; 2],
+    /// (v − v_j)/(v_{j+1} − v_j), in (0, 1).
+    pub fraction: f64,
+}
+
+/// One station of a pair: the crossings of sections j−1 … j+2 in the normal plane of a point
+/// of section j (index 1 is that point; None where a section does not exist or not cross).
+type Station = [Option<Vector3<f64>>; 4];
+
+/// Derivative-free value at `at` of the parabola through (t_m, p_m).
+fn parabola(t: [f64; 3], p: [Vector3<f64>; 3], at: f64) -> Vector3<f64> {
+    let l0 = (at - t[1]) * (at - t[2]) / ((t[0] - t[1]) * (t[0] - t[2]));
+    let l1 = (at - t[0]) * (at - t[2]) / ((t[1] - t[0]) * (t[1] - t[2]));
+    let l2 = (at - t[0]) * (at - t[1]) / ((t[2] - t[0]) * (t[2] - t[1]));
+    p[0] * l0 + p[1] * l1 + p[2] * l2
+}
+
+/// The point at fraction `f` across from section j (`q[1]`) to j+1 (`q[2]`), `n` sections in
+/// all and `j` the lower one's index.
+fn across(q: &Station, j: usize, n: usize, f: f64) -> Option<Vector3<f64>> {
+    let (x, next) = (q[1]?, q[2]?);
+    let d = (next - x).norm();
+    if d.is_nan() || d <= 0.0 {
+        return Some(x);
+    }
+    let at = f * d;
+    // chord-length parameters: X at 0, Q_{j+1} at d, Q_{j−1} at −|X − Q_{j−1}|, Q_{j+2} at
+    // d + |Q_{j+2} − Q_{j+1}|
+    let prev = q[0].map(|p| (-(x - p).norm(), p));
+    let after = q[3].map(|p| (d + (p - next).norm(), p));
+    let three = |a: (f64, Vector3<f64>)| parabola([a.0, 0.0, d], [a.1, x, next], at);
+    let three_after = |b: (f64, Vector3<f64>)| parabola([0.0, d, b.0], [x, next, b.1], at);
+    let line = x + (next - x) * f;
+    // the parabola the surface uses at section j, and at section j+1
+    let at_j = if j > 0 && n > 2 {
+        prev.map(three)
+    } else if n > 2 {
+        after.map(three_after)
+    } else {
+        Some(line)
+    };
+    let at_next = if j + 2 < n {
+        after.map(three_after)
+    } else if n > 2 {
+        prev.map(three)
+    } else {
+        Some(line)
+    };
+    match (at_j, at_next) {
+        (Some(a), Some(b)) => Some(a * (1.0 - f) + b * f),
+        (Some(a), None) | (None, Some(a)) => Some(a),
+        (None, None) => Some(line),
+    }
+}
+
+/// The stations of pair (j, j+1) and their mean chord spacing.
+fn stations(surface: Surface<'_>, j: usize) -> (Vec<Station>, f64) {
+    let n = surface.len();
+    let curve = surface.curve(j);
+    let (a, b) = curve.domain();
+    let count =
+        (((b - a).abs() * STATIONS_PER_MM).ceil() as usize + 1).clamp(MIN_STATIONS, MAX_STATIONS);
+    let mut warm: [Option<f64>; 4] = [None; 4];
+    let mut out = Vec::with_capacity(count);
+    let (mut sum, mut counted) = (0.0, 0usize);
+    for k in 0..count {
+        let u = a + (b - a) * k as f64 / (count - 1) as f64;
+        let x = curve.point(u);
+        let Some(t) = curve.derivative(u).try_normalize(0.0) else {
+            continue;
+        };
+        let mut q: Station = [None; 4];
+        q[1] = Some(x);
+        for (slot, m) in [(0usize, j.wrapping_sub(1)), (2, j + 1), (3, j + 2)] {
+            if m >= n {
+                continue;
+            }
+            let c = surface.curve(m);
+            let (lo, hi) = c.domain();
+            let (lo, hi) = (lo.min(hi), lo.max(hi));
+            let slack = 1e-9 * (1.0 + hi - lo);
+            match surface.crossing_on(j, m, u, &x, &t, &mut warm[slot]) {
+                Ok((w, p)) if w >= lo - slack && w <= hi + slack => q[slot] = Some(p),
+                _ => warm[slot] = None,
+            }
+        }
+        if let Some(p) = q[2] {
+            sum += (p - x).norm();
+            counted += 1;
+            out.push(q);
+        }
+    }
+    (
+        out,
+        if counted > 0 {
+            sum / counted as f64
+        } else {
+            0.0
+        },
+    )
+}
+
+/// The lines of a scan at `index_mm` across the measured `sections` (scan order), each
+/// measured section kept where a line falls on it. Line ids: a measured section keeps its
+/// id, an interpolated line's id is its line number.
+///
+/// # Errors
+/// [`ScanError::AxisLimit`] naming `cscan.index_mm` when it asks for more than [`MAX_LINES`]
+/// lines or neighbouring sections do not face each other; [`ScanError::Fit`] when an
+/// interpolated line cannot be fitted.
+pub fn interpolate(
+    sections: &[MeasuredSection],
+    index_mm: f64,
+    spec: &FitSpec,
+) -> Result<Vec<MeasuredSection>, ScanError> {
+    let n = sections.len();
+    let surface = Surface::of_sections(sections);
+    let pairs: Vec<(Vec<Station>, f64)> = (0..n.saturating_sub(1))
+        .into_par_iter()
+        .map(|j| stations(surface, j))
+        .collect();
+    if let Some(j) = pairs.iter().position(|(s, _)| s.len() < 4) {
+        return Err(ScanError::AxisLimit {
+            key: "cscan.index_mm",
+            message: format!(
+                "sections {} and {} do not face each other across the part (section {}'s normal planes cross section {} at {} point(s)): no line can be interpolated between them",
+                sections[j].id, sections[j + 1].id, sections[j].id, sections[j + 1].id, pairs[j].0.len()
+            ),
+        });
+    }
+    let mut v = vec![0.0];
+    for (_, mean) in &pairs {
+        let last = v[v.len() - 1];
+        v.push(last + mean);
+    }
+    let total = v[n - 1];
+    let count_f = (total / index_mm * (1.0 - 1e-12)).ceil().max(1.0);
+    if !(count_f.is_finite() && count_f < MAX_LINES as f64) {
+        return Err(ScanError::AxisLimit {
+            key: "cscan.index_mm",
+            message: format!(
+                "{index_mm} mm across {total:.3} mm of sections asks for {count_f} lines, more than the {MAX_LINES} allowed"
+            ),
+        });
+    }
+    let count = count_f as usize;
+    // no outlier rule: the points are computed, not measured (their scatter about a fit is
+    // the fit's own misfit, ~1e-6 mm, which a robust threshold would take for outliers)
+    let off = OutlierRule::Off;
+    let spec = match *spec {
+        FitSpec::SmoothingSpline { .. } | FitSpec::Spline { .. } => {
+            FitSpec::Spline { outliers: off }
+        }
+        FitSpec::Polyline { .. } => FitSpec::Polyline { outliers: off },
+        FitSpec::Polynomial { degree, axis, .. } => FitSpec::Polynomial {
+            degree,
+            axis,
+            outliers: off,
+        },
+    };
+    let plan: Vec<(usize, f64)> = (0..=count)
+        .map(|k| {
+            let vk = total * k as f64 / count as f64;
+            // the pair it falls in (the last line on the last section)
+            let j = v.partition_point(|&x| x <= vk).saturating_sub(1).min(n - 2);
+            (j, vk)
+        })
+        .collect();
+    plan.par_iter()
+        .enumerate()
+        .map(|(line, &(j, vk))| {
+            let width = v[j + 1] - v[j];
+            let f = if width > 0.0 {
+                (vk - v[j]) / width
+            } else {
+                0.0
+            };
+            let tol = 1e-9 * (1.0 + total);
+            if (vk - v[j]).abs() <= tol {
+                return Ok(sections[j].clone());
+            }
+            if (vk - v[j + 1]).abs() <= tol {
+                return Ok(sections[j + 1].clone());
+            }
+            let source = format!(
+                "cscan.index_mm: line {line}, interpolated between sections {} and {}",
+                sections[j].id,
+                sections[j + 1].id
+            );
+            let points: Vec<Vector3<f64>> = pairs[j]
+                .0
+                .iter()
+                .filter_map(|q| across(q, j, n, f))
+                .collect();
+            let fitted = path::fit_points(&points, &spec).map_err(|e| ScanError::Fit {
+                source_name: source.clone(),
+                message: e.to_string(),
+            })?;
+            let fit = FitQuality::new(&fitted.report(), OutlierLines::of(&fitted.rejection, &[]));
+            Ok(MeasuredSection {
+                id: line as i64,
+                source,
+                points,
+                curve: fitted.curve,
+                fit,
+                interpolated: Some(Between {
+                    sections: [sections[j].id, sections[j + 1].id],
+                    fraction: f,
+                }),
+            })
+        })
+        .collect::<Vec<Result<_, _>>>()
+        .into_iter()
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn across_a_straight_strip_the_point_moves_linearly() {
+        // four crossings on a straight line 2 mm apart: both parabolas are that line
+        let q: Station = [
+            Some(Vector3::new(-2.0, 0.0, 0.0)),
+            Some(Vector3::zeros()),
+            Some(Vector3::new(2.0, 0.0, 0.0)),
+            Some(Vector3::new(4.0, 0.0, 0.0)),
+        ];
+        for f in [0.0, 0.25, 0.5, 1.0] {
+            let p = across(&q, 1, 4, f).unwrap();
+            assert!(
+                (p - Vector3::new(2.0 * f, 0.0, 0.0)).norm() < 1e-14,
+                "{f}: {p}"
+            );
+        }
+    }
+
+    #[test]
+    fn across_a_circle_the_point_stays_on_it_to_the_parabolas_error() {
+        // crossings on a circle of radius 30 every 4 mm of arc: the blend of the two
+        // parabolas is within (4 mm)³-order of the circle, ~1e-3 mm at the middle
+        let r = 30.0;
+        let at = |s: f64| Vector3::new(r * (s / r).sin(), r * (1.0 - (s / r).cos()), 0.0);
+        let q: Station = [Some(at(-4.0)), Some(at(0.0)), Some(at(4.0)), Some(at(8.0))];
+        let p = across(&q, 1, 4, 0.5).unwrap();
+        let radius = (p - Vector3::new(0.0, r, 0.0)).norm();
+        assert!((radius - r).abs() < 2e-3, "{radius}");
+    }
+}
