@@ -396,3 +396,31 @@ fn index_mm_1_2_fills_the_gaps_with_lines_interpolated_on_the_surface() {
     // circle: ~1e-8 mm off it
     assert!(worst < 1e-6, "{worst} mm");
 }
+
+/// Red rectangles of the coverage map (the legend's included).
+fn red_rects(scan: &Scan, name: &str) -> usize {
+    let out = scratch(name);
+    let mut dir = OutputDir::new(&out).unwrap();
+    let files = scan.write_into(&mut dir, &WriteOptions::default()).unwrap();
+    dir.commit().unwrap();
+    assert!(
+        files.contains(&"figures/coverage.svg".to_string()),
+        "{files:?}"
+    );
+    let svg = fs::read_to_string(out.join("figures/coverage.svg")).unwrap();
+    let page = fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("figures/coverage.svg"));
+    fs::remove_dir_all(&out).unwrap();
+    svg.split("<rect")
+        .filter(|r| r.contains("fill=\"#D62728\""))
+        .count()
+}
+
+#[test]
+fn the_coverage_map_draws_every_gap_in_red_and_none_when_the_index_closes_them() {
+    let xs = [0.0, 4.0, 8.0, 12.0, 16.0];
+    let gaps = plan("map-gaps", &xs, GRID);
+    assert_eq!(red_rects(&gaps, "map-gaps-out"), 4 + 1);
+    let closed = plan("map-closed", &xs, &format!("{GRID}index_mm = 1.2\n"));
+    assert_eq!(red_rects(&closed, "map-closed-out"), 1);
+}

@@ -17,6 +17,7 @@ pub mod fixture;
 mod html;
 mod plot;
 mod recorder;
+pub mod scan_coverage;
 pub mod scan_figure;
 pub mod scan_page;
 pub mod verdict;

@@ -141,6 +141,19 @@ pub fn page_with_view(summary: &ScanSummary, title: &str, view: Option<&ViewData
          <p>Look for: one scan line (blue) per section, alternating direction, joined by retract, transit \
          and approach legs; no line missing or cut short.</p>\n",
     );
+    if let Some(cs) = &summary.cscan {
+        let _ = writeln!(
+            o,
+            "<h2>Coverage</h2>\n<img src=\"figures/coverage.svg\" alt=\"the C-scan coverage map\">\n\
+             <p>{} pulses every {} mm, pulse rate {:.1} Hz; {:.2} % of the area between the first and last lines seen by a footprint; {} gap(s). \
+             Look for: no red (neighbouring lines further apart than the overlap allows). <a href=\"triggers.csv\">triggers.csv</a></p>",
+            cs.pulses,
+            cs.pitch_mm,
+            cs.pulse_rate_hz.max,
+            100.0 * cs.covered_fraction,
+            cs.gaps.len()
+        );
+    }
     o.push_str(
         "<h2>Lines</h2>\n<table><tr><th>line</th><th>section</th><th>direction</th><th>surface mm</th>\
          <th>probe path mm</th><th>coverage</th><th>ticks</th><th>s</th><th>mm/s</th><th>speed scale</th>\

@@ -21,7 +21,7 @@ use super::summarise::summarise;
 use super::surface::Surface;
 use super::{raster, ScanError, ScanSummary, ScanTicks};
 use crate::report::view3d::ScanView;
-use crate::report::{scan_figure, scan_page};
+use crate::report::{scan_coverage, scan_figure, scan_page};
 
 /// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
 #[derive(Debug, Clone)]
@@ -392,6 +392,12 @@ impl Scan {
             let page = scan_page::page_with_view(&self.summary, &title, view.as_ref());
             out.write("report.html", page.as_bytes())?;
             files.push("figures/raster.svg".to_string());
+            if let Some(svg) = scan_coverage::coverage_svg(&self.summary, scan_coverage::CAPTION)
+                .map_err(ScanError::Figure)?
+            {
+                out.write("figures/coverage.svg", svg.as_bytes())?;
+                files.push("figures/coverage.svg".to_string());
+            }
             files.push("report.html".to_string());
         }
         Ok(files)
