@@ -93,18 +93,28 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     let mut dir = OutputDir::new(&out)?;
     let planned = lieplan::Scan::new(&c)?;
     let files = planned.write_into(&mut dir, &lieplan::WriteOptions::default())?;
-    assert_eq!(
-        files,
-        [
-            "scan.csv",
-            "summary.json",
-            "figures/raster.svg",
-            "report.html"
-        ]
-    );
     dir.commit()?;
     let summary: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // with [cscan] (the example) the pulses and the coverage map too (tests/cscan.rs)
+    let want: &[&str] = if summary.get("cscan").is_some() {
+        &[
+            "scan.csv",
+            "summary.json",
+            "triggers.csv",
+            "figures/raster.svg",
+            "figures/coverage.svg",
+            "report.html",
+        ]
+    } else {
+        &[
+            "scan.csv",
+            "summary.json",
+            "figures/raster.svg",
+            "report.html",
+        ]
+    };
+    assert_eq!(files, want);
     let (header, rows) = parse_csv(&fs::read_to_string(out.join("scan.csv")).unwrap());
     let svg = fs::read_to_string(out.join("figures/raster.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
