@@ -124,6 +124,7 @@ fn pyarrow_reads_every_parquet_file_equal_to_the_csv() {
         &serde_json::json!({ "cases": request }),
     );
     // demo 4 tables, blade-section 2, cubic-unordered 1, leading-edge 1, line-auto-slow 2, scan 1
+    // (and the blade scan's triggers, issue 19)
     let files = answer["files"].as_u64().unwrap();
     assert!(files >= 11, "{answer}");
     assert!(answer["values"].as_u64().unwrap() > 1_000_000, "{answer}");

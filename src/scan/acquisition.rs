@@ -71,7 +71,7 @@ pub(crate) fn measure(
         .map(|a| pulse_count(a.length_mm(), cscan.pitch_mm))
         .fold(0u64, u64::saturating_add);
     if total > crate::tol::MAX_TICKS {
-        return Err(ScanError::AxisLimit {
+        return Err(ScanError::Grid {
             key: "cscan.pitch_mm",
             message: format!(
                 "{} mm gives {total} pulses over {:.3} mm of lines, more than the {} allowed: give a larger pitch",

@@ -88,6 +88,14 @@ pub enum ScanError {
         /// Which line needs what.
         message: String,
     },
+    /// The C-scan grid cannot be built as `[cscan]` asks (names the key).
+    #[error("{key}: {message}")]
+    Grid {
+        /// The config key at fault (`cscan.pitch_mm`, `cscan.index_mm`).
+        key: &'static str,
+        /// Why.
+        message: String,
+    },
     /// A leg's profile cannot be planned.
     #[error(transparent)]
     Profile(#[from] ProfileError),

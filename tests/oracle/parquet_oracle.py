@@ -4,7 +4,7 @@ Reads a JSON request on stdin: {"cases": [{"name", "csv_dir", "parquet_dir"}]}, 
 written once as CSV and once as Parquet. For every case it checks that
 - the two folders hold the same tables (each `x.csv` has its `x.parquet` and back);
 - each Parquet file has the CSV's columns, in order, and its rows;
-- `k` and `section` are int64, `phase` a UTF-8 string whose column chunks are
+- `k`, `section` (and `line`, `i` of triggers) are int64, `phase` a UTF-8 string whose column chunks are
   dictionary-encoded, every other column float64;
 - every value equals the CSV's: ints and strings as read, floats bit for bit (the CSV's text
   parsed by Python's float(), the file's float64 as read, both viewed as int64);
@@ -22,7 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-INTS = {"k", "section"}
+INTS = {"k", "section", "line", "i"}  # line and i: triggers (issue 19)
 DICTIONARY = {"PLAIN_DICTIONARY", "RLE_DICTIONARY"}
 
 

@@ -151,7 +151,7 @@ fn stations(surface: Surface<'_>, j: usize) -> (Vec<Station>, f64) {
 /// id, an interpolated line's id is its line number.
 ///
 /// # Errors
-/// [`ScanError::AxisLimit`] naming `cscan.index_mm` when it asks for more than [`MAX_LINES`]
+/// [`ScanError::Grid`] naming `cscan.index_mm` when it asks for more than [`MAX_LINES`]
 /// lines or neighbouring sections do not face each other; [`ScanError::Fit`] when an
 /// interpolated line cannot be fitted.
 pub fn interpolate(
@@ -166,7 +166,7 @@ pub fn interpolate(
         .map(|j| stations(surface, j))
         .collect();
     if let Some(j) = pairs.iter().position(|(s, _)| s.len() < 4) {
-        return Err(ScanError::AxisLimit {
+        return Err(ScanError::Grid {
             key: "cscan.index_mm",
             message: format!(
                 "sections {} and {} do not face each other across the part (section {}'s normal planes cross section {} at {} point(s)): no line can be interpolated between them",
@@ -182,7 +182,7 @@ pub fn interpolate(
     let total = v[n - 1];
     let count_f = (total / index_mm * (1.0 - 1e-12)).ceil().max(1.0);
     if !(count_f.is_finite() && count_f < MAX_LINES as f64) {
-        return Err(ScanError::AxisLimit {
+        return Err(ScanError::Grid {
             key: "cscan.index_mm",
             message: format!(
                 "{index_mm} mm across {total:.3} mm of sections asks for {count_f} lines, more than the {MAX_LINES} allowed"
