@@ -478,3 +478,116 @@ impl Iterator for ScanPulses<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::{fit_spline, line};
+    use crate::scan::config::{Outside, Probe, XAxis};
+    use crate::scan::surface::Surface;
+
+    fn probe() -> Probe {
+        Probe {
+            standoff_mm: 20.0,
+            tilt_rad: 0.0,
+            outside: Outside::Direction(Vector3::z()),
+            x_axis: XAxis::Line,
+        }
+    }
+
+    #[test]
+    fn pulse_counts_take_the_line_start_and_a_length_of_exactly_n_pitches() {
+        assert_eq!(pulse_count(1.0, 0.5), 3);
+        assert_eq!(pulse_count(0.999_999, 0.5), 2);
+        // 0.3 is not exact in binary: 0.9/0.3 = 2.9999999999999996, still 4 pulses
+        assert_eq!(pulse_count(0.9, 0.3), 4);
+        assert_eq!(pulse_count(0.0, 0.5), 1);
+        assert_eq!(pulse_count(f64::NAN, 0.5), 0);
+    }
+
+    #[test]
+    fn on_a_plane_the_surface_arc_is_the_parameter_and_the_ratio_is_one() {
+        // two straight sections along y in z = 0: the probe runs parallel, 20 mm above
+        let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
+        let b = line(Vector3::new(10.0, 0.0, 0.0), Vector3::new(10.0, 50.0, 0.0)).unwrap();
+        let curves = [&a, &b];
+        let g = LineGeometry {
+            surface: Surface::new(&curves),
+            index: 0,
+            u_start: 0.0,
+            u_end: 50.0,
+            normal_sign: -1.0,
+            x_sense: 1.0,
+            probe: probe(),
+        };
+        let table = ProbeTable::build(&g).unwrap();
+        let arc = SurfaceArc::build(&g, &table);
+        assert!((arc.length_mm() - 50.0).abs() < 1e-12);
+        let mut hint = 0;
+        for u in [0.0, 0.5, 12.25, 49.5, 50.0] {
+            assert!((arc.invert(&g, u, &mut hint) - u).abs() < 1e-12, "{u}");
+        }
+        for s in [0.0, 10.0, 50.0] {
+            assert!((surface_speed_ratio(&g, &table, s) - 1.0).abs() < 1e-9);
+        }
+        assert!((pulser_speed_cap_mm_s(0.5, 2000.0, 1.0) - 1000.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn on_a_circle_the_arc_inverts_to_the_angle_and_the_ratio_is_r_over_r_plus_h() {
+        // a spline through a circle of radius 30 (every 0.25°), and its copy 5 mm along z:
+        // the beam's arc is R·φ, the probe's (R + h)·φ
+        let r = 30.0;
+        let arcs: Vec<Vec<Vector3<f64>>> = [0.0, 5.0]
+            .iter()
+            .map(|&x| {
+                (0..=320)
+                    .map(|j| {
+                        let phi = (-40.0 + 0.25 * f64::from(j)).to_radians();
+                        Vector3::new(x, r * phi.sin(), r * phi.cos())
+                    })
+                    .collect()
+            })
+            .collect();
+        let c0 = fit_spline(&arcs[0]).unwrap();
+        let c1 = fit_spline(&arcs[1]).unwrap();
+        let curves = [&c0, &c1];
+        let (d0, d1) = c0.domain();
+        let mut g = LineGeometry {
+            surface: Surface::new(&curves),
+            index: 0,
+            u_start: d0,
+            u_end: d1,
+            normal_sign: 1.0,
+            x_sense: 1.0,
+            probe: probe(),
+        };
+        let mid = g.at(0.5 * (d1 - d0), &mut Warm::default()).unwrap();
+        if mid.surface.normal.z < 0.0 {
+            g.normal_sign = -1.0;
+        }
+        let table = ProbeTable::build(&g).unwrap();
+        let arc = SurfaceArc::build(&g, &table);
+        // the spline's length against the circle's: ~1e-9 mm (points 0.13 mm apart)
+        assert!((arc.length_mm() - r * 80f64.to_radians()).abs() < 1e-7);
+        let mut hint = 0;
+        let mut warm = Warm::default();
+        for u in [1.0, 10.0, 20.5, 41.0] {
+            let v = arc.invert(&g, u, &mut hint);
+            let p = g.at(v, &mut warm).unwrap().surface.position;
+            let phi = p.y.atan2(p.z) + 40f64.to_radians();
+            assert!((r * phi - u).abs() < 1e-7, "{u}: {}", r * phi);
+        }
+        // the ratio 1/(1 + hκ) follows the fitted spline's curvature, which a cubic through
+        // points 0.13 mm apart gets to O((Δκ)²) ~ 1e-6 relative (its second derivative is
+        // the least accurate): measured 1.9e-7 at the middle, 2.5e-7 at worst (tests/cscan.rs)
+        let (max, _) = max_surface_speed_ratio(&g, &table);
+        assert!((max - r / (r + 20.0)).abs() < 1e-6, "{max}");
+        let mid = surface_speed_ratio(&g, &table, 30.0);
+        assert!(
+            (mid - r / (r + 20.0)).abs() < 1e-6,
+            "{mid} vs {}",
+            r / (r + 20.0)
+        );
+    }
+}
