@@ -86,6 +86,8 @@ impl Error {
                 | Error::Scan(ScanError::Robot(RobotError::Unreachable { .. }))
         );
         let output = matches!(self, Error::Output(_) | Error::Scan(ScanError::Output(_)));
+        // a [cscan] the scan cannot meet: the key is named, the file with it
+        let grid = matches!(self, Error::Scan(ScanError::Grid { .. }));
         match limit {
             Some(LimitError::JointLimit { violation, .. }) => {
                 let key = match violation.kind {
@@ -98,6 +100,7 @@ impl Error {
             Some(LimitError::AutoSlowFailed { .. }) => format!("{file}: robot.auto_slow: {self}"),
             None if unreachable => format!("{file}: [robot]: {self}"),
             None if output => format!("--out {}: {self}", out.display()),
+            None if grid => format!("{file}: {self}"),
             None => self.to_string(),
         }
     }

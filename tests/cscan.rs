@@ -322,6 +322,12 @@ fn invalid_grids_are_refused_by_key() {
     // a pitch that asks for more pulses than a scan may hold, refused before any is made
     let e = refusal("bad-count", &base("pitch_mm", "1e-9"));
     assert!(e.contains("cscan.pitch_mm") && e.contains("pulses"), "{e}");
+    // a pulser so slow that the line it slows needs more ticks than a plan may hold
+    let e = refusal("bad-slow", &format!("{GRID}max_prf_hz = 1e-6\n"));
+    assert!(
+        e.contains("cscan.max_prf_hz") && e.contains("slowed for the pulser"),
+        "{e}"
+    );
     let e = refusal("bad-key", &format!("{GRID}pich_mm = 1.0\n"));
     assert!(e.contains("unknown field `pich_mm`"), "{e}");
 }

@@ -49,6 +49,30 @@ pub(crate) fn pulse_line<'a>(
     }
 }
 
+/// Refuses a pitch that would give more than [`crate::tol::MAX_TICKS`] pulses over the
+/// lines' fitted sections (each line scans its whole section), before any line is planned.
+///
+/// # Errors
+/// [`ScanError::Grid`] naming `cscan.pitch_mm`.
+pub(crate) fn check_pulse_count(
+    sections: &[crate::scan::config::MeasuredSection],
+    cscan: &Cscan,
+) -> Result<(), ScanError> {
+    let length: f64 = sections.iter().map(|s| s.curve.length_mm().abs()).sum();
+    let total = length / cscan.pitch_mm + sections.len() as f64;
+    if total.is_finite() && total <= crate::tol::MAX_TICKS as f64 {
+        return Ok(());
+    }
+    Err(ScanError::Grid {
+        key: "cscan.pitch_mm",
+        message: format!(
+            "{} mm gives about {total:.4e} pulses over {length:.3} mm of lines, more than the {} allowed: give a larger pitch",
+            cscan.pitch_mm,
+            crate::tol::MAX_TICKS
+        ),
+    })
+}
+
 /// Measures the grid.
 ///
 /// # Errors

@@ -100,10 +100,19 @@ pub(crate) fn plan_one<'a>(
     let plan = line::plan_line(&geometry, &table, &limits, setup.max_angular_velocity_rad_s)
         .map_err(|e| match e {
             line::LineError::Surface(s) => surface_err(s),
-            other => ScanError::Line {
-                line: index,
-                section: id,
-                message: other.to_string(),
+            other => match pulser {
+                Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
+                    key: "cscan.max_prf_hz",
+                    message: format!(
+                        "line {index} (section {id}), slowed for the pulser to {:.6} mm/s (surface speed up to {ratio:.4} times the tool's over cscan.pitch_mm): {other}",
+                        limits.max_velocity_mm_s
+                    ),
+                },
+                _ => ScanError::Line {
+                    line: index,
+                    section: id,
+                    message: other.to_string(),
+                },
             },
         })?;
     let mut cursor = line::LineCursor::new(geometry, &table);

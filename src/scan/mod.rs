@@ -111,6 +111,9 @@ pub enum ScanError {
     /// The figure cannot be drawn.
     #[error("figures/raster.svg: {0}")]
     Figure(String),
+    /// The coverage map cannot be drawn.
+    #[error("figures/coverage.svg: {0}")]
+    CoverageFigure(String),
 }
 
 pub use planned::Scan;

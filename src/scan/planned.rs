@@ -98,6 +98,9 @@ impl Scan {
         ) {
             setup.sections = cscan::index::interpolate(&setup.sections, index_mm, &setup.fit_spec)?;
         }
+        if let Some(c) = &setup.cscan {
+            acquisition::check_pulse_count(&setup.sections, c)?;
+        }
         let n = setup.sections.len();
         if n < 2 {
             return Err(ScanError::Line {
@@ -292,9 +295,10 @@ impl Scan {
         }
     }
 
-    /// Writes `scan.csv` (`scan.parquet` when `options.format` says so), `summary.json` and,
-    /// unless `options.report` is false,
-    /// `figures/raster.svg` and `report.html` into the folder `dir`, atomically (the folder
+    /// Writes `scan.csv` (`scan.parquet` when `options.format` says so), `summary.json`, with
+    /// `[cscan]` `triggers.csv` (`triggers.parquet`) and, unless `options.report` is false,
+    /// `figures/raster.svg` (with `[cscan]` `figures/coverage.svg`) and `report.html` into the
+    /// folder `dir`, atomically (the folder
     /// changes only when every file is complete). Returns the paths written.
     ///
     /// # Errors
@@ -393,7 +397,7 @@ impl Scan {
             out.write("report.html", page.as_bytes())?;
             files.push("figures/raster.svg".to_string());
             if let Some(svg) = scan_coverage::coverage_svg(&self.summary, scan_coverage::CAPTION)
-                .map_err(ScanError::Figure)?
+                .map_err(ScanError::CoverageFigure)?
             {
                 out.write("figures/coverage.svg", svg.as_bytes())?;
                 files.push("figures/coverage.svg".to_string());
