@@ -197,6 +197,8 @@ pub struct ScanConfig {
     pub track: Option<TrackConfig>,
     pub rotary: Option<RotaryConfig>,
     pub robot: Option<RobotConfig>,
+    /// `[cscan]`: the acquisition grid (issue 19), optional.
+    pub cscan: Option<super::cscan::CscanConfig>,
     /// The file the config was read from (or that names it in errors): point files are
     /// relative to its folder. Not a key.
     #[serde(skip)]
@@ -294,6 +296,9 @@ pub struct MeasuredSection {
     pub curve: Curve,
     /// How it fits the points, with the outliers rejected by file line.
     pub fit: FitQuality,
+    /// For a line interpolated on the surface (`cscan.index_mm`): the measured sections it
+    /// lies between; `None` for a measured section.
+    pub interpolated: Option<super::cscan::index::Between>,
 }
 
 /// A config turned into what a scan needs: points read and fitted, limits checked, the axes
@@ -328,6 +333,10 @@ pub struct ScanSetup {
     pub degree: Option<u32>,
     /// `motion.slowdown`: how a line that turns too fast is slowed.
     pub slowdown: crate::io::config::SlowdownKind,
+    /// The acquisition grid, if `[cscan]` is given.
+    pub cscan: Option<super::cscan::Cscan>,
+    /// How the sections were fitted (lines interpolated by `cscan.index_mm` are fitted so).
+    pub fit_spec: FitSpec,
 }
 
 impl SectionsConfig {
@@ -485,6 +494,11 @@ impl ScanConfig {
             },
         };
         let probe = self.probe.checked(&errors)?;
+        let cscan = self
+            .cscan
+            .as_ref()
+            .map(|c| c.checked(&errors))
+            .transpose()?;
         let track = self
             .track
             .as_ref()
@@ -584,6 +598,7 @@ impl ScanConfig {
                     points,
                     curve: fitted.curve,
                     fit,
+                    interpolated: None,
                 })
             })
             .collect::<Result<_, _>>()?;
@@ -602,6 +617,8 @@ impl ScanConfig {
             fit_kind,
             degree,
             slowdown: m.slowdown.unwrap_or_default(),
+            cscan,
+            fit_spec: spec,
         })
     }
 }

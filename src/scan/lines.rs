@@ -6,10 +6,12 @@ use nalgebra::Vector3;
 
 use super::axes;
 use super::config::ScanSetup;
+use super::cscan;
 use super::legs::{self, AxesAt, Leg, Motion, Phase};
 use super::line::{self, LineGeometry, LinePlan, ProbeSample, ProbeTable};
 use super::surface::{Surface, SurfaceError, Warm};
 use super::ScanError;
+use crate::planner::scaled;
 
 /// One line, planned.
 pub(crate) struct Planned<'a> {
@@ -23,6 +25,9 @@ pub(crate) struct Planned<'a> {
     pub travel: i8,
     /// Slowed for the robot's joints (`robot.auto_slow`).
     pub robot_slowed: bool,
+    /// With `[cscan]`: the largest surface speed / tool speed ratio and the factor applied to
+    /// the speed limit for `cscan.max_prf_hz` (1 when not slowed for the pulser).
+    pub pulser: Option<(f64, f64)>,
 }
 
 /// Samples used to decide which way the normal faces.
@@ -76,20 +81,57 @@ pub(crate) fn plan_one<'a>(
         .filter(|v| *v * geometry.normal_sign < 0.0)
         .count();
     let table = ProbeTable::build(&geometry).map_err(surface_err)?;
+    // the pulser's limit: the tool speed at which the surface speed / pitch equals
+    // max_prf_hz (less 1e-6, so that the ticks keep it). With slowdown = "local" a speed limit
+    // along the line (caps where the surface moves fastest under the beam), else a whole-line
+    // speed scale
+    let mut limits = setup.limits;
+    let mut caps = robot.clone();
+    let pulser = setup.cscan.map(|c| {
+        let (ratio, _) = cscan::max_surface_speed_ratio(&geometry, &table);
+        let scale = match c.max_prf_hz {
+            Some(prf) => {
+                let cap = cscan::pulser_speed_cap_mm_s(c.pitch_mm, prf, ratio) * (1.0 - 1e-6);
+                (cap / setup.limits.max_velocity_mm_s).min(1.0)
+            }
+            None => 1.0,
+        };
+        (ratio, scale)
+    });
+    if let (Some((_, scale)), Some(c)) = (pulser, setup.cscan) {
+        if scale < 1.0 {
+            match (setup.slowdown, c.max_prf_hz) {
+                (crate::io::config::SlowdownKind::Local, Some(prf)) => {
+                    caps.cuts
+                        .extend(cscan::pulser_cuts(&geometry, &table, c.pitch_mm, prf));
+                }
+                _ => limits = scaled(&setup.limits, scale),
+            }
+        }
+    }
     let plan = line::plan_line(
         &geometry,
         &table,
-        &setup.limits,
+        &limits,
         setup.max_angular_velocity_rad_s,
         setup.slowdown,
-        robot,
+        &caps,
     )
     .map_err(|e| match e {
         line::LineError::Surface(s) => surface_err(s),
-        other => ScanError::Line {
-            line: index,
-            section: id,
-            message: other.to_string(),
+        other => match pulser {
+            Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
+                key: "cscan.max_prf_hz",
+                message: format!(
+                    "line {index} (section {id}), slowed for the pulser to {:.6} mm/s (surface speed up to {ratio:.4} times the tool's over cscan.pitch_mm): {other}",
+                    setup.limits.max_velocity_mm_s * scale
+                ),
+            },
+            _ => ScanError::Line {
+                line: index,
+                section: id,
+                message: other.to_string(),
+            },
         },
     })?;
     let mut cursor = line::LineCursor::new(geometry, &table);
@@ -122,6 +164,7 @@ pub(crate) fn plan_one<'a>(
         slowdown_point,
         travel,
         robot_slowed: robot.is_slowed(),
+        pulser,
     })
 }
 

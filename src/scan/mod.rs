@@ -21,8 +21,10 @@
 //! `summary.rs` (the `summary.json` types), `summarise.rs` (building it), The scan's figure and page
 //! are drawn by `report/scan_figure.rs` and `report/scan_page.rs`.
 
+mod acquisition;
 pub mod axes;
 pub mod config;
+pub mod cscan;
 pub mod legs;
 pub mod line;
 mod line_slowdown;
@@ -88,6 +90,14 @@ pub enum ScanError {
         /// Which line needs what.
         message: String,
     },
+    /// The C-scan grid cannot be built as `[cscan]` asks (names the key).
+    #[error("{key}: {message}")]
+    Grid {
+        /// The config key at fault (`cscan.pitch_mm`, `cscan.index_mm`).
+        key: &'static str,
+        /// Why.
+        message: String,
+    },
     /// A leg's profile cannot be planned.
     #[error(transparent)]
     Profile(#[from] ProfileError),
@@ -103,6 +113,9 @@ pub enum ScanError {
     /// The figure cannot be drawn.
     #[error("figures/raster.svg: {0}")]
     Figure(String),
+    /// The coverage map cannot be drawn.
+    #[error("figures/coverage.svg: {0}")]
+    CoverageFigure(String),
 }
 
 pub use planned::Scan;

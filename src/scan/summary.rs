@@ -93,9 +93,14 @@ pub struct Slowdown {
 pub struct LineSummary {
     /// Index in scan order.
     pub line: usize,
-    /// Section id (the `section` column, or the index in `sections.files`).
+    /// Section id (the `section` column, or the index in `sections.files`); for a line
+    /// interpolated by `cscan.index_mm`, its line number.
     pub section: i64,
-    /// Measured points.
+    /// For a line interpolated by `cscan.index_mm`: the measured sections it lies between
+    /// (absent for a measured section).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interpolated_between: Option<[i64; 2]>,
+    /// Measured points (for an interpolated line, the points it was fitted to).
     pub points: usize,
     /// The fit: kind, residuals, points used and rejected, smoothing.
     pub fit: crate::io::summary::FitQuality,
@@ -235,6 +240,9 @@ pub struct ScanSummary {
     pub transitions: Vec<TransitionSummary>,
     /// The robot and its checks (null without a robot).
     pub robot: Option<RobotReport>,
+    /// The C-scan grid (issue 19), with `[cscan]` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cscan: Option<crate::scan::cscan::summary::CscanSummary>,
     /// Everything the user should know.
     pub warnings: Vec<String>,
 }
