@@ -45,6 +45,7 @@ mod fit;
 mod line;
 mod nearest;
 pub mod outliers;
+mod periodic;
 mod polyline;
 mod polynomial;
 mod quadrature;

@@ -20,6 +20,7 @@
 //!
 //! λ → 0 gives the natural interpolating spline, λ → ∞ the least-squares straight line.
 
+use super::periodic::{Cyclic, CyclicFactors};
 use super::PathError;
 
 /// How the smoothing λ is chosen.
@@ -93,6 +94,8 @@ pub struct Smoother {
     q0: Vec<f64>,
     q1: Vec<f64>,
     q2: Vec<f64>,
+    /// The cyclic system of a closed profile (`periodic.rs`); the banded fields are then empty.
+    cyclic: Option<Cyclic>,
 }
 
 /// λ searched from `LAMBDA_LO · h̄³` (interpolation, to round-off) up to `LAMBDA_HI · h̄³`
@@ -157,7 +160,49 @@ impl Smoother {
             q0,
             q1,
             q2,
+            cyclic: None,
         })
+    }
+
+    /// The periodic smoother of a closed profile (`periodic.rs`): knots t_0 < … < t_{n−1}
+    /// (mm, finite, strictly increasing, n ≥ 3) round a curve of period `period_mm`, so that
+    /// the closing spacing t_0 + period − t_{n−1} must be > 0 too. The spline is periodic and
+    /// C² across the seam; λ → ∞ gives the constant (the mean), tr A → 1.
+    pub fn periodic(knots: &[f64], period_mm: f64) -> Result<Smoother, PathError> {
+        let n = knots.len();
+        if n < 3 {
+            return Err(PathError::TooFewPoints {
+                kind: "closed smoothing spline".into(),
+                needed: 3,
+                got: n,
+                distinct: n,
+            });
+        }
+        let mut h: Vec<f64> = knots.windows(2).map(|w| w[1] - w[0]).collect();
+        h.push(knots[0] + period_mm - knots[n - 1]);
+        if let Some(i) = h.iter().position(|&hi| !(hi.is_finite() && hi > 0.0)) {
+            return Err(PathError::NonFinite {
+                what: format!(
+                    "the closed smoothing spline's knot spacing {} at knot {i} (knots must increase, and the period exceed their span)",
+                    h[i]
+                ),
+            });
+        }
+        Ok(Smoother {
+            counted: 0..n,
+            h: h.clone(),
+            r0: Vec::new(),
+            r1: Vec::new(),
+            q0: Vec::new(),
+            q1: Vec::new(),
+            q2: Vec::new(),
+            cyclic: Some(Cyclic::new(h)),
+        })
+    }
+
+    /// Whether this is the periodic smoother of a closed profile.
+    pub fn is_periodic(&self) -> bool {
+        self.cyclic.is_some()
     }
 
     /// The smoother whose criteria count only the knots in `range` (clamped to the knots):
@@ -172,7 +217,10 @@ impl Smoother {
 
     /// Number of knots.
     pub fn len(&self) -> usize {
-        self.h.len() + 1
+        match self.cyclic {
+            Some(_) => self.h.len(),
+            None => self.h.len() + 1,
+        }
     }
 
     /// Never true: a smoother has at least two knots.
@@ -231,36 +279,35 @@ impl Smoother {
                 distinct: c.len(),
             });
         }
-        let m = n - 2;
-        let factors = self.factor(lambda)?;
-        let mut values = Vec::with_capacity(columns.len());
-        let mut second = Vec::with_capacity(columns.len());
-        let mut rss = 0.0;
-        for y in columns {
-            // Qᵀy: δ_{j+1} − δ_j, δ_i = (y_{i+1} − y_i)/h_i.
-            let mut gamma: Vec<f64> = (0..m)
-                .map(|j| (y[j + 2] - y[j + 1]) / self.h[j + 1] - (y[j + 1] - y[j]) / self.h[j])
-                .collect();
-            factors.solve_in_place(&mut gamma);
-            let mut g = y.to_vec();
-            for (j, &gj) in gamma.iter().enumerate() {
-                let s = lambda * gj;
-                g[j] -= s / self.h[j];
-                g[j + 1] += s * (1.0 / self.h[j] + 1.0 / self.h[j + 1]);
-                g[j + 2] -= s / self.h[j + 1];
+        let (values, second, factors) = match &self.cyclic {
+            None => {
+                let (values, second, factors) = self.open_solve(lambda, columns)?;
+                (values, second, Solved::Open(factors))
             }
-            rss += y[self.counted.clone()]
-                .iter()
-                .zip(&g[self.counted.clone()])
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>();
-            let mut full = Vec::with_capacity(n);
-            full.push(0.0);
-            full.extend_from_slice(&gamma);
-            full.push(0.0);
-            values.push(g);
-            second.push(full);
-        }
+            Some(c) => {
+                let f = c.factor(lambda)?;
+                let mut values = Vec::with_capacity(columns.len());
+                let mut second = Vec::with_capacity(columns.len());
+                for y in columns {
+                    let mut gamma = c.qt(y);
+                    f.solve_in_place(&mut gamma);
+                    values.push(c.values(lambda, y, &gamma));
+                    second.push(gamma);
+                }
+                (values, second, Solved::Cyclic(c, f))
+            }
+        };
+        let rss: f64 = columns
+            .iter()
+            .zip(&values)
+            .map(|(y, g)| {
+                y[self.counted.clone()]
+                    .iter()
+                    .zip(&g[self.counted.clone()])
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+            })
+            .sum();
         if !influence {
             return Ok(Smoothed {
                 lambda,
@@ -274,7 +321,10 @@ impl Smoother {
                 at_limit: false,
             });
         }
-        let free = self.influence(lambda, &factors);
+        let free = match &factors {
+            Solved::Open(f) => self.influence(lambda, f),
+            Solved::Cyclic(c, f) => c.free(lambda, f),
+        };
         // A is a smoother: 0 ≤ A_ii ≤ 1. Outside that (by more than round-off) the banded
         // system was too ill-conditioned at this λ (knots nearly coincident): refuse the λ
         if free
@@ -413,41 +463,49 @@ impl Smoother {
         }
     }
 
+    /// The open system's g and g'' per column at λ, and its factors.
+    #[allow(clippy::type_complexity)]
+    fn open_solve(
+        &self,
+        lambda: f64,
+        columns: &[&[f64]],
+    ) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, Factors), PathError> {
+        let n = self.len();
+        let m = n - 2;
+        let factors = self.factor(lambda)?;
+        let mut values = Vec::with_capacity(columns.len());
+        let mut second = Vec::with_capacity(columns.len());
+        for y in columns {
+            // Qᵀy: δ_{j+1} − δ_j, δ_i = (y_{i+1} − y_i)/h_i.
+            let mut gamma: Vec<f64> = (0..m)
+                .map(|j| (y[j + 2] - y[j + 1]) / self.h[j + 1] - (y[j + 1] - y[j]) / self.h[j])
+                .collect();
+            factors.solve_in_place(&mut gamma);
+            let mut g = y.to_vec();
+            for (j, &gj) in gamma.iter().enumerate() {
+                let s = lambda * gj;
+                g[j] -= s / self.h[j];
+                g[j + 1] += s * (1.0 / self.h[j] + 1.0 / self.h[j + 1]);
+                g[j + 2] -= s / self.h[j + 1];
+            }
+            let mut full = Vec::with_capacity(n);
+            full.push(0.0);
+            full.extend_from_slice(&gamma);
+            full.push(0.0);
+            values.push(g);
+            second.push(full);
+        }
+        Ok((values, second, factors))
+    }
+
     /// L D Lᵀ of M = R + λ QᵀQ.
     fn factor(&self, lambda: f64) -> Result<Factors, PathError> {
-        let m = self.r0.len();
-        let mut d = vec![0.0; m];
-        let mut l1 = vec![0.0; m]; // l1[i] = L[i][i−1]
-        let mut l2 = vec![0.0; m]; // l2[i] = L[i][i−2]
-        for i in 0..m {
-            let a = self.r0[i] + lambda * self.q0[i];
-            let mut di = a;
-            if i >= 1 {
-                di -= l1[i] * l1[i] * d[i - 1];
-            }
-            if i >= 2 {
-                di -= l2[i] * l2[i] * d[i - 2];
-            }
-            if !(di.is_finite() && di > 0.0) {
-                return Err(PathError::SingularSystem {
-                    what: "smoothing spline's",
-                });
-            }
-            d[i] = di;
-            if i + 2 < m {
-                l2[i + 2] = lambda * self.q2[i] / di;
-            }
-            if i + 1 < m {
-                let b = self.r1[i] + lambda * self.q1[i];
-                let carry = if i >= 1 {
-                    l2[i + 1] * d[i - 1] * l1[i]
-                } else {
-                    0.0
-                };
-                l1[i + 1] = (b - carry) / di;
-            }
-        }
-        Ok(Factors { d, l1, l2 })
+        Factors::new(
+            self.r0.len(),
+            |i| self.r0[i] + lambda * self.q0[i],
+            |i| self.r1[i] + lambda * self.q1[i],
+            |i| lambda * self.q2[i],
+        )
     }
 
     /// tr A and the diagonal of A, from the band of M⁻¹ (Hutchinson & de Hoog 1985):
@@ -455,21 +513,7 @@ impl Smoother {
     fn influence(&self, lambda: f64, f: &Factors) -> Vec<f64> {
         let n = self.len();
         let m = n - 2;
-        // s0[i] = S_ii, s1[i] = S_{i,i+1}, s2[i] = S_{i,i+2}, S = M⁻¹, from the last row up:
-        // S_ij = δ_ij/d_i − L_{i+1,i} S_{i+1,j} − L_{i+2,i} S_{i+2,j} for j ≥ i.
-        let mut s0 = vec![0.0; m];
-        let mut s1 = vec![0.0; m];
-        let mut s2 = vec![0.0; m];
-        for i in (0..m).rev() {
-            let a = if i + 1 < m { f.l1[i + 1] } else { 0.0 };
-            let b = if i + 2 < m { f.l2[i + 2] } else { 0.0 };
-            let s_next0 = if i + 1 < m { s0[i + 1] } else { 0.0 };
-            let s_next1 = if i + 1 < m { s1[i + 1] } else { 0.0 };
-            let s_next2 = if i + 2 < m { s0[i + 2] } else { 0.0 };
-            s2[i] = -a * s_next1 - b * s_next2;
-            s1[i] = -a * s_next0 - b * s_next1;
-            s0[i] = 1.0 / f.d[i] - a * s1[i] - b * s2[i];
-        }
+        let (s0, s1, s2) = f.band_inverse();
         let band = |j: usize, k: usize| -> f64 {
             let (lo, hi) = if j <= k { (j, k) } else { (k, j) };
             match hi - lo {
@@ -507,16 +551,85 @@ impl Smoother {
     }
 }
 
-/// L D Lᵀ factors of the pentadiagonal M.
-struct Factors {
+/// The factors one solve left, for the influence matrix.
+enum Solved<'a> {
+    Open(Factors),
+    Cyclic(&'a Cyclic, CyclicFactors),
+}
+
+/// L D Lᵀ factors of a symmetric positive definite pentadiagonal matrix (the open system's M,
+/// and the periodic system's leading block, `periodic.rs`).
+pub(crate) struct Factors {
     d: Vec<f64>,
     l1: Vec<f64>,
     l2: Vec<f64>,
 }
 
 impl Factors {
+    /// L D Lᵀ of the m × m symmetric pentadiagonal matrix with diagonal `a0(i)`, first
+    /// off-diagonal `a1(i)` = M_{i,i+1} and second `a2(i)` = M_{i,i+2}, in O(m). Refuses a
+    /// pivot that is not finite and > 0 (the matrix is not positive definite to round-off).
+    pub(crate) fn new(
+        m: usize,
+        a0: impl Fn(usize) -> f64,
+        a1: impl Fn(usize) -> f64,
+        a2: impl Fn(usize) -> f64,
+    ) -> Result<Factors, PathError> {
+        let mut d = vec![0.0; m];
+        let mut l1 = vec![0.0; m]; // l1[i] = L[i][i−1]
+        let mut l2 = vec![0.0; m]; // l2[i] = L[i][i−2]
+        for i in 0..m {
+            let mut di = a0(i);
+            if i >= 1 {
+                di -= l1[i] * l1[i] * d[i - 1];
+            }
+            if i >= 2 {
+                di -= l2[i] * l2[i] * d[i - 2];
+            }
+            if !(di.is_finite() && di > 0.0) {
+                return Err(PathError::SingularSystem {
+                    what: "smoothing spline's",
+                });
+            }
+            d[i] = di;
+            if i + 2 < m {
+                l2[i + 2] = a2(i) / di;
+            }
+            if i + 1 < m {
+                let carry = if i >= 1 {
+                    l2[i + 1] * d[i - 1] * l1[i]
+                } else {
+                    0.0
+                };
+                l1[i + 1] = (a1(i) - carry) / di;
+            }
+        }
+        Ok(Factors { d, l1, l2 })
+    }
+
+    /// The band of S = M⁻¹ (Hutchinson & de Hoog 1985): S_ii, S_{i,i+1}, S_{i,i+2} (the last
+    /// one or two of the off-diagonals are 0), from the last row up:
+    /// S_ij = δ_ij/d_i − L_{i+1,i} S_{i+1,j} − L_{i+2,i} S_{i+2,j} for j ≥ i. O(m).
+    pub(crate) fn band_inverse(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let m = self.d.len();
+        let mut s0 = vec![0.0; m];
+        let mut s1 = vec![0.0; m];
+        let mut s2 = vec![0.0; m];
+        for i in (0..m).rev() {
+            let a = if i + 1 < m { self.l1[i + 1] } else { 0.0 };
+            let b = if i + 2 < m { self.l2[i + 2] } else { 0.0 };
+            let s_next0 = if i + 1 < m { s0[i + 1] } else { 0.0 };
+            let s_next1 = if i + 1 < m { s1[i + 1] } else { 0.0 };
+            let s_next2 = if i + 2 < m { s0[i + 2] } else { 0.0 };
+            s2[i] = -a * s_next1 - b * s_next2;
+            s1[i] = -a * s_next0 - b * s_next1;
+            s0[i] = 1.0 / self.d[i] - a * s1[i] - b * s2[i];
+        }
+        (s0, s1, s2)
+    }
+
     /// x ← M⁻¹ x.
-    fn solve_in_place(&self, x: &mut [f64]) {
+    pub(crate) fn solve_in_place(&self, x: &mut [f64]) {
         let m = x.len();
         for i in 0..m {
             let mut v = x[i];
