@@ -84,8 +84,43 @@ def cubic_unordered():
     write("cubic-unordered/cloud.csv", "cubic section in y, rows shuffled", rows)
 
 
+def blade_section_closed():
+    # A blade section measured all round (a closed profile, seen along the span): a cambered
+    # ellipse, chord 60 mm (a = 30), half-thickness 6 mm (nose radius b^2/a = 1.2 mm), camber
+    # 3 mm, in the x-y plane at z = 0. 2,000 points evenly spaced in the ellipse's angle,
+    # starting on the pressure side's middle and going round once (the file does not repeat
+    # its first point), Gaussian noise of 5 um along the true normal, and two spikes of
+    # 0.25 mm (50 sigma), one beside the seam.
+    rng = random.Random(2026)
+    a, b, c, n = 30.0, 6.0, 3.0, 2000
+
+    def point(t):
+        x = a * math.cos(t)
+        return (x, b * math.sin(t) + c * (1.0 - (x / a) ** 2))
+
+    rows = []
+    spikes = {n - 2: 0.25, 700: 0.25}
+    for i in range(n):
+        t = -0.5 * math.pi + 2.0 * math.pi * i / n
+        x, y = point(t)
+        # the outward normal: the tangent (dx/dt, dy/dt) turned clockwise
+        dx = -a * math.sin(t)
+        dy = b * math.cos(t) + c * (-2.0 * x / a**2) * dx
+        norm = math.hypot(dx, dy)
+        nx, ny = dy / norm, -dx / norm
+        e = rng.gauss(0.0, 0.005) + spikes.get(i, 0.0)
+        rows.append((x + e * nx, y + e * ny, 0.0))
+    write(
+        "blade-section-closed/section.csv",
+        "a blade section measured all round (closed), 2000 points, noise 5 um, spikes on lines "
+        + ", ".join(str(i + 4) for i in sorted(spikes)),
+        rows,
+    )
+
+
 if __name__ == "__main__":
     blade_section()
     blade_section_spikes()
     leading_edge()
     cubic_unordered()
+    blade_section_closed()

@@ -236,6 +236,7 @@ fn gaussian_noise_alone_rejects_nothing_on_a_million_points() {
         FitSpec::SmoothingSpline {
             smoothing: Smoothing::Noise { rms_mm: 0.005 },
             outliers: OutlierRule::default(),
+            closed: false,
         },
     ] {
         let f = fit_points(&points, &spec).unwrap();
@@ -272,10 +273,12 @@ fn spikes_of_twenty_sigma_or_more_are_all_rejected() {
         FitSpec::SmoothingSpline {
             smoothing: Smoothing::Gcv,
             outliers: OutlierRule::default(),
+            closed: false,
         },
         FitSpec::SmoothingSpline {
             smoothing: Smoothing::Noise { rms_mm: sigma },
             outliers: OutlierRule::default(),
+            closed: false,
         },
     ] {
         let f = fit_points(&points, &spec).unwrap();

@@ -1,6 +1,6 @@
 //! The fit keys of `[path]` (plan) and `[sections]` (scan), parsed by one function into a
 //! [`FitSpec`]: `fit`, `degree`, `axis`, `noise_mm`, `smoothing`, `outlier_threshold`,
-//! `max_rejected_fraction`.
+//! `max_rejected_fraction`, `closed`.
 
 use serde::{Deserialize, Serialize};
 
@@ -39,6 +39,8 @@ pub struct FitKeys<'a> {
     pub smoothing: Option<&'a SmoothingConfig>,
     pub outlier_threshold: Option<&'a ThresholdConfig>,
     pub max_rejected_fraction: Option<f64>,
+    /// `closed`: the profile goes all round (default false).
+    pub closed: Option<bool>,
 }
 
 /// What [`FitKeys::spec`] allows.
@@ -108,6 +110,22 @@ impl FitKeys<'_> {
             FitKind::SmoothingSpline,
         )?;
         let outliers = self.outlier_rule(errors)?;
+        let closed = self.closed.unwrap_or(false);
+        if closed && kind == FitKind::Polynomial {
+            return Err(errors.at(
+                key("closed"),
+                format!(
+                    "a polynomial cannot close: closed = true needs fit = \"{}\", \"{}\"{} (a periodic curve round the profile), not \"{kind}\"",
+                    FitKind::SmoothingSpline,
+                    FitKind::Spline,
+                    if rules.kinds.contains(&FitKind::Polyline) {
+                        format!(" or \"{}\"", FitKind::Polyline)
+                    } else {
+                        String::new()
+                    }
+                ),
+            ));
+        }
         Ok(match kind {
             FitKind::Polynomial => FitSpec::Polynomial {
                 degree: self.degree.unwrap_or(rules.default_degree),
@@ -120,9 +138,10 @@ impl FitKeys<'_> {
             FitKind::SmoothingSpline => FitSpec::SmoothingSpline {
                 smoothing: self.smoothing_rule(errors)?,
                 outliers,
+                closed,
             },
-            FitKind::Spline => FitSpec::Spline { outliers },
-            FitKind::Polyline | FitKind::Line => FitSpec::Polyline { outliers },
+            FitKind::Spline => FitSpec::Spline { outliers, closed },
+            FitKind::Polyline | FitKind::Line => FitSpec::Polyline { outliers, closed },
         })
     }
 

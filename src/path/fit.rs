@@ -18,16 +18,20 @@ pub enum FitSpec {
         axis: Option<Vector3<f64>>,
         outliers: OutlierRule,
     },
-    /// The cubic smoothing spline, with outlier rejection.
+    /// The cubic smoothing spline, with outlier rejection; `closed`: periodic round a closed
+    /// profile (`closed.rs`).
     SmoothingSpline {
         smoothing: Smoothing,
         outliers: OutlierRule,
+        closed: bool,
     },
     /// The interpolating spline: through every point, so every point is taken as truth; the
-    /// rule's threshold flags spikes (by a leave-one-out residual) without removing them.
-    Spline { outliers: OutlierRule },
-    /// The polyline: through every point; spikes flagged as for the spline.
-    Polyline { outliers: OutlierRule },
+    /// rule's threshold flags spikes (by the smoothing spline's robust fit) without removing
+    /// them. `closed`: the periodic spline.
+    Spline { outliers: OutlierRule, closed: bool },
+    /// The polyline: through every point; spikes flagged as for the spline. `closed`: with the
+    /// closing segment.
+    Polyline { outliers: OutlierRule, closed: bool },
 }
 
 impl FitSpec {
@@ -41,10 +45,21 @@ impl FitSpec {
         }
     }
 
-    /// Points needed, distinct (for the reader's early refusal).
+    /// Whether the profile is fitted closed (`closed = true`; never for a polynomial).
+    pub fn closed(&self) -> bool {
+        match *self {
+            FitSpec::Polynomial { .. } => false,
+            FitSpec::SmoothingSpline { closed, .. }
+            | FitSpec::Spline { closed, .. }
+            | FitSpec::Polyline { closed, .. } => closed,
+        }
+    }
+
+    /// Points needed, distinct (for the reader's early refusal): a closed profile needs three.
     pub fn min_points(&self) -> usize {
         match self {
             FitSpec::Polynomial { degree, .. } => *degree as usize + 1,
+            _ if self.closed() => 3,
             _ => 2,
         }
     }
@@ -92,15 +107,23 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
         }
     }
     match *spec {
-        FitSpec::Spline { outliers } => Ok(Fitted {
-            curve: Curve::Spline(CubicSpline::through(points)?),
+        FitSpec::Spline { outliers, closed } => Ok(Fitted {
+            curve: Curve::Spline(if closed {
+                CubicSpline::periodic_through(points)?
+            } else {
+                CubicSpline::through(points)?
+            }),
             input_points: points.len(),
-            rejection: suspects_in(points, outliers),
+            rejection: suspects_in(points, outliers, closed),
         }),
-        FitSpec::Polyline { outliers } => Ok(Fitted {
-            curve: Curve::Polyline(Polyline::through(points)?),
+        FitSpec::Polyline { outliers, closed } => Ok(Fitted {
+            curve: Curve::Polyline(if closed {
+                Polyline::closed_through(points)?
+            } else {
+                Polyline::through(points)?
+            }),
             input_points: points.len(),
-            rejection: suspects_in(points, outliers),
+            rejection: suspects_in(points, outliers, closed),
         }),
         FitSpec::Polynomial {
             degree,
@@ -126,11 +149,13 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
         FitSpec::SmoothingSpline {
             smoothing,
             outliers,
+            closed,
         } => {
+            // a point rejected from a closed profile leaves the cycle closed: the kept points
+            // are fitted round again
             let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
                 let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
-                let (fit, res) =
-                    SmoothingSpline::fit_with_residuals(&chosen, smoothing, Ends::Extended)?;
+                let (fit, res) = smoothing_fit(&chosen, smoothing, closed)?;
                 let residuals = residuals_of(points, kept, &fit, &res);
                 Ok((fit, residuals))
             })?;
@@ -151,7 +176,7 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
 /// neighbours named the clean points beside a pair instead). A detector that cannot fit (too few
 /// points) or would reject more than the fraction (exact points, whose noise is round-off, where
 /// the curvature jumps) flags nothing: it is advice, never a refusal.
-fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule) -> Rejection {
+fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Rejection {
     let OutlierRule::Reject { threshold, .. } = rule else {
         return Rejection::all_kept();
     };
@@ -162,8 +187,7 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule) -> Rejection {
     let mut last: Vec<f64> = Vec::new();
     let found = robust_fit(points.len(), detector, |kept| {
         let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
-        let (fit, res) =
-            SmoothingSpline::fit_with_residuals(&chosen, Smoothing::Gcv, Ends::Extended)?;
+        let (fit, res) = smoothing_fit(&chosen, Smoothing::Gcv, closed)?;
         let residuals = residuals_of(points, kept, &fit, &res);
         last.clone_from(&residuals);
         Ok((fit, residuals))
@@ -190,6 +214,19 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule) -> Rejection {
     }
 }
 
+/// The smoothing spline of `points`, closed (periodic) or open with extended ends.
+fn smoothing_fit(
+    points: &[Vector3<f64>],
+    smoothing: Smoothing,
+    closed: bool,
+) -> Result<(SmoothingSpline, super::smoothing_spline::Residuals), PathError> {
+    if closed {
+        SmoothingSpline::fit_closed_with_residuals(points, smoothing)
+    } else {
+        SmoothingSpline::fit_with_residuals(points, smoothing, Ends::Extended)
+    }
+}
+
 /// Every point's residual against a smoothing spline fitted to `kept`, scaled to the noise's
 /// standard deviation: for a point it used, r_i/√(1 − A_ii) (a consecutive duplicate shares its
 /// twin's); for one it left out, its distance d to the curve near it, over √(1 + A) with A the
@@ -211,13 +248,25 @@ fn residuals_of(
         .zip(knots)
         .map(|(&j, &t)| (kept[j], t))
         .collect();
-    // residual of the used points; duplicates inherit
+    let closed = spline.is_closed();
+    let last = res.kept_index.len() - 1;
+    // residual of the used points; duplicates inherit (closed: a point after the last knot
+    // that repeats the first point is the first's twin)
     let mut next_knot = 0;
     for (j, &i) in kept.iter().enumerate() {
         while next_knot + 1 < res.kept_index.len() && res.kept_index[next_knot + 1] <= j {
             next_knot += 1;
         }
-        out[i] = res.standardised_mm[next_knot];
+        let twin = if closed
+            && j > res.kept_index[last]
+            && (points[i] - points[knot_of[0].0]).norm()
+                < (points[i] - points[knot_of[last].0]).norm()
+        {
+            0
+        } else {
+            next_knot
+        };
+        out[i] = res.standardised_mm[twin];
     }
     // the points left out: the nearest curve point between the knots around them
     let mut k = 0;
@@ -228,7 +277,12 @@ fn residuals_of(
         while k < knot_of.len() && knot_of[k].0 < i {
             k += 1;
         }
-        let (d, near) = if k == 0 || k == knot_of.len() {
+        let (d, near) = if closed && (k == 0 || k == knot_of.len()) {
+            // across the seam: the closing span, from the last knot to the period
+            let (_, period) = spline.domain();
+            let u = spline.closest_parameter_in(p, knot_of[last].1, period);
+            ((p - spline.point(u)).norm(), last)
+        } else if k == 0 || k == knot_of.len() {
             // beyond an end: the distance to the straight line the natural spline continues
             // as (g'' = 0 beyond its end knots)
             let near = if k == 0 { 0 } else { k - 1 };
@@ -281,10 +335,12 @@ mod tests {
             FitSpec::SmoothingSpline {
                 smoothing: Smoothing::Gcv,
                 outliers: OutlierRule::default(),
+                closed: false,
             },
             FitSpec::SmoothingSpline {
                 smoothing: Smoothing::Noise { rms_mm: 0.0029 },
                 outliers: OutlierRule::default(),
+                closed: false,
             },
         ] {
             let f = fit_points(&pts, &spec).unwrap();
@@ -324,6 +380,7 @@ mod tests {
                 &pts,
                 &FitSpec::Spline {
                     outliers: OutlierRule::default(),
+                    closed: false,
                 },
             )
             .unwrap();
@@ -342,6 +399,7 @@ mod tests {
             &exact,
             &FitSpec::Spline {
                 outliers: OutlierRule::default(),
+                closed: false,
             },
         )
         .unwrap();

@@ -19,6 +19,10 @@
 //!   C² cubic smoothing spline for measured (noisy) points, chord-length parametrised, λ
 //!   chosen by generalised cross-validation or by the laser's noise.
 //!
+//! Splines, smoothing splines and polylines can be closed (`closed.rs`; the periodic Reinsch
+//! system in `periodic.rs`): a profile measured all round, the closing chord joining the last
+//! point to the first, periodic and C² across that seam; the domain [0, P] runs once round.
+//!
 //! [`fit_points`] (`fit.rs`) fits a point file as a [`FitSpec`] says, with the robust
 //! rejection of spikes (`outliers.rs`) for the fits that do not pass through every point.
 //!
@@ -40,6 +44,7 @@
 //! assert!(half.position.x.abs() < 1e-9); // the parabola is symmetric about x = 0
 //! ```
 
+mod closed;
 mod cursor;
 mod fit;
 mod line;
@@ -325,6 +330,18 @@ pub struct SmoothingReport {
 }
 
 impl Curve {
+    /// Whether the curve is a closed profile (`closed = true`, `closed.rs`): a spline,
+    /// smoothing spline or polyline whose domain [0, P] runs once round, X(P) = X(0) the first
+    /// point, and which continues round outside the domain.
+    pub fn is_closed(&self) -> bool {
+        match self {
+            Curve::Line(_) | Curve::Polynomial(_) => false,
+            Curve::Spline(s) => s.is_closed(),
+            Curve::SmoothingSpline(s) => s.spline().is_closed(),
+            Curve::Polyline(p) => p.is_closed(),
+        }
+    }
+
     /// The kind of curve.
     pub fn kind(&self) -> FitKind {
         match self {
@@ -403,7 +420,8 @@ impl Curve {
     }
 
     /// Parameter range [u_min, u_max], mm: [0, length] for a line and a polyline, [0, total
-    /// chord] for a spline, [min u_i, max u_i] for a polynomial.
+    /// chord] for a spline (closed: the closing chord included), [min u_i, max u_i] for a
+    /// polynomial.
     pub fn domain(&self) -> (f64, f64) {
         match self {
             Curve::Line(l) => (0.0, l.length_mm()),
@@ -415,7 +433,7 @@ impl Curve {
     }
 
     /// The point X(u), mm. Outside the domain, the end pieces are extended (a polynomial is
-    /// simply evaluated).
+    /// simply evaluated; a closed curve continues round).
     pub fn point(&self, u: f64) -> Vector3<f64> {
         match self {
             Curve::Line(l) => l.point(u),
@@ -512,6 +530,11 @@ impl Section {
     /// end nearer `first_point` (the point file's first point; the domain's start if `None`).
     /// When only one of the two is given, the other is that default end, or the opposite end
     /// of the domain if the default would leave nothing to scan.
+    ///
+    /// On a closed curve ([`Curve::is_closed`]) both ends of the domain are the first point:
+    /// without `start_mm` / `end_mm` the section runs once round, its length the perimeter;
+    /// with them, it runs between their nearest points without crossing the seam (the first
+    /// point).
     ///
     /// Refuses non-finite points and a section shorter than [`MIN_LENGTH_MM`].
     pub fn new(

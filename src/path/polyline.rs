@@ -13,6 +13,8 @@ pub struct Polyline {
     /// knots[i] = arc length from points[0] to points[i].
     knots: Vec<f64>,
     input_points: usize,
+    /// A closed profile: the last vertex is the first again (the closing segment).
+    closed: bool,
 }
 
 impl Polyline {
@@ -44,7 +46,36 @@ impl Polyline {
             points: kept,
             knots,
             input_points: points.len(),
+            closed: false,
         })
+    }
+
+    /// The closed polyline through `points`: the segments through them and the closing one
+    /// back to the first. A last point within [`super::DUPLICATE_MM`] of the first is that
+    /// first point again (dropped, not a zero-length segment). Refuses non-finite points and
+    /// fewer than three distinct consecutive points (two make no closed profile).
+    pub fn closed_through(points: &[Vector3<f64>]) -> Result<Polyline, PathError> {
+        check_finite_points(points)?;
+        let kept = super::closed::seam_distinct(points);
+        if kept.len() < 3 {
+            return Err(PathError::TooFewPoints {
+                kind: "closed polyline".into(),
+                needed: 3,
+                got: points.len(),
+                distinct: kept.len(),
+            });
+        }
+        let mut round: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
+        round.push(round[0]);
+        let mut line = Polyline::through(&round)?;
+        line.input_points = points.len();
+        line.closed = true;
+        Ok(line)
+    }
+
+    /// Whether the polyline is closed ([`Polyline::closed_through`]).
+    pub fn is_closed(&self) -> bool {
+        self.closed
     }
 
     /// The vertices kept (consecutive duplicates dropped), mm.
@@ -62,9 +93,10 @@ impl Polyline {
         self.input_points
     }
 
-    /// Points the polyline passes through: the input less consecutive duplicates.
+    /// Points the polyline passes through: the input less consecutive duplicates (closed:
+    /// the first point counted once).
     pub fn used_points(&self) -> usize {
-        self.points.len()
+        self.points.len() - usize::from(self.closed)
     }
 
     /// [0, total length].
@@ -94,6 +126,7 @@ impl Polyline {
     /// X(u); the vertices are returned exactly at their knots, beyond the ends the end segments
     /// are extended.
     pub fn point(&self, u: f64) -> Vector3<f64> {
+        let u = self.wrap(u);
         let i = self.segment(u);
         self.point_on(i, u)
     }
@@ -114,7 +147,18 @@ impl Polyline {
 
     /// dX/du: the unit direction of the segment containing u (at a vertex, the one starting there).
     pub fn derivative(&self, u: f64) -> Vector3<f64> {
-        self.direction_of(self.segment(u))
+        self.direction_of(self.segment(self.wrap(u)))
+    }
+
+    /// u taken round into the domain when closed (beyond the ends of an open polyline the end
+    /// segments extend).
+    fn wrap(&self, u: f64) -> f64 {
+        let (a, b) = self.domain();
+        if self.closed && (u < a || u > b) && u.is_finite() {
+            a + (u - a).rem_euclid(b - a)
+        } else {
+            u
+        }
     }
 
     /// Nearest point over all segments (exact projection on each).

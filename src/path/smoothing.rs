@@ -245,6 +245,16 @@ impl Smoother {
         self.solve_with(lambda, columns, true)
     }
 
+    /// The solution at λ without the influence matrix (`leverage`, `free` empty,
+    /// `effective_dof` and `gcv` NaN): the periodic interpolating spline's route.
+    pub(crate) fn solve_plain(
+        &self,
+        lambda: f64,
+        columns: &[&[f64]],
+    ) -> Result<Smoothed, PathError> {
+        self.solve_with(lambda, columns, false)
+    }
+
     /// RSS alone at λ (no trace, no leverages: half the work), for the noise rule's bisection.
     fn rss(&self, lambda: f64, columns: &[&[f64]]) -> Result<f64, PathError> {
         let rss = self.solve_with(lambda, columns, false)?.rss;

@@ -122,53 +122,68 @@ impl SmoothingSpline {
         let cols: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
         let s: Smoothed = smoother.fit(rule, &cols)?;
         // the real points are k..k + m of the extended set
-        let real = k..k + m;
-        let values: Vec<Vector3<f64>> = real
-            .clone()
-            .map(|i| Vector3::new(s.values[0][i], s.values[1][i], s.values[2][i]))
-            .collect();
-        let second: Vec<Vector3<f64>> = real
-            .clone()
-            .map(|i| Vector3::new(s.second[0][i], s.second[1][i], s.second[2][i]))
-            .collect();
-        let leverage: Vec<f64> = s.leverage[real.clone()].to_vec();
-        let free: Vec<f64> = s.free[real].to_vec();
-        let distances: Vec<f64> = p.iter().zip(&values).map(|(a, b)| (a - b).norm()).collect();
-        let rms_mm = (distances.iter().map(|d| d * d).sum::<f64>() / m as f64).sqrt();
-        let max_mm = distances.iter().copied().fold(0.0, f64::max);
-        // r_i / √(1 − A_ii): each with variance σ² under Gaussian noise (the residual's own
-        // variance is σ²(1 − A_ii), larger at the ends, where the spline is freer)
-        let standardised_mm = distances
-            .iter()
-            .zip(&free)
-            .map(|(d, f)| {
-                if *f > 0.0 {
-                    d / f.sqrt()
-                } else if *d == 0.0 {
-                    0.0
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
-        let effective_dof = s.effective_dof;
-        let spline = CubicSpline::natural(knots, &values, &second, points.len())?;
-        Ok((
-            SmoothingSpline {
-                spline,
-                rule,
-                lambda_mm3: s.lambda,
-                effective_dof,
-                rms_mm,
-                max_mm,
-                at_limit: s.at_limit,
-            },
-            Residuals {
-                kept_index,
-                standardised_mm,
-                leverage,
-            },
-        ))
+        assemble(kept_index, &p, &s, k..k + m, rule, |values, second| {
+            CubicSpline::natural(knots, values, second, points.len())
+        })
+    }
+
+    /// The periodic smoothing spline of a closed profile (`closed.rs`, `periodic.rs`): the
+    /// points go round once, the closing chord joins the last back to the first (a last point
+    /// repeating the first is dropped), and the curve is C² across that seam. No end
+    /// extension: a closed profile has no ends. Refuses fewer than three distinct points.
+    pub fn fit_closed(
+        points: &[Vector3<f64>],
+        rule: Smoothing,
+    ) -> Result<SmoothingSpline, PathError> {
+        Self::fit_closed_with_residuals(points, rule).map(|(s, _)| s)
+    }
+
+    /// As [`SmoothingSpline::fit_closed`], with the standardised residuals.
+    pub(crate) fn fit_closed_with_residuals(
+        points: &[Vector3<f64>],
+        rule: Smoothing,
+    ) -> Result<(SmoothingSpline, Residuals), PathError> {
+        super::check_finite_points(points)?;
+        let mut kept_index = near_distinct(points, &super::closed::seam_distinct(points));
+        // a last point that near the first is the profile's own closing point, as near_distinct
+        // judges consecutive points
+        if kept_index.len() > 3 {
+            let total: f64 = kept_index
+                .windows(2)
+                .map(|w| (points[w[1]] - points[w[0]]).norm())
+                .sum();
+            let min_gap = NEAR_DUPLICATE_REL * total / (kept_index.len() - 1) as f64;
+            while kept_index.len() > 3
+                && (points[kept_index[kept_index.len() - 1]] - points[kept_index[0]]).norm()
+                    < min_gap
+            {
+                kept_index.pop();
+            }
+        }
+        let p: Vec<Vector3<f64>> = kept_index.iter().map(|&i| points[i]).collect();
+        let m = p.len();
+        if m < 3 {
+            return Err(PathError::TooFewPoints {
+                kind: "closed smoothing spline".into(),
+                needed: 3,
+                got: points.len(),
+                distinct: m,
+            });
+        }
+        let (knots, period) = super::closed::closed_knots(&p);
+        let smoother = Smoother::periodic(&knots, period)?;
+        let columns: [Vec<f64>; 3] = std::array::from_fn(|c| p.iter().map(|q| q[c]).collect());
+        let cols: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+        let s: Smoothed = smoother.fit(rule, &cols)?;
+        assemble(kept_index, &p, &s, 0..m, rule, |values, second| {
+            let mut all = knots;
+            all.push(period);
+            let mut v = values.to_vec();
+            v.push(values[0]);
+            let mut c = second.to_vec();
+            c.push(second[0]);
+            CubicSpline::periodic(all, &v, &c, points.len())
+        })
     }
 
     /// The C² spline itself (its knots are the chord-length parameters of the points kept).
@@ -206,6 +221,66 @@ impl SmoothingSpline {
     pub fn max_mm(&self) -> f64 {
         self.max_mm
     }
+}
+
+/// The smoothing spline and its residuals from the solution `s`, whose knots `real` are the
+/// points `p` (the others, an end extension, shape the curve only); `build` makes the curve from
+/// the values and second derivatives at those knots.
+fn assemble(
+    kept_index: Vec<usize>,
+    p: &[Vector3<f64>],
+    s: &Smoothed,
+    real: std::ops::Range<usize>,
+    rule: Smoothing,
+    build: impl FnOnce(&[Vector3<f64>], &[Vector3<f64>]) -> Result<CubicSpline, PathError>,
+) -> Result<(SmoothingSpline, Residuals), PathError> {
+    let m = p.len();
+    let values: Vec<Vector3<f64>> = real
+        .clone()
+        .map(|i| Vector3::new(s.values[0][i], s.values[1][i], s.values[2][i]))
+        .collect();
+    let second: Vec<Vector3<f64>> = real
+        .clone()
+        .map(|i| Vector3::new(s.second[0][i], s.second[1][i], s.second[2][i]))
+        .collect();
+    let leverage: Vec<f64> = s.leverage[real.clone()].to_vec();
+    let free: Vec<f64> = s.free[real].to_vec();
+    let distances: Vec<f64> = p.iter().zip(&values).map(|(a, b)| (a - b).norm()).collect();
+    let rms_mm = (distances.iter().map(|d| d * d).sum::<f64>() / m as f64).sqrt();
+    let max_mm = distances.iter().copied().fold(0.0, f64::max);
+    // r_i / √(1 − A_ii): each with variance σ² under Gaussian noise (the residual's own
+    // variance is σ²(1 − A_ii), larger at the ends, where the spline is freer)
+    let standardised_mm = distances
+        .iter()
+        .zip(&free)
+        .map(|(d, f)| {
+            if *f > 0.0 {
+                d / f.sqrt()
+            } else if *d == 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    let effective_dof = s.effective_dof;
+    let spline = build(&values, &second)?;
+    Ok((
+        SmoothingSpline {
+            spline,
+            rule,
+            lambda_mm3: s.lambda,
+            effective_dof,
+            rms_mm,
+            max_mm,
+            at_limit: s.at_limit,
+        },
+        Residuals {
+            kept_index,
+            standardised_mm,
+            leverage,
+        },
+    ))
 }
 
 /// A consecutive point closer than this fraction of the mean spacing is one point with the

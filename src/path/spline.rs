@@ -36,6 +36,10 @@ pub struct CubicSpline {
     /// Per span: width below which one 8-point rule is accurate to round-off.
     panels: Vec<f64>,
     input_points: usize,
+    /// A closed profile: the last knot is the first point again (the closing span joins them),
+    /// the spline is periodic and C² across that seam, and X(u) outside the domain continues
+    /// round the curve (`closed.rs`).
+    closed: bool,
 }
 
 impl CubicSpline {
@@ -148,6 +152,7 @@ impl CubicSpline {
             cumulative: Vec::with_capacity(n),
             panels: Vec::with_capacity(n - 1),
             input_points,
+            closed: false,
         };
         let mut arc = 0.0;
         spline.cumulative.push(0.0);
@@ -179,9 +184,42 @@ impl CubicSpline {
         self.input_points
     }
 
-    /// Points the spline passes through: the input less consecutive duplicates.
+    /// Points the spline passes through: the input less consecutive duplicates (and, closed,
+    /// less a last point repeating the first).
     pub fn used_points(&self) -> usize {
-        self.knots.len()
+        self.knots.len() - usize::from(self.closed)
+    }
+
+    /// Whether the spline is a closed (periodic) profile; see [`CubicSpline::periodic`].
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The periodic spline with values and second derivatives at `knots` (the last knot the
+    /// period: its value and second derivative repeat the first's), as [`CubicSpline::natural`]
+    /// builds its spans; C² across the seam when the second derivatives solve the periodic
+    /// system (`periodic.rs`).
+    pub(crate) fn periodic(
+        knots: Vec<f64>,
+        values: &[Vector3<f64>],
+        second: &[Vector3<f64>],
+        input_points: usize,
+    ) -> Result<CubicSpline, PathError> {
+        let mut s = CubicSpline::natural(knots, values, second, input_points)?;
+        s.closed = true;
+        Ok(s)
+    }
+
+    /// u taken round into the domain for a closed spline (unchanged inside the domain, and
+    /// for an open spline, whose end spans extend).
+    #[inline]
+    fn wrap(&self, u: f64) -> f64 {
+        let (a, b) = self.domain();
+        if self.closed && (u < a || u > b) && u.is_finite() {
+            a + (u - a).rem_euclid(b - a)
+        } else {
+            u
+        }
     }
 
     /// [0, total chord length].
@@ -198,18 +236,22 @@ impl CubicSpline {
             .min(last)
     }
 
-    /// X(u), mm; the points themselves at the knots, the end spans extended beyond the domain.
+    /// X(u), mm; the points themselves at the knots, the end spans extended beyond the domain
+    /// (closed: the curve continues round).
     pub fn point(&self, u: f64) -> Vector3<f64> {
+        let u = self.wrap(u);
         self.eval_in(self.span(u), u).0
     }
 
     /// dX/du.
     pub fn derivative(&self, u: f64) -> Vector3<f64> {
+        let u = self.wrap(u);
         self.eval_in(self.span(u), u).1
     }
 
     /// d²X/du², 1/mm.
     pub fn second_derivative(&self, u: f64) -> Vector3<f64> {
+        let u = self.wrap(u);
         self.eval_in(self.span(u), u).2
     }
 

@@ -231,6 +231,7 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                 ("smoothing", pc.smoothing.is_some()),
                 ("outlier_threshold", pc.outlier_threshold.is_some()),
                 ("max_rejected_fraction", pc.max_rejected_fraction.is_some()),
+                ("closed", pc.closed.is_some()),
             ] {
                 if given {
                     return Err(errors

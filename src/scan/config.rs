@@ -68,6 +68,10 @@ pub struct SectionsConfig {
     pub outlier_threshold: Option<crate::io::fit_config::ThresholdConfig>,
     /// Refuse the fit if more than this fraction of the points are rejected (default 0.05).
     pub max_rejected_fraction: Option<f64>,
+    /// The profile goes all round (default false): the closing chord joins the last point to
+    /// the first and the fit is periodic, C² across that seam ("smoothing-spline", "spline";
+    /// a polynomial is refused). A last point repeating the first is dropped.
+    pub closed: Option<bool>,
     /// The first section starts at its end nearer this point, mm (default: the end nearer the
     /// first point of that section in the file).
     #[serde(default, deserialize_with = "crate::io::exact::option_array")]
@@ -337,6 +341,7 @@ impl SectionsConfig {
             smoothing: self.smoothing.as_ref(),
             outlier_threshold: self.outlier_threshold.as_ref(),
             max_rejected_fraction: self.max_rejected_fraction,
+            closed: self.closed,
         }
     }
 }
