@@ -144,6 +144,7 @@ fn every_example_has_a_test_here() {
         [
             "blade-scan", // tests/scan.rs
             "blade-section",
+            "blade-section-closed",
             "blade-section-spikes",
             "cubic-unordered",
             "leading-edge",
@@ -226,6 +227,78 @@ fn blade_section_spikes_are_rejected_and_the_path_keeps_to_the_spike_free_fit() 
         worst < 0.010,
         "the path strays {worst} mm from the spike-free fit's"
     );
+}
+
+/// The true profile of examples/blade-section-closed (generate.py's cambered ellipse) at angle
+/// t, mm.
+fn closed_profile(t: f64) -> Vector3<f64> {
+    let (a, b, c) = (30.0, 6.0, 3.0);
+    let x = a * t.cos();
+    Vector3::new(x, b * t.sin() + c * (1.0 - (x / a) * (x / a)), 0.0)
+}
+
+/// Distance from p to the true closed profile: the nearest of 20,000 samples, refined by
+/// golden section on t between its neighbours (the profile's own curvature radius is ≥ 1.2 mm,
+/// so the nearest point is unique near p).
+fn to_closed_profile(p: &Vector3<f64>) -> f64 {
+    let n = 20_000;
+    let at = |k: usize| std::f64::consts::TAU * k as f64 / n as f64;
+    let d = |t: f64| (closed_profile(t) - p).norm();
+    let k = (0..n)
+        .min_by(|&i, &j| d(at(i)).total_cmp(&d(at(j))))
+        .unwrap();
+    let (mut lo, mut hi) = (at(k) - at(1), at(k) + at(1));
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    while hi - lo > 1e-13 {
+        let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+        if d(x1) < d(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    d(0.5 * (lo + hi))
+}
+
+#[test]
+fn a_closed_section_is_fitted_round_its_seam_and_planned_once_round() {
+    let (s, _) = plan("blade-section-closed");
+    let fit = &s["fit"];
+    // the two spikes generate.py put in, one two points before the seam (its header says which)
+    assert_eq!(fit["rejected_lines"], serde_json::json!([704, 2002]));
+    assert_eq!(fit["points_used"], 1998);
+    let rms = fit["rms_mm"].as_f64().unwrap();
+    assert!((0.004..0.006).contains(&rms), "{rms}");
+    // once round: it ends where it starts, and its length is the true perimeter (the smoothed
+    // curve's length exceeds the truth by the noise it keeps, a few parts in 1e5; the sum of
+    // 200,000 chords of the truth is short of it by ~1e-8 mm)
+    let (start, end) = (&fit["start_mm"], &fit["end_mm"]);
+    for i in 0..3 {
+        let (a, b) = (start[i].as_f64().unwrap(), end[i].as_f64().unwrap());
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+    let m = 200_000;
+    let perimeter: f64 = (0..m)
+        .map(|k| {
+            let t = |k: usize| std::f64::consts::TAU * k as f64 / m as f64;
+            (closed_profile(t(k + 1)) - closed_profile(t(k))).norm()
+        })
+        .sum();
+    let length = s["length_mm"].as_f64().unwrap();
+    assert!(
+        (length - perimeter).abs() < 5e-3,
+        "length {length} mm, true perimeter {perimeter} mm"
+    );
+    // every tick within 10 µm of the true profile, the seam's included
+    let ticks = positions("blade-section-closed");
+    let worst = ticks
+        .iter()
+        .step_by(11)
+        .chain(ticks.iter().take(20))
+        .chain(ticks.iter().rev().take(20))
+        .map(|p| to_closed_profile(&Vector3::from(*p)))
+        .fold(0.0, f64::max);
+    assert!(worst < 0.010, "a tick strays {worst} mm from the true profile");
 }
 
 /// The spiky points through the other fits: the interpolating spline keeps the spikes and its

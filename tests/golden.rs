@@ -138,6 +138,11 @@ fn blade_section_spikes_outputs_are_unchanged() {
 }
 
 #[test]
+fn blade_section_closed_outputs_are_unchanged() {
+    example("blade-section-closed");
+}
+
+#[test]
 fn blade_scan_smoothing_outputs_are_unchanged() {
     check(
         "blade-scan-smoothing",
