@@ -298,7 +298,10 @@ fn a_closed_section_is_fitted_round_its_seam_and_planned_once_round() {
         .chain(ticks.iter().rev().take(20))
         .map(|p| to_closed_profile(&Vector3::from(*p)))
         .fold(0.0, f64::max);
-    assert!(worst < 0.010, "a tick strays {worst} mm from the true profile");
+    assert!(
+        worst < 0.010,
+        "a tick strays {worst} mm from the true profile"
+    );
 }
 
 /// The spiky points through the other fits: the interpolating spline keeps the spikes and its

@@ -1,0 +1,428 @@
+//! Closed profiles (`closed = true`) against independent references: scipy's
+//! `CubicSpline(bc_type="periodic")` for the periodic interpolating spline, a dense numpy solve
+//! of the periodic penalised least-squares problem for the periodic smoothing spline, its
+//! trace and V(λ) (tests/oracle/closed_oracle.py), a noisy circle's radius (closed form), the
+//! seam's continuity and normals, spikes across the seam, and the surface normal of closed
+//! sections. The interpreter is `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common);
+//! LIEPLAN_SKIP_SCIPY=1 skips the oracle cases visibly.
+
+use std::f64::consts::TAU;
+
+use lieplan::path::smoothing::{Smoother, Smoothing};
+use lieplan::path::{fit_points, CubicSpline, Curve, FitSpec, OutlierRule, SmoothingSpline};
+use lieplan::scan::surface::{Surface, Warm};
+use nalgebra::Vector3;
+use serde_json::{json, Value};
+
+mod common;
+
+/// The oracle's answers to `cases`, or `None` when skipped visibly.
+fn oracle(cases: Vec<Value>) -> Option<Vec<Value>> {
+    let python = match common::python() {
+        Ok(p) => p,
+        Err(why) => {
+            common::skip("closed-profile oracle", "LIEPLAN_SKIP_SCIPY", &why);
+            return None;
+        }
+    };
+    let v = common::run_oracle(
+        &python,
+        "tests/oracle/closed_oracle.py",
+        &json!({ "cases": cases }),
+    );
+    Some(v["results"].as_array().unwrap().clone())
+}
+
+/// A seeded generator of uniform and Gaussian numbers (xorshift64*, Box-Muller): no RNG crate.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
+        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn gauss(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (TAU * v).cos()
+    }
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// A closed 3-D profile with uneven spacing: a wobbly ellipse, n points, optional noise.
+fn wobbly(n: usize, sigma: f64, seed: u64) -> Vec<Vector3<f64>> {
+    let mut noise = Noise(seed);
+    (0..n)
+        .map(|i| {
+            let a = TAU * (i as f64 + 0.35 * (0.9 * i as f64).sin()) / n as f64;
+            Vector3::new(
+                25.0 * a.cos() + sigma * noise.gauss(),
+                9.0 * a.sin() + 1.5 * (3.0 * a).cos() + sigma * noise.gauss(),
+                2.0 * (2.0 * a).sin() + sigma * noise.gauss(),
+            )
+        })
+        .collect()
+}
+
+fn smoothing_spec(smoothing: Smoothing, closed: bool) -> FitSpec {
+    FitSpec::SmoothingSpline {
+        smoothing,
+        outliers: OutlierRule::default(),
+        closed,
+    }
+}
+
+#[test]
+fn the_periodic_interpolating_spline_is_scipys() {
+    let pts = wobbly(37, 0.0, 1);
+    let spline = CubicSpline::periodic_through(&pts).unwrap();
+    let (_, period) = spline.domain();
+    // every knot, three points inside every span, and the seam's two ends
+    let mut at: Vec<f64> = Vec::new();
+    for w in spline.knots().windows(2) {
+        for f in [0.0, 0.21, 0.5, 0.93] {
+            at.push(w[0] + f * (w[1] - w[0]));
+        }
+    }
+    at.push(period);
+    let points: Vec<[f64; 3]> = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let Some(r) = oracle(vec![
+        json!({"kind": "interpolate", "points": points, "at": at}),
+    ]) else {
+        return;
+    };
+    let knots = floats(&r[0]["knots"]);
+    assert_eq!(knots.len(), spline.knots().len());
+    for (a, b) in knots.iter().zip(spline.knots()) {
+        assert!((a - b).abs() < 1e-12, "knot {a} vs {b}");
+    }
+    let curve = Curve::Spline(spline);
+    let (mut worst, mut worst2) = (0.0f64, 0.0f64);
+    for (k, &u) in at.iter().enumerate() {
+        let want = floats(&r[0]["values"][k]);
+        let want2 = floats(&r[0]["second"][k]);
+        let (got, got2) = (curve.point(u), curve.second_derivative(u));
+        for c in 0..3 {
+            worst = worst.max((got[c] - want[c]).abs());
+            worst2 = worst2.max((got2[c] - want2[c]).abs());
+        }
+    }
+    // coordinates of 25 mm: 1e-10 mm leaves four decades above the two solvers' round-off
+    // (measured 7.1e-15 mm and 6.4e-16 /mm)
+    eprintln!("periodic spline vs scipy: {worst:e} mm, X'' {worst2:e} /mm");
+    assert!(worst < 1e-10, "{worst:e}");
+    assert!(worst2 < 1e-10, "{worst2:e}");
+}
+
+#[test]
+fn the_periodic_smoother_is_the_dense_penalised_least_squares_solution() {
+    // uneven knots round a period, two columns
+    let mut noise = Noise(7);
+    let n = 48;
+    let mut t = Vec::with_capacity(n);
+    let mut at = 0.0;
+    for _ in 0..n {
+        t.push(at);
+        at += 0.3 + 0.4 * noise.uniform();
+    }
+    let period = at;
+    let columns: Vec<Vec<f64>> = (0..2)
+        .map(|c| {
+            t.iter()
+                .map(|x| (TAU * x / period * (c + 1) as f64).sin() * 3.0 + 0.1 * noise.gauss())
+                .collect()
+        })
+        .collect();
+    let cols: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+    let smoother = Smoother::periodic(&t, period).unwrap();
+    let lambdas = [1e-3, 0.05, 1.0, 40.0];
+    let cases = lambdas
+        .iter()
+        .map(|&lam| json!({"kind": "dense", "t": t, "period": period, "columns": columns, "lam": lam}))
+        .collect();
+    let Some(r) = oracle(cases) else {
+        return;
+    };
+    for (k, &lam) in lambdas.iter().enumerate() {
+        let fit = smoother.solve(lam, &cols).unwrap();
+        let worst = (0..2)
+            .flat_map(|c| {
+                let want = floats(&r[k]["values"][c]);
+                fit.values[c]
+                    .iter()
+                    .zip(want)
+                    .map(|(a, b)| (a - b).abs())
+                    .collect::<Vec<_>>()
+            })
+            .fold(0.0, f64::max);
+        let lev = floats(&r[k]["leverage"]);
+        let worst_lev = (0..n)
+            .map(|i| (fit.leverage[i] - lev[i]).abs())
+            .fold(0.0, f64::max);
+        let trace = r[k]["trace"].as_f64().unwrap();
+        let gcv = r[k]["gcv"].as_f64().unwrap();
+        eprintln!(
+            "λ {lam}: values {worst:e}, leverage {worst_lev:e}, tr A {} vs {trace}, V {} vs {gcv}",
+            fit.effective_dof, fit.gcv
+        );
+        // the dense route inverts I + λK, whose error grows with λ (measured: values within
+        // 1.3e-15 at λ = 1e-3 up to 5.8e-13 at λ = 40, of values of 3): 1e-9 leaves three
+        // decades
+        assert!(worst < 1e-9, "λ {lam}: {worst:e}");
+        assert!(worst_lev < 1e-9, "λ {lam}: {worst_lev:e}");
+        assert!((fit.effective_dof - trace).abs() < 1e-8, "λ {lam}");
+        assert!((fit.gcv / gcv - 1.0).abs() < 1e-8, "λ {lam}");
+    }
+    // GCV's λ is a minimum of the dense V(λ) too
+    let chosen = smoother.fit(Smoothing::Gcv, &cols).unwrap();
+    let around = [0.8, 1.25];
+    let cases = around
+        .iter()
+        .map(|f| json!({"kind": "dense", "t": t, "period": period, "columns": columns, "lam": chosen.lambda * f}))
+        .collect();
+    let Some(r) = oracle(cases) else {
+        return;
+    };
+    for v in &r {
+        assert!(v["gcv"].as_f64().unwrap() >= chosen.gcv * (1.0 - 1e-12));
+    }
+}
+
+#[test]
+fn the_closed_smoothing_spline_is_the_dense_solution_per_coordinate_against_the_chord() {
+    let pts = wobbly(60, 0.05, 3);
+    let lam = 0.8;
+    let s = SmoothingSpline::fit_closed(&pts, Smoothing::Lambda(lam)).unwrap();
+    let points: Vec<[f64; 3]> = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let Some(r) = oracle(vec![json!({"kind": "chord", "points": points, "lam": lam})]) else {
+        return;
+    };
+    let knots = floats(&r[0]["knots"]);
+    let spline = s.spline();
+    let mut worst = 0.0f64;
+    for (i, &t) in knots.iter().enumerate() {
+        assert!((spline.knots()[i] - t).abs() < 1e-12);
+        let p = spline.point(t);
+        for c in 0..3 {
+            worst = worst.max((p[c] - r[0]["values"][c][i].as_f64().unwrap()).abs());
+        }
+    }
+    let period = r[0]["period"].as_f64().unwrap();
+    assert!((spline.domain().1 - period).abs() < 1e-12);
+    eprintln!(
+        "closed smoothing spline vs dense numpy: {worst:e} mm; tr A {} vs {}",
+        s.effective_dof(),
+        r[0]["trace"]
+    );
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!((s.effective_dof() - r[0]["trace"].as_f64().unwrap()).abs() < 1e-8);
+}
+
+/// The circle of radius 20 mm, `n` points evenly round it, radial Gaussian noise σ.
+fn noisy_circle(n: usize, sigma: f64, seed: u64) -> Vec<Vector3<f64>> {
+    let mut noise = Noise(seed);
+    (0..n)
+        .map(|i| {
+            let a = TAU * i as f64 / n as f64;
+            let r = 20.0 + sigma * noise.gauss();
+            Vector3::new(r * a.cos(), r * a.sin(), 0.0)
+        })
+        .collect()
+}
+
+/// Angle (rad) between the curve's tangent at u and the true circle's at the same point.
+fn tangent_error(curve: &Curve, u: f64) -> f64 {
+    let (x, d) = (curve.point(u), curve.derivative(u));
+    let truth = Vector3::new(-x.y, x.x, 0.0).normalize();
+    let t = d.normalize();
+    t.cross(&truth).norm().asin()
+}
+
+#[test]
+fn a_noisy_circle_closed_keeps_its_radius_and_its_seam_is_like_anywhere_else() {
+    let (n, sigma) = (2000, 0.005);
+    let pts = noisy_circle(n, sigma, 11);
+    let fitted = fit_points(&pts, &smoothing_spec(Smoothing::Gcv, true)).unwrap();
+    assert!(
+        fitted.rejection.rejected.is_empty(),
+        "Gaussian noise rejects nothing"
+    );
+    let curve = &fitted.curve;
+    assert!(curve.is_closed());
+    let (_, period) = curve.domain();
+    // the mean radius over 20,000 parameters: within 4σ/√n (4.5e-4 mm) of the truth
+    let m = 20_000;
+    let mean_r = (0..m)
+        .map(|k| curve.point(period * (k as f64 + 0.5) / m as f64).norm())
+        .sum::<f64>()
+        / m as f64;
+    let bound = 4.0 * sigma / (n as f64).sqrt();
+    eprintln!(
+        "closed circle: mean radius {mean_r} mm (error {:e}, bound {bound:e})",
+        mean_r - 20.0
+    );
+    assert!((mean_r - 20.0).abs() < bound, "{mean_r}");
+    // C² across the seam: X, X', X'' from the first span at 0 and from the last at the period
+    let scale = [20.0, 1.0, 1.0 / 20.0];
+    let pairs = [
+        (curve.point(0.0), curve.point(period)),
+        (curve.derivative(0.0), curve.derivative(period)),
+        (
+            curve.second_derivative(0.0),
+            curve.second_derivative(period),
+        ),
+    ];
+    for (k, (a, b)) in pairs.iter().enumerate() {
+        let e = (a - b).norm() / scale[k];
+        eprintln!("seam: derivative {k} jumps by {e:e} (relative)");
+        assert!(e < 1e-9, "derivative {k}: {e:e}");
+    }
+    // the tangent's error (as the normal's) in windows of 2 mm round the circle: the window
+    // astride the seam is no worse than twice the median window (the open fit's, for contrast,
+    // has natural ends there)
+    let windows = 60;
+    let width = period / windows as f64;
+    let rms_in = |c: &Curve, from: f64| {
+        let k = 200;
+        let p = c.domain().1;
+        ((0..k)
+            .map(|j| {
+                let u = (from + width * (j as f64 + 0.5) / k as f64).rem_euclid(p);
+                tangent_error(c, u).powi(2)
+            })
+            .sum::<f64>()
+            / k as f64)
+            .sqrt()
+    };
+    let mut all: Vec<f64> = (1..windows)
+        .map(|w| rms_in(curve, w as f64 * width - 0.5 * width))
+        .collect();
+    all.sort_by(f64::total_cmp);
+    let median = all[all.len() / 2];
+    let seam = rms_in(curve, -0.5 * width);
+    let open = fit_points(&pts, &smoothing_spec(Smoothing::Gcv, false)).unwrap();
+    let open_seam = {
+        // its two ends' windows
+        let (_, end) = open.curve.domain();
+        0.5 * (rms_in(&open.curve, 0.0) + rms_in(&open.curve, end - width))
+    };
+    eprintln!(
+        "tangent error rms: seam {seam:e} rad, median window {median:e}, worst {:e}; open fit at its ends {open_seam:e}",
+        all[all.len() - 1]
+    );
+    assert!(seam < 2.0 * median, "seam {seam:e}, median {median:e}");
+}
+
+#[test]
+fn spikes_on_a_closed_profile_are_rejected_across_the_seam() {
+    let n = 2000;
+    let sigma = 0.005;
+    let mut pts = noisy_circle(n, sigma, 5);
+    // spikes of 20σ to 60σ outward, at the seam (both sides) and elsewhere
+    let spikes = [0usize, 1, 700, 1998, 1999];
+    for (k, &i) in spikes.iter().enumerate() {
+        let r = pts[i].norm();
+        pts[i] *= (r + sigma * (20.0 + 10.0 * k as f64)) / r;
+    }
+    for smoothing in [Smoothing::Gcv, Smoothing::Noise { rms_mm: sigma }] {
+        let f = fit_points(&pts, &smoothing_spec(smoothing, true)).unwrap();
+        assert_eq!(f.rejection.rejected, spikes, "{smoothing:?}");
+        assert!(f.curve.is_closed());
+        // the first point was a spike: the curve starts at the smoothed second kept point
+        let (_, period) = f.curve.domain();
+        assert!((f.curve.point(0.0) - f.curve.point(period)).norm() < 1e-12);
+    }
+    // a profile that repeats its first point at the end: the repeat is dropped, not refused
+    let mut repeated = noisy_circle(400, sigma, 9);
+    repeated.push(repeated[0]);
+    let f = fit_points(&repeated, &smoothing_spec(Smoothing::Gcv, true)).unwrap();
+    let r = f.report();
+    assert_eq!((r.points, r.points_used, r.points_rejected), (401, 400, 0));
+}
+
+#[test]
+fn closed_sections_have_the_surface_normal_across_their_seam() {
+    // a cylinder of radius 20 mm along z, measured as three closed sections 5 mm apart
+    let curves: Vec<Curve> = (0..3)
+        .map(|k| {
+            let pts: Vec<Vector3<f64>> = (0..180)
+                .map(|i| {
+                    let a = TAU * i as f64 / 180.0 + 0.01 * k as f64;
+                    Vector3::new(20.0 * a.cos(), 20.0 * a.sin(), 5.0 * k as f64)
+                })
+                .collect();
+            fit_points(
+                &pts,
+                &FitSpec::Spline {
+                    outliers: OutlierRule::Off,
+                    closed: true,
+                },
+            )
+            .unwrap()
+            .curve
+        })
+        .collect();
+    let refs: Vec<&Curve> = curves.iter().collect();
+    let surface = Surface::new(&refs);
+    let (_, period) = curves[1].domain();
+    for u in [
+        0.0,
+        1e-6,
+        0.3,
+        0.5 * period,
+        period - 0.3,
+        period - 1e-6,
+        period,
+    ] {
+        let mut warm = Warm::default();
+        let p = surface.point(1, u, &mut warm).unwrap();
+        let radial = Vector3::new(p.position.x, p.position.y, 0.0).normalize();
+        // the interpolating spline of 180 points on a circle errs by ~R(2π/180)⁴/384 ≈ 8e-8 of
+        // the radius: the normal is radial to 1e-6
+        let e = p.normal.cross(&radial).norm();
+        assert!(e < 1e-6, "u = {u}: normal off the radius by {e:e}");
+    }
+}
+
+#[test]
+fn a_polynomial_cannot_close_and_the_error_names_the_key() {
+    let dir = std::env::temp_dir().join(format!("lieplan-closed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let points = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/blade-section-closed/section.csv");
+    let config = dir.join("closed-polynomial.toml");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/blade-section-closed/blade-section-closed.toml"),
+    )
+    .unwrap()
+    .replace(
+        "points = \"section.csv\"",
+        &format!("points = {:?}", points.to_str().unwrap()),
+    )
+    .replace("fit = \"smoothing-spline\"", "fit = \"polynomial\"");
+    std::fs::write(&config, text).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["plan", config.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("path.closed") && err.contains("a polynomial cannot close"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
