@@ -426,3 +426,68 @@ fn a_polynomial_cannot_close_and_the_error_names_the_key() {
     );
     assert_eq!(err.trim().lines().count(), 1, "{err}");
 }
+
+#[test]
+fn a_scan_of_closed_sections_runs_once_round_each_with_the_normals_away_from_the_axis() {
+    // five closed elliptic sections (20 × 6 mm) along x, 400 exact points each, scanned with
+    // the outside rule that holds all round: away from the x axis
+    let dir = std::env::temp_dir().join(format!("lieplan-closed-scan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let ellipse = |t: f64| (20.0 * t.cos(), 6.0 * t.sin());
+    let mut csv = String::from("section,x,y,z\n");
+    for s in 0..5 {
+        for i in 0..400 {
+            let (y, z) = ellipse(TAU * i as f64 / 400.0);
+            csv.push_str(&format!("{s},{},{y},{z}\n", 10.0 * s as f64));
+        }
+    }
+    std::fs::write(dir.join("ellipses.csv"), csv).unwrap();
+    let config = "[motion]\nperiod_s = 0.004\nmax_velocity_mm_s = 100.0\n\
+        max_acceleration_mm_s2 = 500.0\nmax_angular_velocity_deg_s = 60.0\n\n\
+        [sections]\npoints = \"ellipses.csv\"\nfit = \"smoothing-spline\"\nclosed = true\n\n\
+        [probe]\nstandoff_mm = 20.0\n\
+        outside = { axis_point_mm = [0.0, 0.0, 0.0], axis_direction = [1.0, 0.0, 0.0] }\n\
+        x_axis = \"line\"\n\n\
+        [transitions]\nretract_mm = 15.0\nmax_velocity_mm_s = 200.0\nmax_acceleration_mm_s2 = 2000.0\n";
+    std::fs::write(dir.join("scan.toml"), config).unwrap();
+    let out = dir.join("out");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    // the perimeter by 200,000 chords (short of the truth by ~1e-9 mm)
+    let m = 200_000;
+    let perimeter: f64 = (0..m)
+        .map(|k| {
+            let (a, b) = (
+                ellipse(TAU * k as f64 / m as f64),
+                ellipse(TAU * (k + 1) as f64 / m as f64),
+            );
+            (b.0 - a.0).hypot(b.1 - a.1)
+        })
+        .sum();
+    let lines = s["per_line"].as_array().unwrap();
+    assert_eq!(lines.len(), 5);
+    for line in lines {
+        let length = line["curve_length_mm"].as_f64().unwrap();
+        // exact points: the periodic spline's length is the ellipse's to ~1e-8 mm
+        assert!(
+            (length - perimeter).abs() < 1e-6,
+            "line {}: {length} mm, perimeter {perimeter} mm",
+            line["line"]
+        );
+        assert_eq!(line["normals_against_outside"], 0, "{line}");
+        for i in 0..3 {
+            let (a, b) = (
+                line["start_mm"][i].as_f64().unwrap(),
+                line["end_mm"][i].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() < 1e-9, "once round: {a} vs {b}");
+        }
+    }
+}

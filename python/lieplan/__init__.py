@@ -192,8 +192,8 @@ def plan(config: Config, base_dir: Optional["os.PathLike[str] | str"] = None) ->
         [motion]       period_s, max_velocity_mm_s, max_acceleration_mm_s2
         [path]         points = "file.csv" (x,y,z in mm; .xyz/.txt too), fit = "polynomial" |
                        "smoothing-spline" | "spline" | "polyline", degree, axis, noise_mm,
-                       smoothing, outlier_threshold, max_rejected_fraction, start_mm, end_mm;
-                       or line = { from_mm = [x, y, z], to_mm = [x, y, z] }
+                       smoothing, outlier_threshold, max_rejected_fraction, closed, start_mm,
+                       end_mm; or line = { from_mm = [x, y, z], to_mm = [x, y, z] }
         [orientation]  method = "lie-algebra" | "geodesic" | "euler-xyz",
                        compare = ["geodesic", "euler-xyz"],
                        start, end = { euler_xyz_deg = [a, b, c] } | { matrix = [[...], ...] }

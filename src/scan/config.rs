@@ -88,6 +88,13 @@ pub struct OutsideConfig {
     /// Normals must point towards this point, mm.
     #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub point_mm: Option<[f64; 3]>,
+    /// With `axis_direction`: normals must point away from the axis through this point, mm
+    /// (sections measured all round).
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    pub axis_point_mm: Option<[f64; 3]>,
+    /// The direction of that axis.
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    pub axis_direction: Option<[f64; 3]>,
 }
 
 /// `[probe]`: how the probe is held over the surface.
@@ -221,6 +228,13 @@ pub enum Outside {
     Direction(Vector3<f64>),
     /// n·(p − X) > 0.
     Point(Vector3<f64>),
+    /// Away from the axis through `point` along unit `direction`: n·r > 0, r the part of
+    /// X − point normal to the axis. The rule for sections measured all round (`closed =
+    /// true`), where no one direction or point is outside everywhere.
+    AwayFromAxis {
+        point: Vector3<f64>,
+        direction: Vector3<f64>,
+    },
 }
 
 impl Outside {
@@ -229,6 +243,10 @@ impl Outside {
         match self {
             Outside::Direction(d) => *d,
             Outside::Point(p) => p - x,
+            Outside::AwayFromAxis { point, direction } => {
+                let r = x - point;
+                r - direction * r.dot(direction)
+            }
         }
     }
 }
@@ -695,15 +713,22 @@ impl ProbeConfig {
                 format!("must be finite and within (-90, 90), got {}", self.tilt_deg),
             ));
         }
-        let outside = match (&self.outside.direction, &self.outside.point_mm) {
-            (Some(d), None) => {
+        let o = &self.outside;
+        let outside = match (&o.direction, &o.point_mm, &o.axis_point_mm, &o.axis_direction) {
+            (Some(d), None, None, None) => {
                 Outside::Direction(direction(errors, "probe.outside.direction", d)?.into_inner())
             }
-            (None, Some(p)) => Outside::Point(vec3(errors, "probe.outside.point_mm", p)?),
+            (None, Some(p), None, None) => {
+                Outside::Point(vec3(errors, "probe.outside.point_mm", p)?)
+            }
+            (None, None, Some(p), Some(d)) => Outside::AwayFromAxis {
+                point: vec3(errors, "probe.outside.axis_point_mm", p)?,
+                direction: direction(errors, "probe.outside.axis_direction", d)?.into_inner(),
+            },
             _ => {
                 return Err(errors.at(
                     "probe.outside",
-                    "give exactly one of direction = [x, y, z] or point_mm = [x, y, z]",
+                    "give exactly one of direction = [x, y, z], point_mm = [x, y, z] or axis_point_mm = [x, y, z] with axis_direction = [x, y, z]",
                 ))
             }
         };
