@@ -264,6 +264,7 @@ fn to_closed_profile(p: &Vector3<f64>) -> f64 {
 fn a_closed_section_is_fitted_round_its_seam_and_planned_once_round() {
     let (s, _) = plan("blade-section-closed");
     let fit = &s["fit"];
+    assert_eq!(fit["closed"], true);
     // the two spikes generate.py put in, one two points before the seam (its header says which)
     assert_eq!(fit["rejected_lines"], serde_json::json!([704, 2002]));
     assert_eq!(fit["points_used"], 1998);

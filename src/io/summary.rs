@@ -131,6 +131,9 @@ pub struct FitQuality {
     pub kind: crate::path::FitKind,
     /// Polynomial degree, or null.
     pub degree: Option<u32>,
+    /// Whether the profile was fitted closed (`closed = true`: periodic, the closing chord from
+    /// the last point to the first, the path once round).
+    pub closed: bool,
     /// RMS distance of the points used from the fit, mm (0 for the kinds through every point).
     pub rms_mm: f64,
     /// Largest such distance, mm.
@@ -221,6 +224,7 @@ impl FitQuality {
         FitQuality {
             kind: report.kind,
             degree: report.degree,
+            closed: report.closed,
             rms_mm: report.rms_mm,
             max_mm: report.max_mm,
             points_read: report.points,

@@ -287,6 +287,8 @@ pub struct FitReport {
     pub kind: FitKind,
     /// Polynomial degree; `None` for other kinds.
     pub degree: Option<u32>,
+    /// A closed (periodic) profile ([`Curve::is_closed`]).
+    pub closed: bool,
     /// Root-mean-square distance between each point and its fitted point X(u_i), mm.
     /// Zero for the interpolating kinds (line, spline, polyline).
     pub rms_mm: f64,
@@ -359,6 +361,7 @@ impl Curve {
         let plain = |degree, rms_mm, max_mm, points, points_used| FitReport {
             kind: self.kind(),
             degree,
+            closed: self.is_closed(),
             rms_mm,
             max_mm,
             points,

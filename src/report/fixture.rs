@@ -330,6 +330,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
             quality: crate::io::summary::FitQuality {
                 kind: crate::path::FitKind::Polynomial,
                 degree: Some(2),
+                closed: false,
                 rms_mm: rms,
                 max_mm: max_residual,
                 points_read: points.len(),
