@@ -491,3 +491,60 @@ fn a_scan_of_closed_sections_runs_once_round_each_with_the_normals_away_from_the
         }
     }
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A star-shaped closed profile: n points at increasing, uneven angles, radii 10 to 30 mm,
+    /// a random tilt out of plane.
+    fn star(n: usize, seed: u64) -> Vec<Vector3<f64>> {
+        let mut noise = Noise(seed | 1);
+        let mut angles: Vec<f64> = (0..n).map(|_| noise.uniform()).collect();
+        angles.sort_by(f64::total_cmp);
+        angles.dedup();
+        angles
+            .iter()
+            .map(|&a| {
+                let (t, r) = (TAU * a, 10.0 + 20.0 * noise.uniform());
+                Vector3::new(r * t.cos(), r * t.sin(), 0.3 * r * (t + 0.7).sin())
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(common::proptest_config(48))]
+
+        /// Random closed profiles and λ: the periodic spline passes through every point and the
+        /// periodic smoothing spline is C² across its seam, its leverages in [0, 1] and tr A
+        /// between 1 (the constant) and n (interpolation).
+        #[test]
+        fn closed_fits_are_periodic_and_c2_at_the_seam(
+            n in 5usize..80,
+            seed in any::<u64>(),
+            log_lambda in -4.0..4.0f64,
+        ) {
+            let pts = star(n, seed);
+            let spline = CubicSpline::periodic_through(&pts).unwrap();
+            for (p, &k) in pts.iter().zip(spline.knots()) {
+                // through every point, to round-off of 30 mm coordinates
+                prop_assert!((spline.point(k) - p).norm() < 1e-11);
+            }
+            let lambda = 10f64.powf(log_lambda);
+            let s = SmoothingSpline::fit_closed(&pts, Smoothing::Lambda(lambda)).unwrap();
+            let c = Curve::SmoothingSpline(s.clone());
+            let (_, period) = c.domain();
+            let scale = 1.0 + pts.iter().map(|p| p.norm()).fold(0.0, f64::max);
+            prop_assert!((c.point(0.0) - c.point(period)).norm() < 1e-10 * scale);
+            prop_assert!((c.derivative(0.0) - c.derivative(period)).norm() < 1e-8);
+            // X'' of spans of a few mm: its round-off grows as the spans shrink
+            prop_assert!(
+                (c.second_derivative(0.0) - c.second_derivative(period)).norm() < 1e-8,
+                "{:e}",
+                (c.second_derivative(0.0) - c.second_derivative(period)).norm()
+            );
+            let dof = s.effective_dof();
+            prop_assert!(dof > 1.0 - 1e-9 && dof < pts.len() as f64 + 1e-9, "{dof}");
+        }
+    }
+}
