@@ -59,7 +59,9 @@ impl FitKeys<'_> {
     /// polynomial); `degree` 1 to 5 and `axis` only for a polynomial; `noise_mm` (≥ 0) or
     /// `smoothing` ("auto" or λ ≥ 0), not both, only for a smoothing spline (default "auto");
     /// `outlier_threshold` (> 0 or "off") and `max_rejected_fraction` (0 to 1) for every
-    /// kind (for a spline or polyline the threshold flags spikes in a warning; they are kept).
+    /// kind (for a spline or polyline the threshold flags spikes in a warning; they are kept);
+    /// `closed` (default false) for every kind but a polynomial, which cannot close (refused
+    /// naming the key).
     pub fn spec(
         &self,
         rules: FitRules<'_>,

@@ -19,6 +19,9 @@
 //! and `sprs`; the algorithm is 200 lines on top of what `spline.rs` already has.
 //!
 //! λ → 0 gives the natural interpolating spline, λ → ∞ the least-squares straight line.
+//!
+//! [`Smoother::periodic`] solves the same problem round a closed profile (every index cyclic,
+//! `periodic.rs`); the choice of λ below serves both.
 
 use super::periodic::{Cyclic, CyclicFactors};
 use super::PathError;
@@ -60,7 +63,7 @@ pub struct Smoothed {
     pub lambda: f64,
     /// g(t_i) per column.
     pub values: Vec<Vec<f64>>,
-    /// g''(t_i) per column, 1/mm (zero at both ends).
+    /// g''(t_i) per column, 1/mm (zero at both ends of an open profile).
     pub second: Vec<Vec<f64>>,
     /// Residual sum of squares over every column, mm² (over the knots counted:
     /// [`Smoother::counting`]).

@@ -7,6 +7,9 @@
 //! for the interpolating spline). x(t), y(t), z(t) minimise Σ_i |p_i − X(t_i)|² + λ ∫ |X''|² dt
 //! together (`smoothing.rs`): the residual is the 3-D distance, and λ (mm³) is chosen by
 //! generalised cross-validation or so that the residual rms equals the laser's noise.
+//!
+//! A closed profile ([`SmoothingSpline::fit_closed`], `closed.rs`) is smoothed round its seam:
+//! the periodic spline, C² where the closing chord meets the first point.
 
 use nalgebra::Vector3;
 
@@ -202,7 +205,8 @@ impl SmoothingSpline {
     }
 
     /// Σ A_ii over the points fitted (tr A(λ) with natural ends): from the number of points
-    /// (interpolation) down to about 2 (a straight line).
+    /// (interpolation) down to about 2 (a straight line; 1, the constant, for a closed
+    /// profile).
     pub fn effective_dof(&self) -> f64 {
         self.effective_dof
     }
