@@ -38,6 +38,11 @@ pub(crate) struct Cyclic {
     h: Vec<f64>,
     /// 1/h_i.
     inv: Vec<f64>,
+    /// R_{i,i+d} and (QᵀQ)_{i,i+d} (indices mod n) for d = 0, 1, 2, computed once from
+    /// [`Cyclic::r`] and [`Cyclic::q`]: M at any λ is read from them (a solve per λ does no
+    /// index arithmetic mod n).
+    r_diag: [Vec<f64>; 3],
+    qq_diag: [Vec<f64>; 3],
 }
 
 /// The factored cyclic M at one λ.
@@ -55,8 +60,19 @@ pub(crate) struct CyclicFactors {
 impl Cyclic {
     /// The system on the cyclic spacings `h` (n ≥ 3, each finite and > 0: the caller checks).
     pub(crate) fn new(h: Vec<f64>) -> Cyclic {
+        let n = h.len();
         let inv = h.iter().map(|x| 1.0 / x).collect();
-        Cyclic { h, inv }
+        let mut c = Cyclic {
+            h,
+            inv,
+            r_diag: Default::default(),
+            qq_diag: Default::default(),
+        };
+        let r_diag = std::array::from_fn(|d| (0..n).map(|i| c.r(i, (i + d) % n)).collect());
+        let qq_diag = std::array::from_fn(|d| (0..n).map(|i| c.qq(i, (i + d) % n)).collect());
+        c.r_diag = r_diag;
+        c.qq_diag = qq_diag;
+        c
     }
 
     /// Number of knots n.
@@ -100,13 +116,27 @@ impl Cyclic {
         }
     }
 
-    /// M_ij = R_ij + λ Σ_k Q_ki Q_kj (k over the rows of column i).
-    fn m(&self, lambda: f64, i: usize, j: usize) -> f64 {
-        let qq: f64 = [self.prev(i), i, self.next(i)]
+    /// (QᵀQ)_ij = Σ_k Q_ki Q_kj (k over the rows of column i).
+    fn qq(&self, i: usize, j: usize) -> f64 {
+        [self.prev(i), i, self.next(i)]
             .iter()
             .map(|&k| self.q(k, i) * self.q(k, j))
-            .sum();
-        self.r(i, j) + lambda * qq
+            .sum()
+    }
+
+    /// M_ij = R_ij + λ (QᵀQ)_ij, from the stored diagonals (zero beyond cyclic distance 2).
+    #[inline]
+    fn m(&self, lambda: f64, i: usize, j: usize) -> f64 {
+        let n = self.len();
+        let ahead = (j + n - i) % n;
+        let (d, from) = if ahead <= 2 {
+            (ahead, i)
+        } else if n - ahead <= 2 {
+            (n - ahead, j)
+        } else {
+            return 0.0;
+        };
+        self.r_diag[d][from] + lambda * self.qq_diag[d][from]
     }
 
     /// Factors M at λ ≥ 0; refuses a system that is not positive definite to round-off.
@@ -123,7 +153,8 @@ impl Cyclic {
             std::array::from_fn(|k| (0..p).map(|i| self.m(lambda, i, p + k)).collect());
         let w: [Vec<f64>; 2] = std::array::from_fn(|k| {
             let mut x = e[k].clone();
-            b.solve_in_place(&mut x);
+            // B⁻¹ of a column nonzero only at its ends decays towards the middle
+            b.solve_decaying_in_place(&mut x);
             x
         });
         let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(x, y)| x * y).sum::<f64>();
@@ -204,11 +235,15 @@ impl Cyclic {
         };
         (0..n)
             .map(|i| {
-                let cols = [self.prev(i), i, self.next(i)];
+                // row i of Q (symmetric): 1/h_{i−1}, −1/h_{i−1} − 1/h_i, 1/h_i in columns
+                // i − 1, i, i + 1
+                let pi = self.prev(i);
+                let cols = [pi, i, self.next(i)];
+                let row = [self.inv[pi], -self.inv[pi] - self.inv[i], self.inv[i]];
                 let mut quad = 0.0;
-                for &j in &cols {
-                    for &k in &cols {
-                        quad += self.q(i, j) * self.q(i, k) * minv(j, k);
+                for (a, &j) in cols.iter().enumerate() {
+                    for (b, &k) in cols.iter().enumerate() {
+                        quad += row[a] * row[b] * minv(j, k);
                     }
                 }
                 lambda * quad

@@ -564,6 +564,10 @@ impl Smoother {
     }
 }
 
+/// Below this (in absolute value) a decaying solution is zero: 2^-970, far above the subnormal
+/// range (below 2^-1022) and far below anything a coordinate or a leverage can feel.
+const NEGLIGIBLE: f64 = 1.0e-292;
+
 /// The factors one solve left, for the influence matrix.
 enum Solved<'a> {
     Open(Factors),
@@ -643,6 +647,28 @@ impl Factors {
 
     /// x ← M⁻¹ x.
     pub(crate) fn solve_in_place(&self, x: &mut [f64]) {
+        self.substitute::<false>(x);
+    }
+
+    /// x ← M⁻¹ x for a right-hand side whose solution decays away from where it is nonzero
+    /// (the periodic system's seam columns, `periodic.rs`): values below [`NEGLIGIBLE`] are
+    /// set to zero as they arise. Without it the decaying tail passes through subnormal
+    /// numbers, whose arithmetic is some 100 times slower: it made a periodic solve of 200,000
+    /// knots five times slower than the open one. A value that small changes nothing an O(1)
+    /// entry adds to.
+    pub(crate) fn solve_decaying_in_place(&self, x: &mut [f64]) {
+        self.substitute::<true>(x);
+    }
+
+    #[inline]
+    fn substitute<const FLUSH: bool>(&self, x: &mut [f64]) {
+        let flush = |v: f64| {
+            if FLUSH && v.abs() < NEGLIGIBLE {
+                0.0
+            } else {
+                v
+            }
+        };
         let m = x.len();
         for i in 0..m {
             let mut v = x[i];
@@ -652,7 +678,7 @@ impl Factors {
             if i >= 2 {
                 v -= self.l2[i] * x[i - 2];
             }
-            x[i] = v;
+            x[i] = flush(v);
         }
         for (v, d) in x.iter_mut().zip(&self.d) {
             *v /= d;
@@ -665,7 +691,7 @@ impl Factors {
             if i + 2 < m {
                 v -= self.l2[i + 2] * x[i + 2];
             }
-            x[i] = v;
+            x[i] = flush(v);
         }
     }
 }
