@@ -1,6 +1,6 @@
 //! The fit keys of `[path]` (plan) and `[sections]` (scan), parsed by one function into a
 //! [`FitSpec`]: `fit`, `degree`, `axis`, `noise_mm`, `smoothing`, `outlier_threshold`,
-//! `max_rejected_fraction`.
+//! `max_rejected_fraction`, `closed`.
 
 use serde::{Deserialize, Serialize};
 
@@ -39,6 +39,8 @@ pub struct FitKeys<'a> {
     pub smoothing: Option<&'a SmoothingConfig>,
     pub outlier_threshold: Option<&'a ThresholdConfig>,
     pub max_rejected_fraction: Option<f64>,
+    /// `closed`: the profile goes all round (default false).
+    pub closed: Option<bool>,
 }
 
 /// What [`FitKeys::spec`] allows.
@@ -57,7 +59,9 @@ impl FitKeys<'_> {
     /// polynomial); `degree` 1 to 5 and `axis` only for a polynomial; `noise_mm` (≥ 0) or
     /// `smoothing` ("auto" or λ ≥ 0), not both, only for a smoothing spline (default "auto");
     /// `outlier_threshold` (> 0 or "off") and `max_rejected_fraction` (0 to 1) for every
-    /// kind (for a spline or polyline the threshold flags spikes in a warning; they are kept).
+    /// kind (for a spline or polyline the threshold flags spikes in a warning; they are kept);
+    /// `closed` (default false) for every kind but a polynomial, which cannot close (refused
+    /// naming the key).
     pub fn spec(
         &self,
         rules: FitRules<'_>,
@@ -108,6 +112,22 @@ impl FitKeys<'_> {
             FitKind::SmoothingSpline,
         )?;
         let outliers = self.outlier_rule(errors)?;
+        let closed = self.closed.unwrap_or(false);
+        if closed && kind == FitKind::Polynomial {
+            return Err(errors.at(
+                key("closed"),
+                format!(
+                    "a polynomial cannot close: closed = true needs fit = \"{}\", \"{}\"{} (a periodic curve round the profile), not \"{kind}\"",
+                    FitKind::SmoothingSpline,
+                    FitKind::Spline,
+                    if rules.kinds.contains(&FitKind::Polyline) {
+                        format!(" or \"{}\"", FitKind::Polyline)
+                    } else {
+                        String::new()
+                    }
+                ),
+            ));
+        }
         Ok(match kind {
             FitKind::Polynomial => FitSpec::Polynomial {
                 degree: self.degree.unwrap_or(rules.default_degree),
@@ -120,9 +140,10 @@ impl FitKeys<'_> {
             FitKind::SmoothingSpline => FitSpec::SmoothingSpline {
                 smoothing: self.smoothing_rule(errors)?,
                 outliers,
+                closed,
             },
-            FitKind::Spline => FitSpec::Spline { outliers },
-            FitKind::Polyline | FitKind::Line => FitSpec::Polyline { outliers },
+            FitKind::Spline => FitSpec::Spline { outliers, closed },
+            FitKind::Polyline | FitKind::Line => FitSpec::Polyline { outliers, closed },
         })
     }
 

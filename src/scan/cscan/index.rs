@@ -194,10 +194,16 @@ pub fn interpolate(
     // the fit's own misfit, ~1e-6 mm, which a robust threshold would take for outliers)
     let off = OutlierRule::Off;
     let spec = match *spec {
-        FitSpec::SmoothingSpline { .. } | FitSpec::Spline { .. } => {
-            FitSpec::Spline { outliers: off }
+        FitSpec::SmoothingSpline { closed, .. } | FitSpec::Spline { closed, .. } => {
+            FitSpec::Spline {
+                outliers: off,
+                closed,
+            }
         }
-        FitSpec::Polyline { .. } => FitSpec::Polyline { outliers: off },
+        FitSpec::Polyline { closed, .. } => FitSpec::Polyline {
+            outliers: off,
+            closed,
+        },
         FitSpec::Polynomial { degree, axis, .. } => FitSpec::Polynomial {
             degree,
             axis,
