@@ -231,7 +231,7 @@ fn elements(files: &[RenderedFile], name: &str) -> Vec<El> {
     parse_xml(svg(files, name)).unwrap_or_else(|e| panic!("{name} is not well-formed: {e}"))
 }
 
-fn points(el: &El) -> Vec<(i64, i64)> {
+fn points(el: &El) -> Vec<(f64, f64)> {
     el.attr("points")
         .unwrap_or("")
         .split_whitespace()
@@ -332,13 +332,16 @@ fn distance_draws_every_tick_when_few_and_marks_the_summary_maximum() {
                     && e.attr("r") == Some("5")
             })
             .expect("the marked maximum");
-        let top = pts.iter().map(|p| p.1).min().expect("points");
-        let cy: i64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
-        assert!((cy - top).abs() <= 1, "mark at y {cy}, curve top at {top}");
+        let top = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let cy: f64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
+        assert!(
+            (cy - top).abs() <= 1.0,
+            "mark at y {cy}, curve top at {top}"
+        );
         // the curve is drawn through every tick, so its point of tick c.at is at the top
         let at_max = pts[c.at as usize].1;
         assert!(
-            (at_max - top).abs() <= 1,
+            (at_max - top).abs() <= 1.0,
             "tick {} drawn at y {at_max}, top {top}",
             c.at
         );
@@ -440,10 +443,10 @@ fn a_one_tick_spike_among_100000_ticks_reaches_the_figure() {
     let line = series_polylines(&els, &method_colour_hex(1));
     let pts = points(line[0]);
     assert!(pts.len() <= 4 * rec.columns());
-    let top = pts.iter().map(|p| p.1).min().expect("points");
-    let bottom = pts.iter().map(|p| p.1).max().expect("points");
+    let top = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let bottom = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     // the spike is one pixel column high above a floor of noise 1000 times smaller
-    let high: Vec<_> = pts.iter().filter(|p| p.1 < (top + bottom) / 2).collect();
+    let high: Vec<_> = pts.iter().filter(|p| p.1 < (top + bottom) / 2.0).collect();
     assert_eq!(high.len(), 1, "one point of the spike: {high:?}");
     let mark = els
         .iter()
@@ -453,9 +456,9 @@ fn a_one_tick_spike_among_100000_ticks_reaches_the_figure() {
                 && e.attr("r") == Some("5")
         })
         .expect("mark");
-    let cy: i64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
+    let cy: f64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
     assert!(
-        (cy - top).abs() <= 1,
+        (cy - top).abs() <= 1.0,
         "spike drawn at y {top}, mark at {cy}"
     );
     let t = texts(&els);
@@ -543,6 +546,34 @@ fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
     assert!(lines.iter().all(|l| points(l).len() as u64 == n + 1));
     let v = texts(&elements(&files, "figures/joint-velocities.svg"));
     assert!(v.iter().any(|s| s == "No tick beyond a limit."), "{v:?}");
+}
+
+/// plotters' SVG backend rounds every point to a whole pixel, which draws a smooth curve
+/// as a staircase: every drawn series (a polyline of more than two points) has sub-pixel
+/// coordinates, and its consecutive points are never one pixel row apart with the same y
+/// repeated in steps.
+#[test]
+fn no_series_is_drawn_at_whole_pixels_only() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let files = render(&f);
+    let mut checked = 0;
+    for file in files.iter().filter(|f| f.name.ends_with(".svg")) {
+        let els = elements(&files, &file.name);
+        let series: Vec<&El> = els
+            .iter()
+            .filter(|e| e.name == "polyline" && points(e).len() > 20)
+            .collect();
+        checked += series.len();
+        for line in series {
+            let pts = points(line);
+            let whole = pts
+                .iter()
+                .all(|(x, y)| x.fract() == 0.0 && y.fract() == 0.0);
+            assert!(!whole, "{}: a series at whole pixels only", file.name);
+        }
+    }
+    // profile 2, path 2, axes 4, distance 2, rates 9, angular 18, joints 24
+    assert!(checked >= 50, "only {checked} series drawn");
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! dashed reference lines, marked points and text, on a labelled Cartesian chart drawn by
 //! plotters into an SVG string.
 
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -203,36 +205,203 @@ pub(crate) fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
     }
 }
 
-/// Tick labels with as many decimals as their spacing needs, for at most `labels` labels
-/// (plotters spaces them by the finest 1, 2 or 5 × 10ⁿ that gives no more); exponent
-/// notation for very large or very small numbers. Never prints "-0".
-pub(crate) fn label_format(lo: f64, hi: f64, labels: usize) -> impl Fn(&f64) -> String {
-    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
-    let max = labels.max(2) as f64;
-    let base = 10f64.powf((span / max).log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
-        .iter()
-        .map(|m| m * base)
-        .find(|c| (span / c).floor() + 1.0 <= max)
-        .unwrap_or(100.0 * base);
-    let magnitude = lo.abs().max(hi.abs());
-    let decimals = (-step.log10().floor()).max(0.0) as usize;
-    let scientific = magnitude >= 1e5 || decimals > 3;
-    let significant = ((magnitude / step).log10().ceil().max(0.0) as usize + 1).clamp(1, 8);
-    move |v: &f64| {
-        let v = if v.abs() < step * 1e-6 { 0.0 } else { *v };
+/// The ticks of an axis over [lo, hi]: the integer multiples of the finest step of 1, 2 or
+/// 5 × 10ⁿ that gives at most `max` of them inside the range, with labels of as many digits as
+/// the step needs (exponent notation for very large or very small numbers), so that no two
+/// labels of an axis are equal. Never prints "-0".
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Ticks {
+    /// The tick values, increasing, all within [lo, hi].
+    pub values: Vec<f64>,
+    /// Their spacing.
+    pub step: f64,
+    /// Decimals of the fixed notation, or `None` for exponent notation.
+    decimals: Option<usize>,
+}
+
+impl Ticks {
+    pub(crate) fn new(lo: f64, hi: f64, max: usize) -> Ticks {
+        let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        let max = max.max(2);
+        let span = (hi - lo).max(f64::MIN_POSITIVE);
+        let base = 10f64.powf((span / max as f64).log10().floor());
+        let count = |step: f64| ((hi / step).floor() - (lo / step).ceil() + 1.0).max(0.0);
+        let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0]
+            .iter()
+            .map(|m| m * base)
+            .find(|&c| count(c) <= max as f64)
+            .unwrap_or(100.0 * base);
+        let first = (lo / step).ceil() as i64;
+        let last = (hi / step).floor() as i64;
+        let values: Vec<f64> = (first..=last.max(first - 1))
+            .map(|i| i as f64 * step)
+            .filter(|v| *v >= lo - 1e-9 * step && *v <= hi + 1e-9 * step)
+            .collect();
+        let magnitude = lo.abs().max(hi.abs());
+        let decimals = (-step.log10().floor()).max(0.0) as usize;
+        let scientific = magnitude >= 1e5 || decimals > 3;
+        Ticks {
+            values,
+            step,
+            decimals: (!scientific).then_some(decimals),
+        }
+    }
+
+    /// The label of tick value v.
+    pub(crate) fn label(&self, v: f64) -> String {
+        let v = if v.abs() < self.step * 1e-6 { 0.0 } else { v };
         if v == 0.0 {
-            "0".to_string()
-        } else if scientific {
-            format!("{:.*e}", significant.saturating_sub(1), v)
-        } else {
-            format!("{v:.decimals$}")
+            return "0".to_string();
+        }
+        match self.decimals {
+            Some(d) => format!("{v:.d$}"),
+            None => {
+                // mantissa digits down to the step's decade, so neighbours differ
+                let digits = (v.abs().log10().floor() - self.step.log10().floor()).max(0.0);
+                format!("{:.*e}", digits as usize, v)
+            }
         }
     }
 }
 
-/// Draws a panel on `area` (the panel's title at its top).
-pub(crate) fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), ReportError> {
+/// A linear f64 axis whose grid lines and labels are exactly the given [`Ticks`] (plotters'
+/// own key points on a tiny range fall outside it and cross the panels above).
+struct TickedAxis {
+    inner: RangedCoordf64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for TickedAxis {
+    type FormatOption = plotters::coord::ranged1d::NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+impl ValueFormatter<f64> for TickedAxis {
+    fn format_ext(&self, value: &f64) -> String {
+        format!("{value}")
+    }
+}
+
+fn ticked(range: (f64, f64), ticks: &Ticks) -> TickedAxis {
+    TickedAxis {
+        inner: (range.0..range.1).into(),
+        ticks: ticks.values.clone(),
+    }
+}
+
+/// Sub-pixel coordinates in the SVG: two decimals (1/100 px).
+fn px(v: f64) -> String {
+    let r = (v * 100.0).round() / 100.0;
+    let s = format!("{r:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+/// The text plotters is asked to draw where panel `id`'s curves go; replaced by them.
+fn curve_marker(id: usize) -> String {
+    format!("@@lieplan-curves-{id}@@")
+}
+
+/// The SVG of a panel's curves as polylines at sub-pixel coordinates (plotters' SVG backend
+/// rounds every point to a whole pixel, which turns a smooth curve into a staircase), clipped
+/// to the plotting area.
+fn curves_svg(
+    id: usize,
+    curves: &[Curve],
+    (px_x, px_y): (std::ops::Range<i32>, std::ops::Range<i32>),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> String {
+    use std::fmt::Write;
+    // plotters maps [lo, hi] onto [start, end − 1], the y axis upwards
+    let (x0, x1) = (f64::from(px_x.start), f64::from(px_x.end - 1));
+    let (y0, y1) = (f64::from(px_y.end - 1), f64::from(px_y.start));
+    let map = |(x, y): (f64, f64)| {
+        (
+            x0 + (x - xr.0) / (xr.1 - xr.0) * (x1 - x0),
+            y0 + (y - yr.0) / (yr.1 - yr.0) * (y1 - y0),
+        )
+    };
+    let mut out = format!(
+        r#"<clipPath id="lieplan-clip-{id}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath><g clip-path="url(#lieplan-clip-{id})">"#,
+        px_x.start,
+        px_y.start,
+        px_x.end - px_x.start,
+        px_y.end - px_y.start
+    );
+    for c in curves {
+        let mut points = String::new();
+        let mut last: Option<(String, String)> = None;
+        for p in c.points.iter().copied() {
+            if !(p.0.is_finite() && p.1.is_finite()) {
+                continue;
+            }
+            let (x, y) = map(p);
+            let here = (px(x), px(y));
+            if last.as_ref() != Some(&here) {
+                if !points.is_empty() {
+                    points.push(' ');
+                }
+                let _ = write!(points, "{},{}", here.0, here.1);
+                last = Some(here);
+            }
+        }
+        if points.is_empty() {
+            continue;
+        }
+        let RGBColor(r, g, b) = c.colour;
+        let _ = write!(
+            out,
+            r##"<polyline fill="none" opacity="1" stroke="#{r:02X}{g:02X}{b:02X}" stroke-width="{}" stroke-linejoin="round" points="{points}"/>"##,
+            c.width
+        );
+    }
+    out.push_str("</g>");
+    out
+}
+
+/// Replaces each curve marker's `<text>` element by its curves.
+fn insert_curves(svg: &mut String, overlays: &[(usize, String)]) -> Result<(), ReportError> {
+    for (id, body) in overlays {
+        let marker = curve_marker(*id);
+        let at = svg
+            .find(&marker)
+            .ok_or_else(|| ReportError::Draw(format!("curve marker {id} not drawn")))?;
+        let start = svg[..at]
+            .rfind("<text")
+            .ok_or_else(|| ReportError::Draw(format!("curve marker {id} not in a text")))?;
+        let end = svg[at..]
+            .find("</text>")
+            .map(|e| at + e + "</text>".len())
+            .ok_or_else(|| ReportError::Draw(format!("curve marker {id} not closed")))?;
+        svg.replace_range(start..end, body);
+    }
+    Ok(())
+}
+
+/// Draws a panel on `area` (the panel's title at its top); returns the SVG of its curves,
+/// which replaces the marker text drawn under id `id` (see [`insert_curves`]).
+fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, String), ReportError> {
     let area = area
         .titled(&panel.title, (FONT, 17).into_font())
         .map_err(draw_err)?;
@@ -258,14 +427,16 @@ pub(crate) fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), ReportErr
             xr = (c - half, c + half);
         }
     }
+    let xt = Ticks::new(xr.0, xr.1, X_LABELS);
+    let yt = Ticks::new(yr.0, yr.1, Y_LABELS);
     let mut chart = ChartBuilder::on(&area)
         .margin(MARGIN)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .build_cartesian_2d(ticked(xr, &xt), ticked(yr, &yt))
         .map_err(draw_err)?;
-    let fx = label_format(xr.0, xr.1, X_LABELS);
-    let fy = label_format(yr.0, yr.1, Y_LABELS);
+    let fx = |v: &f64| xt.label(*v);
+    let fy = |v: &f64| yt.label(*v);
     chart
         .configure_mesh()
         .x_desc(panel.x_desc.as_str())
@@ -315,17 +486,33 @@ pub(crate) fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), ReportErr
         }
     }
     let mut legend = false;
+    // the curves go where this marker is drawn, at sub-pixel coordinates; plotters draws only
+    // their legend entries
+    chart
+        .draw_series(std::iter::once(Text::new(
+            curve_marker(id),
+            (xr.0, yr.0),
+            (FONT, 1),
+        )))
+        .map_err(draw_err)?;
     for c in &panel.curves {
         let style = c.colour.stroke_width(c.width);
-        let anno = chart
-            .draw_series(LineSeries::new(c.points.iter().copied(), style))
-            .map_err(draw_err)?;
         if let Some(label) = &c.label {
             legend = true;
-            anno.label(label.as_str())
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .map_err(draw_err)?
+                .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
         }
     }
+    let overlay = curves_svg(
+        id,
+        &panel.curves,
+        chart.plotting_area().get_pixel_range(),
+        xr,
+        yr,
+    );
     for s in &panel.scatters {
         let colour = s.colour;
         let r = s.radius;
@@ -406,7 +593,7 @@ pub(crate) fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), ReportErr
             .draw()
             .map_err(draw_err)?;
     }
-    Ok(())
+    Ok((id, overlay))
 }
 
 /// The legend position, among the corners and edge middles, whose box covers the fewest
@@ -529,6 +716,7 @@ pub(crate) fn figure(
     notes: &[String],
 ) -> Result<String, ReportError> {
     let mut svg = String::new();
+    let mut overlays = Vec::with_capacity(panels.len());
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
@@ -542,8 +730,8 @@ pub(crate) fn figure(
         for (row, count) in charts.split_evenly((rows.len().max(1), 1)).iter().zip(rows) {
             areas.extend(row.split_evenly((1, (*count).max(1))));
         }
-        for (area, panel) in areas.iter().zip(panels) {
-            draw_panel(area, panel)?;
+        for (id, (area, panel)) in areas.iter().zip(panels).enumerate() {
+            overlays.push(draw_panel(area, panel, id)?);
         }
         let style = TextStyle::from((FONT, 14).into_font()).color(&RGBColor(50, 50, 50));
         for (i, note) in notes.iter().enumerate() {
@@ -552,6 +740,7 @@ pub(crate) fn figure(
         }
         root.present().map_err(draw_err)?;
     }
+    insert_curves(&mut svg, &overlays)?;
     Ok(svg)
 }
 
@@ -561,22 +750,69 @@ mod tests {
 
     #[test]
     fn labels_have_the_digits_their_spacing_needs() {
-        let f = label_format(0.0, 100.0, 8);
-        assert_eq!(f(&20.0), "20");
-        let f = label_format(0.0, 0.006, 7);
-        assert_eq!(f(&0.0), "0");
-        assert_eq!(f(&0.001), "0.001");
-        let f = label_format(0.0, 11.05, 8);
-        assert_eq!(f(&2.0), "2");
-        let f = label_format(0.0, 0.6, 8);
-        assert_eq!(f(&0.1), "0.1");
-        let f = label_format(0.0, 1.2, 7);
-        assert_eq!(f(&0.2), "0.2");
-        let f = label_format(-1.0, 1.0, 7);
-        assert_eq!(f(&-1e-17), "0");
-        assert_eq!(f(&-0.5), "-0.5");
-        let f = label_format(0.0, 2e6, 8);
-        assert_eq!(f(&1e6), "1.0e6");
+        let l = |lo: f64, hi: f64, n: usize, v: f64| Ticks::new(lo, hi, n).label(v);
+        assert_eq!(l(0.0, 100.0, 8, 20.0), "20");
+        assert_eq!(l(0.0, 0.006, 7, 0.0), "0");
+        assert_eq!(l(0.0, 0.006, 7, 0.001), "0.001");
+        assert_eq!(l(0.0, 11.05, 8, 2.0), "2");
+        assert_eq!(l(0.0, 0.6, 8, 0.1), "0.1");
+        assert_eq!(l(0.0, 1.2, 7, 0.2), "0.2");
+        assert_eq!(l(-1.0, 1.0, 7, -1e-17), "0");
+        assert_eq!(l(-1.0, 1.0, 7, -0.5), "-0.5");
+        assert_eq!(l(0.0, 2e6, 8, 1e6), "1.0e6");
+        assert_eq!(l(0.0, 2e6, 8, 1.5e6), "1.5e6");
+        // the angular-velocity panel of the review: −0.1, −0.1, −0.2, −0.2, … before
+        let t = Ticks::new(-0.33, 0.02, 7);
+        assert_eq!(t.step, 0.05);
+        let labels: Vec<String> = t.values.iter().map(|v| t.label(*v)).collect();
+        assert_eq!(
+            labels,
+            ["-0.30", "-0.25", "-0.20", "-0.15", "-0.10", "-0.05", "0"]
+        );
+    }
+
+    /// No two tick labels of an axis are equal, every tick is inside the range (so no grid
+    /// line leaves its panel), and there are at most as many as asked, at least two, over
+    /// ranges of any size and place.
+    #[test]
+    fn tick_labels_are_distinct_and_inside_the_range() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..20_000 {
+            let scale = 10f64.powf(next() * 40.0 - 20.0);
+            let centre = (next() - 0.5) * scale * 10f64.powf(next() * 8.0 - 4.0);
+            let span = scale * (0.1 + next());
+            let (lo, hi) = (centre - 0.5 * span, centre + 0.5 * span);
+            for max in [5, 7, 8] {
+                let t = Ticks::new(lo, hi, max);
+                assert!(
+                    t.values.len() >= 2 && t.values.len() <= max,
+                    "[{lo}, {hi}] max {max}: {:?}",
+                    t.values
+                );
+                let labels: Vec<String> = t.values.iter().map(|v| t.label(*v)).collect();
+                let mut sorted = labels.clone();
+                sorted.sort();
+                sorted.dedup();
+                assert_eq!(sorted.len(), labels.len(), "[{lo}, {hi}]: {labels:?}");
+                for v in &t.values {
+                    assert!(*v >= lo - 1e-9 * span && *v <= hi + 1e-9 * span);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sub_pixel_coordinates_keep_two_decimals() {
+        assert_eq!(px(12.345_6), "12.35");
+        assert_eq!(px(12.0), "12");
+        assert_eq!(px(-0.001), "0");
+        assert_eq!(px(3.5), "3.5");
     }
 
     #[test]
