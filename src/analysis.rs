@@ -25,14 +25,44 @@ pub struct Sample {
     pub rotation: Rotation3<f64>,
     /// ω_k = vee(log A_k), the principal rotation vector, rad.
     pub rotation_vector: Vector3<f64>,
-    /// The paper's rate (ω_k − ω_{k−1})/T of eq. (28), rad/s (0 at k = 0). It is the rate of
-    /// the rotation vector, not the physical angular acceleration (ERRATA.md).
+    /// The paper's rate (ω_k − ω_{k−1})/T of eq. (28), rad/s (0 at k = 0), with ω on the
+    /// branch continuous from tick to tick ([`unwrap_rotation_vector`]): where the principal
+    /// vector jumps from +π to −π about one axis (the same rotation), the rate is the turn's,
+    /// not a spike of 2π/T. It is the rate of the rotation vector, not the physical angular
+    /// acceleration (ERRATA.md). Algorithm 1's vectors stay within |ω| ≤ π and are never
+    /// unwrapped.
     pub paper_rate: Vector3<f64>,
     /// The physical angular velocity vee(log(A_k·A_{k−1}ᵀ))/T in the platform frame, rad/s
     /// (0 at k = 0).
     pub angular_velocity: Vector3<f64>,
     /// Its backward difference, rad/s² (0 at k = 0).
     pub angular_acceleration: Vector3<f64>,
+}
+
+/// The rotation vector of the same rotation as the principal `w` (|w| ≤ π) nearest `prev`:
+/// u(θ + 2πn) for the integer n that minimises |u(θ + 2πn) − prev|, with u = w/|w| and
+/// θ = |w| (every u(θ + 2πn) is a rotation by θ about u, n = −1 being the antipode
+/// w − 2πu). At the identity (θ = 0) the axis is free: the multiple of 2π along `prev`'s axis
+/// nearest it. Used to follow ω_k continuously through |ω| = π for eq. (28).
+pub fn unwrap_rotation_vector(w: &Vector3<f64>, prev: &Vector3<f64>) -> Vector3<f64> {
+    let tau = std::f64::consts::TAU;
+    let theta = w.norm();
+    if theta > 0.0 {
+        let u = w / theta;
+        let n = ((u.dot(prev) - theta) / tau).round();
+        if n == 0.0 {
+            *w // the principal branch, bit for bit
+        } else {
+            u * (theta + tau * n)
+        }
+    } else {
+        let p = prev.norm();
+        if p > 0.0 {
+            prev * ((p / tau).round() * tau / p)
+        } else {
+            *w
+        }
+    }
 }
 
 /// The streaming analysis of one method's pose sequence.
@@ -42,6 +72,8 @@ pub struct Track {
     period_s: f64,
     normal: Option<Vector3<f64>>,
     prev: Option<Sample>,
+    /// ω_{k−1} on the continuous branch (see [`Sample::paper_rate`]).
+    prev_unwrapped: Vector3<f64>,
     ticks: u64,
     travelled_rad: f64,
     coplanarity: f64,
@@ -82,6 +114,7 @@ impl Track {
             period_s,
             normal: plane_normal(&so3::log(start), &so3::log(end)),
             prev: None,
+            prev_unwrapped: Vector3::zeros(),
             ticks: 0,
             travelled_rad: 0.0,
             coplanarity: 0.0,
@@ -102,21 +135,27 @@ impl Track {
             }
         }
         let sample = match &self.prev {
-            None => Sample {
-                rotation,
-                rotation_vector: w,
-                paper_rate: Vector3::zeros(),
-                angular_velocity: Vector3::zeros(),
-                angular_acceleration: Vector3::zeros(),
-            },
+            None => {
+                self.prev_unwrapped = w;
+                Sample {
+                    rotation,
+                    rotation_vector: w,
+                    paper_rate: Vector3::zeros(),
+                    angular_velocity: Vector3::zeros(),
+                    angular_acceleration: Vector3::zeros(),
+                }
+            }
             Some(prev) => {
                 let step = so3::log(&(rotation * prev.rotation.inverse()));
                 self.travelled_rad += step.norm();
                 let angular_velocity = step / self.period_s;
+                let unwrapped = unwrap_rotation_vector(&w, &self.prev_unwrapped);
+                let paper_rate = (unwrapped - self.prev_unwrapped) / self.period_s;
+                self.prev_unwrapped = unwrapped;
                 Sample {
                     rotation,
                     rotation_vector: w,
-                    paper_rate: (w - prev.rotation_vector) / self.period_s,
+                    paper_rate,
                     angular_velocity,
                     angular_acceleration: (angular_velocity - prev.angular_velocity)
                         / self.period_s,

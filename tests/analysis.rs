@@ -195,3 +195,69 @@ fn a_half_turn_between_the_end_poses_is_warned_of_when_the_geodesic_is_planned()
         warnings("euler-xyz", "")
     );
 }
+
+/// A turn about one fixed axis through a half turn: the principal rotation vector jumps from
+/// +π·u to −π·u (the same rotation) and its raw difference over T would be a spike of 2π/T
+/// (6283 rad/s at T = 1 ms). The eq. (28) rate follows the continuous branch, so it is the
+/// turn's own rate θ̇·u at every tick (closed form: θ_k = θ_0 + c·k, rate c/T along u), and
+/// the summary's max_paper_rate_rad_s is that rate, not the jump.
+#[test]
+fn the_paper_rate_follows_the_rotation_vector_through_a_half_turn() {
+    let u = Vector3::new(0.3, -0.5, 0.8).normalize();
+    let period_s = 1e-3;
+    let (theta0, c) = (2.9, 1e-3); // 2.9 rad to 4.9 rad in 2000 ticks, through π at k = 242
+    let pose = |k: u64| so3::exp(&(u * (theta0 + c * k as f64)));
+    let (a0, an) = (pose(0), pose(2000));
+    let mut track = Track::new(Method::Geodesic, period_s, &a0, &an);
+    for k in 0..=2000u64 {
+        let s = track.push(pose(k));
+        let expect = if k == 0 {
+            Vector3::zeros()
+        } else {
+            u * (c / period_s)
+        };
+        // log resolves angles near π to ~1e-15 rad (the robust branch, docs/so3.md): / T 1e-12
+        assert!(
+            (s.paper_rate - expect).norm() < 1e-9,
+            "k = {k}: {} vs {}",
+            s.paper_rate,
+            expect
+        );
+    }
+    let summary = track.finish(so3::distance(&a0, &an));
+    assert!(
+        (summary.max_paper_rate_rad_s - c / period_s).abs() < 1e-9,
+        "{}",
+        summary.max_paper_rate_rad_s
+    );
+}
+
+/// The unwrapped vector is the same rotation as the principal one, and the nearest such
+/// vector to the previous one: over random pairs, exp agrees and no other branch
+/// u(θ + 2πn), n in −3..=3, is closer.
+#[test]
+fn unwrapping_keeps_the_rotation_and_picks_the_nearest_branch() {
+    use lieplan::analysis::unwrap_rotation_vector;
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for _ in 0..10_000 {
+        let w = so3::log(&so3::exp(&(Vector3::new(next(), next(), next()) * 3.1)));
+        let prev = Vector3::new(next(), next(), next()) * 12.0;
+        let got = unwrap_rotation_vector(&w, &prev);
+        // exp of a vector of norm up to ~15 rad: entries agree to ~1e-14
+        assert!((so3::exp(&got).matrix() - so3::exp(&w).matrix()).norm() < 1e-12);
+        let theta = w.norm();
+        if theta > 0.0 {
+            let u = w / theta;
+            for n in -3..=3 {
+                let other = u * (theta + TAU * f64::from(n));
+                assert!((got - prev).norm() <= (other - prev).norm() + 1e-12);
+            }
+        }
+    }
+}
