@@ -317,3 +317,100 @@ fn line_auto_slow_is_replanned_within_the_joint_limits() {
     assert!(derived > 0.99, "slowed just enough: {derived}");
     assert!(stdout.contains("auto_slow"), "{stdout}");
 }
+
+/// The plan's report folder (kept for the caller to read; removed by it).
+fn report_of(name: &str) -> std::path::PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let config = root
+        .join("examples")
+        .join(name)
+        .join(format!("{name}.toml"));
+    let out = std::env::temp_dir().join(format!("lieplan-report-{}-{name}", std::process::id()));
+    run_plan(&config, &out, &[]);
+    out
+}
+
+/// The texts of an SVG, whitespace collapsed, entities as plotters writes them.
+fn svg_texts(path: &Path) -> Vec<String> {
+    let s = fs::read_to_string(path).unwrap();
+    s.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1.split_once("</text>")?.0;
+            Some(body.split_whitespace().collect::<Vec<_>>().join(" "))
+        })
+        .collect()
+}
+
+/// The review of issue 14: line-auto-slow plans one method (the geodesic) on a path too
+/// short to cruise; its empty comparison figures are said to be empty, not drawn as empty
+/// axes, its out-of-plane panel (±1.7e-16) is called round-off, and the captions describe
+/// what is drawn. leading-edge's rate-y and rate-z (round-off beside rate-x) are said to be
+/// zero, and no eq. (28) rate is the 2π/T jump of a half turn (6283 rad/s before).
+#[test]
+fn the_examples_figures_say_what_they_show() {
+    let out = report_of("line-auto-slow");
+    let f = out.join("figures");
+    let axes = svg_texts(&f.join("axes.svg"));
+    assert!(
+        axes.iter()
+            .any(|t| t.starts_with("Out of the plane") && t.contains("zero to round-off")),
+        "{axes:?}"
+    );
+    for name in ["distance.svg", "poses-at-max.svg"] {
+        let t = svg_texts(&f.join(name));
+        assert!(
+            t.iter()
+                .any(|t| t.contains("Only one method was planned (geodesic)")),
+            "{t:?}"
+        );
+        assert!(
+            !t.iter().any(|t| t == "tick k" || t == "time t (s)"),
+            "{name} has axes: {t:?}"
+        );
+    }
+    let html = fs::read_to_string(out.join("report.html")).unwrap();
+    for stale in ["Algorithm 1 keeps", "for Algorithm 1 a", "flat at"] {
+        assert!(!html.contains(stale), "caption speaks of {stale:?}");
+    }
+    assert!(html.contains("A triangle, no cruise"));
+    // the profile draws the limits asked for and, slowed by auto_slow, the ones planned to
+    let profile = svg_texts(&f.join("profile.svg"));
+    for want in [
+        "limit v = 2000 mm/s",
+        "limit a = 20000 mm/s²",
+        "limit a = -20000 mm/s²",
+    ] {
+        assert!(
+            profile.iter().any(|t| t == want),
+            "{want} not among {profile:?}"
+        );
+    }
+    assert!(
+        profile.iter().any(|t| t.starts_with("slowed to ")),
+        "{profile:?}"
+    );
+    fs::remove_dir_all(&out).unwrap();
+
+    let out = report_of("leading-edge");
+    let f = out.join("figures");
+    for (name, zero) in [
+        ("rate-x.svg", false),
+        ("rate-y.svg", true),
+        ("rate-z.svg", true),
+    ] {
+        let t = svg_texts(&f.join(name));
+        let said = t
+            .iter()
+            .any(|t| t.contains("angular acceleration&quot;") && t.contains("— zero"));
+        assert_eq!(said, zero, "{name}: {t:?}");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for a in s["analysis"].as_array().unwrap() {
+        // the fastest turn here: 300° in 2.6 s, a few rad/s at most; 2π/T would be 6283
+        let rate = a["max_paper_rate_rad_s"].as_f64().unwrap();
+        assert!(rate < 10.0, "{}: {rate}", a["method"]);
+    }
+    fs::remove_dir_all(&out).unwrap();
+}

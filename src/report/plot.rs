@@ -105,6 +105,7 @@ pub(crate) struct Label {
 }
 
 /// A dashed reference line across the whole chart.
+#[derive(Clone)]
 pub(crate) enum RefLine {
     /// Vertical, at x, labelled at its top.
     Vertical(f64, String),
@@ -130,6 +131,62 @@ pub(crate) struct Panel {
     pub equal_aspect: bool,
     /// Where the legend goes; `None` picks the corner or edge that covers the least data.
     pub legend: Option<SeriesLabelPosition>,
+    /// The magnitude the curves' values are compared with to call them round-off (for a
+    /// figure of one panel of a family, the family's largest value); the largest magnitude
+    /// drawn in the figure is always taken too. See [`ROUNDOFF`].
+    pub roundoff_reference: Option<f64>,
+}
+
+/// A panel whose curves' values span no more than this fraction of the largest magnitude
+/// drawn in its figure (or its [`Panel::roundoff_reference`]) shows round-off, not content:
+/// [`figure`] says so in its title and draws it on the reference's scale.
+pub(crate) const ROUNDOFF: f64 = 1e-9;
+
+/// The finite (smallest, largest) of the curves' values, if any.
+fn curve_y_range(panel: &Panel) -> Option<(f64, f64)> {
+    let (lo, hi) = panel
+        .curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1))
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// What replaces a round-off panel's title suffix and y range, given the figure's largest
+/// magnitude: `None` when the panel has content.
+fn roundoff(panel: &Panel, figure_max: f64) -> Option<(String, (f64, f64))> {
+    if panel.equal_aspect {
+        // a picture to scale (a path, a sphere): a flat line there is geometry, not round-off
+        return None;
+    }
+    let (lo, hi) = curve_y_range(panel)?;
+    let reference = panel.roundoff_reference.unwrap_or(0.0).max(figure_max);
+    if !(reference > 0.0 && reference.is_finite()) || hi - lo > ROUNDOFF * reference {
+        return None;
+    }
+    let magnitude = lo.abs().max(hi.abs());
+    if magnitude <= ROUNDOFF * reference {
+        let note = if magnitude == 0.0 {
+            " — zero".to_string()
+        } else {
+            format!(
+                " — zero to round-off (every |value| ≤ {magnitude:.1e}, below {ROUNDOFF:.0e} of {reference:.3})"
+            )
+        };
+        Some((note, (-reference, reference)))
+    } else {
+        let mid = 0.5 * (lo + hi);
+        Some((
+            format!(
+                " — constant to round-off at {mid:.6} (span {:.1e})",
+                hi - lo
+            ),
+            padded((mid, mid), 0.0),
+        ))
+    }
 }
 
 impl Panel {
@@ -152,6 +209,7 @@ impl Panel {
             y_range: None,
             equal_aspect: false,
             legend: None,
+            roundoff_reference: None,
         }
     }
 
@@ -730,8 +788,48 @@ pub(crate) fn figure(
         for (row, count) in charts.split_evenly((rows.len().max(1), 1)).iter().zip(rows) {
             areas.extend(row.split_evenly((1, (*count).max(1))));
         }
+        let figure_max = panels
+            .iter()
+            .filter_map(curve_y_range)
+            .map(|(lo, hi)| lo.abs().max(hi.abs()))
+            .fold(0.0f64, f64::max);
         for (id, (area, panel)) in areas.iter().zip(panels).enumerate() {
-            overlays.push(draw_panel(area, panel, id)?);
+            match roundoff(panel, figure_max) {
+                Some((note, y_range)) => {
+                    let mut shown = Panel {
+                        title: format!("{}{note}", panel.title),
+                        y_range: Some(y_range),
+                        curves: Vec::new(),
+                        ..Panel::new("", "", "")
+                    };
+                    shown.x_desc.clone_from(&panel.x_desc);
+                    shown.y_desc.clone_from(&panel.y_desc);
+                    shown.x_range = panel.x_range;
+                    shown.legend.clone_from(&panel.legend);
+                    // the curves as they are (flat on this scale), with the reference lines
+                    shown.curves = panel
+                        .curves
+                        .iter()
+                        .map(|c| Curve {
+                            label: c.label.clone(),
+                            colour: c.colour,
+                            width: c.width,
+                            points: c.points.clone(),
+                        })
+                        .collect();
+                    shown.ref_lines = panel
+                        .ref_lines
+                        .iter()
+                        .filter(|r| match r {
+                            RefLine::Horizontal(y, _, _) => (y_range.0..=y_range.1).contains(y),
+                            RefLine::Vertical(..) => true,
+                        })
+                        .cloned()
+                        .collect();
+                    overlays.push(draw_panel(area, &shown, id)?);
+                }
+                None => overlays.push(draw_panel(area, panel, id)?),
+            }
         }
         let style = TextStyle::from((FONT, 14).into_font()).color(&RGBColor(50, 50, 50));
         for (i, note) in notes.iter().enumerate() {
@@ -813,6 +911,49 @@ mod tests {
         assert_eq!(px(12.0), "12");
         assert_eq!(px(-0.001), "0");
         assert_eq!(px(3.5), "3.5");
+    }
+
+    fn line(values: &[f64]) -> Curve {
+        Curve {
+            label: None,
+            colour: BLACK.into(),
+            width: 1,
+            points: values
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (i as f64, *v))
+                .collect(),
+        }
+    }
+
+    /// A panel whose values span less than 1e-9 of the largest magnitude in its figure (or
+    /// of its reference) says it is round-off; one with content does not.
+    #[test]
+    fn round_off_panels_say_so() {
+        let mut big = Panel::new("big", "k", "v (1)");
+        big.curves.push(line(&[0.0, 1.0, -0.5]));
+        let mut tiny = Panel::new("tiny", "k", "v (1)");
+        tiny.curves.push(line(&[1.7e-16, -1.5e-16, 0.0]));
+        let svg = figure(600, "t", &[1, 1], &[big, tiny], &[]).unwrap();
+        assert_eq!(svg.matches("zero to round-off").count(), 1);
+        assert!(svg.contains("tiny — zero to round-off"));
+        // alone in its figure, against a reference given by the family of panels
+        let mut alone = Panel::new("alone", "k", "v (1)");
+        alone.curves.push(line(&[1e-12, -1e-12]));
+        assert!(!figure(400, "t", &[1], &[alone], &[])
+            .unwrap()
+            .contains("round-off"));
+        let mut alone = Panel::new("alone", "k", "v (1)");
+        alone.curves.push(line(&[1e-12, -1e-12]));
+        alone.roundoff_reference = Some(0.44);
+        assert!(figure(400, "t", &[1], &[alone], &[])
+            .unwrap()
+            .contains("zero to round-off"));
+        // a constant far from zero: constant, not zero
+        let mut flat = Panel::new("flat", "k", "q (deg)");
+        flat.curves.push(line(&[45.0, 45.0 + 1e-12]));
+        let svg = figure(400, "t", &[1], &[flat], &[]).unwrap();
+        assert!(svg.contains("constant to round-off at 45.000000"), "{svg}");
     }
 
     #[test]

@@ -22,6 +22,14 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     let methods = rec.methods();
     let reference = reference_name(methods);
     let title = format!("Geodesic distance of each method from {reference} (eq. 15, Fig. 11)");
+    if methods.len() < 2 {
+        return Ok(nothing_to_compare(
+            "figures/distance.svg",
+            title,
+            methods,
+            "no distance between methods to draw",
+        )?);
+    }
     let mut panel = Panel::new(
         format!("d(A_k of {reference}, A_k of the method) = |log(A_kᵀ A'_k)|"),
         x_desc(X::Tick),
@@ -48,10 +56,7 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
             maxima.push(format!("{}: {}", method.name(), max_label(d, k)));
         }
     }
-    if methods.len() < 2 {
-        panel.title = "No rival method was planned".into();
-        panel.y_range = Some((0.0, 1.0));
-    } else {
+    {
         // room above the highest mark for its label
         let top = panel.marks.iter().map(|m| m.at.1).fold(0.0f64, f64::max);
         let top = if top > 0.0 { top } else { 1e-12 };
@@ -73,6 +78,30 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
             "Zero at both ends (every method starts at A_0 and ends at A_N); the largest difference is marked. {}",
             if maxima.is_empty() { "No rival was planned.".to_string() } else { format!("{}.", maxima.join("; ")) }
         ),
+        svg,
+    })
+}
+
+/// A figure of one method's plan, where a comparison has nothing to draw: its title and a
+/// line saying so, no empty axes.
+pub(super) fn nothing_to_compare(
+    file: &str,
+    title: String,
+    methods: &[Method],
+    what: &str,
+) -> Result<Figure, ReportError> {
+    let only = methods
+        .first()
+        .map(|m| m.name().to_string())
+        .unwrap_or_else(|| "no method".into());
+    let note = format!(
+        "Only one method was planned ({only}): {what}. List more under orientation.compare to compare them."
+    );
+    let svg = figure(90, &title, &[], &[], std::slice::from_ref(&note))?;
+    Ok(Figure {
+        file: file.into(),
+        title,
+        caption: note,
         svg,
     })
 }

@@ -153,6 +153,17 @@ fn reference_name(methods: &[Method]) -> String {
     }
 }
 
+/// The speed profile's shape in words, for captions.
+fn shape(input: &ReportInput<'_>) -> &'static str {
+    let s = input.summary;
+    match (s.s_curve.is_some(), s.n_cruise > 0) {
+        (false, true) => "a trapezoid (rise to N0, flat, fall after N1)",
+        (false, false) => "a triangle (rise to N0, then fall; no cruise)",
+        (true, true) => "an s-curve (smooth rise, flat, smooth fall)",
+        (true, false) => "an s-curve with no cruise (smooth rise, then fall)",
+    }
+}
+
 /// How the ticks were drawn, for the foot of every figure against k or t.
 fn binning_note(rec: &Recorder) -> String {
     let ticks = rec.ticks();

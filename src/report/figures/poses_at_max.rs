@@ -119,11 +119,12 @@ pub(super) fn poses_at_max(input: &ReportInput<'_>) -> Result<Figure, ReportErro
             }
         }
         None => {
-            let mut p = Panel::new("No rival method was planned", "", "");
-            p.x_range = Some((-1.0, 1.0));
-            p.y_range = Some((-1.0, 1.0));
-            panels.push(p);
-            notes.push("Only one method: nothing to compare.".into());
+            return nothing_to_compare(
+                "figures/poses-at-max.svg",
+                "Tool frames of every method at the tick of largest difference (Fig. 12)".into(),
+                methods,
+                "no tick of largest difference to draw",
+            );
         }
     }
     notes.push(format!(

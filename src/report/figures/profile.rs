@@ -29,6 +29,40 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     ));
     accel.ref_lines = phase_lines(input, X::Time);
     accel.x_range = Some(tick_range(rec, X::Time));
+    // the limits asked for and, when auto_slow scaled them, the ones planned to
+    let r = &s.requested;
+    let scaled = r.speed_scale < 1.0;
+    speed.ref_lines.push(RefLine::Horizontal(
+        r.max_velocity_mm_s,
+        LIMIT_COLOUR,
+        format!("limit v = {} mm/s", sig(r.max_velocity_mm_s, 6)),
+    ));
+    for sign in [1.0, -1.0] {
+        accel.ref_lines.push(RefLine::Horizontal(
+            sign * r.max_acceleration_mm_s2,
+            LIMIT_COLOUR,
+            format!(
+                "limit a = {} mm/s²",
+                sig(sign * r.max_acceleration_mm_s2, 6)
+            ),
+        ));
+    }
+    if scaled {
+        let v = r.max_velocity_mm_s * r.speed_scale;
+        let a = r.max_acceleration_mm_s2 * r.speed_scale * r.speed_scale;
+        speed.ref_lines.push(RefLine::Horizontal(
+            v,
+            GREY,
+            format!("slowed to {} mm/s (× {})", sig(v, 6), sig(r.speed_scale, 4)),
+        ));
+        for sign in [1.0, -1.0] {
+            accel.ref_lines.push(RefLine::Horizontal(
+                sign * a,
+                GREY,
+                format!("slowed to {} mm/s²", sig(sign * a, 6)),
+            ));
+        }
+    }
     let notes = vec![
         format!(
             "Used: v' = {} mm/s, a' = {} mm/s², T = {} s; N = {}, duration {} s, path {} mm.",
@@ -45,13 +79,30 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     Ok(Figure {
         file: "figures/profile.svg".into(),
         title,
-        caption: format!(
-            "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise.",
-            s.n_accel,
-            sig(s.velocity_mm_s, 6),
-            s.n_accel + s.n_cruise,
-            sig(s.acceleration_mm_s2, 6)
-        ),
+        caption: if s.s_curve.is_some() {
+            format!(
+                "The s-curve: speed rising smoothly for N0 = {} ticks to {} mm/s, {}falling symmetrically; the acceleration ramps at the jerk limit up to ±{} mm/s²; the limits are dashed red.",
+                s.n_accel,
+                sig(s.velocity_mm_s, 6),
+                if s.n_cruise > 0 { format!("flat for {} ticks, ", s.n_cruise) } else { "with no cruise, ".to_string() },
+                sig(s.acceleration_mm_s2, 6)
+            )
+        } else if s.n_cruise == 0 {
+            format!(
+                "A triangle, no cruise (the path is too short to reach the speed limit): speed rising linearly for N0 = {} ticks to {} mm/s and falling symmetrically; the acceleration is a step of ±{} mm/s²; the limits are dashed red.",
+                s.n_accel,
+                sig(s.velocity_mm_s, 6),
+                sig(s.acceleration_mm_s2, 6)
+            )
+        } else {
+            format!(
+                "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise; the limits are dashed red.",
+                s.n_accel,
+                sig(s.velocity_mm_s, 6),
+                s.n_accel + s.n_cruise,
+                sig(s.acceleration_mm_s2, 6)
+            )
+        },
         svg,
     })
 }

@@ -16,6 +16,15 @@ pub(super) fn rate(input: &ReportInput<'_>, axis: usize) -> Result<Figure, Repor
         format!("dω_{name}/dt (rad/s)"),
     );
     panel.x_range = Some(tick_range(rec, X::Tick));
+    // a component that is round-off is so against the largest of the three
+    panel.roundoff_reference = Some(
+        (0..methods.len())
+            .flat_map(|i| (0..3).map(move |a| Series::PaperRate(i, a)))
+            .filter_map(|series| rec.envelope(series))
+            .map(|e| e.min.abs().max(e.max.abs()))
+            .filter(|m| m.is_finite())
+            .fold(0.0, f64::max),
+    );
     for i in 0..methods.len() {
         panel.curves.push(curve(
             rec,
@@ -29,16 +38,24 @@ pub(super) fn rate(input: &ReportInput<'_>, axis: usize) -> Result<Figure, Repor
     }
     panel.ref_lines = phase_lines(input, X::Tick);
     let notes = vec![
-        "ω_k = vee(log A_k) is the principal rotation vector; its rate is not the physical angular acceleration (see angular-acceleration.svg).".to_string(),
+        "ω_k is vee(log A_k) taken on the branch continuous from tick to tick (no 2π/T jump at a half turn); its rate is not the physical angular acceleration (see angular-acceleration.svg).".to_string(),
         binning_note(rec),
     ];
     let svg = figure(500, &title, &[1], &[panel], &notes)?;
     Ok(Figure {
         file: format!("figures/rate-{name}.svg"),
         title,
-        caption: format!(
-            "The {name} component of the paper's rate of eq. (28): for Algorithm 1 a trapezoid in time like the speed (rise to N0, flat, fall after N1). It is the rate of the rotation vector, not an angular acceleration."
-        ),
+        caption: if methods.contains(&Method::LieAlgebra) {
+            format!(
+                "The {name} component of the paper's rate of eq. (28): for Algorithm 1 {} in time like the speed. It is the rate of the rotation vector (on its continuous branch), not an angular acceleration.",
+                shape(input)
+            )
+        } else {
+            format!(
+                "The {name} component of the paper's rate of eq. (28) for {}: the rate of the rotation vector (on its continuous branch), not an angular acceleration.",
+                methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+            )
+        },
         svg,
     })
 }
