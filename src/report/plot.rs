@@ -916,7 +916,7 @@ mod tests {
     fn line(values: &[f64]) -> Curve {
         Curve {
             label: None,
-            colour: BLACK.into(),
+            colour: BLACK,
             width: 1,
             points: values
                 .iter()

@@ -23,12 +23,12 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     let reference = reference_name(methods);
     let title = format!("Geodesic distance of each method from {reference} (eq. 15, Fig. 11)");
     if methods.len() < 2 {
-        return Ok(nothing_to_compare(
+        return nothing_to_compare(
             "figures/distance.svg",
             title,
             methods,
             "no distance between methods to draw",
-        )?);
+        );
     }
     let mut panel = Panel::new(
         format!("d(A_k of {reference}, A_k of the method) = |log(A_kᵀ A'_k)|"),
