@@ -745,3 +745,63 @@ fn without_a_robot_there_are_no_joint_figures_or_robot_section() {
     let html = std::str::from_utf8(&files.last().expect("page").bytes).expect("utf-8");
     assert!(!html.contains("id=\"robot\""));
 }
+
+/// A run of 10⁶ ticks (the review's "N1 = 1000000" clipped at the right edge, ramps of 1000
+/// ticks invisible at 1200 columns): every text of every figure lies inside the 1000 px width
+/// (a character of sans-serif taken as 0.55 of the font size wide, about the average of Arial and DejaVu Sans),
+/// no axis says "tick k" (time in seconds everywhere), and the profile draws both ramps tick
+/// by tick in insets.
+#[test]
+fn a_long_run_keeps_its_labels_inside_and_shows_its_ramps() {
+    let f = fixture::synthetic(&fixture::SyntheticPlan {
+        length_mm: 100_000.0,
+        ..fixture::SyntheticPlan::demo()
+    })
+    .expect("fixture");
+    assert!(f.summary.n >= 1_000_000, "{}", f.summary.n);
+    let files = render(&f);
+    for file in files.iter().filter(|f| f.name.ends_with(".svg")) {
+        let els = elements(&files, &file.name);
+        for e in els
+            .iter()
+            .filter(|e| e.name == "text" && e.attr("transform").is_none())
+        {
+            let text = unescape(e.text.trim());
+            let x: f64 = e.attr("x").and_then(|v| v.parse().ok()).expect("x");
+            let size: f64 = e
+                .attr("font-size")
+                .and_then(|v| v.parse().ok())
+                .expect("size");
+            let w = 0.55 * size * text.chars().count() as f64;
+            let (left, right) = match e.attr("text-anchor") {
+                Some("end") => (x - w, x),
+                Some("middle") => (x - 0.5 * w, x + 0.5 * w),
+                _ => (x, x + w),
+            };
+            assert!(
+                left >= 0.0 && right <= 1000.0,
+                "{}: {text:?} spans {left:.0}..{right:.0} px",
+                file.name
+            );
+            assert_ne!(text, "tick k", "{}: an axis in ticks", file.name);
+        }
+    }
+    let prof = texts(&elements(&files, "figures/profile.svg"));
+    let n0 = f.summary.n_accel;
+    assert!(
+        prof.contains(&format!("Inset: the start ramp, ticks 0 to {}", 2 * n0)),
+        "{prof:?}"
+    );
+    assert!(
+        prof.iter().any(|t| t.starts_with("Inset: the end ramp")),
+        "{prof:?}"
+    );
+    // the inset's speed curve: every tick of 2·N0 (its own polyline, blue, > 2 points)
+    let els = elements(&files, "figures/profile.svg");
+    let blue = method_colour_hex(0);
+    let lines = series_polylines(&els, &blue);
+    assert_eq!(lines.len(), 3, "speed and two insets");
+    assert!(lines[1..]
+        .iter()
+        .all(|l| points(l).len() as u64 == 2 * n0 + 1));
+}

@@ -21,6 +21,8 @@ pub(crate) const FONT: &str = "sans-serif";
 
 /// Outer margin of a chart, px.
 const MARGIN: u32 = 8;
+/// Its right margin, px: room for half the last x tick label ("1000000" centred on the edge).
+const RIGHT_MARGIN: u32 = 28;
 /// Height of the x label area, px.
 const X_LABEL_AREA: u32 = 42;
 /// Width of the y label area, px.
@@ -464,7 +466,10 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
         .titled(&panel.title, (FONT, 17).into_font())
         .map_err(draw_err)?;
     let (w, h) = area.dim_in_pixel();
-    let plot_w = f64::from(w.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10));
+    let plot_w = f64::from(
+        w.saturating_sub(MARGIN + RIGHT_MARGIN + Y_LABEL_AREA)
+            .max(10),
+    );
     let plot_h = f64::from(h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(10));
     let mut xr = panel
         .x_range
@@ -489,6 +494,7 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
     let yt = Ticks::new(yr.0, yr.1, Y_LABELS);
     let mut chart = ChartBuilder::on(&area)
         .margin(MARGIN)
+        .margin_right(RIGHT_MARGIN)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(ticked(xr, &xt), ticked(yr, &yt))
@@ -519,12 +525,19 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
                 chart
                     .draw_series(dash(vec![(*x, yr.0), (*x, yr.1)], RGBColor(90, 90, 90)))
                     .map_err(draw_err)?;
+                // right of the line, or left of it in the right part of the chart, so the
+                // label stays inside the figure ("N1 = 1000000" at the right edge)
+                let (hpos, dx) = if label_fits_right(*x, xr, plot_w, label, 13.0) {
+                    (HPos::Left, 4)
+                } else {
+                    (HPos::Right, -4)
+                };
                 let style = TextStyle::from((FONT, 13).into_font())
                     .color(&RGBColor(60, 60, 60))
-                    .pos(Pos::new(HPos::Left, VPos::Top));
+                    .pos(Pos::new(hpos, VPos::Top));
                 chart
                     .draw_series(std::iter::once(
-                        EmptyElement::at((*x, yr.1)) + Text::new(label.clone(), (4, 3), style),
+                        EmptyElement::at((*x, yr.1)) + Text::new(label.clone(), (dx, 3), style),
                     ))
                     .map_err(draw_err)?;
             }
@@ -607,12 +620,17 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
             .map_err(draw_err)?;
     }
     for l in &panel.labels {
+        let (hpos, dx) = if label_fits_right(l.at.0, xr, plot_w, &l.text, 13.0) {
+            (HPos::Left, 3)
+        } else {
+            (HPos::Right, -3)
+        };
         let style = TextStyle::from((FONT, 13).into_font())
             .color(&l.colour)
-            .pos(Pos::new(HPos::Left, VPos::Bottom));
+            .pos(Pos::new(hpos, VPos::Bottom));
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at(l.at) + Text::new(l.text.clone(), (3, -3), style),
+                EmptyElement::at(l.at) + Text::new(l.text.clone(), (dx, -3), style),
             ))
             .map_err(draw_err)?;
     }
@@ -652,6 +670,13 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
             .map_err(draw_err)?;
     }
     Ok((id, overlay))
+}
+
+/// Whether a label of `text` at data x, left-aligned, ends inside the plot (width `plot_w` px,
+/// text of `size` px about 0.6 of its size a character wide).
+fn label_fits_right(x: f64, xr: (f64, f64), plot_w: f64, text: &str, size: f64) -> bool {
+    let at = (x - xr.0) / (xr.1 - xr.0) * plot_w;
+    at + 6.0 + 0.6 * size * text.chars().count() as f64 <= plot_w
 }
 
 /// The legend position, among the corners and edge middles, whose box covers the fewest

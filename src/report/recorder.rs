@@ -27,6 +27,14 @@ pub const DEFAULT_COLUMNS: usize = 1200;
 /// About how many tool triads `path.svg` draws along the path (plus the last pose).
 pub const TRIADS: u64 = 30;
 
+/// Ticks kept whole at each end of the plan (speed and path acceleration), so that the
+/// ramps of a long run can be drawn tick by tick though the envelope bins hold hundreds of
+/// ticks each (10⁶ ticks in 1200 columns: a ramp of 1000 ticks is barely one bin).
+pub const RAMP_TICKS: u64 = 4096;
+
+/// (k, speed v_k in mm/s, path acceleration in mm/s²) of one tick of a ramp.
+pub type RampTick = (u64, f64, f64);
+
 /// Values recorded per method: distance, eq. (28) rate ×3, angular velocity ×3, angular
 /// acceleration ×3, out-of-plane component of K̂.
 const PER_METHOD: usize = 11;
@@ -190,6 +198,9 @@ pub struct Recorder {
     non_finite: Vec<u64>,
     limit_counts: LimitCounts,
     prev_speed: Option<f64>,
+    /// (k, v, a) of the first and the last [`RAMP_TICKS`] ticks.
+    ramp_head: Vec<RampTick>,
+    ramp_tail: Vec<RampTick>,
     ticks: u64,
 }
 
@@ -230,6 +241,8 @@ impl Recorder {
             non_finite: Vec::new(),
             limit_counts: LimitCounts::default(),
             prev_speed: None,
+            ramp_head: Vec::new(),
+            ramp_tail: Vec::new(),
             ticks: 0,
         };
         r.allocate(DEFAULT_COLUMNS);
@@ -257,6 +270,8 @@ impl Recorder {
         self.non_finite = vec![0; self.series_count];
         self.limit_counts = LimitCounts::default();
         self.prev_speed = None;
+        self.ramp_head.clear();
+        self.ramp_tail.clear();
         self.ticks = 0;
         self.has_joints = false;
     }
@@ -321,6 +336,12 @@ impl Recorder {
             None => 0.0,
         };
         self.prev_speed = Some(v_mm_s);
+        if k < RAMP_TICKS {
+            self.ramp_head.push((k, v_mm_s, accel));
+        }
+        if k.saturating_add(RAMP_TICKS) > self.n && self.ramp_tail.len() < RAMP_TICKS as usize {
+            self.ramp_tail.push((k, v_mm_s, accel));
+        }
         self.record(base, 0, k, v_mm_s);
         self.record(base, 1, k, accel);
 
@@ -439,6 +460,12 @@ impl Recorder {
     /// Number of bins: min(N + 1, columns asked for).
     pub fn columns(&self) -> usize {
         self.columns
+    }
+
+    /// (k, speed mm/s, path acceleration mm/s²) of every one of the first and of the last
+    /// [`RAMP_TICKS`] ticks recorded, in tick order.
+    pub fn ramps(&self) -> (&[RampTick], &[RampTick]) {
+        (&self.ramp_head, &self.ramp_tail)
     }
 
     /// Ticks pushed so far.

@@ -24,10 +24,10 @@ pub(super) fn angular(input: &ReportInput<'_>, acceleration: bool) -> Result<Fig
     for (axis, name) in ["x", "y", "z"].iter().enumerate() {
         let mut panel = Panel::new(
             format!("{name} component"),
-            x_desc(X::Tick),
+            x_desc(X::Time),
             format!("{symbol}_{name} ({unit})"),
         );
-        panel.x_range = Some(tick_range(rec, X::Tick));
+        panel.x_range = Some(tick_range(rec, X::Time));
         for i in 0..methods.len() {
             let series = if acceleration {
                 Series::AngularAcceleration(i, axis)
@@ -37,14 +37,14 @@ pub(super) fn angular(input: &ReportInput<'_>, acceleration: bool) -> Result<Fig
             panel.curves.push(curve(
                 rec,
                 series,
-                X::Tick,
+                X::Time,
                 1.0,
                 Some(method_label(methods, i)),
                 method_colour(i),
                 method_width(i),
             ));
         }
-        panel.ref_lines = phase_lines(input, X::Tick);
+        panel.ref_lines = phase_lines(input, X::Time);
         panels.push(panel);
     }
     let notes = vec![

@@ -84,7 +84,7 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     // the zoom: seen from outside the sphere along the mean axis m, so the plane of ω_0 and
     // ω_N is the horizontal line and leaving it shows as height
     let mut zoom = Panel::new(
-        "Zoom, seen along the mean axis: the plane is the horizontal line",
+        "Zoom along the mean axis: the plane is the horizontal line",
         "in the plane, K̂ · (n × m) (1)",
         "out of the plane, K̂ · n (1)",
     );
@@ -139,14 +139,14 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         }
     }
 
-    let mut off = Panel::new("Out of the plane: K̂_k · n", x_desc(X::Tick), "K̂ · n (1)");
-    off.x_range = Some(tick_range(rec, X::Tick));
+    let mut off = Panel::new("Out of the plane: K̂_k · n", x_desc(X::Time), "K̂ · n (1)");
+    off.x_range = Some(tick_range(rec, X::Time));
     if normal.is_some() {
         for i in 0..methods.len() {
             off.curves.push(curve(
                 rec,
                 Series::OutOfPlane(i),
-                X::Tick,
+                X::Time,
                 1.0,
                 Some(method_label(methods, i)),
                 method_colour(i),

@@ -32,16 +32,16 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     }
     let mut panel = Panel::new(
         format!("d(A_k of {reference}, A_k of the method) = |log(A_kᵀ A'_k)|"),
-        x_desc(X::Tick),
+        x_desc(X::Time),
         "distance (rad)",
     );
-    panel.x_range = Some(tick_range(rec, X::Tick));
+    panel.x_range = Some(tick_range(rec, X::Time));
     let mut maxima = Vec::new();
     for (i, method) in methods.iter().enumerate().skip(1) {
         panel.curves.push(curve(
             rec,
             Series::Distance(i),
-            X::Tick,
+            X::Time,
             1.0,
             Some(method.name().to_string()),
             method_colour(i),
@@ -49,7 +49,7 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         ));
         if let Some((d, k)) = max_of(input, i) {
             panel.marks.push(Mark {
-                at: (k as f64, d),
+                at: (k as f64 * rec.period_s(), d),
                 colour: method_colour(i),
                 label: max_label(d, k),
             });

@@ -90,22 +90,21 @@ pub(crate) fn all(input: &ReportInput<'_>) -> Result<Vec<Figure>, ReportError> {
     Ok(out)
 }
 
+/// The x axis of every figure against the plan's progress: time t = k·T in seconds (the
+/// ticks k are named where they matter: the phase lines N0, N1 and the marked maxima).
 #[derive(Clone, Copy)]
 enum X {
-    Tick,
     Time,
 }
 
 fn x_of(rec: &Recorder, x: X, k: u64) -> f64 {
     match x {
-        X::Tick => k as f64,
         X::Time => k as f64 * rec.period_s(),
     }
 }
 
 fn x_desc(x: X) -> &'static str {
     match x {
-        X::Tick => "tick k",
         X::Time => "time t (s)",
     }
 }

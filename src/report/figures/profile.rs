@@ -75,7 +75,46 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         ),
         binning_note(rec),
     ];
-    let svg = figure(720, &title, &[1, 1], &[speed, accel], &notes)?;
+    let mut panels = vec![speed, accel];
+    let mut rows = vec![1, 1];
+    // a ramp narrower than about 25 px of the 900 px plot is invisible: draw both ramps
+    // tick by tick beside each other
+    let mut notes = notes;
+    if s.n_accel > 0 && s.n_accel.saturating_mul(40) < s.n {
+        let (head, tail) = rec.ramps();
+        let span = (2 * s.n_accel).min(crate::report::recorder::RAMP_TICKS - 1);
+        let t = rec.period_s();
+        for (name, ticks, from) in [("start", head, 0), ("end", tail, s.n.saturating_sub(span))] {
+            let mut inset = Panel::new(
+                format!("Inset: the {name} ramp, ticks {from} to {}", from + span),
+                x_desc(X::Time),
+                "v (mm/s)",
+            );
+            inset.curves.push(Curve {
+                label: None,
+                colour: blue,
+                width: 2,
+                points: ticks
+                    .iter()
+                    .filter(|p| p.0 >= from && p.0 <= from + span)
+                    .map(|p| (p.0 as f64 * t, p.1))
+                    .collect(),
+            });
+            inset.x_range = Some((from as f64 * t, (from + span) as f64 * t));
+            inset.ref_lines = phase_lines(input, X::Time)
+                .into_iter()
+                .filter(|r| matches!(r, RefLine::Vertical(x, _) if *x >= from as f64 * t && *x <= (from + span) as f64 * t))
+                .collect();
+            panels.push(inset);
+        }
+        rows.push(2);
+        notes.push(format!(
+            "The ramps last {} of the {} ticks: the insets draw each tick of them.",
+            s.n_accel, s.n
+        ));
+    }
+    let height = 360 * rows.len() as u32;
+    let svg = figure(height, &title, &rows, &panels, &notes)?;
     Ok(Figure {
         file: "figures/profile.svg".into(),
         title,

@@ -12,10 +12,10 @@ pub(super) fn rate(input: &ReportInput<'_>, axis: usize) -> Result<Figure, Repor
     );
     let mut panel = Panel::new(
         "the paper's \"angular acceleration\"; not the tool's angular acceleration (ERRATA.md)",
-        x_desc(X::Tick),
+        x_desc(X::Time),
         format!("dω_{name}/dt (rad/s)"),
     );
-    panel.x_range = Some(tick_range(rec, X::Tick));
+    panel.x_range = Some(tick_range(rec, X::Time));
     // a component that is round-off is so against the largest of the three
     panel.roundoff_reference = Some(
         (0..methods.len())
@@ -29,19 +29,20 @@ pub(super) fn rate(input: &ReportInput<'_>, axis: usize) -> Result<Figure, Repor
         panel.curves.push(curve(
             rec,
             Series::PaperRate(i, axis),
-            X::Tick,
+            X::Time,
             1.0,
             Some(method_label(methods, i)),
             method_colour(i),
             method_width(i),
         ));
     }
-    panel.ref_lines = phase_lines(input, X::Tick);
+    panel.ref_lines = phase_lines(input, X::Time);
     let notes = vec![
-        "ω_k is vee(log A_k) taken on the branch continuous from tick to tick (no 2π/T jump at a half turn); its rate is not the physical angular acceleration (see angular-acceleration.svg).".to_string(),
+        "ω_k = vee(log A_k) on the branch continuous from tick to tick (no 2π/T jump at a half turn).".to_string(),
+        "Its rate is not the physical angular acceleration (see angular-acceleration.svg).".to_string(),
         binning_note(rec),
     ];
-    let svg = figure(500, &title, &[1], &[panel], &notes)?;
+    let svg = figure(520, &title, &[1], &[panel], &notes)?;
     Ok(Figure {
         file: format!("figures/rate-{name}.svg"),
         title,
