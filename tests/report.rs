@@ -478,6 +478,7 @@ fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
     let limits = JointLimitsForPlot {
         position_rad: [[-1.0, 1.0]; 6],
         velocity_rad_s: [2.0; 6],
+        acceleration_rad_s2: None,
     };
     let start = Rotation3::identity();
     let mut rec = Recorder::new(n, 1e-3, &Method::ALL, &start, &start, Some(limits));
@@ -647,7 +648,7 @@ fn the_page_links_every_figure_escapes_and_needs_no_network() {
             fig.name
         );
     }
-    assert_eq!(html.matches("<figcaption>").count(), 12);
+    assert_eq!(html.matches("<figcaption>").count(), 13);
     for name in &f.files {
         assert!(
             html.contains(&format!("<a href=\"{name}\">")),
@@ -744,6 +745,43 @@ fn without_a_robot_there_are_no_joint_figures_or_robot_section() {
     assert_eq!(files.len(), report::FIGURE_FILES.len() + 1);
     let html = std::str::from_utf8(&files.last().expect("page").bytes).expect("utf-8");
     assert!(!html.contains("id=\"robot\""));
+}
+
+/// Each joint figure marks every joint's largest |value| where the curve has it, and the
+/// acceleration figure draws q̈ = Δq̇/T: the synthetic arm's recorded speeds, differenced
+/// here, bound the marked maximum.
+#[test]
+fn joint_figures_mark_their_maxima_and_accelerations_are_drawn() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let files = render(&f);
+    for (name, symbol) in [
+        ("figures/joints.svg", "q"),
+        ("figures/joint-velocities.svg", "q̇"),
+        ("figures/joint-accelerations.svg", "q̈"),
+    ] {
+        let t = texts(&elements(&files, name));
+        for j in 1..=6 {
+            let head = format!("max |{symbol}{j}| ");
+            // once on the full panel and once on the zoomed one
+            assert_eq!(
+                t.iter().filter(|s| s.starts_with(&head)).count(),
+                2,
+                "{name}: {t:?}"
+            );
+        }
+    }
+    let env = |s| f.recorder.envelope(s).expect("series");
+    for j in 0..6 {
+        let qd = env(Series::JointVelocity(j));
+        let qdd = env(Series::JointAcceleration(j));
+        // every tick is drawn (601 ticks, 601 columns): the envelope is the series itself
+        assert_eq!(qd.points.len(), qdd.points.len());
+        for w in 1..qd.points.len() {
+            let expect = (qd.points[w].1 - qd.points[w - 1].1) / f.summary.period_s;
+            // a difference of O(1) rad/s values over T = 1 ms: round-off ~1e-13
+            assert!((qdd.points[w].1 - expect).abs() <= 1e-9 * (1.0 + expect.abs()));
+        }
+    }
 }
 
 /// A run of 10⁶ ticks (the review's "N1 = 1000000" clipped at the right edge, ramps of 1000

@@ -218,6 +218,7 @@ pub(crate) fn write_plan(
             setup.robot.as_ref().map(|r| JointLimitsForPlot {
                 position_rad: *r.joint_limits_rad(),
                 velocity_rad_s: *r.max_joint_velocity_rad_s(),
+                acceleration_rad_s2: r.max_joint_acceleration_rad_s2().copied(),
             }),
         )
     });

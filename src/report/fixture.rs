@@ -135,6 +135,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
     let joint_limits = JointLimitsForPlot {
         position_rad: LIMITS_DEG.map(|[a, b]| [a.to_radians(), b.to_radians()]),
         velocity_rad_s: SPEED_DEG_S.map(f64::to_radians),
+        acceleration_rad_s2: None,
     };
     let mut recorder = Recorder::new(
         n,

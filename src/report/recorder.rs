@@ -46,6 +46,8 @@ pub struct JointLimitsForPlot {
     pub position_rad: [[f64; 2]; 6],
     /// Largest |q̇| of each joint, rad/s.
     pub velocity_rad_s: [f64; 6],
+    /// Largest |q̈| of each joint, rad/s², when the robot has acceleration limits.
+    pub acceleration_rad_s2: Option<[f64; 6]>,
 }
 
 /// One recorded quantity, a value per tick.
@@ -71,6 +73,9 @@ pub enum Series {
     Joint(usize),
     /// Joint speed q̇_j, rad/s.
     JointVelocity(usize),
+    /// Joint acceleration q̈_j = (q̇_j,k − q̇_j,k−1)/T, rad/s² (0 at the first tick, the arm
+    /// taken at rest before the plan as the follower does).
+    JointAcceleration(usize),
 }
 
 /// The recorded first, last, smallest and largest value of one series over one bin.
@@ -166,6 +171,8 @@ pub struct LimitCounts {
     pub position: [u64; 6],
     /// Ticks with |q̇_j| above its speed limit, per joint.
     pub velocity: [u64; 6],
+    /// Ticks with |q̈_j| above its acceleration limit, per joint (0 without such limits).
+    pub acceleration: [u64; 6],
 }
 
 /// Streaming, bounded-memory record of a plan for the report; see the module docs.
@@ -201,6 +208,8 @@ pub struct Recorder {
     /// (k, v, a) of the first and the last [`RAMP_TICKS`] ticks.
     ramp_head: Vec<RampTick>,
     ramp_tail: Vec<RampTick>,
+    /// q̇ of the previous tick, rad/s (zero before the first: the arm at rest).
+    prev_qd: [f64; 6],
     ticks: u64,
 }
 
@@ -229,7 +238,7 @@ impl Recorder {
             omega_end,
             joint_limits,
             has_joints: false,
-            series_count: 2 + PER_METHOD * methods.len() + 12,
+            series_count: 2 + PER_METHOD * methods.len() + 18,
             stats: Vec::new(),
             axis_ticks: Vec::new(),
             axis_omegas: Vec::new(),
@@ -243,6 +252,7 @@ impl Recorder {
             prev_speed: None,
             ramp_head: Vec::new(),
             ramp_tail: Vec::new(),
+            prev_qd: [0.0; 6],
             ticks: 0,
         };
         r.allocate(DEFAULT_COLUMNS);
@@ -272,6 +282,7 @@ impl Recorder {
         self.prev_speed = None;
         self.ramp_head.clear();
         self.ramp_tail.clear();
+        self.prev_qd = [0.0; 6];
         self.ticks = 0;
         self.has_joints = false;
     }
@@ -297,6 +308,7 @@ impl Recorder {
             Series::OutOfPlane(i) => method(i, 10),
             Series::Joint(j) if j < 6 => Some(2 + PER_METHOD * m + j),
             Series::JointVelocity(j) if j < 6 => Some(2 + PER_METHOD * m + 6 + j),
+            Series::JointAcceleration(j) if j < 6 => Some(2 + PER_METHOD * m + 12 + j),
             _ => None,
         }
     }
@@ -392,8 +404,15 @@ impl Recorder {
             self.has_joints = true;
             let jb = 2 + PER_METHOD * methods;
             for j in 0..6 {
+                let qdd = if self.has_joints_before(k) {
+                    (qd[j] - self.prev_qd[j]) / self.period_s
+                } else {
+                    0.0
+                };
+                self.prev_qd[j] = qd[j];
                 self.record(base, jb + j, k, q[j]);
                 self.record(base, jb + 6 + j, k, qd[j]);
+                self.record(base, jb + 12 + j, k, qdd);
                 if let Some(lim) = &self.joint_limits {
                     let [lo, hi] = lim.position_rad[j];
                     if q[j] < lo || q[j] > hi {
@@ -401,6 +420,9 @@ impl Recorder {
                     }
                     if qd[j].abs() > lim.velocity_rad_s[j] {
                         self.limit_counts.velocity[j] += 1;
+                    }
+                    if matches!(lim.acceleration_rad_s2, Some(a) if qdd.abs() > a[j]) {
+                        self.limit_counts.acceleration[j] += 1;
                     }
                 }
             }
@@ -471,6 +493,11 @@ impl Recorder {
     /// Ticks pushed so far.
     pub fn ticks(&self) -> u64 {
         self.ticks
+    }
+
+    /// Whether a tick before k carried joints (q̈ is then a difference, else 0).
+    fn has_joints_before(&self, k: u64) -> bool {
+        k > 0 && self.ticks > 0
     }
 
     /// Whether joints were pushed.

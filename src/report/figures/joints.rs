@@ -1,38 +1,57 @@
-//! The joints and joint speeds against their limits (Figs. 9-10).
+//! The joints, joint speeds and joint accelerations against their limits (Figs. 9-10).
 
 use super::*;
 
-pub(super) fn joints(input: &ReportInput<'_>, velocity: bool) -> Result<Figure, ReportError> {
+/// Which joint quantity a figure draws.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum JointKind {
+    Angle,
+    Velocity,
+    Acceleration,
+}
+
+pub(super) fn joints(input: &ReportInput<'_>, kind: JointKind) -> Result<Figure, ReportError> {
     let rec = input.recorder;
     let limits = rec.joint_limits();
     let counts = rec.limit_counts();
-    let (title, file, unit) = if velocity {
-        (
+    let velocity = kind == JointKind::Velocity;
+    let (title, file, unit) = match kind {
+        JointKind::Velocity => (
             "Joint speeds against their limits (Fig. 10)",
             "figures/joint-velocities.svg",
             "deg/s",
-        )
-    } else {
-        (
+        ),
+        JointKind::Angle => (
             "Joint angles against their limits (Fig. 9)",
             "figures/joints.svg",
             "deg",
-        )
+        ),
+        JointKind::Acceleration => (
+            "Joint accelerations against their limits",
+            "figures/joint-accelerations.svg",
+            "deg/s²",
+        ),
     };
     let deg = 1f64.to_degrees();
     let mut panels = Vec::new();
     let mut beyond = Vec::new();
     for j in 0..6 {
-        let series = if velocity {
-            Series::JointVelocity(j)
-        } else {
-            Series::Joint(j)
+        let series = match kind {
+            JointKind::Angle => Series::Joint(j),
+            JointKind::Velocity => Series::JointVelocity(j),
+            JointKind::Acceleration => Series::JointAcceleration(j),
         };
         let base = curve(rec, series, X::Time, deg, None, method_colour(0), 2);
-        let (lo, hi) = match limits {
-            Some(l) if velocity => (-l.velocity_rad_s[j] * deg, l.velocity_rad_s[j] * deg),
-            Some(l) => (l.position_rad[j][0] * deg, l.position_rad[j][1] * deg),
-            None => (f64::NAN, f64::NAN),
+        let (lo, hi) = match (limits, kind) {
+            (Some(l), JointKind::Velocity) => {
+                (-l.velocity_rad_s[j] * deg, l.velocity_rad_s[j] * deg)
+            }
+            (Some(l), JointKind::Angle) => (l.position_rad[j][0] * deg, l.position_rad[j][1] * deg),
+            (Some(l), JointKind::Acceleration) => match l.acceleration_rad_s2 {
+                Some(a) => (-a[j] * deg, a[j] * deg),
+                None => (f64::NAN, f64::NAN),
+            },
+            (None, _) => (f64::NAN, f64::NAN),
         };
         let outside: Vec<(f64, f64)> = base
             .points
@@ -40,15 +59,27 @@ pub(super) fn joints(input: &ReportInput<'_>, velocity: bool) -> Result<Figure, 
             .copied()
             .filter(|p| p.1 < lo || p.1 > hi)
             .collect();
-        let count = if velocity {
-            counts.velocity[j]
-        } else {
-            counts.position[j]
+        let count = match kind {
+            JointKind::Angle => counts.position[j],
+            JointKind::Velocity => counts.velocity[j],
+            JointKind::Acceleration => counts.acceleration[j],
         };
         if count > 0 {
             beyond.push(format!("J{}: {count} ticks", j + 1));
         }
-        let symbol = if velocity { "q̇" } else { "q" };
+        let symbol = match kind {
+            JointKind::Angle => "q",
+            JointKind::Velocity => "q̇",
+            JointKind::Acceleration => "q̈",
+        };
+        // the largest |value| (the envelope keeps every bin's extremes, so it is the run's)
+        let peak = base
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.1.is_finite())
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+
         for zoomed in [false, true] {
             let mut panel = Panel::new(
                 if zoomed {
@@ -96,6 +127,18 @@ pub(super) fn joints(input: &ReportInput<'_>, velocity: bool) -> Result<Figure, 
                     }
                 }
             }
+            if let Some((t, v)) = peak {
+                panel.marks.push(Mark {
+                    at: (t, v),
+                    colour: DARK,
+                    label: format!(
+                        "max |{symbol}{}| {} at {} s",
+                        j + 1,
+                        sig(v.abs(), 4),
+                        sig(t, 4)
+                    ),
+                });
+            }
             if !outside.is_empty() {
                 panel.scatters.push(Scatter {
                     label: Some("beyond the limit".into()),
@@ -109,8 +152,11 @@ pub(super) fn joints(input: &ReportInput<'_>, velocity: bool) -> Result<Figure, 
         }
     }
     let notes = vec![
-        if limits.is_none() {
-            "No joint limits were given.".to_string()
+        if limits.is_none()
+            || (kind == JointKind::Acceleration
+                && limits.is_some_and(|l| l.acceleration_rad_s2.is_none()))
+        {
+            "No limits were given for these.".to_string()
         } else if beyond.is_empty() {
             "No tick beyond a limit.".to_string()
         } else {
@@ -122,7 +168,9 @@ pub(super) fn joints(input: &ReportInput<'_>, velocity: bool) -> Result<Figure, 
     Ok(Figure {
         file: file.into(),
         title: title.into(),
-        caption: if velocity {
+        caption: if kind == JointKind::Acceleration {
+            "Each joint's acceleration, the backward difference of its speed, with its limits dashed when the robot has them (left) and zoomed (right); the largest is marked; ticks beyond a limit are marked ×.".to_string()
+        } else if velocity {
             "Each joint's speed with its limits dashed (left) and zoomed (right): look for smooth curves inside the limits; a spike is a branch change or a wrist singularity; ticks beyond a limit are marked ×.".to_string()
         } else {
             "Each joint's angle with its limits dashed (left) and zoomed (right): look for smooth curves well inside the limits; a jump means a branch change; ticks beyond a limit are marked ×.".to_string()

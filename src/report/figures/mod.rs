@@ -49,7 +49,11 @@ pub const FIGURE_FILES: [&str; 10] = [
 ];
 
 /// The figures added when a robot follows the plan.
-pub const ROBOT_FIGURE_FILES: [&str; 2] = ["figures/joints.svg", "figures/joint-velocities.svg"];
+pub const ROBOT_FIGURE_FILES: [&str; 3] = [
+    "figures/joints.svg",
+    "figures/joint-velocities.svg",
+    "figures/joint-accelerations.svg",
+];
 
 /// A drawn figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,8 +88,9 @@ pub(crate) fn all(input: &ReportInput<'_>) -> Result<Vec<Figure>, ReportError> {
     out.push(angular(input, false)?);
     out.push(angular(input, true)?);
     if rec.has_joints() {
-        out.push(joints(input, false)?);
-        out.push(joints(input, true)?);
+        out.push(joints(input, JointKind::Angle)?);
+        out.push(joints(input, JointKind::Velocity)?);
+        out.push(joints(input, JointKind::Acceleration)?);
     }
     Ok(out)
 }
