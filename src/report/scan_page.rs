@@ -8,18 +8,23 @@ use super::escape_html;
 use super::view3d::ViewData;
 use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
 
+/// A row of the limits table; a value with no limit configured is reported, not called
+/// "within" anything.
 fn rate_row(out: &mut String, name: &str, unit: &str, c: &RateCheck) {
     let (limit, ratio) = match (c.limit, c.ratio) {
         (Some(l), Some(r)) => (format!("{l:.4} {unit}"), format!("{:.1} %", 100.0 * r)),
         _ => ("-".to_string(), "-".to_string()),
     };
+    let (class, status) = match (c.limit, c.within) {
+        (None, _) => ("n", "no limit (reported)"),
+        (Some(_), true) => ("ok", "within"),
+        (Some(_), false) => ("bad", "EXCEEDED"),
+    };
     let _ = writeln!(
         out,
-        "<tr><td>{}</td><td class=n>{:.4} {unit}</td><td class=n>{limit}</td><td class=n>{ratio}</td><td class={}>{}</td></tr>",
+        "<tr><td>{}</td><td class=n>{:.4} {unit}</td><td class=n>{limit}</td><td class=n>{ratio}</td><td class={class}>{status}</td></tr>",
         escape_html(name),
         c.max,
-        if c.within { "ok" } else { "bad" },
-        if c.within { "within" } else { "EXCEEDED" }
     );
 }
 
@@ -170,4 +175,41 @@ pub fn page_with_view(summary: &ScanSummary, title: &str, view: Option<&ViewData
     }
     o.push_str("</table>\n</body></html>\n");
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The review: "tool speed relative to the base" has no limit but said "within".
+    #[test]
+    fn a_value_without_a_limit_is_not_called_within() {
+        let mut out = String::new();
+        rate_row(
+            &mut out,
+            "tool speed relative to the base",
+            "mm/s",
+            &RateCheck::new(12.0, None),
+        );
+        assert!(
+            out.contains("no limit (reported)") && !out.contains("within"),
+            "{out}"
+        );
+        let mut out = String::new();
+        rate_row(
+            &mut out,
+            "probe speed",
+            "mm/s",
+            &RateCheck::new(12.0, Some(20.0)),
+        );
+        assert!(out.contains(">within<") && out.contains("60.0 %"), "{out}");
+        let mut out = String::new();
+        rate_row(
+            &mut out,
+            "probe speed",
+            "mm/s",
+            &RateCheck::new(30.0, Some(20.0)),
+        );
+        assert!(out.contains(">EXCEEDED<"), "{out}");
+    }
 }
