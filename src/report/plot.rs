@@ -365,10 +365,11 @@ fn ticked(range: (f64, f64), ticks: &Ticks) -> TickedAxis {
     }
 }
 
-/// Sub-pixel coordinates in the SVG: two decimals (1/100 px).
+/// Sub-pixel coordinates in the SVG: one decimal (1/10 px, finer than any screen draws a
+/// stroke, and smaller files than two decimals).
 fn px(v: f64) -> String {
-    let r = (v * 100.0).round() / 100.0;
-    let s = format!("{r:.2}");
+    let r = (v * 10.0).round() / 10.0;
+    let s = format!("{r:.1}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" {
         "0".to_string()
@@ -931,10 +932,11 @@ mod tests {
     }
 
     #[test]
-    fn sub_pixel_coordinates_keep_two_decimals() {
-        assert_eq!(px(12.345_6), "12.35");
+    fn sub_pixel_coordinates_keep_one_decimal() {
+        assert_eq!(px(12.345_6), "12.3");
         assert_eq!(px(12.0), "12");
         assert_eq!(px(-0.001), "0");
+        assert_eq!(px(7.96), "8");
         assert_eq!(px(3.5), "3.5");
     }
 
