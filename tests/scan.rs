@@ -120,6 +120,14 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     };
 
     assert_eq!(polylines("#1F77B4"), lines + 1, "scan lines");
+    // each scan line is numbered at its start, as in the table of lines (from 0)
+    for line in 0..lines {
+        assert!(
+            svg.contains(&format!(">\nL{line}\n</text>"))
+                || svg.contains(&format!(">L{line}</text>")),
+            "line {line} not numbered"
+        );
+    }
     assert_eq!(polylines("#2CA02C"), lines - 1 + 1, "transits");
     assert_eq!(
         polylines("#FF7F0E"),

@@ -139,6 +139,27 @@ pub fn raster_svg(
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             }
         }
+        // each scan line numbered at its start as in the table of lines (from 0)
+        let dark = RGBColor(20, 60, 110);
+        for (line, pts) in path
+            .iter()
+            .filter(|(phase, _)| *phase == Phase::Scan)
+            .map(|(_, pts)| pts)
+            .enumerate()
+        {
+            if let Some(first) = pts.first() {
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at(project(first))
+                            + Text::new(
+                                format!("L{line}"),
+                                (3, -12),
+                                (FONT, 11).into_font().color(&dark),
+                            ),
+                    ))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
