@@ -120,12 +120,21 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     };
 
     assert_eq!(polylines("#1F77B4"), lines + 1, "scan lines");
-    // each scan line is numbered at its start, as in the table of lines (from 0)
-    for line in 0..lines {
+    // each scan line is numbered at its start, as in the table of lines (from 0), and a line
+    // slowed for the angular limit says so with its factor
+    let per_line = summary["per_line"].as_array().unwrap();
+    assert_eq!(per_line.len(), lines);
+    for (line, l) in per_line.iter().enumerate() {
+        let scale = l["speed_scale"].as_f64().unwrap();
+        let label = if scale < 1.0 {
+            format!("L{line} slowed ×{scale:.2}")
+        } else {
+            format!("L{line}")
+        };
         assert!(
-            svg.contains(&format!(">\nL{line}\n</text>"))
-                || svg.contains(&format!(">L{line}</text>")),
-            "line {line} not numbered"
+            svg.contains(&format!(">\n{label}\n</text>"))
+                || svg.contains(&format!(">{label}</text>")),
+            "{label} not on the raster"
         );
     }
     assert_eq!(polylines("#2CA02C"), lines - 1 + 1, "transits");

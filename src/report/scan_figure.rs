@@ -46,11 +46,13 @@ fn colour(phase: Phase) -> RGBColor {
 }
 
 /// The SVG text of the figure. `outside`: the direction the scanned side faces (for the
-/// plane's orientation).
+/// plane's orientation); `speed_scales`: each scan line's factor on the speed limit, in line
+/// order (a line below 1 was slowed for the angular limit and is labelled so, in red).
 pub fn raster_svg(
     measured: &[Vector3<f64>],
     path: &[(Phase, Vec<Vector3<f64>>)],
     outside: &Vector3<f64>,
+    speed_scales: &[f64],
     title: &str,
 ) -> Result<String, String> {
     let (c, e1, e2) = best_plane(measured, outside);
@@ -148,14 +150,16 @@ pub fn raster_svg(
             .enumerate()
         {
             if let Some(first) = pts.first() {
+                let scale = speed_scales.get(line).copied().unwrap_or(1.0);
+                let (text, colour) = if scale < 1.0 {
+                    (format!("L{line} slowed ×{scale:.2}"), RGBColor(190, 0, 0))
+                } else {
+                    (format!("L{line}"), dark)
+                };
                 chart
                     .draw_series(std::iter::once(
                         EmptyElement::at(project(first))
-                            + Text::new(
-                                format!("L{line}"),
-                                (3, -12),
-                                (FONT, 11).into_font().color(&dark),
-                            ),
+                            + Text::new(text, (3, -12), (FONT, 11).into_font().color(&colour)),
                     ))
                     .map_err(|e| e.to_string())?;
             }

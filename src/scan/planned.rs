@@ -268,6 +268,12 @@ impl Scan {
                 &measured,
                 &self.figure_path,
                 &self.outside,
+                &self
+                    .summary
+                    .per_line
+                    .iter()
+                    .map(|l| l.speed_scale)
+                    .collect::<Vec<_>>(),
                 &format!(
                     "lieplan scan: {n} lines, {} ticks, {:.1} s (probe path over the measured points, best plane)",
                     self.summary.ticks, self.summary.duration_s
