@@ -231,7 +231,7 @@ fn elements(files: &[RenderedFile], name: &str) -> Vec<El> {
     parse_xml(svg(files, name)).unwrap_or_else(|e| panic!("{name} is not well-formed: {e}"))
 }
 
-fn points(el: &El) -> Vec<(i64, i64)> {
+fn points(el: &El) -> Vec<(f64, f64)> {
     el.attr("points")
         .unwrap_or("")
         .split_whitespace()
@@ -332,13 +332,16 @@ fn distance_draws_every_tick_when_few_and_marks_the_summary_maximum() {
                     && e.attr("r") == Some("5")
             })
             .expect("the marked maximum");
-        let top = pts.iter().map(|p| p.1).min().expect("points");
-        let cy: i64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
-        assert!((cy - top).abs() <= 1, "mark at y {cy}, curve top at {top}");
+        let top = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let cy: f64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
+        assert!(
+            (cy - top).abs() <= 1.0,
+            "mark at y {cy}, curve top at {top}"
+        );
         // the curve is drawn through every tick, so its point of tick c.at is at the top
         let at_max = pts[c.at as usize].1;
         assert!(
-            (at_max - top).abs() <= 1,
+            (at_max - top).abs() <= 1.0,
             "tick {} drawn at y {at_max}, top {top}",
             c.at
         );
@@ -440,10 +443,10 @@ fn a_one_tick_spike_among_100000_ticks_reaches_the_figure() {
     let line = series_polylines(&els, &method_colour_hex(1));
     let pts = points(line[0]);
     assert!(pts.len() <= 4 * rec.columns());
-    let top = pts.iter().map(|p| p.1).min().expect("points");
-    let bottom = pts.iter().map(|p| p.1).max().expect("points");
+    let top = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let bottom = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     // the spike is one pixel column high above a floor of noise 1000 times smaller
-    let high: Vec<_> = pts.iter().filter(|p| p.1 < (top + bottom) / 2).collect();
+    let high: Vec<_> = pts.iter().filter(|p| p.1 < (top + bottom) / 2.0).collect();
     assert_eq!(high.len(), 1, "one point of the spike: {high:?}");
     let mark = els
         .iter()
@@ -453,9 +456,9 @@ fn a_one_tick_spike_among_100000_ticks_reaches_the_figure() {
                 && e.attr("r") == Some("5")
         })
         .expect("mark");
-    let cy: i64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
+    let cy: f64 = mark.attr("cy").and_then(|v| v.parse().ok()).expect("cy");
     assert!(
-        (cy - top).abs() <= 1,
+        (cy - top).abs() <= 1.0,
         "spike drawn at y {top}, mark at {cy}"
     );
     let t = texts(&els);
@@ -475,6 +478,7 @@ fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
     let limits = JointLimitsForPlot {
         position_rad: [[-1.0, 1.0]; 6],
         velocity_rad_s: [2.0; 6],
+        acceleration_rad_s2: None,
     };
     let start = Rotation3::identity();
     let mut rec = Recorder::new(n, 1e-3, &Method::ALL, &start, &start, Some(limits));
@@ -543,6 +547,34 @@ fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
     assert!(lines.iter().all(|l| points(l).len() as u64 == n + 1));
     let v = texts(&elements(&files, "figures/joint-velocities.svg"));
     assert!(v.iter().any(|s| s == "No tick beyond a limit."), "{v:?}");
+}
+
+/// plotters' SVG backend rounds every point to a whole pixel, which draws a smooth curve
+/// as a staircase: every drawn series (a polyline of more than two points) has sub-pixel
+/// coordinates, and its consecutive points are never one pixel row apart with the same y
+/// repeated in steps.
+#[test]
+fn no_series_is_drawn_at_whole_pixels_only() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let files = render(&f);
+    let mut checked = 0;
+    for file in files.iter().filter(|f| f.name.ends_with(".svg")) {
+        let els = elements(&files, &file.name);
+        let series: Vec<&El> = els
+            .iter()
+            .filter(|e| e.name == "polyline" && points(e).len() > 20)
+            .collect();
+        checked += series.len();
+        for line in series {
+            let pts = points(line);
+            let whole = pts
+                .iter()
+                .all(|(x, y)| x.fract() == 0.0 && y.fract() == 0.0);
+            assert!(!whole, "{}: a series at whole pixels only", file.name);
+        }
+    }
+    // profile 2, path 2, axes 4, distance 2, rates 9, angular 18, joints 24
+    assert!(checked >= 50, "only {checked} series drawn");
 }
 
 #[test]
@@ -616,7 +648,7 @@ fn the_page_links_every_figure_escapes_and_needs_no_network() {
             fig.name
         );
     }
-    assert_eq!(html.matches("<figcaption>").count(), 12);
+    assert_eq!(html.matches("<figcaption>").count(), 13);
     for name in &f.files {
         assert!(
             html.contains(&format!("<a href=\"{name}\">")),
@@ -713,4 +745,101 @@ fn without_a_robot_there_are_no_joint_figures_or_robot_section() {
     assert_eq!(files.len(), report::FIGURE_FILES.len() + 1);
     let html = std::str::from_utf8(&files.last().expect("page").bytes).expect("utf-8");
     assert!(!html.contains("id=\"robot\""));
+}
+
+/// Each joint figure marks every joint's largest |value| where the curve has it, and the
+/// acceleration figure draws q̈ = Δq̇/T: the synthetic arm's recorded speeds, differenced
+/// here, bound the marked maximum.
+#[test]
+fn joint_figures_mark_their_maxima_and_accelerations_are_drawn() {
+    let f = fixture::synthetic(&small_plan()).expect("fixture");
+    let files = render(&f);
+    for (name, symbol) in [
+        ("figures/joints.svg", "q"),
+        ("figures/joint-velocities.svg", "q̇"),
+        ("figures/joint-accelerations.svg", "q̈"),
+    ] {
+        let t = texts(&elements(&files, name));
+        for j in 1..=6 {
+            let head = format!("max |{symbol}{j}| ");
+            // once on the full panel and once on the zoomed one
+            assert_eq!(
+                t.iter().filter(|s| s.starts_with(&head)).count(),
+                2,
+                "{name}: {t:?}"
+            );
+        }
+    }
+    let env = |s| f.recorder.envelope(s).expect("series");
+    for j in 0..6 {
+        let qd = env(Series::JointVelocity(j));
+        let qdd = env(Series::JointAcceleration(j));
+        // every tick is drawn (601 ticks, 601 columns): the envelope is the series itself
+        assert_eq!(qd.points.len(), qdd.points.len());
+        for w in 1..qd.points.len() {
+            let expect = (qd.points[w].1 - qd.points[w - 1].1) / f.summary.period_s;
+            // a difference of O(1) rad/s values over T = 1 ms: round-off ~1e-13
+            assert!((qdd.points[w].1 - expect).abs() <= 1e-9 * (1.0 + expect.abs()));
+        }
+    }
+}
+
+/// A run of 10⁶ ticks (the review's "N1 = 1000000" clipped at the right edge, ramps of 1000
+/// ticks invisible at 1200 columns): every text of every figure lies inside the 1000 px width
+/// (a character of sans-serif taken as 0.55 of the font size wide, about the average of Arial and DejaVu Sans),
+/// no axis says "tick k" (time in seconds everywhere), and the profile draws both ramps tick
+/// by tick in insets.
+#[test]
+fn a_long_run_keeps_its_labels_inside_and_shows_its_ramps() {
+    let f = fixture::synthetic(&fixture::SyntheticPlan {
+        length_mm: 100_000.0,
+        ..fixture::SyntheticPlan::demo()
+    })
+    .expect("fixture");
+    assert!(f.summary.n >= 1_000_000, "{}", f.summary.n);
+    let files = render(&f);
+    for file in files.iter().filter(|f| f.name.ends_with(".svg")) {
+        let els = elements(&files, &file.name);
+        for e in els
+            .iter()
+            .filter(|e| e.name == "text" && e.attr("transform").is_none())
+        {
+            let text = unescape(e.text.trim());
+            let x: f64 = e.attr("x").and_then(|v| v.parse().ok()).expect("x");
+            let size: f64 = e
+                .attr("font-size")
+                .and_then(|v| v.parse().ok())
+                .expect("size");
+            let w = 0.55 * size * text.chars().count() as f64;
+            let (left, right) = match e.attr("text-anchor") {
+                Some("end") => (x - w, x),
+                Some("middle") => (x - 0.5 * w, x + 0.5 * w),
+                _ => (x, x + w),
+            };
+            assert!(
+                left >= 0.0 && right <= 1000.0,
+                "{}: {text:?} spans {left:.0}..{right:.0} px",
+                file.name
+            );
+            assert_ne!(text, "tick k", "{}: an axis in ticks", file.name);
+        }
+    }
+    let prof = texts(&elements(&files, "figures/profile.svg"));
+    let n0 = f.summary.n_accel;
+    assert!(
+        prof.contains(&format!("Inset: the start ramp, ticks 0 to {}", 2 * n0)),
+        "{prof:?}"
+    );
+    assert!(
+        prof.iter().any(|t| t.starts_with("Inset: the end ramp")),
+        "{prof:?}"
+    );
+    // the inset's speed curve: every tick of 2·N0 (its own polyline, blue, > 2 points)
+    let els = elements(&files, "figures/profile.svg");
+    let blue = method_colour_hex(0);
+    let lines = series_polylines(&els, &blue);
+    assert_eq!(lines.len(), 3, "speed and two insets");
+    assert!(lines[1..]
+        .iter()
+        .all(|l| points(l).len() as u64 == 2 * n0 + 1));
 }

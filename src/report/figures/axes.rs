@@ -84,7 +84,7 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     // the zoom: seen from outside the sphere along the mean axis m, so the plane of ω_0 and
     // ω_N is the horizontal line and leaving it shows as height
     let mut zoom = Panel::new(
-        "Zoom, seen along the mean axis: the plane is the horizontal line",
+        "Zoom along the mean axis: the plane is the horizontal line",
         "in the plane, K̂ · (n × m) (1)",
         "out of the plane, K̂ · n (1)",
     );
@@ -139,14 +139,14 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         }
     }
 
-    let mut off = Panel::new("Out of the plane: K̂_k · n", x_desc(X::Tick), "K̂ · n (1)");
-    off.x_range = Some(tick_range(rec, X::Tick));
+    let mut off = Panel::new("Out of the plane: K̂_k · n", x_desc(X::Time), "K̂ · n (1)");
+    off.x_range = Some(tick_range(rec, X::Time));
     if normal.is_some() {
         for i in 0..methods.len() {
             off.curves.push(curve(
                 rec,
                 Series::OutOfPlane(i),
-                X::Tick,
+                X::Time,
                 1.0,
                 Some(method_label(methods, i)),
                 method_colour(i),
@@ -193,10 +193,18 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     Ok(Figure {
         file: "figures/axes.svg".into(),
         title,
-        caption: format!(
-            "Algorithm 1 keeps K̂_k in the plane of ω_0 and ω_N (zoom and lower panel: K̂·n = 0 to round-off); a rival that leaves the plane shows as height. Coplanarity residual: {}.",
-            residuals.join(", ")
-        ),
+        caption: if methods.contains(&Method::LieAlgebra) {
+            format!(
+                "Algorithm 1 keeps K̂_k in the plane of ω_0 and ω_N (zoom and lower panel: K̂·n = 0 to round-off); a rival that leaves the plane shows as height. Coplanarity residual: {}.",
+                residuals.join(", ")
+            )
+        } else {
+            format!(
+                "K̂_k of {} against the plane of ω_0 and ω_N: leaving the plane shows as height in the zoom and the lower panel. Coplanarity residual: {}.",
+                methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
+                residuals.join(", ")
+            )
+        },
         svg,
     })
 }

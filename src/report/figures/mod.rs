@@ -49,7 +49,11 @@ pub const FIGURE_FILES: [&str; 10] = [
 ];
 
 /// The figures added when a robot follows the plan.
-pub const ROBOT_FIGURE_FILES: [&str; 2] = ["figures/joints.svg", "figures/joint-velocities.svg"];
+pub const ROBOT_FIGURE_FILES: [&str; 3] = [
+    "figures/joints.svg",
+    "figures/joint-velocities.svg",
+    "figures/joint-accelerations.svg",
+];
 
 /// A drawn figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,28 +88,28 @@ pub(crate) fn all(input: &ReportInput<'_>) -> Result<Vec<Figure>, ReportError> {
     out.push(angular(input, false)?);
     out.push(angular(input, true)?);
     if rec.has_joints() {
-        out.push(joints(input, false)?);
-        out.push(joints(input, true)?);
+        out.push(joints(input, JointKind::Angle)?);
+        out.push(joints(input, JointKind::Velocity)?);
+        out.push(joints(input, JointKind::Acceleration)?);
     }
     Ok(out)
 }
 
+/// The x axis of every figure against the plan's progress: time t = k·T in seconds (the
+/// ticks k are named where they matter: the phase lines N0, N1 and the marked maxima).
 #[derive(Clone, Copy)]
 enum X {
-    Tick,
     Time,
 }
 
 fn x_of(rec: &Recorder, x: X, k: u64) -> f64 {
     match x {
-        X::Tick => k as f64,
         X::Time => k as f64 * rec.period_s(),
     }
 }
 
 fn x_desc(x: X) -> &'static str {
     match x {
-        X::Tick => "tick k",
         X::Time => "time t (s)",
     }
 }
@@ -150,6 +154,17 @@ fn reference_name(methods: &[Method]) -> String {
     match methods.first() {
         Some(Method::LieAlgebra) | None => "Algorithm 1".to_string(),
         Some(m) => m.name().to_string(),
+    }
+}
+
+/// The speed profile's shape in words, for captions.
+fn shape(input: &ReportInput<'_>) -> &'static str {
+    let s = input.summary;
+    match (s.s_curve.is_some(), s.n_cruise > 0) {
+        (false, true) => "a trapezoid (rise to N0, flat, fall after N1)",
+        (false, false) => "a triangle (rise to N0, then fall; no cruise)",
+        (true, true) => "an s-curve (smooth rise, flat, smooth fall)",
+        (true, false) => "an s-curve with no cruise (smooth rise, then fall)",
     }
 }
 

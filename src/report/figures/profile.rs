@@ -29,6 +29,40 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     ));
     accel.ref_lines = phase_lines(input, X::Time);
     accel.x_range = Some(tick_range(rec, X::Time));
+    // the limits asked for and, when auto_slow scaled them, the ones planned to
+    let r = &s.requested;
+    let scaled = r.speed_scale < 1.0;
+    speed.ref_lines.push(RefLine::Horizontal(
+        r.max_velocity_mm_s,
+        LIMIT_COLOUR,
+        format!("limit v = {} mm/s", sig(r.max_velocity_mm_s, 6)),
+    ));
+    for sign in [1.0, -1.0] {
+        accel.ref_lines.push(RefLine::Horizontal(
+            sign * r.max_acceleration_mm_s2,
+            LIMIT_COLOUR,
+            format!(
+                "limit a = {} mm/s²",
+                sig(sign * r.max_acceleration_mm_s2, 6)
+            ),
+        ));
+    }
+    if scaled {
+        let v = r.max_velocity_mm_s * r.speed_scale;
+        let a = r.max_acceleration_mm_s2 * r.speed_scale * r.speed_scale;
+        speed.ref_lines.push(RefLine::Horizontal(
+            v,
+            GREY,
+            format!("slowed to {} mm/s (× {})", sig(v, 6), sig(r.speed_scale, 4)),
+        ));
+        for sign in [1.0, -1.0] {
+            accel.ref_lines.push(RefLine::Horizontal(
+                sign * a,
+                GREY,
+                format!("slowed to {} mm/s²", sig(sign * a, 6)),
+            ));
+        }
+    }
     let notes = vec![
         format!(
             "Used: v' = {} mm/s, a' = {} mm/s², T = {} s; N = {}, duration {} s, path {} mm.",
@@ -41,17 +75,73 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         ),
         binning_note(rec),
     ];
-    let svg = figure(720, &title, &[1, 1], &[speed, accel], &notes)?;
+    let mut panels = vec![speed, accel];
+    let mut rows = vec![1, 1];
+    // a ramp narrower than about 25 px of the 900 px plot is invisible: draw both ramps
+    // tick by tick beside each other
+    let mut notes = notes;
+    if s.n_accel > 0 && s.n_accel.saturating_mul(40) < s.n {
+        let (head, tail) = rec.ramps();
+        let span = (2 * s.n_accel).min(crate::report::recorder::RAMP_TICKS - 1);
+        let t = rec.period_s();
+        for (name, ticks, from) in [("start", head, 0), ("end", tail, s.n.saturating_sub(span))] {
+            let mut inset = Panel::new(
+                format!("Inset: the {name} ramp, ticks {from} to {}", from + span),
+                x_desc(X::Time),
+                "v (mm/s)",
+            );
+            inset.curves.push(Curve {
+                label: None,
+                colour: blue,
+                width: 2,
+                points: ticks
+                    .iter()
+                    .filter(|p| p.0 >= from && p.0 <= from + span)
+                    .map(|p| (p.0 as f64 * t, p.1))
+                    .collect(),
+            });
+            inset.x_range = Some((from as f64 * t, (from + span) as f64 * t));
+            inset.ref_lines = phase_lines(input, X::Time)
+                .into_iter()
+                .filter(|r| matches!(r, RefLine::Vertical(x, _) if *x >= from as f64 * t && *x <= (from + span) as f64 * t))
+                .collect();
+            panels.push(inset);
+        }
+        rows.push(2);
+        notes.push(format!(
+            "The ramps last {} of the {} ticks: the insets draw each tick of them.",
+            s.n_accel, s.n
+        ));
+    }
+    let height = 360 * rows.len() as u32;
+    let svg = figure(height, &title, &rows, &panels, &notes)?;
     Ok(Figure {
         file: "figures/profile.svg".into(),
         title,
-        caption: format!(
-            "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise.",
-            s.n_accel,
-            sig(s.velocity_mm_s, 6),
-            s.n_accel + s.n_cruise,
-            sig(s.acceleration_mm_s2, 6)
-        ),
+        caption: if s.s_curve.is_some() {
+            format!(
+                "The s-curve: speed rising smoothly for N0 = {} ticks to {} mm/s, {}falling symmetrically; the acceleration ramps at the jerk limit up to ±{} mm/s²; the limits are dashed red.",
+                s.n_accel,
+                sig(s.velocity_mm_s, 6),
+                if s.n_cruise > 0 { format!("flat for {} ticks, ", s.n_cruise) } else { "with no cruise, ".to_string() },
+                sig(s.acceleration_mm_s2, 6)
+            )
+        } else if s.n_cruise == 0 {
+            format!(
+                "A triangle, no cruise (the path is too short to reach the speed limit): speed rising linearly for N0 = {} ticks to {} mm/s and falling symmetrically; the acceleration is a step of ±{} mm/s²; the limits are dashed red.",
+                s.n_accel,
+                sig(s.velocity_mm_s, 6),
+                sig(s.acceleration_mm_s2, 6)
+            )
+        } else {
+            format!(
+                "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise; the limits are dashed red.",
+                s.n_accel,
+                sig(s.velocity_mm_s, 6),
+                s.n_accel + s.n_cruise,
+                sig(s.acceleration_mm_s2, 6)
+            )
+        },
         svg,
     })
 }
