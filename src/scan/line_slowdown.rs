@@ -132,6 +132,7 @@ pub(crate) fn plan_line_local(
         .lowered(&bins.cuts())
         .lowered(robot_cuts);
     let mut last = m;
+    let mut last_profile = full;
     for _ in 0..MAX_ROUNDS {
         let profile = Profile::local_limited(&limit, limits)?;
         let mut bins = CapBins::new(length, n_bins);
@@ -152,15 +153,19 @@ pub(crate) fn plan_line_local(
                 .fold(f64::INFINITY, f64::min),
             _ => full_speed,
         };
-        plan.profile = profile;
+        plan.profile = profile.clone();
         plan.speed_scale = (slowest / full_speed).min(1.0);
         plan.angular_rad_s = m.max_w;
         plan.max_step_error_mm = m.max_step_error_mm;
         if m.max_w <= max_angular_rad_s {
             return Ok(plan);
         }
-        // a step: the tick at the worst place was slowed by f and turned no slower by √f
-        let f = m.v_at_mm_s / last.v_at_mm_s;
+        // a step: the worst tick, at a place the last round slowed by f (its speed there now
+        // over the last round's speed at the same place), turned no slower by √f. Taken at
+        // the same place: the worst tick may move to where the line was barely slowed (a
+        // smooth bend just over the limit, the worst tick in a ramp), and speeds at two
+        // places say nothing of a step
+        let f = m.v_at_mm_s / speed_at_mm(&last_profile, m.at_mm);
         if f < step_speed_cut && m.max_w > f.sqrt() * last.max_w {
             return Err(LineError::OrientationStep {
                 at_mm: m.at_mm,
@@ -172,10 +177,26 @@ pub(crate) fn plan_line_local(
         }
         limit = limit.lowered(&bins.cuts());
         last = m;
+        last_profile = profile;
     }
     Err(LineError::SlowdownFailed {
         rounds: MAX_ROUNDS,
         limit_deg_s: max_angular_rad_s.to_degrees(),
         scale: plan.speed_scale,
     })
+}
+
+/// The speed of the tick of `profile` that reaches arc length `s_mm` (the first k with
+/// S_k ≥ s), mm/s: S_k increases with k, so a bisection finds it in O(log N).
+fn speed_at_mm(profile: &Profile, s_mm: f64) -> f64 {
+    let (mut lo, mut hi) = (1u64, profile.n().max(1));
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if profile.distance_mm(mid) >= s_mm {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    profile.speed_mm_s(lo)
 }
