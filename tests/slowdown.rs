@@ -441,3 +441,75 @@ proptest! {
         prop_assert!(ours.continuous_duration_s() >= opt.continuous_duration_s() * (1.0 - 1e-9));
     }
 }
+
+/// examples/blade-scan with the local slowdown (its default): on every scan tick, from the
+/// ticks themselves, the probe's speed along its path within v, its change within a·T, and
+/// the tool's angular speed relative to the part within ω_max; and the slowed lines run
+/// faster than the whole-line rule's somewhere (they are not uniformly slowed).
+#[test]
+fn the_example_blade_scan_keeps_every_line_limit_tick_by_tick() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scan =
+        Scan::new(&ScanConfig::read(root.join("examples/blade-scan/blade-scan.toml")).unwrap())
+            .unwrap();
+    let limits = scan.setup().limits;
+    let (v, a, t) = (
+        limits.max_velocity_mm_s,
+        limits.max_acceleration_mm_s2,
+        limits.period_s,
+    );
+    let omega = scan.setup().max_angular_velocity_rad_s;
+    let ticks: Vec<ScanTick> = scan.ticks().collect();
+    let (mut checked, mut worst_w, mut worst_v) = (0, 0.0f64, 0.0f64);
+    let mut prev_speed: Option<f64> = None;
+    for w in ticks.windows(2) {
+        if w[0].phase != Phase::Scan || w[1].phase != Phase::Scan || w[0].section != w[1].section {
+            prev_speed = None;
+            continue;
+        }
+        let d = (Vector3::from(w[1].position_mm) - Vector3::from(w[0].position_mm)).norm();
+        let speed = d / t;
+        let turn = angle_between(&w[0], &w[1]) / t;
+        // the probe's chord is shorter than its arc (κ²s³/24 < 1e-6 mm): within the limit, and
+        // 1e-9 relative for the round-off of positions of ~300 mm
+        assert!(speed <= v * (1.0 + 1e-9), "tick {}: {speed} mm/s", w[1].k);
+        assert!(
+            turn <= omega * (1.0 + 1e-9),
+            "tick {}: {} deg/s",
+            w[1].k,
+            turn.to_degrees()
+        );
+        if let Some(p) = prev_speed {
+            // chord against arc changes the step by < 1e-6 mm: 1e-6/T² of slack on a·T
+            assert!(
+                (speed - p).abs() <= a * t + 1e-6 / t,
+                "tick {}: acceleration {}",
+                w[1].k,
+                (speed - p) / t
+            );
+        }
+        prev_speed = Some(speed);
+        worst_w = worst_w.max(turn);
+        worst_v = worst_v.max(speed);
+        checked += 1;
+    }
+    assert!(checked > 10_000, "{checked} scan ticks");
+    // slowed only where needed: a slowed line still reaches 99 % of v somewhere (its
+    // quantisation σ = t_c/(N·T) ≥ 1 − T/t_c costs at most 0.5 % on these ~1 s lines at T =
+    // 4 ms; the whole-line rule's slowed lines peak at 0.903-0.991 of v)
+    let slowed: Vec<i64> = scan.summary().slowdowns.iter().map(|s| s.section).collect();
+    assert!(!slowed.is_empty());
+    for id in slowed {
+        let fastest = ticks
+            .windows(2)
+            .filter(|w| w[0].section == id && w[1].section == id)
+            .filter(|w| w[0].phase == Phase::Scan && w[1].phase == Phase::Scan)
+            .map(|w| (Vector3::from(w[1].position_mm) - Vector3::from(w[0].position_mm)).norm() / t)
+            .fold(0.0f64, f64::max);
+        assert!(fastest > 0.99 * v, "section {id}: at most {fastest} mm/s");
+    }
+    eprintln!(
+        "{checked} scan ticks: largest {} deg/s, {worst_v} mm/s",
+        worst_w.to_degrees()
+    );
+}
