@@ -497,9 +497,19 @@ fn the_example_blade_scan_keeps_every_line_limit_tick_by_tick() {
     // slowed only where needed: a slowed line still reaches 99 % of v somewhere (its
     // quantisation σ = t_c/(N·T) ≥ 1 − T/t_c costs at most 0.5 % on these ~1 s lines at T =
     // 4 ms; the whole-line rule's slowed lines peak at 0.903-0.991 of v)
-    let slowed: Vec<i64> = scan.summary().slowdowns.iter().map(|s| s.section).collect();
+    let slowed: Vec<(i64, f64)> = scan
+        .summary()
+        .slowdowns
+        .iter()
+        .map(|s| (s.section, s.speed_scale))
+        .collect();
     assert!(!slowed.is_empty());
-    for id in slowed {
+    for (id, slowest) in slowed {
+        // and slower than 0.9 of v on its slowed stretch: both on one line, so not uniform
+        assert!(
+            slowest < 0.9,
+            "section {id}: slowest stretch at {slowest} of v"
+        );
         let fastest = ticks
             .windows(2)
             .filter(|w| w[0].section == id && w[1].section == id)
