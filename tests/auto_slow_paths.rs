@@ -271,14 +271,15 @@ fn a_joint_acceleration_limit_refuses_the_plan_naming_the_first_tick() {
 
 #[test]
 fn auto_slow_replans_within_the_joint_acceleration_limits() {
-    for slowdown in ["whole-line", "local"] {
-        replans_within_the_joint_acceleration_limits(slowdown);
-    }
+    let whole = replans_within_the_joint_acceleration_limits("whole-line");
+    let local = replans_within_the_joint_acceleration_limits("local");
+    // "local" plans the whole-line rule beside its own and takes the shorter: never slower
+    assert!(local <= whole, "local {local} s, whole-line {whole} s");
 }
 
 /// auto_slow with `motion.slowdown = slowdown` keeps every joint acceleration limit, tick by
-/// tick, and comes within 2 % of one of them.
-fn replans_within_the_joint_acceleration_limits(slowdown: &str) {
+/// tick, and comes within 2 % of one of them; returns the duration.
+fn replans_within_the_joint_acceleration_limits(slowdown: &str) -> f64 {
     let (text, dir, free, limits) = accel_limited();
     let text = text.replace(
         "[motion]\n",
@@ -289,7 +290,9 @@ fn replans_within_the_joint_acceleration_limits(slowdown: &str) {
     if slowdown == "whole-line" {
         assert!(s.requested.speed_scale < 1.0);
     } else {
-        assert!(s.slowdown.is_some(), "a local slowdown");
+        // slowed locally, or scaled as a whole where that is shorter: these accelerations
+        // come from the path's own (a lower cap only moves them), and whole-line wins here
+        assert!(s.slowdown.is_some() || s.requested.speed_scale < 1.0);
     }
     assert!(s.duration_s > free.summary().duration_s);
     let amax = limits.map(f64::to_radians);
@@ -323,7 +326,7 @@ fn replans_within_the_joint_acceleration_limits(slowdown: &str) {
     // no slower than the limit needs: the profile's acceleration moves in steps of one
     // tick of ramp (~1/N0 of it) and the search keeps a factor 1 − 1e-6 of margin
     assert!(worst > 0.98, "slowed further than needed: {worst}");
-    let warning = if slowdown == "whole-line" {
+    let warning = if s.slowdown.is_none() {
         "auto_slow: speed limit scaled by"
     } else {
         "auto_slow: slowed locally on"
@@ -333,4 +336,5 @@ fn replans_within_the_joint_acceleration_limits(slowdown: &str) {
         "{:?}",
         s.warnings
     );
+    s.duration_s
 }

@@ -456,7 +456,11 @@ fn the_examples_figures_say_what_they_show() {
     for stale in ["Algorithm 1 keeps", "for Algorithm 1 a", "flat at"] {
         assert!(!html.contains(stale), "caption speaks of {stale:?}");
     }
-    assert!(html.contains("A triangle, no cruise"));
+    // slowed locally (the default): the caption says so, and names the binding joint
+    assert!(
+        html.contains("Slowed only where needed") && html.contains("J6-speed binding"),
+        "the profile's caption"
+    );
     // the profile draws the limits asked for and, slowed by auto_slow, the ones planned to
     let profile = svg_texts(&f.join("profile.svg"));
     for want in [
@@ -469,8 +473,10 @@ fn the_examples_figures_say_what_they_show() {
             "{want} not among {profile:?}"
         );
     }
+    // slowed locally, the limits are not scaled as a whole: no "slowed to" line (the
+    // whole-line rule draws one; the speed limit along the path is not drawn yet)
     assert!(
-        profile.iter().any(|t| t.starts_with("slowed to ")),
+        !profile.iter().any(|t| t.starts_with("slowed to ")),
         "{profile:?}"
     );
     fs::remove_dir_all(&out).unwrap();

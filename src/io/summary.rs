@@ -121,7 +121,8 @@ pub struct StretchSummary {
 }
 
 /// How a local profile slowed a motion (the plan summary's `slowdown`, a scan slowdown's
-/// `stretches`); absent when nothing was slowed or `slowdown = "whole-line"`.
+/// `local`); present only when a local profile was planned (something was slowed with
+/// `slowdown = "local"`), absent otherwise.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct SlowdownSummary {
     /// "local".

@@ -98,6 +98,11 @@ impl Core {
                 let (profile, s) = find_local_profile(&setup, &interpolators[0])?;
                 if let Some(w) = local_warning(&profile, s) {
                     warnings.push(w);
+                } else if s < 1.0 {
+                    warnings.push(format!(
+                        "auto_slow: speed limit scaled by {s:.6} (acceleration by {:.6}) so that every joint stays within its limits (shorter than the local slowdown here)",
+                        s * s
+                    ));
                 }
                 (profile, s)
             }

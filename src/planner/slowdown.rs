@@ -193,8 +193,9 @@ fn dry_run_caps<'s>(
 /// [`Profile::local`] plans the time-optimal motion under it. Dry runs of that motion then
 /// lower the caps where a tick still breaks a limit (a speed measured as a mean over a tick,
 /// or a joint acceleration, which the caps do not model), [`LOCAL_ROUNDS`] times, after which
-/// the whole motion is scaled as [`find_speed_scale`] does. Returns the profile and the scale
-/// of that last resort (1 when the caps sufficed).
+/// the whole motion is scaled as [`find_speed_scale`] does. The whole-line rule's profile is
+/// planned beside it and taken when it is shorter (or the local rounds fail). Returns the
+/// profile and the scale of the whole motion (1 when the caps sufficed).
 ///
 /// With a jerk limit (s-curve) the local profile is made of plateaus and jerk-limited
 /// transitions between them ([`Profile::local_limited`]).
@@ -217,18 +218,23 @@ pub fn find_local_profile(
     if let Some(e) = position_error(&checks) {
         return Err(e.into());
     }
-    let local = local_rounds(setup, primary, robot, &bins, n_bins)?;
-    // with a jerk limit the local profile's plateaus are not time-optimal: the whole-line
-    // rule may be shorter, and is then taken
-    if setup.limits.max_jerk_mm_s3.is_some() {
-        if let Ok(s) = find_speed_scale(setup, primary) {
-            let whole = Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?;
-            if whole.n() < local.0.n() {
-                return Ok((whole, s));
-            }
-        }
+    let local = local_rounds(setup, primary, robot, &bins, n_bins);
+    // the whole-line rule beside it: with a jerk limit the local profile's plateaus are not
+    // time-optimal, and caps lowered round after round for a joint acceleration that the
+    // path's own acceleration causes only move it; the shorter of the two is taken, and the
+    // whole-line one when the local rounds fail
+    let whole = find_speed_scale(setup, primary).and_then(|s| {
+        Ok((
+            Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?,
+            s,
+        ))
+    });
+    match (local, whole) {
+        (Ok(l), Ok(w)) if w.0.n() < l.0.n() => Ok(w),
+        (Ok(l), _) => Ok(l),
+        (Err(_), Ok(w)) => Ok(w),
+        (Err(e), Err(_)) => Err(e),
     }
-    Ok(local)
 }
 
 /// The rounds of [`find_local_profile`] after the first dry run: the caps `bins` it found,

@@ -29,7 +29,7 @@
 use std::sync::Arc;
 
 use super::speed_limit::{Binding, SpeedLimit};
-use super::{ceil_tol, Profile, ProfileError, Shape};
+use super::{Profile, ProfileError, Shape};
 use crate::tol;
 
 /// One piece of the continuous motion, starting at time `t0_s` from arc length `s0_mm` at speed
@@ -264,7 +264,8 @@ pub(super) fn finish(
                 value: continuous_s,
             });
         }
-        let n = ceil_tol(continuous_s / t).max(1.0);
+        // a plain ceiling (not ceil_tol's, which may round down by 1e-9): σ ≤ 1 exactly
+        let n = (continuous_s / t).ceil().max(1.0);
         if !n.is_finite() || n > tol::MAX_TICKS as f64 {
             return Err(ProfileError::TooManyTicks {
                 ticks: n,
@@ -382,8 +383,12 @@ mod tests {
             let (s0, s1) = (p.distance_mm(k - 1), p.distance_mm(k));
             let v = (s1 - s0) / 1e-3;
             assert!(v <= 100.0 * (1.0 + 1e-12));
-            if s1 > 40.0 && s0 < 60.0 {
+            // a tick wholly inside the stretch keeps its cap (one that straddles its edge
+            // is a mean over both sides)
+            if s0 >= 40.0 && s1 <= 60.0 {
                 assert!(v <= 20.0 * (1.0 + 1e-9), "k = {k}: {v}");
+            } else if s1 > 40.0 && s0 < 60.0 {
+                assert!(v <= 100.0 * (1.0 + 1e-12), "k = {k}: {v}");
             } else {
                 fastest_outside = fastest_outside.max(v);
             }

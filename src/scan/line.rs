@@ -490,6 +490,14 @@ pub fn plan_line(
     robot: &LineSlowing,
 ) -> Result<LinePlan, LineError> {
     if slowdown == SlowdownKind::Local {
+        // the robot's last resort (robot_slowdown.rs): the line's limits scaled as well
+        let robot_scaled;
+        let limits = if robot.scale < 1.0 {
+            robot_scaled = scaled(limits, robot.scale);
+            &robot_scaled
+        } else {
+            limits
+        };
         let local = super::line_slowdown::plan_line_local(
             line,
             table,

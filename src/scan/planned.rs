@@ -137,7 +137,7 @@ impl Scan {
             match auto_slow {
                 Some(robot) if round < ROBOT_ROUNDS => {
                     let refs = line_refs(&setup, &planned, &axes_at);
-                    if !slow_for_robot(&setup, robot, refs, &legs, &mut slowing)? {
+                    if !slow_for_robot(&setup, robot, refs, &legs, &mut slowing, round)? {
                         break (planned, axes_at, warnings, legs);
                     }
                     round += 1;

@@ -14,7 +14,7 @@
 use std::collections::HashMap;
 
 use crate::io::config::SlowdownKind;
-use crate::profile::{Binding, CapBins, Cut};
+use crate::profile::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 use crate::robot::Robot;
 use crate::tick::Phase;
 
@@ -64,6 +64,7 @@ pub(crate) fn slow_for_robot(
     lines: Vec<LineRef<'_>>,
     legs: &[Leg],
     slowing: &mut [LineSlowing],
+    round: usize,
 ) -> Result<bool, ScanError> {
     let period = setup.limits.period_s;
     let line_of: HashMap<i64, usize> = setup
@@ -73,6 +74,12 @@ pub(crate) fn slow_for_robot(
         .map(|(i, s)| (s.id, i))
         .collect();
     let profiles: Vec<_> = lines.iter().map(|l| l.profile.clone()).collect();
+    // one bin grid per line whatever the round (the table's panels), so that the caps of
+    // successive rounds share their nodes
+    let bin_counts: Vec<u64> = lines
+        .iter()
+        .map(|l| (l.table.panels() as u64).max(64))
+        .collect();
     let mut bins: Vec<Option<CapBins>> = vec![None; lines.len()];
     let mut scales = vec![1.0f64; lines.len()];
     let vmax = *robot.max_joint_velocity_rad_s();
@@ -110,7 +117,7 @@ pub(crate) fn slow_for_robot(
                 }
                 let f = (1.0 / rv.max(1.0)).min(1.0 / ra.max(1.0).sqrt()) * MARGIN;
                 scales[i] = scales[i].min(f);
-                let b = bins[i].get_or_insert_with(|| CapBins::new(p.length_mm, p.n().max(64)));
+                let b = bins[i].get_or_insert_with(|| CapBins::new(p.length_mm, bin_counts[i]));
                 if rv > 1.0 {
                     b.lower(s0, s1, v_tick / rv * MARGIN, Binding::JointSpeed(jt as u8));
                 }
@@ -135,7 +142,13 @@ pub(crate) fn slow_for_robot(
         match setup.slowdown {
             SlowdownKind::Local => {
                 if let Some(b) = &bins[i] {
-                    s.cuts.extend(b.cuts());
+                    s.cuts = compact(&s.cuts, &b.cuts(), profiles[i].length_mm);
+                    changed = true;
+                }
+                // caps only move a joint acceleration that the path's own acceleration
+                // causes: after half the rounds, the line's speed limit is scaled too
+                if round >= ROBOT_ROUNDS / 2 && scales[i] < 1.0 {
+                    s.scale *= scales[i];
                     changed = true;
                 }
             }
@@ -152,4 +165,31 @@ pub(crate) fn slow_for_robot(
         }
     }
     Ok(changed)
+}
+
+/// The cuts `old` and `new` as one speed limit over [0, `length_mm`], merged and coarsened to
+/// at most [`MAX_INTERVALS`] intervals (each keeping its lowest cap), as cuts: the rounds'
+/// caps stay bounded in memory and can only slow the line.
+fn compact(old: &[Cut], new: &[Cut], length_mm: f64) -> Vec<Cut> {
+    const OPEN: f64 = f64::MAX;
+    let Ok(free) = SpeedLimit::uniform(length_mm, OPEN) else {
+        return old.iter().chain(new).copied().collect();
+    };
+    let limit = free
+        .lowered(old)
+        .lowered(new)
+        .merged()
+        .coarsened(MAX_INTERVALS);
+    limit
+        .nodes_mm()
+        .windows(2)
+        .zip(limit.caps_mm_s().iter().zip(limit.bindings()))
+        .filter(|(_, (&c, _))| c < OPEN)
+        .map(|(w, (&c, &b))| Cut {
+            from_mm: w[0],
+            to_mm: w[1],
+            cap_mm_s: c,
+            binding: b,
+        })
+        .collect()
 }

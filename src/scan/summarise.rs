@@ -89,12 +89,13 @@ pub(crate) fn summarise(
                     p.plan.full_speed_angular_at_mm,
                     at.x, at.y, at.z,
                 ));
-            } else {
+            } else if p.robot_slowed {
                 warnings.push(format!(
                     "line {i} (section {}): slowed so that every joint of the robot stays within its limits (robot.auto_slow): {how}",
                     section.id,
                 ));
             }
+            // slowed for the pulser only: the cscan warnings say so
         }
         if p.against_outside > 0 {
             warnings.push(format!(

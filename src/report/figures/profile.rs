@@ -118,7 +118,26 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     Ok(Figure {
         file: "figures/profile.svg".into(),
         title,
-        caption: if s.s_curve.is_some() {
+        caption: if let Some(slow) = &s.slowdown {
+            let slowest = slow
+                .stretches
+                .iter()
+                .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s));
+            format!(
+                "Slowed only where needed (slowdown = \"local\"): {} stretch{} of the path below the speed limit{}, at the highest speed the limits allow elsewhere (up to {} mm/s), changing speed at up to ±{} mm/s²; the limits are dashed red.",
+                slow.stretches.len(),
+                if slow.stretches.len() == 1 { "" } else { "es" },
+                slowest.map_or(String::new(), |st| format!(
+                    " (the slowest at {} mm/s from {} to {} mm, {} binding)",
+                    sig(st.speed_mm_s, 6),
+                    sig(st.from_mm, 6),
+                    sig(st.to_mm, 6),
+                    st.binding.name()
+                )),
+                sig(s.velocity_mm_s, 6),
+                sig(s.acceleration_mm_s2, 6)
+            )
+        } else if s.s_curve.is_some() {
             format!(
                 "The s-curve: speed rising smoothly for N0 = {} ticks to {} mm/s, {}falling symmetrically; the acceleration ramps at the jerk limit up to ±{} mm/s²; the limits are dashed red.",
                 s.n_accel,

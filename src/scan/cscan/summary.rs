@@ -207,7 +207,7 @@ pub fn warnings(s: &CscanSummary) -> Vec<String> {
     for l in &s.per_line {
         if l.pulser_speed_scale < 1.0 {
             w.push(format!(
-                "line {} (section {}): slowed for the pulser: speed limit scaled by {:.6} so that its surface speed ({:.4} times the tool's at most) over cscan.pitch_mm stays within cscan.max_prf_hz",
+                "line {} (section {}): slowed for the pulser to {:.6} of the speed limit where the surface moves fastest under the beam ({:.4} times the tool's speed), so that the pulse rate over cscan.pitch_mm stays within cscan.max_prf_hz",
                 l.line, l.section, l.pulser_speed_scale, l.max_surface_speed_ratio
             ));
         }
