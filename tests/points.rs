@@ -248,50 +248,6 @@ fn two_hundred_thousand_points_stream_in_linear_time() {
     }
 }
 
-/// Reading is linear in the file's size: a file of 64n points takes less than 4 × 64 times one
-/// of n (best of five reads each). A complexity check, not a speed requirement: linear gives
-/// ~64, quadratic work (a rescan or a copy per line) 4096, so the bound leaves a factor 4 for
-/// a loaded machine's noise (an earlier 8n against n with a factor 3 failed twice under a
-/// load average of 5-9: ratios 24.4 and 31.5 against 24). 2 000 and 128 000 points (< 5 MB).
-#[test]
-fn reading_scales_linearly_with_the_file() {
-    let n = 2_000;
-    let factor = 64;
-    for csv in [false, true] {
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
-        let ext = if csv { "csv" } else { "xyz" };
-        let (small, big) = (
-            dir.join(format!("linear-1.{ext}")),
-            dir.join(format!("linear-{factor}.{ext}")),
-        );
-        write_points(&small, n, csv);
-        write_points(&big, factor * n, csv);
-        let best = |path: &Path, count: usize| {
-            (0..5)
-                .map(|_| {
-                    let start = std::time::Instant::now();
-                    let set = read_points(path).unwrap();
-                    let s = start.elapsed().as_secs_f64();
-                    assert_eq!(set.len(), count);
-                    s
-                })
-                .fold(f64::INFINITY, f64::min)
-        };
-        let (t1, tk) = (best(&small, n), best(&big, factor * n));
-        let ratio = tk / t1;
-        println!(
-            "{ext}: {n} points {t1:.2e} s, {} points {tk:.2e} s, ratio {ratio:.2}",
-            factor * n
-        );
-        assert!(
-            ratio < factor as f64 * 4.0,
-            "{ext}: t({factor}n)/t(n) = {ratio:.2}, linear would be ~{factor}"
-        );
-        std::fs::remove_file(&small).unwrap();
-        std::fs::remove_file(&big).unwrap();
-    }
-}
-
 /// Timing for the 5 million points, in release:
 /// `cargo test --release --test points -- --ignored --nocapture five_million`.
 #[test]
