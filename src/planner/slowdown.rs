@@ -5,7 +5,7 @@
 //! (`slowdown = "local"`, [`find_local_profile`]).
 
 use crate::plan::Interpolator;
-use crate::profile::{Binding, CapBins, Cut, Limits, Profile, SpeedLimit};
+use crate::profile::{Binding, CapBins, Limits, Profile, SpeedLimit};
 use crate::robot::{LimitKind, Robot};
 
 use super::setup::PlanSetup;
@@ -251,23 +251,7 @@ fn local_rounds(
         .lowered(&bins.cuts());
     let mut scale = 1.0;
     for round in 0..LOCAL_ROUNDS + AUTO_SLOW_ROUNDS {
-        let scaled_limit = if scale < 1.0 {
-            let cuts: Vec<Cut> = limit
-                .nodes_mm()
-                .windows(2)
-                .zip(limit.caps_mm_s().iter().zip(limit.bindings()))
-                .map(|(w, (&c, &b))| Cut {
-                    from_mm: w[0],
-                    to_mm: w[1],
-                    cap_mm_s: c * scale,
-                    binding: b,
-                })
-                .collect();
-            limit.lowered(&cuts)
-        } else {
-            limit.clone()
-        };
-        let profile = Profile::local_limited(&scaled_limit, &scaled(limits, scale))?;
+        let profile = Profile::local_limited(&limit.scaled(scale), &scaled(limits, scale))?;
         let (checks, bins) = dry_run_caps(setup, primary, robot, &profile, false, n_bins)?;
         if checks.first_violation.is_none() {
             return Ok((profile, scale));

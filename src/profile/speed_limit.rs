@@ -228,6 +228,15 @@ impl SpeedLimit {
         }
     }
 
+    /// The same limit with every cap × `factor` (a uniform slowing of the motion under it).
+    pub fn scaled(&self, factor: f64) -> SpeedLimit {
+        SpeedLimit {
+            nodes_mm: self.nodes_mm.clone(),
+            caps_mm_s: self.caps_mm_s.iter().map(|c| c * factor).collect(),
+            bindings: self.bindings.clone(),
+        }
+    }
+
     /// The same limit with runs of neighbouring intervals merged until at most `max` remain,
     /// each merged interval taking its run's lowest cap (and that cap's binding): never
     /// faster than `self`.

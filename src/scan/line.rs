@@ -445,28 +445,14 @@ pub enum LineError {
 }
 
 /// Largest angular speed (rad/s) over the ticks of `profile`, the arc length where it occurs,
-/// and the largest step error (mm).
+/// and the largest step error (mm): the local rule's dry run, without its caps.
 fn measure(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
     profile: &Profile,
-) -> Result<(f64, f64, f64), SurfaceError> {
-    let mut cursor = LineCursor::new(*line, table);
-    let mut prev = cursor.at(0.0)?;
-    let (mut max_w, mut at, mut max_err) = (0.0f64, 0.0, 0.0f64);
-    for k in 1..=profile.n() {
-        let s = profile.distance_mm(k);
-        let here = cursor.at(s)?;
-        let w = so3::distance(&prev.rotation, &here.rotation) / profile.period_s;
-        if w > max_w {
-            max_w = w;
-            at = s;
-        }
-        let err = ((here.position - prev.position).norm() - profile.step_mm(k)).abs();
-        max_err = max_err.max(err);
-        prev = here;
-    }
-    Ok((max_w, at, max_err))
+) -> Result<(f64, f64, f64), LineError> {
+    let m = super::line_slowdown::dry_run(line, table, profile, f64::INFINITY, None, false, 0.0)?;
+    Ok((m.max_w, m.at_mm, m.max_step_error_mm))
 }
 
 /// Plans the line's profile under `limits`; when a tick would turn the tool faster than

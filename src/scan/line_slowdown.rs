@@ -24,24 +24,25 @@ const MAX_ROUNDS: usize = 32;
 /// violation in place.
 const CAP_MARGIN: f64 = 1.0 - 1e-6;
 
-/// What a dry run found: the largest angular speed, where, the speed of that tick, the
-/// largest step error.
-struct Measured {
-    max_w: f64,
-    at_mm: f64,
-    v_at_mm_s: f64,
-    max_step_error_mm: f64,
+/// What a dry run found: the largest angular speed (rad/s), the probe arc length where it
+/// occurs (mm), the speed of that tick (mm/s), the largest | |q_k − q_{k−1}| − s_k | (mm).
+pub(crate) struct Measured {
+    pub max_w: f64,
+    pub at_mm: f64,
+    pub v_at_mm_s: f64,
+    pub max_step_error_mm: f64,
 }
 
-/// A dry run of `profile` along the line: with `from_geometry`, every tick caps its interval
-/// at ω_max·Δs/angle; in every case, a tick above ω_max caps its interval at its speed
-/// × ω_max/ω (never below `min_cut` of its speed).
-fn dry_run(
+/// A dry run of `profile` along the line, measuring every tick; with `caps`, also the caps
+/// its ticks ask for: with `from_geometry`, every tick caps its interval at ω_max·Δs/angle;
+/// in every case, a tick above ω_max caps its interval at its speed × ω_max/ω (never below
+/// `min_cut` of its speed). The whole-line rule measures with `caps = None`.
+pub(crate) fn dry_run(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
     profile: &Profile,
     max_angular_rad_s: f64,
-    bins: &mut CapBins,
+    mut caps: Option<&mut CapBins>,
     from_geometry: bool,
     min_cut: f64,
 ) -> Result<Measured, LineError> {
@@ -70,13 +71,15 @@ fn dry_run(
                 ..m
             };
         }
-        if from_geometry && angle > 0.0 && ds > 0.0 {
-            let cap = (max_angular_rad_s * ds / angle * CAP_MARGIN).max(v_tick * min_cut);
-            bins.lower(s_prev, s, cap, Binding::AngularSpeed);
-        }
-        if w > max_angular_rad_s && v_tick > 0.0 {
-            let cap = v_tick * (max_angular_rad_s / w * CAP_MARGIN).max(min_cut);
-            bins.lower(s_prev, s, cap, Binding::AngularSpeed);
+        if let Some(bins) = caps.as_deref_mut() {
+            if from_geometry && angle > 0.0 && ds > 0.0 {
+                let cap = (max_angular_rad_s * ds / angle * CAP_MARGIN).max(v_tick * min_cut);
+                bins.lower(s_prev, s, cap, Binding::AngularSpeed);
+            }
+            if w > max_angular_rad_s && v_tick > 0.0 {
+                let cap = v_tick * (max_angular_rad_s / w * CAP_MARGIN).max(min_cut);
+                bins.lower(s_prev, s, cap, Binding::AngularSpeed);
+            }
         }
         let err = ((here.position - prev.position).norm() - ds).abs();
         m.max_step_error_mm = m.max_step_error_mm.max(err);
@@ -112,7 +115,7 @@ pub(crate) fn plan_line_local(
         table,
         &full,
         max_angular_rad_s,
-        &mut bins,
+        Some(&mut bins),
         true,
         max_cut_per_round,
     )?;
@@ -141,7 +144,7 @@ pub(crate) fn plan_line_local(
             table,
             &profile,
             max_angular_rad_s,
-            &mut bins,
+            Some(&mut bins),
             false,
             max_cut_per_round,
         )?;
