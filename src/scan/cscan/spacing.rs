@@ -7,7 +7,7 @@
 //! plane through X normal to T (the crossing the surface's normals are built from,
 //! [`crate::scan::surface`]), at P; the spacing there is d = |P − X|, the chord across the
 //! strip between the lines (on a surface of curvature radius ρ across the lines the arc is
-//! longer by about d³/(24ρ²): 0.004 mm for d = 4 mm and ρ = 30 mm; exact on a cylinder's
+//! longer by about d³/(24ρ²): 0.003 mm (64/21,600) for d = 4 mm and ρ = 30 mm; exact on a cylinder's
 //! generators). A station whose crossing falls beyond the neighbour's ends has no neighbour
 //! and is not counted. Two footprints of diameter D overlap by the fraction `overlap` when
 //! d ≤ D·(1 − overlap); a station beyond that is in a gap, and a strip of width d − D (when
