@@ -276,9 +276,7 @@ pub fn local_warning(profile: &Profile, whole_scale: f64) -> Option<String> {
         return None;
     };
     let stretches = local.stretches();
-    let slowest = stretches
-        .iter()
-        .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s))?;
+    let slowest = local.slowest()?;
     let mut w = format!(
         "auto_slow: slowed locally on {} stretch{} of the path (slowest {:.6} mm/s from {:.3} to {:.3} mm, {} binding) so that every joint stays within its limits; {:.6} s",
         stretches.len(),

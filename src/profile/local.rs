@@ -120,6 +120,13 @@ impl LocalProfile {
         &self.stretches
     }
 
+    /// The slowest of [`LocalProfile::stretches`] (its speed before the time scale σ), if any.
+    pub fn slowest(&self) -> Option<&SlowStretch> {
+        self.stretches
+            .iter()
+            .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s))
+    }
+
     /// The motion's own speed limit v, mm/s.
     pub fn full_speed_mm_s(&self) -> f64 {
         self.full_speed_mm_s

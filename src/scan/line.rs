@@ -475,15 +475,10 @@ pub fn plan_line(
     slowdown: SlowdownKind,
     robot: &LineSlowing,
 ) -> Result<LinePlan, LineError> {
+    // the robot's scale first (robot.auto_slow: whole-line, or the local rule's last resort);
+    // the angular check then runs on the slower line. scaled(·, 1) is exact
+    let limits = &scaled(limits, robot.scale);
     if slowdown == SlowdownKind::Local {
-        // the robot's last resort (robot_slowdown.rs): the line's limits scaled as well
-        let robot_scaled;
-        let limits = if robot.scale < 1.0 {
-            robot_scaled = scaled(limits, robot.scale);
-            &robot_scaled
-        } else {
-            limits
-        };
         let local = super::line_slowdown::plan_line_local(
             line,
             table,
@@ -506,7 +501,8 @@ pub fn plan_line(
     plan_line_whole(line, table, limits, max_angular_rad_s, robot)
 }
 
-/// [`plan_line`] with `slowdown = "whole-line"`.
+/// [`plan_line`] with `slowdown = "whole-line"`, under `limits` already scaled by the robot's
+/// factor (`robot.scale`, which the reported `speed_scale` includes).
 fn plan_line_whole(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
@@ -514,15 +510,6 @@ fn plan_line_whole(
     max_angular_rad_s: f64,
     robot: &LineSlowing,
 ) -> Result<LinePlan, LineError> {
-    // the robot's scale first (robot.auto_slow, whole-line): the angular check then runs on
-    // the slower line
-    let robot_scaled;
-    let limits = if robot.scale < 1.0 {
-        robot_scaled = scaled(limits, robot.scale);
-        &robot_scaled
-    } else {
-        limits
-    };
     let length = table.length_mm();
     let full = Profile::new(length, limits)?;
     let (w_full, at_full, err_full) = measure(line, table, &full)?;

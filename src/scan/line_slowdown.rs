@@ -150,10 +150,8 @@ pub(crate) fn plan_line_local(
         )?;
         let slowest = match &profile.shape {
             crate::profile::Shape::Local(l) => l
-                .stretches()
-                .iter()
-                .map(|s| s.speed_mm_s * l.time_scale())
-                .fold(f64::INFINITY, f64::min),
+                .slowest()
+                .map_or(full_speed, |s| s.speed_mm_s * l.time_scale()),
             _ => full_speed,
         };
         plan.profile = profile.clone();

@@ -91,7 +91,8 @@ pub(crate) fn plan_one<'a>(
         let (ratio, _) = cscan::max_surface_speed_ratio(&geometry, &table);
         let scale = match c.max_prf_hz {
             Some(prf) => {
-                let cap = cscan::pulser_speed_cap_mm_s(c.pitch_mm, prf, ratio) * (1.0 - 1e-6);
+                let cap =
+                    cscan::pulser_speed_cap_mm_s(c.pitch_mm, prf, ratio) * cscan::PULSER_MARGIN;
                 (cap / setup.limits.max_velocity_mm_s).min(1.0)
             }
             None => 1.0,

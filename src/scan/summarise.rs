@@ -54,11 +54,7 @@ pub(crate) fn summarise(
             let how = match &p.plan.profile.shape {
                 crate::profile::Shape::Local(local) => {
                     let n = local.stretches().len();
-                    let slowest = local
-                        .stretches()
-                        .iter()
-                        .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s));
-                    match slowest {
+                    match local.slowest() {
                         Some(st) => format!(
                             "slowed only there: {n} stretch{} of the probe path, the slowest at {:.3} mm/s from {:.3} to {:.3} mm ({:.6} of full speed)",
                             if n == 1 { "" } else { "es" },

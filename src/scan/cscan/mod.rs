@@ -177,6 +177,10 @@ pub fn max_surface_speed_ratio(line: &LineGeometry<'_>, table: &ProbeTable) -> (
     best
 }
 
+/// The fraction of the pulser's speed cap that the planner aims at, so that the ticks'
+/// rounding keeps the pulse rate within `max_prf_hz`.
+pub const PULSER_MARGIN: f64 = 1.0 - 1e-6;
+
 /// The pulser's limit as a speed limit along the line (`slowdown = "local"`): on each panel of
 /// the probe table the cap pitch·max_prf / ratio at the largest [`surface_speed_ratio`] of its
 /// ends and middle (less 1e-6, so that the ticks keep it), collected on at most
@@ -194,13 +198,17 @@ pub fn pulser_cuts(
         let (s, ds_dv) = table.arc_at(v, &mut hint);
         (s, surface_rate(line, v) / ds_dv)
     };
+    let Some(&v0) = table.v.first() else {
+        return Vec::new();
+    };
+    // each node's ratio once: a panel's end is the next one's start
+    let (mut s0, mut r0) = ratio_at(v0);
     for w in table.v.windows(2) {
-        let (s0, r0) = ratio_at(w[0]);
         let (_, rm) = ratio_at(0.5 * (w[0] + w[1]));
         let (s1, r1) = ratio_at(w[1]);
-        let ratio = r0.max(rm).max(r1);
-        let cap = pulser_speed_cap_mm_s(pitch_mm, max_prf_hz, ratio) * (1.0 - 1e-6);
+        let cap = pulser_speed_cap_mm_s(pitch_mm, max_prf_hz, r0.max(rm).max(r1)) * PULSER_MARGIN;
         bins.lower(s0, s1, cap, crate::profile::Binding::Pulser);
+        (s0, r0) = (s1, r1);
     }
     bins.cuts()
 }
