@@ -190,7 +190,7 @@ fn a_bend_slows_only_on_the_bend_to_omega_times_the_tool_radius() {
     // curvature to the arc's: it ramps over a few of the 0.1 mm point spacings either side of
     // each junction, so the line brakes (and accelerates) up to ~0.15 mm into the arc, which
     // at these speeds moves the duration by up to ~4 ms a junction (measured 2.141 s against
-    // 2.147 s): 10 ms, against the whole-line rule's 4.2 s
+    // 2.147 s): 10 ms, against the whole-line rule's 4.679 s
     let flat_cruise = 2.0 * (FLAT_MM - ramp_mm - brake_mm) / V_MM_S;
     let t_closed =
         2.0 * V_MM_S / A_MM_S2 + 2.0 * (V_MM_S - v_arc) / A_MM_S2 + flat_cruise + arc_mm / v_arc;
