@@ -159,6 +159,18 @@ fn blade_scan_outputs_are_unchanged() {
 }
 
 #[test]
+fn blade_wrap_outputs_are_unchanged() {
+    check(
+        "blade-wrap",
+        &["scan", "examples/blade-wrap/blade-wrap.toml"],
+    );
+}
+
+/// Example configs that lieplan refuses by design, each with the test that says why:
+/// blade-wrap-per-line (tests/linked.rs: the wrist cannot turn the probe round the nose).
+const REFUSED_BY_DESIGN: &[&str] = &["blade-wrap-per-line"];
+
+#[test]
 fn every_example_is_covered() {
     // every config of examples/ (a folder may hold more than one: blade-scan-smoothing)
     let mut names: Vec<String> = fs::read_dir(root().join("examples"))
@@ -168,6 +180,7 @@ fn every_example_is_covered() {
         .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .filter(|n| !REFUSED_BY_DESIGN.contains(&n.as_str()))
         .collect();
     names.sort();
     let mut golden: Vec<String> = fs::read_dir(root().join("tests/golden"))

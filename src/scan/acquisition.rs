@@ -7,8 +7,8 @@ use rayon::prelude::*;
 use super::cscan::spacing::{pair_spacing, PairSpacing};
 use super::cscan::summary::{self, CscanSummary, LineFacts};
 use super::cscan::{pulse_count, Cscan, LinePulses, PulseLine, PulseStats, SurfaceArc};
-use super::legs::AxesAt;
 use super::lines::Planned;
+use super::linked::LineAxes;
 use super::{ScanError, ScanSetup};
 
 /// What the grid keeps per line for writing `triggers.csv` later.
@@ -34,7 +34,7 @@ pub(crate) fn pulse_line<'a>(
     line: usize,
     v_mm: f64,
     first_tick: u64,
-    axes: AxesAt,
+    axes: LineAxes,
 ) -> PulseLine<'a> {
     PulseLine {
         geometry: p.geometry,
@@ -44,8 +44,7 @@ pub(crate) fn pulse_line<'a>(
         line,
         v_mm,
         first_tick,
-        track_mm: axes.track_mm,
-        rotary_deg: axes.rotary_rad.to_degrees(),
+        axes,
     }
 }
 
@@ -82,7 +81,7 @@ pub(crate) fn measure(
     setup: &ScanSetup,
     cscan: &Cscan,
     planned: &[Planned<'_>],
-    axes_at: &[AxesAt],
+    axes_at: &[LineAxes],
     first_ticks: &[u64],
     measured_sections: usize,
 ) -> Result<Grid, ScanError> {
@@ -140,7 +139,14 @@ pub(crate) fn measure(
     let stats: Vec<PulseStats> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let line = pulse_line(&planned[i], &arcs[i], i, v[i], first_ticks[i], axes_at[i]);
+            let line = pulse_line(
+                &planned[i],
+                &arcs[i],
+                i,
+                v[i],
+                first_ticks[i],
+                axes_at[i].clone(),
+            );
             let mut pulses = LinePulses::new(line, cscan.pitch_mm, setup.limits.period_s);
             for p in pulses.by_ref() {
                 p.map_err(surface_err(i))?;

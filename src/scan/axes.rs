@@ -57,7 +57,9 @@ pub fn robot_pose(
 /// use lieplan::scan::axes::facing_angle;
 /// use lieplan::scan::config::Rotary;
 /// use nalgebra::{Unit, Vector3};
+/// use lieplan::scan::config::AxisMode;
 /// let rotary = Rotary {
+///     mode: AxisMode::PerLine,
 ///     point_mm: Vector3::zeros(),
 ///     direction: Unit::new_normalize(Vector3::x()),
 ///     limits_rad: [-1.0, 1.0],
@@ -67,6 +69,8 @@ pub fn robot_pose(
 ///     limits_deg: [-57.3, 57.3],
 ///     max_velocity_deg_s: 57.3,
 ///     max_acceleration_deg_s2: None,
+///     beam_direction: None,
+///     cone_rad: 0.0,
 /// };
 /// // a normal turned +30° about x from +z (towards −y) is turned back up by −30°
 /// let n = Vector3::new(0.0, -0.5, 3f64.sqrt() / 2.0);
@@ -110,6 +114,9 @@ mod tests {
 
     fn rotary() -> Rotary {
         Rotary {
+            mode: crate::scan::config::AxisMode::PerLine,
+            beam_direction: None,
+            cone_rad: 0.0,
             point_mm: Vector3::new(0.0, 10.0, 5.0),
             direction: Unit::new_normalize(Vector3::x()),
             limits_rad: [-1.0, 1.0],

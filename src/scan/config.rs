@@ -19,6 +19,7 @@ use crate::path::{self, Curve, FitKind, FitSpec};
 use crate::profile::Limits;
 use crate::robot::{Robot, RobotConfig};
 
+pub use super::axes_config::{AxisMode, Rotary, RotaryConfig, Track, TrackConfig};
 use super::ScanError;
 
 /// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
@@ -98,6 +99,10 @@ pub struct OutsideConfig {
     /// The direction of that axis.
     #[serde(default, deserialize_with = "crate::io::exact::option_array")]
     pub axis_direction: Option<[f64; 3]>,
+    /// `true`: each section's normals point away from its own centroid (the mean of its
+    /// measured points): profiles measured all round.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub away_from_centroid: Option<bool>,
 }
 
 /// `[probe]`: how the probe is held over the surface.
@@ -153,49 +158,6 @@ impl Default for TransitionsConfig {
     }
 }
 
-/// `[track]`: a linear axis carrying the robot base.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct TrackConfig {
-    /// Direction of travel in the cell frame (need not be unit).
-    #[serde(deserialize_with = "crate::io::exact::array")]
-    pub direction: [f64; 3],
-    /// `[lower, upper]` track position, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
-    pub limits_mm: [f64; 2],
-    /// Speed limit, mm/s.
-    pub max_velocity_mm_s: f64,
-    /// Acceleration limit, mm/s²; omitted: not limited.
-    pub max_acceleration_mm_s2: Option<f64>,
-    /// The cell point whose projection on the track is position 0, mm (default: the mean of
-    /// the sections' centroids, so that `robot.base` is the base when scanning the middle).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
-    pub reference_mm: Option<[f64; 3]>,
-}
-
-/// `[rotary]`: the blade's rotation axis.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct RotaryConfig {
-    /// A point on the axis in the cell frame, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
-    pub point_mm: [f64; 3],
-    /// The axis direction; positive angles turn right-handed about it.
-    #[serde(deserialize_with = "crate::io::exact::array")]
-    pub direction: [f64; 3],
-    /// `[lower, upper]` angle, deg.
-    #[serde(deserialize_with = "crate::io::exact::array")]
-    pub limits_deg: [f64; 2],
-    /// Speed limit, deg/s.
-    pub max_velocity_deg_s: f64,
-    /// Acceleration limit, deg/s²; omitted: not limited.
-    pub max_acceleration_deg_s2: Option<f64>,
-    /// The cell direction each section's mean outward normal is turned to face (default: from
-    /// the section towards the robot base; required without a robot).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
-    pub face_direction: Option<[f64; 3]>,
-}
-
 /// The whole config of `lieplan scan`.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -240,13 +202,19 @@ pub enum Outside {
         point: Vector3<f64>,
         direction: Vector3<f64>,
     },
+    /// Away from each section's own centroid (the mean of its measured points): n·(X − c) > 0.
+    /// Profiles measured all round, round the leading edge, where the sections' centres do not
+    /// lie on one axis.
+    AwayFromCentroid,
 }
 
 impl Outside {
-    /// The vector the outward normal at `x` should have a positive component along.
-    pub fn towards(&self, x: &Vector3<f64>) -> Vector3<f64> {
+    /// The vector the outward normal at `x` should have a positive component along;
+    /// `centroid` is the mean of the section's measured points (for [`Outside::AwayFromCentroid`]).
+    pub fn towards(&self, x: &Vector3<f64>, centroid: &Vector3<f64>) -> Vector3<f64> {
         match self {
             Outside::Direction(d) => *d,
+            Outside::AwayFromCentroid => x - centroid,
             Outside::Point(p) => p - x,
             Outside::AwayFromAxis { point, direction } => {
                 let r = x - point;
@@ -267,42 +235,6 @@ pub struct Probe {
     pub outside: Outside,
     /// Heading of the tool x axis.
     pub x_axis: XAxis,
-}
-
-/// The linear track, checked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Track {
-    /// Unit direction in the cell frame.
-    pub direction: Unit<Vector3<f64>>,
-    /// `[lower, upper]`, mm.
-    pub limits_mm: [f64; 2],
-    /// mm/s.
-    pub max_velocity_mm_s: f64,
-    /// mm/s², if limited.
-    pub max_acceleration_mm_s2: Option<f64>,
-    /// Cell point of position 0, if given (else the mean centroid).
-    pub reference_mm: Option<Vector3<f64>>,
-}
-
-/// The rotary axis, checked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rotary {
-    /// A point on the axis, mm.
-    pub point_mm: Vector3<f64>,
-    /// Unit axis direction.
-    pub direction: Unit<Vector3<f64>>,
-    /// `[lower, upper]`, rad.
-    pub limits_rad: [f64; 2],
-    /// rad/s.
-    pub max_velocity_rad_s: f64,
-    /// rad/s², if limited.
-    pub max_acceleration_rad_s2: Option<f64>,
-    /// The limits as given, deg, deg/s, deg/s² (for reports).
-    pub limits_deg: [f64; 2],
-    pub max_velocity_deg_s: f64,
-    pub max_acceleration_deg_s2: Option<f64>,
-    /// Unit face direction, if given.
-    pub face_direction: Option<Unit<Vector3<f64>>>,
 }
 
 /// One measured section, fitted.
@@ -378,7 +310,11 @@ impl SectionsConfig {
     }
 }
 
-fn finite_positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<f64, ConfigError> {
+pub(super) fn finite_positive(
+    errors: &KeyErrors<'_>,
+    key: &str,
+    value: f64,
+) -> Result<f64, ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -386,7 +322,11 @@ fn finite_positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<f64,
     }
 }
 
-fn vec3(errors: &KeyErrors<'_>, key: &str, v: &[f64; 3]) -> Result<Vector3<f64>, ConfigError> {
+pub(super) fn vec3(
+    errors: &KeyErrors<'_>,
+    key: &str,
+    v: &[f64; 3],
+) -> Result<Vector3<f64>, ConfigError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(Vector3::from(*v))
     } else {
@@ -394,7 +334,7 @@ fn vec3(errors: &KeyErrors<'_>, key: &str, v: &[f64; 3]) -> Result<Vector3<f64>,
     }
 }
 
-fn direction(
+pub(super) fn direction(
     errors: &KeyErrors<'_>,
     key: &str,
     v: &[f64; 3],
@@ -408,7 +348,11 @@ fn direction(
     }
 }
 
-fn limits_pair(errors: &KeyErrors<'_>, key: &str, v: &[f64; 2]) -> Result<[f64; 2], ConfigError> {
+pub(super) fn limits_pair(
+    errors: &KeyErrors<'_>,
+    key: &str,
+    v: &[f64; 2],
+) -> Result<[f64; 2], ConfigError> {
     if v.iter().all(|x| x.is_finite()) && v[0] < v[1] {
         Ok(*v)
     } else {
@@ -533,11 +477,29 @@ impl ScanConfig {
             .map(|c| c.checked(&errors))
             .transpose()?;
         if let (Some(r), None) = (&rotary, &self.robot) {
-            if r.face_direction.is_none() {
+            if r.linked() && r.beam_direction.is_none() {
+                return Err(errors
+                    .at(
+                        "rotary.beam_direction",
+                        "is required without a [robot] (the default runs from the robot base towards the rotary axis)",
+                    )
+                    .into());
+            }
+            if !r.linked() && r.face_direction.is_none() {
                 return Err(errors
                     .at(
                         "rotary.face_direction",
                         "is required without a [robot] (the default faces the robot base)",
+                    )
+                    .into());
+            }
+        }
+        if let (Some(t), Some(r)) = (&track, &rotary) {
+            if t.linked() && !r.linked() {
+                return Err(errors
+                    .at(
+                        "track.mode",
+                        "\"linked\" needs rotary.mode = \"linked\" too (the track follows the tool point as the rotary turns it during the line)",
                     )
                     .into());
             }
@@ -730,7 +692,21 @@ impl ProbeConfig {
             ));
         }
         let o = &self.outside;
+        let away = o.away_from_centroid.unwrap_or(false);
+        if o.away_from_centroid == Some(false) {
+            return Err(errors.at(
+                "probe.outside.away_from_centroid",
+                "can only be true (give another outside rule instead)",
+            ));
+        }
         let outside = match (&o.direction, &o.point_mm, &o.axis_point_mm, &o.axis_direction) {
+            (None, None, None, None) if away => Outside::AwayFromCentroid,
+            _ if away => {
+                return Err(errors.at(
+                    "probe.outside",
+                    "give exactly one rule: away_from_centroid = true, direction, point_mm, or axis_point_mm with axis_direction",
+                ))
+            }
             (Some(d), None, None, None) => {
                 Outside::Direction(direction(errors, "probe.outside.direction", d)?.into_inner())
             }
@@ -744,7 +720,7 @@ impl ProbeConfig {
             _ => {
                 return Err(errors.at(
                     "probe.outside",
-                    "give exactly one of direction = [x, y, z], point_mm = [x, y, z] or axis_point_mm = [x, y, z] with axis_direction = [x, y, z]",
+                    "give exactly one of direction = [x, y, z], point_mm = [x, y, z], axis_point_mm = [x, y, z] with axis_direction = [x, y, z], or away_from_centroid = true",
                 ))
             }
         };
@@ -763,59 +739,6 @@ impl ProbeConfig {
             tilt_rad: self.tilt_deg.to_radians(),
             outside,
             x_axis,
-        })
-    }
-}
-
-impl TrackConfig {
-    fn checked(&self, errors: &KeyErrors<'_>) -> Result<Track, ConfigError> {
-        Ok(Track {
-            direction: direction(errors, "track.direction", &self.direction)?,
-            limits_mm: limits_pair(errors, "track.limits_mm", &self.limits_mm)?,
-            max_velocity_mm_s: finite_positive(
-                errors,
-                "track.max_velocity_mm_s",
-                self.max_velocity_mm_s,
-            )?,
-            max_acceleration_mm_s2: self
-                .max_acceleration_mm_s2
-                .map(|a| finite_positive(errors, "track.max_acceleration_mm_s2", a))
-                .transpose()?,
-            reference_mm: self
-                .reference_mm
-                .as_ref()
-                .map(|v| vec3(errors, "track.reference_mm", v))
-                .transpose()?,
-        })
-    }
-}
-
-impl RotaryConfig {
-    fn checked(&self, errors: &KeyErrors<'_>) -> Result<Rotary, ConfigError> {
-        let [lo, hi] = limits_pair(errors, "rotary.limits_deg", &self.limits_deg)?;
-        Ok(Rotary {
-            point_mm: vec3(errors, "rotary.point_mm", &self.point_mm)?,
-            direction: direction(errors, "rotary.direction", &self.direction)?,
-            limits_rad: [lo.to_radians(), hi.to_radians()],
-            max_velocity_rad_s: finite_positive(
-                errors,
-                "rotary.max_velocity_deg_s",
-                self.max_velocity_deg_s,
-            )?
-            .to_radians(),
-            max_acceleration_rad_s2: self
-                .max_acceleration_deg_s2
-                .map(|a| finite_positive(errors, "rotary.max_acceleration_deg_s2", a))
-                .transpose()?
-                .map(f64::to_radians),
-            face_direction: self
-                .face_direction
-                .as_ref()
-                .map(|v| direction(errors, "rotary.face_direction", v))
-                .transpose()?,
-            limits_deg: [lo, hi],
-            max_velocity_deg_s: self.max_velocity_deg_s,
-            max_acceleration_deg_s2: self.max_acceleration_deg_s2,
         })
     }
 }

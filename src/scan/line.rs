@@ -24,6 +24,7 @@ use crate::profile::{Limits, Profile, ProfileError};
 use crate::so3;
 
 use super::config::{Probe, XAxis};
+use super::linked::LinkedAxes;
 use super::surface::{Surface, SurfaceError, SurfacePoint, Warm};
 
 /// Target panel length of the probe-path table, mm of curve parameter.
@@ -450,8 +451,18 @@ fn measure(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
     profile: &Profile,
+    linked: Option<&LinkedAxes>,
 ) -> Result<(f64, f64, f64), LineError> {
-    let m = super::line_slowdown::dry_run(line, table, profile, f64::INFINITY, None, false, 0.0)?;
+    let m = super::line_slowdown::dry_run(
+        line,
+        table,
+        profile,
+        f64::INFINITY,
+        None,
+        false,
+        0.0,
+        linked,
+    )?;
     Ok((m.max_w, m.at_mm, m.max_step_error_mm))
 }
 
@@ -474,6 +485,7 @@ pub fn plan_line(
     max_angular_rad_s: f64,
     slowdown: SlowdownKind,
     robot: &LineSlowing,
+    linked: Option<&LinkedAxes>,
 ) -> Result<LinePlan, LineError> {
     // the robot's scale first (robot.auto_slow: whole-line, or the local rule's last resort);
     // the angular check then runs on the slower line. scaled(·, 1) is exact
@@ -487,10 +499,13 @@ pub fn plan_line(
             &robot.cuts,
             MAX_CUT_PER_ROUND,
             STEP_SPEED_CUT,
+            linked,
         )?;
         let slowed = matches!(local.profile.shape, crate::profile::Shape::Local(_));
         if limits.max_jerk_mm_s3.is_some() && slowed && robot.cuts.is_empty() {
-            if let Ok(whole) = plan_line_whole(line, table, limits, max_angular_rad_s, robot) {
+            if let Ok(whole) =
+                plan_line_whole(line, table, limits, max_angular_rad_s, robot, linked)
+            {
                 if whole.profile.n() < local.profile.n() {
                     return Ok(whole);
                 }
@@ -498,7 +513,7 @@ pub fn plan_line(
         }
         return Ok(local);
     }
-    plan_line_whole(line, table, limits, max_angular_rad_s, robot)
+    plan_line_whole(line, table, limits, max_angular_rad_s, robot, linked)
 }
 
 /// [`plan_line`] with `slowdown = "whole-line"`, under `limits` already scaled by the robot's
@@ -509,10 +524,11 @@ fn plan_line_whole(
     limits: &Limits,
     max_angular_rad_s: f64,
     robot: &LineSlowing,
+    linked: Option<&LinkedAxes>,
 ) -> Result<LinePlan, LineError> {
     let length = table.length_mm();
     let full = Profile::new(length, limits)?;
-    let (w_full, at_full, err_full) = measure(line, table, &full)?;
+    let (w_full, at_full, err_full) = measure(line, table, &full, linked)?;
     let full_speed_mm_s = full.velocity_mm_s;
     let mut plan = LinePlan {
         profile: full,
@@ -534,7 +550,7 @@ fn plan_line_whole(
             * (max_angular_rad_s / w).max(MAX_CUT_PER_ROUND)
             * (1.0 - 1e-6);
         let profile = Profile::new(length, &scaled(limits, scale))?;
-        let (w_new, at, err) = measure(line, table, &profile)?;
+        let (w_new, at, err) = measure(line, table, &profile, linked)?;
         let f = profile.velocity_mm_s / plan.profile.velocity_mm_s;
         if w_new > max_angular_rad_s && f < STEP_SPEED_CUT && w_new > f.sqrt() * w {
             return Err(LineError::OrientationStep {

@@ -16,6 +16,7 @@ use crate::profile::{Binding, CapBins, Limits, Profile, SpeedLimit};
 use crate::so3;
 
 use super::line::{LineCursor, LineError, LineGeometry, LinePlan, ProbeTable};
+use super::linked::LinkedAxes;
 
 /// Rounds of dry runs allowed to bring every tick within ω_max.
 const MAX_ROUNDS: usize = 32;
@@ -27,6 +28,8 @@ const CAP_MARGIN: f64 = 1.0 - 1e-6;
 /// What a dry run found: the largest angular speed (rad/s), the probe arc length where it
 /// occurs (mm), the speed of that tick (mm/s), the largest | |q_k − q_{k−1}| − s_k | (mm).
 pub(crate) struct Measured {
+    /// Every linked axis within its speed and acceleration limits on every tick.
+    pub axes_within: bool,
     pub max_w: f64,
     pub at_mm: f64,
     pub v_at_mm_s: f64,
@@ -37,6 +40,7 @@ pub(crate) struct Measured {
 /// its ticks ask for: with `from_geometry`, every tick caps its interval at ω_max·Δs/angle;
 /// in every case, a tick above ω_max caps its interval at its speed × ω_max/ω (never below
 /// `min_cut` of its speed). The whole-line rule measures with `caps = None`.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn dry_run(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
@@ -45,12 +49,21 @@ pub(crate) fn dry_run(
     mut caps: Option<&mut CapBins>,
     from_geometry: bool,
     min_cut: f64,
+    linked: Option<&LinkedAxes>,
 ) -> Result<Measured, LineError> {
     let mut cursor = LineCursor::new(*line, table);
+    // in linked mode the limit is on the tool relative to the robot base: R_a(θ(s))·R
+    let turned = |s: f64, r: &nalgebra::Rotation3<f64>| match linked {
+        Some(l) => l.base_rotation(s, r),
+        None => *r,
+    };
     let mut prev = cursor.at(0.0)?;
+    let mut prev_rotation = turned(0.0, &prev.rotation);
     let mut s_prev = 0.0;
     let t = profile.period_s;
+    let mut axes = linked.map(|l| super::linked::AxesTicks::new(l, t));
     let mut m = Measured {
+        axes_within: true,
         max_w: 0.0,
         at_mm: 0.0,
         v_at_mm_s: 0.0,
@@ -59,7 +72,8 @@ pub(crate) fn dry_run(
     for k in 1..=profile.n() {
         let s = profile.distance_mm(k);
         let here = cursor.at(s)?;
-        let angle = so3::distance(&prev.rotation, &here.rotation);
+        let here_rotation = turned(s, &here.rotation);
+        let angle = so3::distance(&prev_rotation, &here_rotation);
         let ds = s - s_prev;
         let v_tick = ds / t;
         let w = angle / t;
@@ -81,9 +95,24 @@ pub(crate) fn dry_run(
                 bins.lower(s_prev, s, cap, Binding::AngularSpeed);
             }
         }
+        if let Some(a) = axes.as_mut() {
+            // the linked axes' backward differences on this tick: where one breaks its speed
+            // or acceleration limit, cap the ticks that made it (the speed by the ratio, the
+            // acceleration by its square root), never below `min_cut` of their speed
+            if let Some((from_mm, ratio, binding)) = a.step(s) {
+                m.axes_within = false;
+                if let Some(bins) = caps.as_deref_mut() {
+                    if v_tick > 0.0 {
+                        let cap = v_tick * (CAP_MARGIN / ratio).max(min_cut);
+                        bins.lower(from_mm, s, cap, binding);
+                    }
+                }
+            }
+        }
         let err = ((here.position - prev.position).norm() - ds).abs();
         m.max_step_error_mm = m.max_step_error_mm.max(err);
         prev = here;
+        prev_rotation = here_rotation;
         s_prev = s;
     }
     Ok(m)
@@ -97,6 +126,7 @@ pub(crate) fn dry_run(
 /// # Errors
 /// As [`super::line::plan_line`]: a step in the orientation, or no speed within
 /// [`MAX_ROUNDS`] rounds.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_line_local(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
@@ -105,6 +135,7 @@ pub(crate) fn plan_line_local(
     robot_cuts: &[crate::profile::Cut],
     max_cut_per_round: f64,
     step_speed_cut: f64,
+    linked: Option<&LinkedAxes>,
 ) -> Result<LinePlan, LineError> {
     let length = table.length_mm();
     let full = Profile::new(length, limits)?;
@@ -118,6 +149,7 @@ pub(crate) fn plan_line_local(
         Some(&mut bins),
         true,
         max_cut_per_round,
+        linked,
     )?;
     let mut plan = LinePlan {
         profile: full.clone(),
@@ -127,7 +159,7 @@ pub(crate) fn plan_line_local(
         angular_rad_s: m.max_w,
         max_step_error_mm: m.max_step_error_mm,
     };
-    if m.max_w <= max_angular_rad_s && robot_cuts.is_empty() {
+    if m.max_w <= max_angular_rad_s && m.axes_within && robot_cuts.is_empty() {
         return Ok(plan);
     }
     let full_speed = full.velocity_mm_s;
@@ -147,6 +179,7 @@ pub(crate) fn plan_line_local(
             Some(&mut bins),
             false,
             max_cut_per_round,
+            linked,
         )?;
         let slowest = match &profile.shape {
             crate::profile::Shape::Local(l) => l
@@ -158,7 +191,7 @@ pub(crate) fn plan_line_local(
         plan.speed_scale = (slowest / full_speed).min(1.0);
         plan.angular_rad_s = m.max_w;
         plan.max_step_error_mm = m.max_step_error_mm;
-        if m.max_w <= max_angular_rad_s {
+        if m.max_w <= max_angular_rad_s && m.axes_within {
             return Ok(plan);
         }
         // a step: the worst tick, at a place the last round slowed by f (its speed there now
@@ -167,7 +200,7 @@ pub(crate) fn plan_line_local(
         // smooth bend just over the limit, the worst tick in a ramp), and speeds at two
         // places say nothing of a step
         let f = m.v_at_mm_s / speed_at_mm(&last_profile, m.at_mm);
-        if f < step_speed_cut && m.max_w > f.sqrt() * last.max_w {
+        if m.max_w > max_angular_rad_s && f < step_speed_cut && m.max_w > f.sqrt() * last.max_w {
             return Err(LineError::OrientationStep {
                 at_mm: m.at_mm,
                 scale: m.v_at_mm_s / full_speed,

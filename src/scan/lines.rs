@@ -9,6 +9,7 @@ use super::config::ScanSetup;
 use super::cscan;
 use super::legs::{self, AxesAt, Leg, Motion, Phase};
 use super::line::{self, LineGeometry, LinePlan, ProbeSample, ProbeTable};
+use super::linked::{LineAxes, LineFrame, LinkedAxes};
 use super::surface::{Surface, SurfaceError, Warm};
 use super::ScanError;
 use crate::planner::scaled;
@@ -28,6 +29,8 @@ pub(crate) struct Planned<'a> {
     /// With `[cscan]`: the largest surface speed / tool speed ratio and the factor applied to
     /// the speed limit for `cscan.max_prf_hz` (1 when not slowed for the pulser).
     pub pulser: Option<(f64, f64)>,
+    /// The laws of its linked axes (`rotary.mode` / `track.mode` = "linked").
+    pub linked: Option<LinkedAxes>,
 }
 
 /// Samples used to decide which way the normal faces.
@@ -58,13 +61,14 @@ pub(crate) fn plan_one<'a>(
     };
     let mut warm = Warm::default();
     let big_v = geometry.parameter_length();
+    let section_centroid = centroid(&setup.sections[index].points);
     let mut votes = Vec::with_capacity(ORIENTATION_SAMPLES);
     for j in 0..ORIENTATION_SAMPLES {
         let v = big_v * j as f64 / (ORIENTATION_SAMPLES - 1) as f64;
         let sp = surface
             .point(index, u_start + geometry.direction() * v, &mut warm)
             .map_err(surface_err)?;
-        let towards = setup.probe.outside.towards(&sp.position);
+        let towards = setup.probe.outside.towards(&sp.position, &section_centroid);
         votes.push(sp.normal.dot(&towards) / towards.norm().max(f64::MIN_POSITIVE));
     }
     let total: f64 = votes.iter().sum();
@@ -110,6 +114,25 @@ pub(crate) fn plan_one<'a>(
             }
         }
     }
+    // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line, and
+    // the speed limit along it, acceleration limit or whole-line scale that keeps them within
+    // their own limits
+    let frame = line_frame(setup, index);
+    let linked = super::linked::link_line(setup, &geometry, &table, id, &frame)?;
+    if let Some(l) = &linked {
+        let c = l.constraints(&limits, setup.rotary.as_ref(), setup.track.as_ref());
+        match setup.slowdown {
+            crate::io::config::SlowdownKind::Local => {
+                caps.cuts.extend(c.cuts);
+                limits.max_acceleration_mm_s2 = c.max_acceleration_mm_s2;
+            }
+            crate::io::config::SlowdownKind::WholeLine => {
+                if c.scale < 1.0 {
+                    limits = scaled(&limits, c.scale);
+                }
+            }
+        }
+    }
     let plan = line::plan_line(
         &geometry,
         &table,
@@ -117,6 +140,7 @@ pub(crate) fn plan_one<'a>(
         setup.max_angular_velocity_rad_s,
         setup.slowdown,
         &caps,
+        linked.as_ref(),
     )
     .map_err(|e| match e {
         line::LineError::Surface(s) => surface_err(s),
@@ -166,6 +190,7 @@ pub(crate) fn plan_one<'a>(
         travel,
         robot_slowed: robot.is_slowed(),
         pulser,
+        linked,
     })
 }
 
@@ -205,27 +230,50 @@ pub(crate) fn line_ends(setup: &ScanSetup) -> Vec<(f64, f64, f64, i8)> {
         .collect()
 }
 
+/// The track's reference before the rotary turns anything: `track.reference_mm`, or the mean
+/// of the sections' centroids.
+fn unrotated_reference(setup: &ScanSetup) -> Vector3<f64> {
+    setup
+        .track
+        .as_ref()
+        .and_then(|t| t.reference_mm)
+        .unwrap_or_else(|| {
+            let c: Vec<Vector3<f64>> = setup.sections.iter().map(|s| centroid(&s.points)).collect();
+            centroid(&c)
+        })
+}
+
+/// Line `index`'s per-line track position (its unrotated centroid) and the track's reference:
+/// where the default beam direction starts, and what the linked track law is measured from.
+fn line_frame(setup: &ScanSetup, index: usize) -> LineFrame {
+    let reference_mm = unrotated_reference(setup);
+    let track_mm = setup.track.as_ref().map_or(0.0, |t| {
+        axes::track_position(t, &centroid(&setup.sections[index].points), &reference_mm)
+    });
+    LineFrame {
+        track_mm,
+        reference_mm,
+    }
+}
+
 fn centroid(points: &[Vector3<f64>]) -> Vector3<f64> {
     points.iter().sum::<Vector3<f64>>() / points.len().max(1) as f64
 }
 
-/// Rotary angle and track position of every line, with warnings.
+/// Rotary angle and track position of every line (or, for linked axes, their laws), with
+/// warnings.
 pub(crate) fn place_axes(
     setup: &ScanSetup,
     planned: &[Planned<'_>],
-) -> Result<(Vec<AxesAt>, Vec<String>), ScanError> {
+) -> Result<(Vec<LineAxes>, Vec<String>), ScanError> {
     let mut warnings = Vec::new();
     let n = planned.len();
     let centroids: Vec<Vector3<f64>> = setup.sections.iter().map(|s| centroid(&s.points)).collect();
-    let mean = |pts: &[Vector3<f64>]| centroid(pts);
     let mut axes = vec![AxesAt::default(); n];
     // the track's reference: given, or the mean of the (unrotated, then rotated) centroids
-    let unrotated_reference = setup
-        .track
-        .as_ref()
-        .and_then(|t| t.reference_mm)
-        .unwrap_or_else(|| mean(&centroids));
-    if let Some(rotary) = &setup.rotary {
+    let unrotated_reference = unrotated_reference(setup);
+    let linked_rotary = setup.rotary.as_ref().is_some_and(|r| r.linked());
+    if let Some(rotary) = setup.rotary.as_ref().filter(|r| !r.linked()) {
         let mut previous = 0.0;
         for i in 0..n {
             let face = match (&rotary.face_direction, &setup.robot) {
@@ -272,7 +320,15 @@ pub(crate) fn place_axes(
             previous = theta;
         }
     }
-    if let Some(track) = &setup.track {
+    if linked_rotary {
+        // the angle at the middle of the line places a per-line track
+        for (a, p) in axes.iter_mut().zip(planned) {
+            if let Some(l) = &p.linked {
+                a.rotary_rad = l.at(0.5 * l.length_mm).rotary_rad;
+            }
+        }
+    }
+    if let Some(track) = setup.track.as_ref().filter(|t| !t.linked()) {
         let rotated: Vec<Vector3<f64>> = centroids
             .iter()
             .zip(&axes)
@@ -281,7 +337,7 @@ pub(crate) fn place_axes(
                 r * c + t
             })
             .collect();
-        let reference = track.reference_mm.unwrap_or_else(|| mean(&rotated));
+        let reference = track.reference_mm.unwrap_or_else(|| centroid(&rotated));
         let [lo, hi] = track.limits_mm;
         for i in 0..n {
             let d = axes::track_position(track, &rotated[i], &reference);
@@ -297,7 +353,28 @@ pub(crate) fn place_axes(
             axes[i].track_mm = d;
         }
     }
-    Ok((axes, warnings))
+    let mut out = Vec::with_capacity(n);
+    for (i, (a, p)) in axes.into_iter().zip(planned).enumerate() {
+        match &p.linked {
+            Some(l) => {
+                let mut l = l.clone();
+                l.fixed.track_mm = a.track_mm;
+                if l.softened {
+                    if let Some(r) = &setup.rotary {
+                        warnings.push(format!(
+                            "line {i} (section {}): the rotary's limits do not let the beam follow rotary.beam_direction all along the line; its angle is smoothed within rotary.limits_deg and the beam strays up to {:.3} deg (rotary.cone_deg = {:.3})",
+                            setup.sections[i].id,
+                            l.max_stray_rad.to_degrees(),
+                            r.cone_rad.to_degrees()
+                        ));
+                    }
+                }
+                out.push(LineAxes::Linked(std::sync::Arc::new(l)));
+            }
+            None => out.push(LineAxes::Fixed(a)),
+        }
+    }
+    Ok((out, warnings))
 }
 
 /// The legs: approach, line 0, then retract, transit, approach, line for every further line,
@@ -305,7 +382,7 @@ pub(crate) fn place_axes(
 pub(crate) fn build_legs(
     setup: &ScanSetup,
     planned: &[Planned<'_>],
-    axes: &[AxesAt],
+    axes: &[LineAxes],
 ) -> Result<Vec<Leg>, ScanError> {
     let r = setup.retract_mm;
     let mut legs = Vec::with_capacity(4 * planned.len());
@@ -329,7 +406,7 @@ pub(crate) fn build_legs(
         above(&first.start),
         first.start.position,
         first.start.rotation,
-        axes[0],
+        axes[0].start(),
     )?);
     for (i, p) in planned.iter().enumerate() {
         if i > 0 {
@@ -342,7 +419,7 @@ pub(crate) fn build_legs(
                 prev.end.position,
                 from,
                 prev.end.rotation,
-                axes[i - 1],
+                axes[i - 1].end(),
             )?);
             let log = legs::transit_log(
                 &prev.end.rotation,
@@ -357,8 +434,8 @@ pub(crate) fn build_legs(
                 setup.rotary.as_ref(),
                 (to - from).norm(),
                 log.norm(),
-                (axes[i].track_mm - axes[i - 1].track_mm).abs(),
-                (axes[i].rotary_rad - axes[i - 1].rotary_rad).abs(),
+                (axes[i].start().track_mm - axes[i - 1].end().track_mm).abs(),
+                (axes[i].start().rotary_rad - axes[i - 1].end().rotary_rad).abs(),
             )?;
             if let Some(profile) = profile {
                 legs.push(Leg {
@@ -371,7 +448,7 @@ pub(crate) fn build_legs(
                         start: prev.end.rotation,
                         log,
                     },
-                    axes: [axes[i - 1], axes[i]],
+                    axes: [axes[i - 1].end(), axes[i].start()],
                 });
             }
             legs.extend(straight(
@@ -380,7 +457,7 @@ pub(crate) fn build_legs(
                 to,
                 p.start.position,
                 p.start.rotation,
-                axes[i],
+                axes[i].start(),
             )?);
         }
         legs.push(Leg {
@@ -388,7 +465,7 @@ pub(crate) fn build_legs(
             line: i,
             profile: p.plan.profile.clone(),
             motion: Motion::Scan { line: i },
-            axes: [axes[i], axes[i]],
+            axes: [axes[i].start(), axes[i].end()],
         });
     }
     let last = planned.len() - 1;
@@ -398,7 +475,7 @@ pub(crate) fn build_legs(
         planned[last].end.position,
         above(&planned[last].end),
         planned[last].end.rotation,
-        axes[last],
+        axes[last].end(),
     )?);
     Ok(legs)
 }

@@ -23,12 +23,15 @@
 
 mod acquisition;
 pub mod axes;
+pub mod axes_config;
+pub mod axis_spline;
 pub mod config;
 pub mod cscan;
 pub mod legs;
 pub mod line;
 mod line_slowdown;
 mod lines;
+pub mod linked;
 mod planned;
 pub mod raster;
 mod robot_slowdown;

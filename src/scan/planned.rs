@@ -15,9 +15,10 @@ use crate::robot::RobotReport;
 use super::acquisition::{self, GridLine};
 use super::config::{ScanConfig, ScanSetup};
 use super::cscan::{self, spacing::PairSpacing, PulseLine, ScanPulses};
-use super::legs::{AxesAt, Leg, Phase};
+use super::legs::{Leg, Phase};
 use super::line::{LineGeometry, ProbeTable};
 use super::lines::{build_legs, line_ends, place_axes, plan_one, Planned};
+use super::linked::LineAxes;
 use super::summarise::summarise;
 use super::surface::Surface;
 use super::{raster, ScanError, ScanSummary, ScanTicks};
@@ -33,7 +34,7 @@ struct LineData {
     x_sense: f64,
     table: ProbeTable,
     profile: crate::profile::Profile,
-    axes: AxesAt,
+    axes: LineAxes,
     /// With `[cscan]`: its surface arc table, place across the part and first tick.
     grid: Option<GridLine>,
 }
@@ -195,7 +196,7 @@ impl Scan {
                 x_sense: p.geometry.x_sense,
                 table: p.table,
                 profile: p.plan.profile,
-                axes: *a,
+                axes: a.clone(),
             })
             .collect();
         Ok(Scan {
@@ -250,7 +251,7 @@ impl Scan {
                 table: &l.table,
                 profile: l.profile.clone(),
                 section_id: self.setup.sections[index].id,
-                axes: l.axes,
+                axes: l.axes.clone(),
             })
             .collect();
         match raster::ticks(&self.setup, self.setup.robot.as_ref(), lines, &self.legs) {
@@ -279,8 +280,7 @@ impl Scan {
                             line: index,
                             v_mm: g.v_mm,
                             first_tick: g.first_tick,
-                            track_mm: l.axes.track_mm,
-                            rotary_deg: l.axes.rotary_rad.to_degrees(),
+                            axes: l.axes.clone(),
                         })
                     })
                     .collect(),
@@ -435,7 +435,7 @@ impl Scan {
 fn line_refs<'a>(
     setup: &ScanSetup,
     planned: &'a [Planned<'a>],
-    axes_at: &[AxesAt],
+    axes_at: &[LineAxes],
 ) -> Vec<raster::LineRef<'a>> {
     planned
         .iter()
@@ -446,7 +446,7 @@ fn line_refs<'a>(
             table: &p.table,
             profile: p.plan.profile.clone(),
             section_id: setup.sections[i].id,
-            axes: *a,
+            axes: a.clone(),
         })
         .collect()
 }

@@ -13,6 +13,7 @@ use super::axes;
 use super::config::ScanSetup;
 use super::legs::{AxesAt, Leg, Motion, Phase};
 use super::line::{LineCursor, LineGeometry, ProbeTable};
+use super::linked::LineAxes;
 use super::summary::{RangeCheck, RateCheck};
 use super::surface::SurfacePoint;
 use super::ScanError;
@@ -44,6 +45,9 @@ pub struct Stitched {
     pub angular_base: f64,
     pub track: Option<(RangeCheck, f64, f64)>,
     pub rotary: Option<(RangeCheck, f64, f64)>,
+    /// On scan ticks only: the largest track speed (mm/s) and acceleration (mm/s²), rotary
+    /// speed (deg/s) and acceleration (deg/s²).
+    pub scan_axes: [f64; 4],
     pub max_normal_error_deg: f64,
     pub max_standoff_error_mm: f64,
     pub max_tool_step_mm: f64,
@@ -60,6 +64,41 @@ pub struct LineTicks {
     pub last: u64,
     pub normal_error_deg: f64,
     pub standoff_error_mm: f64,
+    /// On the line's ticks: the rotary's and the track's ranges and peak speed and
+    /// acceleration (backward differences), and the beam's largest angle from
+    /// `rotary.beam_direction` about the axis (linked rotary only).
+    pub axes: LineAxesTicks,
+}
+
+/// What the ticks of one line did with the external axes.
+#[derive(Debug, Clone, Copy)]
+pub struct LineAxesTicks {
+    /// Rotary angle range, deg.
+    pub rotary_deg: [f64; 2],
+    /// Largest |rotary speed|, deg/s, and |acceleration|, deg/s².
+    pub rotary_peak_deg_s: f64,
+    pub rotary_peak_deg_s2: f64,
+    /// Track range, mm.
+    pub track_mm: [f64; 2],
+    /// Largest |track speed|, mm/s, and |acceleration|, mm/s².
+    pub track_peak_mm_s: f64,
+    pub track_peak_mm_s2: f64,
+    /// Largest angle of the beam from `rotary.beam_direction`, deg (linked rotary).
+    pub beam_stray_deg: Option<f64>,
+}
+
+impl Default for LineAxesTicks {
+    fn default() -> LineAxesTicks {
+        LineAxesTicks {
+            rotary_deg: [f64::INFINITY, f64::NEG_INFINITY],
+            rotary_peak_deg_s: 0.0,
+            rotary_peak_deg_s2: 0.0,
+            track_mm: [f64::INFINITY, f64::NEG_INFINITY],
+            track_peak_mm_s: 0.0,
+            track_peak_mm_s2: 0.0,
+            beam_stray_deg: None,
+        }
+    }
 }
 
 struct Previous {
@@ -141,13 +180,39 @@ impl<'a> ScanTicks<'a> {
                 .max(so3::distance(&p.base_rotation, &base_rotation) / period);
             track_v = (axes_at.track_mm - p.axes.track_mm) / period;
             rotary_v = (axes_at.rotary_rad - p.axes.rotary_rad) / period;
+            let track_a = (track_v - p.track_v) / period;
+            let rotary_a = (rotary_v - p.rotary_v) / period;
             if let Some((_, v, a)) = o.track.as_mut() {
                 *v = v.max(track_v.abs());
-                *a = a.max(((track_v - p.track_v) / period).abs());
+                *a = a.max(track_a.abs());
             }
             if let Some((_, v, a)) = o.rotary.as_mut() {
                 *v = v.max(rotary_v.abs());
-                *a = a.max(((rotary_v - p.rotary_v) / period).abs());
+                *a = a.max(rotary_a.abs());
+            }
+            if phase == Phase::Scan {
+                o.scan_axes[0] = o.scan_axes[0].max(track_v.abs());
+                o.scan_axes[1] = o.scan_axes[1].max(track_a.abs());
+                o.scan_axes[2] = o.scan_axes[2].max(rotary_v.abs().to_degrees());
+                o.scan_axes[3] = o.scan_axes[3].max(rotary_a.abs().to_degrees());
+                if let Some(line) = o.lines.last_mut() {
+                    let l = &mut line.axes;
+                    l.track_peak_mm_s = l.track_peak_mm_s.max(track_v.abs());
+                    l.track_peak_mm_s2 = l.track_peak_mm_s2.max(track_a.abs());
+                    l.rotary_peak_deg_s = l.rotary_peak_deg_s.max(rotary_v.abs().to_degrees());
+                    l.rotary_peak_deg_s2 = l.rotary_peak_deg_s2.max(rotary_a.abs().to_degrees());
+                }
+            }
+        }
+        if phase == Phase::Scan {
+            if let Some(line) = o.lines.last_mut() {
+                let l = &mut line.axes;
+                let deg = axes_at.rotary_rad.to_degrees();
+                l.rotary_deg = [l.rotary_deg[0].min(deg), l.rotary_deg[1].max(deg)];
+                l.track_mm = [
+                    l.track_mm[0].min(axes_at.track_mm),
+                    l.track_mm[1].max(axes_at.track_mm),
+                ];
             }
         }
         if let Some((range, _, _)) = o.track.as_mut() {
@@ -257,10 +322,12 @@ impl<'a> ScanTicks<'a> {
                             ..LineTicks::default()
                         });
                     }
-                    let (id, axes) = (lr.section_id, lr.axes);
+                    let id = lr.section_id;
                     let cursor = self.cursor.as_mut()?;
                     let j = self.j;
-                    let sample = match cursor.at(leg.profile.distance_mm(j)) {
+                    let s_mm = leg.profile.distance_mm(j);
+                    let axes = lr.axes.at(s_mm);
+                    let sample = match cursor.at(s_mm) {
                         Ok(s) => s,
                         Err(e) => {
                             return Some(Err(ScanError::Surface {
@@ -270,6 +337,10 @@ impl<'a> ScanTicks<'a> {
                             }))
                         }
                     };
+                    let stray = lr
+                        .axes
+                        .linked()
+                        .and_then(|l| l.beam_stray_rad(s_mm, &sample.rotation));
                     let tick = self.tick(
                         Phase::Scan,
                         id,
@@ -278,6 +349,13 @@ impl<'a> ScanTicks<'a> {
                         axes,
                         Some(&sample.surface),
                     );
+                    if let Some(stray) = stray {
+                        if let Some(l) = self.out.lines.last_mut() {
+                            let d = stray.to_degrees();
+                            l.axes.beam_stray_deg =
+                                Some(l.axes.beam_stray_deg.map_or(d, |m| m.max(d)));
+                        }
+                    }
                     self.j += 1;
                     if self.j > n {
                         if let Some(l) = self.out.lines.last_mut() {
@@ -383,7 +461,7 @@ pub struct LineRef<'a> {
     pub table: &'a ProbeTable,
     pub profile: crate::profile::Profile,
     pub section_id: i64,
-    pub axes: AxesAt,
+    pub axes: LineAxes,
 }
 
 /// The tick sequence of `legs` over `lines`, the robot following when given.
@@ -436,6 +514,7 @@ fn build<'a>(
                 .rotary
                 .as_ref()
                 .map(|r| (range(r.limits_deg), 0.0, 0.0)),
+            scan_axes: [0.0; 4],
             max_normal_error_deg: 0.0,
             max_standoff_error_mm: 0.0,
             max_tool_step_mm: 0.0,

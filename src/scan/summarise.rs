@@ -5,18 +5,21 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use super::config::ScanSetup;
-use super::legs::{AxesAt, Leg, Motion, Phase};
+use super::legs::{Leg, Motion, Phase};
 use super::line::ProbeSample;
 use super::lines::{Planned, ORIENTATION_SAMPLES};
+use super::linked::LineAxes;
 use super::raster;
-use super::summary::{Checks, LineSummary, RateCheck, Slowdown, TransitionSummary};
+use super::summary::{
+    Checks, LineSummary, LinkedLineSummary, RateCheck, Slowdown, TransitionSummary,
+};
 use super::{summary, ScanSummary};
 use crate::robot::RobotReport;
 
 pub(crate) fn summarise(
     setup: &ScanSetup,
     planned: &[Planned<'_>],
-    axes_at: &[AxesAt],
+    axes_at: &[LineAxes],
     legs: &[Leg],
     st: &raster::Stitched,
     robot: Option<RobotReport>,
@@ -132,11 +135,24 @@ pub(crate) fn summarise(
             max_standoff_error_mm: ticks.standoff_error_mm,
             mean_normal: p.table.mean_normal.into(),
             normals_against_outside: p.against_outside,
-            track_mm: setup.track.as_ref().map(|_| axes_at[i].track_mm),
+            track_mm: setup.track.as_ref().map(|_| axes_at[i].start().track_mm),
             rotary_deg: setup
                 .rotary
                 .as_ref()
-                .map(|_| axes_at[i].rotary_rad.to_degrees()),
+                .map(|_| axes_at[i].start().rotary_rad.to_degrees()),
+            linked: axes_at[i].linked().map(|l| {
+                let a = &ticks.axes;
+                let (r, t) = (l.rotary.is_some(), l.track.is_some());
+                LinkedLineSummary {
+                    rotary_range_deg: r.then_some(a.rotary_deg),
+                    rotary_peak_velocity_deg_s: r.then_some(a.rotary_peak_deg_s),
+                    rotary_peak_acceleration_deg_s2: r.then_some(a.rotary_peak_deg_s2),
+                    beam_max_angle_deg: a.beam_stray_deg,
+                    track_range_mm: t.then_some(a.track_mm),
+                    track_peak_velocity_mm_s: t.then_some(a.track_peak_mm_s),
+                    track_peak_acceleration_mm_s2: t.then_some(a.track_peak_mm_s2),
+                }
+            }),
         });
     }
     // the moves between lines, from the legs: everything between two lines is one move
@@ -196,6 +212,10 @@ pub(crate) fn summarise(
                 .and_then(|r| r.max_acceleration_deg_s2),
             period,
         );
+    // linked axes: their speed and acceleration on the scan ticks, against the same limits
+    let linked_track = setup.track.as_ref().filter(|t| t.linked());
+    let linked_rotary = setup.rotary.as_ref().filter(|r| r.linked());
+    let scan_check = |max: f64, limit: Option<f64>| RateCheck::new(max, limit);
     let w_lim = setup.max_angular_velocity_deg_s;
     let mut checks = Checks {
         probe_speed_scan_mm_s: RateCheck::new(
@@ -207,7 +227,12 @@ pub(crate) fn summarise(
             Some(setup.transit_limits.max_velocity_mm_s),
         ),
         tool_speed_base_mm_s: RateCheck::new(st.tool_speed_base, None),
-        angular_velocity_part_deg_s: RateCheck::new(st.angular_part.to_degrees(), Some(w_lim)),
+        // linked rotary: the limit is on the tool relative to the robot base (the wrist);
+        // relative to the part, reported only
+        angular_velocity_part_deg_s: RateCheck::new(
+            st.angular_part.to_degrees(),
+            linked_rotary.is_none().then_some(w_lim),
+        ),
         angular_velocity_base_deg_s: RateCheck::new(st.angular_base.to_degrees(), Some(w_lim)),
         track_position_mm,
         track_velocity_mm_s,
@@ -215,6 +240,14 @@ pub(crate) fn summarise(
         rotary_position_deg,
         rotary_velocity_deg_s,
         rotary_acceleration_deg_s2,
+        track_velocity_scan_mm_s: linked_track
+            .map(|t| scan_check(st.scan_axes[0], Some(t.max_velocity_mm_s))),
+        track_acceleration_scan_mm_s2: linked_track
+            .map(|t| scan_check(st.scan_axes[1], t.max_acceleration_mm_s2)),
+        rotary_velocity_scan_deg_s: linked_rotary
+            .map(|r| scan_check(st.scan_axes[2], Some(r.max_velocity_deg_s))),
+        rotary_acceleration_scan_deg_s2: linked_rotary
+            .map(|r| scan_check(st.scan_axes[3], r.max_acceleration_deg_s2)),
         max_normal_error_deg: st.max_normal_error_deg,
         max_standoff_error_mm: st.max_standoff_error_mm,
         max_tool_step_mm: st.max_tool_step_mm,
@@ -229,6 +262,10 @@ pub(crate) fn summarise(
         checks.track_acceleration_mm_s2,
         checks.rotary_velocity_deg_s,
         checks.rotary_acceleration_deg_s2,
+        checks.track_velocity_scan_mm_s,
+        checks.track_acceleration_scan_mm_s2,
+        checks.rotary_velocity_scan_deg_s,
+        checks.rotary_acceleration_scan_deg_s2,
     ];
     let ranges = [checks.track_position_mm, checks.rotary_position_deg];
     let robot_ok = st
@@ -414,16 +451,34 @@ impl fmt::Display for ScanSummary {
             )?;
         }
         if self.slowdowns.is_empty() {
-            writeln!(f, "no line slowed down for the angular speed limit")?;
+            writeln!(f, "no line slowed down")?;
         } else {
+            // what bound them: the stretches' bindings (local), else the angular speed limit
+            let mut bound: BTreeMap<String, usize> = BTreeMap::new();
+            for s in &self.slowdowns {
+                let mut names: Vec<String> = match &s.local {
+                    Some(l) => l.stretches.iter().map(|st| st.binding.name()).collect(),
+                    None => vec!["angular-speed".to_string()],
+                };
+                names.sort();
+                names.dedup();
+                for n in names {
+                    *bound.entry(n).or_default() += 1;
+                }
+            }
             writeln!(
                 f,
-                "{} lines slowed down for the angular speed limit (smallest scale {:.4})",
+                "{} lines slowed down (smallest scale {:.4}; lines by binding limit: {})",
                 self.slowdowns.len(),
                 self.slowdowns
                     .iter()
                     .map(|s| s.speed_scale)
-                    .fold(1.0, f64::min)
+                    .fold(1.0, f64::min),
+                bound
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )?;
         }
         if let Some(cs) = &self.cscan {

@@ -148,8 +148,38 @@ pub struct LineSummary {
     pub normals_against_outside: usize,
     /// Track position, mm (null without a track).
     pub track_mm: Option<f64>,
-    /// Rotary angle, deg (null without a rotary).
+    /// Rotary angle, deg (null without a rotary); with a linked rotary, at the line's start.
     pub rotary_deg: Option<f64>,
+    /// With a linked rotary or track: what the axes did on the line's ticks.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linked: Option<LinkedLineSummary>,
+}
+
+/// One line's linked axes, measured on its ticks (backward differences, as scan.csv has them).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LinkedLineSummary {
+    /// Rotary angle range `[min, max]`, deg (linked rotary).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotary_range_deg: Option<[f64; 2]>,
+    /// Largest |rotary speed|, deg/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotary_peak_velocity_deg_s: Option<f64>,
+    /// Largest |rotary acceleration|, deg/s².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotary_peak_acceleration_deg_s2: Option<f64>,
+    /// Largest angle of the beam from `rotary.beam_direction` about the axis, deg (0 to
+    /// round-off where the rotary follows; up to `rotary.cone_deg` where its limits bind).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beam_max_angle_deg: Option<f64>,
+    /// Track range `[min, max]`, mm (linked track).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_range_mm: Option<[f64; 2]>,
+    /// Largest |track speed|, mm/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_peak_velocity_mm_s: Option<f64>,
+    /// Largest |track acceleration|, mm/s².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_peak_acceleration_mm_s2: Option<f64>,
 }
 
 /// One move between lines (retract, transit, approach together).
@@ -193,6 +223,16 @@ pub struct Checks {
     pub rotary_position_deg: Option<RangeCheck>,
     pub rotary_velocity_deg_s: Option<RateCheck>,
     pub rotary_acceleration_deg_s2: Option<RateCheck>,
+    /// With `track.mode = "linked"`: the track's speed and acceleration on scan ticks.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_velocity_scan_mm_s: Option<RateCheck>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_acceleration_scan_mm_s2: Option<RateCheck>,
+    /// With `rotary.mode = "linked"`: the rotary's speed and acceleration on scan ticks, deg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotary_velocity_scan_deg_s: Option<RateCheck>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotary_acceleration_scan_deg_s2: Option<RateCheck>,
     /// Largest angle between beam (tilt removed) and inward normal on scan ticks, deg.
     pub max_normal_error_deg: f64,
     /// Largest standoff error on scan ticks, mm.

@@ -249,9 +249,8 @@ pub struct PulseLine<'a> {
     pub v_mm: f64,
     /// Tick of the scan at the line's start (S = 0).
     pub first_tick: u64,
-    /// Track position, mm, and rotary angle, deg, on the line.
-    pub track_mm: f64,
-    pub rotary_deg: f64,
+    /// The track position and rotary angle along the line.
+    pub axes: crate::scan::linked::LineAxes,
 }
 
 /// What a line's pulses measured, complete once [`LinePulses`] has returned `None`.
@@ -415,6 +414,8 @@ impl<'a> LinePulses<'a> {
             (tau, so3::geodesic(&b.r0, &b.r1, tau))
         };
         let k = b.k;
+        // the axes as the controller has them between its ticks (held on a per-line line)
+        let axes = self.line.axes.at(b.s0).lerp(&self.line.axes.at(b.s1), tau);
         let sample = g.at(v, &mut self.warm)?;
         let curve = g.surface.curve(g.index);
         if let Some(prev) = self.last_u {
@@ -440,8 +441,8 @@ impl<'a> LinePulses<'a> {
             surface_mm: [x.x, x.y, x.z],
             normal: [nrm.x, nrm.y, nrm.z],
             rotation: [row(0), row(1), row(2)],
-            track_mm: self.line.track_mm,
-            rotary_deg: self.line.rotary_deg,
+            track_mm: axes.track_mm,
+            rotary_deg: axes.rotary_rad.to_degrees(),
         })
     }
 }

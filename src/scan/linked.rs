@@ -1,0 +1,632 @@
+//! The seven-axis linkage (the paper's Section 1 and Fig. 1): the rotary turns the blade, and
+//! the track carries the robot base, *during* a scan line (`rotary.mode = "linked"`,
+//! `track.mode = "linked"`), so that the arm keeps the probe at normal incidence without its
+//! wrist doing all the turning.
+//!
+//! On a line of probe-path length L, each linked axis is a C² function of the probe's arc
+//! length s ([`AxisSpline`] through samples every [`SAMPLE_MM`]):
+//!
+//! - rotary θ(s), rad: the angle that turns the beam b(s) (tool z, part frame) about the axis
+//!   a onto `rotary.beam_direction` g: θ = atan2(a·(b⊥ × g⊥), b⊥·g⊥) with ⊥ the components
+//!   normal to a, unwrapped along the line and shifted by whole turns to fit the limits.
+//!   Where the limits do not let it follow, the angle is smoothed into them (a C^∞ tanh
+//!   saturation over a band of min(cone, range/4)) and the beam strays from g by at most
+//!   `rotary.cone_deg`, else the line is refused naming the key.
+//! - track d(s), mm: t̂·(cell_from_part(θ(s))·q(s) − r), q the tool point, r the track's
+//!   reference: the tool point keeps its coordinate along the track relative to the base.
+//!
+//! Since θ̇ = θ′(s)·ṡ and θ̈ = θ″(s)·ṡ² + θ′(s)·s̈, an axis is at rest where the line is, its
+//! acceleration jumps only where the profile's does, and its limits become a speed limit along
+//! the path ([`LinkedAxes::constraints`], the shared v_max(s) mechanism of
+//! `profile/speed_limit.rs`): v ≤ ω_max/|θ′|, v² ≤ β·α_max/|θ″| and, for the whole line,
+//! s̈ ≤ (1 − β)·α_max/max|θ′| (β = 1/4), so that |θ̈| ≤ β·α_max + (1 − β)·α_max. The bounds
+//! of |θ′| and |θ″| are exact on each spline segment, so the continuous motion keeps every
+//! limit, and the ticks' backward differences (means of it) do too; the dry runs check them
+//! tick by tick all the same (`line_slowdown.rs`), and lower the caps where one is not.
+
+use std::sync::Arc;
+
+use nalgebra::{Rotation3, Unit, Vector3};
+
+use crate::profile::{Binding, Cut, Limits};
+
+use super::axes::cell_from_part;
+use super::axis_spline::AxisSpline;
+use super::config::{Rotary, ScanSetup, Track};
+use super::legs::AxesAt;
+use super::line::{LineCursor, LineGeometry, ProbeTable};
+use super::ScanError;
+
+/// Spacing of the samples an axis law is fitted through, mm of probe path. The law follows
+/// the fitted surface's normals, whose wiggles are as short as the fit's knots (a smoothing
+/// spline has one at every measured point): on examples/blade-wrap, samples every 0.5 mm left
+/// the beam up to 0.47° off its direction between them, every 0.1 mm 0.001° (5 µm noise)
+/// to 0.03° (noise-free points fitted with λ = 0.001 mm³).
+pub const SAMPLE_MM: f64 = 0.1;
+
+/// Fewest and most samples of a line (the most bounds the memory a config can ask for: a
+/// 1 km line at [`SAMPLE_MM`]).
+const MIN_SAMPLES: usize = 64;
+const MAX_SAMPLES: usize = 10_000_000;
+
+/// The beam must stay at least 1° off the rotary axis (sin 1°): nearer, the angle that turns
+/// it is ill-conditioned (θ′ grows as 1/sin), and the line is refused.
+pub const MIN_BEAM_SIN: f64 = 0.017_452_406_437_283_51;
+
+/// Margin below a limit that a cap aims at (the ticks' rounding keeps it).
+const MARGIN: f64 = 1.0 - 1e-6;
+
+/// The share of an axis's acceleration limit left to the path's curvature term θ″·ṡ² (on a
+/// plateau the whole of it); the rest, 1 − β, bounds the path's own term θ′·s̈ through the
+/// line's acceleration limit.
+const CURVATURE_SHARE: f64 = 0.25;
+
+/// Most speed-limit pieces a line's axes add (each the lowest cap of its run of segments):
+/// bounds the local profile's stretches and the summary's list of them.
+const MAX_PIECES: usize = 64;
+
+/// The laws of a line's linked axes; an axis that is not linked holds `fixed`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkedAxes {
+    /// Probe-path length of the line, mm.
+    pub length_mm: f64,
+    /// θ(s), rad, when the rotary is linked.
+    pub rotary: Option<AxisSpline>,
+    /// d(s), mm, when the track is linked.
+    pub track: Option<AxisSpline>,
+    /// The values of the axes that are not linked.
+    pub fixed: AxesAt,
+    /// The linked rotary's speed (rad/s) and acceleration (rad/s²) limits, and the linked
+    /// track's (mm/s, mm/s²), for the dry runs' tick checks.
+    rotary_limits: Option<(f64, Option<f64>)>,
+    track_limits: Option<(f64, Option<f64>)>,
+    /// The rotary's unit axis (cell frame), when there is a rotary.
+    axis: Option<Unit<Vector3<f64>>>,
+    /// The beam direction's unit component normal to the axis (cell frame), when the rotary
+    /// is linked.
+    beam: Option<Vector3<f64>>,
+    /// True when the rotary's target went beyond its limits and was smoothed into them.
+    pub softened: bool,
+    /// Largest |θ_target − θ| at the samples, rad (0 unless softened).
+    pub max_stray_rad: f64,
+}
+
+impl LinkedAxes {
+    /// The axes at probe arc length `s_mm` (clamped to [0, L]: at rest before and after).
+    pub fn at(&self, s_mm: f64) -> AxesAt {
+        AxesAt {
+            track_mm: self
+                .track
+                .as_ref()
+                .map_or(self.fixed.track_mm, |t| t.value(s_mm)),
+            rotary_rad: self
+                .rotary
+                .as_ref()
+                .map_or(self.fixed.rotary_rad, |r| r.value(s_mm)),
+        }
+    }
+
+    /// A part-frame tool rotation as the robot base sees it at `s_mm`: R_a(θ(s))·R (the
+    /// track only translates).
+    pub fn base_rotation(&self, s_mm: f64, rotation: &Rotation3<f64>) -> Rotation3<f64> {
+        match self.axis {
+            Some(a) => Rotation3::from_axis_angle(&a, self.at(s_mm).rotary_rad) * rotation,
+            None => *rotation,
+        }
+    }
+
+    /// The angle about the rotary axis between the beam of the part-frame tool rotation
+    /// `rotation` at `s_mm`, turned into the cell, and the beam direction, rad (`None` unless
+    /// the rotary is linked).
+    pub fn beam_stray_rad(&self, s_mm: f64, rotation: &Rotation3<f64>) -> Option<f64> {
+        let (a, g) = (self.axis?, self.beam?);
+        let a = a.into_inner();
+        let b = self
+            .base_rotation(s_mm, rotation)
+            .matrix()
+            .column(2)
+            .into_owned();
+        let b = b - a * a.dot(&b);
+        Some(a.dot(&b.cross(&g)).atan2(b.dot(&g)).abs())
+    }
+
+    /// What keeps the linked axes within their speed and acceleration limits on a line
+    /// planned under `limits` (see the module's doc): caps along the path (for
+    /// `slowdown = "local"`), the line's acceleration limit, and the whole-line speed scale σ
+    /// (for `slowdown = "whole-line"`: σ·v_max·max|θ′| ≤ ω_max and
+    /// σ²(v_max²·max|θ″| + a_max·max|θ′|) ≤ α_max).
+    pub fn constraints(
+        &self,
+        limits: &Limits,
+        rotary: Option<&Rotary>,
+        track: Option<&Track>,
+    ) -> AxisConstraints {
+        let v = limits.max_velocity_mm_s;
+        let a = limits.max_acceleration_mm_s2;
+        let mut out = AxisConstraints {
+            cuts: Vec::new(),
+            max_acceleration_mm_s2: a,
+            scale: 1.0,
+        };
+        let laws = [
+            (
+                self.rotary.as_ref(),
+                rotary.map(|r| (r.max_velocity_rad_s, r.max_acceleration_rad_s2)),
+                Binding::Rotary,
+            ),
+            (
+                self.track.as_ref(),
+                track.map(|t| (t.max_velocity_mm_s, t.max_acceleration_mm_s2)),
+                Binding::Track,
+            ),
+        ];
+        let Some(segments) = laws
+            .iter()
+            .find_map(|(law, _, _)| law.map(AxisSpline::segments))
+        else {
+            return out;
+        };
+        let mut caps = vec![(f64::INFINITY, Binding::PathSpeed); segments];
+        for (law, lim, binding) in laws {
+            let (Some(law), Some((speed, accel))) = (law, lim) else {
+                continue;
+            };
+            let (mut d1_max, mut d2_max) = (0.0f64, 0.0f64);
+            for (j, cap) in caps.iter_mut().enumerate() {
+                let (d1, d2) = law.segment_bounds(j);
+                d1_max = d1_max.max(d1);
+                d2_max = d2_max.max(d2);
+                let mut c = if d1 > 0.0 {
+                    speed * MARGIN / d1
+                } else {
+                    f64::INFINITY
+                };
+                if let (Some(al), true) = (accel, d2 > 0.0) {
+                    c = c.min((al * CURVATURE_SHARE * MARGIN / d2).sqrt());
+                }
+                if c < cap.0 {
+                    *cap = (c, binding);
+                }
+            }
+            if d1_max > 0.0 {
+                out.scale = out.scale.min(speed * MARGIN / (v * d1_max));
+            }
+            if let Some(al) = accel {
+                if d1_max > 0.0 {
+                    out.max_acceleration_mm_s2 = out
+                        .max_acceleration_mm_s2
+                        .min(al * (1.0 - CURVATURE_SHARE) * MARGIN / d1_max);
+                }
+                let need = v * v * d2_max + a * d1_max;
+                if need > 0.0 {
+                    out.scale = out.scale.min((al * MARGIN / need).sqrt());
+                }
+            }
+        }
+        // at most MAX_PIECES pieces, each its run's lowest cap
+        let h = self.length_mm / segments as f64;
+        let run = segments.div_ceil(MAX_PIECES);
+        for (i, chunk) in caps.chunks(run).enumerate() {
+            let (cap, binding) =
+                chunk
+                    .iter()
+                    .copied()
+                    .fold((f64::INFINITY, Binding::PathSpeed), |m, c| {
+                        if c.0 < m.0 {
+                            c
+                        } else {
+                            m
+                        }
+                    });
+            if cap < v {
+                let from_mm = (i * run) as f64 * h;
+                let to_mm = (((i + 1) * run).min(segments) as f64 * h).min(self.length_mm);
+                out.cuts.push(Cut {
+                    from_mm,
+                    to_mm,
+                    cap_mm_s: cap,
+                    binding,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// The linked axes followed tick by tick on a dry run: their backward differences, as the
+/// stitch computes them (speed (x_k − x_{k−1})/T, acceleration (v_k − v_{k−1})/T), from rest
+/// at the line's start.
+pub(crate) struct AxesTicks<'a> {
+    axes: &'a LinkedAxes,
+    period_s: f64,
+    /// Per axis (rotary, track): last value, last speed, the arc length two ticks back.
+    last: [(f64, f64); 2],
+    s_back: [f64; 2],
+}
+
+impl<'a> AxesTicks<'a> {
+    pub(crate) fn new(axes: &'a LinkedAxes, period_s: f64) -> AxesTicks<'a> {
+        let a = axes.at(0.0);
+        AxesTicks {
+            axes,
+            period_s,
+            last: [(a.rotary_rad, 0.0), (a.track_mm, 0.0)],
+            s_back: [0.0, 0.0],
+        }
+    }
+
+    /// The tick at arc length `s_mm`: `None` when every linked axis is within its limits,
+    /// else where the ticks that broke it start (mm), by how much (the speed's ratio to its
+    /// limit, or the square root of the acceleration's) and which axis.
+    pub(crate) fn step(&mut self, s_mm: f64) -> Option<(f64, f64, Binding)> {
+        let now = self.axes.at(s_mm);
+        let t = self.period_s;
+        let mut worst: Option<(f64, f64, Binding)> = None;
+        let values = [now.rotary_rad, now.track_mm];
+        let limits = [self.axes.rotary_limits, self.axes.track_limits];
+        let bindings = [Binding::Rotary, Binding::Track];
+        let s_prev = self.s_back[1];
+        for i in 0..2 {
+            let (x0, v0) = self.last[i];
+            let v = (values[i] - x0) / t;
+            let acc = (v - v0) / t;
+            self.last[i] = (values[i], v);
+            let Some((v_max, a_max)) = limits[i] else {
+                continue;
+            };
+            let mut ratio = v.abs() / v_max;
+            let mut from = s_prev;
+            if let Some(a_max) = a_max {
+                let r = (acc.abs() / a_max).sqrt();
+                if r > ratio {
+                    ratio = r;
+                    from = self.s_back[0];
+                }
+            }
+            if ratio > 1.0 && worst.is_none_or(|w| ratio > w.1) {
+                worst = Some((from, ratio, bindings[i]));
+            }
+        }
+        self.s_back = [self.s_back[1], s_mm];
+        worst
+    }
+}
+
+/// What [`LinkedAxes::constraints`] asks of a line's profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisConstraints {
+    /// Caps on the probe speed along the path (local slowdown).
+    pub cuts: Vec<Cut>,
+    /// The line's acceleration limit, mm/s² (≤ the motion's).
+    pub max_acceleration_mm_s2: f64,
+    /// The whole-line speed scale, ≤ 1.
+    pub scale: f64,
+}
+
+/// The axes of one line: fixed (per-line mode) or linked.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LineAxes {
+    /// One track position and rotary angle for the whole line.
+    Fixed(AxesAt),
+    /// Axes that move with the probe's arc length.
+    Linked(Arc<LinkedAxes>),
+}
+
+impl Default for LineAxes {
+    fn default() -> LineAxes {
+        LineAxes::Fixed(AxesAt::default())
+    }
+}
+
+impl LineAxes {
+    /// The axes at probe arc length `s_mm` of the line.
+    pub fn at(&self, s_mm: f64) -> AxesAt {
+        match self {
+            LineAxes::Fixed(a) => *a,
+            LineAxes::Linked(l) => l.at(s_mm),
+        }
+    }
+
+    /// The axes at the line's first tick.
+    pub fn start(&self) -> AxesAt {
+        self.at(0.0)
+    }
+
+    /// The axes at the line's last tick.
+    pub fn end(&self) -> AxesAt {
+        match self {
+            LineAxes::Fixed(a) => *a,
+            LineAxes::Linked(l) => l.at(l.length_mm),
+        }
+    }
+
+    /// The laws, when linked.
+    pub fn linked(&self) -> Option<&LinkedAxes> {
+        match self {
+            LineAxes::Fixed(_) => None,
+            LineAxes::Linked(l) => Some(l),
+        }
+    }
+}
+
+/// The track position of a line (per-line rule on the unrotated centroid) and the track's
+/// reference, for the default beam direction and the linked track law.
+pub(crate) struct LineFrame {
+    /// The line's per-line track position, mm (0 without a track).
+    pub track_mm: f64,
+    /// The track's reference point (cell frame), mm.
+    pub reference_mm: Vector3<f64>,
+}
+
+/// The linked axes of line `index` (section `section_id`), or `None` when no axis is linked.
+///
+/// # Errors
+/// [`ScanError::AxisLimit`] naming the key: a beam within 1° of the rotary axis
+/// (`rotary.beam_direction`), a target the limits cannot hold within the cone
+/// (`rotary.cone_deg`), a track position beyond its limits (`track.limits_mm`); a surface
+/// error of the line.
+pub(crate) fn link_line(
+    setup: &ScanSetup,
+    geometry: &LineGeometry<'_>,
+    table: &ProbeTable,
+    section_id: i64,
+    frame: &LineFrame,
+) -> Result<Option<LinkedAxes>, ScanError> {
+    let rotary = setup.rotary.as_ref().filter(|r| r.linked());
+    let track = setup.track.as_ref().filter(|t| t.linked());
+    if rotary.is_none() && track.is_none() {
+        return Ok(None);
+    }
+    let index = geometry.index;
+    let where_ =
+        |s: f64| format!("line {index} (section {section_id}) at {s:.3} mm along its probe path");
+    let length = table.length_mm();
+    let n = ((length / SAMPLE_MM).ceil() as usize).clamp(MIN_SAMPLES, MAX_SAMPLES);
+    let mut cursor = LineCursor::new(*geometry, table);
+    let mut samples = Vec::with_capacity(n + 1);
+    for j in 0..=n {
+        let s = length * j as f64 / n as f64;
+        let p = cursor.at(s).map_err(|e| ScanError::Surface {
+            line: index,
+            section: section_id,
+            source: e,
+        })?;
+        samples.push((s, p.position, p.rotation.matrix().column(2).into_owned()));
+    }
+    let mut theta: Vec<f64> = vec![0.0; n + 1];
+    let (mut softened, mut max_stray) = (false, 0.0f64);
+    let mut beam = None;
+    if let Some(r) = rotary {
+        let a = r.direction.into_inner();
+        let g = match r.beam_direction {
+            Some(g) => g.into_inner(),
+            None => default_beam(setup, r, frame),
+        };
+        let g_perp = g - a * a.dot(&g);
+        if g_perp.norm() < MIN_BEAM_SIN * g.norm() {
+            return Err(ScanError::AxisLimit {
+                key: "rotary.beam_direction",
+                message: format!(
+                    "line {index} (section {section_id}): the beam direction [{:.4}, {:.4}, {:.4}] is within 1 deg of the rotary axis: no rotary angle turns the beam onto it",
+                    g.x, g.y, g.z
+                ),
+            });
+        }
+        beam = Some(g_perp.normalize());
+        let mut target = Vec::with_capacity(n + 1);
+        let mut previous: Option<f64> = None;
+        for (s, _, b) in &samples {
+            let b_perp = b - a * a.dot(b);
+            if b_perp.norm() < MIN_BEAM_SIN {
+                return Err(ScanError::AxisLimit {
+                    key: "rotary.beam_direction",
+                    message: format!(
+                        "{}: the beam is within 1 deg of the rotary axis ({:.3} deg off it): no rotary angle turns it onto the beam direction",
+                        where_(*s),
+                        b_perp.norm().min(1.0).asin().to_degrees()
+                    ),
+                });
+            }
+            let raw = a.dot(&b_perp.cross(&g_perp)).atan2(b_perp.dot(&g_perp));
+            let t = match previous {
+                Some(p) => {
+                    raw + ((p - raw) / std::f64::consts::TAU).round() * std::f64::consts::TAU
+                }
+                None => raw,
+            };
+            previous = Some(t);
+            target.push(t);
+        }
+        let [lo, hi] = r.limits_rad;
+        shift_into(&mut target, lo, hi);
+        let (mn, mx) = target
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+                (a.min(*t), b.max(*t))
+            });
+        softened = mn < lo || mx > hi;
+        let band = if softened {
+            r.cone_rad.min((hi - lo) / 4.0)
+        } else {
+            0.0
+        };
+        {
+            for (j, t) in target.iter().enumerate() {
+                let th = if softened {
+                    soft_clamp(*t, lo, hi, band)
+                } else {
+                    *t
+                };
+                let stray = (t - th).abs();
+                if stray > r.cone_rad * (1.0 + 1e-12) {
+                    return Err(ScanError::AxisLimit {
+                        key: "rotary.cone_deg",
+                        message: format!(
+                            "{}: the rotary would have to turn to {:.3} deg to keep the beam on its direction, beyond rotary.limits_deg [{}, {}]; held within them the beam strays {:.3} deg, more than rotary.cone_deg = {:.3}",
+                            where_(samples[j].0),
+                            t.to_degrees(),
+                            r.limits_deg[0],
+                            r.limits_deg[1],
+                            stray.to_degrees(),
+                            r.cone_rad.to_degrees()
+                        ),
+                    });
+                }
+                max_stray = max_stray.max(stray);
+                theta[j] = th;
+            }
+        }
+    }
+    let spline = |values: Vec<f64>| {
+        AxisSpline::through(length, values).ok_or_else(|| ScanError::Line {
+            line: index,
+            section: section_id,
+            message: format!("the linked axes' law is not finite (line length {length} mm)"),
+        })
+    };
+    let track_law = match track {
+        Some(t) => {
+            let [lo, hi] = t.limits_mm;
+            let mut d = Vec::with_capacity(n + 1);
+            for ((s, q, _), th) in samples.iter().zip(&theta) {
+                let (rot, tr) = cell_from_part(setup.rotary.as_ref(), *th);
+                let value = t.direction.dot(&(rot * q + tr - frame.reference_mm));
+                if !(lo..=hi).contains(&value) {
+                    return Err(ScanError::AxisLimit {
+                        key: "track.limits_mm",
+                        message: format!(
+                            "{}: the linked track needs {value:.3} mm, outside [{lo}, {hi}] mm",
+                            where_(*s)
+                        ),
+                    });
+                }
+                d.push(value);
+            }
+            Some(spline(d)?)
+        }
+        None => None,
+    };
+    Ok(Some(LinkedAxes {
+        length_mm: length,
+        rotary: match rotary {
+            Some(_) => Some(spline(theta)?),
+            None => None,
+        },
+        track: track_law,
+        fixed: AxesAt {
+            track_mm: frame.track_mm,
+            rotary_rad: 0.0,
+        },
+        rotary_limits: rotary.map(|r| (r.max_velocity_rad_s, r.max_acceleration_rad_s2)),
+        track_limits: track.map(|t| (t.max_velocity_mm_s, t.max_acceleration_mm_s2)),
+        axis: setup.rotary.as_ref().map(|r| r.direction),
+        beam,
+        softened,
+        max_stray_rad: max_stray,
+    }))
+}
+
+/// The default beam direction of a line: from the robot base (at the line's track position)
+/// towards the rotary axis, normal to the axis; +z of the cell without a robot (refused
+/// earlier: the config then requires `rotary.beam_direction`).
+fn default_beam(setup: &ScanSetup, rotary: &Rotary, frame: &LineFrame) -> Vector3<f64> {
+    let Some(robot) = &setup.robot else {
+        return -Vector3::z();
+    };
+    let mut base = robot.platform_from_base().translation.vector;
+    if let Some(t) = &setup.track {
+        base += t.direction.into_inner() * frame.track_mm;
+    }
+    let a = rotary.direction.into_inner();
+    let r = base - rotary.point_mm;
+    -(r - a * a.dot(&r))
+}
+
+/// Shifts an unwrapped angle sequence by whole turns so that it overflows `[lo, hi]` the
+/// least, and among equal overflows lies nearest the limits' middle.
+fn shift_into(theta: &mut [f64], lo: f64, hi: f64) {
+    let tau = std::f64::consts::TAU;
+    let (mn, mx) = theta
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(*t), b.max(*t))
+        });
+    let mid = 0.5 * (mn + mx);
+    let centre = 0.5 * (lo + hi);
+    let k0 = ((centre - mid) / tau).round();
+    let score = |k: f64| {
+        let (a, b) = (mn + k * tau, mx + k * tau);
+        let over = (lo - a).max(0.0) + (b - hi).max(0.0);
+        (over, (0.5 * (a + b) - centre).abs())
+    };
+    let best = [k0 - 1.0, k0, k0 + 1.0]
+        .into_iter()
+        .min_by(|x, y| {
+            score(*x)
+                .partial_cmp(&score(*y))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .unwrap_or(k0);
+    if best != 0.0 {
+        for t in theta.iter_mut() {
+            *t += best * tau;
+        }
+    }
+}
+
+/// A C^∞ saturation of `x` into (lo, hi): the identity more than `band` inside the limits,
+/// then hi − band + band·tanh((x − (hi − band))/band) (and its mirror at lo), which matches the
+/// identity's value, slope and curvature where it starts and never reaches the limit. With
+/// `band` = 0, a plain clamp.
+fn soft_clamp(x: f64, lo: f64, hi: f64, band: f64) -> f64 {
+    if band <= 0.0 {
+        return x.clamp(lo, hi);
+    }
+    let (top, bottom) = (hi - band, lo + band);
+    if x > top {
+        top + band * ((x - top) / band).tanh()
+    } else if x < bottom {
+        bottom - band * ((bottom - x) / band).tanh()
+    } else {
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn soft_clamp_is_smooth_and_within() {
+        let (lo, hi, w) = (-1.0, 1.0, 0.2);
+        for i in 0..=4000 {
+            let x = -3.0 + 6.0 * i as f64 / 4000.0;
+            let y = soft_clamp(x, lo, hi, w);
+            assert!(y > lo && y < hi, "{x} -> {y}");
+            if x.abs() <= 0.8 {
+                assert_eq!(y, x);
+            }
+        }
+        // value, slope and curvature continuous where the band starts (finite differences)
+        let d = 1e-4;
+        let at = 0.8;
+        let f = |x| soft_clamp(x, lo, hi, w);
+        let slope_in = (f(at) - f(at - d)) / d;
+        let slope_out = (f(at + d) - f(at)) / d;
+        assert!((slope_in - slope_out).abs() < 1e-6);
+        let curv = (f(at + d) - 2.0 * f(at) + f(at - d)) / (d * d);
+        assert!(curv.abs() < 1e-3, "{curv}");
+    }
+
+    #[test]
+    fn a_sequence_is_shifted_by_whole_turns_into_the_limits() {
+        let tau = std::f64::consts::TAU;
+        let mut t = vec![4.0, 4.5, 5.0];
+        shift_into(&mut t, -3.0, 3.0);
+        assert!((t[0] - (4.0 - tau)).abs() < 1e-15);
+        // already inside and centred: unchanged
+        let mut t = vec![-0.5, 0.5];
+        shift_into(&mut t, -3.0, 3.0);
+        assert_eq!(t, vec![-0.5, 0.5]);
+    }
+}
