@@ -1,8 +1,8 @@
 //! Where a run's rows go: [`OutputFormat`] picks the file format, and a [`Table`] is one output
 //! file of rows, a CSV ([`crate::io::csv::RowWriter`]) or a Parquet file
-//! ([`crate::io::parquet::ParquetTable`]), both fed the same [`Tick`]s and [`ScanTick`]s by
-//! the plan's and the scan's tick iterators. A run writes every table in one format: a folder
-//! describes one run.
+//! ([`crate::io::parquet::ParquetTable`]), both fed the same [`crate::tick::Tick`]s and
+//! [`ScanTick`]s by the plan's and the scan's tick iterators. A run writes every table in one
+//! format: a folder describes one run.
 
 use crate::io::csv::TRAJECTORY_HEADER;
 use crate::io::csv::{

@@ -190,7 +190,8 @@ impl CubicSpline {
         self.knots.len() - usize::from(self.closed)
     }
 
-    /// Whether the spline is a closed (periodic) profile; see [`CubicSpline::periodic`].
+    /// Whether the spline is a closed (periodic) profile: C² across the seam from the last knot
+    /// back to the first, X(u) continuing round the curve outside the domain (`closed.rs`).
     pub fn is_closed(&self) -> bool {
         self.closed
     }

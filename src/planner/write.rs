@@ -51,7 +51,7 @@ impl FileNames {
     }
 }
 
-/// What [`Plan::write`] writes and how.
+/// What [`Plan::write`](crate::Plan::write) writes and how.
 #[derive(Debug, Clone)]
 pub struct WriteOptions {
     /// Draw `figures/*.svg` and `report.html` (default true).

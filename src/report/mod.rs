@@ -32,7 +32,7 @@ pub use figures::{Figure, FIGURE_FILES, ROBOT_FIGURE_FILES};
 pub use html::escape_html;
 pub use recorder::{
     Envelope, JointLimitsForPlot, LimitCounts, PosesAtMax, Recorder, Series, Triad,
-    DEFAULT_COLUMNS, TRIADS,
+    DEFAULT_COLUMNS, RAMP_TICKS, TRIADS,
 };
 
 /// Why a report could not be written.
