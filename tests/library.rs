@@ -1,7 +1,8 @@
 //! The library as a value: `Plan::ticks` and `Plan::rival_ticks` equal the CSV files that
 //! `Plan::write` writes, value for value (the CSV's floats are ryu's shortest round-trip text,
-//! so they parse back to the same f64), on the demo and every example; `Scan::ticks` equals
-//! scan.csv; iterating twice yields the same ticks; plans and scans are `Send + Sync`.
+//! so they parse back to the same f64), on the demo and every plan example; `Scan::ticks`
+//! equals scan.csv on every scan example; iterating twice yields the same ticks; plans and
+//! scans are `Send + Sync`. The examples are listed from examples/, not named here.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -134,16 +135,70 @@ fn the_demo_ticks_are_its_csv_files() {
     check_plan("demo", &demo::plan_config(), FileNames::EveryMethod);
 }
 
+/// What a config of examples/ configures: a plan has a `[path]`, a scan its `[sections]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    Plan,
+    Scan,
+}
+
+/// Every `examples/*/*.toml`, sorted, with its kind, read from the folder (so an example added
+/// later is checked without editing this file). A config that is neither a plan nor a scan
+/// fails here rather than being passed over.
+fn example_configs() -> Vec<(PathBuf, Kind)> {
+    let mut configs: Vec<PathBuf> = fs::read_dir(root().join("examples"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    configs.sort();
+    configs
+        .into_iter()
+        .map(|p| {
+            let table: toml::Table = fs::read_to_string(&p).unwrap().parse().unwrap();
+            let kind = match (table.contains_key("path"), table.contains_key("sections")) {
+                (true, false) => Kind::Plan,
+                (false, true) => Kind::Scan,
+                _ => panic!(
+                    "{}: neither a plan ([path]) nor a scan ([sections])",
+                    p.display()
+                ),
+            };
+            (p, kind)
+        })
+        .collect()
+}
+
+fn example_name(config: &Path) -> String {
+    config.file_stem().unwrap().to_string_lossy().into_owned()
+}
+
 #[test]
 fn every_example_plan_ticks_are_its_csv_files() {
+    let plans: Vec<PathBuf> = example_configs()
+        .into_iter()
+        .filter(|(_, kind)| *kind == Kind::Plan)
+        .map(|(p, _)| p)
+        .collect();
+    // the examples of today, at least: a listing that lost some would pass over them
     for name in [
         "blade-section",
+        "blade-section-closed",
+        "blade-section-spikes",
         "cubic-unordered",
         "leading-edge",
         "line-auto-slow",
     ] {
-        let config = root().join(format!("examples/{name}/{name}.toml"));
-        check_plan(name, &PlanConfig::read(&config).unwrap(), FileNames::Plan);
+        assert!(
+            plans.iter().any(|p| example_name(p) == name),
+            "{name} not found among {plans:?}"
+        );
+    }
+    for config in &plans {
+        let name = example_name(config);
+        check_plan(&name, &PlanConfig::read(config).unwrap(), FileNames::Plan);
     }
 }
 
@@ -179,26 +234,55 @@ fn scan_row(t: &ScanTick) -> Vec<f64> {
     v
 }
 
-#[test]
-fn the_blade_scan_ticks_are_its_csv() {
-    let config = ScanConfig::read(root().join("examples/blade-scan/blade-scan.toml")).unwrap();
-    let scan = Scan::new(&config).unwrap();
-    let dir = scratch("scan");
+fn check_scan(name: &str, config: &ScanConfig) {
+    let scan = Scan::new(config).unwrap();
+    let dir = scratch(name);
     scan.write(&dir, &WriteOptions::default()).unwrap();
     let ticks: Vec<ScanTick> = scan.ticks().collect();
-    assert_eq!(ticks.len(), scan.len());
-    assert_eq!(ticks.len() as u64, scan.summary().ticks);
+    assert_eq!(ticks.len(), scan.len(), "{name}");
+    assert_eq!(ticks.len() as u64, scan.summary().ticks, "{name}");
     let got: Vec<Vec<f64>> = ticks.iter().map(scan_row).collect();
     // the phase column is text: NaN on both sides, compared here by name
-    assert_rows_equal("scan.csv", &got, &rows(&dir.join("scan.csv")));
+    assert_rows_equal(
+        &format!("{name} scan.csv"),
+        &got,
+        &rows(&dir.join("scan.csv")),
+    );
     let text = fs::read_to_string(dir.join("scan.csv")).unwrap();
     for (t, line) in ticks.iter().zip(text.lines().skip(1)) {
-        assert_eq!(line.split(',').nth(3), Some(t.phase.name()), "tick {}", t.k);
+        assert_eq!(
+            line.split(',').nth(3),
+            Some(t.phase.name()),
+            "{name}: tick {}",
+            t.k
+        );
     }
-    assert!(scan.ticks().eq(ticks.iter().copied()), "ticks() twice");
+    assert!(
+        scan.ticks().eq(ticks.iter().copied()),
+        "{name}: ticks() twice"
+    );
     let json = serde_json::to_vec_pretty(scan.summary()).unwrap();
-    assert_eq!(json, fs::read(dir.join("summary.json")).unwrap());
+    assert_eq!(json, fs::read(dir.join("summary.json")).unwrap(), "{name}");
     fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every scan config of examples/ (a folder may hold several, as blade-scan does, or none).
+#[test]
+fn every_example_scan_ticks_are_its_csv() {
+    let scans: Vec<PathBuf> = example_configs()
+        .into_iter()
+        .filter(|(_, kind)| *kind == Kind::Scan)
+        .map(|(p, _)| p)
+        .collect();
+    for name in ["blade-scan", "blade-scan-smoothing"] {
+        assert!(
+            scans.iter().any(|p| example_name(p) == name),
+            "{name} not found among {scans:?}"
+        );
+    }
+    for config in &scans {
+        check_scan(&example_name(config), &ScanConfig::read(config).unwrap());
+    }
 }
 
 #[test]
