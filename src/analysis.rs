@@ -39,6 +39,19 @@ pub struct Sample {
     pub angular_acceleration: Vector3<f64>,
 }
 
+impl Sample {
+    /// The pose `rotation` at rest: its principal rotation vector and every rate zero.
+    pub fn at_rest(rotation: &Rotation3<f64>) -> Sample {
+        Sample {
+            rotation: *rotation,
+            rotation_vector: so3::log(rotation),
+            paper_rate: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+        }
+    }
+}
+
 /// The rotation vector of the same rotation as the principal `w` (|w| ≤ π) nearest `prev`:
 /// u(θ + 2πn) for the integer n that minimises |u(θ + 2πn) − prev|, with u = w/|w| and
 /// θ = |w| (every u(θ + 2πn) is a rotation by θ about u, n = −1 being the antipode

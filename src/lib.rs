@@ -62,7 +62,7 @@ pub mod tol;
 
 pub use error::Error;
 pub use io::sink::OutputFormat;
-pub use plan::{Method, Methods};
+pub use plan::{Method, Methods, PerMethod};
 pub use planner::{FileNames, Plan, PlanConfig, PlanError, Ticks, WriteOptions};
 pub use scan::{Scan, ScanConfig, ScanError, ScanTicks};
 pub use tick::{Phase, ScanTick, Tick};

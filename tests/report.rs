@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use lieplan::analysis::{Comparison, Sample};
 use lieplan::io::output::OutputDir;
-use lieplan::plan::Method;
+use lieplan::plan::{Method, Methods, PerMethod};
 use lieplan::report::{
     self, fixture, method_colour_hex, render_report, write_report, JointLimitsForPlot, Recorder,
     RenderedFile, ReportError, ReportInput, Series,
@@ -387,11 +387,24 @@ fn still(k: u64) -> Sample {
     }
 }
 
+/// The three methods, Algorithm 1 the primary.
+fn all_methods() -> Methods {
+    Methods::new(Method::LieAlgebra, [Method::Geodesic, Method::EulerXyz])
+}
+
+/// The same sample for all three methods.
+fn three(s: Sample) -> PerMethod<Sample> {
+    PerMethod {
+        primary: s,
+        rivals: vec![s, s],
+    }
+}
+
 /// A recorder whose distances are small noise but one tick of `spike`.
 fn spiky_recorder(n: u64, spike_at: u64, spike: f64) -> Recorder {
     let start = Rotation3::from_axis_angle(&Vector3::y_axis(), 1.0);
     let end = Rotation3::from_axis_angle(&Vector3::x_axis(), 1.0);
-    let mut rec = Recorder::new(n, 1e-3, &Method::ALL, &start, &end, None);
+    let mut rec = Recorder::new(n, 1e-3, &all_methods(), &start, &end, None);
     for k in 0..=n {
         let noise = 1e-3 * (1.0 + ((k * 7919) % 101) as f64 / 101.0);
         let d1 = if k == spike_at { spike } else { noise };
@@ -400,8 +413,8 @@ fn spiky_recorder(n: u64, spike_at: u64, spike: f64) -> Recorder {
             k,
             1.0,
             &Vector3::new(k as f64 * 1e-3, 0.0, 0.0),
-            &[s, s, s],
-            &[0.0, d1, noise],
+            &three(s),
+            &[d1, noise],
             None,
         );
     }
@@ -481,7 +494,7 @@ fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
         acceleration_rad_s2: None,
     };
     let start = Rotation3::identity();
-    let mut rec = Recorder::new(n, 1e-3, &Method::ALL, &start, &start, Some(limits));
+    let mut rec = Recorder::new(n, 1e-3, &all_methods(), &start, &start, Some(limits));
     let beyond = 300..305u64;
     for k in 0..=n {
         let mut q = [0.5 * k as f64 / n as f64; 6];
@@ -494,8 +507,8 @@ fn joints_beyond_a_limit_are_marked_and_limits_dashed() {
             k,
             1.0,
             &Vector3::zeros(),
-            &[s, s, s],
-            &[0.0, 0.0, 0.0],
+            &three(s),
+            &[0.0, 0.0],
             Some((&q, &qd)),
         );
     }
@@ -726,7 +739,7 @@ fn a_report_is_written_through_the_output_folder() {
 fn a_recorder_without_ticks_is_refused() {
     let f = fixture::synthetic(&small_plan()).expect("fixture");
     let id = Rotation3::identity();
-    let rec = Recorder::new(10, 1e-3, &Method::ALL, &id, &id, None);
+    let rec = Recorder::new(10, 1e-3, &all_methods(), &id, &id, None);
     let input = ReportInput {
         recorder: &rec,
         ..f.input()

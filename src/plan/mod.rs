@@ -106,6 +106,63 @@ impl Methods {
     pub fn is_empty(&self) -> bool {
         false
     }
+
+    /// `f` of each method, the primary's apart from the rivals'.
+    pub fn each<T>(&self, mut f: impl FnMut(Method) -> T) -> PerMethod<T> {
+        PerMethod {
+            primary: f(self.primary),
+            rivals: self.rivals.iter().map(|&m| f(m)).collect(),
+        }
+    }
+
+    /// Whether `method` is planned: the primary or a rival.
+    pub fn contains(&self, method: Method) -> bool {
+        self.primary == method || self.rivals.contains(&method)
+    }
+}
+
+/// One value per method of a plan ([`Methods`]): the primary's, and the rivals' in
+/// [`Methods::rivals`] order. Where a list is needed (files, analyses, report series),
+/// [`PerMethod::all`] gives the primary first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerMethod<T> {
+    /// The plan's own method's value.
+    pub primary: T,
+    /// Each rival's value, in the order of [`Methods::rivals`].
+    pub rivals: Vec<T>,
+}
+
+impl<T> PerMethod<T> {
+    /// The primary's value, then every rival's.
+    pub fn all(&self) -> impl Iterator<Item = &T> + '_ {
+        std::iter::once(&self.primary).chain(&self.rivals)
+    }
+
+    /// The values as a list, the primary's first.
+    pub fn into_vec(self) -> Vec<T> {
+        let mut all = Vec::with_capacity(self.len());
+        all.push(self.primary);
+        all.extend(self.rivals);
+        all
+    }
+
+    /// `f` of each value, keeping which is the primary's.
+    pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerMethod<U> {
+        PerMethod {
+            primary: f(&self.primary),
+            rivals: self.rivals.iter().map(f).collect(),
+        }
+    }
+
+    /// How many values (1 + rivals).
+    pub fn len(&self) -> usize {
+        1 + self.rivals.len()
+    }
+
+    /// Never empty: the primary always has its value.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
 }
 
 /// An unknown method name.

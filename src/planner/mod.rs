@@ -30,7 +30,7 @@ pub use write::{FileNames, WriteOptions};
 use crate::io::config::SlowdownKind;
 use crate::io::output::OutputDir;
 use crate::io::summary::Summary;
-use crate::plan::{Interpolator, Method, Methods};
+use crate::plan::{Interpolator, Method, Methods, PerMethod};
 use crate::profile::Profile;
 
 use summary::Measure;
@@ -65,12 +65,12 @@ pub struct Plan {
     summary: Summary,
 }
 
-/// A plan before its pass over the ticks: the setup, the methods' interpolators (the plan's
-/// own first), the profile after auto_slow and the warnings known so far.
+/// A plan before its pass over the ticks: the setup, the methods' interpolators, the profile
+/// after auto_slow and the warnings known so far.
 #[derive(Debug)]
 pub(crate) struct Core {
     pub setup: PlanSetup,
-    pub interpolators: Vec<Interpolator>,
+    pub interpolators: PerMethod<Interpolator>,
     pub profile: Profile,
     pub speed_scale: f64,
     pub warnings: Vec<String>,
@@ -80,11 +80,9 @@ pub(crate) struct Core {
 impl Core {
     /// The interpolators, auto_slow's speed scale and the profile of `setup`.
     fn new(setup: PlanSetup, source: PathBuf) -> Result<Core, PlanError> {
-        let interpolators: Vec<Interpolator> = setup
+        let interpolators = setup
             .methods
-            .all()
-            .map(|m| m.interpolator(&setup.start, &setup.end))
-            .collect();
+            .each(|m| m.interpolator(&setup.start, &setup.end));
         let mut warnings = Vec::new();
         if let Some(w) = round_off_warning(&setup.section) {
             warnings.push(w);
@@ -95,7 +93,7 @@ impl Core {
         }
         let (profile, speed_scale) = match &setup.robot {
             Some(_) if setup.auto_slow && setup.slowdown == SlowdownKind::Local => {
-                let (profile, s) = find_local_profile(&setup, &interpolators[0])?;
+                let (profile, s) = find_local_profile(&setup, &interpolators.primary)?;
                 if let Some(w) = local_warning(&profile, s) {
                     warnings.push(w);
                 } else if s < 1.0 {
@@ -107,7 +105,7 @@ impl Core {
                 (profile, s)
             }
             Some(_) if setup.auto_slow => {
-                let s = find_speed_scale(&setup, &interpolators[0])?;
+                let s = find_speed_scale(&setup, &interpolators.primary)?;
                 if s < 1.0 {
                     warnings.push(format!(
                         "auto_slow: speed limit scaled by {s:.6} (acceleration by {:.6}) so that every joint stays within its limits",
@@ -129,11 +127,12 @@ impl Core {
         })
     }
 
-    /// A stepper over the profile for `interpolators` (the robot follows the first when
+    /// A stepper over the profile for `lead` and `rivals` (the robot follows `lead` when
     /// `with_robot`).
     pub fn stepper<'p>(
         &'p self,
-        interpolators: Vec<&'p Interpolator>,
+        lead: &'p Interpolator,
+        rivals: Vec<&'p Interpolator>,
         with_robot: bool,
     ) -> Result<ticks::Stepper<'p>, PlanError> {
         let setup = &self.setup;
@@ -145,17 +144,26 @@ impl Core {
         ticks::Stepper::new(
             &setup.section,
             self.profile.clone(),
-            interpolators,
+            PerMethod {
+                primary: lead,
+                rivals,
+            },
             &setup.start,
             &setup.end,
             robot,
         )
     }
 
+    /// A stepper over every method of the plan, the robot following the plan's own.
+    pub fn every_method(&self) -> Result<ticks::Stepper<'_>, PlanError> {
+        let i = &self.interpolators;
+        self.stepper(&i.primary, i.rivals.iter().collect(), true)
+    }
+
     /// Every tick of every method through the analysis and the robot, writing nothing: the
     /// summary, or the refusal of a joint limit.
     fn analyse(&self) -> Result<Summary, PlanError> {
-        let mut stepper = self.stepper(self.interpolators.iter().collect(), true)?;
+        let mut stepper = self.every_method()?;
         let mut measure = Measure::new(self);
         while let Some(step) = stepper.step() {
             let step = step?;
@@ -254,7 +262,10 @@ impl Plan {
     /// The ticks of the plan's own method, with the robot's joints when one is configured:
     /// exactly the values of `trajectory.csv` and `joints.csv`.
     pub fn ticks(&self) -> Ticks<'_> {
-        match self.core.stepper(vec![&self.core.interpolators[0]], true) {
+        match self
+            .core
+            .stepper(&self.core.interpolators.primary, Vec::new(), true)
+        {
             Ok(stepper) => Ticks::new(stepper),
             Err(e) => Ticks::failed(e),
         }
@@ -266,17 +277,23 @@ impl Plan {
     /// # Errors
     /// [`PlanError::NotCompared`] for a method the plan does not plan.
     pub fn rival_ticks(&self, method: Method) -> Result<Ticks<'_>, PlanError> {
-        let i = self
-            .core
-            .setup
-            .methods
-            .all()
-            .position(|m| m == method)
-            .ok_or(PlanError::NotCompared { method })?;
-        Ok(Ticks::new(
-            self.core
-                .stepper(vec![&self.core.interpolators[i]], false)?,
-        ))
+        let methods = &self.core.setup.methods;
+        let interpolators = &self.core.interpolators;
+        let interpolator = if method == methods.primary {
+            &interpolators.primary
+        } else {
+            methods
+                .rivals
+                .iter()
+                .position(|&m| m == method)
+                .map(|i| &interpolators.rivals[i])
+                .ok_or(PlanError::NotCompared { method })?
+        };
+        Ok(Ticks::new(self.core.stepper(
+            interpolator,
+            Vec::new(),
+            false,
+        )?))
     }
 
     /// Writes the plan's files into the folder `dir`, atomically: every file is written under

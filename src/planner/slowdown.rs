@@ -4,7 +4,7 @@
 //! limit along the path under which the robot keeps them, slowing only where it must
 //! (`slowdown = "local"`, [`find_local_profile`]).
 
-use crate::plan::Interpolator;
+use crate::plan::{Interpolator, PerMethod};
 use crate::profile::{Binding, CapBins, Limits, Profile, SpeedLimit};
 use crate::robot::{LimitKind, Robot};
 
@@ -42,7 +42,10 @@ pub fn find_speed_scale(setup: &PlanSetup, primary: &Interpolator) -> Result<f64
         let mut stepper = Stepper::new(
             &setup.section,
             profile,
-            vec![primary],
+            PerMethod {
+                primary,
+                rivals: Vec::new(),
+            },
             &setup.start,
             &setup.end,
             setup.robot.as_ref(),
@@ -168,7 +171,10 @@ fn dry_run_caps<'s>(
     let mut stepper = Stepper::new(
         &setup.section,
         profile.clone(),
-        vec![primary],
+        PerMethod {
+            primary,
+            rivals: Vec::new(),
+        },
         &setup.start,
         &setup.end,
         Some(robot),

@@ -16,9 +16,11 @@ use crate::so3;
 use super::ticks::Step;
 use super::verdict::{judge, Judged};
 use super::{Core, PlanError};
+use crate::plan::PerMethod;
 
 /// The per-tick measurements of the summary that the tracks do not make.
 pub(crate) struct Measure {
+    /// Each rival against the plan's method.
     comparisons: Vec<Comparison>,
     /// The normal of the plane of ω_0 and ω_N, when they span one.
     normal: Option<Vector3<f64>>,
@@ -30,7 +32,7 @@ impl Measure {
     pub fn new(core: &Core) -> Measure {
         let setup = &core.setup;
         Measure {
-            comparisons: vec![Comparison::new(); core.interpolators.len()],
+            comparisons: vec![Comparison::new(); core.interpolators.rivals.len()],
             normal: analysis::plane_normal(&so3::log(&setup.start), &so3::log(&setup.end)),
             fk_coplanarity: None,
         }
@@ -40,9 +42,14 @@ impl Measure {
     /// equivalent axis of the pose recomputed by FK from the joints (the paper's Fig. 16
     /// experiment, in simulation).
     #[inline]
-    pub fn push(&mut self, core: &Core, step: &Step, samples: &[Sample]) -> Result<(), PlanError> {
-        for (c, sample) in self.comparisons.iter_mut().zip(samples).skip(1) {
-            c.push(step.k, &samples[0].rotation, &sample.rotation);
+    pub fn push(
+        &mut self,
+        core: &Core,
+        step: &Step,
+        samples: &PerMethod<Sample>,
+    ) -> Result<(), PlanError> {
+        for (c, sample) in self.comparisons.iter_mut().zip(&samples.rivals) {
+            c.push(step.k, &samples.primary.rotation, &sample.rotation);
         }
         if let (Some(joints), Some(n), Some(robot)) = (step.joints, self.normal, &core.setup.robot)
         {
@@ -62,17 +69,16 @@ impl Measure {
     pub fn summarise(
         self,
         core: &Core,
-        tracks: &[Track],
+        tracks: &PerMethod<Track>,
         checks: Option<&RobotChecks>,
     ) -> Result<Summary, PlanError> {
         let setup = &core.setup;
         let profile = &core.profile;
         let mut warnings = core.warnings.clone();
         let geodesic_distance_rad = so3::distance(&setup.start, &setup.end);
-        let analysis: Vec<_> = tracks
-            .iter()
-            .map(|t| t.finish(geodesic_distance_rad))
-            .collect();
+        let analysis = tracks.map(|t| t.finish(geodesic_distance_rad));
+        let coplanarity_residual = analysis.primary.coplanarity_residual;
+        let analysis = analysis.into_vec();
         warnings.extend(analysis::warnings(&setup.start, &setup.end, &analysis));
         let robot = match (&setup.robot, checks) {
             (Some(robot), Some(checks)) => {
@@ -91,9 +97,9 @@ impl Measure {
             .map(|a| (a.method.to_string(), a.rotation_travelled_rad))
             .collect();
         let comparison: BTreeMap<String, Comparison> = methods
-            .all()
+            .rivals
+            .iter()
             .zip(&self.comparisons)
-            .skip(1)
             .map(|(m, c)| (m.name().to_string(), *c))
             .collect();
         Ok(Summary {
@@ -120,7 +126,7 @@ impl Measure {
             start: PoseSummary::of(&setup.start),
             end: PoseSummary::of(&setup.end),
             geodesic_distance_rad,
-            coplanarity_residual: analysis[0].coplanarity_residual,
+            coplanarity_residual,
             rotation_travelled_rad,
             comparison,
             analysis,

@@ -9,7 +9,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use crate::analysis::{Sample, Track};
 use crate::path::{ArcCursor, Section};
-use crate::plan::Interpolator;
+use crate::plan::{Interpolator, PerMethod};
 use crate::profile::Profile;
 use crate::robot::{JointFollower, JointSample, Robot, RobotChecks};
 use crate::so3;
@@ -34,33 +34,31 @@ pub(crate) struct Step {
 pub(crate) struct Stepper<'p> {
     profile: Profile,
     cursor: ArcCursor<'p>,
-    interpolators: Vec<&'p Interpolator>,
-    tracks: Vec<Track>,
+    interpolators: PerMethod<&'p Interpolator>,
+    tracks: PerMethod<Track>,
     follower: Option<JointFollower<'p>>,
-    samples: Vec<Sample>,
+    /// The last tick's samples (before the first tick: A_0 of each method, at rest).
+    samples: PerMethod<Sample>,
     k: u64,
     failed: bool,
 }
 
 impl<'p> Stepper<'p> {
-    /// A stepper over `profile` along `section` for `interpolators` (the first is the one the
-    /// robot follows, when given), with the analysis planes of A_0 = `start`, A_N = `end`.
+    /// A stepper over `profile` along `section` for `interpolators` (the robot, when given,
+    /// follows the primary), with the analysis planes of A_0 = `start`, A_N = `end`.
     pub fn new(
         section: &'p Section,
         profile: Profile,
-        interpolators: Vec<&'p Interpolator>,
+        interpolators: PerMethod<&'p Interpolator>,
         start: &Rotation3<f64>,
         end: &Rotation3<f64>,
         robot: Option<&'p Robot>,
     ) -> Result<Stepper<'p>, PlanError> {
-        let tracks = interpolators
-            .iter()
-            .map(|i| Track::new(i.method(), profile.period_s, start, end))
-            .collect();
+        let tracks = interpolators.map(|i| Track::new(i.method(), profile.period_s, start, end));
         Ok(Stepper {
             profile: profile.clone(),
             cursor: section.cursor(),
-            samples: Vec::with_capacity(interpolators.len()),
+            samples: interpolators.map(|_| Sample::at_rest(start)),
             interpolators,
             tracks,
             follower: robot.map(|r| r.follower(profile.period_s)).transpose()?,
@@ -91,15 +89,16 @@ impl<'p> Stepper<'p> {
         let placed = self.cursor.at(s_mm)?;
         let l = self.profile.fraction(k);
         let v_mm_s = self.profile.speed_mm_s(k);
-        self.samples.clear();
-        for (interp, track) in self.interpolators.iter().zip(self.tracks.iter_mut()) {
-            self.samples.push(track.push(interp.pose(l)));
+        let (interpolators, tracks) = (&self.interpolators, &mut self.tracks);
+        self.samples.primary = tracks.primary.push(interpolators.primary.pose(l));
+        let rivals = interpolators.rivals.iter().zip(&mut tracks.rivals);
+        for ((interp, track), sample) in rivals.zip(&mut self.samples.rivals) {
+            *sample = track.push(interp.pose(l));
         }
-        let joints = match (self.follower.as_mut(), self.samples.first()) {
-            (Some(f), Some(primary)) => {
-                Some(f.step(k, t_s, &placed.position, &primary.rotation)?)
-            }
-            _ => None,
+        let primary = &self.samples.primary.rotation;
+        let joints = match self.follower.as_mut() {
+            Some(f) => Some(f.step(k, t_s, &placed.position, primary)?),
+            None => None,
         };
         Ok(Step {
             k,
@@ -112,9 +111,9 @@ impl<'p> Stepper<'p> {
         })
     }
 
-    /// The samples of the last tick, one per method in the order given.
+    /// The samples of the last tick, one per method.
     #[inline]
-    pub fn samples(&self) -> &[Sample] {
+    pub fn samples(&self) -> &PerMethod<Sample> {
         &self.samples
     }
 
@@ -128,7 +127,7 @@ impl<'p> Stepper<'p> {
     }
 
     /// The analysis of each method and the robot's checks, after the last tick.
-    pub fn finish(self) -> (Vec<Track>, Option<RobotChecks>) {
+    pub fn finish(self) -> (PerMethod<Track>, Option<RobotChecks>) {
         (self.tracks, self.follower.map(|f| f.finish()))
     }
 }
@@ -198,7 +197,11 @@ impl Iterator for Ticks<'_> {
     fn next(&mut self) -> Option<Tick> {
         let stepper = self.stepper.as_mut()?;
         match stepper.step()? {
-            Ok(step) => Some(tick_of(&step, &stepper.samples()[0], step.joints.as_ref())),
+            Ok(step) => Some(tick_of(
+                &step,
+                &stepper.samples().primary,
+                step.joints.as_ref(),
+            )),
             Err(e) => {
                 self.error = Some(e);
                 None

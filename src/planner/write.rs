@@ -7,7 +7,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use crate::io::csv::Record;
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::sink::{OutputFormat, Table, TableKind};
-use crate::plan::Method;
+use crate::plan::{Method, PerMethod};
 use crate::report::view3d::PlanView;
 use crate::report::{self, JointLimitsForPlot, PaperRow, Recorder, ReportInput};
 use crate::so3;
@@ -163,15 +163,20 @@ fn drain(rx: Receiver<Vec<Record>>, table: &mut Table) -> Result<(), OutputError
 }
 
 struct Lanes<'f> {
-    trajectories: Vec<Lane<'f>>,
+    trajectories: PerMethod<Lane<'f>>,
     joints: Option<Lane<'f>>,
 }
 
 impl<'f> Lanes<'f> {
-    /// The first `trajectories` lanes are the trajectories', the next (if any) the joints'.
-    fn new(mut lanes: impl Iterator<Item = Lane<'f>>, trajectories: usize) -> Self {
+    /// The lanes in the order of the files: the primary's trajectory, the `rivals`'
+    /// trajectories, then (if any) the joints'.
+    fn new(mut lanes: impl Iterator<Item = Lane<'f>>, rivals: usize) -> Self {
+        let primary = lanes.next().expect("a plan writes its method's trajectory");
         Lanes {
-            trajectories: lanes.by_ref().take(trajectories).collect(),
+            trajectories: PerMethod {
+                primary,
+                rivals: lanes.by_ref().take(rivals).collect(),
+            },
             joints: lanes.next(),
         }
     }
@@ -189,15 +194,14 @@ pub(crate) fn write_plan(
     options: &WriteOptions,
 ) -> Result<(Vec<String>, Summary), PlanError> {
     let setup = &plan.setup;
-    let methods: Vec<Method> = setup.methods.all().collect();
+    let methods = &setup.methods;
     let format = options.format;
-    let mut stems: Vec<(String, TableKind)> = methods
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            let stem = options.file_names.trajectory_stem(*m, i == 0);
-            (stem, TableKind::Trajectory)
-        })
+    let stem = |m: Method, primary: bool| {
+        let stem = options.file_names.trajectory_stem(m, primary);
+        (stem, TableKind::Trajectory)
+    };
+    let mut stems: Vec<(String, TableKind)> = std::iter::once(stem(methods.primary, true))
+        .chain(methods.rivals.iter().map(|&m| stem(m, false)))
         .collect();
     if setup.robot.is_some() {
         stems.push(("joints".to_string(), TableKind::Joints));
@@ -212,7 +216,7 @@ pub(crate) fn write_plan(
         Recorder::new(
             plan.profile.n(),
             plan.profile.period_s,
-            &methods,
+            methods,
             &setup.start,
             &setup.end,
             setup.robot.as_ref().map(|r| JointLimitsForPlot {
@@ -227,11 +231,11 @@ pub(crate) fn write_plan(
         PlanView::new(
             plan.profile.n(),
             plan.profile.period_s,
-            &methods,
+            methods,
             setup.robot.as_ref(),
         )
     });
-    let n_trajectories = methods.len();
+    let n_rivals = methods.rivals.len();
     let mut measure = match known {
         Some(s) => Summarised::Known(s),
         None => Summarised::Measuring(Measure::new(plan)),
@@ -257,12 +261,17 @@ pub(crate) fn write_plan(
                     sink: Sink::Thread(tx),
                     batch: Vec::with_capacity(BATCH),
                 }),
-                n_trajectories,
+                n_rivals,
             );
             let planned = plan_into(&mut lanes);
             // close every lane (flushing its last batch), then collect the writers' results:
             // a writer's I/O error explains a planning loop stopped by WriterStopped
-            for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+            for lane in lanes
+                .trajectories
+                .into_vec()
+                .into_iter()
+                .chain(lanes.joints)
+            {
                 let _ = lane.finish();
             }
             let mut written: Result<(), PlanError> = Ok(());
@@ -282,12 +291,17 @@ pub(crate) fn write_plan(
                 sink: Sink::Inline { table, error: None },
                 batch: Vec::with_capacity(BATCH),
             }),
-            n_trajectories,
+            n_rivals,
         );
         let planned = plan_into(&mut lanes);
         // as above: a write error explains a loop stopped by WriterStopped
         let mut written: Result<(), PlanError> = Ok(());
-        for lane in lanes.trajectories.into_iter().chain(lanes.joints) {
+        for lane in lanes
+            .trajectories
+            .into_vec()
+            .into_iter()
+            .chain(lanes.joints)
+        {
             if let Err(e) = lane.finish() {
                 written = written.and(Err(e.into()));
             }
@@ -344,7 +358,7 @@ enum Summarised<'a> {
 
 /// What the stream leaves for the summary: the tracks and the robot's checks.
 struct Streamed {
-    tracks: Vec<Track>,
+    tracks: PerMethod<Track>,
     checks: Option<RobotChecks>,
 }
 
@@ -357,29 +371,29 @@ fn stream(
     mut view: Option<&mut PlanView<'_>>,
     mut measure: Option<&mut Measure>,
 ) -> Result<Streamed, PlanError> {
-    let mut stepper: Stepper<'_> = plan.stepper(plan.interpolators.iter().collect(), true)?;
-    let mut distances = vec![0.0; plan.interpolators.len()];
+    let mut stepper: Stepper<'_> = plan.every_method()?;
+    // each rival's distance from the plan's method at this tick, rad (eq. 15)
+    let mut distances = vec![0.0; plan.interpolators.rivals.len()];
     while let Some(step) = stepper.step() {
         let step = step?;
         let samples = stepper.samples();
         if let Some(m) = measure.as_deref_mut() {
             m.push(plan, &step, samples)?;
         }
-        for (i, sample) in samples.iter().enumerate() {
-            let joints = if i == 0 { step.joints.as_ref() } else { None };
-            let tick = tick_of(&step, sample, joints);
-            if i > 0 {
-                distances[i] = so3::distance(&samples[0].rotation, &sample.rotation);
-            }
-            if !lanes.trajectories[i].push(Record::Trajectory(tick)) {
+        let tick = tick_of(&step, &samples.primary, step.joints.as_ref());
+        if !lanes.trajectories.primary.push(Record::Trajectory(tick)) {
+            return Err(PlanError::WriterStopped);
+        }
+        if let Some(lane) = lanes.joints.as_mut() {
+            if !lane.push(Record::Joints(tick)) {
                 return Err(PlanError::WriterStopped);
             }
-            if i == 0 {
-                if let Some(lane) = lanes.joints.as_mut() {
-                    if !lane.push(Record::Joints(tick)) {
-                        return Err(PlanError::WriterStopped);
-                    }
-                }
+        }
+        let rivals = samples.rivals.iter().zip(&mut lanes.trajectories.rivals);
+        for ((sample, lane), d) in rivals.zip(&mut distances) {
+            *d = so3::distance(&samples.primary.rotation, &sample.rotation);
+            if !lane.push(Record::Trajectory(tick_of(&step, sample, None))) {
+                return Err(PlanError::WriterStopped);
             }
         }
         if let Some(r) = recorder.as_deref_mut() {

@@ -18,10 +18,10 @@ use nalgebra::Vector3;
 
 use super::recorder::{JointLimitsForPlot, Recorder, DEFAULT_COLUMNS};
 use super::{ReportError, ReportInput};
-use crate::analysis::{self, Comparison, Track};
+use crate::analysis::{self, Comparison, Sample, Track};
 use crate::demo;
 use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
-use crate::plan::Method;
+use crate::plan::{Method, Methods};
 use crate::profile::{Limits, Profile};
 use crate::report::PaperRow;
 use crate::robot::{RobotChecks, RobotReport};
@@ -125,11 +125,9 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
     };
     let start = pose(&demo::A0)?;
     let end = pose(&demo::AN)?;
-    let methods = Method::ALL;
-    let interpolators: Vec<_> = methods
-        .iter()
-        .map(|m| m.interpolator(&start, &end))
-        .collect();
+    let [primary, rivals @ ..] = Method::ALL;
+    let methods = Methods::new(primary, rivals);
+    let interpolators = methods.each(|m| m.interpolator(&start, &end));
     let n = profile.n();
     let period = profile.period_s;
     let joint_limits = JointLimitsForPlot {
@@ -146,14 +144,12 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         plan.robot.then_some(joint_limits),
     )
     .with_columns(plan.columns);
-    let mut tracks: Vec<Track> = methods
-        .iter()
-        .map(|m| Track::new(*m, period, &start, &end))
-        .collect();
-    let mut comparisons = vec![Comparison::new(); methods.len()];
+    let mut tracks = methods.each(|m| Track::new(m, period, &start, &end));
+    // each rival against the primary
+    let mut comparisons = vec![Comparison::new(); methods.rivals.len()];
     let half = 0.5 * plan.length_mm;
-    let mut samples = Vec::with_capacity(methods.len());
-    let mut distances = vec![0.0; methods.len()];
+    let mut samples = methods.each(|_| Sample::at_rest(&start));
+    let mut distances = vec![0.0; methods.rivals.len()];
     let mut q_prev: Option<[f64; 6]> = None;
     let (mut speed_ratio, mut speed_joint, mut speed_tick) = (0.0f64, None, None);
     let (mut min_q5, mut min_q5_tick) = (f64::INFINITY, None);
@@ -162,13 +158,11 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         let l = profile.fraction(k);
         let v = profile.speed_mm_s(k);
         let position = parabola(s_mm - half);
-        samples.clear();
-        for (i, interp) in interpolators.iter().enumerate() {
+        samples.primary = tracks.primary.push(interpolators.primary.pose(l));
+        for (i, interp) in interpolators.rivals.iter().enumerate() {
             let r = interp.pose(l);
-            samples.push(tracks[i].push(r));
-            if i > 0 {
-                distances[i] = comparisons[i].push(k, &samples[0].rotation, &r);
-            }
+            samples.rivals[i] = tracks.rivals[i].push(r);
+            distances[i] = comparisons[i].push(k, &samples.primary.rotation, &r);
         }
         let joints = plan.robot.then(|| {
             let wobble = (std::f64::consts::TAU * 2.0 * l).sin();
@@ -210,7 +204,9 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
     }
 
     let geodesic = so3::distance(&start, &end);
-    let analysis: Vec<_> = tracks.iter().map(|t| t.finish(geodesic)).collect();
+    let analysis = tracks.map(|t| t.finish(geodesic));
+    let coplanarity_residual = analysis.primary.coplanarity_residual;
+    let analysis = analysis.into_vec();
     let mut warnings = analysis::warnings(&start, &end, &analysis);
     let step = if plan.length_mm >= 100.0 {
         demo::LASER_STEP_MM
@@ -310,20 +306,20 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
             max_jerk_mm_s3: None,
             speed_scale: 1.0,
         },
-        method: methods[0],
-        methods_planned: methods.to_vec(),
+        method: methods.primary,
+        methods_planned: methods.all().collect(),
         start: PoseSummary::of(&start),
         end: PoseSummary::of(&end),
         geodesic_distance_rad: geodesic,
-        coplanarity_residual: analysis[0].coplanarity_residual,
+        coplanarity_residual,
         rotation_travelled_rad: analysis
             .iter()
             .map(|a| (a.method.to_string(), a.rotation_travelled_rad))
             .collect::<BTreeMap<_, _>>(),
         comparison: methods
+            .rivals
             .iter()
             .zip(&comparisons)
-            .skip(1)
             .map(|(m, c)| (m.name().to_string(), *c))
             .collect(),
         analysis,
@@ -354,7 +350,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
     };
     let paper_table = demo::paper_table(&summary);
     let mut files: Vec<String> = methods
-        .iter()
+        .all()
         .map(|m| format!("trajectory-{}.csv", m.name()))
         .collect();
     if plan.robot {

@@ -17,7 +17,7 @@
 use nalgebra::{Rotation3, Vector3};
 
 use crate::analysis::{self, Sample};
-use crate::plan::Method;
+use crate::plan::{Methods, PerMethod};
 use crate::so3;
 
 /// Bins of a recorder unless [`Recorder::with_columns`] says otherwise: about one per pixel
@@ -183,7 +183,7 @@ pub struct LimitCounts {
 pub struct Recorder {
     n: u64,
     period_s: f64,
-    methods: Vec<Method>,
+    methods: Methods,
     columns: usize,
     plane_normal: Option<Vector3<f64>>,
     omega_start: Vector3<f64>,
@@ -214,14 +214,14 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder for ticks k = 0..=n of period `period_s` (s), for `methods` in the order
-    /// the samples will come (Algorithm 1 first: distances are measured from it), planned from
+    /// A recorder for ticks k = 0..=n of period `period_s` (s), for `methods` (distances are
+    /// measured from the primary; series are numbered in [`Methods::all`] order), planned from
     /// A_0 = `start` to A_N = `end` (whose logs span the plane of the equivalent axes), with
     /// the joint limits when a robot is configured. Uses [`DEFAULT_COLUMNS`] bins.
     pub fn new(
         n: u64,
         period_s: f64,
-        methods: &[Method],
+        methods: &Methods,
         start: &Rotation3<f64>,
         end: &Rotation3<f64>,
         joint_limits: Option<JointLimitsForPlot>,
@@ -231,7 +231,7 @@ impl Recorder {
         let mut r = Recorder {
             n,
             period_s,
-            methods: methods.to_vec(),
+            methods: methods.clone(),
             columns: 0,
             plane_normal: analysis::plane_normal(&omega_start, &omega_end),
             omega_start,
@@ -324,9 +324,9 @@ impl Recorder {
 
     /// Records tick k (in order, k = 0 first): the speed `v_mm_s` (mm/s, s_k/T; the path
     /// acceleration is its backward difference, 0 at the first tick), the tool point (mm,
-    /// platform frame), one [`Sample`] per method in the order given to [`Recorder::new`],
-    /// the geodesic distance (rad, eq. 15) of each method from the first (entry 0 is
-    /// ignored), and the joints (q in rad, q̇ in rad/s) when a robot follows the plan. Time is
+    /// platform frame), the [`Sample`] of each method of [`Recorder::new`], the geodesic
+    /// distance (rad, eq. 15) of each rival from the primary (in [`Methods::rivals`] order),
+    /// and the joints (q in rad, q̇ in rad/s) when a robot follows the plan. Time is
     /// k·T with the period given to [`Recorder::new`].
     ///
     /// Samples or distances beyond the methods are ignored; missing ones are not drawn.
@@ -335,8 +335,8 @@ impl Recorder {
         k: u64,
         v_mm_s: f64,
         position_mm: &Vector3<f64>,
-        samples: &[Sample],
-        distances: &[f64],
+        samples: &PerMethod<Sample>,
+        rival_distances_rad: &[f64],
         joints: Option<(&[f64; 6], &[f64; 6])>,
     ) {
         let bin = self.bin(k);
@@ -358,10 +358,10 @@ impl Recorder {
         self.record(base, 1, k, accel);
 
         let first_in_bin = self.axis_ticks[bin].is_none();
-        for (i, s) in samples.iter().take(methods).enumerate() {
+        for (i, s) in samples.all().take(methods).enumerate() {
             let b = 2 + PER_METHOD * i;
             if i > 0 {
-                let d = distances.get(i).copied().unwrap_or(f64::NAN);
+                let d = rival_distances_rad.get(i - 1).copied().unwrap_or(f64::NAN);
                 self.record(base, b, k, d);
                 let better = match &self.maxima[i] {
                     None => d.is_finite(),
@@ -380,7 +380,7 @@ impl Recorder {
                     entry.rotations.clear();
                     entry
                         .rotations
-                        .extend(samples.iter().take(methods).map(|s| s.rotation));
+                        .extend(samples.all().take(methods).map(|s| s.rotation));
                     self.maxima[i] = Some(entry);
                 }
             }
@@ -428,14 +428,10 @@ impl Recorder {
             }
         }
 
-        let rotation = samples
-            .first()
-            .map(|s| s.rotation)
-            .unwrap_or_else(Rotation3::identity);
         let triad = Triad {
             k,
             position_mm: *position_mm,
-            rotation,
+            rotation: samples.primary.rotation,
         };
         if first_in_bin {
             self.axis_ticks[bin] = Some(k);
@@ -448,13 +444,13 @@ impl Recorder {
             Some((t, omegas)) => {
                 *t = triad;
                 omegas.clear();
-                omegas.extend(samples.iter().take(methods).map(|s| s.rotation_vector));
+                omegas.extend(samples.all().take(methods).map(|s| s.rotation_vector));
             }
             None => {
                 self.last = Some((
                     triad,
                     samples
-                        .iter()
+                        .all()
                         .take(methods)
                         .map(|s| s.rotation_vector)
                         .collect(),
@@ -474,8 +470,8 @@ impl Recorder {
         self.period_s
     }
 
-    /// The methods, in sample order.
-    pub fn methods(&self) -> &[Method] {
+    /// The methods; series i is the i-th of [`Methods::all`] (the primary's is 0).
+    pub fn methods(&self) -> &Methods {
         &self.methods
     }
 
@@ -615,14 +611,18 @@ impl Recorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plan::Method;
 
-    fn sample() -> Sample {
-        Sample {
-            rotation: Rotation3::identity(),
-            rotation_vector: Vector3::zeros(),
-            paper_rate: Vector3::zeros(),
-            angular_velocity: Vector3::zeros(),
-            angular_acceleration: Vector3::zeros(),
+    fn sample() -> PerMethod<Sample> {
+        PerMethod {
+            primary: Sample {
+                rotation: Rotation3::identity(),
+                rotation_vector: Vector3::zeros(),
+                paper_rate: Vector3::zeros(),
+                angular_velocity: Vector3::zeros(),
+                angular_acceleration: Vector3::zeros(),
+            },
+            rivals: Vec::new(),
         }
     }
 
@@ -630,8 +630,15 @@ mod tests {
     fn bins_cover_every_tick_once() {
         let id = Rotation3::identity();
         for (n, cols) in [(0u64, 5usize), (4, 5), (5, 5), (11, 5), (99_999, 1200)] {
-            let r =
-                Recorder::new(n, 1e-3, &[Method::LieAlgebra], &id, &id, None).with_columns(cols);
+            let r = Recorder::new(
+                n,
+                1e-3,
+                &Methods::new(Method::LieAlgebra, []),
+                &id,
+                &id,
+                None,
+            )
+            .with_columns(cols);
             assert_eq!(r.columns(), cols.min(n as usize + 1));
             let mut prev = 0;
             for k in 0..=n {
@@ -646,9 +653,16 @@ mod tests {
     #[test]
     fn envelope_is_every_tick_when_few() {
         let id = Rotation3::identity();
-        let mut r = Recorder::new(9, 1e-3, &[Method::LieAlgebra], &id, &id, None);
+        let mut r = Recorder::new(
+            9,
+            1e-3,
+            &Methods::new(Method::LieAlgebra, []),
+            &id,
+            &id,
+            None,
+        );
         for k in 0..=9 {
-            r.push_tick(k, k as f64, &Vector3::zeros(), &[sample()], &[0.0], None);
+            r.push_tick(k, k as f64, &Vector3::zeros(), &sample(), &[], None);
         }
         let e = r.envelope(Series::Speed).expect("speed");
         let want: Vec<(u64, f64)> = (0..=9).map(|k| (k, k as f64)).collect();
@@ -662,14 +676,22 @@ mod tests {
     fn envelope_keeps_a_spike_and_non_finite_values_are_counted() {
         let id = Rotation3::identity();
         let n = 100_000;
-        let mut r = Recorder::new(n, 1e-3, &[Method::LieAlgebra], &id, &id, None).with_columns(100);
+        let mut r = Recorder::new(
+            n,
+            1e-3,
+            &Methods::new(Method::LieAlgebra, []),
+            &id,
+            &id,
+            None,
+        )
+        .with_columns(100);
         for k in 0..=n {
             let v = match k {
                 77_777 => 1e6,
                 5 => f64::NAN,
                 _ => (k % 7) as f64,
             };
-            r.push_tick(k, v, &Vector3::zeros(), &[sample()], &[0.0], None);
+            r.push_tick(k, v, &Vector3::zeros(), &sample(), &[], None);
         }
         let e = r.envelope(Series::Speed).expect("speed");
         assert_eq!(e.max, 1e6);

@@ -193,7 +193,7 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     Ok(Figure {
         file: "figures/axes.svg".into(),
         title,
-        caption: if methods.contains(&Method::LieAlgebra) {
+        caption: if methods.contains(Method::LieAlgebra) {
             format!(
                 "Algorithm 1 keeps K̂_k in the plane of ω_0 and ω_N (zoom and lower panel: K̂·n = 0 to round-off); a rival that leaves the plane shows as height. Coplanarity residual: {}.",
                 residuals.join(", ")
@@ -201,7 +201,7 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         } else {
             format!(
                 "K̂_k of {} against the plane of ω_0 and ω_N: leaving the plane shows as height in the zoom and the lower panel. Coplanarity residual: {}.",
-                methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
+                methods.all().map(|m| m.name()).collect::<Vec<_>>().join(", "),
                 residuals.join(", ")
             )
         },

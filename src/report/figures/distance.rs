@@ -5,7 +5,7 @@ use super::*;
 /// The largest distance of rival i: the summary's when it has the rival, else the recorder's.
 pub(super) fn max_of(input: &ReportInput<'_>, i: usize) -> Option<(f64, u64)> {
     let rec = input.recorder;
-    let name = rec.methods().get(i)?.name();
+    let name = rec.methods().all().nth(i)?.name();
     if let Some(c) = input.summary.comparison.get(name) {
         return Some((c.max_distance_rad, c.at));
     }
@@ -37,7 +37,7 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     );
     panel.x_range = Some(tick_range(rec, X::Time));
     let mut maxima = Vec::new();
-    for (i, method) in methods.iter().enumerate().skip(1) {
+    for (i, method) in methods.all().enumerate().skip(1) {
         panel.curves.push(curve(
             rec,
             Series::Distance(i),
@@ -87,13 +87,10 @@ pub(super) fn distance(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
 pub(super) fn nothing_to_compare(
     file: &str,
     title: String,
-    methods: &[Method],
+    methods: &Methods,
     what: &str,
 ) -> Result<Figure, ReportError> {
-    let only = methods
-        .first()
-        .map(|m| m.name().to_string())
-        .unwrap_or_else(|| "no method".into());
+    let only = methods.primary.name();
     let note = format!(
         "Only one method was planned ({only}): {what}. List more under orientation.compare to compare them."
     );

@@ -32,7 +32,7 @@ use super::plot::{
 };
 use super::recorder::{Recorder, Series};
 use super::{ReportError, ReportInput};
-use crate::plan::Method;
+use crate::plan::{Method, Methods};
 
 /// The figures of every report, in page order (paths relative to the output folder).
 pub const FIGURE_FILES: [&str; 10] = [
@@ -140,20 +140,24 @@ fn curve(
     }
 }
 
-/// The name of method i in legends; the first is the reference the rivals are measured from.
-fn method_label(methods: &[Method], i: usize) -> String {
-    match (i, methods.get(i)) {
-        (0, Some(Method::LieAlgebra)) => "lie-algebra (Algorithm 1)".to_string(),
-        (0, Some(m)) => format!("{} (reference)", m.name()),
-        (_, Some(m)) => m.name().to_string(),
-        (_, None) => format!("method {i}"),
+/// The name in legends of the method of series i (the i-th of [`Methods::all`]); the primary
+/// is the reference the rivals are measured from.
+fn method_label(methods: &Methods, i: usize) -> String {
+    match methods.all().nth(i) {
+        Some(Method::LieAlgebra) if methods.primary == Method::LieAlgebra => {
+            "lie-algebra (Algorithm 1)".to_string()
+        }
+        Some(m) if m == methods.primary => format!("{} (reference)", m.name()),
+        Some(m) => m.name().to_string(),
+        None => format!("method {i}"),
     }
 }
 
-fn reference_name(methods: &[Method]) -> String {
-    match methods.first() {
-        Some(Method::LieAlgebra) | None => "Algorithm 1".to_string(),
-        Some(m) => m.name().to_string(),
+/// The primary, the method the rivals are measured from, as captions name it.
+fn reference_name(methods: &Methods) -> String {
+    match methods.primary {
+        Method::LieAlgebra => "Algorithm 1".to_string(),
+        m => m.name().to_string(),
     }
 }
 

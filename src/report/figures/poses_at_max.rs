@@ -5,7 +5,7 @@ use super::*;
 pub(super) fn frames_panel(
     title: String,
     proj: &Projection,
-    methods: &[Method],
+    methods: &Methods,
     rotations: &[Rotation3<f64>],
     magnify: f64,
 ) -> Panel {
@@ -103,9 +103,9 @@ pub(super) fn poses_at_max(input: &ReportInput<'_>) -> Result<Figure, ReportErro
                 "k = {} (t = {} s) is where {} differs most from {reference}; on the right the deviations are magnified {magnify} times.",
                 pam.k,
                 sig(t, 6),
-                methods[i].name(),
+                methods.all().nth(i).map_or("?", Method::name),
             ));
-            for (j, method) in methods.iter().enumerate().skip(1) {
+            for (j, method) in methods.all().enumerate().skip(1) {
                 if let Some((d, k)) = max_of(input, j) {
                     let here = so3_distance(&pam.rotations, 0, j);
                     notes.push(format!(

@@ -46,7 +46,7 @@ pub(super) fn rate(input: &ReportInput<'_>, axis: usize) -> Result<Figure, Repor
     Ok(Figure {
         file: format!("figures/rate-{name}.svg"),
         title,
-        caption: if methods.contains(&Method::LieAlgebra) {
+        caption: if methods.contains(Method::LieAlgebra) {
             format!(
                 "The {name} component of the paper's rate of eq. (28): for Algorithm 1 {} in time like the speed. It is the rate of the rotation vector (on its continuous branch), not an angular acceleration.",
                 shape(input)
@@ -54,7 +54,7 @@ pub(super) fn rate(input: &ReportInput<'_>, axis: usize) -> Result<Figure, Repor
         } else {
             format!(
                 "The {name} component of the paper's rate of eq. (28) for {}: the rate of the rotation vector (on its continuous branch), not an angular acceleration.",
-                methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+                methods.all().map(|m| m.name()).collect::<Vec<_>>().join(", ")
             )
         },
         svg,

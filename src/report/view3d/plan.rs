@@ -1,13 +1,13 @@
 //! [`PlanView`]: the 3D view's data of a plan (or the demo), sampled while the plan streams.
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
 
 use super::{
     push_arm_point, push_point, push_quaternion, round, sampled, step, thin_points, Frames,
     ToolPath, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS, MAX_PATH_POINTS,
 };
 use crate::analysis::Sample;
-use crate::plan::Method;
+use crate::plan::{Methods, PerMethod};
 use crate::robot::{Robot, LINK_POINT_NAMES};
 
 /// Samples a plan's ticks for the 3D view: feed every tick in order with [`PlanView::push`],
@@ -16,7 +16,7 @@ use crate::robot::{Robot, LINK_POINT_NAMES};
 pub struct PlanView<'r> {
     ticks: u64,
     period_s: f64,
-    methods: Vec<Method>,
+    methods: Methods,
     robot: Option<&'r Robot>,
     frame_step: u64,
     path_step: u64,
@@ -26,15 +26,15 @@ pub struct PlanView<'r> {
 }
 
 impl<'r> PlanView<'r> {
-    /// A view of ticks k = 0..=`n` of period `period_s` (s), for `methods` (the plan's own
-    /// first), with the arm drawn when `robot` follows the plan.
-    pub fn new(n: u64, period_s: f64, methods: &[Method], robot: Option<&'r Robot>) -> Self {
+    /// A view of ticks k = 0..=`n` of period `period_s` (s), for `methods`, with the arm drawn
+    /// when `robot` follows the plan.
+    pub fn new(n: u64, period_s: f64, methods: &Methods, robot: Option<&'r Robot>) -> Self {
         let ticks = n.saturating_add(1);
-        let rivals = methods.len().saturating_sub(1);
+        let rivals = methods.rivals.len();
         PlanView {
             ticks,
             period_s,
-            methods: methods.to_vec(),
+            methods: methods.clone(),
             robot,
             frame_step: step(ticks, MAX_FRAMES),
             path_step: step(ticks, MAX_PATH_POINTS),
@@ -50,14 +50,14 @@ impl<'r> PlanView<'r> {
     }
 
     /// Tick `k` (in order): speed `v_mm_s` (mm/s), the tool point (mm, platform frame), every
-    /// method's sample (its orientation is drawn) in method order, and the joints (rad) when a
+    /// method's sample (its orientation is drawn), and the joints (rad) when a
     /// robot follows.
     pub fn push(
         &mut self,
         k: u64,
         v_mm_s: f64,
         position_mm: &Vector3<f64>,
-        samples: &[Sample],
+        samples: &PerMethod<Sample>,
         joints_rad: Option<&[f64; 6]>,
     ) {
         if v_mm_s.is_finite() {
@@ -75,12 +75,10 @@ impl<'r> PlanView<'r> {
         f.t_s.push(round(k as f64 * self.period_s, 6));
         f.v_mm_s.push(round(v_mm_s, 2));
         push_point(&mut f.p_mm, position_mm);
-        let own = samples
-            .first()
-            .map_or_else(Rotation3::identity, |s| s.rotation);
+        let own = samples.primary.rotation;
         push_quaternion(&mut f.q_xyzw, &own);
         for (i, column) in f.rivals_q_xyzw.iter_mut().enumerate() {
-            let r = samples.get(i + 1).map_or(own, |s| s.rotation);
+            let r = samples.rivals.get(i).map_or(own, |s| s.rotation);
             push_quaternion(column, &r);
         }
         if let (Some(robot), Some(joints), Some(arm)) =
@@ -110,7 +108,7 @@ impl<'r> PlanView<'r> {
             kind: "plan",
             period_s: self.period_s,
             ticks: self.ticks,
-            methods: self.methods.iter().map(|m| m.name().to_string()).collect(),
+            methods: self.methods.all().map(|m| m.name().to_string()).collect(),
             method_colours: (0..self.methods.len())
                 .map(crate::report::method_colour_hex)
                 .collect(),
