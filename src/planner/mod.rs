@@ -23,6 +23,7 @@ pub use setup::{curve_samples, round_off_warning, section_ends, PlanConfig, Plan
 pub use slowdown::{
     find_local_profile, find_speed_scale, local_warning, scaled, AUTO_SLOW_ROUNDS, LOCAL_ROUNDS,
 };
+pub(crate) use slowdown::{lower_for_violation, CAP_MARGIN};
 pub use ticks::Ticks;
 pub use verdict::{judge, limit_error, Judged, LimitError};
 pub use write::{FileNames, WriteOptions};

@@ -78,9 +78,44 @@ pub fn find_speed_scale(setup: &PlanSetup, primary: &Interpolator) -> Result<f64
 /// broken by the path's own acceleration, which a lower cap only moves, needs that).
 pub const LOCAL_ROUNDS: usize = 12;
 
-/// Margin below a limit that a cap aims at: the ticks' rounding cannot then leave the last
-/// violation in place forever (as [`find_speed_scale`]'s 1e-6).
-const CAP_MARGIN: f64 = 1.0 - 1e-6;
+/// Margin below a limit that a cap or a scale aims at: the ticks' rounding cannot then leave
+/// the last violation in place forever (as [`find_speed_scale`]'s 1e-6). Plans' and scans'.
+pub(crate) const CAP_MARGIN: f64 = 1.0 - 1e-6;
+
+/// The caps that a tick which broke joint `joint`'s limits asks for, lowered into `bins`,
+/// each [`CAP_MARGIN`] below: at the tick's own speed `v_tick` = Δs/T (mm/s) scaled by the
+/// violation, v_tick/`speed_ratio` over the tick (`from_mm`..`to_mm`) when the joint's speed
+/// ratio |q̇|/q̇_max exceeds 1, and v_tick/√`acceleration_ratio` over the two ticks the
+/// backward difference q̈ spans (`before_mm`..`to_mm`) when |q̈|/q̈_max does (joint speed
+/// scales with the path speed, joint acceleration with its square). Nothing for a tick that
+/// did not move (v_tick ≤ 0). Plans ([`JointCaps`]) and scans (`scan/robot_slowdown.rs`).
+pub(crate) fn lower_for_violation(
+    bins: &mut CapBins,
+    joint: usize,
+    v_tick: f64,
+    [before_mm, from_mm, to_mm]: [f64; 3],
+    (speed_ratio, acceleration_ratio): (f64, Option<f64>),
+) {
+    if v_tick <= 0.0 {
+        return;
+    }
+    if speed_ratio > 1.0 {
+        let cap = v_tick / speed_ratio * CAP_MARGIN;
+        bins.lower(from_mm, to_mm, cap, Binding::JointSpeed(joint as u8));
+    }
+    match acceleration_ratio {
+        Some(ratio) if ratio > 1.0 => {
+            let cap = v_tick / ratio.sqrt() * CAP_MARGIN;
+            bins.lower(
+                before_mm,
+                to_mm,
+                cap,
+                Binding::JointAcceleration(joint as u8),
+            );
+        }
+        _ => {}
+    }
+}
 
 /// The caps that keep each joint's speed within its limit, from the joints' rate per mm of
 /// path on each tick of a dry run (|Δq_j| / Δs over the tick: dq/ds): v ≤ q̇_max,j·Δs/|Δq_j|.
@@ -128,20 +163,13 @@ impl<'r> JointCaps<'r> {
                     self.bins
                         .lower(s_prev, s_mm, cap, Binding::JointSpeed(j as u8));
                 }
-                let ratio = joints.qd[j].abs() / qd_max[j];
-                if ratio > 1.0 && v_tick > 0.0 {
-                    let cap = v_tick / ratio * CAP_MARGIN;
-                    self.bins
-                        .lower(s_prev, s_mm, cap, Binding::JointSpeed(j as u8));
-                }
-                if let Some(qdd_max) = self.robot.max_joint_acceleration_rad_s2() {
-                    let ratio = joints.qdd[j].abs() / qdd_max[j];
-                    if ratio > 1.0 && v_tick > 0.0 {
-                        let cap = v_tick / ratio.sqrt() * CAP_MARGIN;
-                        let b = Binding::JointAcceleration(j as u8);
-                        self.bins.lower(self.before_last_s, s_mm, cap, b);
-                    }
-                }
+                lower_for_violation(
+                    &mut self.bins,
+                    j,
+                    v_tick,
+                    [self.before_last_s, s_prev, s_mm],
+                    joints.ratios(self.robot, j),
+                );
             }
             self.before_last_s = s_prev;
         }

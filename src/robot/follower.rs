@@ -35,6 +35,70 @@ pub struct JointSample {
     pub qdd: [f64; 6],
 }
 
+impl JointSample {
+    /// Joint `j`'s rates against `robot`'s limits (1 = at the limit): |q̇_j|/q̇_max,j and, when
+    /// the robot has acceleration limits, |q̈_j|/q̈_max,j.
+    pub fn ratios(&self, robot: &Robot, j: usize) -> (f64, Option<f64>) {
+        let speed = self.qd[j].abs() / robot.max_joint_velocity_rad_s()[j];
+        let acceleration = robot
+            .max_joint_acceleration_rad_s2()
+            .map(|a| self.qdd[j].abs() / a[j]);
+        (speed, acceleration)
+    }
+}
+
+/// The factor (≤ 1) on the path speed that brings joint rates of ratio `speed_ratio` and
+/// `acceleration_ratio` to their limits (1 = at the limit): a uniform time scaling by 1/σ
+/// scales the joint speeds by σ and their accelerations by σ², so
+/// σ = min(1, 1/speed_ratio, 1/√acceleration_ratio). 1 when both ratios are within 1.
+pub fn joint_speed_scale(speed_ratio: f64, acceleration_ratio: Option<f64>) -> f64 {
+    let mut scale: f64 = 1.0;
+    if speed_ratio > 1.0 {
+        scale = scale.min(1.0 / speed_ratio);
+    }
+    if let Some(a) = acceleration_ratio {
+        if a > 1.0 {
+            scale = scale.min(1.0 / a.sqrt());
+        }
+    }
+    scale
+}
+
+/// The backward differences of joint angles fed tick by tick at period T (s), as
+/// [`JointSample`] defines them: q̇_k = (q_k − q_{k−1})/T, q̈_k = (q̇_k − q̇_{k−1})/T, both 0
+/// at the first tick (the arm at rest before it). The follower's own, and a scan's dry run
+/// from the joints of its ticks.
+#[derive(Debug, Clone)]
+pub struct JointDifferences {
+    period_s: f64,
+    /// q and q̇ of the previous tick.
+    prev: Option<([f64; 6], [f64; 6])>,
+}
+
+impl JointDifferences {
+    /// No tick yet, at period `period_s` (s).
+    pub fn new(period_s: f64) -> JointDifferences {
+        JointDifferences {
+            period_s,
+            prev: None,
+        }
+    }
+
+    /// The next tick's joints `q` (rad) with their speeds and accelerations.
+    pub fn push(&mut self, q: [f64; 6]) -> JointSample {
+        let t = self.period_s;
+        let (qd, qdd) = match self.prev {
+            None => ([0.0; 6], [0.0; 6]),
+            Some((q_prev, qd_prev)) => {
+                let qd: [f64; 6] = std::array::from_fn(|j| (q[j] - q_prev[j]) / t);
+                (qd, std::array::from_fn(|j| (qd[j] - qd_prev[j]) / t))
+            }
+        };
+        self.prev = Some((q, qd));
+        JointSample { q, qd, qdd }
+    }
+}
+
 /// Which limit a [`Violation`] exceeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -142,7 +206,7 @@ pub struct JointFollower<'a> {
     period_s: f64,
     next_tick: u64,
     prev_q: [f64; 6],
-    prev_qd: [f64; 6],
+    differences: JointDifferences,
     prev_config: Option<Configuration>,
     checks: RobotChecks,
     max_accel_ratio: f64,
@@ -156,7 +220,7 @@ impl<'a> JointFollower<'a> {
             period_s,
             next_tick: 0,
             prev_q: [0.0; 6],
-            prev_qd: [0.0; 6],
+            differences: JointDifferences::new(period_s),
             prev_config: None,
             checks: RobotChecks {
                 ticks: 0,
@@ -260,25 +324,26 @@ impl<'a> JointFollower<'a> {
             });
         };
 
-        // Differences (0 at k = 0; the arm is at rest before the plan).
-        let mut qd = [0.0; 6];
-        let mut qdd = [0.0; 6];
-        if k > 0 {
-            for j in 0..6 {
-                qd[j] = (q[j] - self.prev_q[j]) / self.period_s;
-                qdd[j] = (qd[j] - self.prev_qd[j]) / self.period_s;
-            }
-        }
-        self.record(k, t_s, &q, &qd, &qdd, config, pos_err, rot_err);
+        // Differences (0 at k = 0, the first tick fed: the arm is at rest before the plan).
+        let sample = self.differences.push(q);
+        self.record(
+            k,
+            t_s,
+            &q,
+            &sample.qd,
+            &sample.qdd,
+            config,
+            pos_err,
+            rot_err,
+        );
 
         self.prev_q = q;
-        self.prev_qd = qd;
         self.prev_config = Some(match self.prev_config {
             Some(prev) => config.or_earlier(&prev),
             None => config,
         });
         self.next_tick = k + 1;
-        Ok(JointSample { q, qd, qdd })
+        Ok(sample)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -414,16 +479,7 @@ impl<'a> JointFollower<'a> {
         if self.robot.max_joint_acceleration_rad_s2().is_some() {
             c.max_joint_acceleration_ratio = Some(self.max_accel_ratio);
         }
-        let mut scale: f64 = 1.0;
-        if c.max_joint_speed_ratio > 1.0 {
-            scale = scale.min(1.0 / c.max_joint_speed_ratio);
-        }
-        if let Some(a) = c.max_joint_acceleration_ratio {
-            if a > 1.0 {
-                scale = scale.min(1.0 / a.sqrt());
-            }
-        }
-        c.speed_scale = scale;
+        c.speed_scale = joint_speed_scale(c.max_joint_speed_ratio, c.max_joint_acceleration_ratio);
         c.fk_within_tolerance = c.fk_max_position_error_mm <= FK_POSITION_TOLERANCE_MM
             && c.fk_max_rotation_error_rad <= FK_ROTATION_TOLERANCE_RAD;
         c

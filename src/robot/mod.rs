@@ -48,8 +48,8 @@ pub use config::{FrameConfig, OpwConfig, RobotConfig, DEFAULT_SINGULARITY_THRESH
 pub use demo::demo_robot_config;
 pub use error::RobotError;
 pub use follower::{
-    JointFollower, JointSample, LimitKind, RobotChecks, Violation, FK_POSITION_TOLERANCE_MM,
-    FK_ROTATION_TOLERANCE_RAD, MAX_SINGULAR_RANGES,
+    joint_speed_scale, JointDifferences, JointFollower, JointSample, LimitKind, RobotChecks,
+    Violation, FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD, MAX_SINGULAR_RANGES,
 };
 pub use ik::Configuration;
 pub use links::{ArmLinks, LINK_POINT_NAMES};

@@ -6,7 +6,9 @@
 //!
 //! The joints are followed over the whole stitched scan (lines and legs, one continuous arm
 //! motion), so a dry run of the scan's ticks finds the violations: qd_k = (q_k − q_{k−1})/T
-//! and qdd_k = (qd_k − qd_{k−1})/T, the follower's own backward differences. A violation on a
+//! and qdd_k = (qd_k − qd_{k−1})/T, the follower's own backward differences
+//! ([`JointDifferences`]). The caps a violation asks for and the whole-line factor are the
+//! plans' own ([`lower_for_violation`], [`joint_speed_scale`]). A violation on a
 //! transition leg is not slowed (the transitions have their own limits,
 //! `[transitions] max_velocity_mm_s` and `max_acceleration_mm_s2`): the scan is refused,
 //! naming it, as without auto_slow.
@@ -14,8 +16,9 @@
 use std::collections::HashMap;
 
 use crate::io::config::SlowdownKind;
-use crate::profile::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
-use crate::robot::Robot;
+use crate::planner::{lower_for_violation, CAP_MARGIN};
+use crate::profile::{CapBins, Cut, SpeedLimit, MAX_INTERVALS};
+use crate::robot::{joint_speed_scale, JointDifferences, Robot};
 use crate::tick::Phase;
 
 use super::config::ScanSetup;
@@ -25,10 +28,6 @@ use super::ScanError;
 
 /// Rounds of replanning the scan before the last violation is reported as it is.
 pub(crate) const ROBOT_ROUNDS: usize = 16;
-
-/// Margin below a limit that a cap or scale aims at (the ticks' rounding must not leave the
-/// last violation in place).
-const MARGIN: f64 = 1.0 - 1e-6;
 
 /// How one line is slowed for the robot: caps along its probe path (local) and a factor on
 /// its speed limit (whole-line; 1 when not slowed).
@@ -82,10 +81,8 @@ pub(crate) fn slow_for_robot(
         .collect();
     let mut bins: Vec<Option<CapBins>> = vec![None; lines.len()];
     let mut scales = vec![1.0f64; lines.len()];
-    let vmax = *robot.max_joint_velocity_rad_s();
-    let amax = robot.max_joint_acceleration_rad_s2().copied();
     let mut ticks = raster::ticks(setup, Some(robot), lines, legs)?;
-    let (mut q_prev, mut qd_prev): (Option<[f64; 6]>, [f64; 6]) = (None, [0.0; 6]);
+    let mut differences = JointDifferences::new(period);
     let (mut line, mut j) = (None::<usize>, 0u64);
     for tick in ticks.by_ref() {
         let Some(q) = tick.joints_rad else { break };
@@ -99,39 +96,25 @@ pub(crate) fn slow_for_robot(
             line = None;
             j = 0;
         }
-        let qd: [f64; 6] = match q_prev {
-            Some(p) => std::array::from_fn(|i| (q[i] - p[i]) / period),
-            None => [0.0; 6],
-        };
-        let qdd: [f64; 6] = std::array::from_fn(|i| (qd[i] - qd_prev[i]) / period);
+        let joints = differences.push(q);
         if let (Some(i), true) = (line, j >= 1) {
             let p = &profiles[i];
             let (s0, s1) = (p.distance_mm(j - 1), p.distance_mm(j));
             let s_before = p.distance_mm(j.saturating_sub(2));
             let v_tick = (s1 - s0) / period;
             for jt in 0..6 {
-                let rv = qd[jt].abs() / vmax[jt];
-                let ra = amax.map_or(0.0, |a| qdd[jt].abs() / a[jt]);
-                if rv <= 1.0 && ra <= 1.0 {
+                let (rv, ra) = joints.ratios(robot, jt);
+                if rv <= 1.0 && ra.is_none_or(|ra| ra <= 1.0) {
                     continue;
                 }
-                let f = (1.0 / rv.max(1.0)).min(1.0 / ra.max(1.0).sqrt()) * MARGIN;
-                scales[i] = scales[i].min(f);
+                scales[i] = scales[i].min(joint_speed_scale(rv, ra) * CAP_MARGIN);
                 let b = bins[i].get_or_insert_with(|| CapBins::new(p.length_mm, bin_counts[i]));
-                if rv > 1.0 {
-                    b.lower(s0, s1, v_tick / rv * MARGIN, Binding::JointSpeed(jt as u8));
-                }
-                if ra > 1.0 {
-                    let cap = v_tick / ra.sqrt() * MARGIN;
-                    b.lower(s_before, s1, cap, Binding::JointAcceleration(jt as u8));
-                }
+                lower_for_violation(b, jt, v_tick, [s_before, s0, s1], (rv, ra));
             }
         }
         if tick.phase == Phase::Scan {
             j += 1;
         }
-        q_prev = Some(q);
-        qd_prev = qd;
     }
     if ticks.error().is_some() {
         // the scan's own pass meets the same error and reports it
