@@ -48,6 +48,7 @@
 pub mod analysis;
 pub mod demo;
 pub mod error;
+pub mod exact;
 pub mod io;
 pub mod path;
 pub mod plan;

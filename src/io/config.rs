@@ -98,7 +98,7 @@ pub enum ProfileKind {
 #[serde(untagged)]
 pub enum AxisConfig {
     /// A direction (need not be unit).
-    Vector(#[serde(deserialize_with = "crate::io::exact::array")] [f64; 3]),
+    Vector(#[serde(deserialize_with = "crate::exact::array")] [f64; 3]),
     /// A coordinate axis by name.
     Name(String),
 }
@@ -135,10 +135,10 @@ impl AxisConfig {
 #[serde(deny_unknown_fields)]
 pub struct LineConfig {
     /// X_0, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub from_mm: [f64; 3],
     /// X_N, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub to_mm: [f64; 3],
 }
 
@@ -168,10 +168,10 @@ pub struct PathConfig {
     /// a polynomial is refused). A last point repeating the first is dropped.
     pub closed: Option<bool>,
     /// The curve point nearest this becomes X_0, mm.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub start_mm: Option<[f64; 3]>,
     /// The curve point nearest this becomes X_N, mm.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub end_mm: Option<[f64; 3]>,
     /// Instead of points: a straight line.
     pub line: Option<LineConfig>,
@@ -182,16 +182,16 @@ pub struct PathConfig {
 #[serde(deny_unknown_fields)]
 pub struct PoseConfig {
     /// Rotation matrix, row by row; checked and projected onto SO(3).
-    #[serde(default, deserialize_with = "crate::io::exact::option_matrix")]
+    #[serde(default, deserialize_with = "crate::exact::option_matrix")]
     pub matrix: Option<[[f64; 3]; 3]>,
     /// X-Y-Z Euler angles (eq. 18), degrees.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub euler_xyz_deg: Option<[f64; 3]>,
     /// Unit quaternion (w, x, y, z).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub quaternion_wxyz: Option<[f64; 4]>,
     /// Rotation vector, rad.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub rotation_vector: Option<[f64; 3]>,
 }
 

@@ -3,10 +3,13 @@
 
 pub mod config;
 pub mod csv;
-pub mod exact;
 pub mod fit_config;
 pub mod output;
 pub mod parquet;
 pub mod points;
 pub mod sink;
 pub mod summary;
+
+/// The strict array readers moved to [`crate::exact`] (below robot/, which uses them); this
+/// path still names them.
+pub use crate::exact;

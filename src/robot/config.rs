@@ -45,19 +45,19 @@ pub struct RobotConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tool: Option<FrameConfig>,
     /// Joints the arm starts near, deg; the first tick takes the IK solution nearest to them.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub initial_joints_deg: [f64; 6],
     /// `[lower, upper]` per joint, deg; multi-turn ranges (e.g. ±400°) are enforced as given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(deserialize_with = "crate::io::exact::option_matrix")]
+    #[serde(deserialize_with = "crate::exact::option_matrix")]
     pub joint_limits_deg: Option<[[f64; 2]; 6]>,
     /// Maximum joint speed, deg/s, each > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(deserialize_with = "crate::io::exact::option_array")]
+    #[serde(deserialize_with = "crate::exact::option_array")]
     pub max_joint_velocity_deg_s: Option<[f64; 6]>,
     /// Maximum joint acceleration, deg/s², each > 0; omitted: not checked.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(deserialize_with = "crate::io::exact::option_array")]
+    #[serde(deserialize_with = "crate::exact::option_array")]
     pub max_joint_acceleration_deg_s2: Option<[f64; 6]>,
     /// Replan slower when a joint speed or acceleration limit is exceeded (done by the plan code).
     #[serde(default)]
@@ -89,11 +89,11 @@ pub struct OpwConfig {
     pub c4_mm: f64,
     /// Joint zero offsets, deg, each within ±360°. Omitted: zeros.
     #[serde(default)]
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub offsets_deg: [f64; 6],
     /// Joint directions, each 1 or −1. Omitted: all 1.
     #[serde(default = "default_signs")]
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub sign_corrections: [i32; 6],
 }
 
@@ -113,19 +113,19 @@ fn default_signs() -> [i32; 6] {
 #[serde(deny_unknown_fields)]
 pub struct FrameConfig {
     /// Origin of the child frame in the parent frame, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub position_mm: [f64; 3],
     /// X-Y-Z Euler angles, deg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(deserialize_with = "crate::io::exact::option_array")]
+    #[serde(deserialize_with = "crate::exact::option_array")]
     pub euler_xyz_deg: Option<[f64; 3]>,
     /// Rotation matrix, row by row.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(deserialize_with = "crate::io::exact::option_matrix")]
+    #[serde(deserialize_with = "crate::exact::option_matrix")]
     pub matrix: Option<[[f64; 3]; 3]>,
     /// Unit quaternion (w, x, y, z).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(deserialize_with = "crate::io::exact::option_array")]
+    #[serde(deserialize_with = "crate::exact::option_array")]
     pub quaternion_wxyz: Option<[f64; 4]>,
 }
 
