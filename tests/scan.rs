@@ -18,6 +18,9 @@ use lieplan::robot::Robot;
 use lieplan::scan::{ScanConfig, ScanError, SCAN_HEADER, SCAN_JOINT_COLUMNS};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+mod common;
+use common::xml::parse_xml;
+
 /// One row of scan.csv.
 #[derive(Debug, Clone)]
 struct Row {
@@ -117,15 +120,30 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     assert_eq!(files, want);
     let (header, rows) = parse_csv(&fs::read_to_string(out.join("scan.csv")).unwrap());
     let svg = fs::read_to_string(out.join("figures/raster.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    // well-formed XML whose root is the SVG, every polyline's points finite numbers
+    let els = parse_xml(&svg).unwrap_or_else(|e| panic!("raster.svg is not well-formed: {e}"));
+    assert_eq!(els[0].name, "svg");
+    for e in els.iter().filter(|e| e.name == "polyline") {
+        let points = e.attr("points").unwrap_or("");
+        assert!(!points.is_empty(), "a polyline without points");
+        for p in points.split_whitespace() {
+            let (x, y) = p.split_once(',').expect("x,y");
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            assert!(x.is_finite() && y.is_finite(), "polyline point {p}");
+        }
+    }
+    let texts: Vec<&str> = els
+        .iter()
+        .filter(|e| e.name == "text")
+        .map(|e| e.text.trim())
+        .collect();
     // the raster shows every leg: one polyline per line (blue), per transit (green), per
     // approach and retract (orange), each colour once more for its legend entry
     let lines = summary["lines"].as_u64().unwrap() as usize;
 
     let polylines = |rgb: &str| {
-        svg.split("<polyline")
-            .skip(1)
-            .filter(|p| p.contains(&format!("stroke=\"{rgb}\"")))
+        els.iter()
+            .filter(|e| e.name == "polyline" && e.attr("stroke") == Some(rgb))
             .count()
     };
 
@@ -141,11 +159,7 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
         } else {
             format!("L{line}")
         };
-        assert!(
-            svg.contains(&format!(">\n{label}\n</text>"))
-                || svg.contains(&format!(">{label}</text>")),
-            "{label} not on the raster"
-        );
+        assert!(texts.contains(&label.as_str()), "{label} not on the raster");
     }
     assert_eq!(polylines("#2CA02C"), lines - 1 + 1, "transits");
     assert_eq!(
