@@ -1,6 +1,6 @@
 //! Issue 20, "Paths no test reaches": the numbers a real run's report.html prints, read off the
-//! page's text and compared with the same run's summary.json, for the demo and for
-//! examples/blade-section, both through the binary.
+//! page's text and compared with the same run's summary.json, for the demo, for
+//! examples/blade-section and for the blade scan's table of lines, all through the binary.
 //!
 //! The page prints most numbers to a few significant digits. Each is checked two ways: as a
 //! number (the printed value is the summary's within half a unit of its last significant
@@ -227,6 +227,121 @@ fn the_blade_section_examples_report_prints_its_summarys_numbers() {
         dir.as_os_str(),
     ]);
     check_report(&dir, "trajectory.csv");
+}
+
+/// The page's `text` is `value` to `decimals` places: as a number (within half a unit of the
+/// last place, plus the parse's ulp) and as text.
+fn assert_fixed(what: &str, text: &str, value: f64, decimals: usize) {
+    let printed: f64 = text
+        .parse()
+        .unwrap_or_else(|_| panic!("{what}: {text:?} is no number"));
+    let unit = 10f64.powi(-(decimals as i32));
+    assert!(
+        (printed - value).abs() <= 0.5 * unit * (1.0 + 1e-9),
+        "{what}: page {text}, summary {value}"
+    );
+    assert_eq!(
+        text,
+        format!("{value:.decimals$}"),
+        "{what}: page {text}, summary {value}"
+    );
+}
+
+/// The scan's page (report/scan_page.rs): its table of lines, row by row and cell by cell,
+/// against summary.json's per_line, and the tick counts and durations against scan.csv itself
+/// (independent of both: the rows of the line's section in phase "scan", and t = kT).
+#[test]
+fn the_blade_scans_report_prints_its_summarys_per_line_numbers() {
+    let dir = scratch("blade-scan");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan/blade-scan.toml");
+    lieplan(&[
+        "scan".as_ref(),
+        config.as_os_str(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    let page = fs::read_to_string(dir.join("report.html")).unwrap();
+    let s: Value = serde_json::from_slice(&fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let csv = fs::read_to_string(dir.join("scan.csv")).unwrap();
+    // (t, section, phase) of every tick
+    let ticks: Vec<(f64, i64, &str)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.splitn(5, ',').collect();
+            (c[1].parse().unwrap(), c[2].parse().unwrap(), c[3])
+        })
+        .collect();
+    assert_eq!(ticks.len() as u64, u(&s["ticks"]));
+
+    let table = between(&page, "<h2>Lines</h2>", "</table>");
+    // the first <tr> is the header
+    let rows: Vec<Vec<&str>> = table
+        .split("<tr>")
+        .skip(2)
+        .map(|row| {
+            row.split("</td>")
+                .filter(|c| c.contains("<td"))
+                .map(|c| &c[c.find('>').unwrap() + 1..])
+                .collect()
+        })
+        .collect();
+    let per_line = s["per_line"].as_array().unwrap();
+    assert_eq!(per_line.len() as u64, u(&s["lines"]));
+    assert_eq!(rows.len(), per_line.len(), "one row per line");
+    let period = f(&s["period_s"]);
+    for (i, (cells, l)) in rows.iter().zip(per_line).enumerate() {
+        let what = |key: &str| format!("line {i} {key}");
+        assert_eq!(cells.len(), 13, "line {i}: {cells:?}");
+        assert_eq!(cells[0], i.to_string());
+        assert_eq!(u(&l["line"]), i as u64);
+        let section = l["section"].as_i64().unwrap();
+        assert_eq!(cells[1], section.to_string(), "{}", what("section"));
+        let travel = l["travel"].as_i64().unwrap();
+        assert_eq!(
+            cells[2],
+            if travel > 0 { "forward" } else { "reverse" },
+            "{}",
+            what("direction")
+        );
+        for (cell, key, decimals) in [
+            (3, "surface_length_mm", 3),
+            (4, "probe_path_length_mm", 3),
+            (5, "coverage", 6),
+            (7, "duration_s", 3),
+            (8, "velocity_mm_s", 3),
+            (9, "speed_scale", 4),
+            (10, "max_angular_velocity_deg_s", 3),
+        ] {
+            assert_fixed(&what(key), cells[cell], f(&l[key]), decimals);
+        }
+        for (cell, key) in [(11, "track_mm"), (12, "rotary_deg")] {
+            match l[key].as_f64() {
+                Some(v) => assert_fixed(&what(key), cells[cell], v, 3),
+                None => assert_eq!(cells[cell], "-", "{}", what(key)),
+            }
+        }
+        // the ticks: the page's count is the summary's, and scan.csv holds exactly that many
+        // rows of the line's section on the scan phase, first_tick..=last_tick
+        let n = u(&l["ticks"]);
+        assert_eq!(cells[6], n.to_string(), "{}", what("ticks"));
+        let (first, last) = (u(&l["first_tick"]) as usize, u(&l["last_tick"]) as usize);
+        assert_eq!(n, (last - first + 1) as u64);
+        let on_line = ticks
+            .iter()
+            .filter(|(_, sec, phase)| *sec == section && *phase == "scan")
+            .count();
+        assert_eq!(on_line as u64, n, "{}", what("rows of scan.csv"));
+        assert!(ticks[first..=last]
+            .iter()
+            .all(|(_, sec, phase)| *sec == section && *phase == "scan"));
+        // the duration is the time from its first tick to its last, (last − first)·T; the
+        // CSV's t are ryu's text of k·T, so within a few ulps of a number below 1e3
+        let duration = f(&l["duration_s"]);
+        assert!((duration - (ticks[last].0 - ticks[first].0)).abs() < 1e-9);
+        assert!((duration - (last - first) as f64 * period).abs() < 1e-9);
+    }
+    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
