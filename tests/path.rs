@@ -858,6 +858,10 @@ fn soak_random_sections_meet_the_placement_contract() {
             .wrapping_add(1_442_695_040_888_963_407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
+    // the cases that reach the checks, and the placements checked: the filters below pass
+    // over an axis too short to normalise (|axis| < 0.1 in the cube [-0.5, 0.5]³: a ball of
+    // volume 4/3·π·0.1³ ≈ 0.4 % of it) and a section the library refuses
+    let (mut tested, mut placements) = (0u64, 0u64);
     for case in 0..count {
         let degree = 2 + (case % 2) as u32;
         let axis = v(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
@@ -898,10 +902,25 @@ fn soak_random_sections_meet_the_placement_contract() {
                 "case {case} (seed {seed}): adaptive Simpson {reference} vs {s}"
             );
             s += step * (0.5 + uniform());
+            placements += 1;
         }
         let last = cursor.at(section.length_mm).unwrap();
         assert_eq!(last.u, section.u_end);
+        tested += 1;
     }
+    println!("soak: {tested} of {count} sections tested, {placements} placements");
+    // at least 90 % of the cases tested (about 99.6 % pass the axis filter; a refused
+    // section is rare), and at least 50 placements a case on average: the ends are two
+    // random points of a ~100 mm curve (a third of it apart on average) and the mean step is
+    // 0.16 mm, so some 200 are expected (525 at the default seed)
+    assert!(
+        tested * 10 >= count * 9,
+        "only {tested} of {count} cases tested (seed {seed})"
+    );
+    assert!(
+        placements >= 50 * tested,
+        "{placements} placements in {tested} cases (seed {seed})"
+    );
 }
 
 // ---------------------------------------------------------------- properties
