@@ -2,13 +2,14 @@
 //! limits, end to end through `Plan::new`, each refusal compared with what the plan's own
 //! joints (`Plan::ticks`) say, re-derived here.
 //!
-//! Not reachable, by construction: the advice "auto_slow could not remove it"
-//! (src/planner/verdict.rs). `find_speed_scale` returns only a scale whose dry run had no
-//! violation, and `Plan::from_setup` then plans exactly that profile
-//! (`Profile::new(length, scaled(limits, s))`, the same call) through the same stepper with the
-//! robot following the same (first) interpolator, which is deterministic; a position limit is
-//! refused inside the search with "slowing down cannot help". So the verdict after auto_slow
-//! never sees a rate violation.
+//! Not reachable, by construction, and so deleted: the advice "auto_slow could not remove it"
+//! (was src/planner/verdict.rs). `find_speed_scale` returns only a scale whose dry run had no
+//! violation, and `find_local_profile` only a profile whose dry run had none (or the former's);
+//! `Core::new` then plans exactly that profile (`Profile::new(length, scaled(limits, s))`, the
+//! same call, or the very value) through the same stepper with the robot following the same
+//! (primary) interpolator, which is deterministic; a position limit is refused inside the
+//! search with "slowing down cannot help". So the verdict after auto_slow never sees a rate
+//! violation.
 
 use std::path::{Path, PathBuf};
 

@@ -59,9 +59,7 @@ pub fn find_speed_scale(setup: &PlanSetup, primary: &Interpolator) -> Result<f64
         match &checks.first_violation {
             None => return Ok(scale),
             Some(v) if v.kind == LimitKind::Position => {
-                return Err(
-                    limit_error(v, checks.speed_scale, Judged::Plan { auto_slow: true }).into(),
-                )
+                return Err(limit_error(v, checks.speed_scale, Judged::Plan).into())
             }
             Some(_) => {
                 // a little below the reported factor, so that the rounding of the ticks cannot
@@ -183,7 +181,7 @@ fn position_error(checks: &crate::robot::RobotChecks) -> Option<LimitError> {
         .first_violation
         .as_ref()
         .filter(|v| v.kind == LimitKind::Position)
-        .map(|v| limit_error(v, checks.speed_scale, Judged::Plan { auto_slow: true }))
+        .map(|v| limit_error(v, checks.speed_scale, Judged::Plan))
 }
 
 /// A dry run of `profile` through the robot: its checks and the caps its ticks ask for.

@@ -82,10 +82,9 @@ impl Measure {
         warnings.extend(analysis::warnings(&setup.start, &setup.end, &analysis));
         let robot = match (&setup.robot, checks) {
             (Some(robot), Some(checks)) => {
-                let judged = Judged::Plan {
-                    auto_slow: setup.auto_slow,
-                };
-                let mut report = judge(robot, checks, judged, &mut warnings)?;
+                // with auto_slow, `checks` are those of the very profile the search dry-ran
+                // within every limit (Core::new): no violation reaches the verdict then
+                let mut report = judge(robot, checks, Judged::Plan, &mut warnings)?;
                 report.fk_coplanarity_residual = Some(self.fk_coplanarity);
                 Some(report)
             }

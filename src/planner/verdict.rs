@@ -37,11 +37,11 @@ fn kind_name(kind: LimitKind) -> &'static str {
 /// What is being judged, for the advice a refusal gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Judged {
-    /// A plan; `auto_slow` says whether it was already slowed automatically.
-    Plan {
-        /// `robot.auto_slow`.
-        auto_slow: bool,
-    },
+    /// A plan. A rate limit exceeded is refused with the speed scale that keeps it and the
+    /// advice to set `robot.auto_slow`: with auto_slow the verdict never sees one, since the
+    /// plan steps exactly the profile whose dry run the search found within every limit
+    /// (`planner/slowdown.rs`; a position limit is refused inside the search).
+    Plan,
     /// A whole-blade scan (lines and transitions slowed together).
     Scan,
 }
@@ -49,15 +49,14 @@ pub enum Judged {
 /// The refusal of a violation, with the advice that fits what was judged.
 pub fn limit_error(violation: &Violation, speed_scale: f64, judged: Judged) -> LimitError {
     let advice = match (violation.kind, judged) {
-        (LimitKind::Position, Judged::Plan { .. }) => {
+        (LimitKind::Position, Judged::Plan) => {
             "slowing down cannot help: move the base or the path".to_string()
         }
         (LimitKind::Position, Judged::Scan) => {
             "slowing down cannot help: move the base, the track reference or the rotary"
                 .to_string()
         }
-        (_, Judged::Plan { auto_slow: true }) => "auto_slow could not remove it".to_string(),
-        (_, Judged::Plan { auto_slow: false }) => format!(
+        (_, Judged::Plan) => format!(
             "scaling the speed by {speed_scale:.6} (acceleration by {:.6}) keeps every joint within its limits; set robot.auto_slow = true to replan so",
             speed_scale * speed_scale
         ),
@@ -85,7 +84,7 @@ pub fn judge(
     }
     if checks.singular_ticks > 0 {
         let swing = match judged {
-            Judged::Plan { .. } => ": J4 and J6 swing there",
+            Judged::Plan => ": J4 and J6 swing there",
             Judged::Scan => "",
         };
         warnings.push(format!(
