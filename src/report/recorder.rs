@@ -160,8 +160,8 @@ pub struct PosesAtMax {
     pub k: u64,
     /// The tool point, mm.
     pub position_mm: Vector3<f64>,
-    /// A_k of each method, in method order.
-    pub rotations: Vec<Rotation3<f64>>,
+    /// A_k of each method there.
+    pub rotations: PerMethod<Rotation3<f64>>,
 }
 
 /// How many ticks went beyond a joint limit.
@@ -368,20 +368,25 @@ impl Recorder {
                     Some(m) => d > m.distance_rad,
                 };
                 if better {
-                    let mut entry = self.maxima[i].take().unwrap_or(PosesAtMax {
-                        distance_rad: d,
-                        k,
-                        position_mm: *position_mm,
-                        rotations: Vec::with_capacity(methods),
-                    });
-                    entry.distance_rad = d;
-                    entry.k = k;
-                    entry.position_mm = *position_mm;
-                    entry.rotations.clear();
-                    entry
-                        .rotations
-                        .extend(samples.all().take(methods).map(|s| s.rotation));
-                    self.maxima[i] = Some(entry);
+                    let at = |r: &mut Rotation3<f64>, s: &Sample| *r = s.rotation;
+                    match &mut self.maxima[i] {
+                        Some(entry) => {
+                            entry.distance_rad = d;
+                            entry.k = k;
+                            entry.position_mm = *position_mm;
+                            at(&mut entry.rotations.primary, &samples.primary);
+                            let rivals = entry.rotations.rivals.iter_mut();
+                            rivals.zip(&samples.rivals).for_each(|(r, s)| at(r, s));
+                        }
+                        None => {
+                            self.maxima[i] = Some(PosesAtMax {
+                                distance_rad: d,
+                                k,
+                                position_mm: *position_mm,
+                                rotations: samples.map(|s| s.rotation),
+                            })
+                        }
+                    }
                 }
             }
             for a in 0..3 {

@@ -6,7 +6,7 @@ pub(super) fn frames_panel(
     title: String,
     proj: &Projection,
     methods: &Methods,
-    rotations: &[Rotation3<f64>],
+    rotations: &PerMethod<Rotation3<f64>>,
     magnify: f64,
 ) -> Panel {
     let mut panel = Panel::new(
@@ -17,10 +17,8 @@ pub(super) fn frames_panel(
     panel.equal_aspect = true;
     panel.x_range = Some((-1.25, 1.25));
     panel.y_range = Some((-1.25, 1.25));
-    let Some(reference) = rotations.first() else {
-        return panel;
-    };
-    for (i, r) in rotations.iter().enumerate() {
+    let reference = &rotations.primary;
+    for (i, r) in rotations.all().enumerate() {
         for a in 0..3 {
             let e0 = reference.matrix().column(a).into_owned();
             let e = r.matrix().column(a).into_owned();
@@ -73,14 +71,13 @@ pub(super) fn poses_at_max(input: &ReportInput<'_>) -> Result<Figure, ReportErro
     let mut panels = Vec::new();
     match worst.and_then(|i| rec.poses_at_max(i).map(|p| (i, p))) {
         Some((i, pam)) => {
+            let own = &pam.rotations.primary;
             let dev = pam
                 .rotations
+                .rivals
                 .iter()
-                .skip(1)
                 .flat_map(|r| {
-                    (0..3).map(move |a| {
-                        (r.matrix().column(a) - pam.rotations[0].matrix().column(a)).norm()
-                    })
+                    (0..3).map(move |a| (r.matrix().column(a) - own.matrix().column(a)).norm())
                 })
                 .fold(0.0f64, f64::max);
             let magnify = nice_floor(0.3 / dev.max(1e-300));
@@ -105,9 +102,11 @@ pub(super) fn poses_at_max(input: &ReportInput<'_>) -> Result<Figure, ReportErro
                 sig(t, 6),
                 methods.all().nth(i).map_or("?", Method::name),
             ));
-            for (j, method) in methods.all().enumerate().skip(1) {
-                if let Some((d, k)) = max_of(input, j) {
-                    let here = so3_distance(&pam.rotations, 0, j);
+            // rival j is series j + 1 of the recorder
+            let rivals = methods.rivals.iter().zip(&pam.rotations.rivals);
+            for (j, (method, rotation)) in rivals.enumerate() {
+                if let Some((d, k)) = max_of(input, j + 1) {
+                    let here = crate::so3::distance(own, rotation);
                     notes.push(format!(
                         "d({reference}, {}) = {} rad ({}°) here; its own largest is {} rad at k = {k}.",
                         method.name(),
@@ -142,11 +141,4 @@ pub(super) fn poses_at_max(input: &ReportInput<'_>) -> Result<Figure, ReportErro
         caption: "The frames of all methods at the tick where they differ most, from one origin: at true scale they coincide; the right panel magnifies the deviations so their direction shows.".to_string(),
         svg,
     })
-}
-
-pub(super) fn so3_distance(rotations: &[Rotation3<f64>], a: usize, b: usize) -> f64 {
-    match (rotations.get(a), rotations.get(b)) {
-        (Some(x), Some(y)) => crate::so3::distance(x, y),
-        _ => f64::NAN,
-    }
 }
