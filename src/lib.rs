@@ -48,6 +48,7 @@
 pub mod analysis;
 pub mod demo;
 pub mod error;
+pub mod exact;
 pub mod io;
 pub mod path;
 pub mod plan;
@@ -62,7 +63,7 @@ pub mod tol;
 
 pub use error::Error;
 pub use io::sink::OutputFormat;
-pub use plan::{Method, Methods};
+pub use plan::{Method, Methods, PerMethod};
 pub use planner::{FileNames, Plan, PlanConfig, PlanError, Ticks, WriteOptions};
 pub use scan::{Scan, ScanConfig, ScanError, ScanTicks};
 pub use tick::{Phase, ScanTick, Tick};
