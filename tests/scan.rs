@@ -96,24 +96,29 @@ fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
     dir.commit()?;
     let summary: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    // with [cscan] (the example) the pulses and the coverage map too (tests/cscan.rs)
-    let want: &[&str] = if summary.get("cscan").is_some() {
-        &[
-            "scan.csv",
-            "summary.json",
-            "triggers.csv",
-            "figures/raster.svg",
-            "figures/coverage.svg",
-            "report.html",
-        ]
-    } else {
-        &[
-            "scan.csv",
-            "summary.json",
-            "figures/raster.svg",
-            "report.html",
-        ]
-    };
+    // with [cscan] (the example) the pulses and the coverage map too (tests/cscan.rs); the
+    // time plots of the speeds always, of the axes with a track or rotary, of the joints with
+    // a robot
+    let cscan = summary.get("cscan").is_some();
+    let checks = &summary["checks"];
+    let axes = !checks["track_position_mm"].is_null() || !checks["rotary_position_deg"].is_null();
+    let robot = !summary["robot"].is_null();
+    let mut want = vec!["scan.csv", "summary.json"];
+    if cscan {
+        want.push("triggers.csv");
+    }
+    want.push("figures/raster.svg");
+    if cscan {
+        want.push("figures/coverage.svg");
+    }
+    want.push("figures/scan-speeds.svg");
+    if axes {
+        want.push("figures/scan-axes.svg");
+    }
+    if robot {
+        want.push("figures/scan-joints.svg");
+    }
+    want.push("report.html");
     assert_eq!(files, want);
     let (header, rows) = parse_csv(&fs::read_to_string(out.join("scan.csv")).unwrap());
     let svg = fs::read_to_string(out.join("figures/raster.svg")).unwrap();

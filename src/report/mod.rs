@@ -10,7 +10,7 @@
 //! File-name grammar: `recorder.rs` what is kept per tick, `plot.rs` the one chart routine,
 //! `figures/` one file per figure, named as the figure, `html.rs` the page, `fixture.rs` a
 //! synthetic plan for tests and benches; a scan's page and raster figure are `scan_page.rs`
-//! and `scan_figure.rs`.
+//! and `scan_figure.rs`, its time plots `scan_plots.rs`, drawn from `scan_recorder.rs`.
 
 mod figures;
 pub mod fixture;
@@ -20,6 +20,8 @@ mod recorder;
 pub mod scan_coverage;
 pub mod scan_figure;
 pub mod scan_page;
+pub mod scan_plots;
+pub mod scan_recorder;
 pub mod verdict;
 pub mod view3d;
 

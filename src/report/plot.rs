@@ -106,6 +106,15 @@ pub(crate) struct Label {
     pub text: String,
 }
 
+/// A light background band over an x interval, the chart's full height (a scan's phases:
+/// `report/scan_plots.rs`); drawn under everything else, never counted in the data range.
+#[derive(Clone, Copy, PartialEq)]
+pub(crate) struct Band {
+    pub x0: f64,
+    pub x1: f64,
+    pub colour: RGBColor,
+}
+
 /// A dashed reference line across the whole chart.
 #[derive(Clone)]
 pub(crate) enum RefLine {
@@ -126,6 +135,8 @@ pub(crate) struct Panel {
     pub marks: Vec<Mark>,
     pub labels: Vec<Label>,
     pub ref_lines: Vec<RefLine>,
+    /// Background bands, drawn first.
+    pub bands: Vec<Band>,
     /// Fixed ranges; `None` fits the data (with a 5% margin).
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
@@ -207,6 +218,7 @@ impl Panel {
             marks: Vec::new(),
             labels: Vec::new(),
             ref_lines: Vec::new(),
+            bands: Vec::new(),
             x_range: None,
             y_range: None,
             equal_aspect: false,
@@ -500,6 +512,12 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
         .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(ticked(xr, &xt), ticked(yr, &yt))
         .map_err(draw_err)?;
+    // the bands first, clipped to the chart, under the grid and everything else
+    let bands = panel.bands.iter().filter_map(|b| {
+        let (x0, x1) = (b.x0.max(xr.0), b.x1.min(xr.1));
+        (x1 > x0).then(|| Rectangle::new([(x0, yr.0), (x1, yr.1)], b.colour.filled()))
+    });
+    chart.draw_series(bands).map_err(draw_err)?;
     let fx = |v: &f64| xt.label(*v);
     let fy = |v: &f64| yt.label(*v);
     chart
@@ -832,6 +850,7 @@ pub(crate) fn figure(
                     shown.y_desc.clone_from(&panel.y_desc);
                     shown.x_range = panel.x_range;
                     shown.legend.clone_from(&panel.legend);
+                    shown.bands.clone_from(&panel.bands);
                     // the curves as they are (flat on this scale), with the reference lines
                     shown.curves = panel
                         .curves

@@ -78,9 +78,10 @@ pub enum Series {
     JointAcceleration(usize),
 }
 
-/// The recorded first, last, smallest and largest value of one series over one bin.
+/// The recorded first, last, smallest and largest value of one series over one bin (shared
+/// with the scan's recorder, `scan_recorder.rs`).
 #[derive(Debug, Clone, Copy)]
-struct Stat {
+pub(crate) struct Stat {
     first: f64,
     first_k: u64,
     last: f64,
@@ -92,7 +93,7 @@ struct Stat {
 }
 
 impl Stat {
-    const EMPTY: Stat = Stat {
+    pub(crate) const EMPTY: Stat = Stat {
         first: f64::NAN,
         first_k: 0,
         last: f64::NAN,
@@ -104,7 +105,7 @@ impl Stat {
     };
 
     #[inline]
-    fn push(&mut self, k: u64, v: f64) {
+    pub(crate) fn push(&mut self, k: u64, v: f64) {
         if self.first.is_nan() {
             self.first = v;
             self.first_k = k;
@@ -123,6 +124,38 @@ impl Stat {
 
     fn is_empty(&self) -> bool {
         self.first.is_nan()
+    }
+}
+
+/// The envelope of one series from its bins in order: each non-empty bin's first, smallest,
+/// largest and last value in tick order (a tick given once), the whole range, and the count of
+/// values that were not drawn.
+pub(crate) fn envelope_of<'a>(bins: impl Iterator<Item = &'a Stat>, non_finite: u64) -> Envelope {
+    let mut points = Vec::new();
+    let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for st in bins.filter(|st| !st.is_empty()) {
+        min = min.min(st.min);
+        max = max.max(st.max);
+        let mut bin_points = [
+            (st.first_k, st.first),
+            (st.min_k, st.min),
+            (st.max_k, st.max),
+            (st.last_k, st.last),
+        ];
+        bin_points.sort_by_key(|p| p.0);
+        let mut prev: Option<u64> = None;
+        for p in bin_points {
+            if prev != Some(p.0) {
+                points.push(p);
+                prev = Some(p.0);
+            }
+        }
+    }
+    Envelope {
+        points,
+        min,
+        max,
+        non_finite,
     }
 }
 
@@ -529,35 +562,10 @@ impl Recorder {
     /// index past the methods, an axis past z, a joint past 6).
     pub fn envelope(&self, series: Series) -> Option<Envelope> {
         let s = self.index(series)?;
-        let mut points = Vec::new();
-        let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut bin_points: [(u64, f64); 4] = [(0, 0.0); 4];
-        for b in 0..self.columns {
-            let st = &self.stats[b * self.series_count + s];
-            if st.is_empty() {
-                continue;
-            }
-            min = min.min(st.min);
-            max = max.max(st.max);
-            bin_points[0] = (st.first_k, st.first);
-            bin_points[1] = (st.min_k, st.min);
-            bin_points[2] = (st.max_k, st.max);
-            bin_points[3] = (st.last_k, st.last);
-            bin_points.sort_by_key(|p| p.0);
-            let mut prev: Option<u64> = None;
-            for p in bin_points {
-                if prev != Some(p.0) {
-                    points.push(p);
-                    prev = Some(p.0);
-                }
-            }
-        }
-        Some(Envelope {
-            points,
-            min,
-            max,
-            non_finite: self.non_finite[s],
-        })
+        Some(envelope_of(
+            (0..self.columns).map(|b| &self.stats[b * self.series_count + s]),
+            self.non_finite[s],
+        ))
     }
 
     /// The tool triads along the path: every ⌈N/[`TRIADS`]⌉ ticks, and the last tick pushed.

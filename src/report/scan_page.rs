@@ -6,6 +6,7 @@ use std::fmt::Write;
 
 use super::escape_html;
 use super::view3d::ViewData;
+use super::Figure;
 use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
 
 /// A row of the limits table; a value with no limit configured is reported, not called
@@ -50,6 +51,17 @@ pub fn page(summary: &ScanSummary, title: &str) -> String {
 
 /// The page with the 3D view of `view` (drawn with the `report` feature only).
 pub fn page_with_view(summary: &ScanSummary, title: &str, view: Option<&ViewData>) -> String {
+    page_with_figures(summary, title, view, &[])
+}
+
+/// The page with the 3D view and the time plots `figures` (`scan_plots.rs`, each shown with
+/// its caption after the raster and coverage figures).
+pub fn page_with_figures(
+    summary: &ScanSummary,
+    title: &str,
+    view: Option<&ViewData>,
+    figures: &[Figure],
+) -> String {
     let mut o = String::with_capacity(64 * 1024);
     let _ = write!(
         o,
@@ -158,6 +170,18 @@ pub fn page_with_view(summary: &ScanSummary, title: &str, view: Option<&ViewData
             100.0 * cs.covered_fraction,
             cs.gaps.len()
         );
+    }
+    if !figures.is_empty() {
+        o.push_str("<h2>Over time</h2>\n");
+        for f in figures {
+            let _ = writeln!(
+                o,
+                "<h3>{t}</h3>\n<img src=\"{file}\" alt=\"{t}\">\n<p>{c}</p>",
+                t = escape_html(&f.title),
+                file = escape_html(&f.file),
+                c = escape_html(&f.caption)
+            );
+        }
     }
     o.push_str(
         "<h2>Lines</h2>\n<table><tr><th>line</th><th>section</th><th>direction</th><th>surface mm</th>\

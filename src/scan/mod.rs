@@ -116,6 +116,9 @@ pub enum ScanError {
     /// The coverage map cannot be drawn.
     #[error("figures/coverage.svg: {0}")]
     CoverageFigure(String),
+    /// A time plot (`figures/scan-*.svg`) cannot be drawn.
+    #[error("the scan's time plots: {0}")]
+    TimePlot(String),
 }
 
 pub use planned::Scan;

@@ -21,8 +21,9 @@ use super::lines::{build_legs, line_ends, place_axes, plan_one, Planned};
 use super::summarise::summarise;
 use super::surface::Surface;
 use super::{raster, ScanError, ScanSummary, ScanTicks};
+use crate::report::scan_recorder::ScanRecorder;
 use crate::report::view3d::ScanView;
-use crate::report::{scan_coverage, scan_figure, scan_page};
+use crate::report::{scan_coverage, scan_figure, scan_page, scan_plots};
 
 /// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
 #[derive(Debug, Clone)]
@@ -314,7 +315,9 @@ impl Scan {
 
     /// Writes `scan.csv` (`scan.parquet` when `options.format` says so), `summary.json`, with
     /// `[cscan]` `triggers.csv` (`triggers.parquet`) and, unless `options.report` is false,
-    /// `figures/raster.svg` (with `[cscan]` `figures/coverage.svg`) and `report.html` into the
+    /// `figures/raster.svg` (with `[cscan]` `figures/coverage.svg`), the time plots
+    /// (`figures/scan-speeds.svg`, with a track or rotary `figures/scan-axes.svg`, with a
+    /// robot `figures/scan-joints.svg`) and `report.html` into the
     /// folder `dir`, atomically (the folder
     /// changes only when every file is complete). Returns the paths written.
     ///
@@ -346,10 +349,17 @@ impl Scan {
         // the 3D view's frames, sampled in the same pass (drawn with the `report` feature)
         let mut view = (options.report && cfg!(feature = "report"))
             .then(|| ScanView::new(&self.setup, self.summary.ticks));
+        // and the time plots' envelopes
+        let mut recorder = options
+            .report
+            .then(|| ScanRecorder::new(&self.setup, self.summary.ticks));
         for tick in ticks.by_ref() {
             table.scan_tick(&tick)?;
             if let Some(v) = view.as_mut() {
                 v.push(&tick);
+            }
+            if let Some(r) = recorder.as_mut() {
+                r.push(&tick);
             }
             written += 1;
         }
@@ -416,7 +426,13 @@ impl Scan {
                 .clone()
                 .unwrap_or_else(|| format!("lieplan scan: {n} lines"));
             let view = view.map(ScanView::finish);
-            let page = scan_page::page_with_view(&self.summary, &title, view.as_ref());
+            let plots = match &recorder {
+                Some(r) => {
+                    scan_plots::scan_plots(r).map_err(|e| ScanError::TimePlot(e.to_string()))?
+                }
+                None => Vec::new(),
+            };
+            let page = scan_page::page_with_figures(&self.summary, &title, view.as_ref(), &plots);
             out.write("report.html", page.as_bytes())?;
             files.push("figures/raster.svg".to_string());
             if let Some(svg) = scan_coverage::coverage_svg(&self.summary, scan_coverage::CAPTION)
@@ -424,6 +440,10 @@ impl Scan {
             {
                 out.write("figures/coverage.svg", svg.as_bytes())?;
                 files.push("figures/coverage.svg".to_string());
+            }
+            for f in plots {
+                out.write(&f.file, f.svg.as_bytes())?;
+                files.push(f.file);
             }
             files.push("report.html".to_string());
         }
