@@ -415,7 +415,7 @@ impl Scan {
                     .map(|l| l.speed_scale)
                     .collect::<Vec<_>>(),
                 &format!(
-                    "lieplan scan: {n} lines, {} ticks, {:.1} s (probe path over the measured points, best plane)",
+                    "lieplan scan: {n} lines, {} ticks, {:.1} s, in part coordinates",
                     self.summary.ticks, self.summary.duration_s
                 ),
             )

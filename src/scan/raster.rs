@@ -1,7 +1,7 @@
 //! Stitching: the legs streamed in order into one tick sequence ([`ScanTicks`], the rows of
 //! `scan.csv`), followed by the robot and measured against every limit as it goes. Memory does
 //! not grow with the number of ticks (the figure keeps one point per [`FIGURE_STEP_MM`] of
-//! path).
+//! path, and each phase's first and last tick).
 
 use nalgebra::{Rotation3, Vector3};
 
@@ -87,6 +87,9 @@ pub struct ScanTicks<'a> {
     prev: Option<Previous>,
     out: Stitched,
     figure_last: Option<(Phase, Vector3<f64>)>,
+    /// The last tick not kept in the figure (it ends its phase's polyline if the next changes
+    /// phase).
+    figure_pending: Option<(Phase, Vector3<f64>)>,
     /// The leg being streamed, its next tick, and the cursor of a line.
     leg: usize,
     j: u64,
@@ -183,10 +186,21 @@ impl<'a> ScanTicks<'a> {
                 line.standoff_error_mm = line.standoff_error_mm.max(standoff_err);
             }
         }
+        // a phase ends at its last tick exactly (a line's drawn ends are its first and last
+        // ticks), though that tick is nearer the last point kept than the step
+        if matches!(self.figure_last, Some((ph, _)) if ph != phase) {
+            if let Some((ph, p)) = self.figure_pending.take() {
+                if let Some((_, pts)) = o.figure_path.last_mut() {
+                    pts.push(p);
+                }
+                self.figure_last = Some((ph, p));
+            }
+        }
         let keep = match self.figure_last {
             Some((ph, last)) => ph != phase || (position - last).norm() >= FIGURE_STEP_MM,
             None => true,
         };
+        self.figure_pending = (!keep).then_some((phase, *position));
         if keep {
             match o.figure_path.last_mut() {
                 Some((ph, pts)) if *ph == phase => pts.push(*position),
@@ -316,6 +330,11 @@ impl<'a> ScanTicks<'a> {
     /// Closes the measurement after the last tick.
     fn close(&mut self) {
         self.out.transition_ticks.push(self.move_ticks);
+        if let (Some((_, p)), Some((_, pts))) =
+            (self.figure_pending.take(), self.out.figure_path.last_mut())
+        {
+            pts.push(p);
+        }
         self.out.ticks = self.k;
         for range in [self.out.track.as_mut(), self.out.rotary.as_mut()]
             .into_iter()
@@ -443,6 +462,7 @@ fn build<'a>(
             figure_path: Vec::new(),
         },
         figure_last: None,
+        figure_pending: None,
         lines,
         legs,
         leg: 0,
