@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod browser;
+pub mod xml;
 
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
