@@ -321,6 +321,17 @@ fn the_drawn_peaks_are_the_summarys_checks() {
         .max
         .max(ch.probe_speed_transitions_mm_s.max);
     assert_near("probe speed", hi, probe, tol);
+    let speed_texts = texts(&read_svg(&dir, SCAN_PLOT_FILES[0]));
+    for (name, v) in [
+        ("on lines", ch.probe_speed_scan_mm_s.max),
+        ("between lines", ch.probe_speed_transitions_mm_s.max),
+    ] {
+        let label = format!("max {name} {} mm/s at", five_digits(v));
+        assert!(
+            speed_texts.iter().any(|t| t.starts_with(&label)),
+            "{label} not in {speed_texts:?}"
+        );
+    }
     let (hi, tol) = top(&c[1]);
     assert_near("tool speed (base)", hi, ch.tool_speed_base_mm_s.max, tol);
     let (hi, tol) = top(&c[2]);
@@ -364,7 +375,9 @@ fn the_drawn_peaks_are_the_summarys_checks() {
 
     // the joints: the fastest joint at the summary's ratio of its limit, the others below it
     let robot = sum.robot.as_ref().unwrap();
-    let c = charts(&read_svg(&dir, SCAN_PLOT_FILES[2]));
+    let joint_els = read_svg(&dir, SCAN_PLOT_FILES[2]);
+    let joint_texts = texts(&joint_els);
+    let c = charts(&joint_els);
     let fastest = robot.checks.max_joint_speed_joint.unwrap() - 1;
     let ratio = robot.checks.max_joint_speed_ratio;
     for j in 0..6 {
@@ -373,11 +386,30 @@ fn the_drawn_peaks_are_the_summarys_checks() {
         let tol = tol / robot.robot.max_joint_velocity_deg_s[j];
         if j == fastest {
             assert_near("fastest joint's ratio", drawn, ratio, tol);
+            // and its mark says the summary's value, to the 5 digits it prints
+            let v = ratio * robot.robot.max_joint_velocity_deg_s[j];
+            let label = format!("max |q̇{}| {} deg/s at", j + 1, five_digits(v));
+            assert!(
+                joint_texts.iter().any(|t| t.starts_with(&label)),
+                "{label} not in {joint_texts:?}"
+            );
         } else {
             assert!(drawn <= ratio + tol, "J{}: {drawn} > {ratio}", j + 1);
         }
     }
     fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `v` (between 1 and 1e5) to five significant digits, trailing zeros dropped, as the marks
+/// print it.
+fn five_digits(v: f64) -> String {
+    let decimals = (4 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// The phases of the ticks, as runs, straight from the ticks.
@@ -638,6 +670,32 @@ fn the_recorder_keeps_the_summarys_maxima() {
         1e-12,
     );
 
+    // the drawn points hold each series' extremes (the M4 envelope keeps every bin's)
+    for s in [
+        ScanSeries::ProbeSpeed,
+        ScanSeries::ToolSpeedBase,
+        ScanSeries::AngularPart,
+        ScanSeries::AngularBase,
+        ScanSeries::Track,
+        ScanSeries::TrackSpeed,
+        ScanSeries::Rotary,
+        ScanSeries::RotarySpeed,
+        ScanSeries::Joint(4),
+        ScanSeries::JointSpeed(2),
+    ] {
+        let e = env(&rec, s);
+        let (lo, hi) = e
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        assert_eq!(
+            (lo, hi),
+            (e.min, e.max),
+            "{s:?}: the drawn points lose an extreme"
+        );
+    }
     // bounded: at most four points a bin, whatever the ticks
     for s in [ScanSeries::ProbeSpeed, ScanSeries::JointSpeed(2)] {
         assert!(env(&rec, s).points.len() <= 4 * rec.columns());
