@@ -155,7 +155,8 @@ pub fn page_with_figures(
     }
     o.push_str(
         "<h2>Raster</h2>\n<img src=\"figures/raster.svg\" alt=\"the probe path over the measured points\">\n\
-         <p>Look for: one scan line (blue) per section, alternating direction, joined by retract, transit \
+         <p>The probe's path in part coordinates (the measured points' frame), each line numbered at its start, \
+         a slowed line in red. Look for: one scan line (blue) per section, alternating direction, joined by retract, transit \
          and approach legs; no line missing or cut short.</p>\n",
     );
     if let Some(cs) = &summary.cscan {
