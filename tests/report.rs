@@ -18,17 +18,9 @@ use lieplan::report::{
 use nalgebra::{Rotation3, Vector3};
 
 mod common;
-use common::xml::{parse_xml, El};
+use common::xml::{parse_xml, points, texts, unescape, El};
 
 // ---------- the XML checker (tests/common/xml.rs) ----------
-
-fn unescape(t: &str) -> String {
-    t.replace("&lt;", "<")
-        .replace("&gt;", ">")
-        .replace("&quot;", "\"")
-        .replace("&apos;", "'")
-        .replace("&amp;", "&")
-}
 
 #[test]
 fn the_xml_checker_refuses_what_it_should() {
@@ -64,28 +56,10 @@ fn elements(files: &[RenderedFile], name: &str) -> Vec<El> {
     parse_xml(svg(files, name)).unwrap_or_else(|e| panic!("{name} is not well-formed: {e}"))
 }
 
-fn points(el: &El) -> Vec<(f64, f64)> {
-    el.attr("points")
-        .unwrap_or("")
-        .split_whitespace()
-        .map(|p| {
-            let (x, y) = p.split_once(',').expect("x,y");
-            (x.parse().expect("x"), y.parse().expect("y"))
-        })
-        .collect()
-}
-
 /// The polylines of one series: stroke colour, and more than the legend's two points.
 fn series_polylines<'a>(els: &'a [El], colour: &str) -> Vec<&'a El> {
     els.iter()
         .filter(|e| e.name == "polyline" && e.attr("stroke") == Some(colour) && points(e).len() > 2)
-        .collect()
-}
-
-fn texts(els: &[El]) -> Vec<String> {
-    els.iter()
-        .filter(|e| e.name == "text")
-        .map(|e| unescape(e.text.trim()))
         .collect()
 }
 

@@ -1,6 +1,7 @@
-//! A small XML well-formedness checker for the report's SVG files (and any XML the tests
-//! read): every tag closed in order, attributes quoted and unique, only XML's own entities,
-//! one root. Returns every element in document order with its attributes and text.
+//! A small XML well-formedness checker for the report's SVG files (no dependency): it parses
+//! tags, attributes, text and entities, and refuses unbalanced or misnested tags, unquoted or
+//! duplicate attributes, stray `<` or `&`, and more than one root. tests/report.rs tests the
+//! checker itself.
 
 #[derive(Debug, Clone)]
 pub struct El {
@@ -170,4 +171,32 @@ pub fn parse_xml(s: &str) -> Result<Vec<El>, String> {
         return Err("no root element".into());
     }
     Ok(els)
+}
+
+pub fn unescape(t: &str) -> String {
+    t.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+}
+
+/// The (x, y) pairs of a polyline's `points`.
+pub fn points(el: &El) -> Vec<(f64, f64)> {
+    el.attr("points")
+        .unwrap_or("")
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').expect("x,y");
+            (x.parse().expect("x"), y.parse().expect("y"))
+        })
+        .collect()
+}
+
+/// The text of every `<text>` element, trimmed and unescaped.
+pub fn texts(els: &[El]) -> Vec<String> {
+    els.iter()
+        .filter(|e| e.name == "text")
+        .map(|e| unescape(e.text.trim()))
+        .collect()
 }
