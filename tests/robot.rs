@@ -196,10 +196,10 @@ fn unknown_keys_are_refused_by_the_parser() {
 #[test]
 fn model_and_opw_exactly_one() {
     let both = CUSTOM_OPW.replace("[robot]\n", "[robot]\nmodel = \"irb2400_10\"\n");
-    assert_eq!(err_of(&both), RobotError::ModelSource { found: "both" });
+    assert_eq!(err_of(&both), RobotError::ModelSource { found: "several" });
     let neither = "[robot]\ninitial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0]\n";
     let e = err_of(neither);
-    assert_eq!(e, RobotError::ModelSource { found: "neither" });
+    assert_eq!(e, RobotError::ModelSource { found: "none" });
     assert!(e.to_string().contains("exactly one of `model`"), "{e}");
 }
 

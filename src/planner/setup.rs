@@ -146,8 +146,8 @@ impl PlanSetup {
         let (section, fit) = section_of(curve, report, outliers, &config.path, first, &errors)?;
         let (robot, auto_slow) = match &config.robot {
             Some(rc) => {
-                let robot =
-                    Robot::from_config(rc).map_err(|e| errors.at("robot", e.to_string()))?;
+                let robot = Robot::from_config_in(rc, &plan_config.base_dir)
+                    .map_err(|e| errors.at("robot", e.to_string()))?;
                 let auto_slow = robot.auto_slow();
                 (Some(robot), auto_slow)
             }

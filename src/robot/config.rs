@@ -7,8 +7,11 @@
 use nalgebra::{Matrix3, Translation3};
 use serde::{Deserialize, Serialize};
 
+use std::path::Path;
+
 use super::presets::{self, DatasheetLimits};
-use super::RobotError;
+use super::urdf::{UrdfArm, UrdfError};
+use super::{RobotError, UrdfSummary};
 use crate::{so3, tol};
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 
@@ -26,9 +29,10 @@ pub const DEFAULT_SINGULARITY_THRESHOLD_DEG: f64 = 5.0;
 /// initial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0]
 /// ```
 ///
-/// Exactly one of `model` and `opw` must be given. `joint_limits_deg` and
+/// Exactly one of `model`, `opw` and `urdf` must be given. `joint_limits_deg` and
 /// `max_joint_velocity_deg_s` may be omitted for the presets that carry datasheet values
-/// (see [`presets::PRESETS`]); otherwise they are required.
+/// (see [`presets::PRESETS`]) and for a URDF whose six joints have `<limit>`s; otherwise they
+/// are required. Given, they replace the datasheet's or the URDF's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotConfig {
@@ -38,6 +42,15 @@ pub struct RobotConfig {
     /// Custom OPW parameters, instead of `model`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub opw: Option<OpwConfig>,
+    /// A URDF file (xacro-expanded), relative to the config file, instead of `model` / `opw`:
+    /// the OPW model, offsets, signs, joint limits and speeds are taken from it
+    /// ([`UrdfArm`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// The URDF names of joints 1-6. Omitted: the first six revolute joints of the chain
+    /// from the URDF's root link. Only with `urdf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf_joints: Option<[String; 6]>,
     /// `platform_from_base`: the robot base frame in the platform (plan) frame. Omitted: identity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base: Option<FrameConfig>,
@@ -146,6 +159,17 @@ impl FrameConfig {
 pub(crate) enum LimitsSource {
     Config,
     Datasheet(&'static str),
+    /// The URDF file, as `robot.urdf` names it.
+    Urdf(String),
+}
+
+/// The arm as its source (preset, `opw` or URDF) gives it.
+struct ModelParts {
+    model: String,
+    parameters_m: Parameters,
+    opw: OpwConfig,
+    datasheet: Option<DatasheetLimits>,
+    urdf: Option<(String, UrdfArm)>,
 }
 
 /// A validated config in library units (mm, rad).
@@ -156,6 +180,11 @@ pub(crate) struct Resolved {
     pub opw: OpwConfig,
     pub platform_from_base: nalgebra::IsometryMatrix3<f64>,
     pub flange_from_tool: nalgebra::IsometryMatrix3<f64>,
+    /// The config's flange (a URDF's flange link) in the OPW model's flange frame, mm:
+    /// identity for presets and `opw`.
+    pub opw_flange_from_flange: nalgebra::IsometryMatrix3<f64>,
+    /// The URDF the arm came from, for summary.json.
+    pub urdf: Option<UrdfSummary>,
     pub initial_rad: [f64; 6],
     pub limits_rad: [[f64; 2]; 6],
     pub max_velocity_rad_s: [f64; 6],
@@ -180,9 +209,20 @@ fn check_finite(key: &str, value: f64) -> Result<f64, RobotError> {
 }
 
 impl RobotConfig {
-    /// Validates every key and converts to mm / rad.
-    pub(crate) fn resolve(&self) -> Result<Resolved, RobotError> {
-        let (model, parameters_m, opw, datasheet) = self.resolve_model()?;
+    /// Validates every key and converts to mm / rad; `robot.urdf` is read relative to
+    /// `base_dir` (the config file's folder).
+    pub(crate) fn resolve(&self, base_dir: &Path) -> Result<Resolved, RobotError> {
+        let ModelParts {
+            model,
+            parameters_m,
+            opw,
+            datasheet,
+            urdf,
+        } = self.resolve_model(base_dir)?;
+        let urdf_limits = match &urdf {
+            Some((file, arm)) => Some(urdf_limits(file, arm, self)?),
+            None => None,
+        };
 
         let platform_from_base = match &self.base {
             Some(f) => resolve_frame("robot.base", f)?,
@@ -193,10 +233,11 @@ impl RobotConfig {
             None => nalgebra::IsometryMatrix3::identity(),
         };
 
-        let (limits_deg, limits_source) = match (&self.joint_limits_deg, datasheet) {
-            (Some(l), _) => (*l, LimitsSource::Config),
-            (None, Some(d)) => (d.joint_limits_deg, LimitsSource::Datasheet(d.source)),
-            (None, None) => {
+        let (limits_deg, limits_source) = match (&self.joint_limits_deg, datasheet, &urdf_limits) {
+            (Some(l), _, _) => (*l, LimitsSource::Config),
+            (None, _, Some((file, Some(l), _))) => (*l, LimitsSource::Urdf(file.clone())),
+            (None, Some(d), _) => (d.joint_limits_deg, LimitsSource::Datasheet(d.source)),
+            (None, None, _) => {
                 return Err(RobotError::MissingKey {
                     key: "robot.joint_limits_deg",
                     model: model.clone(),
@@ -221,10 +262,11 @@ impl RobotConfig {
             limits_rad[j] = [lo.to_radians(), hi.to_radians()];
         }
 
-        let velocity_deg = match (&self.max_joint_velocity_deg_s, datasheet) {
-            (Some(v), _) => *v,
-            (None, Some(d)) => d.max_joint_velocity_deg_s,
-            (None, None) => {
+        let velocity_deg = match (&self.max_joint_velocity_deg_s, datasheet, &urdf_limits) {
+            (Some(v), _, _) => *v,
+            (None, _, Some((_, _, Some(v)))) => *v,
+            (None, Some(d), _) => d.max_joint_velocity_deg_s,
+            (None, None, _) => {
                 return Err(RobotError::MissingKey {
                     key: "robot.max_joint_velocity_deg_s",
                     model: model.clone(),
@@ -269,12 +311,28 @@ impl RobotConfig {
             ));
         }
 
+        let (opw_flange_from_flange, urdf) = match urdf {
+            Some((file, arm)) => (
+                arm.opw_flange_from_flange,
+                Some(UrdfSummary {
+                    file,
+                    robot: arm.robot_name.clone(),
+                    base_link: arm.chain.base_link.clone(),
+                    flange_link: arm.chain.flange_link.clone(),
+                    joints: std::array::from_fn(|i| arm.chain.joints[i].name.clone()),
+                    fk_deviation_mm: arm.fk_deviation().0,
+                }),
+            ),
+            None => (nalgebra::IsometryMatrix3::identity(), None),
+        };
         Ok(Resolved {
             model,
             parameters_m,
             opw,
             platform_from_base,
             flange_from_tool,
+            opw_flange_from_flange,
+            urdf,
             initial_rad,
             limits_rad,
             max_velocity_rad_s,
@@ -285,35 +343,140 @@ impl RobotConfig {
     }
 
     /// The model name, rs-opw parameters (m, rad), the same in config units, and datasheet
-    /// limits if the preset has them.
-    fn resolve_model(
-        &self,
-    ) -> Result<(String, Parameters, OpwConfig, Option<DatasheetLimits>), RobotError> {
-        match (&self.model, &self.opw) {
-            (Some(_), Some(_)) => Err(RobotError::ModelSource { found: "both" }),
-            (None, None) => Err(RobotError::ModelSource { found: "neither" }),
-            (Some(name), None) => {
-                let preset = presets::preset(name).ok_or_else(|| RobotError::UnknownModel {
-                    name: name.clone(),
-                    known: presets::preset_names().join(", "),
-                })?;
-                let p = (preset.parameters)();
-                let opw = OpwConfig {
-                    a1_mm: p.a1 * 1000.0,
-                    a2_mm: p.a2 * 1000.0,
-                    b_mm: p.b * 1000.0,
-                    c1_mm: p.c1 * 1000.0,
-                    c2_mm: p.c2 * 1000.0,
-                    c3_mm: p.c3 * 1000.0,
-                    c4_mm: p.c4 * 1000.0,
-                    offsets_deg: p.offsets.map(f64::to_degrees),
-                    sign_corrections: p.sign_corrections.map(i32::from),
-                };
-                Ok((name.clone(), p, opw, preset.limits))
-            }
-            (None, Some(opw)) => Ok(("custom".to_string(), validate_opw(opw)?, *opw, None)),
+    /// limits if the preset has them, or the URDF arm.
+    fn resolve_model(&self, base_dir: &Path) -> Result<ModelParts, RobotError> {
+        let given = [
+            self.model.is_some(),
+            self.opw.is_some(),
+            self.urdf.is_some(),
+        ]
+        .iter()
+        .filter(|g| **g)
+        .count();
+        if given != 1 {
+            return Err(RobotError::ModelSource {
+                found: if given == 0 { "none" } else { "several" },
+            });
         }
+        if self.urdf_joints.is_some() && self.urdf.is_none() {
+            return Err(invalid(
+                "robot.urdf_joints",
+                "names URDF joints, and is given without robot.urdf",
+            ));
+        }
+        if let Some(name) = &self.model {
+            let preset = presets::preset(name).ok_or_else(|| RobotError::UnknownModel {
+                name: name.clone(),
+                known: presets::preset_names().join(", "),
+            })?;
+            let p = (preset.parameters)();
+            return Ok(ModelParts {
+                model: name.clone(),
+                parameters_m: p,
+                opw: opw_of(&p),
+                datasheet: preset.limits,
+                urdf: None,
+            });
+        }
+        if let Some(opw) = &self.opw {
+            return Ok(ModelParts {
+                model: "custom".to_string(),
+                parameters_m: validate_opw(opw)?,
+                opw: *opw,
+                datasheet: None,
+                urdf: None,
+            });
+        }
+        let file = self.urdf.clone().unwrap_or_default();
+        let path = base_dir.join(&file);
+        let arm =
+            UrdfArm::read(&path, self.urdf_joints.as_ref()).map_err(|error| RobotError::Urdf {
+                file: path.display().to_string(),
+                error,
+            })?;
+        // the derived model passes the same checks as a config's `opw`
+        let opw = opw_of(&arm.parameters);
+        let parameters_m = validate_opw(&opw).map_err(|e| RobotError::Urdf {
+            file: path.display().to_string(),
+            error: UrdfError::Chain {
+                reason: format!("its OPW model is refused: {e}"),
+            },
+        })?;
+        Ok(ModelParts {
+            model: format!("urdf:{}", arm.robot_name),
+            parameters_m,
+            opw,
+            datasheet: None,
+            urdf: Some((path.display().to_string(), arm)),
+        })
     }
+}
+
+/// rs-opw's parameters (m, rad) in the config's units (mm, deg).
+fn opw_of(p: &Parameters) -> OpwConfig {
+    OpwConfig {
+        a1_mm: p.a1 * 1000.0,
+        a2_mm: p.a2 * 1000.0,
+        b_mm: p.b * 1000.0,
+        c1_mm: p.c1 * 1000.0,
+        c2_mm: p.c2 * 1000.0,
+        c3_mm: p.c3 * 1000.0,
+        c4_mm: p.c4 * 1000.0,
+        offsets_deg: p.offsets.map(f64::to_degrees),
+        sign_corrections: p.sign_corrections.map(i32::from),
+    }
+}
+
+/// Limits and speeds from the URDF's `<limit>`s, deg and deg/s, each `None` when the config
+/// gives it; an error naming the first joint without one when the config does not.
+#[allow(clippy::type_complexity)]
+fn urdf_limits(
+    file: &str,
+    arm: &UrdfArm,
+    config: &RobotConfig,
+) -> Result<(String, Option<[[f64; 2]; 6]>, Option<[f64; 6]>), RobotError> {
+    let missing = |i: usize, reason: String| RobotError::Urdf {
+        file: file.to_string(),
+        error: UrdfError::MissingLimit {
+            joint: arm.chain.joints[i].name.clone(),
+            index: i + 1,
+            reason,
+        },
+    };
+    let limits = match config.joint_limits_deg {
+        Some(_) => None,
+        None => {
+            let mut out = [[0.0; 2]; 6];
+            for (i, l) in arm.limits_rad.iter().enumerate() {
+                let [lo, hi] = l.ok_or_else(|| {
+                    missing(
+                        i,
+                        "has no position limits in the URDF (continuous, or <limit lower upper> missing or empty): give robot.joint_limits_deg".to_string(),
+                    )
+                })?;
+                out[i] = [lo.to_degrees(), hi.to_degrees()];
+            }
+            Some(out)
+        }
+    };
+    let velocity = match config.max_joint_velocity_deg_s {
+        Some(_) => None,
+        None => {
+            let mut out = [0.0; 6];
+            for (i, v) in arm.max_velocity_rad_s.iter().enumerate() {
+                out[i] = v
+                    .ok_or_else(|| {
+                        missing(
+                            i,
+                            "has no <limit velocity> > 0 in the URDF: give robot.max_joint_velocity_deg_s".to_string(),
+                        )
+                    })?
+                    .to_degrees();
+            }
+            Some(out)
+        }
+    };
+    Ok((file.to_string(), limits, velocity))
 }
 
 fn missing_reason() -> String {

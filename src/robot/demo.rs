@@ -28,6 +28,8 @@ pub fn demo_robot_config() -> RobotConfig {
     RobotConfig {
         model: Some("irb2400_10".to_string()),
         opw: None,
+        urdf: None,
+        urdf_joints: None,
         base: Some(FrameConfig::from_euler_xyz_deg(
             [0.0, -1000.0, -800.0],
             [0.0, 0.0, 90.0],

@@ -9,11 +9,20 @@
 /// [`RobotChecks::first_violation`](super::RobotChecks::first_violation).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RobotError {
-    /// `model` and `opw` are both given, or neither.
-    #[error("robot: give exactly one of `model` (a preset name) or `opw` (custom OPW parameters), got {found}")]
+    /// More than one of `model`, `opw` and `urdf` is given, or none.
+    #[error("robot: give exactly one of `model` (a preset name), `opw` (custom OPW parameters) or `urdf` (a URDF file), got {found}")]
     ModelSource {
-        /// `"both"` or `"neither"`.
+        /// `"several"` or `"none"`.
         found: &'static str,
+    },
+
+    /// `urdf` names a file lieplan cannot use: unreadable, xacro, no six-joint chain, not OPW.
+    #[error("robot.urdf = {file:?}: {error}")]
+    Urdf {
+        /// The file, as read (the config's folder joined with `robot.urdf`).
+        file: String,
+        /// What is wrong with it.
+        error: super::urdf::UrdfError,
     },
 
     /// `model` names no preset.

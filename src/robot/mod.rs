@@ -13,7 +13,7 @@
 //! only where rs-opw is called. Joint angles are rad (multi-turn, never wrapped along a plan).
 //!
 //! Files: `config.rs` (the `[robot]` keys and their validation), `presets.rs` (preset names and
-//! datasheet limits), `ik.rs` (the closed-form per-tick solver and the configuration
+//! datasheet limits), `urdf/` (an arm from its URDF file), `ik.rs` (the closed-form per-tick solver and the configuration
 //! indicators), `follower.rs` (the streaming per-tick checks), `demo.rs` (the demo robot).
 //! Design notes and measured figures: `docs/robot.md`.
 //!
@@ -43,6 +43,7 @@ mod ik;
 mod links;
 pub mod presets;
 mod report;
+pub mod urdf;
 
 pub use config::{FrameConfig, OpwConfig, RobotConfig, DEFAULT_SINGULARITY_THRESHOLD_DEG};
 pub use demo::demo_robot_config;
@@ -92,11 +93,33 @@ pub struct FrameSummary {
     pub matrix: [[f64; 3]; 3],
 }
 
+/// Where a URDF arm came from, for summary.json's `robot.urdf`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UrdfSummary {
+    /// The file read.
+    pub file: String,
+    /// `<robot name>`.
+    pub robot: String,
+    /// The base frame: the parent link of joint 1.
+    pub base_link: String,
+    /// The flange frame (`robot.tool` is given in it): `tool0` if fixed to joint 6's link,
+    /// else that link.
+    pub flange_link: String,
+    /// The URDF names of joints 1-6.
+    pub joints: [String; 6],
+    /// Largest flange distance between the URDF's own chain and the OPW model over the
+    /// sample poses of [`urdf::UrdfArm::fk_deviation`], mm (position + 1000 mm × angle).
+    pub fk_deviation_mm: f64,
+}
+
 /// The robot as used, for summary.json's `robot` object (the checks are in [`RobotChecks`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RobotSummary {
-    /// Preset name, or `custom`.
+    /// Preset name, `custom`, or `urdf:<robot name>`.
     pub model: String,
+    /// The URDF the arm came from (absent for a preset or `opw`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<UrdfSummary>,
     /// The OPW parameters actually used, mm and deg (presets converted from rs-opw's m, rad).
     pub opw: OpwConfig,
     /// platform_from_base.
@@ -135,18 +158,33 @@ fn glam_quat(r: &Matrix3<f64>) -> DQuat {
 }
 
 impl Robot {
-    /// Builds the robot from its config, validating every key.
+    /// Builds the robot from its config, validating every key; a `robot.urdf` is read
+    /// relative to the current directory (see [`Robot::from_config_in`]).
     ///
     /// # Errors
     /// [`RobotError::ModelSource`], [`RobotError::UnknownModel`], [`RobotError::InvalidKey`]
-    /// (naming the key, e.g. `robot.max_joint_velocity_deg_s[2]`) or
-    /// [`RobotError::MissingKey`] (limits omitted for a preset without datasheet values).
+    /// (naming the key, e.g. `robot.max_joint_velocity_deg_s[2]`),
+    /// [`RobotError::MissingKey`] (limits omitted for a preset without datasheet values) or
+    /// [`RobotError::Urdf`].
     pub fn from_config(config: &RobotConfig) -> Result<Robot, RobotError> {
-        let resolved = config.resolve()?;
+        Robot::from_config_in(config, std::path::Path::new("."))
+    }
+
+    /// [`Robot::from_config`] with `robot.urdf` relative to `base_dir` (the config file's
+    /// folder).
+    ///
+    /// # Errors
+    /// Those of [`Robot::from_config`].
+    pub fn from_config_in(
+        config: &RobotConfig,
+        base_dir: &std::path::Path,
+    ) -> Result<Robot, RobotError> {
+        let resolved = config.resolve(base_dir)?;
         let geometry = Geometry::from_parameters_m(&resolved.parameters_m);
         let opw = OPWKinematics::new(resolved.parameters_m);
         let pb = &resolved.platform_from_base;
-        let ft = &resolved.flange_from_tool;
+        // the OPW flange → the config's flange (a URDF's flange link) → the tool
+        let ft = &(resolved.opw_flange_from_flange * resolved.flange_from_tool);
         let bp = pb.inverse();
         let tf = ft.inverse();
         Ok(Robot {
@@ -365,11 +403,13 @@ impl Robot {
     /// The robot as used: model, OPW parameters (mm, deg), frames, limits.
     pub fn params_summary(&self) -> RobotSummary {
         let c = &self.config;
+        let ft = &c.flange_from_tool;
         RobotSummary {
             model: c.model.clone(),
+            urdf: c.urdf.clone(),
             opw: c.opw,
             base: frame_summary(&self.r_pb, &self.t_pb),
-            tool: frame_summary(&self.r_ft, &self.t_ft),
+            tool: frame_summary(ft.rotation.matrix(), &ft.translation.vector),
             initial_joints_deg: c.initial_rad.map(f64::to_degrees),
             joint_limits_deg: c
                 .limits_rad
@@ -381,6 +421,7 @@ impl Robot {
             limits_source: match &c.limits_source {
                 LimitsSource::Config => "config".to_string(),
                 LimitsSource::Datasheet(s) => s.to_string(),
+                LimitsSource::Urdf(file) => format!("URDF {file}"),
             },
             singularity_threshold_deg: c.singularity_threshold_rad.to_degrees(),
             auto_slow: self.auto_slow,

@@ -544,7 +544,11 @@ impl ScanConfig {
         }
         let robot = match &self.robot {
             Some(rc) => {
-                Some(Robot::from_config(rc).map_err(|e| errors.at("robot", e.to_string()))?)
+                let dir = file.parent().unwrap_or(Path::new("."));
+                Some(
+                    Robot::from_config_in(rc, dir)
+                        .map_err(|e| errors.at("robot", e.to_string()))?,
+                )
             }
             None => None,
         };

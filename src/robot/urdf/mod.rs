@@ -1,0 +1,208 @@
+//! A robot from its URDF: joints 1-6 found in the file, the OPW model derived from the URDF's
+//! own zero pose and joint axes, the joint limits and speeds read from `<limit>`.
+//!
+//! Files: `xml.rs` (reading the joints, refusing unexpanded xacro), `chain.rs` (finding the six
+//! joints; the URDF's own forward kinematics), `opw.rs` (OPW parameters, offsets and sign
+//! corrections, and the refusal of arms that are not OPW). Why lieplan reads the file itself
+//! rather than through rs-opw-kinematics' `from_urdf`: docs/robot.md, "URDF".
+
+mod chain;
+mod opw;
+mod xml;
+
+use std::path::Path;
+
+use nalgebra::IsometryMatrix3;
+use rs_opw_kinematics::kinematics_impl::OPWKinematics;
+use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
+
+pub use chain::ArmChain;
+pub use opw::{AXIS_TOLERANCE, POSITION_TOLERANCE_MM};
+pub use xml::{JointKind, JointLimit, UrdfJoint, UrdfRobot};
+
+/// Largest distance between the URDF chain's flange and the derived OPW model's, over the
+/// sample poses of [`UrdfArm::fk_deviation`], past which the model is refused, mm. The
+/// tolerances of the OPW checks allow ~1e-5 rad over ~2 m: 0.02 mm.
+pub const MAX_FK_DEVIATION_MM: f64 = 0.1;
+
+/// What is wrong with a URDF file. Displayed after `robot.urdf = "<file>": `, one line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UrdfError {
+    /// The file cannot be read.
+    #[error("cannot be read: {reason}")]
+    Read {
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// Not well-formed XML.
+    #[error("line {line}: not well-formed XML: {reason}")]
+    Xml {
+        /// 1-based line.
+        line: u32,
+        /// The parser's reason.
+        reason: String,
+    },
+    /// xacro left in the file.
+    #[error("line {line}: {what} is xacro, not URDF: expand it with xacro first (`xacro robot.urdf.xacro > robot.urdf`)")]
+    Xacro {
+        /// 1-based line.
+        line: u32,
+        /// The element or expression found.
+        what: String,
+    },
+    /// An element lieplan needs is missing or malformed.
+    #[error("line {line}: {reason}")]
+    Invalid {
+        /// 1-based line.
+        line: u32,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The six joints cannot be found.
+    #[error("{reason}")]
+    Chain {
+        /// What is wrong.
+        reason: String,
+    },
+    /// The arm is not OPW (ortho-parallel base, spherical wrist).
+    #[error("joint {joint:?} (J{index}): {reason}; not an OPW arm (ortho-parallel base, spherical wrist), which is all lieplan models")]
+    NotOpw {
+        /// The URDF joint name.
+        joint: String,
+        /// 1-6.
+        index: usize,
+        /// The axis relation broken, with the angle or distance.
+        reason: String,
+    },
+    /// A joint has no usable limit and the config gives none.
+    #[error("joint {joint:?} (J{index}) {reason}")]
+    MissingLimit {
+        /// The URDF joint name.
+        joint: String,
+        /// 1-6.
+        index: usize,
+        /// Which limit, and the key that would supply it.
+        reason: String,
+    },
+}
+
+/// A URDF arm: its chain, its OPW model, its limits.
+#[derive(Debug, Clone)]
+pub struct UrdfArm {
+    /// `<robot name>`.
+    pub robot_name: String,
+    /// Joints 1-6 and the fixed transforms around them.
+    pub chain: ArmChain,
+    /// rs-opw's parameters (m, rad): lengths, offsets and sign corrections derived from the
+    /// URDF's zero pose, so that OPW joints `q` are the URDF's joint values.
+    pub parameters: Parameters,
+    /// The URDF flange link's frame in the OPW flange frame, mm (identity for a REP 199
+    /// `tool0` on the J6 axis).
+    pub opw_flange_from_flange: IsometryMatrix3<f64>,
+    /// `[lower, upper]` per joint from `<limit>`, rad; `None` for a continuous joint or a
+    /// revolute one whose limit is missing or empty (lower ≥ upper).
+    pub limits_rad: [Option<[f64; 2]>; 6],
+    /// `<limit velocity>` per joint, rad/s; `None` where absent or not > 0.
+    pub max_velocity_rad_s: [Option<f64>; 6],
+}
+
+impl UrdfArm {
+    /// Reads `path` (see [`UrdfArm::parse`]).
+    ///
+    /// # Errors
+    /// [`UrdfError::Read`], then those of [`UrdfArm::parse`].
+    pub fn read(path: &Path, joint_names: Option<&[String; 6]>) -> Result<UrdfArm, UrdfError> {
+        let text = std::fs::read_to_string(path).map_err(|e| UrdfError::Read {
+            reason: e.to_string(),
+        })?;
+        UrdfArm::parse(&text, joint_names)
+    }
+
+    /// The arm of the URDF `text`: joints 1-6 called `joint_names`, or the chain's first six
+    /// revolute joints; its OPW model; its limits.
+    ///
+    /// # Errors
+    /// [`UrdfError::Xml`], [`UrdfError::Xacro`], [`UrdfError::Invalid`], [`UrdfError::Chain`],
+    /// [`UrdfError::NotOpw`]; [`UrdfError::Chain`] also when the derived model departs from
+    /// the URDF chain by more than [`MAX_FK_DEVIATION_MM`].
+    pub fn parse(text: &str, joint_names: Option<&[String; 6]>) -> Result<UrdfArm, UrdfError> {
+        let robot = xml::parse(text)?;
+        let chain = ArmChain::select(&robot, joint_names)?;
+        let derived = opw::derive(&chain)?;
+        let limits_rad = std::array::from_fn(|i| {
+            let j = &chain.joints[i];
+            match (j.kind, j.limit) {
+                (JointKind::Revolute, Some(l)) => {
+                    let lo = l.lower_rad.unwrap_or(0.0);
+                    let hi = l.upper_rad.unwrap_or(0.0);
+                    (lo < hi).then_some([lo, hi])
+                }
+                _ => None,
+            }
+        });
+        let max_velocity_rad_s = std::array::from_fn(|i| {
+            chain.joints[i]
+                .limit
+                .and_then(|l| l.velocity_rad_s)
+                .filter(|v| *v > 0.0)
+        });
+        let arm = UrdfArm {
+            robot_name: robot.name,
+            chain,
+            parameters: derived.parameters,
+            opw_flange_from_flange: derived.opw_flange_from_flange,
+            limits_rad,
+            max_velocity_rad_s,
+        };
+        let (dev_mm, q) = arm.fk_deviation();
+        if dev_mm > MAX_FK_DEVIATION_MM {
+            return Err(UrdfError::Chain {
+                reason: format!(
+                    "the OPW model derived from the chain departs from it by {dev_mm:.3} mm at joints {q:?} rad (more than {MAX_FK_DEVIATION_MM} mm)"
+                ),
+            });
+        }
+        Ok(arm)
+    }
+
+    /// The URDF chain's own base_from_flange at joints `q` (rad), mm.
+    pub fn forward_urdf(&self, q: &[f64; 6]) -> IsometryMatrix3<f64> {
+        self.chain.forward(q)
+    }
+
+    /// The OPW model's base_from_flange (the URDF flange link) at joints `q` (rad), mm;
+    /// `None` for non-finite joints.
+    pub fn forward_opw(&self, q: &[f64; 6]) -> Option<IsometryMatrix3<f64>> {
+        let opw = OPWKinematics::new(self.parameters);
+        Some(opw::opw_forward(&opw, q)? * self.opw_flange_from_flange)
+    }
+
+    /// The largest flange distance (mm, position plus 1000 mm × rotation angle) between the
+    /// URDF chain and the OPW model over 64 fixed joint sets spread over the limits (±π where
+    /// a joint has none), and the joints where it is largest.
+    pub fn fk_deviation(&self) -> (f64, [f64; 6]) {
+        let mut worst = (0.0, [0.0; 6]);
+        // a Kronecker (golden-ratio) sequence: evenly spread, the same on every run
+        let alphas = [
+            0.618_034, 0.414_214, 0.732_051, 0.236_068, 0.645_751, 0.316_625,
+        ];
+        for k in 0..64 {
+            let q: [f64; 6] = std::array::from_fn(|i| {
+                let [lo, hi] =
+                    self.limits_rad[i].unwrap_or([-std::f64::consts::PI, std::f64::consts::PI]);
+                let f = ((k as f64 + 0.5) * alphas[i]).fract();
+                lo + (hi - lo) * f
+            });
+            let Some(o) = self.forward_opw(&q) else {
+                return (f64::INFINITY, q);
+            };
+            let u = self.forward_urdf(&q);
+            let d = (o.translation.vector - u.translation.vector).norm()
+                + 1000.0 * crate::so3::angle_between(&o.rotation, &u.rotation);
+            if d.is_nan() || d > worst.0 {
+                worst = (d, q);
+            }
+        }
+        worst
+    }
+}

@@ -1,0 +1,298 @@
+//! `[robot] urdf`: the OPW model derived from a URDF against two independent routes — the
+//! URDF's own chain of joint transforms (forward kinematics with no OPW in it) and the presets
+//! (rs-opw's published parameters with lieplan's datasheet limits) — and the refusals.
+//!
+//! The URDFs of tests/data/urdf are written from the arms' datasheet geometry in the style of
+//! xacro-expanded ROS-Industrial support packages (see the comment at the top of each).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use lieplan::robot::urdf::UrdfArm;
+use lieplan::robot::{Robot, RobotConfig, RobotError};
+use nalgebra::IsometryMatrix3;
+use proptest::prelude::*;
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/urdf")
+        .join(name)
+}
+
+fn arm(name: &str) -> UrdfArm {
+    UrdfArm::read(&data(name), None).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The OPW arms of tests/data/urdf.
+const OPW_ARMS: [&str; 3] = [
+    "irb2400_10.urdf",
+    "kr6_r700_sixx.urdf",
+    "m10ia_dh_frames.urdf",
+];
+
+/// Position (mm) and rotation (rad) distance between two poses.
+fn distance(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>) -> (f64, f64) {
+    (
+        (a.translation.vector - b.translation.vector).norm(),
+        lieplan::so3::angle_between(&a.rotation, &b.rotation),
+    )
+}
+
+fn robot_config(toml_text: &str) -> RobotConfig {
+    #[derive(serde::Deserialize)]
+    struct Top {
+        robot: RobotConfig,
+    }
+    toml::from_str::<Top>(toml_text)
+        .unwrap_or_else(|e| panic!("parse failed: {e}"))
+        .robot
+}
+
+fn robot(toml_text: &str) -> Result<Robot, RobotError> {
+    Robot::from_config_in(&robot_config(toml_text), &data(""))
+}
+
+/// Joints at fractions `f` (each in [0, 1)) of each joint's range (the URDF's `<limit>`s).
+fn joints_at(arm: &UrdfArm, f: [f64; 6]) -> [f64; 6] {
+    std::array::from_fn(|i| {
+        let [lo, hi] = arm.limits_rad[i].expect("every test arm has limits");
+        lo + (hi - lo) * f[i]
+    })
+}
+
+fn fractions() -> impl Strategy<Value = [f64; 6]> {
+    proptest::array::uniform6(0.0f64..1.0)
+}
+
+proptest! {
+    #![proptest_config(common::proptest_config(256))]
+
+    /// The derived offsets and signs: the OPW model's flange (rs-opw's FK, then the fixed
+    /// flange transform) equals the URDF chain's own product of joint transforms on random
+    /// joints within the limits. 1e-9 mm and 1e-9 rad: both routes are exact up to rounding,
+    /// ~1e-13 relative on ~1,500 mm (rs-opw's metres and a few dozen products).
+    #[test]
+    fn the_opw_model_is_the_urdf_chain(which in 0usize..3, f in fractions()) {
+        let arm = arm(OPW_ARMS[which]);
+        let q = joints_at(&arm, f);
+        let urdf = arm.forward_urdf(&q);
+        let opw = arm.forward_opw(&q).unwrap();
+        let (dp, dr) = distance(&urdf, &opw);
+        prop_assert!(dp < 1e-9 && dr < 1e-9, "{}: q = {q:?}: {dp:e} mm, {dr:e} rad", OPW_ARMS[which]);
+    }
+}
+
+#[test]
+fn the_flange_is_tool0_and_the_base_the_parent_of_joint_1() {
+    let kr6 = arm("kr6_r700_sixx.urdf");
+    assert_eq!(kr6.chain.base_link, "kr6_base_link");
+    assert_eq!(kr6.chain.flange_link, "kr6_tool0");
+    let names: Vec<&str> = kr6.chain.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "kr6_joint_a1",
+            "kr6_joint_a2",
+            "kr6_joint_a3",
+            "kr6_joint_a4",
+            "kr6_joint_a5",
+            "kr6_joint_a6"
+        ]
+    );
+    // the Fanuc-like arm hangs from a `world` link 1.2 m away: it is not part of the base
+    let m10 = arm("m10ia_dh_frames.urdf");
+    assert_eq!(m10.chain.base_link, "base_link");
+    assert_eq!(m10.chain.flange_link, "tool0");
+}
+
+/// The preset and the URDF of the same arm, with the same base, tool and start.
+const PAIRS: [(&str, &str); 2] = [
+    ("irb2400_10", "irb2400_10.urdf"),
+    ("kuka_kr6_r700_sixx", "kr6_r700_sixx.urdf"),
+];
+
+fn robot_text(source: &str) -> String {
+    format!(
+        "[robot]\n{source}\nbase = {{ position_mm = [10.0, -900.0, 5.0], euler_xyz_deg = [0.0, 0.0, 90.0] }}\n\
+         tool = {{ position_mm = [0.0, 20.0, 150.0], euler_xyz_deg = [10.0, 0.0, 30.0] }}\n\
+         initial_joints_deg = [0.0, -10.0, 20.0, 0.0, 30.0, 0.0]\n"
+    )
+}
+
+/// The OPW parameters, offsets, signs, limits and speeds taken from the URDF are the preset's
+/// (rs-opw's published parameters, lieplan's datasheet limits): lengths to 1e-9 mm, angles to
+/// 1e-9 deg (the URDF's limits are the datasheet's degrees printed in rad to 17 digits).
+#[test]
+fn the_urdf_gives_the_presets_model_and_limits() {
+    for (preset, file) in PAIRS {
+        let p = robot(&robot_text(&format!("model = \"{preset}\"")))
+            .unwrap()
+            .params_summary();
+        let u = robot(&robot_text(&format!("urdf = \"{file}\"")))
+            .unwrap()
+            .params_summary();
+        let (po, uo) = (p.opw, u.opw);
+        let lengths = |o: &lieplan::robot::OpwConfig| {
+            [o.a1_mm, o.a2_mm, o.b_mm, o.c1_mm, o.c2_mm, o.c3_mm, o.c4_mm]
+        };
+        for (a, b) in lengths(&po).iter().zip(lengths(&uo)) {
+            assert!(
+                (a - b).abs() < 1e-9,
+                "{file}: lengths {po:?} against {uo:?}"
+            );
+        }
+        for j in 0..6 {
+            assert!(
+                (po.offsets_deg[j] - uo.offsets_deg[j]).abs() < 1e-9,
+                "{file}: offsets {:?} against {:?}",
+                po.offsets_deg,
+                uo.offsets_deg
+            );
+            for k in 0..2 {
+                assert!(
+                    (p.joint_limits_deg[j][k] - u.joint_limits_deg[j][k]).abs() < 1e-9,
+                    "{file}: limits {:?} against {:?}",
+                    p.joint_limits_deg,
+                    u.joint_limits_deg
+                );
+            }
+            assert!(
+                (p.max_joint_velocity_deg_s[j] - u.max_joint_velocity_deg_s[j]).abs() < 1e-9,
+                "{file}: speeds"
+            );
+        }
+        assert_eq!(po.sign_corrections, uo.sign_corrections, "{file}");
+        assert_eq!(u.model, format!("urdf:{}", arm(file).robot_name));
+        assert!(u.limits_source.starts_with("URDF ") && u.limits_source.ends_with(file));
+        let urdf = u.urdf.expect("the summary names the URDF");
+        assert!(urdf.fk_deviation_mm < 1e-9, "{}", urdf.fk_deviation_mm);
+        assert_eq!(p.tool, u.tool, "robot.tool is reported as given");
+    }
+}
+
+proptest! {
+    #![proptest_config(common::proptest_config(128))]
+
+    /// The same joints put the tool at the same place through either route (1e-9 mm, rad).
+    #[test]
+    fn preset_and_urdf_robots_agree(which in 0usize..2, f in fractions()) {
+        let (preset, file) = PAIRS[which];
+        let p = robot(&robot_text(&format!("model = \"{preset}\""))).unwrap();
+        let u = robot(&robot_text(&format!("urdf = \"{file}\""))).unwrap();
+        let q = joints_at(&arm(file), f);
+        let (pp, pr) = p.forward_tool(&q).unwrap();
+        let (up, ur) = u.forward_tool(&q).unwrap();
+        prop_assert!((pp - up).norm() < 1e-9, "{file}: {q:?}");
+        prop_assert!(lieplan::so3::angle_between(&pr, &ur) < 1e-9, "{file}: {q:?}");
+    }
+}
+
+/// Runs `lieplan <args> --out DIR` and returns DIR.
+fn run_cli(dir: &Path, args: &[&str]) -> PathBuf {
+    static RUNS: AtomicUsize = AtomicUsize::new(0);
+    let out = dir.join(format!("out-{}", RUNS.fetch_add(1, Ordering::Relaxed)));
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the lieplan binary runs");
+    assert!(
+        o.status.success(),
+        "lieplan {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// q1..q6 of every tick of joints.csv, rad.
+fn joints_csv(out: &Path) -> Vec<[f64; 6]> {
+    let mut reader = csv::Reader::from_path(out.join("joints.csv")).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let cols: Vec<usize> = (1..=6)
+        .map(|j| headers.iter().position(|h| h == format!("q{j}")).unwrap())
+        .collect();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            std::array::from_fn(|j| r[cols[j]].parse().unwrap())
+        })
+        .collect()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lieplan-urdf-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `lieplan plan` with `[robot] model = ...` and the same config with `urdf = ...` (the file
+/// copied beside the config, as a user keeps it): the same joints on every tick, to 1e-9 rad
+/// (both routes solve the same OPW model; they differ by rounding in the offsets, ~1e-16).
+fn same_joints(name: &str, config: &str, preset: &str, file: &str) {
+    let dir = temp_dir(name);
+    std::fs::copy(data(file), dir.join(file)).unwrap();
+    let with_preset = dir.join("preset.toml");
+    let with_urdf = dir.join("urdf.toml");
+    let model = format!("model = \"{preset}\"");
+    assert!(config.contains(&model));
+    std::fs::write(&with_preset, config).unwrap();
+    std::fs::write(
+        &with_urdf,
+        config.replace(&model, &format!("urdf = \"{file}\"")),
+    )
+    .unwrap();
+    let a = joints_csv(&run_cli(&dir, &["plan", with_preset.to_str().unwrap()]));
+    let b = joints_csv(&run_cli(&dir, &["plan", with_urdf.to_str().unwrap()]));
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 1000, "{name}: {} ticks", a.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(worst < 1e-9, "{name}: joints differ by up to {worst:e} rad");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_blade_section_plans_to_the_same_joints_on_the_irb2400_urdf() {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-section");
+    let text = std::fs::read_to_string(example.join("blade-section.toml")).unwrap();
+    let points = example.join("section.csv");
+    let text = text.replace(
+        "points = \"section.csv\"",
+        &format!("points = {:?}", points.to_str().unwrap()),
+    );
+    same_joints("irb2400", &text, "irb2400_10", "irb2400_10.urdf");
+}
+
+#[test]
+fn a_line_plans_to_the_same_joints_on_the_kr6_urdf() {
+    let text = r#"
+[motion]
+period_s = 0.001
+max_velocity_mm_s = 100.0
+max_acceleration_mm_s2 = 500.0
+
+[path]
+line = { from_mm = [-100.0, 0.0, 50.0], to_mm = [100.0, 0.0, 50.0] }
+
+[orientation]
+method = "lie-algebra"
+start = { matrix = [[-0.9407, 0.2361, 0.2434], [0.2434, 0.9699, 0.0], [-0.2361, 0.0593, -0.9699]] }
+end = { euler_xyz_deg = [180.0, 20.0, -60.0] }
+
+[robot]
+model = "kuka_kr6_r700_sixx"
+base = { position_mm = [0.0, -450.0, -300.0], euler_xyz_deg = [0.0, 0.0, 90.0] }
+tool = { position_mm = [0.0, 0.0, 100.0], euler_xyz_deg = [0.0, 0.0, 30.0] }
+initial_joints_deg = [0.0, -90.0, 90.0, 0.0, 45.0, 0.0]
+"#;
+    same_joints("kr6", text, "kuka_kr6_r700_sixx", "kr6_r700_sixx.urdf");
+}
