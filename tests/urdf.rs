@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use lieplan::robot::urdf::UrdfArm;
+use lieplan::robot::urdf::{UrdfArm, UrdfError};
 use lieplan::robot::{Robot, RobotConfig, RobotError};
 use nalgebra::IsometryMatrix3;
 use proptest::prelude::*;
@@ -295,4 +295,218 @@ tool = { position_mm = [0.0, 0.0, 100.0], euler_xyz_deg = [0.0, 0.0, 30.0] }
 initial_joints_deg = [0.0, -90.0, 90.0, 0.0, 45.0, 0.0]
 "#;
     same_joints("kr6", text, "kuka_kr6_r700_sixx", "kr6_r700_sixx.urdf");
+}
+
+/// The ABB file with `from` replaced by `to` (which must occur once).
+fn abb_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(data("irb2400_10.urdf")).unwrap();
+    assert_eq!(text.matches(from).count(), 1, "{from}");
+    text.replace(from, to)
+}
+
+fn refusal(text: &str) -> UrdfError {
+    match UrdfArm::parse(text, None) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e,
+    }
+}
+
+fn not_opw_at(e: &UrdfError) -> (String, usize) {
+    match e {
+        UrdfError::NotOpw { joint, index, .. } => (joint.clone(), *index),
+        other => panic!("not a NotOpw refusal: {other}"),
+    }
+}
+
+#[test]
+fn a_ur_like_arm_is_refused_as_not_opw_naming_the_joint() {
+    let e = UrdfArm::read(&data("ur5e_like_not_opw.urdf"), None).unwrap_err();
+    assert_eq!(not_opw_at(&e), ("wrist_1_joint".to_string(), 4), "{e}");
+    // through the config: one line naming the file, the joint and what is wrong
+    let msg = robot(&robot_text("urdf = \"ur5e_like_not_opw.urdf\""))
+        .unwrap_err()
+        .to_string();
+    assert!(!msg.contains('\n'), "{msg}");
+    assert!(msg.starts_with("robot.urdf = \""), "{msg}");
+    assert!(msg.contains("ur5e_like_not_opw.urdf\": joint \"wrist_1_joint\" (J4): its axis is 90.0000° from perpendicular to J2/J3's"), "{msg}");
+    assert!(msg.contains("not an OPW arm"), "{msg}");
+}
+
+#[test]
+fn offsets_that_break_the_ortho_parallel_base_are_refused() {
+    // J2 tilted 2° out of the horizontal: not perpendicular to J1
+    let e = refusal(&abb_with(
+        "<origin xyz=\"0.1 0 0.615\" rpy=\"0 0 0\"/>",
+        "<origin xyz=\"0.1 0 0.615\" rpy=\"0.03490658503988659 0 0\"/>",
+    ));
+    assert_eq!(not_opw_at(&e), ("joint_2".to_string(), 2), "{e}");
+    assert!(
+        e.to_string().contains("2.0000° from perpendicular to J1's"),
+        "{e}"
+    );
+    // J3 turned 1° about the upper arm: not parallel to J2
+    let e = refusal(&abb_with(
+        "<origin xyz=\"0 0 0.705\" rpy=\"0 0 0\"/>",
+        "<origin xyz=\"0 0 0.705\" rpy=\"0 0 0.017453292519943295\"/>",
+    ));
+    assert_eq!(not_opw_at(&e), ("joint_3".to_string(), 3), "{e}");
+    assert!(
+        e.to_string().contains("1.0000° from parallel to J2's"),
+        "{e}"
+    );
+    // J1 off the base origin
+    let e = refusal(&abb_with(
+        "type=\"revolute\">\n    <origin xyz=\"0 0 0\"",
+        "type=\"revolute\">\n    <origin xyz=\"0.05 0 0\"",
+    ));
+    assert_eq!(not_opw_at(&e), ("joint_1".to_string(), 1), "{e}");
+    assert!(e.to_string().contains("50.000 mm from the origin"), "{e}");
+}
+
+#[test]
+fn a_wrist_that_is_not_spherical_is_refused() {
+    // J5 20 mm beside the forearm roll axis: J4 and J5 miss each other by 20 mm
+    let e = refusal(&abb_with(
+        "<origin xyz=\"0.355 0 0\" rpy=\"0 0 0\"/>",
+        "<origin xyz=\"0.355 0 0.02\" rpy=\"0 0 0\"/>",
+    ));
+    assert_eq!(not_opw_at(&e), ("joint_5".to_string(), 5), "{e}");
+    assert!(
+        e.to_string()
+            .contains("misses J4's by 20.000 mm: the wrist is not spherical"),
+        "{e}"
+    );
+    // the flange axis 5 mm off the wrist centre
+    let e = refusal(&abb_with(
+        "<origin xyz=\"0.085 0 0\" rpy=\"0 0 0\"/>",
+        "<origin xyz=\"0.085 0.005 0\" rpy=\"0 0 0\"/>",
+    ));
+    assert_eq!(not_opw_at(&e), ("joint_6".to_string(), 6), "{e}");
+    assert!(
+        e.to_string()
+            .contains("misses the J4/J5 wrist centre by 5.000 mm"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_chain_without_six_revolute_joints_is_refused() {
+    // joint 6 made fixed: five revolute joints
+    let e = refusal(&abb_with(
+        "<joint name=\"joint_6\" type=\"revolute\">",
+        "<joint name=\"joint_6\" type=\"fixed\">",
+    ));
+    assert_eq!(
+        e.to_string(),
+        "the chain from the root link has 5 revolute joints (joint_1, joint_2, joint_3, joint_4, joint_5), an arm needs six"
+    );
+    // joint 2 made prismatic
+    let e = refusal(&abb_with(
+        "<joint name=\"joint_2\" type=\"revolute\">",
+        "<joint name=\"joint_2\" type=\"prismatic\">",
+    ));
+    assert!(e.to_string().starts_with("joint \"joint_2\" (line "), "{e}");
+    assert!(e.to_string().contains("is Prismatic, not revolute"), "{e}");
+    // a second moving branch at link_1 (a dual-arm cell or a camera pan): ambiguous
+    let e = refusal(&abb_with(
+        "<link name=\"base\"/>",
+        "<link name=\"base\"/>\n  <link name=\"camera\"/>\n  <joint name=\"camera_pan\" type=\"revolute\"><parent link=\"link_1\"/><child link=\"camera\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\"/></joint>",
+    ));
+    assert!(e.to_string().contains("branches at link \"link_1\""), "{e}");
+    // ... which the names settle
+    let names = [
+        "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
+    ]
+    .map(String::from);
+    let text = abb_with(
+        "<link name=\"base\"/>",
+        "<link name=\"base\"/>\n  <link name=\"camera\"/>\n  <joint name=\"camera_pan\" type=\"revolute\"><parent link=\"link_1\"/><child link=\"camera\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\"/></joint>",
+    );
+    let a = UrdfArm::parse(&text, Some(&names)).unwrap();
+    assert_eq!(a.chain.joints[1].name, "joint_2");
+    let mut wrong = names.clone();
+    wrong[3] = "joint_44".to_string();
+    let e = UrdfArm::parse(&text, Some(&wrong)).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("robot.urdf_joints[3] = \"joint_44\" is no joint of the file"),
+        "{e}"
+    );
+    // names out of chain order
+    let mut swapped = names.clone();
+    swapped.swap(1, 2);
+    let e = UrdfArm::parse(&text, Some(&swapped)).unwrap_err();
+    assert!(e.to_string().contains("does not follow"), "{e}");
+}
+
+#[test]
+fn xacro_left_unexpanded_is_refused() {
+    let macro_file = "<?xml version=\"1.0\"?>\n<robot xmlns:xacro=\"http://wiki.ros.org/xacro\">\n  <xacro:macro name=\"arm\" params=\"prefix\">\n    <link name=\"${prefix}base_link\"/>\n  </xacro:macro>\n</robot>\n";
+    let e = refusal(macro_file);
+    assert_eq!(
+        e,
+        UrdfError::Xacro {
+            line: 3,
+            what: "<xacro:macro>".to_string()
+        }
+    );
+    assert!(e.to_string().contains("expand it with xacro first"), "{e}");
+    // an expression left in an otherwise plain file
+    let e = refusal(&abb_with(
+        "upper=\"1.9198621771937625\"",
+        "upper=\"${radians(110)}\"",
+    ));
+    assert!(matches!(e, UrdfError::Xacro { .. }), "{e}");
+    assert!(e.to_string().contains("upper=\"${radians(110)}\""), "{e}");
+    // xacro: elements without the namespace declared (not even XML then)
+    let e = refusal("<robot>\n<xacro:include filename=\"x.xacro\"/>\n</robot>\n");
+    assert!(matches!(e, UrdfError::Xacro { line: 2, .. }), "{e}");
+}
+
+#[test]
+fn a_joint_without_limits_needs_them_from_the_config() {
+    let text = abb_with(
+        "<joint name=\"joint_6\" type=\"revolute\">",
+        "<joint name=\"joint_6\" type=\"continuous\">",
+    );
+    let dir = temp_dir("continuous");
+    std::fs::write(dir.join("arm.urdf"), &text).unwrap();
+    let config = |extra: &str| {
+        let mut c = robot_config(&format!("{}{extra}", robot_text("urdf = \"arm.urdf\"")));
+        c.initial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0];
+        c
+    };
+    let e = Robot::from_config_in(&config(""), &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("joint \"joint_6\" (J6) has no position limits in the URDF"),
+        "{e}"
+    );
+    assert!(e.contains("give robot.joint_limits_deg"), "{e}");
+    // the config's limits replace the URDF's; its speeds stay
+    let r = Robot::from_config_in(
+        &config("joint_limits_deg = [[-90.0, 90.0], [-90.0, 90.0], [-60.0, 60.0], [-180.0, 180.0], [-120.0, 120.0], [-360.0, 360.0]]\n"),
+        &dir,
+    )
+    .unwrap();
+    let s = r.params_summary();
+    assert_eq!(s.limits_source, "config");
+    assert_eq!(s.joint_limits_deg[5], [-360.0, 360.0]);
+    assert!((s.max_joint_velocity_deg_s[5] - 450.0).abs() < 1e-9);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn urdf_excludes_model_and_urdf_joints_needs_urdf() {
+    let e = robot(&robot_text(
+        "model = \"irb2400_10\"\nurdf = \"irb2400_10.urdf\"",
+    ))
+    .unwrap_err();
+    assert_eq!(e, RobotError::ModelSource { found: "several" });
+    let e = robot(&robot_text(
+        "model = \"irb2400_10\"\nurdf_joints = [\"a\", \"b\", \"c\", \"d\", \"e\", \"f\"]",
+    ))
+    .unwrap_err();
+    assert!(e.to_string().starts_with("robot.urdf_joints "), "{e}");
 }

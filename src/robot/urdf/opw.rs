@@ -65,6 +65,11 @@ fn wrap(a: f64) -> f64 {
     }
 }
 
+/// How far from perpendicular two unit axes with dot product `cos` are, deg.
+fn off_perpendicular_deg(cos: f64) -> f64 {
+    cos.abs().clamp(0.0, 1.0).asin().to_degrees()
+}
+
 fn fmt_v(v: &Vector3<f64>) -> String {
     format!("({:.6}, {:.6}, {:.6})", v.x, v.y, v.z)
 }
@@ -153,9 +158,9 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
         return Err(not_opw(
             1,
             format!(
-                "its axis {} is not perpendicular to J1's (cos = {:.2e}): the base is not ortho-parallel",
+                "its axis {} is {:.4}° from perpendicular to J1's: the base is not ortho-parallel",
                 fmt_v(&w2),
-                w2.dot(&z)
+                off_perpendicular_deg(w2.dot(&z))
             ),
         ));
     }
@@ -181,7 +186,7 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
             2,
             format!(
                 "its axis is {:.4}° from parallel to J2's: the base is not ortho-parallel",
-                w3a.cross(&ya).norm().asin().to_degrees()
+                w3a.cross(&ya).norm().min(1.0).asin().to_degrees()
             ),
         ));
     }
@@ -203,8 +208,8 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
         return Err(not_opw(
             3,
             format!(
-                "its axis makes {:.4}° with J2/J3's, OPW's forearm roll is perpendicular to them",
-                w4a.dot(&ya).clamp(-1.0, 1.0).acos().to_degrees()
+                "its axis is {:.4}° from perpendicular to J2/J3's, OPW's forearm roll is perpendicular to them",
+                off_perpendicular_deg(w4a.dot(&ya))
             ),
         ));
     }
@@ -213,8 +218,8 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
         return Err(not_opw(
             4,
             format!(
-                "its axis makes {:.4}° with J4's, OPW's wrist axes are perpendicular",
-                w5a.dot(&w4a).clamp(-1.0, 1.0).acos().to_degrees()
+                "its axis is {:.4}° from perpendicular to J4's, OPW's wrist axes are perpendicular",
+                off_perpendicular_deg(w5a.dot(&w4a))
             ),
         ));
     }
@@ -223,8 +228,8 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
         return Err(not_opw(
             5,
             format!(
-                "its axis makes {:.4}° with J5's, OPW's wrist axes are perpendicular",
-                w6a.dot(&w5a).clamp(-1.0, 1.0).acos().to_degrees()
+                "its axis is {:.4}° from perpendicular to J5's, OPW's wrist axes are perpendicular",
+                off_perpendicular_deg(w6a.dot(&w5a))
             ),
         ));
     }

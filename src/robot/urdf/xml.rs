@@ -107,7 +107,7 @@ pub fn parse(text: &str) -> Result<UrdfRobot, UrdfError> {
             if text.contains("<xacro:") {
                 return Err(UrdfError::Xacro {
                     line: pos.row,
-                    what: "a xacro: element".to_string(),
+                    what: "a <xacro:...> element".to_string(),
                 });
             }
             return Err(UrdfError::Xml {
