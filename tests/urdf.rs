@@ -208,9 +208,9 @@ fn run_cli(dir: &Path, args: &[&str]) -> PathBuf {
     out
 }
 
-/// q1..q6 of every tick of joints.csv, rad.
-fn joints_csv(out: &Path) -> Vec<[f64; 6]> {
-    let mut reader = csv::Reader::from_path(out.join("joints.csv")).unwrap();
+/// q1..q6 of every tick of `file` (joints.csv, scan.csv), rad.
+fn joints_of(out: &Path, file: &str) -> Vec<[f64; 6]> {
+    let mut reader = csv::Reader::from_path(out.join(file)).unwrap();
     let headers = reader.headers().unwrap().clone();
     let cols: Vec<usize> = (1..=6)
         .map(|j| headers.iter().position(|h| h == format!("q{j}")).unwrap())
@@ -231,10 +231,11 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// `lieplan plan` with `[robot] model = ...` and the same config with `urdf = ...` (the file
-/// copied beside the config, as a user keeps it): the same joints on every tick, to 1e-9 rad
-/// (both routes solve the same OPW model; they differ by rounding in the offsets, ~1e-16).
-fn same_joints(name: &str, config: &str, preset: &str, file: &str) {
+/// `lieplan <command>` with `[robot] model = ...` and the same config with `urdf = ...` (the
+/// file copied beside the config, as a user keeps it): the same joints on every tick, to
+/// 1e-9 rad (both routes solve the same OPW model; they differ by rounding in the offsets,
+/// ~1e-16).
+fn same_joints(command: &str, name: &str, config: &str, preset: &str, file: &str) {
     let dir = temp_dir(name);
     std::fs::copy(data(file), dir.join(file)).unwrap();
     let with_preset = dir.join("preset.toml");
@@ -247,8 +248,16 @@ fn same_joints(name: &str, config: &str, preset: &str, file: &str) {
         config.replace(&model, &format!("urdf = \"{file}\"")),
     )
     .unwrap();
-    let a = joints_csv(&run_cli(&dir, &["plan", with_preset.to_str().unwrap()]));
-    let b = joints_csv(&run_cli(&dir, &["plan", with_urdf.to_str().unwrap()]));
+    let csv = if command == "scan" {
+        "scan.csv"
+    } else {
+        "joints.csv"
+    };
+    let a = joints_of(
+        &run_cli(&dir, &[command, with_preset.to_str().unwrap()]),
+        csv,
+    );
+    let b = joints_of(&run_cli(&dir, &[command, with_urdf.to_str().unwrap()]), csv);
     assert_eq!(a.len(), b.len());
     assert!(a.len() > 1000, "{name}: {} ticks", a.len());
     let worst = a
@@ -269,7 +278,7 @@ fn the_blade_section_plans_to_the_same_joints_on_the_irb2400_urdf() {
         "points = \"section.csv\"",
         &format!("points = {:?}", points.to_str().unwrap()),
     );
-    same_joints("irb2400", &text, "irb2400_10", "irb2400_10.urdf");
+    same_joints("plan", "irb2400", &text, "irb2400_10", "irb2400_10.urdf");
 }
 
 #[test]
@@ -294,7 +303,13 @@ base = { position_mm = [0.0, -450.0, -300.0], euler_xyz_deg = [0.0, 0.0, 90.0] }
 tool = { position_mm = [0.0, 0.0, 100.0], euler_xyz_deg = [0.0, 0.0, 30.0] }
 initial_joints_deg = [0.0, -90.0, 90.0, 0.0, 45.0, 0.0]
 "#;
-    same_joints("kr6", text, "kuka_kr6_r700_sixx", "kr6_r700_sixx.urdf");
+    same_joints(
+        "plan",
+        "kr6",
+        text,
+        "kuka_kr6_r700_sixx",
+        "kr6_r700_sixx.urdf",
+    );
 }
 
 /// The ABB file with `from` replaced by `to` (which must occur once).
@@ -509,4 +524,15 @@ fn urdf_excludes_model_and_urdf_joints_needs_urdf() {
     ))
     .unwrap_err();
     assert!(e.to_string().starts_with("robot.urdf_joints "), "{e}");
+}
+
+#[test]
+fn the_blade_scan_scans_to_the_same_joints_on_the_irb2400_urdf() {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let text = std::fs::read_to_string(example.join("blade-scan.toml")).unwrap();
+    let points = example.join("blade.csv");
+    let from = "points = \"blade.csv\"";
+    assert!(text.contains(from));
+    let text = text.replace(from, &format!("points = {:?}", points.to_str().unwrap()));
+    same_joints("scan", "blade-scan", &text, "irb2400_10", "irb2400_10.urdf");
 }

@@ -309,7 +309,8 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
     let theta = [theta1, theta2, theta23 - theta2, theta4, theta5, theta6];
     let signs = [s1, s2, s3, s4, s5, s6];
     // θ = s·q − o with q = 0 at the URDF's zero pose: o = −θ
-    let offsets = theta.map(|t| wrap(-t));
+    // (+ 0.0 turns a −0.0 into 0.0 for summary.json)
+    let offsets = theta.map(|t| wrap(-t) + 0.0);
     let parameters = Parameters {
         a1: a1 / 1000.0,
         a2: a2 / 1000.0,
