@@ -421,7 +421,7 @@ fn a_chain_without_six_revolute_joints_is_refused() {
         "<joint name=\"joint_2\" type=\"prismatic\">",
     ));
     assert!(e.to_string().starts_with("joint \"joint_2\" (line "), "{e}");
-    assert!(e.to_string().contains("is Prismatic, not revolute"), "{e}");
+    assert!(e.to_string().contains("is prismatic, not revolute"), "{e}");
     // a second moving branch at link_1 (a dual-arm cell or a camera pan): ambiguous
     let e = refusal(&abb_with(
         "<link name=\"base\"/>",
@@ -535,4 +535,55 @@ fn the_blade_scan_scans_to_the_same_joints_on_the_irb2400_urdf() {
     assert!(text.contains(from));
     let text = text.replace(from, &format!("points = {:?}", points.to_str().unwrap()));
     same_joints("scan", "blade-scan", &text, "irb2400_10", "irb2400_10.urdf");
+}
+
+#[test]
+fn broken_xml_is_refused_with_its_line() {
+    let e = refusal(&abb_with(
+        "<link name=\"link_3\"/>",
+        "<link name=\"link_3\">",
+    ));
+    assert!(matches!(e, UrdfError::Xml { .. }), "{e}");
+    assert!(e.to_string().contains("not well-formed XML"), "{e}");
+    let e = refusal("<sdf version=\"1.6\"><model name=\"arm\"/></sdf>");
+    assert_eq!(
+        e.to_string(),
+        "line 1: the root element is <sdf>, a URDF's is <robot>"
+    );
+}
+
+/// The CLI refuses a non-OPW URDF in one line naming the config, the URDF and the joint, and
+/// exits non-zero.
+#[test]
+fn the_cli_refuses_a_non_opw_urdf_in_one_line() {
+    let dir = temp_dir("cli-refusal");
+    let file = "ur5e_like_not_opw.urdf";
+    std::fs::copy(data(file), dir.join(file)).unwrap();
+    let config = dir.join("ur.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[motion]\nperiod_s = 0.001\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0\n\n\
+             [path]\nline = {{ from_mm = [0.0, 0.0, 0.0], to_mm = [100.0, 0.0, 0.0] }}\n\n\
+             [orientation]\nmethod = \"geodesic\"\nstart = {{ euler_xyz_deg = [180.0, 0.0, 0.0] }}\n\
+             end = {{ euler_xyz_deg = [180.0, 0.0, 0.0] }}\n\n{}",
+            robot_text(&format!("urdf = \"{file}\""))
+        ),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["plan", config.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("ur.toml"), "{err}");
+    assert!(
+        err.contains(&format!("{file}\": joint \"wrist_1_joint\" (J4)")),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists(), "nothing is written");
+    let _ = std::fs::remove_dir_all(&dir);
 }

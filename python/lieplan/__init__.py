@@ -198,7 +198,8 @@ def plan(config: Config, base_dir: Optional["os.PathLike[str] | str"] = None) ->
                        compare = ["geodesic", "euler-xyz"],
                        start, end = { euler_xyz_deg = [a, b, c] } | { matrix = [[...], ...] }
                        | { quaternion_wxyz = [w, x, y, z] } | { rotation_vector = [x, y, z] }
-        [robot]        (optional) model, opw, base, tool, initial_joints_deg, joint_limits_deg,
+        [robot]        (optional) model, opw or urdf = "robot.urdf" (relative to base_dir) with
+                       urdf_joints, base, tool, initial_joints_deg, joint_limits_deg,
                        max_joint_velocity_deg_s, max_joint_acceleration_deg_s2, auto_slow,
                        singularity_threshold_deg
 

@@ -194,7 +194,7 @@ impl ArmChain {
                     if !is_turning(j.kind) {
                         return Err(UrdfError::Chain {
                             reason: format!(
-                                "joint {:?} (line {}), the chain's moving joint {}, is {:?}, not revolute: an arm's six joints turn (a track belongs in [track]; or name the six with robot.urdf_joints)",
+                                "joint {:?} (line {}), the chain's moving joint {}, is {}, not revolute: an arm's six joints turn (a track belongs in [track]; or name the six with robot.urdf_joints)",
                                 j.name,
                                 j.line,
                                 chosen.len() + 1,
@@ -212,7 +212,7 @@ impl ArmChain {
             if !is_turning(j.kind) {
                 return Err(UrdfError::Chain {
                     reason: format!(
-                        "joint {:?} (J{}, line {}) is {:?}, not revolute",
+                        "joint {:?} (J{}, line {}) is {}, not revolute",
                         j.name,
                         i + 1,
                         j.line,

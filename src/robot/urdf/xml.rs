@@ -27,6 +27,19 @@ pub enum JointKind {
     Other,
 }
 
+impl std::fmt::Display for JointKind {
+    /// The URDF `type` (`floating or planar` for [`JointKind::Other`]).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Fixed => "fixed",
+            JointKind::Other => "floating or planar",
+        })
+    }
+}
+
 /// `<limit>` of a joint: rad and rad/s; `None` where the attribute is absent.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JointLimit {
