@@ -587,3 +587,28 @@ fn the_cli_refuses_a_non_opw_urdf_in_one_line() {
     assert!(!dir.join("out").exists(), "nothing is written");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A file that prints π/2 as 1.5708 (3.7e-6 rad off, as many vendor files do) is accepted: its
+/// axes are within the 1e-5 tolerance of OPW's; the OPW model is the ideal arm, and
+/// `fk_deviation` says how far the file's own chain is from it (~3.7e-6 rad over ~1.5 m).
+#[test]
+fn a_file_with_four_digit_right_angles_is_accepted_and_its_deviation_reported() {
+    let text = std::fs::read_to_string(data("m10ia_dh_frames.urdf")).unwrap();
+    let rounded = text.replace("1.5707963267948966", "1.5708");
+    assert!(rounded.matches("1.5708").count() >= 3);
+    let exact = UrdfArm::parse(&text, None).unwrap();
+    let arm = UrdfArm::parse(&rounded, None).unwrap();
+    let (dev, _) = arm.fk_deviation();
+    let (dev_exact, _) = exact.fk_deviation();
+    assert!(dev_exact < 1e-9, "{dev_exact}");
+    eprintln!("1.5708 for pi/2: fk_deviation {dev:.6} mm (exact file: {dev_exact:e} mm)");
+    // 3.7e-6 rad at up to ~1.8 m (flange reach plus 1000 mm per rad of orientation): 1e-4 ..
+    // 0.03 mm
+    assert!(dev > 1e-4 && dev < 0.03, "{dev}");
+    let (p, e) = (arm.parameters, exact.parameters);
+    assert!(
+        (p.c2 - e.c2).abs() < 1e-8 && (p.c3 - e.c3).abs() < 1e-8,
+        "{p:?}"
+    );
+    assert_eq!(p.sign_corrections, e.sign_corrections);
+}

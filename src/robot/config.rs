@@ -219,8 +219,23 @@ impl RobotConfig {
             datasheet,
             urdf,
         } = self.resolve_model(base_dir)?;
+        // the URDF's limits and speeds, each only when the config does not give them
         let urdf_limits = match &urdf {
-            Some((file, arm)) => Some(urdf_limits(file, arm, self)?),
+            Some((file, arm)) => {
+                let err = |error| RobotError::Urdf {
+                    file: file.clone(),
+                    error,
+                };
+                let limits = match self.joint_limits_deg {
+                    Some(_) => None,
+                    None => Some(arm.joint_limits_deg().map_err(err)?),
+                };
+                let velocity = match self.max_joint_velocity_deg_s {
+                    Some(_) => None,
+                    None => Some(arm.max_joint_velocity_deg_s().map_err(err)?),
+                };
+                Some((file.clone(), limits, velocity))
+            }
             None => None,
         };
 
@@ -425,58 +440,6 @@ fn opw_of(p: &Parameters) -> OpwConfig {
         offsets_deg: p.offsets.map(f64::to_degrees),
         sign_corrections: p.sign_corrections.map(i32::from),
     }
-}
-
-/// Limits and speeds from the URDF's `<limit>`s, deg and deg/s, each `None` when the config
-/// gives it; an error naming the first joint without one when the config does not.
-#[allow(clippy::type_complexity)]
-fn urdf_limits(
-    file: &str,
-    arm: &UrdfArm,
-    config: &RobotConfig,
-) -> Result<(String, Option<[[f64; 2]; 6]>, Option<[f64; 6]>), RobotError> {
-    let missing = |i: usize, reason: String| RobotError::Urdf {
-        file: file.to_string(),
-        error: UrdfError::MissingLimit {
-            joint: arm.chain.joints[i].name.clone(),
-            index: i + 1,
-            reason,
-        },
-    };
-    let limits = match config.joint_limits_deg {
-        Some(_) => None,
-        None => {
-            let mut out = [[0.0; 2]; 6];
-            for (i, l) in arm.limits_rad.iter().enumerate() {
-                let [lo, hi] = l.ok_or_else(|| {
-                    missing(
-                        i,
-                        "has no position limits in the URDF (continuous, or <limit lower upper> missing or empty): give robot.joint_limits_deg".to_string(),
-                    )
-                })?;
-                out[i] = [lo.to_degrees(), hi.to_degrees()];
-            }
-            Some(out)
-        }
-    };
-    let velocity = match config.max_joint_velocity_deg_s {
-        Some(_) => None,
-        None => {
-            let mut out = [0.0; 6];
-            for (i, v) in arm.max_velocity_rad_s.iter().enumerate() {
-                out[i] = v
-                    .ok_or_else(|| {
-                        missing(
-                            i,
-                            "has no <limit velocity> > 0 in the URDF: give robot.max_joint_velocity_deg_s".to_string(),
-                        )
-                    })?
-                    .to_degrees();
-            }
-            Some(out)
-        }
-    };
-    Ok((file.to_string(), limits, velocity))
 }
 
 fn missing_reason() -> String {

@@ -165,6 +165,41 @@ impl UrdfArm {
         Ok(arm)
     }
 
+    /// `[lower, upper]` per joint, deg.
+    ///
+    /// # Errors
+    /// [`UrdfError::MissingLimit`] naming the first joint without position limits.
+    pub fn joint_limits_deg(&self) -> Result<[[f64; 2]; 6], UrdfError> {
+        let mut out = [[0.0; 2]; 6];
+        for (i, l) in self.limits_rad.iter().enumerate() {
+            let [lo, hi] = l.ok_or_else(|| self.missing(i, "has no position limits in the URDF (continuous, or <limit lower upper> missing or empty): give robot.joint_limits_deg"))?;
+            out[i] = [lo.to_degrees(), hi.to_degrees()];
+        }
+        Ok(out)
+    }
+
+    /// Maximum joint speeds, deg/s.
+    ///
+    /// # Errors
+    /// [`UrdfError::MissingLimit`] naming the first joint without `<limit velocity>` > 0.
+    pub fn max_joint_velocity_deg_s(&self) -> Result<[f64; 6], UrdfError> {
+        let mut out = [0.0; 6];
+        for (i, v) in self.max_velocity_rad_s.iter().enumerate() {
+            out[i] = v
+                .ok_or_else(|| self.missing(i, "has no <limit velocity> > 0 in the URDF: give robot.max_joint_velocity_deg_s"))?
+                .to_degrees();
+        }
+        Ok(out)
+    }
+
+    fn missing(&self, i: usize, reason: &str) -> UrdfError {
+        UrdfError::MissingLimit {
+            joint: self.chain.joints[i].name.clone(),
+            index: i + 1,
+            reason: reason.to_string(),
+        }
+    }
+
     /// The URDF chain's own base_from_flange at joints `q` (rad), mm.
     pub fn forward_urdf(&self, q: &[f64; 6]) -> IsometryMatrix3<f64> {
         self.chain.forward(q)
