@@ -612,3 +612,66 @@ fn a_file_with_four_digit_right_angles_is_accepted_and_its_deviation_reported() 
     );
     assert_eq!(p.sign_corrections, e.sign_corrections);
 }
+
+/// A flange link whose z is not the J6 axis (ROS-Industrial's older ABB files put `tool0` on
+/// link_6 unturned, x along J6): the fixed OPW-flange-to-flange turn goes in front of
+/// `robot.tool`, so the tool given in that flange, Ry(90°)·T, is the preset's tool T — the
+/// same tool poses and the same IK solutions on spread joints (1e-9 mm, rad).
+#[test]
+fn a_flange_frame_off_the_opw_convention_is_composed_into_the_tool() {
+    let dir = temp_dir("flange");
+    let text = abb_with(
+        "<origin xyz=\"0 0 0\" rpy=\"0 1.5707963267948966 0\"/>",
+        "<origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>",
+    );
+    std::fs::write(dir.join("arm.urdf"), text).unwrap();
+    let tool = IsometryMatrix3::from_parts(
+        nalgebra::Translation3::new(0.0, 20.0, 150.0),
+        lieplan::so3::from_euler_xyz(10f64.to_radians(), 0.0, 30f64.to_radians()),
+    );
+    let turn = IsometryMatrix3::from_parts(
+        nalgebra::Translation3::identity(),
+        nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Vector3::y_axis(),
+            std::f64::consts::FRAC_PI_2,
+        ),
+    );
+    let in_flange = turn * tool;
+    let m = in_flange.rotation.matrix();
+    let t = in_flange.translation.vector;
+    let rows: Vec<String> = (0..3)
+        .map(|r| format!("[{:?}, {:?}, {:?}]", m[(r, 0)], m[(r, 1)], m[(r, 2)]))
+        .collect();
+    let urdf_text = format!(
+        "[robot]\nurdf = \"arm.urdf\"\nbase = {{ position_mm = [10.0, -900.0, 5.0], euler_xyz_deg = [0.0, 0.0, 90.0] }}\n\
+         tool = {{ position_mm = [{:?}, {:?}, {:?}], matrix = [{}] }}\n\
+         initial_joints_deg = [0.0, -10.0, 20.0, 0.0, 30.0, 0.0]\n",
+        t.x,
+        t.y,
+        t.z,
+        rows.join(", ")
+    );
+    let u = Robot::from_config_in(&robot_config(&urdf_text), &dir).unwrap();
+    let p = robot(&robot_text("model = \"irb2400_10\"")).unwrap();
+    let abb = arm("irb2400_10.urdf");
+    let alphas = [0.618, 0.414, 0.732, 0.236, 0.646, 0.317];
+    for k in 0..50 {
+        let f: [f64; 6] = std::array::from_fn(|i| ((k as f64 + 0.5) * alphas[i]).fract());
+        let q = joints_at(&abb, f);
+        let (pp, pr) = p.forward_tool(&q).unwrap();
+        let (up, ur) = u.forward_tool(&q).unwrap();
+        assert!((pp - up).norm() < 1e-9, "{q:?}: {:e} mm", (pp - up).norm());
+        assert!(lieplan::so3::angle_between(&pr, &ur) < 1e-9, "{q:?}");
+        let (a, b) = (p.solutions(&pp, &pr), u.solutions(&pp, &pr));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            for j in 0..6 {
+                // solutions are wrapped to (−π, π]: compare modulo a turn
+                let d = (x[j] - y[j] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                assert!(d.abs() < 1e-9, "{q:?}: {x:?} against {y:?}");
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
