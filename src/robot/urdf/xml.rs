@@ -281,3 +281,40 @@ fn joint(
         line,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// URDF's rpy is fixed-axis x, then y, then z: rpy = (90°, 0, 90°) turns x onto y, y onto
+    /// z and z onto x (by hand: Rx(90°) then Rz(90°)); xyz is read in m and kept in mm.
+    #[test]
+    fn origins_are_rz_ry_rx_in_mm() {
+        let text = "<robot name=\"r\"><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/>\
+                    <child link=\"b\"/><origin xyz=\"0.1 -0.2 0.003\" rpy=\"1.5707963267948966 0 1.5707963267948966\"/>\
+                    <axis xyz=\"0 0 2\"/><limit lower=\"-1\" upper=\"2\" velocity=\"3\"/></joint></robot>";
+        let robot = parse(text).unwrap();
+        let j = &robot.joints[0];
+        let r = j.origin.rotation;
+        assert!((r * Vector3::x() - Vector3::y()).norm() < 1e-15);
+        assert!((r * Vector3::y() - Vector3::z()).norm() < 1e-15);
+        assert!((r * Vector3::z() - Vector3::x()).norm() < 1e-15);
+        assert!((j.origin.translation.vector - Vector3::new(100.0, -200.0, 3.0)).norm() < 1e-12);
+        assert_eq!(j.axis, Vector3::z());
+        assert_eq!(j.limit.unwrap().velocity_rad_s, Some(3.0));
+        assert_eq!(j.line, 1);
+    }
+
+    #[test]
+    fn numbers_that_do_not_parse_are_refused_with_the_line() {
+        let text = "<robot>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\n<origin xyz=\"0 0 nan\"/></joint></robot>";
+        let e = parse(text).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "line 3: joint \"j\": <origin xyz=\"0 0 nan\"> needs three finite numbers"
+        );
+        let text = "<robot><joint name=\"j\" type=\"revolute\"><child link=\"b\"/></joint></robot>";
+        let e = parse(text).unwrap_err();
+        assert!(e.to_string().contains("has no <parent link="), "{e}");
+    }
+}
