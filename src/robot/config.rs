@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use super::presets::{self, DatasheetLimits};
-use super::urdf::{UrdfArm, UrdfError};
-use super::{RobotError, UrdfSummary};
+use super::urdf::{UrdfArm, UrdfError, UrdfSummary};
+use super::RobotError;
 use crate::{so3, tol};
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 

@@ -55,6 +55,7 @@ pub use follower::{
 pub use ik::Configuration;
 pub use links::{ArmLinks, LINK_POINT_NAMES};
 pub use report::RobotReport;
+pub use urdf::UrdfSummary;
 
 use config::{LimitsSource, Resolved};
 use ik::{wrap, Geometry};
@@ -91,25 +92,6 @@ pub struct FrameSummary {
     pub position_mm: [f64; 3],
     /// Rotation matrix, row by row.
     pub matrix: [[f64; 3]; 3],
-}
-
-/// Where a URDF arm came from, for summary.json's `robot.urdf`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct UrdfSummary {
-    /// The file read.
-    pub file: String,
-    /// `<robot name>`.
-    pub robot: String,
-    /// The base frame: the parent link of joint 1.
-    pub base_link: String,
-    /// The flange frame (`robot.tool` is given in it): `tool0` if fixed to joint 6's link,
-    /// else that link.
-    pub flange_link: String,
-    /// The URDF names of joints 1-6.
-    pub joints: [String; 6],
-    /// Largest flange distance between the URDF's own chain and the OPW model over the
-    /// sample poses of [`urdf::UrdfArm::fk_deviation`], mm (position + 1000 mm × angle).
-    pub fk_deviation_mm: f64,
 }
 
 /// The robot as used, for summary.json's `robot` object (the checks are in [`RobotChecks`]).

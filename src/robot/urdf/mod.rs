@@ -15,6 +15,7 @@ use std::path::Path;
 use nalgebra::IsometryMatrix3;
 use rs_opw_kinematics::kinematics_impl::OPWKinematics;
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
+use serde::Serialize;
 
 pub use chain::ArmChain;
 pub use opw::{AXIS_TOLERANCE, POSITION_TOLERANCE_MM};
@@ -84,6 +85,25 @@ pub enum UrdfError {
         /// Which limit, and the key that would supply it.
         reason: String,
     },
+}
+
+/// Where a URDF arm came from, for summary.json's `robot.urdf`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UrdfSummary {
+    /// The file read.
+    pub file: String,
+    /// `<robot name>`.
+    pub robot: String,
+    /// The base frame: the parent link of joint 1.
+    pub base_link: String,
+    /// The flange frame (`robot.tool` is given in it): `tool0` if fixed to joint 6's link,
+    /// else that link.
+    pub flange_link: String,
+    /// The URDF names of joints 1-6.
+    pub joints: [String; 6],
+    /// Largest flange distance between the URDF's own chain and the OPW model over the
+    /// sample poses of [`UrdfArm::fk_deviation`], mm (position + 1000 mm × angle).
+    pub fk_deviation_mm: f64,
 }
 
 /// A URDF arm: its chain, its OPW model, its limits.
