@@ -13,7 +13,7 @@
 //! only where rs-opw is called. Joint angles are rad (multi-turn, never wrapped along a plan).
 //!
 //! Files: `config.rs` (the `[robot]` keys and their validation), `presets.rs` (preset names and
-//! datasheet limits), `ik.rs` (the closed-form per-tick solver and the configuration
+//! datasheet limits), `urdf/` (an arm from its URDF file), `ik.rs` (the closed-form per-tick solver and the configuration
 //! indicators), `follower.rs` (the streaming per-tick checks), `demo.rs` (the demo robot).
 //! Design notes and measured figures: `docs/robot.md`.
 //!
@@ -43,6 +43,7 @@ mod ik;
 mod links;
 pub mod presets;
 mod report;
+pub mod urdf;
 
 pub use config::{FrameConfig, OpwConfig, RobotConfig, DEFAULT_SINGULARITY_THRESHOLD_DEG};
 pub use demo::demo_robot_config;
@@ -54,6 +55,7 @@ pub use follower::{
 pub use ik::Configuration;
 pub use links::{ArmLinks, LINK_POINT_NAMES};
 pub use report::RobotReport;
+pub use urdf::UrdfSummary;
 
 use config::{LimitsSource, Resolved};
 use ik::{wrap, Geometry};
@@ -95,8 +97,11 @@ pub struct FrameSummary {
 /// The robot as used, for summary.json's `robot` object (the checks are in [`RobotChecks`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RobotSummary {
-    /// Preset name, or `custom`.
+    /// Preset name, `custom`, or `urdf:<robot name>`.
     pub model: String,
+    /// The URDF the arm came from (absent for a preset or `opw`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<UrdfSummary>,
     /// The OPW parameters actually used, mm and deg (presets converted from rs-opw's m, rad).
     pub opw: OpwConfig,
     /// platform_from_base.
@@ -135,18 +140,33 @@ fn glam_quat(r: &Matrix3<f64>) -> DQuat {
 }
 
 impl Robot {
-    /// Builds the robot from its config, validating every key.
+    /// Builds the robot from its config, validating every key; a `robot.urdf` is read
+    /// relative to the current directory (see [`Robot::from_config_in`]).
     ///
     /// # Errors
     /// [`RobotError::ModelSource`], [`RobotError::UnknownModel`], [`RobotError::InvalidKey`]
-    /// (naming the key, e.g. `robot.max_joint_velocity_deg_s[2]`) or
-    /// [`RobotError::MissingKey`] (limits omitted for a preset without datasheet values).
+    /// (naming the key, e.g. `robot.max_joint_velocity_deg_s[2]`),
+    /// [`RobotError::MissingKey`] (limits omitted for a preset without datasheet values) or
+    /// [`RobotError::Urdf`].
     pub fn from_config(config: &RobotConfig) -> Result<Robot, RobotError> {
-        let resolved = config.resolve()?;
+        Robot::from_config_in(config, std::path::Path::new("."))
+    }
+
+    /// [`Robot::from_config`] with `robot.urdf` relative to `base_dir` (the config file's
+    /// folder).
+    ///
+    /// # Errors
+    /// Those of [`Robot::from_config`].
+    pub fn from_config_in(
+        config: &RobotConfig,
+        base_dir: &std::path::Path,
+    ) -> Result<Robot, RobotError> {
+        let resolved = config.resolve(base_dir)?;
         let geometry = Geometry::from_parameters_m(&resolved.parameters_m);
         let opw = OPWKinematics::new(resolved.parameters_m);
         let pb = &resolved.platform_from_base;
-        let ft = &resolved.flange_from_tool;
+        // the OPW flange → the config's flange (a URDF's flange link) → the tool
+        let ft = &(resolved.opw_flange_from_flange * resolved.flange_from_tool);
         let bp = pb.inverse();
         let tf = ft.inverse();
         Ok(Robot {
@@ -365,11 +385,13 @@ impl Robot {
     /// The robot as used: model, OPW parameters (mm, deg), frames, limits.
     pub fn params_summary(&self) -> RobotSummary {
         let c = &self.config;
+        let ft = &c.flange_from_tool;
         RobotSummary {
             model: c.model.clone(),
+            urdf: c.urdf.clone(),
             opw: c.opw,
             base: frame_summary(&self.r_pb, &self.t_pb),
-            tool: frame_summary(&self.r_ft, &self.t_ft),
+            tool: frame_summary(ft.rotation.matrix(), &ft.translation.vector),
             initial_joints_deg: c.initial_rad.map(f64::to_degrees),
             joint_limits_deg: c
                 .limits_rad
@@ -381,6 +403,7 @@ impl Robot {
             limits_source: match &c.limits_source {
                 LimitsSource::Config => "config".to_string(),
                 LimitsSource::Datasheet(s) => s.to_string(),
+                LimitsSource::Urdf(file) => format!("URDF {file}"),
             },
             singularity_threshold_deg: c.singularity_threshold_rad.to_degrees(),
             auto_slow: self.auto_slow,
