@@ -146,6 +146,7 @@ fn every_example_has_a_test_here() {
             "blade-section",
             "blade-section-closed",
             "blade-section-spikes",
+            "blade-wrap", // tests/linked.rs
             "cubic-unordered",
             "leading-edge",
             "line-auto-slow"
