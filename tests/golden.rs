@@ -9,6 +9,8 @@
 //! The report (`report.html`, `figures/`) is not covered here: tests/report.rs and
 //! tests/browser.rs check it by content.
 
+mod common;
+
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -166,10 +168,6 @@ fn blade_wrap_outputs_are_unchanged() {
     );
 }
 
-/// Example configs that lieplan refuses by design, each with the test that says why:
-/// blade-wrap-per-line (tests/linked.rs: the wrist cannot turn the probe round the nose).
-const REFUSED_BY_DESIGN: &[&str] = &["blade-wrap-per-line"];
-
 #[test]
 fn every_example_is_covered() {
     // every config of examples/ (a folder may hold more than one: blade-scan-smoothing)
@@ -180,7 +178,7 @@ fn every_example_is_covered() {
         .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
-        .filter(|n| !REFUSED_BY_DESIGN.contains(&n.as_str()))
+        .filter(|n| !common::REFUSED_BY_DESIGN.contains(&n.as_str()))
         .collect();
     names.sort();
     let mut golden: Vec<String> = fs::read_dir(root().join("tests/golden"))
