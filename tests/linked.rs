@@ -377,3 +377,40 @@ fn linked_configs_that_cannot_work_are_refused_naming_the_key() {
     let e = wrap_with(&[("away_from_centroid = true", "away_from_centroid = false")]).unwrap_err();
     assert!(e.contains("probe.outside.away_from_centroid"), "{e}");
 }
+
+/// Rotary limits a little short of what the nose needs: the angle is saturated smoothly into
+/// them (never beyond), the beam strays within the cone where they bind, a warning names the
+/// line, and the rest of the line still follows the beam direction.
+#[test]
+fn limits_short_of_the_turn_are_kept_and_the_beam_strays_within_the_cone() {
+    let scan = wrap_with(&[(
+        "limits_deg = [-270.0, 270.0]",
+        "limits_deg = [-60.0, 150.0]",
+    )])
+    .unwrap();
+    let s = scan.summary();
+    let cone = 10.0;
+    let mut softened = 0;
+    for l in &s.per_line {
+        let linked = l.linked.as_ref().unwrap();
+        let [lo, hi] = linked.rotary_range_deg.unwrap();
+        assert!(lo >= -60.0 && hi <= 150.0, "line {}: {lo}..{hi}", l.line);
+        let stray = linked.beam_max_angle_deg.unwrap();
+        assert!(stray <= cone * (1.0 + 1e-9), "line {}: {stray}", l.line);
+        if stray > 1.0 {
+            softened += 1;
+            assert!(
+                s.warnings
+                    .iter()
+                    .any(|w| w.starts_with(&format!("line {} ", l.line))
+                        && w.contains("strays up to")),
+                "line {}: no warning in {:?}",
+                l.line,
+                s.warnings
+            );
+        }
+    }
+    // the suction side's end needs up to 155.6° on the lines near the root
+    assert!(softened > 0, "no line needed the saturation");
+    assert!(s.checks.all_within);
+}

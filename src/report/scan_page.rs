@@ -142,6 +142,33 @@ pub fn page_with_figures(
     if let Some(r) = &c.rotary_acceleration_deg_s2 {
         rate_row(&mut o, "rotary acceleration", "deg/s²", r);
     }
+    // linked axes (issue 12): their rates on the scan ticks alone
+    for (name, unit, r) in [
+        (
+            "track speed on lines (linked)",
+            "mm/s",
+            &c.track_velocity_scan_mm_s,
+        ),
+        (
+            "track acceleration on lines (linked)",
+            "mm/s²",
+            &c.track_acceleration_scan_mm_s2,
+        ),
+        (
+            "rotary speed on lines (linked)",
+            "deg/s",
+            &c.rotary_velocity_scan_deg_s,
+        ),
+        (
+            "rotary acceleration on lines (linked)",
+            "deg/s²",
+            &c.rotary_acceleration_scan_deg_s2,
+        ),
+    ] {
+        if let Some(r) = r {
+            rate_row(&mut o, name, unit, r);
+        }
+    }
     let _ = writeln!(
         o,
         "</table>\n<p>Largest normal error on scan ticks {:.3e}°, largest standoff error {:.3e} mm, longest tool step {:.4} mm.</p>",
@@ -211,7 +238,39 @@ pub fn page_with_figures(
             opt(l.rotary_deg)
         );
     }
-    o.push_str("</table>\n</body></html>\n");
+    o.push_str("</table>\n");
+    if summary.per_line.iter().any(|l| l.linked.is_some()) {
+        o.push_str(
+            "<h2>Linked axes</h2>\n<p>The rotary and the track moving during each line (the seven-axis \
+             linkage), measured on the line's ticks.</p>\n<table><tr><th>line</th><th>rotary from deg</th>\
+             <th>rotary to deg</th><th>rotary peak deg/s</th><th>rotary peak deg/s²</th>\
+             <th>beam off its direction deg</th><th>track from mm</th><th>track to mm</th>\
+             <th>track peak mm/s</th><th>track peak mm/s²</th></tr>\n",
+        );
+        let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+        for l in &summary.per_line {
+            let Some(k) = &l.linked else { continue };
+            let _ = writeln!(
+                o,
+                "<tr><td class=n>{}</td><td class=n>{}</td><td class=n>{}</td><td class=n>{}</td>\
+                 <td class=n>{}</td><td class=n>{}</td><td class=n>{}</td><td class=n>{}</td>\
+                 <td class=n>{}</td><td class=n>{}</td></tr>",
+                l.line,
+                opt(k.rotary_range_deg.map(|r| r[0])),
+                opt(k.rotary_range_deg.map(|r| r[1])),
+                opt(k.rotary_peak_velocity_deg_s),
+                opt(k.rotary_peak_acceleration_deg_s2),
+                k.beam_max_angle_deg
+                    .map_or("-".to_string(), |v| format!("{v:.3e}")),
+                opt(k.track_range_mm.map(|r| r[0])),
+                opt(k.track_range_mm.map(|r| r[1])),
+                opt(k.track_peak_velocity_mm_s),
+                opt(k.track_peak_acceleration_mm_s2),
+            );
+        }
+        o.push_str("</table>\n");
+    }
+    o.push_str("</body></html>\n");
     o
 }
 

@@ -166,6 +166,28 @@ fn scan_checks(s: &ScanSummary) -> Vec<(&'static str, &'static str, Option<f64>,
     if let Some(r) = &c.rotary_acceleration_deg_s2 {
         v.push(rate("rotary acceleration", "deg/s²", r));
     }
+    for (name, unit, r) in [
+        ("track speed on lines", "mm/s", &c.track_velocity_scan_mm_s),
+        (
+            "track acceleration on lines",
+            "mm/s²",
+            &c.track_acceleration_scan_mm_s2,
+        ),
+        (
+            "rotary speed on lines",
+            "deg/s",
+            &c.rotary_velocity_scan_deg_s,
+        ),
+        (
+            "rotary acceleration on lines",
+            "deg/s²",
+            &c.rotary_acceleration_scan_deg_s2,
+        ),
+    ] {
+        if let Some(r) = r {
+            v.push(rate(name, unit, r));
+        }
+    }
     v
 }
 
