@@ -16,6 +16,9 @@ use super::summary::{
 use super::{summary, ScanSummary};
 use crate::robot::RobotReport;
 
+/// The summary of a planned and stitched scan, in named steps: each line (with its slowdown
+/// and warnings), the moves between lines, the limit checks, the phases' totals, the probe's
+/// settings and the limits asked for.
 pub(crate) fn summarise(
     setup: &ScanSetup,
     planned: &[Planned<'_>],
@@ -27,135 +30,210 @@ pub(crate) fn summarise(
 ) -> ScanSummary {
     let period = setup.limits.period_s;
     let mut slowdowns = Vec::new();
-    let mut per_line = Vec::with_capacity(planned.len());
-    for (i, p) in planned.iter().enumerate() {
-        let section = &setup.sections[i];
-        warnings.extend(section.fit.warnings(&section.source));
-        let (d0, d1) = section.curve.domain();
-        let curve_length = section.curve.arc_length(d0, d1).abs();
-        let ticks = st.lines.get(i).copied().unwrap_or_default();
-        if p.plan.speed_scale < 1.0 {
-            let at = p.slowdown_point.unwrap_or(p.start.surface.position);
-            let full_v = crate::profile::Profile::new(p.table.length_mm(), &setup.limits)
-                .map_or(setup.limits.max_velocity_mm_s, |f| f.velocity_mm_s);
-            slowdowns.push(Slowdown {
-                line: i,
-                section: section.id,
-                full_speed_angular_velocity_deg_s: p.plan.full_speed_angular_rad_s.to_degrees(),
-                limit_deg_s: setup.max_angular_velocity_deg_s,
-                at_mm: p.plan.full_speed_angular_at_mm,
-                at_point_mm: [at.x, at.y, at.z],
-                speed_scale: p.plan.speed_scale,
-                velocity_mm_s: [full_v, p.plan.profile.velocity_mm_s],
-                mode: if matches!(p.plan.profile.shape, crate::profile::Shape::Local(_)) {
-                    "local"
-                } else {
-                    "whole-line"
-                },
-                local: crate::io::summary::SlowdownSummary::of(&p.plan.profile),
-            });
-            let how = match &p.plan.profile.shape {
-                crate::profile::Shape::Local(local) => {
-                    let n = local.stretches().len();
-                    match local.slowest() {
-                        Some(st) => format!(
-                            "slowed only there: {n} stretch{} of the probe path, the slowest at {:.3} mm/s from {:.3} to {:.3} mm ({:.6} of full speed)",
-                            if n == 1 { "" } else { "es" },
-                            st.speed_mm_s * local.time_scale(),
-                            st.from_mm,
-                            st.to_mm,
-                            p.plan.speed_scale
-                        ),
-                        None => "slowed locally".to_string(),
-                    }
-                }
-                _ => format!(
-                    "speed scaled by {:.6} ({:.3} -> {:.3} mm/s)",
-                    p.plan.speed_scale, full_v, p.plan.profile.velocity_mm_s
-                ),
-            };
-            if p.plan.full_speed_angular_rad_s > setup.max_angular_velocity_rad_s {
-                let robot = if p.robot_slowed {
-                    " and for the robot's joints (robot.auto_slow)"
-                } else {
-                    ""
-                };
-                warnings.push(format!(
-                    "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm){robot}: {how}",
-                    section.id,
-                    setup.max_angular_velocity_deg_s,
-                    p.plan.full_speed_angular_rad_s.to_degrees(),
-                    p.plan.full_speed_angular_at_mm,
-                    at.x, at.y, at.z,
-                ));
-            } else if p.robot_slowed {
-                warnings.push(format!(
-                    "line {i} (section {}): slowed so that every joint of the robot stays within its limits (robot.auto_slow): {how}",
-                    section.id,
-                ));
-            }
-            // slowed for the pulser only: the cscan warnings say so
-        }
-        if p.against_outside > 0 {
-            warnings.push(format!(
-                "line {i} (section {}): at {} of {ORIENTATION_SAMPLES} samples the outward normal faces against probe.outside (the majority decides)",
-                section.id, p.against_outside
-            ));
-        }
-        let sp = |s: &ProbeSample| {
-            let x = s.surface.position;
-            [x.x, x.y, x.z]
-        };
-        per_line.push(LineSummary {
-            line: i,
-            section: section.id,
-            interpolated_between: section.interpolated.map(|b| b.sections),
-            points: section.points.len(),
-            fit: section.fit.clone(),
-            travel: p.travel,
-            curve_length_mm: curve_length,
-            surface_length_mm: p.table.surface_length_mm,
-            probe_path_length_mm: p.table.length_mm(),
-            coverage: p.table.surface_length_mm / curve_length,
-            start_mm: sp(&p.start),
-            end_mm: sp(&p.end),
-            first_tick: ticks.first,
-            last_tick: ticks.last,
-            ticks: ticks.last + 1 - ticks.first,
-            duration_s: (ticks.last - ticks.first) as f64 * period,
-            n_accel: p.plan.profile.n_accel,
-            n_cruise: p.plan.profile.n_cruise,
-            velocity_mm_s: p.plan.profile.velocity_mm_s,
-            acceleration_mm_s2: p.plan.profile.acceleration_mm_s2,
-            s_curve: crate::io::summary::SCurveSummary::of(&p.plan.profile),
-            speed_scale: p.plan.speed_scale,
-            max_angular_velocity_deg_s: p.plan.angular_rad_s.to_degrees(),
-            max_step_error_mm: p.plan.max_step_error_mm,
-            max_normal_error_deg: ticks.normal_error_deg,
-            max_standoff_error_mm: ticks.standoff_error_mm,
-            mean_normal: p.table.mean_normal.into(),
-            normals_against_outside: p.against_outside,
-            track_mm: setup.track.as_ref().map(|_| axes_at[i].start().track_mm),
-            rotary_deg: setup
-                .rotary
-                .as_ref()
-                .map(|_| axes_at[i].start().rotary_rad.to_degrees()),
-            linked: axes_at[i].linked().map(|l| {
-                let a = &ticks.axes;
-                let (r, t) = (l.rotary.is_some(), l.track.is_some());
-                LinkedLineSummary {
-                    rotary_range_deg: r.then_some(a.rotary_deg),
-                    rotary_peak_velocity_deg_s: r.then_some(a.rotary_peak_deg_s),
-                    rotary_peak_acceleration_deg_s2: r.then_some(a.rotary_peak_deg_s2),
-                    beam_max_angle_deg: a.beam_stray_deg,
-                    track_range_mm: t.then_some(a.track_mm),
-                    track_peak_velocity_mm_s: t.then_some(a.track_peak_mm_s),
-                    track_peak_acceleration_mm_s2: t.then_some(a.track_peak_mm_s2),
-                }
-            }),
-        });
+    let per_line: Vec<LineSummary> = planned
+        .iter()
+        .enumerate()
+        .map(|(i, p)| line_summary(setup, st, &axes_at[i], i, p, &mut warnings, &mut slowdowns))
+        .collect();
+    let transitions = moves(legs, &st.transition_ticks, period, planned.len());
+    let checks = limit_checks(setup, st, &mut warnings);
+    let (phase_ticks, phase_duration_s) = phase_totals(st, period);
+    let probe = probe_settings(setup);
+    let requested = requested_limits(setup);
+    ScanSummary {
+        schema_version: summary::SCHEMA_VERSION,
+        lines: planned.len(),
+        ticks: st.ticks,
+        period_s: period,
+        duration_s: st.ticks.saturating_sub(1) as f64 * period,
+        phase_ticks,
+        phase_duration_s,
+        surface_length_mm: per_line.iter().map(|l| l.surface_length_mm).sum(),
+        probe_path_length_mm: per_line.iter().map(|l| l.probe_path_length_mm).sum(),
+        min_coverage: per_line
+            .iter()
+            .map(|l| l.coverage)
+            .fold(f64::INFINITY, f64::min),
+        probe,
+        requested,
+        slowdowns,
+        checks,
+        per_line,
+        transitions,
+        robot,
+        cscan: None,
+        warnings,
     }
-    // the moves between lines, from the legs: everything between two lines is one move
+}
+
+/// One line's summary; its slowdown, if it was slowed, goes to `slowdowns` and what the user
+/// should know about it to `warnings`.
+fn line_summary(
+    setup: &ScanSetup,
+    st: &raster::Stitched,
+    axes: &LineAxes,
+    i: usize,
+    p: &Planned<'_>,
+    warnings: &mut Vec<String>,
+    slowdowns: &mut Vec<Slowdown>,
+) -> LineSummary {
+    let period = setup.limits.period_s;
+    let section = &setup.sections[i];
+    warnings.extend(section.fit.warnings(&section.source));
+    let (d0, d1) = section.curve.domain();
+    let curve_length = section.curve.arc_length(d0, d1).abs();
+    let ticks = st.lines.get(i).copied().unwrap_or_default();
+    if p.plan.speed_scale < 1.0 {
+        slowdowns.push(slowdown(setup, i, p, warnings));
+    }
+    if p.against_outside > 0 {
+        warnings.push(format!(
+            "line {i} (section {}): at {} of {ORIENTATION_SAMPLES} samples the outward normal faces against probe.outside (the majority decides)",
+            section.id, p.against_outside
+        ));
+    }
+    let sp = |s: &ProbeSample| {
+        let x = s.surface.position;
+        [x.x, x.y, x.z]
+    };
+    LineSummary {
+        line: i,
+        section: section.id,
+        interpolated_between: section.interpolated.map(|b| b.sections),
+        points: section.points.len(),
+        fit: section.fit.clone(),
+        travel: p.travel,
+        curve_length_mm: curve_length,
+        surface_length_mm: p.table.surface_length_mm,
+        probe_path_length_mm: p.table.length_mm(),
+        coverage: p.table.surface_length_mm / curve_length,
+        start_mm: sp(&p.start),
+        end_mm: sp(&p.end),
+        first_tick: ticks.first,
+        last_tick: ticks.last,
+        ticks: ticks.last + 1 - ticks.first,
+        duration_s: (ticks.last - ticks.first) as f64 * period,
+        n_accel: p.plan.profile.n_accel,
+        n_cruise: p.plan.profile.n_cruise,
+        velocity_mm_s: p.plan.profile.velocity_mm_s,
+        acceleration_mm_s2: p.plan.profile.acceleration_mm_s2,
+        s_curve: crate::io::summary::SCurveSummary::of(&p.plan.profile),
+        speed_scale: p.plan.speed_scale,
+        max_angular_velocity_deg_s: p.plan.angular_rad_s.to_degrees(),
+        max_step_error_mm: p.plan.max_step_error_mm,
+        max_normal_error_deg: ticks.normal_error_deg,
+        max_standoff_error_mm: ticks.standoff_error_mm,
+        mean_normal: p.table.mean_normal.into(),
+        normals_against_outside: p.against_outside,
+        track_mm: setup.track.as_ref().map(|_| axes.start().track_mm),
+        rotary_deg: setup
+            .rotary
+            .as_ref()
+            .map(|_| axes.start().rotary_rad.to_degrees()),
+        linked: axes.linked().map(|l| {
+            let a = &ticks.axes;
+            let (r, t) = (l.rotary.is_some(), l.track.is_some());
+            LinkedLineSummary {
+                rotary_range_deg: r.then_some(a.rotary_deg),
+                rotary_peak_velocity_deg_s: r.then_some(a.rotary_peak_deg_s),
+                rotary_peak_acceleration_deg_s2: r.then_some(a.rotary_peak_deg_s2),
+                beam_max_angle_deg: a.beam_stray_deg,
+                track_range_mm: t.then_some(a.track_mm),
+                track_peak_velocity_mm_s: t.then_some(a.track_peak_mm_s),
+                track_peak_acceleration_mm_s2: t.then_some(a.track_peak_mm_s2),
+            }
+        }),
+    }
+}
+
+/// The slowdown of a line planned slower than its full speed (`speed_scale` < 1), and the
+/// warning that says why: the angular speed, the robot's joints or the linked axes (the
+/// pulser's own warnings are the C-scan's).
+fn slowdown(setup: &ScanSetup, i: usize, p: &Planned<'_>, warnings: &mut Vec<String>) -> Slowdown {
+    let section = &setup.sections[i];
+    let at = p.slowdown_point.unwrap_or(p.start.surface.position);
+    let full_v = crate::profile::Profile::new(p.table.length_mm(), &setup.limits)
+        .map_or(setup.limits.max_velocity_mm_s, |f| f.velocity_mm_s);
+    let slowdown = Slowdown {
+        line: i,
+        section: section.id,
+        full_speed_angular_velocity_deg_s: p.plan.full_speed_angular_rad_s.to_degrees(),
+        limit_deg_s: setup.max_angular_velocity_deg_s,
+        at_mm: p.plan.full_speed_angular_at_mm,
+        at_point_mm: [at.x, at.y, at.z],
+        speed_scale: p.plan.speed_scale,
+        velocity_mm_s: [full_v, p.plan.profile.velocity_mm_s],
+        mode: if matches!(p.plan.profile.shape, crate::profile::Shape::Local(_)) {
+            "local"
+        } else {
+            "whole-line"
+        },
+        local: crate::io::summary::SlowdownSummary::of(&p.plan.profile),
+    };
+    let how = match &p.plan.profile.shape {
+        crate::profile::Shape::Local(local) => {
+            let n = local.stretches().len();
+            match local.slowest() {
+                Some(st) => format!(
+                    "slowed only there: {n} stretch{} of the probe path, the slowest at {:.3} mm/s from {:.3} to {:.3} mm ({:.6} of full speed)",
+                    if n == 1 { "" } else { "es" },
+                    st.speed_mm_s * local.time_scale(),
+                    st.from_mm,
+                    st.to_mm,
+                    p.plan.speed_scale
+                ),
+                None => "slowed locally".to_string(),
+            }
+        }
+        _ => format!(
+            "speed scaled by {:.6} ({:.3} -> {:.3} mm/s)",
+            p.plan.speed_scale, full_v, p.plan.profile.velocity_mm_s
+        ),
+    };
+    if p.plan.full_speed_angular_rad_s > setup.max_angular_velocity_rad_s {
+        let robot = if p.robot_slowed {
+            " and for the robot's joints (robot.auto_slow)"
+        } else {
+            ""
+        };
+        warnings.push(format!(
+            "line {i} (section {}): the surface bends too sharply for {:.3} deg/s at full speed ({:.3} deg/s needed at {:.3} mm along the probe path, near ({:.3}, {:.3}, {:.3}) mm){robot}: {how}",
+            section.id,
+            setup.max_angular_velocity_deg_s,
+            p.plan.full_speed_angular_rad_s.to_degrees(),
+            p.plan.full_speed_angular_at_mm,
+            at.x, at.y, at.z,
+        ));
+    } else if p.robot_slowed {
+        warnings.push(format!(
+            "line {i} (section {}): slowed so that every joint of the robot stays within its limits (robot.auto_slow): {how}",
+            section.id,
+        ));
+    } else if p.linked.is_some() && binds_linked_axis(&slowdown) {
+        warnings.push(format!(
+            "line {i} (section {}): slowed so that the linked rotary and track keep their speed and acceleration limits: {how}",
+            section.id,
+        ));
+    }
+    // slowed for the pulser only: the cscan warnings say so
+    slowdown
+}
+
+/// True when a stretch of a local slowdown is bound by the rotary or the track.
+fn binds_linked_axis(s: &Slowdown) -> bool {
+    s.local.as_ref().is_some_and(|l| {
+        l.stretches.iter().any(|st| {
+            matches!(
+                st.binding,
+                crate::profile::Binding::Rotary | crate::profile::Binding::Track
+            )
+        })
+    })
+}
+
+/// The moves between lines, from the legs: everything between two lines is one move (the
+/// first before line 0, the last after the last line), with its ticks from the stitch.
+fn moves(legs: &[Leg], ticks: &[u64], period: f64, lines: usize) -> Vec<TransitionSummary> {
     let blank = TransitionSummary {
         from_line: None,
         to_line: None,
@@ -166,7 +244,7 @@ pub(crate) fn summarise(
         track_mm: 0.0,
         rotary_deg: 0.0,
     };
-    let mut transitions = Vec::with_capacity(planned.len() + 1);
+    let mut transitions = Vec::with_capacity(lines + 1);
     let mut current = blank.clone();
     for leg in legs {
         match leg.motion {
@@ -190,11 +268,17 @@ pub(crate) fn summarise(
         }
     }
     transitions.push(current);
-    for (t, ticks) in transitions.iter_mut().zip(&st.transition_ticks) {
+    for (t, ticks) in transitions.iter_mut().zip(ticks) {
         t.ticks = *ticks;
         t.duration_s = *ticks as f64 * period;
     }
+    transitions
+}
 
+/// Every limit check: each axis's largest value on the ticks against its limit, and whether
+/// all of them (the robot's too) hold.
+fn limit_checks(setup: &ScanSetup, st: &raster::Stitched, warnings: &mut Vec<String>) -> Checks {
+    let period = setup.limits.period_s;
     let (track_position_mm, track_velocity_mm_s, track_acceleration_mm_s2) = raster::axis_checks(
         st.track,
         setup.track.as_ref().map(|t| t.max_velocity_mm_s),
@@ -278,7 +362,14 @@ pub(crate) fn summarise(
     if !checks.all_within {
         warnings.push("a limit check failed: see checks in summary.json".to_string());
     }
+    checks
+}
 
+/// Ticks and duration per phase.
+fn phase_totals(
+    st: &raster::Stitched,
+    period: f64,
+) -> (BTreeMap<String, u64>, BTreeMap<String, f64>) {
     let mut phase_ticks = BTreeMap::new();
     let mut phase_duration_s = BTreeMap::new();
     for phase in [Phase::Scan, Phase::Retract, Phase::Transit, Phase::Approach] {
@@ -286,6 +377,11 @@ pub(crate) fn summarise(
         phase_ticks.insert(phase.name().to_string(), ticks);
         phase_duration_s.insert(phase.name().to_string(), ticks as f64 * period);
     }
+    (phase_ticks, phase_duration_s)
+}
+
+/// The probe's settings as the summary lists them.
+fn probe_settings(setup: &ScanSetup) -> BTreeMap<String, serde_json::Value> {
     let mut probe = BTreeMap::new();
     probe.insert(
         "standoff_mm".to_string(),
@@ -304,6 +400,12 @@ pub(crate) fn summarise(
         "orientation".to_string(),
         serde_json::json!("surface-normal"),
     );
+    probe
+}
+
+/// The limits asked for (the s-curve's jerk limits only with an s-curve).
+fn requested_limits(setup: &ScanSetup) -> BTreeMap<String, f64> {
+    let w_lim = setup.max_angular_velocity_deg_s;
     let mut requested = BTreeMap::new();
     for (k, v) in [
         ("period_s", setup.limits.period_s),
@@ -336,30 +438,7 @@ pub(crate) fn summarise(
             requested.insert(k.to_string(), v);
         }
     }
-    ScanSummary {
-        schema_version: summary::SCHEMA_VERSION,
-        lines: planned.len(),
-        ticks: st.ticks,
-        period_s: period,
-        duration_s: st.ticks.saturating_sub(1) as f64 * period,
-        phase_ticks,
-        phase_duration_s,
-        surface_length_mm: per_line.iter().map(|l| l.surface_length_mm).sum(),
-        probe_path_length_mm: per_line.iter().map(|l| l.probe_path_length_mm).sum(),
-        min_coverage: per_line
-            .iter()
-            .map(|l| l.coverage)
-            .fold(f64::INFINITY, f64::min),
-        probe,
-        requested,
-        slowdowns,
-        checks,
-        per_line,
-        transitions,
-        robot,
-        cscan: None,
-        warnings,
-    }
+    requested
 }
 
 /// The human summary printed by `lieplan scan`.
