@@ -4,22 +4,21 @@
 //! Units are those of the key names (mm, s, deg); [`ScanConfig::prepare`] checks every value
 //! and converts angles to rad.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Unit, Vector3};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::io::config::{AxisConfig, ConfigError, KeyErrors, MotionConfig};
 use crate::io::fit_config::{FitKeys, FitRules};
-use crate::io::points::{read_points, PointsError};
-use crate::io::summary::{FitQuality, OutlierLines};
-use crate::path::{self, Curve, FitKind, FitSpec};
+use crate::io::points::PointsError;
+use crate::io::summary::FitQuality;
+use crate::path::{Curve, FitKind, FitSpec};
 use crate::profile::Limits;
 use crate::robot::{Robot, RobotConfig};
 
 pub use super::axes_config::{AxisMode, Rotary, RotaryConfig, Track, TrackConfig};
+use super::sections::{fit_sections, read_sections};
 use super::ScanError;
 
 /// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
@@ -432,78 +431,19 @@ impl ScanConfig {
             m.max_angular_velocity_deg_s,
         )?
         .to_radians();
-        let t = &self.transitions;
-        let retract_mm = finite_positive(&errors, "transitions.retract_mm", t.retract_mm)?;
-        let transit_limits = Limits {
-            period_s: limits.period_s,
-            max_velocity_mm_s: match t.max_velocity_mm_s {
-                Some(v) => finite_positive(&errors, "transitions.max_velocity_mm_s", v)?,
-                None => limits.max_velocity_mm_s,
-            },
-            max_acceleration_mm_s2: match t.max_acceleration_mm_s2 {
-                Some(a) => finite_positive(&errors, "transitions.max_acceleration_mm_s2", a)?,
-                None => limits.max_acceleration_mm_s2,
-            },
-            max_jerk_mm_s3: match (limits.max_jerk_mm_s3, t.max_jerk_mm_s3) {
-                (None, Some(_)) => {
-                    return Err(errors
-                        .at(
-                            "transitions.max_jerk_mm_s3",
-                            "applies to motion.profile = \"s-curve\" only",
-                        )
-                        .into())
-                }
-                (None, None) => None,
-                (Some(_), Some(j)) => {
-                    Some(finite_positive(&errors, "transitions.max_jerk_mm_s3", j)?)
-                }
-                (Some(j), None) => Some(j),
-            },
-        };
+        let retract_mm = finite_positive(
+            &errors,
+            "transitions.retract_mm",
+            self.transitions.retract_mm,
+        )?;
+        let transit_limits = self.transitions.checked(&errors, &limits)?;
         let probe = self.probe.checked(&errors)?;
         let cscan = self
             .cscan
             .as_ref()
             .map(|c| c.checked(&errors))
             .transpose()?;
-        let track = self
-            .track
-            .as_ref()
-            .map(|c| c.checked(&errors))
-            .transpose()?;
-        let rotary = self
-            .rotary
-            .as_ref()
-            .map(|c| c.checked(&errors))
-            .transpose()?;
-        if let (Some(r), None) = (&rotary, &self.robot) {
-            if r.linked() && r.beam_direction.is_none() {
-                return Err(errors
-                    .at(
-                        "rotary.beam_direction",
-                        "is required without a [robot] (the default runs from the robot base towards the rotary axis)",
-                    )
-                    .into());
-            }
-            if !r.linked() && r.face_direction.is_none() {
-                return Err(errors
-                    .at(
-                        "rotary.face_direction",
-                        "is required without a [robot] (the default faces the robot base)",
-                    )
-                    .into());
-            }
-        }
-        if let (Some(t), Some(r)) = (&track, &rotary) {
-            if t.linked() && !r.linked() {
-                return Err(errors
-                    .at(
-                        "track.mode",
-                        "\"linked\" needs rotary.mode = \"linked\" too (the track follows the tool point as the rotary turns it during the line)",
-                    )
-                    .into());
-            }
-        }
+        let (track, rotary) = self.axes(&errors)?;
         let robot = match &self.robot {
             Some(rc) => {
                 let dir = file.parent().unwrap_or(Path::new("."));
@@ -550,47 +490,7 @@ impl ScanConfig {
                 )
                 .into());
         }
-        let needed = spec.min_points();
-        let sections: Vec<MeasuredSection> = raw
-            .into_par_iter()
-            .map(|raw| {
-                let RawSection {
-                    id,
-                    source,
-                    points,
-                    lines,
-                } = raw;
-                let distinct = path::distinct_count(&points);
-                if distinct < needed {
-                    return Err(ScanError::Fit {
-                        source_name: source.clone(),
-                        message: format!(
-                            "{} point(s), {distinct} distinct: a {} needs {needed}",
-                            points.len(),
-                            degree.map_or(spec.kind().to_string(), |d| format!(
-                                "degree-{d} polynomial"
-                            ))
-                        ),
-                    });
-                }
-                let fitted = path::fit_points(&points, &spec).map_err(|e| ScanError::Fit {
-                    source_name: source.clone(),
-                    message: e.to_string(),
-                })?;
-                let fit = FitQuality::new(
-                    &fitted.report(),
-                    OutlierLines::of(&fitted.rejection, &lines),
-                );
-                Ok(MeasuredSection {
-                    id,
-                    source,
-                    points,
-                    curve: fitted.curve,
-                    fit,
-                    interpolated: None,
-                })
-            })
-            .collect::<Result<_, _>>()?;
+        let sections = fit_sections(raw, &spec, degree)?;
         Ok(ScanSetup {
             sections,
             limits,
@@ -612,68 +512,71 @@ impl ScanConfig {
     }
 }
 
-/// One section as read: its id, its source for messages, its points and their file lines.
-struct RawSection {
-    id: i64,
-    source: String,
-    points: Vec<Vector3<f64>>,
-    lines: Vec<usize>,
+impl TransitionsConfig {
+    /// The limits of retract, transit and approach: each key, or the lines' own limit.
+    fn checked(&self, errors: &KeyErrors<'_>, limits: &Limits) -> Result<Limits, ConfigError> {
+        Ok(Limits {
+            period_s: limits.period_s,
+            max_velocity_mm_s: match self.max_velocity_mm_s {
+                Some(v) => finite_positive(errors, "transitions.max_velocity_mm_s", v)?,
+                None => limits.max_velocity_mm_s,
+            },
+            max_acceleration_mm_s2: match self.max_acceleration_mm_s2 {
+                Some(a) => finite_positive(errors, "transitions.max_acceleration_mm_s2", a)?,
+                None => limits.max_acceleration_mm_s2,
+            },
+            max_jerk_mm_s3: match (limits.max_jerk_mm_s3, self.max_jerk_mm_s3) {
+                (None, Some(_)) => {
+                    return Err(errors.at(
+                        "transitions.max_jerk_mm_s3",
+                        "applies to motion.profile = \"s-curve\" only",
+                    ))
+                }
+                (None, None) => None,
+                (Some(_), Some(j)) => {
+                    Some(finite_positive(errors, "transitions.max_jerk_mm_s3", j)?)
+                }
+                (Some(j), None) => Some(j),
+            },
+        })
+    }
 }
 
-fn read_sections(
-    s: &SectionsConfig,
-    base: &Path,
-    errors: &KeyErrors<'_>,
-) -> Result<Vec<RawSection>, ScanError> {
-    match (&s.points, &s.files) {
-        (Some(_), Some(_)) => Err(errors
-            .at("sections", "give either points or files, not both")
-            .into()),
-        (None, None) => Err(errors
-            .at(
-                "sections",
-                "give points = \"file with a section column\" or files = [\"one file per section\", ...]",
-            )
-            .into()),
-        (Some(name), None) => {
-            let set = read_points(&base.join(name))?;
-            let Some(ids) = &set.sections else {
-                return Err(errors
-                    .at(
-                        "sections.points",
-                        format!("{name} has no section column: give a header section,x,y,z, or list one file per section in sections.files"),
+impl ScanConfig {
+    /// `[track]` and `[rotary]` checked, with the rules that tie them to each other and to
+    /// the robot (a default direction needs a robot; a linked track a linked rotary).
+    fn axes(&self, errors: &KeyErrors<'_>) -> Result<(Option<Track>, Option<Rotary>), ConfigError> {
+        let track = self.track.as_ref().map(|c| c.checked(errors)).transpose()?;
+        let rotary = self
+            .rotary
+            .as_ref()
+            .map(|c| c.checked(errors))
+            .transpose()?;
+        if let (Some(r), None) = (&rotary, &self.robot) {
+            if r.linked() && r.beam_direction.is_none() {
+                return Err(errors.at(
+                        "rotary.beam_direction",
+                        "is required without a [robot] (the default runs from the robot base towards the rotary axis)",
                     )
-                    .into());
-            };
-            let mut grouped: BTreeMap<i64, (Vec<Vector3<f64>>, Vec<usize>)> = BTreeMap::new();
-            for ((p, id), line) in set.points.iter().zip(ids).zip(&set.lines) {
-                let entry = grouped.entry(*id).or_default();
-                entry.0.push(*p);
-                entry.1.push(*line);
+                    );
             }
-            Ok(grouped
-                .into_iter()
-                .map(|(id, (points, lines))| RawSection {
-                    id,
-                    source: format!("{name}, section {id}"),
-                    points,
-                    lines,
-                })
-                .collect())
+            if !r.linked() && r.face_direction.is_none() {
+                return Err(errors.at(
+                    "rotary.face_direction",
+                    "is required without a [robot] (the default faces the robot base)",
+                ));
+            }
         }
-        (None, Some(files)) => files
-            .iter()
-            .enumerate()
-            .map(|(i, name)| {
-                let set = read_points(&base.join(name)).map_err(ScanError::from)?;
-                Ok(RawSection {
-                    id: i as i64,
-                    source: name.clone(),
-                    points: set.points,
-                    lines: set.lines,
-                })
-            })
-            .collect(),
+        if let (Some(t), Some(r)) = (&track, &rotary) {
+            if t.linked() && !r.linked() {
+                return Err(errors.at(
+                        "track.mode",
+                        "\"linked\" needs rotary.mode = \"linked\" too (the track follows the tool point as the rotary turns it during the line)",
+                    )
+                    );
+            }
+        }
+        Ok((track, rotary))
     }
 }
 

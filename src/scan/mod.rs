@@ -35,6 +35,7 @@ pub mod linked;
 mod planned;
 pub mod raster;
 mod robot_slowdown;
+mod sections;
 mod summarise;
 pub mod summary;
 pub mod surface;

@@ -1,0 +1,131 @@
+//! The measured sections of a scan: read from the point files (one file with a `section`
+//! column, or one file per section) and fitted, each in parallel, every refusal naming its
+//! file, section and line.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::io::config::KeyErrors;
+use crate::io::points::read_points;
+use crate::io::summary::{FitQuality, OutlierLines};
+use crate::path::{self, FitSpec};
+
+use super::config::{MeasuredSection, SectionsConfig};
+use super::ScanError;
+
+/// Every section fitted (in parallel), refused when it has fewer distinct points than the fit
+/// needs or its fit fails, naming its source.
+pub(super) fn fit_sections(
+    raw: Vec<RawSection>,
+    spec: &FitSpec,
+    degree: Option<u32>,
+) -> Result<Vec<MeasuredSection>, ScanError> {
+    let needed = spec.min_points();
+    raw.into_par_iter()
+        .map(|raw| {
+            let RawSection {
+                id,
+                source,
+                points,
+                lines,
+            } = raw;
+            let distinct = path::distinct_count(&points);
+            if distinct < needed {
+                return Err(ScanError::Fit {
+                    source_name: source.clone(),
+                    message: format!(
+                        "{} point(s), {distinct} distinct: a {} needs {needed}",
+                        points.len(),
+                        degree.map_or(spec.kind().to_string(), |d| format!(
+                            "degree-{d} polynomial"
+                        ))
+                    ),
+                });
+            }
+            let fitted = path::fit_points(&points, spec).map_err(|e| ScanError::Fit {
+                source_name: source.clone(),
+                message: e.to_string(),
+            })?;
+            let fit = FitQuality::new(
+                &fitted.report(),
+                OutlierLines::of(&fitted.rejection, &lines),
+            );
+            Ok(MeasuredSection {
+                id,
+                source,
+                points,
+                curve: fitted.curve,
+                fit,
+                interpolated: None,
+            })
+        })
+        .collect()
+}
+
+/// One section as read: its id, its source for messages, its points and their file lines.
+pub(super) struct RawSection {
+    id: i64,
+    source: String,
+    points: Vec<Vector3<f64>>,
+    lines: Vec<usize>,
+}
+
+pub(super) fn read_sections(
+    s: &SectionsConfig,
+    base: &Path,
+    errors: &KeyErrors<'_>,
+) -> Result<Vec<RawSection>, ScanError> {
+    match (&s.points, &s.files) {
+        (Some(_), Some(_)) => Err(errors
+            .at("sections", "give either points or files, not both")
+            .into()),
+        (None, None) => Err(errors
+            .at(
+                "sections",
+                "give points = \"file with a section column\" or files = [\"one file per section\", ...]",
+            )
+            .into()),
+        (Some(name), None) => {
+            let set = read_points(&base.join(name))?;
+            let Some(ids) = &set.sections else {
+                return Err(errors
+                    .at(
+                        "sections.points",
+                        format!("{name} has no section column: give a header section,x,y,z, or list one file per section in sections.files"),
+                    )
+                    .into());
+            };
+            let mut grouped: BTreeMap<i64, (Vec<Vector3<f64>>, Vec<usize>)> = BTreeMap::new();
+            for ((p, id), line) in set.points.iter().zip(ids).zip(&set.lines) {
+                let entry = grouped.entry(*id).or_default();
+                entry.0.push(*p);
+                entry.1.push(*line);
+            }
+            Ok(grouped
+                .into_iter()
+                .map(|(id, (points, lines))| RawSection {
+                    id,
+                    source: format!("{name}, section {id}"),
+                    points,
+                    lines,
+                })
+                .collect())
+        }
+        (None, Some(files)) => files
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let set = read_points(&base.join(name)).map_err(ScanError::from)?;
+                Ok(RawSection {
+                    id: i as i64,
+                    source: name.clone(),
+                    points: set.points,
+                    lines: set.lines,
+                })
+            })
+            .collect(),
+    }
+}
