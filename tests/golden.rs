@@ -9,8 +9,6 @@
 //! The report (`report.html`, `figures/`) is not covered here: tests/report.rs and
 //! tests/browser.rs check it by content.
 
-mod common;
-
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -178,7 +176,6 @@ fn every_example_is_covered() {
         .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
-        .filter(|n| !common::REFUSED_BY_DESIGN.contains(&n.as_str()))
         .collect();
     names.sort();
     let mut golden: Vec<String> = fs::read_dir(root().join("tests/golden"))

@@ -4,8 +4,6 @@
 //! equals scan.csv on every scan example; iterating twice yields the same ticks; plans and
 //! scans are `Send + Sync`. The examples are listed from examples/, not named here.
 
-mod common;
-
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -154,7 +152,6 @@ fn example_configs() -> Vec<(PathBuf, Kind)> {
         .filter(|p| p.is_dir())
         .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .filter(|p| !common::refused_by_design(p))
         .collect();
     configs.sort();
     configs

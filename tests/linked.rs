@@ -313,7 +313,7 @@ fn the_wrap_example_composes_every_tick_and_keeps_every_axis_limit() {
 /// joint or angular limit").
 #[test]
 fn the_wrap_example_per_line_is_refused_naming_the_joint() {
-    let cfg = ScanConfig::read(repo("examples/blade-wrap/blade-wrap-per-line.toml")).unwrap();
+    let cfg = ScanConfig::read(repo("tests/data/blade-wrap-per-line.toml")).unwrap();
     let err = Scan::new(&cfg).unwrap_err().to_string();
     assert!(err.contains("joint 5 exceeds its position limit"), "{err}");
 }

@@ -56,7 +56,6 @@ fn cases() -> Vec<(String, Vec<String>)> {
         .filter(|p| p.is_dir())
         .flat_map(|dir| fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .filter(|p| !common::refused_by_design(p))
         .map(|p| {
             let folder = p.parent().unwrap().file_name().unwrap().to_string_lossy();
             let stem = p.file_stem().unwrap().to_string_lossy();

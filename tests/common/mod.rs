@@ -6,19 +6,6 @@ pub mod xml;
 
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
-
-/// Example configs (file stems) that lieplan refuses by design, so the tests that run every
-/// example pass them over; each has a test that it is refused, and why:
-/// `blade-wrap-per-line` (tests/linked.rs: per line the wrist cannot turn the probe round the
-/// leading edge, J5 out of its range).
-pub const REFUSED_BY_DESIGN: &[&str] = &["blade-wrap-per-line"];
-
-/// True for a config path of examples/ that lieplan refuses by design ([`REFUSED_BY_DESIGN`]).
-pub fn refused_by_design(config: &std::path::Path) -> bool {
-    config
-        .file_stem()
-        .is_some_and(|s| REFUSED_BY_DESIGN.iter().any(|r| *r == s))
-}
 use std::f64::consts::PI;
 
 /// A unit vector, uniform enough for property tests.
