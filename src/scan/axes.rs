@@ -144,4 +144,98 @@ mod tests {
         let (rot, t) = cell_from_part(Some(&r), 0.7);
         assert!((rot * r.point_mm + t - r.point_mm).norm() < 1e-14);
     }
+
+    /// R_x(θ) written out, independent of nalgebra's axis-angle.
+    fn about_x(theta: f64) -> Rotation3<f64> {
+        let (c, s) = (theta.cos(), theta.sin());
+        Rotation3::from_matrix_unchecked(nalgebra::Matrix3::new(
+            1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c,
+        ))
+    }
+
+    fn track() -> Track {
+        Track {
+            mode: crate::scan::config::AxisMode::PerLine,
+            direction: Unit::new_normalize(Vector3::new(0.0, 3.0, 4.0)),
+            limits_mm: [-100.0, 100.0],
+            max_velocity_mm_s: 10.0,
+            max_acceleration_mm_s2: None,
+            reference_mm: None,
+        }
+    }
+
+    #[test]
+    fn the_frames_compose_as_the_module_doc_writes_them() {
+        let r = rotary();
+        let c = r.point_mm;
+        let p = Vector3::new(1.0, -2.0, 3.0);
+        for theta in [0.7, -2.0] {
+            let (rot, t) = cell_from_part(Some(&r), theta);
+            assert!((rot.matrix() - about_x(theta).matrix()).norm() < 1e-15);
+            // p ↦ c + R(p − c)
+            assert!((rot * p + t - (c + about_x(theta) * (p - c))).norm() < 1e-13);
+        }
+        // no rotary, or at 0: the identity
+        for (rotary, theta) in [(None, 0.7), (Some(&r), 0.0)] {
+            let (rot, t) = cell_from_part(rotary, theta);
+            assert_eq!((rot, t), (Rotation3::identity(), Vector3::zeros()));
+        }
+        // the robot is handed Trans(−d·t̂)·cell_from_part(θ)·(p, R)
+        let tr = track();
+        let tool = Rotation3::from_axis_angle(&Vector3::y_axis(), 0.4);
+        let (pos, rot) = robot_pose(Some(&tr), Some(&r), 12.5, 0.7, &p, &tool);
+        let t_hat = Vector3::new(0.0, 0.6, 0.8);
+        let want = c + about_x(0.7) * (p - c) - t_hat * 12.5;
+        assert!((pos - want).norm() < 1e-13, "{pos} vs {want}");
+        assert!((rot.matrix() - (about_x(0.7) * tool).matrix()).norm() < 1e-15);
+        // without a track the position is only turned
+        let (pos, _) = robot_pose(None, Some(&r), 12.5, 0.7, &p, &tool);
+        assert!((pos - (c + about_x(0.7) * (p - c))).norm() < 1e-13);
+        // the track position: t̂·(centroid − reference)
+        let d = track_position(
+            &tr,
+            &Vector3::new(5.0, 7.0, -1.0),
+            &Vector3::new(1.0, 2.0, 3.0),
+        );
+        assert!((d - (0.6 * 5.0 + 0.8 * -4.0)).abs() < 1e-14, "{d}");
+    }
+
+    #[test]
+    fn facing_angle_takes_the_turn_nearest_the_previous_and_refuses_the_axis() {
+        let mut r = rotary();
+        r.limits_rad = [-20.0, 20.0];
+        let face = Vector3::z();
+        // the normal turned by −2.5 about x from +z: turned back by +2.5, within π of previous
+        let n = about_x(-2.5) * Vector3::z();
+        let tau = std::f64::consts::TAU;
+        for (previous, turns) in [(0.0, 0.0), (3.0, 0.0), (13.0, 2.0), (-5.0, -1.0)] {
+            let (theta, clamped) = facing_angle(&r, &n, &face, previous).unwrap();
+            let want = 2.5 + turns * tau;
+            assert!(
+                (theta - want).abs() < 1e-12,
+                "{previous}: {theta} vs {want}"
+            );
+            assert!(!clamped && (theta - previous).abs() <= std::f64::consts::PI);
+        }
+        // the components along the axis do not count, the length of either vector neither
+        for k in [1e-3, 1.0, 1e3f64] {
+            let tilted = k * (n + Vector3::new(0.7, 0.0, 0.0));
+            let (theta, _) = facing_angle(&r, &tilted, &(face * k + Vector3::x()), 0.0).unwrap();
+            assert!((theta - 2.5).abs() < 1e-12, "{k}: {theta}");
+        }
+        // clamped to the limits
+        let (theta, clamped) = facing_angle(&rotary(), &n, &face, 0.0).unwrap();
+        assert!(theta == 1.0 && clamped);
+        // along the axis, to 1e-9 of its length: no angle
+        for (mean, face) in [
+            (Vector3::x(), Vector3::z()),
+            (Vector3::z(), -Vector3::x()),
+            (Vector3::new(1000.0, 1e-7, 0.0), Vector3::z()),
+            (Vector3::z(), Vector3::new(1e3, 0.0, 1e-7)),
+        ] {
+            assert_eq!(facing_angle(&r, &mean, &face, 0.0), None, "{mean} {face}");
+        }
+        // just off the axis (1e-8 of the length) there is one
+        assert!(facing_angle(&r, &Vector3::new(1e-3, 0.0, 1e-11), &face, 0.0).is_some());
+    }
 }

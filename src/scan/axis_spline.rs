@@ -201,5 +201,109 @@ mod tests {
         assert!(AxisSpline::through(0.0, vec![0.0; 10]).is_none());
         assert!(AxisSpline::through(1.0, vec![0.0, 1.0, f64::NAN, 0.0, 0.0, 0.0]).is_none());
         assert!(AxisSpline::through(1.0, vec![0.0; 5]).is_some());
+        // fewer values still, down to none
+        for k in 0..4 {
+            assert!(
+                AxisSpline::through(1.0, vec![0.0; k]).is_none(),
+                "{k} values"
+            );
+        }
+        // a length that is not finite and positive, a value that is not finite
+        for length in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -1.0] {
+            assert!(
+                AxisSpline::through(length, vec![0.0; 10]).is_none(),
+                "{length}"
+            );
+        }
+        assert!(AxisSpline::through(1.0, vec![0.0, 1.0, f64::INFINITY, 0.0, 0.0]).is_none());
+    }
+
+    /// y = s − (s − c)³/3: y′ = 1 − (s − c)², y″ = −2(s − c), a cubic (reproduced exactly).
+    fn peaked_cubic(c: f64) -> impl Fn(f64) -> (f64, f64, f64) {
+        move |s: f64| {
+            (
+                s - (s - c).powi(3) / 3.0,
+                1.0 - (s - c).powi(2),
+                -2.0 * (s - c),
+            )
+        }
+    }
+
+    #[test]
+    fn a_cubic_is_reproduced_exactly_with_the_fewest_segments() {
+        // n = 4 and 5: the not-a-knot rows fold into the one or two rows of the system
+        let f = peaked_cubic(1.3);
+        for n in [MIN_SEGMENTS, MIN_SEGMENTS + 1] {
+            let y = (0..=n).map(|j| f(3.0 * j as f64 / n as f64).0).collect();
+            let sp = AxisSpline::through(3.0, y).unwrap();
+            for i in 0..=300 {
+                let s = 3.0 * i as f64 / 300.0;
+                let (v, d1, d2) = sp.eval(s);
+                let (w, w1, w2) = f(s);
+                // values of magnitude ≤ 3, a few hundred ulps of round-off in the moments
+                assert!(
+                    (v - w).abs() < 1e-13 && (d1 - w1).abs() < 1e-12,
+                    "n = {n}, s = {s}"
+                );
+                assert!((d2 - w2).abs() < 1e-11, "n = {n}, s = {s}: {d2} vs {w2}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_segment_bounds_are_the_exact_maxima() {
+        // on [0, 10] with h = 0.4, c = 4.3 lies inside segment 10 ([4.0, 4.4]): there |y′|
+        // peaks at 1 between the ends (0.91 and 0.99) and y″ changes sign (0.6 to −0.2); on
+        // the other segments both maxima are at an end. Exact up to the spline's round-off
+        // (|y′| ≤ 33 here, 1e-12 of it).
+        let c = 4.3;
+        let f = peaked_cubic(c);
+        let n = 25;
+        let y = (0..=n).map(|j| f(10.0 * j as f64 / n as f64).0).collect();
+        let sp = AxisSpline::through(10.0, y).unwrap();
+        let h = sp.spacing();
+        let mut peaked = 0;
+        for j in 0..n {
+            let (a, b) = (j as f64 * h, (j + 1) as f64 * h);
+            let end1 = f(a).1.abs().max(f(b).1.abs());
+            let want1 = if a < c && c < b {
+                peaked += 1;
+                1.0
+            } else {
+                end1
+            };
+            let want2 = f(a).2.abs().max(f(b).2.abs());
+            let (d1, d2) = sp.segment_bounds(j);
+            assert!(
+                (d1 - want1).abs() < 1e-10,
+                "segment {j}: |y′| ≤ {d1}, want {want1}"
+            );
+            assert!(
+                (d2 - want2).abs() < 1e-10,
+                "segment {j}: |y″| ≤ {d2}, want {want2}"
+            );
+        }
+        assert_eq!(peaked, 1);
+    }
+
+    #[test]
+    fn outside_the_line_the_ends_are_held() {
+        let f = peaked_cubic(4.3);
+        let n = 25;
+        let y: Vec<f64> = (0..=n).map(|j| f(10.0 * j as f64 / n as f64).0).collect();
+        let sp = AxisSpline::through(10.0, y.clone()).unwrap();
+        assert_eq!(sp.segments(), n);
+        assert_eq!(sp.samples(), &y[..]);
+        // h = 10/25 rounded, times 25: within an ulp of 10
+        assert!((sp.length() - 10.0).abs() < 2e-15, "{}", sp.length());
+        assert!((sp.spacing() - 0.4).abs() < 1e-16);
+        for s in [-5.0, -1e-3] {
+            assert_eq!(sp.eval(s), sp.eval(0.0), "{s}");
+        }
+        for s in [10.0 + 1e-3, 15.0, 1e6] {
+            assert_eq!(sp.eval(s), sp.eval(10.0), "{s}");
+        }
+        assert!((sp.value(-5.0) - f(0.0).0).abs() < 1e-12);
+        assert!((sp.value(15.0) - f(10.0).0).abs() < 1e-12);
     }
 }

@@ -593,40 +593,4 @@ fn soft_clamp(x: f64, lo: f64, hi: f64, band: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn soft_clamp_is_smooth_and_within() {
-        let (lo, hi, w) = (-1.0, 1.0, 0.2);
-        for i in 0..=4000 {
-            let x = -3.0 + 6.0 * i as f64 / 4000.0;
-            let y = soft_clamp(x, lo, hi, w);
-            assert!(y > lo && y < hi, "{x} -> {y}");
-            if x.abs() <= 0.8 {
-                assert_eq!(y, x);
-            }
-        }
-        // value, slope and curvature continuous where the band starts (finite differences)
-        let d = 1e-4;
-        let at = 0.8;
-        let f = |x| soft_clamp(x, lo, hi, w);
-        let slope_in = (f(at) - f(at - d)) / d;
-        let slope_out = (f(at + d) - f(at)) / d;
-        assert!((slope_in - slope_out).abs() < 1e-6);
-        let curv = (f(at + d) - 2.0 * f(at) + f(at - d)) / (d * d);
-        assert!(curv.abs() < 1e-3, "{curv}");
-    }
-
-    #[test]
-    fn a_sequence_is_shifted_by_whole_turns_into_the_limits() {
-        let tau = std::f64::consts::TAU;
-        let mut t = vec![4.0, 4.5, 5.0];
-        shift_into(&mut t, -3.0, 3.0);
-        assert!((t[0] - (4.0 - tau)).abs() < 1e-15);
-        // already inside and centred: unchanged
-        let mut t = vec![-0.5, 0.5];
-        shift_into(&mut t, -3.0, 3.0);
-        assert_eq!(t, vec![-0.5, 0.5]);
-    }
-}
+mod tests;
