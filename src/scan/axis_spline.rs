@@ -253,37 +253,41 @@ mod tests {
     #[test]
     fn the_segment_bounds_are_the_exact_maxima() {
         // on [0, 10] with h = 0.4, c = 4.3 lies inside segment 10 ([4.0, 4.4]): there |y′|
-        // peaks at 1 between the ends (0.91 and 0.99) and y″ changes sign (0.6 to −0.2); on
-        // the other segments both maxima are at an end. Exact up to the spline's round-off
-        // (|y′| ≤ 33 here, 1e-12 of it).
+        // peaks at 1 between the ends (0.91 and 0.99) and y″ changes sign (0.6 to −0.2, and
+        // −0.6 to 0.2 for −y); on the other segments both maxima are at an end. Exact up to
+        // the spline's round-off (|y′| ≤ 33 here, 1e-12 of it).
         let c = 4.3;
         let f = peaked_cubic(c);
         let n = 25;
-        let y = (0..=n).map(|j| f(10.0 * j as f64 / n as f64).0).collect();
-        let sp = AxisSpline::through(10.0, y).unwrap();
-        let h = sp.spacing();
-        let mut peaked = 0;
-        for j in 0..n {
-            let (a, b) = (j as f64 * h, (j + 1) as f64 * h);
-            let end1 = f(a).1.abs().max(f(b).1.abs());
-            let want1 = if a < c && c < b {
-                peaked += 1;
-                1.0
-            } else {
-                end1
-            };
-            let want2 = f(a).2.abs().max(f(b).2.abs());
-            let (d1, d2) = sp.segment_bounds(j);
-            assert!(
-                (d1 - want1).abs() < 1e-10,
-                "segment {j}: |y′| ≤ {d1}, want {want1}"
-            );
-            assert!(
-                (d2 - want2).abs() < 1e-10,
-                "segment {j}: |y″| ≤ {d2}, want {want2}"
-            );
+        for sign in [1.0, -1.0] {
+            let y = (0..=n)
+                .map(|j| sign * f(10.0 * j as f64 / n as f64).0)
+                .collect();
+            let sp = AxisSpline::through(10.0, y).unwrap();
+            let h = sp.spacing();
+            let mut peaked = 0;
+            for j in 0..n {
+                let (a, b) = (j as f64 * h, (j + 1) as f64 * h);
+                let end1 = f(a).1.abs().max(f(b).1.abs());
+                let want1 = if a < c && c < b {
+                    peaked += 1;
+                    1.0
+                } else {
+                    end1
+                };
+                let want2 = f(a).2.abs().max(f(b).2.abs());
+                let (d1, d2) = sp.segment_bounds(j);
+                assert!(
+                    (d1 - want1).abs() < 1e-10,
+                    "{sign}y, segment {j}: |y′| ≤ {d1}, want {want1}"
+                );
+                assert!(
+                    (d2 - want2).abs() < 1e-10,
+                    "{sign}y, segment {j}: |y″| ≤ {d2}, want {want2}"
+                );
+            }
+            assert_eq!(peaked, 1);
         }
-        assert_eq!(peaked, 1);
     }
 
     #[test]

@@ -389,7 +389,7 @@ fn a_sequence_is_shifted_by_whole_turns_into_the_limits() {
     shift_into(&mut t, -3.0, 3.0);
     assert_eq!(t, vec![-0.5, 0.5]);
     // (sequence, limits, whole turns expected)
-    let cases: [(&[f64], [f64; 2], f64); 5] = [
+    let cases: [(&[f64], [f64; 2], f64); 6] = [
         // many turns away: overflows 0.30 at −6 turns (−7: 0.98)
         (&[40.0, 41.0], [-3.0, 3.0], -6.0),
         // limits away from 0: inside at +5 turns
@@ -400,6 +400,9 @@ fn a_sequence_is_shifted_by_whole_turns_into_the_limits() {
         (&[0.0, 10.0], [-1.0, 1.0], -1.0),
         // below the limits by about a turn and a half
         (&[-9.0, -8.0], [-1.0, 3.0], 2.0),
+        // wider than the limits by more than two turns: unshifted and one turn either way
+        // all overflow by 18, and the middle of the unshifted one is the limits'
+        (&[10.0, 30.0], [19.0, 21.0], 0.0),
     ];
     for (seq, [lo, hi], k) in cases {
         let mut t = seq.to_vec();
@@ -411,4 +414,32 @@ fn a_sequence_is_shifted_by_whole_turns_into_the_limits() {
             );
         }
     }
+}
+
+/// Exact ties (θ = s/2 and d = 2s, binary-exact samples, so both caps are 2·MARGIN exactly):
+/// the rotary, the first axis, keeps a segment whose caps are equal; a cap equal to the
+/// motion's speed is no piece.
+#[test]
+fn equal_caps_stay_with_the_rotary_and_a_cap_at_the_speed_is_none() {
+    let m = 1.0 - 1e-6;
+    let axes = linked(
+        8.0,
+        Some(law(8.0, 16, |s| 0.5 * s)),
+        Some(law(8.0, 16, |s| 2.0 * s)),
+    );
+    let r = rotary(1.0, 1.0);
+    let t = track(4.0, None);
+    let got = axes.constraints(&Limits::trapezoid(0.004, 50.0, 200.0), Some(&r), Some(&t));
+    assert_eq!(got.cuts.len(), 16);
+    assert!(got
+        .cuts
+        .iter()
+        .all(|c| c.cap_mm_s == 2.0 * m && c.binding == Binding::Rotary));
+    // the motion's own speed exactly 2·MARGIN: the caps do not slow it
+    let at_speed = axes.constraints(
+        &Limits::trapezoid(0.004, 2.0 * m, 200.0),
+        Some(&r),
+        Some(&t),
+    );
+    assert!(at_speed.cuts.is_empty(), "{:?}", at_speed.cuts);
 }
