@@ -2,7 +2,7 @@
 //! figure and the page, rendered in memory.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::report::fixture::{synthetic, SyntheticPlan};
+use lieplan::demo::fixture::{synthetic, SyntheticPlan};
 use lieplan::report::render_report;
 use std::hint::black_box;
 

@@ -1,6 +1,6 @@
 //! The library's error type, at the top of the crate: it wraps the typed error of every layer
-//! ([`PlanError`] of the planner, [`ScanError`] of scans, and the errors of the layers below
-//! them), so a caller can `?` anything of lieplan into one type. No module imports it; each
+//! ([`PlanError`] of the planner, [`ScanError`] of scans, [`WriteError`] of the files, and the
+//! errors of the layers below them), so a caller can `?` anything of lieplan into one type. No module imports it; each
 //! returns its own.
 
 use std::path::Path;
@@ -9,6 +9,7 @@ use thiserror::Error;
 
 use crate::planner::{LimitError, PlanError};
 use crate::scan::ScanError;
+use crate::write::WriteError;
 
 /// Anything that can stop a plan or a scan.
 #[derive(Debug, Error)]
@@ -34,8 +35,8 @@ pub enum Error {
     /// The plan exceeds a joint limit of the machine.
     #[error(transparent)]
     Limit(#[from] LimitError),
-    /// The planner's own refusals ([`PlanError::NotCompared`], [`PlanError::WriterStopped`]);
-    /// its other errors come as the variants above.
+    /// The planner's own refusals ([`PlanError::NotCompared`]); its other errors come as the
+    /// variants above.
     #[error(transparent)]
     Plan(PlanError),
     /// A whole-blade scan cannot be planned.
@@ -47,6 +48,10 @@ pub enum Error {
     /// An output file cannot be written.
     #[error(transparent)]
     Output(#[from] crate::io::output::OutputError),
+    /// Writing's own refusals ([`WriteError::WriterStopped`], a scan figure that cannot be
+    /// drawn); its other errors come as the variants above.
+    #[error(transparent)]
+    Write(WriteError),
 }
 
 impl From<PlanError> for Error {
@@ -60,9 +65,20 @@ impl From<PlanError> for Error {
             PlanError::Config(e) => Error::Config(e),
             PlanError::Robot(e) => Error::Robot(e),
             PlanError::Limit(e) => Error::Limit(e),
-            PlanError::Report(e) => Error::Report(e),
-            PlanError::Output(e) => Error::Output(e),
             other => Error::Plan(other),
+        }
+    }
+}
+
+impl From<WriteError> for Error {
+    /// The writer's error as the variant of the layer it came from.
+    fn from(e: WriteError) -> Error {
+        match e {
+            WriteError::Plan(e) => Error::from(e),
+            WriteError::Scan(e) => Error::Scan(e),
+            WriteError::Report(e) => Error::Report(e),
+            WriteError::Output(e) => Error::Output(e),
+            other => Error::Write(other),
         }
     }
 }
@@ -85,7 +101,7 @@ impl Error {
             Error::Robot(RobotError::Unreachable { .. })
                 | Error::Scan(ScanError::Robot(RobotError::Unreachable { .. }))
         );
-        let output = matches!(self, Error::Output(_) | Error::Scan(ScanError::Output(_)));
+        let output = matches!(self, Error::Output(_));
         // a [cscan] the scan cannot meet: the key is named, the file with it
         let grid = matches!(self, Error::Scan(ScanError::Grid { .. }));
         match limit {

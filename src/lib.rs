@@ -60,10 +60,12 @@ pub mod scan;
 pub mod so3;
 pub mod tick;
 pub mod tol;
+pub mod write;
 
 pub use error::Error;
 pub use io::sink::OutputFormat;
 pub use plan::{Method, Methods, PerMethod};
-pub use planner::{FileNames, Plan, PlanConfig, PlanError, Ticks, WriteOptions};
+pub use planner::{Plan, PlanConfig, PlanError, Ticks};
 pub use scan::{Scan, ScanConfig, ScanError, ScanTicks};
 pub use tick::{Phase, ScanTick, Tick};
+pub use write::{FileNames, WriteError, WriteOptions};

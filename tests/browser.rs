@@ -16,8 +16,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use lieplan::demo::fixture;
 use lieplan::io::output::OutputDir;
-use lieplan::report::{self, fixture, write_report};
+use lieplan::report::{self, write_report};
 
 mod common;
 use common::browser::*;

@@ -11,8 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use lieplan::io::output::OutputDir;
-use lieplan::planner::PlanError;
-use lieplan::{demo, FileNames, OutputFormat, Plan, WriteOptions};
+use lieplan::{demo, FileNames, OutputFormat, Plan, WriteError, WriteOptions};
 
 mod common;
 
@@ -244,7 +243,7 @@ fn a_failed_parquet_write_leaves_no_file() {
             ..WriteOptions::default()
         };
         // the demo's 9 MB of Parquet cannot fit in 1 MiB
-        let result: Result<_, PlanError> = plan.write(disk.join("out"), &options);
+        let result: Result<_, WriteError> = plan.write(disk.join("out"), &options);
         errors.push(match result {
             Ok(_) => Err("9 MB fitted in 1 MiB".to_string()),
             Err(e) => Ok(e.to_string()),

@@ -9,10 +9,11 @@
 use std::collections::BTreeMap;
 
 use lieplan::analysis::{Comparison, Sample};
+use lieplan::demo::fixture;
 use lieplan::io::output::OutputDir;
 use lieplan::plan::{Method, Methods, PerMethod};
 use lieplan::report::{
-    self, fixture, method_colour_hex, render_report, write_report, JointLimitsForPlot, Recorder,
+    self, method_colour_hex, render_report, write_report, JointLimitsForPlot, Recorder,
     RenderedFile, ReportError, ReportInput, Series,
 };
 use nalgebra::{Rotation3, Vector3};

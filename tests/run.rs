@@ -6,8 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use lieplan::io::output::OutputDir;
-use lieplan::planner::PlanError;
-use lieplan::{demo, FileNames, Plan, WriteOptions};
+use lieplan::{demo, FileNames, Plan, WriteError, WriteOptions};
 
 mod common;
 
@@ -93,7 +92,7 @@ fn an_inline_write_error_is_reported_with_its_file() {
     let result = plan.write_into(&mut out, &options);
     drop(out);
     let _ = Command::new("umount").arg(&disk).status();
-    let e: PlanError = match result {
+    let e: WriteError = match result {
         Ok(_) => panic!("20 MB fitted in 1 MiB"),
         Err(e) => e,
     };

@@ -90,7 +90,7 @@ fn parse_csv(text: &str) -> (String, Vec<Row>) {
 }
 
 /// Runs `config` into a scratch folder, commits, and reads the outputs back.
-fn run(config: &Path, name: &str) -> Result<Run, ScanError> {
+fn run(config: &Path, name: &str) -> Result<Run, lieplan::Error> {
     let out = scratch(name);
     let c = ScanConfig::read(config)?;
     let mut dir = OutputDir::new(&out)?;
@@ -903,11 +903,11 @@ fn refusal(name: &str, config: &str, sections: usize) -> String {
     );
     let out = scratch(&format!("refused-{name}"));
     let result = ScanConfig::read(&path)
-        .map_err(ScanError::from)
+        .map_err(lieplan::Error::from)
         .and_then(|c| {
             let mut dir = OutputDir::new(&out)?;
             let planned = lieplan::Scan::new(&c)?;
-            planned.write_into(&mut dir, &lieplan::WriteOptions::default())
+            Ok(planned.write_into(&mut dir, &lieplan::WriteOptions::default())?)
         });
     // a refused scan leaves nothing behind
     assert!(!out.exists(), "{name}: the output folder was created");

@@ -58,7 +58,7 @@ use lieplan::profile::{Limits, Profile, ProfileError};
 use lieplan::robot::{
     demo_robot_config, Robot, RobotError, FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
 };
-use lieplan::{so3, Methods, Plan, WriteOptions};
+use lieplan::{so3, Methods, Plan, WriteError, WriteOptions};
 use nalgebra::{Rotation3, Vector3};
 
 /// Pose checks (orthonormality, end poses, geodesic against slerp), entrywise.
@@ -1016,6 +1016,7 @@ fn check_run(
     };
     let mut out = OutputDir::new(&dir).expect("a scratch folder");
     let planned = Plan::from_setup(setup, "soak".into())
+        .map_err(WriteError::from)
         .and_then(|plan| plan.write_into(&mut out, &options).map(|_| plan));
     let plan = match planned {
         Ok(p) => p,
@@ -1024,14 +1025,16 @@ fn check_run(
             c.check(!dir.exists(), || "a failed run left its folder".into());
             let text = e.to_string();
             match &e {
-                PlanError::Robot(RobotError::Unreachable { tick, .. }) => {
+                WriteError::Plan(PlanError::Robot(RobotError::Unreachable { tick, .. })) => {
                     tally.unreachable += 1;
                     c.check(
                         *tick <= profile.n() && text.contains(&format!("tick {tick}")),
                         || format!("unreachable error: {text}"),
                     );
                 }
-                PlanError::Limit(LimitError::JointLimit { violation, .. }) => {
+                WriteError::Plan(PlanError::Limit(LimitError::JointLimit {
+                    violation, ..
+                })) => {
                     tally.joint_limit += 1;
                     c.check(
                         violation.tick <= profile.n()

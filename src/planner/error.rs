@@ -2,18 +2,17 @@
 //! file, line or config key at fault), and the refusals of the planner itself.
 
 use crate::io::config::ConfigError;
-use crate::io::output::OutputError;
 use crate::io::points::PointsError;
 use crate::path::PathError;
 use crate::plan::Method;
 use crate::profile::ProfileError;
-use crate::report::ReportError;
 use crate::robot::RobotError;
 use crate::so3::So3Error;
 
 use super::verdict::LimitError;
 
-/// Anything that stops [`Plan::new`](super::Plan::new) or [`Plan::write`](super::Plan::write).
+/// Anything that stops [`Plan::new`](super::Plan::new) (writing has its own error,
+/// [`WriteError`](crate::WriteError), which wraps this one).
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     /// A rotation given by the user is not a rotation.
@@ -37,15 +36,6 @@ pub enum PlanError {
     /// The plan exceeds a joint limit of the machine.
     #[error(transparent)]
     Limit(#[from] LimitError),
-    /// The report cannot be drawn.
-    #[error(transparent)]
-    Report(#[from] ReportError),
-    /// An output file cannot be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// A writer thread stopped early (its own I/O error is reported instead).
-    #[error("an output writer stopped before the plan was complete")]
-    WriterStopped,
     /// [`Plan::rival_ticks`](super::Plan::rival_ticks) of a method the plan does not compare.
     #[error("{method} is not compared in this plan (add it to orientation.compare)")]
     NotCompared {

@@ -1,11 +1,12 @@
 //! The planner core: a [`PlanConfig`] becomes a [`Plan`], a value that knows its profile, its
 //! summary and the robot's verdict, and yields its ticks as an iterator ([`Plan::ticks`]).
-//! Files are one consumer among others ([`Plan::write`]); nothing else here prints or touches
-//! the file system.
+//! Files are one consumer among others: [`Plan::write`] lives in [`crate::write`], the layer
+//! above the report, and nothing here prints or touches the file system.
 //!
 //! Files: `setup.rs` (config → section, poses, methods, robot), `ticks.rs` (the one
 //! computation of the ticks), `slowdown.rs` (speed scaling, auto_slow), `verdict.rs` (the
-//! robot's verdict, shared with scans), `write.rs` (the output files), `error.rs`.
+//! robot's verdict, shared with scans), `summary.rs` (the summary measured from the ticks),
+//! `error.rs`.
 
 mod error;
 mod setup;
@@ -13,9 +14,8 @@ mod slowdown;
 mod summary;
 mod ticks;
 mod verdict;
-mod write;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 pub use crate::robot::RobotReport;
 pub use error::PlanError;
@@ -26,15 +26,14 @@ pub use slowdown::{
 pub(crate) use slowdown::{lower_for_violation, CAP_MARGIN};
 pub use ticks::Ticks;
 pub use verdict::{judge, limit_error, Judged, LimitError};
-pub use write::{FileNames, WriteOptions};
 
 use crate::io::config::SlowdownKind;
-use crate::io::output::OutputDir;
 use crate::io::summary::Summary;
 use crate::plan::{Interpolator, Method, Methods, PerMethod};
 use crate::profile::Profile;
 
-use summary::Measure;
+pub(crate) use summary::Measure;
+pub(crate) use ticks::{tick_of, Stepper};
 
 /// A planned motion: the profile, the poses of every method, the robot's joints and the
 /// summary, all checked. Its ticks are computed again each time they are iterated (constant
@@ -62,8 +61,8 @@ use summary::Measure;
 /// ```
 #[derive(Debug)]
 pub struct Plan {
-    core: Core,
-    summary: Summary,
+    pub(crate) core: Core,
+    pub(crate) summary: Summary,
 }
 
 /// A plan before its pass over the ticks: the setup, the methods' interpolators, the profile
@@ -80,7 +79,7 @@ pub(crate) struct Core {
 
 impl Core {
     /// The interpolators, auto_slow's speed scale and the profile of `setup`.
-    fn new(setup: PlanSetup, source: PathBuf) -> Result<Core, PlanError> {
+    pub(crate) fn new(setup: PlanSetup, source: PathBuf) -> Result<Core, PlanError> {
         let interpolators = setup
             .methods
             .each(|m| m.interpolator(&setup.start, &setup.end));
@@ -194,42 +193,6 @@ impl Plan {
         Ok(Plan { core, summary })
     }
 
-    /// [`Plan::new`] and [`Plan::write`] in one pass over the ticks (what `lieplan plan`
-    /// does): the summary is measured while the files are written, so the plan costs the time
-    /// of one pass, not two. The folder is committed only when every check has passed and
-    /// every file is complete.
-    ///
-    /// # Errors
-    /// As [`Plan::new`] and [`Plan::write`]; the folder is then left as it was.
-    pub fn new_and_write(
-        config: &PlanConfig,
-        dir: impl AsRef<Path>,
-        options: &WriteOptions,
-    ) -> Result<Plan, PlanError> {
-        let mut out = OutputDir::new(dir.as_ref())?;
-        let (plan, _) = Plan::from_setup_into(
-            PlanSetup::new(config)?,
-            config.source.clone(),
-            &mut out,
-            options,
-        )?;
-        out.commit()?;
-        Ok(plan)
-    }
-
-    /// [`Plan::new_and_write`] on a setup already prepared, into `out` without committing it;
-    /// also returns the names of the files written.
-    pub fn from_setup_into(
-        setup: PlanSetup,
-        source: PathBuf,
-        out: &mut OutputDir,
-        options: &WriteOptions,
-    ) -> Result<(Plan, Vec<String>), PlanError> {
-        let core = Core::new(setup, source)?;
-        let (names, summary) = write::write_plan(&core, None, out, options)?;
-        Ok((Plan { core, summary }, names))
-    }
-
     /// Ticks k = 0..=N: N + 1.
     pub fn len(&self) -> usize {
         usize::try_from(self.core.profile.n() + 1).unwrap_or(usize::MAX)
@@ -295,32 +258,5 @@ impl Plan {
             Vec::new(),
             false,
         )?))
-    }
-
-    /// Writes the plan's files into the folder `dir`, atomically: every file is written under
-    /// a temporary name and the folder changes only when all of them are complete. Returns
-    /// the paths written.
-    ///
-    /// # Errors
-    /// The folder cannot be used or a file cannot be written (the folder is then left as it
-    /// was), or the report cannot be drawn.
-    pub fn write(
-        &self,
-        dir: impl AsRef<Path>,
-        options: &WriteOptions,
-    ) -> Result<Vec<PathBuf>, PlanError> {
-        let mut out = OutputDir::new(dir.as_ref())?;
-        self.write_into(&mut out, options)?;
-        Ok(out.commit()?)
-    }
-
-    /// Writes the plan's files into `out` without committing it, for a caller that adds files
-    /// of its own; returns their names relative to the folder.
-    pub fn write_into(
-        &self,
-        out: &mut OutputDir,
-        options: &WriteOptions,
-    ) -> Result<Vec<String>, PlanError> {
-        Ok(write::write_plan(&self.core, Some(&self.summary), out, options)?.0)
     }
 }

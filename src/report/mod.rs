@@ -8,12 +8,11 @@
 //! view ([`view3d`]: three.js inlined). `docs/report.md` lists the figures and what each shows.
 //!
 //! File-name grammar: `recorder.rs` what is kept per tick, `plot.rs` the one chart routine,
-//! `figures/` one file per figure, named as the figure, `html.rs` the page, `fixture.rs` a
-//! synthetic plan for tests and benches; a scan's page and raster figure are `scan_page.rs`
+//! `figures/` one file per figure, named as the figure, `html.rs` the page (a synthetic plan
+//! for its tests and benches is [`crate::demo::fixture`], above it); a scan's page and raster figure are `scan_page.rs`
 //! and `scan_figure.rs`, its time plots `scan_plots.rs`, drawn from `scan_recorder.rs`.
 
 mod figures;
-pub mod fixture;
 mod html;
 mod plot;
 mod recorder;
@@ -49,7 +48,7 @@ pub enum ReportError {
     /// The recorder saw no tick.
     #[error("the report has no data: no tick was recorded")]
     NoTicks,
-    /// A synthetic plan ([`fixture`]) could not be built.
+    /// A synthetic plan ([`crate::demo::fixture`]) could not be built.
     #[error("synthetic plan: {0}")]
     Fixture(String),
 }

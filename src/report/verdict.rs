@@ -266,7 +266,7 @@ pub fn html(v: &Verdict) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::fixture::{synthetic, SyntheticPlan};
+    use crate::demo::fixture::{synthetic, SyntheticPlan};
 
     fn plan_summary() -> Summary {
         let plan = SyntheticPlan {

@@ -41,7 +41,6 @@ pub mod summary;
 pub mod surface;
 
 use crate::io::config::ConfigError;
-use crate::io::output::OutputError;
 use crate::io::points::PointsError;
 use crate::planner::LimitError;
 use crate::profile::ProfileError;
@@ -111,18 +110,6 @@ pub enum ScanError {
     /// A joint limit is exceeded.
     #[error(transparent)]
     Limit(#[from] LimitError),
-    /// An output file cannot be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// The figure cannot be drawn.
-    #[error("figures/raster.svg: {0}")]
-    Figure(String),
-    /// The coverage map cannot be drawn.
-    #[error("figures/coverage.svg: {0}")]
-    CoverageFigure(String),
-    /// A time plot (`figures/scan-*.svg`) cannot be drawn.
-    #[error("the scan's time plots: {0}")]
-    TimePlot(String),
 }
 
 pub use planned::Scan;

@@ -5,7 +5,8 @@
 //! [`Recorder`] and [`Summary`] a real run fills, so the report drawn from it is a real one.
 //!
 //! ```
-//! use lieplan::report::{fixture, render_report};
+//! use lieplan::demo::fixture;
+//! use lieplan::report::render_report;
 //! let plan = fixture::SyntheticPlan { length_mm: 5.0, robot: true, ..fixture::SyntheticPlan::demo() };
 //! let f = fixture::synthetic(&plan).unwrap();
 //! let files = render_report(&f.input()).unwrap();
@@ -16,14 +17,13 @@ use std::collections::BTreeMap;
 
 use nalgebra::Vector3;
 
-use super::recorder::{JointLimitsForPlot, Recorder, DEFAULT_COLUMNS};
-use super::{ReportError, ReportInput};
 use crate::analysis::{self, Comparison, Sample, Track};
 use crate::demo;
 use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
 use crate::plan::{Method, Methods};
 use crate::profile::{Limits, Profile};
 use crate::report::PaperRow;
+use crate::report::{JointLimitsForPlot, Recorder, ReportError, ReportInput, DEFAULT_COLUMNS};
 use crate::robot::{RobotChecks, RobotReport};
 use crate::{so3, tol};
 

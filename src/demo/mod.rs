@@ -2,6 +2,8 @@
 //! ERRATA.md), T = 1 ms, v = 100 mm/s, a = 100 mm/s², and a quadratic blade section measured
 //! by a "laser" every 0.5 mm of arc, fitted like any user's points.
 
+pub mod fixture;
+
 use nalgebra::{Matrix3, Vector3};
 
 use crate::io::config::{

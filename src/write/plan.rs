@@ -1,86 +1,88 @@
-//! Writing a plan: its tables (CSV or Parquet, [`OutputFormat`]) filled from the ticks, each on
-//! a thread of its own or on the calling thread, `summary.json`, and the report drawn from the
-//! same ticks.
+//! Writing a plan: its tables (CSV or Parquet, [`OutputFormat`](crate::OutputFormat)) filled
+//! from the ticks, each on a thread of its own or on the calling thread, `summary.json`, and
+//! the report drawn from the same ticks. [`Plan::write`] writes a plan already made;
+//! [`Plan::new_and_write`] plans and writes in one pass.
 
+use std::path::{Path, PathBuf};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
+use crate::analysis::Track;
 use crate::io::csv::Record;
 use crate::io::output::{OutputDir, OutputError};
-use crate::io::sink::{OutputFormat, Table, TableKind};
+use crate::io::sink::{Table, TableKind};
+use crate::io::summary::Summary;
 use crate::plan::{Method, PerMethod};
+use crate::planner::{curve_samples, Core, Measure, Plan, PlanConfig, PlanSetup, Stepper};
 use crate::report::view3d::PlanView;
-use crate::report::{self, JointLimitsForPlot, PaperRow, Recorder, ReportInput};
+use crate::report::{self, JointLimitsForPlot, Recorder, ReportInput};
+use crate::robot::RobotChecks;
 use crate::so3;
 
-use super::setup::curve_samples;
-use super::summary::Measure;
-use super::ticks::{tick_of, Stepper};
-use super::{Core, PlanError};
-use crate::analysis::Track;
-use crate::io::summary::Summary;
-use crate::robot::RobotChecks;
+use super::{WriteError, WriteOptions};
 
-/// How the trajectory files are named.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FileNames {
-    /// `trajectory.csv` for the plan's method, `trajectory-<rival>.csv` for each rival
-    /// (`lieplan plan`).
-    #[default]
-    Plan,
-    /// `trajectory-<method>.csv` for every method (`lieplan demo`).
-    EveryMethod,
-}
-
-impl FileNames {
-    /// The CSV file of `method`; `primary` when it is the plan's own.
-    pub fn trajectory(self, method: Method, primary: bool) -> String {
-        self.trajectory_in(method, primary, OutputFormat::Csv)
+impl Plan {
+    /// [`Plan::new`] and [`Plan::write`] in one pass over the ticks (what `lieplan plan`
+    /// does): the summary is measured while the files are written, so the plan costs the time
+    /// of one pass, not two. The folder is committed only when every check has passed and
+    /// every file is complete.
+    ///
+    /// # Errors
+    /// As [`Plan::new`] ([`WriteError::Plan`]) and [`Plan::write`]; the folder is then left as
+    /// it was.
+    pub fn new_and_write(
+        config: &PlanConfig,
+        dir: impl AsRef<Path>,
+        options: &WriteOptions,
+    ) -> Result<Plan, WriteError> {
+        let mut out = OutputDir::new(dir.as_ref())?;
+        let (plan, _) = Plan::from_setup_into(
+            PlanSetup::new(config)?,
+            config.source.clone(),
+            &mut out,
+            options,
+        )?;
+        out.commit()?;
+        Ok(plan)
     }
 
-    /// The file of `method` in `format` (`trajectory.parquet`, …).
-    pub fn trajectory_in(self, method: Method, primary: bool, format: OutputFormat) -> String {
-        format.file_name(&self.trajectory_stem(method, primary))
+    /// [`Plan::new_and_write`] on a setup already prepared, into `out` without committing it;
+    /// also returns the names of the files written.
+    pub fn from_setup_into(
+        setup: PlanSetup,
+        source: PathBuf,
+        out: &mut OutputDir,
+        options: &WriteOptions,
+    ) -> Result<(Plan, Vec<String>), WriteError> {
+        let core = Core::new(setup, source)?;
+        let (names, summary) = write_plan(&core, None, out, options)?;
+        Ok((Plan { core, summary }, names))
     }
 
-    /// The name of `method`'s file without its extension.
-    pub fn trajectory_stem(self, method: Method, primary: bool) -> String {
-        match (self, primary) {
-            (FileNames::Plan, true) => "trajectory".to_string(),
-            _ => format!("trajectory-{}", method.name()),
-        }
+    /// Writes the plan's files into the folder `dir`, atomically: every file is written under
+    /// a temporary name and the folder changes only when all of them are complete. Returns
+    /// the paths written.
+    ///
+    /// # Errors
+    /// The folder cannot be used or a file cannot be written ([`WriteError::Output`]; the
+    /// folder is then left as it was), or the report cannot be drawn ([`WriteError::Report`]).
+    pub fn write(
+        &self,
+        dir: impl AsRef<Path>,
+        options: &WriteOptions,
+    ) -> Result<Vec<PathBuf>, WriteError> {
+        let mut out = OutputDir::new(dir.as_ref())?;
+        self.write_into(&mut out, options)?;
+        Ok(out.commit()?)
     }
-}
 
-/// What [`Plan::write`](crate::Plan::write) writes and how.
-#[derive(Debug, Clone)]
-pub struct WriteOptions {
-    /// Draw `figures/*.svg` and `report.html` (default true).
-    pub report: bool,
-    /// How the trajectory files are named (default [`FileNames::Plan`]).
-    pub file_names: FileNames,
-    /// Format and write each file on a thread of its own (true, the default: formatting is
-    /// most of a plan's time, so one plan uses every core), or everything on the calling
-    /// thread (false: for callers that plan several lines in parallel, one per core).
-    pub writer_threads: bool,
-    /// The report's title (default `lieplan plan CONFIG`, the config's path).
-    pub title: Option<String>,
-    /// The paper's printed values beside lieplan's, shown in the report (`lieplan demo`).
-    pub paper_table: Option<Vec<PaperRow>>,
-    /// The format of the tables (trajectories, joints, scan): CSV (the default) or Parquet.
-    /// `summary.json` and the report are the same in both.
-    pub format: OutputFormat,
-}
-
-impl Default for WriteOptions {
-    fn default() -> Self {
-        WriteOptions {
-            report: true,
-            file_names: FileNames::Plan,
-            writer_threads: true,
-            title: None,
-            paper_table: None,
-            format: OutputFormat::Csv,
-        }
+    /// Writes the plan's files into `out` without committing it, for a caller that adds files
+    /// of its own; returns their names relative to the folder.
+    pub fn write_into(
+        &self,
+        out: &mut OutputDir,
+        options: &WriteOptions,
+    ) -> Result<Vec<String>, WriteError> {
+        Ok(write_plan(&self.core, Some(&self.summary), out, options)?.0)
     }
 }
 
@@ -192,7 +194,7 @@ pub(crate) fn write_plan(
     known: Option<&Summary>,
     out: &mut OutputDir,
     options: &WriteOptions,
-) -> Result<(Vec<String>, Summary), PlanError> {
+) -> Result<(Vec<String>, Summary), WriteError> {
     let setup = &plan.setup;
     let methods = &setup.methods;
     let format = options.format;
@@ -248,7 +250,7 @@ pub(crate) fn write_plan(
         stream(plan, lanes, recorder.as_mut(), view.as_mut(), m)
     };
     let streamed = if options.writer_threads {
-        std::thread::scope(|scope| -> Result<Streamed, PlanError> {
+        std::thread::scope(|scope| -> Result<Streamed, WriteError> {
             let mut senders = Vec::with_capacity(files.len());
             let mut handles = Vec::with_capacity(files.len());
             for table in files.iter_mut() {
@@ -274,7 +276,7 @@ pub(crate) fn write_plan(
             {
                 let _ = lane.finish();
             }
-            let mut written: Result<(), PlanError> = Ok(());
+            let mut written: Result<(), WriteError> = Ok(());
             for h in handles {
                 match h.join() {
                     Ok(Ok(())) => {}
@@ -295,7 +297,7 @@ pub(crate) fn write_plan(
         );
         let planned = plan_into(&mut lanes);
         // as above: a write error explains a loop stopped by WriterStopped
-        let mut written: Result<(), PlanError> = Ok(());
+        let mut written: Result<(), WriteError> = Ok(());
         for lane in lanes
             .trajectories
             .into_vec()
@@ -370,7 +372,7 @@ fn stream(
     mut recorder: Option<&mut Recorder>,
     mut view: Option<&mut PlanView<'_>>,
     mut measure: Option<&mut Measure>,
-) -> Result<Streamed, PlanError> {
+) -> Result<Streamed, WriteError> {
     let mut stepper: Stepper<'_> = plan.every_method()?;
     // each rival's distance from the plan's method at this tick, rad (eq. 15)
     let mut distances = vec![0.0; plan.interpolators.rivals.len()];
@@ -380,20 +382,22 @@ fn stream(
         if let Some(m) = measure.as_deref_mut() {
             m.push(plan, &step, samples)?;
         }
-        let tick = tick_of(&step, &samples.primary, step.joints.as_ref());
+        let tick = crate::planner::tick_of(&step, &samples.primary, step.joints.as_ref());
         if !lanes.trajectories.primary.push(Record::Trajectory(tick)) {
-            return Err(PlanError::WriterStopped);
+            return Err(WriteError::WriterStopped);
         }
         if let Some(lane) = lanes.joints.as_mut() {
             if !lane.push(Record::Joints(tick)) {
-                return Err(PlanError::WriterStopped);
+                return Err(WriteError::WriterStopped);
             }
         }
         let rivals = samples.rivals.iter().zip(&mut lanes.trajectories.rivals);
         for ((sample, lane), d) in rivals.zip(&mut distances) {
             *d = so3::distance(&samples.primary.rotation, &sample.rotation);
-            if !lane.push(Record::Trajectory(tick_of(&step, sample, None))) {
-                return Err(PlanError::WriterStopped);
+            if !lane.push(Record::Trajectory(crate::planner::tick_of(
+                &step, sample, None,
+            ))) {
+                return Err(WriteError::WriterStopped);
             }
         }
         if let Some(r) = recorder.as_deref_mut() {
