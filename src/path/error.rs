@@ -1,0 +1,131 @@
+//! Why a curve, a section or a placement was refused.
+
+/// Why a curve, a section or a placement was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PathError {
+    /// Fewer points, or fewer distinct points, than the curve needs.
+    #[error(
+        "a {kind} needs at least {needed} distinct points, got {got} point(s) of which {distinct} distinct"
+    )]
+    TooFewPoints {
+        /// The curve asked for, e.g. "degree-2 polynomial", "spline".
+        kind: String,
+        /// Distinct points needed.
+        needed: usize,
+        /// Points given.
+        got: usize,
+        /// Distinct points among them (for spline and polyline: after dropping consecutive
+        /// duplicates).
+        distinct: usize,
+    },
+    /// The points' coordinates along the fit axis do not spread enough to determine the
+    /// polynomial.
+    #[error(
+        "points do not spread along the fit axis ({}, {}, {}): {distinct_u} distinct position(s) over a range of {range_mm} mm, a degree-{degree} polynomial needs {needed}",
+        axis[0], axis[1], axis[2]
+    )]
+    NotSpreadAlongAxis {
+        /// Unit fit axis.
+        axis: [f64; 3],
+        /// Requested degree.
+        degree: u32,
+        /// Distinct positions needed (degree + 1).
+        needed: usize,
+        /// Distinct positions found (counted up to `needed`).
+        distinct_u: usize,
+        /// max u − min u, mm.
+        range_mm: f64,
+    },
+    /// The positions along the axis are distinct but so clustered that the fit is unreliable.
+    #[error(
+        "the degree-{degree} fit is ill-conditioned (condition number {condition:e}): the points' positions along the axis cluster too tightly; lower the degree or spread the points"
+    )]
+    IllConditioned {
+        /// Requested degree.
+        degree: u32,
+        /// Ratio of the largest to the smallest singular value of the scaled design matrix.
+        condition: f64,
+    },
+    /// Polynomial degree outside 1..=5.
+    #[error("polynomial degree {0} is out of range: it must be 1 to 5")]
+    DegreeOutOfRange(u32),
+    /// A NaN or infinite input (or a result that overflowed).
+    #[error("{what} is not finite")]
+    NonFinite {
+        /// What was not finite, with its value.
+        what: String,
+    },
+    /// A fit axis that is zero.
+    #[error("the fit axis ({}, {}, {}) has no direction: give a non-zero vector", .0[0], .0[1], .0[2])]
+    InvalidAxis([f64; 3]),
+    /// A line whose ends coincide, or a section whose start and end map to the same curve point.
+    #[error(
+        "zero-length path: start and end are the same point ({}, {}, {}) mm",
+        at_mm[0], at_mm[1], at_mm[2]
+    )]
+    ZeroLength {
+        /// Where, mm.
+        at_mm: [f64; 3],
+    },
+    /// An arc length outside [0, length] asked of a cursor.
+    #[error("arc length {s_mm} mm is outside the section [0, {length_mm}] mm")]
+    ArcOutOfRange {
+        /// Requested arc length, mm.
+        s_mm: f64,
+        /// The section's length, mm.
+        length_mm: f64,
+    },
+    /// An arc length smaller than the previous one asked of a cursor.
+    #[error(
+        "arc lengths asked of a cursor must not decrease: {requested_mm} mm after {previous_mm} mm"
+    )]
+    ArcDecreasing {
+        /// Previous request, mm.
+        previous_mm: f64,
+        /// This request, mm.
+        requested_mm: f64,
+    },
+    /// The spline's linear system could not be solved (should not happen for distinct points).
+    #[error("the {what} system is singular")]
+    SingularSystem {
+        /// Which system.
+        what: &'static str,
+    },
+    /// The points all lie within [`MIN_LENGTH_MM`](super::MIN_LENGTH_MM) of each other: no curve to fit.
+    #[error(
+        "the points span only {extent_mm:e} mm (their largest coordinate range), below the {min_mm:e} mm any path needs: they are one place, not a section"
+    )]
+    PointsTooClose {
+        /// The largest coordinate range of the points, mm.
+        extent_mm: f64,
+        /// [`MIN_LENGTH_MM`](super::MIN_LENGTH_MM).
+        min_mm: f64,
+    },
+    /// More points lie beyond the outlier threshold than `max_rejected_fraction` allows.
+    #[error(
+        "{rejected} of {points} points lie more than {threshold} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {max_rejected_fraction} allows: the fit does not describe these points (another fit kind or degree?), or the noise is not what the threshold assumes"
+    )]
+    TooManyOutliers {
+        /// Points beyond the threshold.
+        rejected: usize,
+        /// Points given.
+        points: usize,
+        /// In robust standard deviations.
+        threshold: f64,
+        /// σ̂, mm.
+        sigma_mm: f64,
+        /// The limit, a fraction of `points`.
+        max_rejected_fraction: f64,
+    },
+    /// Newton's method did not reach the requested arc length (should not happen for a curve
+    /// built by this module).
+    #[error(
+        "placing the point at arc length {s_mm} mm did not converge (residual {residual_mm} mm)"
+    )]
+    NoConvergence {
+        /// Requested arc length, mm.
+        s_mm: f64,
+        /// |arc − s| at the last iterate, mm.
+        residual_mm: f64,
+    },
+}
