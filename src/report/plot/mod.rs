@@ -1,14 +1,25 @@
 //! One drawing routine for every panel of the report: curves, scatter points, segments,
 //! dashed reference lines, marked points and text, on a labelled Cartesian chart drawn by
 //! plotters into an SVG string.
+//!
+//! Files: `mod.rs` the panel's contents, its round-off rule and the drawing; `ticks.rs` the
+//! axis ticks and their labels; `overlay.rs` the curves as sub-pixel SVG polylines (plotters
+//! rounds to whole pixels); `legend.rs` where the legend and end labels go.
 
-use plotters::coord::ranged1d::ValueFormatter;
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::ReportError;
+
+mod legend;
+mod overlay;
+mod ticks;
+
+use legend::{auto_legend, label_fits_right};
+use overlay::{curve_marker, curves_svg, insert_curves};
+use ticks::ticked;
+pub(crate) use ticks::Ticks;
 
 /// A drawing area of an SVG figure.
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
@@ -277,201 +288,6 @@ pub(crate) fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
     }
 }
 
-/// The ticks of an axis over [lo, hi]: the integer multiples of the finest step of 1, 2 or
-/// 5 × 10ⁿ that gives at most `max` of them inside the range, with labels of as many digits as
-/// the step needs (exponent notation for very large or very small numbers), so that no two
-/// labels of an axis are equal. Never prints "-0".
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Ticks {
-    /// The tick values, increasing, all within [lo, hi].
-    pub values: Vec<f64>,
-    /// Their spacing.
-    pub step: f64,
-    /// Decimals of the fixed notation, or `None` for exponent notation.
-    decimals: Option<usize>,
-}
-
-impl Ticks {
-    pub(crate) fn new(lo: f64, hi: f64, max: usize) -> Ticks {
-        let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
-        let max = max.max(2);
-        let span = (hi - lo).max(f64::MIN_POSITIVE);
-        let base = 10f64.powf((span / max as f64).log10().floor());
-        let count = |step: f64| ((hi / step).floor() - (lo / step).ceil() + 1.0).max(0.0);
-        let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0]
-            .iter()
-            .map(|m| m * base)
-            .find(|&c| count(c) <= max as f64)
-            .unwrap_or(100.0 * base);
-        let first = (lo / step).ceil() as i64;
-        let last = (hi / step).floor() as i64;
-        let values: Vec<f64> = (first..=last.max(first - 1))
-            .map(|i| i as f64 * step)
-            .filter(|v| *v >= lo - 1e-9 * step && *v <= hi + 1e-9 * step)
-            .collect();
-        let magnitude = lo.abs().max(hi.abs());
-        let decimals = (-step.log10().floor()).max(0.0) as usize;
-        let scientific = magnitude >= 1e5 || decimals > 3;
-        Ticks {
-            values,
-            step,
-            decimals: (!scientific).then_some(decimals),
-        }
-    }
-
-    /// The label of tick value v.
-    pub(crate) fn label(&self, v: f64) -> String {
-        let v = if v.abs() < self.step * 1e-6 { 0.0 } else { v };
-        if v == 0.0 {
-            return "0".to_string();
-        }
-        match self.decimals {
-            Some(d) => format!("{v:.d$}"),
-            None => {
-                // mantissa digits down to the step's decade, so neighbours differ
-                let digits = (v.abs().log10().floor() - self.step.log10().floor()).max(0.0);
-                format!("{:.*e}", digits as usize, v)
-            }
-        }
-    }
-}
-
-/// A linear f64 axis whose grid lines and labels are exactly the given [`Ticks`] (plotters'
-/// own key points on a tiny range fall outside it and cross the panels above).
-struct TickedAxis {
-    inner: RangedCoordf64,
-    ticks: Vec<f64>,
-}
-
-impl Ranged for TickedAxis {
-    type FormatOption = plotters::coord::ranged1d::NoDefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
-        self.inner.map(value, limit)
-    }
-
-    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            Vec::new()
-        } else {
-            self.ticks.clone()
-        }
-    }
-
-    fn range(&self) -> std::ops::Range<f64> {
-        self.inner.range()
-    }
-}
-
-impl ValueFormatter<f64> for TickedAxis {
-    fn format_ext(&self, value: &f64) -> String {
-        format!("{value}")
-    }
-}
-
-fn ticked(range: (f64, f64), ticks: &Ticks) -> TickedAxis {
-    TickedAxis {
-        inner: (range.0..range.1).into(),
-        ticks: ticks.values.clone(),
-    }
-}
-
-/// Sub-pixel coordinates in the SVG: one decimal (1/10 px, finer than any screen draws a
-/// stroke, and smaller files than two decimals).
-fn px(v: f64) -> String {
-    let r = (v * 10.0).round() / 10.0;
-    let s = format!("{r:.1}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".to_string()
-    } else {
-        s.to_string()
-    }
-}
-
-/// The text plotters is asked to draw where panel `id`'s curves go; replaced by them.
-fn curve_marker(id: usize) -> String {
-    format!("@@lieplan-curves-{id}@@")
-}
-
-/// The SVG of a panel's curves as polylines at sub-pixel coordinates (plotters' SVG backend
-/// rounds every point to a whole pixel, which turns a smooth curve into a staircase), clipped
-/// to the plotting area.
-fn curves_svg(
-    id: usize,
-    curves: &[Curve],
-    (px_x, px_y): (std::ops::Range<i32>, std::ops::Range<i32>),
-    xr: (f64, f64),
-    yr: (f64, f64),
-) -> String {
-    use std::fmt::Write;
-    // plotters maps [lo, hi] onto [start, end − 1], the y axis upwards
-    let (x0, x1) = (f64::from(px_x.start), f64::from(px_x.end - 1));
-    let (y0, y1) = (f64::from(px_y.end - 1), f64::from(px_y.start));
-    let map = |(x, y): (f64, f64)| {
-        (
-            x0 + (x - xr.0) / (xr.1 - xr.0) * (x1 - x0),
-            y0 + (y - yr.0) / (yr.1 - yr.0) * (y1 - y0),
-        )
-    };
-    let mut out = format!(
-        r#"<clipPath id="lieplan-clip-{id}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath><g clip-path="url(#lieplan-clip-{id})">"#,
-        px_x.start,
-        px_y.start,
-        px_x.end - px_x.start,
-        px_y.end - px_y.start
-    );
-    for c in curves {
-        let mut points = String::new();
-        let mut last: Option<(String, String)> = None;
-        for p in c.points.iter().copied() {
-            if !(p.0.is_finite() && p.1.is_finite()) {
-                continue;
-            }
-            let (x, y) = map(p);
-            let here = (px(x), px(y));
-            if last.as_ref() != Some(&here) {
-                if !points.is_empty() {
-                    points.push(' ');
-                }
-                let _ = write!(points, "{},{}", here.0, here.1);
-                last = Some(here);
-            }
-        }
-        if points.is_empty() {
-            continue;
-        }
-        let RGBColor(r, g, b) = c.colour;
-        let _ = write!(
-            out,
-            r##"<polyline fill="none" opacity="1" stroke="#{r:02X}{g:02X}{b:02X}" stroke-width="{}" stroke-linejoin="round" points="{points}"/>"##,
-            c.width
-        );
-    }
-    out.push_str("</g>");
-    out
-}
-
-/// Replaces each curve marker's `<text>` element by its curves.
-fn insert_curves(svg: &mut String, overlays: &[(usize, String)]) -> Result<(), ReportError> {
-    for (id, body) in overlays {
-        let marker = curve_marker(*id);
-        let at = svg
-            .find(&marker)
-            .ok_or_else(|| ReportError::Draw(format!("curve marker {id} not drawn")))?;
-        let start = svg[..at]
-            .rfind("<text")
-            .ok_or_else(|| ReportError::Draw(format!("curve marker {id} not in a text")))?;
-        let end = svg[at..]
-            .find("</text>")
-            .map(|e| at + e + "</text>".len())
-            .ok_or_else(|| ReportError::Draw(format!("curve marker {id} not closed")))?;
-        svg.replace_range(start..end, body);
-    }
-    Ok(())
-}
-
 /// Draws a panel on `area` (the panel's title at its top); returns the SVG of its curves,
 /// which replaces the marker text drawn under id `id` (see [`insert_curves`]).
 fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, String), ReportError> {
@@ -691,123 +507,6 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, id: usize) -> Result<(usize, Strin
     Ok((id, overlay))
 }
 
-/// Whether a label of `text` at data x, left-aligned, ends inside the plot (width `plot_w` px,
-/// text of `size` px about 0.6 of its size a character wide).
-fn label_fits_right(x: f64, xr: (f64, f64), plot_w: f64, text: &str, size: f64) -> bool {
-    let at = (x - xr.0) / (xr.1 - xr.0) * plot_w;
-    at + 6.0 + 0.6 * size * text.chars().count() as f64 <= plot_w
-}
-
-/// The legend position, among the corners and edge middles, whose box covers the fewest
-/// drawn points (ties go to the earlier of upper right, upper left, lower right, lower left,
-/// upper middle, lower middle, middle right, middle left).
-fn auto_legend(
-    panel: &Panel,
-    xr: (f64, f64),
-    yr: (f64, f64),
-    (w, h): (f64, f64),
-) -> SeriesLabelPosition {
-    let labels: Vec<usize> = panel
-        .curves
-        .iter()
-        .filter_map(|c| c.label.as_ref())
-        .chain(panel.scatters.iter().filter_map(|s| s.label.as_ref()))
-        .map(|l| l.chars().count())
-        .collect();
-    let box_w = 22.0 + 16.0 + 7.2 * labels.iter().copied().max().unwrap_or(0) as f64 + 12.0;
-    let box_h = 17.0 * labels.len() as f64 + 12.0;
-    let to_px = |(x, y): (f64, f64)| {
-        (
-            (x - xr.0) / (xr.1 - xr.0) * w,
-            (yr.1 - y) / (yr.1 - yr.0) * h,
-        )
-    };
-    let mut pts: Vec<(f64, f64)> = Vec::new();
-    let add_line = |pts: &mut Vec<(f64, f64)>, a: (f64, f64), b: (f64, f64)| {
-        for i in 0..=8 {
-            let t = f64::from(i) / 8.0;
-            pts.push(to_px((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)));
-        }
-    };
-    for c in &panel.curves {
-        if c.points.len() <= 16 {
-            for p in c.points.windows(2) {
-                add_line(&mut pts, p[0], p[1]);
-            }
-        }
-        pts.extend(c.points.iter().map(|p| to_px(*p)));
-    }
-    for s in &panel.scatters {
-        pts.extend(s.points.iter().map(|p| to_px(*p)));
-    }
-    for s in &panel.segments {
-        add_line(&mut pts, s.from, s.to);
-    }
-    for m in &panel.marks {
-        let (x, y) = to_px(m.at);
-        let len = 7.5 * m.label.chars().count() as f64;
-        let dir = if m.at.0 > 0.5 * (xr.0 + xr.1) {
-            -1.0
-        } else {
-            1.0
-        };
-        for i in 0..=10 {
-            pts.push((x + dir * len * f64::from(i) / 10.0, y - 12.0));
-        }
-    }
-    for l in &panel.labels {
-        pts.push(to_px(l.at));
-    }
-    for r in &panel.ref_lines {
-        if let RefLine::Vertical(x, label) = r {
-            let (px, _) = to_px((*x, yr.1));
-            for i in 0..=6 {
-                pts.push((
-                    px + 7.0 * label.chars().count() as f64 * f64::from(i) / 6.0,
-                    12.0,
-                ));
-            }
-            for i in 0..=20 {
-                pts.push((px, h * f64::from(i) / 20.0));
-            }
-        }
-    }
-    let m = 10.0;
-    let candidates = [
-        (SeriesLabelPosition::UpperRight, w - m - box_w, m),
-        (SeriesLabelPosition::UpperLeft, m, m),
-        (
-            SeriesLabelPosition::LowerRight,
-            w - m - box_w,
-            h - m - box_h,
-        ),
-        (SeriesLabelPosition::LowerLeft, m, h - m - box_h),
-        (SeriesLabelPosition::UpperMiddle, 0.5 * (w - box_w), m),
-        (
-            SeriesLabelPosition::LowerMiddle,
-            0.5 * (w - box_w),
-            h - m - box_h,
-        ),
-        (
-            SeriesLabelPosition::MiddleRight,
-            w - m - box_w,
-            0.5 * (h - box_h),
-        ),
-        (SeriesLabelPosition::MiddleLeft, m, 0.5 * (h - box_h)),
-    ];
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (pos, x0, y0) in candidates {
-        let covered = pts
-            .iter()
-            .filter(|(x, y)| *x >= x0 && *x <= x0 + box_w && *y >= y0 && *y <= y0 + box_h)
-            .count();
-        if covered < best.0 {
-            best = (covered, pos);
-        }
-    }
-    best.1
-}
-
 /// Renders a figure: a title, rows of panels (`rows[i]` panels side by side in row i, rows of
 /// equal height) and note lines at the bottom.
 pub(crate) fn figure(
@@ -890,74 +589,6 @@ pub(crate) fn figure(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn labels_have_the_digits_their_spacing_needs() {
-        let l = |lo: f64, hi: f64, n: usize, v: f64| Ticks::new(lo, hi, n).label(v);
-        assert_eq!(l(0.0, 100.0, 8, 20.0), "20");
-        assert_eq!(l(0.0, 0.006, 7, 0.0), "0");
-        assert_eq!(l(0.0, 0.006, 7, 0.001), "0.001");
-        assert_eq!(l(0.0, 11.05, 8, 2.0), "2");
-        assert_eq!(l(0.0, 0.6, 8, 0.1), "0.1");
-        assert_eq!(l(0.0, 1.2, 7, 0.2), "0.2");
-        assert_eq!(l(-1.0, 1.0, 7, -1e-17), "0");
-        assert_eq!(l(-1.0, 1.0, 7, -0.5), "-0.5");
-        assert_eq!(l(0.0, 2e6, 8, 1e6), "1.0e6");
-        assert_eq!(l(0.0, 2e6, 8, 1.5e6), "1.5e6");
-        // the angular-velocity panel of the review: −0.1, −0.1, −0.2, −0.2, … before
-        let t = Ticks::new(-0.33, 0.02, 7);
-        assert_eq!(t.step, 0.05);
-        let labels: Vec<String> = t.values.iter().map(|v| t.label(*v)).collect();
-        assert_eq!(
-            labels,
-            ["-0.30", "-0.25", "-0.20", "-0.15", "-0.10", "-0.05", "0"]
-        );
-    }
-
-    /// No two tick labels of an axis are equal, every tick is inside the range (so no grid
-    /// line leaves its panel), and there are at most as many as asked, at least two, over
-    /// ranges of any size and place.
-    #[test]
-    fn tick_labels_are_distinct_and_inside_the_range() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for _ in 0..20_000 {
-            let scale = 10f64.powf(next() * 40.0 - 20.0);
-            let centre = (next() - 0.5) * scale * 10f64.powf(next() * 8.0 - 4.0);
-            let span = scale * (0.1 + next());
-            let (lo, hi) = (centre - 0.5 * span, centre + 0.5 * span);
-            for max in [5, 7, 8] {
-                let t = Ticks::new(lo, hi, max);
-                assert!(
-                    t.values.len() >= 2 && t.values.len() <= max,
-                    "[{lo}, {hi}] max {max}: {:?}",
-                    t.values
-                );
-                let labels: Vec<String> = t.values.iter().map(|v| t.label(*v)).collect();
-                let mut sorted = labels.clone();
-                sorted.sort();
-                sorted.dedup();
-                assert_eq!(sorted.len(), labels.len(), "[{lo}, {hi}]: {labels:?}");
-                for v in &t.values {
-                    assert!(*v >= lo - 1e-9 * span && *v <= hi + 1e-9 * span);
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn sub_pixel_coordinates_keep_one_decimal() {
-        assert_eq!(px(12.345_6), "12.3");
-        assert_eq!(px(12.0), "12");
-        assert_eq!(px(-0.001), "0");
-        assert_eq!(px(7.96), "8");
-        assert_eq!(px(3.5), "3.5");
-    }
 
     fn line(values: &[f64]) -> Curve {
         Curve {
