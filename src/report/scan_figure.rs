@@ -1,7 +1,7 @@
 //! `figures/raster.svg`: the whole raster over the measured points in part coordinates (the
 //! frame the points are given in), on the coordinate plane most nearly facing the scanned
 //! side, seen from that side, at equal scales. Drawn with the report's chart routine
-//! (`plot.rs`: sub-pixel polylines, distinct tick labels).
+//! (`plot/`: sub-pixel polylines, distinct tick labels).
 
 use nalgebra::Vector3;
 use plotters::prelude::RGBColor;
@@ -12,7 +12,7 @@ use crate::tick::Phase;
 /// Most measured points drawn (an evenly strided subset beyond it), to keep the SVG small.
 pub const MAX_FIGURE_POINTS: usize = 6000;
 
-/// Width of the plotting area of a one-panel figure, px (`plot.rs`: 1000 less the margins
+/// Width of the plotting area of a one-panel figure, px (`plot/`: 1000 less the margins
 /// and the y label area), for the figure's height at equal scales.
 const PLOT_WIDTH_PX: f64 = 878.0;
 

@@ -1,5 +1,5 @@
 //! A scan's time plots, drawn from its [`ScanRecorder`] with the plan report's chart routine
-//! (`plot.rs`: sub-pixel curves, limit lines, distinct tick labels, the round-off rule), the
+//! (`plot/`: sub-pixel curves, limit lines, distinct tick labels, the round-off rule), the
 //! phases shaded behind every panel:
 //!
 //! - `figures/scan-speeds.svg`: the probe speed relative to the part against
