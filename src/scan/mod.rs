@@ -15,11 +15,15 @@
 //! Units: mm, s and rad inside; deg where a name says so (the config, `scan.csv`'s rotary
 //! columns, the summary's `_deg` keys).
 //!
-//! Files: `config.rs` (the TOML keys and their checks), `surface.rs`, `line.rs` (one line's
-//! probe path and profile), `lines.rs` (every line planned, the axes placed, the legs built),
-//! `axes.rs`, `legs.rs`, `raster.rs` (the stitched [`ScanTicks`]), `planned.rs` ([`Scan`]),
-//! `summary.rs` (the `summary.json` types), `summarise.rs` (building it), The scan's figure and page
-//! are drawn by `report/scan_figure.rs` and `report/scan_page.rs`.
+//! Files: `config.rs` (the TOML keys and their checks; `probe.rs` the `[probe]` keys and the
+//! outside rule, `axes_config.rs` the `[track]` and `[rotary]` keys), `sections.rs` (the
+//! measured sections read and fitted), `surface.rs`, `line.rs` (one line's probe path and
+//! profile), `line_slowdown.rs`, `lines.rs` (every line planned, the axes placed, the legs
+//! built), `axes.rs`, `axis_spline.rs` and `linked.rs` (the seven-axis linkage), `legs.rs`,
+//! `raster.rs` (the stitched [`ScanTicks`]), `robot_slowdown.rs`, `planned.rs` ([`Scan`]),
+//! `acquisition.rs` and `cscan/` (the C-scan's pulses and grid), `summary.rs` (the
+//! `summary.json` types), `summarise.rs` (building it). The files are written by
+//! `write/scan.rs`; the figures and page are drawn by `report/scan_*.rs`.
 
 mod acquisition;
 pub mod axes;
@@ -33,6 +37,7 @@ mod line_slowdown;
 mod lines;
 pub mod linked;
 mod planned;
+pub mod probe;
 pub mod raster;
 mod robot_slowdown;
 mod sections;
