@@ -18,6 +18,21 @@ mod scan;
 
 pub use error::WriteError;
 
+/// Runs `write` on a new [`OutputDir`] over `dir` and commits it: the folder changes only
+/// when `write` has succeeded and every file is complete, and is left as it was otherwise.
+/// Returns the paths committed.
+fn committed(
+    dir: &Path,
+    write: impl FnOnce(&mut OutputDir) -> Result<Vec<String>, WriteError>,
+) -> Result<Vec<PathBuf>, WriteError> {
+    let mut out = OutputDir::new(dir)?;
+    write(&mut out)?;
+    Ok(out.commit()?)
+}
+
+use std::path::{Path, PathBuf};
+
+use crate::io::output::OutputDir;
 use crate::io::sink::OutputFormat;
 use crate::plan::Method;
 use crate::report::PaperRow;

@@ -70,9 +70,7 @@ impl Plan {
         dir: impl AsRef<Path>,
         options: &WriteOptions,
     ) -> Result<Vec<PathBuf>, WriteError> {
-        let mut out = OutputDir::new(dir.as_ref())?;
-        self.write_into(&mut out, options)?;
-        Ok(out.commit()?)
+        super::committed(dir.as_ref(), |out| self.write_into(out, options))
     }
 
     /// Writes the plan's files into `out` without committing it, for a caller that adds files

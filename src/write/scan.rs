@@ -20,21 +20,19 @@ impl Scan {
     /// `[cscan]` `triggers.csv` (`triggers.parquet`) and, unless `options.report` is false,
     /// `figures/raster.svg` (with `[cscan]` `figures/coverage.svg`), the time plots
     /// (`figures/scan-speeds.svg`, with a track or rotary `figures/scan-axes.svg`, with a
-    /// robot `figures/scan-joints.svg`) and `report.html` into the
-    /// folder `dir`, atomically (the folder
-    /// changes only when every file is complete). Returns the paths written.
+    /// robot `figures/scan-joints.svg`) and `report.html` into the folder `dir`, atomically
+    /// (the folder changes only when every file is complete). Returns the paths written.
     ///
     /// # Errors
-    /// The folder cannot be used or a file cannot be written (the folder is then left as it
-    /// was).
+    /// The folder cannot be used or a file cannot be written ([`WriteError::Output`]; the
+    /// folder is then left as it was), the ticks stop ([`WriteError::Scan`]), or a figure cannot
+    /// be drawn.
     pub fn write(
         &self,
         dir: impl AsRef<Path>,
         options: &WriteOptions,
     ) -> Result<Vec<PathBuf>, WriteError> {
-        let mut out = OutputDir::new(dir.as_ref())?;
-        self.write_into(&mut out, options)?;
-        Ok(out.commit()?)
+        super::committed(dir.as_ref(), |out| self.write_into(out, options))
     }
 
     /// Writes the scan's files into `out` without committing it; returns their names.
