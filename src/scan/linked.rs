@@ -207,17 +207,7 @@ impl LinkedAxes {
         let h = self.length_mm / segments as f64;
         let run = segments.div_ceil(MAX_PIECES);
         for (i, chunk) in caps.chunks(run).enumerate() {
-            let (cap, binding) =
-                chunk
-                    .iter()
-                    .copied()
-                    .fold((f64::INFINITY, Binding::PathSpeed), |m, c| {
-                        if c.0 < m.0 {
-                            c
-                        } else {
-                            m
-                        }
-                    });
+            let (cap, binding) = lowest_cap(chunk);
             if cap < v {
                 let from_mm = (i * run) as f64 * h;
                 let to_mm = (((i + 1) * run).min(segments) as f64 * h).min(self.length_mm);
@@ -231,6 +221,21 @@ impl LinkedAxes {
         }
         out
     }
+}
+
+/// The lowest cap of a run of segments, mm/s, and what binds it; of equal caps the first
+/// (the cap is the same either way, the binding named is the earlier segment's). An empty
+/// run or one without a finite cap gives (∞, [`Binding::PathSpeed`]).
+fn lowest_cap(run: &[(f64, Binding)]) -> (f64, Binding) {
+    run.iter()
+        .copied()
+        .fold((f64::INFINITY, Binding::PathSpeed), |lowest, c| {
+            if c.0 < lowest.0 {
+                c
+            } else {
+                lowest
+            }
+        })
 }
 
 /// The linked axes followed tick by tick on a dry run: their backward differences, as the

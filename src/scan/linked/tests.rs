@@ -443,3 +443,14 @@ fn equal_caps_stay_with_the_rotary_and_a_cap_at_the_speed_is_none() {
     );
     assert!(at_speed.cuts.is_empty(), "{:?}", at_speed.cuts);
 }
+
+#[test]
+fn a_run_is_capped_by_its_lowest_segment_and_a_tie_names_the_first() {
+    let (r, t, p) = (Binding::Rotary, Binding::Track, Binding::PathSpeed);
+    assert_eq!(lowest_cap(&[]), (f64::INFINITY, p));
+    assert_eq!(lowest_cap(&[(f64::INFINITY, r)]), (f64::INFINITY, p));
+    assert_eq!(lowest_cap(&[(30.0, r), (20.0, t), (25.0, r)]), (20.0, t));
+    // equal caps: the earlier segment's binding, whichever axis it is
+    assert_eq!(lowest_cap(&[(40.0, r), (20.0, t), (20.0, r)]), (20.0, t));
+    assert_eq!(lowest_cap(&[(20.0, r), (20.0, t)]), (20.0, r));
+}
