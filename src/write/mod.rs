@@ -1,9 +1,8 @@
 //! Writing plans and scans into folders: the layer above the report.
 //! [`Plan::write`](crate::Plan::write), [`Plan::new_and_write`](crate::Plan::new_and_write) and
-//! [`Scan::write`](crate::Scan::write)
-//! fill the tables (CSV or Parquet) from the ticks, write `summary.json` and draw the report
-//! from the same pass, into an [`OutputDir`](crate::io::output::OutputDir) that changes only
-//! when every file is complete.
+//! [`Scan::write`](crate::Scan::write) fill the tables (CSV or Parquet) from the ticks, write
+//! `summary.json` and draw the report from the same pass, into an [`OutputDir`] that changes
+//! only when every file is complete.
 //!
 //! The planner and the scan compute and know nothing of files or figures; the report draws
 //! from what they computed; this module is the only one that calls both, so every import of
@@ -17,18 +16,6 @@ mod plan;
 mod scan;
 
 pub use error::WriteError;
-
-/// Runs `write` on a new [`OutputDir`] over `dir` and commits it: the folder changes only
-/// when `write` has succeeded and every file is complete, and is left as it was otherwise.
-/// Returns the paths committed.
-fn committed(
-    dir: &Path,
-    write: impl FnOnce(&mut OutputDir) -> Result<Vec<String>, WriteError>,
-) -> Result<Vec<PathBuf>, WriteError> {
-    let mut out = OutputDir::new(dir)?;
-    write(&mut out)?;
-    Ok(out.commit()?)
-}
 
 use std::path::{Path, PathBuf};
 
@@ -100,4 +87,16 @@ impl Default for WriteOptions {
             format: OutputFormat::Csv,
         }
     }
+}
+
+/// Runs `write` on a new [`OutputDir`] over `dir` and commits it: the folder changes only
+/// when `write` has succeeded and every file is complete, and is left as it was otherwise.
+/// Returns the paths committed.
+fn committed(
+    dir: &Path,
+    write: impl FnOnce(&mut OutputDir) -> Result<Vec<String>, WriteError>,
+) -> Result<Vec<PathBuf>, WriteError> {
+    let mut out = OutputDir::new(dir)?;
+    write(&mut out)?;
+    Ok(out.commit()?)
 }
