@@ -594,43 +594,6 @@ pub fn x_sense(x_axis: XAxis, direction: f64, tangent_dot_reference: f64) -> f64
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::path::line;
-    use crate::scan::config::Outside;
-
-    #[test]
-    fn on_a_plane_the_probe_path_is_the_section_lifted_and_inverts_exactly() {
-        // two straight sections along y in the plane z = 0: the probe runs 20 mm above,
-        // parallel, so its arc length is the parameter itself
-        let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
-        let b = line(Vector3::new(10.0, 0.0, 0.0), Vector3::new(10.0, 50.0, 0.0)).unwrap();
-        let curves = [&a, &b];
-        let geometry = LineGeometry {
-            surface: Surface::new(&curves),
-            index: 0,
-            u_start: 50.0,
-            u_end: 0.0,
-            normal_sign: -1.0, // (0,1,0) × (1,0,0) = −z: flip to face +z
-            x_sense: -1.0,
-            probe: Probe {
-                standoff_mm: 20.0,
-                tilt_rad: 0.0,
-                outside: Outside::Direction(Vector3::z()),
-                x_axis: XAxis::Travel,
-            },
-        };
-        let table = ProbeTable::build(&geometry).unwrap();
-        assert!((table.length_mm() - 50.0).abs() < 1e-9);
-        assert!(table.max_turn_rad_mm < 1e-12);
-        let mut hint = 0;
-        for s in [0.0, 0.1, 12.345, 49.99, 50.0] {
-            let v = table.invert(s, &mut hint);
-            assert!((v - s).abs() < 1e-9, "{s} -> {v}");
-        }
-        let mut cursor = LineCursor::new(geometry, &table);
-        let p = cursor.at(10.0).unwrap();
-        assert!((p.position - Vector3::new(0.0, 40.0, 20.0)).norm() < 1e-9);
-        assert!((p.rotation * Vector3::x() - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
-    }
-}
+pub(super) mod plan_tests;
+#[cfg(test)]
+pub(super) mod tests;

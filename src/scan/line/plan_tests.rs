@@ -1,0 +1,242 @@
+//! Unit tests of the line's slowdown to the angular speed limit over the parabolic cylinder of
+//! `tests.rs`: the whole-line rule against the closed forms of the probe path at the vertex
+//! (its radius R + H, the chord of a tick), the local rule against it, the choice between the
+//! two with a jerk limit, and a fold refused by both.
+
+use super::tests::{over, parabolas, probe_arc, H, R, X0, X1};
+use super::*;
+use crate::path::{polyline, Curve};
+
+/// T = 4 ms, 100 mm/s, 1000 mm/s²: the 45 mm line reaches full speed after 5 mm, well
+/// before the vertex (at 12.6 mm).
+pub(in crate::scan) fn limits() -> Limits {
+    Limits::trapezoid(0.004, 100.0, 1000.0)
+}
+
+fn plan(
+    line: &LineGeometry<'_>,
+    table: &ProbeTable,
+    limits: &Limits,
+    max_angular_rad_s: f64,
+    slowdown: SlowdownKind,
+    robot: &LineSlowing,
+) -> Result<LinePlan, LineError> {
+    plan_line(
+        line,
+        table,
+        limits,
+        max_angular_rad_s,
+        slowdown,
+        robot,
+        None,
+    )
+}
+
+/// Chord against arc of a tick of `l` mm on a circle of radius ρ: l − 2ρ·sin(l/(2ρ)).
+pub(in crate::scan) fn chord_error(l: f64, rho: f64) -> f64 {
+    l - 2.0 * rho * (l / (2.0 * rho)).sin()
+}
+
+#[test]
+fn the_whole_line_is_slowed_to_the_angular_limit_over_the_vertex() {
+    let c = parabolas(X0, X1);
+    let curves = [&c[0], &c[1]];
+    let line = over(&curves, X0, X1);
+    let table = ProbeTable::build(&line).unwrap();
+    let limits = limits();
+    let length = table.length_mm();
+    // the probe path's radius at the vertex, its smallest: the tool turns 1/ρ rad per mm
+    let rho = R + H;
+    let s_vertex = probe_arc(X0, 0.0);
+    let robot = LineSlowing::default();
+    let fast = plan(
+        &line,
+        &table,
+        &limits,
+        10.0,
+        SlowdownKind::WholeLine,
+        &robot,
+    )
+    .unwrap();
+    let full = Profile::new(length, &limits).unwrap();
+    assert_eq!(fast.profile, full);
+    assert_eq!(fast.speed_scale, 1.0);
+    let v = full.velocity_mm_s;
+    let tick = v * limits.period_s;
+    // the worst tick straddles the vertex: its mean rate is 1/ρ to O((tick/R)²) ~ 4e-4
+    let w = v / rho;
+    assert!((fast.full_speed_angular_rad_s - w).abs() < 1e-3 * w);
+    assert_eq!(fast.angular_rad_s, fast.full_speed_angular_rad_s);
+    let at = fast.full_speed_angular_at_mm;
+    assert!(
+        at >= s_vertex && at <= s_vertex + tick,
+        "{at} vs {s_vertex}"
+    );
+    // the worst step error is the chord of a full tick where the path bends most, to the
+    // curvature's change over a tick (4e-4) and the table's error (~1e-10 mm of 4.3e-6)
+    let err = chord_error(tick, rho);
+    assert!(
+        (fast.max_step_error_mm - err).abs() < 1e-3 * err,
+        "{}",
+        fast.max_step_error_mm
+    );
+
+    // ω_max = 1 rad/s: the whole line at ρ·ω_max = 25 mm/s, quantised down by less than 1 %
+    let slow = plan(&line, &table, &limits, 1.0, SlowdownKind::WholeLine, &robot).unwrap();
+    let v = slow.profile.velocity_mm_s;
+    assert!(v <= rho && v > 0.99 * rho, "{v}");
+    assert!(slow.angular_rad_s <= 1.0 && slow.angular_rad_s > 0.99);
+    let slowed = scaled(&limits, slow.speed_scale);
+    assert_eq!(slow.profile, Profile::new(length, &slowed).unwrap());
+    assert_eq!(
+        (slow.full_speed_angular_rad_s, slow.full_speed_angular_at_mm),
+        (fast.full_speed_angular_rad_s, at)
+    );
+    let err = chord_error(v * limits.period_s, rho);
+    // 6.5e-8 mm: now the table's ~1e-10 mm are ~2e-3 of it
+    assert!(
+        (slow.max_step_error_mm - err).abs() < 1e-2 * err,
+        "{}",
+        slow.max_step_error_mm
+    );
+
+    // the robot's scale first: 0.5, within the angular limit at 50 mm/s only if ω_max > 2
+    let half = LineSlowing {
+        cuts: Vec::new(),
+        scale: 0.5,
+    };
+    let p = plan(&line, &table, &limits, 10.0, SlowdownKind::WholeLine, &half).unwrap();
+    assert_eq!(p.speed_scale, 0.5);
+    assert_eq!(
+        p.profile,
+        Profile::new(length, &scaled(&limits, 0.5)).unwrap()
+    );
+    let p = plan(&line, &table, &limits, 1.0, SlowdownKind::WholeLine, &half).unwrap();
+    let v = p.profile.velocity_mm_s;
+    assert!(v <= rho && v > 0.99 * rho, "{v}");
+    assert!(p.speed_scale * 100.0 >= v && p.speed_scale * 100.0 < 1.001 * rho);
+    // (the full-speed figures are those of the robot's speed)
+    let w = p.profile.velocity_mm_s / rho;
+    assert!(p.angular_rad_s <= 1.0 && (p.angular_rad_s - w).abs() < 1e-3 * w);
+}
+
+#[test]
+fn the_local_rule_slows_only_over_the_vertex() {
+    let c = parabolas(X0, X1);
+    let curves = [&c[0], &c[1]];
+    let line = over(&curves, X0, X1);
+    let table = ProbeTable::build(&line).unwrap();
+    let limits = limits();
+    let rho = R + H;
+    let robot = LineSlowing::default();
+    let whole = plan(&line, &table, &limits, 1.0, SlowdownKind::WholeLine, &robot).unwrap();
+    let local = plan(&line, &table, &limits, 1.0, SlowdownKind::Local, &robot).unwrap();
+    assert!(matches!(
+        local.profile.shape,
+        crate::profile::Shape::Local(_)
+    ));
+    assert!(local.angular_rad_s <= 1.0);
+    // the slowest stretch at ρ·ω_max = 25 mm/s (a cap is ω_max over a tick's mean rate,
+    // which is below 1/ρ by ~1e-4, less the margin 1e-6), over the full speed
+    let full = Profile::new(table.length_mm(), &limits).unwrap();
+    let slowest = local.speed_scale * full.velocity_mm_s;
+    assert!(slowest <= rho && slowest > 0.99 * rho, "{slowest}");
+    assert!(local.profile.n() < whole.profile.n());
+    // both measured the same full-speed ticks first
+    assert_eq!(
+        (
+            local.full_speed_angular_rad_s,
+            local.full_speed_angular_at_mm
+        ),
+        (
+            whole.full_speed_angular_rad_s,
+            whole.full_speed_angular_at_mm
+        )
+    );
+    let v = local.profile.speed_mm_s(local.profile.n() / 2);
+    assert!(
+        v > rho,
+        "half-way, beyond the vertex, the line is faster: {v}"
+    );
+    // within the limit: the full-speed plan as it is
+    let fast = plan(&line, &table, &limits, 10.0, SlowdownKind::Local, &robot).unwrap();
+    assert_eq!(
+        fast.profile,
+        Profile::new(table.length_mm(), &limits).unwrap()
+    );
+    assert_eq!(fast.speed_scale, 1.0);
+}
+
+#[test]
+fn with_a_jerk_limit_the_shorter_of_the_two_rules_is_taken() {
+    // the local rule plans its s-curve from the caps; where the whole-line rule's single
+    // slower s-curve is shorter, that is taken. Here the local one is shorter (the whole
+    // line also cuts the acceleration by the scale's square): 567 ticks against 716, and
+    // 118 against 257; no line tried (up to a = 1e5, j = 1e7) had the whole-line rule shorter
+    let mut limits = limits();
+    limits.max_jerk_mm_s3 = Some(2e4);
+    let robot = LineSlowing::default();
+    for (x0, x1) in [(X0, X1), (-4.0, 4.0)] {
+        let c = parabolas(x0, x1);
+        let curves = [&c[0], &c[1]];
+        let line = over(&curves, x0, x1);
+        let table = ProbeTable::build(&line).unwrap();
+        let whole = plan(&line, &table, &limits, 1.0, SlowdownKind::WholeLine, &robot).unwrap();
+        let local = super::super::line_slowdown::plan_line_local(
+            &line,
+            &table,
+            &limits,
+            1.0,
+            &[],
+            MAX_CUT_PER_ROUND,
+            STEP_SPEED_CUT,
+            None,
+        )
+        .unwrap();
+        let got = plan(&line, &table, &limits, 1.0, SlowdownKind::Local, &robot).unwrap();
+        assert!(local.profile.n() < whole.profile.n());
+        assert_eq!(got, local, "{x0}..{x1}");
+    }
+}
+
+/// Sections along the polyline (0, 0) → (20, 0) → (40, 8), z = 0 and 10: a fold of 21.8° at
+/// 20 mm, which no speed turns the tool across smoothly.
+fn folded() -> [Curve; 2] {
+    [0.0, 10.0].map(|z| {
+        polyline(&[
+            Vector3::new(0.0, 0.0, z),
+            Vector3::new(20.0, 0.0, z),
+            Vector3::new(40.0, 8.0, z),
+        ])
+        .unwrap()
+    })
+}
+
+#[test]
+fn a_fold_is_refused_as_a_step_by_both_rules() {
+    let c = folded();
+    let curves = [&c[0], &c[1]];
+    let (_, end) = c[0].domain();
+    let line = over(&curves, 0.0, end);
+    let table = ProbeTable::build(&line).unwrap();
+    let limits = limits();
+    let robot = LineSlowing::default();
+    for kind in [SlowdownKind::WholeLine, SlowdownKind::Local] {
+        match plan(&line, &table, &limits, 1.0, kind, &robot) {
+            Err(LineError::OrientationStep {
+                at_mm,
+                scale,
+                from_deg_s,
+                to_deg_s,
+                limit_deg_s,
+            }) => {
+                // the fold is crossed within a tick and the probe's arc round it is H·0.38
+                assert!((at_mm - 20.0).abs() < 3.0, "{kind:?}: at {at_mm}");
+                assert_eq!(limit_deg_s, 1f64.to_degrees());
+                assert!(to_deg_s > limit_deg_s && from_deg_s > limit_deg_s);
+                assert!(scale > 0.0 && scale < 0.75, "{kind:?}: {scale}");
+            }
+            other => panic!("{kind:?}: {other:?}"),
+        }
+    }
+}
