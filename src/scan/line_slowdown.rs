@@ -331,7 +331,9 @@ mod tests {
         let plateau = |cut: &Cut| cut.from_mm > 6.0 && cut.to_mm < length - 6.0;
         let n_bins = full.n();
         // from the geometry, every tick caps its interval; not below min_cut of its speed
-        for (w_max, min_cut) in [(1.0, 0.0), (0.002, 1.0 / 16.0)] {
+        // (at ω_max = 1 every plateau tick is above ω_max, whose own cap is the same;
+        // at ω_max = 2 the ticks beyond x = 16.9 mm, where ρ > 50 mm, are not)
+        for (w_max, min_cut) in [(1.0, 0.0), (2.0, 0.0), (0.002, 1.0 / 16.0)] {
             let mut bins = CapBins::new(length, n_bins);
             let m = run(w_max, Some(&mut bins), true, min_cut);
             assert!(m.max_w > w_max);

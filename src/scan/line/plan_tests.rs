@@ -234,7 +234,44 @@ fn a_fold_is_refused_as_a_step_by_both_rules() {
                 assert!((at_mm - 20.0).abs() < 3.0, "{kind:?}: at {at_mm}");
                 assert_eq!(limit_deg_s, 1f64.to_degrees());
                 assert!(to_deg_s > limit_deg_s && from_deg_s > limit_deg_s);
-                assert!(scale > 0.0 && scale < 0.75, "{kind:?}: {scale}");
+                // found on the first round, which cut the speed to 1/16 at the fold
+                assert!(scale > 0.06 && scale <= 1.0 / 16.0, "{kind:?}: {scale}");
+            }
+            other => panic!("{kind:?}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_fold_just_above_the_limit_is_slowed_round_after_round_and_refused() {
+    // the fold turns the tool by its whole angle within one tick, whatever the speed: with
+    // ω_max at 0.9 of that rate each round cuts the speed by 0.9 only (no step is diagnosed
+    // below a cut to 0.75) and the angular speed stays; after the rounds allowed, refused
+    let c = folded();
+    let curves = [&c[0], &c[1]];
+    let (_, end) = c[0].domain();
+    let line = over(&curves, 0.0, end);
+    let table = ProbeTable::build(&line).unwrap();
+    let limits = limits();
+    let robot = LineSlowing::default();
+    // the fold's rate: its angle atan(8/20) in one tick of T
+    let w_fold = (8.0f64 / 20.0).atan() / limits.period_s;
+    let full = plan(&line, &table, &limits, 1e6, SlowdownKind::WholeLine, &robot).unwrap();
+    assert!(
+        (full.angular_rad_s - w_fold).abs() < 1e-6 * w_fold,
+        "{}",
+        full.angular_rad_s
+    );
+    for kind in [SlowdownKind::WholeLine, SlowdownKind::Local] {
+        match plan(&line, &table, &limits, 0.9 * w_fold, kind, &robot) {
+            Err(LineError::SlowdownFailed {
+                rounds,
+                limit_deg_s,
+                scale,
+            }) => {
+                assert_eq!(rounds, 32);
+                assert_eq!(limit_deg_s, (0.9 * w_fold).to_degrees());
+                assert!(scale > 0.0 && scale < 0.9f64.powi(31), "{kind:?}: {scale}");
             }
             other => panic!("{kind:?}: {other:?}"),
         }

@@ -262,6 +262,21 @@ fn the_nodes_hold_every_knot_inside_the_line_in_either_direction() {
 }
 
 #[test]
+fn a_knot_that_rounds_onto_the_end_is_not_a_break() {
+    // the knot 1 − 2⁻⁵³ lies inside (−0.75, 1), but 1 − 2⁻⁵³ + 0.75 rounds (to even) onto
+    // 1.75 = V: as a break it would make a panel of length 0 (ds = 0, a turn of 0/0 per mm)
+    let k = 1.0 - f64::EPSILON / 2.0;
+    assert_eq!(k + 0.75, 1.75);
+    let c = knotted(&[0.0, k, 2.0, 3.0]);
+    assert_eq!(c[0].knots_between(-0.75, 1.0), &[0.0, k]);
+    let curves = [&c[0], &c[1]];
+    let nodes = ProbeTable::nodes(&over(&curves, -0.75, 1.0));
+    check_nodes(&nodes, &[0.75], 1.75, 1.75 / 64.0);
+    // ⌈0.75/(1.75/64)⌉ + ⌈1/(1.75/64)⌉ = 28 + 37 panels
+    assert_eq!(nodes.len(), 65 + 1);
+}
+
+#[test]
 fn a_huge_line_has_at_most_max_panels() {
     // 2 km: panels of 2e6/4e6 = 0.5 mm, not 0.25
     let a = line(Vector3::zeros(), Vector3::new(0.0, 2e6, 0.0)).unwrap();
