@@ -44,8 +44,10 @@ pub const FD_STEP_MM: f64 = 2.5e-4;
 /// Rounds of replanning allowed to bring the angular speed within its limit.
 const MAX_SLOWDOWN_ROUNDS: usize = 32;
 
-/// A slowdown round that cuts the planned speed v to a fraction f < this of the last round's
-/// must lower the angular speed to at most √f of its last value: half, in ratio, of the
+/// Once the slowdown rounds since the last one judged have cut the planned speed v to a
+/// fraction f < this of that round's, the angular speed must have dropped to at most √f of its
+/// value there (rounds of small cuts, an angular speed just above its limit, add up to one
+/// cut judged): half, in ratio, of the
 /// proportional drop a smooth surface gives (there ω ∝ v, and a round lands within 1 % of
 /// the limit in every case looked at, so the test passes). Otherwise the
 /// orientation changes by nearly a step (a kink or fold in the fitted surface), which no speed
@@ -540,6 +542,10 @@ fn plan_line_whole(
     };
     let mut w = w_full;
     let mut scale = 1.0;
+    // the round the step test measures from: the last it judged (at first the full speed),
+    // so that rounds of small cuts, ω just above its limit, add up to a cut it can judge
+    // (judged round by round, a fold within 4/3 of the limit was never found)
+    let (mut w_reference, mut v_reference) = (w_full, plan.profile.velocity_mm_s);
     for _ in 0..MAX_SLOWDOWN_ROUNDS {
         if w <= max_angular_rad_s {
             return Ok(plan);
@@ -551,15 +557,18 @@ fn plan_line_whole(
             * (1.0 - 1e-6);
         let profile = Profile::new(length, &scaled(limits, scale))?;
         let (w_new, at, err) = measure(line, table, &profile, linked)?;
-        let f = profile.velocity_mm_s / plan.profile.velocity_mm_s;
-        if w_new > max_angular_rad_s && f < STEP_SPEED_CUT && w_new > f.sqrt() * w {
-            return Err(LineError::OrientationStep {
-                at_mm: at,
-                scale: profile.velocity_mm_s / full_speed_mm_s,
-                from_deg_s: w.to_degrees(),
-                to_deg_s: w_new.to_degrees(),
-                limit_deg_s: max_angular_rad_s.to_degrees(),
-            });
+        let f = profile.velocity_mm_s / v_reference;
+        if f < STEP_SPEED_CUT {
+            if w_new > max_angular_rad_s && w_new > f.sqrt() * w_reference {
+                return Err(LineError::OrientationStep {
+                    at_mm: at,
+                    scale: profile.velocity_mm_s / full_speed_mm_s,
+                    from_deg_s: w_reference.to_degrees(),
+                    to_deg_s: w_new.to_degrees(),
+                    limit_deg_s: max_angular_rad_s.to_degrees(),
+                });
+            }
+            (w_reference, v_reference) = (w_new, profile.velocity_mm_s);
         }
         w = w_new;
         plan.profile = profile;

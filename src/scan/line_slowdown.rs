@@ -166,8 +166,11 @@ pub(crate) fn plan_line_local(
     let mut limit = SpeedLimit::uniform(length, limits.max_velocity_mm_s)?
         .lowered(&bins.cuts())
         .lowered(robot_cuts);
-    let mut last = m;
-    let mut last_profile = full;
+    // the round the step test measures from: the last it judged (at first the full speed),
+    // so that rounds of small cuts, an angular speed just above its limit, add up to a cut it
+    // can judge (judged round by round, a fold within 4/3 of the limit was never found)
+    let mut reference = m;
+    let mut reference_profile = full;
     for _ in 0..MAX_ROUNDS {
         let profile = Profile::local_limited(&limit, limits)?;
         let mut bins = CapBins::new(length, n_bins);
@@ -194,24 +197,27 @@ pub(crate) fn plan_line_local(
         if m.max_w <= max_angular_rad_s && m.axes_within {
             return Ok(plan);
         }
-        // a step: the worst tick, at a place the last round slowed by f (its speed there now
-        // over the last round's speed at the same place), turned no slower by √f. Taken at
-        // the same place: the worst tick may move to where the line was barely slowed (a
-        // smooth bend just over the limit, the worst tick in a ramp), and speeds at two
-        // places say nothing of a step
-        let f = m.v_at_mm_s / speed_at_mm(&last_profile, m.at_mm);
-        if m.max_w > max_angular_rad_s && f < step_speed_cut && m.max_w > f.sqrt() * last.max_w {
+        // a step: the worst tick, at a place the rounds since the reference slowed by f (its
+        // speed there now over the reference's speed at the same place), turned no slower by
+        // √f. Taken at the same place: the worst tick may move to where the line was barely
+        // slowed (a smooth bend just over the limit, the worst tick in a ramp), and speeds at
+        // two places say nothing of a step
+        let f = m.v_at_mm_s / speed_at_mm(&reference_profile, m.at_mm);
+        let judged = f < step_speed_cut;
+        if judged && m.max_w > max_angular_rad_s && m.max_w > f.sqrt() * reference.max_w {
             return Err(LineError::OrientationStep {
                 at_mm: m.at_mm,
                 scale: m.v_at_mm_s / full_speed,
-                from_deg_s: last.max_w.to_degrees(),
+                from_deg_s: reference.max_w.to_degrees(),
                 to_deg_s: m.max_w.to_degrees(),
                 limit_deg_s: max_angular_rad_s.to_degrees(),
             });
         }
         limit = limit.lowered(&bins.cuts());
-        last = m;
-        last_profile = profile;
+        if judged {
+            reference = m;
+            reference_profile = profile;
+        }
     }
     Err(LineError::SlowdownFailed {
         rounds: MAX_ROUNDS,

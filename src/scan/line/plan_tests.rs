@@ -243,10 +243,13 @@ fn a_fold_is_refused_as_a_step_by_both_rules() {
 }
 
 #[test]
-fn a_fold_just_above_the_limit_is_slowed_round_after_round_and_refused() {
+fn a_fold_just_above_the_limit_is_refused_as_a_step_once_the_cuts_add_up() {
     // the fold turns the tool by its whole angle within one tick, whatever the speed: with
-    // ω_max at 0.9 of that rate each round cuts the speed by 0.9 only (no step is diagnosed
-    // below a cut to 0.75) and the angular speed stays; after the rounds allowed, refused
+    // ω_max at 0.9 of that rate each round cuts the speed by 0.9 only, and the angular speed
+    // stays. Judged round by round (a cut to 0.9 is above the 0.75 the test needs) this was
+    // slowed 32 times, to 0.9^32 of the speed, and refused as SlowdownFailed; the cuts now add
+    // up (0.9³ = 0.729 < 0.75 after three rounds, the ticks rounding v' down a little more) and
+    // the fold is named as the step it is
     let c = folded();
     let curves = [&c[0], &c[1]];
     let (_, end) = c[0].domain();
@@ -264,14 +267,25 @@ fn a_fold_just_above_the_limit_is_slowed_round_after_round_and_refused() {
     );
     for kind in [SlowdownKind::WholeLine, SlowdownKind::Local] {
         match plan(&line, &table, &limits, 0.9 * w_fold, kind, &robot) {
-            Err(LineError::SlowdownFailed {
-                rounds,
+            Err(LineError::OrientationStep {
+                from_deg_s,
+                to_deg_s,
                 limit_deg_s,
                 scale,
+                ..
             }) => {
-                assert_eq!(rounds, 32);
+                let w_deg_s = w_fold.to_degrees();
+                assert!(
+                    (from_deg_s - w_deg_s).abs() < 1e-6 * w_deg_s,
+                    "{kind:?}: {from_deg_s}"
+                );
+                assert!(
+                    (to_deg_s - w_deg_s).abs() < 1e-6 * w_deg_s,
+                    "{kind:?}: {to_deg_s}"
+                );
                 assert_eq!(limit_deg_s, (0.9 * w_fold).to_degrees());
-                assert!(scale > 0.0 && scale < 0.9f64.powi(31), "{kind:?}: {scale}");
+                // found at the first cut that adds up to below 0.75: 0.9³ for the whole line
+                assert!(scale > 0.6 && scale < 0.75, "{kind:?}: {scale}");
             }
             other => panic!("{kind:?}: {other:?}"),
         }
