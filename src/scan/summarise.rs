@@ -11,7 +11,7 @@ use super::lines::{Planned, ORIENTATION_SAMPLES};
 use super::linked::LineAxes;
 use super::raster;
 use super::summary::{
-    Checks, LineSummary, LinkedLineSummary, RateCheck, Slowdown, TransitionSummary,
+    Checks, LineSummary, LinkedLineSummary, ProbeSettings, RateCheck, Slowdown, TransitionSummary,
 };
 use super::{summary, ScanSummary};
 use crate::robot::RobotReport;
@@ -381,26 +381,14 @@ fn phase_totals(
 }
 
 /// The probe's settings as the summary lists them.
-fn probe_settings(setup: &ScanSetup) -> BTreeMap<String, serde_json::Value> {
-    let mut probe = BTreeMap::new();
-    probe.insert(
-        "standoff_mm".to_string(),
-        serde_json::json!(setup.probe.standoff_mm),
-    );
-    probe.insert(
-        "tilt_deg".to_string(),
-        serde_json::json!(setup.probe.tilt_rad.to_degrees()),
-    );
-    probe.insert("x_axis".to_string(), serde_json::json!(setup.probe.x_axis));
-    probe.insert(
-        "retract_mm".to_string(),
-        serde_json::json!(setup.retract_mm),
-    );
-    probe.insert(
-        "orientation".to_string(),
-        serde_json::json!("surface-normal"),
-    );
-    probe
+fn probe_settings(setup: &ScanSetup) -> ProbeSettings {
+    ProbeSettings {
+        orientation: "surface-normal",
+        retract_mm: setup.retract_mm,
+        standoff_mm: setup.probe.standoff_mm,
+        tilt_deg: setup.probe.tilt_rad.to_degrees(),
+        x_axis: setup.probe.x_axis,
+    }
 }
 
 /// The limits asked for (the s-curve's jerk limits only with an s-curve).

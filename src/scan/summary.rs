@@ -8,6 +8,7 @@ use serde::Serialize;
 
 pub use crate::io::summary::SCHEMA_VERSION;
 use crate::robot::RobotReport;
+use crate::scan::probe::XAxis;
 
 /// Relative slack allowed on a rate limit: the quantised trapezoid's counts are ceilings with
 /// a relative tolerance of [`crate::tol::TICK_CEIL_REL`] (1e-9), so a speed may sit above its
@@ -267,7 +268,7 @@ pub struct ScanSummary {
     /// Smallest coverage over the lines.
     pub min_coverage: f64,
     /// Probe settings: standoff (mm), tilt (deg), x axis mode, retract (mm).
-    pub probe: BTreeMap<String, serde_json::Value>,
+    pub probe: ProbeSettings,
     /// The limits asked for.
     pub requested: BTreeMap<String, f64>,
     /// Lines slowed down for the angular speed limit.
@@ -285,4 +286,20 @@ pub struct ScanSummary {
     pub cscan: Option<crate::scan::cscan::summary::CscanSummary>,
     /// Everything the user should know.
     pub warnings: Vec<String>,
+}
+
+/// The probe's settings as `summary.json`'s `probe` lists them (its keys in this order,
+/// alphabetical, as they have always been written).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ProbeSettings {
+    /// The orientation mode: "surface-normal", the only one.
+    pub orientation: &'static str,
+    /// How far the probe backs off along the normal before and after a line, mm.
+    pub retract_mm: f64,
+    /// Water path along the beam, mm.
+    pub standoff_mm: f64,
+    /// Beam angle from the normal in the scan plane, deg.
+    pub tilt_deg: f64,
+    /// Heading of the tool x axis ("travel" or "line").
+    pub x_axis: XAxis,
 }
