@@ -16,8 +16,8 @@ use libfuzzer_sys::fuzz_target;
 use lieplan::io::config::Config;
 use lieplan::io::output::OutputDir;
 use lieplan::io::points::{parse_points, PointFormat};
-use lieplan::profile::Profile;
 use lieplan::planner::PlanSetup;
+use lieplan::profile::Profile;
 use lieplan::{Plan, PlanConfig, WriteOptions};
 
 fn scratch() -> PathBuf {
@@ -56,7 +56,8 @@ fuzz_target!(|data: &[u8]| {
         None if config.path.points.is_some() => return, // would read a file
         None => None,
     };
-    let Ok(prepared) = PlanSetup::new(&PlanConfig::from_config(config.clone(), file, points)) else {
+    let Ok(prepared) = PlanSetup::new(&PlanConfig::from_config(config.clone(), file, points))
+    else {
         return;
     };
     let cap = match &prepared.robot {
@@ -80,7 +81,11 @@ fuzz_target!(|data: &[u8]| {
             return;
         };
         let written = Plan::from_setup(prepared.clone(), file.to_path_buf())
-            .and_then(|plan| plan.write_into(&mut out, &WriteOptions::default()).map(|_| plan));
+            .map_err(lieplan::WriteError::from)
+            .and_then(|plan| {
+                plan.write_into(&mut out, &WriteOptions::default())
+                    .map(|_| plan)
+            });
         if let Ok(plan) = written {
             let s = plan.summary();
             for (what, v) in [

@@ -47,7 +47,8 @@ fn holds_word(text: &str, word: &str) -> bool {
     text.match_indices(word).any(|(i, _)| {
         let before = i.checked_sub(1).map(|j| bytes[j]);
         let after = bytes.get(i + word.len()).copied();
-        !before.is_some_and(|b| b.is_ascii_alphanumeric()) && !after.is_some_and(|b| b.is_ascii_alphanumeric())
+        !before.is_some_and(|b| b.is_ascii_alphanumeric())
+            && !after.is_some_and(|b| b.is_ascii_alphanumeric())
     })
 }
 
@@ -64,10 +65,12 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let points = match points_bytes {
-        Some(bytes) => match parse_points(&String::from_utf8_lossy(bytes), "<fuzz>", PointFormat::Auto) {
-            Ok(set) => Some(set.points),
-            Err(_) => return,
-        },
+        Some(bytes) => {
+            match parse_points(&String::from_utf8_lossy(bytes), "<fuzz>", PointFormat::Auto) {
+                Ok(set) => Some(set.points),
+                Err(_) => return,
+            }
+        }
         None if config.path.points.is_some() => return, // would read a file
         None => None,
     };
@@ -94,6 +97,7 @@ fuzz_target!(|data: &[u8]| {
             ..WriteOptions::default()
         };
         let written = Plan::from_setup(prepared, file.to_path_buf())
+            .map_err(lieplan::WriteError::from)
             .and_then(|plan| plan.write_into(&mut out, &options).map(|_| plan));
         if written.is_ok() {
             let mut all = Vec::new();
@@ -111,10 +115,16 @@ fuzz_target!(|data: &[u8]| {
                     "{name} holds a non-finite number"
                 );
                 if svg {
-                    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"), "{name} is not a whole SVG");
+                    assert!(
+                        text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+                        "{name} is not a whole SVG"
+                    );
                 } else {
                     pages += 1;
-                    assert!(text.trim_end().ends_with("</html>"), "{name} is not a whole page");
+                    assert!(
+                        text.trim_end().ends_with("</html>"),
+                        "{name} is not a whole page"
+                    );
                 }
             }
             assert_eq!(pages, 1, "one report.html");

@@ -90,7 +90,11 @@ fuzz_target!(|data: &[u8]| {
         Ok(p) => ticks = ticks.saturating_add(p.n().saturating_mul(setup.sections.len() as u64)),
         Err(_) => ticks = u64::MAX,
     }
-    let cap = if setup.robot.is_some() { 20_000 } else { 100_000 };
+    let cap = if setup.robot.is_some() {
+        20_000
+    } else {
+        100_000
+    };
     if ticks > cap {
         let _ = std::fs::remove_dir_all(&base);
         return;
@@ -102,7 +106,11 @@ fuzz_target!(|data: &[u8]| {
             return;
         };
         let written = Scan::from_setup(setup.clone())
-            .and_then(|scan| scan.write_into(&mut out, &WriteOptions::default()).map(|_| scan));
+            .map_err(lieplan::WriteError::from)
+            .and_then(|scan| {
+                scan.write_into(&mut out, &WriteOptions::default())
+                    .map(|_| scan)
+            });
         if let Ok(scan) = written {
             let s = scan.summary();
             assert_eq!(s.lines, setup.sections.len());
