@@ -25,6 +25,7 @@ use crate::so3;
 
 use super::config::{Probe, XAxis};
 use super::linked::LinkedAxes;
+use super::step_test::{Judgement, StepTest, STEP_SPEED_CUT};
 use super::surface::{Surface, SurfaceError, SurfacePoint, Warm};
 
 /// Target panel length of the probe-path table, mm of curve parameter.
@@ -44,18 +45,6 @@ pub const FD_STEP_MM: f64 = 2.5e-4;
 /// Rounds of replanning allowed to bring the angular speed within its limit.
 const MAX_SLOWDOWN_ROUNDS: usize = 32;
 
-/// Once the slowdown rounds since the last one judged have cut the planned speed v to a
-/// fraction f < this of that round's, the angular speed must have dropped to at most √f of its
-/// value there (rounds of small cuts, an angular speed just above its limit, add up to one
-/// cut judged): half, in ratio, of the
-/// proportional drop a smooth surface gives (there ω ∝ v, and a round lands within 1 % of
-/// the limit in every case looked at, so the test passes). Otherwise the
-/// orientation changes by nearly a step (a kink or fold in the fitted surface), which no speed
-/// fixes, and the line is refused. Without it such lines were slowed round after round: 10.7
-/// million ticks and 12 s for a 195 mm line whose angular speed stayed at 112 deg/s while the
-/// speed halved each round, 93 million ticks and 45 s for another (fuzzed scans,
-/// docs/hardening.md, finding 11).
-const STEP_SPEED_CUT: f64 = 0.75;
 /// The most a round may cut the speed (a fraction of the last round's): a line needing a
 /// larger cut takes several rounds, so a step is found after at most 16 times the line's
 /// full-speed ticks, not after the 680-fold cut its first measurement asked for.
@@ -542,10 +531,9 @@ fn plan_line_whole(
     };
     let mut w = w_full;
     let mut scale = 1.0;
-    // the round the step test measures from: the last it judged (at first the full speed),
-    // so that rounds of small cuts, ω just above its limit, add up to a cut it can judge
-    // (judged round by round, a fold within 4/3 of the limit was never found)
-    let (mut w_reference, mut v_reference) = (w_full, plan.profile.velocity_mm_s);
+    // the step test's reference round keeps its planned speed (the same on every tick of the
+    // plateau, where ω is largest)
+    let mut step = StepTest::new(STEP_SPEED_CUT, w_full, full_speed_mm_s);
     for _ in 0..MAX_SLOWDOWN_ROUNDS {
         if w <= max_angular_rad_s {
             return Ok(plan);
@@ -557,18 +545,17 @@ fn plan_line_whole(
             * (1.0 - 1e-6);
         let profile = Profile::new(length, &scaled(limits, scale))?;
         let (w_new, at, err) = measure(line, table, &profile, linked)?;
-        let f = profile.velocity_mm_s / v_reference;
-        if f < STEP_SPEED_CUT {
-            if w_new > max_angular_rad_s && w_new > f.sqrt() * w_reference {
-                return Err(LineError::OrientationStep {
-                    at_mm: at,
-                    scale: profile.velocity_mm_s / full_speed_mm_s,
-                    from_deg_s: w_reference.to_degrees(),
-                    to_deg_s: w_new.to_degrees(),
-                    limit_deg_s: max_angular_rad_s.to_degrees(),
-                });
-            }
-            (w_reference, v_reference) = (w_new, profile.velocity_mm_s);
+        let f = profile.velocity_mm_s / step.reference();
+        if let Judgement::Step { from_rad_s } =
+            step.judge(f, w_new, max_angular_rad_s, || profile.velocity_mm_s)
+        {
+            return Err(LineError::OrientationStep {
+                at_mm: at,
+                scale: profile.velocity_mm_s / full_speed_mm_s,
+                from_deg_s: from_rad_s.to_degrees(),
+                to_deg_s: w_new.to_degrees(),
+                limit_deg_s: max_angular_rad_s.to_degrees(),
+            });
         }
         w = w_new;
         plan.profile = profile;

@@ -17,6 +17,7 @@ use crate::so3;
 
 use super::line::{LineCursor, LineError, LineGeometry, LinePlan, ProbeTable};
 use super::linked::LinkedAxes;
+use super::step_test::{Judgement, StepTest};
 
 /// Rounds of dry runs allowed to bring every tick within ω_max.
 const MAX_ROUNDS: usize = 32;
@@ -166,11 +167,9 @@ pub(crate) fn plan_line_local(
     let mut limit = SpeedLimit::uniform(length, limits.max_velocity_mm_s)?
         .lowered(&bins.cuts())
         .lowered(robot_cuts);
-    // the round the step test measures from: the last it judged (at first the full speed),
-    // so that rounds of small cuts, an angular speed just above its limit, add up to a cut it
-    // can judge (judged round by round, a fold within 4/3 of the limit was never found)
-    let mut reference = m;
-    let mut reference_profile = full;
+    // the step test's reference round keeps its profile, to read its speed at the place of a
+    // later round's worst tick
+    let mut step = StepTest::new(step_speed_cut, m.max_w, full);
     for _ in 0..MAX_ROUNDS {
         let profile = Profile::local_limited(&limit, limits)?;
         let mut bins = CapBins::new(length, n_bins);
@@ -190,7 +189,7 @@ pub(crate) fn plan_line_local(
                 .map_or(full_speed, |s| s.speed_mm_s * l.time_scale()),
             _ => full_speed,
         };
-        plan.profile = profile.clone();
+        plan.profile = profile;
         plan.speed_scale = (slowest / full_speed).min(1.0);
         plan.angular_rad_s = m.max_w;
         plan.max_step_error_mm = m.max_step_error_mm;
@@ -202,22 +201,19 @@ pub(crate) fn plan_line_local(
         // √f. Taken at the same place: the worst tick may move to where the line was barely
         // slowed (a smooth bend just over the limit, the worst tick in a ramp), and speeds at
         // two places say nothing of a step
-        let f = m.v_at_mm_s / speed_at_mm(&reference_profile, m.at_mm);
-        let judged = f < step_speed_cut;
-        if judged && m.max_w > max_angular_rad_s && m.max_w > f.sqrt() * reference.max_w {
+        let f = m.v_at_mm_s / speed_at_mm(step.reference(), m.at_mm);
+        if let Judgement::Step { from_rad_s } =
+            step.judge(f, m.max_w, max_angular_rad_s, || plan.profile.clone())
+        {
             return Err(LineError::OrientationStep {
                 at_mm: m.at_mm,
                 scale: m.v_at_mm_s / full_speed,
-                from_deg_s: reference.max_w.to_degrees(),
+                from_deg_s: from_rad_s.to_degrees(),
                 to_deg_s: m.max_w.to_degrees(),
                 limit_deg_s: max_angular_rad_s.to_degrees(),
             });
         }
         limit = limit.lowered(&bins.cuts());
-        if judged {
-            reference = m;
-            reference_profile = profile;
-        }
     }
     Err(LineError::SlowdownFailed {
         rounds: MAX_ROUNDS,

@@ -18,7 +18,8 @@
 //! Files: `config.rs` (the TOML keys and their checks; `probe.rs` the `[probe]` keys and the
 //! outside rule, `axes_config.rs` the `[track]` and `[rotary]` keys), `sections.rs` (the
 //! measured sections read and fitted), `surface.rs`, `line.rs` (one line's probe path and
-//! profile), `line_slowdown.rs`, `lines.rs` (every line planned, the axes placed, the legs
+//! profile), `line_slowdown.rs`, `step_test.rs` (the slowdown's test for a step in the
+//! orientation, which both rules run), `lines.rs` (every line planned, the axes placed, the legs
 //! built), `axes.rs`, `axis_spline.rs` and `linked.rs` (the seven-axis linkage), `legs.rs`,
 //! `raster.rs` (the stitched [`ScanTicks`]), `robot_slowdown.rs`, `planned.rs` ([`Scan`]),
 //! `acquisition.rs` and `cscan/` (the C-scan's pulses and grid), `summary.rs` (the
@@ -41,6 +42,7 @@ pub mod probe;
 pub mod raster;
 mod robot_slowdown;
 mod sections;
+mod step_test;
 mod summarise;
 pub mod summary;
 pub mod surface;
