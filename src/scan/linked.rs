@@ -405,10 +405,15 @@ pub(crate) fn link_line(
         let a = r.direction.into_inner();
         let g = match r.beam_direction {
             Some(g) => g.into_inner(),
-            None => default_beam(setup, r, frame),
+            None => default_beam(setup, r, frame).ok_or_else(|| ScanError::AxisLimit {
+                key: "rotary.beam_direction",
+                message: format!(
+                    "line {index} (section {section_id}): the robot base lies on the rotary axis (within {BASE_ON_AXIS_MM} mm), so no default beam direction runs from it to the axis: give rotary.beam_direction"
+                ),
+            })?,
         };
         let g_perp = g - a * a.dot(&g);
-        if g_perp.norm() < MIN_BEAM_SIN * g.norm() {
+        if g_perp.norm() < MIN_BEAM_SIN {
             return Err(ScanError::AxisLimit {
                 key: "rotary.beam_direction",
                 message: format!(
@@ -531,12 +536,16 @@ pub(crate) fn link_line(
     }))
 }
 
-/// The default beam direction of a line: from the robot base (at the line's track position)
-/// towards the rotary axis, normal to the axis; +z of the cell without a robot (refused
-/// earlier: the config then requires `rotary.beam_direction`).
-fn default_beam(setup: &ScanSetup, rotary: &Rotary, frame: &LineFrame) -> Vector3<f64> {
+/// A robot base nearer the rotary axis than this, mm, has no direction towards it.
+const BASE_ON_AXIS_MM: f64 = 1e-3;
+
+/// The default beam direction of a line (unit): from the robot base (at the line's track
+/// position) towards the rotary axis, normal to the axis; −z of the cell without a robot (the
+/// config then requires `rotary.beam_direction`, so only a caller that skipped its checks gets
+/// it). `None` when the base lies within [`BASE_ON_AXIS_MM`] of the axis.
+fn default_beam(setup: &ScanSetup, rotary: &Rotary, frame: &LineFrame) -> Option<Vector3<f64>> {
     let Some(robot) = &setup.robot else {
-        return -Vector3::z();
+        return Some(Vector3::new(0.0, 0.0, -1.0)); // not -z(), whose zeros print as "-0"
     };
     let mut base = robot.platform_from_base().translation.vector;
     if let Some(t) = &setup.track {
@@ -544,7 +553,9 @@ fn default_beam(setup: &ScanSetup, rotary: &Rotary, frame: &LineFrame) -> Vector
     }
     let a = rotary.direction.into_inner();
     let r = base - rotary.point_mm;
-    -(r - a * a.dot(&r))
+    let towards_axis = -(r - a * a.dot(&r));
+    let distance_mm = towards_axis.norm();
+    (distance_mm >= BASE_ON_AXIS_MM).then(|| towards_axis / distance_mm)
 }
 
 /// Shifts an unwrapped angle sequence by whole turns so that it overflows `[lo, hi]` the
@@ -597,5 +608,7 @@ fn soft_clamp(x: f64, lo: f64, hi: f64, band: f64) -> f64 {
     }
 }
 
+#[cfg(test)]
+mod link_tests;
 #[cfg(test)]
 mod tests;
