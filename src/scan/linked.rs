@@ -238,6 +238,34 @@ fn lowest_cap(run: &[(f64, Binding)]) -> (f64, Binding) {
         })
 }
 
+#[cfg(test)]
+impl LinkedAxes {
+    /// A linked rotary alone, its law `rotary` about `axis` with the speed (rad/s) and
+    /// acceleration (rad/s²) limits `limits`, the track fixed at 0: for the unit tests of the
+    /// modules that use a line's axes (the fields it sets are private here).
+    pub(crate) fn rotary_for_tests(
+        rotary: AxisSpline,
+        axis: Unit<Vector3<f64>>,
+        limits: (f64, Option<f64>),
+    ) -> LinkedAxes {
+        LinkedAxes {
+            length_mm: rotary.length(),
+            rotary: Some(rotary),
+            track: None,
+            fixed: AxesAt {
+                track_mm: 0.0,
+                rotary_rad: 0.0,
+            },
+            rotary_limits: Some(limits),
+            track_limits: None,
+            axis: Some(axis),
+            beam: None,
+            softened: false,
+            max_stray_rad: 0.0,
+        }
+    }
+}
+
 /// The linked axes followed tick by tick on a dry run: their backward differences, as the
 /// stitch computes them (speed (x_k − x_{k−1})/T, acceleration (v_k − v_{k−1})/T), from rest
 /// at the line's start.
