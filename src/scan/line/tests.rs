@@ -30,7 +30,8 @@ fn on_a_plane_the_probe_path_is_the_section_lifted_and_inverts_exactly() {
     };
     let table = ProbeTable::build(&geometry).unwrap();
     assert!((table.length_mm() - 50.0).abs() < 1e-9);
-    assert!(table.max_turn_rad_mm < 1e-12);
+    // the tool's orientation is the same matrix at every node: no turn, named at the start
+    assert_eq!((table.max_turn_rad_mm, table.max_turn_at_mm), (0.0, 0.0));
     let mut hint = 0;
     for s in [0.0, 0.1, 12.345, 49.99, 50.0] {
         let v = table.invert(s, &mut hint);
