@@ -467,14 +467,8 @@ fn measure(
 ///
 /// With `slowdown` = [`SlowdownKind::Local`] the line is slowed only where it turns too fast
 /// instead (`line_slowdown.rs`). With a jerk limit the local profile's plateaus are not
-/// time-optimal (a slow stretch is crossed at its lowest cap, `profile/local_scurve.rs`), but
-/// never slower than the whole-line rule's: that runs the whole line at the lowest cap (or
-/// below it) with its acceleration and jerk cut too, and the local profile's speed is at least
-/// as high at every point (its ramps are the full-speed profile's, its plateaus at their runs'
-/// lowest caps, and a plateau too short for its transitions is lowered only towards its slower
-/// neighbour's speed, or to the most that fits from rest to rest). So the local rule's plan is
-/// taken as it is (an earlier version also planned the whole line and kept the shorter; on no
-/// line tried was it the whole-line one, `with_a_jerk_limit_the_local_rule_is_never_the_longer`).
+/// time-optimal (a slow stretch is crossed at its lowest cap, `profile/local_scurve.rs`): where
+/// the whole-line rule gives the shorter line, and the robot asked for no caps, that is taken.
 pub fn plan_line(
     line: &LineGeometry<'_>,
     table: &ProbeTable,
@@ -488,7 +482,7 @@ pub fn plan_line(
     // the angular check then runs on the slower line. scaled(·, 1) is exact
     let limits = &scaled(limits, robot.scale);
     if slowdown == SlowdownKind::Local {
-        return super::line_slowdown::plan_line_local(
+        let local = super::line_slowdown::plan_line_local(
             line,
             table,
             limits,
@@ -497,7 +491,18 @@ pub fn plan_line(
             MAX_CUT_PER_ROUND,
             STEP_SPEED_CUT,
             linked,
-        );
+        )?;
+        let slowed = matches!(local.profile.shape, crate::profile::Shape::Local(_));
+        if limits.max_jerk_mm_s3.is_some() && slowed && robot.cuts.is_empty() {
+            if let Ok(whole) =
+                plan_line_whole(line, table, limits, max_angular_rad_s, robot, linked)
+            {
+                if whole.profile.n() < local.profile.n() {
+                    return Ok(whole);
+                }
+            }
+        }
+        return Ok(local);
     }
     plan_line_whole(line, table, limits, max_angular_rad_s, robot, linked)
 }

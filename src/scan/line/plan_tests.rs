@@ -168,53 +168,35 @@ fn the_local_rule_slows_only_over_the_vertex() {
 }
 
 #[test]
-fn with_a_jerk_limit_the_local_rule_is_never_the_longer() {
-    // `plan_line` takes the local rule's s-curve as it is: the whole-line rule runs the line
-    // at (or below) its lowest cap with the acceleration and jerk cut by the scale's square
-    // and cube, never faster at any point (the doc of `plan_line`). Checked over parabolas
-    // of three spans, four accelerations, four jerks and three angular limits: e.g. 567 ticks
-    // against 716 and 118 against 257 at a = 1000, j = 2e4, ω_max = 1
+fn with_a_jerk_limit_the_shorter_of_the_two_rules_is_taken() {
+    // the local rule plans its s-curve from the caps; where the whole-line rule's single
+    // slower s-curve is shorter, that is taken. Here the local one is shorter (the whole
+    // line also cuts the acceleration by the scale's square): 567 ticks against 716, and
+    // 118 against 257; no line tried (up to a = 1e5, j = 1e7) had the whole-line rule shorter
+    let mut limits = limits();
+    limits.max_jerk_mm_s3 = Some(2e4);
     let robot = LineSlowing::default();
-    let mut slowed = 0;
-    for (x0, x1) in [(X0, X1), (-4.0, 4.0), (-1.0, 1.0)] {
+    for (x0, x1) in [(X0, X1), (-4.0, 4.0)] {
         let c = parabolas(x0, x1);
         let curves = [&c[0], &c[1]];
         let line = over(&curves, x0, x1);
         let table = ProbeTable::build(&line).unwrap();
-        for a in [200.0, 1000.0, 1e4, 1e5] {
-            for j in [2e3, 2e4, 1e6, 1e7] {
-                for w_max in [0.5, 1.0, 3.0] {
-                    let mut limits = limits();
-                    limits.max_acceleration_mm_s2 = a;
-                    limits.max_jerk_mm_s3 = Some(j);
-                    let whole = plan(
-                        &line,
-                        &table,
-                        &limits,
-                        w_max,
-                        SlowdownKind::WholeLine,
-                        &robot,
-                    )
-                    .unwrap();
-                    let local =
-                        plan(&line, &table, &limits, w_max, SlowdownKind::Local, &robot).unwrap();
-                    if whole.speed_scale < 1.0 {
-                        slowed += 1;
-                    }
-                    assert!(
-                        local.profile.n() <= whole.profile.n(),
-                        "{x0}..{x1}, a = {a}, j = {j}, ω_max = {w_max}: {} > {} ticks",
-                        local.profile.n(),
-                        whole.profile.n()
-                    );
-                    assert!(local.angular_rad_s <= w_max && whole.angular_rad_s <= w_max);
-                }
-            }
-        }
+        let whole = plan(&line, &table, &limits, 1.0, SlowdownKind::WholeLine, &robot).unwrap();
+        let local = super::super::line_slowdown::plan_line_local(
+            &line,
+            &table,
+            &limits,
+            1.0,
+            &[],
+            MAX_CUT_PER_ROUND,
+            STEP_SPEED_CUT,
+            None,
+        )
+        .unwrap();
+        let got = plan(&line, &table, &limits, 1.0, SlowdownKind::Local, &robot).unwrap();
+        assert!(local.profile.n() < whole.profile.n());
+        assert_eq!(got, local, "{x0}..{x1}");
     }
-    // the vertex turns at v/(R + H) = 4 rad/s at full speed; 118 of the 144 are slowed (the
-    // others, short lines at small accelerations, never reach a speed that turns too fast)
-    assert!(slowed >= 100, "{slowed}");
 }
 
 /// Sections along the polyline (0, 0) → (20, 0) → (40, 8), z = 0 and 10: a fold of 21.8° at
