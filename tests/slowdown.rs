@@ -523,3 +523,64 @@ fn the_example_blade_scan_keeps_every_line_limit_tick_by_tick() {
         worst_w.to_degrees()
     );
 }
+
+/// examples/blade-scan with an s-curve (`max_jerk_mm_s3 = 5000`) in `slowdown` = "local" and
+/// "whole-line". The local rule's jerk-limited plateaus are not time-optimal (a slow stretch is
+/// crossed at its lowest cap), so a slowed line takes the shorter of the two rules' plans
+/// (`scan::line::plan_line`): in local mode no line has more ticks than in whole-line mode,
+/// a line planned by the whole-line rule has exactly its ticks, and of the 9 slowed lines 7 take
+/// the whole-line plan (the local one has 1-5 more ticks on each) and 2 the local one (1 and 2
+/// fewer). Without the comparison the scan took 129.304 s instead of 129.216 s.
+#[test]
+fn with_a_jerk_limit_each_slowed_line_takes_the_shorter_rule() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = root.join("examples/blade-scan/blade-scan.toml");
+    let text = fs::read_to_string(&file).unwrap();
+    let scan = |slowdown: &str| {
+        let edited = text.replacen(
+            "max_acceleration_mm_s2 = 500.0\n",
+            &format!(
+                "max_acceleration_mm_s2 = 500.0\nprofile = \"s-curve\"\nmax_jerk_mm_s3 = 5000.0\nslowdown = \"{slowdown}\"\n"
+            ),
+            1,
+        );
+        assert_ne!(edited, text);
+        Scan::new(&ScanConfig::parse(&edited, &file).unwrap()).unwrap()
+    };
+    let (local, whole) = (scan("local"), scan("whole-line"));
+    let (ls, ws) = (local.summary(), whole.summary());
+    assert_eq!(ls.per_line.len(), ws.per_line.len());
+    let mode = |id: i64| {
+        ls.slowdowns
+            .iter()
+            .find(|s| s.section == id)
+            .map(|s| s.mode)
+    };
+    let (mut by_whole, mut by_local) = (0, 0);
+    for (l, w) in ls.per_line.iter().zip(&ws.per_line) {
+        assert_eq!(l.section, w.section);
+        assert!(
+            l.ticks <= w.ticks,
+            "section {}: {} > {} ticks",
+            l.section,
+            l.ticks,
+            w.ticks
+        );
+        match mode(l.section) {
+            Some("whole-line") => {
+                assert_eq!(l.ticks, w.ticks, "section {}", l.section);
+                by_whole += 1;
+            }
+            Some("local") => by_local += 1,
+            Some(other) => panic!("{other}"),
+            None => assert_eq!(l.ticks, w.ticks, "section {} not slowed", l.section),
+        }
+    }
+    assert_eq!((by_whole, by_local), (7, 2));
+    assert!(
+        ls.duration_s <= ws.duration_s,
+        "{} > {}",
+        ls.duration_s,
+        ws.duration_s
+    );
+}

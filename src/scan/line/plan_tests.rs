@@ -172,7 +172,10 @@ fn with_a_jerk_limit_the_shorter_of_the_two_rules_is_taken() {
     // the local rule plans its s-curve from the caps; where the whole-line rule's single
     // slower s-curve is shorter, that is taken. Here the local one is shorter (the whole
     // line also cuts the acceleration by the scale's square): 567 ticks against 716, and
-    // 118 against 257; no line tried (up to a = 1e5, j = 1e7) had the whole-line rule shorter
+    // 118 against 257; no parabola tried (up to a = 1e5, j = 1e7) had the whole-line rule
+    // shorter, 7 of the 9 slowed lines of examples/blade-scan with an s-curve do (their
+    // local plateaus at 0.74-0.78 of v, the whole-line rule's speed at 0.97-0.99:
+    // tests/slowdown.rs, `with_a_jerk_limit_each_slowed_line_takes_the_shorter_rule`)
     let mut limits = limits();
     limits.max_jerk_mm_s3 = Some(2e4);
     let robot = LineSlowing::default();
