@@ -502,6 +502,13 @@ fn the_default_beam_runs_from_the_robot_base_to_the_axis() {
     };
     assert_eq!(key, "rotary.beam_direction");
     assert!(message.contains("[0.0000, 0.0000, -1.0000]"), "{message}");
+    // 0.05 mm from the axis the base still has its direction (+y), a unit vector whatever
+    // the distance
+    let mut r = rotary(AxisMode::Linked, [-180.0, 180.0], 5.0, None);
+    r.point_mm = Vector3::new(0.0, -999.95, 0.0);
+    let s = setup(Some(r), None, robot());
+    let axes = link(&s, X0, X1).unwrap().0.unwrap();
+    assert!((axes.beam.unwrap() - Vector3::y()).norm() < 1e-9);
     // a robot base on the rotary's axis has no direction towards it
     let mut r = rotary(AxisMode::Linked, [-180.0, 180.0], 5.0, None);
     r.point_mm = Vector3::new(0.0, -1000.0, 0.0);
