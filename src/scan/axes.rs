@@ -51,7 +51,8 @@ pub fn robot_pose(
 /// component normal to the axis points along that of `face` (cell frame): the signed angle
 /// from one to the other about the axis, taken within π of `previous` and clamped to the
 /// limits. Returns the angle and whether it was clamped; `None` when either vector is
-/// parallel to the axis (no angle turns one towards the other).
+/// parallel to the axis, to 1e-9 of its length, or zero (no angle turns one towards the
+/// other).
 ///
 /// ```
 /// use lieplan::scan::axes::facing_angle;
@@ -86,7 +87,8 @@ pub fn facing_angle(
     let a = rotary.direction.into_inner();
     let n = mean_normal - a * a.dot(mean_normal);
     let f = face - a * a.dot(face);
-    if n.norm() < 1e-9 * mean_normal.norm() || f.norm() < 1e-9 * face.norm() {
+    // `<=`, so that a zero vector (0 ≤ 0) is refused too
+    if n.norm() <= 1e-9 * mean_normal.norm() || f.norm() <= 1e-9 * face.norm() {
         return None;
     }
     let raw = a.dot(&n.cross(&f)).atan2(n.dot(&f));
@@ -232,6 +234,9 @@ mod tests {
             (Vector3::z(), -Vector3::x()),
             (Vector3::new(1000.0, 1e-7, 0.0), Vector3::z()),
             (Vector3::z(), Vector3::new(1e3, 0.0, 1e-7)),
+            // zero vectors (atan2(0, 0) = 0 would be an arbitrary answer)
+            (Vector3::zeros(), Vector3::z()),
+            (Vector3::z(), Vector3::zeros()),
         ] {
             assert_eq!(facing_angle(&r, &mean, &face, 0.0), None, "{mean} {face}");
         }
