@@ -257,12 +257,20 @@ pub fn to_euler_xyz(r: &Rotation3<f64>) -> (f64, f64, f64) {
 }
 
 /// The unit quaternion (w, x, y, z) of R with w ≥ 0 (the two quaternions ±q give the same
-/// rotation). At w = 0 (θ = π) the sign follows [`log`]'s choice at π, so that the quaternion
-/// and the rotation vector agree.
+/// rotation). Within round-off of θ = π (|w| ≤ [`tol::LOG_AT_PI_SIN`], where w's sign is
+/// round-off and w may come out as −4ε at most) the sign is the one whose vector part points
+/// along [`log`]'s rotation vector, so that the quaternion and the rotation vector agree
+/// however the two computations round (each picking "the largest component positive" on its
+/// own rounded axis could pick opposite signs when two components tie).
 pub fn to_quaternion(r: &Rotation3<f64>) -> UnitQuaternion<f64> {
     let q = UnitQuaternion::from_rotation_matrix(r);
     let c = q.into_inner();
-    if c.w < 0.0 || (c.w == 0.0 && c.imag()[c.imag().iamax()] < 0.0) {
+    let flip = if c.w.abs() <= tol::LOG_AT_PI_SIN {
+        c.imag().dot(&log(r)) < 0.0
+    } else {
+        c.w < 0.0
+    };
+    if flip {
         UnitQuaternion::new_unchecked(-c)
     } else {
         q

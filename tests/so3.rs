@@ -383,6 +383,13 @@ fn quaternion_at_pi_agrees_with_log_for_both_signs_of_the_axis() {
         // negative here (−0.577350269189626 against 0.5773502691896257), so this is the case
         // where to_quaternion must flip it to agree with log
         Vector3::new(1.0, 1.0, -1.0) / 3f64.sqrt(),
+        // two-way ties: here nalgebra's quaternion and log rounded the axis differently, and
+        // "the largest component positive" picked opposite signs on them (0.7071067811865476
+        // against 0.7071067811865474): the quaternion now takes log's sign
+        Vector3::new(1.0, -1.0, 0.0) / 2f64.sqrt(),
+        Vector3::new(0.0, 1.0, -1.0) / 2f64.sqrt(),
+        Vector3::new(-1.0, 0.0, 1.0) / 2f64.sqrt(),
+        Vector3::new(1.0, 1.0, 0.0) / 2f64.sqrt(),
     ] {
         let mut seen = None;
         for axis in [k, -k] {
@@ -395,7 +402,6 @@ fn quaternion_at_pi_agrees_with_log_for_both_signs_of_the_axis() {
                 (q.imag() * PI - w).amax() < ROUND_OFF * PI,
                 "{k}: q = {q:?}, log = {w}"
             );
-            assert!(q.imag()[q.imag().iamax()] > 0.0, "{k}: {q:?}");
             // the same answer for K̂ and −K̂: the choice depends on R only
             if let Some(first) = seen {
                 assert_eq!(q, first, "{k}");
