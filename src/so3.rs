@@ -257,24 +257,28 @@ pub fn to_euler_xyz(r: &Rotation3<f64>) -> (f64, f64, f64) {
 }
 
 /// The unit quaternion (w, x, y, z) of R with w ≥ 0 (the two quaternions ±q give the same
-/// rotation). Within round-off of θ = π (|w| ≤ [`tol::LOG_AT_PI_SIN`], where w's sign is
-/// round-off and w may come out as −4ε at most) the sign is the one whose vector part points
-/// along [`log`]'s rotation vector, so that the quaternion and the rotation vector agree
-/// however the two computations round (each picking "the largest component positive" on its
-/// own rounded axis could pick opposite signs when two components tie).
+/// rotation). Within round-off of θ = π (|w| ≤ [`tol::LOG_AT_PI_SIN`], where the sign of w is
+/// round-off) the sign is the one whose vector part points along [`log`]'s rotation vector, so
+/// that the quaternion and the rotation vector agree however the two computations round (each
+/// picking "the largest component positive" on its own rounded axis could pick opposite signs
+/// when two components tie); where that sign leaves w < 0, w is set to 0, the half turn about
+/// that axis, which differs from R by 2|w| ≤ 8ε rad.
 pub fn to_quaternion(r: &Rotation3<f64>) -> UnitQuaternion<f64> {
     let q = UnitQuaternion::from_rotation_matrix(r);
     let c = q.into_inner();
-    let flip = if c.w.abs() <= tol::LOG_AT_PI_SIN {
-        c.imag().dot(&log(r)) < 0.0
-    } else {
-        c.w < 0.0
-    };
-    if flip {
-        UnitQuaternion::new_unchecked(-c)
-    } else {
-        q
+    if c.w.abs() > tol::LOG_AT_PI_SIN {
+        return if c.w < 0.0 {
+            UnitQuaternion::new_unchecked(-c)
+        } else {
+            q
+        };
     }
+    let mut c = if c.imag().dot(&log(r)) < 0.0 { -c } else { c };
+    if c.w <= 0.0 {
+        // −0.0 too (it compares equal to 0): the sign of a zero is printed
+        c.w = 0.0;
+    }
+    UnitQuaternion::new_normalize(c)
 }
 
 /// The rotation of a unit quaternion.

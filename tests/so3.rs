@@ -397,7 +397,11 @@ fn quaternion_at_pi_agrees_with_log_for_both_signs_of_the_axis() {
             let r = Rotation3::from_matrix_unchecked(m);
             let q = so3::to_quaternion(&r);
             let w = so3::log(&r);
-            assert!(q.w.abs() < 1e-15, "{k}: w = {}", q.w);
+            assert!(
+                q.w >= 0.0 && q.w < 1e-15 && q.w.is_sign_positive(),
+                "{k}: w = {}",
+                q.w
+            );
             assert!(
                 (q.imag() * PI - w).amax() < ROUND_OFF * PI,
                 "{k}: q = {q:?}, log = {w}"

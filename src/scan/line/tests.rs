@@ -483,3 +483,36 @@ fn the_x_sense_follows_the_travel_or_the_reference() {
     assert_eq!(x_sense(XAxis::Line, 1.0, 0.0), 1.0);
     assert_eq!(x_sense(XAxis::Line, 1.0, -1e-300), -1.0);
 }
+
+/// A table of one panel [0, 1] whose σ is 0 at one end: the interpolant is τ³ (σ = 0, 3) or
+/// 1 − (1 − τ)³ (σ = 3, 0), whose inverses are cube roots. Newton's step from τ = s is thrown
+/// far outside the panel where the slope vanishes, so the bracket and its bisection find the
+/// root: to the stopping residual 1e-14·(1 + s) in s, and through the cube root's slope in v.
+#[test]
+fn invert_brackets_the_root_where_newton_is_thrown_out() {
+    let table = |sigma: [f64; 2]| ProbeTable {
+        v: vec![0.0, 1.0],
+        s: vec![0.0, 1.0],
+        sigma: sigma.to_vec(),
+        max_turn_rad_mm: 0.0,
+        max_turn_at_mm: 0.0,
+        mean_normal: Vector3::z(),
+        surface_length_mm: 1.0,
+    };
+    let cube = table([0.0, 3.0]);
+    let mirrored = table([3.0, 0.0]);
+    for s in [1e-12, 1e-6, 0.001, 0.05, 0.3, 0.5, 0.9, 0.999, 1.0 - 1e-9] {
+        let residual = 1e-14 * (1.0 + s);
+        let v = cube.invert(s, &mut 0);
+        assert!((v * v * v - s).abs() <= 2.0 * residual, "τ³ = {s}: {v}");
+        assert!((cube.arc_at(v, &mut 0).0 - s).abs() <= 2.0 * residual);
+        let v = mirrored.invert(s, &mut 0);
+        let w = 1.0 - v;
+        assert!(
+            ((1.0 - w * w * w) - s).abs() <= 2.0 * residual,
+            "1 − (1 − τ)³ = {s}: {v}"
+        );
+        assert!((mirrored.arc_at(v, &mut 0).0 - s).abs() <= 2.0 * residual);
+        assert!((0.0..=1.0).contains(&v));
+    }
+}
