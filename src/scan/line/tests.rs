@@ -371,6 +371,11 @@ fn arc_at_interpolates_the_closed_form_and_invert_is_its_inverse() {
     assert_eq!(table.invert(length, &mut hint), big_v);
     assert_eq!(hint, m - 1);
     assert_eq!(table.invert(length + 1.0, &mut 0), big_v);
+    // a hint past the last panel is clamped to it, then searched down
+    let mut hint = m + 7;
+    let v = table.invert(20.0, &mut hint);
+    assert!((table.arc_at(v, &mut 0).0 - 20.0).abs() <= 4e-14 * 21.0);
+    assert!(table.v[hint] <= v && v <= table.v[hint + 1]);
 }
 
 #[test]
