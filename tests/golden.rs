@@ -1,5 +1,6 @@
 //! Golden outputs: every CSV and `summary.json` of `lieplan demo`, of `lieplan plan` on every
-//! example config and of `lieplan scan examples/blade-scan`, byte for byte, against the SHA-256
+//! example config and of `lieplan scan` on the example scans (and on examples/blade-scan with an
+//! s-curve, tests/data/blade-scan-s-curve.toml), byte for byte, against the SHA-256
 //! digests in `tests/golden/<case>.sha256` (one line per file: digest, size in bytes, name).
 //!
 //! The digests were first recorded with the code before the planner core was built (issue
@@ -151,6 +152,15 @@ fn blade_scan_smoothing_outputs_are_unchanged() {
 }
 
 #[test]
+fn blade_scan_with_an_s_curve_outputs_are_unchanged() {
+    // the only golden case with a jerk limit: plan_line's choice between the two rules
+    check(
+        "blade-scan-s-curve",
+        &["scan", "tests/data/blade-scan-s-curve.toml"],
+    );
+}
+
+#[test]
 fn blade_scan_outputs_are_unchanged() {
     check(
         "blade-scan",
@@ -184,7 +194,8 @@ fn every_example_is_covered() {
             let n = e.unwrap().file_name().into_string().unwrap();
             n.strip_suffix(".sha256").map(str::to_string)
         })
-        .filter(|n| n != "demo")
+        // the demo, and the cases kept in tests/data (blade-scan-s-curve)
+        .filter(|n| n != "demo" && !root().join(format!("tests/data/{n}.toml")).is_file())
         .collect();
     golden.sort();
     assert_eq!(names, golden, "every example config has its golden digests");
