@@ -529,8 +529,8 @@ fn the_example_blade_scan_keeps_every_line_limit_tick_by_tick() {
 /// crossed at its lowest cap), so a slowed line takes the shorter of the two rules' plans
 /// (`scan::line::plan_line`): in local mode no line has more ticks than in whole-line mode,
 /// a line planned by the whole-line rule has exactly its ticks, and of the 9 slowed lines 7 take
-/// the whole-line plan (the local one has 1-5 more ticks on each) and 2 the local one (1 and 2
-/// fewer). Without the comparison the scan took 129.304 s instead of 129.216 s.
+/// the whole-line plan (the local one has 1-5 more ticks on each) and 2 the local one (one tick
+/// fewer each). Without the comparison the scan took 129.304 s instead of 129.216 s.
 #[test]
 fn with_a_jerk_limit_each_slowed_line_takes_the_shorter_rule() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -519,7 +519,7 @@ impl Iterator for ScanPulses<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::{fit_spline, line};
+    use crate::path::fit_spline;
     use crate::scan::config::{Outside, Probe, XAxis};
     use crate::scan::surface::Surface;
 
@@ -545,9 +545,8 @@ mod tests {
     #[test]
     fn on_a_plane_the_surface_arc_is_the_parameter_and_the_ratio_is_one() {
         // two straight sections along y in z = 0: the probe runs parallel, 20 mm above
-        let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
-        let b = line(Vector3::new(10.0, 0.0, 0.0), Vector3::new(10.0, 50.0, 0.0)).unwrap();
-        let curves = [&a, &b];
+        let c = crate::scan::line::tests::plane(50.0);
+        let curves = [&c[0], &c[1]];
         let g = LineGeometry {
             surface: Surface::new(&curves),
             index: 0,

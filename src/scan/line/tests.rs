@@ -7,13 +7,18 @@ use super::*;
 use crate::path::{fit_polynomial, fit_spline, line, Curve};
 use crate::scan::config::Outside;
 
+/// Two straight sections along y in the plane z = 0, at x = 0 and x = 10, `length_mm` long:
+/// the normal T × S = (0, 1, 0) × (1, 0, 0) = −z (a line over them flips it with
+/// `normal_sign = −1` to face +z), the same on every point.
+pub(in crate::scan) fn plane(length_mm: f64) -> [Curve; 2] {
+    [0.0, 10.0].map(|x| line(Vector3::new(x, 0.0, 0.0), Vector3::new(x, length_mm, 0.0)).unwrap())
+}
+
 #[test]
 fn on_a_plane_the_probe_path_is_the_section_lifted_and_inverts_exactly() {
-    // two straight sections along y in the plane z = 0: the probe runs 20 mm above,
-    // parallel, so its arc length is the parameter itself
-    let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
-    let b = line(Vector3::new(10.0, 0.0, 0.0), Vector3::new(10.0, 50.0, 0.0)).unwrap();
-    let curves = [&a, &b];
+    // the probe runs 20 mm above the plane, parallel, so its arc length is the parameter
+    let c = plane(50.0);
+    let curves = [&c[0], &c[1]];
     let geometry = LineGeometry {
         surface: Surface::new(&curves),
         index: 0,
@@ -280,9 +285,8 @@ fn a_knot_that_rounds_onto_the_end_is_not_a_break() {
 #[test]
 fn a_huge_line_has_at_most_max_panels() {
     // 2 km: panels of 2e6/4e6 = 0.5 mm, not 0.25
-    let a = line(Vector3::zeros(), Vector3::new(0.0, 2e6, 0.0)).unwrap();
-    let b = line(Vector3::new(10.0, 0.0, 0.0), Vector3::new(10.0, 2e6, 0.0)).unwrap();
-    let curves = [&a, &b];
+    let c = plane(2e6);
+    let curves = [&c[0], &c[1]];
     let nodes = ProbeTable::nodes(&over(&curves, 0.0, 2e6));
     assert_eq!(nodes.len(), MAX_PANELS + 1);
     assert_eq!(nodes[1], 0.5);

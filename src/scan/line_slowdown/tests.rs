@@ -5,7 +5,7 @@
 use super::*;
 use crate::profile::Cut;
 use crate::scan::line::plan_tests::{chord_error, limits};
-use crate::scan::line::tests::{over, parabolas, probe_arc, H, R, X0, X1};
+use crate::scan::line::tests::{over, parabolas, plane, probe_arc, H, R, X0, X1};
 use nalgebra::Vector3;
 
 /// The radius of the probe path over the point x of the parabola.
@@ -243,9 +243,8 @@ fn at_the_vertex_a_cap_is_the_limit_times_the_radius_less_the_margin() {
 #[test]
 fn a_line_that_does_not_turn_reports_its_start_and_caps_nothing() {
     // a plane: the tool's orientation is the same on every tick, every angle exactly 0
-    let a = crate::path::line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
-    let b = crate::path::line(Vector3::new(10.0, 0.0, 0.0), Vector3::new(10.0, 50.0, 0.0)).unwrap();
-    let curves = [&a, &b];
+    let c = plane(50.0);
+    let curves = [&c[0], &c[1]];
     let mut line = over(&curves, 0.0, 50.0);
     line.normal_sign = -1.0;
     let table = ProbeTable::build(&line).unwrap();
@@ -278,7 +277,7 @@ fn a_linked_axis_over_its_speed_caps_the_ticks_by_its_ratio() {
             .collect(),
     )
     .unwrap();
-    let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (0.5, None));
+    let axes = LinkedAxes::rotary_for_tests(law.clone(), Vector3::x_axis(), (0.5, None));
     for (min_cut, want) in [(0.0, (1.0 - 1e-6) * 0.5 / rate), (0.75, 0.75 * v)] {
         let mut bins = CapBins::new(length, full.n());
         let m = dry_run(
@@ -309,17 +308,7 @@ fn a_linked_axis_over_its_speed_caps_the_ticks_by_its_ratio() {
         }
     }
     // within its limit, nothing
-    let axes = LinkedAxes::rotary_for_tests(
-        crate::scan::axis_spline::AxisSpline::through(
-            length,
-            (0..=n)
-                .map(|j| rate * length * j as f64 / n as f64)
-                .collect(),
-        )
-        .unwrap(),
-        Vector3::x_axis(),
-        (1.01 * rate * v, None),
-    );
+    let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (1.01 * rate * v, None));
     let mut bins = CapBins::new(length, full.n());
     let m = dry_run(
         &line,

@@ -8,7 +8,7 @@
 
 use super::*;
 use crate::io::config::SlowdownKind;
-use crate::path::{Curve, FitKind, FitSpec, OutlierRule};
+use crate::path::{FitKind, FitSpec, OutlierRule};
 use crate::robot::{demo_robot_config, Robot};
 use crate::scan::config::{AxisMode, Outside, Probe, XAxis};
 use crate::scan::line::tests::{over, parabolas, H, R, X0, X1};
@@ -87,18 +87,14 @@ fn frame() -> LineFrame {
     }
 }
 
-/// The cylinder over x ∈ [x0, x1].
-fn cylinder(x0: f64, x1: f64) -> [Curve; 2] {
-    parabolas(x0, x1)
-}
+/// The axes of a line, its samples' arc lengths (mm) and x (mm), and its probe-path table (to
+/// find the x of other arc lengths).
+type Linked = (Option<LinkedAxes>, Vec<(f64, f64)>, ProbeTable);
 
-/// The axes of a line, and its samples' arc lengths (mm) and x (mm).
-type Linked = (Option<LinkedAxes>, Vec<(f64, f64)>);
-
-/// Links the line over x ∈ [`X0`, `X1`] (or [x0, x1]); returns the axes, the sample arc
-/// lengths and their x.
+/// Links the line over x ∈ [x0, x1] of the cylinder fitted over [`X0`, `X1`]; returns the
+/// axes, the sample arc lengths and their x, and the table.
 fn link(setup: &ScanSetup, x0: f64, x1: f64) -> Result<Linked, ScanError> {
-    let c = cylinder(X0, X1);
+    let c = parabolas(X0, X1);
     let curves = [&c[0], &c[1]];
     let line = over(&curves, x0, x1);
     let table = ProbeTable::build(&line).unwrap();
@@ -118,7 +114,7 @@ fn link(setup: &ScanSetup, x0: f64, x1: f64) -> Result<Linked, ScanError> {
             (s, x0 + table.invert(s, &mut hint))
         })
         .collect();
-    Ok((axes, samples))
+    Ok((axes, samples, table))
 }
 
 /// tan φ of the parabola's tangent at x.
@@ -161,7 +157,7 @@ fn the_rotary_law_turns_the_beam_onto_its_direction_in_closed_form() {
         None,
         None,
     );
-    let (axes, samples) = link(&s, X0, X1).unwrap();
+    let (axes, samples, table) = link(&s, X0, X1).unwrap();
     let axes = axes.unwrap();
     // a sample every 0.1 mm of the probe path at most: n = ⌈L / 0.1⌉
     let length = axes.length_mm;
@@ -169,15 +165,14 @@ fn the_rotary_law_turns_the_beam_onto_its_direction_in_closed_form() {
     assert_eq!(law.segments(), (length / SAMPLE_MM).ceil() as usize);
     assert_eq!(law.length(), length);
     assert_law(law, &samples, |x| -slope(x).atan(), THETA_TOL);
-    // between the samples the spline's h⁴ error (θ'''' ≤ 24/R⁴ at h = 0.1 mm: ~1e-9)
-    let c = cylinder(X0, X1);
-    let curves = [&c[0], &c[1]];
-    let table = ProbeTable::build(&over(&curves, X0, X1)).unwrap();
-    for w in samples.windows(2).step_by(37) {
+    // between the samples, at every midpoint: the spline's error 5/384·h⁴·max|θ''''| with
+    // h ≤ 0.1 mm and |d⁴atan(x/R)/dx⁴| ≤ 4.7/R⁴ = 2.9e-5 mm⁻⁴ is 3.8e-11, plus the samples'
+    // THETA_TOL: 1e-10 (the largest measured, 2.9e-11)
+    for w in samples.windows(2) {
         let s = 0.5 * (w[0].0 + w[1].0);
         let x = X0 + table.invert(s, &mut 0);
         let theta = axes.at(s).rotary_rad;
-        assert!((theta + slope(x).atan()).abs() < 1e-9, "{s}: {theta}");
+        assert!((theta + slope(x).atan()).abs() < 1e-10, "{s}: {theta}");
     }
     assert!(axes.track.is_none());
     assert_eq!(axes.fixed.track_mm, 25.0);
@@ -202,7 +197,7 @@ fn the_law_is_unwrapped_across_a_half_turn_and_shifted_by_whole_turns_into_the_l
         ([-420.0, -300.0], [0.0, 1.0, 0.0], -tau),
     ] {
         let s = setup(Some(linked_rotary(limits, 5.0, beam)), None, None);
-        let (axes, samples) = link(&s, X0, X1).unwrap();
+        let (axes, samples, _) = link(&s, X0, X1).unwrap();
         let axes = axes.unwrap();
         assert!(!axes.softened, "{limits:?}");
         assert_law(
@@ -244,7 +239,7 @@ fn limits_short_of_the_target_soften_the_law_within_the_cone_or_refuse_the_line(
             None,
             None,
         );
-        let (axes, samples) = link(&s, X0, X1).unwrap();
+        let (axes, samples, _) = link(&s, X0, X1).unwrap();
         let axes = axes.unwrap();
         assert!(axes.softened);
         let [lo, hi] = limits_deg.map(f64::to_radians);
@@ -381,7 +376,7 @@ fn the_track_law_keeps_the_tool_point_along_the_track_in_closed_form() {
         Some(track(AxisMode::Linked, [-1000.0, 1000.0])),
         None,
     );
-    let (axes, samples) = link(&s, X0, X1).unwrap();
+    let (axes, samples, _) = link(&s, X0, X1).unwrap();
     let axes = axes.unwrap();
     assert_eq!(axes.track_limits, Some((100.0, Some(500.0))));
     // the tool point is off the closed form by the table's x error (~1e-12 mm) times
@@ -399,7 +394,7 @@ fn the_track_law_keeps_the_tool_point_along_the_track_in_closed_form() {
         Some(track(AxisMode::Linked, [-1000.0, 1000.0])),
         None,
     );
-    let (axes, samples) = link(&s, X0, X1).unwrap();
+    let (axes, samples, _) = link(&s, X0, X1).unwrap();
     let axes = axes.unwrap();
     assert!(axes.rotary.is_none() && axes.beam.is_none() && !axes.softened);
     assert_eq!(axes.rotary_limits, None);
@@ -450,7 +445,7 @@ fn nothing_linked_gives_no_law_and_a_short_line_the_fewest_samples() {
         None,
         None,
     );
-    let (axes, samples) = link(&s, 1.0, 3.0).unwrap();
+    let (axes, samples, _) = link(&s, 1.0, 3.0).unwrap();
     let axes = axes.unwrap();
     assert!(axes.length_mm < 6.4);
     assert_eq!(axes.rotary.as_ref().unwrap().segments(), 64);
@@ -477,7 +472,7 @@ fn the_default_beam_runs_from_the_robot_base_to_the_axis() {
             track_axis,
             robot(),
         );
-        let (axes, samples) = link(&s, X0, X1).unwrap();
+        let (axes, samples, _) = link(&s, X0, X1).unwrap();
         let axes = axes.unwrap();
         let g = -(Vector3::new(base_x, -1000.0, 0.0) - Vector3::new(POINT.x, POINT.y, 0.0));
         let g = g / g.norm();
