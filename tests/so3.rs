@@ -274,6 +274,18 @@ proptest! {
         }
     }
 
+    /// Away from a half turn (|w| above the 4ε in which its sign is round-off) the
+    /// quaternion is nalgebra's, negated where its w < 0, to the bit: nothing is renormalised
+    /// or routed through `log` there.
+    #[test]
+    fn away_from_a_half_turn_the_quaternion_is_nalgebras_with_w_made_positive(r in rotation()) {
+        let n = UnitQuaternion::from_rotation_matrix(&r).into_inner();
+        prop_assume!(n.w.abs() > 4.0 * f64::EPSILON);
+        let expected = if n.w < 0.0 { -n } else { n };
+        let q = so3::to_quaternion(&r).into_inner();
+        prop_assert_eq!(q.coords, expected.coords);
+    }
+
     #[test]
     fn geodesic_has_its_ends_and_constant_speed(a in rotation(), b in rotation(), t in 0.0f64..1.0) {
         let d = so3::distance(&a, &b);

@@ -167,38 +167,145 @@ fn the_local_rule_slows_only_over_the_vertex() {
     assert_eq!(fast.speed_scale, 1.0);
 }
 
+/// The line over the parabolas from `x0` to `x1` mm planned three ways under `limits`: by the
+/// whole-line rule, by the local rule under `cuts` (the robot's), and as [`plan_line`] plans it
+/// with `slowdown = "local"`.
+fn three_plans(
+    (x0, x1): (f64, f64),
+    limits: &Limits,
+    max_angular_rad_s: f64,
+    cuts: &[crate::profile::Cut],
+) -> [LinePlan; 3] {
+    let c = parabolas(x0, x1);
+    let curves = [&c[0], &c[1]];
+    let line = over(&curves, x0, x1);
+    let table = ProbeTable::build(&line).unwrap();
+    let robot = LineSlowing {
+        cuts: cuts.to_vec(),
+        scale: 1.0,
+    };
+    let w = max_angular_rad_s;
+    let whole = plan(&line, &table, limits, w, SlowdownKind::WholeLine, &robot).unwrap();
+    let local = super::super::line_slowdown::plan_line_local(
+        &line,
+        &table,
+        limits,
+        w,
+        cuts,
+        MAX_CUT_PER_ROUND,
+        STEP_SPEED_CUT,
+        None,
+    )
+    .unwrap();
+    let got = plan(&line, &table, limits, w, SlowdownKind::Local, &robot).unwrap();
+    [whole, local, got]
+}
+
 #[test]
 fn with_a_jerk_limit_the_shorter_of_the_two_rules_is_taken() {
     // the local rule plans its s-curve from the caps; where the whole-line rule's single
-    // slower s-curve is shorter, that is taken. Here the local one is shorter (the whole
-    // line also cuts the acceleration by the scale's square): 567 ticks against 716, and
-    // 118 against 257; no parabola tried (up to a = 1e5, j = 1e7) had the whole-line rule
-    // shorter, 7 of the 9 slowed lines of examples/blade-scan with an s-curve do (their
-    // local plateaus at 0.74-0.78 of v, the whole-line rule's speed at 0.97-0.99:
-    // tests/slowdown.rs, `with_a_jerk_limit_each_slowed_line_takes_the_shorter_rule`)
-    let mut limits = limits();
-    limits.max_jerk_mm_s3 = Some(2e4);
-    let robot = LineSlowing::default();
-    for (x0, x1) in [(X0, X1), (-4.0, 4.0)] {
-        let c = parabolas(x0, x1);
-        let curves = [&c[0], &c[1]];
-        let line = over(&curves, x0, x1);
-        let table = ProbeTable::build(&line).unwrap();
-        let whole = plan(&line, &table, &limits, 1.0, SlowdownKind::WholeLine, &robot).unwrap();
-        let local = super::super::line_slowdown::plan_line_local(
-            &line,
-            &table,
-            &limits,
-            1.0,
-            &[],
-            MAX_CUT_PER_ROUND,
-            STEP_SPEED_CUT,
-            None,
-        )
-        .unwrap();
-        let got = plan(&line, &table, &limits, 1.0, SlowdownKind::Local, &robot).unwrap();
-        assert!(local.profile.n() < whole.profile.n());
-        assert_eq!(got, local, "{x0}..{x1}");
+    // slower s-curve is shorter, that is taken, and at a tie the local one. The first two
+    // lines have the local one shorter (the whole line also cuts the acceleration by the
+    // scale's square): 567 ticks against 716, and 118 against 257. Of 3000 random parabolas
+    // (x0, x1, v, a, j, ω_max rounded as below) the whole-line rule was the shorter on 24
+    // and tied on 9; the third and fourth lines are one of each. 7 of the 9 slowed lines of
+    // examples/blade-scan with an s-curve take the whole-line rule (tests/slowdown.rs,
+    // `with_a_jerk_limit_each_slowed_line_takes_the_shorter_rule`)
+    use std::cmp::Ordering::{Equal, Greater, Less};
+    let jerk = |mut l: Limits, j: f64| {
+        l.max_jerk_mm_s3 = Some(j);
+        l
+    };
+    let cases = [
+        ((X0, X1), jerk(limits(), 2e4), 1.0, (567, 716), Less),
+        ((-4.0, 4.0), jerk(limits(), 2e4), 1.0, (118, 257), Less),
+        (
+            (-13.0, 22.0),
+            jerk(Limits::trapezoid(0.004, 180.0, 1400.0), 1e4),
+            6.78,
+            (150, 138),
+            Greater,
+        ),
+        (
+            (-6.0, 19.0),
+            jerk(Limits::trapezoid(0.004, 90.0, 900.0), 1.5e4),
+            3.3,
+            (144, 144),
+            Equal,
+        ),
+    ];
+    for (ends, limits, w, (n_local, n_whole), order) in cases {
+        let [whole, local, got] = three_plans(ends, &limits, w, &[]);
+        assert!(matches!(
+            local.profile.shape,
+            crate::profile::Shape::Local(_)
+        ));
+        assert_eq!((local.profile.n(), whole.profile.n()), (n_local, n_whole));
+        assert_eq!(local.profile.n().cmp(&whole.profile.n()), order);
+        let expected = if order == Greater { &whole } else { &local };
+        assert_eq!(&got, expected, "{ends:?}");
+        // (at the tie the two plans differ: taking either is not the same answer)
+        assert_ne!(whole.profile, local.profile, "{ends:?}");
+    }
+}
+
+#[test]
+fn with_a_jerk_limit_the_robots_cuts_keep_the_local_rule() {
+    // the line of the test above on which the whole-line rule is 12 ticks shorter, with a cut
+    // the robot asked for (`robot.auto_slow`: 60 mm/s over 20..30 mm); the whole-line rule
+    // does not know the cut, so the local plan under it is kept although it is longer
+    let mut limits = Limits::trapezoid(0.004, 180.0, 1400.0);
+    limits.max_jerk_mm_s3 = Some(1e4);
+    let cut = crate::profile::Cut {
+        from_mm: 20.0,
+        to_mm: 30.0,
+        cap_mm_s: 60.0,
+        binding: crate::profile::Binding::JointSpeed(1),
+    };
+    let [whole, local, got] = three_plans((-13.0, 22.0), &limits, 6.78, &[cut]);
+    assert!(whole.profile.n() < local.profile.n());
+    assert_eq!(got, local);
+    let t = limits.period_s;
+    let mut inside = 0;
+    for k in 1..=got.profile.n() {
+        let (s0, s1) = (got.profile.distance_mm(k - 1), got.profile.distance_mm(k));
+        if s1 > 20.0 && s0 < 30.0 {
+            inside += 1;
+            // each tick's mean speed, to round-off of the distances
+            assert!((s1 - s0) / t <= 60.0 * (1.0 + 1e-12), "tick {k}");
+        }
+    }
+    // 10 mm at 60 mm/s or less: at least 10/(60·0.004) = 41.7 ticks
+    assert!(inside >= 42, "{inside}");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x11E9_1A4E),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    })]
+
+    /// Without a jerk limit the local rule's trapezoid is time-optimal under its caps, which
+    /// sit at or above the whole-line rule's single speed, at the full acceleration: its line
+    /// was never longer (3000 random parabolas tried), which is why `plan_line` compares the
+    /// two only with a jerk limit.
+    #[test]
+    fn without_a_jerk_limit_the_local_rule_is_never_the_longer(
+        x0 in -30i32..=0,
+        x1 in 1i32..=31,
+        v10 in 2u32..=22,
+        a100 in 1u32..=51,
+        share in 0.2f64..1.0,
+    ) {
+        let (x0, x1) = (f64::from(x0), f64::from(x1));
+        let limits = Limits::trapezoid(0.004, f64::from(v10) * 10.0, f64::from(a100) * 100.0);
+        let [full, _, _] = three_plans((x0, x1), &limits, f64::INFINITY, &[]);
+        let w = full.full_speed_angular_rad_s * share;
+        let [whole, local, got] = three_plans((x0, x1), &limits, w, &[]);
+        proptest::prop_assert!(local.profile.n() <= whole.profile.n());
+        proptest::prop_assert_eq!(got, local);
     }
 }
 
