@@ -27,6 +27,7 @@ use super::config::{Probe, XAxis};
 use super::linked::LinkedAxes;
 use super::step_test::{Judgement, StepTest, STEP_SPEED_CUT};
 use super::surface::{Surface, SurfaceError, SurfacePoint, Warm};
+use hermite_panel::HermitePanel;
 
 /// Target panel length of the probe-path table, mm of curve parameter.
 pub const PANEL_MM: f64 = 0.25;
@@ -321,44 +322,12 @@ impl ProbeTable {
         *hint = j;
         let (s0, s1) = (self.s[j], self.s[j + 1]);
         let h = self.v[j + 1] - self.v[j];
-        let (m0, m1) = (h * self.sigma[j], h * self.sigma[j + 1]);
-        let ds = s1 - s0;
-        let target = s_mm - s0;
-        // H(τ) − s0 = ds(3τ² − 2τ³) + m0(τ³ − 2τ² + τ) + m1(τ³ − τ²)
-        let f = |tau: f64| {
-            let t2 = tau * tau;
-            let t3 = t2 * tau;
-            ds * (3.0 * t2 - 2.0 * t3) + m0 * (t3 - 2.0 * t2 + tau) + m1 * (t3 - t2) - target
+        let panel = HermitePanel {
+            ds_mm: s1 - s0,
+            m0_mm: h * self.sigma[j],
+            m1_mm: h * self.sigma[j + 1],
         };
-        let df = |tau: f64| {
-            let t2 = tau * tau;
-            ds * (6.0 * tau - 6.0 * t2)
-                + m0 * (3.0 * t2 - 4.0 * tau + 1.0)
-                + m1 * (3.0 * t2 - 2.0 * tau)
-        };
-        let (mut lo, mut hi) = (0.0, 1.0);
-        let mut tau = (target / ds).clamp(0.0, 1.0);
-        for _ in 0..60 {
-            let r = f(tau);
-            if r.abs() <= 1e-14 * (1.0 + s_mm) {
-                break;
-            }
-            if r > 0.0 {
-                hi = tau;
-            } else {
-                lo = tau;
-            }
-            let g = df(tau);
-            let next = if g > 0.0 { tau - r / g } else { f64::NAN };
-            tau = if next > lo && next < hi {
-                next
-            } else {
-                0.5 * (lo + hi)
-            };
-            if hi - lo <= 4.0 * f64::EPSILON {
-                break;
-            }
-        }
+        let tau = panel.root(s_mm - s0, 1e-14 * (1.0 + s_mm)).tau;
         self.v[j] + h * tau
     }
 }
@@ -588,6 +557,8 @@ pub fn x_sense(x_axis: XAxis, direction: f64, tangent_dot_reference: f64) -> f64
         }
     }
 }
+
+mod hermite_panel;
 
 #[cfg(test)]
 pub(super) mod plan_tests;

@@ -1,0 +1,87 @@
+//! One panel of the probe table's arc length: the cubic Hermite H(τ), τ ∈ [0, 1], through
+//! the panel's two nodes with their slopes, and its inverse by a safeguarded Newton iteration
+//! ([`super::ProbeTable::invert`], called once per tick of every line).
+
+/// H(τ) = ds(3τ² − 2τ³) + m0(τ³ − 2τ² + τ) + m1(τ³ − τ²): the probe arc length from the
+/// panel's start (mm) at τ, with H(0) = 0, H(1) = ds, H′(0) = m0, H′(1) = m1. The table's
+/// slopes are m = h·σ (the panel's parameter length times the probe's speed σ ≥ 0 at the
+/// node), so H increases on [0, 1] wherever the table is monotone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct HermitePanel {
+    /// Arc length over the panel, mm.
+    pub ds_mm: f64,
+    /// dH/dτ at τ = 0, mm.
+    pub m0_mm: f64,
+    /// dH/dτ at τ = 1, mm.
+    pub m1_mm: f64,
+}
+
+/// What [`HermitePanel::root`] found: τ, and the rounds it took (each one step, by Newton or
+/// by bisection; 0 when the start already met the residual).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PanelRoot {
+    pub tau: f64,
+    pub rounds: u32,
+}
+
+/// Rounds allowed: bisection alone halves [0, 1] to 4ε in 51.
+const MAX_ROUNDS: u32 = 60;
+
+impl HermitePanel {
+    /// H(τ) − `target_mm`.
+    fn residual_mm(&self, tau: f64, target_mm: f64) -> f64 {
+        let t2 = tau * tau;
+        let t3 = t2 * tau;
+        self.ds_mm * (3.0 * t2 - 2.0 * t3)
+            + self.m0_mm * (t3 - 2.0 * t2 + tau)
+            + self.m1_mm * (t3 - t2)
+            - target_mm
+    }
+
+    /// dH/dτ, mm.
+    fn slope_mm(&self, tau: f64) -> f64 {
+        let t2 = tau * tau;
+        self.ds_mm * (6.0 * tau - 6.0 * t2)
+            + self.m0_mm * (3.0 * t2 - 4.0 * tau + 1.0)
+            + self.m1_mm * (3.0 * t2 - 2.0 * tau)
+    }
+
+    /// τ ∈ [0, 1] with |H(τ) − `target_mm`| ≤ `tolerance_mm`, for 0 ≤ target ≤ ds on an
+    /// increasing H: Newton's method from the linear guess target/ds, each step kept only
+    /// where it falls strictly inside the bracket [lo, hi] that the residuals' signs have
+    /// narrowed so far, else the bracket's midpoint. It stops at the tolerance, or when the
+    /// bracket is 4ε wide (the root to round-off where the tolerance is below H's own
+    /// round-off), or after [`MAX_ROUNDS`]. Where σ is 0 at a node H′ vanishes there, and
+    /// the bisection takes over from a Newton step thrown out of the panel.
+    pub fn root(&self, target_mm: f64, tolerance_mm: f64) -> PanelRoot {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut tau = (target_mm / self.ds_mm).clamp(0.0, 1.0);
+        let mut rounds = 0;
+        while rounds < MAX_ROUNDS {
+            let r = self.residual_mm(tau, target_mm);
+            if r.abs() <= tolerance_mm {
+                break;
+            }
+            if r > 0.0 {
+                hi = tau;
+            } else {
+                lo = tau;
+            }
+            let g = self.slope_mm(tau);
+            let next = if g > 0.0 { tau - r / g } else { f64::NAN };
+            tau = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            rounds += 1;
+            if hi - lo <= 4.0 * f64::EPSILON {
+                break;
+            }
+        }
+        PanelRoot { tau, rounds }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,136 @@
+//! The panel's inverse against closed forms (a linear panel, the cube roots of a panel whose
+//! σ is 0 at one end) and on the 160 panels of the parabolic cylinder's table, counting the
+//! rounds: the answer alone cannot tell a safeguard that works from one that sends every
+//! root to the bisection, or a start or slope that costs rounds, since all end at the same
+//! root; the rounds are the cost of every tick of every line.
+
+use super::*;
+use crate::scan::line::tests::{over, parabolas, X0, X1};
+use crate::scan::line::ProbeTable;
+
+/// The stopping residual `ProbeTable::invert` asks for at arc length `s_mm`.
+fn tolerance(s_mm: f64) -> f64 {
+    1e-14 * (1.0 + s_mm)
+}
+
+#[test]
+fn a_linear_panel_is_inverted_by_its_start() {
+    // m0 = m1 = ds: H(τ) = ds·τ up to round-off, so the start target/ds is the root
+    let p = HermitePanel {
+        ds_mm: 2.5,
+        m0_mm: 2.5,
+        m1_mm: 2.5,
+    };
+    for t in [0.0, 1e-9, 0.3, 1.25, 2.0, 2.5 - 1e-12, 2.5] {
+        let r = p.root(t, tolerance(t));
+        assert_eq!(
+            r,
+            PanelRoot {
+                tau: t / 2.5,
+                rounds: 0
+            },
+            "{t}"
+        );
+    }
+}
+
+#[test]
+fn newton_takes_at_most_two_rounds_on_the_parabolas_table() {
+    // the table's panels are 0.25 mm: the linear start is within h²·|σ′| of the root, and
+    // Newton's quadratic convergence takes it to 1e-14 in at most two steps (measured: 321
+    // of the 16,160 targets below in 0 rounds, 2016 in 1, 13,823 in 2). A step refused by
+    // the bracket would send the root to the bisection's ~45 rounds
+    let c = parabolas(X0, X1);
+    let curves = [&c[0], &c[1]];
+    let line = over(&curves, X0, X1);
+    let table = ProbeTable::build(&line).unwrap();
+    let mut counts = [0usize; 3];
+    for j in 0..table.panels() {
+        let h = table.v[j + 1] - table.v[j];
+        let p = HermitePanel {
+            ds_mm: table.s[j + 1] - table.s[j],
+            m0_mm: h * table.sigma[j],
+            m1_mm: h * table.sigma[j + 1],
+        };
+        for k in 0..=100 {
+            let t = p.ds_mm * (f64::from(k) / 100.0);
+            let tol = tolerance(table.s[j] + t);
+            let r = p.root(t, tol);
+            assert!(r.rounds <= 2, "panel {j}, {k}%: {} rounds", r.rounds);
+            counts[r.rounds as usize] += 1;
+            assert!((0.0..=1.0).contains(&r.tau));
+            assert!(p.residual_mm(r.tau, t).abs() <= tol, "panel {j}, {k}%");
+            // the ends are the start's: τ = 0 and 1 exactly
+            if k == 0 || k == 100 {
+                assert_eq!(
+                    r,
+                    PanelRoot {
+                        tau: f64::from(k / 100),
+                        rounds: 0
+                    }
+                );
+            }
+        }
+    }
+    // each count is reached: 1 and 2 rounds are Newton's, not the bisection's
+    assert_eq!(counts, [321, 2016, 13823]);
+}
+
+#[test]
+fn where_the_slope_vanishes_the_bracket_finds_the_cube_root() {
+    // σ = (0, 3): H = τ³; σ = (3, 0): H = 1 − (1 − τ)³. Newton's step from τ = s is thrown
+    // out of the bracket near the end whose slope vanishes; the bisection takes over and
+    // Newton finishes once inside the bracket's good side. The rounds are those measured,
+    // fewer than the bisection's ~45 alone
+    let cube = HermitePanel {
+        ds_mm: 1.0,
+        m0_mm: 0.0,
+        m1_mm: 3.0,
+    };
+    let mirrored = HermitePanel {
+        ds_mm: 1.0,
+        m0_mm: 3.0,
+        m1_mm: 0.0,
+    };
+    let cases = [
+        (1e-12, 24, 1),
+        (1e-6, 15, 2),
+        (0.001, 9, 3),
+        (0.05, 6, 4),
+        (0.3, 5, 5),
+        (0.5, 5, 5),
+        (0.9, 4, 6),
+        (0.999, 3, 9),
+        (1.0 - 1e-9, 1, 20),
+    ];
+    for (s, cube_rounds, mirrored_rounds) in cases {
+        let tol = tolerance(s);
+        let r = cube.root(s, tol);
+        let tau = r.tau;
+        assert!((tau * tau * tau - s).abs() <= tol, "τ³ = {s}: {tau}");
+        assert!(
+            (tau - s.cbrt()).abs() <= 2.0 * tol / (3.0 * tau * tau),
+            "{s}"
+        );
+        assert_eq!(r.rounds, cube_rounds, "τ³ = {s}");
+        let r = mirrored.root(s, tol);
+        let w = 1.0 - r.tau;
+        assert!(((1.0 - w * w * w) - s).abs() <= tol, "1 − (1 − τ)³ = {s}");
+        assert_eq!(r.rounds, mirrored_rounds, "1 − (1 − τ)³ = {s}");
+    }
+}
+
+#[test]
+fn a_tolerance_below_round_off_stops_at_a_bracket_of_four_ulps() {
+    // a tolerance of 0 is never met where H rounds: the bracket closes on the root instead,
+    // within 4ε, and the rounds stay far below the cap
+    let p = HermitePanel {
+        ds_mm: 1.0,
+        m0_mm: 0.0,
+        m1_mm: 3.0,
+    };
+    let s: f64 = 0.3;
+    let r = p.root(s, 0.0);
+    assert!((r.tau - s.cbrt()).abs() <= 8.0 * f64::EPSILON, "{}", r.tau);
+    assert!(r.rounds < MAX_ROUNDS, "{}", r.rounds);
+}
