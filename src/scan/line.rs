@@ -503,10 +503,10 @@ fn plan_line_whole(
     // the step test's reference round keeps its planned speed (the same on every tick of the
     // plateau, where ω is largest)
     let mut step = StepTest::new(STEP_SPEED_CUT, w_full, full_speed_mm_s);
+    if w <= max_angular_rad_s {
+        return Ok(plan);
+    }
     for _ in 0..MAX_SLOWDOWN_ROUNDS {
-        if w <= max_angular_rad_s {
-            return Ok(plan);
-        }
         // relative to the speed actually planned (the quantised v' ≤ v), so that each round
         // lowers v' and adds at least one tick
         scale = plan.profile.velocity_mm_s / limits.max_velocity_mm_s
@@ -531,9 +531,9 @@ fn plan_line_whole(
         plan.speed_scale = scale * robot.scale;
         plan.angular_rad_s = w_new;
         plan.max_step_error_mm = err;
-    }
-    if w <= max_angular_rad_s {
-        return Ok(plan);
+        if w <= max_angular_rad_s {
+            return Ok(plan);
+        }
     }
     Err(LineError::SlowdownFailed {
         rounds: MAX_SLOWDOWN_ROUNDS,

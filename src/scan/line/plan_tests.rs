@@ -401,3 +401,63 @@ fn a_fold_just_above_the_limit_is_refused_as_a_step_once_the_cuts_add_up() {
         }
     }
 }
+
+#[test]
+fn the_whole_line_rule_aims_below_the_limit_by_its_margin() {
+    // a plane, the tool turned by a linked rotary θ = c·s relative to the robot's base: the
+    // tool turns c rad per mm exactly, so ω = c·v on every tick of speed v, and a round asks
+    // for v = (ω_max/c)·(1 − 1e-6). The length makes the margin matter: L/(V0·T) = K(1 + ½e-6)
+    // with V0 = ω_max/c = 50 mm/s, K = 200 ticks, so the speed asked without the margin,
+    // V0(1 + 1e-6), rounds to K ticks of L/(K·T) = V0(1 + ½e-6), over the limit, and every
+    // later round would ask for it again; with the margin, 201 ticks of 49.75 mm/s
+    let (c, v0, k, t) = (0.01, 50.0, 200.0, 0.004);
+    let length_mm = k * (1.0 + 0.5e-6) * v0 * t;
+    let curves = super::tests::plane(length_mm);
+    let curves = [&curves[0], &curves[1]];
+    let mut line = over(&curves, 0.0, length_mm);
+    line.normal_sign = -1.0;
+    let table = ProbeTable::build(&line).unwrap();
+    let length = table.length_mm();
+    // (1.0e-10 measured: the table's σ by central differences; 2.5e-12 of the length, far
+    // below the ½e-6 that the case turns on)
+    assert!(
+        (length - length_mm).abs() < 1e-9,
+        "{:e}",
+        length - length_mm
+    );
+    let n = 400;
+    let law = crate::scan::axis_spline::AxisSpline::through(
+        length,
+        (0..=n)
+            .map(|j| c * length * f64::from(j) / f64::from(n))
+            .collect(),
+    )
+    .unwrap();
+    let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (1e9, None));
+    let limits = limits();
+    let w_max = c * v0;
+    // the premise: without the margin the quantised speed is over ω_max/c
+    let unmargined = Profile::new(length, &scaled(&limits, v0 * (1.0 + 1e-6) / 100.0)).unwrap();
+    assert!(c * unmargined.velocity_mm_s > w_max * (1.0 + 4e-7));
+    let p = plan_line(
+        &line,
+        &table,
+        &limits,
+        w_max,
+        SlowdownKind::WholeLine,
+        &LineSlowing::default(),
+        Some(&axes),
+    )
+    .unwrap();
+    assert_eq!(p.profile.n_cruise + p.profile.n_accel, 201);
+    let v = length / (201.0 * t);
+    assert!((p.profile.velocity_mm_s - v).abs() <= 1e-12 * v);
+    assert!(p.angular_rad_s <= w_max);
+    assert!(
+        (p.angular_rad_s - c * v).abs() <= 1e-10 * c * v,
+        "{}",
+        p.angular_rad_s
+    );
+    // the full-speed line, 101 ticks of 99.0 mm/s, turned at about 0.99 rad/s
+    assert!((p.full_speed_angular_rad_s - c * length / (101.0 * t)).abs() < 1e-10);
+}
