@@ -402,6 +402,77 @@ fn a_shoulder_out_of_reach_is_skipped_not_declined() {
     assert_eq!(c.ik_fallback_ticks, 0, "{c:?}");
 }
 
+/// The back shoulder stretched past its reach by round-off only: the law of cosines gives
+/// cos = 1 + 5e-10 (the J2 distance 1.8e-7 mm beyond c2 + κ), inside the 1e-9 band
+/// (REACH_EDGE_BAND in ik.rs) where the fast path does not decide between "stretched" and
+/// "out of reach" and hands the tick to rs-opw, though the front shoulder is in reach. Beyond
+/// the band (the test above) that shoulder is skipped; on the follower's side the two differ
+/// only in `ik_fallback_ticks`.
+#[test]
+fn a_shoulder_stretched_past_reach_by_round_off_falls_back() {
+    let (_, opw) = GEOMETRIES[0];
+    let r = lieplan::so3::from_euler_xyz(2.8, 0.3, -0.4);
+    let probe = robot(opw, &[0.0; 6]);
+    let o = probe.params_summary().opw;
+    let kappa = o.a2_mm.hypot(o.c3_mm);
+    let cos = 1.0 + 5e-10;
+    let d = (o.c2_mm * o.c2_mm + kappa * kappa + 2.0 * o.c2_mm * kappa * cos).sqrt();
+    assert!(d - (o.c2_mm + kappa) > 1e-7 && d - (o.c2_mm + kappa) < 3e-7);
+    let phi = 0.6f64;
+    let flange = |rho: f64, dz: f64| {
+        Vector3::new(rho * phi.cos(), rho * phi.sin(), o.c1_mm + dz) + r * Vector3::z() * o.c4_mm
+    };
+    let (pa, pb) = (flange(300.0, 300.0), flange(d - o.a1_mm, 0.0));
+    let back = probe
+        .solutions(&pa, &r)
+        .into_iter()
+        .find(|q| probe.configuration(q).shoulder == -1)
+        .expect("a back-shoulder solution");
+    let rb = robot(opw, &back);
+    let mut f = rb.follower(1e-3).expect("follower");
+    f.step(0, 0.0, &pa, &r).expect("tick 0");
+    f.step(1, 1e-3, &pb, &r).expect("tick 1: rs-opw reaches it");
+    let c = f.finish();
+    assert_eq!(c.ik_fallback_ticks, 1, "{c:?}");
+    assert!(c.fk_within_tolerance, "{c:?}");
+}
+
+/// Exactly at full stretch the fast path answers: with a2 = 0 (so κ = c3) and the wrist centre
+/// (ρ, 0, c1) on the x axis, every number is an integer and the law of cosines gives
+/// cos = (1460² − 705² − 755²)/(2·705·755) = 1 exactly; the stretched arm (the elbow straight,
+/// the edge of reach itself) is a valid answer, and only |cos| > 1 is left to the band.
+#[test]
+fn a_shoulder_exactly_at_full_stretch_is_answered_by_the_fast_path() {
+    let opw = "{ a1_mm = 100.0, a2_mm = 0.0, b_mm = 0.0, c1_mm = 615.0, c2_mm = 705.0, \
+               c3_mm = 755.0, c4_mm = 85.0, offsets_deg = [0.0, 0.0, -90.0, 0.0, 0.0, 0.0], \
+               sign_corrections = [1, 1, 1, 1, 1, 1] }";
+    // the tool's z straight down (a half turn about x, written exactly): the wrist centre is
+    // the flange + 85 mm in z, and the wrist bent by a right angle at full stretch
+    let r = nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::new(
+        1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0,
+    ));
+    let probe = robot(opw, &[0.0; 6]);
+    // the back shoulder's J2 distance ρ + a1 = 1460 = c2 + c3 at ρ = 1360
+    let (pa, pb) = (
+        Vector3::new(-300.0, 200.0, 800.0),
+        Vector3::new(-1360.0, 0.0, 530.0),
+    );
+    let back = probe
+        .solutions(&pa, &r)
+        .into_iter()
+        .find(|q| probe.configuration(q).shoulder == -1)
+        .expect("a back-shoulder solution");
+    let rb = robot(opw, &back);
+    let mut f = rb.follower(1e-3).expect("follower");
+    f.step(0, 0.0, &pa, &r).expect("tick 0");
+    let s = f.step(1, 1e-3, &pb, &r).expect("tick 1");
+    let (p, _) = rb.forward_tool(&s.q).expect("fk");
+    assert!((p - pb).norm() < 1e-9, "{p} vs {pb}");
+    let c = f.finish();
+    assert_eq!(c.ik_fallback_ticks, 0, "{c:?}");
+    assert!(c.fk_within_tolerance, "{c:?}");
+}
+
 /// Near the wrist pole but not on it: |sin θ5| = 5e-7, inside the fast path's 1e-6 band
 /// (WRIST_POLE_SIN in ik.rs), goes to rs-opw even though a closed-form answer would still pass
 /// the FK check there (its J4 error is ~ε/5e-7 ≈ 4e-10 rad, below the 1e-9 rad tolerance).
