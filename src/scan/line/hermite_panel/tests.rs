@@ -121,16 +121,33 @@ fn where_the_slope_vanishes_the_bracket_finds_the_cube_root() {
 }
 
 #[test]
-fn a_tolerance_below_round_off_stops_at_a_bracket_of_four_ulps() {
-    // a tolerance of 0 is never met where H rounds: the bracket closes on the root instead,
-    // within 4ε, and the rounds stay far below the cap
+fn without_a_tolerance_the_bracket_stops_at_four_ulps() {
+    // a tolerance that no residual meets (a zero one is met where H rounds to the target
+    // exactly, as at s = 0.3 after 5 rounds): only the bracket, closing on the cube root from
+    // both sides to 4ε, stops the iteration, in the rounds measured, far below the cap
     let p = HermitePanel {
         ds_mm: 1.0,
         m0_mm: 0.0,
         m1_mm: 3.0,
     };
-    let s: f64 = 0.3;
-    let r = p.root(s, 0.0);
-    assert!((r.tau - s.cbrt()).abs() <= 8.0 * f64::EPSILON, "{}", r.tau);
-    assert!(r.rounds < MAX_ROUNDS, "{}", r.rounds);
+    let cases = [
+        (1e-12, 29),
+        (1e-6, 17),
+        (0.001, 13),
+        (0.05, 8),
+        (0.3, 15),
+        (0.5, 7),
+        (0.9, 6),
+        (0.999, 13),
+    ];
+    for (s, rounds) in cases {
+        let r = p.root(s, -1.0);
+        assert!(
+            (r.tau - s.cbrt()).abs() <= 4.0 * f64::EPSILON,
+            "{s}: {}",
+            r.tau
+        );
+        assert_eq!(r.rounds, rounds, "{s}");
+    }
+    assert_eq!(p.root(0.3, 0.0).rounds, 5);
 }
