@@ -1,6 +1,7 @@
 //! Golden outputs: every CSV and `summary.json` of `lieplan demo`, of `lieplan plan` on every
 //! example config and of `lieplan scan` on the example scans (and on examples/blade-scan with an
-//! s-curve, tests/data/blade-scan-s-curve.toml), byte for byte, against the SHA-256
+//! s-curve, tests/data/blade-scan-s-curve.toml, and with the whole-line rule,
+//! tests/data/blade-scan-whole-line.toml), byte for byte, against the SHA-256
 //! digests in `tests/golden/<case>.sha256` (one line per file: digest, size in bytes, name).
 //!
 //! The digests were first recorded with the code before the planner core was built (issue
@@ -161,6 +162,15 @@ fn blade_scan_with_an_s_curve_outputs_are_unchanged() {
 }
 
 #[test]
+fn blade_scan_with_the_whole_line_rule_outputs_are_unchanged() {
+    // the only golden scan with slowdown = "whole-line": each slowed line uniformly slower
+    check(
+        "blade-scan-whole-line",
+        &["scan", "tests/data/blade-scan-whole-line.toml"],
+    );
+}
+
+#[test]
 fn blade_scan_outputs_are_unchanged() {
     check(
         "blade-scan",
@@ -194,7 +204,7 @@ fn every_example_is_covered() {
             let n = e.unwrap().file_name().into_string().unwrap();
             n.strip_suffix(".sha256").map(str::to_string)
         })
-        // the demo, and the cases kept in tests/data (blade-scan-s-curve)
+        // the demo, and the cases kept in tests/data (blade-scan-s-curve, -whole-line)
         .filter(|n| n != "demo" && !root().join(format!("tests/data/{n}.toml")).is_file())
         .collect();
     golden.sort();
