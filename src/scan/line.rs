@@ -327,7 +327,9 @@ impl ProbeTable {
             m0_mm: h * self.sigma[j],
             m1_mm: h * self.sigma[j + 1],
         };
-        let tau = panel.root(s_mm - s0, 1e-14 * (1.0 + s_mm)).tau;
+        let tau = panel
+            .root(s_mm - s0, hermite_panel::stopping_residual_mm(s_mm))
+            .tau;
         self.v[j] + h * tau
     }
 }

@@ -27,6 +27,13 @@ pub(super) struct PanelRoot {
 /// Rounds allowed: bisection alone halves [0, 1] to 4ε in 51.
 const MAX_ROUNDS: u32 = 60;
 
+/// The residual at which [`super::ProbeTable::invert`] stops at probe arc length `s_mm` from
+/// the line's start, mm: 1e-14 of the arc length, and 1e-14 mm at the start (about 45 ulps of
+/// s: far below the table's own error of ~1e-9 mm, above H's round-off).
+pub(super) fn stopping_residual_mm(s_mm: f64) -> f64 {
+    1e-14 * (1.0 + s_mm)
+}
+
 impl HermitePanel {
     /// H(τ) − `target_mm`.
     fn residual_mm(&self, tau: f64, target_mm: f64) -> f64 {

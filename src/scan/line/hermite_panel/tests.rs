@@ -10,7 +10,15 @@ use crate::scan::line::ProbeTable;
 
 /// The stopping residual `ProbeTable::invert` asks for at arc length `s_mm`.
 fn tolerance(s_mm: f64) -> f64 {
-    1e-14 * (1.0 + s_mm)
+    stopping_residual_mm(s_mm)
+}
+
+#[test]
+fn the_stopping_residual_is_1e_14_of_the_arc_length_plus_1e_14_mm() {
+    for (s, want) in [(0.0, 1e-14), (1.0, 2e-14), (0.5, 1.5e-14), (999.0, 1e-11)] {
+        let got = stopping_residual_mm(s);
+        assert!((got - want).abs() <= 1e-15 * want, "{s}: {got:e}");
+    }
 }
 
 #[test]
