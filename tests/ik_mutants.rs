@@ -10,7 +10,7 @@
 //! per tick that the paths move and far above round-off.
 
 use lieplan::robot::{Configuration, Robot, RobotConfig, RobotError};
-use nalgebra::Vector3;
+use nalgebra::{Rotation3, Vector3};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -370,6 +370,37 @@ fn the_wrist_bend_folds_at_pi() {
     }
 }
 
+/// The flange of `opw` with the tool orientation `r` that puts the wrist centre `rho_mm` from
+/// J1's axis (at an azimuth of 0.6 rad) and `dz_mm` above J2.
+fn flange(opw: &str, r: &Rotation3<f64>, rho_mm: f64, dz_mm: f64) -> Vector3<f64> {
+    let o = robot(opw, &[0.0; 6]).params_summary().opw;
+    let phi = 0.6f64;
+    Vector3::new(rho_mm * phi.cos(), rho_mm * phi.sin(), o.c1_mm + dz_mm)
+        + r * Vector3::z() * o.c4_mm
+}
+
+/// Two ticks of `opw` with the tool orientation `r`, the flange at `pa` and then at `pb`,
+/// followed from the back-shoulder solution at `pa` (so that at `pb` the back shoulder,
+/// nearest the previous J1, is tried first): the checks, and the joints at `pb`.
+fn from_the_back_shoulder(
+    opw: &str,
+    r: &Rotation3<f64>,
+    pa: &Vector3<f64>,
+    pb: &Vector3<f64>,
+) -> (lieplan::robot::RobotChecks, [f64; 6]) {
+    let probe = robot(opw, &[0.0; 6]);
+    let back = probe
+        .solutions(pa, r)
+        .into_iter()
+        .find(|q| probe.configuration(q).shoulder == -1)
+        .expect("a back-shoulder solution");
+    let rb = robot(opw, &back);
+    let mut f = rb.follower(1e-3).expect("follower");
+    f.step(0, 0.0, pa, r).expect("tick 0");
+    let q = f.step(1, 1e-3, pb, r).expect("tick 1").q;
+    (f.finish(), q)
+}
+
 /// A shoulder out of reach is skipped, not declined. Tick 0 puts the arm on the back shoulder
 /// (irb2400_10, wrist centre 300 mm from J1's axis); tick 1 pushes the wrist centre out to
 /// 1450 mm, where the back shoulder's J2 distance ρ + a1 = 1550 mm exceeds the reach
@@ -380,23 +411,8 @@ fn the_wrist_bend_folds_at_pi() {
 fn a_shoulder_out_of_reach_is_skipped_not_declined() {
     let (_, opw) = GEOMETRIES[0];
     let r = lieplan::so3::from_euler_xyz(2.8, 0.3, -0.4);
-    let probe = robot(opw, &[0.0; 6]);
-    let o = probe.params_summary().opw;
-    let phi = 0.6f64;
-    let flange = |rho: f64, dz: f64| {
-        Vector3::new(rho * phi.cos(), rho * phi.sin(), o.c1_mm + dz) + r * Vector3::z() * o.c4_mm
-    };
-    let (pa, pb) = (flange(300.0, 300.0), flange(1450.0, 0.0));
-    let back = probe
-        .solutions(&pa, &r)
-        .into_iter()
-        .find(|q| probe.configuration(q).shoulder == -1)
-        .expect("a back-shoulder solution");
-    let rb = robot(opw, &back);
-    let mut f = rb.follower(1e-3).expect("follower");
-    f.step(0, 0.0, &pa, &r).expect("tick 0");
-    f.step(1, 1e-3, &pb, &r).expect("tick 1");
-    let c = f.finish();
+    let (pa, pb) = (flange(opw, &r, 300.0, 300.0), flange(opw, &r, 1450.0, 0.0));
+    let (c, _) = from_the_back_shoulder(opw, &r, &pa, &pb);
     assert_eq!(c.initial_configuration.map(|c| c.shoulder), Some(-1));
     assert_eq!(c.branch_changes, 1, "{c:?}");
     assert_eq!(c.ik_fallback_ticks, 0, "{c:?}");
@@ -412,27 +428,17 @@ fn a_shoulder_out_of_reach_is_skipped_not_declined() {
 fn a_shoulder_stretched_past_reach_by_round_off_falls_back() {
     let (_, opw) = GEOMETRIES[0];
     let r = lieplan::so3::from_euler_xyz(2.8, 0.3, -0.4);
-    let probe = robot(opw, &[0.0; 6]);
-    let o = probe.params_summary().opw;
+    let o = robot(opw, &[0.0; 6]).params_summary().opw;
     let kappa = o.a2_mm.hypot(o.c3_mm);
     let cos = 1.0 + 5e-10;
     let d = (o.c2_mm * o.c2_mm + kappa * kappa + 2.0 * o.c2_mm * kappa * cos).sqrt();
     assert!(d - (o.c2_mm + kappa) > 1e-7 && d - (o.c2_mm + kappa) < 3e-7);
-    let phi = 0.6f64;
-    let flange = |rho: f64, dz: f64| {
-        Vector3::new(rho * phi.cos(), rho * phi.sin(), o.c1_mm + dz) + r * Vector3::z() * o.c4_mm
-    };
-    let (pa, pb) = (flange(300.0, 300.0), flange(d - o.a1_mm, 0.0));
-    let back = probe
-        .solutions(&pa, &r)
-        .into_iter()
-        .find(|q| probe.configuration(q).shoulder == -1)
-        .expect("a back-shoulder solution");
-    let rb = robot(opw, &back);
-    let mut f = rb.follower(1e-3).expect("follower");
-    f.step(0, 0.0, &pa, &r).expect("tick 0");
-    f.step(1, 1e-3, &pb, &r).expect("tick 1: rs-opw reaches it");
-    let c = f.finish();
+    let (pa, pb) = (
+        flange(opw, &r, 300.0, 300.0),
+        flange(opw, &r, d - o.a1_mm, 0.0),
+    );
+    // (tick 1 is reached: rs-opw answers it)
+    let (c, _) = from_the_back_shoulder(opw, &r, &pa, &pb);
     assert_eq!(c.ik_fallback_ticks, 1, "{c:?}");
     assert!(c.fk_within_tolerance, "{c:?}");
 }
@@ -448,27 +454,17 @@ fn a_shoulder_exactly_at_full_stretch_is_answered_by_the_fast_path() {
                sign_corrections = [1, 1, 1, 1, 1, 1] }";
     // the tool's z straight down (a half turn about x, written exactly): the wrist centre is
     // the flange + 85 mm in z, and the wrist bent by a right angle at full stretch
-    let r = nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::new(
+    let r = Rotation3::from_matrix_unchecked(nalgebra::Matrix3::new(
         1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0,
     ));
-    let probe = robot(opw, &[0.0; 6]);
     // the back shoulder's J2 distance ρ + a1 = 1460 = c2 + c3 at ρ = 1360
     let (pa, pb) = (
         Vector3::new(-300.0, 200.0, 800.0),
         Vector3::new(-1360.0, 0.0, 530.0),
     );
-    let back = probe
-        .solutions(&pa, &r)
-        .into_iter()
-        .find(|q| probe.configuration(q).shoulder == -1)
-        .expect("a back-shoulder solution");
-    let rb = robot(opw, &back);
-    let mut f = rb.follower(1e-3).expect("follower");
-    f.step(0, 0.0, &pa, &r).expect("tick 0");
-    let s = f.step(1, 1e-3, &pb, &r).expect("tick 1");
-    let (p, _) = rb.forward_tool(&s.q).expect("fk");
+    let (c, q) = from_the_back_shoulder(opw, &r, &pa, &pb);
+    let (p, _) = robot(opw, &[0.0; 6]).forward_tool(&q).expect("fk");
     assert!((p - pb).norm() < 1e-9, "{p} vs {pb}");
-    let c = f.finish();
     assert_eq!(c.ik_fallback_ticks, 0, "{c:?}");
     assert!(c.fk_within_tolerance, "{c:?}");
 }
