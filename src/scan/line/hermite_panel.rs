@@ -5,7 +5,8 @@
 /// H(τ) = ds(3τ² − 2τ³) + m0(τ³ − 2τ² + τ) + m1(τ³ − τ²): the probe arc length from the
 /// panel's start (mm) at τ, with H(0) = 0, H(1) = ds, H′(0) = m0, H′(1) = m1. The table's
 /// slopes are m = h·σ (the panel's parameter length times the probe's speed σ ≥ 0 at the
-/// node), so H increases on [0, 1] wherever the table is monotone.
+/// node). [`HermitePanel::root`] expects H to increase on [0, 1], as it does on the table's
+/// short panels (σ ≥ 0 and slowly varying); its bracket keeps τ in [0, 1] in any case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct HermitePanel {
     /// Arc length over the panel, mm.
@@ -28,8 +29,8 @@ pub(super) struct PanelRoot {
 const MAX_ROUNDS: u32 = 60;
 
 /// The residual at which [`super::ProbeTable::invert`] stops at probe arc length `s_mm` from
-/// the line's start, mm: 1e-14 of the arc length, and 1e-14 mm at the start (about 45 ulps of
-/// s: far below the table's own error of ~1e-9 mm, above H's round-off).
+/// the line's start, mm: 1e-14 of the arc length, and 1e-14 mm at the start (45 to 90 ulps of
+/// s for s ≥ 1 mm: far below the table's own error of ~1e-9 mm, above H's round-off).
 pub(super) fn stopping_residual_mm(s_mm: f64) -> f64 {
     1e-14 * (1.0 + s_mm)
 }
