@@ -444,7 +444,8 @@ fn a_shoulder_stretched_past_reach_by_round_off_falls_back() {
 }
 
 /// Exactly at full stretch the fast path answers: with a2 = 0 (so κ = c3) and the wrist centre
-/// (ρ, 0, c1) on the x axis, every number is an integer and the law of cosines gives
+/// at (−ρ, 0, c1), ρ = 1360 mm on the x axis, every number is an integer and the law of
+/// cosines gives
 /// cos = (1460² − 705² − 755²)/(2·705·755) = 1 exactly; the stretched arm (the elbow straight,
 /// the edge of reach itself) is a valid answer, and only |cos| > 1 is left to the band.
 #[test]

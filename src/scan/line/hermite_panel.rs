@@ -6,7 +6,8 @@
 /// panel's start (mm) at τ, with H(0) = 0, H(1) = ds, H′(0) = m0, H′(1) = m1. The table's
 /// slopes are m = h·σ (the panel's parameter length times the probe's speed σ ≥ 0 at the
 /// node). [`HermitePanel::root`] expects H to increase on [0, 1], as it does on the table's
-/// short panels (σ ≥ 0 and slowly varying); its bracket keeps τ in [0, 1] in any case.
+/// short panels (σ ≥ 0 and slowly varying); its bracket keeps τ in [0, 1] regardless (for
+/// ds > 0 and a finite target).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct HermitePanel {
     /// Arc length over the panel, mm.
@@ -29,8 +30,8 @@ pub(super) struct PanelRoot {
 const MAX_ROUNDS: u32 = 60;
 
 /// The residual at which [`super::ProbeTable::invert`] stops at probe arc length `s_mm` from
-/// the line's start, mm: 1e-14 of the arc length, and 1e-14 mm at the start (45 to 90 ulps of
-/// s for s ≥ 1 mm: far below the table's own error of ~1e-9 mm, above H's round-off).
+/// the line's start, mm: 1e-14 of the arc length, and 1e-14 mm at the start (45 to 135 ulps
+/// of s for s ≥ 1 mm: far below the table's own error of ~1e-9 mm, above H's round-off).
 pub(super) fn stopping_residual_mm(s_mm: f64) -> f64 {
     1e-14 * (1.0 + s_mm)
 }
@@ -58,8 +59,8 @@ impl HermitePanel {
     /// increasing H: Newton's method from the linear guess target/ds, each step kept only
     /// where it falls strictly inside the bracket [lo, hi] that the residuals' signs have
     /// narrowed so far, else the bracket's midpoint. It stops at the tolerance, or when the
-    /// bracket is 4ε wide (the root to round-off where the tolerance is below H's own
-    /// round-off), or after [`MAX_ROUNDS`]. Where σ is 0 at a node H′ vanishes there, and
+    /// bracket is 4ε wide (absolute: where the tolerance is below H's own round-off), or
+    /// after [`MAX_ROUNDS`]. Where σ is 0 at a node H′ vanishes there, and
     /// the bisection takes over from a Newton step thrown out of the panel.
     pub fn root(&self, target_mm: f64, tolerance_mm: f64) -> PanelRoot {
         let (mut lo, mut hi) = (0.0, 1.0);

@@ -207,7 +207,9 @@ fn with_a_jerk_limit_the_shorter_of_the_two_rules_is_taken() {
     // slower s-curve is shorter, that is taken, and at a tie the local one. The first two
     // lines have the local one shorter (the whole line also cuts the acceleration by the
     // scale's square): 567 ticks against 716, and 118 against 257. Of 3000 random parabolas
-    // (x0, x1, v, a, j, ω_max rounded as below) the whole-line rule was the shorter on 24
+    // (x0 ∈ [−30, 0] and x1 ∈ [1, 31] mm in whole mm, v ∈ [20, 220] mm/s in tens, a ∈ [100,
+    // 5100] mm/s² in hundreds, j ∈ [2a, 102a] in thousands, ω_max between 0.2 and 1 of the
+    // full-speed ω to 0.01 rad/s) the whole-line rule was the shorter on 24
     // and tied on 9; the third and fourth lines are one of each. 7 of the 9 slowed lines of
     // examples/blade-scan with an s-curve take the whole-line rule (tests/slowdown.rs,
     // `with_a_jerk_limit_each_slowed_line_takes_the_shorter_rule`)
@@ -287,10 +289,11 @@ proptest::proptest! {
         ..proptest::test_runner::Config::default()
     })]
 
-    /// Without a jerk limit the local rule's trapezoid is time-optimal under its caps, which
-    /// sit at or above the whole-line rule's single speed, at the full acceleration: its line
-    /// was never longer (3000 random parabolas tried), which is why `plan_line` compares the
-    /// two only with a jerk limit.
+    /// Without a jerk limit the local rule's trapezoid is time-optimal under its caps, at the
+    /// full acceleration, and its line was never the longer (3000 random parabolas tried when
+    /// this was written, 48 here): why `plan_line` compares the two only with a jerk limit.
+    /// Not a proof: the caps come from full-speed ticks and the whole-line scale from slowed
+    /// ones.
     #[test]
     fn without_a_jerk_limit_the_local_rule_is_never_the_longer(
         x0 in -30i32..=0,
@@ -406,58 +409,75 @@ fn a_fold_just_above_the_limit_is_refused_as_a_step_once_the_cuts_add_up() {
 fn the_whole_line_rule_aims_below_the_limit_by_its_margin() {
     // a plane, the tool turned by a linked rotary θ = c·s relative to the robot's base: the
     // tool turns c rad per mm exactly, so ω = c·v on every tick of speed v, and a round asks
-    // for v = (ω_max/c)·(1 − 1e-6). The length makes the margin matter: L/(V0·T) = K(1 + ½e-6)
-    // with V0 = ω_max/c = 50 mm/s, K = 200 ticks, so the speed asked without the margin,
-    // V0(1 + 1e-6), rounds to K ticks of L/(K·T) = V0(1 + ½e-6), over the limit, and every
-    // later round would ask for it again; with the margin, 201 ticks of 49.75 mm/s
+    // for v = (ω_max/c)·(1 − 1e-6). With V0 = ω_max/c = 50 mm/s and K = 200, two lengths
+    // make the margin matter, each with L/(V0·T) = K(1 + δ):
+    // - δ = ½e-6: the margin with its sign flipped (the mutants `·` → `/`, `−` → `+`) asks for
+    //   V0(1 + 1e-6), which rounds to M = K cruise-and-ramp periods of L/(K·T) = V0(1 + ½e-6),
+    //   over the limit, and every later round would ask for it again;
+    // - δ = ½e-9: without a margin the round asks for V0 itself, and the trapezoid's count
+    //   L/(V0·T) = K + 1e-7 is snapped to K (its relative 1e-9 for round-off, `ceil_tol`):
+    //   L/(K·T) = V0(1 + ½e-9), again over the limit.
+    // With the margin, M = 201 at L/(201·T) = 49.75 mm/s (N = 252 ticks) in one round
     let (c, v0, k, t) = (0.01, 50.0, 200.0, 0.004);
-    let length_mm = k * (1.0 + 0.5e-6) * v0 * t;
-    let curves = super::tests::plane(length_mm);
-    let curves = [&curves[0], &curves[1]];
-    let mut line = over(&curves, 0.0, length_mm);
-    line.normal_sign = -1.0;
-    let table = ProbeTable::build(&line).unwrap();
-    let length = table.length_mm();
-    // (1.0e-10 measured: the table's σ by central differences; 2.5e-12 of the length, far
-    // below the ½e-6 that the case turns on)
-    assert!(
-        (length - length_mm).abs() < 1e-9,
-        "{:e}",
-        length - length_mm
-    );
-    let n = 400;
-    let law = crate::scan::axis_spline::AxisSpline::through(
-        length,
-        (0..=n)
-            .map(|j| c * length * f64::from(j) / f64::from(n))
-            .collect(),
-    )
-    .unwrap();
-    let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (1e9, None));
     let limits = limits();
     let w_max = c * v0;
-    // the premise: without the margin the quantised speed is over ω_max/c
-    let unmargined = Profile::new(length, &scaled(&limits, v0 * (1.0 + 1e-6) / 100.0)).unwrap();
-    assert!(c * unmargined.velocity_mm_s > w_max * (1.0 + 4e-7));
-    let p = plan_line(
-        &line,
-        &table,
-        &limits,
-        w_max,
-        SlowdownKind::WholeLine,
-        &LineSlowing::default(),
-        Some(&axes),
-    )
-    .unwrap();
-    assert_eq!(p.profile.n_cruise + p.profile.n_accel, 201);
-    let v = length / (201.0 * t);
-    assert!((p.profile.velocity_mm_s - v).abs() <= 1e-12 * v);
-    assert!(p.angular_rad_s <= w_max);
-    assert!(
-        (p.angular_rad_s - c * v).abs() <= 1e-10 * c * v,
-        "{}",
-        p.angular_rad_s
-    );
-    // the full-speed line, 101 ticks of 99.0 mm/s, turned at about 0.99 rad/s
-    assert!((p.full_speed_angular_rad_s - c * length / (101.0 * t)).abs() < 1e-10);
+    for (delta, asked) in [(0.5e-6, v0 * (1.0 + 1e-6)), (0.5e-9, v0)] {
+        let length_mm = k * (1.0 + delta) * v0 * t;
+        let curves = super::tests::plane(length_mm);
+        let curves = [&curves[0], &curves[1]];
+        let mut line = over(&curves, 0.0, length_mm);
+        line.normal_sign = -1.0;
+        let table = ProbeTable::build(&line).unwrap();
+        let length = table.length_mm();
+        // (1.0e-10 mm measured, the table's σ by central differences: 1/200 of the δ·L that
+        // the second case turns on)
+        assert!(
+            (length - length_mm).abs() < 0.05 * delta * length_mm,
+            "{delta}: {:e}",
+            length - length_mm
+        );
+        let n = 400;
+        let law = crate::scan::axis_spline::AxisSpline::through(
+            length,
+            (0..=n)
+                .map(|j| c * length * f64::from(j) / f64::from(n))
+                .collect(),
+        )
+        .unwrap();
+        let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (1e9, None));
+        // the premise: the speed asked without the margin (or with its sign flipped) is
+        // quantised to more than ω_max/c
+        let without = Profile::new(length, &scaled(&limits, asked / 100.0)).unwrap();
+        assert_eq!(without.n_accel + without.n_cruise, 200, "{delta}");
+        assert!(
+            c * without.velocity_mm_s > w_max * (1.0 + 0.4 * delta),
+            "{delta}"
+        );
+        let p = plan_line(
+            &line,
+            &table,
+            &limits,
+            w_max,
+            SlowdownKind::WholeLine,
+            &LineSlowing::default(),
+            Some(&axes),
+        )
+        .unwrap();
+        assert_eq!(
+            (p.profile.n_accel + p.profile.n_cruise, p.profile.n()),
+            (201, 252),
+            "{delta}"
+        );
+        let v = length / (201.0 * t);
+        assert!((p.profile.velocity_mm_s - v).abs() <= 1e-12 * v);
+        assert!(p.angular_rad_s <= w_max);
+        assert!(
+            (p.angular_rad_s - c * v).abs() <= 1e-10 * c * v,
+            "{}",
+            p.angular_rad_s
+        );
+        // the full-speed line (M = 101 or, snapped, 100) turned at c times its speed
+        let full = Profile::new(length, &limits).unwrap();
+        assert!((p.full_speed_angular_rad_s - c * full.velocity_mm_s).abs() < 1e-10);
+    }
 }

@@ -46,8 +46,9 @@ fn a_linear_panel_is_inverted_by_its_start() {
 fn newton_takes_at_most_two_rounds_on_the_parabolas_table() {
     // the table's panels are 0.25 mm: the linear start is within h²·|σ′| of the root, and
     // Newton's quadratic convergence takes it to 1e-14 in at most two steps (measured: 321
-    // of the 16,160 targets below in 0 rounds, 2016 in 1, 13,823 in 2). A step refused by
-    // the bracket would send the root to the bisection's ~45 rounds
+    // of the 16,160 targets below in 0 rounds, 2016 in 1, 13,823 in 2). A wrong slope, a
+    // wrong start or a step refused by the bracket costs a round or more (each refusal a
+    // bisection round before Newton resumes)
     let c = parabolas(X0, X1);
     let curves = [&c[0], &c[1]];
     let line = over(&curves, X0, X1);
@@ -129,10 +130,11 @@ fn where_the_slope_vanishes_the_bracket_finds_the_cube_root() {
 }
 
 #[test]
-fn without_a_tolerance_the_bracket_stops_at_four_ulps() {
+fn without_a_tolerance_the_bracket_stops_within_4_epsilon() {
     // a tolerance that no residual meets (a zero one is met where H rounds to the target
     // exactly, as at s = 0.3 after 5 rounds): only the bracket, closing on the cube root from
-    // both sides to 4ε, stops the iteration, in the rounds measured, far below the cap
+    // both sides to 4ε (absolute: 8 ulps of a root in [0.5, 1), many more of a small one),
+    // stops the iteration, in the rounds measured, far below the cap
     let p = HermitePanel {
         ds_mm: 1.0,
         m0_mm: 0.0,
