@@ -277,27 +277,23 @@ impl ProbeTable {
     /// [0, V]), from the same cubic Hermite interpolant [`ProbeTable::invert`] inverts (so
     /// `arc_at(invert(s)) = s` to round-off), searching from panel `*hint` (updated).
     pub fn arc_at(&self, v_mm: f64, hint: &mut usize) -> (f64, f64) {
-        let m = self.panels();
-        let v = v_mm.clamp(0.0, self.v[m]);
-        let mut j = (*hint).min(m - 1);
-        while j > 0 && self.v[j] > v {
-            j -= 1;
-        }
-        while j + 1 < m && self.v[j + 1] <= v {
-            j += 1;
-        }
+        let v = v_mm.clamp(0.0, self.v[self.panels()]);
+        let j = panel_holding(&self.v, v, *hint);
         *hint = j;
         let h = self.v[j + 1] - self.v[j];
         let tau = ((v - self.v[j]) / h).clamp(0.0, 1.0);
-        let (m0, m1) = (h * self.sigma[j], h * self.sigma[j + 1]);
-        let ds = self.s[j + 1] - self.s[j];
-        let (t2, t3) = (tau * tau, tau * tau * tau);
-        let s =
-            self.s[j] + ds * (3.0 * t2 - 2.0 * t3) + m0 * (t3 - 2.0 * t2 + tau) + m1 * (t3 - t2);
-        let d = ds * (6.0 * tau - 6.0 * t2)
-            + m0 * (3.0 * t2 - 4.0 * tau + 1.0)
-            + m1 * (3.0 * t2 - 2.0 * tau);
-        (s, d / h)
+        let panel = self.panel(j);
+        (panel.arc_mm(self.s[j], tau), panel.slope_mm(tau) / h)
+    }
+
+    /// Panel `j`'s cubic Hermite of s over τ = (v − v_j)/h.
+    fn panel(&self, j: usize) -> HermitePanel {
+        let h = self.v[j + 1] - self.v[j];
+        HermitePanel {
+            ds_mm: self.s[j + 1] - self.s[j],
+            m0_mm: h * self.sigma[j],
+            m1_mm: h * self.sigma[j + 1],
+        }
     }
 
     /// The parameter v at probe arc length `s_mm`, searching forward from panel `*hint` (which
@@ -312,26 +308,31 @@ impl ProbeTable {
             *hint = m - 1;
             return self.v[m];
         }
-        let mut j = (*hint).min(m - 1);
-        while j > 0 && self.s[j] > s_mm {
-            j -= 1;
-        }
-        while j + 1 < m && self.s[j + 1] <= s_mm {
-            j += 1;
-        }
+        let j = panel_holding(&self.s, s_mm, *hint);
         *hint = j;
-        let (s0, s1) = (self.s[j], self.s[j + 1]);
         let h = self.v[j + 1] - self.v[j];
-        let panel = HermitePanel {
-            ds_mm: s1 - s0,
-            m0_mm: h * self.sigma[j],
-            m1_mm: h * self.sigma[j + 1],
-        };
-        let tau = panel
-            .root(s_mm - s0, hermite_panel::stopping_residual_mm(s_mm))
+        let tau = self
+            .panel(j)
+            .root(s_mm - self.s[j], hermite_panel::stopping_residual_mm(s_mm))
             .tau;
         self.v[j] + h * tau
     }
+}
+
+/// The panel j of the increasing `nodes` (v or s of a table of M = len − 1 panels) with
+/// nodes[j] ≤ x < nodes[j + 1], or the last panel for x at or past its start, or the first for
+/// x below nodes[1]: searched from panel `hint` (clamped to the last), down then up, so that
+/// a cursor's increasing x costs O(1) a step.
+fn panel_holding(nodes: &[f64], x: f64, hint: usize) -> usize {
+    let m = nodes.len() - 1;
+    let mut j = hint.min(m - 1);
+    while j > 0 && nodes[j] > x {
+        j -= 1;
+    }
+    while j + 1 < m && nodes[j + 1] <= x {
+        j += 1;
+    }
+    j
 }
 
 /// Streams the probe samples of a line at increasing probe arc length.

@@ -37,18 +37,24 @@ pub(super) fn stopping_residual_mm(s_mm: f64) -> f64 {
 }
 
 impl HermitePanel {
-    /// H(τ) − `target_mm`.
-    fn residual_mm(&self, tau: f64, target_mm: f64) -> f64 {
+    /// `start_mm` + H(τ), mm: the table's s at τ for the panel's s at its start (summed in
+    /// that order, which `ProbeTable::arc_at` prints).
+    pub fn arc_mm(&self, start_mm: f64, tau: f64) -> f64 {
         let t2 = tau * tau;
         let t3 = t2 * tau;
-        self.ds_mm * (3.0 * t2 - 2.0 * t3)
+        start_mm
+            + self.ds_mm * (3.0 * t2 - 2.0 * t3)
             + self.m0_mm * (t3 - 2.0 * t2 + tau)
             + self.m1_mm * (t3 - t2)
-            - target_mm
+    }
+
+    /// H(τ) − `target_mm` (0 + H is H exactly).
+    fn residual_mm(&self, tau: f64, target_mm: f64) -> f64 {
+        self.arc_mm(0.0, tau) - target_mm
     }
 
     /// dH/dτ, mm.
-    fn slope_mm(&self, tau: f64) -> f64 {
+    pub fn slope_mm(&self, tau: f64) -> f64 {
         let t2 = tau * tau;
         self.ds_mm * (6.0 * tau - 6.0 * t2)
             + self.m0_mm * (3.0 * t2 - 4.0 * tau + 1.0)

@@ -8,11 +8,6 @@ use super::*;
 use crate::scan::line::tests::{over, parabolas, X0, X1};
 use crate::scan::line::ProbeTable;
 
-/// The stopping residual `ProbeTable::invert` asks for at arc length `s_mm`.
-fn tolerance(s_mm: f64) -> f64 {
-    stopping_residual_mm(s_mm)
-}
-
 #[test]
 fn the_stopping_residual_is_1e_14_of_the_arc_length_plus_1e_14_mm() {
     for (s, want) in [(0.0, 1e-14), (1.0, 2e-14), (0.5, 1.5e-14), (999.0, 1e-11)] {
@@ -30,7 +25,7 @@ fn a_linear_panel_is_inverted_by_its_start() {
         m1_mm: 2.5,
     };
     for t in [0.0, 1e-9, 0.3, 1.25, 2.0, 2.5 - 1e-12, 2.5] {
-        let r = p.root(t, tolerance(t));
+        let r = p.root(t, stopping_residual_mm(t));
         assert_eq!(
             r,
             PanelRoot {
@@ -55,15 +50,10 @@ fn newton_takes_at_most_two_rounds_on_the_parabolas_table() {
     let table = ProbeTable::build(&line).unwrap();
     let mut counts = [0usize; 3];
     for j in 0..table.panels() {
-        let h = table.v[j + 1] - table.v[j];
-        let p = HermitePanel {
-            ds_mm: table.s[j + 1] - table.s[j],
-            m0_mm: h * table.sigma[j],
-            m1_mm: h * table.sigma[j + 1],
-        };
+        let p = table.panel(j);
         for k in 0..=100 {
             let t = p.ds_mm * (f64::from(k) / 100.0);
-            let tol = tolerance(table.s[j] + t);
+            let tol = stopping_residual_mm(table.s[j] + t);
             let r = p.root(t, tol);
             assert!(r.rounds <= 2, "panel {j}, {k}%: {} rounds", r.rounds);
             counts[r.rounds as usize] += 1;
@@ -90,7 +80,7 @@ fn where_the_slope_vanishes_the_bracket_finds_the_cube_root() {
     // σ = (0, 3): H = τ³; σ = (3, 0): H = 1 − (1 − τ)³. Newton's step from τ = s is thrown
     // out of the bracket near the end whose slope vanishes; the bisection takes over and
     // Newton finishes once inside the bracket's good side. The rounds are those measured,
-    // fewer than the bisection's ~45 alone
+    // fewer than the bisection's up to 51 alone
     let cube = HermitePanel {
         ds_mm: 1.0,
         m0_mm: 0.0,
@@ -113,7 +103,7 @@ fn where_the_slope_vanishes_the_bracket_finds_the_cube_root() {
         (1.0 - 1e-9, 1, 20),
     ];
     for (s, cube_rounds, mirrored_rounds) in cases {
-        let tol = tolerance(s);
+        let tol = stopping_residual_mm(s);
         let r = cube.root(s, tol);
         let tau = r.tau;
         assert!((tau * tau * tau - s).abs() <= tol, "τ³ = {s}: {tau}");
