@@ -280,7 +280,7 @@ proptest! {
     #[test]
     fn away_from_a_half_turn_the_quaternion_is_nalgebras_with_w_made_positive(r in rotation()) {
         let n = UnitQuaternion::from_rotation_matrix(&r).into_inner();
-        prop_assume!(n.w.abs() > 4.0 * f64::EPSILON);
+        prop_assume!(n.w.abs() > lieplan::tol::LOG_AT_PI_SIN);
         let expected = if n.w < 0.0 { -n } else { n };
         let q = so3::to_quaternion(&r).into_inner();
         prop_assert_eq!(q.coords, expected.coords);

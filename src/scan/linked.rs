@@ -264,6 +264,25 @@ impl LinkedAxes {
             max_stray_rad: 0.0,
         }
     }
+
+    /// A linked rotary about x turning the tool uniformly, θ(s) = `rate_rad_mm`·s over
+    /// [0, `length_mm`] (400 segments, a line the spline holds to round-off), with the speed
+    /// and acceleration limits `limits`: ω = rate·v on every tick of speed v.
+    pub(crate) fn turning_for_tests(
+        length_mm: f64,
+        rate_rad_mm: f64,
+        limits: (f64, Option<f64>),
+    ) -> LinkedAxes {
+        let n = 400;
+        let law = AxisSpline::through(
+            length_mm,
+            (0..=n)
+                .map(|j| rate_rad_mm * length_mm * f64::from(j) / f64::from(n))
+                .collect(),
+        )
+        .expect("a finite line");
+        LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), limits)
+    }
 }
 
 /// The linked axes followed tick by tick on a dry run: their backward differences, as the

@@ -436,15 +436,7 @@ fn the_whole_line_rule_aims_below_the_limit_by_its_margin() {
             "{delta}: {:e}",
             length - length_mm
         );
-        let n = 400;
-        let law = crate::scan::axis_spline::AxisSpline::through(
-            length,
-            (0..=n)
-                .map(|j| c * length * f64::from(j) / f64::from(n))
-                .collect(),
-        )
-        .unwrap();
-        let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (1e9, None));
+        let axes = LinkedAxes::turning_for_tests(length, c, (1e9, None));
         // the premise: the speed asked without the margin (or with its sign flipped) is
         // quantised to more than ω_max/c
         let without = Profile::new(length, &scaled(&limits, asked / 100.0)).unwrap();

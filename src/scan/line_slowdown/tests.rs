@@ -6,7 +6,6 @@ use super::*;
 use crate::profile::Cut;
 use crate::scan::line::plan_tests::{chord_error, limits};
 use crate::scan::line::tests::{over, parabolas, plane, probe_arc, H, R, X0, X1};
-use nalgebra::Vector3;
 
 /// The radius of the probe path over the point x of the parabola.
 fn radius(x: f64) -> f64 {
@@ -269,15 +268,7 @@ fn a_linked_axis_over_its_speed_caps_the_ticks_by_its_ratio() {
     let full = Profile::new(length, &limits()).unwrap();
     let v = full.velocity_mm_s;
     let rate = 0.01; // rad/mm: 1 rad/s at 100 mm/s
-    let n = 400;
-    let law = crate::scan::axis_spline::AxisSpline::through(
-        length,
-        (0..=n)
-            .map(|j| rate * length * j as f64 / n as f64)
-            .collect(),
-    )
-    .unwrap();
-    let axes = LinkedAxes::rotary_for_tests(law.clone(), Vector3::x_axis(), (0.5, None));
+    let axes = LinkedAxes::turning_for_tests(length, rate, (0.5, None));
     for (min_cut, want) in [(0.0, (1.0 - 1e-6) * 0.5 / rate), (0.75, 0.75 * v)] {
         let mut bins = CapBins::new(length, full.n());
         let m = dry_run(
@@ -308,7 +299,7 @@ fn a_linked_axis_over_its_speed_caps_the_ticks_by_its_ratio() {
         }
     }
     // within its limit, nothing
-    let axes = LinkedAxes::rotary_for_tests(law, Vector3::x_axis(), (1.01 * rate * v, None));
+    let axes = LinkedAxes::turning_for_tests(length, rate, (1.01 * rate * v, None));
     let mut bins = CapBins::new(length, full.n());
     let m = dry_run(
         &line,
