@@ -7,7 +7,8 @@ use std::fmt::Write;
 use super::escape_html;
 use super::view3d::ViewData;
 use super::Figure;
-use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
+use crate::scan::checks::{RangeCheck, RateCheck};
+use crate::scan::summary::ScanSummary;
 
 /// A row of the limits table; a value with no limit configured is reported, not called
 /// "within" anything.

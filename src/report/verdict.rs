@@ -8,7 +8,8 @@
 use serde::Serialize;
 
 use crate::io::summary::Summary;
-use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
+use crate::scan::checks::{RangeCheck, RateCheck};
+use crate::scan::summary::ScanSummary;
 
 /// The kind of verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

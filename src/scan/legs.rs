@@ -23,28 +23,10 @@ use nalgebra::{Rotation3, Vector3};
 use crate::profile::{Limits, Profile, ProfileError};
 use crate::so3;
 
+use super::axes::AxesAt;
 use super::config::{Rotary, Track, XAxis};
 
 pub use crate::tick::Phase;
-
-/// The track and rotary positions (0 for an axis that is not configured).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AxesAt {
-    /// Track position, mm.
-    pub track_mm: f64,
-    /// Rotary angle, rad.
-    pub rotary_rad: f64,
-}
-
-impl AxesAt {
-    /// Linear blend at fraction l.
-    pub fn lerp(&self, to: &AxesAt, l: f64) -> AxesAt {
-        AxesAt {
-            track_mm: self.track_mm + (to.track_mm - self.track_mm) * l,
-            rotary_rad: self.rotary_rad + (to.rotary_rad - self.rotary_rad) * l,
-        }
-    }
-}
 
 /// What a leg moves.
 #[derive(Debug, Clone, Copy, PartialEq)]

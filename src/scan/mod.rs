@@ -1,6 +1,8 @@
-//! Whole-blade scans (issue 8): many sections, the probe normal to the surface, the robot base
-//! stepping along its track and the blade turning on its rotary axis, planned as one
-//! continuous tick sequence — the system of the paper's Section 1 and Fig. 1.
+//! Whole-blade scans: many sections, the probe normal to the surface, the robot base stepping
+//! along its track and the blade turning on its rotary axis, planned as one continuous tick
+//! sequence — the system of the paper's Section 1 and Fig. 1. [`Scan`] is the value: planned
+//! and checked by [`Scan::new`], its ticks an iterator ([`Scan::ticks`]), its files written by
+//! [`Scan::write`] only.
 //!
 //! A scan reads the measured sections, fits each (polynomial or spline, as `plan` does) and
 //! plans one line per section, in parallel: the probe at normal incidence over the fitted
@@ -10,113 +12,380 @@
 //! The rotary angle and track position of each line are then chosen ([`axes`]), and the lines
 //! are stitched in order, alternating direction, with retract, transit and approach legs
 //! between them ([`legs`]), into `scan.csv`, followed by the robot and checked against every
-//! limit ([`raster`]). Design notes and the example's figures: `docs/scan.md`.
+//! limit ([`ticks`]). Design notes and the example's figures: `docs/scan.md`.
 //!
 //! Units: mm, s and rad inside; deg where a name says so (the config, `scan.csv`'s rotary
 //! columns, the summary's `_deg` keys).
 //!
-//! Files: `config.rs` (the TOML keys and their checks; `probe.rs` the `[probe]` keys and the
-//! outside rule, `axes_config.rs` the `[track]` and `[rotary]` keys), `sections.rs` (the
-//! measured sections read and fitted), `surface.rs`, `line.rs` (one line's probe path and
-//! profile), `line_slowdown.rs`, `step_test.rs` (the slowdown's test for a step in the
-//! orientation, which both rules run), `lines.rs` (every line planned, the axes placed, the legs
-//! built), `axes.rs`, `axis_spline.rs` and `linked.rs` (the seven-axis linkage), `legs.rs`,
-//! `raster.rs` (the stitched [`ScanTicks`]), `robot_slowdown.rs`, `planned.rs` ([`Scan`]),
-//! `acquisition.rs` and `cscan/` (the C-scan's pulses and grid), `summary.rs` (the
-//! `summary.json` types), `summarise.rs` (building it). The files are written by
-//! `write/scan.rs`; the figures and page are drawn by `report/scan_*.rs`.
+//! The layout mirrors the planner's (`planner/`), bottom first; a file imports only from the
+//! ones above it in this list (`tests/layers.rs` holds it):
+//! - `error.rs`: [`ScanError`], [`SurfaceError`](error::SurfaceError).
+//! - `config/`: the TOML keys and their checks (`mod.rs` [`ScanConfig`], `probe.rs` the
+//!   `[probe]` keys and the outside rule, `axes.rs` the `[track]` and `[rotary]` keys,
+//!   `cscan.rs` the `[cscan]` keys).
+//! - `checks.rs`: a measured maximum or range against its limit.
+//! - `sections.rs`: the measured sections read and fitted; `surface.rs`: the surface between
+//!   them; `index.rs`: lines interpolated between them at `cscan.index_mm`.
+//! - `setup.rs`: [`ScanSetup`], a config prepared (sections fitted, axes and robot built).
+//! - `axes/`: the external axes (`mod.rs` frames and positions, `spline.rs` the axis law's
+//!   spline, `linked.rs` the seven-axis linkage's law and its speed caps).
+//! - `line/`: one scan line (`geometry.rs` the probe's path, `probe_table.rs` its arc length,
+//!   `orientation_step.rs`, `plan.rs`, `slowdown.rs` and `speed.rs` its speed plan and
+//!   slowdown, `link.rs` its linked axes, `one.rs` the line planned whole).
+//! - `legs.rs`: retract, transit and approach between lines; `layout.rs`: every line planned,
+//!   its axes placed, the legs built.
+//! - `cscan/`: the C-scan's pulses, spacing, grid and summary block.
+//! - `ticks.rs`: the stitched [`ScanTicks`], the rows of `scan.csv`.
+//! - `slowdown.rs`: `robot.auto_slow` in a scan.
+//! - `summary/`: the `summary.json` types (`mod.rs`) and their building (`build.rs`).
+//! - `mod.rs`: [`Scan`].
+//!
+//! The files are written by `write/scan.rs`; the figures and page are drawn by `report/scan_*.rs`.
 
-mod acquisition;
 pub mod axes;
-pub mod axes_config;
-pub mod axis_spline;
+pub mod checks;
 pub mod config;
 pub mod cscan;
+pub mod error;
+mod index;
+mod layout;
 pub mod legs;
 pub mod line;
-mod line_slowdown;
-mod lines;
-pub mod linked;
-mod planned;
-pub mod probe;
-pub mod raster;
-mod robot_slowdown;
 mod sections;
-mod step_test;
-mod summarise;
+mod setup;
+mod slowdown;
 pub mod summary;
 pub mod surface;
-
-use crate::io::config::ConfigError;
-use crate::io::points::PointsError;
-use crate::planner::LimitError;
-use crate::profile::ProfileError;
-use crate::robot::RobotError;
+pub mod ticks;
 
 pub use crate::tick::{Phase, ScanTick};
-pub use config::{ScanConfig, ScanSetup, XAxis};
-pub use raster::{ScanTicks, SCAN_HEADER, SCAN_JOINT_COLUMNS};
+pub use config::{ScanConfig, XAxis};
+pub use error::ScanError;
+pub use setup::ScanSetup;
 pub use summary::ScanSummary;
+pub use ticks::{ScanTicks, SCAN_HEADER, SCAN_JOINT_COLUMNS};
 
-use surface::SurfaceError;
+use nalgebra::Vector3;
+use rayon::prelude::*;
 
-/// Anything that stops a scan.
-#[derive(Debug, thiserror::Error)]
-pub enum ScanError {
-    /// The config is invalid (names the key).
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// A point file cannot be read (names the file and line).
-    #[error(transparent)]
-    Points(PointsError),
-    /// A section cannot be fitted.
-    #[error("{source_name}: {message}")]
-    Fit {
-        /// The file (and section) the points came from.
-        source_name: String,
-        /// Why.
-        message: String,
-    },
-    /// The surface has no normal somewhere on a line.
-    #[error("line {line} (section {section}): {source}")]
-    Surface {
-        line: usize,
-        section: i64,
-        #[source]
-        source: SurfaceError,
-    },
-    /// A line cannot be planned.
-    #[error("line {line} (section {section}): {message}")]
-    Line {
-        line: usize,
-        section: i64,
-        message: String,
-    },
-    /// An external axis cannot reach where a line needs it.
-    #[error("{key}: {message}")]
-    AxisLimit {
-        /// The config key of the limit.
-        key: &'static str,
-        /// Which line needs what.
-        message: String,
-    },
-    /// The C-scan grid cannot be built as `[cscan]` asks (names the key).
-    #[error("{key}: {message}")]
-    Grid {
-        /// The config key at fault (`cscan.pitch_mm`, `cscan.index_mm`).
-        key: &'static str,
-        /// Why.
-        message: String,
-    },
-    /// A leg's profile cannot be planned.
-    #[error(transparent)]
-    Profile(#[from] ProfileError),
-    /// The robot cannot follow the scan.
-    #[error(transparent)]
-    Robot(#[from] RobotError),
-    /// A joint limit is exceeded.
-    #[error(transparent)]
-    Limit(#[from] LimitError),
+use crate::planner::{judge, Judged};
+use crate::robot::RobotReport;
+
+use axes::LineAxes;
+use cscan::grid::{self as acquisition, GridLine};
+use cscan::{spacing::PairSpacing, PulseLine, ScanPulses};
+use layout::{build_legs, line_ends, place_axes};
+use legs::Leg;
+use line::one::{plan_one, Planned};
+use line::{LineGeometry, LineSlowing, ProbeTable};
+use slowdown::{slow_for_robot, ROBOT_ROUNDS};
+use summary::build::summarise;
+use surface::Surface;
+
+/// A planned line, owned by the [`Scan`]: what [`Planned`] holds, less the borrowed surface.
+#[derive(Debug, Clone)]
+struct LineData {
+    u_start: f64,
+    u_end: f64,
+    normal_sign: f64,
+    x_sense: f64,
+    table: ProbeTable,
+    profile: crate::profile::Profile,
+    axes: LineAxes,
+    /// With `[cscan]`: its surface arc table, place across the part and first tick.
+    grid: Option<GridLine>,
 }
 
-pub use planned::Scan;
+/// A whole-blade scan, planned and checked: every line, every leg between lines, the axes, the
+/// robot's verdict and the summary. Its ticks ([`Scan::ticks`]) are computed again each time
+/// they are iterated (constant memory, the same values every time); files are written by
+/// [`Scan::write`] only (in [`crate::write`], the layer above the report).
+#[derive(Debug)]
+pub struct Scan {
+    setup: ScanSetup,
+    lines: Vec<LineData>,
+    legs: Vec<Leg>,
+    summary: ScanSummary,
+    /// Tool points for the figure (part frame), by phase.
+    pub(crate) figure_path: Vec<(Phase, Vec<Vector3<f64>>)>,
+    /// The sum of the lines' mean outward normals: the side the figure is seen from.
+    pub(crate) outside: Vector3<f64>,
+    /// With `[cscan]`: the pairs' spacings, for the coverage map.
+    pairs: Vec<PairSpacing>,
+}
+
+impl Scan {
+    /// Plans the scan of `config` (point files relative to the config's file): reads and fits
+    /// every section, plans each line (in parallel), places the axes, builds the legs, runs
+    /// every tick through the robot and every limit, and builds the summary. Writes nothing.
+    ///
+    /// # Errors
+    /// Every refusal names its cause: the config key, the point file and line, the section,
+    /// the tick; see [`ScanError`].
+    pub fn new(config: &ScanConfig) -> Result<Scan, ScanError> {
+        Scan::from_setup(config.prepare(&config.source)?)
+    }
+
+    /// [`Scan::new`], calling `line_planned(lines)` once per line as the lines are planned
+    /// (from several threads; `lines` is how many there are in all): for a progress bar. The
+    /// library itself never prints.
+    pub fn with_progress(
+        config: &ScanConfig,
+        line_planned: &(dyn Fn(usize) + Sync),
+    ) -> Result<Scan, ScanError> {
+        Scan::plan(config.prepare(&config.source)?, line_planned)
+    }
+
+    /// [`Scan::new`] on a prepared setup (sections already fitted), for callers that build
+    /// the sections in memory.
+    ///
+    /// # Errors
+    /// As [`Scan::new`], less the config and point-file errors.
+    pub fn from_setup(setup: ScanSetup) -> Result<Scan, ScanError> {
+        Scan::plan(setup, &|_| {})
+    }
+
+    fn plan(
+        mut setup: ScanSetup,
+        line_planned: &(dyn Fn(usize) + Sync),
+    ) -> Result<Scan, ScanError> {
+        // cscan.index_mm: the lines at that spacing, interpolated between the measured sections
+        let measured_sections = setup.sections.len();
+        if let (Some(index_mm), true) = (
+            setup.cscan.and_then(|c| c.index_mm),
+            setup.sections.len() >= 2,
+        ) {
+            setup.sections = index::interpolate(&setup.sections, index_mm, &setup.fit_spec)?;
+        }
+        if let Some(c) = &setup.cscan {
+            acquisition::check_pulse_count(&setup.sections, c)?;
+        }
+        let n = setup.sections.len();
+        if n < 2 {
+            return Err(ScanError::Line {
+                line: 0,
+                section: setup.sections.first().map_or(0, |s| s.id),
+                message: "the surface normal needs at least 2 sections".to_string(),
+            });
+        }
+        let surface = Surface::of_sections(&setup.sections);
+        let ends = line_ends(&setup);
+        let mut slowing = vec![LineSlowing::default(); n];
+        let auto_slow = setup.robot.as_ref().filter(|r| r.auto_slow());
+        let mut round = 0;
+        let (planned, axes_at, mut warnings, legs) = loop {
+            // every line planned, then the first refusal in scan order: rayon's own Result
+            // collect returns whichever error a thread meets first, so the message changed
+            // from run to run. Lines the robot did not slow plan as they did the round before.
+            let planned: Vec<Result<Planned<'_>, ScanError>> = ends
+                .par_iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    let p = plan_one(&setup, surface, i, *e, &slowing[i]);
+                    if round == 0 {
+                        line_planned(n);
+                    }
+                    p
+                })
+                .collect();
+            let planned: Vec<Planned<'_>> = planned.into_iter().collect::<Result<_, _>>()?;
+            let (axes_at, warnings) = place_axes(&setup, &planned)?;
+            let legs = build_legs(&setup, &planned, &axes_at)?;
+            // robot.auto_slow: slow the lines whose ticks break a joint limit, and again
+            match auto_slow {
+                Some(robot) if round < ROBOT_ROUNDS => {
+                    let refs = line_refs(&setup, &planned, &axes_at);
+                    if !slow_for_robot(&setup, robot, refs, &legs, &mut slowing, round)? {
+                        break (planned, axes_at, warnings, legs);
+                    }
+                    round += 1;
+                }
+                _ => break (planned, axes_at, warnings, legs),
+            }
+        };
+        let line_refs = line_refs(&setup, &planned, &axes_at);
+        if round > 0 {
+            let slowed = slowing.iter().filter(|s| s.is_slowed()).count();
+            warnings.push(format!(
+                "auto_slow: {slowed} line{} slowed ({}) so that every joint stays within its limits, in {round} round{}",
+                if slowed == 1 { "" } else { "s" },
+                setup.slowdown.name(),
+                if round == 1 { "" } else { "s" },
+            ));
+        }
+        let st = ticks::ticks(&setup, setup.robot.as_ref(), line_refs, &legs)?.finish()?;
+        // the robot: refuse a plan that exceeds a joint limit, warn about the rest
+        let robot: Option<RobotReport> = match (&setup.robot, &st.robot) {
+            (Some(robot), Some(checks)) => Some(judge(robot, checks, Judged::Scan, &mut warnings)?),
+            _ => None,
+        };
+        let mut summary = summarise(&setup, &planned, &axes_at, &legs, &st, robot, warnings);
+        let grid = match &setup.cscan {
+            Some(c) => {
+                let first: Vec<u64> = st.lines.iter().map(|l| l.first).collect();
+                let grid =
+                    acquisition::measure(&setup, c, &planned, &axes_at, &first, measured_sections)?;
+                summary
+                    .warnings
+                    .extend(cscan::summary::warnings(&grid.summary));
+                summary.cscan = Some(grid.summary.clone());
+                Some(grid)
+            }
+            None => None,
+        };
+        let (mut grid_lines, pairs) = match grid {
+            Some(g) => (g.lines.into_iter().map(Some).collect(), g.pairs),
+            None => (vec![None; planned.len()], Vec::new()),
+        };
+        let outside = planned
+            .iter()
+            .map(|p| p.table.mean_normal)
+            .sum::<Vector3<f64>>();
+        let lines: Vec<LineData> = planned
+            .into_iter()
+            .zip(&axes_at)
+            .zip(grid_lines.iter_mut())
+            .map(|((p, a), g)| LineData {
+                grid: g.take(),
+                u_start: p.geometry.u_start,
+                u_end: p.geometry.u_end,
+                normal_sign: p.geometry.normal_sign,
+                x_sense: p.geometry.x_sense,
+                table: p.table,
+                profile: p.plan.profile,
+                axes: a.clone(),
+            })
+            .collect();
+        Ok(Scan {
+            setup,
+            lines,
+            legs,
+            summary,
+            figure_path: st.figure_path,
+            outside,
+            pairs,
+        })
+    }
+
+    /// The typed summary; `summary.json` is its serialisation.
+    pub fn summary(&self) -> &ScanSummary {
+        &self.summary
+    }
+
+    /// What the config became: sections, limits, probe, axes, robot.
+    pub fn setup(&self) -> &ScanSetup {
+        &self.setup
+    }
+
+    /// Ticks of the whole scan: the rows of `scan.csv`.
+    pub fn len(&self) -> usize {
+        usize::try_from(self.summary.ticks).unwrap_or(usize::MAX)
+    }
+
+    /// Never true: a planned scan has at least two lines of ticks.
+    pub fn is_empty(&self) -> bool {
+        self.summary.ticks == 0
+    }
+
+    /// Every tick of the scan in order, with the robot's joints when one is configured:
+    /// exactly the values of `scan.csv`.
+    pub fn ticks(&self) -> ScanTicks<'_> {
+        let surface = Surface::of_sections(&self.setup.sections);
+        let lines = self
+            .lines
+            .iter()
+            .enumerate()
+            .map(|(index, l)| ticks::LineRef {
+                geometry: LineGeometry {
+                    surface,
+                    index,
+                    u_start: l.u_start,
+                    u_end: l.u_end,
+                    normal_sign: l.normal_sign,
+                    x_sense: l.x_sense,
+                    probe: self.setup.probe,
+                },
+                table: &l.table,
+                profile: l.profile.clone(),
+                section_id: self.setup.sections[index].id,
+                axes: l.axes.clone(),
+            })
+            .collect();
+        match ticks::ticks(&self.setup, self.setup.robot.as_ref(), lines, &self.legs) {
+            Ok(t) => t,
+            Err(e) => ticks::ScanTicks::failed(&self.setup, e),
+        }
+    }
+
+    /// Every pulse of the C-scan in order (none without `[cscan]`): exactly the rows of
+    /// `triggers.csv`, computed again each time (constant memory).
+    pub fn pulses(&self) -> ScanPulses<'_> {
+        let surface = Surface::of_sections(&self.setup.sections);
+        let (pitch, lines) = match &self.setup.cscan {
+            Some(c) => (
+                c.pitch_mm,
+                self.lines
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(index, l)| {
+                        let g = l.grid.as_ref()?;
+                        Some(PulseLine {
+                            geometry: self.geometry(surface, index, l),
+                            table: &l.table,
+                            arc: &g.arc,
+                            profile: l.profile.clone(),
+                            line: index,
+                            v_mm: g.v_mm,
+                            first_tick: g.first_tick,
+                            axes: l.axes.clone(),
+                        })
+                    })
+                    .collect(),
+            ),
+            None => (1.0, Vec::new()),
+        };
+        ScanPulses::new(lines, pitch, self.setup.limits.period_s)
+    }
+
+    /// The spacing of every pair of neighbouring lines (empty without `[cscan]`).
+    pub fn line_spacings(&self) -> &[PairSpacing] {
+        &self.pairs
+    }
+
+    fn geometry<'a>(
+        &'a self,
+        surface: Surface<'a>,
+        index: usize,
+        l: &LineData,
+    ) -> LineGeometry<'a> {
+        LineGeometry {
+            surface,
+            index,
+            u_start: l.u_start,
+            u_end: l.u_end,
+            normal_sign: l.normal_sign,
+            x_sense: l.x_sense,
+            probe: self.setup.probe,
+        }
+    }
+}
+
+/// The planned lines as the stitch needs them.
+fn line_refs<'a>(
+    setup: &ScanSetup,
+    planned: &'a [Planned<'a>],
+    axes_at: &[LineAxes],
+) -> Vec<ticks::LineRef<'a>> {
+    planned
+        .iter()
+        .zip(axes_at)
+        .enumerate()
+        .map(|(i, (p, a))| ticks::LineRef {
+            geometry: p.geometry,
+            table: &p.table,
+            profile: p.plan.profile.clone(),
+            section_id: setup.sections[i].id,
+            axes: a.clone(),
+        })
+        .collect()
+}

@@ -13,8 +13,37 @@ use crate::io::points::read_points;
 use crate::io::summary::{FitQuality, OutlierLines};
 use crate::path::{self, FitSpec};
 
-use super::config::{MeasuredSection, SectionsConfig};
-use super::ScanError;
+use crate::path::Curve;
+
+use super::config::SectionsConfig;
+use super::error::ScanError;
+
+/// Where an interpolated line lies: between which measured sections, at what fraction.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Between {
+    /// The ids of the measured sections on either side.
+    pub sections: [i64; 2],
+    /// (v − v_j)/(v_{j+1} − v_j), in (0, 1).
+    pub fraction: f64,
+}
+
+/// One measured section, fitted.
+#[derive(Debug, Clone)]
+pub struct MeasuredSection {
+    /// The `section` value of the point file, or the 0-based index in `sections.files`.
+    pub id: i64,
+    /// Where it came from, for messages (`file` or `file, section 12`).
+    pub source: String,
+    /// The measured points, mm, in file order.
+    pub points: Vec<Vector3<f64>>,
+    /// The fitted curve.
+    pub curve: Curve,
+    /// How it fits the points, with the outliers rejected by file line.
+    pub fit: FitQuality,
+    /// For a line interpolated on the surface (`cscan.index_mm`): the measured sections it
+    /// lies between; `None` for a measured section.
+    pub interpolated: Option<Between>,
+}
 
 /// Every section fitted (in parallel), refused when it has fewer distinct points than the fit
 /// needs or its fit fails, naming its source.

@@ -19,7 +19,8 @@
 
 use nalgebra::Vector3;
 
-use super::config::MeasuredSection;
+use super::error::SurfaceError;
+use super::sections::MeasuredSection;
 use crate::path::Curve;
 
 /// Newton iterations allowed for one plane crossing.
@@ -32,25 +33,6 @@ const NEWTON_STEP_REL: f64 = 1e-12;
 /// |T × S| below this (for unit T and S) means the span direction runs along the section:
 /// the sections do not span a surface there.
 const DEGENERATE_SIN: f64 = 1e-9;
-
-/// Why the surface has no normal at a point.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SurfaceError {
-    /// The normal plane of section `section` at u does not cross section `neighbour`.
-    #[error("the normal plane of section index {section} at u = {u} mm does not cross section index {neighbour} (sections must be roughly parallel curves, ordered along the span)")]
-    NoCrossing {
-        section: usize,
-        neighbour: usize,
-        u: f64,
-    },
-    /// The span direction is along the section's tangent, or a derivative vanished.
-    #[error("section index {section} at u = {u} mm: {what}")]
-    Degenerate {
-        section: usize,
-        u: f64,
-        what: &'static str,
-    },
-}
 
 /// A point of the surface on a section.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -15,9 +15,10 @@
 
 use nalgebra::Vector3;
 
-use super::SurfaceArc;
+use crate::scan::error::SurfaceError;
+use crate::scan::line::surface_arc::SurfaceArc;
 use crate::scan::line::LineGeometry;
-use crate::scan::surface::{SurfaceError, Warm};
+use crate::scan::surface::Warm;
 
 /// Most stations per line pair (bounds the work on a kilometre-long line).
 pub const MAX_STATIONS: usize = 20_000;

@@ -3,9 +3,11 @@
 
 use serde::Serialize;
 
+use crate::scan::checks::RateCheck;
+use crate::scan::config::cscan::Cscan;
+
+use super::pulses::PulseStats;
 use super::spacing::{Gap, PairSpacing};
-use super::{Cscan, PulseStats};
-use crate::scan::summary::RateCheck;
 
 /// Where a spacing was found: the pair of lines, u on the first, the surface point.
 #[derive(Debug, Clone, Copy, Serialize, PartialEq)]

@@ -4,8 +4,16 @@
 //! two with a jerk limit, and a fold refused by both.
 
 use super::tests::{over, parabolas, probe_arc, H, R, X0, X1};
+use nalgebra::Vector3;
+
+use super::orientation_step::STEP_SPEED_CUT;
+use super::speed::MAX_CUT_PER_ROUND;
 use super::*;
+use crate::io::config::SlowdownKind;
 use crate::path::{polyline, Curve};
+use crate::planner::scaled;
+use crate::profile::{Limits, Profile};
+use crate::scan::axes::LinkedAxes;
 
 /// T = 4 ms, 100 mm/s, 1000 mm/s²: the 45 mm line reaches full speed after 5 mm, well
 /// before the vertex (at 12.6 mm).
@@ -186,7 +194,7 @@ fn three_plans(
     };
     let w = max_angular_rad_s;
     let whole = plan(&line, &table, limits, w, SlowdownKind::WholeLine, &robot).unwrap();
-    let local = super::super::line_slowdown::plan_line_local(
+    let local = super::slowdown::plan_line_local(
         &line,
         &table,
         limits,

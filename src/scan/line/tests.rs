@@ -3,9 +3,13 @@
 //! at the knots, the table's interpolant and its inverse, and the poses (the slowdown is in
 //! `plan_tests.rs`).
 
+use nalgebra::Vector3;
+
+use super::probe_table::MAX_PANELS;
 use super::*;
 use crate::path::{fit_polynomial, fit_spline, line, Curve};
-use crate::scan::config::Outside;
+use crate::scan::config::{Outside, Probe, XAxis};
+use crate::scan::surface::{Surface, Warm};
 
 /// Two straight sections along y in the plane z = 0, at x = 0 and x = 10, `length_mm` long:
 /// the normal T × S = (0, 1, 0) × (1, 0, 0) = −z (a line over them flips it with

@@ -1,4 +1,4 @@
-//! `cscan.index_mm` (issue 19, docs/cscan.md): scan lines at a chosen spacing across the part,
+//! `cscan.index_mm` (docs/cscan.md): scan lines at a chosen spacing across the part,
 //! each a section interpolated on the fitted surface between the measured ones.
 //!
 //! The measured sections' places across the part: v_0 = 0 and v_{j+1} = v_j + the mean
@@ -22,12 +22,12 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use super::error::ScanError;
+use super::sections::{Between, MeasuredSection};
+use super::surface::Surface;
 use crate::io::summary::{FitQuality, OutlierLines};
 use crate::path::outliers::OutlierRule;
 use crate::path::{self, FitSpec};
-use crate::scan::config::MeasuredSection;
-use crate::scan::surface::Surface;
-use crate::scan::ScanError;
 
 /// Stations per mm of the lower section's parameter: an interpolating spline through points
 /// 0.25 mm apart on a radius of 30 mm is within ~1e-8 mm of the circle (1 mm apart: 1e-6).
@@ -39,15 +39,6 @@ const MAX_STATIONS: usize = 20_000;
 
 /// Most lines `index_mm` may ask for.
 pub const MAX_LINES: usize = 100_000;
-
-/// Where an interpolated line lies: between which measured sections, at what fraction.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Between {
-    /// The ids of the measured sections on either side.
-    pub sections: [i64; 2],
-    /// (v − v_j)/(v_{j+1} − v_j), in (0, 1).
-    pub fraction: f64,
-}
 
 /// One station of a pair: the crossings of sections j−1 … j+2 in the normal plane of a point
 /// of section j (index 1 is that point; None where a section does not exist or not cross).

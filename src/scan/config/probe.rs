@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::config::{ConfigError, KeyErrors};
 
-use super::config::{direction, finite_positive, vec3};
+use super::keys::{direction, finite_positive, vec3};
 
 /// Which side of the surface is outside: exactly one key.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
@@ -114,7 +114,7 @@ pub struct Probe {
 
 impl ProbeConfig {
     /// The probe settings in mm and rad, every key checked (the error names it).
-    pub(super) fn checked(&self, errors: &KeyErrors<'_>) -> Result<Probe, ConfigError> {
+    pub(crate) fn checked(&self, errors: &KeyErrors<'_>) -> Result<Probe, ConfigError> {
         match self.orientation.as_deref() {
             None | Some("surface-normal") => {}
             Some(other) => {

@@ -15,9 +15,12 @@
 use crate::profile::{Binding, CapBins, Limits, Profile, SpeedLimit};
 use crate::so3;
 
-use super::line::{LineCursor, LineError, LineGeometry, LinePlan, ProbeTable};
-use super::linked::LinkedAxes;
-use super::step_test::{Judgement, StepTest};
+use crate::scan::axes::linked::{AxesTicks, LinkedAxes};
+
+use super::geometry::LineGeometry;
+use super::orientation_step::{Judgement, StepTest};
+use super::plan::{LineError, LinePlan};
+use super::probe_table::{LineCursor, ProbeTable};
 
 /// Rounds of dry runs allowed to bring every tick within ω_max.
 const MAX_ROUNDS: usize = 32;
@@ -62,7 +65,7 @@ pub(crate) fn dry_run(
     let mut prev_rotation = turned(0.0, &prev.rotation);
     let mut s_prev = 0.0;
     let t = profile.period_s;
-    let mut axes = linked.map(|l| super::linked::AxesTicks::new(l, t));
+    let mut axes = linked.map(|l| AxesTicks::new(l, t));
     let mut m = Measured {
         axes_within: true,
         max_w: 0.0,

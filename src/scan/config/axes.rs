@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::config::{ConfigError, KeyErrors};
 
-use super::config::{direction, finite_positive, limits_pair, vec3};
+use super::keys::{direction, finite_positive, limits_pair, vec3};
 
 /// How an external axis moves during a scan line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
@@ -146,7 +146,7 @@ impl Track {
 }
 
 impl TrackConfig {
-    pub(super) fn checked(&self, errors: &KeyErrors<'_>) -> Result<Track, ConfigError> {
+    pub(crate) fn checked(&self, errors: &KeyErrors<'_>) -> Result<Track, ConfigError> {
         Ok(Track {
             mode: self.mode.unwrap_or_default(),
             direction: direction(errors, "track.direction", &self.direction)?,
@@ -170,7 +170,7 @@ impl TrackConfig {
 }
 
 impl RotaryConfig {
-    pub(super) fn checked(&self, errors: &KeyErrors<'_>) -> Result<Rotary, ConfigError> {
+    pub(crate) fn checked(&self, errors: &KeyErrors<'_>) -> Result<Rotary, ConfigError> {
         let [lo, hi] = limits_pair(errors, "rotary.limits_deg", &self.limits_deg)?;
         let mode = self.mode.unwrap_or_default();
         let linked_only = |key: &str| {

@@ -15,7 +15,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use super::config::{Rotary, Track};
+use crate::scan::config::{Rotary, Track};
 
 /// The rotation and translation of cell_from_part(θ): p_cell = R·p + t.
 pub fn cell_from_part(rotary: Option<&Rotary>, theta_rad: f64) -> (Rotation3<f64>, Vector3<f64>) {
@@ -107,6 +107,25 @@ pub fn track_position(
     reference: &Vector3<f64>,
 ) -> f64 {
     track.direction.dot(&(centroid_cell - reference))
+}
+
+/// The track and rotary positions (0 for an axis that is not configured).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AxesAt {
+    /// Track position, mm.
+    pub track_mm: f64,
+    /// Rotary angle, rad.
+    pub rotary_rad: f64,
+}
+
+impl AxesAt {
+    /// Linear blend at fraction l.
+    pub fn lerp(&self, to: &AxesAt, l: f64) -> AxesAt {
+        AxesAt {
+            track_mm: self.track_mm + (to.track_mm - self.track_mm) * l,
+            rotary_rad: self.rotary_rad + (to.rotary_rad - self.rotary_rad) * l,
+        }
+    }
 }
 
 #[cfg(test)]

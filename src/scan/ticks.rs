@@ -9,14 +9,13 @@ use crate::robot::{JointFollower, Robot};
 use crate::so3;
 use crate::tick::ScanTick;
 
-use super::axes;
-use super::config::ScanSetup;
-use super::legs::{AxesAt, Leg, Motion, Phase};
+use super::axes::{self, AxesAt, LineAxes};
+use super::checks::{RangeCheck, RateCheck};
+use super::error::ScanError;
+use super::legs::{Leg, Motion, Phase};
 use super::line::{LineCursor, LineGeometry, ProbeTable};
-use super::linked::LineAxes;
-use super::summary::{RangeCheck, RateCheck};
+use super::setup::ScanSetup;
 use super::surface::SurfacePoint;
-use super::ScanError;
 
 pub use crate::io::csv::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
 
@@ -101,6 +100,128 @@ impl Default for LineAxesTicks {
     }
 }
 
+impl Stitched {
+    /// The rates from the previous tick to this one (tool speeds, angular speeds, the axes'
+    /// speeds and accelerations as backward differences over the period), their maxima
+    /// measured; returns the track's (mm/s) and the rotary's (rad/s) speeds.
+    #[allow(clippy::too_many_arguments)]
+    fn measure_rates(
+        &mut self,
+        p: &Previous,
+        phase: Phase,
+        position: &Vector3<f64>,
+        rotation: &Rotation3<f64>,
+        (base_position, base_rotation): (&Vector3<f64>, &Rotation3<f64>),
+        axes_at: AxesAt,
+        period: f64,
+    ) -> (f64, f64) {
+        let o = self;
+        let step = (position - p.position).norm();
+        let speed = step / period;
+        o.max_tool_step_mm = o.max_tool_step_mm.max(step);
+        if phase == Phase::Scan {
+            o.probe_speed_scan = o.probe_speed_scan.max(speed);
+        } else {
+            o.probe_speed_transitions = o.probe_speed_transitions.max(speed);
+        }
+        o.tool_speed_base = o
+            .tool_speed_base
+            .max((base_position - p.base_position).norm() / period);
+        o.angular_part = o
+            .angular_part
+            .max(so3::distance(&p.rotation, rotation) / period);
+        o.angular_base = o
+            .angular_base
+            .max(so3::distance(&p.base_rotation, base_rotation) / period);
+        let track_v = (axes_at.track_mm - p.axes.track_mm) / period;
+        let rotary_v = (axes_at.rotary_rad - p.axes.rotary_rad) / period;
+        let track_a = (track_v - p.track_v) / period;
+        let rotary_a = (rotary_v - p.rotary_v) / period;
+        if let Some((_, v, a)) = o.track.as_mut() {
+            *v = v.max(track_v.abs());
+            *a = a.max(track_a.abs());
+        }
+        if let Some((_, v, a)) = o.rotary.as_mut() {
+            *v = v.max(rotary_v.abs());
+            *a = a.max(rotary_a.abs());
+        }
+        if phase == Phase::Scan {
+            o.scan_axes[0] = o.scan_axes[0].max(track_v.abs());
+            o.scan_axes[1] = o.scan_axes[1].max(track_a.abs());
+            o.scan_axes[2] = o.scan_axes[2].max(rotary_v.abs().to_degrees());
+            o.scan_axes[3] = o.scan_axes[3].max(rotary_a.abs().to_degrees());
+            if let Some(line) = o.lines.last_mut() {
+                let l = &mut line.axes;
+                l.track_peak_mm_s = l.track_peak_mm_s.max(track_v.abs());
+                l.track_peak_mm_s2 = l.track_peak_mm_s2.max(track_a.abs());
+                l.rotary_peak_deg_s = l.rotary_peak_deg_s.max(rotary_v.abs().to_degrees());
+                l.rotary_peak_deg_s2 = l.rotary_peak_deg_s2.max(rotary_a.abs().to_degrees());
+            }
+        }
+        (track_v, rotary_v)
+    }
+
+    /// The axes' positions on this tick against their ranges, per line and in all; the
+    /// ticks of each phase counted.
+    fn measure_positions(&mut self, phase: Phase, axes_at: AxesAt) {
+        let o = self;
+        if phase == Phase::Scan {
+            if let Some(line) = o.lines.last_mut() {
+                let l = &mut line.axes;
+                let deg = axes_at.rotary_rad.to_degrees();
+                l.rotary_deg = [l.rotary_deg[0].min(deg), l.rotary_deg[1].max(deg)];
+                l.track_mm = [
+                    l.track_mm[0].min(axes_at.track_mm),
+                    l.track_mm[1].max(axes_at.track_mm),
+                ];
+            }
+        }
+        if let Some((range, _, _)) = o.track.as_mut() {
+            range.min = range.min.min(axes_at.track_mm);
+            range.max = range.max.max(axes_at.track_mm);
+        }
+        if let Some((range, _, _)) = o.rotary.as_mut() {
+            let deg = axes_at.rotary_rad.to_degrees();
+            range.min = range.min.min(deg);
+            range.max = range.max.max(deg);
+        }
+        o.phase_ticks[phase as usize] += 1;
+    }
+
+    /// On a scan tick: the beam with the tilt removed against the inward normal, and the tool
+    /// point against the standoff back along the beam.
+    fn measure_normal(
+        &mut self,
+        setup: &ScanSetup,
+        position: &Vector3<f64>,
+        rotation: &Rotation3<f64>,
+        sp: &SurfacePoint,
+    ) {
+        let o = self;
+        // the beam with the tilt removed must be the inward normal, and the tool point
+        // must sit the standoff back along the beam
+        let untilted = if setup.probe.tilt_rad == 0.0 {
+            *rotation
+        } else {
+            rotation * Rotation3::from_axis_angle(&Vector3::y_axis(), -setup.probe.tilt_rad)
+        };
+        let z0 = untilted.matrix().column(2).into_owned();
+        let err = z0
+            .cross(&sp.normal)
+            .norm()
+            .atan2(-z0.dot(&sp.normal))
+            .to_degrees();
+        let beam = rotation.matrix().column(2).into_owned();
+        let standoff_err = ((sp.position - position) - beam * setup.probe.standoff_mm).norm();
+        o.max_normal_error_deg = o.max_normal_error_deg.max(err);
+        o.max_standoff_error_mm = o.max_standoff_error_mm.max(standoff_err);
+        if let Some(line) = o.lines.last_mut() {
+            line.normal_error_deg = line.normal_error_deg.max(err);
+            line.standoff_error_mm = line.standoff_error_mm.max(standoff_err);
+        }
+    }
+}
+
 struct Previous {
     position: Vector3<f64>,
     rotation: Rotation3<f64>,
@@ -161,126 +282,23 @@ impl<'a> ScanTicks<'a> {
             position,
             rotation,
         );
-        let (mut track_v, mut rotary_v) = (0.0, 0.0);
-        let o = &mut self.out;
-        if let Some(p) = &self.prev {
-            let step = (position - p.position).norm();
-            let speed = step / period;
-            o.max_tool_step_mm = o.max_tool_step_mm.max(step);
-            if phase == Phase::Scan {
-                o.probe_speed_scan = o.probe_speed_scan.max(speed);
-            } else {
-                o.probe_speed_transitions = o.probe_speed_transitions.max(speed);
-            }
-            o.tool_speed_base = o
-                .tool_speed_base
-                .max((base_position - p.base_position).norm() / period);
-            o.angular_part = o
-                .angular_part
-                .max(so3::distance(&p.rotation, rotation) / period);
-            o.angular_base = o
-                .angular_base
-                .max(so3::distance(&p.base_rotation, &base_rotation) / period);
-            track_v = (axes_at.track_mm - p.axes.track_mm) / period;
-            rotary_v = (axes_at.rotary_rad - p.axes.rotary_rad) / period;
-            let track_a = (track_v - p.track_v) / period;
-            let rotary_a = (rotary_v - p.rotary_v) / period;
-            if let Some((_, v, a)) = o.track.as_mut() {
-                *v = v.max(track_v.abs());
-                *a = a.max(track_a.abs());
-            }
-            if let Some((_, v, a)) = o.rotary.as_mut() {
-                *v = v.max(rotary_v.abs());
-                *a = a.max(rotary_a.abs());
-            }
-            if phase == Phase::Scan {
-                o.scan_axes[0] = o.scan_axes[0].max(track_v.abs());
-                o.scan_axes[1] = o.scan_axes[1].max(track_a.abs());
-                o.scan_axes[2] = o.scan_axes[2].max(rotary_v.abs().to_degrees());
-                o.scan_axes[3] = o.scan_axes[3].max(rotary_a.abs().to_degrees());
-                if let Some(line) = o.lines.last_mut() {
-                    let l = &mut line.axes;
-                    l.track_peak_mm_s = l.track_peak_mm_s.max(track_v.abs());
-                    l.track_peak_mm_s2 = l.track_peak_mm_s2.max(track_a.abs());
-                    l.rotary_peak_deg_s = l.rotary_peak_deg_s.max(rotary_v.abs().to_degrees());
-                    l.rotary_peak_deg_s2 = l.rotary_peak_deg_s2.max(rotary_a.abs().to_degrees());
-                }
-            }
-        }
-        if phase == Phase::Scan {
-            if let Some(line) = o.lines.last_mut() {
-                let l = &mut line.axes;
-                let deg = axes_at.rotary_rad.to_degrees();
-                l.rotary_deg = [l.rotary_deg[0].min(deg), l.rotary_deg[1].max(deg)];
-                l.track_mm = [
-                    l.track_mm[0].min(axes_at.track_mm),
-                    l.track_mm[1].max(axes_at.track_mm),
-                ];
-            }
-        }
-        if let Some((range, _, _)) = o.track.as_mut() {
-            range.min = range.min.min(axes_at.track_mm);
-            range.max = range.max.max(axes_at.track_mm);
-        }
-        if let Some((range, _, _)) = o.rotary.as_mut() {
-            let deg = axes_at.rotary_rad.to_degrees();
-            range.min = range.min.min(deg);
-            range.max = range.max.max(deg);
-        }
-        o.phase_ticks[phase as usize] += 1;
-        if let Some(sp) = surface {
-            // the beam with the tilt removed must be the inward normal, and the tool point
-            // must sit the standoff back along the beam
-            let untilted = if setup.probe.tilt_rad == 0.0 {
-                *rotation
-            } else {
-                rotation * Rotation3::from_axis_angle(&Vector3::y_axis(), -setup.probe.tilt_rad)
-            };
-            let z0 = untilted.matrix().column(2).into_owned();
-            let err = z0
-                .cross(&sp.normal)
-                .norm()
-                .atan2(-z0.dot(&sp.normal))
-                .to_degrees();
-            let beam = rotation.matrix().column(2).into_owned();
-            let standoff_err = ((sp.position - position) - beam * setup.probe.standoff_mm).norm();
-            o.max_normal_error_deg = o.max_normal_error_deg.max(err);
-            o.max_standoff_error_mm = o.max_standoff_error_mm.max(standoff_err);
-            if let Some(line) = o.lines.last_mut() {
-                line.normal_error_deg = line.normal_error_deg.max(err);
-                line.standoff_error_mm = line.standoff_error_mm.max(standoff_err);
-            }
-        }
-        // a phase ends at its last tick exactly (a line's drawn ends are its first and last
-        // ticks), though that tick is nearer the last point kept than the step
-        if matches!(self.figure_last, Some((ph, _)) if ph != phase) {
-            if let Some((ph, p)) = self.figure_pending.take() {
-                if let Some((_, pts)) = o.figure_path.last_mut() {
-                    pts.push(p);
-                }
-                self.figure_last = Some((ph, p));
-            }
-        }
-        let keep = match self.figure_last {
-            Some((ph, last)) => ph != phase || (position - last).norm() >= FIGURE_STEP_MM,
-            None => true,
+        let (track_v, rotary_v) = match &self.prev {
+            Some(p) => self.out.measure_rates(
+                p,
+                phase,
+                position,
+                rotation,
+                (&base_position, &base_rotation),
+                axes_at,
+                period,
+            ),
+            None => (0.0, 0.0),
         };
-        self.figure_pending = (!keep).then_some((phase, *position));
-        if keep {
-            match o.figure_path.last_mut() {
-                Some((ph, pts)) if *ph == phase => pts.push(*position),
-                _ => {
-                    // start the new phase's polyline at the previous point, so that it joins
-                    let mut pts = Vec::new();
-                    if let Some((_, last)) = self.figure_last {
-                        pts.push(last);
-                    }
-                    pts.push(*position);
-                    o.figure_path.push((phase, pts));
-                }
-            }
-            self.figure_last = Some((phase, *position));
+        self.out.measure_positions(phase, axes_at);
+        if let Some(sp) = surface {
+            self.out.measure_normal(setup, position, rotation, sp);
         }
+        self.keep_for_figure(phase, position);
 
         let joints = match self.follower.as_mut() {
             Some(f) => Some(f.step(k, t_s, &base_position, &base_rotation)?),
@@ -314,6 +332,42 @@ impl<'a> ScanTicks<'a> {
         });
         self.k += 1;
         Ok(tick)
+    }
+
+    /// Keeps this tick's tool point in the figure's path when it is [`FIGURE_STEP_MM`] from
+    /// the last one kept, or starts a new phase.
+    fn keep_for_figure(&mut self, phase: Phase, position: &Vector3<f64>) {
+        let o = &mut self.out;
+        // a phase ends at its last tick exactly (a line's drawn ends are its first and last
+        // ticks), though that tick is nearer the last point kept than the step
+        if matches!(self.figure_last, Some((ph, _)) if ph != phase) {
+            if let Some((ph, p)) = self.figure_pending.take() {
+                if let Some((_, pts)) = o.figure_path.last_mut() {
+                    pts.push(p);
+                }
+                self.figure_last = Some((ph, p));
+            }
+        }
+        let keep = match self.figure_last {
+            Some((ph, last)) => ph != phase || (position - last).norm() >= FIGURE_STEP_MM,
+            None => true,
+        };
+        self.figure_pending = (!keep).then_some((phase, *position));
+        if keep {
+            match o.figure_path.last_mut() {
+                Some((ph, pts)) if *ph == phase => pts.push(*position),
+                _ => {
+                    // start the new phase's polyline at the previous point, so that it joins
+                    let mut pts = Vec::new();
+                    if let Some((_, last)) = self.figure_last {
+                        pts.push(last);
+                    }
+                    pts.push(*position);
+                    o.figure_path.push((phase, pts));
+                }
+            }
+            self.figure_last = Some((phase, *position));
+        }
     }
 
     /// The next tick of the leg sequence, `None` after the last.

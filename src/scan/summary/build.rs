@@ -4,17 +4,18 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use super::config::ScanSetup;
-use super::legs::{Leg, Motion, Phase};
-use super::line::ProbeSample;
-use super::lines::{Planned, ORIENTATION_SAMPLES};
-use super::linked::LineAxes;
-use super::raster;
-use super::summary::{
-    Checks, LineSummary, LinkedLineSummary, ProbeSettings, RateCheck, Slowdown, TransitionSummary,
+use super::json::{
+    self as summary, Checks, LineSummary, LinkedLineSummary, ProbeSettings, ScanSummary, Slowdown,
+    TransitionSummary,
 };
-use super::{summary, ScanSummary};
 use crate::robot::RobotReport;
+use crate::scan::axes::LineAxes;
+use crate::scan::checks::RateCheck;
+use crate::scan::legs::{Leg, Motion, Phase};
+use crate::scan::line::one::{Planned, ORIENTATION_SAMPLES};
+use crate::scan::line::ProbeSample;
+use crate::scan::setup::ScanSetup;
+use crate::scan::ticks;
 
 /// The summary of a planned and stitched scan, in named steps: each line (with its slowdown
 /// and warnings), the moves between lines, the limit checks, the phases' totals, the probe's
@@ -24,7 +25,7 @@ pub(crate) fn summarise(
     planned: &[Planned<'_>],
     axes_at: &[LineAxes],
     legs: &[Leg],
-    st: &raster::Stitched,
+    st: &ticks::Stitched,
     robot: Option<RobotReport>,
     mut warnings: Vec<String>,
 ) -> ScanSummary {
@@ -70,7 +71,7 @@ pub(crate) fn summarise(
 /// should know about it to `warnings`.
 fn line_summary(
     setup: &ScanSetup,
-    st: &raster::Stitched,
+    st: &ticks::Stitched,
     axes: &LineAxes,
     i: usize,
     p: &Planned<'_>,
@@ -277,16 +278,16 @@ fn moves(legs: &[Leg], ticks: &[u64], period: f64, lines: usize) -> Vec<Transiti
 
 /// Every limit check: each axis's largest value on the ticks against its limit, and whether
 /// all of them (the robot's too) hold.
-fn limit_checks(setup: &ScanSetup, st: &raster::Stitched, warnings: &mut Vec<String>) -> Checks {
+fn limit_checks(setup: &ScanSetup, st: &ticks::Stitched, warnings: &mut Vec<String>) -> Checks {
     let period = setup.limits.period_s;
-    let (track_position_mm, track_velocity_mm_s, track_acceleration_mm_s2) = raster::axis_checks(
+    let (track_position_mm, track_velocity_mm_s, track_acceleration_mm_s2) = ticks::axis_checks(
         st.track,
         setup.track.as_ref().map(|t| t.max_velocity_mm_s),
         setup.track.as_ref().and_then(|t| t.max_acceleration_mm_s2),
         period,
     );
     let (rotary_position_deg, rotary_velocity_deg_s, rotary_acceleration_deg_s2) =
-        raster::axis_checks(
+        ticks::axis_checks(
             st.rotary
                 .map(|(r, v, a)| (r, v.to_degrees(), a.to_degrees())),
             setup.rotary.as_ref().map(|r| r.max_velocity_deg_s),
@@ -367,7 +368,7 @@ fn limit_checks(setup: &ScanSetup, st: &raster::Stitched, warnings: &mut Vec<Str
 
 /// Ticks and duration per phase.
 fn phase_totals(
-    st: &raster::Stitched,
+    st: &ticks::Stitched,
     period: f64,
 ) -> (BTreeMap<String, u64>, BTreeMap<String, f64>) {
     let mut phase_ticks = BTreeMap::new();

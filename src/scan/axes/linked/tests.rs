@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::scan::config::AxisMode;
+use crate::scan::line::link::{shift_into, soft_clamp};
 
 /// The spline through `f` at `n` + 1 equally spaced samples of [0, `length`].
 fn law(length: f64, n: usize, f: impl Fn(f64) -> f64) -> AxisSpline {

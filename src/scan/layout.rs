@@ -4,195 +4,13 @@
 
 use nalgebra::Vector3;
 
-use super::axes;
-use super::config::ScanSetup;
-use super::cscan;
-use super::legs::{self, AxesAt, Leg, Motion, Phase};
-use super::line::{self, LineGeometry, LinePlan, ProbeSample, ProbeTable};
-use super::linked::{LineAxes, LineFrame, LinkedAxes};
-use super::surface::{Surface, SurfaceError, Warm};
-use super::ScanError;
-use crate::planner::scaled;
-
-/// One line, planned.
-pub(crate) struct Planned<'a> {
-    pub geometry: LineGeometry<'a>,
-    pub table: ProbeTable,
-    pub plan: LinePlan,
-    pub start: ProbeSample,
-    pub end: ProbeSample,
-    pub against_outside: usize,
-    pub slowdown_point: Option<Vector3<f64>>,
-    pub travel: i8,
-    /// Slowed for the robot's joints (`robot.auto_slow`).
-    pub robot_slowed: bool,
-    /// With `[cscan]`: the largest surface speed / tool speed ratio and the factor applied to
-    /// the speed limit for `cscan.max_prf_hz` (1 when not slowed for the pulser).
-    pub pulser: Option<(f64, f64)>,
-    /// The laws of its linked axes (`rotary.mode` / `track.mode` = "linked").
-    pub linked: Option<LinkedAxes>,
-}
-
-/// Samples used to decide which way the normal faces.
-pub(crate) const ORIENTATION_SAMPLES: usize = 65;
-
-pub(crate) fn plan_one<'a>(
-    setup: &ScanSetup,
-    surface: Surface<'a>,
-    index: usize,
-    (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
-    robot: &line::LineSlowing,
-) -> Result<Planned<'a>, ScanError> {
-    let id = setup.sections[index].id;
-    let surface_err = |e: SurfaceError| ScanError::Surface {
-        line: index,
-        section: id,
-        source: e,
-    };
-    // which way is out: the majority, weighted, of samples along the line
-    let mut geometry = LineGeometry {
-        surface,
-        index,
-        u_start,
-        u_end,
-        normal_sign: 1.0,
-        x_sense,
-        probe: setup.probe,
-    };
-    let mut warm = Warm::default();
-    let big_v = geometry.parameter_length();
-    let section_centroid = centroid(&setup.sections[index].points);
-    let mut votes = Vec::with_capacity(ORIENTATION_SAMPLES);
-    for j in 0..ORIENTATION_SAMPLES {
-        let v = big_v * j as f64 / (ORIENTATION_SAMPLES - 1) as f64;
-        let sp = surface
-            .point(index, u_start + geometry.direction() * v, &mut warm)
-            .map_err(surface_err)?;
-        let towards = setup.probe.outside.towards(&sp.position, &section_centroid);
-        votes.push(sp.normal.dot(&towards) / towards.norm().max(f64::MIN_POSITIVE));
-    }
-    let total: f64 = votes.iter().sum();
-    if total.is_nan() || total.abs() <= 1e-9 {
-        return Err(ScanError::Line {
-            line: index,
-            section: id,
-            message: "probe.outside cannot tell the outside from the inside here: the normals lie across it".to_string(),
-        });
-    }
-    geometry.normal_sign = total.signum();
-    let against_outside = votes
-        .iter()
-        .filter(|v| *v * geometry.normal_sign < 0.0)
-        .count();
-    let table = ProbeTable::build(&geometry).map_err(surface_err)?;
-    // the pulser's limit: the tool speed at which the surface speed / pitch equals
-    // max_prf_hz (less 1e-6, so that the ticks keep it). With slowdown = "local" a speed limit
-    // along the line (caps where the surface moves fastest under the beam), else a whole-line
-    // speed scale
-    let mut limits = setup.limits;
-    let mut caps = robot.clone();
-    let pulser = setup.cscan.map(|c| {
-        let (ratio, _) = cscan::max_surface_speed_ratio(&geometry, &table);
-        let scale = match c.max_prf_hz {
-            Some(prf) => {
-                let cap =
-                    cscan::pulser_speed_cap_mm_s(c.pitch_mm, prf, ratio) * cscan::PULSER_MARGIN;
-                (cap / setup.limits.max_velocity_mm_s).min(1.0)
-            }
-            None => 1.0,
-        };
-        (ratio, scale)
-    });
-    if let (Some((_, scale)), Some(c)) = (pulser, setup.cscan) {
-        if scale < 1.0 {
-            match (setup.slowdown, c.max_prf_hz) {
-                (crate::io::config::SlowdownKind::Local, Some(prf)) => {
-                    caps.cuts
-                        .extend(cscan::pulser_cuts(&geometry, &table, c.pitch_mm, prf));
-                }
-                _ => limits = scaled(&setup.limits, scale),
-            }
-        }
-    }
-    // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line, and
-    // the speed limit along it, acceleration limit or whole-line scale that keeps them within
-    // their own limits
-    let frame = line_frame(setup, index);
-    let linked = super::linked::link_line(setup, &geometry, &table, id, &frame)?;
-    if let Some(l) = &linked {
-        let c = l.constraints(&limits, setup.rotary.as_ref(), setup.track.as_ref());
-        match setup.slowdown {
-            crate::io::config::SlowdownKind::Local => {
-                caps.cuts.extend(c.cuts);
-                limits.max_acceleration_mm_s2 = c.max_acceleration_mm_s2;
-            }
-            crate::io::config::SlowdownKind::WholeLine => {
-                if c.scale < 1.0 {
-                    limits = scaled(&limits, c.scale);
-                }
-            }
-        }
-    }
-    let plan = line::plan_line(
-        &geometry,
-        &table,
-        &limits,
-        setup.max_angular_velocity_rad_s,
-        setup.slowdown,
-        &caps,
-        linked.as_ref(),
-    )
-    .map_err(|e| match e {
-        line::LineError::Surface(s) => surface_err(s),
-        other => match pulser {
-            Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
-                key: "cscan.max_prf_hz",
-                message: format!(
-                    "line {index} (section {id}), slowed for the pulser to {:.6} mm/s (surface speed up to {ratio:.4} times the tool's over cscan.pitch_mm): {other}",
-                    setup.limits.max_velocity_mm_s * scale
-                ),
-            },
-            _ => ScanError::Line {
-                line: index,
-                section: id,
-                message: other.to_string(),
-            },
-        },
-    })?;
-    let mut cursor = line::LineCursor::new(geometry, &table);
-    let start = cursor.at(0.0).map_err(surface_err)?;
-    // the end exactly as the stitch reaches it: through every tick of the profile
-    let mut end = start;
-    for k in 1..=plan.profile.n() {
-        end = cursor
-            .at(plan.profile.distance_mm(k))
-            .map_err(surface_err)?;
-    }
-    let slowdown_point = if plan.speed_scale < 1.0 {
-        let mut c = line::LineCursor::new(geometry, &table);
-        Some(
-            c.at(plan.full_speed_angular_at_mm)
-                .map_err(surface_err)?
-                .surface
-                .position,
-        )
-    } else {
-        None
-    };
-    Ok(Planned {
-        geometry,
-        table,
-        plan,
-        start,
-        end,
-        against_outside,
-        slowdown_point,
-        travel,
-        robot_slowed: robot.is_slowed(),
-        pulser,
-        linked,
-    })
-}
+use super::axes::{self, AxesAt, LineAxes};
+use super::error::ScanError;
+use super::legs::{self, Leg, Motion, Phase};
+use super::line::link::{centroid, unrotated_reference};
+use super::line::one::Planned;
+use super::line::{x_sense, ProbeSample};
+use super::setup::ScanSetup;
 
 /// Start and end parameters, x sense and travel sign (+1 along the first line) of every line:
 /// the first line starts at its end nearer `start_near_mm` (else its first measured point);
@@ -220,7 +38,7 @@ pub(crate) fn line_ends(setup: &ScanSetup) -> Vec<(f64, f64, f64, i8)> {
             let along = i % 2 == 0;
             let (u_start, u_end) = if forward == along { (a, b) } else { (b, a) };
             let direction = if u_end >= u_start { 1.0 } else { -1.0 };
-            let x_sense = line::x_sense(
+            let x_sense = x_sense(
                 setup.probe.x_axis,
                 direction,
                 if forward { 1.0 } else { -1.0 },
@@ -228,36 +46,6 @@ pub(crate) fn line_ends(setup: &ScanSetup) -> Vec<(f64, f64, f64, i8)> {
             (u_start, u_end, x_sense, if along { 1 } else { -1 })
         })
         .collect()
-}
-
-/// The track's reference before the rotary turns anything: `track.reference_mm`, or the mean
-/// of the sections' centroids.
-fn unrotated_reference(setup: &ScanSetup) -> Vector3<f64> {
-    setup
-        .track
-        .as_ref()
-        .and_then(|t| t.reference_mm)
-        .unwrap_or_else(|| {
-            let c: Vec<Vector3<f64>> = setup.sections.iter().map(|s| centroid(&s.points)).collect();
-            centroid(&c)
-        })
-}
-
-/// Line `index`'s per-line track position (its unrotated centroid) and the track's reference:
-/// where the default beam direction starts, and what the linked track law is measured from.
-fn line_frame(setup: &ScanSetup, index: usize) -> LineFrame {
-    let reference_mm = unrotated_reference(setup);
-    let track_mm = setup.track.as_ref().map_or(0.0, |t| {
-        axes::track_position(t, &centroid(&setup.sections[index].points), &reference_mm)
-    });
-    LineFrame {
-        track_mm,
-        reference_mm,
-    }
-}
-
-fn centroid(points: &[Vector3<f64>]) -> Vector3<f64> {
-    points.iter().sum::<Vector3<f64>>() / points.len().max(1) as f64
 }
 
 /// Rotary angle and track position of every line (or, for linked axes, their laws), with

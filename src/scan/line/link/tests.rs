@@ -6,10 +6,14 @@
 //! at arc length s comes from the table's inverse (checked against the closed form in
 //! `line/tests.rs`); every other figure is written out here.
 
+use nalgebra::{Rotation3, Unit};
+
 use super::*;
 use crate::io::config::SlowdownKind;
 use crate::path::{FitKind, FitSpec, OutlierRule};
+use crate::profile::Limits;
 use crate::robot::{demo_robot_config, Robot};
+use crate::scan::config::Track;
 use crate::scan::config::{AxisMode, Outside, Probe, XAxis};
 use crate::scan::line::tests::{over, parabolas, H, R, X0, X1};
 

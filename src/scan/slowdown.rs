@@ -21,37 +21,14 @@ use crate::profile::{CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 use crate::robot::{joint_speed_scale, JointDifferences, Robot};
 use crate::tick::Phase;
 
-use super::config::ScanSetup;
+use super::error::ScanError;
 use super::legs::Leg;
-use super::raster::{self, LineRef};
-use super::ScanError;
+use super::line::LineSlowing;
+use super::setup::ScanSetup;
+use super::ticks::{self, LineRef};
 
 /// Rounds of replanning the scan before the last violation is reported as it is.
 pub(crate) const ROBOT_ROUNDS: usize = 16;
-
-/// How one line is slowed for the robot: caps along its probe path (local) and a factor on
-/// its speed limit (whole-line; 1 when not slowed).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LineSlowing {
-    pub cuts: Vec<Cut>,
-    pub scale: f64,
-}
-
-impl Default for LineSlowing {
-    fn default() -> LineSlowing {
-        LineSlowing {
-            cuts: Vec::new(),
-            scale: 1.0,
-        }
-    }
-}
-
-impl LineSlowing {
-    /// True when the robot slowed the line.
-    pub fn is_slowed(&self) -> bool {
-        !self.cuts.is_empty() || self.scale < 1.0
-    }
-}
 
 /// A dry run of the stitched scan through the robot; for every line with a tick beyond a
 /// joint's speed or acceleration limit, adds to `slowing` what removes it. Returns true when
@@ -81,7 +58,7 @@ pub(crate) fn slow_for_robot(
         .collect();
     let mut bins: Vec<Option<CapBins>> = vec![None; lines.len()];
     let mut scales = vec![1.0f64; lines.len()];
-    let mut ticks = raster::ticks(setup, Some(robot), lines, legs)?;
+    let mut ticks = ticks::ticks(setup, Some(robot), lines, legs)?;
     let mut differences = JointDifferences::new(period);
     let (mut line, mut j) = (None::<usize>, 0u64);
     for tick in ticks.by_ref() {

@@ -4,12 +4,16 @@
 
 use rayon::prelude::*;
 
-use super::cscan::spacing::{pair_spacing, PairSpacing};
-use super::cscan::summary::{self, CscanSummary, LineFacts};
-use super::cscan::{pulse_count, Cscan, LinePulses, PulseLine, PulseStats, SurfaceArc};
-use super::lines::Planned;
-use super::linked::LineAxes;
-use super::{ScanError, ScanSetup};
+use crate::scan::axes::linked::LineAxes;
+use crate::scan::config::cscan::Cscan;
+use crate::scan::error::ScanError;
+use crate::scan::line::one::Planned;
+use crate::scan::line::surface_arc::SurfaceArc;
+use crate::scan::setup::ScanSetup;
+
+use super::pulses::{pulse_count, LinePulses, PulseLine, PulseStats};
+use super::spacing::{pair_spacing, PairSpacing};
+use super::summary::{self, CscanSummary, LineFacts};
 
 /// What the grid keeps per line for writing `triggers.csv` later.
 #[derive(Debug, Clone)]
@@ -54,7 +58,7 @@ pub(crate) fn pulse_line<'a>(
 /// # Errors
 /// [`ScanError::Grid`] naming `cscan.pitch_mm`.
 pub(crate) fn check_pulse_count(
-    sections: &[crate::scan::config::MeasuredSection],
+    sections: &[crate::scan::sections::MeasuredSection],
     cscan: &Cscan,
 ) -> Result<(), ScanError> {
     let length: f64 = sections.iter().map(|s| s.curve.length_mm().abs()).sum();

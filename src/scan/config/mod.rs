@@ -1,0 +1,196 @@
+//! The TOML config of `lieplan scan` (docs/scan.md, "Config"): unknown keys are refused, and
+//! every error names the file and line, or the key and the value at fault.
+//!
+//! Units are those of the key names (mm, s, deg); [`ScanConfig::prepare`] checks every value
+//! and converts angles to rad.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::io::config::{AxisConfig, ConfigError};
+use crate::io::fit_config::FitKeys;
+use crate::robot::RobotConfig;
+
+pub mod axes;
+pub mod cscan;
+pub(crate) mod keys;
+pub mod probe;
+
+pub use axes::{AxisMode, Rotary, RotaryConfig, Track, TrackConfig};
+pub use cscan::{Cscan, CscanConfig};
+pub use probe::{Outside, OutsideConfig, Probe, ProbeConfig, XAxis};
+
+/// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
+/// speed limit.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScanMotionConfig {
+    /// Controller period T, s.
+    pub period_s: f64,
+    /// Speed limit of the probe along its path on the scan lines, mm/s.
+    pub max_velocity_mm_s: f64,
+    /// Acceleration limit along the path on the scan lines, mm/s².
+    pub max_acceleration_mm_s2: f64,
+    /// Limit on the tool's angular speed, deg/s, on every tick (scan lines and transitions),
+    /// relative to the part and relative to the robot base.
+    pub max_angular_velocity_deg_s: f64,
+    /// "trapezoid" (default) or "s-curve", on the lines and the transitions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<crate::io::config::ProfileKind>,
+    /// Jerk limit on the scan lines, mm/s³: required by (and only for) the s-curve.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_jerk_mm_s3: Option<f64>,
+    /// How a line that breaks a limit is slowed: "local" (default) or "whole-line".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slowdown: Option<crate::io::config::SlowdownKind>,
+}
+
+/// `[sections]`: the measured sections and how each is fitted.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SectionsConfig {
+    /// One point file with a `section,x,y,z` header, relative to the config file. Sections are
+    /// scanned in increasing `section` value; within a section, points keep the file order.
+    pub points: Option<String>,
+    /// Instead of `points`: one point file per section, scanned in list order.
+    pub files: Option<Vec<String>>,
+    /// "polynomial" (default) | "smoothing-spline" | "spline".
+    pub fit: Option<String>,
+    /// Polynomial degree, 1 to 5 (default 3).
+    pub degree: Option<u32>,
+    /// Polynomial fit axis: "x", "y", "z" or a vector; default each section's principal
+    /// direction.
+    pub axis: Option<AxisConfig>,
+    /// "smoothing-spline" only: the laser's noise, mm; λ is chosen so that the residual rms
+    /// equals it (`path::Smoothing::Noise`).
+    pub noise_mm: Option<f64>,
+    /// "smoothing-spline" only: "auto" (generalised cross-validation, the default) or λ, mm³.
+    pub smoothing: Option<crate::io::fit_config::SmoothingConfig>,
+    /// Robust standard deviations beyond which a point is rejected (default 6), or "off".
+    pub outlier_threshold: Option<crate::io::fit_config::ThresholdConfig>,
+    /// Refuse the fit if more than this fraction of the points are rejected (default 0.05).
+    pub max_rejected_fraction: Option<f64>,
+    /// The profile goes all round (default false): the closing chord joins the last point to
+    /// the first and the fit is periodic, C² across that seam ("smoothing-spline", "spline";
+    /// a polynomial is refused). A last point repeating the first is dropped.
+    pub closed: Option<bool>,
+    /// The first section starts at its end nearer this point, mm (default: the end nearer the
+    /// first point of that section in the file).
+    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    pub start_near_mm: Option<[f64; 3]>,
+}
+
+/// `[transitions]`: the moves between lines.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionsConfig {
+    /// Distance the probe backs off along the normal before and after each line, mm (> 0).
+    #[serde(default = "default_retract_mm")]
+    pub retract_mm: f64,
+    /// Speed limit of the tool on the transitions, mm/s (default `motion.max_velocity_mm_s`).
+    pub max_velocity_mm_s: Option<f64>,
+    /// Acceleration limit on the transitions, mm/s² (default `motion.max_acceleration_mm_s2`).
+    pub max_acceleration_mm_s2: Option<f64>,
+    /// Jerk limit on the transitions with `motion.profile = "s-curve"`, mm/s³ (default
+    /// `motion.max_jerk_mm_s3`).
+    pub max_jerk_mm_s3: Option<f64>,
+}
+
+fn default_retract_mm() -> f64 {
+    10.0
+}
+
+impl Default for TransitionsConfig {
+    fn default() -> Self {
+        TransitionsConfig {
+            retract_mm: default_retract_mm(),
+            max_velocity_mm_s: None,
+            max_acceleration_mm_s2: None,
+            max_jerk_mm_s3: None,
+        }
+    }
+}
+
+/// The whole config of `lieplan scan`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScanConfig {
+    pub motion: ScanMotionConfig,
+    pub sections: SectionsConfig,
+    pub probe: ProbeConfig,
+    #[serde(default)]
+    pub transitions: TransitionsConfig,
+    pub track: Option<TrackConfig>,
+    pub rotary: Option<RotaryConfig>,
+    pub robot: Option<RobotConfig>,
+    /// `[cscan]`: the acquisition grid optional.
+    pub cscan: Option<cscan::CscanConfig>,
+    /// The file the config was read from (or that names it in errors): point files are
+    /// relative to its folder. Not a key.
+    #[serde(skip)]
+    pub source: PathBuf,
+}
+
+impl SectionsConfig {
+    /// The fit keys, for [`FitKeys::spec`].
+    pub fn fit_keys(&self) -> FitKeys<'_> {
+        FitKeys {
+            table: "sections",
+            fit: self.fit.as_deref(),
+            degree: self.degree,
+            axis: self.axis.as_ref(),
+            noise_mm: self.noise_mm,
+            smoothing: self.smoothing.as_ref(),
+            outlier_threshold: self.outlier_threshold.as_ref(),
+            max_rejected_fraction: self.max_rejected_fraction,
+            closed: self.closed,
+        }
+    }
+}
+
+impl ScanConfig {
+    /// Parses config text; `file` names it in errors.
+    ///
+    /// ```
+    /// use lieplan::scan::ScanConfig;
+    /// use std::path::Path;
+    /// let text = r#"
+    /// [motion]
+    /// period_s = 0.004
+    /// max_velocity_mm_s = 100.0
+    /// max_acceleration_mm_s2 = 500.0
+    /// max_angular_velocity_deg_s = 60.0
+    /// [sections]
+    /// points = "blade.csv"
+    /// [probe]
+    /// standoff_mm = 20.0
+    /// outside = { direction = [0.0, 0.0, 1.0] }
+    /// "#;
+    /// let c = ScanConfig::parse(text, Path::new("scan.toml")).unwrap();
+    /// assert_eq!(c.transitions.retract_mm, 10.0); // the default
+    /// let e = ScanConfig::parse(&text.replace("[probe]", "[probe]\nstandof_mm = 1.0"), Path::new("scan.toml"));
+    /// assert!(e.unwrap_err().to_string().starts_with("scan.toml:10:1: unknown field `standof_mm`"));
+    /// ```
+    pub fn parse(text: &str, file: &Path) -> Result<ScanConfig, ConfigError> {
+        use crate::io::config::{parse_toml, with_kind_hint, ConfigKind};
+        let mut config: ScanConfig =
+            parse_toml(text, file).map_err(|e| with_kind_hint(e, text, ConfigKind::Scan))?;
+        config.source = file.to_path_buf();
+        Ok(config)
+    }
+
+    /// Reads and parses a config file (the values are checked by [`ScanConfig::prepare`]).
+    ///
+    /// # Errors
+    /// [`ConfigError::Read`] when the file cannot be read, [`ConfigError::Syntax`] (file,
+    /// line, column) for TOML syntax, unknown or missing keys and wrong types.
+    pub fn read(file: impl AsRef<Path>) -> Result<ScanConfig, ConfigError> {
+        let file = file.as_ref();
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        ScanConfig::parse(&text, file)
+    }
+}

@@ -1,0 +1,93 @@
+//! The errors of a scan: [`ScanError`], anything that stops a scan, and [`SurfaceError`], why
+//! the surface between the sections has no normal at a point. The bottom of `scan/`: every
+//! file of the scan may return them.
+
+use crate::io::config::ConfigError;
+use crate::io::points::PointsError;
+use crate::planner::LimitError;
+use crate::profile::ProfileError;
+use crate::robot::RobotError;
+
+/// Anything that stops a scan.
+#[derive(Debug, thiserror::Error)]
+pub enum ScanError {
+    /// The config is invalid (names the key).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A point file cannot be read (names the file and line).
+    #[error(transparent)]
+    Points(PointsError),
+    /// A section cannot be fitted.
+    #[error("{source_name}: {message}")]
+    Fit {
+        /// The file (and section) the points came from.
+        source_name: String,
+        /// Why.
+        message: String,
+    },
+    /// The surface has no normal somewhere on a line.
+    #[error("line {line} (section {section}): {source}")]
+    Surface {
+        line: usize,
+        section: i64,
+        #[source]
+        source: SurfaceError,
+    },
+    /// A line cannot be planned.
+    #[error("line {line} (section {section}): {message}")]
+    Line {
+        line: usize,
+        section: i64,
+        message: String,
+    },
+    /// An external axis cannot reach where a line needs it.
+    #[error("{key}: {message}")]
+    AxisLimit {
+        /// The config key of the limit.
+        key: &'static str,
+        /// Which line needs what.
+        message: String,
+    },
+    /// The C-scan grid cannot be built as `[cscan]` asks (names the key).
+    #[error("{key}: {message}")]
+    Grid {
+        /// The config key at fault (`cscan.pitch_mm`, `cscan.index_mm`).
+        key: &'static str,
+        /// Why.
+        message: String,
+    },
+    /// A leg's profile cannot be planned.
+    #[error(transparent)]
+    Profile(#[from] ProfileError),
+    /// The robot cannot follow the scan.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// A joint limit is exceeded.
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+}
+
+/// Why the surface has no normal at a point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SurfaceError {
+    /// The normal plane of section `section` at u does not cross section `neighbour`.
+    #[error("the normal plane of section index {section} at u = {u} mm does not cross section index {neighbour} (sections must be roughly parallel curves, ordered along the span)")]
+    NoCrossing {
+        section: usize,
+        neighbour: usize,
+        u: f64,
+    },
+    /// The span direction is along the section's tangent, or a derivative vanished.
+    #[error("section index {section} at u = {u} mm: {what}")]
+    Degenerate {
+        section: usize,
+        u: f64,
+        what: &'static str,
+    },
+}
+
+impl From<PointsError> for ScanError {
+    fn from(e: PointsError) -> Self {
+        ScanError::Points(e)
+    }
+}

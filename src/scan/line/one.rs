@@ -1,0 +1,248 @@
+//! One line planned whole ([`plan_one`]): which way its normal faces, its probe table, the
+//! pulser's and the robot's caps, its linked axes and its speed plan.
+
+use nalgebra::Vector3;
+
+use crate::io::config::SlowdownKind;
+use crate::planner::scaled;
+use crate::profile::Limits;
+use crate::scan::axes::linked::LinkedAxes;
+use crate::scan::error::{ScanError, SurfaceError};
+use crate::scan::setup::ScanSetup;
+use crate::scan::surface::{Surface, Warm};
+
+use super::geometry::{LineGeometry, ProbeSample};
+use super::link::{centroid, line_frame, link_line};
+use super::plan::{LineError, LinePlan, LineSlowing};
+use super::probe_table::{LineCursor, ProbeTable};
+use super::pulser::{max_surface_speed_ratio, pulser_cuts, pulser_speed_cap_mm_s, PULSER_MARGIN};
+use super::speed::plan_line;
+
+/// One line, planned.
+pub(crate) struct Planned<'a> {
+    pub geometry: LineGeometry<'a>,
+    pub table: ProbeTable,
+    pub plan: LinePlan,
+    pub start: ProbeSample,
+    pub end: ProbeSample,
+    pub against_outside: usize,
+    pub slowdown_point: Option<Vector3<f64>>,
+    pub travel: i8,
+    /// Slowed for the robot's joints (`robot.auto_slow`).
+    pub robot_slowed: bool,
+    /// With `[cscan]`: the largest surface speed / tool speed ratio and the factor applied to
+    /// the speed limit for `cscan.max_prf_hz` (1 when not slowed for the pulser).
+    pub pulser: Option<(f64, f64)>,
+    /// The laws of its linked axes (`rotary.mode` / `track.mode` = "linked").
+    pub linked: Option<LinkedAxes>,
+}
+
+/// Samples used to decide which way the normal faces.
+pub(crate) const ORIENTATION_SAMPLES: usize = 65;
+
+/// Plans line `index` whole: which way its normal faces ([`facing_outside`]), its probe table,
+/// the pulser's and the linked axes' limits ([`pulser_limits`], [`linked_limits`]), its speed
+/// plan ([`plan_line`]) and its ends ([`ends`]).
+///
+/// # Errors
+/// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
+/// cannot be told or no speed plan keeps the limits, [`ScanError::Grid`] naming
+/// `cscan.max_prf_hz` when the line slowed for the pulser cannot be planned, and the linked
+/// axes' refusals of [`link_line`].
+pub(crate) fn plan_one<'a>(
+    setup: &ScanSetup,
+    surface: Surface<'a>,
+    index: usize,
+    (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
+    robot: &LineSlowing,
+) -> Result<Planned<'a>, ScanError> {
+    let id = setup.sections[index].id;
+    let surface_err = |e: SurfaceError| ScanError::Surface {
+        line: index,
+        section: id,
+        source: e,
+    };
+    let geometry = LineGeometry {
+        surface,
+        index,
+        u_start,
+        u_end,
+        normal_sign: 1.0,
+        x_sense,
+        probe: setup.probe,
+    };
+    let (geometry, against_outside) = facing_outside(setup, geometry)?;
+    let table = ProbeTable::build(&geometry).map_err(surface_err)?;
+    let mut limits = setup.limits;
+    let mut caps = robot.clone();
+    let pulser = pulser_limits(setup, &geometry, &table, &mut limits, &mut caps);
+    // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line, and
+    // the speed limit along it, acceleration limit or whole-line scale that keeps them within
+    // their own limits
+    let frame = line_frame(setup, index);
+    let linked = link_line(setup, &geometry, &table, id, &frame)?;
+    if let Some(l) = &linked {
+        linked_limits(setup, l, &mut limits, &mut caps);
+    }
+    let plan = plan_line(
+        &geometry,
+        &table,
+        &limits,
+        setup.max_angular_velocity_rad_s,
+        setup.slowdown,
+        &caps,
+        linked.as_ref(),
+    )
+    .map_err(|e| match e {
+        LineError::Surface(s) => surface_err(s),
+        other => match pulser {
+            Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
+                key: "cscan.max_prf_hz",
+                message: format!(
+                    "line {index} (section {id}), slowed for the pulser to {:.6} mm/s (surface speed up to {ratio:.4} times the tool's over cscan.pitch_mm): {other}",
+                    setup.limits.max_velocity_mm_s * scale
+                ),
+            },
+            _ => ScanError::Line {
+                line: index,
+                section: id,
+                message: other.to_string(),
+            },
+        },
+    })?;
+    let (start, end, slowdown_point) = ends(&geometry, &table, &plan).map_err(surface_err)?;
+    Ok(Planned {
+        geometry,
+        table,
+        plan,
+        start,
+        end,
+        against_outside,
+        slowdown_point,
+        travel,
+        robot_slowed: robot.is_slowed(),
+        pulser,
+        linked,
+    })
+}
+
+/// Which way is out: the majority, weighted, of [`ORIENTATION_SAMPLES`] samples along the
+/// line, each the cosine of its normal with `probe.outside`'s direction there. Returns the
+/// geometry with its `normal_sign` set and the number of samples that face against it.
+///
+/// # Errors
+/// [`ScanError::Line`] when the votes cancel (the normals lie across the outside rule),
+/// [`ScanError::Surface`] where the surface has no normal.
+fn facing_outside<'a>(
+    setup: &ScanSetup,
+    mut geometry: LineGeometry<'a>,
+) -> Result<(LineGeometry<'a>, usize), ScanError> {
+    let (index, surface, u_start) = (geometry.index, geometry.surface, geometry.u_start);
+    let id = setup.sections[index].id;
+    let mut warm = Warm::default();
+    let big_v = geometry.parameter_length();
+    let section_centroid = centroid(&setup.sections[index].points);
+    let mut votes = Vec::with_capacity(ORIENTATION_SAMPLES);
+    for j in 0..ORIENTATION_SAMPLES {
+        let v = big_v * j as f64 / (ORIENTATION_SAMPLES - 1) as f64;
+        let sp = surface
+            .point(index, u_start + geometry.direction() * v, &mut warm)
+            .map_err(|e| ScanError::Surface {
+                line: index,
+                section: id,
+                source: e,
+            })?;
+        let towards = setup.probe.outside.towards(&sp.position, &section_centroid);
+        votes.push(sp.normal.dot(&towards) / towards.norm().max(f64::MIN_POSITIVE));
+    }
+    let total: f64 = votes.iter().sum();
+    if total.is_nan() || total.abs() <= 1e-9 {
+        return Err(ScanError::Line {
+            line: index,
+            section: id,
+            message: "probe.outside cannot tell the outside from the inside here: the normals lie across it".to_string(),
+        });
+    }
+    geometry.normal_sign = total.signum();
+    let against_outside = votes
+        .iter()
+        .filter(|v| *v * geometry.normal_sign < 0.0)
+        .count();
+    Ok((geometry, against_outside))
+}
+
+/// The pulser's limit (`cscan.max_prf_hz`): the tool speed at which the surface speed / pitch
+/// equals max_prf_hz (less 1e-6, so that the ticks keep it). With slowdown = "local" a speed
+/// limit along the line (caps in `caps` where the surface moves fastest under the beam), else
+/// a whole-line speed scale on `limits`. Returns the largest surface / tool speed ratio and the
+/// scale (1 when not slowed), `None` without `[cscan]`.
+fn pulser_limits(
+    setup: &ScanSetup,
+    geometry: &LineGeometry<'_>,
+    table: &ProbeTable,
+    limits: &mut Limits,
+    caps: &mut LineSlowing,
+) -> Option<(f64, f64)> {
+    let pulser = setup.cscan.map(|c| {
+        let (ratio, _) = max_surface_speed_ratio(geometry, table);
+        let scale = match c.max_prf_hz {
+            Some(prf) => {
+                let cap = pulser_speed_cap_mm_s(c.pitch_mm, prf, ratio) * PULSER_MARGIN;
+                (cap / setup.limits.max_velocity_mm_s).min(1.0)
+            }
+            None => 1.0,
+        };
+        (ratio, scale)
+    });
+    if let (Some((_, scale)), Some(c)) = (pulser, setup.cscan) {
+        if scale < 1.0 {
+            match (setup.slowdown, c.max_prf_hz) {
+                (SlowdownKind::Local, Some(prf)) => {
+                    caps.cuts
+                        .extend(pulser_cuts(geometry, table, c.pitch_mm, prf));
+                }
+                _ => *limits = scaled(&setup.limits, scale),
+            }
+        }
+    }
+    pulser
+}
+
+/// The linked axes' own limits on the line ([`LinkedAxes::constraints`]): with slowdown =
+/// "local" caps along it and the acceleration limit, else a whole-line speed scale.
+fn linked_limits(setup: &ScanSetup, l: &LinkedAxes, limits: &mut Limits, caps: &mut LineSlowing) {
+    let c = l.constraints(limits, setup.rotary.as_ref(), setup.track.as_ref());
+    match setup.slowdown {
+        SlowdownKind::Local => {
+            caps.cuts.extend(c.cuts);
+            limits.max_acceleration_mm_s2 = c.max_acceleration_mm_s2;
+        }
+        SlowdownKind::WholeLine => {
+            if c.scale < 1.0 {
+                *limits = scaled(limits, c.scale);
+            }
+        }
+    }
+}
+
+/// The line's first and last probe samples, the end exactly as the stitch reaches it (through
+/// every tick of the profile), and where it turned fastest at full speed when it was slowed.
+fn ends(
+    geometry: &LineGeometry<'_>,
+    table: &ProbeTable,
+    plan: &LinePlan,
+) -> Result<(ProbeSample, ProbeSample, Option<Vector3<f64>>), SurfaceError> {
+    let mut cursor = LineCursor::new(*geometry, table);
+    let start = cursor.at(0.0)?;
+    let mut end = start;
+    for k in 1..=plan.profile.n() {
+        end = cursor.at(plan.profile.distance_mm(k))?;
+    }
+    let slowdown_point = if plan.speed_scale < 1.0 {
+        let mut c = LineCursor::new(*geometry, table);
+        Some(c.at(plan.full_speed_angular_at_mm)?.surface.position)
+    } else {
+        None
+    };
+    Ok((start, end, slowdown_point))
+}

@@ -1,0 +1,7 @@
+//! The scan's `summary.json`: its types (`json.rs`) and their building from the lines, legs
+//! and stitched ticks in named steps, with the printed summary (`build.rs`).
+
+pub(crate) mod build;
+pub mod json;
+
+pub use json::*;
