@@ -7,9 +7,10 @@ pub mod fixture;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::io::config::{
-    AxisConfig, Config, MotionConfig, OrientationConfig, PathConfig, PoseConfig,
+    AxisConfig, Config, FitName, MotionConfig, OrientationConfig, PathConfig, PoseConfig,
 };
 use crate::io::summary::Summary;
+use crate::path::FitKind;
 use crate::planner::PlanConfig;
 
 /// A_0 of eq. (31), as printed (4 decimals).
@@ -113,7 +114,7 @@ pub fn config() -> Config {
         },
         path: PathConfig {
             points: Some(POINTS_FILE.to_string()),
-            fit: Some("polynomial".to_string()),
+            fit: Some(FitName::Kind(FitKind::Polynomial)),
             degree: Some(2),
             axis: Some(AxisConfig::Name("x".to_string())),
             ..PathConfig::default()

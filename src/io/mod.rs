@@ -3,7 +3,6 @@
 
 pub mod config;
 pub mod csv;
-pub mod fit_config;
 pub mod output;
 pub mod parquet;
 pub mod points;
@@ -13,3 +12,7 @@ pub mod summary;
 /// The strict array readers moved to [`crate::exact`] (below robot/, which uses them); this
 /// path still names them.
 pub use crate::exact;
+
+/// The fit keys moved to [`config::fit`], beside the tables that hold them; this path still
+/// names them.
+pub use config::fit as fit_config;

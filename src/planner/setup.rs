@@ -6,8 +6,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::io::config::{Config, KeyErrors, PathConfig, SlowdownKind};
-use crate::io::fit_config::FitRules;
+use crate::io::config::{Config, FitRules, KeyErrors, PathConfig, SlowdownKind};
 use crate::io::summary::{FitSummary, OutlierLines};
 use crate::path::{self, Curve, FitKind, FitReport, FitSpec, PathError, Section};
 use crate::plan::Methods;

@@ -9,8 +9,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::io::config::{AxisConfig, ConfigError, KeyErrors, MotionConfig};
-use crate::io::fit_config::{FitKeys, FitRules};
+use crate::io::config::{ConfigError, FitRules, KeyErrors};
 use crate::io::points::PointsError;
 use crate::io::summary::FitQuality;
 use crate::path::{Curve, FitKind, FitSpec};
@@ -22,64 +21,34 @@ pub use super::probe::{Outside, OutsideConfig, Probe, ProbeConfig, XAxis};
 use super::sections::{fit_sections, read_sections};
 use super::ScanError;
 
-/// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
-/// speed limit.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ScanMotionConfig {
-    /// Controller period T, s.
-    pub period_s: f64,
-    /// Speed limit of the probe along its path on the scan lines, mm/s.
-    pub max_velocity_mm_s: f64,
-    /// Acceleration limit along the path on the scan lines, mm/s².
-    pub max_acceleration_mm_s2: f64,
-    /// Limit on the tool's angular speed, deg/s, on every tick (scan lines and transitions),
-    /// relative to the part and relative to the robot base.
-    pub max_angular_velocity_deg_s: f64,
-    /// "trapezoid" (default) or "s-curve", on the lines and the transitions.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub profile: Option<crate::io::config::ProfileKind>,
-    /// Jerk limit on the scan lines, mm/s³: required by (and only for) the s-curve.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_jerk_mm_s3: Option<f64>,
-    /// How a line that breaks a limit is slowed: "local" (default) or "whole-line".
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub slowdown: Option<crate::io::config::SlowdownKind>,
+crate::io::config::motion_table! {
+    /// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
+    /// speed limit.
+    #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+    #[serde(deny_unknown_fields)]
+    pub struct ScanMotionConfig {
+        /// Limit on the tool's angular speed, deg/s, on every tick (scan lines and transitions),
+        /// relative to the part and relative to the robot base.
+        pub max_angular_velocity_deg_s: f64,
+    }
 }
 
-/// `[sections]`: the measured sections and how each is fitted.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct SectionsConfig {
-    /// One point file with a `section,x,y,z` header, relative to the config file. Sections are
-    /// scanned in increasing `section` value; within a section, points keep the file order.
-    pub points: Option<String>,
-    /// Instead of `points`: one point file per section, scanned in list order.
-    pub files: Option<Vec<String>>,
-    /// "polynomial" (default) | "smoothing-spline" | "spline".
-    pub fit: Option<String>,
-    /// Polynomial degree, 1 to 5 (default 3).
-    pub degree: Option<u32>,
-    /// Polynomial fit axis: "x", "y", "z" or a vector; default each section's principal
-    /// direction.
-    pub axis: Option<AxisConfig>,
-    /// "smoothing-spline" only: the laser's noise, mm; λ is chosen so that the residual rms
-    /// equals it (`path::Smoothing::Noise`).
-    pub noise_mm: Option<f64>,
-    /// "smoothing-spline" only: "auto" (generalised cross-validation, the default) or λ, mm³.
-    pub smoothing: Option<crate::io::fit_config::SmoothingConfig>,
-    /// Robust standard deviations beyond which a point is rejected (default 6), or "off".
-    pub outlier_threshold: Option<crate::io::fit_config::ThresholdConfig>,
-    /// Refuse the fit if more than this fraction of the points are rejected (default 0.05).
-    pub max_rejected_fraction: Option<f64>,
-    /// The profile goes all round (default false): the closing chord joins the last point to
-    /// the first and the fit is periodic, C² across that seam ("smoothing-spline", "spline";
-    /// a polynomial is refused). A last point repeating the first is dropped.
-    pub closed: Option<bool>,
-    /// The first section starts at its end nearer this point, mm (default: the end nearer the
-    /// first point of that section in the file).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
-    pub start_near_mm: Option<[f64; 3]>,
+crate::io::config::fit_table! {
+    /// `[sections]`: the measured sections and how each is fitted.
+    #[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+    #[serde(deny_unknown_fields)]
+    pub struct SectionsConfig in "sections" {
+        /// One point file with a `section,x,y,z` header, relative to the config file. Sections are
+        /// scanned in increasing `section` value; within a section, points keep the file order.
+        pub points: Option<String>,
+        /// Instead of `points`: one point file per section, scanned in list order.
+        pub files: Option<Vec<String>>,
+        ..fit_keys,
+        /// The first section starts at its end nearer this point, mm (default: the end nearer the
+        /// first point of that section in the file).
+        #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+        pub start_near_mm: Option<[f64; 3]>,
+    }
 }
 
 /// `[transitions]`: the moves between lines.
@@ -189,23 +158,6 @@ pub struct ScanSetup {
     pub fit_spec: FitSpec,
 }
 
-impl SectionsConfig {
-    /// The fit keys, for [`FitKeys::spec`].
-    pub fn fit_keys(&self) -> FitKeys<'_> {
-        FitKeys {
-            table: "sections",
-            fit: self.fit.as_deref(),
-            degree: self.degree,
-            axis: self.axis.as_ref(),
-            noise_mm: self.noise_mm,
-            smoothing: self.smoothing.as_ref(),
-            outlier_threshold: self.outlier_threshold.as_ref(),
-            max_rejected_fraction: self.max_rejected_fraction,
-            closed: self.closed,
-        }
-    }
-}
-
 pub(super) fn finite_positive(
     errors: &KeyErrors<'_>,
     key: &str,
@@ -313,15 +265,7 @@ impl ScanConfig {
     pub fn prepare(&self, file: &Path) -> Result<ScanSetup, ScanError> {
         let errors = KeyErrors { file };
         let m = &self.motion;
-        let limits = MotionConfig {
-            period_s: m.period_s,
-            max_velocity_mm_s: m.max_velocity_mm_s,
-            max_acceleration_mm_s2: m.max_acceleration_mm_s2,
-            profile: m.profile,
-            max_jerk_mm_s3: m.max_jerk_mm_s3,
-            slowdown: m.slowdown,
-        }
-        .limits(&errors)?;
+        let limits = m.motion().limits(&errors)?;
         let max_angular_velocity_rad_s = finite_positive(
             &errors,
             "motion.max_angular_velocity_deg_s",

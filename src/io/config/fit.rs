@@ -1,11 +1,158 @@
-//! The fit keys of `[path]` (plan) and `[sections]` (scan), parsed by one function into a
-//! [`FitSpec`]: `fit`, `degree`, `axis`, `noise_mm`, `smoothing`, `outlier_threshold`,
-//! `max_rejected_fraction`, `closed`.
+//! The fit keys of `[path]` (plan) and `[sections]` (scan), declared once (`fit_table!`) and
+//! parsed by one function into a [`FitSpec`]: `fit`, `degree`, `axis`, `noise_mm`,
+//! `smoothing`, `outlier_threshold`, `max_rejected_fraction`, `closed`.
 
-use serde::{Deserialize, Serialize};
+use nalgebra::Vector3;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::config::{AxisConfig, ConfigError, KeyErrors};
+use super::checks::vec3;
+use super::error::{ConfigError, KeyErrors};
 use crate::path::{outliers, FitKind, FitSpec, OutlierRule, Smoothing};
+
+/// Declares a config table that holds the fit keys between keys of its own: `fit`, `degree`,
+/// `axis`, `noise_mm`, `smoothing`, `outlier_threshold`, `max_rejected_fraction`, `closed`,
+/// written once here, in place of the `..fit_keys,` line; `fit_keys()` lends them to
+/// [`FitKeys::spec`], whose errors name them `<table>.<key>`, the table as `in "path"` or
+/// `in "sections"` says.
+///
+/// A macro rather than `#[serde(flatten)]`, which does not combine with
+/// `deny_unknown_fields`: the derives and `serde` attributes are the caller's, and the keys
+/// keep the order serde lists them in ("expected one of ...").
+macro_rules! fit_table {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident in $table:literal {
+            $($(#[$before_meta:meta])* pub $before:ident: $before_ty:ty,)*
+            ..fit_keys,
+            $($(#[$after_meta:meta])* pub $after:ident: $after_ty:ty,)*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $($(#[$before_meta])* pub $before: $before_ty,)*
+            /// "polynomial" (default) | "smoothing-spline" | "spline" | "polyline" (not in a
+            /// scan, whose normal needs a smooth tangent).
+            pub fit: Option<$crate::io::config::fit::FitName>,
+            /// Polynomial degree, 1 to 5 (default 2 in a plan, 3 in a scan).
+            pub degree: Option<u32>,
+            /// Polynomial fit axis: "x", "y", "z" or a vector; default the points' (each
+            /// section's) principal direction.
+            pub axis: Option<$crate::io::config::fit::AxisConfig>,
+            /// "smoothing-spline" only: the laser's noise, mm; λ is chosen so that the residual
+            /// rms equals it (`path::Smoothing::Noise`).
+            pub noise_mm: Option<f64>,
+            /// "smoothing-spline" only: "auto" (generalised cross-validation, the default) or
+            /// λ, mm³.
+            pub smoothing: Option<$crate::io::config::fit::SmoothingConfig>,
+            /// Robust standard deviations beyond which a point is rejected (default 6), or
+            /// "off".
+            pub outlier_threshold: Option<$crate::io::config::fit::ThresholdConfig>,
+            /// Refuse the fit if more than this fraction of the points are rejected (default
+            /// 0.05).
+            pub max_rejected_fraction: Option<f64>,
+            /// The profile goes all round (default false): the closing chord joins the last
+            /// point to the first and the fit is periodic, C² across that seam
+            /// ("smoothing-spline", "spline", "polyline"; a polynomial is refused). A last
+            /// point repeating the first is dropped.
+            pub closed: Option<bool>,
+            $($(#[$after_meta])* pub $after: $after_ty,)*
+        }
+
+        impl $name {
+            /// The fit keys, for
+            /// [`FitKeys::spec`](crate::io::config::fit::FitKeys::spec).
+            pub fn fit_keys(&self) -> $crate::io::config::fit::FitKeys<'_> {
+                $crate::io::config::fit::FitKeys {
+                    table: $table,
+                    fit: self.fit.as_ref(),
+                    degree: self.degree,
+                    axis: self.axis.as_ref(),
+                    noise_mm: self.noise_mm,
+                    smoothing: self.smoothing.as_ref(),
+                    outlier_threshold: self.outlier_threshold.as_ref(),
+                    max_rejected_fraction: self.max_rejected_fraction,
+                    closed: self.closed,
+                }
+            }
+        }
+    };
+}
+pub(crate) use fit_table;
+
+/// `fit`: the kind of fit as the config names it, parsed once when the file is read. A name
+/// that is no fit of points is kept as given: [`FitKeys::spec`] refuses it naming the key and
+/// the kinds the command knows.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FitName {
+    /// A fit of points (one of [`FitKind::OF_POINTS`]).
+    Kind(FitKind),
+    /// Any other name.
+    Unknown(String),
+}
+
+impl FitName {
+    /// The fit called `name`.
+    pub fn of(name: &str) -> FitName {
+        match FitKind::of_points(name) {
+            Some(kind) => FitName::Kind(kind),
+            None => FitName::Unknown(name.to_string()),
+        }
+    }
+
+    /// The name as the config writes it.
+    pub fn as_str(&self) -> &str {
+        match self {
+            FitName::Kind(kind) => kind.name(),
+            FitName::Unknown(name) => name,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for FitName {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        String::deserialize(deserializer).map(|name| FitName::of(&name))
+    }
+}
+
+impl Serialize for FitName {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+/// The fit axis of a polynomial: a vector, or "x", "y", "z".
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum AxisConfig {
+    /// A direction (need not be unit).
+    Vector(#[serde(deserialize_with = "crate::exact::array")] [f64; 3]),
+    /// A coordinate axis by name.
+    Name(String),
+}
+
+impl AxisConfig {
+    /// The fit axis as a vector: a given one (refused unless finite) or the named coordinate
+    /// axis; `key` (`path.axis`, `sections.axis`) names it in errors. One parser for plan and
+    /// scan configs.
+    pub fn direction(
+        &self,
+        key: &str,
+        errors: &KeyErrors<'_>,
+    ) -> Result<Vector3<f64>, ConfigError> {
+        match self {
+            AxisConfig::Vector(v) => vec3(errors, key, v),
+            AxisConfig::Name(n) => match n.as_str() {
+                "x" => Ok(Vector3::x()),
+                "y" => Ok(Vector3::y()),
+                "z" => Ok(Vector3::z()),
+                other => Err(errors.at(
+                    key,
+                    format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
+                )),
+            },
+        }
+    }
+}
 
 /// `smoothing`: "auto" (generalised cross-validation) or λ in mm³.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -32,7 +179,7 @@ pub enum ThresholdConfig {
 pub struct FitKeys<'a> {
     /// "path" or "sections": the table, for error messages.
     pub table: &'a str,
-    pub fit: Option<&'a str>,
+    pub fit: Option<&'a FitName>,
     pub degree: Option<u32>,
     pub axis: Option<&'a AxisConfig>,
     pub noise_mm: Option<f64>,
@@ -70,19 +217,19 @@ impl FitKeys<'_> {
         let key = |k: &str| format!("{}.{k}", self.table);
         let kind = match self.fit {
             None => FitKind::Polynomial,
-            Some(name) => FitKind::of_points(name)
-                .filter(|k| rules.kinds.contains(k))
-                .ok_or_else(|| {
-                    let known: Vec<&str> = rules.kinds.iter().map(|k| k.name()).collect();
-                    errors.at(
-                        key("fit"),
-                        format!(
-                            "unknown fit \"{name}\" (known: {}{})",
-                            known.join(", "),
-                            rules.why
-                        ),
-                    )
-                })?,
+            Some(FitName::Kind(kind)) if rules.kinds.contains(kind) => *kind,
+            Some(name) => {
+                let known: Vec<&str> = rules.kinds.iter().map(|k| k.name()).collect();
+                return Err(errors.at(
+                    key("fit"),
+                    format!(
+                        "unknown fit \"{}\" (known: {}{})",
+                        name.as_str(),
+                        known.join(", "),
+                        rules.why
+                    ),
+                ));
+            }
         };
         if let Some(degree) = self.degree {
             if !(1..=5).contains(&degree) {
