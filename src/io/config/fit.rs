@@ -372,3 +372,35 @@ impl FitKeys<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::config::{parse_toml, PathConfig};
+    use std::path::Path;
+
+    #[test]
+    fn a_fit_name_is_a_kind_of_points_or_kept_as_given() {
+        for kind in FitKind::OF_POINTS {
+            assert_eq!(FitName::of(kind.name()), FitName::Kind(kind));
+            assert_eq!(FitName::of(kind.name()).as_str(), kind.name());
+        }
+        // a line is no fit of points
+        assert_eq!(FitName::of("line"), FitName::Unknown("line".into()));
+        assert_eq!(FitName::of("Spline").as_str(), "Spline");
+    }
+
+    #[test]
+    fn the_fit_keys_sit_between_the_tables_own_keys() {
+        let e = parse_toml::<PathConfig>("bogus = 1", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("expected one of `points`, `fit`, `degree`, `axis`, `noise_mm`, `smoothing`, `outlier_threshold`, `max_rejected_fraction`, `closed`, `start_mm`, `end_mm`, `line`"),
+            "{e}"
+        );
+        let c: PathConfig = parse_toml("fit = \"spline\"", Path::new("c.toml")).unwrap();
+        assert_eq!(c.fit_keys().fit, Some(&FitName::Kind(FitKind::Spline)));
+        assert_eq!(c.fit_keys().table, "path");
+    }
+}
