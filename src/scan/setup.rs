@@ -6,15 +6,13 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::io::config::{ConfigError, KeyErrors, MotionConfig};
+use crate::io::config::checks::{finite_positive, vec3};
+use crate::io::config::{ConfigError, FitRules, KeyErrors};
 use crate::path::{FitKind, FitSpec};
 use crate::profile::Limits;
 use crate::robot::Robot;
 
-use crate::io::fit_config::FitRules;
-
 use super::config::cscan::Cscan;
-use super::config::keys::{finite_positive, vec3};
 use super::config::{Probe, Rotary, ScanConfig, SectionsConfig, Track, TransitionsConfig};
 use super::error::ScanError;
 use super::sections::{fit_sections, read_sections, MeasuredSection};
@@ -67,15 +65,7 @@ impl ScanConfig {
     pub fn prepare(&self, file: &Path) -> Result<ScanSetup, ScanError> {
         let errors = KeyErrors { file };
         let m = &self.motion;
-        let limits = MotionConfig {
-            period_s: m.period_s,
-            max_velocity_mm_s: m.max_velocity_mm_s,
-            max_acceleration_mm_s2: m.max_acceleration_mm_s2,
-            profile: m.profile,
-            max_jerk_mm_s3: m.max_jerk_mm_s3,
-            slowdown: m.slowdown,
-        }
-        .limits(&errors)?;
+        let limits = m.motion().limits(&errors)?;
         let max_angular_velocity_rad_s = finite_positive(
             &errors,
             "motion.max_angular_velocity_deg_s",

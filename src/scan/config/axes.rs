@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::config::{ConfigError, KeyErrors};
 
-use super::keys::{direction, finite_positive, limits_pair, vec3};
+use crate::io::config::checks::{direction, finite_positive, limits_pair, vec3};
 
 /// How an external axis moves during a scan line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]

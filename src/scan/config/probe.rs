@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::config::{ConfigError, KeyErrors};
 
-use super::keys::{direction, finite_positive, vec3};
+use crate::io::config::checks::{direction, finite_positive, vec3};
 
 /// Which side of the surface is outside: exactly one key.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]

@@ -1,15 +1,12 @@
-//! The checks of a scan config's values shared by its tables: a finite positive number, a
-//! finite vector, a non-zero direction, a `[lower, upper]` pair; each refusal names the key.
+//! The value checks that many tables share, each refusing with the key at fault: a finite
+//! number > 0, a finite vector, a non-zero direction, a `[lower, upper]` pair.
 
 use nalgebra::{Unit, Vector3};
 
-use crate::io::config::{ConfigError, KeyErrors};
+use super::error::{ConfigError, KeyErrors};
 
-pub(crate) fn finite_positive(
-    errors: &KeyErrors<'_>,
-    key: &str,
-    value: f64,
-) -> Result<f64, ConfigError> {
+/// `value` if it is finite and > 0.
+pub fn finite_positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<f64, ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -17,11 +14,8 @@ pub(crate) fn finite_positive(
     }
 }
 
-pub(crate) fn vec3(
-    errors: &KeyErrors<'_>,
-    key: &str,
-    v: &[f64; 3],
-) -> Result<Vector3<f64>, ConfigError> {
+/// `v` as a vector, if every component is finite.
+pub fn vec3(errors: &KeyErrors<'_>, key: &str, v: &[f64; 3]) -> Result<Vector3<f64>, ConfigError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(Vector3::from(*v))
     } else {
@@ -29,7 +23,8 @@ pub(crate) fn vec3(
     }
 }
 
-pub(crate) fn direction(
+/// `v` normalised, if it is finite and not zero.
+pub fn direction(
     errors: &KeyErrors<'_>,
     key: &str,
     v: &[f64; 3],
@@ -43,7 +38,8 @@ pub(crate) fn direction(
     }
 }
 
-pub(crate) fn limits_pair(
+/// `v` if it is `[lower, upper]`, finite, with lower < upper.
+pub fn limits_pair(
     errors: &KeyErrors<'_>,
     key: &str,
     v: &[f64; 2],
