@@ -12,7 +12,3 @@ pub mod summary;
 /// The strict array readers moved to [`crate::exact`] (below robot/, which uses them); this
 /// path still names them.
 pub use crate::exact;
-
-/// The fit keys moved to [`config::fit`], beside the tables that hold them; this path still
-/// names them.
-pub use config::fit as fit_config;

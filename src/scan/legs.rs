@@ -24,7 +24,7 @@ use crate::profile::{Limits, Profile, ProfileError};
 use crate::so3;
 
 use super::axes::AxesAt;
-use super::config::{Rotary, Track, XAxis};
+use crate::io::config::{Rotary, Track, XAxis};
 
 pub use crate::tick::Phase;
 

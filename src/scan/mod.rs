@@ -17,12 +17,11 @@
 //! Units: mm, s and rad inside; deg where a name says so (the config, `scan.csv`'s rotary
 //! columns, the summary's `_deg` keys).
 //!
-//! The layout mirrors the planner's (`planner/`), bottom first; a file imports only from the
+//! The TOML keys and their checks are `io/config/` (`scan.rs` [`ScanConfig`], `probe.rs`,
+//! `axes.rs`, `cscan.rs`), with the plan's. The layout mirrors the planner's (`planner/`),
+//! bottom first; a file imports only from the
 //! ones above it in this list (`tests/layers.rs` holds it):
 //! - `error.rs`: [`ScanError`], [`SurfaceError`](error::SurfaceError).
-//! - `config/`: the TOML keys and their checks (`mod.rs` [`ScanConfig`], `probe.rs` the
-//!   `[probe]` keys and the outside rule, `axes.rs` the `[track]` and `[rotary]` keys,
-//!   `cscan.rs` the `[cscan]` keys).
 //! - `checks.rs`: a measured maximum or range against its limit.
 //! - `sections.rs`: the measured sections read and fitted; `surface.rs`: the surface between
 //!   them; `index.rs`: lines interpolated between them at `cscan.index_mm`.
@@ -44,7 +43,6 @@
 
 pub mod axes;
 pub mod checks;
-pub mod config;
 pub mod cscan;
 pub mod error;
 mod index;
@@ -58,8 +56,8 @@ pub mod summary;
 pub mod surface;
 pub mod ticks;
 
+pub use crate::io::config::{ScanConfig, XAxis};
 pub use crate::tick::{Phase, ScanTick};
-pub use config::{ScanConfig, XAxis};
 pub use error::ScanError;
 pub use setup::ScanSetup;
 pub use summary::ScanSummary;

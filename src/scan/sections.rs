@@ -15,8 +15,8 @@ use crate::path::{self, FitSpec};
 
 use crate::path::Curve;
 
-use super::config::SectionsConfig;
 use super::error::ScanError;
+use crate::io::config::SectionsConfig;
 
 /// Where an interpolated line lies: between which measured sections, at what fraction.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

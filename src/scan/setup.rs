@@ -12,10 +12,10 @@ use crate::path::{FitKind, FitSpec};
 use crate::profile::Limits;
 use crate::robot::Robot;
 
-use super::config::cscan::Cscan;
-use super::config::{Probe, Rotary, ScanConfig, SectionsConfig, Track, TransitionsConfig};
 use super::error::ScanError;
 use super::sections::{fit_sections, read_sections, MeasuredSection};
+use crate::io::config::Cscan;
+use crate::io::config::{Probe, Rotary, ScanConfig, SectionsConfig, Track, TransitionsConfig};
 
 /// A config turned into what a scan needs: points read and fitted, limits checked, the axes
 /// and the robot built.

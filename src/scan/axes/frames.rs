@@ -15,7 +15,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::scan::config::{Rotary, Track};
+use crate::io::config::{Rotary, Track};
 
 /// The rotation and translation of cell_from_part(θ): p_cell = R·p + t.
 pub fn cell_from_part(rotary: Option<&Rotary>, theta_rad: f64) -> (Rotation3<f64>, Vector3<f64>) {
@@ -135,7 +135,7 @@ mod tests {
 
     fn rotary() -> Rotary {
         Rotary {
-            mode: crate::scan::config::AxisMode::PerLine,
+            mode: crate::io::config::AxisMode::PerLine,
             beam_direction: None,
             cone_rad: 0.0,
             point_mm: Vector3::new(0.0, 10.0, 5.0),
@@ -176,7 +176,7 @@ mod tests {
 
     fn track() -> Track {
         Track {
-            mode: crate::scan::config::AxisMode::PerLine,
+            mode: crate::io::config::AxisMode::PerLine,
             direction: Unit::new_normalize(Vector3::new(0.0, 3.0, 4.0)),
             limits_mm: [-100.0, 100.0],
             max_velocity_mm_s: 10.0,

@@ -30,7 +30,7 @@ use nalgebra::{Rotation3, Unit, Vector3};
 
 use crate::profile::{Binding, Cut, Limits};
 
-use crate::scan::config::{Rotary, Track};
+use crate::io::config::{Rotary, Track};
 
 use super::frames::AxesAt;
 use super::spline::AxisSpline;

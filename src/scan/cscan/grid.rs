@@ -4,8 +4,8 @@
 
 use rayon::prelude::*;
 
+use crate::io::config::Cscan;
 use crate::scan::axes::linked::LineAxes;
-use crate::scan::config::cscan::Cscan;
 use crate::scan::error::ScanError;
 use crate::scan::line::one::Planned;
 use crate::scan::line::surface_arc::SurfaceArc;

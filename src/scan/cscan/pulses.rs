@@ -312,8 +312,8 @@ impl Iterator for ScanPulses<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::config::{Outside, Probe, XAxis};
     use crate::path::fit_spline;
-    use crate::scan::config::{Outside, Probe, XAxis};
     use crate::scan::line::pulser::{
         max_surface_speed_ratio, pulser_speed_cap_mm_s, surface_speed_ratio,
     };

@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 
+use crate::io::config::Cscan;
 use crate::scan::checks::RateCheck;
-use crate::scan::config::cscan::Cscan;
 
 use super::pulses::PulseStats;
 use super::spacing::{Gap, PairSpacing};

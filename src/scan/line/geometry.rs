@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::scan::config::{Probe, XAxis};
+use crate::io::config::{Probe, XAxis};
 use crate::scan::error::SurfaceError;
 use crate::scan::surface::{Surface, SurfacePoint, Warm};
 

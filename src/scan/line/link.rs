@@ -5,10 +5,10 @@
 
 use nalgebra::Vector3;
 
+use crate::io::config::{Rotary, Track};
 use crate::scan::axes::frames::{cell_from_part, track_position, AxesAt};
 use crate::scan::axes::linked::LinkedAxes;
 use crate::scan::axes::spline::AxisSpline;
-use crate::scan::config::{Rotary, Track};
 use crate::scan::error::ScanError;
 use crate::scan::setup::ScanSetup;
 

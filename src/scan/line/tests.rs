@@ -7,8 +7,8 @@ use nalgebra::Vector3;
 
 use super::probe_table::MAX_PANELS;
 use super::*;
+use crate::io::config::{Outside, Probe, XAxis};
 use crate::path::{fit_polynomial, fit_spline, line, Curve};
-use crate::scan::config::{Outside, Probe, XAxis};
 use crate::scan::surface::{Surface, Warm};
 
 /// Two straight sections along y in the plane z = 0, at x = 0 and x = 10, `length_mm` long:

@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use crate::io::config::XAxis;
 pub use crate::io::summary::SCHEMA_VERSION;
 use crate::robot::RobotReport;
 use crate::scan::checks::{RangeCheck, RateCheck};
-use crate::scan::config::XAxis;
 
 /// Where a line was slowed down for the angular speed limit, and by how much.
 #[derive(Debug, Clone, Serialize, PartialEq)]

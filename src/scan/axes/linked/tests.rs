@@ -3,7 +3,7 @@
 //! choice of whole turns.
 
 use super::*;
-use crate::scan::config::AxisMode;
+use crate::io::config::AxisMode;
 use crate::scan::line::link::{shift_into, soft_clamp};
 
 /// The spline through `f` at `n` + 1 equally spaced samples of [0, `length`].

@@ -10,11 +10,11 @@ use nalgebra::{Rotation3, Unit};
 
 use super::*;
 use crate::io::config::SlowdownKind;
+use crate::io::config::Track;
+use crate::io::config::{AxisMode, Outside, Probe, XAxis};
 use crate::path::{FitKind, FitSpec, OutlierRule};
 use crate::profile::Limits;
 use crate::robot::{demo_robot_config, Robot};
-use crate::scan::config::Track;
-use crate::scan::config::{AxisMode, Outside, Probe, XAxis};
 use crate::scan::line::tests::{over, parabolas, H, R, X0, X1};
 
 /// The rotary's point: off the origin, so that the track law's translation p − R·p counts.

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::config::{ConfigError, KeyErrors};
+use super::error::{ConfigError, KeyErrors};
 
 /// Largest overlap fraction accepted: at 0.9 neighbouring lines are a tenth of a beam apart.
 pub const MAX_OVERLAP: f64 = 0.9;

@@ -8,18 +8,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::config::ConfigError;
+use super::error::ConfigError;
 use crate::robot::RobotConfig;
 
-pub mod axes;
-pub mod cscan;
-pub mod probe;
+use super::axes::{RotaryConfig, TrackConfig};
+use super::cscan::CscanConfig;
+use super::probe::ProbeConfig;
 
-pub use axes::{AxisMode, Rotary, RotaryConfig, Track, TrackConfig};
-pub use cscan::{Cscan, CscanConfig};
-pub use probe::{Outside, OutsideConfig, Probe, ProbeConfig, XAxis};
-
-crate::io::config::motion_table! {
+super::motion::motion_table! {
     /// `[motion]`: the limits of every quantised trapezoid of the scan, and the tool's angular
     /// speed limit.
     #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -31,7 +27,7 @@ crate::io::config::motion_table! {
     }
 }
 
-crate::io::config::fit_table! {
+super::fit::fit_table! {
     /// `[sections]`: the measured sections and how each is fitted.
     #[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
     #[serde(deny_unknown_fields)]
@@ -93,7 +89,7 @@ pub struct ScanConfig {
     pub rotary: Option<RotaryConfig>,
     pub robot: Option<RobotConfig>,
     /// `[cscan]`: the acquisition grid optional.
-    pub cscan: Option<cscan::CscanConfig>,
+    pub cscan: Option<CscanConfig>,
     /// The file the config was read from (or that names it in errors): point files are
     /// relative to its folder. Not a key.
     #[serde(skip)]
@@ -124,7 +120,7 @@ impl ScanConfig {
     /// assert!(e.unwrap_err().to_string().starts_with("scan.toml:10:1: unknown field `standof_mm`"));
     /// ```
     pub fn parse(text: &str, file: &Path) -> Result<ScanConfig, ConfigError> {
-        use crate::io::config::{parse_toml, with_kind_hint, ConfigKind};
+        use super::toml::{parse_toml, with_kind_hint, ConfigKind};
         let mut config: ScanConfig =
             parse_toml(text, file).map_err(|e| with_kind_hint(e, text, ConfigKind::Scan))?;
         config.source = file.to_path_buf();

@@ -5,9 +5,9 @@
 use nalgebra::{Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::io::config::{ConfigError, KeyErrors};
+use super::error::{ConfigError, KeyErrors};
 
-use crate::io::config::checks::{direction, finite_positive, limits_pair, vec3};
+use super::checks::{direction, finite_positive, limits_pair, vec3};
 
 /// How an external axis moves during a scan line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]

@@ -4,9 +4,9 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::io::config::{ConfigError, KeyErrors};
+use super::error::{ConfigError, KeyErrors};
 
-use crate::io::config::checks::{direction, finite_positive, vec3};
+use super::checks::{direction, finite_positive, vec3};
 
 /// Which side of the surface is outside: exactly one key.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]

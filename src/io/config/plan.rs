@@ -1,0 +1,40 @@
+//! `lieplan plan`'s whole config ([`Config`]): `[motion]`, `[path]`, `[orientation]` and an
+//! optional `[robot]`.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::robot::RobotConfig;
+
+use super::error::ConfigError;
+use super::motion::MotionConfig;
+use super::orientation::OrientationConfig;
+use super::path::PathConfig;
+use super::toml::{parse_toml, with_kind_hint, ConfigKind};
+
+/// The whole config file.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub motion: MotionConfig,
+    pub path: PathConfig,
+    pub orientation: OrientationConfig,
+    pub robot: Option<RobotConfig>,
+}
+
+impl Config {
+    /// Parses config text; `file` names it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<Config, ConfigError> {
+        parse_toml(text, file).map_err(|e| with_kind_hint(e, text, ConfigKind::Plan))
+    }
+
+    /// Reads and parses a config file.
+    pub fn read(file: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        Config::parse(&text, file)
+    }
+}
