@@ -1,11 +1,16 @@
 //! The ticks a plan or a scan yields: one value per controller tick carrying every column of
 //! its CSV, so that a sink (a CSV file, a report, a binding) never recomputes what the planner
 //! knows. This module only defines the data; [`crate::planner`] and [`crate::scan`] produce it,
-//! [`crate::io::csv`] and the report consume it.
+//! [`crate::io::csv`] and the report consume it. [`columns`] describes every table's columns
+//! (name, type, unit, meaning), which the row arrays here fill in order.
 //!
 //! Units: mm, s, rad; the scan's rotary columns in deg where the name says so.
 
 use serde::Serialize;
+
+pub mod columns;
+
+use columns::{ColumnType, JOINTS, SCAN, TRAJECTORY, TRIGGERS};
 
 /// One tick of a plan: a row of `trajectory.csv` and, with a robot, of `joints.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -100,82 +105,134 @@ pub struct ScanTick {
     pub joints_rad: Option<[f64; 6]>,
 }
 
-/// The float columns of `trajectory.csv` after `k`, in order: t, s, v, l, x, y, z, r11..r33,
-/// qw..qz, the rotation vector, the angular velocity.
-pub const TRAJECTORY_FLOATS: usize = 26;
+/// The float columns of `trajectory.csv` ([`columns::TRAJECTORY`]'s [`ColumnType::F64`]
+/// columns), in order: t, s, v, l, x, y, z, r11..r33, qw..qz, the rotation vector, the
+/// angular velocity.
+pub const TRAJECTORY_FLOATS: usize = TRAJECTORY.count(ColumnType::F64);
 
-/// The float columns of `scan.csv` after `k, t, section, phase` and before the joints, in
-/// order: x, y, z, r11..r33, qw..qz, track_mm, track_mm_s, rotary_deg, rotary_deg_s.
-pub const SCAN_FLOATS: usize = 20;
+/// The float columns of `joints.csv` ([`columns::JOINTS`]), in order: t, q1..q6, qd1..qd6,
+/// qdd1..qdd6.
+pub const JOINT_FLOATS: usize = JOINTS.count(ColumnType::F64);
+
+/// The float columns of `scan.csv` without the joints ([`columns::SCAN`]), in order: t, x, y,
+/// z, r11..r33, qw..qz, track_mm, track_mm_s, rotary_deg, rotary_deg_s.
+pub const SCAN_FLOATS: usize = SCAN.count(ColumnType::F64);
+
+/// The float columns of `triggers.csv` ([`columns::TRIGGERS`]), in order: u_mm, v_mm, t, x, y,
+/// z, nx, ny, nz, r11..r33, track_mm, rotary_deg.
+pub const TRIGGER_FLOATS: usize = TRIGGERS.count(ColumnType::F64);
+
+/// The pose columns a plan's and a scan's rows share, in order: x, y, z, r11..r33 (row by
+/// row), qw, qx, qy, qz. Position in mm.
+#[inline]
+pub fn pose_floats(
+    position_mm: &[f64; 3],
+    rotation: &[[f64; 3]; 3],
+    quaternion_wxyz: &[f64; 4],
+) -> [f64; 16] {
+    RowFill::new()
+        .put(position_mm)
+        .put(&rotation[0])
+        .put(&rotation[1])
+        .put(&rotation[2])
+        .put(quaternion_wxyz)
+        .done()
+}
+
+/// A row array filled from its parts, in order (inlined: the copies fold into stores).
+struct RowFill<const N: usize> {
+    row: [f64; N],
+    at: usize,
+}
+
+impl<const N: usize> RowFill<N> {
+    #[inline(always)]
+    fn new() -> Self {
+        RowFill {
+            row: [0.0; N],
+            at: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn put(mut self, values: &[f64]) -> Self {
+        self.row[self.at..self.at + values.len()].copy_from_slice(values);
+        self.at += values.len();
+        self
+    }
+
+    #[inline(always)]
+    fn done(self) -> [f64; N] {
+        debug_assert_eq!(self.at, N, "a row array filled short");
+        self.row
+    }
+}
 
 impl Tick {
-    /// Its `trajectory.csv` columns after `k` ([`TRAJECTORY_FLOATS`] of them, in order): the one
-    /// definition the CSV and Parquet writers share.
+    /// Its `trajectory.csv` columns after `k` ([`TRAJECTORY_FLOATS`] of them, in the order of
+    /// [`columns::TRAJECTORY`]): the one definition the CSV and Parquet writers and the Python
+    /// binding share.
+    #[inline]
     pub fn trajectory_floats(&self) -> [f64; TRAJECTORY_FLOATS] {
-        let (p, r, q) = (&self.position_mm, &self.rotation, &self.quaternion_wxyz);
-        let (w, o) = (&self.rotation_vector_rad, &self.angular_velocity_rad_s);
-        [
-            self.t_s,
-            self.s_mm,
-            self.v_mm_s,
-            self.l,
-            p[0],
-            p[1],
-            p[2],
-            r[0][0],
-            r[0][1],
-            r[0][2],
-            r[1][0],
-            r[1][1],
-            r[1][2],
-            r[2][0],
-            r[2][1],
-            r[2][2],
-            q[0],
-            q[1],
-            q[2],
-            q[3],
-            w[0],
-            w[1],
-            w[2],
-            o[0],
-            o[1],
-            o[2],
-        ]
+        RowFill::new()
+            .put(&[self.t_s, self.s_mm, self.v_mm_s, self.l])
+            .put(&pose_floats(
+                &self.position_mm,
+                &self.rotation,
+                &self.quaternion_wxyz,
+            ))
+            .put(&self.rotation_vector_rad)
+            .put(&self.angular_velocity_rad_s)
+            .done()
+    }
+
+    /// Its `joints.csv` columns after `k` ([`JOINT_FLOATS`] of them, in the order of
+    /// [`columns::JOINTS`]; rad, rad/s, rad/s²), or `None` for a tick without joints.
+    #[inline]
+    pub fn joint_floats(&self) -> Option<[f64; JOINT_FLOATS]> {
+        let (Some(q), Some(qd), Some(qdd)) = (
+            &self.joints_rad,
+            &self.joint_velocities_rad_s,
+            &self.joint_accelerations_rad_s2,
+        ) else {
+            return None;
+        };
+        Some(
+            RowFill::new()
+                .put(&[self.t_s])
+                .put(q)
+                .put(qd)
+                .put(qdd)
+                .done(),
+        )
     }
 }
 
 impl ScanTick {
-    /// Its `scan.csv` float columns between `phase` and the joints ([`SCAN_FLOATS`] of them, in
-    /// order): the one definition the CSV and Parquet writers share.
-    pub fn pose_and_axes(&self) -> [f64; SCAN_FLOATS] {
-        let (p, r, q) = (&self.position_mm, &self.rotation, &self.quaternion_wxyz);
-        [
-            p[0],
-            p[1],
-            p[2],
-            r[0][0],
-            r[0][1],
-            r[0][2],
-            r[1][0],
-            r[1][1],
-            r[1][2],
-            r[2][0],
-            r[2][1],
-            r[2][2],
-            q[0],
-            q[1],
-            q[2],
-            q[3],
-            self.track_mm,
-            self.track_mm_s,
-            self.rotary_deg,
-            self.rotary_deg_s,
-        ]
+    /// Its `scan.csv` float columns without the joints ([`SCAN_FLOATS`] of them, in the order
+    /// of [`columns::SCAN`]: `t`, then the pose and the axes): the one definition the CSV and
+    /// Parquet writers and the Python binding share. The joints follow as
+    /// [`ScanTick::joints_rad`].
+    #[inline]
+    pub fn scan_floats(&self) -> [f64; SCAN_FLOATS] {
+        RowFill::new()
+            .put(&[self.t_s])
+            .put(&pose_floats(
+                &self.position_mm,
+                &self.rotation,
+                &self.quaternion_wxyz,
+            ))
+            .put(&[
+                self.track_mm,
+                self.track_mm_s,
+                self.rotary_deg,
+                self.rotary_deg_s,
+            ])
+            .done()
     }
 }
 
-/// One pulse of a C-scan (issue 19): a row of `triggers.csv`. The pose and point are in the
+/// One pulse of a C-scan: a row of `triggers.csv`. The pose and point are in the
 /// part frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trigger {
@@ -203,33 +260,20 @@ pub struct Trigger {
     pub rotary_deg: f64,
 }
 
-/// The float columns of `triggers.csv` after `k`: x, y, z, nx, ny, nz, r11..r33, track_mm,
-/// rotary_deg.
-pub const TRIGGER_FLOATS: usize = 17;
-
 impl Trigger {
-    /// Its `triggers.csv` columns after `k` ([`TRIGGER_FLOATS`] of them, in order): the one
-    /// definition the CSV and Parquet writers share.
-    pub fn point_pose_and_axes(&self) -> [f64; TRIGGER_FLOATS] {
-        let (p, n, r) = (&self.surface_mm, &self.normal, &self.rotation);
-        [
-            p[0],
-            p[1],
-            p[2],
-            n[0],
-            n[1],
-            n[2],
-            r[0][0],
-            r[0][1],
-            r[0][2],
-            r[1][0],
-            r[1][1],
-            r[1][2],
-            r[2][0],
-            r[2][1],
-            r[2][2],
-            self.track_mm,
-            self.rotary_deg,
-        ]
+    /// Its `triggers.csv` float columns ([`TRIGGER_FLOATS`] of them, in the order of
+    /// [`columns::TRIGGERS`]): the one definition the CSV and Parquet writers share.
+    #[inline]
+    pub fn trigger_floats(&self) -> [f64; TRIGGER_FLOATS] {
+        let r = &self.rotation;
+        RowFill::new()
+            .put(&[self.u_mm, self.v_mm, self.t_s])
+            .put(&self.surface_mm)
+            .put(&self.normal)
+            .put(&r[0])
+            .put(&r[1])
+            .put(&r[2])
+            .put(&[self.track_mm, self.rotary_deg])
+            .done()
     }
 }

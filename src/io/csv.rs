@@ -4,15 +4,13 @@
 
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
-use crate::tick::{ScanTick, Tick, Trigger};
+use crate::tick::{columns, pose_floats, ScanTick, Tick, Trigger};
 
-/// The header of `trajectory*.csv`.
-pub const TRAJECTORY_HEADER: &str =
-    "k,t,s,v,l,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,rx,ry,rz,wx,wy,wz\n";
+/// The header of `trajectory*.csv`, with its newline ([`columns::TRAJECTORY`]).
+pub const TRAJECTORY_HEADER: &str = columns::TRAJECTORY.header_line;
 
-/// The header of `joints.csv`.
-pub const JOINTS_HEADER: &str =
-    "k,t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,qdd1,qdd2,qdd3,qdd4,qdd5,qdd6\n";
+/// The header of `joints.csv`, with its newline ([`columns::JOINTS`]).
+pub const JOINTS_HEADER: &str = columns::JOINTS.header_line;
 
 /// One row of a trajectory file. Units: t s, s mm, v mm/s, position mm, rotation vector rad,
 /// angular velocity rad/s in the platform frame.
@@ -85,17 +83,17 @@ impl RowWriter {
         let _ = write!(self.buf, "{k}");
     }
 
-    /// Appends one trajectory row (27 columns) and a newline.
+    /// Appends one trajectory row (27 columns, [`columns::TRAJECTORY`]) and a newline.
     pub fn trajectory(&mut self, row: &TrajectoryRow<'_>) {
         self.int(row.k);
         self.floats(&[row.t_s, row.s_mm, row.v_mm_s, row.l]);
-        self.floats(row.position_mm.as_slice());
         let m = row.rotation.matrix();
-        for r in 0..3 {
-            self.floats(&[m[(r, 0)], m[(r, 1)], m[(r, 2)]]);
-        }
         let q = row.quaternion.as_ref();
-        self.floats(&[q.w, q.i, q.j, q.k]);
+        self.floats(&pose_floats(
+            &[row.position_mm.x, row.position_mm.y, row.position_mm.z],
+            &[0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]),
+            &[q.w, q.i, q.j, q.k],
+        ));
         self.floats(row.rotation_vector.as_slice());
         self.floats(row.angular_velocity.as_slice());
         self.buf.push(b'\n');
@@ -112,15 +110,15 @@ impl RowWriter {
     }
 }
 
-/// The header of `scan.csv` (without a robot), without the newline.
-pub const SCAN_HEADER: &str = "k,t,section,phase,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,track_mm,track_mm_s,rotary_deg,rotary_deg_s";
+/// The header of `scan.csv` (without a robot), without the newline ([`columns::SCAN`]).
+pub const SCAN_HEADER: &str = columns::SCAN.header;
 
-/// The header of `triggers.csv` (issue 19), without the newline.
-pub const TRIGGERS_HEADER: &str =
-    "line,i,u_mm,v_mm,t,k,x,y,z,nx,ny,nz,r11,r12,r13,r21,r22,r23,r31,r32,r33,track_mm,rotary_deg";
+/// The header of `triggers.csv`, without the newline ([`columns::TRIGGERS`]).
+pub const TRIGGERS_HEADER: &str = columns::TRIGGERS.header;
 
-/// The columns appended to [`SCAN_HEADER`] when a robot is configured.
-pub const SCAN_JOINT_COLUMNS: &str = ",q1,q2,q3,q4,q5,q6";
+/// The columns appended to [`SCAN_HEADER`] when a robot is configured
+/// ([`columns::SCAN_JOINTS`]).
+pub const SCAN_JOINT_COLUMNS: &str = columns::SCAN_JOINTS.appended;
 
 /// A row on its way to a writer thread: which file, and the tick it is formatted from.
 #[derive(Debug, Clone, Copy)]
@@ -141,26 +139,26 @@ impl RowWriter {
 
     /// Appends the `joints.csv` row of a tick; nothing for a tick without joints.
     pub fn tick_joints(&mut self, t: &Tick) {
-        if let (Some(q), Some(qd), Some(qdd)) = (
-            &t.joints_rad,
-            &t.joint_velocities_rad_s,
-            &t.joint_accelerations_rad_s2,
-        ) {
-            self.joints(t.k, t.t_s, q, qd, qdd);
+        if let Some(floats) = t.joint_floats() {
+            self.int(t.k);
+            self.floats(&floats);
+            self.buf.push(b'\n');
         }
     }
 
     /// Appends the `scan.csv` row of a scan tick (24 columns, 30 with joints) and a newline.
     pub fn scan_tick(&mut self, t: &ScanTick) {
+        let floats = t.scan_floats();
         self.int(t.k);
-        self.float(t.t_s);
+        // t, then the ints and the phase, then the pose and the axes ([`columns::SCAN`])
+        self.float(floats[0]);
         {
             use std::io::Write;
             let _ = write!(self.buf, ",{}", t.section);
         }
         self.buf.push(b',');
         self.buf.extend_from_slice(t.phase.name().as_bytes());
-        self.floats(&t.pose_and_axes());
+        self.floats(&floats[1..]);
         if let Some(q) = &t.joints_rad {
             self.floats(q);
         }
@@ -169,13 +167,15 @@ impl RowWriter {
 
     /// Appends the `triggers.csv` row of a pulse (23 columns) and a newline.
     pub fn trigger(&mut self, t: &Trigger) {
+        let floats = t.trigger_floats();
         self.int(t.line as u64);
         self.buf.push(b',');
         self.int(t.i);
-        self.floats(&[t.u_mm, t.v_mm, t.t_s]);
+        // u_mm, v_mm, t, then k, then the point and the pose ([`columns::TRIGGERS`])
+        self.floats(&floats[..3]);
         self.buf.push(b',');
         self.int(t.k);
-        self.floats(&t.point_pose_and_axes());
+        self.floats(&floats[3..]);
         self.buf.push(b'\n');
     }
 
@@ -219,5 +219,81 @@ mod tests {
         assert_eq!(cols[5].parse::<f64>().unwrap(), 1.0 / 3.0);
         assert_eq!(cols[6].parse::<f64>().unwrap(), -2.5e-7);
         assert_eq!(cols[9].parse::<f64>().unwrap(), r.matrix()[(0, 1)]);
+    }
+
+    /// The cells of one written row, named by the table's columns.
+    fn cells<'a>(row: &'a RowWriter, tables: &[columns::Table]) -> Vec<(&'static str, &'a str)> {
+        let line = std::str::from_utf8(row.as_bytes()).unwrap();
+        let line = line.strip_suffix('\n').expect("a row ends with a newline");
+        let names: Vec<&'static str> = tables.iter().flat_map(|t| t.names()).collect();
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), names.len(), "{line}");
+        names.into_iter().zip(cells).collect()
+    }
+
+    #[test]
+    fn every_row_holds_its_tables_columns_in_order() {
+        use crate::tick::columns::tests as ticks;
+        use crate::tick::columns::{JOINTS, SCAN, SCAN_JOINTS, TRAJECTORY, TRIGGERS};
+        let t = ticks::distinct_tick();
+        let mut row = RowWriter::new();
+        row.tick(&t);
+        for (name, cell) in cells(&row, &[TRAJECTORY]) {
+            assert_eq!(
+                cell.parse::<f64>().unwrap(),
+                ticks::tick_value(&t, name),
+                "{name}"
+            );
+        }
+        row.clear();
+        row.tick_joints(&t);
+        for (name, cell) in cells(&row, &[JOINTS]) {
+            assert_eq!(
+                cell.parse::<f64>().unwrap(),
+                ticks::tick_value(&t, name),
+                "{name}"
+            );
+        }
+        let s = ticks::distinct_scan_tick();
+        row.clear();
+        row.scan_tick(&s);
+        for (name, cell) in cells(&row, &[SCAN, SCAN_JOINTS]) {
+            let want = ticks::scan_value(&s, name);
+            match want.parse::<f64>() {
+                Ok(v) => assert_eq!(cell.parse::<f64>().unwrap(), v, "{name}"),
+                Err(_) => assert_eq!(cell, want, "{name}"),
+            }
+        }
+        row.clear();
+        row.scan_tick(&ScanTick {
+            joints_rad: None,
+            ..s
+        });
+        assert_eq!(cells(&row, &[SCAN]).len(), SCAN.columns.len());
+        let p = ticks::distinct_trigger();
+        row.clear();
+        row.trigger(&p);
+        for (name, cell) in cells(&row, &[TRIGGERS]) {
+            let want: f64 = ticks::trigger_value(&p, name).parse().unwrap();
+            assert_eq!(cell.parse::<f64>().unwrap(), want, "{name}");
+        }
+    }
+
+    #[test]
+    fn the_header_constants_are_the_tables() {
+        assert_eq!(
+            TRAJECTORY_HEADER,
+            "k,t,s,v,l,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,rx,ry,rz,wx,wy,wz\n"
+        );
+        assert_eq!(
+            JOINTS_HEADER,
+            "k,t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,qdd1,qdd2,qdd3,qdd4,qdd5,qdd6\n"
+        );
+        assert_eq!(SCAN_HEADER, "k,t,section,phase,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33,qw,qx,qy,qz,track_mm,track_mm_s,rotary_deg,rotary_deg_s");
+        assert_eq!(
+            TRIGGERS_HEADER,
+            "line,i,u_mm,v_mm,t,k,x,y,z,nx,ny,nz,r11,r12,r13,r21,r22,r23,r31,r32,r33,track_mm,rotary_deg"
+        );
+        assert_eq!(SCAN_JOINT_COLUMNS, ",q1,q2,q3,q4,q5,q6");
     }
 }

@@ -1,6 +1,6 @@
 //! Trajectory, joint and scan tables as Parquet files: the columns of the CSVs (same names,
-//! same order), `k` and `section` as int64, `phase` as a dictionary-encoded UTF-8 string, every
-//! other column float64 with the very bits the planner computed (the CSV's ryu text parses
+//! same order, both from [`crate::tick::columns`]), typed by the tables: `k`, `section`, `line`
+//! and `i` as int64, `phase` as a dictionary-encoded UTF-8 string, every other column float64 with the very bits the planner computed (the CSV's ryu text parses
 //! back to the same f64, so the two files hold equal values).
 //!
 //! Rows are buffered column by column and written as a row group every [`ROW_GROUP_ROWS`]
@@ -21,6 +21,7 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::{ColumnPath, Type};
 
 use crate::io::output::{OutputError, PendingFile};
+use crate::tick::columns::{self, Column, ColumnType, Table};
 use crate::tick::{Phase, ScanTick, Tick, Trigger};
 
 /// Rows per row group: 64 Ki. Large enough for column-wise reads to stream, small enough that
@@ -30,49 +31,38 @@ pub const ROW_GROUP_ROWS: usize = 1 << 16;
 /// The key of the file's key-value metadata that holds the run's `summary.json` text.
 pub const SUMMARY_KEY: &str = "lieplan.summary";
 
-/// Which table a file holds: its columns and how a tick fills a row.
+/// Which table a file holds: its columns ([`crate::tick::columns`]) and how a tick fills a
+/// row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TableKind {
-    /// `trajectory*`: the 27 columns of [`crate::io::csv::TRAJECTORY_HEADER`].
+    /// `trajectory*`: the 27 columns of [`columns::TRAJECTORY`].
     Trajectory,
-    /// `joints`: the 20 columns of [`crate::io::csv::JOINTS_HEADER`] (ticks without joints
-    /// write no row).
+    /// `joints`: the 20 columns of [`columns::JOINTS`] (ticks without joints write no row).
     Joints,
-    /// `scan`: the 24 columns of [`crate::io::csv::SCAN_HEADER`], and the six joints when
-    /// `joints` (a robot follows the scan).
+    /// `scan`: the 24 columns of [`columns::SCAN`], and the six of [`columns::SCAN_JOINTS`]
+    /// when `joints` (a robot follows the scan).
     Scan { joints: bool },
-    /// `triggers`: the 23 columns of [`crate::io::csv::TRIGGERS_HEADER`] (issue 19).
+    /// `triggers`: the 23 columns of [`columns::TRIGGERS`].
     Triggers,
 }
 
 impl TableKind {
-    /// The column names, in order, exactly the CSV header's.
-    pub fn columns(self) -> Vec<&'static str> {
-        use crate::io::csv::{JOINTS_HEADER, SCAN_HEADER, SCAN_JOINT_COLUMNS, TRAJECTORY_HEADER};
-        let joints = SCAN_JOINT_COLUMNS.trim_start_matches(',').split(',');
+    /// The tables whose columns the file holds, side by side: one, or the scan's and its
+    /// joints'.
+    pub fn tables(self) -> &'static [Table] {
         match self {
-            TableKind::Trajectory => TRAJECTORY_HEADER.trim_end().split(',').collect(),
-            TableKind::Joints => JOINTS_HEADER.trim_end().split(',').collect(),
-            TableKind::Scan { joints: false } => SCAN_HEADER.split(',').collect(),
-            TableKind::Scan { joints: true } => SCAN_HEADER.split(',').chain(joints).collect(),
-            TableKind::Triggers => crate::io::csv::TRIGGERS_HEADER.split(',').collect(),
+            TableKind::Trajectory => &[columns::TRAJECTORY],
+            TableKind::Joints => &[columns::JOINTS],
+            TableKind::Scan { joints: false } => &[columns::SCAN],
+            TableKind::Scan { joints: true } => &[columns::SCAN, columns::SCAN_JOINTS],
+            TableKind::Triggers => &[columns::TRIGGERS],
         }
     }
 
-    fn column_type(name: &str) -> Kind {
-        match name {
-            "k" | "section" | "line" | "i" => Kind::Int,
-            "phase" => Kind::Text,
-            _ => Kind::Float,
-        }
+    /// The columns, in order, exactly the CSV header's.
+    pub fn columns(self) -> impl Iterator<Item = &'static Column> + Clone {
+        self.tables().iter().flat_map(|t| t.columns)
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Int,
-    Float,
-    Text,
 }
 
 /// One file's column buffers and its open Parquet writer.
@@ -89,8 +79,9 @@ pub struct ParquetTable {
     floats: Vec<f64>,
     /// The `phase` column of a scan.
     phases: Vec<ByteArray>,
-    /// Which buffer each schema column reads, in order.
-    order: Vec<(Kind, usize)>,
+    /// Which buffer each schema column reads, in order: its type and its place among the
+    /// columns of that type.
+    order: Vec<(ColumnType, usize)>,
     rows: usize,
     /// The four phase names, shared by every row (no allocation per row).
     phase_names: [ByteArray; 4],
@@ -135,24 +126,26 @@ fn properties(kind: TableKind) -> WriterProperties {
         .set_dictionary_enabled(false)
         .set_statistics_enabled(EnabledStatistics::None)
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS));
-    for name in kind.columns() {
-        if TableKind::column_type(name) != Kind::Float {
-            b = b.set_column_encoding(ColumnPath::from(name), Encoding::PLAIN);
+    for c in kind.columns() {
+        if c.ty != ColumnType::F64 {
+            b = b.set_column_encoding(ColumnPath::from(c.name), Encoding::PLAIN);
         }
-    }
-    if matches!(kind, TableKind::Scan { .. }) {
-        b = b.set_column_dictionary_enabled(ColumnPath::from("phase"), true);
+        if c.ty == ColumnType::Str {
+            b = b.set_column_dictionary_enabled(ColumnPath::from(c.name), true);
+        }
     }
     b.build()
 }
 
 fn schema(kind: TableKind) -> Result<Type, ParquetError> {
     let mut fields = Vec::new();
-    for name in kind.columns() {
-        let t = match TableKind::column_type(name) {
-            Kind::Int => Type::primitive_type_builder(name, PhysicalType::INT64),
-            Kind::Float => Type::primitive_type_builder(name, PhysicalType::DOUBLE),
-            Kind::Text => Type::primitive_type_builder(name, PhysicalType::BYTE_ARRAY)
+    for c in kind.columns() {
+        let t = match c.ty {
+            ColumnType::U64 | ColumnType::I64 => {
+                Type::primitive_type_builder(c.name, PhysicalType::INT64)
+            }
+            ColumnType::F64 => Type::primitive_type_builder(c.name, PhysicalType::DOUBLE),
+            ColumnType::Str => Type::primitive_type_builder(c.name, PhysicalType::BYTE_ARRAY)
                 .with_logical_type(Some(LogicalType::String)),
         };
         fields.push(Arc::new(t.with_repetition(Repetition::REQUIRED).build()?));
@@ -176,18 +169,17 @@ impl ParquetTable {
             .map_err(|source| OutputError::Parquet { path, source })?;
         let mut order = Vec::new();
         let (mut ni, mut nf) = (0, 0);
-        for name in kind.columns() {
-            let k = TableKind::column_type(name);
-            match k {
-                Kind::Int => {
-                    order.push((k, ni));
+        for c in kind.columns() {
+            match c.ty {
+                ColumnType::U64 | ColumnType::I64 => {
+                    order.push((c.ty, ni));
                     ni += 1;
                 }
-                Kind::Float => {
-                    order.push((k, nf));
+                ColumnType::F64 => {
+                    order.push((c.ty, nf));
                     nf += 1;
                 }
-                Kind::Text => order.push((k, 0)),
+                ColumnType::Str => order.push((c.ty, 0)),
             }
         }
         let name = |p: Phase| ByteArray::from(p.name());
@@ -242,18 +234,11 @@ impl ParquetTable {
                 self.push_floats(0, &t.trajectory_floats());
             }
             TableKind::Joints => {
-                let (Some(q), Some(qd), Some(qdd)) = (
-                    &t.joints_rad,
-                    &t.joint_velocities_rad_s,
-                    &t.joint_accelerations_rad_s2,
-                ) else {
+                let Some(floats) = t.joint_floats() else {
                     return Ok(());
                 };
                 self.push_int(0, to_i64(t.k));
-                self.push_floats(0, &[t.t_s]);
-                self.push_floats(1, q);
-                self.push_floats(7, qd);
-                self.push_floats(13, qdd);
+                self.push_floats(0, &floats);
             }
             TableKind::Scan { .. } | TableKind::Triggers => {
                 return Err(OutputError::Parquet {
@@ -280,13 +265,12 @@ impl ParquetTable {
         self.push_int(1, t.section);
         let phase = Phase::ALL.iter().position(|p| *p == t.phase).unwrap_or(0);
         self.phases.push(self.phase_names[phase].clone());
-        self.push_floats(0, &[t.t_s]);
-        self.push_floats(1, &t.pose_and_axes());
+        self.push_floats(0, &t.scan_floats());
         if joints {
             // a tick without joints in a table with them: NaN, as no value (never happens: a
             // scan with a robot has joints on every tick)
             let q = t.joints_rad.unwrap_or([f64::NAN; 6]);
-            self.push_floats(1 + crate::tick::SCAN_FLOATS, &q);
+            self.push_floats(crate::tick::SCAN_FLOATS, &q);
         }
         self.row_done()
     }
@@ -306,8 +290,7 @@ impl ParquetTable {
         self.push_int(0, to_i64(t.line as u64));
         self.push_int(1, to_i64(t.i));
         self.push_int(2, to_i64(t.k));
-        self.push_floats(0, &[t.u_mm, t.v_mm, t.t_s]);
-        self.push_floats(3, &t.point_pose_and_axes());
+        self.push_floats(0, &t.trigger_floats());
         self.row_done()
     }
 
@@ -337,15 +320,15 @@ impl ParquetTable {
                 break;
             };
             match kind {
-                Kind::Int => column
+                ColumnType::U64 | ColumnType::I64 => column
                     .typed::<Int64Type>()
                     .write_batch(&self.ints[i * n..i * n + rows], None, None)
                     .map(drop),
-                Kind::Float => column
+                ColumnType::F64 => column
                     .typed::<DoubleType>()
                     .write_batch(&self.floats[i * n..i * n + rows], None, None)
                     .map(drop),
-                Kind::Text => column
+                ColumnType::Str => column
                     .typed::<ByteArrayType>()
                     .write_batch(&self.phases, None, None)
                     .map(drop),

@@ -4,10 +4,7 @@
 //! [`ScanTick`]s by the plan's and the scan's tick iterators. A run writes every table in one
 //! format: a folder describes one run.
 
-use crate::io::csv::TRAJECTORY_HEADER;
-use crate::io::csv::{
-    Record, RowWriter, JOINTS_HEADER, SCAN_HEADER, SCAN_JOINT_COLUMNS, TRIGGERS_HEADER,
-};
+use crate::io::csv::{Record, RowWriter};
 use crate::io::output::{OutputDir, OutputError, PendingFile};
 use crate::io::parquet::ParquetTable;
 pub use crate::io::parquet::TableKind;
@@ -80,21 +77,12 @@ impl Table {
         let mut file = out.create(&format.file_name(stem))?;
         match format {
             OutputFormat::Csv => {
-                match kind {
-                    TableKind::Trajectory => file.write_all(TRAJECTORY_HEADER.as_bytes())?,
-                    TableKind::Joints => file.write_all(JOINTS_HEADER.as_bytes())?,
-                    TableKind::Scan { joints } => {
-                        file.write_all(SCAN_HEADER.as_bytes())?;
-                        if joints {
-                            file.write_all(SCAN_JOINT_COLUMNS.as_bytes())?;
-                        }
-                        file.write_all(b"\n")?;
-                    }
-                    TableKind::Triggers => {
-                        file.write_all(TRIGGERS_HEADER.as_bytes())?;
-                        file.write_all(b"\n")?;
-                    }
+                // the header: the tables' names side by side ([`crate::tick::columns`])
+                for (i, t) in kind.tables().iter().enumerate() {
+                    let names = if i == 0 { t.header } else { t.appended };
+                    file.write_all(names.as_bytes())?;
                 }
+                file.write_all(b"\n")?;
                 Ok(Table::Csv {
                     kind,
                     file,
