@@ -1,7 +1,8 @@
 //! Trajectory, joint and scan tables as Parquet files: the columns of the CSVs (same names,
-//! same order, both from [`crate::tick::columns`]), typed by the tables: `k`, `section`, `line`
-//! and `i` as int64, `phase` as a dictionary-encoded UTF-8 string, every other column float64 with the very bits the planner computed (the CSV's ryu text parses
-//! back to the same f64, so the two files hold equal values).
+//! same order, both from [`crate::tick::columns`]), typed by the tables: `k`, `section`,
+//! `line` and `i` as int64, `phase` as a dictionary-encoded UTF-8 string, every other column
+//! float64 with the very bits the planner computed (the CSV's ryu text parses back to the same
+//! f64, so the two files hold equal values).
 //!
 //! Rows are buffered column by column and written as a row group every [`ROW_GROUP_ROWS`]
 //! rows, so memory stays bounded (8 bytes × columns × [`ROW_GROUP_ROWS`]: 13.5 MiB for a
