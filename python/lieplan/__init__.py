@@ -88,18 +88,9 @@ def profile(
     )
 
 
-class Plan:
-    """A planned path: what ``lieplan plan`` computes, nothing written.
-
-    - ``summary``: a dict, equal to summary.json.
-    - ``ticks``: a dict of arrays, one per column of trajectory.csv named as its header
-      (``k`` int64, the rest float64, shape (n + 1,)), plus ``rotation`` (n + 1, 3, 3) and,
-      with a robot, ``joints`` (n + 1, 6) and the columns of joints.csv (``q1``..``q6``,
-      ``qd1``..``qd6``, ``qdd1``..``qdd6``).
-    - ``methods``: the plan's method and its rivals, e.g. ``["lie-algebra", "geodesic"]``.
-    - ``rival(method)``: the ticks of a compared method (trajectory-<method>.csv; no joints).
-    - ``write(dir, report=True)``: the CLI's files into ``dir``, atomically.
-    """
+class _Planned:
+    """What :class:`Plan` and :class:`Scan` share: the native object, its summary and ticks
+    (each read once, on first use) and its writer."""
 
     __slots__ = ("_native", "_summary", "_ticks")
 
@@ -117,8 +108,30 @@ class Plan:
     @property
     def ticks(self) -> Dict[str, np.ndarray]:
         if self._ticks is None:
-            self._ticks = self._native.ticks()
+            self._ticks = self._arrays()
         return self._ticks
+
+    def _arrays(self) -> Dict[str, np.ndarray]:
+        return self._native.ticks()
+
+    def _write(self, dir: "os.PathLike[str] | str", report: bool) -> List[str]:
+        return [os.fspath(p) for p in self._native.write(os.fspath(dir), bool(report))]
+
+
+class Plan(_Planned):
+    """A planned path: what ``lieplan plan`` computes, nothing written.
+
+    - ``summary``: a dict, equal to summary.json.
+    - ``ticks``: a dict of arrays, one per column of trajectory.csv named as its header
+      (``k`` int64, the rest float64, shape (n + 1,)), plus ``rotation`` (n + 1, 3, 3) and,
+      with a robot, ``joints`` (n + 1, 6) and the columns of joints.csv (``q1``..``q6``,
+      ``qd1``..``qd6``, ``qdd1``..``qdd6``).
+    - ``methods``: the plan's method and its rivals, e.g. ``["lie-algebra", "geodesic"]``.
+    - ``rival(method)``: the ticks of a compared method (trajectory-<method>.csv; no joints).
+    - ``write(dir, report=True)``: the CLI's files into ``dir``, atomically.
+    """
+
+    __slots__ = ()
 
     @property
     def methods(self) -> List[str]:
@@ -134,14 +147,14 @@ class Plan:
         """Writes trajectory.csv, the rivals' trajectories, joints.csv (with a robot),
         summary.json and, with ``report``, report.html and figures/ into ``dir``, as
         ``lieplan plan`` does (the demo: as ``lieplan demo`` does). Returns the paths."""
-        return [os.fspath(p) for p in self._native.write(os.fspath(dir), bool(report))]
+        return self._write(dir, report)
 
     def __repr__(self) -> str:
         s = self.summary
         return f"Plan(n={s['n']}, method={s['method']!r}, length_mm={s['length_mm']})"
 
 
-class Scan:
+class Scan(_Planned):
     """A planned whole-blade raster scan: what ``lieplan scan`` computes, nothing written.
 
     - ``summary``: a dict, equal to summary.json.
@@ -151,30 +164,16 @@ class Scan:
     - ``write(dir, report=True)``: scan.csv, summary.json and the report into ``dir``.
     """
 
-    __slots__ = ("_native", "_summary", "_ticks")
+    __slots__ = ()
 
-    def __init__(self, native):
-        self._native = native
-        self._summary = None
-        self._ticks = None
-
-    @property
-    def summary(self) -> Dict[str, Any]:
-        if self._summary is None:
-            self._summary = json.loads(self._native.summary_json())
-        return self._summary
-
-    @property
-    def ticks(self) -> Dict[str, np.ndarray]:
-        if self._ticks is None:
-            ticks = self._native.ticks()
-            ticks["phase"] = np.array(_native.NativeScan.phases())[ticks["phase"]]
-            self._ticks = ticks
-        return self._ticks
+    def _arrays(self) -> Dict[str, np.ndarray]:
+        ticks = self._native.ticks()
+        ticks["phase"] = np.array(_native.NativeScan.phases())[ticks["phase"]]
+        return ticks
 
     def write(self, dir: "os.PathLike[str] | str", report: bool = True) -> List[str]:
         """Writes the files of ``lieplan scan`` into ``dir``, atomically. Returns the paths."""
-        return [os.fspath(p) for p in self._native.write(os.fspath(dir), bool(report))]
+        return self._write(dir, report)
 
     def __str__(self) -> str:
         return self._native.summary_text()

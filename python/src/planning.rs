@@ -1,17 +1,18 @@
 //! `lieplan.plan`, `lieplan.scan`, `lieplan.demo` and `lieplan.profile`: the library's
-//! planners called on a config, their ticks as one float64 array per CSV column.
+//! planners called on a config, their ticks as one array per CSV column (`columns.rs`).
 
 use std::path::{Path, PathBuf};
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use lieplan::io::config::{Config, ConfigError};
 use lieplan::profile::{Limits, Profile};
 use lieplan::scan::ScanConfig;
-use lieplan::{demo, Error, FileNames, Method, PlanConfig, ScanTick, Tick, WriteOptions};
+use lieplan::{demo, Error, FileNames, Method, PlanConfig, WriteOptions};
 
+use crate::columns::TickArrays;
 use crate::{detached, Refusal};
 
 /// How a config was given: what errors name as its file, and the folder its point files are
@@ -80,105 +81,28 @@ fn blamed(e: impl Into<Error>, file: &Path, out: &Path) -> Refusal {
     e.into().blamed(file, out)
 }
 
-/// One array per column, in the CSV's order.
-#[derive(Default)]
-struct Columns {
-    names: Vec<&'static str>,
-    floats: Vec<Vec<f64>>,
+/// summary.json's text (compact), as `json` writes it.
+fn summary_json(
+    py: Python<'_>,
+    json: impl FnOnce() -> serde_json::Result<String> + Send,
+) -> PyResult<String> {
+    detached(py, || json().map_err(|e| e.to_string()))
 }
 
-impl Columns {
-    fn new(names: &[&'static str], n: usize) -> Columns {
-        Columns {
-            names: names.to_vec(),
-            floats: names.iter().map(|_| Vec::with_capacity(n)).collect(),
-        }
-    }
-
-    fn push(&mut self, row: impl IntoIterator<Item = f64>) {
-        for (column, v) in self.floats.iter_mut().zip(row) {
-            column.push(v);
-        }
-    }
-
-    fn into_dict<'py>(self, py: Python<'py>, dict: &Bound<'py, PyDict>) -> PyResult<()> {
-        for (name, values) in self.names.into_iter().zip(self.floats) {
-            dict.set_item(name, PyArray1::from_vec(py, values))?;
-        }
-        Ok(())
-    }
-}
-
-fn header(csv: &'static str) -> Vec<&'static str> {
-    csv.trim_end().split(',').collect()
-}
-
-/// The arrays of a plan's ticks: `k` (int64) and the trajectory's float columns, `rotation`
-/// (n,3,3), and with joints `joints` (n,6) and the joints.csv columns.
-struct PlanArrays {
-    k: Vec<i64>,
-    trajectory: Columns,
-    rotation: Vec<f64>,
-    joints: Option<(Vec<f64>, Columns)>,
-}
-
-fn plan_arrays(ticks: impl Iterator<Item = Tick>, n: usize, with_joints: bool) -> PlanArrays {
-    let names = header(lieplan::io::csv::TRAJECTORY_HEADER);
-    let mut trajectory = Columns::new(&names[1..], n);
-    let joint_names = header(lieplan::io::csv::JOINTS_HEADER);
-    let mut joints = with_joints.then(|| {
-        (
-            Vec::with_capacity(6 * n),
-            Columns::new(&joint_names[2..], n),
-        )
-    });
-    let mut k = Vec::with_capacity(n);
-    let mut rotation = Vec::with_capacity(9 * n);
-    for t in ticks {
-        k.push(t.k as i64);
-        let r = t.rotation.iter().flatten().copied();
-        rotation.extend(r.clone());
-        trajectory.push(
-            [t.t_s, t.s_mm, t.v_mm_s, t.l]
-                .into_iter()
-                .chain(t.position_mm)
-                .chain(r)
-                .chain(t.quaternion_wxyz)
-                .chain(t.rotation_vector_rad)
-                .chain(t.angular_velocity_rad_s),
-        );
-        if let (Some((q, columns)), Some(j)) = (joints.as_mut(), t.joints_rad) {
-            q.extend(j);
-            let zero = [0.0; 6];
-            columns.push(
-                j.into_iter()
-                    .chain(t.joint_velocities_rad_s.unwrap_or(zero))
-                    .chain(t.joint_accelerations_rad_s2.unwrap_or(zero)),
-            );
-        }
-    }
-    PlanArrays {
-        k,
-        trajectory,
-        rotation,
-        joints,
-    }
-}
-
-fn plan_dict<'py>(py: Python<'py>, a: PlanArrays) -> PyResult<Bound<'py, PyDict>> {
-    let dict = PyDict::new(py);
-    let n = a.k.len();
-    dict.set_item("k", PyArray1::from_vec(py, a.k))?;
-    a.trajectory.into_dict(py, &dict)?;
-    dict.set_item(
-        "rotation",
-        PyArray1::from_vec(py, a.rotation).reshape([n, 3, 3])?,
-    )?;
-    if let Some((q, columns)) = a.joints {
-        dict.set_item("joints", PyArray1::from_vec(py, q).reshape([n, 6])?)?;
-        columns.into_dict(py, &dict)?;
-    }
-    Ok(dict)
+/// Runs `build` on the config given as `kind` ("path", "toml" or "json") and `value`, with
+/// the GIL released; returns what it built and what errors name as the config's file. A
+/// refusal is blamed on that file, as the CLI blames it.
+fn configured<T: Send>(
+    py: Python<'_>,
+    (kind, value, base_dir): (&str, String, Option<PathBuf>),
+    build: impl FnOnce(&Source, &Path) -> Result<T, Error> + Send,
+) -> PyResult<(T, PathBuf)> {
+    detached(py, || {
+        let source = Source::new(kind, value, base_dir)?;
+        let file = source.file();
+        let built = build(&source, &file).map_err(|e| blamed(e, &file, Path::new(".")))?;
+        Ok((built, file))
+    })
 }
 
 /// A planned path (`lieplan.Plan` wraps it).
@@ -195,42 +119,31 @@ struct NativePlan {
 impl NativePlan {
     /// summary.json's text (compact).
     fn summary_json(&self, py: Python<'_>) -> PyResult<String> {
-        detached(py, || {
-            serde_json::to_string(self.plan.summary()).map_err(|e| e.to_string())
-        })
+        summary_json(py, || serde_json::to_string(self.plan.summary()))
     }
 
     /// The arrays of the plan's own method, with the joints when a robot follows it.
     fn ticks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let with_joints = self.plan.setup().robot.is_some();
-        let a = detached(py, || {
-            let mut ticks = self.plan.ticks();
-            let a = plan_arrays(ticks.by_ref(), self.plan.len(), with_joints);
-            match ticks.error() {
-                Some(e) => Err(format!("the ticks stopped: {e}")),
-                None => Ok(a),
-            }
-        })?;
-        plan_dict(py, a)
+        detached(py, || {
+            TickArrays::collect(self.plan.ticks(), self.plan.len(), with_joints)
+        })?
+        .into_dict(py)
     }
 
     /// The arrays of a method the plan compares (no joints).
     fn rival<'py>(&self, py: Python<'py>, method: &str) -> PyResult<Bound<'py, PyDict>> {
-        let a = detached(py, || {
+        detached(py, || {
             let method: Method = method
                 .parse()
                 .map_err(|e: lieplan::plan::UnknownMethod| e.to_string())?;
-            let mut ticks = self
+            let ticks = self
                 .plan
                 .rival_ticks(method)
                 .map_err(|e| blamed(e, &self.file, Path::new(".")))?;
-            let a = plan_arrays(ticks.by_ref(), self.plan.len(), false);
-            match ticks.error() {
-                Some(e) => Err(format!("the ticks stopped: {e}")),
-                None => Ok(a),
-            }
-        })?;
-        plan_dict(py, a)
+            TickArrays::collect(ticks, self.plan.len(), false)
+        })?
+        .into_dict(py)
     }
 
     /// The compared methods, the plan's own first.
@@ -272,28 +185,22 @@ fn plan(
     value: String,
     base_dir: Option<PathBuf>,
 ) -> PyResult<NativePlan> {
-    detached(py, || {
-        let source = Source::new(kind, value, base_dir)?;
-        let file = source.file();
-        let no_out = Path::new(".");
-        let config = match &source {
-            Source::File(p) => PlanConfig::read(p),
-            Source::Text { text, base_dir, .. } => Config::parse(text, &file)
-                .map(|config| PlanConfig {
-                    config,
-                    source: file.clone(),
-                    base_dir: base_dir.clone(),
-                    points: None,
-                })
-                .map_err(Into::into),
-        }
-        .map_err(|e| blamed(e, &file, no_out))?;
-        let plan = lieplan::Plan::new(&config).map_err(|e| blamed(e, &file, no_out))?;
-        Ok(NativePlan {
-            plan,
-            file,
-            demo: false,
-        })
+    let (plan, file) = configured(py, (kind, value, base_dir), |source, file| {
+        let config = match source {
+            Source::File(p) => PlanConfig::read(p)?,
+            Source::Text { text, base_dir, .. } => PlanConfig {
+                config: Config::parse(text, file)?,
+                source: file.to_path_buf(),
+                base_dir: base_dir.clone(),
+                points: None,
+            },
+        };
+        Ok(lieplan::Plan::new(&config)?)
+    })?;
+    Ok(NativePlan {
+        plan,
+        file,
+        demo: false,
     })
 }
 
@@ -319,66 +226,10 @@ struct NativeScan {
     file: PathBuf,
 }
 
-/// The arrays of a scan: `k`, `section` (int64), `phase` (codes into [`PHASES`]), the float
-/// columns, `rotation` and with a robot `joints`.
-struct ScanArrays {
-    k: Vec<i64>,
-    section: Vec<i64>,
-    phase: Vec<u8>,
-    floats: Columns,
-    rotation: Vec<f64>,
-    joints: Option<(Vec<f64>, Columns)>,
-}
-
-fn scan_arrays(ticks: impl Iterator<Item = ScanTick>, n: usize, with_joints: bool) -> ScanArrays {
-    let names = header(lieplan::io::csv::SCAN_HEADER);
-    let mut floats = Columns::new(&[&names[1..2], &names[4..]].concat(), n);
-    let joint_names = header(lieplan::io::csv::SCAN_JOINT_COLUMNS.trim_start_matches(','));
-    let mut joints =
-        with_joints.then(|| (Vec::with_capacity(6 * n), Columns::new(&joint_names, n)));
-    let mut a = ScanArrays {
-        k: Vec::with_capacity(n),
-        section: Vec::with_capacity(n),
-        phase: Vec::with_capacity(n),
-        floats: Columns::default(),
-        rotation: Vec::with_capacity(9 * n),
-        joints: None,
-    };
-    for t in ticks {
-        a.k.push(t.k as i64);
-        a.section.push(t.section);
-        a.phase.push(
-            lieplan::Phase::ALL
-                .iter()
-                .position(|p| *p == t.phase)
-                .unwrap_or(0) as u8,
-        );
-        let r = t.rotation.iter().flatten().copied();
-        a.rotation.extend(r.clone());
-        floats.push(
-            [t.t_s]
-                .into_iter()
-                .chain(t.position_mm)
-                .chain(r)
-                .chain(t.quaternion_wxyz)
-                .chain([t.track_mm, t.track_mm_s, t.rotary_deg, t.rotary_deg_s]),
-        );
-        if let (Some((q, columns)), Some(j)) = (joints.as_mut(), t.joints_rad) {
-            q.extend(j);
-            columns.push(j);
-        }
-    }
-    a.floats = floats;
-    a.joints = joints;
-    a
-}
-
 #[pymethods]
 impl NativeScan {
     fn summary_json(&self, py: Python<'_>) -> PyResult<String> {
-        detached(py, || {
-            serde_json::to_string(self.scan.summary()).map_err(|e| e.to_string())
-        })
+        summary_json(py, || serde_json::to_string(self.scan.summary()))
     }
 
     /// The printed summary of `lieplan scan`.
@@ -389,29 +240,10 @@ impl NativeScan {
     /// The arrays; `phase` as codes into `phases()`.
     fn ticks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let with_joints = self.scan.setup().robot.is_some();
-        let a = detached(py, || {
-            let mut ticks = self.scan.ticks();
-            let a = scan_arrays(ticks.by_ref(), self.scan.len(), with_joints);
-            match ticks.error() {
-                Some(e) => Err(format!("the ticks stopped: {e}")),
-                None => Ok(a),
-            }
-        })?;
-        let dict = PyDict::new(py);
-        let n = a.k.len();
-        dict.set_item("k", PyArray1::from_vec(py, a.k))?;
-        dict.set_item("section", PyArray1::from_vec(py, a.section))?;
-        dict.set_item("phase", PyArray1::from_vec(py, a.phase))?;
-        a.floats.into_dict(py, &dict)?;
-        dict.set_item(
-            "rotation",
-            PyArray1::from_vec(py, a.rotation).reshape([n, 3, 3])?,
-        )?;
-        if let Some((q, columns)) = a.joints {
-            dict.set_item("joints", PyArray1::from_vec(py, q).reshape([n, 6])?)?;
-            columns.into_dict(py, &dict)?;
-        }
-        Ok(dict)
+        detached(py, || {
+            TickArrays::collect(self.scan.ticks(), self.scan.len(), with_joints)
+        })?
+        .into_dict(py)
     }
 
     /// The names of the phase codes, in code order.
@@ -441,15 +273,11 @@ fn scan(
     value: String,
     base_dir: Option<PathBuf>,
 ) -> PyResult<NativeScan> {
-    detached(py, || {
-        let source = Source::new(kind, value, base_dir)?;
-        let file = source.file();
-        let no_out = Path::new(".");
-        let text = source.text().map_err(|e| blamed(e, &file, no_out))?;
-        let config = ScanConfig::parse(&text, &file).map_err(|e| blamed(e, &file, no_out))?;
-        let scan = lieplan::Scan::new(&config).map_err(|e| blamed(e, &file, no_out))?;
-        Ok(NativeScan { scan, file })
-    })
+    let (scan, file) = configured(py, (kind, value, base_dir), |source, file| {
+        let config = ScanConfig::parse(&source.text()?, file)?;
+        Ok(lieplan::Scan::new(&config)?)
+    })?;
+    Ok(NativeScan { scan, file })
 }
 
 /// The quantised trapezoid or s-curve: (n, n_accel, n_cruise, t, s, v, l).
