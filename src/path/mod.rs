@@ -15,7 +15,7 @@
 //! - [`fit_spline`] (`spline.rs`): a C² not-a-knot cubic spline through the points, chord-length
 //!   parametrised, for sections that are no graph of a function (a leading edge).
 //! - [`polyline`](fn@polyline) (`polyline.rs`): straight segments; u is the arc length.
-//! - [`SmoothingSpline`] (`smoothing_spline.rs`, on the Reinsch solver of `smoothing.rs`): a
+//! - [`SmoothingSpline`] (`smoothing_spline.rs`, on the Reinsch solver of `smoothing/`): a
 //!   C² cubic smoothing spline for measured (noisy) points, chord-length parametrised, λ
 //!   chosen by generalised cross-validation or by the laser's noise.
 //!
@@ -56,6 +56,7 @@ mod fit;
 mod line;
 mod nearest;
 pub mod outliers;
+mod pentadiagonal;
 mod periodic;
 mod polyline;
 mod polynomial;

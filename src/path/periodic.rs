@@ -1,5 +1,5 @@
 //! Reinsch's system for a closed (periodic) profile: the cyclic counterpart of the banded
-//! system in `smoothing.rs`, solved and inverted within its band in O(n).
+//! system in `smoothing/`, solved and inverted within its band in O(n).
 //!
 //! Knots t_0 < … < t_{n−1} round a closed curve of period P (mm), spacings h_i = t_{i+1} − t_i
 //! with the closing chord h_{n−1} = t_0 + P − t_{n−1}; indices run modulo n. The periodic
@@ -28,7 +28,7 @@
 //!
 //! λ = 0 gives the periodic interpolating cubic spline (γ = R⁻¹Qᵀy, g = y).
 
-use super::smoothing::Factors;
+use super::pentadiagonal::Factors;
 use super::PathError;
 
 /// The cyclic system on fixed spacings; see the module docs.

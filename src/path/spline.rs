@@ -100,7 +100,7 @@ impl CubicSpline {
     /// The natural cubic spline with values `values` and second derivatives `second` at the
     /// increasing `knots` (mm): on span i, X = a + bτ + cτ² + dτ³ with a = g_i, c = γ_i/2,
     /// d = (γ_{i+1} − γ_i)/(6h_i), b = (g_{i+1} − g_i)/h_i − h_i(2γ_i + γ_{i+1})/6. What the
-    /// smoothing spline's Reinsch solution gives (`smoothing.rs`); `input_points` is what
+    /// smoothing spline's Reinsch solution gives (`smoothing/`); `input_points` is what
     /// [`CubicSpline::input_points`] reports. Needs at least two knots, as many values and
     /// second derivatives.
     pub(crate) fn natural(

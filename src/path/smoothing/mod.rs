@@ -21,8 +21,11 @@
 //! λ → 0 gives the natural interpolating spline, λ → ∞ the least-squares straight line.
 //!
 //! [`Smoother::periodic`] solves the same problem round a closed profile (every index cyclic,
-//! `periodic.rs`); the choice of λ below serves both.
+//! `periodic.rs`); the choice of λ (`choice.rs`) serves both.
 
+mod choice;
+
+use super::pentadiagonal::Factors;
 use super::periodic::{Cyclic, CyclicFactors};
 use super::PathError;
 
@@ -100,14 +103,6 @@ pub struct Smoother {
     /// The cyclic system of a closed profile (`periodic.rs`); the banded fields are then empty.
     cyclic: Option<Cyclic>,
 }
-
-/// λ searched from `LAMBDA_LO · h̄³` (interpolation, to round-off) up to `LAMBDA_HI · h̄³`
-/// (beyond it M's condition passes 1e16 and the straight line is reached anyway), h̄ the mean
-/// knot spacing: λ/h³ is the dimensionless smoothing at the scale of one span.
-const LAMBDA_LO: f64 = 1e-6;
-const LAMBDA_HI: f64 = 1e13;
-/// Grid points per decade of λ before the GCV minimum is refined (V may have local minima).
-const GCV_GRID_PER_DECADE: f64 = 4.0;
 
 impl Smoother {
     /// The smoother on `knots` (mm), which must be finite and strictly increasing, n ≥ 2.
@@ -231,17 +226,6 @@ impl Smoother {
         false
     }
 
-    /// The mean knot spacing, mm.
-    fn mean_spacing(&self) -> f64 {
-        self.h.iter().sum::<f64>() / self.h.len() as f64
-    }
-
-    /// The range of λ searched by [`Smoothing::Gcv`] and [`Smoothing::Noise`], mm³.
-    pub fn lambda_range(&self) -> (f64, f64) {
-        let h3 = self.mean_spacing().powi(3);
-        (LAMBDA_LO * h3, LAMBDA_HI * h3)
-    }
-
     /// The smoothing spline of `columns` (each of [`Smoother::len`] values) at this λ ≥ 0.
     /// Refuses a λ that is negative or not finite and columns of the wrong length.
     pub fn solve(&self, lambda: f64, columns: &[&[f64]]) -> Result<Smoothed, PathError> {
@@ -256,18 +240,6 @@ impl Smoother {
         columns: &[&[f64]],
     ) -> Result<Smoothed, PathError> {
         self.solve_with(lambda, columns, false)
-    }
-
-    /// RSS alone at λ (no trace, no leverages: half the work), for the noise rule's bisection.
-    fn rss(&self, lambda: f64, columns: &[&[f64]]) -> Result<f64, PathError> {
-        let rss = self.solve_with(lambda, columns, false)?.rss;
-        if rss.is_finite() {
-            Ok(rss)
-        } else {
-            Err(PathError::NonFinite {
-                what: format!("the smoothing spline at λ = {lambda} mm³"),
-            })
-        }
     }
 
     /// [`Smoother::solve`], the influence matrix's diagonal only when `influence` (otherwise
@@ -375,107 +347,6 @@ impl Smoother {
         })
     }
 
-    /// The smoothing spline with λ chosen by `rule`; see [`Smoothing`]. A noise larger than
-    /// the scatter about the least-squares line gives the largest λ searched (the line, to
-    /// round-off).
-    pub fn fit(&self, rule: Smoothing, columns: &[&[f64]]) -> Result<Smoothed, PathError> {
-        match rule {
-            Smoothing::Lambda(l) => self.solve(l, columns),
-            Smoothing::Noise { rms_mm } => {
-                if !(rms_mm.is_finite() && rms_mm >= 0.0) {
-                    return Err(PathError::NonFinite {
-                        what: format!("noise_mm ({rms_mm}; it must be finite and ≥ 0)"),
-                    });
-                }
-                if rms_mm == 0.0 {
-                    return self.solve(0.0, columns);
-                }
-                // below: the residual rms short of the noise (RSS(λ) increases with λ)
-                let target = rms_mm * rms_mm * self.counted.len() as f64;
-                let below = |rss: f64| rss < target;
-                let (lo, hi) = self.lambda_range();
-                let (mut a, mut b) = (lo.ln(), hi.ln());
-                if below(self.rss(hi, columns)?) {
-                    // the points scatter less than the noise even about the smoothest curve
-                    // searched: that curve, flagged
-                    let mut top = self.solve(hi, columns)?;
-                    top.at_limit = true;
-                    return Ok(top);
-                }
-                if !below(self.rss(lo, columns)?) {
-                    return self.solve(0.0, columns);
-                }
-                // bisect log λ to a relative width of 1e-12 (RSS only: half a solve each)
-                while b - a > 1e-12 * a.abs().max(1.0) {
-                    let mid = 0.5 * (a + b);
-                    if below(self.rss(mid.exp(), columns)?) {
-                        a = mid;
-                    } else {
-                        b = mid;
-                    }
-                }
-                self.solve((0.5 * (a + b)).exp(), columns)
-            }
-            Smoothing::Gcv => {
-                if self.len() <= 2 {
-                    return self.solve(0.0, columns);
-                }
-                let (lo, hi) = self.lambda_range();
-                let (a, b) = (lo.ln(), hi.ln());
-                let steps =
-                    ((b - a) / std::f64::consts::LN_10 * GCV_GRID_PER_DECADE).ceil() as usize;
-                let at = |k: usize| a + (b - a) * k as f64 / steps as f64;
-                // a λ at which the system fails (nearly coincident knots) scores +∞
-                let score = |x: f64| -> Result<f64, PathError> {
-                    Ok(self
-                        .solve(x.exp(), columns)
-                        .map_or(f64::INFINITY, |f| f.gcv))
-                };
-                let mut best = (0, f64::INFINITY);
-                for k in 0..=steps {
-                    let v = score(at(k))?;
-                    if v < best.1 {
-                        best = (k, v);
-                    }
-                }
-                let (mut lo_x, mut hi_x) =
-                    (at(best.0.saturating_sub(1)), at((best.0 + 1).min(steps)));
-                // Golden-section search in log λ between the best grid point's neighbours.
-                let phi = 0.5 * (5f64.sqrt() - 1.0);
-                let mut x1 = hi_x - phi * (hi_x - lo_x);
-                let mut x2 = lo_x + phi * (hi_x - lo_x);
-                let (mut f1, mut f2) = (score(x1)?, score(x2)?);
-                // to 1e-6 in ln λ: V is flat at its minimum
-                while hi_x - lo_x > 1e-6 {
-                    if f1 <= f2 {
-                        hi_x = x2;
-                        x2 = x1;
-                        f2 = f1;
-                        x1 = hi_x - phi * (hi_x - lo_x);
-                        f1 = score(x1)?;
-                    } else {
-                        lo_x = x1;
-                        x1 = x2;
-                        f1 = f2;
-                        x2 = lo_x + phi * (hi_x - lo_x);
-                        f2 = score(x2)?;
-                    }
-                }
-                let x = if f1 <= f2 { x1 } else { x2 };
-                let fit = self.solve(x.exp(), columns)?;
-                // the grid point itself may beat the refinement at an edge of the range
-                let mut fit = if best.1 < fit.gcv {
-                    self.solve(at(best.0).exp(), columns)?
-                } else {
-                    fit
-                };
-                // V decreasing to the top of the range: the smoothest curve searched, flagged
-                fit.at_limit = best.0 == steps;
-                Ok(fit)
-            }
-        }
-    }
-
     /// The open system's g and g'' per column at λ, and its factors.
     #[allow(clippy::type_complexity)]
     fn open_solve(
@@ -564,136 +435,10 @@ impl Smoother {
     }
 }
 
-/// Below this (in absolute value) a decaying solution is zero: 2^-970, far above the subnormal
-/// range (below 2^-1022) and far below anything a coordinate or a leverage can feel.
-const NEGLIGIBLE: f64 = 1.0e-292;
-
 /// The factors one solve left, for the influence matrix.
 enum Solved<'a> {
     Open(Factors),
     Cyclic(&'a Cyclic, CyclicFactors),
-}
-
-/// L D Lᵀ factors of a symmetric positive definite pentadiagonal matrix (the open system's M,
-/// and the periodic system's leading block, `periodic.rs`).
-pub(crate) struct Factors {
-    d: Vec<f64>,
-    l1: Vec<f64>,
-    l2: Vec<f64>,
-}
-
-impl Factors {
-    /// L D Lᵀ of the m × m symmetric pentadiagonal matrix with diagonal `a0(i)`, first
-    /// off-diagonal `a1(i)` = M_{i,i+1} and second `a2(i)` = M_{i,i+2}, in O(m). Refuses a
-    /// pivot that is not finite and > 0 (the matrix is not positive definite to round-off).
-    pub(crate) fn new(
-        m: usize,
-        a0: impl Fn(usize) -> f64,
-        a1: impl Fn(usize) -> f64,
-        a2: impl Fn(usize) -> f64,
-    ) -> Result<Factors, PathError> {
-        let mut d = vec![0.0; m];
-        let mut l1 = vec![0.0; m]; // l1[i] = L[i][i−1]
-        let mut l2 = vec![0.0; m]; // l2[i] = L[i][i−2]
-        for i in 0..m {
-            let mut di = a0(i);
-            if i >= 1 {
-                di -= l1[i] * l1[i] * d[i - 1];
-            }
-            if i >= 2 {
-                di -= l2[i] * l2[i] * d[i - 2];
-            }
-            if !(di.is_finite() && di > 0.0) {
-                return Err(PathError::SingularSystem {
-                    what: "smoothing spline's",
-                });
-            }
-            d[i] = di;
-            if i + 2 < m {
-                l2[i + 2] = a2(i) / di;
-            }
-            if i + 1 < m {
-                let carry = if i >= 1 {
-                    l2[i + 1] * d[i - 1] * l1[i]
-                } else {
-                    0.0
-                };
-                l1[i + 1] = (a1(i) - carry) / di;
-            }
-        }
-        Ok(Factors { d, l1, l2 })
-    }
-
-    /// The band of S = M⁻¹ (Hutchinson & de Hoog 1985): S_ii, S_{i,i+1}, S_{i,i+2} (the last
-    /// one or two of the off-diagonals are 0), from the last row up:
-    /// S_ij = δ_ij/d_i − L_{i+1,i} S_{i+1,j} − L_{i+2,i} S_{i+2,j} for j ≥ i. O(m).
-    pub(crate) fn band_inverse(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let m = self.d.len();
-        let mut s0 = vec![0.0; m];
-        let mut s1 = vec![0.0; m];
-        let mut s2 = vec![0.0; m];
-        for i in (0..m).rev() {
-            let a = if i + 1 < m { self.l1[i + 1] } else { 0.0 };
-            let b = if i + 2 < m { self.l2[i + 2] } else { 0.0 };
-            let s_next0 = if i + 1 < m { s0[i + 1] } else { 0.0 };
-            let s_next1 = if i + 1 < m { s1[i + 1] } else { 0.0 };
-            let s_next2 = if i + 2 < m { s0[i + 2] } else { 0.0 };
-            s2[i] = -a * s_next1 - b * s_next2;
-            s1[i] = -a * s_next0 - b * s_next1;
-            s0[i] = 1.0 / self.d[i] - a * s1[i] - b * s2[i];
-        }
-        (s0, s1, s2)
-    }
-
-    /// x ← M⁻¹ x.
-    pub(crate) fn solve_in_place(&self, x: &mut [f64]) {
-        self.substitute::<false>(x);
-    }
-
-    /// x ← M⁻¹ x for a right-hand side whose solution decays away from where it is nonzero
-    /// (the periodic system's seam columns, `periodic.rs`): values below [`NEGLIGIBLE`] are
-    /// set to zero as they arise. Without it the decaying tail passes through subnormal
-    /// numbers, whose arithmetic is some 100 times slower: it made a periodic solve of 200,000
-    /// knots five times slower than the open one. A value that small changes nothing an O(1)
-    /// entry adds to.
-    pub(crate) fn solve_decaying_in_place(&self, x: &mut [f64]) {
-        self.substitute::<true>(x);
-    }
-
-    #[inline]
-    fn substitute<const FLUSH: bool>(&self, x: &mut [f64]) {
-        let flush = |v: f64| {
-            if FLUSH && v.abs() < NEGLIGIBLE {
-                0.0
-            } else {
-                v
-            }
-        };
-        let m = x.len();
-        for i in 0..m {
-            let mut v = x[i];
-            if i >= 1 {
-                v -= self.l1[i] * x[i - 1];
-            }
-            if i >= 2 {
-                v -= self.l2[i] * x[i - 2];
-            }
-            x[i] = flush(v);
-        }
-        for (v, d) in x.iter_mut().zip(&self.d) {
-            *v /= d;
-        }
-        for i in (0..m).rev() {
-            let mut v = x[i];
-            if i + 1 < m {
-                v -= self.l1[i + 1] * x[i + 1];
-            }
-            if i + 2 < m {
-                v -= self.l2[i + 2] * x[i + 2];
-            }
-            x[i] = flush(v);
-        }
-    }
 }
 
 #[cfg(test)]
