@@ -21,7 +21,7 @@
 //! jerk-limited motion may overlap them), and a varying cap is crossed at its lowest. The
 //! motion is the paper's s-curve when nothing is slowed.
 
-use super::local::{finish, Piece, SlowStretch};
+use super::local_motion::{finish, Piece, SlowStretch};
 use super::speed_limit::{Binding, SpeedLimit};
 use super::{Profile, ProfileError};
 

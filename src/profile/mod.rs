@@ -12,6 +12,7 @@
 //! `scurve.rs` instead, quantised the same way: every phase a whole number of ticks.
 
 mod local;
+mod local_motion;
 mod local_scurve;
 mod scurve;
 mod speed_limit;
@@ -20,7 +21,7 @@ use thiserror::Error;
 
 use crate::tol;
 
-pub use local::{LocalProfile, SlowStretch};
+pub use local_motion::{LocalProfile, SlowStretch};
 pub use scurve::SCurve;
 pub use speed_limit::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 
