@@ -14,10 +14,18 @@
 //! method (the tick of largest difference is only known at the end, and a stream cannot go
 //! back).
 
+mod records;
+mod stat;
+mod tick;
+
 use nalgebra::{Rotation3, Vector3};
 
-use crate::analysis::{self, Sample};
-use crate::plan::{Methods, PerMethod};
+pub use records::{JointLimitsForPlot, LimitCounts, PosesAtMax, Series, Triad};
+pub use stat::Envelope;
+pub(crate) use stat::{envelope_of, Stat};
+
+use crate::analysis;
+use crate::plan::Methods;
 use crate::so3;
 
 /// Bins of a recorder unless [`Recorder::with_columns`] says otherwise: about one per pixel
@@ -38,175 +46,6 @@ pub type RampTick = (u64, f64, f64);
 /// Values recorded per method: distance, eq. (28) rate ×3, angular velocity ×3, angular
 /// acceleration ×3, out-of-plane component of K̂.
 const PER_METHOD: usize = 11;
-
-/// The joint limits the figures draw, in the robot's units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimitsForPlot {
-    /// `[lower, upper]` of each joint, rad.
-    pub position_rad: [[f64; 2]; 6],
-    /// Largest |q̇| of each joint, rad/s.
-    pub velocity_rad_s: [f64; 6],
-    /// Largest |q̈| of each joint, rad/s², when the robot has acceleration limits.
-    pub acceleration_rad_s2: Option<[f64; 6]>,
-}
-
-/// One recorded quantity, a value per tick.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Series {
-    /// Speed along the path v_k = s_k/T, mm/s.
-    Speed,
-    /// Its backward difference (v_k − v_{k−1})/T, mm/s² (0 at k = 0).
-    PathAcceleration,
-    /// Geodesic distance (eq. 15) of method `m` from the first method, rad.
-    Distance(usize),
-    /// Component `axis` (0 = x, 1 = y, 2 = z) of the paper's rate of eq. (28) of method `m`,
-    /// rad/s.
-    PaperRate(usize, usize),
-    /// Component `axis` of the physical angular velocity of method `m`, rad/s.
-    AngularVelocity(usize, usize),
-    /// Component `axis` of the physical angular acceleration of method `m`, rad/s².
-    AngularAcceleration(usize, usize),
-    /// K̂_k · n of method `m`: the component of the equivalent axis (eq. 25) out of the plane
-    /// of ω_0 and ω_N (dimensionless; 0 in the plane). Not recorded at the identity.
-    OutOfPlane(usize),
-    /// Joint angle q_j, rad (j = 0..6).
-    Joint(usize),
-    /// Joint speed q̇_j, rad/s.
-    JointVelocity(usize),
-    /// Joint acceleration q̈_j = (q̇_j,k − q̇_j,k−1)/T, rad/s² (0 at the first tick, the arm
-    /// taken at rest before the plan as the follower does).
-    JointAcceleration(usize),
-}
-
-/// The recorded first, last, smallest and largest value of one series over one bin (shared
-/// with the scan's recorder, `scan_recorder.rs`).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Stat {
-    first: f64,
-    first_k: u64,
-    last: f64,
-    last_k: u64,
-    min: f64,
-    min_k: u64,
-    max: f64,
-    max_k: u64,
-}
-
-impl Stat {
-    pub(crate) const EMPTY: Stat = Stat {
-        first: f64::NAN,
-        first_k: 0,
-        last: f64::NAN,
-        last_k: 0,
-        min: f64::INFINITY,
-        min_k: 0,
-        max: f64::NEG_INFINITY,
-        max_k: 0,
-    };
-
-    #[inline]
-    pub(crate) fn push(&mut self, k: u64, v: f64) {
-        if self.first.is_nan() {
-            self.first = v;
-            self.first_k = k;
-        }
-        self.last = v;
-        self.last_k = k;
-        if v < self.min {
-            self.min = v;
-            self.min_k = k;
-        }
-        if v > self.max {
-            self.max = v;
-            self.max_k = k;
-        }
-    }
-
-    fn is_empty(&self) -> bool {
-        self.first.is_nan()
-    }
-}
-
-/// The envelope of one series from its bins in order: each non-empty bin's first, smallest,
-/// largest and last value in tick order (a tick given once), the whole range, and the count of
-/// values that were not drawn.
-pub(crate) fn envelope_of<'a>(bins: impl Iterator<Item = &'a Stat>, non_finite: u64) -> Envelope {
-    let mut points = Vec::new();
-    let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
-    for st in bins.filter(|st| !st.is_empty()) {
-        min = min.min(st.min);
-        max = max.max(st.max);
-        let mut bin_points = [
-            (st.first_k, st.first),
-            (st.min_k, st.min),
-            (st.max_k, st.max),
-            (st.last_k, st.last),
-        ];
-        bin_points.sort_by_key(|p| p.0);
-        let mut prev: Option<u64> = None;
-        for p in bin_points {
-            if prev != Some(p.0) {
-                points.push(p);
-                prev = Some(p.0);
-            }
-        }
-    }
-    Envelope {
-        points,
-        min,
-        max,
-        non_finite,
-    }
-}
-
-/// A series as a figure draws it: the envelope points in tick order and the range.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Envelope {
-    /// (k, value) in increasing k: every tick when each bin holds one tick, otherwise the
-    /// first, smallest, largest and last value of each bin (duplicates of one tick dropped).
-    pub points: Vec<(u64, f64)>,
-    /// Smallest finite value of the whole series (+∞ when empty).
-    pub min: f64,
-    /// Largest finite value (−∞ when empty).
-    pub max: f64,
-    /// How many values were NaN or infinite and are not drawn.
-    pub non_finite: u64,
-}
-
-/// The tool frame at one tick: where it is and how it is turned.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Triad {
-    /// Tick index.
-    pub k: u64,
-    /// Tool point in the platform frame, mm.
-    pub position_mm: Vector3<f64>,
-    /// platform_from_tool rotation A_k of the first method.
-    pub rotation: Rotation3<f64>,
-}
-
-/// Every method's pose at the running maximum of one rival's distance from the first method.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PosesAtMax {
-    /// The distance there, rad.
-    pub distance_rad: f64,
-    /// The tick (the first one, on ties, as [`analysis::Comparison`] has it).
-    pub k: u64,
-    /// The tool point, mm.
-    pub position_mm: Vector3<f64>,
-    /// A_k of each method there.
-    pub rotations: PerMethod<Rotation3<f64>>,
-}
-
-/// How many ticks went beyond a joint limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct LimitCounts {
-    /// Ticks with q_j outside its position limits, per joint.
-    pub position: [u64; 6],
-    /// Ticks with |q̇_j| above its speed limit, per joint.
-    pub velocity: [u64; 6],
-    /// Ticks with |q̈_j| above its acceleration limit, per joint (0 without such limits).
-    pub acceleration: [u64; 6],
-}
 
 /// Streaming, bounded-memory record of a plan for the report; see the module docs.
 ///
@@ -346,158 +185,6 @@ impl Recorder {
         }
     }
 
-    #[inline]
-    fn record(&mut self, base: usize, series: usize, k: u64, v: f64) {
-        if v.is_finite() {
-            self.stats[base + series].push(k, v);
-        } else {
-            self.non_finite[series] += 1;
-        }
-    }
-
-    /// Records tick k (in order, k = 0 first): the speed `v_mm_s` (mm/s, s_k/T; the path
-    /// acceleration is its backward difference, 0 at the first tick), the tool point (mm,
-    /// platform frame), the [`Sample`] of each method of [`Recorder::new`], the geodesic
-    /// distance (rad, eq. 15) of each rival from the primary (in [`Methods::rivals`] order),
-    /// and the joints (q in rad, q̇ in rad/s) when a robot follows the plan. Time is
-    /// k·T with the period given to [`Recorder::new`].
-    ///
-    /// Samples or distances beyond the methods are ignored; missing ones are not drawn.
-    pub fn push_tick(
-        &mut self,
-        k: u64,
-        v_mm_s: f64,
-        position_mm: &Vector3<f64>,
-        samples: &PerMethod<Sample>,
-        rival_distances_rad: &[f64],
-        joints: Option<(&[f64; 6], &[f64; 6])>,
-    ) {
-        let bin = self.bin(k);
-        let base = bin * self.series_count;
-        let methods = self.methods.len();
-
-        let accel = match self.prev_speed {
-            Some(prev) => (v_mm_s - prev) / self.period_s,
-            None => 0.0,
-        };
-        self.prev_speed = Some(v_mm_s);
-        if k < RAMP_TICKS {
-            self.ramp_head.push((k, v_mm_s, accel));
-        }
-        if k.saturating_add(RAMP_TICKS) > self.n && self.ramp_tail.len() < RAMP_TICKS as usize {
-            self.ramp_tail.push((k, v_mm_s, accel));
-        }
-        self.record(base, 0, k, v_mm_s);
-        self.record(base, 1, k, accel);
-
-        let first_in_bin = self.axis_ticks[bin].is_none();
-        for (i, s) in samples.all().take(methods).enumerate() {
-            let b = 2 + PER_METHOD * i;
-            if i > 0 {
-                let d = rival_distances_rad.get(i - 1).copied().unwrap_or(f64::NAN);
-                self.record(base, b, k, d);
-                let better = match &self.maxima[i] {
-                    None => d.is_finite(),
-                    Some(m) => d > m.distance_rad,
-                };
-                if better {
-                    let at = |r: &mut Rotation3<f64>, s: &Sample| *r = s.rotation;
-                    match &mut self.maxima[i] {
-                        Some(entry) => {
-                            entry.distance_rad = d;
-                            entry.k = k;
-                            entry.position_mm = *position_mm;
-                            at(&mut entry.rotations.primary, &samples.primary);
-                            let rivals = entry.rotations.rivals.iter_mut();
-                            rivals.zip(&samples.rivals).for_each(|(r, s)| at(r, s));
-                        }
-                        None => {
-                            self.maxima[i] = Some(PosesAtMax {
-                                distance_rad: d,
-                                k,
-                                position_mm: *position_mm,
-                                rotations: samples.map(|s| s.rotation),
-                            })
-                        }
-                    }
-                }
-            }
-            for a in 0..3 {
-                self.record(base, b + 1 + a, k, s.paper_rate[a]);
-                self.record(base, b + 4 + a, k, s.angular_velocity[a]);
-                self.record(base, b + 7 + a, k, s.angular_acceleration[a]);
-            }
-            let theta = s.rotation_vector.norm();
-            if let Some(n) = self.plane_normal {
-                if theta > 0.0 {
-                    self.record(base, b + 10, k, s.rotation_vector.dot(&n) / theta);
-                }
-            }
-            if first_in_bin {
-                self.axis_omegas[bin * methods + i] = s.rotation_vector;
-            }
-        }
-
-        if let Some((q, qd)) = joints {
-            self.has_joints = true;
-            let jb = 2 + PER_METHOD * methods;
-            for j in 0..6 {
-                let qdd = if self.has_joints_before(k) {
-                    (qd[j] - self.prev_qd[j]) / self.period_s
-                } else {
-                    0.0
-                };
-                self.prev_qd[j] = qd[j];
-                self.record(base, jb + j, k, q[j]);
-                self.record(base, jb + 6 + j, k, qd[j]);
-                self.record(base, jb + 12 + j, k, qdd);
-                if let Some(lim) = &self.joint_limits {
-                    let [lo, hi] = lim.position_rad[j];
-                    if q[j] < lo || q[j] > hi {
-                        self.limit_counts.position[j] += 1;
-                    }
-                    if qd[j].abs() > lim.velocity_rad_s[j] {
-                        self.limit_counts.velocity[j] += 1;
-                    }
-                    if matches!(lim.acceleration_rad_s2, Some(a) if qdd.abs() > a[j]) {
-                        self.limit_counts.acceleration[j] += 1;
-                    }
-                }
-            }
-        }
-
-        let triad = Triad {
-            k,
-            position_mm: *position_mm,
-            rotation: samples.primary.rotation,
-        };
-        if first_in_bin {
-            self.axis_ticks[bin] = Some(k);
-            self.path[bin] = Some((k, *position_mm));
-        }
-        if k % self.triad_step == 0 {
-            self.triads.push(triad);
-        }
-        match &mut self.last {
-            Some((t, omegas)) => {
-                *t = triad;
-                omegas.clear();
-                omegas.extend(samples.all().take(methods).map(|s| s.rotation_vector));
-            }
-            None => {
-                self.last = Some((
-                    triad,
-                    samples
-                        .all()
-                        .take(methods)
-                        .map(|s| s.rotation_vector)
-                        .collect(),
-                ))
-            }
-        }
-        self.ticks += 1;
-    }
-
     /// N: the plan has ticks 0..=N.
     pub fn n(&self) -> u64 {
         self.n
@@ -527,11 +214,6 @@ impl Recorder {
     /// Ticks pushed so far.
     pub fn ticks(&self) -> u64 {
         self.ticks
-    }
-
-    /// Whether a tick before k carried joints (q̈ is then a difference, else 0).
-    fn has_joints_before(&self, k: u64) -> bool {
-        k > 0 && self.ticks > 0
     }
 
     /// Whether joints were pushed.
@@ -624,7 +306,9 @@ impl Recorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::Sample;
     use crate::plan::Method;
+    use crate::plan::PerMethod;
 
     fn sample() -> PerMethod<Sample> {
         PerMethod {
