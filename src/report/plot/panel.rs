@@ -1,0 +1,170 @@
+//! A panel's contents: curves, scatter points, segments, marked points, labels, background
+//! bands and dashed reference lines in data coordinates ([`Panel`]), the range they span and
+//! the margin added around a range ([`padded`]).
+
+use plotters::prelude::*;
+
+#[cfg(doc)]
+use super::ROUNDOFF;
+
+/// A polyline in data coordinates.
+pub(crate) struct Curve {
+    pub label: Option<String>,
+    pub colour: RGBColor,
+    pub width: u32,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Scatter points in data coordinates.
+pub(crate) struct Scatter {
+    pub label: Option<String>,
+    pub colour: RGBColor,
+    pub radius: u32,
+    pub points: Vec<(f64, f64)>,
+    pub cross: bool,
+}
+
+/// A straight segment in data coordinates.
+pub(crate) struct Segment {
+    pub from: (f64, f64),
+    pub to: (f64, f64),
+    pub colour: RGBColor,
+    pub width: u32,
+}
+
+/// A marked point with a label beside it.
+pub(crate) struct Mark {
+    pub at: (f64, f64),
+    pub colour: RGBColor,
+    pub label: String,
+}
+
+/// Text at a data point (left-aligned, just above and right of it).
+pub(crate) struct Label {
+    pub at: (f64, f64),
+    pub colour: RGBColor,
+    pub text: String,
+}
+
+/// A light background band over an x interval, the chart's full height (a scan's phases:
+/// `report/scan_plots.rs`); drawn under everything else, never counted in the data range.
+#[derive(Clone, Copy, PartialEq)]
+pub(crate) struct Band {
+    pub x0: f64,
+    pub x1: f64,
+    pub colour: RGBColor,
+}
+
+/// A dashed reference line across the whole chart.
+#[derive(Clone)]
+pub(crate) enum RefLine {
+    /// Vertical, at x, labelled at its top.
+    Vertical(f64, String),
+    /// Horizontal, at y, with its colour and label (at the right end).
+    Horizontal(f64, RGBColor, String),
+}
+
+/// Everything one chart shows.
+pub(crate) struct Panel {
+    pub title: String,
+    pub x_desc: String,
+    pub y_desc: String,
+    pub curves: Vec<Curve>,
+    pub scatters: Vec<Scatter>,
+    pub segments: Vec<Segment>,
+    pub marks: Vec<Mark>,
+    pub labels: Vec<Label>,
+    pub ref_lines: Vec<RefLine>,
+    /// Background bands, drawn first.
+    pub bands: Vec<Band>,
+    /// Fixed ranges; `None` fits the data (with a 5% margin).
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+    /// Same scale on both axes (the ranges are widened to the chart's aspect).
+    pub equal_aspect: bool,
+    /// Where the legend goes; `None` picks the corner or edge that covers the least data.
+    pub legend: Option<SeriesLabelPosition>,
+    /// The magnitude the curves' values are compared with to call them round-off (for a
+    /// figure of one panel of a family, the family's largest value); the largest magnitude
+    /// drawn in the figure is always taken too. See [`ROUNDOFF`].
+    pub roundoff_reference: Option<f64>,
+}
+
+impl Panel {
+    pub fn new(
+        title: impl Into<String>,
+        x_desc: impl Into<String>,
+        y_desc: impl Into<String>,
+    ) -> Panel {
+        Panel {
+            title: title.into(),
+            x_desc: x_desc.into(),
+            y_desc: y_desc.into(),
+            curves: Vec::new(),
+            scatters: Vec::new(),
+            segments: Vec::new(),
+            marks: Vec::new(),
+            labels: Vec::new(),
+            ref_lines: Vec::new(),
+            bands: Vec::new(),
+            x_range: None,
+            y_range: None,
+            equal_aspect: false,
+            legend: None,
+            roundoff_reference: None,
+        }
+    }
+
+    pub(super) fn data_range(
+        &self,
+        pick: impl Fn((f64, f64)) -> f64,
+        vertical: bool,
+    ) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        let mut take = |v: f64| {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        };
+        for c in &self.curves {
+            c.points.iter().for_each(|p| take(pick(*p)));
+        }
+        for s in &self.scatters {
+            s.points.iter().for_each(|p| take(pick(*p)));
+        }
+        for s in &self.segments {
+            take(pick(s.from));
+            take(pick(s.to));
+        }
+        for m in &self.marks {
+            take(pick(m.at));
+        }
+        for l in &self.labels {
+            take(pick(l.at));
+        }
+        for r in &self.ref_lines {
+            match r {
+                RefLine::Vertical(x, _) if !vertical => take(*x),
+                RefLine::Horizontal(y, _, _) if vertical => take(*y),
+                _ => {}
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// A range with a margin of `pad` of its span on each side; a degenerate one is widened.
+pub(crate) fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    if span > 1e-300 && span > 1e-12 * lo.abs().max(hi.abs()) {
+        (lo - pad * span, hi + pad * span)
+    } else {
+        let w = (lo.abs() * 0.05).max(1e-12);
+        (lo - w, hi + w)
+    }
+}
