@@ -194,53 +194,23 @@ pub(crate) fn write_plan(
     options: &WriteOptions,
 ) -> Result<(Vec<String>, Summary), WriteError> {
     let setup = &plan.setup;
-    let methods = &setup.methods;
-    let format = options.format;
-    let stem = |m: Method, primary: bool| {
-        let stem = options.file_names.trajectory_stem(m, primary);
-        (stem, TableKind::Trajectory)
-    };
-    let mut stems: Vec<(String, TableKind)> = std::iter::once(stem(methods.primary, true))
-        .chain(methods.rivals.iter().map(|&m| stem(m, false)))
-        .collect();
-    if setup.robot.is_some() {
-        stems.push(("joints".to_string(), TableKind::Joints));
-    }
-    let mut names: Vec<String> = stems.iter().map(|(s, _)| format.file_name(s)).collect();
-    let mut files = Vec::with_capacity(stems.len());
-    for (stem, kind) in &stems {
-        let rows = plan.profile.n() + 1;
-        files.push(Table::create(out, stem, *kind, format, rows)?);
-    }
-    let mut recorder = options.report.then(|| {
-        Recorder::new(
-            plan.profile.n(),
-            plan.profile.period_s,
-            methods,
-            &setup.start,
-            &setup.end,
-            setup.robot.as_ref().map(|r| JointLimitsForPlot {
-                position_rad: *r.joint_limits_rad(),
-                velocity_rad_s: *r.max_joint_velocity_rad_s(),
-                acceleration_rad_s2: r.max_joint_acceleration_rad_s2().copied(),
-            }),
-        )
-    });
+    let (mut names, mut files) = create_tables(plan, out, options)?;
+    let mut recorder = options.report.then(|| recorder_for(plan));
     // the 3D view's frames, sampled in the same pass (drawn with the `report` feature)
     let mut view = (options.report && cfg!(feature = "report")).then(|| {
         PlanView::new(
             plan.profile.n(),
             plan.profile.period_s,
-            methods,
+            &setup.methods,
             setup.robot.as_ref(),
         )
     });
-    let n_rivals = methods.rivals.len();
+    let n_rivals = setup.methods.rivals.len();
     let mut measure = match known {
         Some(s) => Summarised::Known(s),
         None => Summarised::Measuring(Measure::new(plan)),
     };
-    let mut plan_into = |lanes: &mut Lanes<'_>| {
+    let plan_into = |lanes: &mut Lanes<'_>| {
         let m = match &mut measure {
             Summarised::Measuring(m) => Some(m),
             Summarised::Known(_) => None,
@@ -248,66 +218,9 @@ pub(crate) fn write_plan(
         stream(plan, lanes, recorder.as_mut(), view.as_mut(), m)
     };
     let streamed = if options.writer_threads {
-        std::thread::scope(|scope| -> Result<Streamed, WriteError> {
-            let mut senders = Vec::with_capacity(files.len());
-            let mut handles = Vec::with_capacity(files.len());
-            for table in files.iter_mut() {
-                let (tx, rx) = sync_channel::<Vec<Record>>(4);
-                senders.push(tx);
-                handles.push(scope.spawn(move || drain(rx, table)));
-            }
-            let mut lanes = Lanes::new(
-                senders.into_iter().map(|tx| Lane {
-                    sink: Sink::Thread(tx),
-                    batch: Vec::with_capacity(BATCH),
-                }),
-                n_rivals,
-            );
-            let planned = plan_into(&mut lanes);
-            // close every lane (flushing its last batch), then collect the writers' results:
-            // a writer's I/O error explains a planning loop stopped by WriterStopped
-            for lane in lanes
-                .trajectories
-                .into_vec()
-                .into_iter()
-                .chain(lanes.joints)
-            {
-                let _ = lane.finish();
-            }
-            let mut written: Result<(), WriteError> = Ok(());
-            for h in handles {
-                match h.join() {
-                    Ok(Ok(())) => {}
-                    Ok(Err(e)) => written = written.and(Err(e.into())),
-                    Err(panic) => std::panic::resume_unwind(panic),
-                }
-            }
-            written?;
-            planned
-        })?
+        stream_on_threads(&mut files, n_rivals, plan_into)?
     } else {
-        let mut lanes = Lanes::new(
-            files.iter_mut().map(|table| Lane {
-                sink: Sink::Inline { table, error: None },
-                batch: Vec::with_capacity(BATCH),
-            }),
-            n_rivals,
-        );
-        let planned = plan_into(&mut lanes);
-        // as above: a write error explains a loop stopped by WriterStopped
-        let mut written: Result<(), WriteError> = Ok(());
-        for lane in lanes
-            .trajectories
-            .into_vec()
-            .into_iter()
-            .chain(lanes.joints)
-        {
-            if let Err(e) = lane.finish() {
-                written = written.and(Err(e.into()));
-            }
-        }
-        written?;
-        planned?
+        stream_inline(&mut files, n_rivals, plan_into)?
     };
     let measured;
     let summary = match measure {
@@ -347,6 +260,128 @@ pub(crate) fn write_plan(
         names.extend(report::write_report(out, &input)?);
     }
     Ok((names, summary.clone()))
+}
+
+/// The plan's tables, created in `out`: the primary's trajectory, the rivals', then the joints'
+/// when a robot follows the plan; with their file names.
+fn create_tables(
+    plan: &Core,
+    out: &mut OutputDir,
+    options: &WriteOptions,
+) -> Result<(Vec<String>, Vec<Table>), WriteError> {
+    let setup = &plan.setup;
+    let methods = &setup.methods;
+    let format = options.format;
+    let stem = |m: Method, primary: bool| {
+        let stem = options.file_names.trajectory_stem(m, primary);
+        (stem, TableKind::Trajectory)
+    };
+    let mut stems: Vec<(String, TableKind)> = std::iter::once(stem(methods.primary, true))
+        .chain(methods.rivals.iter().map(|&m| stem(m, false)))
+        .collect();
+    if setup.robot.is_some() {
+        stems.push(("joints".to_string(), TableKind::Joints));
+    }
+    let names: Vec<String> = stems.iter().map(|(s, _)| format.file_name(s)).collect();
+    let mut files = Vec::with_capacity(stems.len());
+    for (stem, kind) in &stems {
+        let rows = plan.profile.n() + 1;
+        files.push(Table::create(out, stem, *kind, format, rows)?);
+    }
+    Ok((names, files))
+}
+
+/// The report's recorder of the plan's ticks, with the robot's joint limits if any.
+fn recorder_for(plan: &Core) -> Recorder {
+    let setup = &plan.setup;
+    Recorder::new(
+        plan.profile.n(),
+        plan.profile.period_s,
+        &setup.methods,
+        &setup.start,
+        &setup.end,
+        setup.robot.as_ref().map(|r| JointLimitsForPlot {
+            position_rad: *r.joint_limits_rad(),
+            velocity_rad_s: *r.max_joint_velocity_rad_s(),
+            acceleration_rad_s2: r.max_joint_acceleration_rad_s2().copied(),
+        }),
+    )
+}
+
+/// Runs `plan_into` with a writer thread per table, then closes every lane and collects the
+/// writers' results.
+fn stream_on_threads(
+    files: &mut [Table],
+    n_rivals: usize,
+    plan_into: impl FnOnce(&mut Lanes<'_>) -> Result<Streamed, WriteError>,
+) -> Result<Streamed, WriteError> {
+    std::thread::scope(|scope| -> Result<Streamed, WriteError> {
+        let mut senders = Vec::with_capacity(files.len());
+        let mut handles = Vec::with_capacity(files.len());
+        for table in files.iter_mut() {
+            let (tx, rx) = sync_channel::<Vec<Record>>(4);
+            senders.push(tx);
+            handles.push(scope.spawn(move || drain(rx, table)));
+        }
+        let mut lanes = Lanes::new(
+            senders.into_iter().map(|tx| Lane {
+                sink: Sink::Thread(tx),
+                batch: Vec::with_capacity(BATCH),
+            }),
+            n_rivals,
+        );
+        let planned = plan_into(&mut lanes);
+        // close every lane (flushing its last batch), then collect the writers' results:
+        // a writer's I/O error explains a planning loop stopped by WriterStopped
+        for lane in lanes
+            .trajectories
+            .into_vec()
+            .into_iter()
+            .chain(lanes.joints)
+        {
+            let _ = lane.finish();
+        }
+        let mut written: Result<(), WriteError> = Ok(());
+        for h in handles {
+            match h.join() {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => written = written.and(Err(e.into())),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        written?;
+        planned
+    })
+}
+
+/// Runs `plan_into` writing every table on this thread, then closes every lane.
+fn stream_inline(
+    files: &mut [Table],
+    n_rivals: usize,
+    plan_into: impl FnOnce(&mut Lanes<'_>) -> Result<Streamed, WriteError>,
+) -> Result<Streamed, WriteError> {
+    let mut lanes = Lanes::new(
+        files.iter_mut().map(|table| Lane {
+            sink: Sink::Inline { table, error: None },
+            batch: Vec::with_capacity(BATCH),
+        }),
+        n_rivals,
+    );
+    let planned = plan_into(&mut lanes);
+    // as above: a write error explains a loop stopped by WriterStopped
+    let mut written: Result<(), WriteError> = Ok(());
+    for lane in lanes
+        .trajectories
+        .into_vec()
+        .into_iter()
+        .chain(lanes.joints)
+    {
+        if let Err(e) = lane.finish() {
+            written = written.and(Err(e.into()));
+        }
+    }
+    written?;
+    planned
 }
 
 /// The summary of a write: known already (`Plan::write`), or measured by its pass
