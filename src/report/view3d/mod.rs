@@ -181,6 +181,17 @@ pub(crate) fn push_arm_point(out: &mut Vec<f64>, p: &Vector3<f64>) {
     out.extend(p.iter().map(|x| round(*x, 1)));
 }
 
+/// Pushes the arm of a tick without joints: the arm stays where it was drawn last (its 24
+/// values, eight points x y z; zeros before any arm was drawn).
+pub(crate) fn repeat_last_arm(out: &mut Vec<f64>) {
+    let last: Vec<f64> = if out.len() >= 24 {
+        out[out.len() - 24..].to_vec()
+    } else {
+        vec![0.0; 24]
+    };
+    out.extend(last);
+}
+
 /// Pushes a rotation as a quaternion x y z w rounded to 1e-4 (0.01° or so).
 pub(crate) fn push_quaternion(out: &mut Vec<f64>, r: &Rotation3<f64>) {
     let q = UnitQuaternion::from_rotation_matrix(r);

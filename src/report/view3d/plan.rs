@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    push_arm_point, push_point, push_quaternion, round, sampled, step, thin_points, Frames,
-    ToolPath, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS, MAX_PATH_POINTS,
+    push_arm_point, push_point, push_quaternion, repeat_last_arm, round, sampled, step,
+    thin_points, Frames, ToolPath, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS, MAX_PATH_POINTS,
 };
 use crate::analysis::Sample;
 use crate::plan::{Methods, PerMethod};
@@ -89,14 +89,7 @@ impl<'r> PlanView<'r> {
             match robot.link_points(&q) {
                 Some(links) => links.points.iter().for_each(|p| push_arm_point(arm, p)),
                 // a tick without joints: the arm stays where it was drawn last
-                None => {
-                    let last: Vec<f64> = if arm.len() >= 24 {
-                        arm[arm.len() - 24..].to_vec()
-                    } else {
-                        vec![0.0; 24]
-                    };
-                    arm.extend(last);
-                }
+                None => repeat_last_arm(arm),
             }
         }
     }

@@ -6,8 +6,9 @@
 use nalgebra::Vector3;
 
 use super::{
-    push_arm_point, push_point, round, sampled, step, thin_points, Frames, RotaryView, SurfaceGrid,
-    ToolPath, TrackView, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS, MAX_PATH_POINTS,
+    push_arm_point, push_point, repeat_last_arm, round, sampled, step, thin_points, Frames,
+    RotaryView, SurfaceGrid, ToolPath, TrackView, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS,
+    MAX_PATH_POINTS,
 };
 use crate::robot::LINK_POINT_NAMES;
 use crate::scan::ScanSetup;
@@ -128,14 +129,7 @@ impl<'s> ScanView<'s> {
                     .points
                     .iter()
                     .for_each(|p| push_arm_point(arm, &(p + shift))),
-                None => {
-                    let last: Vec<f64> = if arm.len() >= 24 {
-                        arm[arm.len() - 24..].to_vec()
-                    } else {
-                        vec![0.0; 24]
-                    };
-                    arm.extend(last);
-                }
+                None => repeat_last_arm(arm),
             }
         }
     }
