@@ -256,32 +256,17 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
             robot,
             checks: RobotChecks {
                 ticks: n + 1,
-                reachable: true,
-                unreachable_tick: None,
                 max_joint_speed_ratio: speed_ratio,
                 max_joint_speed_joint: speed_joint,
                 max_joint_speed_tick: speed_tick,
-                max_joint_acceleration_ratio: None,
                 speed_scale: if speed_ratio > 1.0 {
                     1.0 / speed_ratio
                 } else {
                     1.0
                 },
-                first_violation: None,
-                violation_ticks: 0,
-                branch_changes: 0,
-                first_branch_change_tick: None,
-                initial_configuration: None,
                 min_abs_q5_deg: min_q5.is_finite().then_some(min_q5),
                 min_abs_q5_tick: min_q5_tick,
-                singularity_threshold_deg: 5.0,
-                singular_ticks: 0,
-                singular_ranges: Vec::new(),
-                singular_ranges_truncated: false,
-                fk_max_position_error_mm: 0.0,
-                fk_max_rotation_error_rad: 0.0,
-                fk_within_tolerance: true,
-                ik_fallback_ticks: 0,
+                ..RobotChecks::empty(5.0)
             },
             fk_coplanarity_residual: None,
         })

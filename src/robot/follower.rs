@@ -195,6 +195,38 @@ pub struct RobotChecks {
     pub ik_fallback_ticks: u64,
 }
 
+impl RobotChecks {
+    /// The checks before any tick: nothing solved, nothing violated, every limit at rest
+    /// (speed scale 1, FK within tolerance), with the singularity threshold in deg.
+    pub(crate) fn empty(singularity_threshold_deg: f64) -> RobotChecks {
+        RobotChecks {
+            ticks: 0,
+            reachable: true,
+            unreachable_tick: None,
+            max_joint_speed_ratio: 0.0,
+            max_joint_speed_joint: None,
+            max_joint_speed_tick: None,
+            max_joint_acceleration_ratio: None,
+            speed_scale: 1.0,
+            first_violation: None,
+            violation_ticks: 0,
+            branch_changes: 0,
+            first_branch_change_tick: None,
+            initial_configuration: None,
+            min_abs_q5_deg: None,
+            min_abs_q5_tick: None,
+            singularity_threshold_deg,
+            singular_ticks: 0,
+            singular_ranges: Vec::new(),
+            singular_ranges_truncated: false,
+            fk_max_position_error_mm: 0.0,
+            fk_max_rotation_error_rad: 0.0,
+            fk_within_tolerance: true,
+            ik_fallback_ticks: 0,
+        }
+    }
+}
+
 /// Follows a plan tick by tick; see [`Robot::follower`].
 ///
 /// Feed every tick in order with [`step`](Self::step), then call [`finish`](Self::finish).
@@ -222,31 +254,7 @@ impl<'a> JointFollower<'a> {
             prev_q: [0.0; 6],
             differences: JointDifferences::new(period_s),
             prev_config: None,
-            checks: RobotChecks {
-                ticks: 0,
-                reachable: true,
-                unreachable_tick: None,
-                max_joint_speed_ratio: 0.0,
-                max_joint_speed_joint: None,
-                max_joint_speed_tick: None,
-                max_joint_acceleration_ratio: None,
-                speed_scale: 1.0,
-                first_violation: None,
-                violation_ticks: 0,
-                branch_changes: 0,
-                first_branch_change_tick: None,
-                initial_configuration: None,
-                min_abs_q5_deg: None,
-                min_abs_q5_tick: None,
-                singularity_threshold_deg: robot.singularity_threshold_rad().to_degrees(),
-                singular_ticks: 0,
-                singular_ranges: Vec::new(),
-                singular_ranges_truncated: false,
-                fk_max_position_error_mm: 0.0,
-                fk_max_rotation_error_rad: 0.0,
-                fk_within_tolerance: true,
-                ik_fallback_ticks: 0,
-            },
+            checks: RobotChecks::empty(robot.singularity_threshold_rad().to_degrees()),
             max_accel_ratio: 0.0,
             in_singular_range: false,
         }
