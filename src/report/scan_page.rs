@@ -7,7 +7,7 @@ use std::fmt::Write;
 use super::escape_html;
 use super::view3d::ViewData;
 use super::Figure;
-use crate::scan::summary::{RangeCheck, RateCheck, ScanSummary};
+use crate::scan::summary::{Checks, RangeCheck, RateCheck, ScanSummary};
 
 /// A row of the limits table; a value with no limit configured is reported, not called
 /// "within" anything.
@@ -92,88 +92,7 @@ pub fn page_with_figures(
         .map(|l| format!("{l}\n"))
         .collect();
     let _ = writeln!(o, "<h2>Summary</h2>\n<pre>{}</pre>", escape_html(&text));
-    o.push_str("<h2>Limits</h2>\n<table><tr><th>axis</th><th>largest</th><th>limit</th><th>of limit</th><th></th></tr>\n");
-    let c = &summary.checks;
-    rate_row(
-        &mut o,
-        "probe speed on lines",
-        "mm/s",
-        &c.probe_speed_scan_mm_s,
-    );
-    rate_row(
-        &mut o,
-        "probe speed between lines",
-        "mm/s",
-        &c.probe_speed_transitions_mm_s,
-    );
-    rate_row(
-        &mut o,
-        "tool speed relative to the base",
-        "mm/s",
-        &c.tool_speed_base_mm_s,
-    );
-    rate_row(
-        &mut o,
-        "angular speed relative to the part",
-        "deg/s",
-        &c.angular_velocity_part_deg_s,
-    );
-    rate_row(
-        &mut o,
-        "angular speed relative to the base",
-        "deg/s",
-        &c.angular_velocity_base_deg_s,
-    );
-    if let Some(r) = &c.track_position_mm {
-        range_row(&mut o, "track position", "mm", r);
-    }
-    if let Some(r) = &c.track_velocity_mm_s {
-        rate_row(&mut o, "track speed", "mm/s", r);
-    }
-    if let Some(r) = &c.track_acceleration_mm_s2 {
-        rate_row(&mut o, "track acceleration", "mm/s²", r);
-    }
-    if let Some(r) = &c.rotary_position_deg {
-        range_row(&mut o, "rotary position", "deg", r);
-    }
-    if let Some(r) = &c.rotary_velocity_deg_s {
-        rate_row(&mut o, "rotary speed", "deg/s", r);
-    }
-    if let Some(r) = &c.rotary_acceleration_deg_s2 {
-        rate_row(&mut o, "rotary acceleration", "deg/s²", r);
-    }
-    // linked axes (issue 12): their rates on the scan ticks alone
-    for (name, unit, r) in [
-        (
-            "track speed on lines (linked)",
-            "mm/s",
-            &c.track_velocity_scan_mm_s,
-        ),
-        (
-            "track acceleration on lines (linked)",
-            "mm/s²",
-            &c.track_acceleration_scan_mm_s2,
-        ),
-        (
-            "rotary speed on lines (linked)",
-            "deg/s",
-            &c.rotary_velocity_scan_deg_s,
-        ),
-        (
-            "rotary acceleration on lines (linked)",
-            "deg/s²",
-            &c.rotary_acceleration_scan_deg_s2,
-        ),
-    ] {
-        if let Some(r) = r {
-            rate_row(&mut o, name, unit, r);
-        }
-    }
-    let _ = writeln!(
-        o,
-        "</table>\n<p>Largest normal error on scan ticks {:.3e}°, largest standoff error {:.3e} mm, longest tool step {:.4} mm.</p>",
-        c.max_normal_error_deg, c.max_standoff_error_mm, c.max_tool_step_mm
-    );
+    limits_table(&mut o, &summary.checks);
     if !summary.warnings.is_empty() {
         o.push_str("<h2>Warnings</h2>\n");
         for w in &summary.warnings {
@@ -211,6 +130,94 @@ pub fn page_with_figures(
             );
         }
     }
+    lines_tables(&mut o, summary);
+    o.push_str("</body></html>\n");
+    o
+}
+
+/// The limits table: the largest rate or range of every axis against its limit, then the
+/// largest normal and standoff errors and the longest tool step.
+fn limits_table(o: &mut String, c: &Checks) {
+    o.push_str("<h2>Limits</h2>\n<table><tr><th>axis</th><th>largest</th><th>limit</th><th>of limit</th><th></th></tr>\n");
+    rate_row(o, "probe speed on lines", "mm/s", &c.probe_speed_scan_mm_s);
+    rate_row(
+        o,
+        "probe speed between lines",
+        "mm/s",
+        &c.probe_speed_transitions_mm_s,
+    );
+    rate_row(
+        o,
+        "tool speed relative to the base",
+        "mm/s",
+        &c.tool_speed_base_mm_s,
+    );
+    rate_row(
+        o,
+        "angular speed relative to the part",
+        "deg/s",
+        &c.angular_velocity_part_deg_s,
+    );
+    rate_row(
+        o,
+        "angular speed relative to the base",
+        "deg/s",
+        &c.angular_velocity_base_deg_s,
+    );
+    if let Some(r) = &c.track_position_mm {
+        range_row(o, "track position", "mm", r);
+    }
+    if let Some(r) = &c.track_velocity_mm_s {
+        rate_row(o, "track speed", "mm/s", r);
+    }
+    if let Some(r) = &c.track_acceleration_mm_s2 {
+        rate_row(o, "track acceleration", "mm/s²", r);
+    }
+    if let Some(r) = &c.rotary_position_deg {
+        range_row(o, "rotary position", "deg", r);
+    }
+    if let Some(r) = &c.rotary_velocity_deg_s {
+        rate_row(o, "rotary speed", "deg/s", r);
+    }
+    if let Some(r) = &c.rotary_acceleration_deg_s2 {
+        rate_row(o, "rotary acceleration", "deg/s²", r);
+    }
+    // linked axes: their rates on the scan ticks alone
+    for (name, unit, r) in [
+        (
+            "track speed on lines (linked)",
+            "mm/s",
+            &c.track_velocity_scan_mm_s,
+        ),
+        (
+            "track acceleration on lines (linked)",
+            "mm/s²",
+            &c.track_acceleration_scan_mm_s2,
+        ),
+        (
+            "rotary speed on lines (linked)",
+            "deg/s",
+            &c.rotary_velocity_scan_deg_s,
+        ),
+        (
+            "rotary acceleration on lines (linked)",
+            "deg/s²",
+            &c.rotary_acceleration_scan_deg_s2,
+        ),
+    ] {
+        if let Some(r) = r {
+            rate_row(o, name, unit, r);
+        }
+    }
+    let _ = writeln!(
+        o,
+        "</table>\n<p>Largest normal error on scan ticks {:.3e}°, largest standoff error {:.3e} mm, longest tool step {:.4} mm.</p>",
+        c.max_normal_error_deg, c.max_standoff_error_mm, c.max_tool_step_mm
+    );
+}
+
+/// The per-line table, and the linked axes' table when a line moved the rotary or the track.
+fn lines_tables(o: &mut String, summary: &ScanSummary) {
     o.push_str(
         "<h2>Lines</h2>\n<table><tr><th>line</th><th>section</th><th>direction</th><th>surface mm</th>\
          <th>probe path mm</th><th>coverage</th><th>ticks</th><th>s</th><th>mm/s</th><th>speed scale</th>\
@@ -270,8 +277,6 @@ pub fn page_with_figures(
         }
         o.push_str("</table>\n");
     }
-    o.push_str("</body></html>\n");
-    o
 }
 
 #[cfg(test)]

@@ -18,69 +18,7 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     let up = n * beta.cos() - m * beta.sin();
     let screen = |v: &Vector3<f64>| (v.dot(&p), v.dot(&up));
 
-    let mut sphere = Panel::new(
-        "On the unit sphere (orthographic view)",
-        "screen right (1)",
-        "screen up (1)",
-    );
-    sphere.equal_aspect = true;
-    sphere.x_range = Some((-1.15, 1.15));
-    sphere.y_range = Some((-1.15, 1.15));
-    let outline: Vec<(f64, f64)> = (0..=180)
-        .map(|i| {
-            let a = i as f64 / 180.0 * std::f64::consts::TAU;
-            (a.cos(), a.sin())
-        })
-        .collect();
-    sphere.curves.push(Curve {
-        label: None,
-        colour: LIGHT_GREY,
-        width: 1,
-        points: outline,
-    });
-    let mut front = Vec::new();
-    let mut back = Vec::new();
-    // from -90° so that the visible half (around m) is one piece
-    for i in 0..=360 {
-        let a = (i as f64 / 360.0 - 0.25) * std::f64::consts::TAU;
-        let v = m * a.cos() + p * a.sin();
-        if v.dot(&view) >= 0.0 {
-            front.push(screen(&v));
-        } else {
-            back.push(screen(&v));
-        }
-    }
-    sphere.scatters.push(Scatter {
-        label: None,
-        colour: LIGHT_GREY,
-        radius: 1,
-        points: back.into_iter().step_by(4).collect(),
-        cross: false,
-    });
-    sphere.curves.push(Curve {
-        label: Some(if normal.is_some() {
-            "plane of ω_0, ω_N".into()
-        } else {
-            "a great circle through K̂_0".into()
-        }),
-        colour: GREY,
-        width: 1,
-        points: front,
-    });
-    for (a, name) in ["x", "y", "z"].iter().enumerate() {
-        let e = Vector3::ith(a, 0.35);
-        sphere.segments.push(Segment {
-            from: (0.0, 0.0),
-            to: screen(&e),
-            colour: LIGHT_GREY,
-            width: 1,
-        });
-        sphere.labels.push(Label {
-            at: screen(&e),
-            colour: GREY,
-            text: (*name).to_string(),
-        });
-    }
+    let mut sphere = sphere_panel(normal.is_some(), (m, p, view), &screen);
     // the zoom: seen from outside the sphere along the mean axis m, so the plane of ω_0 and
     // ω_N is the horizontal line and leaving it shows as height
     let mut zoom = Panel::new(
@@ -123,42 +61,9 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
             label: name.into(),
         });
     }
-    {
-        let (lo, hi) = zoom
-            .curves
-            .iter()
-            .flat_map(|c| c.points.iter().map(|p| p.0))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            });
-        let (lo, hi) = padded((lo, hi), 0.12);
-        zoom.x_range = Some((lo, hi));
-        if normal.is_some() {
-            zoom.ref_lines
-                .push(RefLine::Horizontal(0.0, GREY, String::new()));
-        }
-    }
+    zoom_range(&mut zoom, normal.is_some());
 
-    let mut off = Panel::new("Out of the plane: K̂_k · n", x_desc(X::Time), "K̂ · n (1)");
-    off.x_range = Some(tick_range(rec, X::Time));
-    if normal.is_some() {
-        for i in 0..methods.len() {
-            off.curves.push(curve(
-                rec,
-                Series::OutOfPlane(i),
-                X::Time,
-                1.0,
-                Some(method_label(methods, i)),
-                method_colour(i),
-                method_width(i),
-            ));
-        }
-        off.ref_lines
-            .push(RefLine::Horizontal(0.0, GREY, "in the plane".into()));
-    } else {
-        off.title = "ω_0 ∥ ω_N: they span no plane".into();
-        off.y_range = Some((-1.0, 1.0));
-    }
+    let off = off_plane_panel(rec, normal.is_some());
     let residuals: Vec<String> = input
         .summary
         .analysis
@@ -207,4 +112,121 @@ pub(super) fn axes(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
         },
         svg,
     })
+}
+
+/// The unit sphere seen along `view` (orthographic, `screen` its projection): its outline, the
+/// plane of ω_0 and ω_N (or, without one, a great circle through K̂_0) spanned by `m` and `p`,
+/// its hidden half dotted, and the frame's axes.
+fn sphere_panel(
+    has_plane: bool,
+    (m, p, view): (Vector3<f64>, Vector3<f64>, Vector3<f64>),
+    screen: &impl Fn(&Vector3<f64>) -> (f64, f64),
+) -> Panel {
+    let mut sphere = Panel::new(
+        "On the unit sphere (orthographic view)",
+        "screen right (1)",
+        "screen up (1)",
+    );
+    sphere.equal_aspect = true;
+    sphere.x_range = Some((-1.15, 1.15));
+    sphere.y_range = Some((-1.15, 1.15));
+    let outline: Vec<(f64, f64)> = (0..=180)
+        .map(|i| {
+            let a = i as f64 / 180.0 * std::f64::consts::TAU;
+            (a.cos(), a.sin())
+        })
+        .collect();
+    sphere.curves.push(Curve {
+        label: None,
+        colour: LIGHT_GREY,
+        width: 1,
+        points: outline,
+    });
+    let mut front = Vec::new();
+    let mut back = Vec::new();
+    // from -90° so that the visible half (around m) is one piece
+    for i in 0..=360 {
+        let a = (i as f64 / 360.0 - 0.25) * std::f64::consts::TAU;
+        let v = m * a.cos() + p * a.sin();
+        if v.dot(&view) >= 0.0 {
+            front.push(screen(&v));
+        } else {
+            back.push(screen(&v));
+        }
+    }
+    sphere.scatters.push(Scatter {
+        label: None,
+        colour: LIGHT_GREY,
+        radius: 1,
+        points: back.into_iter().step_by(4).collect(),
+        cross: false,
+    });
+    sphere.curves.push(Curve {
+        label: Some(if has_plane {
+            "plane of ω_0, ω_N".into()
+        } else {
+            "a great circle through K̂_0".into()
+        }),
+        colour: GREY,
+        width: 1,
+        points: front,
+    });
+    for (a, name) in ["x", "y", "z"].iter().enumerate() {
+        let e = Vector3::ith(a, 0.35);
+        sphere.segments.push(Segment {
+            from: (0.0, 0.0),
+            to: screen(&e),
+            colour: LIGHT_GREY,
+            width: 1,
+        });
+        sphere.labels.push(Label {
+            at: screen(&e),
+            colour: GREY,
+            text: (*name).to_string(),
+        });
+    }
+    sphere
+}
+
+/// K̂_k · n of every method along the plan, or a note that ω_0 ∥ ω_N span no plane.
+fn off_plane_panel(rec: &Recorder, has_plane: bool) -> Panel {
+    let methods = rec.methods();
+    let mut off = Panel::new("Out of the plane: K̂_k · n", x_desc(X::Time), "K̂ · n (1)");
+    off.x_range = Some(tick_range(rec, X::Time));
+    if has_plane {
+        for i in 0..methods.len() {
+            off.curves.push(curve(
+                rec,
+                Series::OutOfPlane(i),
+                X::Time,
+                1.0,
+                Some(method_label(methods, i)),
+                method_colour(i),
+                method_width(i),
+            ));
+        }
+        off.ref_lines
+            .push(RefLine::Horizontal(0.0, GREY, "in the plane".into()));
+    } else {
+        off.title = "ω_0 ∥ ω_N: they span no plane".into();
+        off.y_range = Some((-1.0, 1.0));
+    }
+    off
+}
+
+/// The zoom's x range, its curves' with a margin, and the plane's line when there is a plane.
+fn zoom_range(zoom: &mut Panel, has_plane: bool) {
+    let (lo, hi) = zoom
+        .curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.0))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    let (lo, hi) = padded((lo, hi), 0.12);
+    zoom.x_range = Some((lo, hi));
+    if has_plane {
+        zoom.ref_lines
+            .push(RefLine::Horizontal(0.0, GREY, String::new()));
+    }
 }
