@@ -1,8 +1,5 @@
 //! Why a point file was refused ([`PointsError`]) and the hints its messages give.
 
-#[cfg(doc)]
-use super::PointSet;
-
 /// Why a point file was refused. Every variant names the file (`<memory>` or the caller's name
 /// for text parsed in memory) and, where one line is at fault, its 1-based number.
 #[derive(Debug, thiserror::Error)]

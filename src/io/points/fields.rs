@@ -1,9 +1,6 @@
 //! A point file's line as fields: the CSV sniffing, the CSV and the whitespace splitting,
 //! and the test of a field for a number.
 
-#[cfg(doc)]
-use super::columns::Columns;
-
 /// Auto-detection on the first content line: letters and commas, with a field that is no
 /// number, make a CSV header.
 pub(super) fn sniff_csv(line: &str) -> bool {
@@ -78,7 +75,8 @@ pub(super) fn split_whitespace(line: &str) -> Vec<&str> {
 }
 
 /// f64 of a trimmed field, `None` if it is no number (NaN and infinity *are* numbers here:
-/// they are refused by [`Columns::value`] with their own message).
+/// they are refused by [`Columns::value`](super::columns::Columns::value) with their own
+/// message).
 pub(super) fn parse_number(text: &str) -> Option<f64> {
     text.trim().parse::<f64>().ok()
 }

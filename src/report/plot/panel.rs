@@ -4,9 +4,6 @@
 
 use plotters::prelude::*;
 
-#[cfg(doc)]
-use super::ROUNDOFF;
-
 /// A polyline in data coordinates.
 pub(crate) struct Curve {
     pub label: Option<String>,
@@ -86,7 +83,7 @@ pub(crate) struct Panel {
     pub legend: Option<SeriesLabelPosition>,
     /// The magnitude the curves' values are compared with to call them round-off (for a
     /// figure of one panel of a family, the family's largest value); the largest magnitude
-    /// drawn in the figure is always taken too. See [`ROUNDOFF`].
+    /// drawn in the figure is always taken too. See [`ROUNDOFF`](super::roundoff::ROUNDOFF).
     pub roundoff_reference: Option<f64>,
 }
 

@@ -2,13 +2,11 @@
 //! magnitude in its figure shows round-off, not content; it is drawn, so titled, on the
 //! reference's scale.
 
-#[cfg(doc)]
-use super::figure;
 use super::{padded, Curve, Panel, RefLine};
 
 /// A panel whose curves' values span no more than this fraction of the largest magnitude
 /// drawn in its figure (or its [`Panel::roundoff_reference`]) shows round-off, not content:
-/// [`figure`] says so in its title and draws it on the reference's scale.
+/// [`figure`](super::figure) says so in its title and draws it on the reference's scale.
 pub(crate) const ROUNDOFF: f64 = 1e-9;
 
 /// The finite (smallest, largest) of the curves' values, if any.
