@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use super::figures::{sig, Figure};
 use super::ReportInput;
-use crate::robot::RobotReport;
+use crate::robot::{RobotChecks, RobotReport, RobotSummary};
 
 /// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
 ///
@@ -290,49 +290,7 @@ fn robot_section(out: &mut String, report: &RobotReport) {
         )
     };
     row(out, "reachability", &reachability);
-    let ratio = c.max_joint_speed_ratio;
-    let joint = c.max_joint_speed_joint;
-    let limit = joint.and_then(|j| r.max_joint_velocity_deg_s.get(j.checked_sub(1)?).copied());
-    let mut text = format!("{} of its limit", sig(ratio, 4));
-    if let Some(j) = joint {
-        let _ = write!(text, ", joint J{j}");
-    }
-    if let Some(l) = limit {
-        let _ = write!(
-            text,
-            ": {} deg/s against {} deg/s",
-            sig(ratio * l, 4),
-            sig(l, 4)
-        );
-    }
-    if let Some(t) = c.max_joint_speed_tick {
-        let _ = write!(text, ", at tick {t}");
-    }
-    row(
-        out,
-        "largest joint speed",
-        &format!(
-            "{}{}",
-            escape_html(&text),
-            if ratio > 1.0 {
-                " <span class=\"bad\">(beyond)</span>"
-            } else {
-                ""
-            }
-        ),
-    );
-    if let Some(ratio) = c.max_joint_acceleration_ratio {
-        row(
-            out,
-            "largest joint acceleration",
-            &format!("{} of its limit", sig(ratio, 4)),
-        );
-    }
-    row(
-        out,
-        "speed scale that keeps every rate limit",
-        &escape_html(&sig(c.speed_scale, 6)),
-    );
+    joint_rate_rows(out, r, c);
     let v = c.violation_ticks;
     let first = c
         .first_violation
@@ -401,6 +359,59 @@ fn robot_section(out: &mut String, report: &RobotReport) {
     );
     row(out, "limits from", &escape_html(&r.limits_source));
     out.push_str("</table>\n");
+    every_field_table(out, report);
+}
+
+/// The rows of the largest joint speed (against its limit), the largest joint acceleration
+/// and the speed scale that keeps every rate limit.
+fn joint_rate_rows(out: &mut String, r: &RobotSummary, c: &RobotChecks) {
+    let ratio = c.max_joint_speed_ratio;
+    let joint = c.max_joint_speed_joint;
+    let limit = joint.and_then(|j| r.max_joint_velocity_deg_s.get(j.checked_sub(1)?).copied());
+    let mut text = format!("{} of its limit", sig(ratio, 4));
+    if let Some(j) = joint {
+        let _ = write!(text, ", joint J{j}");
+    }
+    if let Some(l) = limit {
+        let _ = write!(
+            text,
+            ": {} deg/s against {} deg/s",
+            sig(ratio * l, 4),
+            sig(l, 4)
+        );
+    }
+    if let Some(t) = c.max_joint_speed_tick {
+        let _ = write!(text, ", at tick {t}");
+    }
+    row(
+        out,
+        "largest joint speed",
+        &format!(
+            "{}{}",
+            escape_html(&text),
+            if ratio > 1.0 {
+                " <span class=\"bad\">(beyond)</span>"
+            } else {
+                ""
+            }
+        ),
+    );
+    if let Some(ratio) = c.max_joint_acceleration_ratio {
+        row(
+            out,
+            "largest joint acceleration",
+            &format!("{} of its limit", sig(ratio, 4)),
+        );
+    }
+    row(
+        out,
+        "speed scale that keeps every rate limit",
+        &escape_html(&sig(c.speed_scale, 6)),
+    );
+}
+
+/// Every robot field of summary.json, folded away.
+fn every_field_table(out: &mut String, report: &RobotReport) {
     // every field as summary.json spells it, for the reader who wants them all
     if let Ok(Value::Object(map)) = serde_json::to_value(report) {
         out.push_str("<details><summary>Every robot field of summary.json</summary>\n<table>\n");

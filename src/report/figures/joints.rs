@@ -80,75 +80,18 @@ pub(super) fn joints(input: &ReportInput<'_>, kind: JointKind) -> Result<Figure,
             .filter(|p| p.1.is_finite())
             .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
 
+        let trace = JointTrace {
+            j,
+            base,
+            lo,
+            hi,
+            peak,
+            outside,
+            symbol,
+            unit,
+        };
         for zoomed in [false, true] {
-            let mut panel = Panel::new(
-                if zoomed {
-                    format!("J{}, zoomed to its motion", j + 1)
-                } else if lo.is_finite() {
-                    format!(
-                        "J{} and its limits [{}, {}] {unit}",
-                        j + 1,
-                        sig(lo, 4),
-                        sig(hi, 4)
-                    )
-                } else {
-                    format!("J{} (no limits given)", j + 1)
-                },
-                x_desc(X::Time),
-                format!("{symbol}{} ({unit})", j + 1),
-            );
-            panel.x_range = Some(tick_range(rec, X::Time));
-            let (dmin, dmax) = base
-                .points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                    (a.min(p.1), b.max(p.1))
-                });
-            if zoomed {
-                panel.y_range = Some(padded((dmin, dmax), 0.08));
-            } else if lo.is_finite() && hi.is_finite() {
-                panel.y_range = Some(padded((dmin.min(lo), dmax.max(hi)), 0.08));
-            }
-            panel.curves.push(Curve {
-                label: None,
-                colour: base.colour,
-                width: base.width,
-                points: base.points.clone(),
-            });
-            if lo.is_finite() && hi.is_finite() {
-                let (ylo, yhi) = panel.y_range.unwrap_or((lo, hi));
-                for (v, name) in [(lo, "lower"), (hi, "upper")] {
-                    if !zoomed || (ylo..=yhi).contains(&v) {
-                        panel.ref_lines.push(RefLine::Horizontal(
-                            v,
-                            LIMIT_COLOUR,
-                            format!("{name} limit {}", sig(v, 4)),
-                        ));
-                    }
-                }
-            }
-            if let Some((t, v)) = peak {
-                panel.marks.push(Mark {
-                    at: (t, v),
-                    colour: DARK,
-                    label: format!(
-                        "max |{symbol}{}| {} at {} s",
-                        j + 1,
-                        sig(v.abs(), 4),
-                        sig(t, 4)
-                    ),
-                });
-            }
-            if !outside.is_empty() {
-                panel.scatters.push(Scatter {
-                    label: Some("beyond the limit".into()),
-                    colour: LIMIT_COLOUR,
-                    radius: 4,
-                    points: outside.clone(),
-                    cross: true,
-                });
-            }
-            panels.push(panel);
+            panels.push(joint_panel(rec, &trace, zoomed));
         }
     }
     let notes = vec![
@@ -177,6 +120,101 @@ pub(super) fn joints(input: &ReportInput<'_>, kind: JointKind) -> Result<Figure,
         },
         svg,
     })
+}
+
+/// One joint's recorded trace (deg, deg/s or deg/s² against time) and what its panels mark:
+/// its limits `lo`, `hi` (NaN without), its largest |value|, the points beyond a limit.
+struct JointTrace {
+    j: usize,
+    base: Curve,
+    lo: f64,
+    hi: f64,
+    peak: Option<(f64, f64)>,
+    outside: Vec<(f64, f64)>,
+    symbol: &'static str,
+    unit: &'static str,
+}
+
+/// The panel of one joint: with its limits, or `zoomed` to its motion.
+fn joint_panel(rec: &Recorder, trace: &JointTrace, zoomed: bool) -> Panel {
+    let &JointTrace {
+        j,
+        ref base,
+        lo,
+        hi,
+        peak,
+        ref outside,
+        symbol,
+        unit,
+    } = trace;
+    let mut panel = Panel::new(
+        if zoomed {
+            format!("J{}, zoomed to its motion", j + 1)
+        } else if lo.is_finite() {
+            format!(
+                "J{} and its limits [{}, {}] {unit}",
+                j + 1,
+                sig(lo, 4),
+                sig(hi, 4)
+            )
+        } else {
+            format!("J{} (no limits given)", j + 1)
+        },
+        x_desc(X::Time),
+        format!("{symbol}{} ({unit})", j + 1),
+    );
+    panel.x_range = Some(tick_range(rec, X::Time));
+    let (dmin, dmax) = base
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    if zoomed {
+        panel.y_range = Some(padded((dmin, dmax), 0.08));
+    } else if lo.is_finite() && hi.is_finite() {
+        panel.y_range = Some(padded((dmin.min(lo), dmax.max(hi)), 0.08));
+    }
+    panel.curves.push(Curve {
+        label: None,
+        colour: base.colour,
+        width: base.width,
+        points: base.points.clone(),
+    });
+    if lo.is_finite() && hi.is_finite() {
+        let (ylo, yhi) = panel.y_range.unwrap_or((lo, hi));
+        for (v, name) in [(lo, "lower"), (hi, "upper")] {
+            if !zoomed || (ylo..=yhi).contains(&v) {
+                panel.ref_lines.push(RefLine::Horizontal(
+                    v,
+                    LIMIT_COLOUR,
+                    format!("{name} limit {}", sig(v, 4)),
+                ));
+            }
+        }
+    }
+    if let Some((t, v)) = peak {
+        panel.marks.push(Mark {
+            at: (t, v),
+            colour: DARK,
+            label: format!(
+                "max |{symbol}{}| {} at {} s",
+                j + 1,
+                sig(v.abs(), 4),
+                sig(t, 4)
+            ),
+        });
+    }
+    if !outside.is_empty() {
+        panel.scatters.push(Scatter {
+            label: Some("beyond the limit".into()),
+            colour: LIMIT_COLOUR,
+            radius: 4,
+            points: outside.clone(),
+            cross: true,
+        });
+    }
+    panel
 }
 
 #[cfg(test)]

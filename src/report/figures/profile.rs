@@ -1,6 +1,7 @@
 //! The profile figure: speed and acceleration of the quantised trapezoid (eqs. 16-21).
 
 use super::*;
+use crate::io::summary::{RequestedLimits, Summary};
 
 pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     let rec = input.recorder;
@@ -29,8 +30,37 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
     ));
     accel.ref_lines = phase_lines(input, X::Time);
     accel.x_range = Some(tick_range(rec, X::Time));
+    limit_lines(&mut speed, &mut accel, &s.requested);
+    let notes = vec![
+        format!(
+            "Used: v' = {} mm/s, a' = {} mm/s², T = {} s; N = {}, duration {} s, path {} mm.",
+            sig(s.velocity_mm_s, 6),
+            sig(s.acceleration_mm_s2, 6),
+            sig(s.period_s, 4),
+            s.n,
+            sig(s.duration_s, 6),
+            sig(s.length_mm, 6)
+        ),
+        binning_note(rec),
+    ];
+    let mut panels = vec![speed, accel];
+    let mut rows = vec![1, 1];
+    let mut notes = notes;
+    ramp_insets(input, &mut panels, &mut rows, &mut notes);
+    let height = 360 * rows.len() as u32;
+    let svg = figure(height, &title, &rows, &panels, &notes)?;
+    Ok(Figure {
+        file: "figures/profile.svg".into(),
+        title,
+        caption: caption(s),
+        svg,
+    })
+}
+
+/// The speed and acceleration limits asked for, dashed red, and, when auto_slow scaled them
+/// (`r.speed_scale` < 1), the ones planned to, grey.
+fn limit_lines(speed: &mut Panel, accel: &mut Panel, r: &RequestedLimits) {
     // the limits asked for and, when auto_slow scaled them, the ones planned to
-    let r = &s.requested;
     let scaled = r.speed_scale < 1.0;
     speed.ref_lines.push(RefLine::Horizontal(
         r.max_velocity_mm_s,
@@ -63,23 +93,21 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
             ));
         }
     }
-    let notes = vec![
-        format!(
-            "Used: v' = {} mm/s, a' = {} mm/s², T = {} s; N = {}, duration {} s, path {} mm.",
-            sig(s.velocity_mm_s, 6),
-            sig(s.acceleration_mm_s2, 6),
-            sig(s.period_s, 4),
-            s.n,
-            sig(s.duration_s, 6),
-            sig(s.length_mm, 6)
-        ),
-        binning_note(rec),
-    ];
-    let mut panels = vec![speed, accel];
-    let mut rows = vec![1, 1];
+}
+
+/// The ramps drawn tick by tick in insets (a row of two panels and a note) when they are too
+/// narrow to see on the whole run.
+fn ramp_insets(
+    input: &ReportInput<'_>,
+    panels: &mut Vec<Panel>,
+    rows: &mut Vec<usize>,
+    notes: &mut Vec<String>,
+) {
+    let rec = input.recorder;
+    let s = input.summary;
+    let blue = method_colour(0);
     // a ramp narrower than about 25 px of the 900 px plot is invisible: draw both ramps
     // tick by tick beside each other
-    let mut notes = notes;
     if s.n_accel > 0 && s.n_accel.saturating_mul(40) < s.n {
         let (head, tail) = rec.ramps();
         let span = (2 * s.n_accel).min(crate::report::recorder::RAMP_TICKS - 1);
@@ -113,54 +141,51 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
             s.n_accel, s.n
         ));
     }
-    let height = 360 * rows.len() as u32;
-    let svg = figure(height, &title, &rows, &panels, &notes)?;
-    Ok(Figure {
-        file: "figures/profile.svg".into(),
-        title,
-        caption: if let Some(slow) = &s.slowdown {
-            let slowest = slow
-                .stretches
-                .iter()
-                .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s));
-            format!(
-                "Slowed only where needed (slowdown = \"local\"): {} stretch{} of the path below the speed limit{}, at the highest speed the limits allow elsewhere (up to {} mm/s), changing speed at up to ±{} mm/s²; the limits are dashed red.",
-                slow.stretches.len(),
-                if slow.stretches.len() == 1 { "" } else { "es" },
-                slowest.map_or(String::new(), |st| format!(
-                    " (the slowest at {} mm/s from {} to {} mm, {} binding)",
-                    sig(st.speed_mm_s, 6),
-                    sig(st.from_mm, 6),
-                    sig(st.to_mm, 6),
-                    st.binding.name()
-                )),
-                sig(s.velocity_mm_s, 6),
-                sig(s.acceleration_mm_s2, 6)
-            )
-        } else if s.s_curve.is_some() {
-            format!(
-                "The s-curve: speed rising smoothly for N0 = {} ticks to {} mm/s, {}falling symmetrically; the acceleration ramps at the jerk limit up to ±{} mm/s²; the limits are dashed red.",
-                s.n_accel,
-                sig(s.velocity_mm_s, 6),
-                if s.n_cruise > 0 { format!("flat for {} ticks, ", s.n_cruise) } else { "with no cruise, ".to_string() },
-                sig(s.acceleration_mm_s2, 6)
-            )
-        } else if s.n_cruise == 0 {
-            format!(
-                "A triangle, no cruise (the path is too short to reach the speed limit): speed rising linearly for N0 = {} ticks to {} mm/s and falling symmetrically; the acceleration is a step of ±{} mm/s²; the limits are dashed red.",
-                s.n_accel,
-                sig(s.velocity_mm_s, 6),
-                sig(s.acceleration_mm_s2, 6)
-            )
-        } else {
-            format!(
-                "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise; the limits are dashed red.",
-                s.n_accel,
-                sig(s.velocity_mm_s, 6),
-                s.n_accel + s.n_cruise,
-                sig(s.acceleration_mm_s2, 6)
-            )
-        },
-        svg,
-    })
+}
+
+/// The figure's caption: what the profile's shape should look like.
+fn caption(s: &Summary) -> String {
+    if let Some(slow) = &s.slowdown {
+        let slowest = slow
+            .stretches
+            .iter()
+            .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s));
+        format!(
+            "Slowed only where needed (slowdown = \"local\"): {} stretch{} of the path below the speed limit{}, at the highest speed the limits allow elsewhere (up to {} mm/s), changing speed at up to ±{} mm/s²; the limits are dashed red.",
+            slow.stretches.len(),
+            if slow.stretches.len() == 1 { "" } else { "es" },
+            slowest.map_or(String::new(), |st| format!(
+                " (the slowest at {} mm/s from {} to {} mm, {} binding)",
+                sig(st.speed_mm_s, 6),
+                sig(st.from_mm, 6),
+                sig(st.to_mm, 6),
+                st.binding.name()
+            )),
+            sig(s.velocity_mm_s, 6),
+            sig(s.acceleration_mm_s2, 6)
+        )
+    } else if s.s_curve.is_some() {
+        format!(
+            "The s-curve: speed rising smoothly for N0 = {} ticks to {} mm/s, {}falling symmetrically; the acceleration ramps at the jerk limit up to ±{} mm/s²; the limits are dashed red.",
+            s.n_accel,
+            sig(s.velocity_mm_s, 6),
+            if s.n_cruise > 0 { format!("flat for {} ticks, ", s.n_cruise) } else { "with no cruise, ".to_string() },
+            sig(s.acceleration_mm_s2, 6)
+        )
+    } else if s.n_cruise == 0 {
+        format!(
+            "A triangle, no cruise (the path is too short to reach the speed limit): speed rising linearly for N0 = {} ticks to {} mm/s and falling symmetrically; the acceleration is a step of ±{} mm/s²; the limits are dashed red.",
+            s.n_accel,
+            sig(s.velocity_mm_s, 6),
+            sig(s.acceleration_mm_s2, 6)
+        )
+    } else {
+        format!(
+            "Look for a clean trapezoid: speed rising linearly for N0 = {} ticks, flat at {} mm/s, falling symmetrically from N1 = {}; the acceleration is a step of ±{} mm/s² and zero during the cruise; the limits are dashed red.",
+            s.n_accel,
+            sig(s.velocity_mm_s, 6),
+            s.n_accel + s.n_cruise,
+            sig(s.acceleration_mm_s2, 6)
+        )
+    }
 }
