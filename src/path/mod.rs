@@ -10,7 +10,7 @@
 //!
 //! Four kinds of curve, one file each, named as the kind:
 //! - [`line`](fn@line) (`line.rs`): from one point to another; u is the arc length.
-//! - [`fit_polynomial`] (`polynomial.rs`): a least-squares X(u) = Σ c_j u^j of degree 1 to 5,
+//! - [`fit_polynomial`] (`polynomial/`): a least-squares X(u) = Σ c_j u^j of degree 1 to 5,
 //!   u the coordinate along an axis (the paper fits a quadratic; its Fig. 4 a cubic).
 //! - [`fit_spline`] (`spline.rs`): a C² not-a-knot cubic spline through the points, chord-length
 //!   parametrised, for sections that are no graph of a function (a leading edge).

@@ -7,7 +7,7 @@
 //! network. At its top are the [`verdict`] and, with the `report` feature, the interactive 3D
 //! view ([`view3d`]: three.js inlined). `docs/report.md` lists the figures and what each shows.
 //!
-//! File-name grammar: `recorder.rs` what is kept per tick, `plot/` the one chart routine,
+//! File-name grammar: `recorder/` what is kept per tick, `plot/` the one chart routine,
 //! `figures/` one file per figure, named as the figure, `html.rs` the page (a synthetic plan
 //! for its tests and benches is [`crate::demo::fixture`], above it); a scan's page and raster figure are `scan_page.rs`
 //! and `scan_figure.rs`, its time plots `scan_plots.rs`, drawn from `scan_recorder.rs`.
