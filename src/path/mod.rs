@@ -10,12 +10,12 @@
 //!
 //! Four kinds of curve, one file each, named as the kind:
 //! - [`line`](fn@line) (`line.rs`): from one point to another; u is the arc length.
-//! - [`fit_polynomial`] (`polynomial.rs`): a least-squares X(u) = Σ c_j u^j of degree 1 to 5,
+//! - [`fit_polynomial`] (`polynomial/`): a least-squares X(u) = Σ c_j u^j of degree 1 to 5,
 //!   u the coordinate along an axis (the paper fits a quadratic; its Fig. 4 a cubic).
 //! - [`fit_spline`] (`spline.rs`): a C² not-a-knot cubic spline through the points, chord-length
 //!   parametrised, for sections that are no graph of a function (a leading edge).
 //! - [`polyline`](fn@polyline) (`polyline.rs`): straight segments; u is the arc length.
-//! - [`SmoothingSpline`] (`smoothing_spline.rs`, on the Reinsch solver of `smoothing.rs`): a
+//! - [`SmoothingSpline`] (`smoothing_spline.rs`, on the Reinsch solver of `smoothing/`): a
 //!   C² cubic smoothing spline for measured (noisy) points, chord-length parametrised, λ
 //!   chosen by generalised cross-validation or by the laser's noise.
 //!
@@ -56,6 +56,7 @@ mod fit;
 mod line;
 mod nearest;
 pub mod outliers;
+mod pentadiagonal;
 mod periodic;
 mod polyline;
 mod polynomial;
