@@ -1,7 +1,7 @@
 //! Each orientation method, per pose, on the paper's end poses.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::plan::Method;
+use lieplan::orientation::Method;
 use lieplan::{demo, so3, tol};
 use std::hint::black_box;
 

@@ -1,7 +1,7 @@
 //! IK per tick along the demo's plan, continuing from the previous tick.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::plan::Method;
+use lieplan::orientation::Method;
 use lieplan::planner::PlanSetup;
 use lieplan::robot::Robot;
 use lieplan::{demo, profile::Profile};

@@ -8,7 +8,7 @@
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
-use crate::plan::Method;
+use crate::orientation::Method;
 use crate::{so3, tol};
 
 /// The unit normal of the plane spanned by ω_0 and ω_N (section 3.3.1), or `None` when the two

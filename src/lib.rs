@@ -5,7 +5,7 @@
 //! positions are placed along a scan curve on a trapezoidal velocity profile quantised to the
 //! controller period (eqs. 16-21, [`profile`], [`path`]); orientations come from linear
 //! interpolation in so(3) (Algorithm 1, eqs. 22-24) beside geodesic and Euler-angle rivals
-//! ([`plan`]); [`analysis`] measures the result and [`robot`] turns poses into joints.
+//! ([`orientation`]); [`analysis`] measures the result and [`robot`] turns poses into joints.
 //!
 //! Units: lengths in mm, time in s, angles in rad unless a name says `_deg`.
 //!
@@ -50,8 +50,8 @@ pub mod demo;
 pub mod error;
 pub mod exact;
 pub mod io;
+pub mod orientation;
 pub mod path;
-pub mod plan;
 pub mod planner;
 pub mod profile;
 pub mod report;
@@ -64,7 +64,7 @@ pub mod write;
 
 pub use error::Error;
 pub use io::sink::OutputFormat;
-pub use plan::{Method, Methods, PerMethod};
+pub use orientation::{Method, Methods, PerMethod};
 pub use planner::{Plan, PlanConfig, PlanError, Ticks};
 pub use scan::{Scan, ScanConfig, ScanError, ScanTicks};
 pub use tick::{Phase, ScanTick, Tick};

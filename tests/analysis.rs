@@ -2,7 +2,7 @@
 //! the geodesic's constant-axis angular velocity, Algorithm 1's coplanar axes, distances.
 
 use lieplan::analysis::{plane_normal, Comparison, Track};
-use lieplan::plan::Method;
+use lieplan::orientation::Method;
 use lieplan::profile::{Limits, Profile};
 use lieplan::{demo, so3, tol};
 use nalgebra::{UnitQuaternion, Vector3};

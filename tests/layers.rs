@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 /// The top-level modules of `src/`, bottom first, as docs/architecture.md lists them.
 const LAYERS: &[&[&str]] = &[
     &["tol", "so3", "exact"],
-    &["profile", "plan", "path"],
+    &["profile", "orientation", "path"],
     &["analysis", "robot"],
     &["tick"],
     &["io"],

@@ -4,7 +4,7 @@
 mod common;
 
 use common::rotation;
-use lieplan::plan::{slerp, Method};
+use lieplan::orientation::{slerp, Method};
 use lieplan::so3;
 use nalgebra::{Rotation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;

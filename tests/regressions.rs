@@ -550,7 +550,7 @@ fn closest_parameter_of_a_point_on_a_spline_finds_it() {
 /// threshold.
 #[test]
 fn euler_xyz_end_pose_near_gimbal_lock_keeps_the_contract() {
-    use lieplan::plan::Method;
+    use lieplan::orientation::Method;
     use lieplan::so3;
     use nalgebra::Rotation3;
     for (alpha, beta, gamma) in [

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use lieplan::analysis::{Comparison, Sample};
 use lieplan::demo::fixture;
 use lieplan::io::output::OutputDir;
-use lieplan::plan::{Method, Methods, PerMethod};
+use lieplan::orientation::{Method, Methods, PerMethod};
 use lieplan::report::{
     self, method_colour_hex, render_report, write_report, JointLimitsForPlot, Recorder,
     RenderedFile, ReportError, ReportInput, Series,

@@ -51,8 +51,8 @@ use std::time::Instant;
 
 use lieplan::analysis::Track;
 use lieplan::io::output::OutputDir;
+use lieplan::orientation::{slerp, Method};
 use lieplan::path::{self, Curve, PathError, Section};
-use lieplan::plan::{slerp, Method};
 use lieplan::planner::{LimitError, PlanError, PlanSetup};
 use lieplan::profile::{Limits, Profile, ProfileError};
 use lieplan::robot::{

@@ -136,7 +136,7 @@ impl NativePlan {
         detached(py, || {
             let method: Method = method
                 .parse()
-                .map_err(|e: lieplan::plan::UnknownMethod| e.to_string())?;
+                .map_err(|e: lieplan::orientation::UnknownMethod| e.to_string())?;
             let ticks = self
                 .plan
                 .rival_ticks(method)

@@ -1,5 +1,5 @@
 //! `lieplan.so3`: exp, log, distance, Euler angles and interpolation over batches of poses,
-//! each pose computed by the library's own function (`lieplan::so3`, `lieplan::plan`).
+//! each pose computed by the library's own function (`lieplan::so3`, `lieplan::orientation`).
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -232,7 +232,7 @@ fn interpolate<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let method: Method = method
         .parse()
-        .map_err(|e: lieplan::plan::UnknownMethod| crate::Error::new_err(e.to_string()))?;
+        .map_err(|e: lieplan::orientation::UnknownMethod| crate::Error::new_err(e.to_string()))?;
     let end = |a: &PyReadonlyArrayDyn<'py, f64>, name: &str| -> PyResult<Rotation3<f64>> {
         let (lead, data) = poses(a, &[3, 3], name)?;
         if !lead.is_empty() {

@@ -20,7 +20,7 @@ use nalgebra::Vector3;
 use crate::analysis::{self, Comparison, Sample, Track};
 use crate::demo;
 use crate::io::summary::{FitSummary, PoseSummary, RequestedLimits, Summary};
-use crate::plan::{Method, Methods};
+use crate::orientation::{Method, Methods};
 use crate::profile::{Limits, Profile};
 use crate::report::PaperRow;
 use crate::report::{JointLimitsForPlot, Recorder, ReportError, ReportInput, DEFAULT_COLUMNS};

@@ -7,7 +7,7 @@ use nalgebra::Rotation3;
 use serde::Serialize;
 
 use crate::analysis::{Comparison, MethodSummary};
-use crate::plan::Method;
+use crate::orientation::Method;
 use crate::robot::RobotReport;
 use crate::so3;
 

@@ -3,8 +3,8 @@
 
 use crate::io::config::ConfigError;
 use crate::io::points::PointsError;
+use crate::orientation::Method;
 use crate::path::PathError;
-use crate::plan::Method;
 use crate::profile::ProfileError;
 use crate::robot::RobotError;
 use crate::so3::So3Error;

@@ -29,7 +29,7 @@ pub use verdict::{judge, limit_error, Judged, LimitError};
 
 use crate::io::config::SlowdownKind;
 use crate::io::summary::Summary;
-use crate::plan::{Interpolator, Method, Methods, PerMethod};
+use crate::orientation::{Interpolator, Method, Methods, PerMethod};
 use crate::profile::Profile;
 
 pub(crate) use summary::Measure;

@@ -8,8 +8,8 @@ use nalgebra::{Rotation3, Vector3};
 
 use crate::io::config::{Config, FitRules, KeyErrors, PathConfig, SlowdownKind};
 use crate::io::summary::{FitSummary, OutlierLines};
+use crate::orientation::Methods;
 use crate::path::{self, Curve, FitKind, FitReport, FitSpec, PathError, Section};
-use crate::plan::Methods;
 use crate::profile::Limits;
 use crate::robot::Robot;
 

@@ -4,7 +4,7 @@
 //! limit along the path under which the robot keeps them, slowing only where it must
 //! (`slowdown = "local"`, [`find_local_profile`]).
 
-use crate::plan::{Interpolator, PerMethod};
+use crate::orientation::{Interpolator, PerMethod};
 use crate::profile::{Binding, CapBins, Limits, Profile, SpeedLimit};
 use crate::robot::{LimitKind, Robot};
 

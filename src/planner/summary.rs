@@ -16,7 +16,7 @@ use crate::so3;
 use super::ticks::Step;
 use super::verdict::{judge, Judged};
 use super::{Core, PlanError};
-use crate::plan::PerMethod;
+use crate::orientation::PerMethod;
 
 /// The per-tick measurements of the summary that the tracks do not make.
 pub(crate) struct Measure {

@@ -8,8 +8,8 @@
 use nalgebra::{Rotation3, Vector3};
 
 use crate::analysis::{Sample, Track};
+use crate::orientation::{Interpolator, PerMethod};
 use crate::path::{ArcCursor, Section};
-use crate::plan::{Interpolator, PerMethod};
 use crate::profile::Profile;
 use crate::robot::{JointFollower, JointSample, Robot, RobotChecks};
 use crate::so3;

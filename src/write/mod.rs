@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use crate::io::output::OutputDir;
 use crate::io::sink::OutputFormat;
-use crate::plan::Method;
+use crate::orientation::Method;
 use crate::report::PaperRow;
 
 /// How the trajectory files are named.

@@ -11,7 +11,7 @@ use crate::io::csv::Record;
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::sink::{Table, TableKind};
 use crate::io::summary::Summary;
-use crate::plan::{Method, PerMethod};
+use crate::orientation::{Method, PerMethod};
 use crate::planner::{curve_samples, Core, Measure, Plan, PlanConfig, PlanSetup, Stepper};
 use crate::report::view3d::PlanView;
 use crate::report::{self, JointLimitsForPlot, Recorder, ReportInput};

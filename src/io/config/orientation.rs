@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::error::{ConfigError, KeyErrors};
-use crate::plan::{Method, Methods};
+use crate::orientation::{Method, Methods};
 use crate::{so3, tol};
 
 /// A pose given in one of four ways.

@@ -32,7 +32,7 @@ use super::plot::{
 };
 use super::recorder::{Recorder, Series};
 use super::{ReportError, ReportInput};
-use crate::plan::{Method, Methods, PerMethod};
+use crate::orientation::{Method, Methods, PerMethod};
 
 /// The figures of every report, in page order (paths relative to the output folder).
 pub const FIGURE_FILES: [&str; 10] = [

@@ -25,7 +25,7 @@ pub use stat::Envelope;
 pub(crate) use stat::{envelope_of, Stat};
 
 use crate::analysis;
-use crate::plan::Methods;
+use crate::orientation::Methods;
 use crate::so3;
 
 /// Bins of a recorder unless [`Recorder::with_columns`] says otherwise: about one per pixel
@@ -307,8 +307,8 @@ impl Recorder {
 mod tests {
     use super::*;
     use crate::analysis::Sample;
-    use crate::plan::Method;
-    use crate::plan::PerMethod;
+    use crate::orientation::Method;
+    use crate::orientation::PerMethod;
 
     fn sample() -> PerMethod<Sample> {
         PerMethod {

@@ -4,7 +4,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::plan::PerMethod;
+use crate::orientation::PerMethod;
 
 /// The joint limits the figures draw, in the robot's units.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,7 +6,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use super::{PosesAtMax, Recorder, Triad, PER_METHOD, RAMP_TICKS};
 use crate::analysis::Sample;
-use crate::plan::PerMethod;
+use crate::orientation::PerMethod;
 
 impl Recorder {
     #[inline]
@@ -27,7 +27,7 @@ impl Recorder {
     ///
     /// Samples or distances beyond the methods are ignored; missing ones are not drawn.
     ///
-    /// [`Methods::rivals`]: crate::plan::Methods::rivals
+    /// [`Methods::rivals`]: crate::orientation::Methods::rivals
     pub fn push_tick(
         &mut self,
         k: u64,

@@ -7,7 +7,7 @@ use super::{
     thin_points, Frames, ToolPath, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS, MAX_PATH_POINTS,
 };
 use crate::analysis::Sample;
-use crate::plan::{Methods, PerMethod};
+use crate::orientation::{Methods, PerMethod};
 use crate::robot::{Robot, LINK_POINT_NAMES};
 
 /// Samples a plan's ticks for the 3D view: feed every tick in order with [`PlanView::push`],
