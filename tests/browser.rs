@@ -134,7 +134,7 @@ fn a_synthetic_report_renders_in_chromium() {
     let Some(chromium) = chromium_or_skip("a_synthetic_report_renders_in_chromium") else {
         return;
     };
-    let work = scratch("synthetic");
+    let work = work_folder("synthetic");
     let dir = work.join("out");
     let f = fixture::synthetic(&fixture::SyntheticPlan::demo()).expect("fixture");
     let mut out = OutputDir::new(&dir).expect("output folder");
@@ -160,7 +160,7 @@ fn the_demo_report_renders_in_chromium() {
     let Some(chromium) = chromium_or_skip("the_demo_report_renders_in_chromium") else {
         return;
     };
-    let work = scratch("demo");
+    let work = work_folder("demo");
     let dir = work.join("out");
     let run = Command::new(env!("CARGO_BIN_EXE_lieplan"))
         .args(["demo", "--out"])

@@ -246,7 +246,7 @@ fn the_demo_3d_view_draws_and_moves_in_chromium() {
     let Some(chromium) = chromium_or_skip("the_demo_3d_view_draws_and_moves_in_chromium") else {
         return;
     };
-    let work = scratch("view-demo");
+    let work = work_folder("view-demo");
     let dir = work.join("out");
     run_cli(&["demo"], &dir);
     let check = check_view(&chromium, &dir, &work);
@@ -260,7 +260,7 @@ fn a_robot_plan_3d_view_draws_and_moves_in_chromium() {
     else {
         return;
     };
-    let work = scratch("view-blade-section");
+    let work = work_folder("view-blade-section");
     let dir = work.join("out");
     let config = example("examples/blade-section/blade-section.toml");
     run_cli(&["plan", &config], &dir);
@@ -275,7 +275,7 @@ fn the_blade_scan_3d_view_draws_and_moves_in_chromium() {
     else {
         return;
     };
-    let work = scratch("view-blade-scan");
+    let work = work_folder("view-blade-scan");
     let dir = work.join("out");
     let config = example("examples/blade-scan/blade-scan.toml");
     run_cli(&["scan", &config], &dir);

@@ -3,22 +3,12 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-fn lieplan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args(args)
-        .output()
-        .expect("the lieplan binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-cli-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
-}
+mod common;
+use common::{lieplan, scratch, Scratch};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -32,7 +22,7 @@ fn read_json(path: &Path) -> serde_json::Value {
 
 #[test]
 fn the_demo_writes_every_file_with_the_documented_headers() {
-    let out = scratch("demo");
+    let out = scratch("demo", Scratch::Absent);
     let o = lieplan(&["demo", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
@@ -105,10 +95,10 @@ fn the_demo_writes_every_file_with_the_documented_headers() {
 
 #[test]
 fn the_written_demo_config_plans_the_same_as_the_demo() {
-    let cfg = scratch("democfg");
+    let cfg = scratch("democfg", Scratch::Absent);
     let o = lieplan(&["demo", "--write-config", cfg.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let plan_out = scratch("democfg-plan");
+    let plan_out = scratch("democfg-plan", Scratch::Absent);
     let o = lieplan(&[
         "plan",
         cfg.join("demo.toml").to_str().unwrap(),
@@ -116,7 +106,7 @@ fn the_written_demo_config_plans_the_same_as_the_demo() {
         plan_out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let demo_out = scratch("democfg-demo");
+    let demo_out = scratch("democfg-demo", Scratch::Absent);
     assert!(lieplan(&["demo", "--out", demo_out.to_str().unwrap()])
         .status
         .success());
@@ -161,7 +151,7 @@ fn every_invalid_input_is_refused_by_name() {
             .next()
             .and_then(|l| l.strip_prefix("# expect: "))
             .unwrap_or_else(|| panic!("{name} starts with '# expect: <text>'"));
-        let out = scratch(&name);
+        let out = scratch(&name, Scratch::Absent);
         let o = lieplan(&[
             "plan",
             path.to_str().unwrap(),
@@ -209,7 +199,7 @@ fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 
 #[test]
 fn a_failed_run_leaves_earlier_results_whole() {
-    let out = scratch("keep");
+    let out = scratch("keep", Scratch::Absent);
     assert!(lieplan(&["demo", "--out", out.to_str().unwrap()])
         .status
         .success());
@@ -229,7 +219,7 @@ fn a_failed_run_leaves_earlier_results_whole() {
 
 #[test]
 fn an_output_path_that_is_a_file_is_refused() {
-    let file = scratch("a-file");
+    let file = scratch("a-file", Scratch::Absent);
     fs::write(&file, "not lieplan's").unwrap();
     let o = lieplan(&["demo", "--out", file.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
@@ -248,7 +238,7 @@ fn usage_errors_exit_with_2() {
 
 #[test]
 fn a_file_lieplan_did_not_write_is_never_replaced() {
-    let out = scratch("not-ours");
+    let out = scratch("not-ours", Scratch::Absent);
     fs::create_dir_all(&out).unwrap();
     fs::write(out.join("summary.json"), "the user's own notes").unwrap();
     let o = lieplan(&["demo", "--out", out.to_str().unwrap()]);
@@ -265,7 +255,7 @@ fn a_file_lieplan_did_not_write_is_never_replaced() {
         "the user's own notes"
     );
     // a folder lieplan wrote is replaced run after run
-    let ours = scratch("ours");
+    let ours = scratch("ours", Scratch::Absent);
     assert!(lieplan(&["demo", "--out", ours.to_str().unwrap()])
         .status
         .success());
@@ -275,7 +265,7 @@ fn a_file_lieplan_did_not_write_is_never_replaced() {
     assert!(lieplan(&["demo", "--out", ours.to_str().unwrap()])
         .status
         .success());
-    let fresh = scratch("ours-fresh");
+    let fresh = scratch("ours-fresh", Scratch::Absent);
     assert!(lieplan(&["demo", "--out", fresh.to_str().unwrap()])
         .status
         .success());
@@ -329,7 +319,7 @@ fn manifest_lists_exactly_the_files(dir: &Path) -> Vec<String> {
 
 #[test]
 fn temporaries_of_a_killed_run_are_removed_by_the_next() {
-    let out = scratch("stale");
+    let out = scratch("stale", Scratch::Absent);
     fs::create_dir_all(&out).unwrap();
     // PID 4194304 is above Linux's pid_max: no such process can be alive
     let stale = out.join(".lieplan-4194304-trajectory.csv.tmp");
@@ -757,11 +747,11 @@ fn example(name: &str) -> PathBuf {
 /// `demo` and for `plan`, and the manifest lists only what was written.
 #[test]
 fn no_report_writes_no_report_and_no_figures() {
-    let demo = scratch("no-report-demo");
+    let demo = scratch("no-report-demo", Scratch::Absent);
     let o = lieplan(&["demo", "--no-report", "--out", demo.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!String::from_utf8_lossy(&o.stdout).contains("report:"));
-    let plan = scratch("no-report-plan");
+    let plan = scratch("no-report-plan", Scratch::Absent);
     let o = lieplan(&[
         "plan",
         example("blade-section").to_str().unwrap(),
@@ -800,7 +790,7 @@ fn no_report_writes_no_report_and_no_figures() {
         assert_eq!(manifest_lists_exactly_the_files(dir), expect);
     }
     // and without the flag both are there, the figures listed in the manifest
-    let with = scratch("with-report-plan");
+    let with = scratch("with-report-plan", Scratch::Absent);
     let o = lieplan(&[
         "plan",
         example("blade-section").to_str().unwrap(),
@@ -822,7 +812,7 @@ fn no_report_writes_no_report_and_no_figures() {
 /// The whole-blade raster scan of examples/blade-scan through the binary.
 #[test]
 fn the_blade_scan_example_scans() {
-    let out = scratch("scan");
+    let out = scratch("scan", Scratch::Absent);
     let o = lieplan(&[
         "scan",
         example("blade-scan").to_str().unwrap(),
@@ -871,7 +861,7 @@ fn the_blade_scan_example_scans() {
 #[test]
 fn scan_usage_errors_exit_with_2() {
     let cfg = example("blade-scan");
-    let out = scratch("scan-usage");
+    let out = scratch("scan-usage", Scratch::Absent);
     for args in [
         vec!["scan"],
         vec!["scan", cfg.to_str().unwrap()],

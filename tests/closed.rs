@@ -15,48 +15,18 @@ use nalgebra::Vector3;
 use serde_json::{json, Value};
 
 mod common;
+use common::{floats, Noise};
 
 /// The oracle's answers to `cases`, or `None` when skipped visibly.
 fn oracle(cases: Vec<Value>) -> Option<Vec<Value>> {
-    let python = match common::python() {
-        Ok(p) => p,
-        Err(why) => {
-            common::skip("closed-profile oracle", "LIEPLAN_SKIP_SCIPY", &why);
-            return None;
-        }
-    };
-    let v = common::run_oracle(
-        &python,
+    let request = json!({ "cases": cases });
+    let v = common::oracle(
+        "closed-profile oracle",
+        "LIEPLAN_SKIP_SCIPY",
         "tests/oracle/closed_oracle.py",
-        &json!({ "cases": cases }),
-    );
+        &request,
+    )?;
     Some(v["results"].as_array().unwrap().clone())
-}
-
-/// A seeded generator of uniform and Gaussian numbers (xorshift64*, Box-Muller): no RNG crate.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn gauss(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (TAU * v).cos()
-    }
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 /// A closed 3-D profile with uneven spacing: a wobbly ellipse, n points, optional noise.

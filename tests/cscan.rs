@@ -13,19 +13,16 @@ use lieplan::tick::Trigger;
 use lieplan::{Scan, WriteOptions};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+mod common;
+use common::{scratch, Scratch};
+
 const R: f64 = 30.0;
 const H: f64 = 20.0;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-cscan-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
-}
 
 /// Arcs of radius R about the x axis at the given x, φ from −40° to 40° (0 at +z), every
 /// 0.25°, written as points.csv beside `scan.toml` = the base config plus `extra`.
 fn case(name: &str, xs: &[f64], extra: &str) -> PathBuf {
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Absent);
     fs::create_dir_all(&dir).unwrap();
     let mut text = String::from("section,x,y,z\n");
     for (i, &x) in xs.iter().enumerate() {
@@ -254,7 +251,10 @@ fn the_triggers_file_has_the_issue_header_and_a_row_per_pulse_in_csv_and_parquet
         lieplan::io::sink::OutputFormat::Csv,
         lieplan::io::sink::OutputFormat::Parquet,
     ] {
-        let out = scratch(&format!("files-out-{}", format.extension()));
+        let out = scratch(
+            &format!("files-out-{}", format.extension()),
+            Scratch::Absent,
+        );
         let mut dir = OutputDir::new(&out).unwrap();
         let options = WriteOptions {
             format,
@@ -405,7 +405,7 @@ fn index_mm_1_2_fills_the_gaps_with_lines_interpolated_on_the_surface() {
 
 /// Red rectangles of the coverage map (the legend's included).
 fn red_rects(scan: &Scan, name: &str) -> usize {
-    let out = scratch(name);
+    let out = scratch(name, Scratch::Absent);
     let mut dir = OutputDir::new(&out).unwrap();
     let files = scan.write_into(&mut dir, &WriteOptions::default()).unwrap();
     dir.commit().unwrap();

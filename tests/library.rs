@@ -11,14 +11,11 @@ use lieplan::{
     demo, FileNames, Method, Plan, PlanConfig, Scan, ScanConfig, ScanTick, Tick, WriteOptions,
 };
 
+mod common;
+use common::{scratch, Scratch};
+
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-library-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
 }
 
 /// The rows of a CSV file as numbers (the header checked and dropped); a text column (the
@@ -64,7 +61,7 @@ fn assert_rows_equal(what: &str, got: &[Vec<f64>], want: &[Vec<f64>]) {
 
 fn check_plan(name: &str, config: &PlanConfig, file_names: FileNames) {
     let plan = Plan::new(config).unwrap();
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Absent);
     let options = WriteOptions {
         report: false,
         file_names,
@@ -107,7 +104,7 @@ fn check_plan(name: &str, config: &PlanConfig, file_names: FileNames) {
     let json = serde_json::to_vec_pretty(plan.summary()).unwrap();
     assert_eq!(json, fs::read(dir.join("summary.json")).unwrap(), "{name}");
     // one pass (new_and_write, the CLI's route) writes the same bytes and the same summary
-    let one = scratch(&format!("{name}-one-pass"));
+    let one = scratch(&format!("{name}-one-pass"), Scratch::Absent);
     let single = Plan::new_and_write(config, &one, &options).unwrap();
     assert_eq!(
         serde_json::to_vec_pretty(single.summary()).unwrap(),
@@ -236,7 +233,7 @@ fn scan_row(t: &ScanTick) -> Vec<f64> {
 
 fn check_scan(name: &str, config: &ScanConfig) {
     let scan = Scan::new(config).unwrap();
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Absent);
     scan.write(&dir, &WriteOptions::default()).unwrap();
     let ticks: Vec<ScanTick> = scan.ticks().collect();
     assert_eq!(ticks.len(), scan.len(), "{name}");

@@ -9,12 +9,8 @@ use std::path::{Path, PathBuf};
 use lieplan::{Scan, ScanConfig, WriteOptions};
 use nalgebra::{Rotation3, Unit, Vector3};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-linked-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{scratch, Scratch};
 
 fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
@@ -85,7 +81,7 @@ fn rotary_about_x(theta_rad: f64) -> Rotation3<f64> {
 /// base too), to 1e-9 mm and rad on every scan tick.
 #[test]
 fn a_cylinder_turned_round_its_axis_keeps_the_tool_still() {
-    let dir = scratch("cylinder");
+    let dir = scratch("cylinder", Scratch::Empty);
     let r = 50.0;
     let rho = r + 20.0;
     std::fs::write(dir.join("cylinder.csv"), cylinder_csv(r, 20_000)).unwrap();
@@ -191,7 +187,7 @@ fn read_scan_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 /// backward differences of the written columns, stay within the config's limits.
 #[test]
 fn the_wrap_example_composes_every_tick_and_keeps_every_axis_limit() {
-    let dir = scratch("wrap");
+    let dir = scratch("wrap", Scratch::Empty);
     let cfg = ScanConfig::read(repo("examples/blade-wrap/blade-wrap.toml")).unwrap();
     let scan = Scan::new(&cfg).unwrap();
     scan.write(

@@ -14,18 +14,12 @@ mod common;
 
 /// scipy's answer to `request`, or `None` when skipped visibly (`LIEPLAN_SKIP_SCIPY=1`).
 fn scipy(request: &serde_json::Value) -> Option<serde_json::Value> {
-    let python = match common::python() {
-        Ok(p) => p,
-        Err(why) => {
-            common::skip("scipy oracle", "LIEPLAN_SKIP_SCIPY", &why);
-            return None;
-        }
-    };
-    Some(common::run_oracle(
-        &python,
+    common::oracle(
+        "scipy oracle",
+        "LIEPLAN_SKIP_SCIPY",
         "tests/oracle/scipy_oracle.py",
         request,
-    ))
+    )
 }
 
 #[test]

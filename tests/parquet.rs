@@ -7,22 +7,17 @@
 //! `--format` is a usage error, and a run that fails while writing Parquet leaves no file.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
+use std::process::Command;
 
 use lieplan::io::output::OutputDir;
 use lieplan::{demo, FileNames, OutputFormat, Plan, WriteError, WriteOptions};
 
 mod common;
+use common::{scratch, tmpfs_or_skip, Scratch};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-parquet-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
 }
 
 /// Runs the binary with `args` plus `--out out` from the crate's root.
@@ -90,7 +85,7 @@ fn pyarrow_reads_every_parquet_file_equal_to_the_csv() {
             return;
         }
     };
-    let base = scratch("oracle");
+    let base = scratch("oracle", Scratch::Absent);
     let mut request = Vec::new();
     let cases = cases();
     assert!(cases.len() >= 6, "the demo and every example: {cases:?}");
@@ -172,7 +167,7 @@ fn an_unknown_format_is_a_usage_error() {
 #[test]
 fn inline_and_threaded_parquet_are_the_same_bytes() {
     let plan = Plan::new(&demo::plan_config()).unwrap();
-    let dir = scratch("threads");
+    let dir = scratch("threads", Scratch::Absent);
     let mut outputs = Vec::new();
     for threads in [true, false] {
         let folder = dir.join(threads.to_string());
@@ -215,23 +210,15 @@ fn inline_and_threaded_parquet_are_the_same_bytes() {
 /// LIEPLAN_SKIP_TMPFS=1.
 #[test]
 fn a_failed_parquet_write_leaves_no_file() {
-    let dir = scratch("full");
-    let disk = dir.join("disk");
-    fs::create_dir_all(&disk).unwrap();
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
-        .arg(&disk)
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
-        common::skip(
-            "a_failed_parquet_write_leaves_no_file",
-            "LIEPLAN_SKIP_TMPFS",
-            "cannot mount a tmpfs here (not root?)",
-        );
+    let dir = scratch("full", Scratch::Absent);
+    let Some(tmpfs) = tmpfs_or_skip(
+        "a_failed_parquet_write_leaves_no_file",
+        &dir.join("disk"),
+        1,
+    ) else {
         return;
-    }
+    };
+    let disk = tmpfs.path().to_path_buf();
     let plan = Plan::new(&demo::plan_config()).unwrap();
     let mut errors = Vec::new();
     for threads in [true, false] {
@@ -272,7 +259,7 @@ fn a_failed_parquet_write_leaves_no_file() {
     let names = small.write_into(&mut out, &options).unwrap();
     drop(out);
     let left_after_drop = disk.join("dropped").exists();
-    let _ = Command::new("umount").arg(&disk).status();
+    drop(tmpfs);
     for e in &errors {
         match e {
             Ok(text) if text.is_empty() => {}
@@ -311,7 +298,7 @@ fn a_long_plan_spans_row_groups_and_reads_back_equal_to_its_ticks() {
     setup.limits.max_acceleration_mm_s2 = 100.0;
     let plan = Plan::from_setup(setup, "<long>".into()).unwrap();
     assert!(plan.len() > 2 * ROW_GROUP_ROWS, "{} ticks", plan.len());
-    let dir = scratch("long");
+    let dir = scratch("long", Scratch::Absent);
     let options = WriteOptions {
         report: false,
         writer_threads: false,

@@ -5,8 +5,10 @@
 //! no output folder.
 
 use std::fs;
-use std::path::PathBuf;
 use std::process::Command;
+
+mod common;
+use common::{scratch, Scratch};
 
 const BASE: &str = r#"
 [motion]
@@ -23,17 +25,10 @@ start = { euler_xyz_deg = [180.0, 0.0, 0.0] }
 end = { euler_xyz_deg = [170.0, 10.0, 0.0] }
 "#;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-ranges-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// Plans `text` (with `points.csv` = `points` beside it) and returns stderr; asserts the
 /// refusal's shape.
 fn refused(name: &str, text: &str, points: Option<&str>) -> String {
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Empty);
     let config = dir.join("plan.toml");
     fs::write(&config, text).unwrap();
     if let Some(p) = points {
@@ -79,7 +74,7 @@ fn a_huge_rotation_vector_is_refused_by_name() {
         "end = { euler_xyz_deg = [170.0, 10.0, 0.0] }",
         "end = { rotation_vector = [17000.0, 0.0, 0.0] }",
     );
-    let dir = scratch("rotvec-ok");
+    let dir = scratch("rotvec-ok", Scratch::Empty);
     fs::write(dir.join("plan.toml"), ok).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
         .args(["plan", dir.join("plan.toml").to_str().unwrap(), "--out"])
@@ -203,7 +198,7 @@ fn a_config_of_the_other_command_says_so() {
 /// behind the raw count.
 #[test]
 fn dropped_duplicate_points_are_counted_and_warned_about() {
-    let dir = scratch("duplicates");
+    let dir = scratch("duplicates", Scratch::Empty);
     let text = with(
         "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
         "points = \"points.csv\"\nfit = \"spline\"",

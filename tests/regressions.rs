@@ -8,12 +8,8 @@ use std::process::Command;
 
 use lieplan::io::output::{OutputDir, OutputError};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-regr-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("a scratch folder");
-    dir
-}
+mod common;
+use common::{scratch, Scratch};
 
 fn entries(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir)
@@ -35,7 +31,7 @@ fn entries(dir: &Path) -> Vec<String> {
 /// just before renaming it, so a refusal part-way left a mix of new and old files.
 #[test]
 fn a_commit_refused_part_way_replaces_no_earlier_file() {
-    let dir = scratch("commit");
+    let dir = scratch("commit", Scratch::Empty);
     // an earlier run wrote a.csv and b.json; then b.json became a folder
     let mut earlier = OutputDir::new(&dir).unwrap();
     earlier.write("a.csv", b"old a").unwrap();
@@ -62,7 +58,7 @@ fn a_commit_refused_part_way_replaces_no_earlier_file() {
 /// case).
 #[test]
 fn a_folder_in_the_way_of_an_output_file_is_called_a_folder() {
-    let dir = scratch("isdir");
+    let dir = scratch("isdir", Scratch::Empty);
     fs::create_dir(dir.join("summary.json")).unwrap();
     let mut out = OutputDir::new(&dir).unwrap();
     out.write("summary.json", b"{}").unwrap();
@@ -79,7 +75,7 @@ fn a_folder_in_the_way_of_an_output_file_is_called_a_folder() {
 /// Origin: the same check, end to end through the binary.
 #[test]
 fn a_plan_refused_at_commit_leaves_earlier_results_whole() {
-    let dir = scratch("commit-cli");
+    let dir = scratch("commit-cli", Scratch::Empty);
     let config = dir.join("line.toml");
     let plan = |to_mm: f64| {
         fs::write(
@@ -641,7 +637,7 @@ fn an_array_with_extra_values_is_refused_by_name() {
 #[test]
 fn a_closed_stdout_is_no_panic() {
     use std::process::Stdio;
-    let dir = scratch("pipe");
+    let dir = scratch("pipe", Scratch::Empty);
     let config = dir.join("line.toml");
     fs::write(
         &config,
@@ -737,7 +733,7 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
         section.length_mm
     );
     // and the whole plan runs, every tick placed at its S_k (the cursor's own check)
-    let dir = scratch("cusp");
+    let dir = scratch("cusp", Scratch::Empty);
     let mut out = OutputDir::new(&dir.join("out")).unwrap();
     let plan = Plan::from_setup(prepared, path.clone()).unwrap();
     let options = WriteOptions {
@@ -760,7 +756,7 @@ fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
 /// `lieplan scan` on a tests/data config that must be refused: exit 1 and nothing written;
 /// returns the message.
 fn scan_refusal(config: &str) -> String {
-    let dir = scratch(config);
+    let dir = scratch(config, Scratch::Empty);
     let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
         .args(["scan", data(config).to_str().unwrap(), "--out"])
         .arg(dir.join("out"))
@@ -805,7 +801,7 @@ fn the_fuzzed_spikes_are_rejected_and_the_scans_plan() {
         let text = fs::read_to_string(data(&format!("{config}.toml")))
             .unwrap()
             .replace("outlier_threshold = \"off\"", "");
-        let dir = scratch(&format!("{config}-rejected"));
+        let dir = scratch(&format!("{config}-rejected"), Scratch::Empty);
         fs::create_dir_all(&dir).unwrap();
         fs::copy(
             data(&format!("{config}.csv")),

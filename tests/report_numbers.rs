@@ -8,31 +8,12 @@
 //! zeros dropped, is exactly what the page shows).
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use serde_json::Value;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "lieplan-report-numbers-{}-{name}",
-        std::process::id()
-    ));
-    let _ = fs::remove_dir_all(&dir);
-    dir
-}
-
-fn lieplan(args: &[&std::ffi::OsStr]) {
-    let run = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-}
+mod common;
+use common::{lieplan_ok, scratch, Scratch};
 
 /// `x` to `digits` significant digits, positional for 1e-3 ≤ |x| < 1e6 and `m.mmme±x`
 /// otherwise, trailing zeros (and a bare point) dropped.
@@ -210,17 +191,17 @@ fn check_report(dir: &Path, trajectory: &str) {
 
 #[test]
 fn the_demos_report_prints_its_summarys_numbers() {
-    let dir = scratch("demo");
-    lieplan(&["demo".as_ref(), "--out".as_ref(), dir.as_os_str()]);
+    let dir = scratch("demo", Scratch::Absent);
+    lieplan_ok(&["demo".as_ref(), "--out".as_ref(), dir.as_os_str()]);
     check_report(&dir, "trajectory-lie-algebra.csv");
 }
 
 #[test]
 fn the_blade_section_examples_report_prints_its_summarys_numbers() {
-    let dir = scratch("blade-section");
+    let dir = scratch("blade-section", Scratch::Absent);
     let config =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-section/blade-section.toml");
-    lieplan(&[
+    lieplan_ok(&[
         "plan".as_ref(),
         config.as_os_str(),
         "--out".as_ref(),
@@ -252,9 +233,9 @@ fn assert_fixed(what: &str, text: &str, value: f64, decimals: usize) {
 /// (independent of both: the rows of the line's section in phase "scan", and t = kT).
 #[test]
 fn the_blade_scans_report_prints_its_summarys_per_line_numbers() {
-    let dir = scratch("blade-scan");
+    let dir = scratch("blade-scan", Scratch::Absent);
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan/blade-scan.toml");
-    lieplan(&[
+    lieplan_ok(&[
         "scan".as_ref(),
         config.as_os_str(),
         "--out".as_ref(),

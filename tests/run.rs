@@ -2,20 +2,13 @@
 //! use): the same bytes as with them, and a write error reported as such.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
 
 use lieplan::io::output::OutputDir;
 use lieplan::{demo, FileNames, Plan, WriteError, WriteOptions};
 
 mod common;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-run-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{scratch, tmpfs_or_skip, Scratch};
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<_> = fs::read_dir(dir)
@@ -37,7 +30,7 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn inline_writing_gives_the_same_bytes_as_writer_threads() {
     let plan = Plan::new(&demo::plan_config()).unwrap();
-    let dir = scratch("same");
+    let dir = scratch("same", Scratch::Empty);
     let mut outputs = Vec::new();
     for threads in [true, false] {
         let folder = dir.join(threads.to_string());
@@ -63,23 +56,15 @@ fn inline_writing_gives_the_same_bytes_as_writer_threads() {
 /// stopped"). Needs `mount -t tmpfs` (root); fails otherwise unless LIEPLAN_SKIP_TMPFS=1.
 #[test]
 fn an_inline_write_error_is_reported_with_its_file() {
-    let dir = scratch("full");
-    let disk = dir.join("disk");
-    fs::create_dir_all(&disk).unwrap();
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
-        .arg(&disk)
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
-        common::skip(
-            "an_inline_write_error_is_reported_with_its_file",
-            "LIEPLAN_SKIP_TMPFS",
-            "cannot mount a tmpfs here (not root?)",
-        );
+    let dir = scratch("full", Scratch::Empty);
+    let Some(tmpfs) = tmpfs_or_skip(
+        "an_inline_write_error_is_reported_with_its_file",
+        &dir.join("disk"),
+        1,
+    ) else {
         return;
-    }
+    };
+    let disk = tmpfs.path().to_path_buf();
     let plan = Plan::new(&demo::plan_config()).unwrap();
     let options = WriteOptions {
         report: false,
@@ -91,7 +76,7 @@ fn an_inline_write_error_is_reported_with_its_file() {
     // the demo's 20 MB of CSV cannot fit in 1 MiB
     let result = plan.write_into(&mut out, &options);
     drop(out);
-    let _ = Command::new("umount").arg(&disk).status();
+    drop(tmpfs);
     let e: WriteError = match result {
         Ok(_) => panic!("20 MB fitted in 1 MiB"),
         Err(e) => e,

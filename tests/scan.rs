@@ -20,6 +20,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 mod common;
 use common::xml::parse_xml;
+use common::{scratch, Scratch};
 
 /// One row of scan.csv.
 #[derive(Debug, Clone)]
@@ -56,12 +57,6 @@ struct Run {
     rows: Vec<Row>,
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-scan-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
-}
-
 fn parse_csv(text: &str) -> (String, Vec<Row>) {
     let mut lines = text.lines();
     let header = lines.next().unwrap().to_string();
@@ -91,7 +86,7 @@ fn parse_csv(text: &str) -> (String, Vec<Row>) {
 
 /// Runs `config` into a scratch folder, commits, and reads the outputs back.
 fn run(config: &Path, name: &str) -> Result<Run, lieplan::Error> {
-    let out = scratch(name);
+    let out = scratch(name, Scratch::Absent);
     let c = ScanConfig::read(config)?;
     let mut dir = OutputDir::new(&out)?;
     let planned = lieplan::Scan::new(&c)?;
@@ -196,7 +191,7 @@ fn example() -> &'static Run {
 fn example_whole_line() -> &'static Run {
     static RUN: OnceLock<Run> = OnceLock::new();
     RUN.get_or_init(|| {
-        let dir = scratch("whole-line-config");
+        let dir = scratch("whole-line-config", Scratch::Absent);
         fs::create_dir_all(&dir).unwrap();
         let text = fs::read_to_string(example_config()).unwrap();
         let points = example_config().with_file_name("blade.csv");
@@ -694,7 +689,7 @@ fn the_noisy_blade_scans_with_a_smoothing_spline_and_not_with_the_interpolating_
         .unwrap()
         .replace("fit = \"smoothing-spline\"", "fit = \"spline\"")
         .replace("noise_mm = 0.005", "");
-    let dir = scratch("interpolating");
+    let dir = scratch("interpolating", Scratch::Absent);
     fs::create_dir_all(&dir).unwrap();
     fs::copy(config.with_file_name("blade.csv"), dir.join("blade.csv")).unwrap();
     fs::write(dir.join("scan.toml"), text).unwrap();
@@ -711,7 +706,7 @@ fn the_noisy_blade_scans_with_a_smoothing_spline_and_not_with_the_interpolating_
 
 /// Writes `points.csv` (section,x,y,z) and `scan.toml` into a scratch folder.
 fn case(name: &str, sections: &[Vec<Vector3<f64>>], config: &str) -> PathBuf {
-    let dir = scratch(&format!("case-{name}"));
+    let dir = scratch(&format!("case-{name}"), Scratch::Absent);
     fs::create_dir_all(&dir).unwrap();
     let mut text = String::from("section,x,y,z\n");
     for (i, pts) in sections.iter().enumerate() {
@@ -901,7 +896,7 @@ fn refusal(name: &str, config: &str, sections: usize) -> String {
         ),
         config,
     );
-    let out = scratch(&format!("refused-{name}"));
+    let out = scratch(&format!("refused-{name}"), Scratch::Absent);
     let result = ScanConfig::read(&path)
         .map_err(lieplan::Error::from)
         .and_then(|c| {

@@ -17,13 +17,8 @@ use std::process::Command;
 
 use lieplan::{Phase, Scan, ScanConfig, ScanTick, WriteOptions};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("lieplan-scan-limits-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{scratch, Scratch};
 
 /// The five arcs, `section,x,y,z`: section i at x = 10i, φ from −40° + 4i° to 40° + 4i° every
 /// 0.5° (φ = 0 at +z, towards +y).
@@ -102,7 +97,7 @@ fn config(edits: &[(&str, &str)]) -> String {
 
 /// Writes `points.csv` and `scan.toml` into a fresh folder; returns the config's path.
 fn case(name: &str, text: &str) -> PathBuf {
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Empty);
     fs::write(dir.join("points.csv"), arcs_csv()).unwrap();
     let path = dir.join("scan.toml");
     fs::write(&path, text).unwrap();
@@ -552,7 +547,7 @@ fn an_acceleration_check_agrees_with_the_ticks_and_allows_their_round_off() {
 #[test]
 fn an_acceleration_beyond_its_limit_is_reported_exceeded_on_its_row() {
     let scan = plan("acceleration-row", &acceleration_at_the_limit()).unwrap();
-    let out = scratch("acceleration-row-out");
+    let out = scratch("acceleration-row-out", Scratch::Empty);
     scan.write(&out, &WriteOptions::default()).unwrap();
     let page = fs::read_to_string(out.join("report.html")).unwrap();
     let row = report_row(&page, "track acceleration").expect("a track acceleration row");

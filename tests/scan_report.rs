@@ -16,6 +16,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use common::xml::{parse_xml, points, El};
+use common::{scratch, Scratch};
 use lieplan::report::scan_plots::{phase_colour_hex, SCAN_PLOT_FILES};
 use lieplan::report::scan_recorder::{ScanRecorder, ScanSeries, MAX_BANDS};
 use lieplan::scan::{Phase, ScanConfig, ScanTick};
@@ -33,9 +34,7 @@ fn root() -> &'static Path {
 fn blade(name: &str) -> (Scan, PathBuf) {
     let config = ScanConfig::read(root().join("examples/blade-scan/blade-scan.toml")).unwrap();
     let scan = Scan::new(&config).unwrap();
-    let dir =
-        std::env::temp_dir().join(format!("lieplan-scan-report-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
+    let dir = scratch(name, Scratch::Absent);
     scan.write(&dir, &lieplan::WriteOptions::default()).unwrap();
     (scan, dir)
 }

@@ -10,48 +10,18 @@ use nalgebra::Vector3;
 use serde_json::{json, Value};
 
 mod common;
+use common::{floats, Noise};
 
 /// scipy's answers to `cases`, or `None` when skipped visibly.
 fn scipy(cases: Vec<Value>) -> Option<Vec<Value>> {
-    let python = match common::python() {
-        Ok(p) => p,
-        Err(why) => {
-            common::skip("smoothing oracle", "LIEPLAN_SKIP_SCIPY", &why);
-            return None;
-        }
-    };
-    let v = common::run_oracle(
-        &python,
+    let request = json!({ "cases": cases });
+    let v = common::oracle(
+        "smoothing oracle",
+        "LIEPLAN_SKIP_SCIPY",
         "tests/oracle/smoothing_oracle.py",
-        &json!({ "cases": cases }),
-    );
+        &request,
+    )?;
     Some(v["results"].as_array().unwrap().clone())
-}
-
-/// A seeded generator of uniform and Gaussian numbers (xorshift64*, Box-Muller): no RNG crate.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn gauss(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 /// A profile over x with uneven spacing and noise σ = 0.05: y = 3 sin(x/4) + x²/100.

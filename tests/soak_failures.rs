@@ -9,24 +9,11 @@
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 mod common;
+use common::{lieplan, scratch, tmpfs_or_skip, Scratch};
 use std::time::{Duration, Instant};
-
-fn lieplan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args(args)
-        .output()
-        .expect("the lieplan binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-lost-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("a scratch folder");
-    dir
-}
 
 /// Every entry under `dir` (relative path → bytes; folders as `None`).
 fn snapshot(dir: &Path) -> BTreeMap<String, Option<Vec<u8>>> {
@@ -106,7 +93,7 @@ fn good_run(dir: &Path, out: &Path) -> BTreeMap<String, Option<Vec<u8>>> {
 
 #[test]
 fn an_unreachable_pose_leaves_earlier_results_whole() {
-    let dir = scratch("unreachable");
+    let dir = scratch("unreachable", Scratch::Empty);
     let out = dir.join("out");
     let before = good_run(&dir, &out);
     // from the demo's start 3 m along x: the arm (reach 1.55 m) loses the tool part-way
@@ -135,7 +122,7 @@ fn an_unreachable_pose_leaves_earlier_results_whole() {
 
 #[test]
 fn a_joint_limit_leaves_earlier_results_whole() {
-    let dir = scratch("limit");
+    let dir = scratch("limit", Scratch::Empty);
     let out = dir.join("out");
     let before = good_run(&dir, &out);
     // the same start, 20 m/s: every joint speed limit is far exceeded, auto_slow is off
@@ -169,7 +156,7 @@ fn a_joint_limit_leaves_earlier_results_whole() {
 /// entries are hidden `.lieplan-*.tmp` files.
 #[test]
 fn a_killed_run_leaves_earlier_results_whole() {
-    let dir = scratch("killed");
+    let dir = scratch("killed", Scratch::Empty);
     let out = dir.join("out");
     let before = good_run(&dir, &out);
     // 10 km at 100 mm/s: 10⁶ ticks, seconds of work, killed as soon as its first file grows
@@ -231,44 +218,21 @@ fn a_killed_run_leaves_earlier_results_whole() {
     fs::remove_dir_all(&dir).expect("clean up");
 }
 
-/// A tmpfs of 4 MiB, unmounted on drop (a report with its 3D view is about 1.4 MB, and a
-/// run writes its files beside the earlier ones before it replaces them).
-struct Tmpfs(PathBuf);
-
-impl Tmpfs {
-    fn mount(dir: &Path) -> Option<Tmpfs> {
-        fs::create_dir_all(dir).ok()?;
-        let ok = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", "size=4m", "tmpfs", dir.to_str()?])
-            .stderr(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false);
-        ok.then(|| Tmpfs(dir.to_path_buf()))
-    }
-}
-
-impl Drop for Tmpfs {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
-        let _ = fs::remove_dir(&self.0);
-    }
-}
-
 /// A full disk at every stage (a trajectory, a figure, the summary): exit 1, the file named,
 /// and the folder exactly as it was. Needs `mount -t tmpfs` (root); fails otherwise unless LIEPLAN_SKIP_TMPFS=1.
 #[test]
 fn a_full_disk_leaves_earlier_results_whole() {
-    let dir = scratch("full");
-    let Some(disk) = Tmpfs::mount(&dir.join("disk")) else {
-        common::skip(
-            "a_full_disk_leaves_earlier_results_whole",
-            "LIEPLAN_SKIP_TMPFS",
-            "cannot mount a tmpfs here (not root?)",
-        );
+    let dir = scratch("full", Scratch::Empty);
+    // 4 MiB: a report with its 3D view is about 1.4 MB, and a run writes its files beside
+    // the earlier ones before it replaces them
+    let Some(disk) = tmpfs_or_skip(
+        "a_full_disk_leaves_earlier_results_whole",
+        &dir.join("disk"),
+        4,
+    ) else {
         return;
     };
-    let out = disk.0.join("out");
+    let out = disk.path().join("out");
     // 20 mm without the robot fits in 4 MiB with its report (~1.4 MB with the 3D view)
     let good = config(&dir, "good.toml", [0.0; 3], [20.0, 0.0, 0.0], false);
     let o = lieplan(&[

@@ -11,18 +11,14 @@
 
 use std::fs;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
 use lieplan::io::points::read_points;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-scale-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("a scratch folder");
-    dir
-}
+mod common;
+use common::{scratch, Scratch};
 
 /// A CSV of `n` points on a gentle curve, x = 0.001·i mm (every point distinct).
 fn write_points(path: &Path, n: usize) {
@@ -51,7 +47,7 @@ fn best_read_s(path: &Path, n: usize, runs: usize) -> f64 {
 #[test]
 #[ignore = "writes 150 MB; run with --ignored"]
 fn five_million_points_read_in_linear_time() {
-    let dir = scratch("points");
+    let dir = scratch("points", Scratch::Empty);
     let (small, big) = (1_000_000, 5_000_000);
     let (p1, p5) = (dir.join("1m.csv"), dir.join("5m.csv"));
     write_points(&p1, small);
@@ -73,7 +69,7 @@ fn five_million_points_read_in_linear_time() {
 /// costs), quadratic 64; 3 × 8 leaves room for a loaded machine and still catches it.
 #[test]
 fn point_files_read_in_linear_time_at_a_small_size() {
-    let dir = scratch("points-small");
+    let dir = scratch("points-small", Scratch::Empty);
     let (small, big) = (10_000, 80_000);
     let (p1, p8) = (dir.join("10k.csv"), dir.join("80k.csv"));
     write_points(&p1, small);
@@ -93,7 +89,7 @@ fn point_files_read_in_linear_time_at_a_small_size() {
 /// no output folder.
 #[test]
 fn a_plan_beyond_the_tick_limit_is_refused_at_once() {
-    let dir = scratch("ticks");
+    let dir = scratch("ticks", Scratch::Empty);
     let config = dir.join("huge.toml");
     fs::write(
         &config,

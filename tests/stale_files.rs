@@ -6,24 +6,12 @@
 use std::collections::BTreeSet;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod common;
+use common::{lieplan, scratch, Scratch};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-stale-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn lieplan(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 /// Every file under `dir`, relative, the manifest included.
@@ -76,7 +64,7 @@ fn config(dir: &Path, compare: &str) -> PathBuf {
 
 #[test]
 fn a_run_without_the_report_removes_the_earlier_report() {
-    let dir = scratch("no-report");
+    let dir = scratch("no-report", Scratch::Empty);
     let out = dir.join("out");
     let cfg = config(&dir, r#"["geodesic"]"#);
     let cfg = cfg.to_str().unwrap();
@@ -116,7 +104,7 @@ fn a_run_without_the_report_removes_the_earlier_report() {
 
 #[test]
 fn a_rival_no_longer_compared_loses_its_file_and_a_users_file_stays() {
-    let dir = scratch("rival");
+    let dir = scratch("rival", Scratch::Empty);
     let out = dir.join("out");
     let both = config(&dir, r#"["geodesic", "euler-xyz"]"#);
     let one = config(&dir, r#"["geodesic"]"#);
@@ -148,7 +136,7 @@ fn a_rival_no_longer_compared_loses_its_file_and_a_users_file_stays() {
 
 #[test]
 fn a_failed_run_removes_nothing() {
-    let dir = scratch("failed");
+    let dir = scratch("failed", Scratch::Empty);
     let out = dir.join("out");
     let cfg = config(&dir, r#"["geodesic"]"#);
     let o = out.to_str().unwrap();
@@ -179,7 +167,7 @@ fn a_failed_run_removes_nothing() {
 /// paths, folders and links are ignored, and only plain files inside are ever removed.
 #[test]
 fn a_tampered_manifest_removes_nothing_outside_the_folder() {
-    let dir = scratch("tampered");
+    let dir = scratch("tampered", Scratch::Empty);
     let out = dir.join("out");
     let cfg = config(&dir, r#"["geodesic"]"#);
     let o = out.to_str().unwrap();

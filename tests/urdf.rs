@@ -16,6 +16,8 @@ use lieplan::robot::{Robot, RobotConfig, RobotError};
 use nalgebra::IsometryMatrix3;
 use proptest::prelude::*;
 
+use common::{scratch, Scratch};
+
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/urdf")
@@ -224,19 +226,12 @@ fn joints_of(out: &Path, file: &str) -> Vec<[f64; 6]> {
         .collect()
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lieplan-urdf-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 /// `lieplan <command>` with `[robot] model = ...` and the same config with `urdf = ...` (the
 /// file copied beside the config, as a user keeps it): the same joints on every tick, to
 /// 1e-9 rad (both routes solve the same OPW model; they differ by rounding in the offsets,
 /// ~1e-16).
 fn same_joints(command: &str, name: &str, config: &str, preset: &str, file: &str) {
-    let dir = temp_dir(name);
+    let dir = scratch(name, Scratch::Empty);
     std::fs::copy(data(file), dir.join(file)).unwrap();
     let with_preset = dir.join("preset.toml");
     let with_urdf = dir.join("urdf.toml");
@@ -484,7 +479,7 @@ fn a_joint_without_limits_needs_them_from_the_config() {
         "<joint name=\"joint_6\" type=\"revolute\">",
         "<joint name=\"joint_6\" type=\"continuous\">",
     );
-    let dir = temp_dir("continuous");
+    let dir = scratch("continuous", Scratch::Empty);
     std::fs::write(dir.join("arm.urdf"), &text).unwrap();
     let config = |extra: &str| {
         let mut c = robot_config(&format!("{}{extra}", robot_text("urdf = \"arm.urdf\"")));
@@ -556,7 +551,7 @@ fn broken_xml_is_refused_with_its_line() {
 /// exits non-zero.
 #[test]
 fn the_cli_refuses_a_non_opw_urdf_in_one_line() {
-    let dir = temp_dir("cli-refusal");
+    let dir = scratch("cli-refusal", Scratch::Empty);
     let file = "ur5e_like_not_opw.urdf";
     std::fs::copy(data(file), dir.join(file)).unwrap();
     let config = dir.join("ur.toml");
@@ -619,7 +614,7 @@ fn a_file_with_four_digit_right_angles_is_accepted_and_its_deviation_reported() 
 /// same tool poses and the same IK solutions on spread joints (1e-9 mm, rad).
 #[test]
 fn a_flange_frame_off_the_opw_convention_is_composed_into_the_tool() {
-    let dir = temp_dir("flange");
+    let dir = scratch("flange", Scratch::Empty);
     let text = abb_with(
         "<origin xyz=\"0 0 0\" rpy=\"0 1.5707963267948966 0\"/>",
         "<origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>",

@@ -12,6 +12,9 @@ use lieplan::report::verdict::{self, VerdictKind};
 use nalgebra::{Rotation3, Unit, Vector3};
 use serde_json::Value;
 
+mod common;
+use common::floats;
+
 /// The rounding of the view's numbers: 0.01 mm for the tool point, 0.1 mm for the arm's.
 const ROUNDING_MM: f64 = 0.005 + 0.05 * 1.75;
 
@@ -45,14 +48,6 @@ fn view_data(dir: &Path) -> (String, Value) {
     let end = start + html[start..].find("</script>").expect("its end");
     let data = serde_json::from_str(&html[start..end]).expect("JSON");
     (html, data)
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("an array")
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect()
 }
 
 fn v3(a: &[f64], i: usize) -> Vector3<f64> {

@@ -39,13 +39,13 @@ pub fn chromium_or_skip(test: &str) -> Option<PathBuf> {
     found
 }
 
-pub fn scratch(name: &str) -> PathBuf {
+/// The browser tests' scratch folder `name`, made empty, one per process: under
+/// `target/tmp/browser/`, where README.md says the screenshots land.
+pub fn work_folder(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
         .join("browser")
         .join(format!("{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
+    super::scratch::fresh(dir, super::Scratch::Empty)
 }
 
 /// Runs Chromium headless with the flags that work here and a fresh profile; returns stdout.

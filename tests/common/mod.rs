@@ -1,8 +1,24 @@
-//! Shared test helpers: proptest strategies and fixtures.
+//! Shared test helpers: proptest strategies and fixtures, visible skips; scratch folders and
+//! tmpfs mounts (`scratch.rs`), the lieplan binary (`binary.rs`), the Python oracles
+//! (`oracle.rs`) and seeded noise (`noise.rs`).
 #![allow(dead_code)]
 
+pub mod binary;
 pub mod browser;
+pub mod noise;
+pub mod oracle;
+pub mod scratch;
 pub mod xml;
+
+// each test file uses some of these (the whole of `common` is compiled into every one)
+#[allow(unused_imports)]
+pub use binary::{lieplan, lieplan_ok};
+#[allow(unused_imports)]
+pub use noise::Noise;
+#[allow(unused_imports)]
+pub use oracle::{floats, oracle, python, run_oracle};
+#[allow(unused_imports)]
+pub use scratch::{scratch, tmpfs_or_skip, Scratch, Tmpfs};
 
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
@@ -117,63 +133,6 @@ pub fn skip(test: &str, var: &str, why: &str) {
             let _ = writeln!(f, "{line}");
         }
     }
-}
-
-/// The Python interpreter of the test oracles: `$LIEPLAN_PYTHON`, else the venv that
-/// scripts/test.sh builds (`target/venv/bin/python`). Never a bare `python3`, which may lack
-/// the pinned packages of tests/oracle/requirements.txt. `Err` says what is missing.
-pub fn python() -> Result<std::path::PathBuf, String> {
-    if let Some(p) = std::env::var_os("LIEPLAN_PYTHON") {
-        let p = std::path::PathBuf::from(p);
-        return if p.is_file() {
-            Ok(p)
-        } else {
-            Err(format!("LIEPLAN_PYTHON={} is not a file", p.display()))
-        };
-    }
-    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/venv/bin/python");
-    if venv.is_file() {
-        Ok(venv)
-    } else {
-        Err(format!(
-            "no Python oracle: LIEPLAN_PYTHON is unset and {} does not exist",
-            venv.display()
-        ))
-    }
-}
-
-/// Runs the Python oracle `script` (a path under tests/oracle/) with `python`, the JSON
-/// `request` on its stdin, and returns its JSON answer; fails the test with the script's
-/// stderr (and the fix) when it does not succeed. Every oracle test speaks to Python this way.
-pub fn run_oracle(
-    python: &std::path::Path,
-    script: &str,
-    request: &serde_json::Value,
-) -> serde_json::Value {
-    use std::io::Write as _;
-    use std::process::{Command, Stdio};
-    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(script);
-    let mut child = Command::new(python)
-        .arg(&script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
-    child
-        .stdin
-        .take()
-        .expect("the oracle's stdin")
-        .write_all(request.to_string().as_bytes())
-        .expect("the request written");
-    let out = child.wait_with_output().expect("the oracle finishes");
-    assert!(
-        out.status.success(),
-        "{} failed (scripts/test.sh builds the venv with tests/oracle/requirements.txt): {}",
-        script.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("the oracle answers JSON")
 }
 
 /// The property tests' config: `cases` cases from a fixed seed, so that a CI failure replays
