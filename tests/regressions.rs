@@ -1,6 +1,7 @@
 //! Regression tests: every failure found by the hardening work (the soak tests in
-//! `tests/soak*.rs`, the fuzz targets in `fuzz/`, and the nothing-lost checks of
-//! `docs/hardening.md`), each named by what it protects and commented with its origin.
+//! `tests/soak.rs`, `tests/large_inputs.rs` and `tests/atomic_output.rs`, the fuzz targets in
+//! `fuzz/`, and the nothing-lost checks of `docs/hardening.md`), each named by what it protects
+//! and commented with its origin.
 
 use std::fs;
 use std::path::{Path, PathBuf};

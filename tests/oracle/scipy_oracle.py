@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent oracle for tests/oracle.rs: scipy.spatial.transform on the same inputs.
+"""Independent oracle for tests/scipy_rotations.rs: scipy.spatial.transform on the same inputs.
 
 Reads JSON from stdin: {"rotations": [[9 floats row-major], ...],
                         "demo": {"a0": [9], "an": [9], "l": [fractions]}}

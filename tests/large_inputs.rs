@@ -3,7 +3,7 @@
 //! temporary folder (and removes it), so it is ignored by default:
 //!
 //! ```sh
-//! cargo test --release --test soak_scale -- --ignored --nocapture
+//! cargo test --release --test large_inputs -- --ignored --nocapture
 //! ```
 //!
 //! The 10⁷-tick plan's memory is measured on the binary with `/usr/bin/time -v`
