@@ -1,4 +1,4 @@
-//! Issue 20, "Paths no test reaches": auto_slow's failure paths and the joint acceleration
+//! Paths no other test reaches: auto_slow's failure paths and the joint acceleration
 //! limits, end to end through `Plan::new`, each refusal compared with what the plan's own
 //! joints (`Plan::ticks`) say, re-derived here.
 //!

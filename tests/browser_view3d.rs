@@ -1,4 +1,4 @@
-//! The report's 3D view (issue 14) as a user sees it, in headless Chromium with WebGL through
+//! The report's 3D view (docs/report.md) as a user sees it, in headless Chromium with WebGL through
 //! SwiftShader (`--use-angle=swiftshader --enable-unsafe-swiftshader`): once the view is ready
 //! an injected script reads the canvas's pixels (their variance: not blank), moves the view to
 //! the middle and the last frame as the slider does (the pixels must change), and reports any

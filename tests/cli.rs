@@ -985,7 +985,7 @@ fn bench_runs_at_small_sizes() {
     assert!(!scratch.exists(), "{}", scratch.display());
 }
 
-/// Issue 16: bench refuses what means nothing (exit 2, a usage error) and honours --json with
+/// bench refuses what means nothing (exit 2, a usage error) and honours --json with
 /// --lines.
 #[test]
 fn bench_refuses_meaningless_sizes_and_honours_json_everywhere() {
@@ -1013,7 +1013,7 @@ fn bench_refuses_meaningless_sizes_and_honours_json_everywhere() {
     assert!((per_tick - wall * 1e9 / 2000.0).abs() <= 1e-9 * per_tick);
 }
 
-/// Issue 16: the demo's first line says what happens to the printed A_N and where it is
+/// The demo's first line says what happens to the printed A_N and where it is
 /// explained, instead of a bare "is refused" on a successful run.
 #[test]
 fn the_demo_says_which_a_n_it_plans_with() {
@@ -1033,7 +1033,7 @@ fn the_demo_says_which_a_n_it_plans_with() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// Issue 16: refusals the library cannot place name the config and key, or `--out`.
+/// Refusals the library cannot place name the config and key, or `--out`.
 #[test]
 fn refusals_name_the_config_key_or_the_out_argument() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -1097,7 +1097,7 @@ fn refusals_name_the_config_key_or_the_out_argument() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Issue 16: `demo --write-config` writes demo.toml as a person would: each matrix and each
+/// `demo --write-config` writes demo.toml as a person would: each matrix and each
 /// list on one line, and it cites the repository's own errata.
 #[test]
 fn the_written_demo_config_reads_as_a_person_writes_it() {

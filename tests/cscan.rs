@@ -1,4 +1,4 @@
-//! The C-scan grid (issue 19): closed forms on a cylinder scanned round its circumference —
+//! The C-scan grid (docs/cscan.md): closed forms on a cylinder scanned round its circumference —
 //! pulses exactly `pitch_mm` apart in surface arc length, the pulse rate v·R/(R + h)/pitch,
 //! a gap on every pair of lines 4 mm apart under a 2 mm beam at 25 % overlap and none with
 //! `index_mm = 1.2` — every pulse's time and pose against its two ticks, the files, and the

@@ -426,7 +426,7 @@ fn svg_texts(path: &Path) -> Vec<String> {
         .collect()
 }
 
-/// The review of issue 14: line-auto-slow plans one method (the geodesic) on a path too
+/// A review of the report: line-auto-slow plans one method (the geodesic) on a path too
 /// short to cruise; its empty comparison figures are said to be empty, not drawn as empty
 /// axes, its out-of-plane panel (±1.7e-16) is called round-off, and the captions describe
 /// what is drawn. leading-edge's rate-y and rate-z (round-off beside rate-x) are said to be

@@ -305,7 +305,7 @@ fn a_plan_from_text_resolves_points_against_its_folder() {
     assert!(e.to_string().contains("unknown field `speed`"), "{e}");
 }
 
-/// Issue 16: the warning about the principal log near π concerns Algorithm 1 only: a plan
+/// The warning about the principal log near π concerns Algorithm 1 only: a plan
 /// that does not plan it is not warned.
 #[test]
 fn the_near_pi_warning_is_given_only_when_algorithm_1_is_planned() {

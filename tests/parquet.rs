@@ -1,4 +1,4 @@
-//! `--format parquet` (issue 17): the demo, every example plan and the blade scan written as
+//! `--format parquet`: the demo, every example plan and the blade scan written as
 //! CSV and as Parquet, then read back by pyarrow (tests/oracle/parquet_oracle.py), an
 //! independent reader: the same tables, columns and rows, int64 `k` and `section`, a
 //! dictionary-encoded string `phase`, every float bit for bit the CSV's, the summary in the
@@ -118,7 +118,7 @@ fn pyarrow_reads_every_parquet_file_equal_to_the_csv() {
         &serde_json::json!({ "cases": request }),
     );
     // demo 4 tables, blade-section 2, cubic-unordered 1, leading-edge 1, line-auto-slow 2, scan 1
-    // (and the blade scan's triggers, issue 19)
+    // (and the blade scan's C-scan triggers, docs/cscan.md)
     let files = answer["files"].as_u64().unwrap();
     assert!(files >= 11, "{answer}");
     assert!(answer["values"].as_u64().unwrap() > 1_000_000, "{answer}");

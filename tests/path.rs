@@ -1,4 +1,4 @@
-//! Scan curves against closed-form and independent answers (issue 3): a line's length, a
+//! Scan curves against closed-form and independent answers (docs/fitting.md): a line's length, a
 //! circle reproduced by the spline, a parabola's arc length in closed form, polynomial arc
 //! lengths by an independent composite Simpson rule, exact recovery of polynomials of degree
 //! 1 to 5, refusal of degenerate fits, and placement |arc(X_0, X_k) − S_k| < 1e-9 mm.
@@ -996,7 +996,7 @@ proptest! {
                 let len = section.length_mm;
                 let kind = section.curve.kind();
                 // At 1e300 a polynomial's placements are observed up to 5e-9 of the length off
-                // the arc asked (its powers of u overflow without scaling; issue 20, reported),
+                // the arc asked (its powers of u overflow without scaling; reported, not fixed),
                 // so there the contract is only checked to 1e-8.
                 let rel = if scale > 1e200 { 1e-8 } else { 1e-12 };
                 prop_assert!(len.is_finite() && len >= lieplan::path::MIN_LENGTH_MM, "{}: {}", kind, len);

@@ -1,6 +1,6 @@
-//! Point files (issue 3): CSV with a header naming x, y, z, whitespace `.xyz`/`.txt`, comments,
-//! and every refusal naming the file and the line. Inputs in tests/data/points/, each with a
-//! comment saying what it holds.
+//! Point files (docs/conventions.md, "Files read"): CSV with a header naming x, y, z,
+//! whitespace `.xyz`/`.txt`, comments, and every refusal naming the file and the line.
+//! Inputs in tests/data/points/, each with a comment saying what it holds.
 
 mod common;
 use std::io::Write;

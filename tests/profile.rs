@@ -207,7 +207,7 @@ fn no_step_outside_the_ticks() {
     }
 }
 
-/// Issue 16: a huge tick count is printed in scientific notation, not as 300 digits.
+/// A huge tick count is printed in scientific notation, not as 300 digits.
 #[test]
 fn huge_tick_counts_read_as_a_person_writes_them() {
     let text = Profile::new(1e300, &limits(1e-3, 1.0, 1.0))

@@ -1,4 +1,4 @@
-//! Issue 16, "Refused, not planned": inputs whose values are finite but far outside any cell
+//! Refused, not planned: inputs whose values are finite but far outside any cell
 //! are refused by name before anything reads them, so every value a plan computes stays
 //! finite and no input makes lieplan run without end (the report included). Each case runs
 //! the binary: exit 1, one line on stderr naming the config key (or the file and line), and
@@ -152,7 +152,7 @@ fn huge_coordinates_are_refused_by_name() {
 
 #[test]
 fn the_range_check_gives_the_right_reason_for_tiny_and_huge_points() {
-    // Issue 16: a spline through 1e300 coordinates was "singular"; the range check comes first
+    // a spline through 1e300 coordinates was once "singular" (docs/hardening.md); the range check comes first
     let text = with(
         "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
         "points = \"points.csv\"\nfit = \"spline\"",
@@ -165,7 +165,7 @@ fn the_range_check_gives_the_right_reason_for_tiny_and_huge_points() {
     assert!(e.contains("is out of range"), "{e}");
 }
 
-/// Issue 16: a scan config given to `plan` (and the reverse) says which command it is for.
+/// A scan config given to `plan` (and the reverse) says which command it is for.
 #[test]
 fn a_config_of_the_other_command_says_so() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -194,7 +194,7 @@ fn a_config_of_the_other_command_says_so() {
     }
 }
 
-/// Issue 16: consecutive duplicate points dropped by a spline are counted and said, not hidden
+/// Consecutive duplicate points dropped by a spline are counted and said, not hidden
 /// behind the raw count.
 #[test]
 fn dropped_duplicate_points_are_counted_and_warned_about() {

@@ -1,4 +1,4 @@
-//! Issue 20, "Paths no test reaches": the numbers a real run's report.html prints, read off the
+//! Paths no other test reaches: the numbers a real run's report.html prints, read off the
 //! page's text and compared with the same run's summary.json, for the demo, for
 //! examples/blade-section and for the blade scan's table of lines, all through the binary.
 //!

@@ -1260,7 +1260,7 @@ fn follower_time_per_tick() {
     );
 }
 
-/// Issue 16: a frame given by its position alone is not rotated, as a frame left out is the
+/// A frame given by its position alone is not rotated, as a frame left out is the
 /// identity (it was refused as having no orientation).
 #[test]
 fn a_frame_with_a_position_alone_is_not_rotated() {

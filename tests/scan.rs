@@ -1,4 +1,4 @@
-//! Whole-blade scans (issue 8): the example covers every section at normal incidence with the
+//! Whole-blade scans (docs/scan.md): the example covers every section at normal incidence with the
 //! standoff held, every axis within its limits, the joints continuous, the lines alternating;
 //! closed forms on a cylinder and a cone; the modes (travel/line, tilt); refusals by name.
 //!

@@ -1,4 +1,4 @@
-//! Issue 20, "Paths no test reaches": the scan's external-axis limits where they bind.
+//! Paths no other test reaches: the scan's external-axis limits where they bind.
 //!
 //! Every expected value here is derived from the scan's own ticks (`Scan::ticks`, the rows of
 //! `scan.csv`) or from the closed form of the quantised trapezoid, never read back from the
@@ -635,7 +635,7 @@ fn a_joint_speed_limit_too_low_refuses_the_scan_naming_tick_joint_and_excess() {
     let out = path.parent().unwrap().join("out");
     let run = run_cli(&path, &out);
     assert_eq!(run.status.code(), Some(1));
-    // the command line names the config and the key at fault (issue 16) before the message
+    // the command line names the config and the key at fault before the message
     assert_eq!(
         String::from_utf8(run.stderr).unwrap(),
         format!(
@@ -706,7 +706,7 @@ fn a_refused_scan_leaves_an_earlier_scans_folder_byte_identical() {
     }
 }
 
-/// `robot.auto_slow = true` in a scan (issue 15): joint speed limits that the permissive
+/// `robot.auto_slow = true` in a scan (slowing only where needed): joint speed limits that the permissive
 /// scan's lines break (80 % of each joint's largest speed on a line) but its transitions keep
 /// (5 % above their largest) are met by slowing the lines, locally (the default) or each as a
 /// whole; every joint speed, taken from the ticks' joints, is then within its limit, and the

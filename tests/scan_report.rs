@@ -1,4 +1,4 @@
-//! The scan report's figures (issue 14): the time plots of `examples/blade-scan` hold their
+//! The scan report's figures (docs/report.md): the time plots of `examples/blade-scan` hold their
 //! limit lines at the config's values, their drawn peaks are the summary's checks, the phases
 //! are shaded, no series is drawn at whole pixels only and no axis repeats a tick label; the
 //! raster is in part coordinates, each line drawn from its first to its last tick; the
@@ -235,7 +235,7 @@ fn the_time_plots_are_written_and_shown() {
         );
     }
     assert!(page.contains("<h2>Over time</h2>"));
-    // issue 14: "tool speed relative to the base has no limit but says within"
+    // a review found "tool speed relative to the base has no limit but says within"
     let row = page
         .lines()
         .find(|l| l.contains("<td>tool speed relative to the base</td>"))

@@ -1,4 +1,4 @@
-//! Issue 15, "Slow only where needed": `motion.slowdown = "local"` against closed forms.
+//! Slow only where needed: `motion.slowdown = "local"` against closed forms.
 //!
 //! The part: three identical sections, 10 mm apart along x, each a flat of 50 mm (z = 0),
 //! a convex arc of radius R = 10 mm turning the normal by 60°, and a straight tangent of

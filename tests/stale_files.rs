@@ -1,4 +1,4 @@
-//! A folder describes one run (issue 16): planning into a folder that holds an earlier run
+//! A folder describes one run: planning into a folder that holds an earlier run
 //! removes that run's files this run does not write (by the folder's manifest, once the new
 //! files are in place), never a file lieplan did not write, and trusts its manifest no further
 //! than a plain file inside the folder.

@@ -1,4 +1,4 @@
-//! The data of the report's 3D view (issue 14) and the verdict at the top of the page, read
+//! The data of the report's 3D view (docs/report.md) and the verdict at the top of the page, read
 //! back from `report.html` as the viewer gets them: at most about 2,000 frames sampled from
 //! the ticks, the last tick among them; the arm's chain (computed in Rust from the OPW forward
 //! kinematics) ends at the tick's tool point; a scan's arm ends at the tool point turned by the

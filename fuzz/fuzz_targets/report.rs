@@ -1,4 +1,4 @@
-//! The report driven from plan inputs (issue 16): a config (and optionally point-file text
+//! The report driven from plan inputs: a config (and optionally point-file text
 //! after a NUL byte, as for the `plan` target) is planned with the report on, inline, into a
 //! scratch folder that is dropped uncommitted.
 //!

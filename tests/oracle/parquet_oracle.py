@@ -22,7 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-INTS = {"k", "section", "line", "i"}  # line and i: triggers (issue 19)
+INTS = {"k", "section", "line", "i"}  # line and i: the C-scan's triggers
 DICTIONARY = {"PLAIN_DICTIONARY", "RLE_DICTIONARY"}
 
 
