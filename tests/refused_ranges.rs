@@ -1,12 +1,14 @@
-//! Issue 16, "Refused, not planned": inputs whose values are finite but far outside any cell
+//! Refused, not planned: inputs whose values are finite but far outside any cell
 //! are refused by name before anything reads them, so every value a plan computes stays
 //! finite and no input makes lieplan run without end (the report included). Each case runs
 //! the binary: exit 1, one line on stderr naming the config key (or the file and line), and
 //! no output folder.
 
 use std::fs;
-use std::path::PathBuf;
 use std::process::Command;
+
+mod common;
+use common::{scratch, Scratch};
 
 const BASE: &str = r#"
 [motion]
@@ -23,17 +25,10 @@ start = { euler_xyz_deg = [180.0, 0.0, 0.0] }
 end = { euler_xyz_deg = [170.0, 10.0, 0.0] }
 "#;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lieplan-ranges-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// Plans `text` (with `points.csv` = `points` beside it) and returns stderr; asserts the
 /// refusal's shape.
 fn refused(name: &str, text: &str, points: Option<&str>) -> String {
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Empty);
     let config = dir.join("plan.toml");
     fs::write(&config, text).unwrap();
     if let Some(p) = points {
@@ -79,7 +74,7 @@ fn a_huge_rotation_vector_is_refused_by_name() {
         "end = { euler_xyz_deg = [170.0, 10.0, 0.0] }",
         "end = { rotation_vector = [17000.0, 0.0, 0.0] }",
     );
-    let dir = scratch("rotvec-ok");
+    let dir = scratch("rotvec-ok", Scratch::Empty);
     fs::write(dir.join("plan.toml"), ok).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
         .args(["plan", dir.join("plan.toml").to_str().unwrap(), "--out"])
@@ -157,7 +152,7 @@ fn huge_coordinates_are_refused_by_name() {
 
 #[test]
 fn the_range_check_gives_the_right_reason_for_tiny_and_huge_points() {
-    // Issue 16: a spline through 1e300 coordinates was "singular"; the range check comes first
+    // a spline through 1e300 coordinates was once "singular" (docs/hardening.md); the range check comes first
     let text = with(
         "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
         "points = \"points.csv\"\nfit = \"spline\"",
@@ -170,7 +165,7 @@ fn the_range_check_gives_the_right_reason_for_tiny_and_huge_points() {
     assert!(e.contains("is out of range"), "{e}");
 }
 
-/// Issue 16: a scan config given to `plan` (and the reverse) says which command it is for.
+/// A scan config given to `plan` (and the reverse) says which command it is for.
 #[test]
 fn a_config_of_the_other_command_says_so() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -199,11 +194,11 @@ fn a_config_of_the_other_command_says_so() {
     }
 }
 
-/// Issue 16: consecutive duplicate points dropped by a spline are counted and said, not hidden
+/// Consecutive duplicate points dropped by a spline are counted and said, not hidden
 /// behind the raw count.
 #[test]
 fn dropped_duplicate_points_are_counted_and_warned_about() {
-    let dir = scratch("duplicates");
+    let dir = scratch("duplicates", Scratch::Empty);
     let text = with(
         "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
         "points = \"points.csv\"\nfit = \"spline\"",

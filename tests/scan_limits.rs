@@ -1,4 +1,4 @@
-//! Issue 20, "Paths no test reaches": the scan's external-axis limits where they bind.
+//! Paths no other test reaches: the scan's external-axis limits where they bind.
 //!
 //! Every expected value here is derived from the scan's own ticks (`Scan::ticks`, the rows of
 //! `scan.csv`) or from the closed form of the quantised trapezoid, never read back from the
@@ -17,13 +17,8 @@ use std::process::Command;
 
 use lieplan::{Phase, Scan, ScanConfig, ScanTick, WriteOptions};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("lieplan-scan-limits-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{scratch, Scratch};
 
 /// The five arcs, `section,x,y,z`: section i at x = 10i, φ from −40° + 4i° to 40° + 4i° every
 /// 0.5° (φ = 0 at +z, towards +y).
@@ -102,7 +97,7 @@ fn config(edits: &[(&str, &str)]) -> String {
 
 /// Writes `points.csv` and `scan.toml` into a fresh folder; returns the config's path.
 fn case(name: &str, text: &str) -> PathBuf {
-    let dir = scratch(name);
+    let dir = scratch(name, Scratch::Empty);
     fs::write(dir.join("points.csv"), arcs_csv()).unwrap();
     let path = dir.join("scan.toml");
     fs::write(&path, text).unwrap();
@@ -552,7 +547,7 @@ fn an_acceleration_check_agrees_with_the_ticks_and_allows_their_round_off() {
 #[test]
 fn an_acceleration_beyond_its_limit_is_reported_exceeded_on_its_row() {
     let scan = plan("acceleration-row", &acceleration_at_the_limit()).unwrap();
-    let out = scratch("acceleration-row-out");
+    let out = scratch("acceleration-row-out", Scratch::Empty);
     scan.write(&out, &WriteOptions::default()).unwrap();
     let page = fs::read_to_string(out.join("report.html")).unwrap();
     let row = report_row(&page, "track acceleration").expect("a track acceleration row");
@@ -640,7 +635,7 @@ fn a_joint_speed_limit_too_low_refuses_the_scan_naming_tick_joint_and_excess() {
     let out = path.parent().unwrap().join("out");
     let run = run_cli(&path, &out);
     assert_eq!(run.status.code(), Some(1));
-    // the command line names the config and the key at fault (issue 16) before the message
+    // the command line names the config and the key at fault before the message
     assert_eq!(
         String::from_utf8(run.stderr).unwrap(),
         format!(
@@ -711,7 +706,7 @@ fn a_refused_scan_leaves_an_earlier_scans_folder_byte_identical() {
     }
 }
 
-/// `robot.auto_slow = true` in a scan (issue 15): joint speed limits that the permissive
+/// `robot.auto_slow = true` in a scan (slowing only where needed): joint speed limits that the permissive
 /// scan's lines break (80 % of each joint's largest speed on a line) but its transitions keep
 /// (5 % above their largest) are met by slowing the lines, locally (the default) or each as a
 /// whole; every joint speed, taken from the ticks' joints, is then within its limit, and the

@@ -1,4 +1,4 @@
-//! The scan report's figures (issue 14): the time plots of `examples/blade-scan` hold their
+//! The scan report's figures (docs/report.md): the time plots of `examples/blade-scan` hold their
 //! limit lines at the config's values, their drawn peaks are the summary's checks, the phases
 //! are shaded, no series is drawn at whole pixels only and no axis repeats a tick label; the
 //! raster is in part coordinates, each line drawn from its first to its last tick; the
@@ -16,6 +16,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use common::xml::{parse_xml, points, El};
+use common::{scratch, Scratch};
 use lieplan::report::scan_plots::{phase_colour_hex, SCAN_PLOT_FILES};
 use lieplan::report::scan_recorder::{ScanRecorder, ScanSeries, MAX_BANDS};
 use lieplan::scan::{Phase, ScanConfig, ScanTick};
@@ -33,9 +34,7 @@ fn root() -> &'static Path {
 fn blade(name: &str) -> (Scan, PathBuf) {
     let config = ScanConfig::read(root().join("examples/blade-scan/blade-scan.toml")).unwrap();
     let scan = Scan::new(&config).unwrap();
-    let dir =
-        std::env::temp_dir().join(format!("lieplan-scan-report-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
+    let dir = scratch(name, Scratch::Absent);
     scan.write(&dir, &lieplan::WriteOptions::default()).unwrap();
     (scan, dir)
 }
@@ -236,7 +235,7 @@ fn the_time_plots_are_written_and_shown() {
         );
     }
     assert!(page.contains("<h2>Over time</h2>"));
-    // issue 14: "tool speed relative to the base has no limit but says within"
+    // a review found "tool speed relative to the base has no limit but says within"
     let row = page
         .lines()
         .find(|l| l.contains("<td>tool speed relative to the base</td>"))

@@ -1,4 +1,4 @@
-//! The data of the report's 3D view (issue 14) and the verdict at the top of the page, read
+//! The data of the report's 3D view (docs/report.md) and the verdict at the top of the page, read
 //! back from `report.html` as the viewer gets them: at most about 2,000 frames sampled from
 //! the ticks, the last tick among them; the arm's chain (computed in Rust from the OPW forward
 //! kinematics) ends at the tick's tool point; a scan's arm ends at the tool point turned by the
@@ -11,6 +11,9 @@ use std::process::Command;
 use lieplan::report::verdict::{self, VerdictKind};
 use nalgebra::{Rotation3, Unit, Vector3};
 use serde_json::Value;
+
+mod common;
+use common::floats;
 
 /// The rounding of the view's numbers: 0.01 mm for the tool point, 0.1 mm for the arm's.
 const ROUNDING_MM: f64 = 0.005 + 0.05 * 1.75;
@@ -45,14 +48,6 @@ fn view_data(dir: &Path) -> (String, Value) {
     let end = start + html[start..].find("</script>").expect("its end");
     let data = serde_json::from_str(&html[start..end]).expect("JSON");
     (html, data)
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("an array")
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect()
 }
 
 fn v3(a: &[f64], i: usize) -> Vector3<f64> {
