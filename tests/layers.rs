@@ -36,7 +36,18 @@ const LAYERS: &[&[&str]] = &[
 /// scan file imports only from its own floor or below, and the sub-modules of one floor do
 /// not import each other in a circle. `src/scan/mod.rs` stands above every floor unless a
 /// floor names it as `mod`.
-const SCAN_FLOORS: &[&[&str]] = &[];
+const SCAN_FLOORS: &[&[&str]] = &[
+    &["error"],
+    &["checks", "sections"],
+    &["surface"],
+    &["index", "setup"],
+    &["axes"],
+    &["line"],
+    &["legs"],
+    &["layout", "cscan"],
+    &["ticks"],
+    &["slowdown", "summary"],
+];
 
 fn layer(module: &str) -> Option<usize> {
     LAYERS.iter().position(|l| l.contains(&module))
@@ -110,7 +121,6 @@ fn circles(g: &Graph, within: impl Fn(&graph::File) -> bool) -> Vec<String> {
 }
 
 #[test]
-#[ignore = "enabled by the scan restructuring"]
 fn no_library_files_import_each_other_in_a_circle() {
     let g = crate_graph();
     let found = circles(&g, |_| true);
@@ -225,7 +235,6 @@ fn floor_breaches(g: &Graph, floors: &[&[&str]]) -> Vec<String> {
 }
 
 #[test]
-#[ignore = "enabled by the scan restructuring"]
 fn the_scan_s_files_import_down_its_floors() {
     let g = crate_graph();
     let found = floor_breaches(&g, SCAN_FLOORS);
