@@ -78,7 +78,7 @@ fn npm_ci(web: &Path) {
     match run {
         Ok(o) if o.status.success() => {}
         Ok(o) => fail(&format!(
-            "`npm ci` in web/ failed ({}): {} (lieplan's report needs three.js from the npm registry once; or build with --no-default-features)",
+            "`npm ci` in web/ failed ({}): {} (lieplan's report needs three.js from the npm registry once; or build with --no-default-features --features cli)",
             o.status,
             String::from_utf8_lossy(&o.stderr)
                 .lines()
@@ -87,7 +87,7 @@ fn npm_ci(web: &Path) {
                 .trim()
         )),
         Err(_) => fail(
-            "lieplan's report needs node and npm (npm ci in web/): install them (e.g. apt-get install nodejs npm), or build with --no-default-features",
+            "lieplan's report needs node and npm (npm ci in web/): install them (e.g. apt-get install nodejs npm), or build with --no-default-features --features cli",
         ),
     }
 }
