@@ -3,9 +3,9 @@
 //! `lieplan demo` does without the report.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::io::output::OutputDir;
-use lieplan::planner::PlanSetup;
-use lieplan::{demo, FileNames, Plan, WriteOptions};
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::planner::PlanSetup;
+use lieplan::{testing::demo, FileNames, Plan, WriteOptions};
 
 fn bench(c: &mut Criterion) {
     let dir = std::env::temp_dir().join(format!("lieplan-bench-demo-{}", std::process::id()));

@@ -4,8 +4,8 @@
 //! test in tests/points.rs, which a loaded machine made fail; a complexity is measured here.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use lieplan::io::csv::{RowWriter, TrajectoryRow};
 use lieplan::so3;
+use lieplan::testing::csv::{RowWriter, TrajectoryRow};
 use nalgebra::Vector3;
 use std::hint::black_box;
 use std::io::Write as _;
@@ -73,7 +73,7 @@ fn bench_read(c: &mut Criterion) {
             let path = dir.join(format!("points-{n}.{ext}"));
             write_points(&path, n, csv);
             group.bench_with_input(BenchmarkId::new(ext, n), &path, |b, path| {
-                b.iter(|| black_box(lieplan::io::points::read_points(path).map(|s| s.len())))
+                b.iter(|| black_box(lieplan::testing::points::read_points(path).map(|s| s.len())))
             });
         }
     }

@@ -2,9 +2,9 @@
 //! the fuzzer's wild quintic (tests/data/fuzz_slow_cusp.toml; docs/hardening.md, finding 8).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::demo;
-use lieplan::path::{self, Section};
 use lieplan::profile::{Limits, Profile};
+use lieplan::testing::demo;
+use lieplan::testing::path::{self, Section};
 use nalgebra::Vector3;
 use std::hint::black_box;
 
@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     }
     // A degree-5 fit whose terms cancel 10⁶-fold: 16 ms a tick before finding 8 was fixed.
     let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fuzz_slow_cusp.txt");
-    let wild = lieplan::io::points::read_points(std::path::Path::new(data)).unwrap();
+    let wild = lieplan::testing::points::read_points(std::path::Path::new(data)).unwrap();
     let curve = path::fit_polynomial(&wild.points, 5, None).unwrap();
     let section = Section::new(
         curve,

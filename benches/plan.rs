@@ -1,8 +1,11 @@
 //! Each orientation method, per pose, on the paper's end poses.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::orientation::Method;
-use lieplan::{demo, so3, tol};
+use lieplan::Method;
+use lieplan::{
+    so3,
+    testing::{demo, tol},
+};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

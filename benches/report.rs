@@ -2,8 +2,8 @@
 //! figure and the page, rendered in memory.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::demo::fixture::{synthetic, SyntheticPlan};
-use lieplan::report::render_report;
+use lieplan::testing::demo::fixture::{synthetic, SyntheticPlan};
+use lieplan::testing::report::render_report;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

@@ -1,10 +1,10 @@
 //! IK per tick along the demo's plan, continuing from the previous tick.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lieplan::orientation::Method;
-use lieplan::planner::PlanSetup;
-use lieplan::robot::Robot;
-use lieplan::{demo, profile::Profile};
+use lieplan::testing::planner::PlanSetup;
+use lieplan::testing::robot::Robot;
+use lieplan::Method;
+use lieplan::{profile::Profile, testing::demo};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

@@ -39,19 +39,6 @@ where
     Option::<Vec<T>>::deserialize(d)?.map(exact).transpose()
 }
 
-/// `[[T; C]; R]`, every row and the row count checked.
-pub fn matrix<'de, D, T, const R: usize, const C: usize>(d: D) -> Result<[[T; C]; R], D::Error>
-where
-    D: Deserializer<'de>,
-    T: Deserialize<'de>,
-{
-    let rows = Vec::<Vec<T>>::deserialize(d)?
-        .into_iter()
-        .map(exact)
-        .collect::<Result<Vec<[T; C]>, D::Error>>()?;
-    exact(rows)
-}
-
 /// `Option<[[T; C]; R]>` (use with `#[serde(default)]`).
 pub fn option_matrix<'de, D, T, const R: usize, const C: usize>(
     d: D,

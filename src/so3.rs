@@ -15,19 +15,42 @@ use crate::tol;
 pub enum So3Error {
     /// An entry is NaN or infinite.
     #[error("matrix entry [{row}][{col}] is not finite ({value})")]
-    NotFinite { row: usize, col: usize, value: f64 },
+    NotFinite {
+        /// Row of the entry, from 0.
+        row: usize,
+        /// Column of the entry, from 0.
+        col: usize,
+        /// The entry.
+        value: f64,
+    },
     /// det ≤ 0: a reflection or a singular matrix, not a rotation.
     #[error("matrix is not a rotation: its determinant is {det:.6} (a rotation has +1)")]
-    NotProperRotation { det: f64 },
+    NotProperRotation {
+        /// det M.
+        det: f64,
+    },
     /// |MᵀM − I| (Frobenius) above the tolerance.
     #[error("matrix is not orthogonal: |MᵀM - I| = {deviation:.3e} exceeds the tolerance {tolerance:.1e}")]
-    NotOrthogonal { deviation: f64, tolerance: f64 },
+    NotOrthogonal {
+        /// |MᵀM − I|, Frobenius.
+        deviation: f64,
+        /// The largest deviation accepted.
+        tolerance: f64,
+    },
     /// A quaternion whose norm is not within tolerance of 1.
     #[error("quaternion norm is {norm:.9}, not within {tolerance:.0e} of 1")]
-    NotUnitQuaternion { norm: f64, tolerance: f64 },
+    NotUnitQuaternion {
+        /// The quaternion's norm.
+        norm: f64,
+        /// The largest |norm − 1| accepted.
+        tolerance: f64,
+    },
     /// A non-finite angle or vector component.
     #[error("{what} is not finite")]
-    NonFiniteInput { what: &'static str },
+    NonFiniteInput {
+        /// The input, as the message names it.
+        what: &'static str,
+    },
 }
 
 /// hat(ω): the antisymmetric matrix of eq. (7), so that hat(ω)·v = ω × v.

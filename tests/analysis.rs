@@ -1,10 +1,16 @@
 //! The orientation analysis against closed forms: eq. (29)'s trapezoid of the paper's rate,
 //! the geodesic's constant-axis angular velocity, Algorithm 1's coplanar axes, distances.
 
-use lieplan::analysis::{plane_normal, Comparison, Track};
-use lieplan::orientation::Method;
 use lieplan::profile::{Limits, Profile};
-use lieplan::{demo, so3, tol};
+use lieplan::Method;
+use lieplan::{
+    so3,
+    testing::{demo, tol},
+};
+use lieplan::{
+    summary::Comparison,
+    testing::analysis::{plane_normal, Track},
+};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::TAU;
 
@@ -177,7 +183,7 @@ fn a_half_turn_between_the_end_poses_is_warned_of_when_the_geodesic_is_planned()
     };
     let warnings = |method: &str, compare: &str| {
         let file = std::path::Path::new("half-turn.toml");
-        let config = lieplan::io::config::Config::parse(&text(method, compare), file).unwrap();
+        let config = lieplan::config::Config::parse(&text(method, compare), file).unwrap();
         let plan =
             lieplan::Plan::new(&lieplan::PlanConfig::from_config(config, file, None)).unwrap();
         plan.summary().warnings.clone()
@@ -237,7 +243,7 @@ fn the_paper_rate_follows_the_rotation_vector_through_a_half_turn() {
 /// u(θ + 2πn), n in −3..=3, is closer.
 #[test]
 fn unwrapping_keeps_the_rotation_and_picks_the_nearest_branch() {
-    use lieplan::analysis::unwrap_rotation_vector;
+    use lieplan::testing::analysis::unwrap_rotation_vector;
     let mut seed = 0x9E37_79B9_7F4A_7C15u64;
     let mut next = || {
         seed ^= seed << 13;

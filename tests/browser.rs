@@ -16,9 +16,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lieplan::demo::fixture;
-use lieplan::io::output::OutputDir;
-use lieplan::report::{self, write_report};
+use lieplan::testing::demo::fixture;
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::report::{self, write_report};
 
 mod common;
 use common::browser::*;

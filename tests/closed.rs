@@ -8,9 +8,11 @@
 
 use std::f64::consts::TAU;
 
-use lieplan::path::smoothing::{Smoother, Smoothing};
-use lieplan::path::{fit_points, CubicSpline, Curve, FitSpec, OutlierRule, SmoothingSpline};
-use lieplan::scan::surface::{Surface, Warm};
+use lieplan::testing::path::{
+    fit_points, CubicSpline, Curve, FitSpec, OutlierRule, SmoothingSpline,
+};
+use lieplan::testing::path::{Smoother, Smoothing};
+use lieplan::testing::scan::surface::{Surface, Warm};
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 

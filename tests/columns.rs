@@ -1,12 +1,14 @@
 //! The column lists of README.md and docs/*.md are the library's tables
-//! (`lieplan::tick::columns`), so that the documentation cannot drift from the files: each
+//! (`lieplan::testing::tick::columns`), so that the documentation cannot drift from the files: each
 //! header line quoted exactly, each abbreviated list (`r11..r33`, `q1..q6`) once expanded, and
 //! the first cells of each column table, with the unit of every column named in its row.
 
 use std::fs;
 use std::path::Path;
 
-use lieplan::tick::columns::{Column, Table, JOINTS, SCAN, SCAN_JOINTS, TRAJECTORY, TRIGGERS};
+use lieplan::testing::tick::columns::{
+    Column, Table, JOINTS, SCAN, SCAN_JOINTS, TRAJECTORY, TRIGGERS,
+};
 
 fn doc(path: &str) -> String {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);

@@ -7,10 +7,10 @@
 use std::fs;
 use std::path::PathBuf;
 
-use lieplan::io::output::OutputDir;
-use lieplan::scan::{ScanConfig, ScanTick};
-use lieplan::tick::Trigger;
+use lieplan::testing::output::OutputDir;
+use lieplan::Trigger;
 use lieplan::{Scan, WriteOptions};
+use lieplan::{ScanConfig, ScanTick};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 mod common;
@@ -141,11 +141,11 @@ fn every_pulse_lies_between_its_two_ticks_on_their_geodesic() {
     let mut worst = 0.0f64;
     for p in pulses(&scan) {
         let k = p.k as usize;
-        assert_eq!(ticks[k].phase, lieplan::scan::Phase::Scan);
+        assert_eq!(ticks[k].phase, lieplan::Phase::Scan);
         let tau = p.t_s / period - p.k as f64;
         // k is the tick at or before t (tau in [0, 1), to the round-off of t/T ~ 1e-12)
         assert!((-1e-9..1.0).contains(&tau), "tau {tau} at pulse {p:?}");
-        let want = if k + 1 < ticks.len() && ticks[k + 1].phase == lieplan::scan::Phase::Scan {
+        let want = if k + 1 < ticks.len() && ticks[k + 1].phase == lieplan::Phase::Scan {
             lieplan::so3::geodesic(&rot(&ticks[k]), &rot(&ticks[k + 1]), tau.max(0.0))
         } else {
             rot(&ticks[k])
@@ -247,10 +247,7 @@ fn a_pulser_limit_slows_the_line_to_pitch_times_prf_on_the_surface() {
 fn the_triggers_file_has_the_issue_header_and_a_row_per_pulse_in_csv_and_parquet() {
     let scan = plan("files", &[0.0, 4.0], GRID);
     let n = scan.summary().cscan.as_ref().unwrap().pulses;
-    for format in [
-        lieplan::io::sink::OutputFormat::Csv,
-        lieplan::io::sink::OutputFormat::Parquet,
-    ] {
+    for format in [lieplan::OutputFormat::Csv, lieplan::OutputFormat::Parquet] {
         let out = scratch(
             &format!("files-out-{}", format.extension()),
             Scratch::Absent,
@@ -265,7 +262,7 @@ fn the_triggers_file_has_the_issue_header_and_a_row_per_pulse_in_csv_and_parquet
         dir.commit().unwrap();
         let name = format.file_name("triggers");
         assert!(files.contains(&name), "{files:?}");
-        if format == lieplan::io::sink::OutputFormat::Csv {
+        if format == lieplan::OutputFormat::Csv {
             let text = fs::read_to_string(out.join(&name)).unwrap();
             let mut lines = text.lines();
             assert_eq!(
@@ -370,10 +367,7 @@ fn index_mm_1_2_fills_the_gaps_with_lines_interpolated_on_the_surface() {
     // scan.csv's section column holds the line number of an interpolated line, and every
     // pulse of every line lies on the cylinder at its line's x
     let mut seen = std::collections::BTreeSet::new();
-    for t in scan
-        .ticks()
-        .filter(|t| t.phase == lieplan::scan::Phase::Scan)
-    {
+    for t in scan.ticks().filter(|t| t.phase == lieplan::Phase::Scan) {
         seen.insert(t.section);
     }
     let want: Vec<i64> = (0..15)

@@ -9,7 +9,10 @@
 //! round-off; joints are compared to 1e-9 rad (as tests/robot.rs does), far below the 1e-3 rad
 //! per tick that the paths move and far above round-off.
 
-use lieplan::robot::{Configuration, Robot, RobotConfig, RobotError};
+use lieplan::{
+    config::RobotConfig,
+    testing::robot::{Configuration, Robot, RobotError},
+};
 use nalgebra::{Rotation3, Vector3};
 use serde::Deserialize;
 
@@ -65,7 +68,7 @@ fn drift(q0: &[f64; 6], k: u64) -> [f64; 6] {
 
 /// Follows `n` ticks of the drift from `q0` and returns the checks, asserting on the way that
 /// every tick's joints are the generating ones.
-fn follow(robot: &Robot, q0: &[f64; 6], n: u64, what: &str) -> lieplan::robot::RobotChecks {
+fn follow(robot: &Robot, q0: &[f64; 6], n: u64, what: &str) -> lieplan::summary::RobotChecks {
     let mut f = robot.follower(1e-3).expect("follower");
     for k in 0..=n {
         let q = drift(q0, k);
@@ -387,7 +390,7 @@ fn from_the_back_shoulder(
     r: &Rotation3<f64>,
     pa: &Vector3<f64>,
     pb: &Vector3<f64>,
-) -> (lieplan::robot::RobotChecks, [f64; 6]) {
+) -> (lieplan::summary::RobotChecks, [f64; 6]) {
     let probe = robot(opw, &[0.0; 6]);
     let back = probe
         .solutions(pa, r)

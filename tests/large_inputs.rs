@@ -15,7 +15,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-use lieplan::io::points::read_points;
+use lieplan::testing::points::read_points;
 
 mod common;
 use common::{scratch, Scratch};

@@ -8,7 +8,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use lieplan::{
-    demo, FileNames, Method, Plan, PlanConfig, Scan, ScanConfig, ScanTick, Tick, WriteOptions,
+    testing::demo, FileNames, Method, Plan, PlanConfig, Scan, ScanConfig, ScanTick, Tick,
+    WriteOptions,
 };
 
 mod common;

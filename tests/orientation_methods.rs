@@ -4,8 +4,8 @@
 mod common;
 
 use common::rotation;
-use lieplan::orientation::{slerp, Method};
 use lieplan::so3;
+use lieplan::{testing::orientation::slerp, Method};
 use nalgebra::{Rotation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::PI;

@@ -10,8 +10,8 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use lieplan::io::output::OutputDir;
-use lieplan::{demo, FileNames, OutputFormat, Plan, WriteError, WriteOptions};
+use lieplan::testing::output::OutputDir;
+use lieplan::{testing::demo, FileNames, OutputFormat, Plan, WriteError, WriteOptions};
 
 mod common;
 use common::{scratch, tmpfs_or_skip, Scratch};
@@ -287,11 +287,11 @@ fn a_failed_parquet_write_leaves_no_file() {
 /// `plan.ticks()`, across the row groups' seams, and the summary is in the footer.
 #[test]
 fn a_long_plan_spans_row_groups_and_reads_back_equal_to_its_ticks() {
-    use lieplan::io::parquet::{ROW_GROUP_ROWS, SUMMARY_KEY};
+    use lieplan::testing::parquet::{ROW_GROUP_ROWS, SUMMARY_KEY};
     use parquet::file::reader::{FileReader, SerializedFileReader};
     use parquet::record::RowAccessor;
 
-    let mut setup = lieplan::planner::PlanSetup::new(&demo::plan_config()).unwrap();
+    let mut setup = lieplan::testing::planner::PlanSetup::new(&demo::plan_config()).unwrap();
     setup.methods.rivals.clear();
     // the demo's 1004.9 mm at 6.7 m/s: about 150,000 ticks of 1 ms
     setup.limits.max_velocity_mm_s = 6.7;

@@ -6,7 +6,7 @@
 mod common;
 use std::f64::consts::PI;
 
-use lieplan::path::{
+use lieplan::testing::path::{
     distinct_count, fit_polynomial, fit_spline, line, polyline, Curve, PathError, Section,
 };
 use nalgebra::Vector3;
@@ -999,7 +999,7 @@ proptest! {
                 // the arc asked (its powers of u overflow without scaling; reported, not fixed),
                 // so there the contract is only checked to 1e-8.
                 let rel = if scale > 1e200 { 1e-8 } else { 1e-12 };
-                prop_assert!(len.is_finite() && len >= lieplan::path::MIN_LENGTH_MM, "{}: {}", kind, len);
+                prop_assert!(len.is_finite() && len >= lieplan::testing::path::MIN_LENGTH_MM, "{}: {}", kind, len);
                 let (lo, hi) = (section.u_start.min(section.u_end), section.u_start.max(section.u_end));
                 let mut cur = section.cursor();
                 let mut prev_u = section.u_start;

@@ -6,10 +6,10 @@ mod common;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use lieplan::io::points::{
+use lieplan::testing::path::fit_polynomial;
+use lieplan::testing::points::{
     parse_points, read_points, read_points_as, PointFormat, PointSet, PointsError,
 };
-use lieplan::path::fit_polynomial;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 

@@ -7,7 +7,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lieplan::io::output::{OutputDir, OutputError};
+use lieplan::testing::output::{OutputDir, OutputError};
 
 mod common;
 use common::{scratch, Scratch};
@@ -501,8 +501,8 @@ const CLOSEST_ON_SPLINE: &[SplineCase] = &[
 /// `nearest::closest` never refines it.
 #[test]
 fn closest_parameter_of_a_point_on_a_spline_finds_it() {
-    use lieplan::path::{fit_spline, Section};
     use lieplan::profile::{Limits, Profile};
+    use lieplan::testing::path::{fit_spline, Section};
     use nalgebra::Vector3;
     let mut misses = Vec::new();
     for (case, points, [t, v, a]) in CLOSEST_ON_SPLINE {
@@ -547,8 +547,8 @@ fn closest_parameter_of_a_point_on_a_spline_finds_it() {
 /// threshold.
 #[test]
 fn euler_xyz_end_pose_near_gimbal_lock_keeps_the_contract() {
-    use lieplan::orientation::Method;
     use lieplan::so3;
+    use lieplan::Method;
     use nalgebra::Rotation3;
     for (alpha, beta, gamma) in [
         (-1.5664224953115504, 1.5707963267938976, 2.51704530294005),
@@ -597,7 +597,7 @@ fn data(name: &str) -> PathBuf {
 /// config silently drops extra values.
 #[test]
 fn an_array_with_extra_values_is_refused_by_name() {
-    use lieplan::io::config::Config;
+    use lieplan::config::Config;
     let path = data("fuzz_extra_array_values.toml");
     let text = fs::read_to_string(&path).unwrap();
     // both arrays are too long: the refusal names the one toml reaches first, by line and column
@@ -694,7 +694,7 @@ fn a_closed_stdout_is_no_panic() {
 /// its terms (5e-7 mm/mm) over the 1.9 mm of u planned; measured 4.3e-9 mm.
 #[test]
 fn a_wild_quintic_fit_keeps_exact_arc_lengths() {
-    use lieplan::planner::PlanSetup;
+    use lieplan::testing::planner::PlanSetup;
     use lieplan::{Plan, PlanConfig, WriteOptions};
     let path = data("fuzz_slow_cusp.toml");
     let prepared = PlanSetup::new(&PlanConfig::read(&path).unwrap()).unwrap();

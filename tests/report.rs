@@ -8,14 +8,14 @@
 
 use std::collections::BTreeMap;
 
-use lieplan::analysis::{Comparison, Sample};
-use lieplan::demo::fixture;
-use lieplan::io::output::OutputDir;
-use lieplan::orientation::{Method, Methods, PerMethod};
-use lieplan::report::{
+use lieplan::testing::demo::fixture;
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::report::{
     self, method_colour_hex, render_report, write_report, JointLimitsForPlot, Recorder,
     RenderedFile, ReportError, ReportInput, Series,
 };
+use lieplan::{summary::Comparison, testing::analysis::Sample};
+use lieplan::{Method, Methods, PerMethod};
 use nalgebra::{Rotation3, Vector3};
 
 mod common;

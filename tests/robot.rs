@@ -9,9 +9,12 @@
 mod common;
 use std::f64::consts::PI;
 
-use lieplan::robot::{
-    demo_robot_config, presets, LimitKind, Robot, RobotConfig, RobotError,
-    FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
+use lieplan::{
+    config::RobotConfig,
+    testing::robot::{
+        demo_robot_config, presets, LimitKind, Robot, RobotError, FK_POSITION_TOLERANCE_MM,
+        FK_ROTATION_TOLERANCE_RAD,
+    },
 };
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
@@ -889,7 +892,7 @@ fn summary_json_has_the_issue_keys() {
         .expect("fk");
     let mut f = robot.follower(0.001).expect("follower");
     f.step(0, 0.0, &p, &r).expect("tick");
-    let json = serde_json::to_value(lieplan::robot::RobotReport {
+    let json = serde_json::to_value(lieplan::summary::RobotReport {
         robot: robot.params_summary(),
         checks: f.finish(),
         fk_coplanarity_residual: None,
@@ -1030,7 +1033,7 @@ fn summary_json_has_the_issue_keys() {
         let (p, r) = robot.forward_tool(q).expect("fk");
         f.step(k as u64, k as f64 * 0.001, &p, &r).expect("tick");
     }
-    let json = serde_json::to_value(lieplan::robot::RobotReport {
+    let json = serde_json::to_value(lieplan::summary::RobotReport {
         robot: robot.params_summary(),
         checks: f.finish(),
         fk_coplanarity_residual: None,
@@ -1153,7 +1156,7 @@ fn demo_robot_follows_the_scan() {
         prev = Some(sample.q);
         assert_eq!(
             robot.configuration(&sample.q),
-            lieplan::robot::Configuration {
+            lieplan::testing::robot::Configuration {
                 shoulder: 1,
                 elbow: 1,
                 wrist: 1

@@ -11,11 +11,14 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use lieplan::io::output::OutputDir;
-use lieplan::path::{fit_polynomial, Curve};
 use lieplan::profile::Profile;
-use lieplan::robot::Robot;
-use lieplan::scan::{ScanConfig, ScanError, SCAN_HEADER, SCAN_JOINT_COLUMNS};
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::path::{fit_polynomial, Curve};
+use lieplan::testing::robot::Robot;
+use lieplan::{
+    testing::csv::{SCAN_HEADER, SCAN_JOINT_COLUMNS},
+    ScanConfig, ScanError,
+};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 mod common;
@@ -215,7 +218,7 @@ fn example_whole_line() -> &'static Run {
 fn example_curves() -> &'static Vec<Curve> {
     static CURVES: OnceLock<Vec<Curve>> = OnceLock::new();
     CURVES.get_or_init(|| {
-        let set = lieplan::io::points::read_points(
+        let set = lieplan::testing::points::read_points(
             &Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan/blade.csv"),
         )
         .unwrap();
@@ -998,7 +1001,7 @@ fn the_header_constant_names_every_column() {
 fn the_scan_report_page_shows_the_raster_and_every_line() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let config_path = root.join("examples/blade-scan/blade-scan.toml");
-    let config = lieplan::scan::ScanConfig::read(&config_path).unwrap();
+    let config = lieplan::ScanConfig::read(&config_path).unwrap();
     let dir = std::env::temp_dir().join(format!("lieplan-scan-report-{}", std::process::id()));
     let planned = lieplan::Scan::new(&config).unwrap();
     let files = planned

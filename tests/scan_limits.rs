@@ -472,7 +472,7 @@ fn a_speed_at_its_limit_far_from_zero_is_within_and_an_exceeded_one_is_shown() {
     check.ratio = Some(1.01);
     check.within = false;
     exceeded.checks.all_within = false;
-    let page = lieplan::report::scan_page::page(&exceeded, "exceeded");
+    let page = lieplan::testing::report::scan_page::page(&exceeded, "exceeded");
     let row = report_row(&page, "track speed").expect("a track speed row");
     assert_eq!(
         row,

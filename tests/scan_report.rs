@@ -17,10 +17,10 @@ use std::path::{Path, PathBuf};
 
 use common::xml::{parse_xml, points, El};
 use common::{scratch, Scratch};
-use lieplan::report::scan_plots::{phase_colour_hex, SCAN_PLOT_FILES};
-use lieplan::report::scan_recorder::{ScanRecorder, ScanSeries, MAX_BANDS};
-use lieplan::scan::{Phase, ScanConfig, ScanTick};
+use lieplan::testing::report::scan_plots::{phase_colour_hex, SCAN_PLOT_FILES};
+use lieplan::testing::report::scan_recorder::{ScanRecorder, ScanSeries, MAX_BANDS};
 use lieplan::Scan;
+use lieplan::{Phase, ScanConfig, ScanTick};
 
 /// Pixels a value read off a figure may be from its true place (module docs).
 const PX_TOL: f64 = 1.05;
@@ -143,7 +143,7 @@ fn charts(els: &[El]) -> Vec<Chart> {
             _ => {}
         }
     }
-    let red = lieplan::report::limit_colour_hex();
+    let red = lieplan::testing::report::limit_colour_hex();
     for e in els {
         let text = e.text.trim();
         if e.name == "text" && !text.is_empty() && text.parse::<f64>().is_ok() {
@@ -699,7 +699,7 @@ fn the_recorder_keeps_the_summarys_maxima() {
     for s in [ScanSeries::ProbeSpeed, ScanSeries::JointSpeed(2)] {
         assert!(env(&rec, s).points.len() <= 4 * rec.columns());
     }
-    assert_eq!(rec.columns(), lieplan::report::DEFAULT_COLUMNS);
+    assert_eq!(rec.columns(), lieplan::testing::report::DEFAULT_COLUMNS);
     // one bin a tick: every tick, against the probe speed differenced here
     let e = env(&every, ScanSeries::ProbeSpeed);
     assert_eq!(e.points.len(), ticks.len());

@@ -4,9 +4,9 @@
 //! `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common, `python`); LIEPLAN_SKIP_SCIPY=1
 //! skips visibly.
 
-use lieplan::planner::PlanSetup;
+use lieplan::testing::planner::PlanSetup;
 use lieplan::Plan;
-use lieplan::{demo, so3};
+use lieplan::{so3, testing::demo};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 

@@ -4,8 +4,8 @@
 //! The interpreter is `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common, `python`);
 //! LIEPLAN_SKIP_SCIPY=1 skips the scipy cases visibly.
 
-use lieplan::path::smoothing::{Smoother, Smoothing};
-use lieplan::path::{fit_points, Ends, FitSpec, OutlierRule, SmoothingSpline};
+use lieplan::testing::path::{fit_points, Ends, FitSpec, OutlierRule, SmoothingSpline};
+use lieplan::testing::path::{Smoother, Smoothing};
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 

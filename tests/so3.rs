@@ -111,8 +111,16 @@ fn hat_of_the_basis_satisfies_the_brackets_of_eq_9() {
 
 #[test]
 fn the_paper_matrices_log_to_eqs_33_to_36() {
-    let a0 = so3::try_from_matrix(&lieplan::demo::matrix(&lieplan::demo::A0), 1e-3).unwrap();
-    let an = so3::try_from_matrix(&lieplan::demo::matrix(&lieplan::demo::AN), 1e-3).unwrap();
+    let a0 = so3::try_from_matrix(
+        &lieplan::testing::demo::matrix(&lieplan::testing::demo::A0),
+        1e-3,
+    )
+    .unwrap();
+    let an = so3::try_from_matrix(
+        &lieplan::testing::demo::matrix(&lieplan::testing::demo::AN),
+        1e-3,
+    )
+    .unwrap();
     // The paper prints 4 decimals of logs of 4-decimal, not quite orthogonal matrices: the
     // projected A_0 gives ω_y = 2.87536 where the paper prints 2.8753, so agreement is to one
     // unit of the last printed digit (the routes through the raw matrix differ by that much).
@@ -137,7 +145,7 @@ fn the_paper_matrices_log_to_eqs_33_to_36() {
 
 #[test]
 fn the_printed_eq_32_is_refused_and_the_corrected_one_accepted() {
-    let printed = lieplan::demo::matrix(&lieplan::demo::AN_PRINTED);
+    let printed = lieplan::testing::demo::matrix(&lieplan::testing::demo::AN_PRINTED);
     match so3::try_from_matrix(&printed, 1e-3) {
         Err(so3::So3Error::NotProperRotation { det }) => {
             assert!((det + 0.22).abs() < 0.01, "{det}")
@@ -151,7 +159,7 @@ fn the_printed_eq_32_is_refused_and_the_corrected_one_accepted() {
         msg.contains("determinant") && msg.contains("-0.22"),
         "{msg}"
     );
-    let corrected = lieplan::demo::matrix(&lieplan::demo::AN);
+    let corrected = lieplan::testing::demo::matrix(&lieplan::testing::demo::AN);
     let r = so3::try_from_matrix(&corrected, 1e-3).unwrap();
     assert!(so3::orthonormality_error(r.matrix()) < ROUND_OFF);
     // the projection moves the 4-digit matrix by about its rounding, no more
@@ -280,7 +288,7 @@ proptest! {
     #[test]
     fn away_from_a_half_turn_the_quaternion_is_nalgebras_with_w_made_positive(r in rotation()) {
         let n = UnitQuaternion::from_rotation_matrix(&r).into_inner();
-        prop_assume!(n.w.abs() > lieplan::tol::LOG_AT_PI_SIN);
+        prop_assume!(n.w.abs() > lieplan::testing::tol::LOG_AT_PI_SIN);
         let expected = if n.w < 0.0 { -n } else { n };
         let q = so3::to_quaternion(&r).into_inner();
         prop_assert_eq!(q.coords, expected.coords);

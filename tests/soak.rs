@@ -49,22 +49,22 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use lieplan::analysis::Track;
-use lieplan::io::output::OutputDir;
-use lieplan::orientation::{slerp, Method};
-use lieplan::path::{self, Curve, PathError, Section};
-use lieplan::planner::{LimitError, PlanError, PlanSetup};
 use lieplan::profile::{Limits, Profile, ProfileError};
-use lieplan::robot::{
+use lieplan::testing::analysis::Track;
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::path::{self, Curve, PathError, Section};
+use lieplan::testing::robot::{
     demo_robot_config, Robot, RobotError, FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
 };
 use lieplan::{so3, Methods, Plan, WriteError, WriteOptions};
+use lieplan::{testing::orientation::slerp, Method};
+use lieplan::{testing::planner::PlanSetup, LimitError, PlanError};
 use nalgebra::{Rotation3, Vector3};
 
 /// Pose checks (orthonormality, end poses, geodesic against slerp), entrywise.
 const POSE_TOL: f64 = 1e-12;
 /// Relative tolerance of the profile's limits (`tol::TICK_CEIL_REL`).
-const CEIL_REL: f64 = lieplan::tol::TICK_CEIL_REL;
+const CEIL_REL: f64 = lieplan::testing::tol::TICK_CEIL_REL;
 /// Arc-length placement and distance from the curve, mm (the cursor's documented bound).
 const PLACE_TOL_MM: f64 = 1e-9;
 /// Σ s_k against S_k and L, relative to L.
@@ -353,7 +353,7 @@ fn smooth_points(rng: &mut Rng, length: f64) -> Vec<Vector3<f64>> {
 /// A curve near the demo scan (z = κx², y = 0, |x| ≤ 484 mm), offset by up to 20 mm (or
 /// 1.5 m, out of reach), with the demo's poses at the matching fractions, tilted by up to 0.05 rad.
 fn robot_case(rng: &mut Rng) -> (CurveSpec, Rotation3<f64>, Rotation3<f64>) {
-    let k = lieplan::demo::KAPPA_PER_MM;
+    let k = lieplan::testing::demo::KAPPA_PER_MM;
     let length = rng.log_range(0.01, 900.0);
     let x_a = rng.range(-484.0, 484.0 - length.min(960.0) * 0.95);
     let x_b = (x_a + length).min(484.0);
@@ -385,8 +385,8 @@ fn robot_case(rng: &mut Rng) -> (CurveSpec, Rotation3<f64>, Rotation3<f64>) {
             CurveSpec::Spline { points }
         }
     };
-    let a0 = Rotation3::from_matrix(&lieplan::demo::matrix(&lieplan::demo::A0));
-    let an = Rotation3::from_matrix(&lieplan::demo::matrix(&lieplan::demo::AN));
+    let a0 = Rotation3::from_matrix(&lieplan::testing::demo::matrix(&lieplan::testing::demo::A0));
+    let an = Rotation3::from_matrix(&lieplan::testing::demo::matrix(&lieplan::testing::demo::AN));
     let demo = Method::LieAlgebra.interpolator(&a0, &an);
     let frac = |x: f64| ((x + 484.15) / 968.3).clamp(0.0, 1.0);
     let tilt = |rng: &mut Rng| so3::exp(&(rng.unit_vector() * rng.range(0.0, 0.05)));
@@ -1004,7 +1004,7 @@ fn check_run(
         methods: Methods::new(case.method, case.rivals.iter().copied()),
         robot: robot.cloned(),
         auto_slow: false,
-        slowdown: lieplan::io::config::SlowdownKind::Local,
+        slowdown: lieplan::config::SlowdownKind::Local,
         points: Vec::new(),
         points_source: None,
     };
@@ -1066,7 +1066,7 @@ fn check_run(
     let n = profile.n();
     let traj = parse_csv(
         &fs::read_to_string(dir.join("trajectory.csv")).expect("trajectory.csv"),
-        lieplan::io::csv::TRAJECTORY_HEADER,
+        lieplan::testing::csv::TRAJECTORY_HEADER,
     );
     c.check(traj.len() as u64 == n + 1, || {
         format!("trajectory.csv has {} rows for N = {n}", traj.len())
@@ -1158,7 +1158,7 @@ fn check_run(
     if let Some(r) = robot {
         let joints = parse_csv(
             &fs::read_to_string(dir.join("joints.csv")).expect("joints.csv"),
-            lieplan::io::csv::JOINTS_HEADER,
+            lieplan::testing::csv::JOINTS_HEADER,
         );
         c.check(joints.len() as u64 == n + 1, || "joints.csv rows".into());
         let vmax = r.max_joint_velocity_rad_s();
@@ -1331,7 +1331,7 @@ fn a_profile_beyond_the_tick_limit_is_refused_by_name() {
     };
     match Profile::new(1e6, &limits) {
         Err(ProfileError::TooManyTicks { ticks, limit }) => {
-            assert_eq!(limit, lieplan::tol::MAX_TICKS);
+            assert_eq!(limit, lieplan::testing::tol::MAX_TICKS);
             assert!(ticks > 1e9, "{ticks}");
             let text = ProfileError::TooManyTicks { ticks, limit }.to_string();
             assert!(text.contains("100000000"), "{text}");

@@ -11,8 +11,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use lieplan::robot::urdf::{UrdfArm, UrdfError};
-use lieplan::robot::{Robot, RobotConfig, RobotError};
+use lieplan::testing::robot::urdf::{UrdfArm, UrdfError};
+use lieplan::{
+    config::RobotConfig,
+    testing::robot::{Robot, RobotError},
+};
 use nalgebra::IsometryMatrix3;
 use proptest::prelude::*;
 
@@ -137,7 +140,7 @@ fn the_urdf_gives_the_presets_model_and_limits() {
             .unwrap()
             .params_summary();
         let (po, uo) = (p.opw, u.opw);
-        let lengths = |o: &lieplan::robot::OpwConfig| {
+        let lengths = |o: &lieplan::config::OpwConfig| {
             [o.a1_mm, o.a2_mm, o.b_mm, o.c1_mm, o.c2_mm, o.c3_mm, o.c4_mm]
         };
         for (a, b) in lengths(&po).iter().zip(lengths(&uo)) {

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lieplan::report::verdict::{self, VerdictKind};
+use lieplan::testing::report::verdict::{self, VerdictKind};
 use nalgebra::{Rotation3, Unit, Vector3};
 use serde_json::Value;
 

@@ -4,8 +4,8 @@
 use std::fs;
 use std::path::Path;
 
-use lieplan::io::output::OutputDir;
-use lieplan::{demo, FileNames, Plan, WriteError, WriteOptions};
+use lieplan::testing::output::OutputDir;
+use lieplan::{testing::demo, FileNames, Plan, WriteError, WriteOptions};
 
 mod common;
 use common::{scratch, tmpfs_or_skip, Scratch};

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
-use lieplan::io::config::{Config, KeyErrors};
-use lieplan::robot::Robot;
+use lieplan::config::{Config, KeyErrors};
+use lieplan::testing::robot::Robot;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {

@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use lieplan::io::points::{parse_points, parse_reader, PointFormat, PointSet, MIN_POINTS};
+use lieplan::testing::points::{parse_points, parse_reader, PointFormat, PointSet, MIN_POINTS};
 
 fn check(set: &PointSet) {
     assert!(set.points.len() >= MIN_POINTS);

@@ -13,11 +13,11 @@
 use std::path::{Path, PathBuf};
 
 use libfuzzer_sys::fuzz_target;
-use lieplan::io::config::Config;
-use lieplan::io::output::OutputDir;
-use lieplan::io::points::{parse_points, PointFormat};
-use lieplan::planner::PlanSetup;
+use lieplan::config::Config;
 use lieplan::profile::Profile;
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::planner::PlanSetup;
+use lieplan::testing::points::{parse_points, PointFormat};
 use lieplan::{Plan, PlanConfig, WriteOptions};
 
 fn scratch() -> PathBuf {

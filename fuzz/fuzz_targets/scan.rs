@@ -16,10 +16,10 @@
 use std::path::{Path, PathBuf};
 
 use libfuzzer_sys::fuzz_target;
-use lieplan::io::output::OutputDir;
 use lieplan::profile::Profile;
-use lieplan::scan::{Scan, ScanConfig};
+use lieplan::testing::output::OutputDir;
 use lieplan::WriteOptions;
+use lieplan::{Scan, ScanConfig};
 
 fn scratch() -> PathBuf {
     let base = if Path::new("/dev/shm").is_dir() {

@@ -1,12 +1,12 @@
 //! A plan's or a scan's ticks as one numpy array per column, named and typed by the library's
-//! tables (`lieplan::tick::columns`), filled from the same row arrays the CSV and Parquet
+//! tables (`lieplan::testing::tick::columns`), filled from the same row arrays the CSV and Parquet
 //! writers write (`Tick::trajectory_floats`, `ScanTick::scan_floats`, …).
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use lieplan::tick::columns::{self, Column, ColumnType, Table};
+use lieplan::testing::tick::columns::{self, Column, ColumnType, Table};
 use lieplan::{ScanTick, Tick};
 
 use crate::Refusal;

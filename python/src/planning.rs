@@ -7,10 +7,10 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use lieplan::io::config::{Config, ConfigError};
+use lieplan::config::{Config, ConfigError};
 use lieplan::profile::{Limits, Profile};
-use lieplan::scan::ScanConfig;
-use lieplan::{demo, Error, FileNames, Method, PlanConfig, WriteOptions};
+use lieplan::ScanConfig;
+use lieplan::{testing::demo, Error, FileNames, Method, PlanConfig, WriteOptions};
 
 use crate::columns::TickArrays;
 use crate::{detached, Refusal};
@@ -136,7 +136,7 @@ impl NativePlan {
         detached(py, || {
             let method: Method = method
                 .parse()
-                .map_err(|e: lieplan::orientation::UnknownMethod| e.to_string())?;
+                .map_err(|e: lieplan::testing::orientation::UnknownMethod| e.to_string())?;
             let ticks = self
                 .plan
                 .rival_ticks(method)

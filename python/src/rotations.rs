@@ -1,5 +1,5 @@
 //! `lieplan.so3`: exp, log, distance, Euler angles and interpolation over batches of poses,
-//! each pose computed by the library's own function (`lieplan::so3`, `lieplan::orientation`).
+//! each pose computed by the library's own function (`lieplan::so3`, `lieplan::testing::orientation`).
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use lieplan::so3::{self, So3Error};
-use lieplan::{tol, Method};
+use lieplan::{testing::tol, Method};
 
 use crate::{detached, Refusal};
 
@@ -230,9 +230,12 @@ fn interpolate<'py>(
     l: PyReadonlyArrayDyn<'py, f64>,
     method: &str,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let method: Method = method
-        .parse()
-        .map_err(|e: lieplan::orientation::UnknownMethod| crate::Error::new_err(e.to_string()))?;
+    let method: Method =
+        method
+            .parse()
+            .map_err(|e: lieplan::testing::orientation::UnknownMethod| {
+                crate::Error::new_err(e.to_string())
+            })?;
     let end = |a: &PyReadonlyArrayDyn<'py, f64>, name: &str| -> PyResult<Rotation3<f64>> {
         let (lead, data) = poses(a, &[3, 3], name)?;
         if !lead.is_empty() {

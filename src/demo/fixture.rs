@@ -3,15 +3,6 @@
 //! methods planned on the quantised trapezoid, and — when asked — a made-up six-joint arm
 //! whose joints follow the path fraction smoothly. Everything goes through the same
 //! [`Recorder`] and [`Summary`] a real run fills, so the report drawn from it is a real one.
-//!
-//! ```
-//! use lieplan::demo::fixture;
-//! use lieplan::report::render_report;
-//! let plan = fixture::SyntheticPlan { length_mm: 5.0, robot: true, ..fixture::SyntheticPlan::demo() };
-//! let f = fixture::synthetic(&plan).unwrap();
-//! let files = render_report(&f.input()).unwrap();
-//! assert_eq!(files.last().unwrap().name, "report.html");
-//! ```
 
 use std::collections::BTreeMap;
 
@@ -61,7 +52,9 @@ impl SyntheticPlan {
 
 /// A planned, recorded synthetic run: everything a [`ReportInput`] borrows.
 pub struct Fixture {
+    /// The summary a real run of this plan would write to `summary.json`.
     pub summary: Summary,
+    /// The report's series, recorded tick by tick as a real run records them.
     pub recorder: Recorder,
     /// "Measured" points on the parabola every 0.5 mm of arc (or 200 over a shorter section).
     pub points: Vec<Vector3<f64>>,
@@ -350,4 +343,21 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         paper_table,
         files,
     })
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn the_synthetic_plan_renders_a_report() {
+        use crate::demo::fixture;
+        use crate::report::render_report;
+        let plan = fixture::SyntheticPlan {
+            length_mm: 5.0,
+            robot: true,
+            ..fixture::SyntheticPlan::demo()
+        };
+        let f = fixture::synthetic(&plan).unwrap();
+        let files = render_report(&f.input()).unwrap();
+        assert_eq!(files.last().unwrap().name, "report.html");
+    }
 }

@@ -145,7 +145,7 @@ pub fn points_csv() -> String {
     out
 }
 
-pub use crate::report::PaperRow;
+use crate::report::PaperRow;
 
 fn fmt4(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();

@@ -16,15 +16,25 @@ pub const JOINTS_HEADER: &str = columns::JOINTS.header_line;
 /// angular velocity rad/s in the platform frame.
 #[derive(Debug, Clone, Copy)]
 pub struct TrajectoryRow<'a> {
+    /// Tick index k.
     pub k: u64,
+    /// Time kT, s.
     pub t_s: f64,
+    /// Arc length travelled so far S_k, mm.
     pub s_mm: f64,
+    /// Speed during tick k, mm/s.
     pub v_mm_s: f64,
+    /// l_k = S_k/L, 0 to 1.
     pub l: f64,
+    /// Tool point, mm.
     pub position_mm: &'a Vector3<f64>,
+    /// Tool orientation.
     pub rotation: &'a Rotation3<f64>,
+    /// Tool orientation as a unit quaternion.
     pub quaternion: &'a UnitQuaternion<f64>,
+    /// Tool orientation as a rotation vector, rad.
     pub rotation_vector: &'a Vector3<f64>,
+    /// Angular velocity, rad/s, platform frame.
     pub angular_velocity: &'a Vector3<f64>,
 }
 
@@ -114,6 +124,7 @@ impl RowWriter {
 pub const SCAN_HEADER: &str = columns::SCAN.header;
 
 /// The header of `triggers.csv`, without the newline ([`columns::TRIGGERS`]).
+#[cfg(test)]
 pub const TRIGGERS_HEADER: &str = columns::TRIGGERS.header;
 
 /// The columns appended to [`SCAN_HEADER`] when a robot is configured

@@ -8,7 +8,3 @@ pub mod parquet;
 pub mod points;
 pub mod sink;
 pub mod summary;
-
-/// The strict array readers moved to [`crate::exact`] (below robot/, which uses them); this
-/// path still names them.
-pub use crate::exact;

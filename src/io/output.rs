@@ -20,7 +20,9 @@ pub enum OutputError {
     /// A file system operation failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
@@ -36,7 +38,9 @@ pub enum OutputError {
     /// The Parquet writer failed (an I/O error underneath, or a table it refused).
     #[error("{path}: writing Parquet: {source}")]
     Parquet {
+        /// The Parquet file.
         path: PathBuf,
+        /// The Parquet writer's error.
         #[source]
         source: parquet::errors::ParquetError,
     },

@@ -42,7 +42,10 @@ pub enum TableKind {
     Joints,
     /// `scan`: the 24 columns of [`columns::SCAN`], and the six of [`columns::SCAN_JOINTS`]
     /// when `joints` (a robot follows the scan).
-    Scan { joints: bool },
+    Scan {
+        /// With the joint columns.
+        joints: bool,
+    },
     /// `triggers`: the 23 columns of [`columns::TRIGGERS`].
     Triggers,
 }

@@ -7,7 +7,7 @@
 use crate::io::csv::{Record, RowWriter};
 use crate::io::output::{OutputDir, OutputError, PendingFile};
 use crate::io::parquet::ParquetTable;
-pub use crate::io::parquet::TableKind;
+use crate::io::parquet::TableKind;
 use crate::tick::{ScanTick, Trigger};
 
 /// The format of a run's tables (`trajectory*`, `joints`, `scan`); `summary.json` and the
@@ -43,8 +43,11 @@ impl OutputFormat {
 pub enum Table {
     /// A CSV file and its line buffer.
     Csv {
+        /// Which table, and so its columns.
         kind: TableKind,
+        /// The file, under its temporary name until committed.
         file: PendingFile,
+        /// The line buffer rows are formatted into.
         row: RowWriter,
     },
     /// A Parquet file.

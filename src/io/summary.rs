@@ -51,8 +51,11 @@ impl PoseSummary {
 /// The limits asked for and, when `auto_slow` replanned, by how much they were scaled.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct RequestedLimits {
+    /// Controller period T, s.
     pub period_s: f64,
+    /// Speed limit, mm/s.
     pub max_velocity_mm_s: f64,
+    /// Acceleration limit, mm/s².
     pub max_acceleration_mm_s2: f64,
     /// The s-curve's jerk limit, mm/s³ (absent for the trapezoid; scaled by speed_scale³).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -110,8 +113,9 @@ impl SCurveSummary {
 /// A stretch of the path that a local profile slowed (the summary's `slowdown.stretches`).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct StretchSummary {
-    /// Start and end of the stretch, mm along the path (the probe's path on a scan line).
+    /// Start of the stretch, mm along the path (the probe's path on a scan line).
     pub from_mm: f64,
+    /// End of the stretch, mm along the path.
     pub to_mm: f64,
     /// The lowest speed planned on it, mm/s (the cap × the quantisation's σ).
     pub speed_mm_s: f64,
@@ -172,8 +176,9 @@ pub struct FitSummary {
     pub curve_length_mm: f64,
     /// Length of the scanned section, mm.
     pub length_mm: f64,
-    /// X_0 and X_N, mm.
+    /// X_0, mm.
     pub start_mm: [f64; 3],
+    /// X_N, mm.
     pub end_mm: [f64; 3],
 }
 
@@ -229,7 +234,9 @@ pub struct OutlierSummary {
 /// The file lines of a fit's rejected and suspect points (the first [`LINES_LISTED`]).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct OutlierLines {
+    /// File lines of the points rejected (1-based).
     pub rejected: Vec<usize>,
+    /// File lines of the points flagged suspect but kept (1-based).
     pub suspect: Vec<usize>,
 }
 
@@ -367,9 +374,11 @@ pub struct Summary {
     pub n_accel: u64,
     /// Ticks of cruise.
     pub n_cruise: u64,
+    /// Controller period T, s.
     pub period_s: f64,
     /// L, mm.
     pub length_mm: f64,
+    /// Duration N·T, s.
     pub duration_s: f64,
     /// The speed actually used, mm/s.
     pub velocity_mm_s: f64,
@@ -381,12 +390,15 @@ pub struct Summary {
     /// With auto_slow and `slowdown = "local"`: the stretches slowed (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slowdown: Option<SlowdownSummary>,
+    /// The limits asked for, and how far auto_slow scaled them.
     pub requested: RequestedLimits,
     /// The method of the plan (of `trajectory.csv`).
     pub method: Method,
     /// The methods planned, in file order.
     pub methods_planned: Vec<Method>,
+    /// The start pose A_0.
     pub start: PoseSummary,
+    /// The end pose A_N.
     pub end: PoseSummary,
     /// d(A_0, A_N), rad (eq. 15).
     pub geodesic_distance_rad: f64,

@@ -14,24 +14,40 @@ pub enum FitSpec {
     /// The least-squares polynomial of this degree (1 to 5) along `axis` (default the points'
     /// principal direction), with outlier rejection.
     Polynomial {
+        /// Degree, 1 to 5.
         degree: u32,
+        /// Unit fit axis (`None`: the points' principal direction).
         axis: Option<Vector3<f64>>,
+        /// How outliers are rejected.
         outliers: OutlierRule,
     },
     /// The cubic smoothing spline, with outlier rejection; `closed`: periodic round a closed
     /// profile (`closed.rs`).
     SmoothingSpline {
+        /// How λ is chosen.
         smoothing: Smoothing,
+        /// How outliers are rejected.
         outliers: OutlierRule,
+        /// Periodic round a closed profile.
         closed: bool,
     },
     /// The interpolating spline: through every point, so every point is taken as truth; the
     /// rule's threshold flags spikes (by the smoothing spline's robust fit) without removing
     /// them. `closed`: the periodic spline.
-    Spline { outliers: OutlierRule, closed: bool },
+    Spline {
+        /// How spikes are flagged.
+        outliers: OutlierRule,
+        /// The periodic spline.
+        closed: bool,
+    },
     /// The polyline: through every point; spikes flagged as for the spline. `closed`: with the
     /// closing segment.
-    Polyline { outliers: OutlierRule, closed: bool },
+    Polyline {
+        /// How spikes are flagged.
+        outliers: OutlierRule,
+        /// With the closing segment.
+        closed: bool,
+    },
 }
 
 impl FitSpec {

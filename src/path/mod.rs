@@ -32,21 +32,6 @@
 //!
 //! Units: every length and coordinate is in mm; the parameter u is in mm too (chord or arc
 //! length, or the coordinate along the fit axis).
-//!
-//! ```
-//! use lieplan::path::{fit_polynomial, Section};
-//! use nalgebra::Vector3;
-//! // y = 0.01 x² sampled every 0.5 mm, as the paper's laser did.
-//! let pts: Vec<_> = (0..=200).map(|i| {
-//!     let x = -50.0 + 0.5 * f64::from(i);
-//!     Vector3::new(x, 0.01 * x * x, 0.0)
-//! }).collect();
-//! let curve = fit_polynomial(&pts, 2, Some(Vector3::x())).unwrap();
-//! let section = Section::new(curve, None, None, Some(pts[0])).unwrap();
-//! let mut cursor = section.cursor();
-//! let half = cursor.at(0.5 * section.length_mm).unwrap();
-//! assert!(half.position.x.abs() < 1e-9); // the parabola is symmetric about x = 0
-//! ```
 
 mod closed;
 mod cursor;
@@ -66,8 +51,8 @@ pub mod smoothing;
 pub mod smoothing_spline;
 mod spline;
 
-pub use cursor::{ArcCursor, Placed};
-pub use fit::{fit_points, FitSpec, Fitted};
+pub use cursor::ArcCursor;
+pub use fit::{fit_points, FitSpec};
 pub use line::Line;
 pub use outliers::{OutlierRule, Rejection};
 pub use polyline::Polyline;
@@ -96,33 +81,12 @@ pub use error::PathError;
 pub use section::Section;
 
 /// Straight line from `from_mm` to `to_mm`; refuses non-finite or coincident ends.
-///
-/// ```
-/// use lieplan::path::line;
-/// use nalgebra::Vector3;
-/// let c = line(Vector3::zeros(), Vector3::new(300.0, 0.0, 400.0)).unwrap();
-/// assert_eq!(c.length_mm(), 500.0);
-/// ```
 pub fn line(from_mm: Vector3<f64>, to_mm: Vector3<f64>) -> Result<Curve, PathError> {
     Line::new(from_mm, to_mm).map(Curve::Line)
 }
 
 /// Parametric least-squares polynomial X(u) = Σ_{j≤degree} c_j u^j of all three coordinates,
-/// degree 1 to 5; see [`PolynomialFit`] for the axis, the scaling and the refusals.
-///
-/// ```
-/// use lieplan::path::fit_polynomial;
-/// use nalgebra::Vector3;
-/// let pts: Vec<_> = (0..10).map(|i| {
-///     let x = f64::from(i);
-///     Vector3::new(x, 2.0 + 0.5 * x * x, -x)
-/// }).collect();
-/// // A graph over x: recovered exactly when fitted along x. (The default axis, the points'
-/// // principal direction, is tilted from x for these one-sided points.)
-/// let c = fit_polynomial(&pts, 2, Some(Vector3::x())).unwrap();
-/// assert!(c.fit_report().max_mm < 1e-9);
-/// assert!(fit_polynomial(&pts, 2, None).unwrap().fit_report().max_mm > 1e-3);
-/// ```
+/// degree 1 to 5; see `PolynomialFit` for the axis, the scaling and the refusals.
 pub fn fit_polynomial(
     points: &[Vector3<f64>],
     degree: u32,
@@ -132,41 +96,16 @@ pub fn fit_polynomial(
 }
 
 /// C² cubic spline through the points in the given order; see [`CubicSpline`].
-///
-/// ```
-/// use lieplan::path::fit_spline;
-/// use nalgebra::Vector3;
-/// let pts: Vec<_> = (0..=90).map(|d| {
-///     let a = f64::from(d).to_radians();
-///     Vector3::new(10.0 * a.cos(), 10.0 * a.sin(), 0.0)
-/// }).collect();
-/// let c = fit_spline(&pts).unwrap();
-/// assert!((c.length_mm() - 5.0 * std::f64::consts::PI).abs() < 1e-6);
-/// ```
 pub fn fit_spline(points: &[Vector3<f64>]) -> Result<Curve, PathError> {
     CubicSpline::through(points).map(Curve::Spline)
 }
 
-/// Straight segments through the points in the given order; see [`Polyline`].
-///
-/// ```
-/// use lieplan::path::polyline;
-/// use nalgebra::Vector3;
-/// let c = polyline(&[Vector3::zeros(), Vector3::new(3.0, 4.0, 0.0), Vector3::new(3.0, 4.0, 1.0)]).unwrap();
-/// assert_eq!(c.length_mm(), 6.0);
-/// ```
+/// Straight segments through the points in the given order; see `Polyline`.
 pub fn polyline(points: &[Vector3<f64>]) -> Result<Curve, PathError> {
     Polyline::through(points).map(Curve::Polyline)
 }
 
 /// Number of distinct points (exact comparison, any order). O(n log n).
-///
-/// ```
-/// use lieplan::path::distinct_count;
-/// use nalgebra::Vector3;
-/// let p = Vector3::new(1.0, 2.0, 3.0);
-/// assert_eq!(distinct_count(&[p, Vector3::zeros(), p]), 2);
-/// ```
 pub fn distinct_count(points: &[Vector3<f64>]) -> usize {
     let mut keys: Vec<[u64; 3]> = points
         .iter()
@@ -175,12 +114,6 @@ pub fn distinct_count(points: &[Vector3<f64>]) -> usize {
     keys.sort_unstable();
     keys.dedup();
     keys.len()
-}
-
-/// Number of points left after dropping each point within [`DUPLICATE_MM`] of the previous
-/// kept one (what [`fit_spline`] and [`polyline`](fn@polyline) use).
-pub fn consecutive_distinct_count(points: &[Vector3<f64>]) -> usize {
-    drop_consecutive_duplicates(points).len()
 }
 
 /// Bit pattern of a coordinate with -0 folded into +0, so that equal values compare equal.
@@ -338,4 +271,85 @@ pub(crate) fn arc_between<P: Pieces>(p: &P, a: f64, b: f64, hint: &mut usize) ->
         piece_arc(p, i, lo, end_i) + middle + piece_arc(p, j, start_j, hi)
     };
     sign * value
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn a_fitted_parabola_is_symmetric() {
+        use crate::path::{fit_polynomial, Section};
+        use nalgebra::Vector3;
+        // y = 0.01 x² sampled every 0.5 mm, as the paper's laser did.
+        let pts: Vec<_> = (0..=200)
+            .map(|i| {
+                let x = -50.0 + 0.5 * f64::from(i);
+                Vector3::new(x, 0.01 * x * x, 0.0)
+            })
+            .collect();
+        let curve = fit_polynomial(&pts, 2, Some(Vector3::x())).unwrap();
+        let section = Section::new(curve, None, None, Some(pts[0])).unwrap();
+        let mut cursor = section.cursor();
+        let half = cursor.at(0.5 * section.length_mm).unwrap();
+        assert!(half.position.x.abs() < 1e-9); // the parabola is symmetric about x = 0
+    }
+
+    #[test]
+    fn line_length() {
+        use crate::path::line;
+        use nalgebra::Vector3;
+        let c = line(Vector3::zeros(), Vector3::new(300.0, 0.0, 400.0)).unwrap();
+        assert_eq!(c.length_mm(), 500.0);
+    }
+
+    #[test]
+    fn fit_polynomial_along_x_is_exact() {
+        use crate::path::fit_polynomial;
+        use nalgebra::Vector3;
+        let pts: Vec<_> = (0..10)
+            .map(|i| {
+                let x = f64::from(i);
+                Vector3::new(x, 2.0 + 0.5 * x * x, -x)
+            })
+            .collect();
+        // A graph over x: recovered exactly when fitted along x. (The default axis, the points'
+        // principal direction, is tilted from x for these one-sided points.)
+        let c = fit_polynomial(&pts, 2, Some(Vector3::x())).unwrap();
+        assert!(c.fit_report().max_mm < 1e-9);
+        assert!(fit_polynomial(&pts, 2, None).unwrap().fit_report().max_mm > 1e-3);
+    }
+
+    #[test]
+    fn fit_spline_of_a_quarter_circle() {
+        use crate::path::fit_spline;
+        use nalgebra::Vector3;
+        let pts: Vec<_> = (0..=90)
+            .map(|d| {
+                let a = f64::from(d).to_radians();
+                Vector3::new(10.0 * a.cos(), 10.0 * a.sin(), 0.0)
+            })
+            .collect();
+        let c = fit_spline(&pts).unwrap();
+        assert!((c.length_mm() - 5.0 * std::f64::consts::PI).abs() < 1e-6);
+    }
+
+    #[test]
+    fn polyline_length() {
+        use crate::path::polyline;
+        use nalgebra::Vector3;
+        let c = polyline(&[
+            Vector3::zeros(),
+            Vector3::new(3.0, 4.0, 0.0),
+            Vector3::new(3.0, 4.0, 1.0),
+        ])
+        .unwrap();
+        assert_eq!(c.length_mm(), 6.0);
+    }
+
+    #[test]
+    fn distinct_count_counts_exact_duplicates_once() {
+        use crate::path::distinct_count;
+        use nalgebra::Vector3;
+        let p = Vector3::new(1.0, 2.0, 3.0);
+        assert_eq!(distinct_count(&[p, Vector3::zeros(), p]), 2);
+    }
 }

@@ -49,7 +49,7 @@ pub enum Ends {
     /// pulled towards a straight line over about (λh)^¼ (h the point spacing): on a blade
     /// section smoothed to 5 µm that is 41 µm at the first point, 8σ.
     Natural,
-    /// The points continued beyond each end by [`EXTENSION_POINTS`] mirrored ones: the local
+    /// The points continued beyond each end by `EXTENSION_POINTS` (10) mirrored ones: the local
     /// quadratic through the end's points, least squares, with each real point's residual
     /// reflected through the end (t_{−i} = 2t_0 − t_i, p_{−i} = q(t_{−i}) − (p_i − q(t_i))).
     /// The natural ends then lie beyond the data, and the curve is kept between the real

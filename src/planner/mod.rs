@@ -17,15 +17,12 @@ mod verdict;
 
 use std::path::PathBuf;
 
-pub use crate::robot::RobotReport;
 pub use error::PlanError;
-pub use setup::{curve_samples, round_off_warning, section_ends, PlanConfig, PlanSetup};
-pub use slowdown::{
-    find_local_profile, find_speed_scale, local_warning, scaled, AUTO_SLOW_ROUNDS, LOCAL_ROUNDS,
-};
+pub use setup::{curve_samples, round_off_warning, PlanConfig, PlanSetup};
+pub use slowdown::{find_local_profile, find_speed_scale, local_warning, scaled};
 pub(crate) use slowdown::{lower_for_violation, CAP_MARGIN};
 pub use ticks::Ticks;
-pub use verdict::{judge, limit_error, Judged, LimitError};
+pub use verdict::{judge, Judged, LimitError};
 
 use crate::io::config::SlowdownKind;
 use crate::io::summary::Summary;

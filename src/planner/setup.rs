@@ -105,13 +105,21 @@ pub fn section_ends(section: &Section) -> (Vector3<f64>, Vector3<f64>) {
 /// the robot built.
 #[derive(Debug, Clone)]
 pub struct PlanSetup {
+    /// The section of the curve planned, from its start to its end.
     pub section: Section,
+    /// The fit of the points (`None` for a line).
     pub fit: Option<FitSummary>,
+    /// Period and motion limits.
     pub limits: Limits,
+    /// The start pose A_0.
     pub start: Rotation3<f64>,
+    /// The end pose A_N.
     pub end: Rotation3<f64>,
+    /// The method of the plan and its rivals.
     pub methods: Methods,
+    /// The arm built from `[robot]`, if any.
     pub robot: Option<Robot>,
+    /// `robot.auto_slow`: slow the plan down on a rate violation.
     pub auto_slow: bool,
     /// `motion.slowdown`.
     pub slowdown: SlowdownKind,

@@ -30,10 +30,20 @@ pub use speed_limit::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 pub enum ProfileError {
     /// A limit or the length is zero, negative, NaN or infinite.
     #[error("{name} must be a finite number > 0, got {value}")]
-    NotPositive { name: &'static str, value: f64 },
+    NotPositive {
+        /// The quantity, as the message names it.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// The plan would exceed the tick limit.
     #[error("the plan needs {} ticks, beyond the limit of {limit} ticks", tick_count(*.ticks))]
-    TooManyTicks { ticks: f64, limit: u64 },
+    TooManyTicks {
+        /// Ticks the plan would need.
+        ticks: f64,
+        /// The most ticks a plan may have.
+        limit: u64,
+    },
 }
 
 /// A tick count as a person reads it: whole below 10¹², in scientific notation above (a

@@ -11,10 +11,6 @@ use super::ReportInput;
 use crate::robot::{RobotChecks, RobotReport, RobotSummary};
 
 /// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
-///
-/// ```
-/// assert_eq!(lieplan::report::escape_html("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
-/// ```
 pub fn escape_html(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
@@ -555,5 +551,16 @@ mod tests {
     fn json_values_read_as_text() {
         let v: Value = serde_json::json!({"a": 1, "b": [0.5, null], "c": true, "d": "x"});
         assert_eq!(json_text(&v), "{a: 1, b: [0.5, —], c: yes, d: x}");
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn escape_html_escapes_the_five_characters() {
+        assert_eq!(
+            crate::report::escape_html("a<b & \"c\""),
+            "a&lt;b &amp; &quot;c&quot;"
+        );
     }
 }

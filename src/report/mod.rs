@@ -31,10 +31,7 @@ use crate::io::summary::Summary;
 
 pub use figures::{Figure, FIGURE_FILES, ROBOT_FIGURE_FILES};
 pub use html::escape_html;
-pub use recorder::{
-    Envelope, JointLimitsForPlot, LimitCounts, PosesAtMax, Recorder, Series, Triad,
-    DEFAULT_COLUMNS, RAMP_TICKS, TRIADS,
-};
+pub use recorder::{JointLimitsForPlot, Recorder, Series, DEFAULT_COLUMNS, TRIADS};
 
 /// Why a report could not be written.
 #[derive(Debug, thiserror::Error)]

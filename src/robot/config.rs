@@ -76,7 +76,7 @@ pub struct RobotConfig {
     #[serde(default)]
     pub auto_slow: bool,
     /// Ticks with wrist bend |q5| below this are reported as singular, deg, in (0, 90).
-    /// Omitted: [`DEFAULT_SINGULARITY_THRESHOLD_DEG`].
+    /// Omitted: 5 deg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub singularity_threshold_deg: Option<f64>,
 }

@@ -99,7 +99,7 @@ impl JointDifferences {
     }
 }
 
-/// Which limit a [`Violation`] exceeded.
+/// Which limit a `Violation` exceeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LimitKind {
@@ -180,7 +180,7 @@ pub struct RobotChecks {
     /// Ticks with wrist bend below the threshold.
     pub singular_ticks: u64,
     /// Inclusive `[first, last]` tick ranges below the threshold (the first
-    /// [`MAX_SINGULAR_RANGES`]).
+    /// 32, `MAX_SINGULAR_RANGES`).
     pub singular_ranges: Vec<[u64; 2]>,
     /// True when more ranges existed than were kept.
     pub singular_ranges_truncated: bool,

@@ -16,24 +16,6 @@
 //! datasheet limits), `urdf/` (an arm from its URDF file), `ik.rs` (the closed-form per-tick solver and the configuration
 //! indicators), `follower.rs` (the streaming per-tick checks), `demo.rs` (the demo robot).
 //! Design notes and measured figures: `docs/robot.md`.
-//!
-//! ```
-//! use lieplan::robot::{demo_robot_config, Robot};
-//! use nalgebra::{Matrix3, Rotation3, Vector3};
-//!
-//! let robot = Robot::from_config(&demo_robot_config())?;
-//! let mut follower = robot.follower(0.001)?;
-//! // The demo scan's first pose: x = -484.15 mm on z = 5e-4 x², the paper's A_0 (eq. 31).
-//! let p = Vector3::new(-484.15, 0.0, 5e-4 * 484.15 * 484.15);
-//! let a0 = Matrix3::new(-0.9407, 0.2361, 0.2434, 0.2434, 0.9699, 0.0, -0.2361, 0.0593, -0.9699);
-//! let r = Rotation3::from_matrix(&a0); // nearest rotation to the 4-digit matrix
-//! let sample = follower.step(0, 0.0, &p, &r)?;
-//! assert!((sample.q[4].to_degrees() - 82.0).abs() < 1.0); // J5 bent ~82°, far from 0
-//! let checks = follower.finish();
-//! assert!(checks.reachable && checks.first_violation.is_none());
-//! assert!(checks.fk_max_position_error_mm < 1e-6);
-//! # Ok::<(), lieplan::robot::RobotError>(())
-//! ```
 
 mod config;
 mod demo;
@@ -45,15 +27,15 @@ pub mod presets;
 mod report;
 pub mod urdf;
 
-pub use config::{FrameConfig, OpwConfig, RobotConfig, DEFAULT_SINGULARITY_THRESHOLD_DEG};
+pub use config::{FrameConfig, OpwConfig, RobotConfig};
 pub use demo::demo_robot_config;
 pub use error::RobotError;
 pub use follower::{
     joint_speed_scale, JointDifferences, JointFollower, JointSample, LimitKind, RobotChecks,
-    Violation, FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD, MAX_SINGULAR_RANGES,
+    Violation, FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
 };
 pub use ik::Configuration;
-pub use links::{ArmLinks, LINK_POINT_NAMES};
+pub use links::LINK_POINT_NAMES;
 pub use report::RobotReport;
 pub use urdf::UrdfSummary;
 
@@ -455,5 +437,30 @@ mod tests {
         // A value no turn brings into [10°, 20°].
         let (_, ok) = nearest_turn_within(0.0, 0.0, [10f64.to_radians(), 20f64.to_radians()]);
         assert!(!ok);
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn the_demo_scan_starts_far_from_the_wrist_singularity() -> Result<(), crate::robot::RobotError>
+    {
+        use crate::robot::{demo_robot_config, Robot};
+        use nalgebra::{Matrix3, Rotation3, Vector3};
+
+        let robot = Robot::from_config(&demo_robot_config())?;
+        let mut follower = robot.follower(0.001)?;
+        // The demo scan's first pose: x = -484.15 mm on z = 5e-4 x², the paper's A_0 (eq. 31).
+        let p = Vector3::new(-484.15, 0.0, 5e-4 * 484.15 * 484.15);
+        let a0 = Matrix3::new(
+            -0.9407, 0.2361, 0.2434, 0.2434, 0.9699, 0.0, -0.2361, 0.0593, -0.9699,
+        );
+        let r = Rotation3::from_matrix(&a0); // nearest rotation to the 4-digit matrix
+        let sample = follower.step(0, 0.0, &p, &r)?;
+        assert!((sample.q[4].to_degrees() - 82.0).abs() < 1.0); // J5 bent ~82°, far from 0
+        let checks = follower.finish();
+        assert!(checks.reachable && checks.first_violation.is_none());
+        assert!(checks.fk_max_position_error_mm < 1e-6);
+        Ok(())
     }
 }

@@ -17,7 +17,7 @@ pub struct RateCheck {
     pub limit: Option<f64>,
     /// max / limit.
     pub ratio: Option<f64>,
-    /// max ≤ limit·(1 + [`RATE_SLACK_REL`]), or true without a limit.
+    /// max ≤ limit·(1 + 2e-9), or true without a limit.
     pub within: bool,
 }
 
@@ -28,7 +28,7 @@ impl RateCheck {
     }
 
     /// The check of `max`, measured with an absolute round-off of at most `round_off` (same
-    /// unit), against `limit`: within when max ≤ limit·(1 + [`RATE_SLACK_REL`]) + round_off.
+    /// unit), against `limit`: within when max ≤ limit·(1 + 2e-9) + round_off.
     /// A rate differenced from positions far from zero carries the positions' round-off:
     /// about ε·|x|/T for a speed and 4ε·|x|/T² for an acceleration (tests/scan_limits.rs: a
     /// transit planned exactly at 10 mm/s² with the track 1 m out measured 10.000000429).

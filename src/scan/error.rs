@@ -28,16 +28,22 @@ pub enum ScanError {
     /// The surface has no normal somewhere on a line.
     #[error("line {line} (section {section}): {source}")]
     Surface {
+        /// Index of the line in scan order.
         line: usize,
+        /// Section id of the line (as in `summary.json`'s `lines`).
         section: i64,
+        /// Where and why the normal fails.
         #[source]
         source: SurfaceError,
     },
     /// A line cannot be planned.
     #[error("line {line} (section {section}): {message}")]
     Line {
+        /// Index of the line in scan order.
         line: usize,
+        /// Section id of the line (as in `summary.json`'s `lines`).
         section: i64,
+        /// Why.
         message: String,
     },
     /// An external axis cannot reach where a line needs it.

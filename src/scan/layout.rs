@@ -6,11 +6,12 @@ use nalgebra::Vector3;
 
 use super::axes::{self, AxesAt, LineAxes};
 use super::error::ScanError;
-use super::legs::{self, Leg, Motion, Phase};
+use super::legs::{self, Leg, Motion};
 use super::line::link::{centroid, unrotated_reference};
 use super::line::one::Planned;
 use super::line::{x_sense, ProbeSample};
 use super::setup::ScanSetup;
+use crate::tick::Phase;
 
 /// Start and end parameters, x sense and travel sign (+1 along the first line) of every line:
 /// the first line starts at its end nearer `start_near_mm` (else its first measured point);

@@ -26,7 +26,7 @@ use crate::so3;
 use super::axes::AxesAt;
 use crate::io::config::{Rotary, Track, XAxis};
 
-pub use crate::tick::Phase;
+use crate::tick::Phase;
 
 /// What a leg moves.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -56,18 +56,18 @@ pub mod summary;
 pub mod surface;
 pub mod ticks;
 
-pub use crate::io::config::{ScanConfig, XAxis};
-pub use crate::tick::{Phase, ScanTick};
 pub use error::ScanError;
 pub use setup::ScanSetup;
 pub use summary::ScanSummary;
-pub use ticks::{ScanTicks, SCAN_HEADER, SCAN_JOINT_COLUMNS};
+pub use ticks::ScanTicks;
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use crate::io::config::ScanConfig;
 use crate::planner::{judge, Judged};
 use crate::robot::RobotReport;
+use crate::tick::Phase;
 
 use axes::LineAxes;
 use cscan::grid::{self as acquisition, GridLine};
@@ -97,7 +97,7 @@ struct LineData {
 /// A whole-blade scan, planned and checked: every line, every leg between lines, the axes, the
 /// robot's verdict and the summary. Its ticks ([`Scan::ticks`]) are computed again each time
 /// they are iterated (constant memory, the same values every time); files are written by
-/// [`Scan::write`] only (in [`crate::write`], the layer above the report).
+/// [`Scan::write`] only (in `write/`, the layer above the report).
 #[derive(Debug)]
 pub struct Scan {
     setup: ScanSetup,

@@ -178,21 +178,6 @@ impl<'a> Surface<'a> {
     /// the same one for nearby points of the same section (a fresh [`Warm::default`] starts
     /// from the nearest points).
     ///
-    /// ```
-    /// use lieplan::path::line;
-    /// use lieplan::scan::surface::{Surface, Warm};
-    /// use nalgebra::Vector3;
-    /// // two straight sections along y, 10 mm apart along x, the second 1 mm higher: a plane
-    /// // rising along x with slope 0.1
-    /// let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
-    /// let b = line(Vector3::new(10.0, 0.0, 1.0), Vector3::new(10.0, 50.0, 1.0)).unwrap();
-    /// let curves = [&a, &b];
-    /// let surface = Surface::new(&curves);
-    /// let p = surface.point(0, 20.0, &mut Warm::default()).unwrap();
-    /// let want = Vector3::new(-0.1, 0.0, 1.0).normalize();
-    /// assert!((p.normal - want).norm() < 1e-15 || (p.normal + want).norm() < 1e-15);
-    /// ```
-    ///
     /// # Errors
     /// [`SurfaceError::NoCrossing`] when a neighbour does not cross the normal plane near the
     /// point, [`SurfaceError::Degenerate`] when the tangent vanishes or the span direction
@@ -285,5 +270,24 @@ mod tests {
             let d = lagrange_derivative(ts, ps, at);
             assert!((d - Vector3::new(want, 3.0, 0.0)).norm() < 1e-14, "{d}");
         }
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn a_plane_rising_along_x_has_its_normal() {
+        use crate::path::line;
+        use crate::scan::surface::{Surface, Warm};
+        use nalgebra::Vector3;
+        // two straight sections along y, 10 mm apart along x, the second 1 mm higher: a plane
+        // rising along x with slope 0.1
+        let a = line(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 50.0, 0.0)).unwrap();
+        let b = line(Vector3::new(10.0, 0.0, 1.0), Vector3::new(10.0, 50.0, 1.0)).unwrap();
+        let curves = [&a, &b];
+        let surface = Surface::new(&curves);
+        let p = surface.point(0, 20.0, &mut Warm::default()).unwrap();
+        let want = Vector3::new(-0.1, 0.0, 1.0).normalize();
+        assert!((p.normal - want).norm() < 1e-15 || (p.normal + want).norm() < 1e-15);
     }
 }

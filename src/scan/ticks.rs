@@ -12,12 +12,11 @@ use crate::tick::ScanTick;
 use super::axes::{self, AxesAt, LineAxes};
 use super::checks::{RangeCheck, RateCheck};
 use super::error::ScanError;
-use super::legs::{Leg, Motion, Phase};
+use super::legs::{Leg, Motion};
 use super::line::{LineCursor, LineGeometry, ProbeTable};
 use super::setup::ScanSetup;
 use super::surface::SurfacePoint;
-
-pub use crate::io::csv::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
+use crate::tick::Phase;
 
 /// Relative slack of the track and rotary range checks: a clamped angle converted from rad to
 /// deg may land an ulp or two beyond the limit it was clamped to.

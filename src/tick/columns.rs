@@ -1,6 +1,6 @@
 //! The columns of every table a run writes, described once: name, type, unit and meaning, in
-//! file order. The CSV headers ([`crate::io::csv`]), the Parquet schema and column types
-//! ([`crate::io::parquet`]), the Python binding's arrays and the README's column lists
+//! file order. The CSV headers (`io/csv.rs`), the Parquet schema and column types
+//! (`io/parquet.rs`), the Python binding's arrays and the README's column lists
 //! (checked by `tests/columns.rs`) all come from these tables.
 //!
 //! The tables describe; they do not fill. A tick fills its row through the row arrays next to

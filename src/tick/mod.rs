@@ -169,7 +169,7 @@ impl<const N: usize> RowFill<N> {
 }
 
 impl Tick {
-    /// Its `trajectory.csv` columns after `k` ([`TRAJECTORY_FLOATS`] of them, in the order of
+    /// Its `trajectory.csv` columns after `k` (`TRAJECTORY_FLOATS` of them, in the order of
     /// [`columns::TRAJECTORY`]): the one definition the CSV and Parquet writers and the Python
     /// binding share.
     #[inline]
@@ -186,7 +186,7 @@ impl Tick {
             .done()
     }
 
-    /// Its `joints.csv` columns after `k` ([`JOINT_FLOATS`] of them, in the order of
+    /// Its `joints.csv` columns after `k` (`JOINT_FLOATS` of them, in the order of
     /// [`columns::JOINTS`]; rad, rad/s, rad/s²), or `None` for a tick without joints.
     #[inline]
     pub fn joint_floats(&self) -> Option<[f64; JOINT_FLOATS]> {
@@ -209,7 +209,7 @@ impl Tick {
 }
 
 impl ScanTick {
-    /// Its `scan.csv` float columns without the joints ([`SCAN_FLOATS`] of them, in the order
+    /// Its `scan.csv` float columns without the joints (`SCAN_FLOATS` of them, in the order
     /// of [`columns::SCAN`]: `t`, then the pose and the axes): the one definition the CSV and
     /// Parquet writers and the Python binding share. The joints follow as
     /// [`ScanTick::joints_rad`].
@@ -261,7 +261,7 @@ pub struct Trigger {
 }
 
 impl Trigger {
-    /// Its `triggers.csv` float columns ([`TRIGGER_FLOATS`] of them, in the order of
+    /// Its `triggers.csv` float columns (`TRIGGER_FLOATS` of them, in the order of
     /// [`columns::TRIGGERS`]): the one definition the CSV and Parquet writers share.
     #[inline]
     pub fn trigger_floats(&self) -> [f64; TRIGGER_FLOATS] {

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use crate::io::output::{OutputDir, OutputError};
-use crate::io::sink::{Table, TableKind};
+use crate::io::parquet::TableKind;
+use crate::io::sink::Table;
 use crate::report::scan_recorder::ScanRecorder;
 use crate::report::view3d::ScanView;
 use crate::report::{scan_coverage, scan_figure, scan_page, scan_plots};

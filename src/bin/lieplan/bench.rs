@@ -12,17 +12,18 @@ use std::time::Instant;
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
-use lieplan::io::csv::Record;
-use lieplan::io::csv::{RowWriter, TrajectoryRow};
-use lieplan::io::output::OutputDir;
-use lieplan::io::sink::{Table, TableKind};
-use lieplan::orientation::Method;
-use lieplan::path::{self, Section};
-use lieplan::planner::PlanSetup;
 use lieplan::profile::{Limits, Profile};
-use lieplan::robot::Robot;
+use lieplan::testing::csv::Record;
+use lieplan::testing::csv::{RowWriter, TrajectoryRow};
+use lieplan::testing::output::OutputDir;
+use lieplan::testing::parquet::TableKind;
+use lieplan::testing::path::{self, Section};
+use lieplan::testing::planner::PlanSetup;
+use lieplan::testing::robot::Robot;
+use lieplan::testing::sink::Table;
+use lieplan::Method;
 use lieplan::{
-    demo, so3, Error, FileNames, OutputFormat, Plan, Scan, ScanConfig, Tick, WriteOptions,
+    so3, testing::demo, Error, FileNames, OutputFormat, Plan, Scan, ScanConfig, Tick, WriteOptions,
 };
 use std::path::Path;
 
@@ -439,7 +440,7 @@ pub fn parallel_lines(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| lieplan::io::output::OutputError::Io {
+        .map_err(|e| lieplan::testing::output::OutputError::Io {
             path: std::env::temp_dir(),
             source: std::io::Error::other(e),
         })?;

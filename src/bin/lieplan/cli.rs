@@ -7,11 +7,11 @@ use std::time::Instant;
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use lieplan::io::output::OutputDir;
-use lieplan::io::summary::Summary;
-use lieplan::robot::RobotReport;
+use lieplan::summary::RobotReport;
+use lieplan::summary::Summary;
+use lieplan::testing::output::OutputDir;
 use lieplan::{
-    demo, Error, FileNames, OutputFormat, Plan, PlanConfig, Scan, ScanConfig, WriteOptions,
+    testing::demo, Error, FileNames, OutputFormat, Plan, PlanConfig, Scan, ScanConfig, WriteOptions,
 };
 
 use crate::bench;
@@ -214,7 +214,7 @@ fn execute(command: Command) -> Result<(), Failure> {
 fn write_demo_config(dir: &Path) -> Result<(), Error> {
     let mut out = OutputDir::new(dir)?;
     let config = demo::config();
-    let text = toml::to_string(&config).map_err(|e| lieplan::io::output::OutputError::Io {
+    let text = toml::to_string(&config).map_err(|e| lieplan::testing::output::OutputError::Io {
         path: dir.join("demo.toml"),
         source: std::io::Error::other(e),
     })?;
@@ -361,7 +361,7 @@ fn run_demo(out_dir: &Path, report: bool, format: OutputFormat) -> Result<(), Fa
     // corrected matrix.
     if let Err(e) = lieplan::so3::try_from_matrix(
         &demo::matrix(&demo::AN_PRINTED),
-        lieplan::tol::USER_MATRIX_ORTHOGONALITY,
+        lieplan::testing::tol::USER_MATRIX_ORTHOGONALITY,
     ) {
         say!("eq. (32)'s A_N as printed is not a rotation ({e}); planning with the corrected A_N (docs/paper.md)");
     }

@@ -32,10 +32,10 @@ pub struct TrackConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode: Option<AxisMode>,
     /// Direction of travel in the cell frame (need not be unit).
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub direction: [f64; 3],
     /// `[lower, upper]` track position, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub limits_mm: [f64; 2],
     /// Speed limit, mm/s.
     pub max_velocity_mm_s: f64,
@@ -43,7 +43,7 @@ pub struct TrackConfig {
     pub max_acceleration_mm_s2: Option<f64>,
     /// The cell point whose projection on the track is position 0, mm (default: the mean of
     /// the sections' centroids, so that `robot.base` is the base when scanning the middle).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub reference_mm: Option<[f64; 3]>,
 }
 
@@ -56,13 +56,13 @@ pub struct RotaryConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode: Option<AxisMode>,
     /// A point on the axis in the cell frame, mm.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub point_mm: [f64; 3],
     /// The axis direction; positive angles turn right-handed about it.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub direction: [f64; 3],
     /// `[lower, upper]` angle, deg.
-    #[serde(deserialize_with = "crate::io::exact::array")]
+    #[serde(deserialize_with = "crate::exact::array")]
     pub limits_deg: [f64; 2],
     /// Speed limit, deg/s.
     pub max_velocity_deg_s: f64,
@@ -70,14 +70,14 @@ pub struct RotaryConfig {
     pub max_acceleration_deg_s2: Option<f64>,
     /// Per-line: the cell direction each section's mean outward normal is turned to face
     /// (default: from the section towards the robot base; required without a robot).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub face_direction: Option<[f64; 3]>,
     /// Linked: the cell direction the beam travels (tool z, into the part); only its component
     /// normal to the axis counts. Default: from the robot base (at the line's track position)
     /// towards the rotary axis, normal to the axis.
     #[serde(
         default,
-        deserialize_with = "crate::io::exact::option_array",
+        deserialize_with = "crate::exact::option_array",
         skip_serializing_if = "Option::is_none"
     )]
     pub beam_direction: Option<[f64; 3]>,
@@ -119,9 +119,11 @@ pub struct Rotary {
     pub max_velocity_rad_s: f64,
     /// rad/s², if limited (always in linked mode).
     pub max_acceleration_rad_s2: Option<f64>,
-    /// The limits as given, deg, deg/s, deg/s² (for reports).
+    /// The limits as given, deg (for reports; the speed and acceleration below likewise).
     pub limits_deg: [f64; 2],
+    /// The speed limit as given, deg/s.
     pub max_velocity_deg_s: f64,
+    /// The acceleration limit as given, deg/s², if limited.
     pub max_acceleration_deg_s2: Option<f64>,
     /// Unit face direction, if given (per-line).
     pub face_direction: Option<Unit<Vector3<f64>>>,

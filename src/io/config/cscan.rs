@@ -61,8 +61,7 @@ impl CscanConfig {
     /// Checks every value.
     ///
     /// ```
-    /// use lieplan::io::config::KeyErrors;
-    /// use lieplan::scan::cscan::CscanConfig;
+    /// use lieplan::config::{CscanConfig, KeyErrors};
     /// use std::path::Path;
     /// let errors = KeyErrors { file: Path::new("scan.toml") };
     /// let c = CscanConfig { pitch_mm: 0.5, beam_diameter_mm: 2.0, overlap: 0.25, index_mm: None, max_prf_hz: None };

@@ -84,7 +84,7 @@ pub(crate) use fit_table;
 /// the kinds the command knows.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FitName {
-    /// A fit of points (one of [`FitKind::OF_POINTS`]).
+    /// A fit of points (one of `FitKind::OF_POINTS`).
     Kind(FitKind),
     /// Any other name.
     Unknown(String),
@@ -179,12 +179,19 @@ pub enum ThresholdConfig {
 pub struct FitKeys<'a> {
     /// "path" or "sections": the table, for error messages.
     pub table: &'a str,
+    /// `fit`: the fit named.
     pub fit: Option<&'a FitName>,
+    /// `degree`: the polynomial degree, 1 to 5.
     pub degree: Option<u32>,
+    /// `axis`: the polynomial's fit axis ("x", "y", "z" or a vector).
     pub axis: Option<&'a AxisConfig>,
+    /// `noise_mm`: the laser's noise, mm, that sets the smoothing spline's λ.
     pub noise_mm: Option<f64>,
+    /// `smoothing`: "auto" or the smoothing spline's λ, mm³.
     pub smoothing: Option<&'a SmoothingConfig>,
+    /// `outlier_threshold`: the rejection threshold, in robust standard deviations, or "off".
     pub outlier_threshold: Option<&'a ThresholdConfig>,
+    /// `max_rejected_fraction`: the largest fraction of the points the fit may reject.
     pub max_rejected_fraction: Option<f64>,
     /// `closed`: the profile goes all round (default false).
     pub closed: Option<bool>,
@@ -376,7 +383,8 @@ impl FitKeys<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::config::{parse_toml, PathConfig};
+    use crate::io::config::toml::parse_toml;
+    use crate::io::config::PathConfig;
     use std::path::Path;
 
     #[test]

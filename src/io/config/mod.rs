@@ -39,4 +39,3 @@ pub use path::{LineConfig, PathConfig};
 pub use plan::Config;
 pub use probe::{Outside, OutsideConfig, Probe, ProbeConfig, XAxis};
 pub use scan::{ScanConfig, ScanMotionConfig, SectionsConfig, TransitionsConfig};
-pub use toml::{parse_toml, read_toml, with_kind_hint, ConfigKind};

@@ -17,9 +17,13 @@ use super::toml::{parse_toml, with_kind_hint, ConfigKind};
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
+    /// `[motion]`: period, speed and acceleration limits, profile.
     pub motion: MotionConfig,
+    /// `[path]`: a line, or a point file and its fit.
     pub path: PathConfig,
+    /// `[orientation]`: the method, its rivals and the end poses.
     pub orientation: OrientationConfig,
+    /// `[robot]`: the arm that follows the plan, if any.
     pub robot: Option<RobotConfig>,
 }
 

@@ -13,17 +13,17 @@ use super::checks::{direction, finite_positive, vec3};
 #[serde(deny_unknown_fields)]
 pub struct OutsideConfig {
     /// Normals must have a positive component along this direction.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub direction: Option<[f64; 3]>,
     /// Normals must point towards this point, mm.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub point_mm: Option<[f64; 3]>,
     /// With `axis_direction`: normals must point away from the axis through this point, mm
     /// (sections measured all round).
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub axis_point_mm: Option<[f64; 3]>,
     /// The direction of that axis.
-    #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::exact::option_array")]
     pub axis_direction: Option<[f64; 3]>,
     /// `true`: each section's normals point away from its own centroid (the mean of its
     /// measured points): profiles measured all round.
@@ -74,7 +74,9 @@ pub enum Outside {
     /// X − point normal to the axis. The rule for sections measured all round (`closed =
     /// true`), where no one direction or point is outside everywhere.
     AwayFromAxis {
+        /// A point on the axis, mm.
         point: Vector3<f64>,
+        /// Unit axis direction.
         direction: Vector3<f64>,
     },
     /// Away from each section's own centroid (the mean of its measured points): n·(X − c) > 0.

@@ -40,7 +40,7 @@ super::fit::fit_table! {
         ..fit_keys,
         /// The first section starts at its end nearer this point, mm (default: the end nearer the
         /// first point of that section in the file).
-        #[serde(default, deserialize_with = "crate::io::exact::option_array")]
+        #[serde(default, deserialize_with = "crate::exact::option_array")]
         pub start_near_mm: Option<[f64; 3]>,
     }
 }
@@ -80,13 +80,20 @@ impl Default for TransitionsConfig {
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ScanConfig {
+    /// `[motion]`: period, speed, acceleration and angular speed limits, profile.
     pub motion: ScanMotionConfig,
+    /// `[sections]`: the measured sections and their fit.
     pub sections: SectionsConfig,
+    /// `[probe]`: standoff, tilt and which side is outside.
     pub probe: ProbeConfig,
+    /// `[transitions]`: retract distance and the moves between lines.
     #[serde(default)]
     pub transitions: TransitionsConfig,
+    /// `[track]`: the linear external axis, if any.
     pub track: Option<TrackConfig>,
+    /// `[rotary]`: the rotary external axis, if any.
     pub rotary: Option<RotaryConfig>,
+    /// `[robot]`: the arm that follows the scan, if any.
     pub robot: Option<RobotConfig>,
     /// `[cscan]`: the acquisition grid optional.
     pub cscan: Option<CscanConfig>,
@@ -100,7 +107,7 @@ impl ScanConfig {
     /// Parses config text; `file` names it in errors.
     ///
     /// ```
-    /// use lieplan::scan::ScanConfig;
+    /// use lieplan::ScanConfig;
     /// use std::path::Path;
     /// let text = r#"
     /// [motion]

@@ -37,15 +37,6 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
     })
 }
 
-/// Reads a TOML file and parses it into `T` (see [`parse_toml`]).
-pub fn read_toml<T: serde::de::DeserializeOwned>(file: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
-        file: file.to_path_buf(),
-        source,
-    })?;
-    parse_toml(&text, file)
-}
-
 /// Which of lieplan's two configs some TOML text looks like, by its top-level tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ConfigKind {

@@ -53,31 +53,6 @@ pub fn robot_pose(
 /// limits. Returns the angle and whether it was clamped; `None` when either vector is
 /// parallel to the axis, to 1e-9 of its length, or zero (no angle turns one towards the
 /// other).
-///
-/// ```
-/// use lieplan::scan::axes::facing_angle;
-/// use lieplan::scan::config::Rotary;
-/// use nalgebra::{Unit, Vector3};
-/// use lieplan::scan::config::AxisMode;
-/// let rotary = Rotary {
-///     mode: AxisMode::PerLine,
-///     point_mm: Vector3::zeros(),
-///     direction: Unit::new_normalize(Vector3::x()),
-///     limits_rad: [-1.0, 1.0],
-///     max_velocity_rad_s: 1.0,
-///     max_acceleration_rad_s2: None,
-///     face_direction: None,
-///     limits_deg: [-57.3, 57.3],
-///     max_velocity_deg_s: 57.3,
-///     max_acceleration_deg_s2: None,
-///     beam_direction: None,
-///     cone_rad: 0.0,
-/// };
-/// // a normal turned +30° about x from +z (towards −y) is turned back up by −30°
-/// let n = Vector3::new(0.0, -0.5, 3f64.sqrt() / 2.0);
-/// let (theta, clamped) = facing_angle(&rotary, &n, &Vector3::z(), 0.0).unwrap();
-/// assert!((theta.to_degrees() + 30.0).abs() < 1e-12 && !clamped);
-/// ```
 pub fn facing_angle(
     rotary: &Rotary,
     mean_normal: &Vector3<f64>,
@@ -261,5 +236,34 @@ mod tests {
         }
         // just off the axis (1e-8 of the length) there is one
         assert!(facing_angle(&r, &Vector3::new(1e-3, 0.0, 1e-11), &face, 0.0).is_some());
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn facing_angle_turns_a_normal_back_up() {
+        use crate::io::config::AxisMode;
+        use crate::io::config::Rotary;
+        use crate::scan::axes::facing_angle;
+        use nalgebra::{Unit, Vector3};
+        let rotary = Rotary {
+            mode: AxisMode::PerLine,
+            point_mm: Vector3::zeros(),
+            direction: Unit::new_normalize(Vector3::x()),
+            limits_rad: [-1.0, 1.0],
+            max_velocity_rad_s: 1.0,
+            max_acceleration_rad_s2: None,
+            face_direction: None,
+            limits_deg: [-57.3, 57.3],
+            max_velocity_deg_s: 57.3,
+            max_acceleration_deg_s2: None,
+            beam_direction: None,
+            cone_rad: 0.0,
+        };
+        // a normal turned +30° about x from +z (towards −y) is turned back up by −30°
+        let n = Vector3::new(0.0, -0.5, 3f64.sqrt() / 2.0);
+        let (theta, clamped) = facing_angle(&rotary, &n, &Vector3::z(), 0.0).unwrap();
+        assert!((theta.to_degrees() + 30.0).abs() < 1e-12 && !clamped);
     }
 }

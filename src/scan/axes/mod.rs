@@ -9,5 +9,4 @@ pub mod linked;
 pub mod spline;
 
 pub use frames::{cell_from_part, facing_angle, robot_pose, track_position, AxesAt};
-pub use linked::{LineAxes, LinkedAxes};
-pub use spline::AxisSpline;
+pub use linked::LineAxes;

@@ -25,4 +25,4 @@ pub mod pulses;
 pub mod spacing;
 pub mod summary;
 
-pub use pulses::{pulse_count, LinePulses, PulseLine, PulseStats, ScanPulses};
+pub use pulses::{PulseLine, ScanPulses};

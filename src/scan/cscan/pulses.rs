@@ -107,11 +107,6 @@ impl<'a> LinePulses<'a> {
         }
     }
 
-    /// How many pulses the line has.
-    pub fn count(&self) -> u64 {
-        self.count
-    }
-
     /// What was measured so far (all of it once the iterator is exhausted).
     pub fn stats(&self) -> PulseStats {
         self.stats

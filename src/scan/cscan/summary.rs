@@ -60,11 +60,13 @@ pub struct CscanLine {
 /// The `cscan` block.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CscanSummary {
-    /// The settings: pitch, beam diameter (mm), overlap, index (mm, null: one line per
-    /// measured section).
+    /// `cscan.pitch_mm`: one pulse every this much of the beam's path on the surface, mm.
     pub pitch_mm: f64,
+    /// Beam diameter, mm.
     pub beam_diameter_mm: f64,
+    /// Overlap of neighbouring beams, as a fraction of the diameter.
     pub overlap: f64,
+    /// Index between lines, mm (null: one line per measured section).
     pub index_mm: Option<f64>,
     /// Pulses in all.
     pub pulses: u64,

@@ -42,23 +42,6 @@ pub struct ProbeSample {
 /// The tool pose over a surface point: z = −n (into the part), x along `x_dir` made
 /// orthogonal to z, y = z × x, then turned by `tilt_rad` about y; the tool point is the surface
 /// point minus `standoff_mm` along the (tilted) z axis.
-///
-/// ```
-/// use lieplan::scan::config::{Outside, Probe, XAxis};
-/// use lieplan::scan::line::tool_pose;
-/// use nalgebra::Vector3;
-/// let probe = Probe {
-///     standoff_mm: 20.0,
-///     tilt_rad: 0.0,
-///     outside: Outside::Direction(Vector3::z()),
-///     x_axis: XAxis::Line,
-/// };
-/// // a flat floor facing up, scanned along +x: the beam points down, the probe 20 mm above
-/// let (p, r) = tool_pose(&Vector3::new(1.0, 2.0, 0.0), &Vector3::z(), &Vector3::x(), &probe);
-/// assert_eq!(p, Vector3::new(1.0, 2.0, 20.0));
-/// assert_eq!(r * Vector3::z(), -Vector3::z());
-/// assert_eq!(r * Vector3::x(), Vector3::x());
-/// ```
 pub fn tool_pose(
     position: &Vector3<f64>,
     outward_normal: &Vector3<f64>,
@@ -122,5 +105,31 @@ pub fn x_sense(x_axis: XAxis, direction: f64, tangent_dot_reference: f64) -> f64
                 -1.0
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    #[test]
+    fn tool_pose_over_a_flat_floor() {
+        use super::tool_pose;
+        use crate::io::config::{Outside, Probe, XAxis};
+        use nalgebra::Vector3;
+        let probe = Probe {
+            standoff_mm: 20.0,
+            tilt_rad: 0.0,
+            outside: Outside::Direction(Vector3::z()),
+            x_axis: XAxis::Line,
+        };
+        // a flat floor facing up, scanned along +x: the beam points down, the probe 20 mm above
+        let (p, r) = tool_pose(
+            &Vector3::new(1.0, 2.0, 0.0),
+            &Vector3::z(),
+            &Vector3::x(),
+            &probe,
+        );
+        assert_eq!(p, Vector3::new(1.0, 2.0, 20.0));
+        assert_eq!(r * Vector3::z(), -Vector3::z());
+        assert_eq!(r * Vector3::x(), Vector3::x());
     }
 }

@@ -35,10 +35,9 @@ pub(crate) mod slowdown;
 mod speed;
 pub mod surface_arc;
 
-pub use geometry::{tool_pose, x_sense, LineGeometry, ProbeSample};
-pub use plan::{LineError, LinePlan, LineSlowing};
-pub use probe_table::{LineCursor, ProbeTable, FD_STEP_MM, PANEL_MM};
-pub use speed::plan_line;
+pub use geometry::{x_sense, LineGeometry, ProbeSample};
+pub use plan::LineSlowing;
+pub use probe_table::{LineCursor, ProbeTable};
 
 #[cfg(test)]
 pub(super) mod plan_tests;

@@ -7,13 +7,15 @@ use super::tests::{over, parabolas, probe_arc, H, R, X0, X1};
 use nalgebra::Vector3;
 
 use super::orientation_step::STEP_SPEED_CUT;
+use super::plan::{LineError, LinePlan};
+use super::speed::plan_line;
 use super::speed::MAX_CUT_PER_ROUND;
 use super::*;
 use crate::io::config::SlowdownKind;
 use crate::path::{polyline, Curve};
 use crate::planner::scaled;
 use crate::profile::{Limits, Profile};
-use crate::scan::axes::LinkedAxes;
+use crate::scan::axes::linked::LinkedAxes;
 
 /// T = 4 ms, 100 mm/s, 1000 mm/s²: the 45 mm line reaches full speed after 5 mm, well
 /// before the vertex (at 12.6 mm).

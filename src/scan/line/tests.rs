@@ -5,7 +5,8 @@
 
 use nalgebra::Vector3;
 
-use super::probe_table::MAX_PANELS;
+use super::geometry::tool_pose;
+use super::probe_table::{MAX_PANELS, PANEL_MM};
 use super::*;
 use crate::io::config::{Outside, Probe, XAxis};
 use crate::path::{fit_polynomial, fit_spline, line, Curve};

@@ -5,17 +5,17 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use super::json::{
-    self as summary, Checks, LineSummary, LinkedLineSummary, ProbeSettings, ScanSummary, Slowdown,
-    TransitionSummary,
+    Checks, LineSummary, LinkedLineSummary, ProbeSettings, ScanSummary, Slowdown, TransitionSummary,
 };
 use crate::robot::RobotReport;
 use crate::scan::axes::LineAxes;
 use crate::scan::checks::RateCheck;
-use crate::scan::legs::{Leg, Motion, Phase};
+use crate::scan::legs::{Leg, Motion};
 use crate::scan::line::one::{Planned, ORIENTATION_SAMPLES};
 use crate::scan::line::ProbeSample;
 use crate::scan::setup::ScanSetup;
 use crate::scan::ticks;
+use crate::tick::Phase;
 
 /// The summary of a planned and stitched scan, in named steps: each line (with its slowdown
 /// and warnings), the moves between lines, the limit checks, the phases' totals, the probe's
@@ -42,7 +42,7 @@ pub(crate) fn summarise(
     let probe = probe_settings(setup);
     let requested = requested_limits(setup);
     ScanSummary {
-        schema_version: summary::SCHEMA_VERSION,
+        schema_version: crate::io::summary::SCHEMA_VERSION,
         lines: planned.len(),
         ticks: st.ticks,
         period_s: period,

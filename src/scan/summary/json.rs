@@ -7,7 +7,6 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::io::config::XAxis;
-pub use crate::io::summary::SCHEMA_VERSION;
 use crate::robot::RobotReport;
 use crate::scan::checks::{RangeCheck, RateCheck};
 
@@ -64,20 +63,25 @@ pub struct LineSummary {
     pub probe_path_length_mm: f64,
     /// surface_length / curve_length: the fraction of the fitted section scanned.
     pub coverage: f64,
-    /// First and last surface point scanned (part frame), mm.
+    /// First surface point scanned (part frame), mm.
     pub start_mm: [f64; 3],
+    /// Last surface point scanned (part frame), mm.
     pub end_mm: [f64; 3],
-    /// First and last tick of the line in scan.csv.
+    /// First tick of the line in scan.csv.
     pub first_tick: u64,
+    /// Last tick of the line in scan.csv.
     pub last_tick: u64,
     /// Ticks of the line (last − first + 1).
     pub ticks: u64,
     /// Duration of the line, s.
     pub duration_s: f64,
-    /// Profile: N0, cruise ticks, speed and acceleration used.
+    /// N0, ticks of acceleration (and of deceleration) of the line's profile.
     pub n_accel: u64,
+    /// Ticks of cruise.
     pub n_cruise: u64,
+    /// Speed used, mm/s.
     pub velocity_mm_s: f64,
+    /// Acceleration used, mm/s².
     pub acceleration_mm_s2: f64,
     /// With `motion.profile = "s-curve"`: the line's phases and jerk (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -147,8 +151,9 @@ pub struct TransitionSummary {
     pub transit_mm: f64,
     /// Tool rotation of the transit leg (part frame), deg.
     pub rotation_deg: f64,
-    /// Track and rotary moves, mm and deg.
+    /// Track move, mm.
     pub track_mm: f64,
+    /// Rotary move, deg.
     pub rotary_deg: f64,
 }
 
@@ -165,22 +170,28 @@ pub struct Checks {
     pub angular_velocity_part_deg_s: RateCheck,
     /// Tool angular speed relative to the robot base, against the same limit.
     pub angular_velocity_base_deg_s: RateCheck,
-    /// Track position, speed, acceleration (null without a track).
+    /// Track position, mm (null without a track; likewise its speed and acceleration).
     pub track_position_mm: Option<RangeCheck>,
+    /// Track speed, mm/s.
     pub track_velocity_mm_s: Option<RateCheck>,
+    /// Track acceleration, mm/s².
     pub track_acceleration_mm_s2: Option<RateCheck>,
-    /// Rotary position, speed, acceleration, deg (null without a rotary).
+    /// Rotary position, deg (null without a rotary; likewise its speed and acceleration).
     pub rotary_position_deg: Option<RangeCheck>,
+    /// Rotary speed, deg/s.
     pub rotary_velocity_deg_s: Option<RateCheck>,
+    /// Rotary acceleration, deg/s².
     pub rotary_acceleration_deg_s2: Option<RateCheck>,
-    /// With `track.mode = "linked"`: the track's speed and acceleration on scan ticks.
+    /// With `track.mode = "linked"`: the track's speed on scan ticks, mm/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track_velocity_scan_mm_s: Option<RateCheck>,
+    /// The track's acceleration on scan ticks, mm/s² (linked mode).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track_acceleration_scan_mm_s2: Option<RateCheck>,
-    /// With `rotary.mode = "linked"`: the rotary's speed and acceleration on scan ticks, deg.
+    /// With `rotary.mode = "linked"`: the rotary's speed on scan ticks, deg/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rotary_velocity_scan_deg_s: Option<RateCheck>,
+    /// The rotary's acceleration on scan ticks, deg/s² (linked mode).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rotary_acceleration_scan_deg_s2: Option<RateCheck>,
     /// Largest angle between beam (tilt removed) and inward normal on scan ticks, deg.
@@ -196,7 +207,7 @@ pub struct Checks {
 /// The whole summary.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ScanSummary {
-    /// The layout's version ([`SCHEMA_VERSION`], as `lieplan plan`'s summary).
+    /// The layout's version ([`SCHEMA_VERSION`](crate::io::summary::SCHEMA_VERSION), as `lieplan plan`'s summary).
     pub schema_version: u32,
     /// Lines (one per section).
     pub lines: usize,
