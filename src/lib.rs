@@ -107,7 +107,9 @@ pub mod summary {
 
 /// Internal pieces that lieplan's own tests, benches, fuzz targets, `lieplan bench` and the
 /// Python crate reach: no part of the API, with no stability promise. Grouped by the module
-/// they come from.
+/// they come from. Methods of public types that take or return these types
+/// (`Plan::from_setup`, `Plan::setup`, `Plan::write_into`, `Scan::pulses`, …) are hidden from
+/// the docs likewise.
 #[doc(hidden)]
 pub mod testing {
     /// From `analysis`: per-tick samples and tracks, and their helpers.
@@ -177,10 +179,6 @@ pub mod testing {
             demo_robot_config, presets, urdf, Configuration, LimitKind, Robot, RobotError,
             FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
         };
-    }
-    /// From `scan`.
-    pub mod scan {
-        pub use crate::scan::surface;
     }
     /// From `tick`: the output tables' columns.
     pub mod tick {

@@ -2,9 +2,9 @@
 //! `CubicSpline(bc_type="periodic")` for the periodic interpolating spline, a dense numpy solve
 //! of the periodic penalised least-squares problem for the periodic smoothing spline, its
 //! trace and V(λ) (tests/oracle/closed_oracle.py), a noisy circle's radius (closed form), the
-//! seam's continuity and normals, spikes across the seam, and the surface normal of closed
-//! sections. The interpreter is `$LIEPLAN_PYTHON` or scripts/test.sh's venv (tests/common);
-//! LIEPLAN_SKIP_SCIPY=1 skips the oracle cases visibly.
+//! seam's continuity and normals, and spikes across the seam. (The surface normal of closed
+//! sections is a unit test in src/scan/surface.rs.) The interpreter is `$LIEPLAN_PYTHON` or
+//! scripts/test.sh's venv (tests/common); LIEPLAN_SKIP_SCIPY=1 skips the oracle cases visibly.
 
 use std::f64::consts::TAU;
 
@@ -12,7 +12,6 @@ use lieplan::testing::path::{
     fit_points, CubicSpline, Curve, FitSpec, OutlierRule, SmoothingSpline,
 };
 use lieplan::testing::path::{Smoother, Smoothing};
-use lieplan::testing::scan::surface::{Surface, Warm};
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 
@@ -320,50 +319,6 @@ fn spikes_on_a_closed_profile_are_rejected_across_the_seam() {
     let f = fit_points(&repeated, &smoothing_spec(Smoothing::Gcv, true)).unwrap();
     let r = f.report();
     assert_eq!((r.points, r.points_used, r.points_rejected), (401, 400, 0));
-}
-
-#[test]
-fn closed_sections_have_the_surface_normal_across_their_seam() {
-    // a cylinder of radius 20 mm along z, measured as three closed sections 5 mm apart
-    let curves: Vec<Curve> = (0..3)
-        .map(|k| {
-            let pts: Vec<Vector3<f64>> = (0..180)
-                .map(|i| {
-                    let a = TAU * i as f64 / 180.0 + 0.01 * k as f64;
-                    Vector3::new(20.0 * a.cos(), 20.0 * a.sin(), 5.0 * k as f64)
-                })
-                .collect();
-            fit_points(
-                &pts,
-                &FitSpec::Spline {
-                    outliers: OutlierRule::Off,
-                    closed: true,
-                },
-            )
-            .unwrap()
-            .curve
-        })
-        .collect();
-    let refs: Vec<&Curve> = curves.iter().collect();
-    let surface = Surface::new(&refs);
-    let (_, period) = curves[1].domain();
-    for u in [
-        0.0,
-        1e-6,
-        0.3,
-        0.5 * period,
-        period - 0.3,
-        period - 1e-6,
-        period,
-    ] {
-        let mut warm = Warm::default();
-        let p = surface.point(1, u, &mut warm).unwrap();
-        let radial = Vector3::new(p.position.x, p.position.y, 0.0).normalize();
-        // the interpolating spline of 180 points on a circle errs by ~R(2π/180)⁴/384 ≈ 8e-8 of
-        // the radius: the normal is radial to 1e-6
-        let e = p.normal.cross(&radial).norm();
-        assert!(e < 1e-6, "u = {u}: normal off the radius by {e:e}");
-    }
 }
 
 #[test]

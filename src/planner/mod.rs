@@ -126,6 +126,7 @@ impl Core {
 
     /// A stepper over the profile for `lead` and `rivals` (the robot follows `lead` when
     /// `with_robot`).
+    #[doc(hidden)]
     pub fn stepper<'p>(
         &'p self,
         lead: &'p Interpolator,
@@ -152,6 +153,7 @@ impl Core {
     }
 
     /// A stepper over every method of the plan, the robot following the plan's own.
+    #[doc(hidden)]
     pub fn every_method(&self) -> Result<ticks::Stepper<'_>, PlanError> {
         let i = &self.interpolators;
         self.stepper(&i.primary, i.rivals.iter().collect(), true)
@@ -184,6 +186,7 @@ impl Plan {
     }
 
     /// [`Plan::new`] on a setup already prepared; `source` names it in the report's title.
+    #[doc(hidden)]
     pub fn from_setup(setup: PlanSetup, source: PathBuf) -> Result<Plan, PlanError> {
         let core = Core::new(setup, source)?;
         let summary = core.analyse()?;
@@ -216,6 +219,7 @@ impl Plan {
     }
 
     /// What the config became: the section, poses, limits, robot and measured points.
+    #[doc(hidden)]
     pub fn setup(&self) -> &PlanSetup {
         &self.core.setup
     }

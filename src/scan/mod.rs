@@ -139,6 +139,7 @@ impl Scan {
     ///
     /// # Errors
     /// As [`Scan::new`], less the config and point-file errors.
+    #[doc(hidden)]
     pub fn from_setup(setup: ScanSetup) -> Result<Scan, ScanError> {
         Scan::plan(setup, &|_| {})
     }
@@ -271,6 +272,7 @@ impl Scan {
     }
 
     /// What the config became: sections, limits, probe, axes, robot.
+    #[doc(hidden)]
     pub fn setup(&self) -> &ScanSetup {
         &self.setup
     }
@@ -317,6 +319,7 @@ impl Scan {
 
     /// Every pulse of the C-scan in order (none without `[cscan]`): exactly the rows of
     /// `triggers.csv`, computed again each time (constant memory).
+    #[doc(hidden)]
     pub fn pulses(&self) -> ScanPulses<'_> {
         let surface = Surface::of_sections(&self.setup.sections);
         let (pitch, lines) = match &self.setup.cscan {
@@ -346,6 +349,7 @@ impl Scan {
     }
 
     /// The spacing of every pair of neighbouring lines (empty without `[cscan]`).
+    #[doc(hidden)]
     pub fn line_spacings(&self) -> &[PairSpacing] {
         &self.pairs
     }

@@ -290,4 +290,52 @@ mod examples {
         let want = Vector3::new(-0.1, 0.0, 1.0).normalize();
         assert!((p.normal - want).norm() < 1e-15 || (p.normal + want).norm() < 1e-15);
     }
+
+    #[test]
+    fn closed_sections_have_the_surface_normal_across_their_seam() {
+        use crate::path::{fit_points, Curve, FitSpec, OutlierRule};
+        use crate::scan::surface::{Surface, Warm};
+        use nalgebra::Vector3;
+        use std::f64::consts::TAU;
+        // a cylinder of radius 20 mm along z, measured as three closed sections 5 mm apart
+        let curves: Vec<Curve> = (0..3)
+            .map(|k| {
+                let pts: Vec<Vector3<f64>> = (0..180)
+                    .map(|i| {
+                        let a = TAU * i as f64 / 180.0 + 0.01 * k as f64;
+                        Vector3::new(20.0 * a.cos(), 20.0 * a.sin(), 5.0 * k as f64)
+                    })
+                    .collect();
+                fit_points(
+                    &pts,
+                    &FitSpec::Spline {
+                        outliers: OutlierRule::Off,
+                        closed: true,
+                    },
+                )
+                .unwrap()
+                .curve
+            })
+            .collect();
+        let refs: Vec<&Curve> = curves.iter().collect();
+        let surface = Surface::new(&refs);
+        let (_, period) = curves[1].domain();
+        for u in [
+            0.0,
+            1e-6,
+            0.3,
+            0.5 * period,
+            period - 0.3,
+            period - 1e-6,
+            period,
+        ] {
+            let mut warm = Warm::default();
+            let p = surface.point(1, u, &mut warm).unwrap();
+            let radial = Vector3::new(p.position.x, p.position.y, 0.0).normalize();
+            // the interpolating spline of 180 points on a circle errs by ~R(2π/180)⁴/384 ≈ 8e-8 of
+            // the radius: the normal is radial to 1e-6
+            let e = p.normal.cross(&radial).norm();
+            assert!(e < 1e-6, "u = {u}: normal off the radius by {e:e}");
+        }
+    }
 }

@@ -48,6 +48,7 @@ impl Plan {
 
     /// [`Plan::new_and_write`] on a setup already prepared, into `out` without committing it;
     /// also returns the names of the files written.
+    #[doc(hidden)]
     pub fn from_setup_into(
         setup: PlanSetup,
         source: PathBuf,
@@ -76,6 +77,7 @@ impl Plan {
 
     /// Writes the plan's files into `out` without committing it, for a caller that adds files
     /// of its own; returns their names relative to the folder.
+    #[doc(hidden)]
     pub fn write_into(
         &self,
         out: &mut OutputDir,

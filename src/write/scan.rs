@@ -37,6 +37,7 @@ impl Scan {
     }
 
     /// Writes the scan's files into `out` without committing it; returns their names.
+    #[doc(hidden)]
     pub fn write_into(
         &self,
         out: &mut OutputDir,
