@@ -83,7 +83,7 @@ pub use error::Error;
 pub use io::sink::OutputFormat;
 pub use orientation::{Method, Methods, PerMethod};
 pub use planner::{LimitError, Plan, PlanConfig, PlanError, Ticks};
-pub use scan::{Scan, ScanError, ScanTicks};
+pub use scan::{Scan, ScanError, ScanTicks, SurfaceError};
 pub use tick::{Phase, ScanTick, Tick, Trigger};
 pub use write::{FileNames, WriteError, WriteOptions};
 
@@ -96,9 +96,15 @@ pub mod summary {
         FitQuality, FitSummary, OutlierLines, OutlierSummary, PoseSummary, RequestedLimits,
         SCurveSummary, SlowdownSummary, StretchSummary, Summary, LINES_LISTED, SCHEMA_VERSION,
     };
-    pub use crate::robot::{FrameSummary, RobotChecks, RobotReport, RobotSummary, UrdfSummary};
+    pub use crate::path::{FitKind, SmoothingReport};
+    pub use crate::robot::{
+        FrameSummary, LimitKind, RobotChecks, RobotReport, RobotSummary, UrdfSummary, Violation,
+    };
     pub use crate::scan::checks::{RangeCheck, RateCheck};
-    pub use crate::scan::cscan::summary::{CscanLine, CscanSummary, LineSpacing, SpacingAt};
+    pub use crate::scan::cscan::spacing::Gap;
+    pub use crate::scan::cscan::summary::{
+        CscanLine, CscanSummary, InterpolatedLine, LineSpacing, SpacingAt,
+    };
     pub use crate::scan::summary::{
         Checks, LineSummary, LinkedLineSummary, ProbeSettings, ScanSummary, Slowdown,
         TransitionSummary,
@@ -122,6 +128,7 @@ pub mod testing {
             config, fixture, format_table, laser_points, matrix, paper_table, plan_config,
             points_csv, A0, AN, AN_PRINTED, KAPPA_PER_MM, POINTS_FILE,
         };
+        pub use crate::report::PaperRow;
     }
     /// From `io::csv`: the CSV row writer.
     pub mod csv {
@@ -176,7 +183,7 @@ pub mod testing {
     /// From `robot`: the arm, its inverse kinematics and presets.
     pub mod robot {
         pub use crate::robot::{
-            demo_robot_config, presets, urdf, Configuration, LimitKind, Robot, RobotError,
+            demo_robot_config, presets, urdf, Configuration, Robot, RobotError,
             FK_POSITION_TOLERANCE_MM, FK_ROTATION_TOLERANCE_RAD,
         };
     }

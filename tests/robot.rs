@@ -11,8 +11,9 @@ use std::f64::consts::PI;
 
 use lieplan::{
     config::RobotConfig,
+    summary::LimitKind,
     testing::robot::{
-        demo_robot_config, presets, LimitKind, Robot, RobotError, FK_POSITION_TOLERANCE_MM,
+        demo_robot_config, presets, Robot, RobotError, FK_POSITION_TOLERANCE_MM,
         FK_ROTATION_TOLERANCE_RAD,
     },
 };

@@ -99,7 +99,7 @@ impl JointDifferences {
     }
 }
 
-/// Which limit a `Violation` exceeded.
+/// Which limit a [`Violation`] exceeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LimitKind {

@@ -79,15 +79,21 @@ pub enum SurfaceError {
     /// The normal plane of section `section` at u does not cross section `neighbour`.
     #[error("the normal plane of section index {section} at u = {u} mm does not cross section index {neighbour} (sections must be roughly parallel curves, ordered along the span)")]
     NoCrossing {
+        /// Index of the section, in span order from 0.
         section: usize,
+        /// Index of the section its normal plane misses.
         neighbour: usize,
+        /// Parameter on `section`, mm.
         u: f64,
     },
     /// The span direction is along the section's tangent, or a derivative vanished.
     #[error("section index {section} at u = {u} mm: {what}")]
     Degenerate {
+        /// Index of the section, in span order from 0.
         section: usize,
+        /// Parameter on the section, mm.
         u: f64,
+        /// What vanished or lined up.
         what: &'static str,
     },
 }

@@ -56,7 +56,7 @@ pub mod summary;
 pub mod surface;
 pub mod ticks;
 
-pub use error::ScanError;
+pub use error::{ScanError, SurfaceError};
 pub use setup::ScanSetup;
 pub use summary::ScanSummary;
 pub use ticks::ScanTicks;

@@ -70,6 +70,7 @@ pub struct WriteOptions {
     /// The report's title (default `lieplan plan CONFIG`, the config's path).
     pub title: Option<String>,
     /// The paper's printed values beside lieplan's, shown in the report (`lieplan demo`).
+    #[doc(hidden)]
     pub paper_table: Option<Vec<PaperRow>>,
     /// The format of the tables (trajectories, joints, scan): CSV (the default) or Parquet.
     /// `summary.json` and the report are the same in both.
