@@ -114,8 +114,8 @@ pub mod summary {
 /// Internal pieces that lieplan's own tests, benches, fuzz targets, `lieplan bench` and the
 /// Python crate reach: no part of the API, with no stability promise. Grouped by the module
 /// they come from. Methods of public types that take or return these types
-/// (`Plan::from_setup`, `Plan::setup`, `Plan::write_into`, `Scan::pulses`, …) are hidden from
-/// the docs likewise.
+/// (`Plan::from_setup`, `Plan::setup`, `Plan::write_into`, `Scan::pulses`,
+/// `Method::interpolator`, …) are hidden from the docs likewise.
 #[doc(hidden)]
 pub mod testing {
     /// From `analysis`: per-tick samples and tracks, and their helpers.
@@ -158,7 +158,7 @@ pub mod testing {
     }
     /// From `orientation`.
     pub mod orientation {
-        pub use crate::orientation::{slerp, UnknownMethod};
+        pub use crate::orientation::{slerp, Interpolator, UnknownMethod};
     }
     /// From `path`: curves, fits and smoothing.
     pub mod path {

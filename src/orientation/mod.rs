@@ -45,6 +45,7 @@ impl Method {
     }
 
     /// Precomputes the method for one plan from A_0 to A_N.
+    #[doc(hidden)]
     pub fn interpolator(self, start: &Rotation3<f64>, end: &Rotation3<f64>) -> Interpolator {
         match self {
             Method::LieAlgebra => Interpolator::LieAlgebra(LieAlgebra::new(start, end)),
@@ -183,8 +184,11 @@ impl FromStr for Method {
 /// A method prepared for one plan.
 #[derive(Debug, Clone)]
 pub enum Interpolator {
+    /// Linear interpolation in so(3), the paper's method (Algorithm 1, eqs. 22-24).
     LieAlgebra(LieAlgebra),
+    /// The geodesic A_0·exp(l·log(A_0ᵀA_N)) (eq. 14).
     Geodesic(Geodesic),
+    /// Linear interpolation of X-Y-Z Euler angles, the classical rival of section 4.
     EulerXyz(EulerXyz),
 }
 

@@ -233,7 +233,7 @@ struct Previous {
 
 /// The ticks of a whole scan in order, k = 0, 1, …: every leg (approach, line, retract,
 /// transit, …) stitched into one sequence, the robot following, and every limit measured as
-/// the ticks go by ([`ScanTicks::finish`]). Computed as consumed: constant memory.
+/// the ticks go by (`ScanTicks::finish`). Computed as consumed: constant memory.
 ///
 /// [`Scan::new`](super::Scan::new) has already run every tick, so the iteration cannot fail:
 /// should it ever stop early, [`ScanTicks::error`] says why.
@@ -493,7 +493,7 @@ impl<'a> ScanTicks<'a> {
     }
 
     /// Runs the ticks left and returns what the stitch measured, or the error that stopped it.
-    pub fn finish(mut self) -> Result<Stitched, ScanError> {
+    pub(crate) fn finish(mut self) -> Result<Stitched, ScanError> {
         for _ in self.by_ref() {}
         if let Some(e) = self.error.take() {
             return Err(e);
