@@ -17,15 +17,12 @@ mod verdict;
 
 use std::path::PathBuf;
 
-pub use crate::robot::RobotReport;
 pub use error::PlanError;
-pub use setup::{curve_samples, round_off_warning, section_ends, PlanConfig, PlanSetup};
-pub use slowdown::{
-    find_local_profile, find_speed_scale, local_warning, scaled, AUTO_SLOW_ROUNDS, LOCAL_ROUNDS,
-};
+pub use setup::{curve_samples, round_off_warning, PlanConfig, PlanSetup};
+pub use slowdown::{find_local_profile, find_speed_scale, local_warning, scaled};
 pub(crate) use slowdown::{lower_for_violation, CAP_MARGIN};
 pub use ticks::Ticks;
-pub use verdict::{judge, limit_error, Judged, LimitError};
+pub use verdict::{judge, Judged, LimitError};
 
 use crate::io::config::SlowdownKind;
 use crate::io::summary::Summary;
@@ -129,6 +126,7 @@ impl Core {
 
     /// A stepper over the profile for `lead` and `rivals` (the robot follows `lead` when
     /// `with_robot`).
+    #[doc(hidden)]
     pub fn stepper<'p>(
         &'p self,
         lead: &'p Interpolator,
@@ -155,6 +153,7 @@ impl Core {
     }
 
     /// A stepper over every method of the plan, the robot following the plan's own.
+    #[doc(hidden)]
     pub fn every_method(&self) -> Result<ticks::Stepper<'_>, PlanError> {
         let i = &self.interpolators;
         self.stepper(&i.primary, i.rivals.iter().collect(), true)
@@ -187,6 +186,7 @@ impl Plan {
     }
 
     /// [`Plan::new`] on a setup already prepared; `source` names it in the report's title.
+    #[doc(hidden)]
     pub fn from_setup(setup: PlanSetup, source: PathBuf) -> Result<Plan, PlanError> {
         let core = Core::new(setup, source)?;
         let summary = core.analyse()?;
@@ -219,6 +219,7 @@ impl Plan {
     }
 
     /// What the config became: the section, poses, limits, robot and measured points.
+    #[doc(hidden)]
     pub fn setup(&self) -> &PlanSetup {
         &self.core.setup
     }

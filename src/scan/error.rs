@@ -28,16 +28,22 @@ pub enum ScanError {
     /// The surface has no normal somewhere on a line.
     #[error("line {line} (section {section}): {source}")]
     Surface {
+        /// Index of the line in scan order.
         line: usize,
+        /// Section id of the line (as in `summary.json`'s `lines`).
         section: i64,
+        /// Where and why the normal fails.
         #[source]
         source: SurfaceError,
     },
     /// A line cannot be planned.
     #[error("line {line} (section {section}): {message}")]
     Line {
+        /// Index of the line in scan order.
         line: usize,
+        /// Section id of the line (as in `summary.json`'s `lines`).
         section: i64,
+        /// Why.
         message: String,
     },
     /// An external axis cannot reach where a line needs it.
@@ -73,15 +79,21 @@ pub enum SurfaceError {
     /// The normal plane of section `section` at u does not cross section `neighbour`.
     #[error("the normal plane of section index {section} at u = {u} mm does not cross section index {neighbour} (sections must be roughly parallel curves, ordered along the span)")]
     NoCrossing {
+        /// Index of the section, in span order from 0.
         section: usize,
+        /// Index of the section its normal plane misses.
         neighbour: usize,
+        /// Parameter on `section`, mm.
         u: f64,
     },
     /// The span direction is along the section's tangent, or a derivative vanished.
     #[error("section index {section} at u = {u} mm: {what}")]
     Degenerate {
+        /// Index of the section, in span order from 0.
         section: usize,
+        /// Parameter on the section, mm.
         u: f64,
+        /// What vanished or lined up.
         what: &'static str,
     },
 }

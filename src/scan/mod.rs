@@ -56,18 +56,18 @@ pub mod summary;
 pub mod surface;
 pub mod ticks;
 
-pub use crate::io::config::{ScanConfig, XAxis};
-pub use crate::tick::{Phase, ScanTick};
-pub use error::ScanError;
+pub use error::{ScanError, SurfaceError};
 pub use setup::ScanSetup;
 pub use summary::ScanSummary;
-pub use ticks::{ScanTicks, SCAN_HEADER, SCAN_JOINT_COLUMNS};
+pub use ticks::ScanTicks;
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use crate::io::config::ScanConfig;
 use crate::planner::{judge, Judged};
 use crate::robot::RobotReport;
+use crate::tick::Phase;
 
 use axes::LineAxes;
 use cscan::grid::{self as acquisition, GridLine};
@@ -97,7 +97,7 @@ struct LineData {
 /// A whole-blade scan, planned and checked: every line, every leg between lines, the axes, the
 /// robot's verdict and the summary. Its ticks ([`Scan::ticks`]) are computed again each time
 /// they are iterated (constant memory, the same values every time); files are written by
-/// [`Scan::write`] only (in [`crate::write`], the layer above the report).
+/// [`Scan::write`] only (in `write/`, the layer above the report).
 #[derive(Debug)]
 pub struct Scan {
     setup: ScanSetup,
@@ -139,6 +139,7 @@ impl Scan {
     ///
     /// # Errors
     /// As [`Scan::new`], less the config and point-file errors.
+    #[doc(hidden)]
     pub fn from_setup(setup: ScanSetup) -> Result<Scan, ScanError> {
         Scan::plan(setup, &|_| {})
     }
@@ -271,6 +272,7 @@ impl Scan {
     }
 
     /// What the config became: sections, limits, probe, axes, robot.
+    #[doc(hidden)]
     pub fn setup(&self) -> &ScanSetup {
         &self.setup
     }
@@ -317,6 +319,7 @@ impl Scan {
 
     /// Every pulse of the C-scan in order (none without `[cscan]`): exactly the rows of
     /// `triggers.csv`, computed again each time (constant memory).
+    #[doc(hidden)]
     pub fn pulses(&self) -> ScanPulses<'_> {
         let surface = Surface::of_sections(&self.setup.sections);
         let (pitch, lines) = match &self.setup.cscan {
@@ -346,6 +349,7 @@ impl Scan {
     }
 
     /// The spacing of every pair of neighbouring lines (empty without `[cscan]`).
+    #[doc(hidden)]
     pub fn line_spacings(&self) -> &[PairSpacing] {
         &self.pairs
     }

@@ -12,12 +12,11 @@ use crate::tick::ScanTick;
 use super::axes::{self, AxesAt, LineAxes};
 use super::checks::{RangeCheck, RateCheck};
 use super::error::ScanError;
-use super::legs::{Leg, Motion, Phase};
+use super::legs::{Leg, Motion};
 use super::line::{LineCursor, LineGeometry, ProbeTable};
 use super::setup::ScanSetup;
 use super::surface::SurfacePoint;
-
-pub use crate::io::csv::{SCAN_HEADER, SCAN_JOINT_COLUMNS};
+use crate::tick::Phase;
 
 /// Relative slack of the track and rotary range checks: a clamped angle converted from rad to
 /// deg may land an ulp or two beyond the limit it was clamped to.
@@ -234,7 +233,7 @@ struct Previous {
 
 /// The ticks of a whole scan in order, k = 0, 1, …: every leg (approach, line, retract,
 /// transit, …) stitched into one sequence, the robot following, and every limit measured as
-/// the ticks go by ([`ScanTicks::finish`]). Computed as consumed: constant memory.
+/// the ticks go by (`ScanTicks::finish`). Computed as consumed: constant memory.
 ///
 /// [`Scan::new`](super::Scan::new) has already run every tick, so the iteration cannot fail:
 /// should it ever stop early, [`ScanTicks::error`] says why.
@@ -494,7 +493,7 @@ impl<'a> ScanTicks<'a> {
     }
 
     /// Runs the ticks left and returns what the stitch measured, or the error that stopped it.
-    pub fn finish(mut self) -> Result<Stitched, ScanError> {
+    pub(crate) fn finish(mut self) -> Result<Stitched, ScanError> {
         for _ in self.by_ref() {}
         if let Some(e) = self.error.take() {
             return Err(e);
