@@ -86,7 +86,7 @@ pub(crate) const CAP_MARGIN: f64 = 1.0 - 1e-6;
 /// ratio |q̇|/q̇_max exceeds 1, and v_tick/√`acceleration_ratio` over the two ticks the
 /// backward difference q̈ spans (`before_mm`..`to_mm`) when |q̈|/q̈_max does (joint speed
 /// scales with the path speed, joint acceleration with its square). Nothing for a tick that
-/// did not move (v_tick ≤ 0). Plans ([`JointCaps`]) and scans (`scan/robot_slowdown.rs`).
+/// did not move (v_tick ≤ 0). Plans ([`JointCaps`]) and scans (`scan/slowdown.rs`).
 pub(crate) fn lower_for_violation(
     bins: &mut CapBins,
     joint: usize,

@@ -1,4 +1,4 @@
-//! `figures/coverage.svg` (issue 19): the C-scan's coverage map — the surface unrolled, u
+//! `figures/coverage.svg` (docs/cscan.md): the C-scan's coverage map — the surface unrolled, u
 //! (surface arc length along the lines, counted from the first line's start side) across and
 //! v (the lines' place across the part, docs/cscan.md) up; each line's footprint a band of
 //! the beam's diameter, every gap (neighbouring lines further apart than the overlap allows)

@@ -9,7 +9,7 @@
 //! largest value drawn is the largest of the scan. Memory: O(bins × 20 series), about 1.5 MB,
 //! whatever N is (a whole blade may have 10⁶ ticks).
 //!
-//! The rates are the backward differences `raster.rs` checks against the limits, computed the
+//! The rates are the backward differences `scan/ticks.rs` checks against the limits, computed the
 //! same way from the ticks' values: the probe speed |p_k − p_{k−1}|/T and the angular speed
 //! θ(R_{k−1}, R_k)/T in the part frame; the same of the tool pose the robot is given (track
 //! and rotary applied, `scan/axes.rs`) relative to the base; the joints' speeds

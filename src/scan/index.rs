@@ -3,7 +3,7 @@
 //!
 //! The measured sections' places across the part: v_0 = 0 and v_{j+1} = v_j + the mean
 //! spacing of sections j and j+1 (the chord in the normal plane of section j, as
-//! [`super::spacing`] measures it, at [`STATIONS_PER_MM`] stations per mm of section j).
+//! [`crate::scan::cscan::spacing`] measures it, at [`STATIONS_PER_MM`] stations per mm of section j).
 //! The lines: count = ⌈v_last/index_mm⌉ intervals, so the lines sit at v = k·v_last/count,
 //! k = 0..=count, at most `index_mm` apart, the first and last on the first and last measured
 //! sections. A line at v with v_j < v < v_{j+1} is section j's stations moved across: at each

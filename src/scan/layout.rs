@@ -1,6 +1,7 @@
-//! Planning every line of a scan and what joins them: which way each line's normal faces
-//! and its profile ([`plan_one`], in parallel), the lines' ends and direction, the rotary angle
-//! and track position of every line, and the legs between lines.
+//! What joins the lines of a scan: their ends and directions ([`line_ends`], before the lines
+//! are planned, one by one in parallel, by `line::one::plan_one` in `Scan::plan`), the rotary
+//! angle and track position of every line ([`place_axes`]), and the legs between lines
+//! ([`build_legs`]).
 
 use nalgebra::Vector3;
 

@@ -19,24 +19,26 @@
 //!
 //! The TOML keys and their checks are `io/config/` (`scan.rs` [`ScanConfig`], `probe.rs`,
 //! `axes.rs`, `cscan.rs`), with the plan's. The layout mirrors the planner's (`planner/`),
-//! bottom first; a file imports only from the
-//! ones above it in this list (`tests/layers.rs` holds it):
+//! bottom first; a file imports only from the ones above it in this list (`tests/layers.rs`,
+//! `SCAN_FLOORS`, holds it):
 //! - `error.rs`: [`ScanError`], [`SurfaceError`](error::SurfaceError).
 //! - `checks.rs`: a measured maximum or range against its limit.
 //! - `sections.rs`: the measured sections read and fitted; `surface.rs`: the surface between
 //!   them; `index.rs`: lines interpolated between them at `cscan.index_mm`.
 //! - `setup.rs`: [`ScanSetup`], a config prepared (sections fitted, axes and robot built).
-//! - `axes/`: the external axes (`mod.rs` frames and positions, `spline.rs` the axis law's
+//! - `axes/`: the external axes (`frames.rs` frames and positions, `spline.rs` the axis law's
 //!   spline, `linked.rs` the seven-axis linkage's law and its speed caps).
 //! - `line/`: one scan line (`geometry.rs` the probe's path, `probe_table.rs` its arc length,
 //!   `orientation_step.rs`, `plan.rs`, `slowdown.rs` and `speed.rs` its speed plan and
-//!   slowdown, `link.rs` its linked axes, `one.rs` the line planned whole).
-//! - `legs.rs`: retract, transit and approach between lines; `layout.rs`: every line planned,
-//!   its axes placed, the legs built.
+//!   slowdown, `surface_arc.rs` and `pulser.rs` the pulser's caps, `link.rs` its linked axes,
+//!   `one.rs` the line planned whole).
+//! - `legs.rs`: retract, transit and approach between lines; `layout.rs`: the lines' ends,
+//!   their axes placed, the legs built (the lines themselves are planned in parallel here, in
+//!   `Scan::plan`).
 //! - `cscan/`: the C-scan's pulses, spacing, grid and summary block.
 //! - `ticks.rs`: the stitched [`ScanTicks`], the rows of `scan.csv`.
 //! - `slowdown.rs`: `robot.auto_slow` in a scan.
-//! - `summary/`: the `summary.json` types (`mod.rs`) and their building (`build.rs`).
+//! - `summary/`: the `summary.json` types (`json.rs`) and their building (`build.rs`).
 //! - `mod.rs`: [`Scan`].
 //!
 //! The files are written by `write/scan.rs`; the figures and page are drawn by `report/scan_*.rs`.
@@ -296,15 +298,7 @@ impl Scan {
             .iter()
             .enumerate()
             .map(|(index, l)| ticks::LineRef {
-                geometry: LineGeometry {
-                    surface,
-                    index,
-                    u_start: l.u_start,
-                    u_end: l.u_end,
-                    normal_sign: l.normal_sign,
-                    x_sense: l.x_sense,
-                    probe: self.setup.probe,
-                },
+                geometry: self.geometry(surface, index, l),
                 table: &l.table,
                 profile: l.profile.clone(),
                 section_id: self.setup.sections[index].id,

@@ -1,6 +1,7 @@
 //! [`ScanSetup`]: a scan's config prepared — every value checked, the point files read and
-//! each section fitted (in parallel), the lines interpolated between them where
-//! `cscan.index_mm` asks, the axes and the robot built ([`ScanConfig::prepare`]).
+//! each section fitted (in parallel), the axes and the robot built ([`ScanConfig::prepare`]).
+//! The lines interpolated between the sections where `cscan.index_mm` asks are added by
+//! `Scan::plan` (`index.rs`).
 
 use std::path::Path;
 

@@ -152,7 +152,7 @@ impl Graph {
     }
 
     /// The file of the module an absolute path names: the deepest module on it that is a
-    /// file (`scan::linked::AxesTicks::new` is `src/scan/linked.rs`'s, `path::Section` is
+    /// file (`scan::axes::linked::AxesTicks::new` is `src/scan/axes/linked.rs`'s, `path::Section` is
     /// `src/path/mod.rs`'s even when that file re-exports it). `None` for a path into the
     /// unit tests.
     fn resolve(&self, abs: &[String]) -> Option<usize> {

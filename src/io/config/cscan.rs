@@ -1,4 +1,4 @@
-//! `[cscan]` of a scan config (issue 19, docs/cscan.md): the acquisition grid. Every value is
+//! `[cscan]` of a scan config (docs/cscan.md): the acquisition grid. Every value is
 //! checked here, each error naming its key (`cscan.pitch_mm`, …).
 
 use serde::{Deserialize, Serialize};

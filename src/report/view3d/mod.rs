@@ -1,4 +1,4 @@
-//! The data of the report's interactive 3D view (issue 14): a compact, typed JSON of at most
+//! The data of the report's interactive 3D view: a compact, typed JSON of at most
 //! [`MAX_FRAMES`] frames sampled from the ticks (tool pose, speed, every method's orientation,
 //! joints, the arm's link points from forward kinematics, track and rotary, phase and section)
 //! and the scene (fitted curve, measured points, a scan's blade surface between neighbouring

@@ -22,7 +22,7 @@
 //! s̈ ≤ (1 − β)·α_max/max|θ′| (β = 1/4), so that |θ̈| ≤ β·α_max + (1 − β)·α_max. The bounds
 //! of |θ′| and |θ″| are exact on each spline segment, so the continuous motion keeps every
 //! limit, and the ticks' backward differences (means of it) do too; the dry runs check them
-//! tick by tick all the same (`line_slowdown.rs`), and lower the caps where one is not.
+//! tick by tick all the same (`scan/line/slowdown.rs`), and lower the caps where one is not.
 
 use std::sync::Arc;
 

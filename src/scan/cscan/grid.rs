@@ -1,6 +1,6 @@
-//! The C-scan grid of a planned scan (issue 19): the lines' surface arc tables, their spacing
+//! The C-scan grid of a planned scan (docs/cscan.md): the lines' surface arc tables, their spacing
 //! and place across the part, every line's pulses run once for the summary. The maths is in
-//! [`super::cscan`]; this file only joins it to the planned lines.
+//! [`crate::scan::cscan`]'s other files; this one only joins it to the planned lines.
 
 use rayon::prelude::*;
 

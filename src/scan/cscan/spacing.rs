@@ -1,5 +1,5 @@
 //! The spacing of neighbouring lines on the surface, against the beam: gaps and coverage
-//! (issue 19, docs/cscan.md).
+//! (docs/cscan.md).
 //!
 //! Stations are placed along line i every `step` mm of its surface arc length U (the pitch,
 //! coarser on a very long line: at most [`MAX_STATIONS`] a line). At the station's surface

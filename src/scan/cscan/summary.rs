@@ -1,4 +1,4 @@
-//! summary.json's `cscan` block (issue 19): the pulses, the pulse rate against the pulser, the
+//! summary.json's `cscan` block (docs/cscan.md): the pulses, the pulse rate against the pulser, the
 //! lines' spacing against the beam, the gaps and the covered fraction.
 
 use serde::Serialize;

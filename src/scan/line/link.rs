@@ -308,7 +308,7 @@ fn default_beam(setup: &ScanSetup, rotary: &Rotary, frame: &LineFrame) -> Option
 
 /// Shifts an unwrapped angle sequence by whole turns so that it overflows `[lo, hi]` the
 /// least, and among equal overflows lies nearest the limits' middle.
-pub(crate) fn shift_into(theta: &mut [f64], lo: f64, hi: f64) {
+fn shift_into(theta: &mut [f64], lo: f64, hi: f64) {
     let tau = std::f64::consts::TAU;
     let (mn, mx) = theta
         .iter()
@@ -342,7 +342,7 @@ pub(crate) fn shift_into(theta: &mut [f64], lo: f64, hi: f64) {
 /// then hi − band + band·tanh((x − (hi − band))/band) (and its mirror at lo), which matches the
 /// identity's value, slope and curvature where it starts and never reaches the limit. With
 /// `band` = 0, a plain clamp.
-pub(crate) fn soft_clamp(x: f64, lo: f64, hi: f64, band: f64) -> f64 {
+fn soft_clamp(x: f64, lo: f64, hi: f64, band: f64) -> f64 {
     if band <= 0.0 {
         return x.clamp(lo, hi);
     }

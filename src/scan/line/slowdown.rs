@@ -128,7 +128,7 @@ pub(crate) fn dry_run(
 /// result is the slowest stretch's speed over the full speed (1 when not slowed).
 ///
 /// # Errors
-/// As [`super::line::plan_line`]: a step in the orientation, or no speed within
+/// As [`super::plan_line`]: a step in the orientation, or no speed within
 /// [`MAX_ROUNDS`] rounds.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_line_local(

@@ -241,7 +241,7 @@ pub struct ScanSummary {
     pub transitions: Vec<TransitionSummary>,
     /// The robot and its checks (null without a robot).
     pub robot: Option<RobotReport>,
-    /// The C-scan grid (issue 19), with `[cscan]` only.
+    /// The C-scan grid (docs/cscan.md), with `[cscan]` only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cscan: Option<crate::scan::cscan::summary::CscanSummary>,
     /// Everything the user should know.

@@ -1,10 +1,9 @@
 //! Unit tests of the linkage's pieces against closed forms worked out by hand: the
-//! constraints of the module's doc, the ticks' backward differences, the saturation and the
-//! choice of whole turns.
+//! constraints of the module's doc and the ticks' backward differences (the saturation and
+//! the choice of whole turns, which `line/link.rs` does, are tested in `line/link/tests.rs`).
 
 use super::*;
 use crate::io::config::AxisMode;
-use crate::scan::line::link::{shift_into, soft_clamp};
 
 /// The spline through `f` at `n` + 1 equally spaced samples of [0, `length`].
 fn law(length: f64, n: usize, f: impl Fn(f64) -> f64) -> AxisSpline {
@@ -335,86 +334,6 @@ fn the_ticks_break_ties_towards_the_speed_and_the_rotary() {
     assert_eq!(ticks.step(8.0), Some((0.0, 8.0, Binding::Rotary)));
     // s = 12: θ′ 2 rad/s (4), θ″ −4 rad/s² (4); track 16 mm/s (4)
     assert_eq!(ticks.step(12.0), Some((8.0, 4.0, Binding::Rotary)));
-}
-
-#[test]
-fn a_plain_clamp_without_a_band_and_the_band_in_closed_form() {
-    for (x, y) in [(5.0, 1.0), (-5.0, -1.0), (0.3, 0.3), (1.0, 1.0)] {
-        assert_eq!(soft_clamp(x, -1.0, 1.0, 0.0), y);
-    }
-    // limits [−0.5, 2], band 0.25: the top from 1.75, the bottom from −0.25
-    let f = |x: f64| soft_clamp(x, -0.5, 2.0, 0.25);
-    assert_eq!(f(1.75), 1.75);
-    assert_eq!(f(-0.25), -0.25);
-    assert!((f(3.0) - (1.75 + 0.25 * 5f64.tanh())).abs() < 1e-15);
-    assert!((f(1.8) - (1.75 + 0.25 * 0.2f64.tanh())).abs() < 1e-15);
-    assert!((f(-1.0) - (-0.25 - 0.25 * 3f64.tanh())).abs() < 1e-15);
-    assert!((f(-0.3) - (-0.25 - 0.25 * 0.2f64.tanh())).abs() < 1e-15);
-}
-
-#[test]
-fn soft_clamp_is_smooth_and_within() {
-    let (lo, hi, w) = (-1.0, 1.0, 0.2);
-    for i in 0..=4000 {
-        let x = -3.0 + 6.0 * i as f64 / 4000.0;
-        let y = soft_clamp(x, lo, hi, w);
-        assert!(y > lo && y < hi, "{x} -> {y}");
-        if x.abs() <= 0.8 {
-            assert_eq!(y, x);
-        }
-    }
-    // value, slope and curvature continuous where the band starts (finite differences)
-    let d = 1e-4;
-    let at = 0.8;
-    let f = |x| soft_clamp(x, lo, hi, w);
-    let slope_in = (f(at) - f(at - d)) / d;
-    let slope_out = (f(at + d) - f(at)) / d;
-    assert!((slope_in - slope_out).abs() < 1e-6);
-    let curv = (f(at + d) - 2.0 * f(at) + f(at - d)) / (d * d);
-    assert!(curv.abs() < 1e-3, "{curv}");
-    // and the bottom mirrors the top exactly (symmetric limits)
-    for i in 0..=400 {
-        let x = 3.0 * i as f64 / 400.0;
-        assert_eq!(f(-x), -f(x), "{x}");
-    }
-}
-
-#[test]
-fn a_sequence_is_shifted_by_whole_turns_into_the_limits() {
-    let tau = std::f64::consts::TAU;
-    let mut t = vec![4.0, 4.5, 5.0];
-    shift_into(&mut t, -3.0, 3.0);
-    assert!((t[0] - (4.0 - tau)).abs() < 1e-15);
-    // already inside and centred: unchanged
-    let mut t = vec![-0.5, 0.5];
-    shift_into(&mut t, -3.0, 3.0);
-    assert_eq!(t, vec![-0.5, 0.5]);
-    // (sequence, limits, whole turns expected)
-    let cases: [(&[f64], [f64; 2], f64); 6] = [
-        // many turns away: overflows 0.30 at −6 turns (−7: 0.98)
-        (&[40.0, 41.0], [-3.0, 3.0], -6.0),
-        // limits away from 0: inside at +5 turns
-        (&[-20.0, -19.5], [10.0, 14.0], 5.0),
-        // inside unshifted and at −1 turn: the nearer the middle (1) wins
-        (&[2.0, 2.5], [-6.0, 8.0], 0.0),
-        // wider than the limits: the least overflow, 8 at −1 turn (9 unshifted)
-        (&[0.0, 10.0], [-1.0, 1.0], -1.0),
-        // below the limits by about a turn and a half
-        (&[-9.0, -8.0], [-1.0, 3.0], 2.0),
-        // wider than the limits by more than two turns: unshifted and one turn either way
-        // all overflow by 18, and the middle of the unshifted one is the limits'
-        (&[10.0, 30.0], [19.0, 21.0], 0.0),
-    ];
-    for (seq, [lo, hi], k) in cases {
-        let mut t = seq.to_vec();
-        shift_into(&mut t, lo, hi);
-        for (got, x) in t.iter().zip(seq) {
-            assert!(
-                (got - (x + k * tau)).abs() < 1e-12,
-                "{seq:?} in [{lo}, {hi}]: {t:?}"
-            );
-        }
-    }
 }
 
 /// Exact ties (θ = s/2 and d = 2s, binary-exact samples, so both caps are 2·MARGIN exactly):
