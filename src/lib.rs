@@ -55,6 +55,7 @@ pub(crate) mod orientation;
 pub(crate) mod path;
 pub(crate) mod planner;
 pub mod profile;
+pub(crate) mod quote;
 pub(crate) mod report;
 pub(crate) mod robot;
 pub(crate) mod scan;
