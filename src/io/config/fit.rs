@@ -8,6 +8,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use super::checks::vec3;
 use super::error::{ConfigError, KeyErrors};
 use crate::path::{outliers, FitKind, FitSpec, OutlierRule, Smoothing};
+use crate::quote::quoted;
 
 /// Declares a config table that holds the fit keys between keys of its own: `fit`, `degree`,
 /// `axis`, `noise_mm`, `smoothing`, `outlier_threshold`, `max_rejected_fraction`, `closed`,
@@ -147,7 +148,10 @@ impl AxisConfig {
                 "z" => Ok(Vector3::z()),
                 other => Err(errors.at(
                     key,
-                    format!("must be \"x\", \"y\", \"z\" or [x, y, z], got \"{other}\""),
+                    format!(
+                        "must be \"x\", \"y\", \"z\" or [x, y, z], got \"{}\"",
+                        quoted(other)
+                    ),
                 )),
             },
         }
@@ -231,7 +235,7 @@ impl FitKeys<'_> {
                     key("fit"),
                     format!(
                         "unknown fit \"{}\" (known: {}{})",
-                        name.as_str(),
+                        quoted(name.as_str()),
                         known.join(", "),
                         rules.why
                     ),
@@ -325,7 +329,7 @@ impl FitKeys<'_> {
                 format!(
                     "must be \"auto\" (generalised cross-validation) or λ ≥ 0 in mm³, got {}",
                     match other {
-                        SmoothingConfig::Name(n) => format!("\"{n}\""),
+                        SmoothingConfig::Name(n) => format!("\"{}\"", quoted(n)),
                         SmoothingConfig::Lambda(l) => l.to_string(),
                     }
                 ),
@@ -371,7 +375,7 @@ impl FitKeys<'_> {
                 format!(
                     "must be a number > 0 (robust standard deviations) or \"off\", got {}",
                     match other {
-                        ThresholdConfig::Name(n) => format!("\"{n}\""),
+                        ThresholdConfig::Name(n) => format!("\"{}\"", quoted(n)),
                         ThresholdConfig::Value(v) => v.to_string(),
                     }
                 ),

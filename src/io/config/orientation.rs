@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{ConfigError, KeyErrors};
 use crate::orientation::{Method, Methods};
+use crate::quote::quoted;
 use crate::{so3, tol};
 
 /// A pose given in one of four ways.
@@ -132,13 +133,13 @@ impl OrientationConfig {
     pub fn methods(&self, errors: &KeyErrors<'_>) -> Result<Methods, ConfigError> {
         let primary: Method = self
             .method
-            .parse()
-            .map_err(|e| errors.at("orientation.method", format!("{e}")))?;
+            .parse::<Method>()
+            .map_err(|e| errors.at("orientation.method", quoted(&e.to_string())))?;
         let mut rivals = Vec::new();
         for (i, name) in self.compare.iter().enumerate() {
-            let m: Method = name
-                .parse()
-                .map_err(|e| errors.at(format!("orientation.compare[{i}]"), format!("{e}")))?;
+            let m: Method = name.parse::<Method>().map_err(|e| {
+                errors.at(format!("orientation.compare[{i}]"), quoted(&e.to_string()))
+            })?;
             rivals.push(m);
         }
         Ok(Methods::new(primary, rivals))

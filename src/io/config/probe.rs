@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::error::{ConfigError, KeyErrors};
+use crate::quote::quoted;
 
 use super::checks::{direction, finite_positive, vec3};
 
@@ -122,7 +123,10 @@ impl ProbeConfig {
             Some(other) => {
                 return Err(errors.at(
                     "probe.orientation",
-                    format!("unknown orientation mode \"{other}\" (known: surface-normal)"),
+                    format!(
+                        "unknown orientation mode \"{}\" (known: surface-normal)",
+                        quoted(other)
+                    ),
                 ))
             }
         }
@@ -172,7 +176,7 @@ impl ProbeConfig {
             Some(other) => {
                 return Err(errors.at(
                     "probe.x_axis",
-                    format!("must be \"travel\" or \"line\", got \"{other}\""),
+                    format!("must be \"travel\" or \"line\", got \"{}\"", quoted(other)),
                 ))
             }
         };

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::error::ConfigError;
+use crate::quote::quoted;
 
 /// 1-based line and column of a byte offset.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
@@ -20,6 +21,23 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// The TOML parser's `message`, which quotes keys and values of the file between backticks or
+/// double quotes, with each piece between those marks (and around them) passed through
+/// [`quoted`]: control characters escaped, each piece cut to 200 characters. An ordinary
+/// message comes back unchanged.
+fn quoted_pieces(message: &str) -> String {
+    message
+        .split_inclusive(['`', '"'])
+        .map(|piece| {
+            let (text, mark) = match piece.strip_suffix(['`', '"']) {
+                Some(text) => (text, &piece[text.len()..]),
+                None => (piece, ""),
+            };
+            quoted(text) + mark
+        })
+        .collect()
+}
+
 /// Parses TOML text into `T`; syntax errors, unknown or missing keys and wrong types name
 /// `file`, the line and the column.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(
@@ -32,7 +50,7 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
             file: file.to_path_buf(),
             line,
             column,
-            message: e.message().trim().to_string(),
+            message: quoted_pieces(e.message().trim()),
         }
     })
 }

@@ -1,4 +1,7 @@
-//! Why a point file was refused ([`PointsError`]) and the hints its messages give.
+//! Why a point file was refused ([`PointsError`]) and the hints its messages give. Text
+//! from the file is quoted through `quoted`: escaped and cut.
+
+use crate::quote::quoted;
 
 /// Why a point file was refused. Every variant names the file (`<memory>` or the caller's name
 /// for text parsed in memory) and, where one line is at fault, its 1-based number.
@@ -14,7 +17,7 @@ pub enum PointsError {
         source: std::io::Error,
     },
     /// A coordinate that is not a number.
-    #[error("{file}:{line}: {column} value \"{text}\" is not a number")]
+    #[error("{file}:{line}: {column} value \"{}\" is not a number", quoted(.text))]
     NotANumber {
         /// File name.
         file: String,
@@ -27,7 +30,8 @@ pub enum PointsError {
     },
     /// A coordinate beyond ±[`crate::tol::MAX_ABS_COORDINATE_MM`].
     #[error(
-        "{file}:{line}: {column} value \"{text}\" is out of range (|x| <= 1e9 mm is accepted)"
+        "{file}:{line}: {column} value \"{}\" is out of range (|x| <= 1e9 mm is accepted)",
+        quoted(.text)
     )]
     OutOfRange {
         /// File name.
@@ -41,7 +45,8 @@ pub enum PointsError {
     },
     /// A coordinate that is NaN or infinite (or overflows f64, like `1e400`).
     #[error(
-        "{file}:{line}: {column} value \"{text}\" is not finite (NaN and infinity are refused)"
+        "{file}:{line}: {column} value \"{}\" is not finite (NaN and infinity are refused)",
+        quoted(.text)
     )]
     NonFinite {
         /// File name.
@@ -66,7 +71,7 @@ pub enum PointsError {
         found: usize,
     },
     /// A `section` value that is not an integer.
-    #[error("{file}:{line}: section value \"{text}\" is not an integer")]
+    #[error("{file}:{line}: section value \"{}\" is not an integer", quoted(.text))]
     NotAnInteger {
         /// File name.
         file: String,
@@ -76,7 +81,7 @@ pub enum PointsError {
         text: String,
     },
     /// A header that does not name x, y and z (once each).
-    #[error("{file}:{line}: the header must name columns x, y and z: {reason} (header: {header})")]
+    #[error("{file}:{line}: the header must name columns x, y and z: {reason} (header: {})", quoted(.header))]
     BadHeader {
         /// File name.
         file: String,

@@ -12,6 +12,7 @@ use nalgebra::{IsometryMatrix3, Rotation3, Unit};
 
 use super::xml::{JointKind, UrdfJoint, UrdfRobot};
 use super::UrdfError;
+use crate::quote::quoted;
 
 /// Joints 1-6 of the arm and the fixed transforms around them, in mm.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,8 +45,10 @@ impl<'a> Tree<'a> {
                 return Err(UrdfError::Invalid {
                     line: j.line,
                     reason: format!(
-                        "link {:?} is the child of two joints ({:?} and {:?}): a URDF is a tree",
-                        j.child, other.name, j.name
+                        "link \"{}\" is the child of two joints (\"{}\" and \"{}\"): a URDF is a tree",
+                        quoted(&j.child),
+                        quoted(&other.name),
+                        quoted(&j.name)
                     ),
                 });
             }
@@ -147,7 +150,8 @@ impl ArmChain {
                     let j = robot.joints.iter().find(|j| &j.name == n).ok_or_else(|| {
                         UrdfError::Chain {
                             reason: format!(
-                                "robot.urdf_joints[{i}] = {n:?} is no joint of the file (its joints: {})",
+                                "robot.urdf_joints[{i}] = \"{}\" is no joint of the file (its joints: {})",
+                                quoted(n),
                                 robot
                                     .joints
                                     .iter()
@@ -185,8 +189,9 @@ impl ArmChain {
                         several => {
                             return Err(UrdfError::Chain {
                                 reason: format!(
-                                    "the chain branches at link {link:?} into the moving joints {}: name the arm's six with robot.urdf_joints",
-                                    several.iter().map(|j| format!("{:?}", j.name)).collect::<Vec<_>>().join(", ")
+                                    "the chain branches at link \"{}\" into the moving joints {}: name the arm's six with robot.urdf_joints",
+                                    quoted(link),
+                                    several.iter().map(|j| format!("\"{}\"", quoted(&j.name))).collect::<Vec<_>>().join(", ")
                                 ),
                             })
                         }
@@ -194,8 +199,8 @@ impl ArmChain {
                     if !is_turning(j.kind) {
                         return Err(UrdfError::Chain {
                             reason: format!(
-                                "joint {:?} (line {}), the chain's moving joint {}, is {}, not revolute: an arm's six joints turn (a track belongs in [track]; or name the six with robot.urdf_joints)",
-                                j.name,
+                                "joint \"{}\" (line {}), the chain's moving joint {}, is {}, not revolute: an arm's six joints turn (a track belongs in [track]; or name the six with robot.urdf_joints)",
+                                quoted(&j.name),
                                 j.line,
                                 chosen.len() + 1,
                                 j.kind
@@ -212,8 +217,8 @@ impl ArmChain {
             if !is_turning(j.kind) {
                 return Err(UrdfError::Chain {
                     reason: format!(
-                        "joint {:?} (J{}, line {}) is {}, not revolute",
-                        j.name,
+                        "joint \"{}\" (J{}, line {}) is {}, not revolute",
+                        quoted(&j.name),
                         i + 1,
                         j.line,
                         j.kind
@@ -229,13 +234,13 @@ impl ArmChain {
                 .fixed_path(prev_child, &j.parent)
                 .ok_or_else(|| UrdfError::Chain {
                     reason: format!(
-                        "joint {:?} (J{}) does not follow {} through fixed joints only",
-                        j.name,
+                        "joint \"{}\" (J{}) does not follow {} through fixed joints only",
+                        quoted(&j.name),
                         i + 1,
                         if i == 0 {
-                            format!("the base link {base_link:?}")
+                            format!("the base link \"{}\"", quoted(&base_link))
                         } else {
-                            format!("joint {:?} (J{i})", chosen[i - 1].name)
+                            format!("joint \"{}\" (J{i})", quoted(&chosen[i - 1].name))
                         }
                     ),
                 })?;

@@ -17,6 +17,8 @@ use rs_opw_kinematics::kinematics_impl::OPWKinematics;
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 use serde::Serialize;
 
+use crate::quote::quoted;
+
 pub use chain::ArmChain;
 pub use opw::{AXIS_TOLERANCE, POSITION_TOLERANCE_MM};
 pub use xml::{JointKind, JointLimit, UrdfJoint, UrdfRobot};
@@ -66,7 +68,7 @@ pub enum UrdfError {
         reason: String,
     },
     /// The arm is not OPW (ortho-parallel base, spherical wrist).
-    #[error("joint {joint:?} (J{index}): {reason}; not an OPW arm (ortho-parallel base, spherical wrist), which is all lieplan models")]
+    #[error("joint \"{}\" (J{index}): {reason}; not an OPW arm (ortho-parallel base, spherical wrist), which is all lieplan models", quoted(.joint))]
     NotOpw {
         /// The URDF joint name.
         joint: String,
@@ -76,7 +78,7 @@ pub enum UrdfError {
         reason: String,
     },
     /// A joint has no usable limit and the config gives none.
-    #[error("joint {joint:?} (J{index}) {reason}")]
+    #[error("joint \"{}\" (J{index}) {reason}", quoted(.joint))]
     MissingLimit {
         /// The URDF joint name.
         joint: String,

@@ -11,6 +11,7 @@
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector3};
 
 use super::UrdfError;
+use crate::quote::quoted;
 
 /// What a joint does, as the URDF `type` attribute says.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,14 +91,17 @@ fn xacro_trace(doc: &roxmltree::Document<'_>) -> Option<(u32, String)> {
     for node in doc.descendants().filter(|n| n.is_element()) {
         let tag = node.tag_name();
         if tag.namespace().is_some_and(|ns| ns.contains("xacro")) {
-            return Some((line_of(doc, node), format!("<xacro:{}>", tag.name())));
+            return Some((
+                line_of(doc, node),
+                format!("<xacro:{}>", quoted(tag.name())),
+            ));
         }
         for a in node.attributes() {
             let v = a.value();
             if v.contains("${") || v.contains("$(") {
                 return Some((
                     line_of(doc, node),
-                    format!("the expression {}=\"{v}\"", a.name()),
+                    format!("the expression {}=\"{}\"", quoted(a.name()), quoted(v)),
                 ));
             }
         }
@@ -125,7 +129,7 @@ pub fn parse(text: &str) -> Result<UrdfRobot, UrdfError> {
             }
             return Err(UrdfError::Xml {
                 line: pos.row,
-                reason: e.to_string(),
+                reason: quoted(&e.to_string()),
             });
         }
     };
@@ -163,6 +167,8 @@ fn joint(
         .attribute("name")
         .ok_or_else(|| invalid("a <joint> has no name".to_string()))?
         .to_string();
+    // the name as messages quote it
+    let shown = quoted(&name);
     let kind = match node.attribute("type") {
         Some("revolute") => JointKind::Revolute,
         Some("continuous") => JointKind::Continuous,
@@ -171,10 +177,11 @@ fn joint(
         Some("floating") | Some("planar") => JointKind::Other,
         Some(other) => {
             return Err(invalid(format!(
-                "joint {name:?} has the unknown type {other:?}"
+                "joint \"{shown}\" has the unknown type \"{}\"",
+                quoted(other)
             )))
         }
-        None => return Err(invalid(format!("joint {name:?} has no type"))),
+        None => return Err(invalid(format!("joint \"{shown}\" has no type"))),
     };
     let child_el = |tag: &str| {
         node.children()
@@ -184,7 +191,7 @@ fn joint(
         child_el(tag)
             .and_then(|n| n.attribute("link"))
             .map(str::to_string)
-            .ok_or_else(|| invalid(format!("joint {name:?} has no <{tag} link=\"...\">")))
+            .ok_or_else(|| invalid(format!("joint \"{shown}\" has no <{tag} link=\"...\">")))
     };
     let parent = link_of("parent")?;
     let child = link_of("child")?;
@@ -197,8 +204,9 @@ fn joint(
             let bad = || UrdfError::Invalid {
                 line: line_of(doc, el),
                 reason: format!(
-                    "joint {name:?}: <{} {attr}=\"{v}\"> needs three finite numbers",
-                    el.tag_name().name()
+                    "joint \"{shown}\": <{} {attr}=\"{}\"> needs three finite numbers",
+                    el.tag_name().name(),
+                    quoted(v)
                 ),
             };
             if parts.len() != 3 {
@@ -235,7 +243,7 @@ fn joint(
             if kind != JointKind::Fixed && n < 1e-9 {
                 return Err(UrdfError::Invalid {
                     line: line_of(doc, el),
-                    reason: format!("joint {name:?}: <axis xyz> is the zero vector"),
+                    reason: format!("joint \"{shown}\": <axis xyz> is the zero vector"),
                 });
             }
             if n > 0.0 {
@@ -256,7 +264,8 @@ fn joint(
                         _ => Err(UrdfError::Invalid {
                             line: line_of(doc, el),
                             reason: format!(
-                                "joint {name:?}: <limit {attr}=\"{v}\"> is not a finite number"
+                                "joint \"{shown}\": <limit {attr}=\"{}\"> is not a finite number",
+                                quoted(v)
                             ),
                         }),
                     },
