@@ -19,7 +19,7 @@ use graph::Graph;
 
 /// The top-level modules of `src/`, bottom first, as docs/architecture.md lists them.
 const LAYERS: &[&[&str]] = &[
-    &["tol", "so3", "exact"],
+    &["tol", "so3", "exact", "input"],
     &["profile", "orientation", "path"],
     &["analysis", "robot"],
     &["tick"],

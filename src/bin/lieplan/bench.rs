@@ -84,9 +84,10 @@ pub fn peak_rss_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-/// Times the scan of `config`; `None` when the file does not exist.
+/// Times the scan of `config`; `None` when nothing exists at that path (a path that is not a
+/// regular file, such as `/dev/zero` or a directory, is refused by `ScanConfig::read`).
 fn scan_stage(config: &Path, reps: u32) -> Result<Option<ScanStage>, Error> {
-    if !config.is_file() {
+    if matches!(std::fs::metadata(config), Err(e) if e.kind() == std::io::ErrorKind::NotFound) {
         return Ok(None);
     }
     let parsed = ScanConfig::read(config)?;

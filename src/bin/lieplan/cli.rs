@@ -36,7 +36,12 @@ macro_rules! say_raw {
 
 /// Pose planning for a six-axis arm carrying an ultrasonic probe over a curved part.
 #[derive(Debug, Parser)]
-#[command(name = "lieplan", version, about)]
+#[command(
+    name = "lieplan",
+    version,
+    about,
+    after_help = "Input files must be regular files no larger than 16 MiB (configs), 64 MiB (URDF) or 1024 MiB (point files); the environment variable LIEPLAN_MAX_INPUT_MIB=<MiB> sets every cap."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

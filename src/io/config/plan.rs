@@ -35,10 +35,12 @@ impl Config {
 
     /// Reads and parses a config file.
     pub fn read(file: &Path) -> Result<Config, ConfigError> {
-        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
-            file: file.to_path_buf(),
-            source,
-        })?;
+        let text = crate::input::read_to_string(file, crate::input::InputKind::Config).map_err(
+            |source| ConfigError::Read {
+                file: file.to_path_buf(),
+                source,
+            },
+        )?;
         Config::parse(&text, file)
     }
 }

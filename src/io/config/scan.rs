@@ -141,10 +141,12 @@ impl ScanConfig {
     /// line, column) for TOML syntax, unknown or missing keys and wrong types.
     pub fn read(file: impl AsRef<Path>) -> Result<ScanConfig, ConfigError> {
         let file = file.as_ref();
-        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
-            file: file.to_path_buf(),
-            source,
-        })?;
+        let text = crate::input::read_to_string(file, crate::input::InputKind::Config).map_err(
+            |source| ConfigError::Read {
+                file: file.to_path_buf(),
+                source,
+            },
+        )?;
         ScanConfig::parse(&text, file)
     }
 }

@@ -16,7 +16,6 @@
 //! 1-based lines of the file. NaN and infinity are refused. Files are streamed line by line:
 //! memory and time are linear in the number of points.
 
-use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
@@ -120,9 +119,11 @@ pub fn read_points(path: &Path) -> Result<PointSet, PointsError> {
 /// Reads a point file in the given format.
 pub fn read_points_as(path: &Path, format: PointFormat) -> Result<PointSet, PointsError> {
     let file = path.display().to_string();
-    let handle = File::open(path).map_err(|source| PointsError::Io {
-        file: file.clone(),
-        source,
+    let handle = crate::input::open(path, crate::input::InputKind::Points).map_err(|source| {
+        PointsError::Io {
+            file: file.clone(),
+            source,
+        }
     })?;
     let format = match format {
         PointFormat::Auto => format_by_extension(path),

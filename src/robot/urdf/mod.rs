@@ -132,9 +132,12 @@ impl UrdfArm {
     /// # Errors
     /// [`UrdfError::Read`], then those of [`UrdfArm::parse`].
     pub fn read(path: &Path, joint_names: Option<&[String; 6]>) -> Result<UrdfArm, UrdfError> {
-        let text = std::fs::read_to_string(path).map_err(|e| UrdfError::Read {
-            reason: e.to_string(),
-        })?;
+        let text =
+            crate::input::read_to_string(path, crate::input::InputKind::Urdf).map_err(|e| {
+                UrdfError::Read {
+                    reason: e.to_string(),
+                }
+            })?;
         UrdfArm::parse(&text, joint_names)
     }
 

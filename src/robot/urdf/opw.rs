@@ -323,6 +323,7 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
         sign_corrections: signs,
         dof: 6,
     };
+    check_for_opw(chain, &parameters)?;
     let opw = OPWKinematics::new(parameters);
     let at_zero = opw_forward(&opw, &[0.0; 6]).ok_or_else(|| UrdfError::Chain {
         reason: "the OPW model of the chain has no finite pose at zero".to_string(),
@@ -331,4 +332,77 @@ pub fn derive(chain: &ArmChain) -> Result<Derived, UrdfError> {
         parameters,
         opw_flange_from_flange: at_zero.inverse() * flange,
     })
+}
+
+/// The joint a non-finite model is blamed on: the first whose `<origin>` is not finite or
+/// whose zero frame is not (a sum overflowed), else the one farthest from its parent, mm.
+fn culprit(chain: &ArmChain) -> usize {
+    let frames = chain.zero_frames();
+    let finite = |m: &IsometryMatrix3<f64>| {
+        m.translation.vector.iter().all(|x| x.is_finite())
+            && m.rotation.matrix().iter().all(|x| x.is_finite())
+    };
+    (0..6)
+        .find(|&i| !finite(&chain.joints[i].origin) || !finite(&frames[i]))
+        .unwrap_or_else(|| {
+            (0..6)
+                .max_by(|&i, &j| {
+                    let n = |k: usize| chain.before[k].translation.vector.norm();
+                    n(i).total_cmp(&n(j))
+                })
+                .unwrap_or(0)
+        })
+}
+
+/// What rs-opw-kinematics asserts in `OPWKinematics::new` (every offset finite and within
+/// ±2π rad), and finite lengths (m), checked before the call so that a URDF with an
+/// overflowing `<origin>` (`xyz="0 0 1e308"`) is refused naming the joint instead of
+/// panicking inside the crate.
+///
+/// # Errors
+/// [`UrdfError::Chain`] naming the joint (J1-J6) and the value at fault.
+fn check_for_opw(chain: &ArmChain, p: &Parameters) -> Result<(), UrdfError> {
+    let at = |i: usize, what: String| UrdfError::Chain {
+        reason: format!(
+            "joint {:?} (J{}): {what}; its <origin> gives no usable OPW model",
+            chain.joints[i].name,
+            i + 1
+        ),
+    };
+    let lengths = [
+        ("a1", p.a1),
+        ("a2", p.a2),
+        ("b", p.b),
+        ("c1", p.c1),
+        ("c2", p.c2),
+        ("c3", p.c3),
+        ("c4", p.c4),
+    ];
+    if let Some((name, v)) = lengths.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(at(
+            culprit(chain),
+            format!("the OPW length {name} is {v} m"),
+        ));
+    }
+    // the model's reach must not overflow where rs-opw sums and squares the lengths
+    let sum: f64 = lengths.iter().map(|(_, v)| v.abs()).sum();
+    if !(sum * sum).is_finite() {
+        return Err(at(
+            culprit(chain),
+            format!("the OPW lengths sum to {sum:e} m, too large to compute with"),
+        ));
+    }
+    let range = -2.0 * std::f64::consts::PI..=2.0 * std::f64::consts::PI;
+    if let Some(i) = (0..6).find(|&i| !range.contains(&p.offsets[i])) {
+        let what = format!(
+            "the OPW offset is {} rad (must be finite, within ±2π)",
+            p.offsets[i]
+        );
+        return Err(if p.offsets[i].is_finite() {
+            at(i, what)
+        } else {
+            at(culprit(chain), what)
+        });
+    }
+    Ok(())
 }
