@@ -13,6 +13,7 @@ use std::process::{Command, Stdio};
 
 mod common;
 use common::{lieplan, scratch, tmpfs_or_skip, Scratch};
+use lieplan::testing::output::OutputDir;
 use std::time::{Duration, Instant};
 
 /// Every entry under `dir` (relative path → bytes; folders as `None`).
@@ -152,8 +153,9 @@ fn a_joint_limit_leaves_earlier_results_whole() {
     fs::remove_dir_all(&dir).expect("clean up");
 }
 
-/// kill -9 in the middle of a long plan: the earlier results stay whole, and the only new
-/// entries are hidden `.lieplan-*.tmp` files.
+/// kill -9 in the middle of a long plan: the earlier results stay whole, the only new
+/// entries are hidden `.lieplan-*.tmp` files, which the manifest records, and the next run
+/// removes them.
 #[test]
 fn a_killed_run_leaves_earlier_results_whole() {
     let dir = scratch("killed", Scratch::Empty);
@@ -196,7 +198,23 @@ fn a_killed_run_leaves_earlier_results_whole() {
         "the run was killed while writing (status {status:?})"
     );
     let after = snapshot(&out);
+    // the manifest records the temporary files before they are made: its other lines stay
+    let lines = |s: &BTreeMap<String, Option<Vec<u8>>>, temps: bool| -> Vec<String> {
+        let text = String::from_utf8(s[".lieplan-files"].clone().unwrap()).unwrap();
+        text.lines()
+            .filter(|l| l.starts_with("temp\t") == temps)
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(lines(&after, false), lines(&before, false));
+    let recorded: Vec<String> = lines(&after, true)
+        .iter()
+        .map(|l| l.rsplit('\t').next().unwrap().to_string())
+        .collect();
     for (name, bytes) in &after {
+        if name == ".lieplan-files" {
+            continue;
+        }
         if before.contains_key(name) {
             assert!(before[name] == *bytes, "{name} changed");
         } else {
@@ -209,12 +227,16 @@ fn a_killed_run_leaves_earlier_results_whole() {
                 file.starts_with(".lieplan-") && file.ends_with(".tmp"),
                 "new entry {name}"
             );
+            assert!(recorded.contains(name), "{name} recorded in {recorded:?}");
         }
     }
     assert!(
         before.keys().all(|k| after.contains_key(k)),
         "nothing removed"
     );
+    // the next run into the folder removes them: the folder is then exactly as it was
+    drop(OutputDir::new(&out).expect("the folder opens"));
+    assert!(snapshot(&out) == before, "the killed run's files are gone");
     fs::remove_dir_all(&dir).expect("clean up");
 }
 

@@ -294,16 +294,14 @@ fn relative_snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     files
 }
 
-/// The folder's `.lieplan-files` manifest (a comment line, then one relative path a line)
-/// names exactly the files in the folder other than itself.
+/// The folder's `.lieplan-files` manifest (comment lines, then a line a file:
+/// `tests/common/manifest.rs`) names exactly the files in the folder other than itself, and
+/// records no temporary file.
 fn manifest_lists_exactly_the_files(dir: &Path) -> Vec<String> {
     let text = fs::read_to_string(dir.join(".lieplan-files")).unwrap();
-    let mut listed: Vec<String> = text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.is_empty())
-        .map(str::to_string)
-        .collect();
+    let mut listed = common::manifest::files(dir);
     assert!(text.starts_with("# "), "{text}");
+    assert!(common::manifest::temps(dir).is_empty(), "{text}");
     let n = listed.len();
     listed.sort();
     listed.dedup();
@@ -321,9 +319,19 @@ fn manifest_lists_exactly_the_files(dir: &Path) -> Vec<String> {
 fn temporaries_of_a_killed_run_are_removed_by_the_next() {
     let out = scratch("stale", Scratch::Absent);
     fs::create_dir_all(&out).unwrap();
-    // PID 4194304 is above Linux's pid_max: no such process can be alive
-    let stale = out.join(".lieplan-4194304-trajectory.csv.tmp");
+    // a killed run's temporary, recorded in the manifest before it was made, by a process
+    // that is gone (PID 4194304 is above Linux's pid_max: no such process can be alive)
+    let name = format!(".lieplan-{}-trajectory.csv.tmp", "5e".repeat(16));
+    let stale = out.join(&name);
     fs::write(&stale, "half a row").unwrap();
+    fs::write(
+        out.join(".lieplan-files"),
+        format!("# files written by lieplan\ntemp\t4194304\t{name}\n"),
+    )
+    .unwrap();
+    // a file named like a temporary that the manifest does not record is not lieplan's
+    let look_alike = out.join(".lieplan-4194304-trajectory.csv.tmp");
+    fs::write(&look_alike, "the user's").unwrap();
     let mine = out.join("notes.txt");
     fs::write(&mine, "kept").unwrap();
     assert!(
@@ -332,7 +340,9 @@ fn temporaries_of_a_killed_run_are_removed_by_the_next() {
             .success()
     );
     assert!(!stale.exists(), "a dead run's temporary is removed");
+    assert_eq!(fs::read_to_string(&look_alike).unwrap(), "the user's");
     assert_eq!(fs::read_to_string(&mine).unwrap(), "kept");
+    assert!(common::manifest::temps(&out).is_empty());
     fs::remove_dir_all(&out).unwrap();
 }
 

@@ -663,9 +663,9 @@ fn a_closed_stdout_is_no_panic() {
     // a reader that went away is no failure: exit 0, and the results are committed whole
     assert_eq!(o.status.code(), Some(0), "{stderr}");
     let out = dir.join("out");
-    let manifest = fs::read_to_string(out.join(".lieplan-files")).expect("committed");
+    let manifest = common::manifest::files(&out);
     for name in ["trajectory.csv", "summary.json"] {
-        assert!(manifest.lines().any(|l| l == name), "{name} in {manifest}");
+        assert!(manifest.iter().any(|l| l == name), "{name} in {manifest:?}");
         assert!(out.join(name).is_file(), "{name}");
     }
     let rows = fs::read_to_string(out.join("trajectory.csv"))

@@ -31,13 +31,9 @@ fn files(dir: &Path) -> BTreeSet<String> {
     out
 }
 
+/// The files the manifest lists.
 fn manifest(dir: &Path) -> BTreeSet<String> {
-    fs::read_to_string(dir.join(".lieplan-files"))
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.is_empty())
-        .map(str::to_string)
-        .collect()
+    common::manifest::files(dir).into_iter().collect()
 }
 
 /// A plan config of the blade-section example with `compare` replaced.

@@ -1,10 +1,11 @@
 //! Shared test helpers: proptest strategies and fixtures, visible skips; scratch folders and
-//! tmpfs mounts (`scratch.rs`), the lieplan binary (`binary.rs`), the Python oracles
-//! (`oracle.rs`) and seeded noise (`noise.rs`).
+//! tmpfs mounts (`scratch.rs`), the lieplan binary (`binary.rs`), the output folder's manifest
+//! (`manifest.rs`), the Python oracles (`oracle.rs`) and seeded noise (`noise.rs`).
 #![allow(dead_code)]
 
 pub mod binary;
 pub mod browser;
+pub mod manifest;
 pub mod noise;
 pub mod oracle;
 pub mod scratch;

@@ -1,0 +1,221 @@
+//! The folder's manifest, [`MANIFEST`]: what lieplan wrote there, and the temporary files it
+//! is writing. A text file: two comment lines, then one line a file, the name last:
+//!
+//! ```text
+//! file<TAB><size><TAB>sha256:<64 hex digits><TAB><relative name>
+//! temp<TAB><pid><TAB><relative name>
+//! <relative name>
+//! ```
+//!
+//! A `file` line is a file lieplan wrote, with the size and SHA-256 of the bytes it wrote. A
+//! `temp` line is a temporary file that process `<pid>` is writing, recorded before it was
+//! created. A name alone is a file of an older lieplan, which recorded no digest: it may be
+//! replaced by a file of the same name, and is never removed.
+//!
+//! The manifest is read back, so it is untrusted: a name is taken only if it is a plain
+//! relative path inside the folder (no `..`, no `.`, not absolute, not the manifest itself,
+//! no control character), a temp only if its file name has the shape of lieplan's temporary
+//! names; anything else is ignored, and left out when lieplan writes the manifest again.
+
+use std::collections::BTreeMap;
+use std::path::{Component, Path};
+
+use super::pending::Digest;
+
+/// The file in an output folder that lists what lieplan wrote there.
+pub const MANIFEST: &str = ".lieplan-files";
+
+/// The manifest's first lines.
+const HEADER: &str = "# files written by lieplan in this folder; lieplan replaces only these\n\
+    # file<TAB>size<TAB>sha256:hex<TAB>name: removed when stale only while its content matches; \
+    temp<TAB>pid<TAB>name: a temporary file; a name alone: an older lieplan's, never removed\n";
+
+/// The most of a manifest that is read (a manifest of lieplan's is a few kB).
+pub(super) const MAX_BYTES: u64 = 16 << 20;
+
+/// How a file is listed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Listed {
+    /// Written by lieplan, with the digest of what it wrote.
+    Written(Digest),
+    /// Listed by an older lieplan, without a digest.
+    Older,
+}
+
+/// The manifest, parsed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub(super) struct Manifest {
+    /// Files by relative name.
+    pub(super) files: BTreeMap<String, Listed>,
+    /// Temporary files (relative name, the pid of the process writing it), in the order
+    /// they were recorded.
+    pub(super) temps: Vec<(String, u32)>,
+}
+
+/// Whether `rel` is a plain relative path inside the folder: normal components only, valid
+/// as a manifest line (no control character), and not the manifest.
+pub(super) fn plain(rel: &str) -> bool {
+    !rel.is_empty()
+        && rel != MANIFEST
+        && !rel.chars().any(char::is_control)
+        && !rel.ends_with('/')
+        && Path::new(rel)
+            .components()
+            .all(|c| matches!(c, Component::Normal(_)))
+}
+
+/// The prefix and suffix of lieplan's temporary names: `.lieplan-<32 hex digits>-<name>.tmp`.
+pub(super) const TEMP_PREFIX: &str = ".lieplan-";
+pub(super) const TEMP_SUFFIX: &str = ".tmp";
+
+/// Whether a file name has the shape of lieplan's temporary names, with their 128 random bits.
+pub(super) fn temp_shaped(file_name: &str) -> bool {
+    let Some(rest) = file_name.strip_prefix(TEMP_PREFIX) else {
+        return false;
+    };
+    let Some(token) = rest.get(..32) else {
+        return false;
+    };
+    token
+        .bytes()
+        .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
+        && rest.get(32..33) == Some("-")
+        && rest.len() > 33 + TEMP_SUFFIX.len()
+        && rest.ends_with(TEMP_SUFFIX)
+}
+
+impl Manifest {
+    /// Parses a manifest's text; what does not parse is ignored.
+    pub(super) fn parse(text: &str) -> Manifest {
+        let mut m = Manifest::default();
+        for line in text.lines() {
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            if !line.contains('\t') {
+                if plain(line) {
+                    m.files.entry(line.to_string()).or_insert(Listed::Older);
+                }
+                continue;
+            }
+            let fields: Vec<&str> = line.splitn(4, '\t').collect();
+            match fields.as_slice() {
+                ["file", size, hash, name] if plain(name) => {
+                    let (Ok(size), Some(sha256)) = (size.parse::<u64>(), Digest::parse_hex(hash))
+                    else {
+                        continue;
+                    };
+                    let listed = Listed::Written(Digest { size, sha256 });
+                    m.files.entry(name.to_string()).or_insert(listed);
+                }
+                ["temp", pid, rest @ ..] => {
+                    let name = rest.join("\t");
+                    let shaped = Path::new(&name)
+                        .file_name()
+                        .and_then(|f| f.to_str())
+                        .is_some_and(temp_shaped);
+                    if let (Ok(pid), true, true) = (pid.parse::<u32>(), plain(&name), shaped) {
+                        if !m.temps.iter().any(|(n, _)| n == &name) {
+                            m.temps.push((name, pid));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        m
+    }
+
+    /// The manifest's text.
+    pub(super) fn render(&self) -> String {
+        let mut text = String::from(HEADER);
+        for (name, listed) in &self.files {
+            match listed {
+                Listed::Written(d) => {
+                    text.push_str(&format!("file\t{}\t{}\t{name}\n", d.size, d.hex()));
+                }
+                Listed::Older => {
+                    text.push_str(name);
+                    text.push('\n');
+                }
+            }
+        }
+        for (name, pid) in &self.temps {
+            text.push_str(&format!("temp\t{pid}\t{name}\n"));
+        }
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn digest(size: u64, byte: u8) -> Digest {
+        Digest {
+            size,
+            sha256: [byte; 32],
+        }
+    }
+
+    #[test]
+    fn a_manifest_reads_back_as_written() {
+        let mut m = Manifest::default();
+        m.files
+            .insert("trajectory.csv".into(), Listed::Written(digest(12, 0xab)));
+        m.files.insert("figures/path.svg".into(), Listed::Older);
+        let temp = format!("figures/.lieplan-{}-raster.svg.tmp", "0f".repeat(16));
+        m.temps.push((temp, 4242));
+        let text = m.render();
+        assert!(text.starts_with("# "), "{text}");
+        assert_eq!(Manifest::parse(&text), m);
+    }
+
+    #[test]
+    fn an_older_manifest_of_names_reads_as_older_entries() {
+        let m = Manifest::parse("# files written by lieplan\njoints.csv\nfigures/path.svg\n");
+        assert_eq!(m.files.len(), 2);
+        assert!(m.files.values().all(|l| *l == Listed::Older));
+    }
+
+    #[test]
+    fn what_does_not_parse_or_leaves_the_folder_is_ignored() {
+        let hash = format!("sha256:{}", "00".repeat(32));
+        let token = "a".repeat(32);
+        let text = [
+            "../outside.txt".to_string(),
+            "/etc/passwd".to_string(),
+            "./a.csv".to_string(),
+            "a/../b.csv".to_string(),
+            ".lieplan-files".to_string(),
+            format!("file\tx\t{hash}\tbad-size.csv"),
+            "file\t3\tsha256:00\tshort-hash.csv".to_string(),
+            format!("file\t3\tmd5:{}\tother-hash.csv", "00".repeat(16)),
+            format!("file\t3\t{hash}\t../up.csv"),
+            "temp\t12\tnotes.txt".to_string(),
+            "temp\t12\t.lieplan-999999-mydata.tmp".to_string(),
+            format!("temp\tpid\t.lieplan-{token}-x.tmp"),
+            format!("temp\t12\t../.lieplan-{token}-x.tmp"),
+            format!("temp\t12\t.lieplan-{}-x.tmp", "A".repeat(32)),
+            format!("what\t12\t.lieplan-{token}-x.tmp"),
+        ]
+        .join("\n");
+        let m = Manifest::parse(&text);
+        assert_eq!(m, Manifest::default(), "{m:?}");
+    }
+
+    #[test]
+    fn only_lieplans_temporary_names_are_temp_shaped() {
+        let token = "0123456789abcdef".repeat(2);
+        assert!(temp_shaped(&format!(".lieplan-{token}-summary.json.tmp")));
+        for name in [
+            ".lieplan-999999-mydata.tmp".to_string(),
+            format!(".lieplan-{token}-.tmp"),
+            format!(".lieplan-{token}summary.json.tmp"),
+            format!(".lieplan-{token}-summary.json"),
+            format!("lieplan-{token}-summary.json.tmp"),
+        ] {
+            assert!(!temp_shaped(&name), "{name}");
+        }
+    }
+}

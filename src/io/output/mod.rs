@@ -1,0 +1,740 @@
+//! Output files that appear whole or not at all, written only inside the output folder.
+//!
+//! Every file of a run is written under a hidden temporary name in the output folder and
+//! renamed to its final name only when the whole run has succeeded ([`OutputDir::commit`]). A
+//! run that fails — bad input, an unreachable pose, a full disk — drops the [`OutputDir`]
+//! uncommitted, which removes its temporary files: the folder is left as it was, and the
+//! results of an earlier run in it stay whole. A killed process leaves at most hidden
+//! `.lieplan-*.tmp` files, never a truncated result, and the next run removes them.
+//!
+//! Only inside the folder, and only what is lieplan's:
+//!
+//! - The folder is opened once (`dir.rs`); every file and sub-folder (`figures/`) is opened,
+//!   created, renamed and removed relative to a folder handle, with `O_NOFOLLOW`: a
+//!   symbolic link inside the output folder is never followed. A link where a sub-folder goes
+//!   is refused ([`OutputError::Link`]), so is a link at a final name.
+//! - Temporary names carry 128 random bits (`.lieplan-<32 hex>-<name>.tmp`) and are created
+//!   with `O_CREAT | O_EXCL`: nothing planted at a name is ever written through, and only the
+//!   file lieplan created (the same inode) is renamed into place or removed.
+//! - The manifest ([`MANIFEST`], `manifest.rs`) lists each file lieplan wrote with its size
+//!   and SHA-256, computed while it was written (`pending.rs`), and each temporary file by
+//!   name *before* it is created. A stale file is removed only while its content still
+//!   matches; a temporary file only if the manifest names it and its process is gone.
+//! - On SIGINT and SIGTERM the handler of `signals.rs` (installed by the `lieplan` command)
+//!   removes the temporary files and puts the manifest back.
+
+mod dir;
+mod manifest;
+mod pending;
+pub mod signals;
+
+use std::collections::BTreeMap;
+use std::fs::{self, File};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+use rustix::fs::Stat;
+
+use dir::{Dir, Entry};
+pub use manifest::MANIFEST;
+use manifest::{Listed, Manifest};
+use pending::Digest;
+pub use pending::PendingFile;
+use signals::{Registry, Ticket};
+
+/// An I/O failure, with the path at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The output path exists and is not a folder.
+    #[error("output path {0} exists and is not a folder: refusing to touch it")]
+    NotADirectory(PathBuf),
+    /// A file system operation failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A folder stands where an output file is to go.
+    #[error("output file {0} exists as a folder: refusing to replace it")]
+    IsADirectory(PathBuf),
+    /// An existing file of that name was not written by lieplan.
+    #[error("{0} exists and was not written by lieplan: refusing to replace it")]
+    NotOurs(PathBuf),
+    /// A symbolic link inside the output folder, where a sub-folder or a file of lieplan's goes.
+    #[error(
+        "{0} is a symbolic link: lieplan follows no link inside its output folder \
+         and replaces none; remove it or choose another folder"
+    )]
+    Link(PathBuf),
+    /// A file name outside the output folder, or one given twice.
+    #[error("invalid output file name {0:?}")]
+    BadName(String),
+    /// The Parquet writer failed (an I/O error underneath, or a table it refused).
+    #[error("{path}: writing Parquet: {source}")]
+    Parquet {
+        /// The Parquet file.
+        path: PathBuf,
+        /// The Parquet writer's error.
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// `dir/name`, or `name` in the folder itself.
+fn join(dir: &str, name: &str) -> String {
+    if dir.is_empty() {
+        name.to_string()
+    } else {
+        format!("{dir}/{name}")
+    }
+}
+
+/// A relative name split into its folder (`""` for the output folder) and file name.
+fn split(rel: &str) -> (&str, &str) {
+    rel.rsplit_once('/').unwrap_or(("", rel))
+}
+
+/// 128 random bits in hex, for a temporary name no one can guess.
+fn token() -> std::io::Result<String> {
+    use std::fmt::Write as _;
+    let mut bytes = [0u8; 16];
+    getrandom::fill(&mut bytes).map_err(|e| std::io::Error::other(e.to_string()))?;
+    let mut s = String::with_capacity(32);
+    for b in bytes {
+        let _ = write!(s, "{b:02x}");
+    }
+    Ok(s)
+}
+
+/// `.lieplan-<32 hex>-<name>.tmp`.
+fn temp_name(name: &str) -> std::io::Result<String> {
+    Ok(format!(
+        "{}{}-{name}{}",
+        manifest::TEMP_PREFIX,
+        token()?,
+        manifest::TEMP_SUFFIX
+    ))
+}
+
+/// How many random names to try when one is taken (only a file planted at a name no one could
+/// guess takes one).
+const NAME_TRIES: usize = 8;
+
+fn same_file(a: &Stat, b: &Stat) -> bool {
+    a.st_dev == b.st_dev && a.st_ino == b.st_ino
+}
+
+/// Writes `bytes` to `name` in `dir` atomically (a temporary file of its own, registered for
+/// the signal handler, renamed over `name`), with the registry already locked.
+fn write_locked(
+    reg: &mut Registry,
+    dir: &Arc<Dir>,
+    name: &str,
+    bytes: &[u8],
+    sync: bool,
+) -> std::io::Result<()> {
+    for _ in 0..NAME_TRIES {
+        let temp = temp_name(name)?;
+        let mut file = match dir.create_new(&temp) {
+            Ok(f) => f,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        };
+        let ticket = reg.temp(dir, &temp);
+        let written = file
+            .write_all(bytes)
+            .and_then(|()| if sync { file.sync_all() } else { Ok(()) })
+            .and_then(|()| dir.rename(&temp, name));
+        if written.is_err() {
+            let _ = dir.remove_file(&temp);
+        }
+        reg.done(ticket);
+        return written;
+    }
+    Err(std::io::Error::other("no free temporary name"))
+}
+
+/// Puts the manifest back as it was before the run: its bytes, or none.
+fn restore_manifest(reg: &mut Registry, root: &Arc<Dir>, earlier: &Option<Vec<u8>>) {
+    let _ = match earlier {
+        Some(bytes) => write_locked(reg, root, MANIFEST, bytes, false),
+        None => root.remove_file(MANIFEST),
+    };
+}
+
+/// Whether process `pid` may still be running (so its temporary files are left alone):
+/// this process, one `/proc` lists, or any where there is no `/proc` to ask.
+fn alive(pid: u32) -> bool {
+    pid == std::process::id()
+        || !Path::new("/proc/self").exists()
+        || Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// A file of the run: its temporary and final names in its folder.
+struct Pending {
+    dir: Arc<Dir>,
+    temp: String,
+    name: String,
+    rel: String,
+    temp_rel: String,
+    /// The temporary file as created (device and inode: it is renamed or removed only if the
+    /// name still holds it).
+    created: Stat,
+    /// The file and its digest once closed.
+    closed: Option<(File, Digest)>,
+    ticket: Option<Ticket>,
+    id: u64,
+}
+
+/// The manifest as it was before this run recorded its first temporary file, and the
+/// signal handler's ticket to put it back.
+struct Earlier {
+    bytes: Option<Vec<u8>>,
+    ticket: Ticket,
+}
+
+/// A set of output files committed together.
+pub struct OutputDir {
+    path: PathBuf,
+    root: Option<Arc<Dir>>,
+    /// Sub-folders opened, by relative name.
+    dirs: BTreeMap<String, Arc<Dir>>,
+    /// Folders of the output path this run made (by path), outermost first.
+    made_paths: Vec<PathBuf>,
+    /// Sub-folders this run made, by relative name, in the order made.
+    made_dirs: Vec<String>,
+    pending: Vec<Pending>,
+    manifest: Manifest,
+    /// The manifest's bytes on disk now (`None`: no manifest).
+    on_disk: Option<Vec<u8>>,
+    earlier: Option<Earlier>,
+    committed: bool,
+}
+
+impl OutputDir {
+    /// Opens (or will create) `dir`. Refuses a path that exists and is not a folder, and a
+    /// manifest that is not a regular file. Removes the temporary files a killed run recorded
+    /// in the manifest. Folders are created with the first file, and a failed run removes
+    /// those it made.
+    pub fn new(dir: &Path) -> Result<OutputDir, OutputError> {
+        let mut out = OutputDir {
+            path: dir.to_path_buf(),
+            root: None,
+            dirs: BTreeMap::new(),
+            made_paths: Vec::new(),
+            made_dirs: Vec::new(),
+            pending: Vec::new(),
+            manifest: Manifest::default(),
+            on_disk: None,
+            earlier: None,
+            committed: false,
+        };
+        match fs::metadata(dir) {
+            Ok(m) if m.is_dir() => {
+                out.open_root()?;
+                out.remove_stale_temporaries();
+            }
+            Ok(_) => return Err(OutputError::NotADirectory(dir.to_path_buf())),
+            Err(_) => {} // made with the first file (or refused then, with its error)
+        }
+        Ok(out)
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.path
+    }
+
+    /// Opens the output folder and reads its manifest.
+    fn open_root(&mut self) -> Result<Arc<Dir>, OutputError> {
+        let root = Arc::new(Dir::open_path(&self.path).map_err(io_err(&self.path))?);
+        let manifest_path = self.path.join(MANIFEST);
+        self.on_disk = match root.entry(MANIFEST).map_err(io_err(&manifest_path))? {
+            Entry::Missing => None,
+            Entry::File(_) => {
+                use std::io::Read;
+                let mut bytes = Vec::new();
+                root.open_file(MANIFEST)
+                    .and_then(|f| f.take(manifest::MAX_BYTES).read_to_end(&mut bytes))
+                    .map_err(io_err(&manifest_path))?;
+                Some(bytes)
+            }
+            Entry::Link => return Err(OutputError::Link(manifest_path)),
+            Entry::Dir => return Err(OutputError::IsADirectory(manifest_path)),
+            Entry::Other => return Err(OutputError::NotOurs(manifest_path)),
+        };
+        self.manifest = self
+            .on_disk
+            .as_deref()
+            .map(|b| Manifest::parse(&String::from_utf8_lossy(b)))
+            .unwrap_or_default();
+        self.root = Some(Arc::clone(&root));
+        Ok(root)
+    }
+
+    /// The output folder's handle, the folder made first if need be.
+    fn ensure_root(&mut self) -> Result<Arc<Dir>, OutputError> {
+        if let Some(root) = &self.root {
+            return Ok(Arc::clone(root));
+        }
+        let dir = self.path.clone();
+        match fs::metadata(&dir) {
+            Ok(m) if m.is_dir() => {}
+            Ok(_) => return Err(OutputError::NotADirectory(dir)),
+            Err(_) => {
+                // remember which folders this run made, to remove them again on failure
+                let mut missing = Vec::new();
+                let mut d = dir.clone();
+                while !d.as_os_str().is_empty() && fs::symlink_metadata(&d).is_err() {
+                    missing.push(d.clone());
+                    if !d.pop() {
+                        break;
+                    }
+                }
+                fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+                missing.reverse();
+                self.made_paths.extend(missing);
+            }
+        }
+        self.open_root()
+    }
+
+    /// The handle of the sub-folder `rel_dir` (`""`: the output folder), each folder on the
+    /// way opened relative to the one above without following a link. With `make`, missing
+    /// folders are made and a link or a file in the way is an error; without, either means
+    /// `None`.
+    fn walk(&mut self, rel_dir: &str, make: bool) -> Result<Option<Arc<Dir>>, OutputError> {
+        let mut parent = match (&self.root, make) {
+            (Some(root), _) => Arc::clone(root),
+            (None, true) => self.ensure_root()?,
+            (None, false) => return Ok(None),
+        };
+        if rel_dir.is_empty() {
+            return Ok(Some(parent));
+        }
+        let mut so_far = String::new();
+        for part in rel_dir.split('/') {
+            so_far = join(&so_far, part);
+            if let Some(d) = self.dirs.get(&so_far) {
+                parent = Arc::clone(d);
+                continue;
+            }
+            let path = self.path.join(&so_far);
+            match (parent.entry(part).map_err(io_err(&path))?, make) {
+                (Entry::Dir, _) => {}
+                (Entry::Missing, true) => match parent.make_dir(part) {
+                    Ok(()) => self.made_dirs.push(so_far.clone()),
+                    Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                    Err(e) => return Err(io_err(&path)(e)),
+                },
+                (Entry::Link, true) => return Err(OutputError::Link(path)),
+                (Entry::File(_) | Entry::Other, true) => {
+                    return Err(OutputError::NotADirectory(path))
+                }
+                (_, false) => return Ok(None),
+            }
+            let d = match parent.open_dir(part) {
+                Ok(d) => Arc::new(d),
+                // a link put there since the look: O_NOFOLLOW refuses it
+                Err(e)
+                    if make && e.raw_os_error() == Some(rustix::io::Errno::LOOP.raw_os_error()) =>
+                {
+                    return Err(OutputError::Link(path))
+                }
+                Err(e) if make => return Err(io_err(&path)(e)),
+                Err(_) => return Ok(None),
+            };
+            self.dirs.insert(so_far.clone(), Arc::clone(&d));
+            parent = d;
+        }
+        Ok(Some(parent))
+    }
+
+    /// Writes the manifest as it stands in memory.
+    fn write_manifest(&mut self, sync: bool) -> Result<(), OutputError> {
+        let root = self.ensure_root()?;
+        let text = self.manifest.render().into_bytes();
+        let path = self.path.join(MANIFEST);
+        write_locked(&mut signals::lock(), &root, MANIFEST, &text, sync).map_err(io_err(&path))?;
+        self.on_disk = Some(text);
+        Ok(())
+    }
+
+    /// Records the temporary file `temp_rel` in the manifest, on disk, before it is created:
+    /// so that even after `kill -9` the next run knows it for lieplan's. The first record
+    /// keeps the earlier manifest, to put it back if the run fails or is interrupted.
+    fn record_temp(&mut self, temp_rel: &str) -> Result<(), OutputError> {
+        let root = self.ensure_root()?;
+        if self.earlier.is_none() {
+            let bytes = self.on_disk.clone();
+            let for_handler = bytes.clone();
+            let ticket = signals::lock().undo(Box::new(move |reg| {
+                restore_manifest(reg, &root, &for_handler);
+            }));
+            self.earlier = Some(Earlier { bytes, ticket });
+        }
+        self.manifest
+            .temps
+            .push((temp_rel.to_string(), std::process::id()));
+        self.write_manifest(false)
+    }
+
+    /// Takes a temporary file out of the manifest again (it was not created).
+    fn unrecord_temp(&mut self, temp_rel: &str) -> Result<(), OutputError> {
+        self.manifest.temps.retain(|(n, _)| n != temp_rel);
+        self.write_manifest(false)
+    }
+
+    /// Starts the file `name` (a relative path such as `figures/profile.svg`) under a temporary
+    /// name beside its final place.
+    pub fn create(&mut self, name: &str) -> Result<PendingFile, OutputError> {
+        let (dir_rel, file_name) = split(name);
+        if !manifest::plain(name)
+            || manifest::temp_shaped(file_name)
+            || self.pending.iter().any(|p| p.rel == name)
+        {
+            return Err(OutputError::BadName(name.to_string()));
+        }
+        let dir = self
+            .walk(dir_rel, true)?
+            .ok_or_else(|| OutputError::NotADirectory(self.path.join(dir_rel)))?;
+        static IDS: AtomicU64 = AtomicU64::new(0);
+        for _ in 0..NAME_TRIES {
+            let temp = temp_name(file_name).map_err(io_err(&self.path))?;
+            let temp_rel = join(dir_rel, &temp);
+            let temp_path = self.path.join(&temp_rel);
+            self.record_temp(&temp_rel)?;
+            let mut reg = signals::lock();
+            let created = dir
+                .create_new(&temp)
+                .and_then(|f| rustix::fs::fstat(&f).map(|st| (f, st)).map_err(Into::into));
+            match created {
+                Ok((file, st)) => {
+                    let ticket = reg.temp(&dir, &temp);
+                    drop(reg);
+                    let id = IDS.fetch_add(1, Ordering::Relaxed);
+                    self.pending.push(Pending {
+                        dir,
+                        temp,
+                        name: file_name.to_string(),
+                        rel: name.to_string(),
+                        temp_rel,
+                        created: st,
+                        closed: None,
+                        ticket: Some(ticket),
+                        id,
+                    });
+                    return Ok(PendingFile::new(file, temp_path, id));
+                }
+                Err(e) => {
+                    drop(reg);
+                    self.unrecord_temp(&temp_rel)?;
+                    if e.kind() != std::io::ErrorKind::AlreadyExists {
+                        return Err(io_err(&temp_path)(e));
+                    }
+                }
+            }
+        }
+        Err(OutputError::Io {
+            path: self.path.join(name),
+            source: std::io::Error::other("no free temporary name"),
+        })
+    }
+
+    /// Flushes a file (it keeps its temporary name, and is synced to disk, at commit).
+    pub fn close(&mut self, file: PendingFile) -> Result<(), OutputError> {
+        let path = file.temp_path().to_path_buf();
+        let (file, digest, id) = file.finish()?;
+        let p = self
+            .pending
+            .iter_mut()
+            .find(|p| p.id == id)
+            .ok_or_else(|| OutputError::BadName(path.display().to_string()))?;
+        p.closed = Some((file, digest));
+        Ok(())
+    }
+
+    /// Syncs every pending file to disk, several at once: the waits for the disk overlap
+    /// instead of adding up.
+    fn sync_pending(&self) -> Result<(), OutputError> {
+        let files: Vec<(&File, PathBuf)> = self
+            .pending
+            .iter()
+            .filter_map(|p| {
+                p.closed
+                    .as_ref()
+                    .map(|(f, _)| (f, self.path.join(&p.temp_rel)))
+            })
+            .collect();
+        let chunk = files.len().div_ceil(8).max(1);
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = files
+                .chunks(chunk)
+                .map(|group| {
+                    scope.spawn(move || -> Result<(), OutputError> {
+                        for (file, path) in group {
+                            file.sync_all().map_err(io_err(path))?;
+                        }
+                        Ok(())
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .try_for_each(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+        })
+    }
+
+    /// Writes a whole small file at once.
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let mut f = self.create(name)?;
+        f.write_all(bytes)?;
+        self.close(f)
+    }
+
+    /// Renames every file to its final name and returns the final paths. Each rename is
+    /// atomic; a failure part-way leaves every file either old and whole or new and whole.
+    ///
+    /// A file lieplan did not write is never replaced: the folder's [`MANIFEST`] lists the
+    /// files earlier runs wrote, and an existing file of the same name that is not in it (or
+    /// is a link, or a folder) is refused before anything is renamed.
+    ///
+    /// A folder describes one run: once the new files are in place, the files an earlier run
+    /// wrote (by the manifest) that this run did not write are removed, and the manifest then
+    /// lists exactly this run's files. A stale file is removed only if it is still what
+    /// lieplan wrote: a regular file (reached through no link) of the size and SHA-256 the
+    /// manifest recorded; one that changed is left, and no longer listed. A file an older
+    /// lieplan listed without a digest is left, and stays listed.
+    pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
+        self.ensure_root()?;
+        for p in &self.pending {
+            let final_path = self.path.join(&p.rel);
+            if p.closed.is_none() {
+                return Err(OutputError::Io {
+                    path: self.path.join(&p.temp_rel),
+                    source: std::io::Error::other("committed before it was closed"),
+                });
+            }
+            match p.dir.entry(&p.name).map_err(io_err(&final_path))? {
+                Entry::Missing => {}
+                Entry::File(_) if self.manifest.files.contains_key(&p.rel) => {}
+                Entry::Dir => return Err(OutputError::IsADirectory(final_path)),
+                Entry::Link => return Err(OutputError::Link(final_path)),
+                Entry::File(_) | Entry::Other => return Err(OutputError::NotOurs(final_path)),
+            }
+        }
+        // every new file on disk before any is renamed
+        self.sync_pending()?;
+        // the manifest first: a crash after it only lists files that do not exist yet
+        for p in &self.pending {
+            if let Some((_, digest)) = &p.closed {
+                self.manifest
+                    .files
+                    .insert(p.rel.clone(), Listed::Written(*digest));
+            }
+        }
+        self.write_manifest(true)?;
+        self.rename_pending()?;
+        let done: Vec<PathBuf> = self
+            .pending
+            .iter()
+            .map(|p| self.path.join(&p.rel))
+            .collect();
+        let written: Vec<String> = self.pending.iter().map(|p| p.rel.clone()).collect();
+        let temps: Vec<String> = self.pending.iter().map(|p| p.temp_rel.clone()).collect();
+        self.committed = true;
+        // the earlier runs' files this run did not write, then the manifest of this run alone
+        let listed: Vec<(String, Listed)> = self
+            .manifest
+            .files
+            .iter()
+            .filter(|(rel, _)| !written.contains(rel))
+            .map(|(rel, listed)| (rel.clone(), *listed))
+            .collect();
+        for (rel, listed) in listed {
+            let keep = self.remove_stale(&rel, &listed)?;
+            if !keep {
+                self.manifest.files.remove(&rel);
+            }
+        }
+        self.manifest.temps.retain(|(n, _)| !temps.contains(n));
+        self.write_manifest(true)?;
+        // and the renames themselves (the folder entries) on disk
+        let root = self.ensure_root()?;
+        root.sync().map_err(io_err(&self.path))?;
+        let mut synced: Vec<&str> = Vec::new();
+        for p in &self.pending {
+            let (dir_rel, _) = split(&p.rel);
+            if !dir_rel.is_empty() && !synced.contains(&dir_rel) {
+                synced.push(dir_rel);
+                p.dir.sync().map_err(io_err(&self.path.join(dir_rel)))?;
+            }
+        }
+        Ok(done)
+    }
+
+    /// Renames every pending file into place, the registry locked throughout: a signal
+    /// arriving meanwhile is handled once every file is in place. Each temporary file is first
+    /// checked to be the one lieplan created.
+    fn rename_pending(&mut self) -> Result<(), OutputError> {
+        let mut reg = signals::lock();
+        for p in &self.pending {
+            let ours =
+                matches!(p.dir.entry(&p.temp), Ok(Entry::File(st)) if same_file(&st, &p.created));
+            if !ours {
+                return Err(OutputError::Io {
+                    path: self.path.join(&p.temp_rel),
+                    source: std::io::Error::other("the temporary file was replaced"),
+                });
+            }
+        }
+        // from the first rename on, the folder is not put back to the earlier manifest
+        if let Some(earlier) = self.earlier.take() {
+            reg.done(earlier.ticket);
+        }
+        for p in &mut self.pending {
+            let final_path = self.path.join(&p.rel);
+            p.dir
+                .rename(&p.temp, &p.name)
+                .map_err(io_err(&final_path))?;
+            if let Some(t) = p.ticket.take() {
+                reg.done(t);
+            }
+        }
+        Ok(())
+    }
+
+    /// Removes an earlier run's file `rel` (plain, by the manifest) if it is still what the
+    /// manifest says lieplan wrote; then its folder, if now empty. Whether it stays listed:
+    /// an older lieplan's file that is still there does.
+    fn remove_stale(&mut self, rel: &str, listed: &Listed) -> Result<bool, OutputError> {
+        let (dir_rel, name) = split(rel);
+        let Some(dir) = self.walk(dir_rel, false)? else {
+            return Ok(false);
+        };
+        let Ok(Entry::File(st)) = dir.entry(name) else {
+            return Ok(false);
+        };
+        let Listed::Written(digest) = listed else {
+            return Ok(true); // no digest to prove it lieplan's: kept, and still listed
+        };
+        if dir::size_of(&st) != digest.size {
+            return Ok(false);
+        }
+        let Ok(file) = dir.open_file(name) else {
+            return Ok(false);
+        };
+        let opened = rustix::fs::fstat(&file).ok();
+        let path = self.path.join(rel);
+        match Digest::of_file(file, digest.size).map_err(io_err(&path))? {
+            Some(d) if d == *digest => {}
+            _ => return Ok(false), // changed since: the user's now
+        }
+        // the file read is still the one at the name
+        let still = matches!((dir.entry(name), opened), (Ok(Entry::File(now)), Some(read)) if same_file(&now, &read));
+        if !still {
+            return Ok(false);
+        }
+        dir.remove_file(name).map_err(io_err(&path))?;
+        if !dir_rel.is_empty() {
+            let (up, last) = split(dir_rel);
+            if let Ok(Some(parent)) = self.walk(up, false) {
+                if parent.remove_dir(last).is_ok() {
+                    // only when empty
+                    self.dirs.remove(dir_rel);
+                }
+            }
+        }
+        Ok(false)
+    }
+
+    /// Removes the temporary files the manifest records for processes that no longer run
+    /// (one killed mid-run): lieplan's own, never a result. A file is removed only if the
+    /// manifest names it (so a user's file named like one stays), it has the shape of
+    /// lieplan's random names, and it is a regular file reached through no link. Best effort.
+    fn remove_stale_temporaries(&mut self) {
+        let temps = self.manifest.temps.clone();
+        let mut changed = false;
+        for (rel, pid) in temps {
+            if alive(pid) {
+                continue;
+            }
+            let (dir_rel, name) = split(&rel);
+            if let Ok(Some(dir)) = self.walk(dir_rel, false) {
+                if matches!(dir.entry(name), Ok(Entry::File(_))) {
+                    let _ = dir.remove_file(name);
+                }
+            }
+            self.manifest.temps.retain(|(n, _)| n != &rel);
+            changed = true;
+        }
+        if changed {
+            let _ = self.write_manifest(false);
+        }
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if self.committed {
+            return;
+        }
+        let mut reg = signals::lock();
+        for p in &mut self.pending {
+            if let Some(t) = p.ticket.take() {
+                if matches!(p.dir.entry(&p.temp), Ok(Entry::File(st)) if same_file(&st, &p.created))
+                {
+                    let _ = p.dir.remove_file(&p.temp);
+                }
+                reg.done(t);
+            }
+        }
+        if let Some(root) = &self.root {
+            if let Some(earlier) = self.earlier.take() {
+                reg.done(earlier.ticket);
+                restore_manifest(&mut reg, root, &earlier.bytes);
+            } else {
+                // renamed part-way: the manifest lists the new files; only the temps go
+                let ours: Vec<&str> = self.pending.iter().map(|p| p.temp_rel.as_str()).collect();
+                let before = self.manifest.temps.len();
+                self.manifest
+                    .temps
+                    .retain(|(n, _)| !ours.contains(&n.as_str()));
+                if self.manifest.temps.len() != before {
+                    let text = self.manifest.render();
+                    let _ = write_locked(&mut reg, root, MANIFEST, text.as_bytes(), false);
+                }
+            }
+        }
+        drop(reg);
+        // folders this run made, deepest first; remove_dir refuses a folder that is not empty
+        for rel in self.made_dirs.iter().rev() {
+            let (up, last) = split(rel);
+            let parent = if up.is_empty() {
+                self.root.clone()
+            } else {
+                self.dirs.get(up).cloned()
+            };
+            if let Some(parent) = parent {
+                let _ = parent.remove_dir(last);
+            }
+        }
+        self.dirs.clear();
+        self.root = None;
+        for d in self.made_paths.iter().rev() {
+            let _ = fs::remove_dir(d);
+        }
+    }
+}

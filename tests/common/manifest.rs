@@ -1,0 +1,42 @@
+//! The output folder's manifest, `.lieplan-files` (src/io/output/manifest.rs): after its
+//! comment lines, `file<TAB>size<TAB>sha256:hex<TAB>name`, `temp<TAB>pid<TAB>name`, or an older
+//! lieplan's name alone.
+
+use std::fs;
+use std::path::Path;
+
+/// The manifest's lines after its comments, `None` if there is no manifest.
+pub fn lines(dir: &Path) -> Option<Vec<String>> {
+    let text = fs::read_to_string(dir.join(".lieplan-files")).ok()?;
+    Some(
+        text.lines()
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(str::to_string)
+            .collect(),
+    )
+}
+
+/// The names of the files the manifest lists (with a digest, or an older lieplan's).
+pub fn files(dir: &Path) -> Vec<String> {
+    lines(dir)
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|l| match l.split('\t').collect::<Vec<_>>().as_slice() {
+            ["file", _, _, name] => Some(name.to_string()),
+            [name] => Some(name.to_string()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The temporary files the manifest records.
+pub fn temps(dir: &Path) -> Vec<String> {
+    lines(dir)
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|l| match l.split('\t').collect::<Vec<_>>().as_slice() {
+            ["temp", _, name] => Some(name.to_string()),
+            _ => None,
+        })
+        .collect()
+}
