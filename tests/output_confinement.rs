@@ -184,10 +184,10 @@ fn a_link_in_place_of_figures_is_refused() {
     assert!(snapshot(&out) == before, "the folder is exactly as it was");
     // the same in the library, before anything is written
     let mut lib = OutputDir::new(&out).unwrap();
-    let text = lib
-        .create("figures/path.svg")
-        .expect_err("figures/ is a link")
-        .to_string();
+    let text = match lib.create("figures/path.svg") {
+        Ok(_) => panic!("figures/ is a link, and a file was started in it"),
+        Err(e) => e.to_string(),
+    };
     assert!(text.contains("symbolic link"), "{text}");
     drop(lib);
     assert!(snapshot(&out) == before);
