@@ -235,7 +235,10 @@ fn a_hand_edited_manifest_removes_no_users_file() {
     fs::write(out.join("data.csv"), "mine too").unwrap();
     let mut m = fs::read_to_string(out.join(".lieplan-files")).unwrap();
     m.push_str("notes.txt\n");
-    m.push_str(&format!("file\t8\tsha256:{}\tdata.csv\n", "00".repeat(32)));
+    m.push_str(&format!(
+        "file\t8\txxh3-128:{}\tdata.csv\n",
+        "00".repeat(16)
+    ));
     fs::write(out.join(".lieplan-files"), m).unwrap();
     plan(&cfg, &out);
     assert_eq!(fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
@@ -310,7 +313,7 @@ fn an_older_manifests_file_is_kept() {
     assert!(
         lines
             .iter()
-            .any(|l| l.starts_with("file\t5\tsha256:") && l.ends_with("\ta.csv")),
+            .any(|l| l.starts_with("file\t5\txxh3-128:") && l.ends_with("\ta.csv")),
         "{lines:?}"
     );
     fs::remove_dir_all(&dir).unwrap();

@@ -1,5 +1,5 @@
 //! The output folder's manifest, `.lieplan-files` (src/io/output/manifest.rs): after its
-//! comment lines, `file<TAB>size<TAB>sha256:hex<TAB>name`, `temp<TAB>pid<TAB>name`, or an older
+//! comment lines, `file<TAB>size<TAB>xxh3-128:hex<TAB>name`, `temp<TAB>pid<TAB>name`, or an older
 //! lieplan's name alone.
 
 use std::fs;

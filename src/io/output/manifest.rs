@@ -2,12 +2,13 @@
 //! is writing. A text file: two comment lines, then one line a file, the name last:
 //!
 //! ```text
-//! file<TAB><size><TAB>sha256:<64 hex digits><TAB><relative name>
+//! file<TAB><size><TAB>xxh3-128:<32 hex digits><TAB><relative name>
 //! temp<TAB><pid><TAB><relative name>
 //! <relative name>
 //! ```
 //!
-//! A `file` line is a file lieplan wrote, with the size and SHA-256 of the bytes it wrote. A
+//! A `file` line is a file lieplan wrote, with the size and the XXH3-128 digest of the bytes it
+//! wrote. A
 //! `temp` line is a temporary file that process `<pid>` is writing, recorded before it was
 //! created. A name alone is a file of an older lieplan, which recorded no digest: it may be
 //! replaced by a file of the same name, and is never removed.
@@ -27,7 +28,7 @@ pub const MANIFEST: &str = ".lieplan-files";
 
 /// The manifest's first lines.
 const HEADER: &str = "# files written by lieplan in this folder; lieplan replaces only these\n\
-    # file<TAB>size<TAB>sha256:hex<TAB>name: removed when stale only while its content matches; \
+    # file<TAB>size<TAB>xxh3-128:hex<TAB>name: removed when stale only while its content matches; \
     temp<TAB>pid<TAB>name: a temporary file; a name alone: an older lieplan's, never removed\n";
 
 /// The most of a manifest that is read (a manifest of lieplan's is a few kB).
@@ -101,11 +102,11 @@ impl Manifest {
             let fields: Vec<&str> = line.splitn(4, '\t').collect();
             match fields.as_slice() {
                 ["file", size, hash, name] if plain(name) => {
-                    let (Ok(size), Some(sha256)) = (size.parse::<u64>(), Digest::parse_hex(hash))
+                    let (Ok(size), Some(xxh3)) = (size.parse::<u64>(), Digest::parse_hex(hash))
                     else {
                         continue;
                     };
-                    let listed = Listed::Written(Digest { size, sha256 });
+                    let listed = Listed::Written(Digest { size, xxh3 });
                     m.files.entry(name.to_string()).or_insert(listed);
                 }
                 ["temp", pid, rest @ ..] => {
@@ -154,7 +155,7 @@ mod tests {
     fn digest(size: u64, byte: u8) -> Digest {
         Digest {
             size,
-            sha256: [byte; 32],
+            xxh3: u128::from_le_bytes([byte; 16]),
         }
     }
 
@@ -180,7 +181,7 @@ mod tests {
 
     #[test]
     fn what_does_not_parse_or_leaves_the_folder_is_ignored() {
-        let hash = format!("sha256:{}", "00".repeat(32));
+        let hash = format!("xxh3-128:{}", "00".repeat(16));
         let token = "a".repeat(32);
         let text = [
             "../outside.txt".to_string(),
@@ -189,7 +190,7 @@ mod tests {
             "a/../b.csv".to_string(),
             ".lieplan-files".to_string(),
             format!("file\tx\t{hash}\tbad-size.csv"),
-            "file\t3\tsha256:00\tshort-hash.csv".to_string(),
+            "file\t3\txxh3-128:00\tshort-hash.csv".to_string(),
             format!("file\t3\tmd5:{}\tother-hash.csv", "00".repeat(16)),
             format!("file\t3\t{hash}\t../up.csv"),
             "temp\t12\tnotes.txt".to_string(),

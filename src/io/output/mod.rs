@@ -17,9 +17,9 @@
 //!   with `O_CREAT | O_EXCL`: nothing planted at a name is ever written through, and only the
 //!   file lieplan created (the same inode) is renamed into place or removed.
 //! - The manifest ([`MANIFEST`], `manifest.rs`) lists each file lieplan wrote with its size
-//!   and SHA-256, computed while it was written (`pending.rs`), and each temporary file by
-//!   name *before* it is created. A stale file is removed only while its content still
-//!   matches; a temporary file only if the manifest names it and its process is gone.
+//!   and XXH3-128 digest, computed while it was written (`pending.rs`), and each temporary
+//!   file by name *before* it is created. A stale file is removed only while its content
+//!   still matches; a temporary file only if the manifest names it and its process is gone.
 //! - On SIGINT and SIGTERM the handler of `signals.rs` (installed by the `lieplan` command)
 //!   removes the temporary files and puts the manifest back.
 
@@ -514,7 +514,7 @@ impl OutputDir {
     /// A folder describes one run: once the new files are in place, the files an earlier run
     /// wrote (by the manifest) that this run did not write are removed, and the manifest then
     /// lists exactly this run's files. A stale file is removed only if it is still what
-    /// lieplan wrote: a regular file (reached through no link) of the size and SHA-256 the
+    /// lieplan wrote: a regular file (reached through no link) of the size and digest the
     /// manifest recorded; one that changed is left, and no longer listed. A file an older
     /// lieplan listed without a digest is left, and stays listed.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {

@@ -6,48 +6,46 @@ use std::fs::File;
 use std::io::{self, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
-use sha2::{Digest as _, Sha256};
+use twox_hash::XxHash3_128;
 
 use super::{io_err, OutputError};
 
-/// The size and SHA-256 of a file's content.
+/// The size and XXH3-128 of a file's content. XXH3, not a cryptographic hash: the digest
+/// guards against removing a file the user changed, and a change matches by accident with
+/// odds of 2⁻¹²⁸. Resistance to a crafted collision buys nothing here: to make lieplan remove
+/// a file by one, the manifest must be written, and whoever can write it can remove the file
+/// anyway. XXH3 hashes at memory speed; SHA-256 (with the CPU's SHA instructions) added 15-20 %
+/// to the CPU time of a write-bound run, XXH3 nothing measurable (docs/hardening.md, section 9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) struct Digest {
     /// Bytes.
     pub(super) size: u64,
-    /// SHA-256 of the bytes.
-    pub(super) sha256: [u8; 32],
+    /// XXH3-128 (seed 0, the default secret) of the bytes.
+    pub(super) xxh3: u128,
 }
 
+/// How the manifest names the hash.
+const HASH: &str = "xxh3-128:";
+
 impl Digest {
-    /// The digest as the manifest writes it: `sha256:` and 64 lower-case hex digits.
+    /// The digest as the manifest writes it: `xxh3-128:` and 32 lower-case hex digits.
     pub(super) fn hex(&self) -> String {
-        use std::fmt::Write as _;
-        let mut s = String::with_capacity(71);
-        s.push_str("sha256:");
-        for b in self.sha256 {
-            let _ = write!(s, "{b:02x}");
-        }
-        s
+        format!("{HASH}{:032x}", self.xxh3)
     }
 
-    /// The SHA-256 of `sha256:<64 hex digits>`, or `None`.
-    pub(super) fn parse_hex(text: &str) -> Option<[u8; 32]> {
-        let hex = text.strip_prefix("sha256:")?;
-        if hex.len() != 64 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+    /// The hash of `xxh3-128:<32 hex digits>`, or `None`.
+    pub(super) fn parse_hex(text: &str) -> Option<u128> {
+        let hex = text.strip_prefix(HASH)?;
+        if hex.len() != 32 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
             return None;
         }
-        let mut out = [0u8; 32];
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = u8::from_str_radix(hex.get(2 * i..2 * i + 2)?, 16).ok()?;
-        }
-        Some(out)
+        u128::from_str_radix(hex, 16).ok()
     }
 
     /// Reads `file` to its end and returns its digest, or `None` as soon as it has more than
     /// `size` bytes (a file of another size is not the file recorded: no need to read it all).
     pub(super) fn of_file(mut file: File, size: u64) -> io::Result<Option<Digest>> {
-        let mut hasher = Sha256::new();
+        let mut hasher = XxHash3_128::new();
         let mut buf = vec![0u8; 1 << 20];
         let mut read = 0u64;
         loop {
@@ -61,11 +59,11 @@ impl Digest {
             if read > size {
                 return Ok(None);
             }
-            hasher.update(&buf[..n]);
+            hasher.write(buf.get(..n).unwrap_or(&buf));
         }
         Ok(Some(Digest {
             size: read,
-            sha256: hasher.finalize().into(),
+            xxh3: hasher.finish_128(),
         }))
     }
 }
@@ -74,7 +72,7 @@ impl Digest {
 pub(super) struct Hashed {
     file: File,
     /// Boxed: a [`PendingFile`] stays small (it is moved about inside `io::sink::Table`).
-    hasher: Box<Sha256>,
+    hasher: Box<XxHash3_128>,
     size: u64,
 }
 
@@ -82,7 +80,7 @@ impl Hashed {
     fn new(file: File) -> Hashed {
         Hashed {
             file,
-            hasher: Box::new(Sha256::new()),
+            hasher: Box::new(XxHash3_128::new()),
             size: 0,
         }
     }
@@ -91,7 +89,7 @@ impl Hashed {
     fn finish(self) -> (File, Digest) {
         let digest = Digest {
             size: self.size,
-            sha256: self.hasher.finalize().into(),
+            xxh3: self.hasher.finish_128(),
         };
         (self.file, digest)
     }
@@ -102,7 +100,7 @@ impl Write for Hashed {
         let n = self.file.write(buf)?;
         // only what the file took: a short write hashes the bytes written, no more
         let done = buf.get(..n).unwrap_or(buf);
-        self.hasher.update(done);
+        self.hasher.write(done);
         self.size += done.len() as u64;
         Ok(n)
     }
@@ -197,8 +195,8 @@ mod tests {
         let (file, digest, _) = p.finish().unwrap();
         drop(file);
         assert_eq!(digest.size, expected.len() as u64);
-        let direct: [u8; 32] = Sha256::digest(&expected).into();
-        assert_eq!(digest.sha256, direct);
+        let direct = XxHash3_128::oneshot(&expected);
+        assert_eq!(digest.xxh3, direct);
         assert_eq!(Digest::parse_hex(&digest.hex()), Some(direct));
         let again = Digest::of_file(File::open(&path).unwrap(), digest.size).unwrap();
         assert_eq!(again, Some(digest));
@@ -207,9 +205,11 @@ mod tests {
         std::fs::remove_file(&path).unwrap();
         for bad in [
             "",
-            "sha256:",
+            "xxh3-128:",
             "md5:00",
-            &format!("sha256:{}", "g".repeat(64)),
+            &format!("xxh3-128:{}", "g".repeat(32)),
+            &format!("xxh3-128:{}", "0".repeat(33)),
+            &format!("sha256:{}", "0".repeat(64)),
         ] {
             assert_eq!(Digest::parse_hex(bad), None, "{bad}");
         }
