@@ -112,9 +112,9 @@ fn a_link_planted_at_a_temporary_name_is_not_written_through() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A link at a final name is refused, dangling or not, and its target left alone. Before, a
-/// dangling link (`exists()` is false through it) was replaced without a word, whoever's it
-/// was.
+/// A link at a final name is refused, dangling or not, and its target left alone; so is a
+/// link at the manifest. Before, a dangling link (`exists()` is false through it) was
+/// replaced without a word, whoever's it was.
 #[test]
 fn a_link_at_a_final_name_is_refused() {
     let dir = scratch("final-link", Scratch::Empty);
@@ -137,6 +137,28 @@ fn a_link_at_a_final_name_is_refused() {
         .is_symlink());
     assert!(!dir.join("nowhere.json").exists());
     assert_eq!(snapshot(&out).len(), 1, "{:?}", snapshot(&out));
+    // nor at the manifest: the folder is refused at once
+    fs::remove_file(out.join("summary.json")).unwrap();
+    let outside = dir.join("outside.txt");
+    fs::write(&outside, "not lieplan's").unwrap();
+    symlink(&outside, out.join(".lieplan-files")).unwrap();
+    let opened = OutputDir::new(&out).map(|mut o| {
+        o.write("summary.json", b"{}")
+            .and_then(|()| o.commit().map(drop))
+    });
+    let text = match opened {
+        Err(e) | Ok(Err(e)) => e.to_string(),
+        Ok(Ok(())) => panic!("committed over a link at the manifest"),
+    };
+    assert!(
+        text.contains(".lieplan-files") && text.contains("symbolic link"),
+        "{text}"
+    );
+    assert_eq!(fs::read_to_string(&outside).unwrap(), "not lieplan's");
+    assert!(fs::symlink_metadata(out.join(".lieplan-files"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
     fs::remove_dir_all(&dir).unwrap();
 }
 
