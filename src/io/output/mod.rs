@@ -18,31 +18,34 @@
 //!   file lieplan created (the same inode) is renamed into place or removed.
 //! - The manifest ([`MANIFEST`], `manifest.rs`) lists each file lieplan wrote with its size
 //!   and XXH3-128 digest, computed while it was written (`pending.rs`), and each temporary
-//!   file by name *before* it is created. A stale file is removed only while its content
-//!   still matches; a temporary file only if the manifest names it and its process is gone.
+//!   file by name *before* it is created; it is itself written whole (`atomic.rs`). A stale
+//!   file is removed only while its content still matches; a temporary file only if the
+//!   manifest names it and its process is gone (`sweep.rs`).
 //! - On SIGINT and SIGTERM the handler of `signals.rs` (installed by the `lieplan` command)
 //!   removes the temporary files and puts the manifest back.
 
+mod atomic;
 mod dir;
 mod manifest;
 mod pending;
 pub mod signals;
+mod sweep;
 
 use std::collections::BTreeMap;
 use std::fs::{self, File};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use rustix::fs::Stat;
 
+use atomic::{restore_manifest, temp_name, write_locked, NAME_TRIES};
 use dir::{Dir, Entry};
 pub use manifest::MANIFEST;
 use manifest::{Listed, Manifest};
 use pending::Digest;
 pub use pending::PendingFile;
-use signals::{Registry, Ticket};
+use signals::Ticket;
 
 /// An I/O failure, with the path at fault.
 #[derive(Debug, thiserror::Error)]
@@ -106,80 +109,8 @@ fn split(rel: &str) -> (&str, &str) {
     rel.rsplit_once('/').unwrap_or(("", rel))
 }
 
-/// 128 random bits in hex, for a temporary name no one can guess.
-fn token() -> std::io::Result<String> {
-    use std::fmt::Write as _;
-    let mut bytes = [0u8; 16];
-    getrandom::fill(&mut bytes).map_err(|e| std::io::Error::other(e.to_string()))?;
-    let mut s = String::with_capacity(32);
-    for b in bytes {
-        let _ = write!(s, "{b:02x}");
-    }
-    Ok(s)
-}
-
-/// `.lieplan-<32 hex>-<name>.tmp`.
-fn temp_name(name: &str) -> std::io::Result<String> {
-    Ok(format!(
-        "{}{}-{name}{}",
-        manifest::TEMP_PREFIX,
-        token()?,
-        manifest::TEMP_SUFFIX
-    ))
-}
-
-/// How many random names to try when one is taken (only a file planted at a name no one could
-/// guess takes one).
-const NAME_TRIES: usize = 8;
-
 fn same_file(a: &Stat, b: &Stat) -> bool {
     a.st_dev == b.st_dev && a.st_ino == b.st_ino
-}
-
-/// Writes `bytes` to `name` in `dir` atomically (a temporary file of its own, registered for
-/// the signal handler, renamed over `name`), with the registry already locked.
-fn write_locked(
-    reg: &mut Registry,
-    dir: &Arc<Dir>,
-    name: &str,
-    bytes: &[u8],
-    sync: bool,
-) -> std::io::Result<()> {
-    for _ in 0..NAME_TRIES {
-        let temp = temp_name(name)?;
-        let mut file = match dir.create_new(&temp) {
-            Ok(f) => f,
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(e),
-        };
-        let ticket = reg.temp(dir, &temp);
-        let written = file
-            .write_all(bytes)
-            .and_then(|()| if sync { file.sync_all() } else { Ok(()) })
-            .and_then(|()| dir.rename(&temp, name));
-        if written.is_err() {
-            let _ = dir.remove_file(&temp);
-        }
-        reg.done(ticket);
-        return written;
-    }
-    Err(std::io::Error::other("no free temporary name"))
-}
-
-/// Puts the manifest back as it was before the run: its bytes, or none.
-fn restore_manifest(reg: &mut Registry, root: &Arc<Dir>, earlier: &Option<Vec<u8>>) {
-    let _ = match earlier {
-        Some(bytes) => write_locked(reg, root, MANIFEST, bytes, false),
-        None => root.remove_file(MANIFEST),
-    };
-}
-
-/// Whether process `pid` may still be running (so its temporary files are left alone):
-/// this process, one `/proc` lists, or any where there is no `/proc` to ask.
-fn alive(pid: u32) -> bool {
-    pid == std::process::id()
-        || !Path::new("/proc/self").exists()
-        || Path::new(&format!("/proc/{pid}")).exists()
 }
 
 /// A file of the run: its temporary and final names in its folder.
@@ -614,75 +545,6 @@ impl OutputDir {
             }
         }
         Ok(())
-    }
-
-    /// Removes an earlier run's file `rel` (plain, by the manifest) if it is still what the
-    /// manifest says lieplan wrote; then its folder, if now empty. Whether it stays listed:
-    /// an older lieplan's file that is still there does.
-    fn remove_stale(&mut self, rel: &str, listed: &Listed) -> Result<bool, OutputError> {
-        let (dir_rel, name) = split(rel);
-        let Some(dir) = self.walk(dir_rel, false)? else {
-            return Ok(false);
-        };
-        let Ok(Entry::File(st)) = dir.entry(name) else {
-            return Ok(false);
-        };
-        let Listed::Written(digest) = listed else {
-            return Ok(true); // no digest to prove it lieplan's: kept, and still listed
-        };
-        if dir::size_of(&st) != digest.size {
-            return Ok(false);
-        }
-        let Ok(file) = dir.open_file(name) else {
-            return Ok(false);
-        };
-        let opened = rustix::fs::fstat(&file).ok();
-        let path = self.path.join(rel);
-        match Digest::of_file(file, digest.size).map_err(io_err(&path))? {
-            Some(d) if d == *digest => {}
-            _ => return Ok(false), // changed since: the user's now
-        }
-        // the file read is still the one at the name
-        let still = matches!((dir.entry(name), opened), (Ok(Entry::File(now)), Some(read)) if same_file(&now, &read));
-        if !still {
-            return Ok(false);
-        }
-        dir.remove_file(name).map_err(io_err(&path))?;
-        if !dir_rel.is_empty() {
-            let (up, last) = split(dir_rel);
-            if let Ok(Some(parent)) = self.walk(up, false) {
-                if parent.remove_dir(last).is_ok() {
-                    // only when empty
-                    self.dirs.remove(dir_rel);
-                }
-            }
-        }
-        Ok(false)
-    }
-
-    /// Removes the temporary files the manifest records for processes that no longer run
-    /// (one killed mid-run): lieplan's own, never a result. A file is removed only if the
-    /// manifest names it (so a user's file named like one stays), it has the shape of
-    /// lieplan's random names, and it is a regular file reached through no link. Best effort.
-    fn remove_stale_temporaries(&mut self) {
-        let temps = self.manifest.temps.clone();
-        let mut changed = false;
-        for (rel, pid) in temps {
-            if alive(pid) {
-                continue;
-            }
-            let (dir_rel, name) = split(&rel);
-            if let Ok(Some(dir)) = self.walk(dir_rel, false) {
-                if matches!(dir.entry(name), Ok(Entry::File(_))) {
-                    let _ = dir.remove_file(name);
-                }
-            }
-            self.manifest.temps.retain(|(n, _)| n != &rel);
-            changed = true;
-        }
-        if changed {
-            let _ = self.write_manifest(false);
-        }
     }
 }
 
