@@ -673,3 +673,62 @@ fn a_flange_frame_off_the_opw_convention_is_composed_into_the_tool() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// irb2400_10.urdf with `n` fixed joints in a line before the arm: world → f1 → … → fn →
+/// base_link, each a 1 mm step up, on one line each (as a generated cell file puts them).
+fn with_fixed_joints_before(n: usize) -> String {
+    let text = std::fs::read_to_string(data("irb2400_10.urdf")).expect("the test file reads");
+    let mut chain = String::with_capacity(n * 160);
+    for i in 0..n {
+        let parent = if i == 0 {
+            "world".to_string()
+        } else {
+            format!("f{i}")
+        };
+        let child = if i + 1 == n {
+            "base_link".to_string()
+        } else {
+            format!("f{}", i + 1)
+        };
+        chain.push_str(&format!(
+            "  <link name=\"{child}x\"/>\n  <joint name=\"fixed{i}\" type=\"fixed\"><parent link=\"{parent}\"/><child link=\"{child}\"/><origin xyz=\"0 0 0.001\"/></joint>\n"
+        ));
+    }
+    text.replacen(
+        "<material name=\"abb_orange\">",
+        &format!("{chain}  <material name=\"abb_orange\">"),
+        1,
+    )
+}
+
+/// A URDF with many fixed joints before the arm reads in linear time (issue 35: it was
+/// quadratic, 5k joints 0.33 s, 20k 5.8 s, because every joint's line number was counted from
+/// the start of the text). 2,500 and 40,000 joints, best of three each: linear is a ratio of
+/// 16, quadratic 256; 3 × 16 leaves room for a loaded machine (12.7 at 8× the joints, measured
+/// at load 7 on 2 cores) and still catches it. The chain
+/// found is the same arm.
+#[test]
+fn many_fixed_joints_before_the_arm_read_in_linear_time() {
+    let plain = arm("irb2400_10.urdf");
+    let best_s = |n: usize| -> f64 {
+        let text = with_fixed_joints_before(n);
+        (0..3)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                let arm = UrdfArm::parse(&text, None).unwrap_or_else(|e| panic!("{n}: {e}"));
+                let s = t.elapsed().as_secs_f64();
+                // the chain starts at base_link: the same arm as the file alone
+                let q = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6];
+                let (a, b) = (arm.forward_urdf(&q), plain.forward_urdf(&q));
+                assert_eq!(distance(&a, &b), (0.0, 0.0), "{n}");
+                s
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (t1, t16) = (best_s(2_500), best_s(40_000));
+    println!(
+        "2,500 fixed joints in {t1:.2e} s, 40,000 in {t16:.2e} s: ratio {:.2} (linear: 16)",
+        t16 / t1
+    );
+    assert!(t16 / t1 < 16.0 * 3.0, "t(40k)/t(2.5k) = {:.2}", t16 / t1);
+}

@@ -82,25 +82,45 @@ pub struct UrdfRobot {
     pub joints: Vec<UrdfJoint>,
 }
 
-fn line_of(doc: &roxmltree::Document<'_>, node: roxmltree::Node<'_, '_>) -> u32 {
-    doc.text_pos_at(node.range().start).row
+/// The line numbers of a text's byte offsets, from one pass over it: roxmltree's
+/// `text_pos_at` counts from the start of the text on every call, which made reading a URDF
+/// with thousands of joints quadratic in its length (issue 35).
+struct Lines {
+    /// Byte offset of every `\n`, in order.
+    newlines: Vec<usize>,
+}
+
+impl Lines {
+    fn new(text: &str) -> Lines {
+        Lines {
+            newlines: text
+                .bytes()
+                .enumerate()
+                .filter(|&(_, b)| b == b'\n')
+                .map(|(i, _)| i)
+                .collect(),
+        }
+    }
+
+    /// The 1-based line of `node`'s start: one plus the newlines before it.
+    fn of(&self, node: roxmltree::Node<'_, '_>) -> u32 {
+        let before = self.newlines.partition_point(|&i| i < node.range().start);
+        u32::try_from(before + 1).unwrap_or(u32::MAX)
+    }
 }
 
 /// The first trace of xacro in the document, as (line, what).
-fn xacro_trace(doc: &roxmltree::Document<'_>) -> Option<(u32, String)> {
+fn xacro_trace(doc: &roxmltree::Document<'_>, lines: &Lines) -> Option<(u32, String)> {
     for node in doc.descendants().filter(|n| n.is_element()) {
         let tag = node.tag_name();
         if tag.namespace().is_some_and(|ns| ns.contains("xacro")) {
-            return Some((
-                line_of(doc, node),
-                format!("<xacro:{}>", quoted(tag.name())),
-            ));
+            return Some((lines.of(node), format!("<xacro:{}>", quoted(tag.name()))));
         }
         for a in node.attributes() {
             let v = a.value();
             if v.contains("${") || v.contains("$(") {
                 return Some((
-                    line_of(doc, node),
+                    lines.of(node),
                     format!("the expression {}=\"{}\"", quoted(a.name()), quoted(v)),
                 ));
             }
@@ -133,13 +153,14 @@ pub fn parse(text: &str) -> Result<UrdfRobot, UrdfError> {
             });
         }
     };
-    if let Some((line, what)) = xacro_trace(&doc) {
+    let lines = Lines::new(text);
+    if let Some((line, what)) = xacro_trace(&doc, &lines) {
         return Err(UrdfError::Xacro { line, what });
     }
     let root = doc.root_element();
     if root.tag_name().name() != "robot" {
         return Err(UrdfError::Invalid {
-            line: line_of(&doc, root),
+            line: lines.of(root),
             reason: format!(
                 "the root element is <{}>, a URDF's is <robot>",
                 root.tag_name().name()
@@ -152,16 +173,13 @@ pub fn parse(text: &str) -> Result<UrdfRobot, UrdfError> {
         .children()
         .filter(|n| n.is_element() && n.tag_name().name() == "joint")
     {
-        joints.push(joint(&doc, node)?);
+        joints.push(joint(&lines, node)?);
     }
     Ok(UrdfRobot { name, joints })
 }
 
-fn joint(
-    doc: &roxmltree::Document<'_>,
-    node: roxmltree::Node<'_, '_>,
-) -> Result<UrdfJoint, UrdfError> {
-    let line = line_of(doc, node);
+fn joint(lines: &Lines, node: roxmltree::Node<'_, '_>) -> Result<UrdfJoint, UrdfError> {
+    let line = lines.of(node);
     let invalid = |reason: String| UrdfError::Invalid { line, reason };
     let name = node
         .attribute("name")
@@ -202,7 +220,7 @@ fn joint(
             };
             let parts: Vec<&str> = v.split_whitespace().collect();
             let bad = || UrdfError::Invalid {
-                line: line_of(doc, el),
+                line: lines.of(el),
                 reason: format!(
                     "joint \"{shown}\": <{} {attr}=\"{}\"> needs three finite numbers",
                     el.tag_name().name(),
@@ -242,7 +260,7 @@ fn joint(
             let n = a.norm();
             if kind != JointKind::Fixed && n < 1e-9 {
                 return Err(UrdfError::Invalid {
-                    line: line_of(doc, el),
+                    line: lines.of(el),
                     reason: format!("joint \"{shown}\": <axis xyz> is the zero vector"),
                 });
             }
@@ -262,7 +280,7 @@ fn joint(
                     Some(v) => match v.trim().parse::<f64>() {
                         Ok(x) if x.is_finite() => Ok(Some(x)),
                         _ => Err(UrdfError::Invalid {
-                            line: line_of(doc, el),
+                            line: lines.of(el),
                             reason: format!(
                                 "joint \"{shown}\": <limit {attr}=\"{}\"> is not a finite number",
                                 quoted(v)
@@ -312,6 +330,22 @@ mod tests {
         assert_eq!(j.axis, Vector3::z());
         assert_eq!(j.limit.unwrap().velocity_rad_s, Some(3.0));
         assert_eq!(j.line, 1);
+    }
+
+    /// `Lines::of` agrees with roxmltree's own `text_pos_at` on every element of a file with
+    /// blank lines, CRLF endings and elements sharing a line.
+    #[test]
+    fn line_numbers_agree_with_roxmltree() {
+        let text = "<?xml version=\"1.0\"?>\r\n\n<robot name=\"r\">\n  <link name=\"a\"/><link name=\"b\"/>\r\n\n\
+                    <joint name=\"j\" type=\"fixed\">\n<parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>\n";
+        let doc = roxmltree::Document::parse(text).unwrap();
+        let lines = Lines::new(text);
+        let mut seen = 0;
+        for node in doc.descendants().filter(|n| n.is_element()) {
+            assert_eq!(lines.of(node), doc.text_pos_at(node.range().start).row);
+            seen += 1;
+        }
+        assert_eq!(seen, 6);
     }
 
     #[test]
