@@ -129,10 +129,9 @@ fn series_panel(
     panel
 }
 
+/// A limit line, or the title's note that it is beyond the scale ([`Panel::limit_line`]).
 fn limit(panel: &mut Panel, value: f64, label: String) {
-    panel
-        .ref_lines
-        .push(RefLine::Horizontal(value, LIMIT_COLOUR, label));
+    panel.limit_line(value, LIMIT_COLOUR, label);
 }
 
 /// Limits at ±`v` (a speed that may run either way).

@@ -154,10 +154,13 @@ pub fn transit_profile(
         a = v / ramp_s;
     }
     // an s-curve's jerk per unit fraction: the binding acceleration times the linear limits'
-    // j/a (exactly j/path_mm when the path binds; the same rise time for every other axis)
+    // j/a (exactly j/path_mm when the path binds; the same rise time for every other axis).
+    // A jerk so large that this overflows (motion.max_jerk_mm_s3 = 1e308) binds nowhere: a
+    // quantised trapezoid's jerk is at most 2a/T, finite, so the trapezoid keeps it.
     let jerk = limits
         .max_jerk_mm_s3
-        .map(|j| a * j / limits.max_acceleration_mm_s2);
+        .map(|j| a * (j / limits.max_acceleration_mm_s2))
+        .filter(|j| j.is_finite());
     Profile::new(
         1.0,
         &Limits {

@@ -62,35 +62,35 @@ pub(super) fn profile(input: &ReportInput<'_>) -> Result<Figure, ReportError> {
 fn limit_lines(speed: &mut Panel, accel: &mut Panel, r: &RequestedLimits) {
     // the limits asked for and, when auto_slow scaled them, the ones planned to
     let scaled = r.speed_scale < 1.0;
-    speed.ref_lines.push(RefLine::Horizontal(
+    speed.limit_line(
         r.max_velocity_mm_s,
         LIMIT_COLOUR,
         format!("limit v = {} mm/s", sig(r.max_velocity_mm_s, 6)),
-    ));
+    );
     for sign in [1.0, -1.0] {
-        accel.ref_lines.push(RefLine::Horizontal(
+        accel.limit_line(
             sign * r.max_acceleration_mm_s2,
             LIMIT_COLOUR,
             format!(
                 "limit a = {} mm/s²",
                 sig(sign * r.max_acceleration_mm_s2, 6)
             ),
-        ));
+        );
     }
     if scaled {
         let v = r.max_velocity_mm_s * r.speed_scale;
         let a = r.max_acceleration_mm_s2 * r.speed_scale * r.speed_scale;
-        speed.ref_lines.push(RefLine::Horizontal(
+        speed.limit_line(
             v,
             GREY,
             format!("slowed to {} mm/s (× {})", sig(v, 6), sig(r.speed_scale, 4)),
-        ));
+        );
         for sign in [1.0, -1.0] {
-            accel.ref_lines.push(RefLine::Horizontal(
+            accel.limit_line(
                 sign * a,
                 GREY,
                 format!("slowed to {} mm/s²", sig(sign * a, 6)),
-            ));
+            );
         }
     }
 }

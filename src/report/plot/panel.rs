@@ -112,11 +112,46 @@ impl Panel {
         }
     }
 
+    /// Adds a dashed limit line at y = `value` (a speed, an angle: the panel's unit), or, when
+    /// the limit lies too far from the data for one scale to show both, says so in the title
+    /// and draws none. Too far: not finite, or `|value|` beyond [`LIMIT_SCALE`] times the
+    /// data's extent (its largest magnitude or span, at least 1) — a limit of 1e308 stands for
+    /// "unbounded", and drawing it would flatten the data and overflow the range. Call it after
+    /// the panel's data are in.
+    pub(crate) fn limit_line(&mut self, value: f64, colour: RGBColor, label: String) {
+        let (lo, hi) = self.points_range(|p| p.1);
+        let extent = if lo.is_finite() && hi.is_finite() {
+            lo.abs().max(hi.abs()).max(hi - lo).max(1.0)
+        } else {
+            1.0
+        };
+        if value.is_finite() && value.abs() <= LIMIT_SCALE * extent {
+            self.ref_lines
+                .push(RefLine::Horizontal(value, colour, label));
+        } else if self.title.contains(NOT_DRAWN) {
+            self.title.push_str(&format!(", {label}"));
+        } else {
+            self.title.push_str(&format!("{NOT_DRAWN}{label}"));
+        }
+    }
+
+    /// The range of the panel's data (curves, scatters, segments, marks, labels; not its
+    /// reference lines) along `pick`, finite values only.
+    fn points_range(&self, pick: impl Fn((f64, f64)) -> f64) -> (f64, f64) {
+        self.data_range_with(pick, None)
+    }
+
     pub(super) fn data_range(
         &self,
         pick: impl Fn((f64, f64)) -> f64,
         vertical: bool,
     ) -> (f64, f64) {
+        self.data_range_with(pick, Some(vertical))
+    }
+
+    /// The data range along `pick`, and the reference lines across that direction when
+    /// `lines` is `Some(vertical)`.
+    fn data_range_with(&self, pick: impl Fn((f64, f64)) -> f64, lines: Option<bool>) -> (f64, f64) {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         let mut take = |v: f64| {
@@ -141,16 +176,23 @@ impl Panel {
         for l in &self.labels {
             take(pick(l.at));
         }
-        for r in &self.ref_lines {
+        for r in lines.map_or(&[][..], |_| &self.ref_lines[..]) {
             match r {
-                RefLine::Vertical(x, _) if !vertical => take(*x),
-                RefLine::Horizontal(y, _, _) if vertical => take(*y),
+                RefLine::Vertical(x, _) if lines == Some(false) => take(*x),
+                RefLine::Horizontal(y, _, _) if lines == Some(true) => take(*y),
                 _ => {}
             }
         }
         (lo, hi)
     }
 }
+
+/// How many times the data's extent a limit line may lie from zero and still be drawn
+/// ([`Panel::limit_line`]): beyond it, the data would be a flat line at the foot of the chart.
+pub(crate) const LIMIT_SCALE: f64 = 1e6;
+
+/// What a panel's title says of the limits it does not draw.
+const NOT_DRAWN: &str = " — beyond the scale, not drawn: ";
 
 /// A range with a margin of `pad` of its span on each side; a degenerate one is widened.
 pub(crate) fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
