@@ -141,10 +141,18 @@ fn assert_finite(name: &str, out: &Path, notes: &[&str]) {
     let _ = fs::remove_dir_all(out.parent().expect("the scratch folder"));
 }
 
+/// A case: its name, the edits of the example's text (from, to), and the figures that must
+/// say a limit is beyond their scale.
+type Case = (
+    &'static str,
+    &'static [(&'static str, &'static str)],
+    &'static [&'static str],
+);
+
 #[test]
 fn plans_with_limits_of_1e308_write_finite_files() {
     let base = "blade-section/blade-section.toml";
-    let cases: [(&str, &[(&str, &str)], &[&str]); 3] = [
+    let cases: [Case; 3] = [
         (
             "plan-velocity",
             &[("max_velocity_mm_s = 100.0", "max_velocity_mm_s = 1e308")],
@@ -176,7 +184,7 @@ fn plans_with_limits_of_1e308_write_finite_files() {
 #[test]
 fn scans_with_limits_of_1e308_write_finite_files() {
     let base = "blade-scan/blade-scan.toml";
-    let cases: [(&str, &[(&str, &str)], &[&str]); 5] = [
+    let cases: [Case; 5] = [
         (
             "rotary-velocity",
             &[("max_velocity_deg_s = 30.0", "max_velocity_deg_s = 1e308")],

@@ -158,6 +158,40 @@ fn a_cylinder_turned_round_its_axis_keeps_the_tool_still() {
 }
 
 /// Reads a CSV into its header and rows of numbers (phase as its index in the known names).
+/// The wrap example's lines are slowed over their whole length for the linked rotary (its
+/// slowest, line 23, needs 53.6 deg/s of the 60 allowed at full speed: the angular limit does
+/// not bind). The verdict and the warnings say what binds and that the stretch is the whole
+/// line (issue 35: the verdict read "would turn at 53.61 of 60 deg/s" and each warning
+/// "slowed only there: 1 stretch … from 0.000 to 181.455 mm").
+fn the_wrap_example_says_what_binds(scan: &Scan) {
+    use lieplan::testing::report::verdict;
+    let s = scan.summary();
+    let v = verdict::of_scan(s);
+    assert_eq!(v.kind, verdict::VerdictKind::Adjusted);
+    assert!(
+        v.binding.starts_with("line 23 (section 23) is bound over the whole line by the rotary's speed or acceleration limit; slowed to 0.07663 of the speed"),
+        "{}",
+        v.binding
+    );
+    assert!(!v.binding.contains("would turn"), "{}", v.binding);
+    let line23 = s
+        .warnings
+        .iter()
+        .find(|w| w.starts_with("line 23 (section 23):"))
+        .expect("line 23 warns");
+    assert!(
+        line23.contains("the linked rotary keeps its speed and acceleration limits: slowed over the whole line (157.402 mm), bound by the rotary's speed or acceleration limit"),
+        "{line23}"
+    );
+    assert!(
+        s.warnings.iter().all(|w| !w
+            .contains("slowed only there: 1 stretch of the probe path, the slowest at")
+            || !w.contains(" from 0.000 to ")),
+        "no whole-line stretch is called a stretch: {:?}",
+        s.warnings
+    );
+}
+
 fn read_scan_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -198,6 +232,7 @@ fn the_wrap_example_composes_every_tick_and_keeps_every_axis_limit() {
         },
     )
     .unwrap();
+    the_wrap_example_says_what_binds(&scan);
     let (header, rows) = read_scan_csv(&dir.join("scan.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let setup = scan.setup();

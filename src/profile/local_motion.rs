@@ -54,6 +54,14 @@ pub struct SlowStretch {
     pub binding: Binding,
 }
 
+/// True when a stretch [`from_mm`, `to_mm`] runs a whole path of `length_mm`, to within
+/// round-off of the length (1e-9 of it, at least 1e-9 mm): a warning or a verdict then says
+/// "the whole line" instead of the stretch's ends.
+pub fn covers_whole_line(from_mm: f64, to_mm: f64, length_mm: f64) -> bool {
+    let tol = 1e-9 * length_mm.max(1.0);
+    from_mm <= tol && to_mm >= length_mm - tol
+}
+
 /// The time-optimal motion under a [`SpeedLimit`](super::SpeedLimit) and an acceleration
 /// limit, quantised (see `local.rs`'s module doc). Built by [`Profile::local`]; a [`Profile`]
 /// carries it in [`Shape::Local`].

@@ -21,7 +21,7 @@ use thiserror::Error;
 
 use crate::tol;
 
-pub use local_motion::{LocalProfile, SlowStretch};
+pub use local_motion::{covers_whole_line, LocalProfile, SlowStretch};
 pub use scurve::SCurve;
 pub use speed_limit::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 

@@ -46,6 +46,20 @@ impl Binding {
             Binding::Pulser => "pulser".to_string(),
         }
     }
+
+    /// The constraint in words, for warnings and the verdict: "the rotary's speed or
+    /// acceleration limit", "J5's speed limit", ….
+    pub fn what(&self) -> String {
+        match self {
+            Binding::PathSpeed => "the probe's speed limit".to_string(),
+            Binding::AngularSpeed => "the tool's angular speed limit".to_string(),
+            Binding::JointSpeed(i) => format!("J{}'s speed limit", i + 1),
+            Binding::JointAcceleration(i) => format!("J{}'s acceleration limit", i + 1),
+            Binding::Track => "the track's speed or acceleration limit".to_string(),
+            Binding::Rotary => "the rotary's speed or acceleration limit".to_string(),
+            Binding::Pulser => "the pulser's rate (cscan.max_prf_hz)".to_string(),
+        }
+    }
 }
 
 /// A speed limit along the path: cap `caps_mm_s[i]` on [`nodes_mm[i]`, `nodes_mm[i + 1]`],

@@ -8,8 +8,9 @@
 use serde::Serialize;
 
 use crate::io::summary::Summary;
+use crate::profile::covers_whole_line;
 use crate::scan::checks::{RangeCheck, RateCheck};
-use crate::scan::summary::ScanSummary;
+use crate::scan::summary::{ScanSummary, Slowdown};
 
 /// The kind of verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -219,18 +220,19 @@ pub fn of_scan(s: &ScanSummary) -> Verdict {
         .iter()
         .min_by(|a, b| a.speed_scale.total_cmp(&b.speed_scale))
     {
+        let lines = format!(
+            "{} line{} slowed",
+            s.slowdowns.len(),
+            if s.slowdowns.len() == 1 { "" } else { "s" }
+        );
         return Verdict {
             kind: VerdictKind::Adjusted,
             binding: format!(
-                "line {} (section {}) would turn at {} of {} deg/s at {} mm along it; slowed to {} of the speed ({} line{} slowed)",
+                "line {} (section {}) {}; slowed to {} of the speed ({lines})",
                 sd.line,
                 sd.section,
-                g(sd.full_speed_angular_velocity_deg_s),
-                g(sd.limit_deg_s),
-                g(sd.at_mm),
+                what_slowed(s, sd),
                 g(sd.speed_scale),
-                s.slowdowns.len(),
-                if s.slowdowns.len() == 1 { "" } else { "s" }
             ),
         };
     }
@@ -247,6 +249,50 @@ pub fn of_scan(s: &ScanSummary) -> Verdict {
     Verdict {
         kind: VerdictKind::Pass,
         binding,
+    }
+}
+
+/// What slowed a scan's line, as the verdict says it: the angular speed when the line would
+/// have turned faster than its limit at full speed, else the constraint of its slowest
+/// stretch (the rotary, the track, a joint, the pulser), "over the whole line" when that
+/// stretch is the whole line.
+fn what_slowed(s: &ScanSummary, sd: &Slowdown) -> String {
+    if sd.full_speed_angular_velocity_deg_s > sd.limit_deg_s {
+        return format!(
+            "would turn at {} of {} deg/s at {} mm along it",
+            g(sd.full_speed_angular_velocity_deg_s),
+            g(sd.limit_deg_s),
+            g(sd.at_mm)
+        );
+    }
+    let slowest = sd.local.as_ref().and_then(|l| {
+        l.stretches
+            .iter()
+            .min_by(|a, b| a.speed_mm_s.total_cmp(&b.speed_mm_s))
+    });
+    let Some(st) = slowest else {
+        return format!(
+            "is slowed below its full speed (it would turn at {} of {} deg/s)",
+            g(sd.full_speed_angular_velocity_deg_s),
+            g(sd.limit_deg_s)
+        );
+    };
+    let length = s
+        .per_line
+        .iter()
+        .find(|l| l.line == sd.line)
+        .map(|l| l.probe_path_length_mm);
+    let n = sd.local.as_ref().map_or(0, |l| l.stretches.len());
+    match length {
+        Some(len) if n == 1 && covers_whole_line(st.from_mm, st.to_mm, len) => {
+            format!("is bound over the whole line by {}", st.binding.what())
+        }
+        _ => format!(
+            "is bound by {} from {} to {} mm along it",
+            st.binding.what(),
+            g(st.from_mm),
+            g(st.to_mm)
+        ),
     }
 }
 

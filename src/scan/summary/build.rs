@@ -175,13 +175,26 @@ fn slowdown(setup: &ScanSetup, i: usize, p: &Planned<'_>, warnings: &mut Vec<Str
         crate::profile::Shape::Local(local) => {
             let n = local.stretches().len();
             match local.slowest() {
+                Some(st)
+                    if n == 1
+                        && crate::profile::covers_whole_line(st.from_mm, st.to_mm, p.table.length_mm()) =>
+                {
+                    format!(
+                    "slowed over the whole line ({:.3} mm), bound by {}: the slowest speed {:.3} mm/s ({:.6} of full speed)",
+                    p.table.length_mm(),
+                    st.binding.what(),
+                    st.speed_mm_s * local.time_scale(),
+                    p.plan.speed_scale
+                )
+                }
                 Some(st) => format!(
-                    "slowed only there: {n} stretch{} of the probe path, the slowest at {:.3} mm/s from {:.3} to {:.3} mm ({:.6} of full speed)",
+                    "slowed only there: {n} stretch{} of the probe path, the slowest at {:.3} mm/s from {:.3} to {:.3} mm ({:.6} of full speed), bound by {}",
                     if n == 1 { "" } else { "es" },
                     st.speed_mm_s * local.time_scale(),
                     st.from_mm,
                     st.to_mm,
-                    p.plan.speed_scale
+                    p.plan.speed_scale,
+                    st.binding.what()
                 ),
                 None => "slowed locally".to_string(),
             }
@@ -210,9 +223,9 @@ fn slowdown(setup: &ScanSetup, i: usize, p: &Planned<'_>, warnings: &mut Vec<Str
             "line {i} (section {}): slowed so that every joint of the robot stays within its limits (robot.auto_slow): {how}",
             section.id,
         ));
-    } else if p.linked.is_some() && binds_linked_axis(&slowdown) {
+    } else if let Some(axes) = p.linked.as_ref().and(linked_axes_bound(&slowdown)) {
         warnings.push(format!(
-            "line {i} (section {}): slowed so that the linked rotary and track keep their speed and acceleration limits: {how}",
+            "line {i} (section {}): slowed so that the linked {axes} speed and acceleration limits: {how}",
             section.id,
         ));
     }
@@ -220,16 +233,19 @@ fn slowdown(setup: &ScanSetup, i: usize, p: &Planned<'_>, warnings: &mut Vec<Str
     slowdown
 }
 
-/// True when a stretch of a local slowdown is bound by the rotary or the track.
-fn binds_linked_axis(s: &Slowdown) -> bool {
-    s.local.as_ref().is_some_and(|l| {
-        l.stretches.iter().any(|st| {
-            matches!(
-                st.binding,
-                crate::profile::Binding::Rotary | crate::profile::Binding::Track
-            )
-        })
-    })
+/// Which linked axes bind a stretch of a local slowdown, as the warning says it ("rotary
+/// keeps its", "track keeps its", "rotary and track keep their"), or `None` for neither.
+fn linked_axes_bound(s: &Slowdown) -> Option<&'static str> {
+    use crate::profile::Binding;
+    let stretches = s.local.as_ref().map_or(&[][..], |l| &l.stretches[..]);
+    let rotary = stretches.iter().any(|st| st.binding == Binding::Rotary);
+    let track = stretches.iter().any(|st| st.binding == Binding::Track);
+    match (rotary, track) {
+        (true, true) => Some("rotary and track keep their"),
+        (true, false) => Some("rotary keeps its"),
+        (false, true) => Some("track keeps its"),
+        (false, false) => None,
+    }
 }
 
 /// The moves between lines, from the legs: everything between two lines is one move (the
