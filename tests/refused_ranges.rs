@@ -235,3 +235,43 @@ fn dropped_duplicate_points_are_counted_and_warned_about() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("2 of the 6 points were dropped"));
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A smoothing spline's λ far too large for its points (`smoothing = 1e308`) makes its
+/// system singular: refused naming `path.smoothing` and its value, not the points file
+/// (issue 35: it blamed `path.points`). The same points plan with the default smoothing.
+#[test]
+fn a_smoothing_too_large_for_the_points_is_refused_by_its_key() {
+    // examples/blade-section-closed's 2,000 laser points round a profile (λ = 1e308 planned
+    // on 40 exact points of a parabola: the system is singular only where the data term is
+    // lost)
+    let points = fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/blade-section-closed/section.csv"),
+    )
+    .unwrap();
+    let text = |smoothing: &str| {
+        with(
+            "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+            &format!(
+                "points = \"points.csv\"\nfit = \"smoothing-spline\"\nclosed = true\n{smoothing}"
+            ),
+        )
+    };
+    let e = refused("too-smooth", &text("smoothing = 1e308"), Some(&points));
+    assert!(
+        e.contains("plan.toml: path.smoothing: 1e308 mm³ is too large for these points"),
+        "{e}"
+    );
+    assert!(!e.contains("path.points"), "{e}");
+    let dir = scratch("smooth-ok", Scratch::Empty);
+    fs::write(dir.join("plan.toml"), text("")).unwrap();
+    fs::write(dir.join("points.csv"), &points).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["plan", dir.join("plan.toml").to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .arg("--no-report")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -129,3 +129,27 @@ pub enum PathError {
         residual_mm: f64,
     },
 }
+
+/// The λ (mm³) a fit's failure is due to, when `spec` asks for a smoothing spline of this λ
+/// and its system is singular: a λ so large for the points that their residuals are lost
+/// beside the bending penalty in floating point (`smoothing = 1e308`). The caller names its
+/// key (`path.smoothing`, `sections.smoothing`) rather than the points file.
+pub fn too_smooth(e: &PathError, spec: &super::FitSpec) -> Option<f64> {
+    match (e, spec) {
+        (
+            PathError::SingularSystem { .. },
+            super::FitSpec::SmoothingSpline {
+                smoothing: super::Smoothing::Lambda(lambda),
+                ..
+            },
+        ) => Some(*lambda),
+        _ => None,
+    }
+}
+
+/// The message for [`too_smooth`]: the λ, why it fails, what to do.
+pub fn too_smooth_message(lambda: f64, e: &PathError) -> String {
+    format!(
+        "{lambda:e} mm³ is too large for these points: {e} (λ weighs the curve's bending against its residuals, and at this λ the residuals are lost in round-off beside the bending): give a smaller λ, noise_mm or \"auto\""
+    )
+}

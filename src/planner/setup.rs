@@ -290,11 +290,18 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                         .into())
                 }
             };
-            let fitted = path::fit_points(&points, &spec).map_err(|e| match &pc.points {
-                Some(name) if !name.is_empty() => {
-                    path_err(errors, &format!("path.points (\"{name}\")"), e)
+            let fitted = path::fit_points(&points, &spec).map_err(|e| {
+                if let Some(lambda) = path::too_smooth(&e, &spec) {
+                    return errors
+                        .at("path.smoothing", path::too_smooth_message(lambda, &e))
+                        .into();
                 }
-                _ => path_err(errors, "path.points", e),
+                match &pc.points {
+                    Some(name) if !name.is_empty() => {
+                        path_err(errors, &format!("path.points (\"{name}\")"), e)
+                    }
+                    _ => path_err(errors, "path.points", e),
+                }
             })?;
             let outliers = OutlierLines::of(&fitted.rejection, &lines);
             let first = points.first().copied();
