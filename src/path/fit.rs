@@ -3,9 +3,10 @@
 
 use nalgebra::Vector3;
 
+use super::noise;
 use super::outliers::{robust_fit, OutlierRule, Rejection, SUSPECT_MIN_SPACING_FRACTION};
 use super::smoothing::Smoothing;
-use super::smoothing_spline::{Ends, SmoothingSpline};
+use super::smoothing_spline::{closed_knot_indices, open_knot_indices, Ends, SmoothingSpline};
 use super::{CubicSpline, Curve, FitKind, FitReport, PathError, Polyline, PolynomialFit};
 
 /// How to fit a point file.
@@ -200,6 +201,10 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Reje
     // residuals of round-off beside larger ones, and rejecting those would eat the curve
     // point by point; beyond the fraction the detector has no noise to judge by
     let detector = rule;
+    // exact points have no noise to judge a spike by: their curve is the one through them
+    if differences_of(points, closed).is_some_and(|d| d.exact(noise::exact_tolerance_mm(points))) {
+        return Rejection::all_kept();
+    }
     let mut last: Vec<f64> = Vec::new();
     let found = robust_fit(points.len(), detector, |kept| {
         let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
@@ -228,6 +233,29 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Reje
         threshold: Some(threshold),
         ..Rejection::all_kept()
     }
+}
+
+/// Indices of the points a smoothing spline of `points` puts its knots at.
+fn knot_indices(points: &[Vector3<f64>], closed: bool) -> Vec<usize> {
+    if closed {
+        closed_knot_indices(points)
+    } else {
+        open_knot_indices(points)
+    }
+}
+
+/// The pseudo-residuals of the points a smoothing spline of `points` puts its knots at
+/// (`noise.rs`), in their order; `None` below five of them.
+fn differences_of(points: &[Vector3<f64>], closed: bool) -> Option<noise::Differences> {
+    let p: Vec<Vector3<f64>> = knot_indices(points, closed)
+        .iter()
+        .map(|&i| points[i])
+        .collect();
+    if p.len() < 5 {
+        return None;
+    }
+    let (t, period) = super::closed::closed_knots(&p);
+    noise::differences(&t, &p, closed.then_some(period))
 }
 
 /// The smoothing spline of `points`, closed (periodic) or open with extended ends.

@@ -40,6 +40,7 @@ mod error;
 mod fit;
 mod line;
 mod nearest;
+pub mod noise;
 pub mod outliers;
 mod pentadiagonal;
 mod periodic;

@@ -14,7 +14,7 @@
 use nalgebra::Vector3;
 
 use super::smoothing::{Smoothed, Smoother, Smoothing};
-use super::{consecutive_distinct_indices, CubicSpline, PathError};
+use super::{consecutive_distinct_indices, noise, CubicSpline, PathError};
 
 /// A smoothing spline and what its smoothing was; see the module docs.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +26,8 @@ pub struct SmoothingSpline {
     rms_mm: f64,
     max_mm: f64,
     at_limit: bool,
+    noise_mm: Option<f64>,
+    exact: bool,
 }
 
 /// What [`SmoothingSpline::fit`] gives beside the curve, for the outlier test: per knot, the
@@ -88,7 +90,7 @@ impl SmoothingSpline {
         ends: Ends,
     ) -> Result<(SmoothingSpline, Residuals), PathError> {
         super::check_finite_points(points)?;
-        let kept_index = near_distinct(points, &consecutive_distinct_indices(points));
+        let kept_index = open_knot_indices(points);
         let p: Vec<Vector3<f64>> = kept_index.iter().map(|&i| points[i]).collect();
         let m = p.len();
         if m < 2 {
@@ -123,11 +125,19 @@ impl SmoothingSpline {
             all_p.iter().map(|q| q.z).collect(),
         ];
         let cols: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-        let s: Smoothed = smoother.fit(rule, &cols)?;
+        let noise = noise::differences(&knots, &p, None);
+        let (s, exact) = choose(&smoother, rule, &cols, noise.as_ref(), points)?;
         // the real points are k..k + m of the extended set
-        assemble(kept_index, &p, &s, k..k + m, rule, |values, second| {
-            CubicSpline::natural(knots, values, second, points.len())
-        })
+        let noise_mm = noise.map(|d| d.sigma_mm);
+        assemble(
+            kept_index,
+            &p,
+            &s,
+            k..k + m,
+            rule,
+            (noise_mm, exact),
+            |values, second| CubicSpline::natural(knots, values, second, points.len()),
+        )
     }
 
     /// The periodic smoothing spline of a closed profile (`closed.rs`, `periodic.rs`): the
@@ -147,22 +157,7 @@ impl SmoothingSpline {
         rule: Smoothing,
     ) -> Result<(SmoothingSpline, Residuals), PathError> {
         super::check_finite_points(points)?;
-        let mut kept_index = near_distinct(points, &super::closed::seam_distinct(points));
-        // a last point that near the first is the profile's own closing point, as near_distinct
-        // judges consecutive points
-        if kept_index.len() > 3 {
-            let total: f64 = kept_index
-                .windows(2)
-                .map(|w| (points[w[1]] - points[w[0]]).norm())
-                .sum();
-            let min_gap = NEAR_DUPLICATE_REL * total / (kept_index.len() - 1) as f64;
-            while kept_index.len() > 3
-                && (points[kept_index[kept_index.len() - 1]] - points[kept_index[0]]).norm()
-                    < min_gap
-            {
-                kept_index.pop();
-            }
-        }
+        let kept_index = closed_knot_indices(points);
         let p: Vec<Vector3<f64>> = kept_index.iter().map(|&i| points[i]).collect();
         let m = p.len();
         if m < 3 {
@@ -177,16 +172,26 @@ impl SmoothingSpline {
         let smoother = Smoother::periodic(&knots, period)?;
         let columns: [Vec<f64>; 3] = std::array::from_fn(|c| p.iter().map(|q| q[c]).collect());
         let cols: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-        let s: Smoothed = smoother.fit(rule, &cols)?;
-        assemble(kept_index, &p, &s, 0..m, rule, |values, second| {
-            let mut all = knots;
-            all.push(period);
-            let mut v = values.to_vec();
-            v.push(values[0]);
-            let mut c = second.to_vec();
-            c.push(second[0]);
-            CubicSpline::periodic(all, &v, &c, points.len())
-        })
+        let noise = noise::differences(&knots, &p, Some(period));
+        let (s, exact) = choose(&smoother, rule, &cols, noise.as_ref(), points)?;
+        let noise_mm = noise.map(|d| d.sigma_mm);
+        assemble(
+            kept_index,
+            &p,
+            &s,
+            0..m,
+            rule,
+            (noise_mm, exact),
+            |values, second| {
+                let mut all = knots;
+                all.push(period);
+                let mut v = values.to_vec();
+                v.push(values[0]);
+                let mut c = second.to_vec();
+                c.push(second[0]);
+                CubicSpline::periodic(all, &v, &c, points.len())
+            },
+        )
     }
 
     /// The C² spline itself (its knots are the chord-length parameters of the points kept).
@@ -225,6 +230,51 @@ impl SmoothingSpline {
     pub fn max_mm(&self) -> f64 {
         self.max_mm
     }
+
+    /// The noise the points show, σ̂_d from their differences (`path/noise.rs`), mm; `None`
+    /// below five distinct points.
+    pub fn noise_estimate_mm(&self) -> Option<f64> {
+        self.noise_mm
+    }
+
+    /// Whether the points were found exact ([`Smoothing::Gcv`] only:
+    /// [`noise::Differences::exact`]) and the curve is the one through them (λ = 0).
+    pub fn is_exact(&self) -> bool {
+        self.exact
+    }
+}
+
+/// GCV (`smoothing = "auto"`) may leave at most this many times σ̂_d of residual rms: on a
+/// noisy profile it leaves 0.95 to 1 of it (measured on examples/blade-section-closed: 4.85 µm
+/// against σ̂_d = 5.06 µm), and σ̂_d errs by 15 % at 100 points, so the bound does not bind
+/// there; it binds on points nearly free of noise, where GCV's minimum is set by the curve's
+/// own bias (an open arc of exact points: half its degrees of freedom smoothed away).
+pub const GCV_NOISE_BOUND: f64 = 2.0;
+
+/// The smoother's solution for `rule`, and whether the points were taken as exact. GCV
+/// (`smoothing = "auto"`) is bounded by the noise the points show, `noise` (`path/noise.rs`):
+/// points it finds exact ([`noise::Differences::exact`], the tolerance of `points`) get
+/// the curve through them (λ = 0: their residuals are zero, so nothing is rejected); otherwise
+/// GCV's λ, unless it leaves more residual than [`GCV_NOISE_BOUND`] σ̂_d
+/// ([`Smoother::fit_gcv_within`]). The noise rule and a given λ are what they say.
+fn choose(
+    smoother: &Smoother,
+    rule: Smoothing,
+    columns: &[&[f64]],
+    noise: Option<&noise::Differences>,
+    points: &[Vector3<f64>],
+) -> Result<(Smoothed, bool), PathError> {
+    match (rule, noise) {
+        (Smoothing::Gcv, Some(d)) => {
+            if d.exact(noise::exact_tolerance_mm(points)) {
+                Ok((smoother.solve(0.0, columns)?, true))
+            } else {
+                let bound = GCV_NOISE_BOUND * d.sigma_mm;
+                Ok((smoother.fit_gcv_within(bound, columns)?, false))
+            }
+        }
+        _ => Ok((smoother.fit(rule, columns)?, false)),
+    }
 }
 
 /// The smoothing spline and its residuals from the solution `s`, whose knots `real` are the
@@ -236,6 +286,7 @@ fn assemble(
     s: &Smoothed,
     real: std::ops::Range<usize>,
     rule: Smoothing,
+    (noise_mm, exact): (Option<f64>, bool),
     build: impl FnOnce(&[Vector3<f64>], &[Vector3<f64>]) -> Result<CubicSpline, PathError>,
 ) -> Result<(SmoothingSpline, Residuals), PathError> {
     let m = p.len();
@@ -278,6 +329,8 @@ fn assemble(
             rms_mm,
             max_mm,
             at_limit: s.at_limit,
+            noise_mm,
+            exact,
         },
         Residuals {
             kept_index,
@@ -292,6 +345,32 @@ fn assemble(
 /// λ so ill-conditioned that the leverages leave [0, 1] (found in review: a sample repeated
 /// to six decimals).
 pub const NEAR_DUPLICATE_REL: f64 = 1e-4;
+
+/// Indices of the points an open smoothing spline puts its knots at: consecutive duplicates
+/// dropped, then near ones ([`NEAR_DUPLICATE_REL`]).
+pub(crate) fn open_knot_indices(points: &[Vector3<f64>]) -> Vec<usize> {
+    near_distinct(points, &consecutive_distinct_indices(points))
+}
+
+/// Indices of the points a closed smoothing spline puts its knots at: as
+/// [`open_knot_indices`], less any last points as near the first (the profile's own closing
+/// point, as `near_distinct` judges consecutive points).
+pub(crate) fn closed_knot_indices(points: &[Vector3<f64>]) -> Vec<usize> {
+    let mut kept_index = near_distinct(points, &super::closed::seam_distinct(points));
+    if kept_index.len() > 3 {
+        let total: f64 = kept_index
+            .windows(2)
+            .map(|w| (points[w[1]] - points[w[0]]).norm())
+            .sum();
+        let min_gap = NEAR_DUPLICATE_REL * total / (kept_index.len() - 1) as f64;
+        while kept_index.len() > 3
+            && (points[kept_index[kept_index.len() - 1]] - points[kept_index[0]]).norm() < min_gap
+        {
+            kept_index.pop();
+        }
+    }
+    kept_index
+}
 
 /// `kept` (indices into `points`, consecutive duplicates already dropped) less each point
 /// within [`NEAR_DUPLICATE_REL`] of the mean spacing of the one kept before it.

@@ -38,6 +38,24 @@ impl Smoother {
         }
     }
 
+    /// Generalised cross-validation within the noise the points show (`path/noise.rs`): GCV's
+    /// λ, unless its residual rms exceeds `noise_mm`, and then the λ whose rms equals it (the
+    /// noise rule's). On noisy points GCV leaves less than the noise (its rms is about
+    /// σ·√(1 − tr A/n)), and the bound does not bind; on points nearly free of noise V(λ) is
+    /// flat as λ → 0 (RSS and (n − tr A)² both vanish as λ²) and its minimum sits where the
+    /// curve's own bias starts to count, a bias the bound keeps within the noise.
+    pub(crate) fn fit_gcv_within(
+        &self,
+        noise_mm: f64,
+        columns: &[&[f64]],
+    ) -> Result<Smoothed, PathError> {
+        let gcv = self.fit(Smoothing::Gcv, columns)?;
+        if gcv.rss <= noise_mm * noise_mm * self.counted.len() as f64 {
+            return Ok(gcv);
+        }
+        self.fit(Smoothing::Noise { rms_mm: noise_mm }, columns)
+    }
+
     /// The smoothing spline with λ chosen by `rule`; see [`Smoothing`]. A noise larger than
     /// the scatter about the least-squares line gives the largest λ searched (the line, to
     /// round-off).
