@@ -47,6 +47,86 @@ fn spiked_arc(
     (points, spikes)
 }
 
+#[test]
+fn six_spikes_among_377_points_of_a_noisy_arc_are_rejected_and_nothing_else() {
+    // On main, 180° and more (points 0.33 mm apart and over): "20 [to 30] of 377 points lie
+    // more than 6 robust standard deviations (3.8e-5 mm) from the fit, more than
+    // max_rejected_fraction = 0.05 allows", with GCV and with noise_mm = 0.005 alike: the first
+    // fit, of every point, followed each spike over its neighbours, which were rejected with it.
+    // Now the first fit leaves out what the points' differences flag (src/path/noise.rs), and
+    // the neighbours rejoin.
+    let sigma = 0.005;
+    let mut failures = Vec::new();
+    let mut worst_mm = 0.0f64;
+    let mut cases = 0;
+    // spikes from 3 points off the ends, and (the last three) anywhere
+    for (degrees, seed, ends) in [
+        (60.0, 4, false),
+        (90.0, 1, false),
+        (90.0, 2, false),
+        (120.0, 3, false),
+        (180.0, 5, false),
+        (180.0, 6, false),
+        (180.0, 9, false),
+        (180.0, 10, false),
+        (270.0, 7, false),
+        (360.0, 8, false),
+        (180.0, 11, true),
+        (90.0, 12, true),
+        (270.0, 13, true),
+    ] {
+        let (points, spikes) = spiked_arc(377, degrees, sigma, seed, ends);
+        for smoothing in [Smoothing::Gcv, Smoothing::Noise { rms_mm: sigma }] {
+            let spec = FitSpec::SmoothingSpline {
+                smoothing,
+                outliers: OutlierRule::default(),
+                closed: false,
+            };
+            cases += 1;
+            let case = format!("{degrees}°, seed {seed}, {smoothing:?}");
+            let f = match fit_points(&points, &spec) {
+                Ok(f) => f,
+                Err(e) => {
+                    failures.push(format!("{case}: {e}"));
+                    continue;
+                }
+            };
+            let s = f.report().robust_sigma_mm.unwrap_or(f64::NAN);
+            if f.rejection.rejected != spikes || (s - sigma).abs() > 0.25 * sigma {
+                failures.push(format!(
+                    "{case}: rejected {:?}, the spikes {spikes:?}; σ̂ {s:e} mm",
+                    f.rejection.rejected
+                ));
+            }
+            // the curve is the fit of the points without the spikes, and away from its ends
+            // (the first and last 2 mm, where the smoothing spline's end error is) within 3σ
+            // of the true arc
+            let clean: Vec<Vector3<f64>> = (0..points.len())
+                .filter(|i| spikes.binary_search(i).is_err())
+                .map(|i| points[i])
+                .collect();
+            let reference = fit_points(&clean, &spec).unwrap().curve;
+            let (a, b) = f.curve.domain();
+            for k in 0..=2000 {
+                let u = a + (b - a) * f64::from(k) / 2000.0;
+                let x = f.curve.point(u);
+                let e = (x - reference.point(u)).norm();
+                assert!(
+                    e < 1e-12,
+                    "{case}: {e:e} mm from the spike-free fit at u = {u}"
+                );
+                if u > a + 2.0 && u < b - 2.0 {
+                    worst_mm = worst_mm.max((x.norm() - 40.0).abs());
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // measured: 10.5 µm (the noise is Gaussian, σ = 5 µm)
+    println!("{cases} fits: the curve within {worst_mm:.2e} mm of the true arc");
+    assert!(worst_mm < 3.0 * sigma, "{worst_mm} mm");
+}
+
 // ---- exact points ---------------------------------------------------------------------------
 
 /// Each point of `points` printed to `decimals` (as a CSV writer would), or as computed.

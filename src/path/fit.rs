@@ -147,7 +147,8 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
             axis,
             outliers,
         } => {
-            let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
+            let floor = noise::sigma_floor_mm(points);
+            let (fit, rejection) = robust_fit(points.len(), outliers, None, floor, |kept| {
                 let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
                 let fit = PolynomialFit::fit(&chosen, degree, axis)?;
                 let a = fit.axis();
@@ -170,7 +171,9 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
         } => {
             // a point rejected from a closed profile leaves the cycle closed: the kept points
             // are fitted round again
-            let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
+            let floor = noise::sigma_floor_mm(points);
+            let start = screened(points, closed, outliers, floor);
+            let (fit, rejection) = robust_fit(points.len(), outliers, start, floor, |kept| {
                 let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
                 let (fit, res) = smoothing_fit(&chosen, smoothing, closed)?;
                 let residuals = residuals_of(points, kept, &fit, &res);
@@ -206,7 +209,9 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Reje
         return Rejection::all_kept();
     }
     let mut last: Vec<f64> = Vec::new();
-    let found = robust_fit(points.len(), detector, |kept| {
+    let floor = noise::sigma_floor_mm(points);
+    let start = screened(points, closed, detector, floor);
+    let found = robust_fit(points.len(), detector, start, floor, |kept| {
         let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
         let (fit, res) = smoothing_fit(&chosen, Smoothing::Gcv, closed)?;
         let residuals = residuals_of(points, kept, &fit, &res);
@@ -233,6 +238,42 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Reje
         threshold: Some(threshold),
         ..Rejection::all_kept()
     }
+}
+
+/// Where a smoothing spline's robust fit starts (`outliers.rs`): every point but those whose
+/// pseudo-residual (`noise.rs`: the distance to the cubic through their four neighbours,
+/// before any fit) exceeds the rule's threshold times σ̂_d (no lower than `floor_mm`), so that
+/// the first fit is one a spike cannot drag. A spike drags the pseudo-residuals of its
+/// neighbours too, and they are left out with it; the first fit passes near them, and they
+/// rejoin. `None` (every point) when rejection is off, for fewer than five distinct points,
+/// and for exact points (`noise::Differences::exact`), whose pseudo-residuals are the curve's
+/// own shape.
+fn screened(
+    points: &[Vector3<f64>],
+    closed: bool,
+    rule: OutlierRule,
+    floor_mm: f64,
+) -> Option<Vec<usize>> {
+    let OutlierRule::Reject { threshold, .. } = rule else {
+        return None;
+    };
+    let knots_at = knot_indices(points, closed);
+    let d = differences_of(points, closed)?;
+    if d.exact(noise::exact_tolerance_mm(points)) {
+        return None;
+    }
+    let limit = threshold * d.sigma_mm.max(floor_mm);
+    // each point as its knot: a duplicate dropped from the knots follows the one before it
+    let mut k = 0;
+    let start: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            while k + 1 < knots_at.len() && knots_at[k + 1] <= i {
+                k += 1;
+            }
+            d.pseudo_mm[k] <= limit
+        })
+        .collect();
+    Some(start)
 }
 
 /// Indices of the points a smoothing spline of `points` puts its knots at.

@@ -1,6 +1,7 @@
 //! The noise the points show, estimated from their differences before any fit (docs/fitting.md,
-//! "The noise the points show"): what tells exact points from measured ones, and bounds the
-//! smoothing that generalised cross-validation may choose.
+//! "The noise the points show"): what tells exact points from measured ones, bounds the
+//! smoothing that generalised cross-validation may choose, and gives the outlier rejection a
+//! start that a spike cannot drag.
 //!
 //! Each point p_i is predicted by the cubic through its four nearest neighbours along the
 //! chord-length parameter (i−2, i−1, i+1, i+2; one-sided at an open profile's first and last
@@ -184,6 +185,13 @@ pub fn exact_tolerance_mm(points: &[Vector3<f64>]) -> f64 {
     SIGMA_FLOOR_MM
         .max(printed_step_mm(points).unwrap_or(0.0))
         .max(roundoff_mm(points))
+}
+
+/// The floor of the robust σ̂ the outlier test judges residuals by: [`SIGMA_FLOOR_MM`], or the
+/// standard deviation step/√12 of the rounding to the printed step when that is larger (a point
+/// printed to that step is at most √3/2 steps from where it was, less than 6 · step/√12).
+pub fn sigma_floor_mm(points: &[Vector3<f64>]) -> f64 {
+    SIGMA_FLOOR_MM.max(printed_step_mm(points).unwrap_or(0.0) / 12f64.sqrt())
 }
 
 #[cfg(test)]

@@ -6,8 +6,17 @@
 //! leave-one-out residual for a smoothing spline; for a point left out, its distance to the
 //! curve), estimates the noise robustly as σ̂ = 1.4826 · median(r_i over the points kept) (the
 //! MAD of residuals centred on the fit: σ for Gaussian noise along the normal, unmoved by up to
-//! half the points being spikes), and keeps the points with r_i ≤ threshold · max(σ̂,
-//! [`SIGMA_FLOOR_MM`]). A point left out in one round comes back if a later fit passes near it.
+//! half the points being spikes), and keeps the points with r_i ≤ threshold · max(σ̂, floor),
+//! the floor [`SIGMA_FLOOR_MM`] or, for points printed to a coarser decimal step, step/√12
+//! (`noise.rs`). A point left out in one round comes back if a later fit passes near it.
+//!
+//! The first round fits a start the caller chooses. A fit of every point can be dragged by a
+//! spike over its neighbours, which are then rejected with it (a smoothing spline, whose λ
+//! follows the spikes while they are in: 30 of 377 points of an arc with six spikes); so the
+//! smoothing spline starts without the points whose pseudo-residuals (the distance to the cubic
+//! through their four neighbours, before any fit, `noise.rs`) stand out, and those of them the
+//! first fit passes near rejoin at once (`fit.rs`). A polynomial, fitted to all the points at
+//! once, starts from all of them.
 
 use super::PathError;
 
@@ -100,11 +109,15 @@ pub fn robust_sigma(residuals: &[f64]) -> f64 {
 }
 
 /// Fits `n` points robustly: `fit(kept)` fits the points whose indices are `kept` (ascending)
-/// and returns the model with every point's residual, mm (all n of them). With
-/// [`OutlierRule::Off`] one round, nothing rejected.
+/// and returns the model with every point's residual, mm (all n of them). The first round fits
+/// `start` (ascending; all points when `None`): a fit that the points left out of it cannot
+/// drag, which they rejoin if it passes near them. σ̂ is taken no lower than `floor_mm`. With
+/// [`OutlierRule::Off`] one round of every point, nothing rejected.
 pub(crate) fn robust_fit<M>(
     n: usize,
     rule: OutlierRule,
+    start: Option<Vec<usize>>,
+    floor_mm: f64,
     mut fit: impl FnMut(&[usize]) -> Result<(M, Vec<f64>), PathError>,
 ) -> Result<(M, Rejection), PathError> {
     let all: Vec<usize> = (0..n).collect();
@@ -118,14 +131,14 @@ pub(crate) fn robust_fit<M>(
             max_rejected_fraction,
         } => (threshold, max_rejected_fraction),
     };
-    let mut kept = all;
+    let mut kept = start.unwrap_or(all);
     let mut rounds = 0;
     loop {
         rounds += 1;
         let (model, residuals) = fit(&kept)?;
         let kept_residuals: Vec<f64> = kept.iter().map(|&i| residuals[i]).collect();
         let sigma = robust_sigma(&kept_residuals);
-        let limit = threshold * sigma.max(SIGMA_FLOOR_MM);
+        let limit = threshold * sigma.max(floor_mm);
         let next: Vec<usize> = (0..n).filter(|&i| residuals[i] <= limit).collect();
         let rejected_count = n - next.len();
         if rejected_count as f64 > max_fraction * n as f64 {
@@ -184,10 +197,16 @@ mod tests {
             .collect();
         y[10] = 5.0;
         y[70] = -4.0;
-        let (mean, rej) = robust_fit(y.len(), OutlierRule::default(), |kept| {
-            let m = kept.iter().map(|&i| y[i]).sum::<f64>() / kept.len() as f64;
-            Ok((m, y.iter().map(|v| (v - m).abs()).collect()))
-        })
+        let (mean, rej) = robust_fit(
+            y.len(),
+            OutlierRule::default(),
+            None,
+            SIGMA_FLOOR_MM,
+            |kept| {
+                let m = kept.iter().map(|&i| y[i]).sum::<f64>() / kept.len() as f64;
+                Ok((m, y.iter().map(|v| (v - m).abs()).collect()))
+            },
+        )
         .unwrap();
         assert_eq!(rej.rejected, vec![10, 70]);
         assert!(rej.converged && rej.rounds == 2);
@@ -202,10 +221,16 @@ mod tests {
                 }
             })
             .collect();
-        let e = robust_fit(z.len(), OutlierRule::default(), |kept| {
-            let m = kept.iter().map(|&i| z[i]).sum::<f64>() / kept.len() as f64;
-            Ok((m, z.iter().map(|v| (v - m).abs()).collect()))
-        })
+        let e = robust_fit(
+            z.len(),
+            OutlierRule::default(),
+            None,
+            SIGMA_FLOOR_MM,
+            |kept| {
+                let m = kept.iter().map(|&i| z[i]).sum::<f64>() / kept.len() as f64;
+                Ok((m, z.iter().map(|v| (v - m).abs()).collect()))
+            },
+        )
         .unwrap_err();
         assert!(
             matches!(
@@ -219,7 +244,10 @@ mod tests {
             "{e}"
         );
         // off: nothing rejected
-        let (_, rej) = robust_fit(y.len(), OutlierRule::Off, |_| Ok(((), vec![0.0; 100]))).unwrap();
+        let (_, rej) = robust_fit(y.len(), OutlierRule::Off, None, SIGMA_FLOOR_MM, |_| {
+            Ok(((), vec![0.0; 100]))
+        })
+        .unwrap();
         assert!(rej.rejected.is_empty() && rej.robust_sigma_mm.is_none());
     }
 }
