@@ -3,11 +3,14 @@
 //! tapering blades measured all round that its default smoothing could not scan. Each case was
 //! refused on main before the fix (the messages are quoted beside each test).
 
+use std::fs;
+
 use lieplan::testing::path::{fit_points, CubicSpline, Curve, FitSpec, OutlierRule, Smoothing};
+use lieplan::{Scan, ScanConfig};
 use nalgebra::Vector3;
 
 mod common;
-use common::Noise;
+use common::{scratch, Noise, Scratch};
 
 // ---- spikes ---------------------------------------------------------------------------------
 
@@ -334,5 +337,91 @@ fn noisy_points_are_not_taken_as_exact_and_their_noise_is_estimated() {
             );
             assert!(f.rejection.rejected.is_empty(), "σ {sigma}");
         }
+    }
+}
+
+// ---- tapering blades measured all round -------------------------------------------------------
+
+/// A closed blade section at span x: a cambered ellipse of chord 2a (half-thickness 6 mm,
+/// camber 3 mm, nose radius 36/a mm) whose thickness thins towards the trailing edge by the
+/// factor 1 − k((1 + cos t)/2)² (k = 0.8: a trailing-edge radius of 0.05 mm), the trailing edge
+/// at y = 0 for every section; `n` exact points evenly spaced in the ellipse's angle, from the
+/// middle of the pressure side round once.
+fn blade_section(x: f64, a: f64, k: f64, n: usize) -> Vec<Vector3<f64>> {
+    (0..n)
+        .map(|i| {
+            let t = -0.5 * std::f64::consts::PI + std::f64::consts::TAU * i as f64 / n as f64;
+            let thin = 1.0 - k * ((1.0 + t.cos()) / 2.0).powi(2);
+            let y = a * t.cos();
+            Vector3::new(
+                x,
+                y - a,
+                6.0 * thin * t.sin() + 3.0 * (1.0 - (y / a).powi(2)),
+            )
+        })
+        .collect()
+}
+
+/// The scan of 9 sections 15 mm apart whose chord tapers from 60 mm to 2·`a_tip`, fitted
+/// closed by `fit` with its default options.
+fn blade_scan(k: f64, n: usize, a_tip: f64, fit: &str) -> Result<Scan, String> {
+    let mut csv = String::from("section,x,y,z\n");
+    for s in 0..9 {
+        let a = 30.0 - (30.0 - a_tip) * f64::from(s) / 8.0;
+        for p in blade_section(15.0 * f64::from(s), a, k, n) {
+            csv.push_str(&format!("{s},{:.17},{:.17},{:.17}\n", p.x, p.y, p.z));
+        }
+    }
+    let dir = scratch(&format!("blade-{k}-{n}-{a_tip}-{fit}"), Scratch::Empty);
+    fs::write(dir.join("blade.csv"), csv).unwrap();
+    let config = format!(
+        "[motion]\nperiod_s = 0.004\nmax_velocity_mm_s = 100.0\n\
+         max_acceleration_mm_s2 = 500.0\nmax_angular_velocity_deg_s = 600.0\n\n\
+         [sections]\npoints = \"blade.csv\"\nfit = \"{fit}\"\nclosed = true\n\n\
+         [probe]\nstandoff_mm = 20.0\n\
+         outside = {{ axis_point_mm = [0.0, -15.0, 0.0], axis_direction = [1.0, 0.0, 0.0] }}\n\
+         x_axis = \"line\"\n\n\
+         [transitions]\nretract_mm = 15.0\nmax_velocity_mm_s = 200.0\n\
+         max_acceleration_mm_s2 = 2000.0\n"
+    );
+    let cfg = ScanConfig::parse(&config, &dir.join("blade.toml")).map_err(|e| e.to_string())?;
+    let scan = Scan::new(&cfg).map_err(|e| e.to_string());
+    fs::remove_dir_all(&dir).unwrap();
+    scan
+}
+
+#[test]
+fn tapering_blades_measured_all_round_plan_with_the_smoothing_splines_default() {
+    // On main: (k 0.5, 200 points) the spline planned and the smoothing spline refused its
+    // exact points ("section 0: 12 of 200 points lie more than 6 robust standard deviations
+    // (2.828e-8 mm)"); (k 0.8, 1600 points, a trailing edge of 0.05 mm) both were refused:
+    // "the normal plane of section index 0 at u = 93.37 mm does not cross section index 1",
+    // round the nose, where the crossing moves fast and Newton's step from the last tick's
+    // crossing jumped to the far flank and back for ever. Now exact points get the curve
+    // through them, the spline's, and a crossing Newton misses is sought again by damped steps.
+    for (k, n, a_tip) in [(0.5, 200, 27.0), (0.8, 1600, 28.0)] {
+        let scans: Vec<Scan> = ["spline", "smoothing-spline"]
+            .iter()
+            .map(|fit| {
+                blade_scan(k, n, a_tip, fit)
+                    .unwrap_or_else(|e| panic!("k {k}, {n} points, {fit}: {e}"))
+            })
+            .collect();
+        let summary = serde_json::to_value(scans[1].summary()).unwrap();
+        for line in summary["per_line"].as_array().unwrap() {
+            let fit = &line["fit"];
+            assert_eq!(fit["points_rejected"], 0, "{fit}");
+            assert_eq!(fit["smoothing"]["lambda_mm3"], 0.0, "{fit}");
+        }
+        // the same curves, so the same scan to round-off
+        let (a, b): (Vec<_>, Vec<_>) = (scans[0].ticks().collect(), scans[1].ticks().collect());
+        assert_eq!(a.len(), b.len(), "k {k}");
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (Vector3::from(p.position_mm) - Vector3::from(q.position_mm)).norm())
+            .fold(0.0, f64::max);
+        println!("k {k}, {n} points: the two scans' tool points within {worst:e} mm");
+        assert!(worst < 1e-9, "k {k}: {worst} mm");
     }
 }

@@ -70,6 +70,55 @@ enum Curves<'a> {
     Measured(&'a [MeasuredSection]),
 }
 
+/// The root of g(w) = (C(w) − x)·t by Newton's method from `w`, each step at most `max_step`;
+/// `damped`: a step that does not reduce |g| is halved until it does (at most
+/// [`MAX_HALVINGS`] times). `None` when the derivative vanishes, g is not finite, a damped
+/// step finds no decrease, or [`MAX_NEWTON`] steps do not converge.
+fn newton(
+    curve: &Curve,
+    x: &Vector3<f64>,
+    t: &Vector3<f64>,
+    mut w: f64,
+    max_step: f64,
+    damped: bool,
+) -> Option<f64> {
+    let g_at = |w: f64| (curve.point(w) - x).dot(t);
+    let mut g = g_at(w);
+    for _ in 0..MAX_NEWTON {
+        let dg = curve.derivative(w).dot(t);
+        if !(dg.abs() > 1e-12 && g.is_finite()) {
+            return None;
+        }
+        let mut step = (g / dg).clamp(-max_step, max_step);
+        if damped {
+            let mut halvings = 0;
+            loop {
+                let next = g_at(w - step);
+                if next.abs() < g.abs() || step.abs() <= NEWTON_STEP_REL * (1.0 + w.abs()) {
+                    g = next;
+                    break;
+                }
+                halvings += 1;
+                if halvings > MAX_HALVINGS {
+                    return None;
+                }
+                step *= 0.5;
+            }
+        }
+        w -= step;
+        if !damped {
+            g = g_at(w);
+        }
+        if step.abs() <= NEWTON_STEP_REL * (1.0 + w.abs()) {
+            return Some(w);
+        }
+    }
+    None
+}
+
+/// Halvings of a damped Newton step before it is given up (2⁻⁶⁰ of a step: round-off).
+const MAX_HALVINGS: usize = 60;
+
 /// Derivative at `at` of the parabola through (t_m, p_m), m = 0, 1, 2 (distinct t).
 fn lagrange_derivative(t: [f64; 3], p: [Vector3<f64>; 3], at: f64) -> Vector3<f64> {
     let l0 = ((at - t[1]) + (at - t[2])) / ((t[0] - t[1]) * (t[0] - t[2]));
@@ -128,29 +177,30 @@ impl<'a> Surface<'a> {
         let curve = self.curve(j);
         let (d0, d1) = curve.domain();
         let max_step = 0.25 * (d1 - d0).abs().max(1.0);
-        let mut w = match *warm {
+        let start = match *warm {
             Some(w) => w,
             None => curve.closest_parameter(x),
         };
-        let fail = SurfaceError::NoCrossing {
-            section: i,
-            neighbour: j,
-            u,
-        };
-        for _ in 0..MAX_NEWTON {
-            let g = (curve.point(w) - x).dot(t);
-            let dg = curve.derivative(w).dot(t);
-            if !(dg.abs() > 1e-12 && g.is_finite()) {
-                return Err(fail);
-            }
-            let step = (g / dg).clamp(-max_step, max_step);
-            w -= step;
-            if step.abs() <= NEWTON_STEP_REL * (1.0 + w.abs()) {
+        // Newton's steps, and when they do not converge (round a nose of a tapering blade the
+        // crossing moves fast, and from the last tick's a full step can overshoot to the far
+        // flank and back, for ever) the damped steps from there, then from the nearest point
+        let found = newton(curve, x, t, start, max_step, false)
+            .or_else(|| newton(curve, x, t, start, max_step, true))
+            .or_else(|| {
+                let nearest = curve.closest_parameter(x);
+                newton(curve, x, t, nearest, max_step, true)
+            });
+        match found {
+            Some(w) => {
                 *warm = Some(w);
-                return Ok(curve.point(w));
+                Ok(curve.point(w))
             }
+            None => Err(SurfaceError::NoCrossing {
+                section: i,
+                neighbour: j,
+                u,
+            }),
         }
-        Err(fail)
     }
 
     /// Where section `j` crosses the normal plane of section `i` at its point `x` (unit
@@ -289,6 +339,51 @@ mod examples {
         let p = surface.point(0, 20.0, &mut Warm::default()).unwrap();
         let want = Vector3::new(-0.1, 0.0, 1.0).normalize();
         assert!((p.normal - want).norm() < 1e-15 || (p.normal + want).norm() < 1e-15);
+    }
+
+    #[test]
+    fn a_crossing_round_a_nose_is_found_where_newtons_steps_cycle() {
+        use crate::path::{fit_points, Curve, FitSpec, OutlierRule};
+        use crate::scan::surface::{newton, Surface};
+        use nalgebra::Vector3;
+        // two closed sections of a tapering blade 15 mm apart (tests/laser_fits.rs): chords 60
+        // and 59.25 mm, a 1.2 mm nose; the normal plane at the first's nose crosses the second
+        // near its own nose, 5 mm of parameter from the crossing of the tick before
+        let section = |x: f64, a: f64| -> Curve {
+            let pts: Vec<Vector3<f64>> = (0..400)
+                .map(|i| {
+                    let t =
+                        -0.5 * std::f64::consts::PI + std::f64::consts::TAU * f64::from(i) / 400.0;
+                    let thin = 1.0 - 0.9 * ((1.0 + t.cos()) / 2.0).powi(2);
+                    let y = a * t.cos();
+                    Vector3::new(
+                        x,
+                        y - a,
+                        6.0 * thin * t.sin() + 3.0 * (1.0 - (y / a).powi(2)),
+                    )
+                })
+                .collect();
+            let spec = FitSpec::Spline {
+                outliers: OutlierRule::Off,
+                closed: true,
+            };
+            fit_points(&pts, &spec).unwrap().curve
+        };
+        let curves = [section(0.0, 30.0), section(15.0, 29.625)];
+        let refs: Vec<&Curve> = curves.iter().collect();
+        let surface = Surface::new(&refs);
+        let u = 93.280_814_439_511_99;
+        let (x, t) = (curves[0].point(u), curves[0].derivative(u).normalize());
+        let stale = 97.255_892_527_576_92;
+        // Newton's own steps from there: to the far flank and back, never converging
+        let (d0, d1) = curves[1].domain();
+        assert!(newton(&curves[1], &x, &t, stale, 0.25 * (d1 - d0), false).is_none());
+        let mut warm = Some(stale);
+        let (w, p) = surface.crossing_on(0, 1, u, &x, &t, &mut warm).unwrap();
+        assert!((p - x).dot(&t).abs() < 1e-9, "{}", (p - x).dot(&t));
+        // the crossing beside the nose (the plane crosses the section again on the far flank,
+        // 23 mm of parameter on)
+        assert!((w - 92.27).abs() < 0.05, "w = {w}");
     }
 
     #[test]
