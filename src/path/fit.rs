@@ -193,9 +193,9 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
 /// a point it rejects whose residual is also above [`SUSPECT_MIN_SPACING_FRACTION`] of the
 /// spacing of its neighbours is a suspect. Judged by a fit that leaves rejected points out and
 /// refits, a run of two or three spikes is named as itself (a leave-one-out residual through the
-/// neighbours named the clean points beside a pair instead). A detector that cannot fit (too few
-/// points) or would reject more than the fraction (exact points, whose noise is round-off, where
-/// the curvature jumps) flags nothing: it is advice, never a refusal.
+/// neighbours named the clean points beside a pair instead). Exact points (`noise.rs`) have no
+/// noise to judge a spike by, and a detector that cannot fit (too few points) or would reject
+/// more than the fraction has none either: they flag nothing. It is advice, never a refusal.
 fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Rejection {
     let OutlierRule::Reject { threshold, .. } = rule else {
         return Rejection::all_kept();

@@ -6,7 +6,8 @@
 //! Knots t_0 = 0, t_i = t_{i−1} + |p_i − p_{i−1}| (consecutive duplicates dropped first, as
 //! for the interpolating spline). x(t), y(t), z(t) minimise Σ_i |p_i − X(t_i)|² + λ ∫ |X''|² dt
 //! together (`smoothing/`): the residual is the 3-D distance, and λ (mm³) is chosen by
-//! generalised cross-validation or so that the residual rms equals the laser's noise.
+//! generalised cross-validation within the noise the points show (`noise.rs`: exact points get
+//! λ = 0, the curve through them) or so that the residual rms equals the laser's noise.
 //!
 //! A closed profile ([`SmoothingSpline::fit_closed`], `closed.rs`) is smoothed round its seam:
 //! the periodic spline, C² where the closing chord meets the first point.
