@@ -3,9 +3,10 @@
 
 use nalgebra::Vector3;
 
+use super::noise;
 use super::outliers::{robust_fit, OutlierRule, Rejection, SUSPECT_MIN_SPACING_FRACTION};
 use super::smoothing::Smoothing;
-use super::smoothing_spline::{Ends, SmoothingSpline};
+use super::smoothing_spline::{closed_knot_indices, open_knot_indices, Ends, SmoothingSpline};
 use super::{CubicSpline, Curve, FitKind, FitReport, PathError, Polyline, PolynomialFit};
 
 /// How to fit a point file.
@@ -146,7 +147,8 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
             axis,
             outliers,
         } => {
-            let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
+            let floor = noise::sigma_floor_mm(points);
+            let (fit, rejection) = robust_fit(points.len(), outliers, None, floor, |kept| {
                 let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
                 let fit = PolynomialFit::fit(&chosen, degree, axis)?;
                 let a = fit.axis();
@@ -169,7 +171,9 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
         } => {
             // a point rejected from a closed profile leaves the cycle closed: the kept points
             // are fitted round again
-            let (fit, rejection) = robust_fit(points.len(), outliers, |kept| {
+            let floor = noise::sigma_floor_mm(points);
+            let start = screened(points, closed, outliers, floor);
+            let (fit, rejection) = robust_fit(points.len(), outliers, start, floor, |kept| {
                 let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
                 let (fit, res) = smoothing_fit(&chosen, smoothing, closed)?;
                 let residuals = residuals_of(points, kept, &fit, &res);
@@ -189,9 +193,9 @@ pub fn fit_points(points: &[Vector3<f64>], spec: &FitSpec) -> Result<Fitted, Pat
 /// a point it rejects whose residual is also above [`SUSPECT_MIN_SPACING_FRACTION`] of the
 /// spacing of its neighbours is a suspect. Judged by a fit that leaves rejected points out and
 /// refits, a run of two or three spikes is named as itself (a leave-one-out residual through the
-/// neighbours named the clean points beside a pair instead). A detector that cannot fit (too few
-/// points) or would reject more than the fraction (exact points, whose noise is round-off, where
-/// the curvature jumps) flags nothing: it is advice, never a refusal.
+/// neighbours named the clean points beside a pair instead). Exact points (`noise.rs`) have no
+/// noise to judge a spike by, and a detector that cannot fit (too few points) or would reject
+/// more than the fraction has none either: they flag nothing. It is advice, never a refusal.
 fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Rejection {
     let OutlierRule::Reject { threshold, .. } = rule else {
         return Rejection::all_kept();
@@ -200,8 +204,14 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Reje
     // residuals of round-off beside larger ones, and rejecting those would eat the curve
     // point by point; beyond the fraction the detector has no noise to judge by
     let detector = rule;
+    // exact points have no noise to judge a spike by: their curve is the one through them
+    if differences_of(points, closed).is_some_and(|d| d.exact(noise::exact_tolerance_mm(points))) {
+        return Rejection::all_kept();
+    }
     let mut last: Vec<f64> = Vec::new();
-    let found = robust_fit(points.len(), detector, |kept| {
+    let floor = noise::sigma_floor_mm(points);
+    let start = screened(points, closed, detector, floor);
+    let found = robust_fit(points.len(), detector, start, floor, |kept| {
         let chosen: Vec<Vector3<f64>> = kept.iter().map(|&i| points[i]).collect();
         let (fit, res) = smoothing_fit(&chosen, Smoothing::Gcv, closed)?;
         let residuals = residuals_of(points, kept, &fit, &res);
@@ -228,6 +238,65 @@ fn suspects_in(points: &[Vector3<f64>], rule: OutlierRule, closed: bool) -> Reje
         threshold: Some(threshold),
         ..Rejection::all_kept()
     }
+}
+
+/// Where a smoothing spline's robust fit starts (`outliers.rs`): every point but those whose
+/// pseudo-residual (`noise.rs`: the distance to the cubic through their four neighbours,
+/// before any fit) exceeds the rule's threshold times σ̂_d (no lower than `floor_mm`), so that
+/// the first fit is one a spike cannot drag. A spike drags the pseudo-residuals of its
+/// neighbours too, and they are left out with it; the first fit passes near them, and they
+/// rejoin. `None` (every point) when rejection is off, for fewer than five distinct points,
+/// and for exact points (`noise::Differences::exact`), whose pseudo-residuals are the curve's
+/// own shape.
+fn screened(
+    points: &[Vector3<f64>],
+    closed: bool,
+    rule: OutlierRule,
+    floor_mm: f64,
+) -> Option<Vec<usize>> {
+    let OutlierRule::Reject { threshold, .. } = rule else {
+        return None;
+    };
+    let knots_at = knot_indices(points, closed);
+    let d = differences_of(points, closed)?;
+    if d.exact(noise::exact_tolerance_mm(points)) {
+        return None;
+    }
+    let limit = threshold * d.sigma_mm.max(floor_mm);
+    // each point as its knot: a duplicate dropped from the knots follows the one before it
+    let mut k = 0;
+    let start: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            while k + 1 < knots_at.len() && knots_at[k + 1] <= i {
+                k += 1;
+            }
+            d.pseudo_mm[k] <= limit
+        })
+        .collect();
+    Some(start)
+}
+
+/// Indices of the points a smoothing spline of `points` puts its knots at.
+fn knot_indices(points: &[Vector3<f64>], closed: bool) -> Vec<usize> {
+    if closed {
+        closed_knot_indices(points)
+    } else {
+        open_knot_indices(points)
+    }
+}
+
+/// The pseudo-residuals of the points a smoothing spline of `points` puts its knots at
+/// (`noise.rs`), in their order; `None` below five of them.
+fn differences_of(points: &[Vector3<f64>], closed: bool) -> Option<noise::Differences> {
+    let p: Vec<Vector3<f64>> = knot_indices(points, closed)
+        .iter()
+        .map(|&i| points[i])
+        .collect();
+    if p.len() < 5 {
+        return None;
+    }
+    let (t, period) = super::closed::closed_knots(&p);
+    noise::differences(&t, &p, closed.then_some(period))
 }
 
 /// The smoothing spline of `points`, closed (periodic) or open with extended ends.
