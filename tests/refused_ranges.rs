@@ -275,3 +275,38 @@ fn a_smoothing_too_large_for_the_points_is_refused_by_its_key() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The same for a scan: examples/blade-scan-smoothing with `smoothing = 1e308` is refused
+/// naming the config file, `sections.smoothing` and the section, not only the points file
+/// (issue 35: "blade.csv, section 0: the smoothing spline's system is singular").
+#[test]
+fn a_scan_smoothing_too_large_for_the_points_is_refused_by_its_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let dir = scratch("too-smooth-scan", Scratch::Empty);
+    let text = fs::read_to_string(root.join("blade-scan-smoothing.toml")).unwrap();
+    let from = "noise_mm = 0.005";
+    assert!(text.contains(from));
+    fs::write(
+        dir.join("scan.toml"),
+        text.replacen(from, "smoothing = 1e308", 1),
+    )
+    .unwrap();
+    fs::copy(root.join("blade.csv"), dir.join("blade.csv")).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains(
+            "scan.toml: sections.smoothing: blade.csv, section 0: 1e308 mm³ is too large for these points"
+        ),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    fs::remove_dir_all(&dir).unwrap();
+}

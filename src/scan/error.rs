@@ -17,6 +17,15 @@ pub enum ScanError {
     /// A point file cannot be read (names the file and line).
     #[error(transparent)]
     Points(PointsError),
+    /// A config key's value does not work with the input (names the key; the CLI adds the
+    /// config file).
+    #[error("{key}: {message}")]
+    Key {
+        /// The config key at fault (`sections.smoothing`).
+        key: &'static str,
+        /// Why.
+        message: String,
+    },
     /// A section cannot be fitted.
     #[error("{source_name}: {message}")]
     Fit {

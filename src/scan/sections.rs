@@ -74,10 +74,17 @@ pub(super) fn fit_sections(
                     ),
                 });
             }
-            let fitted = path::fit_points(&points, spec).map_err(|e| ScanError::Fit {
-                source_name: source.clone(),
-                message: e.to_string(),
-            })?;
+            let fitted =
+                path::fit_points(&points, spec).map_err(|e| match path::too_smooth(&e, spec) {
+                    Some(lambda) => ScanError::Key {
+                        key: "sections.smoothing",
+                        message: format!("{source}: {}", path::too_smooth_message(lambda, &e)),
+                    },
+                    None => ScanError::Fit {
+                        source_name: source.clone(),
+                        message: e.to_string(),
+                    },
+                })?;
             let fit = FitQuality::new(
                 &fitted.report(),
                 OutlierLines::of(&fitted.rejection, &lines),
@@ -91,6 +98,10 @@ pub(super) fn fit_sections(
                 interpolated: None,
             })
         })
+        // every section fitted, then the first failure in section order: rayon's own
+        // collect into a Result returns whichever failure a thread met first
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect()
 }
 
