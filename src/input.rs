@@ -3,7 +3,8 @@
 //! A points file, config or URDF that is `/dev/zero`, a huge sparse file or a FIFO used to be
 //! read whole (or, for a FIFO with no writer, to block forever). [`open`] looks at the path's
 //! metadata before opening it, so a FIFO is refused without blocking, and refuses anything but
-//! a regular file; the reader it returns fails once more than the kind's cap has been read,
+//! a regular file; it opens with `O_NONBLOCK` and checks the opened handle again, so a path
+//! swapped for a FIFO or a device between the look and the open is refused too; the reader it returns fails once more than the kind's cap has been read,
 //! so a file that grows while it is read is refused too. The caps ([`InputKind::default_mib`])
 //! are raised (or lowered) for every kind at once by the environment variable
 //! [`MAX_INPUT_ENV`], in MiB. The errors are [`std::io::Error`]s, so each reader wraps them in
@@ -148,7 +149,7 @@ pub fn open(path: &Path, kind: InputKind) -> io::Result<Capped> {
             cap_mib,
         ));
     }
-    let file = File::open(path)?;
+    let file = open_regular(path, kind, cap_mib)?;
     Ok(Capped {
         inner: file.take(cap + 1),
         kind,
@@ -165,4 +166,79 @@ pub fn read_to_string(path: &Path, kind: InputKind) -> io::Result<String> {
     let mut text = String::new();
     open(path, kind)?.read_to_string(&mut text)?;
     Ok(text)
+}
+
+/// Opens `path` and checks, by the handle, that it is a regular file within `cap_mib`: the
+/// path may have been swapped for a FIFO or a device since [`open`] looked at it. Opened
+/// without blocking, so a FIFO with no writer does not block the open itself.
+fn open_regular(path: &Path, kind: InputKind, cap_mib: u64) -> io::Result<File> {
+    let cap = cap_mib * MIB;
+    let file = open_nonblocking(path)?;
+    let opened = file.metadata()?;
+    if !opened.is_file() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "not a regular file ({}, once opened)",
+                file_type_name(opened.file_type())
+            ),
+        ));
+    }
+    if opened.len() > cap {
+        return Err(kind.over_cap(
+            &format!(
+                "{} bytes ({} MiB)",
+                opened.len(),
+                opened.len().div_ceil(MIB)
+            ),
+            cap_mib,
+        ));
+    }
+    Ok(file)
+}
+
+/// Opens `path` for reading with `O_NONBLOCK` on Unix: opening a FIFO then returns at once
+/// instead of waiting for a writer (the handle's type is checked next); on a regular file
+/// the flag changes nothing.
+fn open_nonblocking(path: &Path) -> io::Result<File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32);
+    }
+    options.open(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A FIFO with no writer put where a file was looked at (the race [`open`]'s first look
+    /// cannot close) is refused by its handle at once, not waited on.
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_swapped_in_is_refused_by_its_handle_without_blocking() {
+        let dir = std::env::temp_dir().join(format!("lieplan-input-fifo-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("points.csv");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let (tx, rx) = std::sync::mpsc::channel();
+        let path = fifo.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(open_regular(&path, InputKind::Points, 1).map(|_| ()));
+        });
+        let got = rx
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .expect("the open returns without a writer");
+        let e = got.unwrap_err();
+        assert_eq!(e.to_string(), "not a regular file (a FIFO, once opened)");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
