@@ -4,11 +4,12 @@
 //! read whole (or, for a FIFO with no writer, to block forever). [`open`] looks at the path's
 //! metadata before opening it, so a FIFO is refused without blocking, and refuses anything but
 //! a regular file; it opens with `O_NONBLOCK` and checks the opened handle again, so a path
-//! swapped for a FIFO or a device between the look and the open is refused too; the reader it returns fails once more than the kind's cap has been read,
-//! so a file that grows while it is read is refused too. The caps ([`InputKind::default_mib`])
-//! are raised (or lowered) for every kind at once by the environment variable
-//! [`MAX_INPUT_ENV`], in MiB. The errors are [`std::io::Error`]s, so each reader wraps them in
-//! its own "cannot read" error, which names the file.
+//! swapped for a FIFO or a device between the look and the open is refused too; the reader it
+//! returns fails once more than the kind's cap has been read, so a file that grows while it is
+//! read is refused too. The caps ([`InputKind::default_mib`]) are raised (or lowered) for every
+//! kind at once by the environment variable [`MAX_INPUT_ENV`], in MiB. The errors are
+//! [`std::io::Error`]s, so each reader wraps them in its own "cannot read" error, which names
+//! the file.
 
 use std::fs::File;
 use std::io::{self, Read};
