@@ -1,0 +1,368 @@
+//! Work within bounds: a scan's size is estimated before its lines are planned and refused
+//! past a cap (its ticks, its lines, its tables' bytes: `LIEPLAN_MAX_SCAN_TICKS`,
+//! `LIEPLAN_MAX_SCAN_LINES`, `LIEPLAN_MAX_SCAN_OUTPUT_MIB`), and a plan, line or leg past the
+//! tick limit is refused by the config keys that make it so. Each case runs the binary under a
+//! deadline (killed past it, so that a case that would spin cannot hang CI): exit 1, one line
+//! on stderr naming the config file and the key(s), no output folder.
+//!
+//! The scans are `examples/blade-scan` (50 lines, 20,476 ticks) with one value changed.
+
+use std::fs;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{scratch, Scratch};
+
+/// What a run did: its exit code (None when killed at the deadline), stderr, seconds taken.
+struct Run {
+    code: Option<i32>,
+    stderr: String,
+    seconds: f64,
+}
+
+/// Runs `lieplan args` with `env`, killed after `deadline_s`.
+fn run(args: &[&Path], env: &[(&str, &str)], deadline_s: f64) -> Run {
+    let started = Instant::now();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(args)
+        .env_remove("LIEPLAN_MAX_SCAN_TICKS")
+        .env_remove("LIEPLAN_MAX_SCAN_LINES")
+        .env_remove("LIEPLAN_MAX_SCAN_OUTPUT_MIB")
+        .envs(env.iter().copied())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut stderr_pipe = child.stderr.take().expect("stderr piped");
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = stderr_pipe.read_to_string(&mut s);
+        s
+    });
+    let code = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status.code();
+        }
+        if started.elapsed() > Duration::from_secs_f64(deadline_s) {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Run {
+        code,
+        stderr: reader.join().unwrap_or_default(),
+        seconds: started.elapsed().as_secs_f64(),
+    }
+}
+
+fn example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan")
+}
+
+/// The example's scan config with `from` replaced by `to` (each must occur), its points
+/// read from the example's folder.
+fn scan_config(from: &[&str], to: &[&str]) -> String {
+    let mut text =
+        fs::read_to_string(example().join("blade-scan.toml")).expect("the example's config");
+    for (f, t) in from.iter().zip(to) {
+        assert!(text.contains(f), "the example has {f:?}");
+        text = text.replacen(f, t, 1);
+    }
+    let points = example().join("blade.csv");
+    text.replacen(
+        "points = \"blade.csv\"",
+        &format!("points = {:?}", points.to_str().expect("a UTF-8 path")),
+        1,
+    )
+}
+
+/// Runs `lieplan <command> <config> --out <dir>/out` on `text` written as `name.toml`.
+fn lieplan_on(
+    command: &str,
+    name: &str,
+    text: &str,
+    env: &[(&str, &str)],
+    deadline_s: f64,
+) -> (Run, PathBuf, PathBuf) {
+    let dir = scratch(name, Scratch::Empty);
+    let config = dir.join(format!("{name}.toml"));
+    fs::write(&config, text).expect("write the config");
+    let out = dir.join("out");
+    let r = run(
+        &[Path::new(command), &config, Path::new("--out"), &out],
+        env,
+        deadline_s,
+    );
+    (r, config, out)
+}
+
+/// Asserts a refusal: exit 1 within the deadline, one line naming the config and every key
+/// of `keys`, nothing written; returns stderr.
+fn refused(command: &str, name: &str, text: &str, env: &[(&str, &str)], keys: &[&str]) -> String {
+    let (r, config, out) = lieplan_on(command, name, text, env, 60.0);
+    let e = r.stderr.trim_end().to_string();
+    assert_eq!(
+        r.code,
+        Some(1),
+        "{name}: exit {:?} after {:.1} s: {e}",
+        r.code,
+        r.seconds
+    );
+    let error: Vec<&str> = e.lines().filter(|l| !l.starts_with("warning")).collect();
+    assert_eq!(error.len(), 1, "{name}: one line: {e}");
+    let line = error[0];
+    assert!(
+        line.starts_with(&format!("error: {}: ", config.display())),
+        "{name}: names the file: {line}"
+    );
+    for k in keys {
+        assert!(line.contains(k), "{name}: names {k}: {line}");
+    }
+    assert!(!out.exists(), "{name}: nothing written");
+    line.to_string()
+}
+
+/// A scan case: its name, the example's text replaced and by what, the keys its refusal names.
+type Case = (
+    &'static str,
+    &'static [&'static str],
+    &'static [&'static str],
+    &'static [&'static str],
+);
+
+/// The ten inputs the tick limit refused with "the plan needs N ticks, beyond the limit" and
+/// no key: each now names the keys that make it so (and the tick counts as before).
+#[test]
+fn the_tick_limit_names_the_keys_that_reach_it() {
+    let scans: &[Case] = &[
+        (
+            "rotary_speed",
+            &["max_velocity_deg_s = 30.0"],
+            &["max_velocity_deg_s = 1e-9"],
+            &[
+                "rotary.max_velocity_deg_s",
+                "motion.period_s",
+                "transit to line 1",
+            ],
+        ),
+        (
+            "rotary_acceleration",
+            &["max_acceleration_deg_s2 = 90.0"],
+            &["max_acceleration_deg_s2 = 1e-12"],
+            &["rotary.max_acceleration_deg_s2"],
+        ),
+        (
+            "track_speed",
+            &["max_velocity_mm_s = 250.0"],
+            &["max_velocity_mm_s = 1e-9"],
+            &["track.max_velocity_mm_s"],
+        ),
+        (
+            "probe_speed",
+            &["max_velocity_mm_s = 100.0 "],
+            &["max_velocity_mm_s = 1e-6 "],
+            &[
+                "motion.max_velocity_mm_s",
+                "motion.period_s",
+                "line 0 (section 0)",
+            ],
+        ),
+        (
+            "standoff",
+            &["standoff_mm = 20.0"],
+            &["standoff_mm = 1e12"],
+            &["probe.standoff_mm", "motion.max_velocity_mm_s"],
+        ),
+        (
+            "scan_period",
+            &["period_s = 0.004 "],
+            &["period_s = 1e-9 "],
+            &["motion.period_s", "1e-9 s"],
+        ),
+        (
+            "retract",
+            &["retract_mm = 15.0"],
+            &["retract_mm = 1e8"],
+            &["transitions.retract_mm", "transitions.max_velocity_mm_s"],
+        ),
+        (
+            "transition_speed",
+            &["max_velocity_mm_s = 200.0"],
+            &["max_velocity_mm_s = 1e-6"],
+            &["transitions.max_velocity_mm_s"],
+        ),
+    ];
+    for (name, from, to, keys) in scans {
+        let line = refused("scan", name, &scan_config(from, to), &[], keys);
+        assert!(
+            line.contains("beyond the limit of 100000000 ticks"),
+            "{line}"
+        );
+    }
+    // plans: a tiny probe speed, a tiny jerk, a tiny period
+    let plan = |motion: &str| {
+        format!(
+            "[motion]\n{motion}\n[path]\nline = {{ from_mm = [0.0, 0.0, 0.0], to_mm = [100.0, 0.0, 0.0] }}\n\
+             [orientation]\nmethod = \"geodesic\"\nstart = {{ euler_xyz_deg = [180.0, 10.0, 0.0] }}\n\
+             end = {{ euler_xyz_deg = [170.0, 30.0, 40.0] }}\n"
+        )
+    };
+    let plans: &[(&str, &str, &[&str])] = &[
+        ("plan_speed", "period_s = 0.001\nmax_velocity_mm_s = 1e-6\nmax_acceleration_mm_s2 = 100.0", &["motion.max_velocity_mm_s", "motion.period_s"]),
+        ("plan_jerk", "period_s = 0.001\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0\nprofile = \"s-curve\"\nmax_jerk_mm_s3 = 1e-15", &["motion.max_jerk_mm_s3", "motion.period_s"]),
+        ("plan_period", "period_s = 1e-9\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0", &["motion.period_s", "motion.max_velocity_mm_s"]),
+    ];
+    for (name, motion, keys) in plans {
+        let line = refused("plan", name, &plan(motion), &[], keys);
+        assert!(
+            line.contains("the plan needs") && line.contains("beyond the limit of 100000000 ticks"),
+            "{line}"
+        );
+    }
+}
+
+/// `max_angular_velocity_deg_s = 1e-6` (and 1e-2) spun in the line's slowdown for more than
+/// 600 s: each line's turning over the limit says at once how many ticks it needs at least.
+#[test]
+fn a_tiny_angular_speed_limit_is_refused_at_once() {
+    for (name, w, keys) in [
+        (
+            "angular_1e-6",
+            "1e-6",
+            &[
+                "motion.max_angular_velocity_deg_s",
+                "line 0 (section 0)",
+                "beyond the limit of 100000000 ticks of a line",
+            ][..],
+        ),
+        (
+            "angular_1e-2",
+            "1e-2",
+            &[
+                "motion.max_angular_velocity_deg_s",
+                "LIEPLAN_MAX_SCAN_OUTPUT_MIB",
+            ][..],
+        ),
+    ] {
+        let text = scan_config(
+            &["max_angular_velocity_deg_s = 60.0"],
+            &[&format!("max_angular_velocity_deg_s = {w}")],
+        );
+        refused("scan", name, &text, &[], keys);
+    }
+}
+
+/// `cscan.max_prf_hz = 1e-3` made every line 5e7 ticks (under a line's limit): 2.5e9 ticks
+/// and about 1 TB of output for the scan. Refused by the scan's tick cap, naming the key.
+#[test]
+fn a_tiny_pulse_rate_is_refused_by_the_scans_tick_cap() {
+    let text = scan_config(&["max_prf_hz = 2000.0"], &["max_prf_hz = 1e-3"]);
+    let line = refused(
+        "scan",
+        "prf",
+        &text,
+        &[],
+        &[
+            "cscan.max_prf_hz",
+            "LIEPLAN_MAX_SCAN_TICKS",
+            "more than the 100000000 a scan may have",
+        ],
+    );
+    assert!(line.contains("8079 pulses"), "{line}");
+}
+
+/// The lines' cap: `cscan.index_mm` asking for more lines than the cap (by default 100,000;
+/// lowered by `LIEPLAN_MAX_SCAN_LINES`), and a value of the variable that is no number.
+#[test]
+fn the_lines_cap_is_named_and_can_be_set() {
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 0.001"]);
+    refused(
+        "scan",
+        "index_tiny",
+        &text,
+        &[],
+        &[
+            "cscan.index_mm",
+            "180",
+            "more than the 100000 a scan may have",
+            "LIEPLAN_MAX_SCAN_LINES",
+        ],
+    );
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 3.0"]);
+    refused(
+        "scan",
+        "index_capped",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_LINES", "40")],
+        &["cscan.index_mm", "62 lines, more than the 40"],
+    );
+    let text = scan_config(&[], &[]);
+    refused(
+        "scan",
+        "sections_capped",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_LINES", "10")],
+        &["[sections]", "50 sections make 50 lines, more than the 10"],
+    );
+    refused(
+        "scan",
+        "bad_variable",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_TICKS", "many")],
+        &[
+            "LIEPLAN_MAX_SCAN_TICKS",
+            "\"many\" is not a whole number > 0",
+        ],
+    );
+}
+
+/// The estimate is a lower bound close to the ticks planned: the example (20,476 ticks) plans
+/// under a cap of exactly its ticks and is refused under 80 % of them; its tables (13.5 MB)
+/// are refused under a cap of 1 MiB.
+#[test]
+fn the_estimate_is_a_close_lower_bound() {
+    let text = scan_config(&[], &[]);
+    let (r, _, out) = lieplan_on(
+        "scan",
+        "at_cap",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_TICKS", "20476")],
+        300.0,
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let summary = fs::read_to_string(out.join("summary.json")).expect("summary.json");
+    assert!(
+        summary.contains("\"ticks\": 20476,"),
+        "the example's ticks changed"
+    );
+    let line = refused(
+        "scan",
+        "under_cap",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_TICKS", "16380")],
+        &[
+            "LIEPLAN_MAX_SCAN_TICKS=<ticks>",
+            "motion.max_velocity_mm_s",
+            "the scan needs at least",
+        ],
+    );
+    assert!(
+        line.contains("more than the 16380 a scan may have"),
+        "{line}"
+    );
+    refused(
+        "scan",
+        "bytes_cap",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_OUTPUT_MIB", "1")],
+        &[
+            "LIEPLAN_MAX_SCAN_OUTPUT_MIB=<MiB>",
+            "more than the 1 MiB allowed",
+        ],
+    );
+}
