@@ -103,7 +103,11 @@ impl Error {
         );
         let output = matches!(self, Error::Output(_));
         // a [cscan] the scan cannot meet: the key is named, the file with it
-        let grid = matches!(self, Error::Scan(ScanError::Grid { .. }));
+        let grid = matches!(
+            self,
+            Error::Scan(ScanError::Grid { .. } | ScanError::Budget { .. })
+                | Error::Plan(PlanError::TooManyTicks { .. })
+        );
         match limit {
             Some(LimitError::JointLimit { violation, .. }) => {
                 let key = match violation.kind {

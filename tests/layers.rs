@@ -29,7 +29,7 @@ const LAYERS: &[&[&str]] = &[
     &["report"],
     &["write"],
     &["demo"],
-    &["error"],
+    &["error", "caps"],
 ];
 
 /// The sub-modules of `src/scan/` (`src/scan/<name>.rs`, `src/scan/<name>/`), bottom first: a
@@ -37,14 +37,14 @@ const LAYERS: &[&[&str]] = &[
 /// not import each other in a circle. `src/scan/mod.rs` stands above every floor unless a
 /// floor names it as `mod`.
 const SCAN_FLOORS: &[&[&str]] = &[
-    &["error"],
+    &["error", "caps"],
     &["checks", "sections"],
     &["surface"],
     &["index", "setup"],
     &["axes"],
     &["line"],
     &["legs"],
-    &["layout", "cscan"],
+    &["layout", "cscan", "budget"],
     &["ticks"],
     &["slowdown", "summary"],
 ];

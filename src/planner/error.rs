@@ -18,6 +18,15 @@ pub enum PlanError {
     /// A rotation given by the user is not a rotation.
     #[error(transparent)]
     So3(#[from] So3Error),
+    /// The plan needs more ticks than [`crate::tol::MAX_TICKS`]: the config keys that make it
+    /// so, then the count and why.
+    #[error("{keys}: {message}")]
+    TooManyTicks {
+        /// The config keys at fault, comma-separated.
+        keys: String,
+        /// The count, the limit and why.
+        message: String,
+    },
     /// The motion limits or the path length admit no profile.
     #[error(transparent)]
     Profile(#[from] ProfileError),

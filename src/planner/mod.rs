@@ -27,7 +27,7 @@ pub use verdict::{judge, Judged, LimitError};
 use crate::io::config::SlowdownKind;
 use crate::io::summary::Summary;
 use crate::orientation::{Interpolator, Method, Methods, PerMethod};
-use crate::profile::Profile;
+use crate::profile::{Profile, ProfileError};
 
 pub(crate) use summary::Measure;
 pub(crate) use ticks::{tick_of, Stepper};
@@ -74,6 +74,42 @@ pub(crate) struct Core {
     pub source: PathBuf,
 }
 
+/// A refusal for too many ticks named by the keys that make it so: the motion limits when the
+/// plan at full speed is already too long ([`crate::profile::explain_ticks`]), else
+/// `robot.auto_slow`, which slowed it. Every other error as it is.
+fn too_many_ticks(e: PlanError, setup: &PlanSetup) -> PlanError {
+    let PlanError::Profile(ProfileError::TooManyTicks { ticks, limit }) = e else {
+        return e;
+    };
+    let head = format!(
+        "the plan needs {} ticks, beyond the limit of {limit} ticks",
+        crate::profile::tick_count(ticks)
+    );
+    let length = setup.section.length_mm;
+    if Profile::new(length, &setup.limits).is_ok() {
+        return PlanError::TooManyTicks {
+            keys: "robot.auto_slow".to_string(),
+            message: format!("{head}: slowed so that every joint keeps its limits"),
+        };
+    }
+    let (keys, why) = crate::profile::explain_ticks(
+        length,
+        &setup.limits,
+        &crate::profile::KeyNames {
+            length: "the path",
+            length_key: None,
+            velocity: "motion.max_velocity_mm_s",
+            acceleration: "motion.max_acceleration_mm_s2",
+            jerk: "motion.max_jerk_mm_s3",
+            period: "motion.period_s",
+        },
+    );
+    PlanError::TooManyTicks {
+        keys,
+        message: format!("{head}: {why}"),
+    }
+}
+
 impl Core {
     /// The interpolators, auto_slow's speed scale and the profile of `setup`.
     pub(crate) fn new(setup: PlanSetup, source: PathBuf) -> Result<Core, PlanError> {
@@ -90,7 +126,8 @@ impl Core {
         }
         let (profile, speed_scale) = match &setup.robot {
             Some(_) if setup.auto_slow && setup.slowdown == SlowdownKind::Local => {
-                let (profile, s) = find_local_profile(&setup, &interpolators.primary)?;
+                let (profile, s) = find_local_profile(&setup, &interpolators.primary)
+                    .map_err(|e| too_many_ticks(e, &setup))?;
                 if let Some(w) = local_warning(&profile, s) {
                     warnings.push(w);
                 } else if s < 1.0 {
@@ -102,7 +139,8 @@ impl Core {
                 (profile, s)
             }
             Some(_) if setup.auto_slow => {
-                let s = find_speed_scale(&setup, &interpolators.primary)?;
+                let s = find_speed_scale(&setup, &interpolators.primary)
+                    .map_err(|e| too_many_ticks(e, &setup))?;
                 if s < 1.0 {
                     warnings.push(format!(
                         "auto_slow: speed limit scaled by {s:.6} (acceleration by {:.6}) so that every joint stays within its limits",
@@ -110,9 +148,17 @@ impl Core {
                     ));
                 }
                 let limits = scaled(&setup.limits, s);
-                (Profile::new(setup.section.length_mm, &limits)?, s)
+                (
+                    Profile::new(setup.section.length_mm, &limits)
+                        .map_err(|e| too_many_ticks(e.into(), &setup))?,
+                    s,
+                )
             }
-            _ => (Profile::new(setup.section.length_mm, &setup.limits)?, 1.0),
+            _ => (
+                Profile::new(setup.section.length_mm, &setup.limits)
+                    .map_err(|e| too_many_ticks(e.into(), &setup))?,
+                1.0,
+            ),
         };
         Ok(Core {
             setup,

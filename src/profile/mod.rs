@@ -46,9 +46,151 @@ pub enum ProfileError {
     },
 }
 
+/// Which count makes a profile long ([`longest`]): the cruise, L/(vT) ticks (the length over
+/// the speed limit), the ramps, v/(aT) (the speed over the acceleration limit), or the jerk
+/// phases, a/(jT) (the acceleration over the jerk limit; s-curves only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Longest {
+    /// L/(vT): the length and the speed limit.
+    Cruise,
+    /// v/(aT), or √(L/(aT²)) for a triangle: the acceleration limit.
+    Ramp,
+    /// a/(jT): the jerk limit.
+    Jerk,
+}
+
+/// The largest of a profile's counts under `limits` over `length_mm` (finite or not): what a
+/// refusal for too many ticks names. Closed forms only, nothing planned.
+pub fn longest(length_mm: f64, limits: &Limits) -> Longest {
+    let t = limits.period_s;
+    let (v, a) = (limits.max_velocity_mm_s, limits.max_acceleration_mm_s2);
+    let cruise = length_mm / (v * t);
+    let ramp = (v / (a * t)).min((length_mm / (a * t * t)).sqrt());
+    let jerk = limits.max_jerk_mm_s3.map_or(0.0, |j| {
+        (a / (j * t)).min((length_mm / (j * t * t * t)).cbrt())
+    });
+    // NaN compares false: a NaN count never wins
+    if jerk > cruise && jerk > ramp {
+        Longest::Jerk
+    } else if ramp > cruise {
+        Longest::Ramp
+    } else {
+        Longest::Cruise
+    }
+}
+
+/// What a caller calls a profile's inputs in a message: the config keys of the limits and,
+/// when the length is one, the key of the length ([`explain_ticks`]).
+#[derive(Debug, Clone, Copy)]
+pub struct KeyNames<'a> {
+    /// The length, as the message says it ("the path", "the probe path").
+    pub length: &'a str,
+    /// The key that sets the length, when one does (`transitions.retract_mm`).
+    pub length_key: Option<&'a str>,
+    /// The key of the speed limit.
+    pub velocity: &'a str,
+    /// The key of the acceleration limit.
+    pub acceleration: &'a str,
+    /// The key of the jerk limit.
+    pub jerk: &'a str,
+    /// The key of the period.
+    pub period: &'a str,
+}
+
+/// The keys that make a profile of `length_mm` under `limits` long, and why, for a refusal
+/// of too many ticks: the largest of its counts ([`longest`]) by the keys it comes from, with
+/// their values, and the period that counts it in ticks. Returns (keys, why).
+pub fn explain_ticks(length_mm: f64, limits: &Limits, names: &KeyNames<'_>) -> (String, String) {
+    let t = limits.period_s;
+    let (v, a) = (limits.max_velocity_mm_s, limits.max_acceleration_mm_s2);
+    let ticks = |s: f64| {
+        format!(
+            "{} ticks of {} = {} s",
+            tick_count(s / t),
+            names.period,
+            number(t)
+        )
+    };
+    match longest(length_mm, limits) {
+        Longest::Cruise => {
+            let s = length_mm / v;
+            let keys = match names.length_key {
+                Some(k) => format!("{k}, {}, {}", names.velocity, names.period),
+                None => format!("{}, {}", names.velocity, names.period),
+            };
+            let why = format!(
+                "{} of {} mm at {} = {} mm/s takes {}, {}",
+                names.length,
+                length(length_mm),
+                names.velocity,
+                number(v),
+                seconds(s),
+                ticks(s)
+            );
+            (keys, why)
+        }
+        Longest::Ramp => {
+            let s = (v / a).min((length_mm / a).sqrt());
+            let keys = format!("{}, {}", names.acceleration, names.period);
+            let why = format!(
+                "each ramp to speed at {} = {} mm/s^2 takes {}, {}",
+                names.acceleration,
+                number(a),
+                seconds(s),
+                ticks(s)
+            );
+            (keys, why)
+        }
+        Longest::Jerk => {
+            let j = limits.max_jerk_mm_s3.unwrap_or(f64::NAN);
+            let s = (a / j).min((length_mm / j).cbrt());
+            let keys = format!("{}, {}", names.jerk, names.period);
+            let why = format!(
+                "each rise of the acceleration at {} = {} mm/s^3 takes {}, {}",
+                names.jerk,
+                number(j),
+                seconds(s),
+                ticks(s)
+            );
+            (keys, why)
+        }
+    }
+}
+
+/// A value from a config as a person reads it in a message: as written for 0.001 to 10⁹
+/// (`100`, `0.004`), in scientific notation outside (`1e-9`, `1e12`), where Rust's `{}` would
+/// write every zero.
+pub fn number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// A length, mm, as a person reads it: `103.629` below 10⁶, `5.477e11` above.
+fn length(mm: f64) -> String {
+    if mm.abs() < 1e6 {
+        format!("{mm:.3}")
+    } else {
+        format!("{mm:.3e}")
+    }
+}
+
+/// Seconds as a person reads them: `1.036e8 s` above 10⁶, `12.345 s` below.
+pub fn seconds(s: f64) -> String {
+    if s.abs() < 1e6 {
+        format!("{s:.3} s")
+    } else if !s.is_finite() {
+        format!("{s} s")
+    } else {
+        format!("{s:.3e} s")
+    }
+}
+
 /// A tick count as a person reads it: whole below 10¹², in scientific notation above (a
 /// count of 1e300 printed whole has 301 digits).
-fn tick_count(ticks: f64) -> String {
+pub fn tick_count(ticks: f64) -> String {
     if ticks < 1e12 {
         format!("{ticks:.0}")
     } else {

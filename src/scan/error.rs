@@ -62,6 +62,16 @@ pub enum ScanError {
         /// Why.
         message: String,
     },
+    /// The scan (or one of its lines or legs) needs more ticks, lines or output than its cap
+    /// allows: the config keys that make it so, then how much and the cap
+    /// (docs/hardening.md, "work within bounds").
+    #[error("{keys}: {message}")]
+    Budget {
+        /// The config keys (or the environment variable) at fault, comma-separated.
+        keys: String,
+        /// How much, against which cap, and why.
+        message: String,
+    },
     /// A leg's profile cannot be planned.
     #[error(transparent)]
     Profile(#[from] ProfileError),

@@ -37,9 +37,6 @@ pub const STATIONS_PER_MM: f64 = 4.0;
 const MIN_STATIONS: usize = 33;
 const MAX_STATIONS: usize = 20_000;
 
-/// Most lines `index_mm` may ask for.
-pub const MAX_LINES: usize = 100_000;
-
 /// One station of a pair: the crossings of sections j−1 … j+2 in the normal plane of a point
 /// of section j (index 1 is that point; None where a section does not exist or not cross).
 type Station = [Option<Vector3<f64>>; 4];
@@ -142,13 +139,14 @@ fn stations(surface: Surface<'_>, j: usize) -> (Vec<Station>, f64) {
 /// id, an interpolated line's id is its line number.
 ///
 /// # Errors
-/// [`ScanError::Grid`] naming `cscan.index_mm` when it asks for more than [`MAX_LINES`]
-/// lines or neighbouring sections do not face each other; [`ScanError::Fit`] when an
+/// [`ScanError::Budget`] naming `cscan.index_mm` when it asks for more than `max_lines`
+/// lines (the scan's cap, [`crate::scan::caps::ScanCaps::lines`]), [`ScanError::Grid`] naming it when or neighbouring sections do not face each other; [`ScanError::Fit`] when an
 /// interpolated line cannot be fitted.
 pub fn interpolate(
     sections: &[MeasuredSection],
     index_mm: f64,
     spec: &FitSpec,
+    max_lines: u64,
 ) -> Result<Vec<MeasuredSection>, ScanError> {
     let n = sections.len();
     let surface = Surface::of_sections(sections);
@@ -172,11 +170,14 @@ pub fn interpolate(
     }
     let total = v[n - 1];
     let count_f = (total / index_mm * (1.0 - 1e-12)).ceil().max(1.0);
-    if !(count_f.is_finite() && count_f < MAX_LINES as f64) {
-        return Err(ScanError::Grid {
-            key: "cscan.index_mm",
+    // counted before any line is made: count + 1 lines
+    if !(count_f.is_finite() && count_f < max_lines as f64) {
+        return Err(ScanError::Budget {
+            keys: "cscan.index_mm".to_string(),
             message: format!(
-                "{index_mm} mm across {total:.3} mm of sections asks for {count_f} lines, more than the {MAX_LINES} allowed"
+                "{index_mm} mm across {total:.3} mm of sections asks for {} lines, more than the {max_lines} a scan may have ({})",
+                count_f + 1.0,
+                crate::scan::caps::raise_with(crate::scan::caps::LINES_ENV, "lines")
             ),
         });
     }

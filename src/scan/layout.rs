@@ -180,12 +180,14 @@ pub(crate) fn build_legs(
     let straight =
         |phase, line, from, to, rotation, at: AxesAt| -> Result<Option<Leg>, ScanError> {
             Ok(
-                legs::straight_profile(&setup.transit_limits, r)?.map(|profile| Leg {
-                    phase,
-                    line,
-                    profile,
-                    motion: Motion::Straight { from, to, rotation },
-                    axes: [at, at],
+                legs::straight_profile(&setup.transit_limits, &setup.limits, r)?.map(|profile| {
+                    Leg {
+                        phase,
+                        line,
+                        profile,
+                        motion: Motion::Straight { from, to, rotation },
+                        axes: [at, at],
+                    }
                 }),
             )
         };
@@ -226,7 +228,17 @@ pub(crate) fn build_legs(
                 log.norm(),
                 (axes[i].start().track_mm - axes[i - 1].end().track_mm).abs(),
                 (axes[i].start().rotary_rad - axes[i - 1].end().rotary_rad).abs(),
-            )?;
+            )
+            .map_err(|e| match e {
+                ScanError::Budget { keys, message } => ScanError::Budget {
+                    keys,
+                    message: format!(
+                        "the transit to line {i} (section {}) {message}",
+                        setup.sections[i].id
+                    ),
+                },
+                e => e,
+            })?;
             if let Some(profile) = profile {
                 legs.push(Leg {
                     phase: Phase::Transit,

@@ -20,10 +20,11 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::profile::{Limits, Profile, ProfileError};
+use crate::profile::{number, Limits, Profile, ProfileError};
 use crate::so3;
 
 use super::axes::AxesAt;
+use super::error::ScanError;
 use crate::io::config::{Rotary, Track, XAxis};
 
 use crate::tick::Phase;
@@ -112,6 +113,11 @@ pub fn transit_log(
 /// The synchronised trapezoid (or s-curve, with a jerk limit) of a transit over the unit
 /// fraction, or `None` when nothing moves. Distances: tool path `path_mm` (part frame), tool rotation `angle_rad` (part frame),
 /// track `track_mm`, rotary `rotary_rad` (absolute values).
+///
+/// # Errors
+/// [`ScanError::Budget`] naming the key of the axis that paces the transit (its speed or
+/// acceleration limit, with the distance it moves) and the period when the transit needs more
+/// ticks than a leg may have; [`ScanError::Profile`] for the rest.
 #[allow(clippy::too_many_arguments)]
 pub fn transit_profile(
     limits: &Limits,
@@ -122,31 +128,78 @@ pub fn transit_profile(
     angle_rad: f64,
     track_mm: f64,
     rotary_rad: f64,
-) -> Result<Option<Profile>, ProfileError> {
-    let mut v = f64::INFINITY;
-    let mut a = f64::INFINITY;
+) -> Result<Option<Profile>, ScanError> {
+    // each candidate: its cap on the fraction's speed (or acceleration), and what it is
+    let mut v = (f64::INFINITY, String::new());
+    let mut a = (f64::INFINITY, String::new());
+    let lower = |best: &mut (f64, String), cap: f64, why: &dyn Fn() -> String| {
+        if cap < best.0 {
+            *best = (cap, why());
+        }
+    };
     let ramp_s = limits.max_velocity_mm_s / limits.max_acceleration_mm_s2;
     if path_mm > STILL_MM {
-        v = v.min(limits.max_velocity_mm_s / path_mm);
-        a = a.min(limits.max_acceleration_mm_s2 / path_mm);
+        lower(&mut v, limits.max_velocity_mm_s / path_mm, &|| {
+            format!(
+                "transitions.max_velocity_mm_s = {} mm/s over {path_mm:.3} mm",
+                number(limits.max_velocity_mm_s)
+            )
+        });
+        lower(&mut a, limits.max_acceleration_mm_s2 / path_mm, &|| {
+            format!(
+                "transitions.max_acceleration_mm_s2 = {} mm/s^2 over {path_mm:.3} mm",
+                number(limits.max_acceleration_mm_s2)
+            )
+        });
     }
     let turn = angle_rad + rotary_rad;
     if turn > STILL_RAD {
-        v = v.min(max_angular_rad_s / turn);
-        a = a.min(max_angular_rad_s / ramp_s / turn);
+        let why = || {
+            format!(
+                "motion.max_angular_velocity_deg_s = {} deg/s over {:.3} deg",
+                number(max_angular_rad_s.to_degrees()),
+                turn.to_degrees()
+            )
+        };
+        lower(&mut v, max_angular_rad_s / turn, &why);
+        lower(&mut a, max_angular_rad_s / ramp_s / turn, &why);
     }
     if let Some(t) = track.filter(|_| track_mm > STILL_MM) {
-        v = v.min(t.max_velocity_mm_s / track_mm);
+        lower(&mut v, t.max_velocity_mm_s / track_mm, &|| {
+            format!(
+                "track.max_velocity_mm_s = {} mm/s over {track_mm:.3} mm",
+                number(t.max_velocity_mm_s)
+            )
+        });
         if let Some(ta) = t.max_acceleration_mm_s2 {
-            a = a.min(ta / track_mm);
+            lower(&mut a, ta / track_mm, &|| {
+                format!(
+                    "track.max_acceleration_mm_s2 = {} mm/s^2 over {track_mm:.3} mm",
+                    number(ta)
+                )
+            });
         }
     }
     if let Some(r) = rotary.filter(|_| rotary_rad > STILL_RAD) {
-        v = v.min(r.max_velocity_rad_s / rotary_rad);
+        lower(&mut v, r.max_velocity_rad_s / rotary_rad, &|| {
+            format!(
+                "rotary.max_velocity_deg_s = {} deg/s over {:.3} deg",
+                number(r.max_velocity_deg_s),
+                rotary_rad.to_degrees()
+            )
+        });
         if let Some(ra) = r.max_acceleration_rad_s2 {
-            a = a.min(ra / rotary_rad);
+            lower(&mut a, ra / rotary_rad, &|| {
+                format!(
+                    "rotary.max_acceleration_deg_s2 = {} deg/s^2 over {:.3} deg",
+                    number(r.max_acceleration_deg_s2.unwrap_or(ra.to_degrees())),
+                    rotary_rad.to_degrees()
+                )
+            });
         }
     }
+    let (v, v_why) = v;
+    let (mut a, a_why) = a;
     if !v.is_finite() {
         return Ok(None);
     }
@@ -158,24 +211,114 @@ pub fn transit_profile(
     let jerk = limits
         .max_jerk_mm_s3
         .map(|j| a * j / limits.max_acceleration_mm_s2);
-    Profile::new(
-        1.0,
-        &Limits {
-            period_s: limits.period_s,
-            max_velocity_mm_s: v,
-            max_acceleration_mm_s2: a,
-            max_jerk_mm_s3: jerk,
-        },
-    )
-    .map(Some)
+    let fraction = Limits {
+        period_s: limits.period_s,
+        max_velocity_mm_s: v,
+        max_acceleration_mm_s2: a,
+        max_jerk_mm_s3: jerk,
+    };
+    match Profile::new(1.0, &fraction) {
+        Ok(p) => Ok(Some(p)),
+        Err(ProfileError::TooManyTicks { ticks, limit }) => {
+            let (binding, s) = match crate::profile::longest(1.0, &fraction) {
+                crate::profile::Longest::Cruise => (v_why, 1.0 / v),
+                crate::profile::Longest::Ramp => (a_why, (v / a).min(1.0 / a.sqrt())),
+                crate::profile::Longest::Jerk => (
+                    format!(
+                        "transitions.max_jerk_mm_s3 = {} mm/s^3",
+                        number(limits.max_jerk_mm_s3.unwrap_or(f64::NAN))
+                    ),
+                    jerk.map_or(f64::NAN, |j| (a / j).min(j.recip().cbrt())),
+                ),
+            };
+            let key = binding.split(' ').next().unwrap_or_default().to_string();
+            Err(ScanError::Budget {
+                keys: format!("{key}, motion.period_s"),
+                message: format!(
+                    "needs {} ticks, beyond the limit of {limit} ticks of a leg: {binding} takes {}, {} ticks of motion.period_s = {} s",
+                    crate::profile::tick_count(ticks),
+                    crate::profile::seconds(s),
+                    crate::profile::tick_count(s / limits.period_s),
+                    number(limits.period_s)
+                ),
+            })
+        }
+        Err(e) => Err(e.into()),
+    }
 }
 
-/// A straight leg of `length` mm at a fixed pose under `limits`, or `None` for no length.
-pub fn straight_profile(limits: &Limits, length_mm: f64) -> Result<Option<Profile>, ProfileError> {
-    if length_mm > STILL_MM {
-        Profile::new(length_mm, limits).map(Some)
+/// A transition key, or with the motion key it defaults to when the two values are equal (the
+/// setup keeps the values, not whether the transition's own was given).
+pub(crate) fn transition_key(
+    key: &'static str,
+    transit: f64,
+    motion_key: &'static str,
+    motion: f64,
+) -> String {
+    if transit == motion {
+        format!("{key} (default {motion_key})")
     } else {
-        Ok(None)
+        key.to_string()
+    }
+}
+
+/// A straight leg of `length` mm at a fixed pose under `limits` (the retract and the
+/// approach, under the transitions' limits), or `None` for no length. `motion` are the lines'
+/// limits, which the transitions' default to (for the message).
+///
+/// # Errors
+/// [`ScanError::Budget`] naming `transitions.retract_mm` or the transition limit that makes
+/// the leg longer than a leg may have, with the period; [`ScanError::Profile`] for the rest.
+pub fn straight_profile(
+    limits: &Limits,
+    motion: &Limits,
+    length_mm: f64,
+) -> Result<Option<Profile>, ScanError> {
+    if length_mm <= STILL_MM {
+        return Ok(None);
+    }
+    match Profile::new(length_mm, limits) {
+        Ok(p) => Ok(Some(p)),
+        Err(ProfileError::TooManyTicks { ticks, limit }) => {
+            let velocity = transition_key(
+                "transitions.max_velocity_mm_s",
+                limits.max_velocity_mm_s,
+                "motion.max_velocity_mm_s",
+                motion.max_velocity_mm_s,
+            );
+            let acceleration = transition_key(
+                "transitions.max_acceleration_mm_s2",
+                limits.max_acceleration_mm_s2,
+                "motion.max_acceleration_mm_s2",
+                motion.max_acceleration_mm_s2,
+            );
+            let jerk = transition_key(
+                "transitions.max_jerk_mm_s3",
+                limits.max_jerk_mm_s3.unwrap_or(f64::NAN),
+                "motion.max_jerk_mm_s3",
+                motion.max_jerk_mm_s3.unwrap_or(f64::NAN),
+            );
+            let (keys, why) = crate::profile::explain_ticks(
+                length_mm,
+                limits,
+                &crate::profile::KeyNames {
+                    length: "the retract",
+                    length_key: Some("transitions.retract_mm"),
+                    velocity: &velocity,
+                    acceleration: &acceleration,
+                    jerk: &jerk,
+                    period: "motion.period_s",
+                },
+            );
+            Err(ScanError::Budget {
+                keys,
+                message: format!(
+                    "a retract (and an approach) needs {} ticks, beyond the limit of {limit} ticks of a leg: {why}",
+                    crate::profile::tick_count(ticks)
+                ),
+            })
+        }
+        Err(e) => Err(e.into()),
     }
 }
 

@@ -21,7 +21,8 @@
 //! `axes.rs`, `cscan.rs`), with the plan's. The layout mirrors the planner's (`planner/`),
 //! bottom first; a file imports only from the ones above it in this list (`tests/layers.rs`,
 //! `SCAN_FLOORS`, holds it):
-//! - `error.rs`: [`ScanError`], [`SurfaceError`](error::SurfaceError).
+//! - `error.rs`: [`ScanError`], [`SurfaceError`](error::SurfaceError); `caps.rs`: the caps
+//!   on a scan's ticks, lines and tables' bytes ([`caps::ScanCaps`]).
 //! - `checks.rs`: a measured maximum or range against its limit.
 //! - `sections.rs`: the measured sections read and fitted; `surface.rs`: the surface between
 //!   them; `index.rs`: lines interpolated between them at `cscan.index_mm`.
@@ -35,7 +36,9 @@
 //! - `legs.rs`: retract, transit and approach between lines; `layout.rs`: the lines' ends,
 //!   their axes placed, the legs built (the lines themselves are planned in parallel here, in
 //!   `Scan::plan`).
-//! - `cscan/`: the C-scan's pulses, spacing, grid and summary block.
+//! - `cscan/`: the C-scan's pulses, spacing, grid and summary block; `budget.rs`: the scan's
+//!   lines, ticks and bytes estimated from the lines' probe tables before any line is planned,
+//!   against the caps.
 //! - `ticks.rs`: the stitched [`ScanTicks`], the rows of `scan.csv`.
 //! - `slowdown.rs`: `robot.auto_slow` in a scan.
 //! - `summary/`: the `summary.json` types (`json.rs`) and their building (`build.rs`).
@@ -44,6 +47,8 @@
 //! The files are written by `write/scan.rs`; the figures and page are drawn by `report/scan_*.rs`.
 
 pub mod axes;
+mod budget;
+pub mod caps;
 pub mod checks;
 pub mod cscan;
 pub mod error;
@@ -76,7 +81,7 @@ use cscan::grid::{self as acquisition, GridLine};
 use cscan::{spacing::PairSpacing, PulseLine, ScanPulses};
 use layout::{build_legs, line_ends, place_axes};
 use legs::Leg;
-use line::one::{plan_one, Planned};
+use line::one::{plan_one, prepare_line, Planned, Prepared};
 use line::{LineGeometry, LineSlowing, ProbeTable};
 use slowdown::{slow_for_robot, ROBOT_ROUNDS};
 use summary::build::summarise;
@@ -89,7 +94,7 @@ struct LineData {
     u_end: f64,
     normal_sign: f64,
     x_sense: f64,
-    table: ProbeTable,
+    table: std::sync::Arc<ProbeTable>,
     profile: crate::profile::Profile,
     axes: LineAxes,
     /// With `[cscan]`: its surface arc table, place across the part and first tick.
@@ -150,13 +155,15 @@ impl Scan {
         mut setup: ScanSetup,
         line_planned: &(dyn Fn(usize) + Sync),
     ) -> Result<Scan, ScanError> {
+        let caps = caps::ScanCaps::from_env()?;
         // cscan.index_mm: the lines at that spacing, interpolated between the measured sections
         let measured_sections = setup.sections.len();
         if let (Some(index_mm), true) = (
             setup.cscan.and_then(|c| c.index_mm),
             setup.sections.len() >= 2,
         ) {
-            setup.sections = index::interpolate(&setup.sections, index_mm, &setup.fit_spec)?;
+            setup.sections =
+                index::interpolate(&setup.sections, index_mm, &setup.fit_spec, caps.lines)?;
         }
         if let Some(c) = &setup.cscan {
             acquisition::check_pulse_count(&setup.sections, c)?;
@@ -171,6 +178,15 @@ impl Scan {
         }
         let surface = Surface::of_sections(&setup.sections);
         let ends = line_ends(&setup);
+        // each line's side and probe table, then the scan's size from them, before any line
+        // is planned (budget.rs): the first refusal in scan order
+        let prepared: Vec<Result<Prepared<'_>, ScanError>> = ends
+            .par_iter()
+            .enumerate()
+            .map(|(i, e)| prepare_line(&setup, surface, i, *e))
+            .collect();
+        let prepared: Vec<Prepared<'_>> = prepared.into_iter().collect::<Result<_, _>>()?;
+        budget::check(&setup, &prepared, &caps, measured_sections)?;
         let mut slowing = vec![LineSlowing::default(); n];
         let auto_slow = setup.robot.as_ref().filter(|r| r.auto_slow());
         let mut round = 0;
@@ -178,11 +194,11 @@ impl Scan {
             // every line planned, then the first refusal in scan order: rayon's own Result
             // collect returns whichever error a thread meets first, so the message changed
             // from run to run. Lines the robot did not slow plan as they did the round before.
-            let planned: Vec<Result<Planned<'_>, ScanError>> = ends
+            let planned: Vec<Result<Planned<'_>, ScanError>> = prepared
                 .par_iter()
                 .enumerate()
-                .map(|(i, e)| {
-                    let p = plan_one(&setup, surface, i, *e, &slowing[i]);
+                .map(|(i, p)| {
+                    let p = plan_one(&setup, p, &slowing[i]);
                     if round == 0 {
                         line_planned(n);
                     }

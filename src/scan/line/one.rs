@@ -1,11 +1,13 @@
 //! One line planned whole ([`plan_one`]): which way its normal faces, its probe table, the
 //! pulser's and the robot's caps, its linked axes and its speed plan.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 
 use crate::io::config::SlowdownKind;
 use crate::planner::scaled;
-use crate::profile::Limits;
+use crate::profile::{Limits, Profile, ProfileError};
 use crate::scan::axes::linked::LinkedAxes;
 use crate::scan::error::{ScanError, SurfaceError};
 use crate::scan::setup::ScanSetup;
@@ -21,7 +23,7 @@ use super::speed::plan_line;
 /// One line, planned.
 pub(crate) struct Planned<'a> {
     pub geometry: LineGeometry<'a>,
-    pub table: ProbeTable,
+    pub table: Arc<ProbeTable>,
     pub plan: LinePlan,
     pub start: ProbeSample,
     pub end: ProbeSample,
@@ -40,28 +42,30 @@ pub(crate) struct Planned<'a> {
 /// Samples used to decide which way the normal faces.
 pub(crate) const ORIENTATION_SAMPLES: usize = 65;
 
-/// Plans line `index` whole: which way its normal faces ([`facing_outside`]), its probe table,
-/// the pulser's and the linked axes' limits ([`pulser_limits`], [`linked_limits`]), its speed
-/// plan ([`plan_line`]) and its ends ([`ends`]).
+/// A line before its speed plan: which way its normal faces and its probe table
+/// ([`prepare_line`]); what the scan's estimate reads (`budget.rs`) and [`plan_one`] plans.
+#[derive(Clone)]
+pub(crate) struct Prepared<'a> {
+    pub geometry: LineGeometry<'a>,
+    pub against_outside: usize,
+    /// Shared with the [`Planned`] line (a scan keeps one table a line).
+    pub table: Arc<ProbeTable>,
+    pub travel: i8,
+}
+
+/// Line `index` before its speed plan: which way its normal faces ([`facing_outside`]) and
+/// its probe table.
 ///
 /// # Errors
 /// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
-/// cannot be told or no speed plan keeps the limits, [`ScanError::Grid`] naming
-/// `cscan.max_prf_hz` when the line slowed for the pulser cannot be planned, and the linked
-/// axes' refusals of [`link_line`].
-pub(crate) fn plan_one<'a>(
+/// cannot be told.
+pub(crate) fn prepare_line<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
     index: usize,
     (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
-    robot: &LineSlowing,
-) -> Result<Planned<'a>, ScanError> {
+) -> Result<Prepared<'a>, ScanError> {
     let id = setup.sections[index].id;
-    let surface_err = |e: SurfaceError| ScanError::Surface {
-        line: index,
-        section: id,
-        source: e,
-    };
     let geometry = LineGeometry {
         surface,
         index,
@@ -72,7 +76,42 @@ pub(crate) fn plan_one<'a>(
         probe: setup.probe,
     };
     let (geometry, against_outside) = facing_outside(setup, geometry)?;
-    let table = ProbeTable::build(&geometry).map_err(surface_err)?;
+    let table = ProbeTable::build(&geometry).map_err(|e| ScanError::Surface {
+        line: index,
+        section: id,
+        source: e,
+    })?;
+    Ok(Prepared {
+        geometry,
+        against_outside,
+        table: Arc::new(table),
+        travel,
+    })
+}
+
+/// Plans a prepared line whole: the pulser's and the linked axes' limits ([`pulser_limits`],
+/// [`linked_limits`]), its speed plan ([`plan_line`]) and its ends ([`ends`]).
+///
+/// # Errors
+/// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when no speed
+/// plan keeps the limits, [`ScanError::Grid`] naming `cscan.max_prf_hz` when the line slowed
+/// for the pulser cannot be planned, [`ScanError::Budget`] naming the keys when the line
+/// needs more ticks than a line may have, and the linked axes' refusals of [`link_line`].
+pub(crate) fn plan_one<'a>(
+    setup: &ScanSetup,
+    prepared: &Prepared<'a>,
+    robot: &LineSlowing,
+) -> Result<Planned<'a>, ScanError> {
+    let (geometry, against_outside, travel) =
+        (prepared.geometry, prepared.against_outside, prepared.travel);
+    let table = prepared.table.clone();
+    let index = geometry.index;
+    let id = setup.sections[index].id;
+    let surface_err = |e: SurfaceError| ScanError::Surface {
+        line: index,
+        section: id,
+        source: e,
+    };
     let mut limits = setup.limits;
     let mut caps = robot.clone();
     let pulser = pulser_limits(setup, &geometry, &table, &mut limits, &mut caps);
@@ -103,10 +142,15 @@ pub(crate) fn plan_one<'a>(
                     setup.limits.max_velocity_mm_s * scale
                 ),
             },
-            _ => ScanError::Line {
-                line: index,
-                section: id,
-                message: other.to_string(),
+            _ => match other {
+                LineError::Profile(ProfileError::TooManyTicks { ticks, limit }) => {
+                    too_many_ticks(setup, &table, index, ticks, limit, robot)
+                }
+                other => ScanError::Line {
+                    line: index,
+                    section: id,
+                    message: other.to_string(),
+                },
             },
         },
     })?;
@@ -124,6 +168,64 @@ pub(crate) fn plan_one<'a>(
         pulser,
         linked,
     })
+}
+
+/// A line refused for more ticks than a line may have, by the keys that make it so: the
+/// motion limits, the period and (when the probe path is over ten times the surface's
+/// length) `probe.standoff_mm` when the line at full speed is already too long; else
+/// `robot.auto_slow` when the robot slowed it, else `motion.max_angular_velocity_deg_s`.
+pub(crate) fn too_many_ticks(
+    setup: &ScanSetup,
+    table: &ProbeTable,
+    index: usize,
+    ticks: f64,
+    limit: u64,
+    robot: &LineSlowing,
+) -> ScanError {
+    let id = setup.sections[index].id;
+    let head = format!(
+        "line {index} (section {id}) needs {} ticks, beyond the limit of {limit} ticks of a line",
+        crate::profile::tick_count(ticks)
+    );
+    let length = table.length_mm();
+    if Profile::new(length, &setup.limits).is_ok() {
+        let (keys, why) = if robot.is_slowed() {
+            (
+                "robot.auto_slow",
+                "slowed so that every joint keeps its limits",
+            )
+        } else {
+            (
+                "motion.max_angular_velocity_deg_s",
+                "slowed where it turns faster than that",
+            )
+        };
+        return ScanError::Budget {
+            keys: format!("{keys}, motion.period_s"),
+            message: format!("{head}: {why}"),
+        };
+    }
+    let long_probe = length > 10.0 * table.surface_length_mm;
+    let (keys, why) = crate::profile::explain_ticks(
+        length,
+        &setup.limits,
+        &crate::profile::KeyNames {
+            length: if long_probe {
+                "the probe path (standoff included)"
+            } else {
+                "the probe path"
+            },
+            length_key: long_probe.then_some("probe.standoff_mm"),
+            velocity: "motion.max_velocity_mm_s",
+            acceleration: "motion.max_acceleration_mm_s2",
+            jerk: "motion.max_jerk_mm_s3",
+            period: "motion.period_s",
+        },
+    );
+    ScanError::Budget {
+        keys,
+        message: format!("{head}: {why}"),
+    }
 }
 
 /// Which way is out: the majority, weighted, of [`ORIENTATION_SAMPLES`] samples along the

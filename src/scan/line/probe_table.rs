@@ -40,6 +40,10 @@ pub struct ProbeTable {
     pub max_turn_rad_mm: f64,
     /// Arc length s at the middle of that panel, mm.
     pub max_turn_at_mm: f64,
+    /// The tool's turning along the whole line, rad: the sum over the panels of the angle
+    /// between their end orientations (a lower bound of the turning, to the panels'
+    /// sampling), for the ticks the angular speed limit asks at least (`budget.rs`).
+    pub total_turn_rad: f64,
     /// Arc-weighted mean of the outward normal (unit), part frame.
     pub mean_normal: Vector3<f64>,
     /// Surface length of the line, mm (∫|X'| dv by Simpson on the same panels).
@@ -105,6 +109,7 @@ impl ProbeTable {
         let mut surface_length = 0.0;
         let mut max_turn = 0.0f64;
         let mut max_turn_at = 0.0;
+        let mut total_turn = 0.0;
         let mut normal_sum = prev.surface.normal * 0.0;
         for j in 1..=panels {
             let v = nodes[j];
@@ -117,7 +122,9 @@ impl ProbeTable {
             s.push(s_prev + ds);
             sigma.push(sig);
             surface_length += h / 6.0 * (surf_prev + 4.0 * surf_mid + surf);
-            let turn = so3::distance(&prev.rotation, &here.rotation) / ds;
+            let angle = so3::distance(&prev.rotation, &here.rotation);
+            total_turn += angle;
+            let turn = angle / ds;
             if turn > max_turn {
                 max_turn = turn;
                 max_turn_at = s_prev + 0.5 * ds;
@@ -134,6 +141,7 @@ impl ProbeTable {
             sigma,
             max_turn_rad_mm: max_turn,
             max_turn_at_mm: max_turn_at,
+            total_turn_rad: total_turn,
             mean_normal,
             surface_length_mm: surface_length,
         })

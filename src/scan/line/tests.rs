@@ -510,6 +510,7 @@ fn invert_brackets_the_root_where_newton_is_thrown_out() {
         sigma: sigma.to_vec(),
         max_turn_rad_mm: 0.0,
         max_turn_at_mm: 0.0,
+        total_turn_rad: 0.0,
         mean_normal: Vector3::z(),
         surface_length_mm: 1.0,
     };

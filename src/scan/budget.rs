@@ -1,0 +1,333 @@
+//! A scan's size estimated before any line is planned ([`check`]): its lines, its ticks and
+//! the bytes of its tables, each against its cap ([`ScanCaps`]), refused past it by the keys
+//! that make it so. Planning a line costs a dry run over every one of its ticks, round after
+//! round, so the estimate must not plan: it reads each line's probe table (built already, a
+//! few hundred panels) and closed forms.
+//!
+//! A line takes at least the longest of: its trapezoid (or s-curve) at full speed over its
+//! probe path (`Profile::new`, closed form); its turning over the angular speed limit (the
+//! table's summed panel angles over ω_max, unless a linked rotary turns the part with it);
+//! its pulses over the pulser's rate (the surface length over `cscan.pitch_mm`, over
+//! `cscan.max_prf_hz`). Each leg between lines takes its retract and approach; the transits
+//! are left out (they need the axes placed). So the estimate is a lower bound, up to the
+//! tables' sampling of the turning: on `examples/blade-scan` it is within a few per cent of
+//! the ticks planned (docs/hardening.md, section 10). A single line past
+//! [`crate::tol::MAX_TICKS`] is refused here too, before its slowdown rounds would run.
+
+use crate::profile::{explain_ticks, number, seconds, tick_count, KeyNames, Profile, ProfileError};
+use crate::tick::columns::{self, ColumnType, Table};
+use crate::tol;
+
+use super::caps::{raise_with, ScanCaps, LINES_ENV, OUTPUT_ENV, TICKS_ENV};
+use super::error::ScanError;
+use super::legs::{straight_profile, transition_key};
+use super::line::one::{too_many_ticks, Prepared};
+use super::line::LineSlowing;
+use super::setup::ScanSetup;
+
+/// Bytes of a CSV float column, comma included: ryu's shortest round-trip text of a
+/// full-precision value is 17-20 characters; the example's `scan.csv` averages 17.1 bytes a
+/// column, its `triggers.csv` 16.4.
+const CSV_FLOAT_BYTES: f64 = 18.0;
+/// Bytes of a CSV integer or name column, comma included.
+const CSV_OTHER_BYTES: f64 = 8.0;
+
+/// `x` past `cap`, or not a number (a count that overflowed to NaN is past every cap).
+fn over(x: f64, cap: f64) -> bool {
+    x.is_nan() || x > cap
+}
+
+/// The bytes of a row of `table` as CSV, about.
+fn row_bytes(table: &Table) -> f64 {
+    table
+        .columns
+        .iter()
+        .map(|c| match c.ty {
+            ColumnType::F64 => CSV_FLOAT_BYTES,
+            _ => CSV_OTHER_BYTES,
+        })
+        .sum()
+}
+
+/// What the scan will be, at least.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Lines.
+    pub lines: usize,
+    /// Ticks of the whole scan, at least.
+    pub ticks: f64,
+    /// Pulses of the C-scan (0 without `[cscan]`).
+    pub pulses: f64,
+    /// Bytes of `scan.csv` and `triggers.csv`, about.
+    pub bytes: f64,
+}
+
+/// The ticks of the estimate by what sets them.
+#[derive(Default)]
+struct ByCause {
+    /// Lines at full speed: their profiles' ticks, and their probe paths' length.
+    speed: f64,
+    speed_length_mm: f64,
+    /// Lines held by the angular speed limit: ticks, turning (rad).
+    turn: f64,
+    turn_rad: f64,
+    /// Lines held by the pulser: ticks, pulses.
+    prf: f64,
+    prf_pulses: f64,
+    /// Retracts and approaches.
+    legs: f64,
+}
+
+/// Estimates the scan of `setup` over its `lines` and refuses it past `caps`.
+///
+/// # Errors
+/// [`ScanError::Budget`] naming the keys: a line that needs more than
+/// [`tol::MAX_TICKS`] ticks, or a scan of more lines, ticks or bytes than its cap.
+pub(crate) fn check(
+    setup: &ScanSetup,
+    lines: &[Prepared<'_>],
+    caps: &ScanCaps,
+    measured_sections: usize,
+) -> Result<Estimate, ScanError> {
+    let n = lines.len();
+    if n as u64 > caps.lines {
+        return Err(ScanError::Budget {
+            keys: "[sections]".to_string(),
+            message: format!(
+                "{n} sections make {n} lines, more than the {} a scan may have ({})",
+                caps.lines,
+                raise_with(LINES_ENV, "lines")
+            ),
+        });
+    }
+    let t = setup.limits.period_s;
+    let w = setup.max_angular_velocity_rad_s;
+    let turns_with_part = setup.rotary.as_ref().is_some_and(|r| r.linked());
+    let prf = setup
+        .cscan
+        .and_then(|c| c.max_prf_hz.map(|p| (c.pitch_mm, p)));
+    let mut by = ByCause::default();
+    let mut pulses = 0.0;
+    for p in lines {
+        let index = p.geometry.index;
+        let length = p.table.length_mm();
+        let full = match Profile::new(length, &setup.limits) {
+            Ok(f) => f.n() as f64,
+            Err(ProfileError::TooManyTicks { ticks, limit }) => {
+                return Err(too_many_ticks(
+                    setup,
+                    &p.table,
+                    index,
+                    ticks,
+                    limit,
+                    &LineSlowing::default(),
+                ))
+            }
+            Err(e) => {
+                return Err(ScanError::Line {
+                    line: index,
+                    section: setup.sections[index].id,
+                    message: e.to_string(),
+                })
+            }
+        };
+        let turn = if turns_with_part {
+            0.0
+        } else {
+            p.table.total_turn_rad / (w * t)
+        };
+        let line_pulses = setup.cscan.map_or(0.0, |c| {
+            (p.table.surface_length_mm / c.pitch_mm).floor() + 1.0
+        });
+        pulses += line_pulses;
+        let fire = prf.map_or(0.0, |(_, hz)| line_pulses / (hz * t));
+        let id = setup.sections[index].id;
+        let head = |ticks: f64| {
+            format!(
+                "line {index} (section {id}) needs at least {} ticks, beyond the limit of {} ticks of a line",
+                tick_count(ticks),
+                tol::MAX_TICKS
+            )
+        };
+        if turn >= full && turn >= fire {
+            if over(turn, tol::MAX_TICKS as f64) {
+                return Err(ScanError::Budget {
+                    keys: "motion.max_angular_velocity_deg_s, motion.period_s".to_string(),
+                    message: format!(
+                        "{}: the tool turns by {:.3} deg along it, at most {} deg/s: {}",
+                        head(turn),
+                        p.table.total_turn_rad.to_degrees(),
+                        number(setup.max_angular_velocity_deg_s),
+                        seconds(turn * t)
+                    ),
+                });
+            }
+            by.turn += turn;
+            by.turn_rad += p.table.total_turn_rad;
+        } else if fire >= full {
+            if over(fire, tol::MAX_TICKS as f64) {
+                return Err(ScanError::Budget {
+                    keys: "cscan.max_prf_hz, cscan.pitch_mm, motion.period_s".to_string(),
+                    message: format!(
+                        "{}: its {line_pulses} pulses at most {} Hz take {}",
+                        head(fire),
+                        number(prf.map_or(f64::NAN, |(_, hz)| hz)),
+                        seconds(fire * t)
+                    ),
+                });
+            }
+            by.prf += fire;
+            by.prf_pulses += line_pulses;
+        } else {
+            by.speed += full;
+            by.speed_length_mm += length;
+        }
+    }
+    let retract = straight_profile(&setup.transit_limits, &setup.limits, setup.retract_mm)?
+        .map_or(0.0, |p| p.n() as f64);
+    by.legs = 2.0 * n as f64 * retract;
+    let ticks = by.speed + by.turn + by.prf + by.legs;
+    let mut scan_table = row_bytes(&columns::SCAN);
+    if setup.robot.is_some() {
+        scan_table += row_bytes(&columns::SCAN_JOINTS);
+    }
+    let trigger_row = row_bytes(&columns::TRIGGERS);
+    let bytes = ticks * scan_table + pulses * trigger_row;
+    let estimate = Estimate {
+        lines: n,
+        ticks,
+        pulses,
+        bytes,
+    };
+    let split = format!(
+        "{n} lines: {} ticks at full speed, {} held by the angular speed, {} by the pulser, {} retracting and approaching",
+        tick_count(by.speed),
+        tick_count(by.turn),
+        tick_count(by.prf),
+        tick_count(by.legs)
+    );
+    if over(ticks, caps.ticks as f64) {
+        let (keys, why) = dominant(setup, &by, n > 4 * measured_sections);
+        return Err(ScanError::Budget {
+            keys,
+            message: format!(
+                "the scan needs at least {} ticks ({split}), more than the {} a scan may have ({}): {why}",
+                tick_count(ticks),
+                caps.ticks,
+                raise_with(TICKS_ENV, "ticks")
+            ),
+        });
+    }
+    if over(bytes, caps.output_bytes as f64) {
+        let trigger_bytes = pulses * trigger_row;
+        let (keys, why) = if trigger_bytes > bytes / 2.0 {
+            (
+                "cscan.pitch_mm".to_string(),
+                format!(
+                    "{} pulses every {} mm",
+                    tick_count(pulses),
+                    setup.cscan.map_or(f64::NAN, |c| c.pitch_mm)
+                ),
+            )
+        } else {
+            dominant(setup, &by, n > 4 * measured_sections)
+        };
+        return Err(ScanError::Budget {
+            keys,
+            message: format!(
+                "the scan's tables would take about {:.1} GiB ({} rows of scan.csv of about {scan_table} bytes, {} rows of triggers.csv of about {trigger_row}; {split}), more than the {} MiB allowed ({}): {why}",
+                bytes / (1u64 << 30) as f64,
+                tick_count(ticks),
+                tick_count(pulses),
+                caps.output_bytes >> 20,
+                raise_with(OUTPUT_ENV, "MiB")
+            ),
+        });
+    }
+    Ok(estimate)
+}
+
+/// The keys of the largest share of the estimate, and why.
+/// With `interpolated`, `cscan.index_mm` made most of the lines and is named first.
+fn dominant(setup: &ScanSetup, by: &ByCause, interpolated: bool) -> (String, String) {
+    let t = setup.limits.period_s;
+    let biggest = by.speed.max(by.turn).max(by.prf).max(by.legs);
+    let mut keys: String;
+    let why: String;
+    if biggest == by.turn {
+        keys = "motion.max_angular_velocity_deg_s, motion.period_s".to_string();
+        why = format!(
+            "the lines turn the tool by {:.3} deg in all, at most motion.max_angular_velocity_deg_s = {} deg/s: {} at motion.period_s = {} s",
+            by.turn_rad.to_degrees(),
+            number(setup.max_angular_velocity_deg_s),
+            seconds(by.turn * t),
+            number(t)
+        );
+    } else if biggest == by.prf {
+        keys = "cscan.max_prf_hz, cscan.pitch_mm".to_string();
+        why = format!(
+            "{} pulses at most cscan.max_prf_hz = {} Hz take {}",
+            tick_count(by.prf_pulses),
+            number(setup.cscan.and_then(|c| c.max_prf_hz).unwrap_or(f64::NAN)),
+            seconds(by.prf * t)
+        );
+    } else if biggest == by.legs {
+        let (tl, ml) = (&setup.transit_limits, &setup.limits);
+        let velocity = transition_key(
+            "transitions.max_velocity_mm_s",
+            tl.max_velocity_mm_s,
+            "motion.max_velocity_mm_s",
+            ml.max_velocity_mm_s,
+        );
+        let acceleration = transition_key(
+            "transitions.max_acceleration_mm_s2",
+            tl.max_acceleration_mm_s2,
+            "motion.max_acceleration_mm_s2",
+            ml.max_acceleration_mm_s2,
+        );
+        let jerk = transition_key(
+            "transitions.max_jerk_mm_s3",
+            tl.max_jerk_mm_s3.unwrap_or(f64::NAN),
+            "motion.max_jerk_mm_s3",
+            ml.max_jerk_mm_s3.unwrap_or(f64::NAN),
+        );
+        let (k, w) = explain_ticks(
+            setup.retract_mm,
+            tl,
+            &KeyNames {
+                length: "each retract and approach",
+                length_key: Some("transitions.retract_mm"),
+                velocity: &velocity,
+                acceleration: &acceleration,
+                jerk: &jerk,
+                period: "motion.period_s",
+            },
+        );
+        keys = k;
+        why = w;
+    } else {
+        let (k, w) = explain_ticks(
+            by.speed_length_mm,
+            &setup.limits,
+            &KeyNames {
+                length: "the lines' probe paths",
+                length_key: None,
+                velocity: "motion.max_velocity_mm_s",
+                acceleration: "motion.max_acceleration_mm_s2",
+                jerk: "motion.max_jerk_mm_s3",
+                period: "motion.period_s",
+            },
+        );
+        keys = k;
+        why = w;
+    }
+    if let Some(index_mm) = setup
+        .cscan
+        .and_then(|c| c.index_mm)
+        .filter(|_| interpolated)
+    {
+        keys = format!("cscan.index_mm, {keys}");
+        return (keys, format!("lines every {index_mm} mm; {why}"));
+    }
+    (keys, why)
+}

@@ -1,0 +1,73 @@
+//! The caps on a whole scan ([`ScanCaps`]): its ticks, its lines and the bytes of its tables.
+//! One line keeps [`crate::tol::MAX_TICKS`] for itself; these bound the scan they add up to,
+//! so that a config whose scan would run for days or fill a disk (`cscan.max_prf_hz = 1e-3`:
+//! 2.5e9 ticks, about 1 TB of `scan.csv`) is refused before it is planned, naming the key
+//! that makes it so (`budget.rs` estimates; docs/hardening.md lists the caps).
+//!
+//! Each cap has a default and an environment variable that sets it, as the input files' caps
+//! have theirs (`LIEPLAN_MAX_INPUT_MIB`, `src/input.rs`): [`TICKS_ENV`], [`LINES_ENV`],
+//! [`OUTPUT_ENV`], each a whole number > 0.
+
+use super::error::ScanError;
+
+/// The environment variable of the ticks of a scan (a whole number).
+pub const TICKS_ENV: &str = "LIEPLAN_MAX_SCAN_TICKS";
+/// The environment variable of the lines of a scan (a whole number).
+pub const LINES_ENV: &str = "LIEPLAN_MAX_SCAN_LINES";
+/// The environment variable of the bytes of a scan's tables, in MiB (a whole number).
+pub const OUTPUT_ENV: &str = "LIEPLAN_MAX_SCAN_OUTPUT_MIB";
+
+/// Default ticks of a scan: as many as one plan may have (about 28 h at 1 ms, 111 h at 4 ms).
+pub const DEFAULT_TICKS: u64 = crate::tol::MAX_TICKS;
+/// Default lines of a scan (was `index::MAX_LINES`, for `cscan.index_mm` alone).
+pub const DEFAULT_LINES: u64 = 100_000;
+/// Default size of a scan's tables (`scan.csv` and `triggers.csv`), MiB: 16 GiB.
+pub const DEFAULT_OUTPUT_MIB: u64 = 16 * 1024;
+
+const MIB: u64 = 1 << 20;
+
+/// The caps in force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ScanCaps {
+    /// Most ticks of a scan ([`TICKS_ENV`]).
+    pub ticks: u64,
+    /// Most lines of a scan ([`LINES_ENV`]).
+    pub lines: u64,
+    /// Most bytes of a scan's tables ([`OUTPUT_ENV`], in MiB there).
+    pub output_bytes: u64,
+}
+
+impl ScanCaps {
+    /// The caps: each environment variable when set, else its default.
+    ///
+    /// # Errors
+    /// [`ScanError::Budget`] naming the variable when it is set but not a whole number > 0.
+    pub fn from_env() -> Result<ScanCaps, ScanError> {
+        let output_mib = read(OUTPUT_ENV, DEFAULT_OUTPUT_MIB, u64::MAX / MIB)?;
+        Ok(ScanCaps {
+            ticks: read(TICKS_ENV, DEFAULT_TICKS, u64::MAX)?,
+            lines: read(LINES_ENV, DEFAULT_LINES, usize::MAX as u64)?,
+            output_bytes: output_mib * MIB,
+        })
+    }
+}
+
+fn read(var: &'static str, default: u64, most: u64) -> Result<u64, ScanError> {
+    let bad = |v: &str| ScanError::Budget {
+        keys: format!("the environment variable {var}"),
+        message: format!("\"{}\" is not a whole number > 0", crate::quote::quoted(v)),
+    };
+    match std::env::var(var) {
+        Err(std::env::VarError::NotPresent) => Ok(default),
+        Ok(v) => match v.trim().parse::<u64>() {
+            Ok(n) if n > 0 && n <= most => Ok(n),
+            _ => Err(bad(&v)),
+        },
+        Err(std::env::VarError::NotUnicode(_)) => Err(bad("(not UTF-8)")),
+    }
+}
+
+/// "raise it with the environment variable VAR=<n>", the end of every refusal by a cap.
+pub fn raise_with(var: &str, unit: &str) -> String {
+    format!("raise it with the environment variable {var}=<{unit}>")
+}
