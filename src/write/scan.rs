@@ -4,8 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
-
 use crate::io::output::{OutputDir, OutputError};
 use crate::io::parquet::TableKind;
 use crate::io::sink::Table;
@@ -101,12 +99,12 @@ impl Scan {
         }
         if options.report {
             let n = self.summary().per_line.len();
-            let measured: Vec<Vector3<f64>> = self
-                .setup()
-                .sections
-                .iter()
-                .flat_map(|s| s.points.iter().copied())
-                .collect();
+            // every stride-th point of the sections' points in order, as raster_svg would
+            // take them from all of them (it then takes every one): no copy of them all
+            let measured = crate::report::view3d::every_nth(
+                self.setup().sections.iter().map(|s| s.points.as_slice()),
+                scan_figure::MAX_FIGURE_POINTS,
+            );
             let svg = scan_figure::raster_svg(
                 &measured,
                 &self.figure_path,

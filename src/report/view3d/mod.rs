@@ -219,9 +219,57 @@ pub(crate) fn thin_points(points: &[Vector3<f64>], max: usize) -> Vec<f64> {
     out
 }
 
+/// The points `p_0, p_s, p_2s, …` of the concatenation of `parts`, s = ⌈n/max⌉ (at least 1)
+/// for n points in all: what `iter().step_by(s)` keeps of the whole, without the whole (a
+/// scan of 45,000 interpolated lines has 20 million points). At most `max` points.
+pub(crate) fn every_nth<'a>(
+    parts: impl Iterator<Item = &'a [Vector3<f64>]> + Clone,
+    max: usize,
+) -> Vec<Vector3<f64>> {
+    let total: usize = parts.clone().map(<[_]>::len).sum();
+    let stride = total.div_ceil(max.max(1)).max(1);
+    let mut out = Vec::with_capacity(total.div_ceil(stride));
+    let mut offset = 0; // the index in the whole of each part's first point
+    for part in parts {
+        let first = (stride - offset % stride) % stride;
+        out.extend(part.iter().skip(first).step_by(stride).copied());
+        offset += part.len();
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_nth_keeps_what_step_by_keeps_of_the_whole() {
+        let point = |i: usize| Vector3::new(i as f64, 0.0, 0.0);
+        for sizes in [
+            vec![0usize],
+            vec![5],
+            vec![3, 0, 7, 1, 9],
+            vec![1000, 1, 250, 17],
+        ] {
+            let mut next = 0;
+            let parts: Vec<Vec<Vector3<f64>>> = sizes
+                .iter()
+                .map(|&n| {
+                    let p = (next..next + n).map(point).collect();
+                    next += n;
+                    p
+                })
+                .collect();
+            let whole: Vec<Vector3<f64>> = parts.iter().flatten().copied().collect();
+            for max in [1usize, 2, 3, 7, 100, 5000] {
+                let stride = whole.len().div_ceil(max).max(1);
+                let want: Vec<Vector3<f64>> = whole.iter().step_by(stride).copied().collect();
+                let got = every_nth(parts.iter().map(Vec::as_slice), max);
+                assert_eq!(got, want, "sizes {sizes:?}, max {max}");
+                assert!(got.len() <= max.max(1) || whole.is_empty());
+            }
+        }
+    }
 
     #[test]
     fn sampling_keeps_at_most_max_frames_and_the_last_tick() {

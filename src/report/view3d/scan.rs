@@ -6,9 +6,9 @@
 use nalgebra::Vector3;
 
 use super::{
-    push_arm_point, push_point, repeat_last_arm, round, sampled, step, thin_points, Frames,
-    RotaryView, SurfaceGrid, ToolPath, TrackView, ViewData, MAX_FRAMES, MAX_MEASURED_POINTS,
-    MAX_PATH_POINTS,
+    every_nth, push_arm_point, push_point, repeat_last_arm, round, sampled, step, thin_points,
+    Frames, RotaryView, SurfaceGrid, ToolPath, TrackView, ViewData, MAX_FRAMES,
+    MAX_MEASURED_POINTS, MAX_PATH_POINTS,
 };
 use crate::robot::LINK_POINT_NAMES;
 use crate::scan::ScanSetup;
@@ -145,11 +145,11 @@ impl<'s> ScanView<'s> {
                 push_point(&mut surface, &s.curve.point(u));
             }
         }
-        let measured: Vec<Vector3<f64>> = setup
-            .sections
-            .iter()
-            .flat_map(|s| s.points.iter().copied())
-            .collect();
+        // what thin_points keeps of all the sections' points, without a copy of them all
+        let measured = every_nth(
+            setup.sections.iter().map(|s| s.points.as_slice()),
+            MAX_MEASURED_POINTS,
+        );
         ViewData {
             kind: "scan",
             period_s: setup.limits.period_s,
