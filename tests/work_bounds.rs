@@ -60,23 +60,38 @@ fn run(args: &[&Path], env: &[(&str, &str)], deadline_s: f64) -> Run {
     }
 }
 
-fn example() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan")
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
 }
 
 /// The example's scan config with `from` replaced by `to` (each must occur), its points
 /// read from the example's folder.
 fn scan_config(from: &[&str], to: &[&str]) -> String {
-    let mut text =
-        fs::read_to_string(example().join("blade-scan.toml")).expect("the example's config");
+    example_config("blade-scan", "blade.csv", from, to)
+}
+
+/// The config of `examples/<name>/<name>.toml` with `from` replaced by `to`, its points file
+/// `points` read from its folder.
+fn example_config(name: &str, points: &str, from: &[&str], to: &[&str]) -> String {
+    let dir = example(name);
+    let file = if name == "blade-scan" {
+        dir.join("blade-scan.toml")
+    } else {
+        dir.join(format!("{name}.toml"))
+    };
+    let mut text = fs::read_to_string(file).expect("the example's config");
     for (f, t) in from.iter().zip(to) {
         assert!(text.contains(f), "the example has {f:?}");
         text = text.replacen(f, t, 1);
     }
-    let points = example().join("blade.csv");
+    let path = dir.join(points);
+    let written = format!("points = \"{points}\"");
+    assert!(text.contains(&written), "the example reads {points}");
     text.replacen(
-        "points = \"blade.csv\"",
-        &format!("points = {:?}", points.to_str().expect("a UTF-8 path")),
+        &written,
+        &format!("points = {:?}", path.to_str().expect("a UTF-8 path")),
         1,
     )
 }
@@ -255,6 +270,21 @@ fn a_tiny_angular_speed_limit_is_refused_at_once() {
         );
         refused("scan", name, &text, &[], keys);
     }
+    // linked axes: the limit is on the tool relative to the robot base, which the rotary
+    // turns during the line (examples/blade-wrap); spun as long before
+    let text = example_config(
+        "blade-wrap",
+        "blade-wrap.csv",
+        &["max_angular_velocity_deg_s = 60.0"],
+        &["max_angular_velocity_deg_s = 1e-6"],
+    );
+    refused(
+        "scan",
+        "linked_1e-6",
+        &text,
+        &[],
+        &["motion.max_angular_velocity_deg_s", "line 0 (section 0)"],
+    );
 }
 
 /// `cscan.max_prf_hz = 1e-3` made every line 5e7 ticks (under a line's limit): 2.5e9 ticks

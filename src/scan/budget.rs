@@ -6,7 +6,8 @@
 //!
 //! A line takes at least the longest of: its trapezoid (or s-curve) at full speed over its
 //! probe path (`Profile::new`, closed form); its turning over the angular speed limit (the
-//! table's summed panel angles over ω_max, unless a linked rotary turns the part with it);
+//! table's summed panel angles over ω_max, relative to the robot base when a linked rotary
+//! turns the part during the line);
 //! its pulses over the pulser's rate (the surface length over `cscan.pitch_mm`, over
 //! `cscan.max_prf_hz`). Each leg between lines takes its retract and approach; the transits
 //! are left out (they need the axes placed). So the estimate is a lower bound, up to the
@@ -102,7 +103,6 @@ pub(crate) fn check(
     }
     let t = setup.limits.period_s;
     let w = setup.max_angular_velocity_rad_s;
-    let turns_with_part = setup.rotary.as_ref().is_some_and(|r| r.linked());
     let prf = setup
         .cscan
         .and_then(|c| c.max_prf_hz.map(|p| (c.pitch_mm, p)));
@@ -131,11 +131,7 @@ pub(crate) fn check(
                 })
             }
         };
-        let turn = if turns_with_part {
-            0.0
-        } else {
-            p.table.total_turn_rad / (w * t)
-        };
+        let turn = p.turn_rad / (w * t);
         let line_pulses = setup.cscan.map_or(0.0, |c| {
             (p.table.surface_length_mm / c.pitch_mm).floor() + 1.0
         });
@@ -156,14 +152,14 @@ pub(crate) fn check(
                     message: format!(
                         "{}: the tool turns by {:.3} deg along it, at most {} deg/s: {}",
                         head(turn),
-                        p.table.total_turn_rad.to_degrees(),
+                        p.turn_rad.to_degrees(),
                         number(setup.max_angular_velocity_deg_s),
                         seconds(turn * t)
                     ),
                 });
             }
             by.turn += turn;
-            by.turn_rad += p.table.total_turn_rad;
+            by.turn_rad += p.turn_rad;
         } else if fire >= full {
             if over(fire, tol::MAX_TICKS as f64) {
                 return Err(ScanError::Budget {

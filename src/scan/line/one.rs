@@ -51,14 +51,20 @@ pub(crate) struct Prepared<'a> {
     /// Shared with the [`Planned`] line (a scan keeps one table a line).
     pub table: Arc<ProbeTable>,
     pub travel: i8,
+    /// The laws of its linked axes (`rotary.mode` / `track.mode` = "linked").
+    pub linked: Option<LinkedAxes>,
+    /// The tool's turning along the line relative to the robot base, rad (what the angular
+    /// speed limit bounds): the table's panel angles, the linked rotary's turning included.
+    pub turn_rad: f64,
 }
 
-/// Line `index` before its speed plan: which way its normal faces ([`facing_outside`]) and
-/// its probe table.
+/// Line `index` before its speed plan: which way its normal faces ([`facing_outside`]), its
+/// probe table, its linked axes' laws ([`link_line`]) and its turning relative to the robot
+/// base.
 ///
 /// # Errors
 /// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
-/// cannot be told.
+/// cannot be told, and the linked axes' refusals of [`link_line`].
 pub(crate) fn prepare_line<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
@@ -76,17 +82,47 @@ pub(crate) fn prepare_line<'a>(
         probe: setup.probe,
     };
     let (geometry, against_outside) = facing_outside(setup, geometry)?;
-    let table = ProbeTable::build(&geometry).map_err(|e| ScanError::Surface {
+    let surface_err = |e| ScanError::Surface {
         line: index,
         section: id,
         source: e,
-    })?;
+    };
+    let table = ProbeTable::build(&geometry).map_err(surface_err)?;
+    // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line
+    let frame = line_frame(setup, index);
+    let linked = link_line(setup, &geometry, &table, id, &frame)?;
+    let turn_rad = match &linked {
+        Some(l) => base_turn(&geometry, &table, l).map_err(surface_err)?,
+        None => table.total_turn_rad,
+    };
     Ok(Prepared {
         geometry,
         against_outside,
         table: Arc::new(table),
         travel,
+        linked,
+        turn_rad,
     })
+}
+
+/// The tool's turning relative to the robot base along a linked line, rad: the angles between
+/// the orientations R_a(θ(s))·R at the table's nodes, summed (as the table sums R's).
+fn base_turn(
+    geometry: &LineGeometry<'_>,
+    table: &ProbeTable,
+    linked: &LinkedAxes,
+) -> Result<f64, SurfaceError> {
+    let mut cursor = LineCursor::new(*geometry, table);
+    let mut prev = None;
+    let mut turn = 0.0;
+    for &s in &table.s {
+        let here = linked.base_rotation(s, &cursor.at(s)?.rotation);
+        if let Some(p) = prev {
+            turn += crate::so3::distance(&p, &here);
+        }
+        prev = Some(here);
+    }
+    Ok(turn)
 }
 
 /// Plans a prepared line whole: the pulser's and the linked axes' limits ([`pulser_limits`],
@@ -96,7 +132,7 @@ pub(crate) fn prepare_line<'a>(
 /// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when no speed
 /// plan keeps the limits, [`ScanError::Grid`] naming `cscan.max_prf_hz` when the line slowed
 /// for the pulser cannot be planned, [`ScanError::Budget`] naming the keys when the line
-/// needs more ticks than a line may have, and the linked axes' refusals of [`link_line`].
+/// needs more ticks than a line may have.
 pub(crate) fn plan_one<'a>(
     setup: &ScanSetup,
     prepared: &Prepared<'a>,
@@ -115,11 +151,9 @@ pub(crate) fn plan_one<'a>(
     let mut limits = setup.limits;
     let mut caps = robot.clone();
     let pulser = pulser_limits(setup, &geometry, &table, &mut limits, &mut caps);
-    // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line, and
-    // the speed limit along it, acceleration limit or whole-line scale that keeps them within
-    // their own limits
-    let frame = line_frame(setup, index);
-    let linked = link_line(setup, &geometry, &table, id, &frame)?;
+    // the linked axes' speed limit along the line, acceleration limit or whole-line scale
+    // that keeps them within their own limits
+    let linked = prepared.linked.clone();
     if let Some(l) = &linked {
         linked_limits(setup, l, &mut limits, &mut caps);
     }
