@@ -396,3 +396,23 @@ fn the_estimate_is_a_close_lower_bound() {
         ],
     );
 }
+
+/// `lieplan --help` names the caps, their defaults (`scan::caps`) and their variables.
+#[test]
+fn the_help_names_the_scan_caps() {
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .arg("--help")
+        .output()
+        .expect("the binary runs");
+    let help = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "100000000 ticks",
+        "100000 lines",
+        "16384 MiB of tables",
+        "LIEPLAN_MAX_SCAN_TICKS",
+        "LIEPLAN_MAX_SCAN_LINES",
+        "LIEPLAN_MAX_SCAN_OUTPUT_MIB",
+    ] {
+        assert!(help.contains(want), "{want}: {help}");
+    }
+}
