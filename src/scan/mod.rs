@@ -180,10 +180,12 @@ impl Scan {
         let ends = line_ends(&setup);
         // each line's side and probe table, then the scan's size from them, before any line
         // is planned (budget.rs): the first refusal in scan order
+        // the track's reference reads every section: once, not once a line (O(lines²))
+        let reference_mm = line::link::unrotated_reference(&setup);
         let prepared: Vec<Result<Prepared<'_>, ScanError>> = ends
             .par_iter()
             .enumerate()
-            .map(|(i, e)| prepare_line(&setup, surface, i, *e))
+            .map(|(i, e)| prepare_line(&setup, surface, reference_mm, i, *e))
             .collect();
         let prepared: Vec<Prepared<'_>> = prepared.into_iter().collect::<Result<_, _>>()?;
         budget::check(&setup, &prepared, &caps, measured_sections)?;

@@ -369,10 +369,11 @@ pub(crate) fn unrotated_reference(setup: &ScanSetup) -> Vector3<f64> {
         })
 }
 
-/// Line `index`'s per-line track position (its unrotated centroid) and the track's reference:
-/// where the default beam direction starts, and what the linked track law is measured from.
-pub(crate) fn line_frame(setup: &ScanSetup, index: usize) -> LineFrame {
-    let reference_mm = unrotated_reference(setup);
+/// Line `index`'s per-line track position (its unrotated centroid) and the track's reference
+/// (`reference_mm`, [`unrotated_reference`], computed once for all lines: it reads every
+/// section): where the default beam direction starts, and what the linked track law is
+/// measured from.
+pub(crate) fn line_frame(setup: &ScanSetup, index: usize, reference_mm: Vector3<f64>) -> LineFrame {
     let track_mm = setup.track.as_ref().map_or(0.0, |t| {
         track_position(t, &centroid(&setup.sections[index].points), &reference_mm)
     });

@@ -60,7 +60,7 @@ pub(crate) struct Prepared<'a> {
 
 /// Line `index` before its speed plan: which way its normal faces ([`facing_outside`]), its
 /// probe table, its linked axes' laws ([`link_line`]) and its turning relative to the robot
-/// base.
+/// base. `reference_mm` is the track's reference ([`super::link::unrotated_reference`]).
 ///
 /// # Errors
 /// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
@@ -68,6 +68,7 @@ pub(crate) struct Prepared<'a> {
 pub(crate) fn prepare_line<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
+    reference_mm: Vector3<f64>,
     index: usize,
     (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
 ) -> Result<Prepared<'a>, ScanError> {
@@ -89,7 +90,7 @@ pub(crate) fn prepare_line<'a>(
     };
     let table = ProbeTable::build(&geometry).map_err(surface_err)?;
     // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line
-    let frame = line_frame(setup, index);
+    let frame = line_frame(setup, index, reference_mm);
     let linked = link_line(setup, &geometry, &table, id, &frame)?;
     let turn_rad = match &linked {
         Some(l) => base_turn(&geometry, &table, l).map_err(surface_err)?,
