@@ -105,7 +105,8 @@ impl Error {
         // a [cscan] the scan cannot meet: the key is named, the file with it
         let grid = matches!(
             self,
-            Error::Scan(ScanError::Grid { .. } | ScanError::Key { .. })
+            Error::Scan(ScanError::Grid { .. } | ScanError::Budget { .. } | ScanError::Key { .. })
+                | Error::Plan(PlanError::TooManyTicks { .. })
         );
         match limit {
             Some(LimitError::JointLimit { violation, .. }) => {
