@@ -310,3 +310,38 @@ fn a_scan_smoothing_too_large_for_the_points_is_refused_by_its_key() {
     assert!(!out.exists());
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `sections.noise_mm = 0` makes the smoothing spline follow 5 µm of laser noise, the
+/// surface's normals swing and the first line's tool orientation jumps: refused naming
+/// `sections.noise_mm` (issue 35: it blamed `cscan.max_prf_hz`, the line having been
+/// slowed for the pulser first, which no slowing can mend).
+#[test]
+fn a_noise_of_zero_on_noisy_points_is_refused_by_its_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let dir = scratch("noise-zero-scan", Scratch::Empty);
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    let from = "fit = \"polynomial\"\ndegree = 5                          # the suction side from 12 % chord is a graph over y\naxis = \"y\"";
+    assert!(text.contains(from));
+    fs::write(
+        dir.join("scan.toml"),
+        text.replacen(from, "fit = \"smoothing-spline\"\nnoise_mm = 0.0", 1),
+    )
+    .unwrap();
+    fs::copy(root.join("blade.csv"), dir.join("blade.csv")).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("scan.toml: sections.noise_mm: line 0 (section 0): the tool orientation changes by nearly a step"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("max_prf_hz"), "{stderr}");
+    assert!(!out.exists());
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -775,14 +775,16 @@ fn scan_refusal(config: &str) -> String {
 /// lowered its angular speed from 767 to 474 deg/s, and each further round cut the speed
 /// 5-fold more (13.8 million ticks by the 5th round, 35 s) before another refusal. No speed
 /// keeps the limit there: the scan is refused at the first round that shows it, naming the
-/// line, where, and by how much (docs/hardening.md, finding 11).
+/// line, where, and by how much (docs/hardening.md, finding 11), and the fit's key with the
+/// config file (the surface's kink is the fit's, issue 35).
 #[test]
 fn an_orientation_step_on_a_scan_line_is_refused_not_slowed_for_ever() {
     let stderr = scan_refusal("fuzz_scan_kink.toml");
     assert!(
-        stderr.starts_with(
-            "error: line 3 (section 3): the tool orientation changes by nearly a step at 475.1"
-        ),
+        stderr.starts_with("error: ")
+            && stderr.contains(
+                "fuzz_scan_kink.toml: sections.fit: line 3 (section 3): the tool orientation changes by nearly a step at 475.1"
+            ),
         "{stderr}"
     );
     // the local slowdown's first round (the default) caps the tick where it turns fastest
@@ -835,9 +837,10 @@ fn the_fuzzed_spikes_are_rejected_and_the_scans_plan() {
 fn a_folded_scan_surface_is_refused_at_once() {
     let stderr = scan_refusal("fuzz_scan_fold.toml");
     assert!(
-        stderr.starts_with(
-            "error: line 0 (section 0): the tool orientation changes by nearly a step at 9.23"
-        ),
+        stderr.starts_with("error: ")
+            && stderr.contains(
+                "fuzz_scan_fold.toml: sections.fit: line 0 (section 0): the tool orientation changes by nearly a step at 9.23"
+            ),
         "{stderr}"
     );
 }

@@ -169,6 +169,12 @@ pub(crate) fn plan_one<'a>(
     )
     .map_err(|e| match e {
         LineError::Surface(s) => surface_err(s),
+        // a kink or fold of the fitted surface: no speed helps, the fit's key is at fault
+        // (not cscan.max_prf_hz, even when the line was slowed for the pulser)
+        step @ LineError::OrientationStep { .. } => ScanError::Key {
+            key: fit_key(&setup.fit_spec),
+            message: format!("line {index} (section {id}): {step}"),
+        },
         other => match pulser {
             Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
                 key: "cscan.max_prf_hz",
@@ -382,4 +388,19 @@ fn ends(
         None
     };
     Ok((start, end, slowdown_point))
+}
+
+/// The `[sections]` key that sets how closely the fitted surface follows the points, named
+/// when the surface has a kink or fold no speed can follow: `noise_mm` or `smoothing` for a
+/// smoothing spline (the one given; `smoothing` for its default, "auto"), else `fit`.
+fn fit_key(spec: &crate::path::FitSpec) -> &'static str {
+    use crate::path::{FitSpec, Smoothing};
+    match spec {
+        FitSpec::SmoothingSpline {
+            smoothing: Smoothing::Noise { .. },
+            ..
+        } => "sections.noise_mm",
+        FitSpec::SmoothingSpline { .. } => "sections.smoothing",
+        _ => "sections.fit",
+    }
 }
