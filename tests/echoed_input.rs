@@ -179,3 +179,35 @@ fn a_megabyte_urdf_joint_name_is_cut_and_controls_escaped() {
     assert!(!e.to_string().bytes().any(|b| b < 0x20), "{e}");
     assert!(e.to_string().contains("\"j\\t\\n\\rk\""), "{e}");
 }
+
+/// A file *name* with ESC and BEL — a config path on the command line, a points file named in
+/// the config with TOML escapes — is echoed escaped too (issue 35's hostile pass: both reached
+/// the terminal raw; only a file's text was escaped).
+#[test]
+fn file_names_with_esc_and_bel_are_escaped() {
+    let dir = scratch("escaped-names", Scratch::Empty);
+    let config = dir.join("missing\u{1b}[2J\u{7}.toml");
+    let o = lieplan(&[
+        "plan",
+        config.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_no_controls(&o.stderr);
+    assert!(
+        names(&o.stderr, "missing\\u{1b}[2J\\u{7}.toml"),
+        "{:?}",
+        o.stderr
+    );
+    let text = PLAN.replace("points.csv", "p\\u001b[2J\\u0007.csv");
+    let (stderr, dir2) = refused("escaped-points-name", b"x,y,z\n", Some(&text));
+    assert_no_controls(&stderr);
+    assert!(
+        names(&stderr, "p\\u{1b}[2J\\u{7}.csv"),
+        "{}",
+        String::from_utf8_lossy(&stderr)
+    );
+    fs::remove_dir_all(&dir).unwrap();
+    fs::remove_dir_all(&dir2).unwrap();
+}

@@ -134,7 +134,7 @@ fn assert_finite(name: &str, out: &Path, notes: &[&str]) {
     for figure in notes {
         let svg = fs::read_to_string(out.join("figures").join(figure)).expect("the figure");
         assert!(
-            svg.contains("beyond the scale, not drawn: limit"),
+            svg.contains("beyond the scale, not drawn: "),
             "{name}: {figure} says which limit it does not draw"
         );
     }
@@ -177,6 +177,29 @@ fn plans_with_limits_of_1e308_write_finite_files() {
     ];
     for (name, edits, notes) in cases {
         let out = run(name, "plan", base, edits);
+        assert_finite(name, &out, notes);
+    }
+    // a robot's joint limits of ±1e308 (the joints' and the speeds' figures drew NaN)
+    let robot: [Case; 2] = [
+        (
+            "plan-joint-speeds",
+            &[(
+                "\nauto_slow = true",
+                "\nauto_slow = true\nmax_joint_velocity_deg_s = [1e308, 1e308, 1e308, 1e308, 1e308, 1e308]",
+            )],
+            &["joint-velocities.svg"],
+        ),
+        (
+            "plan-joint-limits",
+            &[(
+                "\nauto_slow = true",
+                "\nauto_slow = true\njoint_limits_deg = [[-1e308, 1e308], [-1e308, 1e308], [-1e308, 1e308], [-1e308, 1e308], [-1e308, 1e308], [-1e308, 1e308]]",
+            )],
+            &["joints.svg"],
+        ),
+    ];
+    for (name, edits, notes) in robot {
+        let out = run(name, "plan", "line-auto-slow/line-auto-slow.toml", edits);
         assert_finite(name, &out, notes);
     }
 }

@@ -381,8 +381,8 @@ fn interrupted_plan(dir: &Path, out: &Path, signal: &str) -> Option<i32> {
     status.code()
 }
 
-/// SIGTERM, then SIGINT, in the middle of a run: the handler removes every temporary file,
-/// puts the manifest back, and exits with 143 and 130. The folder is exactly as before the
+/// SIGTERM, then SIGINT, then SIGHUP (a closed terminal) in the middle of a run: the handler
+/// removes every temporary file, puts the manifest back, and exits with 143, 130 and 129. The folder is exactly as before the
 /// run. Before, the process died of the signal and left its temporaries (hundreds of MB on a
 /// long run) until the next run.
 #[test]
@@ -392,7 +392,7 @@ fn sigterm_and_sigint_remove_the_temporaries() {
     plan(&config(&dir, "short.toml", 20.0), &out);
     fs::write(out.join("notes.txt"), "the user's").unwrap();
     let before = snapshot(&out);
-    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
         let got = interrupted_plan(&dir, &out, signal);
         assert_eq!(got, Some(code), "SIG{signal}");
         assert!(

@@ -134,6 +134,23 @@ pub enum Command {
     },
 }
 
+/// `line` with every control character escaped as `{:?}` writes it (`\u{1b}`, `\u{7}`):
+/// a path given on the command line or in a config is echoed in an error, and ESC or BEL
+/// bytes in it must not reach the terminal (issue 35). A file's own text is already quoted
+/// by the library, escaped and cut.
+fn without_control_characters(line: &str) -> String {
+    line.chars()
+        .flat_map(|c| {
+            let escaped: Vec<char> = if c.is_control() {
+                c.escape_debug().collect()
+            } else {
+                vec![c]
+            };
+            escaped
+        })
+        .collect()
+}
+
 /// Runs the command line and returns the exit status.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
@@ -146,7 +163,7 @@ pub fn main() -> i32 {
     match execute(cli.command) {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", without_control_characters(&e.to_string()));
             1
         }
     }

@@ -1,12 +1,13 @@
-//! What lieplan does on SIGINT and SIGTERM: one handler for the crate, and a registry of the
+//! What lieplan does on SIGHUP, SIGINT and SIGTERM: one handler for the crate, and a registry of the
 //! files live at that moment, each with its rule.
 //!
 //! Every temporary file an [`super::OutputDir`] creates is registered, under the registry's
 //! lock, in the same step that creates it, and deregistered in the same step that renames it
 //! into place or removes it; a folder with a changed manifest registers how to put the earlier
-//! manifest back. [`clean_up_on_signals`] starts a thread that waits for SIGINT or SIGTERM;
+//! manifest back. [`clean_up_on_signals`] starts a thread that waits for SIGHUP, SIGINT or
+//! SIGTERM (a closed terminal, Ctrl-C, a kill);
 //! on the first it takes the lock (so no file is created or renamed while it works), applies
-//! the rules, and exits with 128 + the signal (130, 143) while still holding the lock.
+//! the rules, and exits with 128 + the signal (129, 130, 143) while still holding the lock.
 //!
 //! The rules, per registered file:
 //!
@@ -131,34 +132,35 @@ pub fn keep_on_signal(flush: impl Fn() + Send + Sync + 'static) -> KeptFile {
     KeptFile(Some(lock().add(Rule::Keep(Box::new(flush)))))
 }
 
-/// Installs the crate's handler of SIGINT and SIGTERM (once; later calls do nothing): a
+/// Installs the crate's handler of SIGHUP, SIGINT and SIGTERM (once; later calls do nothing): a
 /// thread that waits for either, then removes every temporary file lieplan has open, flushes
 /// and keeps the files registered with [`keep_on_signal`], puts each output folder's manifest
-/// back as it was, and exits with status 130 (SIGINT) or 143 (SIGTERM). The `lieplan` command
+/// back as it was, and exits with status 129 (SIGHUP), 130 (SIGINT) or 143 (SIGTERM). The `lieplan` command
 /// calls it first thing; a library user opts in by calling it (and should not if the program
 /// handles these signals itself).
 ///
 /// # Errors
 /// The handler cannot be registered or its thread cannot start.
 pub fn clean_up_on_signals() -> io::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     static INSTALLED: AtomicBool = AtomicBool::new(false);
     if INSTALLED.swap(true, Ordering::SeqCst) {
         return Ok(());
     }
-    let installed = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).and_then(|mut s| {
-        std::thread::Builder::new()
-            .name("lieplan-signals".into())
-            .spawn(move || {
-                if let Some(signal) = s.forever().next() {
-                    let mut registry = lock();
-                    registry.clean_up();
-                    // the lock stays held: nothing is created or renamed after the clean-up
-                    std::process::exit(128 + signal);
-                }
-            })
-            .map(drop)
-    });
+    let installed =
+        signal_hook::iterator::Signals::new([SIGHUP, SIGINT, SIGTERM]).and_then(|mut s| {
+            std::thread::Builder::new()
+                .name("lieplan-signals".into())
+                .spawn(move || {
+                    if let Some(signal) = s.forever().next() {
+                        let mut registry = lock();
+                        registry.clean_up();
+                        // the lock stays held: nothing is created or renamed after the clean-up
+                        std::process::exit(128 + signal);
+                    }
+                })
+                .map(drop)
+        });
     if installed.is_err() {
         INSTALLED.store(false, Ordering::SeqCst);
     }

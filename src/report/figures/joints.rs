@@ -170,9 +170,13 @@ fn joint_panel(rec: &Recorder, trace: &JointTrace, zoomed: bool) -> Panel {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
             (a.min(p.1), b.max(p.1))
         });
+    // a limit beyond the plot's scale (a joint limit of 1e308: unbounded) stays out of the
+    // range, and `limit_line` says so in the title instead of drawing it
+    let extent = dmin.abs().max(dmax.abs()).max(dmax - dmin).max(1.0);
+    let on_scale = |v: f64| v.is_finite() && v.abs() <= LIMIT_SCALE * extent;
     if zoomed {
         panel.y_range = Some(padded((dmin, dmax), 0.08));
-    } else if lo.is_finite() && hi.is_finite() {
+    } else if on_scale(lo) && on_scale(hi) {
         panel.y_range = Some(padded((dmin.min(lo), dmax.max(hi)), 0.08));
     }
     panel.curves.push(Curve {
@@ -185,11 +189,7 @@ fn joint_panel(rec: &Recorder, trace: &JointTrace, zoomed: bool) -> Panel {
         let (ylo, yhi) = panel.y_range.unwrap_or((lo, hi));
         for (v, name) in [(lo, "lower"), (hi, "upper")] {
             if !zoomed || (ylo..=yhi).contains(&v) {
-                panel.ref_lines.push(RefLine::Horizontal(
-                    v,
-                    LIMIT_COLOUR,
-                    format!("{name} limit {}", sig(v, 4)),
-                ));
+                panel.limit_line(v, LIMIT_COLOUR, format!("{name} limit {}", sig(v, 4)));
             }
         }
     }

@@ -28,7 +28,7 @@ use plotters::prelude::RGBColor;
 
 use super::plot::{
     figure, method_colour, method_width, padded, Curve, Label, Mark, Panel, RefLine, Scatter,
-    Segment, AXIS_COLOURS, LIMIT_COLOUR,
+    Segment, AXIS_COLOURS, LIMIT_COLOUR, LIMIT_SCALE,
 };
 use super::recorder::{Recorder, Series};
 use super::{ReportError, ReportInput};
