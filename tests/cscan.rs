@@ -321,8 +321,9 @@ fn invalid_grids_are_refused_by_key() {
     assert!(e.contains("cscan.pitch_mm") && e.contains("pulses"), "{e}");
     // a pulser so slow that the line it slows needs more ticks than a plan may hold
     let e = refusal("bad-slow", &format!("{GRID}max_prf_hz = 1e-6\n"));
+    // (refused before planning, by the line's pulses over the rate: issue 35's estimate)
     assert!(
-        e.contains("cscan.max_prf_hz") && e.contains("slowed for the pulser"),
+        e.contains("cscan.max_prf_hz") && e.contains("pulses at most 1e-6 Hz"),
         "{e}"
     );
     let e = refusal("bad-key", &format!("{GRID}pich_mm = 1.0\n"));

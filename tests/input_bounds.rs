@@ -237,3 +237,31 @@ fn a_urdf_origin_that_overflows_is_refused_naming_file_and_joint() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A points file under the size cap whose one data line is 300 kB (or a file of NUL bytes,
+/// one endless "line") is refused at that line with exit 1, not read whole into memory (the
+/// hostile pass: a 300 MB line took 2.1 GB and aborted). Lines of a real file are far below
+/// the 64 KiB cap.
+#[test]
+fn a_points_line_longer_than_the_cap_is_refused_at_its_line() {
+    let dir = common::scratch("long-line", common::Scratch::Empty);
+    let mut text = String::from("x,y,z\n0,0,0\n");
+    text.push_str(&"1.0,".repeat(75_000));
+    text.push_str("1.0\n");
+    std::fs::write(dir.join("points.csv"), &text).unwrap();
+    let e = lieplan::testing::points::read_points(&dir.join("points.csv")).unwrap_err();
+    assert!(
+        e.to_string().ends_with(
+            "points.csv:3: the line is longer than 65536 bytes: a point's line holds a few numbers"
+        ),
+        "{e}"
+    );
+    std::fs::write(dir.join("zeros.csv"), vec![0u8; 200_000]).unwrap();
+    let e = lieplan::testing::points::read_points(&dir.join("zeros.csv")).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("zeros.csv:1: the line is longer than"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -58,6 +58,18 @@ pub enum PointsError {
         /// The offending text.
         text: String,
     },
+    /// A line longer than [`MAX_LINE_BYTES`](super::MAX_LINE_BYTES): a point's line holds a
+    /// few numbers, and a line of hundreds of MB (a file of NUL bytes, a corrupt export)
+    /// would be held whole, with every field, before any could be refused.
+    #[error("{file}:{line}: the line is longer than {max_bytes} bytes: a point's line holds a few numbers")]
+    LineTooLong {
+        /// The file.
+        file: String,
+        /// Its line (1-based).
+        line: usize,
+        /// The cap, bytes.
+        max_bytes: u64,
+    },
     /// A line with fewer fields than the columns it must have.
     #[error("{file}:{line}: missing {column} value (the line has {found} field(s){})", missing_hint(*.found))]
     MissingColumn {

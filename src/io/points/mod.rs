@@ -16,7 +16,7 @@
 //! 1-based lines of the file. NaN and infinity are refused. Files are streamed line by line:
 //! memory and time are linear in the number of points.
 
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use nalgebra::Vector3;
@@ -154,7 +154,12 @@ fn format_by_extension(path: &Path) -> PointFormat {
     }
 }
 
-/// Parses from any buffered reader, line by line (streaming).
+/// The longest line a points file may have, bytes with its newline (64 KiB): a point's line
+/// holds a few numbers, and a longer one is refused before it is split into fields.
+pub const MAX_LINE_BYTES: u64 = 64 * 1024;
+
+/// Parses from any buffered reader, line by line (streaming), no line longer than
+/// [`MAX_LINE_BYTES`].
 pub fn parse_reader<R: BufRead>(
     mut reader: R,
     source: &str,
@@ -171,7 +176,8 @@ pub fn parse_reader<R: BufRead>(
     let mut out = Builder::new(source);
     loop {
         buf.clear();
-        let n = reader
+        let n = (&mut reader)
+            .take(MAX_LINE_BYTES + 1)
             .read_until(b'\n', &mut buf)
             .map_err(|e| PointsError::Io {
                 file: source.to_string(),
@@ -181,6 +187,13 @@ pub fn parse_reader<R: BufRead>(
             break;
         }
         line += 1;
+        if n as u64 > MAX_LINE_BYTES {
+            return Err(PointsError::LineTooLong {
+                file: source.to_string(),
+                line,
+                max_bytes: MAX_LINE_BYTES,
+            });
+        }
         // Invalid UTF-8 is replaced (and then refused as not a number, the replacement shown).
         let text = String::from_utf8_lossy(&buf);
         let mut data: &str = &text;
