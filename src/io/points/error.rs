@@ -58,7 +58,7 @@ pub enum PointsError {
         /// The offending text.
         text: String,
     },
-    /// A line longer than [`MAX_LINE_BYTES`](super::MAX_LINE_BYTES): a point's line holds a
+    /// A line longer than `MAX_LINE_BYTES` (64 KiB): a point's line holds a
     /// few numbers, and a line of hundreds of MB (a file of NUL bytes, a corrupt export)
     /// would be held whole, with every field, before any could be refused.
     #[error("{file}:{line}: the line is longer than {max_bytes} bytes: a point's line holds a few numbers")]

@@ -159,7 +159,7 @@ fn format_by_extension(path: &Path) -> PointFormat {
 pub const MAX_LINE_BYTES: u64 = 64 * 1024;
 
 /// Parses from any buffered reader, line by line (streaming), no line longer than
-/// [`MAX_LINE_BYTES`].
+/// `MAX_LINE_BYTES`.
 pub fn parse_reader<R: BufRead>(
     mut reader: R,
     source: &str,
