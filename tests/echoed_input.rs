@@ -83,10 +83,12 @@ fn a_points_field_with_esc_is_escaped() {
     );
 }
 
+/// A 60 kB header (under the 64 KiB line cap) is quoted cut to 200 characters; a longer line
+/// is refused by the cap before it is quoted (`tests/input_bounds.rs`).
 #[test]
-fn a_megabyte_points_header_is_cut() {
+fn a_long_points_header_is_cut() {
     let mut text = b"x,y,".to_vec();
-    text.extend(std::iter::repeat_n(b'q', 1 << 20));
+    text.extend(std::iter::repeat_n(b'q', 60_000));
     text.extend_from_slice(b"\n1,2,3\n4,5,6\n7,8,9\n");
     let (stderr, _) = refused("long-header", &text, None);
     assert!(stderr.len() < 1000, "{} bytes", stderr.len());
