@@ -21,7 +21,7 @@ use crate::tol;
 
 use super::caps::{raise_with, ScanCaps, LINES_ENV, OUTPUT_ENV, TICKS_ENV};
 use super::error::ScanError;
-use super::legs::{straight_profile, transition_key};
+use super::legs::{straight_profile, transition_keys};
 use super::line::one::{too_many_ticks, Prepared};
 use super::line::LineSlowing;
 use super::setup::ScanSetup;
@@ -269,24 +269,7 @@ fn dominant(setup: &ScanSetup, by: &ByCause, interpolated: bool) -> (String, Str
         );
     } else if biggest == by.legs {
         let (tl, ml) = (&setup.transit_limits, &setup.limits);
-        let velocity = transition_key(
-            "transitions.max_velocity_mm_s",
-            tl.max_velocity_mm_s,
-            "motion.max_velocity_mm_s",
-            ml.max_velocity_mm_s,
-        );
-        let acceleration = transition_key(
-            "transitions.max_acceleration_mm_s2",
-            tl.max_acceleration_mm_s2,
-            "motion.max_acceleration_mm_s2",
-            ml.max_acceleration_mm_s2,
-        );
-        let jerk = transition_key(
-            "transitions.max_jerk_mm_s3",
-            tl.max_jerk_mm_s3.unwrap_or(f64::NAN),
-            "motion.max_jerk_mm_s3",
-            ml.max_jerk_mm_s3.unwrap_or(f64::NAN),
-        );
+        let [velocity, acceleration, jerk] = transition_keys(tl, ml);
         let (k, w) = explain_ticks(
             setup.retract_mm,
             tl,

@@ -250,19 +250,35 @@ pub fn transit_profile(
     }
 }
 
-/// A transition key, or with the motion key it defaults to when the two values are equal (the
-/// setup keeps the values, not whether the transition's own was given).
-pub(crate) fn transition_key(
-    key: &'static str,
-    transit: f64,
-    motion_key: &'static str,
-    motion: f64,
-) -> String {
-    if transit == motion {
-        format!("{key} (default {motion_key})")
-    } else {
-        key.to_string()
-    }
+/// The transitions' speed, acceleration and jerk keys, each with the motion key it defaults
+/// to when the two values are equal (the setup keeps the values, not whether the
+/// transition's own was given): "transitions.max_velocity_mm_s (default
+/// motion.max_velocity_mm_s)".
+pub(crate) fn transition_keys(transit: &Limits, motion: &Limits) -> [String; 3] {
+    let key = |name: &str, t: f64, m: f64| {
+        if t == m {
+            format!("transitions.{name} (default motion.{name})")
+        } else {
+            format!("transitions.{name}")
+        }
+    };
+    [
+        key(
+            "max_velocity_mm_s",
+            transit.max_velocity_mm_s,
+            motion.max_velocity_mm_s,
+        ),
+        key(
+            "max_acceleration_mm_s2",
+            transit.max_acceleration_mm_s2,
+            motion.max_acceleration_mm_s2,
+        ),
+        key(
+            "max_jerk_mm_s3",
+            transit.max_jerk_mm_s3.unwrap_or(f64::NAN),
+            motion.max_jerk_mm_s3.unwrap_or(f64::NAN),
+        ),
+    ]
 }
 
 /// A straight leg of `length` mm at a fixed pose under `limits` (the retract and the
@@ -283,24 +299,7 @@ pub fn straight_profile(
     match Profile::new(length_mm, limits) {
         Ok(p) => Ok(Some(p)),
         Err(ProfileError::TooManyTicks { ticks, limit }) => {
-            let velocity = transition_key(
-                "transitions.max_velocity_mm_s",
-                limits.max_velocity_mm_s,
-                "motion.max_velocity_mm_s",
-                motion.max_velocity_mm_s,
-            );
-            let acceleration = transition_key(
-                "transitions.max_acceleration_mm_s2",
-                limits.max_acceleration_mm_s2,
-                "motion.max_acceleration_mm_s2",
-                motion.max_acceleration_mm_s2,
-            );
-            let jerk = transition_key(
-                "transitions.max_jerk_mm_s3",
-                limits.max_jerk_mm_s3.unwrap_or(f64::NAN),
-                "motion.max_jerk_mm_s3",
-                motion.max_jerk_mm_s3.unwrap_or(f64::NAN),
-            );
+            let [velocity, acceleration, jerk] = transition_keys(limits, motion);
             let (keys, why) = crate::profile::explain_ticks(
                 length_mm,
                 limits,
