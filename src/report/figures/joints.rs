@@ -172,11 +172,9 @@ fn joint_panel(rec: &Recorder, trace: &JointTrace, zoomed: bool) -> Panel {
         });
     // a limit beyond the plot's scale (a joint limit of 1e308: unbounded) stays out of the
     // range, and `limit_line` says so in the title instead of drawing it
-    let extent = dmin.abs().max(dmax.abs()).max(dmax - dmin).max(1.0);
-    let on_scale = |v: f64| v.is_finite() && v.abs() <= LIMIT_SCALE * extent;
     if zoomed {
         panel.y_range = Some(padded((dmin, dmax), 0.08));
-    } else if on_scale(lo) && on_scale(hi) {
+    } else if on_scale(lo, (dmin, dmax)) && on_scale(hi, (dmin, dmax)) {
         panel.y_range = Some(padded((dmin.min(lo), dmax.max(hi)), 0.08));
     }
     panel.curves.push(Curve {

@@ -27,8 +27,8 @@ use nalgebra::{Rotation3, SymmetricEigen, Vector3};
 use plotters::prelude::RGBColor;
 
 use super::plot::{
-    figure, method_colour, method_width, padded, Curve, Label, Mark, Panel, RefLine, Scatter,
-    Segment, AXIS_COLOURS, LIMIT_COLOUR, LIMIT_SCALE,
+    figure, method_colour, method_width, on_scale, padded, Curve, Label, Mark, Panel, RefLine,
+    Scatter, Segment, AXIS_COLOURS, LIMIT_COLOUR,
 };
 use super::recorder::{Recorder, Series};
 use super::{ReportError, ReportInput};

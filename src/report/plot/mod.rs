@@ -22,7 +22,7 @@ mod ticks;
 use draw::draw_panel;
 use overlay::insert_curves;
 pub(crate) use panel::{
-    padded, Band, Curve, Label, Mark, Panel, RefLine, Scatter, Segment, LIMIT_SCALE,
+    on_scale, padded, Band, Curve, Label, Mark, Panel, RefLine, Scatter, Segment,
 };
 use roundoff::{curve_y_range, roundoff, roundoff_panel};
 pub(crate) use ticks::Ticks;

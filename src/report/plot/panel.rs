@@ -119,13 +119,7 @@ impl Panel {
     /// "unbounded", and drawing it would flatten the data and overflow the range. Call it after
     /// the panel's data are in.
     pub(crate) fn limit_line(&mut self, value: f64, colour: RGBColor, label: String) {
-        let (lo, hi) = self.points_range(|p| p.1);
-        let extent = if lo.is_finite() && hi.is_finite() {
-            lo.abs().max(hi.abs()).max(hi - lo).max(1.0)
-        } else {
-            1.0
-        };
-        if value.is_finite() && value.abs() <= LIMIT_SCALE * extent {
+        if on_scale(value, self.points_range(|p| p.1)) {
             self.ref_lines
                 .push(RefLine::Horizontal(value, colour, label));
         } else if self.title.contains(NOT_DRAWN) {
@@ -190,6 +184,18 @@ impl Panel {
 /// How many times the data's extent a limit line may lie from zero and still be drawn
 /// ([`Panel::limit_line`]): beyond it, the data would be a flat line at the foot of the chart.
 pub(crate) const LIMIT_SCALE: f64 = 1e6;
+
+/// True when a limit at `value` can share a scale with data spanning `(lo, hi)`: finite, and
+/// within [`LIMIT_SCALE`] times the data's extent (its largest magnitude or span, at least 1;
+/// 1 for no finite data).
+pub(crate) fn on_scale(value: f64, (lo, hi): (f64, f64)) -> bool {
+    let extent = if lo.is_finite() && hi.is_finite() {
+        lo.abs().max(hi.abs()).max(hi - lo).max(1.0)
+    } else {
+        1.0
+    };
+    value.is_finite() && value.abs() <= LIMIT_SCALE * extent
+}
 
 /// What a panel's title says of the limits it does not draw.
 const NOT_DRAWN: &str = " — beyond the scale, not drawn: ";
