@@ -281,34 +281,18 @@ fn a_smoothing_too_large_for_the_points_is_refused_by_its_key() {
 /// (issue 35: "blade.csv, section 0: the smoothing spline's system is singular").
 #[test]
 fn a_scan_smoothing_too_large_for_the_points_is_refused_by_its_key() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
-    let dir = scratch("too-smooth-scan", Scratch::Empty);
-    let text = fs::read_to_string(root.join("blade-scan-smoothing.toml")).unwrap();
-    let from = "noise_mm = 0.005";
-    assert!(text.contains(from));
-    fs::write(
-        dir.join("scan.toml"),
-        text.replacen(from, "smoothing = 1e308", 1),
-    )
-    .unwrap();
-    fs::copy(root.join("blade.csv"), dir.join("blade.csv")).unwrap();
-    let out = dir.join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let stderr = scan_refused(
+        "too-smooth-scan",
+        "blade-scan-smoothing.toml",
+        "noise_mm = 0.005",
+        "smoothing = 1e308",
+    );
     assert!(
         stderr.contains(
             "scan.toml: sections.smoothing: blade.csv, section 0: 1e308 mm³ is too large for these points"
         ),
         "{stderr}"
     );
-    assert!(!out.exists());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `sections.noise_mm = 0` makes the smoothing spline follow 5 µm of laser noise, the
@@ -317,16 +301,27 @@ fn a_scan_smoothing_too_large_for_the_points_is_refused_by_its_key() {
 /// slowed for the pulser first, which no slowing can mend).
 #[test]
 fn a_noise_of_zero_on_noisy_points_is_refused_by_its_key() {
+    let stderr = scan_refused(
+        "noise-zero-scan",
+        "blade-scan.toml",
+        "fit = \"polynomial\"\ndegree = 5                          # the suction side from 12 % chord is a graph over y\naxis = \"y\"",
+        "fit = \"smoothing-spline\"\nnoise_mm = 0.0",
+    );
+    assert!(
+        stderr.contains("scan.toml: sections.noise_mm: line 0 (section 0): the tool orientation changes by nearly a step"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("max_prf_hz"), "{stderr}");
+}
+
+/// Scans examples/blade-scan's `config` with `from` replaced by `to` (its blade.csv beside
+/// it) and returns stderr; asserts the refusal's shape (exit 1, one line, no output folder).
+fn scan_refused(name: &str, config: &str, from: &str, to: &str) -> String {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
-    let dir = scratch("noise-zero-scan", Scratch::Empty);
-    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
-    let from = "fit = \"polynomial\"\ndegree = 5                          # the suction side from 12 % chord is a graph over y\naxis = \"y\"";
-    assert!(text.contains(from));
-    fs::write(
-        dir.join("scan.toml"),
-        text.replacen(from, "fit = \"smoothing-spline\"\nnoise_mm = 0.0", 1),
-    )
-    .unwrap();
+    let dir = scratch(name, Scratch::Empty);
+    let text = fs::read_to_string(root.join(config)).unwrap();
+    assert!(text.contains(from), "{name}: {from}");
+    fs::write(dir.join("scan.toml"), text.replacen(from, to, 1)).unwrap();
     fs::copy(root.join("blade.csv"), dir.join("blade.csv")).unwrap();
     let out = dir.join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
@@ -334,14 +329,10 @@ fn a_noise_of_zero_on_noisy_points_is_refused_by_its_key() {
         .arg(&out)
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(
-        stderr.contains("scan.toml: sections.noise_mm: line 0 (section 0): the tool orientation changes by nearly a step"),
-        "{stderr}"
-    );
-    assert!(!stderr.contains("max_prf_hz"), "{stderr}");
-    assert!(!out.exists());
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{name}: {stderr}");
+    assert!(!out.exists(), "{name}: wrote {}", out.display());
     fs::remove_dir_all(&dir).unwrap();
+    stderr
 }
