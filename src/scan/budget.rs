@@ -110,13 +110,13 @@ pub(crate) fn check(
     let mut pulses = 0.0;
     for p in lines {
         let index = p.geometry.index;
-        let length = p.table.length_mm();
+        let length = p.table.facts.length_mm;
         let full = match Profile::new(length, &setup.limits) {
             Ok(f) => f.n() as f64,
             Err(ProfileError::TooManyTicks { ticks, limit }) => {
                 return Err(too_many_ticks(
                     setup,
-                    &p.table,
+                    &p.table.facts,
                     index,
                     ticks,
                     limit,
@@ -133,7 +133,7 @@ pub(crate) fn check(
         };
         let turn = p.turn_rad / (w * t);
         let line_pulses = setup.cscan.map_or(0.0, |c| {
-            (p.table.surface_length_mm / c.pitch_mm).floor() + 1.0
+            (p.table.facts.surface_length_mm / c.pitch_mm).floor() + 1.0
         });
         pulses += line_pulses;
         let fire = prf.map_or(0.0, |(_, hz)| line_pulses / (hz * t));

@@ -6,7 +6,8 @@
 //!
 //! Each cap has a default and an environment variable that sets it, as the input files' caps
 //! have theirs (`LIEPLAN_MAX_INPUT_MIB`, `src/input.rs`): [`TICKS_ENV`], [`LINES_ENV`],
-//! [`OUTPUT_ENV`], each a whole number > 0.
+//! [`OUTPUT_ENV`], each a whole number > 0. [`TABLES_ENV`] is not a cap but a budget: the
+//! memory a scan may keep its lines' tables in (`line/tables.rs`), 0 allowed.
 
 use super::error::ScanError;
 
@@ -17,12 +18,20 @@ pub const LINES_ENV: &str = "LIEPLAN_MAX_SCAN_LINES";
 /// The environment variable of the bytes of a scan's tables, in MiB (a whole number).
 pub const OUTPUT_ENV: &str = "LIEPLAN_MAX_SCAN_OUTPUT_MIB";
 
+/// The environment variable of the memory a scan keeps its lines' tables in, MiB (a whole
+/// number, 0 to keep none: each is then rebuilt when it is needed).
+pub const TABLES_ENV: &str = "LIEPLAN_SCAN_TABLES_MIB";
+
 /// Default ticks of a scan: as many as one plan may have (about 28 h at 1 ms, 111 h at 4 ms).
 pub const DEFAULT_TICKS: u64 = crate::tol::MAX_TICKS;
 /// Default lines of a scan (was `index::MAX_LINES`, for `cscan.index_mm` alone).
 pub const DEFAULT_LINES: u64 = 100_000;
 /// Default size of a scan's tables (`scan.csv` and `triggers.csv`), MiB: 16 GiB.
 pub const DEFAULT_OUTPUT_MIB: u64 = 16 * 1024;
+
+/// Default memory of a scan's kept tables, MiB: every line's for scans of up to about 5,000
+/// lines of 100 mm (13 kB a line), none beyond about 50,000.
+pub const DEFAULT_TABLES_MIB: u64 = 64;
 
 const MIB: u64 = 1 << 20;
 
@@ -35,6 +44,9 @@ pub struct ScanCaps {
     pub lines: u64,
     /// Most bytes of a scan's tables ([`OUTPUT_ENV`], in MiB there).
     pub output_bytes: u64,
+    /// Bytes of memory the lines' probe and arc tables may be kept in ([`TABLES_ENV`]), the
+    /// rest rebuilt when needed.
+    pub tables_bytes: u64,
 }
 
 impl ScanCaps {
@@ -43,24 +55,30 @@ impl ScanCaps {
     /// # Errors
     /// [`ScanError::Budget`] naming the variable when it is set but not a whole number > 0.
     pub fn from_env() -> Result<ScanCaps, ScanError> {
-        let output_mib = read(OUTPUT_ENV, DEFAULT_OUTPUT_MIB, u64::MAX / MIB)?;
+        let output_mib = read(OUTPUT_ENV, DEFAULT_OUTPUT_MIB, u64::MAX / MIB, 1)?;
         Ok(ScanCaps {
-            ticks: read(TICKS_ENV, DEFAULT_TICKS, u64::MAX)?,
-            lines: read(LINES_ENV, DEFAULT_LINES, usize::MAX as u64)?,
+            ticks: read(TICKS_ENV, DEFAULT_TICKS, u64::MAX, 1)?,
+            lines: read(LINES_ENV, DEFAULT_LINES, usize::MAX as u64, 1)?,
             output_bytes: output_mib * MIB,
+            tables_bytes: read(TABLES_ENV, DEFAULT_TABLES_MIB, u64::MAX / MIB, 0)? * MIB,
         })
     }
 }
 
-fn read(var: &'static str, default: u64, most: u64) -> Result<u64, ScanError> {
+/// The whole number in `var`, from `least` to `most`, else `default` when it is not set.
+fn read(var: &'static str, default: u64, most: u64, least: u64) -> Result<u64, ScanError> {
     let bad = |v: &str| ScanError::Budget {
         keys: format!("the environment variable {var}"),
-        message: format!("\"{}\" is not a whole number > 0", crate::quote::quoted(v)),
+        message: format!(
+            "\"{}\" is not a whole number{}",
+            crate::quote::quoted(v),
+            if least > 0 { " > 0" } else { "" }
+        ),
     };
     match std::env::var(var) {
         Err(std::env::VarError::NotPresent) => Ok(default),
         Ok(v) => match v.trim().parse::<u64>() {
-            Ok(n) if n > 0 && n <= most => Ok(n),
+            Ok(n) if n >= least && n <= most => Ok(n),
             _ => Err(bad(&v)),
         },
         Err(std::env::VarError::NotUnicode(_)) => Err(bad("(not UTF-8)")),

@@ -241,17 +241,18 @@ pub fn interpolate(
                 message: e.to_string(),
             })?;
             let fit = FitQuality::new(&fitted.report(), OutlierLines::of(&fitted.rejection, &[]));
-            Ok(MeasuredSection {
-                id: line as i64,
+            // the stations are not kept (a few kB a line instead of tens)
+            Ok(MeasuredSection::new(
+                line as i64,
                 source,
                 points,
-                curve: fitted.curve,
-                fit,
-                interpolated: Some(Between {
+                (fitted.curve, fit),
+                Some(Between {
                     sections: [sections[j].id, sections[j + 1].id],
                     fraction: f,
                 }),
-            })
+                false,
+            ))
         })
         .collect::<Vec<Result<_, _>>>()
         .into_iter()

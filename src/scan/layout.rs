@@ -8,9 +8,10 @@ use nalgebra::Vector3;
 use super::axes::{self, AxesAt, LineAxes};
 use super::error::ScanError;
 use super::legs::{self, Leg, Motion};
-use super::line::link::{centroid, unrotated_reference};
+use super::line::link::unrotated_reference;
 use super::line::one::Planned;
 use super::line::{x_sense, ProbeSample};
+use super::sections::centroid;
 use super::setup::ScanSetup;
 use crate::tick::Phase;
 
@@ -22,7 +23,7 @@ pub(crate) fn line_ends(setup: &ScanSetup) -> Vec<(f64, f64, f64, i8)> {
     let (d0, d1) = first.curve.domain();
     let near = setup
         .start_near_mm
-        .or_else(|| first.points.first().copied())
+        .or(first.first_point_mm)
         .unwrap_or_else(|| first.curve.point(d0));
     let (p0, p1) = (first.curve.point(d0), first.curve.point(d1));
     let reference = if (p1 - near).norm() < (p0 - near).norm() {
@@ -58,7 +59,7 @@ pub(crate) fn place_axes(
 ) -> Result<(Vec<LineAxes>, Vec<String>), ScanError> {
     let mut warnings = Vec::new();
     let n = planned.len();
-    let centroids: Vec<Vector3<f64>> = setup.sections.iter().map(|s| centroid(&s.points)).collect();
+    let centroids: Vec<Vector3<f64>> = setup.sections.iter().map(|s| s.centroid_mm).collect();
     let mut axes = vec![AxesAt::default(); n];
     // the track's reference: given, or the mean of the (unrotated, then rotated) centroids
     let unrotated_reference = unrotated_reference(setup);
@@ -83,7 +84,7 @@ pub(crate) fn place_axes(
             };
             let theta = match axes::facing_angle(
                 rotary,
-                &planned[i].table.mean_normal,
+                &planned[i].table.facts.mean_normal,
                 &face,
                 previous,
             ) {

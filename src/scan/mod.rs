@@ -32,14 +32,16 @@
 //! - `line/`: one scan line (`geometry.rs` the probe's path, `probe_table.rs` its arc length,
 //!   `orientation_step.rs`, `plan.rs`, `slowdown.rs` and `speed.rs` its speed plan and
 //!   slowdown, `surface_arc.rs` and `pulser.rs` the pulser's caps, `link.rs` its linked axes,
-//!   `one.rs` the line planned whole).
+//!   `tables.rs` its tables kept within the scan's budget or rebuilt, `one.rs` the line
+//!   planned whole).
 //! - `legs.rs`: retract, transit and approach between lines; `layout.rs`: the lines' ends,
 //!   their axes placed, the legs built (the lines themselves are planned in parallel here, in
 //!   `Scan::plan`).
 //! - `cscan/`: the C-scan's pulses, spacing, grid and summary block; `budget.rs`: the scan's
 //!   lines, ticks and bytes estimated from the lines' probe tables before any line is planned,
 //!   against the caps.
-//! - `ticks.rs`: the stitched [`ScanTicks`], the rows of `scan.csv`.
+//! - `ticks/`: the stitched [`ScanTicks`], the rows of `scan.csv` (`figure.rs` the tool's path
+//!   kept for the raster figure, at most a bounded number of points).
 //! - `slowdown.rs`: `robot.auto_slow` in a scan.
 //! - `summary/`: the `summary.json` types (`json.rs`) and their building (`build.rs`).
 //! - `mod.rs`: [`Scan`].
@@ -68,6 +70,8 @@ pub use setup::ScanSetup;
 pub use summary::ScanSummary;
 pub use ticks::ScanTicks;
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -78,11 +82,12 @@ use crate::tick::Phase;
 
 use axes::LineAxes;
 use cscan::grid::{self as acquisition, GridLine};
-use cscan::{spacing::PairSpacing, PulseLine, ScanPulses};
+use cscan::{PulseLine, ScanPulses};
 use layout::{build_legs, line_ends, place_axes};
 use legs::Leg;
 use line::one::{plan_one, prepare_line, Planned, Prepared};
-use line::{LineGeometry, LineSlowing, ProbeTable};
+use line::surface_arc::SurfaceArc;
+use line::{share_bytes, LineGeometry, LineSlowing, LineTables};
 use slowdown::{slow_for_robot, ROBOT_ROUNDS};
 use summary::build::summarise;
 use surface::Surface;
@@ -94,10 +99,11 @@ struct LineData {
     u_end: f64,
     normal_sign: f64,
     x_sense: f64,
-    table: std::sync::Arc<ProbeTable>,
+    /// Its tables, kept or rebuilt when its ticks or pulses are iterated (`line/tables.rs`).
+    table: LineTables,
     profile: crate::profile::Profile,
     axes: LineAxes,
-    /// With `[cscan]`: its surface arc table, place across the part and first tick.
+    /// With `[cscan]`: its surface arc table (when kept), place across the part and first tick.
     grid: Option<GridLine>,
 }
 
@@ -115,8 +121,6 @@ pub struct Scan {
     pub(crate) figure_path: Vec<(Phase, Vec<Vector3<f64>>)>,
     /// The sum of the lines' mean outward normals: the side the figure is seen from.
     pub(crate) outside: Vector3<f64>,
-    /// With `[cscan]`: the pairs' spacings, for the coverage map.
-    pairs: Vec<PairSpacing>,
 }
 
 impl Scan {
@@ -182,10 +186,12 @@ impl Scan {
         // is planned (budget.rs): the first refusal in scan order
         // the track's reference reads every section: once, not once a line (O(lines²))
         let reference_mm = line::link::unrotated_reference(&setup);
+        // each line keeps its tables within its share of the budget (line/tables.rs)
+        let share = share_bytes(caps.tables_bytes, n);
         let prepared: Vec<Result<Prepared<'_>, ScanError>> = ends
             .par_iter()
             .enumerate()
-            .map(|(i, e)| prepare_line(&setup, surface, reference_mm, i, *e))
+            .map(|(i, e)| prepare_line(&setup, surface, reference_mm, share, i, *e))
             .collect();
         let prepared: Vec<Prepared<'_>> = prepared.into_iter().collect::<Result<_, _>>()?;
         budget::check(&setup, &prepared, &caps, measured_sections)?;
@@ -252,13 +258,14 @@ impl Scan {
             }
             None => None,
         };
-        let (mut grid_lines, pairs) = match grid {
-            Some(g) => (g.lines.into_iter().map(Some).collect(), g.pairs),
-            None => (vec![None; planned.len()], Vec::new()),
+        // the pairs' spacings are in the summary (the coverage map draws it): not kept
+        let mut grid_lines: Vec<Option<GridLine>> = match grid {
+            Some(g) => g.lines.into_iter().map(Some).collect(),
+            None => vec![None; planned.len()],
         };
         let outside = planned
             .iter()
-            .map(|p| p.table.mean_normal)
+            .map(|p| p.table.facts.mean_normal)
             .sum::<Vector3<f64>>();
         let lines: Vec<LineData> = planned
             .into_iter()
@@ -282,7 +289,6 @@ impl Scan {
             summary,
             figure_path: st.figure_path,
             outside,
-            pairs,
         })
     }
 
@@ -317,14 +323,14 @@ impl Scan {
             .enumerate()
             .map(|(index, l)| ticks::LineRef {
                 geometry: self.geometry(surface, index, l),
-                table: &l.table,
+                table: l.table.clone(),
                 profile: l.profile.clone(),
                 section_id: self.setup.sections[index].id,
                 axes: l.axes.clone(),
             })
             .collect();
         match ticks::ticks(&self.setup, self.setup.robot.as_ref(), lines, &self.legs) {
-            Ok(t) => t,
+            Ok(t) => t.without_figure(),
             Err(e) => ticks::ScanTicks::failed(&self.setup, e),
         }
     }
@@ -334,36 +340,36 @@ impl Scan {
     #[doc(hidden)]
     pub fn pulses(&self) -> ScanPulses<'_> {
         let surface = Surface::of_sections(&self.setup.sections);
-        let (pitch, lines) = match &self.setup.cscan {
-            Some(c) => (
-                c.pitch_mm,
-                self.lines
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(index, l)| {
-                        let g = l.grid.as_ref()?;
-                        Some(PulseLine {
-                            geometry: self.geometry(surface, index, l),
-                            table: &l.table,
-                            arc: &g.arc,
-                            profile: l.profile.clone(),
-                            line: index,
-                            v_mm: g.v_mm,
-                            first_tick: g.first_tick,
-                            axes: l.axes.clone(),
-                        })
-                    })
-                    .collect(),
-            ),
-            None => (1.0, Vec::new()),
+        let Some(c) = &self.setup.cscan else {
+            return ScanPulses::new(
+                Box::new(std::iter::empty()),
+                1.0,
+                self.setup.limits.period_s,
+            );
         };
-        ScanPulses::new(lines, pitch, self.setup.limits.period_s)
-    }
-
-    /// The spacing of every pair of neighbouring lines (empty without `[cscan]`).
-    #[doc(hidden)]
-    pub fn line_spacings(&self) -> &[PairSpacing] {
-        &self.pairs
+        // each line's tables when its pulses start: kept, or built then (line/tables.rs)
+        let lines = self.lines.iter().enumerate().filter_map(move |(index, l)| {
+            let g = l.grid.as_ref()?;
+            let geometry = self.geometry(surface, index, l);
+            let line = l.table.probe(&geometry).map(|table| {
+                let arc = match &g.arc {
+                    Some(a) => Arc::clone(a),
+                    None => Arc::new(SurfaceArc::build(&geometry, &table)),
+                };
+                PulseLine {
+                    geometry,
+                    table,
+                    arc,
+                    profile: l.profile.clone(),
+                    line: index,
+                    v_mm: g.v_mm,
+                    first_tick: g.first_tick,
+                    axes: l.axes.clone(),
+                }
+            });
+            Some(line)
+        });
+        ScanPulses::new(Box::new(lines), c.pitch_mm, self.setup.limits.period_s)
     }
 
     fn geometry<'a>(
@@ -396,7 +402,7 @@ fn line_refs<'a>(
         .enumerate()
         .map(|(i, (p, a))| ticks::LineRef {
             geometry: p.geometry,
-            table: &p.table,
+            table: p.table.clone(),
             profile: p.plan.profile.clone(),
             section_id: setup.sections[i].id,
             axes: a.clone(),

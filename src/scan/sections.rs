@@ -34,8 +34,18 @@ pub struct MeasuredSection {
     pub id: i64,
     /// Where it came from, for messages (`file` or `file, section 12`).
     pub source: String,
-    /// The measured points, mm, in file order.
+    /// The measured points, mm, in file order; empty for a line interpolated on the surface
+    /// (`cscan.index_mm`): its stations are fitted and dropped, so that a scan of many such
+    /// lines keeps a few kB a line (docs/hardening.md §12). What the scan needs of the points
+    /// is kept in the next three fields.
     pub points: Vec<Vector3<f64>>,
+    /// The points' mean, mm (the track's reference and each line's track position).
+    pub centroid_mm: Vector3<f64>,
+    /// The first point, mm (where the first line starts without `start_near_mm`); `None`
+    /// without points.
+    pub first_point_mm: Option<Vector3<f64>>,
+    /// How many points were fitted (the summary's `points`).
+    pub point_count: usize,
     /// The fitted curve.
     pub curve: Curve,
     /// How it fits the points, with the outliers rejected by file line.
@@ -43,6 +53,37 @@ pub struct MeasuredSection {
     /// For a line interpolated on the surface (`cscan.index_mm`): the measured sections it
     /// lies between; `None` for a measured section.
     pub interpolated: Option<Between>,
+}
+
+impl MeasuredSection {
+    /// A fitted section of `points`: their centroid, first point and count taken, the points
+    /// kept when `keep_points` (a measured section's: the figures draw them).
+    pub(super) fn new(
+        id: i64,
+        source: String,
+        points: Vec<Vector3<f64>>,
+        fitted: (Curve, FitQuality),
+        interpolated: Option<Between>,
+        keep_points: bool,
+    ) -> MeasuredSection {
+        let (curve, fit) = fitted;
+        MeasuredSection {
+            id,
+            source,
+            centroid_mm: centroid(&points),
+            first_point_mm: points.first().copied(),
+            point_count: points.len(),
+            points: if keep_points { points } else { Vec::new() },
+            curve,
+            fit,
+            interpolated,
+        }
+    }
+}
+
+/// The mean of `points`, mm (the origin for none).
+pub(crate) fn centroid(points: &[Vector3<f64>]) -> Vector3<f64> {
+    points.iter().sum::<Vector3<f64>>() / points.len().max(1) as f64
 }
 
 /// Every section fitted (in parallel), refused when it has fewer distinct points than the fit
@@ -89,14 +130,14 @@ pub(super) fn fit_sections(
                 &fitted.report(),
                 OutlierLines::of(&fitted.rejection, &lines),
             );
-            Ok(MeasuredSection {
+            Ok(MeasuredSection::new(
                 id,
                 source,
                 points,
-                curve: fitted.curve,
-                fit,
-                interpolated: None,
-            })
+                (fitted.curve, fit),
+                None,
+                true,
+            ))
         })
         // every section fitted, then the first failure in section order: rayon's own
         // collect into a Result returns whichever failure a thread met first

@@ -54,7 +54,7 @@ pub(crate) fn slow_for_robot(
     // successive rounds share their nodes
     let bin_counts: Vec<u64> = lines
         .iter()
-        .map(|l| (l.table.panels() as u64).max(64))
+        .map(|l| (l.table.facts.panels as u64).max(64))
         .collect();
     let mut bins: Vec<Option<CapBins>> = vec![None; lines.len()];
     let mut scales = vec![1.0f64; lines.len()];

@@ -2,6 +2,8 @@
 //! and place across the part, every line's pulses run once for the summary. The maths is in
 //! [`crate::scan::cscan`]'s other files; this one only joins it to the planned lines.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use crate::io::config::Cscan;
@@ -9,6 +11,7 @@ use crate::scan::axes::linked::LineAxes;
 use crate::scan::error::ScanError;
 use crate::scan::line::one::Planned;
 use crate::scan::line::surface_arc::SurfaceArc;
+use crate::scan::line::ProbeTable;
 use crate::scan::setup::ScanSetup;
 
 use super::pulses::{pulse_count, LinePulses, PulseLine, PulseStats};
@@ -18,23 +21,24 @@ use super::summary::{self, CscanSummary, LineFacts};
 /// What the grid keeps per line for writing `triggers.csv` later.
 #[derive(Debug, Clone)]
 pub(crate) struct GridLine {
-    pub arc: SurfaceArc,
+    /// Its surface arc table when the line's tables are kept (`line/tables.rs`), else built
+    /// again when its pulses are written.
+    pub arc: Option<Arc<SurfaceArc>>,
     pub v_mm: f64,
     pub first_tick: u64,
 }
 
-/// The grid of the planned lines: per line its arc table, place and first tick, the pairs'
-/// spacings (for the coverage map) and the summary block.
+/// The grid of the planned lines: per line its arc table, place and first tick, and the
+/// summary block (the pairs' spacings and gaps, which the coverage map draws).
 pub(crate) struct Grid {
     pub lines: Vec<GridLine>,
-    pub pairs: Vec<PairSpacing>,
     pub summary: CscanSummary,
 }
 
-/// The pulse line of a planned line.
+/// The pulse line of a planned line, its tables given.
 pub(crate) fn pulse_line<'a>(
-    p: &'a Planned<'a>,
-    arc: &'a SurfaceArc,
+    p: &Planned<'a>,
+    (table, arc): (Arc<ProbeTable>, Arc<SurfaceArc>),
     line: usize,
     v_mm: f64,
     first_tick: u64,
@@ -42,7 +46,7 @@ pub(crate) fn pulse_line<'a>(
 ) -> PulseLine<'a> {
     PulseLine {
         geometry: p.geometry,
-        table: &p.table,
+        table,
         arc,
         profile: p.plan.profile.clone(),
         line,
@@ -89,25 +93,6 @@ pub(crate) fn measure(
     first_ticks: &[u64],
     measured_sections: usize,
 ) -> Result<Grid, ScanError> {
-    let arcs: Vec<SurfaceArc> = planned
-        .par_iter()
-        .map(|p| SurfaceArc::build(&p.geometry, &p.table))
-        .collect();
-    let total: u64 = arcs
-        .iter()
-        .map(|a| pulse_count(a.length_mm(), cscan.pitch_mm))
-        .fold(0u64, u64::saturating_add);
-    if total > crate::tol::MAX_TICKS {
-        return Err(ScanError::Grid {
-            key: "cscan.pitch_mm",
-            message: format!(
-                "{} mm gives {total} pulses over {:.3} mm of lines, more than the {} allowed: give a larger pitch",
-                cscan.pitch_mm,
-                arcs.iter().map(SurfaceArc::length_mm).sum::<f64>(),
-                crate::tol::MAX_TICKS
-            ),
-        });
-    }
     let surface_err = |i: usize| {
         let id = setup.sections[i].id;
         move |e| ScanError::Surface {
@@ -116,23 +101,77 @@ pub(crate) fn measure(
             source: e,
         }
     };
-    let n = planned.len();
-    let pairs: Vec<PairSpacing> = (0..n.saturating_sub(1))
+    // each line's tables (kept, or built for this pass and dropped after it: line/tables.rs)
+    let tables = |i: usize| -> Result<(Arc<ProbeTable>, Arc<SurfaceArc>), ScanError> {
+        let p = &planned[i];
+        let probe = p.table.probe(&p.geometry).map_err(surface_err(i))?;
+        let arc = Arc::new(SurfaceArc::build(&p.geometry, &probe));
+        Ok((probe, arc))
+    };
+    // first the arcs' lengths, the pulses counted and refused before any is computed
+    let arcs: Vec<(f64, Option<Arc<SurfaceArc>>)> = (0..planned.len())
         .into_par_iter()
         .map(|i| {
-            pair_spacing(
-                &planned[i].geometry,
-                &arcs[i],
-                setup.sections[i + 1].curve.domain(),
-                cscan.pitch_mm,
-                cscan.beam_diameter_mm,
-                cscan.max_spacing_mm(),
-            )
-            .map_err(surface_err(i))
+            let (_, arc) = tables(i)?;
+            Ok((arc.length_mm(), planned[i].table.kept().then_some(arc)))
         })
-        .collect::<Vec<_>>()
+        .collect::<Vec<Result<_, ScanError>>>()
         .into_iter()
         .collect::<Result<_, _>>()?;
+    let total: u64 = arcs
+        .iter()
+        .map(|(length, _)| pulse_count(*length, cscan.pitch_mm))
+        .fold(0u64, u64::saturating_add);
+    if total > crate::tol::MAX_TICKS {
+        return Err(ScanError::Grid {
+            key: "cscan.pitch_mm",
+            message: format!(
+                "{} mm gives {total} pulses over {:.3} mm of lines, more than the {} allowed: give a larger pitch",
+                cscan.pitch_mm,
+                arcs.iter().map(|(length, _)| length).sum::<f64>(),
+                crate::tol::MAX_TICKS
+            ),
+        });
+    }
+    // then each line's pulses and its spacing to the next, from one build of its tables
+    let n = planned.len();
+    let per_line: Vec<(PulseStats, Option<PairSpacing>)> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let (probe, arc) = match &arcs[i].1 {
+                Some(arc) => {
+                    let p = &planned[i];
+                    let probe = p.table.probe(&p.geometry).map_err(surface_err(i))?;
+                    (probe, Arc::clone(arc))
+                }
+                None => tables(i)?,
+            };
+            let pair = (i + 1 < n)
+                .then(|| {
+                    pair_spacing(
+                        &planned[i].geometry,
+                        &arc,
+                        setup.sections[i + 1].curve.domain(),
+                        cscan.pitch_mm,
+                        cscan.beam_diameter_mm,
+                        cscan.max_spacing_mm(),
+                    )
+                    .map_err(surface_err(i))
+                })
+                .transpose()?;
+            // the statistics do not read the line's place or first tick (the rows do)
+            let line = pulse_line(&planned[i], (probe, arc), i, 0.0, 0, axes_at[i].clone());
+            let mut pulses = LinePulses::new(line, cscan.pitch_mm, setup.limits.period_s);
+            for p in pulses.by_ref() {
+                p.map_err(surface_err(i))?;
+            }
+            Ok((pulses.stats(), pair))
+        })
+        .collect::<Vec<Result<_, ScanError>>>()
+        .into_iter()
+        .collect::<Result<_, _>>()?;
+    let (stats, pairs): (Vec<PulseStats>, Vec<Option<PairSpacing>>) = per_line.into_iter().unzip();
+    let pairs: Vec<PairSpacing> = pairs.into_iter().flatten().collect();
     // v_mm: 0 on line 0, then the mean spacing of each pair added
     let mut v = Vec::with_capacity(n);
     v.push(0.0);
@@ -140,33 +179,13 @@ pub(crate) fn measure(
         let last = v[v.len() - 1];
         v.push(last + p.mean_mm);
     }
-    let stats: Vec<PulseStats> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let line = pulse_line(
-                &planned[i],
-                &arcs[i],
-                i,
-                v[i],
-                first_ticks[i],
-                axes_at[i].clone(),
-            );
-            let mut pulses = LinePulses::new(line, cscan.pitch_mm, setup.limits.period_s);
-            for p in pulses.by_ref() {
-                p.map_err(surface_err(i))?;
-            }
-            Ok(pulses.stats())
-        })
-        .collect::<Vec<Result<_, ScanError>>>()
-        .into_iter()
-        .collect::<Result<_, _>>()?;
     let facts: Vec<LineFacts> = planned
         .iter()
         .enumerate()
         .map(|(i, p)| LineFacts {
             section: setup.sections[i].id,
             v_mm: v[i],
-            surface_length_mm: arcs[i].length_mm(),
+            surface_length_mm: arcs[i].0,
             max_ratio: p.pulser.map_or(0.0, |(r, _)| r),
             pulser_speed_scale: p.pulser.map_or(1.0, |(_, s)| s),
         })
@@ -188,15 +207,11 @@ pub(crate) fn measure(
     let lines = arcs
         .into_iter()
         .enumerate()
-        .map(|(i, arc)| GridLine {
+        .map(|(i, (_, arc))| GridLine {
             arc,
             v_mm: v[i],
             first_tick: first_ticks[i],
         })
         .collect();
-    Ok(Grid {
-        lines,
-        pairs,
-        summary,
-    })
+    Ok(Grid { lines, summary })
 }

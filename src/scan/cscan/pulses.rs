@@ -1,6 +1,8 @@
 //! The pulses of a line at a fixed pitch of the beam's surface path ([`LinePulses`]) and of the
 //! whole scan ([`ScanPulses`]), streamed; the derivation is in [`super`]'s module doc.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 
 use crate::profile::Profile;
@@ -30,10 +32,10 @@ pub fn pulse_count(surface_length_mm: f64, pitch_mm: f64) -> u64 {
 pub struct PulseLine<'a> {
     /// The line's geometry.
     pub geometry: LineGeometry<'a>,
-    /// Its probe table.
-    pub table: &'a ProbeTable,
+    /// Its probe table (kept, or built for these pulses: `line/tables.rs`).
+    pub table: Arc<ProbeTable>,
     /// Its surface arc table.
-    pub arc: &'a SurfaceArc,
+    pub arc: Arc<SurfaceArc>,
     /// Its profile as planned.
     pub profile: Profile,
     /// Line number in scan order.
@@ -75,7 +77,7 @@ pub struct LinePulses<'a> {
     count: u64,
     next: u64,
     period_s: f64,
-    cursor: LineCursor<'a>,
+    cursor: LineCursor<'a, Arc<ProbeTable>>,
     warm: Warm,
     arc_hint: usize,
     tick_arc_hint: usize,
@@ -91,7 +93,7 @@ impl<'a> LinePulses<'a> {
     pub fn new(line: PulseLine<'a>, pitch_mm: f64, period_s: f64) -> LinePulses<'a> {
         LinePulses {
             count: pulse_count(line.arc.length_mm(), pitch_mm),
-            cursor: LineCursor::new(line.geometry, line.table),
+            cursor: LineCursor::new(line.geometry, Arc::clone(&line.table)),
             line,
             pitch_mm,
             next: 0,
@@ -267,10 +269,14 @@ impl Iterator for LinePulses<'_> {
     }
 }
 
-/// Streams the pulses of every line in scan order (constant memory): the rows of
-/// `triggers.csv`.
+/// The lines of a [`ScanPulses`], each made when its pulses start (its tables built then when
+/// they are not kept), or the error that stops them.
+pub type PulseLines<'a> = Box<dyn Iterator<Item = Result<PulseLine<'a>, SurfaceError>> + 'a>;
+
+/// Streams the pulses of every line in scan order (constant memory: one line's tables at a
+/// time): the rows of `triggers.csv`.
 pub struct ScanPulses<'a> {
-    lines: std::vec::IntoIter<PulseLine<'a>>,
+    lines: PulseLines<'a>,
     current: Option<LinePulses<'a>>,
     pitch_mm: f64,
     period_s: f64,
@@ -278,9 +284,9 @@ pub struct ScanPulses<'a> {
 
 impl<'a> ScanPulses<'a> {
     /// The pulses of `lines`, in order.
-    pub fn new(lines: Vec<PulseLine<'a>>, pitch_mm: f64, period_s: f64) -> ScanPulses<'a> {
+    pub fn new(lines: PulseLines<'a>, pitch_mm: f64, period_s: f64) -> ScanPulses<'a> {
         ScanPulses {
-            lines: lines.into_iter(),
+            lines,
             current: None,
             pitch_mm,
             period_s,
@@ -298,8 +304,17 @@ impl Iterator for ScanPulses<'_> {
                     return Some(p);
                 }
             }
-            let line = self.lines.next()?;
-            self.current = Some(LinePulses::new(line, self.pitch_mm, self.period_s));
+            match self.lines.next()? {
+                Ok(line) => {
+                    self.current = Some(LinePulses::new(line, self.pitch_mm, self.period_s))
+                }
+                Err(e) => {
+                    // no line after a failed one
+                    self.lines = Box::new(std::iter::empty());
+                    self.current = None;
+                    return Some(Err(e));
+                }
+            }
         }
     }
 }

@@ -23,9 +23,6 @@ use crate::scan::surface::Warm;
 /// Most stations per line pair (bounds the work on a kilometre-long line).
 pub const MAX_STATIONS: usize = 20_000;
 
-/// Points per pair kept for the coverage map, at most.
-pub const MAP_SAMPLES: usize = 400;
-
 /// A u range of line i where the spacing to line i+1 exceeds D·(1 − overlap).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Gap {
@@ -58,8 +55,6 @@ pub struct PairSpacing {
     pub unseen_mm2: f64,
     /// The gaps, in order of u.
     pub gaps: Vec<Gap>,
-    /// (u on line i, spacing) at up to [`MAP_SAMPLES`] stations, for the map.
-    pub samples: Vec<(f64, f64)>,
 }
 
 /// The spacing between line `line` (its geometry and arc table) and the next section
@@ -100,9 +95,7 @@ pub fn pair_spacing(
         area_mm2: 0.0,
         unseen_mm2: 0.0,
         gaps: Vec::new(),
-        samples: Vec::new(),
     };
-    let keep_every = count.div_ceil(MAP_SAMPLES).max(1);
     let mut sum = 0.0;
     let mut open: Option<Gap> = None;
     let mut last_station = 0.0;
@@ -158,9 +151,6 @@ pub fn pair_spacing(
         if d > out.max_mm {
             out.max_mm = d;
             out.max_at = (u_arc, sp.position);
-        }
-        if j % keep_every == 0 || j + 1 == count {
-            out.samples.push((u_arc, d));
         }
         if d > max_mm * (1.0 + 1e-12) {
             let g = open.get_or_insert(Gap {

@@ -10,6 +10,7 @@ use crate::scan::axes::frames::{cell_from_part, track_position, AxesAt};
 use crate::scan::axes::linked::LinkedAxes;
 use crate::scan::axes::spline::AxisSpline;
 use crate::scan::error::ScanError;
+use crate::scan::sections::centroid;
 use crate::scan::setup::ScanSetup;
 
 use super::geometry::LineGeometry;
@@ -364,7 +365,7 @@ pub(crate) fn unrotated_reference(setup: &ScanSetup) -> Vector3<f64> {
         .as_ref()
         .and_then(|t| t.reference_mm)
         .unwrap_or_else(|| {
-            let c: Vec<Vector3<f64>> = setup.sections.iter().map(|s| centroid(&s.points)).collect();
+            let c: Vec<Vector3<f64>> = setup.sections.iter().map(|s| s.centroid_mm).collect();
             centroid(&c)
         })
 }
@@ -375,16 +376,12 @@ pub(crate) fn unrotated_reference(setup: &ScanSetup) -> Vector3<f64> {
 /// measured from.
 pub(crate) fn line_frame(setup: &ScanSetup, index: usize, reference_mm: Vector3<f64>) -> LineFrame {
     let track_mm = setup.track.as_ref().map_or(0.0, |t| {
-        track_position(t, &centroid(&setup.sections[index].points), &reference_mm)
+        track_position(t, &setup.sections[index].centroid_mm, &reference_mm)
     });
     LineFrame {
         track_mm,
         reference_mm,
     }
-}
-
-pub(crate) fn centroid(points: &[Vector3<f64>]) -> Vector3<f64> {
-    points.iter().sum::<Vector3<f64>>() / points.len().max(1) as f64
 }
 
 #[cfg(test)]

@@ -34,10 +34,12 @@ pub(crate) mod pulser;
 pub(crate) mod slowdown;
 mod speed;
 pub mod surface_arc;
+mod tables;
 
 pub use geometry::{x_sense, LineGeometry, ProbeSample};
 pub use plan::LineSlowing;
 pub use probe_table::{LineCursor, ProbeTable};
+pub use tables::{share_bytes, LineTables};
 
 #[cfg(test)]
 pub(super) mod plan_tests;

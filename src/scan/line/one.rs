@@ -1,8 +1,6 @@
 //! One line planned whole ([`plan_one`]): which way its normal faces, its probe table, the
 //! pulser's and the robot's caps, its linked axes and its speed plan.
 
-use std::sync::Arc;
-
 use nalgebra::Vector3;
 
 use crate::io::config::SlowdownKind;
@@ -14,16 +12,18 @@ use crate::scan::setup::ScanSetup;
 use crate::scan::surface::{Surface, Warm};
 
 use super::geometry::{LineGeometry, ProbeSample};
-use super::link::{centroid, line_frame, link_line};
+use super::link::{line_frame, link_line};
 use super::plan::{LineError, LinePlan, LineSlowing};
 use super::probe_table::{LineCursor, ProbeTable};
 use super::pulser::{max_surface_speed_ratio, pulser_cuts, pulser_speed_cap_mm_s, PULSER_MARGIN};
 use super::speed::plan_line;
+use super::tables::{LineTables, TableFacts};
 
 /// One line, planned.
 pub(crate) struct Planned<'a> {
     pub geometry: LineGeometry<'a>,
-    pub table: Arc<ProbeTable>,
+    /// The prepared line's tables (kept or rebuilt: `tables.rs`).
+    pub table: LineTables,
     pub plan: LinePlan,
     pub start: ProbeSample,
     pub end: ProbeSample,
@@ -48,8 +48,9 @@ pub(crate) const ORIENTATION_SAMPLES: usize = 65;
 pub(crate) struct Prepared<'a> {
     pub geometry: LineGeometry<'a>,
     pub against_outside: usize,
-    /// Shared with the [`Planned`] line (a scan keeps one table a line).
-    pub table: Arc<ProbeTable>,
+    /// Shared with the [`Planned`] line (a scan keeps one table a line, or none past its
+    /// budget: `tables.rs`).
+    pub table: LineTables,
     pub travel: i8,
     /// The laws of its linked axes (`rotary.mode` / `track.mode` = "linked").
     pub linked: Option<LinkedAxes>,
@@ -60,7 +61,8 @@ pub(crate) struct Prepared<'a> {
 
 /// Line `index` before its speed plan: which way its normal faces ([`facing_outside`]), its
 /// probe table, its linked axes' laws ([`link_line`]) and its turning relative to the robot
-/// base. `reference_mm` is the track's reference ([`super::link::unrotated_reference`]).
+/// base. `reference_mm` is the track's reference ([`super::link::unrotated_reference`]);
+/// `share_bytes` the line's share of the memory the scan keeps its tables in.
 ///
 /// # Errors
 /// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
@@ -69,6 +71,7 @@ pub(crate) fn prepare_line<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
     reference_mm: Vector3<f64>,
+    share_bytes: usize,
     index: usize,
     (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
 ) -> Result<Prepared<'a>, ScanError> {
@@ -99,7 +102,7 @@ pub(crate) fn prepare_line<'a>(
     Ok(Prepared {
         geometry,
         against_outside,
-        table: Arc::new(table),
+        table: LineTables::new(table, share_bytes),
         travel,
         linked,
         turn_rad,
@@ -141,7 +144,6 @@ pub(crate) fn plan_one<'a>(
 ) -> Result<Planned<'a>, ScanError> {
     let (geometry, against_outside, travel) =
         (prepared.geometry, prepared.against_outside, prepared.travel);
-    let table = prepared.table.clone();
     let index = geometry.index;
     let id = setup.sections[index].id;
     let surface_err = |e: SurfaceError| ScanError::Surface {
@@ -149,6 +151,8 @@ pub(crate) fn plan_one<'a>(
         section: id,
         source: e,
     };
+    // the table, kept or built again for this plan (dropped after it when not kept)
+    let table = prepared.table.probe(&geometry).map_err(surface_err)?;
     let mut limits = setup.limits;
     let mut caps = robot.clone();
     let pulser = pulser_limits(setup, &geometry, &table, &mut limits, &mut caps);
@@ -185,7 +189,7 @@ pub(crate) fn plan_one<'a>(
             },
             _ => match other {
                 LineError::Profile(ProfileError::TooManyTicks { ticks, limit }) => {
-                    too_many_ticks(setup, &table, index, ticks, limit, robot)
+                    too_many_ticks(setup, &prepared.table.facts, index, ticks, limit, robot)
                 }
                 other => ScanError::Line {
                     line: index,
@@ -198,7 +202,7 @@ pub(crate) fn plan_one<'a>(
     let (start, end, slowdown_point) = ends(&geometry, &table, &plan).map_err(surface_err)?;
     Ok(Planned {
         geometry,
-        table,
+        table: prepared.table.clone(),
         plan,
         start,
         end,
@@ -217,7 +221,7 @@ pub(crate) fn plan_one<'a>(
 /// `robot.auto_slow` when the robot slowed it, else `motion.max_angular_velocity_deg_s`.
 pub(crate) fn too_many_ticks(
     setup: &ScanSetup,
-    table: &ProbeTable,
+    table: &TableFacts,
     index: usize,
     ticks: f64,
     limit: u64,
@@ -228,7 +232,7 @@ pub(crate) fn too_many_ticks(
         "line {index} (section {id}) needs {} ticks, beyond the limit of {limit} ticks of a line",
         crate::profile::tick_count(ticks)
     );
-    let length = table.length_mm();
+    let length = table.length_mm;
     if Profile::new(length, &setup.limits).is_ok() {
         let (keys, why) = if robot.is_slowed() {
             (
@@ -284,7 +288,7 @@ fn facing_outside<'a>(
     let id = setup.sections[index].id;
     let mut warm = Warm::default();
     let big_v = geometry.parameter_length();
-    let section_centroid = centroid(&setup.sections[index].points);
+    let section_centroid = setup.sections[index].centroid_mm;
     let mut votes = Vec::with_capacity(ORIENTATION_SAMPLES);
     for j in 0..ORIENTATION_SAMPLES {
         let v = big_v * j as f64 / (ORIENTATION_SAMPLES - 1) as f64;

@@ -222,18 +222,20 @@ fn panel_holding(nodes: &[f64], x: f64, hint: usize) -> usize {
     j
 }
 
-/// Streams the probe samples of a line at increasing probe arc length.
+/// Streams the probe samples of a line at increasing probe arc length, through its table
+/// borrowed (`T = &ProbeTable`) or shared (`T = Arc<ProbeTable>`: a table built for the
+/// cursor, `tables.rs`).
 #[derive(Debug, Clone)]
-pub struct LineCursor<'a> {
+pub struct LineCursor<'a, T = &'a ProbeTable> {
     line: LineGeometry<'a>,
-    table: &'a ProbeTable,
+    table: T,
     hint: usize,
     warm: Warm,
 }
 
-impl<'a> LineCursor<'a> {
+impl<'a, T: std::ops::Deref<Target = ProbeTable>> LineCursor<'a, T> {
     /// A cursor at the line's start.
-    pub fn new(line: LineGeometry<'a>, table: &'a ProbeTable) -> LineCursor<'a> {
+    pub fn new(line: LineGeometry<'a>, table: T) -> LineCursor<'a, T> {
         LineCursor {
             line,
             table,

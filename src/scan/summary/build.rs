@@ -101,13 +101,13 @@ fn line_summary(
         line: i,
         section: section.id,
         interpolated_between: section.interpolated.map(|b| b.sections),
-        points: section.points.len(),
+        points: section.point_count,
         fit: section.fit.clone(),
         travel: p.travel,
         curve_length_mm: curve_length,
-        surface_length_mm: p.table.surface_length_mm,
-        probe_path_length_mm: p.table.length_mm(),
-        coverage: p.table.surface_length_mm / curve_length,
+        surface_length_mm: p.table.facts.surface_length_mm,
+        probe_path_length_mm: p.table.facts.length_mm,
+        coverage: p.table.facts.surface_length_mm / curve_length,
         start_mm: sp(&p.start),
         end_mm: sp(&p.end),
         first_tick: ticks.first,
@@ -124,7 +124,7 @@ fn line_summary(
         max_step_error_mm: p.plan.max_step_error_mm,
         max_normal_error_deg: ticks.normal_error_deg,
         max_standoff_error_mm: ticks.standoff_error_mm,
-        mean_normal: p.table.mean_normal.into(),
+        mean_normal: p.table.facts.mean_normal.into(),
         normals_against_outside: p.against_outside,
         track_mm: setup.track.as_ref().map(|_| axes.start().track_mm),
         rotary_deg: setup
@@ -153,7 +153,7 @@ fn line_summary(
 fn slowdown(setup: &ScanSetup, i: usize, p: &Planned<'_>, warnings: &mut Vec<String>) -> Slowdown {
     let section = &setup.sections[i];
     let at = p.slowdown_point.unwrap_or(p.start.surface.position);
-    let full_v = crate::profile::Profile::new(p.table.length_mm(), &setup.limits)
+    let full_v = crate::profile::Profile::new(p.table.facts.length_mm, &setup.limits)
         .map_or(setup.limits.max_velocity_mm_s, |f| f.velocity_mm_s);
     let slowdown = Slowdown {
         line: i,
@@ -177,11 +177,11 @@ fn slowdown(setup: &ScanSetup, i: usize, p: &Planned<'_>, warnings: &mut Vec<Str
             match local.slowest() {
                 Some(st)
                     if n == 1
-                        && crate::profile::covers_whole_line(st.from_mm, st.to_mm, p.table.length_mm()) =>
+                        && crate::profile::covers_whole_line(st.from_mm, st.to_mm, p.table.facts.length_mm) =>
                 {
                     format!(
                     "slowed over the whole line ({:.3} mm), bound by {}: the slowest speed {:.3} mm/s ({:.6} of full speed)",
-                    p.table.length_mm(),
+                    p.table.facts.length_mm,
                     st.binding.what(),
                     st.speed_mm_s * local.time_scale(),
                     p.plan.speed_scale

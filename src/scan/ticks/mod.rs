@@ -1,7 +1,8 @@
 //! Stitching: the legs streamed in order into one tick sequence ([`ScanTicks`], the rows of
 //! `scan.csv`), followed by the robot and measured against every limit as it goes. Memory does
-//! not grow with the number of ticks (the figure keeps one point per [`FIGURE_STEP_MM`] of
-//! path, and each phase's first and last tick).
+//! not grow with the number of ticks: the figure's path (`figure.rs`) keeps one point per
+//! `FIGURE_STEP_MM` of path and each phase's first and last tick, at most about
+//! `FIGURE_MAX_POINTS` in all.
 
 use nalgebra::{Rotation3, Vector3};
 
@@ -13,11 +14,14 @@ use super::axes::{self, AxesAt, LineAxes};
 use super::checks::RangeCheck;
 use super::error::ScanError;
 use super::legs::{Leg, Motion};
-use super::line::{LineCursor, LineGeometry, ProbeTable};
+use super::line::{LineCursor, LineGeometry, LineTables, ProbeTable};
 use super::setup::ScanSetup;
 use super::surface::SurfacePoint;
 
+mod figure;
 mod stitched;
+
+use figure::FigurePath;
 
 use crate::tick::Phase;
 pub use stitched::{axis_checks, LineTicks, Stitched};
@@ -26,9 +30,6 @@ use stitched::{Here, Previous};
 /// Relative slack of the track and rotary range checks: a clamped angle converted from rad to
 /// deg may land an ulp or two beyond the limit it was clamped to.
 pub const RANGE_SLACK_REL: f64 = 1e-12;
-
-/// The figure keeps a tool point when it is this far from the last one kept, mm.
-pub const FIGURE_STEP_MM: f64 = 0.5;
 
 /// The ticks of a whole scan in order, k = 0, 1, …: every leg (approach, line, retract,
 /// transit, …) stitched into one sequence, the robot following, and every limit measured as
@@ -44,14 +45,13 @@ pub struct ScanTicks<'a> {
     k: u64,
     prev: Option<Previous>,
     out: Stitched,
-    figure_last: Option<(Phase, Vector3<f64>)>,
-    /// The last tick not kept in the figure (it ends its phase's polyline if the next changes
-    /// phase).
-    figure_pending: Option<(Phase, Vector3<f64>)>,
+    /// The tool's path for the raster figure (`Stitched::figure_path` once closed).
+    figure: FigurePath,
     /// The leg being streamed, its next tick, and the cursor of a line.
     leg: usize,
     j: u64,
-    cursor: Option<LineCursor<'a>>,
+    /// Its table kept, or built when the line starts (`line/tables.rs`).
+    cursor: Option<LineCursor<'a, std::sync::Arc<ProbeTable>>>,
     move_ticks: u64,
     done: bool,
     error: Option<ScanError>,
@@ -99,7 +99,7 @@ impl<'a> ScanTicks<'a> {
         if let Some(sp) = surface {
             self.out.measure_normal(setup, position, rotation, sp);
         }
-        self.keep_for_figure(phase, position);
+        self.figure.keep(phase, position);
 
         let joints = match self.follower.as_mut() {
             Some(f) => Some(f.step(k, t_s, &base_position, &base_rotation)?),
@@ -135,42 +135,6 @@ impl<'a> ScanTicks<'a> {
         Ok(tick)
     }
 
-    /// Keeps this tick's tool point in the figure's path when it is [`FIGURE_STEP_MM`] from
-    /// the last one kept, or starts a new phase.
-    fn keep_for_figure(&mut self, phase: Phase, position: &Vector3<f64>) {
-        let o = &mut self.out;
-        // a phase ends at its last tick exactly (a line's drawn ends are its first and last
-        // ticks), though that tick is nearer the last point kept than the step
-        if matches!(self.figure_last, Some((ph, _)) if ph != phase) {
-            if let Some((ph, p)) = self.figure_pending.take() {
-                if let Some((_, pts)) = o.figure_path.last_mut() {
-                    pts.push(p);
-                }
-                self.figure_last = Some((ph, p));
-            }
-        }
-        let keep = match self.figure_last {
-            Some((ph, last)) => ph != phase || (position - last).norm() >= FIGURE_STEP_MM,
-            None => true,
-        };
-        self.figure_pending = (!keep).then_some((phase, *position));
-        if keep {
-            match o.figure_path.last_mut() {
-                Some((ph, pts)) if *ph == phase => pts.push(*position),
-                _ => {
-                    // start the new phase's polyline at the previous point, so that it joins
-                    let mut pts = Vec::new();
-                    if let Some((_, last)) = self.figure_last {
-                        pts.push(last);
-                    }
-                    pts.push(*position);
-                    o.figure_path.push((phase, pts));
-                }
-            }
-            self.figure_last = Some((phase, *position));
-        }
-    }
-
     /// The next tick of the leg sequence, `None` after the last.
     fn advance(&mut self) -> Option<Result<ScanTick, ScanError>> {
         // A tick shared by two legs (the end of one, the start of the next) is given once: by
@@ -185,7 +149,17 @@ impl<'a> ScanTicks<'a> {
                     if self.j == 0 {
                         self.out.transition_ticks.push(self.move_ticks);
                         self.move_ticks = 0;
-                        self.cursor = Some(LineCursor::new(lr.geometry, lr.table));
+                        let table = match lr.table.probe(&lr.geometry) {
+                            Ok(t) => t,
+                            Err(e) => {
+                                return Some(Err(ScanError::Surface {
+                                    line,
+                                    section: lr.section_id,
+                                    source: e,
+                                }))
+                            }
+                        };
+                        self.cursor = Some(LineCursor::new(lr.geometry, table));
                         self.out.lines.push(LineTicks {
                             first: self.k,
                             ..LineTicks::default()
@@ -263,11 +237,7 @@ impl<'a> ScanTicks<'a> {
     /// Closes the measurement after the last tick.
     fn close(&mut self) {
         self.out.transition_ticks.push(self.move_ticks);
-        if let (Some((_, p)), Some((_, pts))) =
-            (self.figure_pending.take(), self.out.figure_path.last_mut())
-        {
-            pts.push(p);
-        }
+        self.out.figure_path = self.figure.finish();
         self.out.ticks = self.k;
         for range in [self.out.track.as_mut(), self.out.rotary.as_mut()]
             .into_iter()
@@ -279,6 +249,13 @@ impl<'a> ScanTicks<'a> {
             range.within =
                 range.min >= range.limits[0] - slack && range.max <= range.limits[1] + slack;
         }
+    }
+
+    /// The same iteration, keeping no path for the figure (the scan's own, whose figure was
+    /// kept when it was planned): no memory that grows with the scan's length.
+    pub(crate) fn without_figure(mut self) -> ScanTicks<'a> {
+        self.figure = FigurePath::off();
+        self
     }
 
     /// An iteration that yields nothing and reports `error`.
@@ -332,7 +309,7 @@ impl Iterator for ScanTicks<'_> {
 #[derive(Debug, Clone)]
 pub struct LineRef<'a> {
     pub geometry: LineGeometry<'a>,
-    pub table: &'a ProbeTable,
+    pub table: LineTables,
     pub profile: crate::profile::Profile,
     pub section_id: i64,
     pub axes: LineAxes,
@@ -395,8 +372,7 @@ fn build<'a>(
             robot: None,
             figure_path: Vec::new(),
         },
-        figure_last: None,
-        figure_pending: None,
+        figure: FigurePath::new(),
         lines,
         legs,
         leg: 0,
