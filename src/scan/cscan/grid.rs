@@ -35,6 +35,15 @@ pub(crate) struct Grid {
     pub summary: CscanSummary,
 }
 
+/// What the grid measures of one line: its surface length (its arc table's), the arc table
+/// when the line's tables are kept, its pulses' statistics and its spacing to the next line.
+struct LineGrid {
+    length_mm: f64,
+    arc: Option<Arc<SurfaceArc>>,
+    stats: PulseStats,
+    pair: Option<PairSpacing>,
+}
+
 /// The pulse line of a planned line, its tables given.
 pub(crate) fn pulse_line<'a>(
     p: &Planned<'a>,
@@ -101,26 +110,11 @@ pub(crate) fn measure(
             source: e,
         }
     };
-    // each line's tables (kept, or built for this pass and dropped after it: line/tables.rs)
-    let tables = |i: usize| -> Result<(Arc<ProbeTable>, Arc<SurfaceArc>), ScanError> {
-        let p = &planned[i];
-        let probe = p.table.probe(&p.geometry).map_err(surface_err(i))?;
-        let arc = Arc::new(SurfaceArc::build(&p.geometry, &probe));
-        Ok((probe, arc))
-    };
-    // first the arcs' lengths, the pulses counted and refused before any is computed
-    let arcs: Vec<(f64, Option<Arc<SurfaceArc>>)> = (0..planned.len())
-        .into_par_iter()
-        .map(|i| {
-            let (_, arc) = tables(i)?;
-            Ok((arc.length_mm(), planned[i].table.kept().then_some(arc)))
-        })
-        .collect::<Vec<Result<_, ScanError>>>()
-        .into_iter()
-        .collect::<Result<_, _>>()?;
-    let total: u64 = arcs
+    // the pulses counted from the lines' surface lengths (the probe tables' Simpson sums of
+    // |X'|, what the arc tables integrate again) and refused before any is computed
+    let total: u64 = planned
         .iter()
-        .map(|(length, _)| pulse_count(*length, cscan.pitch_mm))
+        .map(|p| pulse_count(p.table.facts.surface_length_mm, cscan.pitch_mm))
         .fold(0u64, u64::saturating_add);
     if total > crate::tol::MAX_TICKS {
         return Err(ScanError::Grid {
@@ -128,28 +122,24 @@ pub(crate) fn measure(
             message: format!(
                 "{} mm gives {total} pulses over {:.3} mm of lines, more than the {} allowed: give a larger pitch",
                 cscan.pitch_mm,
-                arcs.iter().map(|(length, _)| length).sum::<f64>(),
+                planned.iter().map(|p| p.table.facts.surface_length_mm).sum::<f64>(),
                 crate::tol::MAX_TICKS
             ),
         });
     }
-    // then each line's pulses and its spacing to the next, from one build of its tables
+    // then each line's arc table, pulses and spacing to the next, from one build of its
+    // tables (kept, or built for this pass and dropped after it: line/tables.rs)
     let n = planned.len();
-    let per_line: Vec<(PulseStats, Option<PairSpacing>)> = (0..n)
+    let per_line: Vec<LineGrid> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let (probe, arc) = match &arcs[i].1 {
-                Some(arc) => {
-                    let p = &planned[i];
-                    let probe = p.table.probe(&p.geometry).map_err(surface_err(i))?;
-                    (probe, Arc::clone(arc))
-                }
-                None => tables(i)?,
-            };
+            let p = &planned[i];
+            let probe = p.table.probe(&p.geometry).map_err(surface_err(i))?;
+            let arc = Arc::new(SurfaceArc::build(&p.geometry, &probe));
             let pair = (i + 1 < n)
                 .then(|| {
                     pair_spacing(
-                        &planned[i].geometry,
+                        &p.geometry,
                         &arc,
                         setup.sections[i + 1].curve.domain(),
                         cscan.pitch_mm,
@@ -159,19 +149,30 @@ pub(crate) fn measure(
                     .map_err(surface_err(i))
                 })
                 .transpose()?;
+            let (length_mm, kept) = (arc.length_mm(), p.table.kept().then(|| Arc::clone(&arc)));
             // the statistics do not read the line's place or first tick (the rows do)
-            let line = pulse_line(&planned[i], (probe, arc), i, 0.0, 0, axes_at[i].clone());
+            let line = pulse_line(p, (probe, arc), i, 0.0, 0, axes_at[i].clone());
             let mut pulses = LinePulses::new(line, cscan.pitch_mm, setup.limits.period_s);
             for p in pulses.by_ref() {
                 p.map_err(surface_err(i))?;
             }
-            Ok((pulses.stats(), pair))
+            Ok(LineGrid {
+                length_mm,
+                arc: kept,
+                stats: pulses.stats(),
+                pair,
+            })
         })
         .collect::<Vec<Result<_, ScanError>>>()
         .into_iter()
         .collect::<Result<_, _>>()?;
-    let (stats, pairs): (Vec<PulseStats>, Vec<Option<PairSpacing>>) = per_line.into_iter().unzip();
-    let pairs: Vec<PairSpacing> = pairs.into_iter().flatten().collect();
+    let mut arcs = Vec::with_capacity(n);
+    let (mut stats, mut pairs) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for l in per_line {
+        arcs.push((l.length_mm, l.arc));
+        stats.push(l.stats);
+        pairs.extend(l.pair);
+    }
     // v_mm: 0 on line 0, then the mean spacing of each pair added
     let mut v = Vec::with_capacity(n);
     v.push(0.0);
