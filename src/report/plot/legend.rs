@@ -35,56 +35,6 @@ pub(super) fn auto_legend(
             (yr.1 - y) / (yr.1 - yr.0) * h,
         )
     };
-    let mut pts: Vec<(f64, f64)> = Vec::new();
-    let add_line = |pts: &mut Vec<(f64, f64)>, a: (f64, f64), b: (f64, f64)| {
-        for i in 0..=8 {
-            let t = f64::from(i) / 8.0;
-            pts.push(to_px((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)));
-        }
-    };
-    for c in &panel.curves {
-        if c.points.len() <= 16 {
-            for p in c.points.windows(2) {
-                add_line(&mut pts, p[0], p[1]);
-            }
-        }
-        pts.extend(c.points.iter().map(|p| to_px(*p)));
-    }
-    for s in &panel.scatters {
-        pts.extend(s.points.iter().map(|p| to_px(*p)));
-    }
-    for s in &panel.segments {
-        add_line(&mut pts, s.from, s.to);
-    }
-    for m in &panel.marks {
-        let (x, y) = to_px(m.at);
-        let len = 7.5 * m.label.chars().count() as f64;
-        let dir = if m.at.0 > 0.5 * (xr.0 + xr.1) {
-            -1.0
-        } else {
-            1.0
-        };
-        for i in 0..=10 {
-            pts.push((x + dir * len * f64::from(i) / 10.0, y - 12.0));
-        }
-    }
-    for l in &panel.labels {
-        pts.push(to_px(l.at));
-    }
-    for r in &panel.ref_lines {
-        if let RefLine::Vertical(x, label) = r {
-            let (px, _) = to_px((*x, yr.1));
-            for i in 0..=6 {
-                pts.push((
-                    px + 7.0 * label.chars().count() as f64 * f64::from(i) / 6.0,
-                    12.0,
-                ));
-            }
-            for i in 0..=20 {
-                pts.push((px, h * f64::from(i) / 20.0));
-            }
-        }
-    }
     let m = 10.0;
     let candidates = [
         (SeriesLabelPosition::UpperRight, w - m - box_w, m),
@@ -108,12 +58,67 @@ pub(super) fn auto_legend(
         ),
         (SeriesLabelPosition::MiddleLeft, m, 0.5 * (h - box_h)),
     ];
+    // each drawn point counted in every candidate box it falls in, as it comes (a scan's
+    // raster has hundreds of thousands: not collected first)
+    let mut covered = [0usize; 8];
+    let mut add = |(x, y): (f64, f64)| {
+        for (count, (_, x0, y0)) in covered.iter_mut().zip(&candidates) {
+            if x >= *x0 && x <= x0 + box_w && y >= *y0 && y <= y0 + box_h {
+                *count += 1;
+            }
+        }
+    };
+    let add_line = |add: &mut dyn FnMut((f64, f64)), a: (f64, f64), b: (f64, f64)| {
+        for i in 0..=8 {
+            let t = f64::from(i) / 8.0;
+            add(to_px((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)));
+        }
+    };
+    for c in &panel.curves {
+        if c.points.len() <= 16 {
+            for p in c.points.windows(2) {
+                add_line(&mut add, p[0], p[1]);
+            }
+        }
+        c.points.iter().for_each(|p| add(to_px(*p)));
+    }
+    for s in &panel.scatters {
+        s.points.iter().for_each(|p| add(to_px(*p)));
+    }
+    for s in &panel.segments {
+        add_line(&mut add, s.from, s.to);
+    }
+    for m in &panel.marks {
+        let (x, y) = to_px(m.at);
+        let len = 7.5 * m.label.chars().count() as f64;
+        let dir = if m.at.0 > 0.5 * (xr.0 + xr.1) {
+            -1.0
+        } else {
+            1.0
+        };
+        for i in 0..=10 {
+            add((x + dir * len * f64::from(i) / 10.0, y - 12.0));
+        }
+    }
+    for l in &panel.labels {
+        add(to_px(l.at));
+    }
+    for r in &panel.ref_lines {
+        if let RefLine::Vertical(x, label) = r {
+            let (px, _) = to_px((*x, yr.1));
+            for i in 0..=6 {
+                add((
+                    px + 7.0 * label.chars().count() as f64 * f64::from(i) / 6.0,
+                    12.0,
+                ));
+            }
+            for i in 0..=20 {
+                add((px, h * f64::from(i) / 20.0));
+            }
+        }
+    }
     let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (pos, x0, y0) in candidates {
-        let covered = pts
-            .iter()
-            .filter(|(x, y)| *x >= x0 && *x <= x0 + box_w && *y >= y0 && *y <= y0 + box_h)
-            .count();
+    for ((pos, _, _), covered) in candidates.into_iter().zip(covered) {
         if covered < best.0 {
             best = (covered, pos);
         }
