@@ -407,3 +407,55 @@ fn sigterm_and_sigint_remove_the_temporaries() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The size and digest fields of the manifest's `file` line of `name`.
+fn listed_digest(out: &Path, name: &str) -> (String, String) {
+    let lines = common::manifest::lines(out).unwrap();
+    let line = lines
+        .iter()
+        .find(|l| l.starts_with("file\t") && l.ends_with(&format!("\t{name}")))
+        .unwrap_or_else(|| panic!("{name} listed: {lines:?}"));
+    let fields: Vec<&str> = line.split('\t').collect();
+    (fields[1].to_string(), fields[2].to_string())
+}
+
+/// A manifest edited to list byte-identical copies of `summary.json` with its size and
+/// digest (one as a `file` line alone, as before inodes were recorded; one with the device
+/// and inode of lieplan's own `summary.json`) does not get the copies removed: a stale file
+/// goes only if its device and inode are the ones recorded too. Before, both copies were
+/// removed. The run's own files are recorded with their device and inode.
+#[test]
+fn a_copy_listed_with_a_lieplan_files_digest_is_kept() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = scratch("copies", Scratch::Empty);
+    let out = dir.join("out");
+    let cfg = config(&dir, "line.toml", 20.0);
+    plan(&cfg, &out);
+    let (size, digest) = listed_digest(&out, "summary.json");
+    let original = fs::metadata(out.join("summary.json")).unwrap();
+    let bytes = fs::read(out.join("summary.json")).unwrap();
+    fs::write(out.join("copy.json"), &bytes).unwrap();
+    fs::write(out.join("copy-inode.json"), &bytes).unwrap();
+    let mut m = fs::read_to_string(out.join(".lieplan-files")).unwrap();
+    m.push_str(&format!("file\t{size}\t{digest}\tcopy.json\n"));
+    m.push_str(&format!("file\t{size}\t{digest}\tcopy-inode.json\n"));
+    m.push_str(&format!(
+        "inode\t{}\t{}\tcopy-inode.json\n",
+        original.dev(),
+        original.ino()
+    ));
+    fs::write(out.join(".lieplan-files"), m).unwrap();
+    plan(&cfg, &out);
+    for copy in ["copy.json", "copy-inode.json"] {
+        let kept = fs::read(out.join(copy)).ok();
+        assert!(kept.as_ref() == Some(&bytes), "{copy} kept");
+    }
+    // each file of the run is recorded with its own device and inode
+    let lines = common::manifest::lines(&out).unwrap();
+    for name in ["summary.json", "figures/path.svg"] {
+        let m = fs::metadata(out.join(name)).unwrap();
+        let want = format!("inode\t{}\t{}\t{name}", m.dev(), m.ino());
+        assert!(lines.contains(&want), "{want}: {lines:?}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}

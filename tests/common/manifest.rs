@@ -1,6 +1,7 @@
 //! The output folder's manifest, `.lieplan-files` (src/io/output/manifest.rs): after its
-//! comment lines, `file<TAB>size<TAB>xxh3-128:hex<TAB>name`, `temp<TAB>pid<TAB>name`, or an older
-//! lieplan's name alone.
+//! comment lines, `file<TAB>size<TAB>xxh3-128:hex<TAB>name` (each followed by
+//! `inode<TAB>device<TAB>inode<TAB>name`), `temp<TAB>pid<TAB>name`, or an older lieplan's name
+//! alone.
 
 use std::fs;
 use std::path::Path;

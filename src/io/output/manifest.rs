@@ -3,15 +3,22 @@
 //!
 //! ```text
 //! file<TAB><size><TAB>xxh3-128:<32 hex digits><TAB><relative name>
+//! inode<TAB><device><TAB><inode><TAB><relative name>
 //! temp<TAB><pid><TAB><relative name>
 //! <relative name>
 //! ```
 //!
 //! A `file` line is a file lieplan wrote, with the size and the XXH3-128 digest of the bytes it
-//! wrote. A
-//! `temp` line is a temporary file that process `<pid>` is writing, recorded before it was
-//! created. A name alone is a file of an older lieplan, which recorded no digest: it may be
-//! replaced by a file of the same name, and is never removed.
+//! wrote; the `inode` line after it says where: the device and inode of the file lieplan
+//! created (a byte-identical copy has the digest, never the inode). A `temp` line is a
+//! temporary file that process `<pid>` is writing, recorded before it was created. A name
+//! alone is a file of an older lieplan, which recorded no digest: it may be replaced by a file
+//! of the same name, and is never removed; nor is a `file` line without its `inode` line (a
+//! lieplan before inodes were recorded).
+//!
+//! The `inode` lines are lines of their own so that the `file` lines read as before: a reader
+//! that knows no `inode` line (the lieplan before) ignores them, as it ignores any line it
+//! cannot parse, and keeps reading the files with their digests.
 //!
 //! The manifest is read back, so it is untrusted: a name is taken only if it is a plain
 //! relative path inside the folder (no `..`, no `.`, not absolute, not the manifest itself,
@@ -21,6 +28,8 @@
 use std::collections::BTreeMap;
 use std::path::{Component, Path};
 
+use rustix::fs::Stat;
+
 use super::pending::Digest;
 
 /// The file in an output folder that lists what lieplan wrote there.
@@ -28,17 +37,37 @@ pub const MANIFEST: &str = ".lieplan-files";
 
 /// The manifest's first lines.
 const HEADER: &str = "# files written by lieplan in this folder; lieplan replaces only these\n\
-    # file<TAB>size<TAB>xxh3-128:hex<TAB>name: removed when stale only while its content matches; \
-    temp<TAB>pid<TAB>name: a temporary file; a name alone: an older lieplan's, never removed\n";
+    # file<TAB>size<TAB>xxh3-128:hex<TAB>name and inode<TAB>device<TAB>inode<TAB>name: removed when \
+    stale only while it is that file with that content; temp<TAB>pid<TAB>name: a temporary file; \
+    a name alone, or a file line without its inode line: an older lieplan's, never removed\n";
 
 /// The most of a manifest that is read (a manifest of lieplan's is a few kB).
 pub(super) const MAX_BYTES: u64 = 16 << 20;
 
+/// The device and inode of a file: which file it is, not what it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct FileId {
+    pub(super) dev: u64,
+    pub(super) ino: u64,
+}
+
+impl FileId {
+    /// The file `st` describes.
+    #[allow(clippy::unnecessary_cast)] // u64 on Linux, other widths elsewhere
+    pub(super) fn of(st: &Stat) -> FileId {
+        FileId {
+            dev: st.st_dev as u64,
+            ino: st.st_ino as u64,
+        }
+    }
+}
+
 /// How a file is listed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Listed {
-    /// Written by lieplan, with the digest of what it wrote.
-    Written(Digest),
+    /// Written by lieplan, with the digest of what it wrote and the file it wrote it to
+    /// (`None`: listed by a lieplan that recorded no inode).
+    Written(Digest, Option<FileId>),
     /// Listed by an older lieplan, without a digest.
     Older,
 }
@@ -89,6 +118,7 @@ impl Manifest {
     /// Parses a manifest's text; what does not parse is ignored.
     pub(super) fn parse(text: &str) -> Manifest {
         let mut m = Manifest::default();
+        let mut ids: BTreeMap<String, FileId> = BTreeMap::new();
         for line in text.lines() {
             if line.is_empty() || line.starts_with('#') {
                 continue;
@@ -106,8 +136,13 @@ impl Manifest {
                     else {
                         continue;
                     };
-                    let listed = Listed::Written(Digest { size, xxh3 });
+                    let listed = Listed::Written(Digest { size, xxh3 }, None);
                     m.files.entry(name.to_string()).or_insert(listed);
+                }
+                ["inode", dev, ino, name] if plain(name) => {
+                    if let (Ok(dev), Ok(ino)) = (dev.parse::<u64>(), ino.parse::<u64>()) {
+                        ids.entry(name.to_string()).or_insert(FileId { dev, ino });
+                    }
                 }
                 ["temp", pid, rest @ ..] => {
                     let name = rest.join("\t");
@@ -124,6 +159,12 @@ impl Manifest {
                 _ => {}
             }
         }
+        // an inode line belongs to the file line of its name, wherever it stands
+        for (name, listed) in &mut m.files {
+            if let Listed::Written(_, at) = listed {
+                *at = ids.get(name).copied();
+            }
+        }
         m
     }
 
@@ -132,8 +173,11 @@ impl Manifest {
         let mut text = String::from(HEADER);
         for (name, listed) in &self.files {
             match listed {
-                Listed::Written(d) => {
+                Listed::Written(d, at) => {
                     text.push_str(&format!("file\t{}\t{}\t{name}\n", d.size, d.hex()));
+                    if let Some(FileId { dev, ino }) = at {
+                        text.push_str(&format!("inode\t{dev}\t{ino}\t{name}\n"));
+                    }
                 }
                 Listed::Older => {
                     text.push_str(name);
@@ -162,14 +206,64 @@ mod tests {
     #[test]
     fn a_manifest_reads_back_as_written() {
         let mut m = Manifest::default();
+        let at = Some(FileId {
+            dev: 2049,
+            ino: u64::MAX,
+        });
+        m.files.insert(
+            "trajectory.csv".into(),
+            Listed::Written(digest(12, 0xab), at),
+        );
         m.files
-            .insert("trajectory.csv".into(), Listed::Written(digest(12, 0xab)));
+            .insert("joints.csv".into(), Listed::Written(digest(7, 0xcd), None));
         m.files.insert("figures/path.svg".into(), Listed::Older);
         let temp = format!("figures/.lieplan-{}-raster.svg.tmp", "0f".repeat(16));
         m.temps.push((temp, 4242));
         let text = m.render();
         assert!(text.starts_with("# "), "{text}");
         assert_eq!(Manifest::parse(&text), m);
+    }
+
+    #[test]
+    fn inode_lines_belong_to_their_file_line_and_nothing_else() {
+        let hash = format!("xxh3-128:{}", "11".repeat(16));
+        let text = [
+            "inode\t5\t6\ta.csv".to_string(), // before its file line: still its own
+            format!("file\t3\t{hash}\ta.csv"),
+            "inode\t7\t8\ta.csv".to_string(), // a second one: the first stands
+            format!("file\t3\t{hash}\tb.csv"), // no inode line: a lieplan before inodes
+            "inode\t1\t2\tc.csv".to_string(), // no file line: nothing listed
+            "inode\tx\t2\tb.csv".to_string(),
+            "inode\t1\t-2\tb.csv".to_string(),
+            "inode\t1\t2\t../b.csv".to_string(),
+            "c.csv".to_string(), // an older name: an inode does not make it lieplan's
+        ]
+        .join("\n");
+        let m = Manifest::parse(&text);
+        let d = Digest {
+            size: 3,
+            xxh3: u128::from_le_bytes([0x11; 16]),
+        };
+        let id = FileId { dev: 5, ino: 6 };
+        assert_eq!(m.files["a.csv"], Listed::Written(d, Some(id)));
+        assert_eq!(m.files["b.csv"], Listed::Written(d, None));
+        assert_eq!(m.files["c.csv"], Listed::Older);
+        assert_eq!(m.files.len(), 3);
+    }
+
+    /// A file's `file` line is as the lieplan before inodes wrote it, and its inode a line of
+    /// its own, which that lieplan ignores (a line of an unknown kind): it reads a new
+    /// manifest's files with their digests.
+    #[test]
+    fn the_file_line_is_as_before_and_the_inode_a_line_of_its_own() {
+        let mut m = Manifest::default();
+        let d = digest(4, 0x22);
+        let at = Some(FileId { dev: 1, ino: 2 });
+        m.files.insert("a.csv".into(), Listed::Written(d, at));
+        let text = m.render();
+        let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+        let file = format!("file\t4\t{}\ta.csv", d.hex());
+        assert_eq!(lines, [file.as_str(), "inode\t1\t2\ta.csv"]);
     }
 
     #[test]
@@ -199,6 +293,7 @@ mod tests {
             format!("temp\t12\t../.lieplan-{token}-x.tmp"),
             format!("temp\t12\t.lieplan-{}-x.tmp", "A".repeat(32)),
             format!("what\t12\t.lieplan-{token}-x.tmp"),
+            "inode\t1\t2\tlonely.csv".to_string(),
         ]
         .join("\n");
         let m = Manifest::parse(&text);

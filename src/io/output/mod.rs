@@ -17,10 +17,11 @@
 //!   with `O_CREAT | O_EXCL`: nothing planted at a name is ever written through, and only the
 //!   file lieplan created (the same inode) is renamed into place or removed.
 //! - The manifest ([`MANIFEST`], `manifest.rs`) lists each file lieplan wrote with its size
-//!   and XXH3-128 digest, computed while it was written (`pending.rs`), and each temporary
-//!   file by name *before* it is created; it is itself written whole (`atomic.rs`). A stale
-//!   file is removed only while its content still matches; a temporary file only if the
-//!   manifest names it and its process is gone (`sweep.rs`).
+//!   and XXH3-128 digest, computed while it was written (`pending.rs`), and its device and
+//!   inode, and each temporary file by name *before* it is created; it is itself written whole
+//!   (`atomic.rs`). A stale file is removed only while it is still that file (device and
+//!   inode) with that content; a temporary file only if the manifest names it and its process
+//!   is gone (`sweep.rs`).
 //! - On SIGINT and SIGTERM the handler of `signals.rs` (installed by the `lieplan` command)
 //!   removes the temporary files and puts the manifest back.
 
@@ -42,7 +43,7 @@ use rustix::fs::Stat;
 use atomic::{restore_manifest, temp_name, write_locked, NAME_TRIES};
 use dir::{Dir, Entry};
 pub use manifest::MANIFEST;
-use manifest::{Listed, Manifest};
+use manifest::{FileId, Listed, Manifest};
 use pending::Digest;
 pub use pending::PendingFile;
 use signals::Ticket;
@@ -446,8 +447,9 @@ impl OutputDir {
     /// wrote (by the manifest) that this run did not write are removed, and the manifest then
     /// lists exactly this run's files. A stale file is removed only if it is still what
     /// lieplan wrote: a regular file (reached through no link) of the size and digest the
-    /// manifest recorded; one that changed is left, and no longer listed. A file an older
-    /// lieplan listed without a digest is left, and stays listed.
+    /// manifest recorded, and the very file (device and inode) it recorded; one that changed is
+    /// left, and no longer listed. A file an older lieplan listed without a digest or without
+    /// an inode, or a byte-identical copy at a listed name, is left, and stays listed.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
         self.ensure_root()?;
         for p in &self.pending {
@@ -471,9 +473,10 @@ impl OutputDir {
         // the manifest first: a crash after it only lists files that do not exist yet
         for p in &self.pending {
             if let Some((_, digest)) = &p.closed {
-                self.manifest
-                    .files
-                    .insert(p.rel.clone(), Listed::Written(*digest));
+                self.manifest.files.insert(
+                    p.rel.clone(),
+                    Listed::Written(*digest, Some(FileId::of(&p.created))),
+                );
             }
         }
         self.write_manifest(true)?;

@@ -1,11 +1,12 @@
 //! What a run removes besides its own temporary files: the stale files of an earlier run
-//! (only while they still match the manifest's digest) and the temporary files a killed run
-//! recorded (only those, and only once their process is gone).
+//! (only while they are still the file the manifest recorded, by device and inode, with the
+//! content it recorded, by size and digest) and the temporary files a killed run recorded
+//! (only those, and only once their process is gone).
 
 use std::path::Path;
 
 use super::dir::{self, Entry};
-use super::manifest::Listed;
+use super::manifest::{FileId, Listed};
 use super::pending::Digest;
 use super::{io_err, same_file, split, OutputDir, OutputError};
 
@@ -19,8 +20,12 @@ fn alive(pid: u32) -> bool {
 
 impl OutputDir {
     /// Removes an earlier run's file `rel` (plain, by the manifest) if it is still what the
-    /// manifest says lieplan wrote; then its folder, if now empty. Whether it stays listed:
-    /// an older lieplan's file that is still there does.
+    /// manifest says lieplan wrote: the same content (size and digest) in the same file
+    /// (device and inode); then its folder, if now empty. Whether it stays listed: a file whose
+    /// content changed does not (it is the user's now); one with the content recorded that
+    /// cannot be told the file lieplan wrote (no inode recorded, by a lieplan before inodes; or
+    /// another inode: a copy, a restore from a backup) does, kept; so does an older lieplan's
+    /// name without a digest.
     pub(super) fn remove_stale(&mut self, rel: &str, listed: &Listed) -> Result<bool, OutputError> {
         let (dir_rel, name) = split(rel);
         let Some(dir) = self.walk(dir_rel, false)? else {
@@ -29,7 +34,7 @@ impl OutputDir {
         let Ok(Entry::File(st)) = dir.entry(name) else {
             return Ok(false);
         };
-        let Listed::Written(digest) = listed else {
+        let Listed::Written(digest, at) = listed else {
             return Ok(true); // no digest to prove it lieplan's: kept, and still listed
         };
         if dir::size_of(&st) != digest.size {
@@ -43,6 +48,12 @@ impl OutputDir {
         match Digest::of_file(file, digest.size).map_err(io_err(&path))? {
             Some(d) if d == *digest => {}
             _ => return Ok(false), // changed since: the user's now
+        }
+        // lieplan's content; removed only if in lieplan's file: a byte-identical copy listed
+        // with the digest of lieplan's file has the digest, never the inode
+        let ours = |st: &rustix::fs::Stat| at.is_some_and(|at| FileId::of(st) == at);
+        if !ours(&st) || !opened.as_ref().is_some_and(ours) {
+            return Ok(true);
         }
         // the file read is still the one at the name
         let still = matches!((dir.entry(name), opened), (Ok(Entry::File(now)), Some(read)) if same_file(&now, &read));
