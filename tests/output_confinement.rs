@@ -459,3 +459,141 @@ fn a_copy_listed_with_a_lieplan_files_digest_is_kept() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Takes from this thread (capabilities are per thread on Linux) the capabilities that let
+/// root write where the folder's mode forbids it: a folder made read-only then refuses this
+/// thread as it refuses any other user. Nothing to take when the tests run as a user.
+fn lose_override_on_this_thread() {
+    use rustix::thread::{capabilities, set_capabilities, CapabilitySet};
+    let mut caps = capabilities(None).expect("read this thread's capabilities");
+    let drop = CapabilitySet::DAC_OVERRIDE | CapabilitySet::DAC_READ_SEARCH | CapabilitySet::FOWNER;
+    caps.effective.remove(drop);
+    set_capabilities(None, caps).expect("drop capabilities");
+}
+
+/// A commit whose rename of the fourth file fails (`figures/` made read-only after its
+/// temporary was written: a real EACCES from the kernel) puts back the three files already
+/// renamed, replaced ones and a new one: every final file's bytes are as before, the new file
+/// is gone, and the error is one line naming the file. The temporary file the read-only
+/// folder keeps lieplan from removing stays recorded in the manifest, which is otherwise the
+/// earlier one. Before, a.csv, b.csv and new.csv were the new run's and c.svg the old.
+#[test]
+fn a_rename_failing_part_way_through_a_commit_undoes_the_others() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("part-way", Scratch::Empty);
+    let out = dir.join("out");
+    let mut o = OutputDir::new(&out).unwrap();
+    for (name, bytes) in [
+        ("a.csv", "old a"),
+        ("b.csv", "old b"),
+        ("figures/c.svg", "old c"),
+    ] {
+        o.write(name, bytes.as_bytes()).unwrap();
+    }
+    o.commit().unwrap();
+    let before = snapshot(&out);
+    let earlier = common::manifest::lines(&out).unwrap();
+    let figures = out.join("figures");
+    let (thread_out, thread_figures) = (out.clone(), figures.clone());
+    let text = std::thread::spawn(move || {
+        lose_override_on_this_thread();
+        let mut o = OutputDir::new(&thread_out).unwrap();
+        for (name, bytes) in [
+            ("a.csv", "new a"),
+            ("b.csv", "new b"),
+            ("new.csv", "new"),
+            ("figures/c.svg", "new c"),
+        ] {
+            o.write(name, bytes.as_bytes()).unwrap();
+        }
+        fs::set_permissions(&thread_figures, fs::Permissions::from_mode(0o555)).unwrap();
+        let text = o.commit().expect_err("figures/ is read-only").to_string();
+        fs::set_permissions(&thread_figures, fs::Permissions::from_mode(0o755)).unwrap();
+        text
+    })
+    .join()
+    .unwrap();
+    assert!(
+        text.contains("figures/c.svg") && !text.contains('\n'),
+        "{text}"
+    );
+    let after = snapshot(&out);
+    let left: Vec<&String> = after.keys().filter(|k| !before.contains_key(*k)).collect();
+    // every file as before; only the temporary of figures/ that could not be removed is new
+    for (name, bytes) in &before {
+        if name != ".lieplan-files" {
+            assert!(after.get(name) == Some(bytes), "{name}: {after:?}");
+        }
+    }
+    assert_eq!(left.len(), 1, "{left:?}");
+    assert!(left[0].starts_with("figures/.lieplan-"), "{left:?}");
+    let mut expected = earlier.clone();
+    expected.push(format!("temp\t{}\t{}", std::process::id(), left[0]));
+    assert_eq!(common::manifest::lines(&out).unwrap(), expected);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Whether this machine lets a test make a mount namespace of its own (`unshare --user
+/// --map-root-user --mount`: no root needed where user namespaces are allowed).
+fn mount_namespace() -> bool {
+    Command::new("unshare")
+        .args(["--user", "--map-root-user", "--mount", "true"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// `lieplan plan` into a folder of an earlier plan whose `report.html` is a mount point (a
+/// file bind-mounted there, as a container mounts a single file into a folder, in a mount
+/// namespace of the test's own): the pre-check passes (a regular file lieplan listed), every
+/// file before `report.html` is renamed, and renaming over the mount point fails (EBUSY).
+/// The run exits 1 with one line naming `report.html`, and the folder is byte for byte as
+/// before, the manifest included. Before, the CSVs, `summary.json` and the figures were the
+/// new run's and `report.html` the old.
+#[test]
+fn a_commit_refused_part_way_leaves_the_folder_wholly_old() {
+    if !mount_namespace() {
+        common::skip(
+            "a_commit_refused_part_way_leaves_the_folder_wholly_old",
+            "LIEPLAN_SKIP_MOUNT_NS",
+            "cannot make a mount namespace here (unshare --user --map-root-user --mount)",
+        );
+        return;
+    }
+    let dir = scratch("mount-point", Scratch::Empty);
+    let out = dir.join("out");
+    plan(&config(&dir, "short.toml", 20.0), &out);
+    let before = snapshot(&out);
+    let other = config(&dir, "other.toml", 30.0);
+    let mounted = dir.join("mounted.html");
+    fs::write(&mounted, "bind-mounted over report.html").unwrap();
+    let o = Command::new("unshare")
+        .args(["--user", "--map-root-user", "--mount", "sh", "-c"])
+        .arg(r#"mount --bind "$1" "$2" && exec "$3" plan "$4" --out "$5""#)
+        .arg("sh")
+        .arg(&mounted)
+        .arg(out.join("report.html"))
+        .arg(env!("CARGO_BIN_EXE_lieplan"))
+        .arg(&other)
+        .arg(&out)
+        .output()
+        .expect("unshare runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.trim_end().lines().count() == 1 && stderr.contains("report.html"),
+        "{stderr}"
+    );
+    assert!(
+        snapshot(&out) == before,
+        "the folder is wholly the earlier run's"
+    );
+    assert_eq!(
+        fs::read_to_string(&mounted).unwrap(),
+        "bind-mounted over report.html"
+    );
+    // and the folder takes the same run once nothing is mounted there
+    plan(&other, &out);
+    assert!(snapshot(&out) != before);
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -98,6 +98,41 @@ impl Dir {
         Ok(rfs::renameat(&self.fd, from, &self.fd, to)?)
     }
 
+    /// Swaps the files at `a` and `b`, both in this folder, in one step: each name then holds
+    /// the other's file, and neither name is ever empty. `Unsupported` where the kernel or the
+    /// file system cannot (`renameat2` with `RENAME_EXCHANGE` is Linux's).
+    pub(super) fn exchange(&self, a: &str, b: &str) -> io::Result<()> {
+        #[cfg(any(target_os = "linux", target_os = "android"))]
+        {
+            match rfs::renameat_with(&self.fd, a, &self.fd, b, rfs::RenameFlags::EXCHANGE) {
+                Ok(()) => Ok(()),
+                Err(e) if flag_unsupported(e) => Err(io::ErrorKind::Unsupported.into()),
+                Err(e) => Err(e.into()),
+            }
+        }
+        #[cfg(not(any(target_os = "linux", target_os = "android")))]
+        {
+            let _ = (a, b);
+            Err(io::ErrorKind::Unsupported.into())
+        }
+    }
+
+    /// Renames `from` to `to`, both in this folder, unless anything stands at `to`
+    /// (`AlreadyExists`, and nothing renamed). Where the kernel or the file system cannot
+    /// refuse in the same step (`RENAME_NOREPLACE`), `to` is looked at just before.
+    pub(super) fn rename_noreplace(&self, from: &str, to: &str) -> io::Result<()> {
+        #[cfg(any(target_os = "linux", target_os = "android"))]
+        match rfs::renameat_with(&self.fd, from, &self.fd, to, rfs::RenameFlags::NOREPLACE) {
+            Ok(()) => return Ok(()),
+            Err(e) if flag_unsupported(e) => {}
+            Err(e) => return Err(e.into()),
+        }
+        match self.entry(to)? {
+            Entry::Missing => self.rename(from, to),
+            _ => Err(io::ErrorKind::AlreadyExists.into()),
+        }
+    }
+
     /// Removes the entry `name` (a link is removed itself, never its target).
     pub(super) fn remove_file(&self, name: &str) -> io::Result<()> {
         Ok(rfs::unlinkat(&self.fd, name, AtFlags::empty())?)
@@ -112,6 +147,14 @@ impl Dir {
     pub(super) fn sync(&self) -> io::Result<()> {
         Ok(rfs::fsync(&self.fd)?)
     }
+}
+
+/// Whether `renameat2` failed for its flag alone: a kernel without it, or a file system that
+/// does not do it (NFS, some FUSE).
+#[cfg(any(target_os = "linux", target_os = "android"))]
+fn flag_unsupported(e: rustix::io::Errno) -> bool {
+    use rustix::io::Errno;
+    matches!(e, Errno::INVAL | Errno::NOSYS | Errno::OPNOTSUPP)
 }
 
 /// The size of a file from its `Stat`.

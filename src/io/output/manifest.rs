@@ -168,6 +168,13 @@ impl Manifest {
         m
     }
 
+    /// Parses a manifest's bytes (`None`: no manifest, an empty one).
+    pub(super) fn of_bytes(bytes: Option<&[u8]>) -> Manifest {
+        bytes
+            .map(|b| Manifest::parse(&String::from_utf8_lossy(b)))
+            .unwrap_or_default()
+    }
+
     /// The manifest's text.
     pub(super) fn render(&self) -> String {
         let mut text = String::from(HEADER);

@@ -29,6 +29,7 @@ mod atomic;
 mod dir;
 mod manifest;
 mod pending;
+mod place;
 pub mod signals;
 mod sweep;
 
@@ -75,6 +76,36 @@ pub enum OutputError {
          and replaces none; remove it or choose another folder"
     )]
     Link(PathBuf),
+    /// A file could not be put in place at commit: every file put in place before it was
+    /// taken back, and the folder holds the earlier files, as before the run.
+    #[error(
+        "{path}: cannot put the new file in place ({source}); nothing was replaced: \
+         the folder holds the earlier files, as before the run"
+    )]
+    Commit {
+        /// The file that could not be put in place.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file could not be put in place at commit, and some put in place before it could not
+    /// be taken back: those hold this run's files, the others the earlier run's (the manifest
+    /// says which).
+    #[error(
+        "{path}: cannot put the new file in place ({source}), and {} could not be taken back: \
+         they hold this run's files, the others the earlier run's",
+        list(.kept)
+    )]
+    CommitPartly {
+        /// The file that could not be put in place.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+        /// The files of this run that stay in place.
+        kept: Vec<PathBuf>,
+    },
     /// A file name outside the output folder, or one given twice.
     #[error("invalid output file name {0:?}")]
     BadName(String),
@@ -87,6 +118,12 @@ pub enum OutputError {
         #[source]
         source: parquet::errors::ParquetError,
     },
+}
+
+/// Paths for a message: `a, b`.
+fn list(paths: &[PathBuf]) -> String {
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    names.join(", ")
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
@@ -126,6 +163,9 @@ struct Pending {
     created: Stat,
     /// The file and its digest once closed.
     closed: Option<(File, Digest)>,
+    /// At commit: the earlier file at the final name that this one replaces (checked to be a
+    /// regular file the manifest lists), or `None` if nothing stands there.
+    replaces: Option<Stat>,
     ticket: Option<Ticket>,
     id: u64,
 }
@@ -207,11 +247,7 @@ impl OutputDir {
             Entry::Dir => return Err(OutputError::IsADirectory(manifest_path)),
             Entry::Other => return Err(OutputError::NotOurs(manifest_path)),
         };
-        self.manifest = self
-            .on_disk
-            .as_deref()
-            .map(|b| Manifest::parse(&String::from_utf8_lossy(b)))
-            .unwrap_or_default();
+        self.manifest = Manifest::of_bytes(self.on_disk.as_deref());
         self.root = Some(Arc::clone(&root));
         Ok(root)
     }
@@ -365,6 +401,7 @@ impl OutputDir {
                         temp_rel,
                         created: st,
                         closed: None,
+                        replaces: None,
                         ticket: Some(ticket),
                         id,
                     });
@@ -436,8 +473,12 @@ impl OutputDir {
         self.close(f)
     }
 
-    /// Renames every file to its final name and returns the final paths. Each rename is
-    /// atomic; a failure part-way leaves every file either old and whole or new and whole.
+    /// Renames every file to its final name and returns the final paths: all or none. Each
+    /// file is put in place so that the step can be undone (an earlier file it replaces is
+    /// swapped aside, not removed, `place.rs`); if one cannot be put in place, those before it
+    /// are taken back, the last first, the temporary files removed and the manifest put back
+    /// ([`OutputError::Commit`]): the folder holds the earlier files, as before the run. Only
+    /// once every file is in place are the earlier files removed.
     ///
     /// A file lieplan did not write is never replaced: the folder's [`MANIFEST`] lists the
     /// files earlier runs wrote, and an existing file of the same name that is not in it (or
@@ -452,7 +493,7 @@ impl OutputDir {
     /// an inode, or a byte-identical copy at a listed name, is left, and stays listed.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
         self.ensure_root()?;
-        for p in &self.pending {
+        for p in &mut self.pending {
             let final_path = self.path.join(&p.rel);
             if p.closed.is_none() {
                 return Err(OutputError::Io {
@@ -460,17 +501,18 @@ impl OutputDir {
                     source: std::io::Error::other("committed before it was closed"),
                 });
             }
-            match p.dir.entry(&p.name).map_err(io_err(&final_path))? {
-                Entry::Missing => {}
-                Entry::File(_) if self.manifest.files.contains_key(&p.rel) => {}
+            p.replaces = match p.dir.entry(&p.name).map_err(io_err(&final_path))? {
+                Entry::Missing => None,
+                Entry::File(st) if self.manifest.files.contains_key(&p.rel) => Some(st),
                 Entry::Dir => return Err(OutputError::IsADirectory(final_path)),
                 Entry::Link => return Err(OutputError::Link(final_path)),
                 Entry::File(_) | Entry::Other => return Err(OutputError::NotOurs(final_path)),
-            }
+            };
         }
         // every new file on disk before any is renamed
         self.sync_pending()?;
         // the manifest first: a crash after it only lists files that do not exist yet
+        let listed_before = self.manifest.files.clone();
         for p in &self.pending {
             if let Some((_, digest)) = &p.closed {
                 self.manifest.files.insert(
@@ -480,7 +522,7 @@ impl OutputDir {
             }
         }
         self.write_manifest(true)?;
-        self.rename_pending()?;
+        self.rename_pending(&listed_before)?;
         let done: Vec<PathBuf> = self
             .pending
             .iter()
@@ -519,10 +561,17 @@ impl OutputDir {
         Ok(done)
     }
 
-    /// Renames every pending file into place, the registry locked throughout: a signal
-    /// arriving meanwhile is handled once every file is in place. Each temporary file is first
-    /// checked to be the one lieplan created.
-    fn rename_pending(&mut self) -> Result<(), OutputError> {
+    /// Puts every pending file in place, all or none, the registry locked throughout: a
+    /// signal arriving meanwhile is handled once every file is in place, or every step undone.
+    /// Each temporary file is first checked to be the one lieplan created. On failure the
+    /// steps done are undone, the last first, and the temporary files (holding the new files
+    /// again) and the earlier manifest are left for `Drop` to settle; `listed_before`: the
+    /// manifest's files before this run's, for the manifest of a folder left part new, should
+    /// a step fail to be undone.
+    fn rename_pending(
+        &mut self,
+        listed_before: &BTreeMap<String, Listed>,
+    ) -> Result<(), OutputError> {
         let mut reg = signals::lock();
         for p in &self.pending {
             let ours =
@@ -534,20 +583,88 @@ impl OutputDir {
                 });
             }
         }
-        // from the first rename on, the folder is not put back to the earlier manifest
-        if let Some(earlier) = self.earlier.take() {
-            reg.done(earlier.ticket);
+        let mut placed = Vec::with_capacity(self.pending.len());
+        for p in &self.pending {
+            match place::put_in_place(&p.dir, &p.temp, &p.name, p.replaces.as_ref(), place::SWAP) {
+                Ok(step) => placed.push(step),
+                Err(source) => {
+                    let path = self.path.join(&p.rel);
+                    let mut kept = Vec::new();
+                    for (i, (q, step)) in self.pending.iter().zip(&placed).enumerate().rev() {
+                        if place::take_back(&q.dir, &q.temp, &q.name, step).is_err() {
+                            kept.push(i);
+                        }
+                    }
+                    if kept.is_empty() {
+                        return Err(OutputError::Commit { path, source });
+                    }
+                    return Err(self.settle_part_new(
+                        &mut reg,
+                        &placed,
+                        &kept,
+                        listed_before,
+                        path,
+                        source,
+                    ));
+                }
+            }
         }
-        for p in &mut self.pending {
-            let final_path = self.path.join(&p.rel);
-            p.dir
-                .rename(&p.temp, &p.name)
-                .map_err(io_err(&final_path))?;
+        // every file in place: the earlier files they replaced go, and the folder is not put
+        // back to the earlier manifest
+        for (p, step) in self.pending.iter_mut().zip(&placed) {
+            place::drop_replaced(&p.dir, &p.temp, step, p.replaces.as_ref());
             if let Some(t) = p.ticket.take() {
                 reg.done(t);
             }
         }
+        if let Some(earlier) = self.earlier.take() {
+            reg.done(earlier.ticket);
+        }
         Ok(())
+    }
+
+    /// A commit that failed with steps that could not be undone (`kept`, by index): those
+    /// files stay this run's, settled as a commit would (the earlier file removed), and the
+    /// manifest lists them with this run's digests and the others as before; `Drop` removes the
+    /// other temporary files and writes it.
+    fn settle_part_new(
+        &mut self,
+        reg: &mut signals::Locked,
+        placed: &[place::Placed],
+        kept: &[usize],
+        listed_before: &BTreeMap<String, Listed>,
+        path: PathBuf,
+        source: std::io::Error,
+    ) -> OutputError {
+        let mut kept_paths = Vec::new();
+        for (i, p) in self.pending.iter_mut().enumerate() {
+            let stays = kept.contains(&i);
+            match (stays, placed.get(i)) {
+                (true, Some(step)) => {
+                    place::drop_replaced(&p.dir, &p.temp, step, p.replaces.as_ref());
+                    if let Some(t) = p.ticket.take() {
+                        reg.done(t);
+                    }
+                    kept_paths.push(self.path.join(&p.rel));
+                }
+                _ => match listed_before.get(&p.rel) {
+                    Some(listed) => {
+                        self.manifest.files.insert(p.rel.clone(), *listed);
+                    }
+                    None => {
+                        self.manifest.files.remove(&p.rel);
+                    }
+                },
+            }
+        }
+        if let Some(earlier) = self.earlier.take() {
+            reg.done(earlier.ticket);
+        }
+        OutputError::CommitPartly {
+            path,
+            source,
+            kept: kept_paths,
+        }
     }
 }
 
@@ -557,30 +674,43 @@ impl Drop for OutputDir {
             return;
         }
         let mut reg = signals::lock();
+        // temporary files that cannot be removed (their folder made read-only meanwhile) stay
+        // recorded: the next run removes them
+        let mut left: Vec<(String, u32)> = Vec::new();
         for p in &mut self.pending {
             if let Some(t) = p.ticket.take() {
                 if matches!(p.dir.entry(&p.temp), Ok(Entry::File(st)) if same_file(&st, &p.created))
+                    && p.dir.remove_file(&p.temp).is_err()
                 {
-                    let _ = p.dir.remove_file(&p.temp);
+                    left.push((p.temp_rel.clone(), std::process::id()));
                 }
                 reg.done(t);
             }
         }
         if let Some(root) = &self.root {
-            if let Some(earlier) = self.earlier.take() {
-                reg.done(earlier.ticket);
-                restore_manifest(&mut reg, root, &earlier.bytes);
-            } else {
-                // renamed part-way: the manifest lists the new files; only the temps go
-                let ours: Vec<&str> = self.pending.iter().map(|p| p.temp_rel.as_str()).collect();
-                let before = self.manifest.temps.len();
-                self.manifest
-                    .temps
-                    .retain(|(n, _)| !ours.contains(&n.as_str()));
-                if self.manifest.temps.len() != before {
-                    let text = self.manifest.render();
-                    let _ = write_locked(&mut reg, root, MANIFEST, text.as_bytes(), false);
+            let manifest = match self.earlier.take() {
+                Some(earlier) => {
+                    reg.done(earlier.ticket);
+                    if left.is_empty() {
+                        restore_manifest(&mut reg, root, &earlier.bytes);
+                        None
+                    } else {
+                        Some(Manifest::of_bytes(earlier.bytes.as_deref()))
+                    }
                 }
+                None if self.pending.is_empty() => None,
+                None => {
+                    // a commit left part new (`settle_part_new`): its files as they are now,
+                    // without this run's temporary files
+                    let mut m = self.manifest.clone();
+                    m.temps
+                        .retain(|(n, _)| !self.pending.iter().any(|p| p.temp_rel == *n));
+                    Some(m)
+                }
+            };
+            if let Some(mut m) = manifest {
+                m.temps.extend(left);
+                let _ = write_locked(&mut reg, root, MANIFEST, m.render().as_bytes(), false);
             }
         }
         drop(reg);
