@@ -276,7 +276,8 @@ fn a_file_lieplan_did_not_write_is_never_replaced() {
         "the same files"
     );
     for ((path, a), (_, b)) in second.iter().zip(&first_time) {
-        assert!(a == b, "{} differs from a fresh run's", path.display());
+        let same = common::manifest::comparable(path, a) == common::manifest::comparable(path, b);
+        assert!(same, "{} differs from a fresh run's", path.display());
     }
     manifest_lists_exactly_the_files(&ours);
     for d in [out, ours, fresh] {

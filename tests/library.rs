@@ -119,8 +119,8 @@ fn check_plan(name: &str, config: &PlanConfig, file_names: FileNames) {
     names.sort();
     for n in &names {
         assert_eq!(
-            fs::read(dir.join(n)).unwrap(),
-            fs::read(one.join(n)).unwrap(),
+            common::manifest::comparable(n, &fs::read(dir.join(n)).unwrap()),
+            common::manifest::comparable(n, &fs::read(one.join(n)).unwrap()),
             "{name}: {n:?} differs between the two routes"
         );
     }

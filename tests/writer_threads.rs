@@ -15,10 +15,9 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|e| {
             let e = e.unwrap();
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                fs::read(e.path()).unwrap(),
-            )
+            let name = e.file_name().to_string_lossy().into_owned();
+            let bytes = common::manifest::comparable(&name, &fs::read(e.path()).unwrap());
+            (name, bytes)
         })
         .collect();
     v.sort();

@@ -41,3 +41,21 @@ pub fn temps(dir: &Path) -> Vec<String> {
         })
         .collect()
 }
+
+/// A file's bytes as two folders written alike share them: the manifest's `inode` lines with
+/// their device and inode put as `-` (each folder's files have inodes of their own); any other
+/// file as it is.
+pub fn comparable(name: impl AsRef<Path>, bytes: &[u8]) -> Vec<u8> {
+    if name.as_ref().file_name() != Some(".lieplan-files".as_ref()) {
+        return bytes.to_vec();
+    }
+    let text = String::from_utf8_lossy(bytes);
+    let mut out = String::new();
+    for line in text.split_inclusive('\n') {
+        match line.splitn(4, '\t').collect::<Vec<_>>().as_slice() {
+            ["inode", _, _, name] => out.push_str(&format!("inode\t-\t-\t{name}")),
+            _ => out.push_str(line),
+        }
+    }
+    out.into_bytes()
+}
