@@ -2,10 +2,14 @@
 //! docs/hardening.md section 9): links planted at a temporary name, at a final name and in
 //! place of `figures/` (real symbolic links, `std::os::unix::fs::symlink`), a user's file
 //! named like a temporary, a manifest edited by hand, a stale file the user changed, an older
-//! manifest without digests, and SIGTERM and SIGINT in the middle of a run.
+//! manifest without digests, and SIGTERM and SIGINT in the middle of a run. From the hostile
+//! pass (section 13 before): a byte-identical copy listed with a lieplan file's digest, a
+//! commit whose rename fails part-way (a read-only folder, a mount point), and the folders a
+//! signalled run or `bench` made.
 //!
 //! Every test here failed on the code before (d41e427^): the link was written through, the
-//! user's file removed, or the temporary files left behind.
+//! user's file removed, or the temporary files left behind; the last five on 7fbf4b4: the
+//! copies removed, the folder left part old and part new, the empty folders left.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -341,18 +345,36 @@ fn an_older_manifests_file_is_kept() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Sends `signal` (`TERM`, `INT`) to a long plan as soon as its first temporary file holds a
-/// megabyte, and returns its exit code.
-fn interrupted_plan(dir: &Path, out: &Path, signal: &str) -> Option<i32> {
-    // 10 km at 100 mm/s: 10⁶ ticks, seconds of work
-    let long = config(dir, "long.toml", 100_000.0);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lieplan"))
-        .args([
-            "plan",
-            long.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
+/// Whether a temporary file of lieplan's holding more than a megabyte stands in `dir` or
+/// below (a folder not made yet, or one going, holds none).
+fn writing(dir: &Path) -> bool {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return false;
+    };
+    entries.filter_map(|e| e.ok()).any(|e| {
+        let name = e.file_name().to_string_lossy().into_owned();
+        match e.file_type() {
+            Ok(t) if t.is_dir() => writing(&e.path()),
+            Ok(t) if t.is_file() => {
+                name.starts_with(".lieplan-")
+                    && name.ends_with(".tmp")
+                    && e.metadata().map(|m| m.len() > 1 << 20).unwrap_or(false)
+            }
+            _ => false,
+        }
+    })
+}
+
+/// Starts `command` (a long run of the lieplan binary), waits until a temporary file under
+/// `watch` holds a megabyte, calls `meanwhile`, sends `signal` (`TERM`, `INT`, `HUP`) and
+/// returns the exit code.
+fn signalled(
+    mut command: Command,
+    watch: &Path,
+    signal: &str,
+    meanwhile: impl FnOnce(),
+) -> Option<i32> {
+    let mut child = command
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -360,18 +382,14 @@ fn interrupted_plan(dir: &Path, out: &Path, signal: &str) -> Option<i32> {
     let started = Instant::now();
     let mut seen_temp = false;
     while started.elapsed() < Duration::from_secs(60) {
-        seen_temp = fs::read_dir(out).unwrap().filter_map(|e| e.ok()).any(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name.starts_with(".lieplan-")
-                && name.ends_with(".tmp")
-                && e.metadata().map(|m| m.len() > 1 << 20).unwrap_or(false)
-        });
+        seen_temp = writing(watch);
         if seen_temp || child.try_wait().expect("poll").is_some() {
             break;
         }
         std::thread::sleep(Duration::from_millis(5));
     }
     assert!(seen_temp, "the run was still writing");
+    meanwhile();
     let sent = Command::new("kill")
         .args([format!("-{signal}"), child.id().to_string()])
         .status()
@@ -379,6 +397,31 @@ fn interrupted_plan(dir: &Path, out: &Path, signal: &str) -> Option<i32> {
     assert!(sent.success());
     let status = child.wait().expect("reap");
     status.code()
+}
+
+/// Sends `signal` (`TERM`, `INT`) to a long plan as soon as its first temporary file holds a
+/// megabyte, and returns its exit code.
+fn interrupted_plan(dir: &Path, out: &Path, signal: &str) -> Option<i32> {
+    interrupted_plan_then(dir, out, signal, || {})
+}
+
+/// `interrupted_plan`, calling `meanwhile` just before the signal.
+fn interrupted_plan_then(
+    dir: &Path,
+    out: &Path,
+    signal: &str,
+    meanwhile: impl FnOnce(),
+) -> Option<i32> {
+    // 10 km at 100 mm/s: 10⁶ ticks, seconds of work
+    let long = config(dir, "long.toml", 100_000.0);
+    let mut command = Command::new(env!("CARGO_BIN_EXE_lieplan"));
+    command.args([
+        "plan",
+        long.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    signalled(command, out, signal, meanwhile)
 }
 
 /// SIGTERM, then SIGINT, then SIGHUP (a closed terminal) in the middle of a run: the handler
@@ -406,6 +449,52 @@ fn sigterm_and_sigint_remove_the_temporaries() {
         );
     }
     fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A signal into a run whose `--out` did not exist: the folders the run made for it
+/// (`fresh/out`, two levels) go once their temporaries and the manifest are gone. A folder
+/// that existed before stays, empty as it was; so does a folder the run made in which the
+/// user put a file meanwhile. Before, the handler left `fresh/out` behind, empty.
+#[test]
+fn a_signal_removes_the_empty_folders_the_run_made() {
+    let dir = scratch("signal-folders", Scratch::Empty);
+    let fresh = dir.join("fresh");
+    let out = fresh.join("out");
+    assert_eq!(interrupted_plan(&dir, &out, "TERM"), Some(143));
+    assert!(!fresh.exists(), "{:?}", snapshot(&dir));
+    // a folder of the user's, empty before the run: stays
+    let empty = dir.join("empty");
+    fs::create_dir(&empty).unwrap();
+    assert_eq!(interrupted_plan(&dir, &empty, "INT"), Some(130));
+    assert!(empty.is_dir());
+    assert!(snapshot(&empty).is_empty(), "{:?}", snapshot(&empty));
+    // made by the run, then the user's file put in it: stays, with the file alone
+    let shared = dir.join("shared").join("out");
+    let notes = shared.join("notes.txt");
+    let code = interrupted_plan_then(&dir, &shared, "HUP", || {
+        fs::write(&notes, "the user's").unwrap();
+    });
+    assert_eq!(code, Some(129));
+    assert_eq!(
+        snapshot(&shared).into_keys().collect::<Vec<_>>(),
+        ["notes.txt"]
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A signal into `lieplan bench --lines 2` (its lines write into scratch folders under the
+/// temporary folder, `lieplan-bench-lines-<pid>/0` and `/1`): every scratch folder goes.
+/// Before, both line folders and their parent were left, empty.
+#[test]
+fn a_signal_into_bench_removes_its_scratch_folders() {
+    let tmp = scratch("bench-tmp", Scratch::Empty);
+    let mut command = Command::new(env!("CARGO_BIN_EXE_lieplan"));
+    command
+        .args(["bench", "--lines", "2", "--ticks", "1000000"])
+        .env("TMPDIR", &tmp);
+    assert_eq!(signalled(command, &tmp, "TERM", || {}), Some(143));
+    assert!(snapshot(&tmp).is_empty(), "{:?}", snapshot(&tmp));
+    fs::remove_dir_all(&tmp).unwrap();
 }
 
 /// The size and digest fields of the manifest's `file` line of `name`.

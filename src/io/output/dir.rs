@@ -58,6 +58,11 @@ impl Dir {
         Ok(rfs::mkdirat(&self.fd, name, Mode::from_raw_mode(0o777))?)
     }
 
+    /// The `stat` of what stands at `name`, a link itself.
+    pub(super) fn stat(&self, name: &str) -> io::Result<Stat> {
+        Ok(rfs::statat(&self.fd, name, AtFlags::SYMLINK_NOFOLLOW)?)
+    }
+
     /// What stands at `name`, without following a link.
     pub(super) fn entry(&self, name: &str) -> io::Result<Entry> {
         match rfs::statat(&self.fd, name, AtFlags::SYMLINK_NOFOLLOW) {

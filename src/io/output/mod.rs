@@ -22,8 +22,11 @@
 //!   (`atomic.rs`). A stale file is removed only while it is still that file (device and
 //!   inode) with that content; a temporary file only if the manifest names it and its process
 //!   is gone (`sweep.rs`).
-//! - On SIGINT and SIGTERM the handler of `signals.rs` (installed by the `lieplan` command)
-//!   removes the temporary files and puts the manifest back.
+//! - On SIGHUP, SIGINT and SIGTERM the handler of `signals.rs` (installed by the `lieplan`
+//!   command) removes the temporary files, puts the manifest back and removes the folders the
+//!   run made if they are empty.
+//! - A commit is all or nothing (`place.rs`): a file that cannot be put in place takes back
+//!   those put in place before it.
 
 mod atomic;
 mod dir;
@@ -47,7 +50,7 @@ pub use manifest::MANIFEST;
 use manifest::{FileId, Listed, Manifest};
 use pending::Digest;
 pub use pending::PendingFile;
-use signals::Ticket;
+use signals::{MadeFolder, Place, Ticket};
 
 /// An I/O failure, with the path at fault.
 #[derive(Debug, thiserror::Error)]
@@ -183,10 +186,9 @@ pub struct OutputDir {
     root: Option<Arc<Dir>>,
     /// Sub-folders opened, by relative name.
     dirs: BTreeMap<String, Arc<Dir>>,
-    /// Folders of the output path this run made (by path), outermost first.
-    made_paths: Vec<PathBuf>,
-    /// Sub-folders this run made, by relative name, in the order made.
-    made_dirs: Vec<String>,
+    /// The folders this run made (those of the output path that were missing, sub-folders),
+    /// in the order made, each registered for the signal handler.
+    made: Vec<(Ticket, MadeFolder)>,
     pending: Vec<Pending>,
     manifest: Manifest,
     /// The manifest's bytes on disk now (`None`: no manifest).
@@ -205,8 +207,7 @@ impl OutputDir {
             path: dir.to_path_buf(),
             root: None,
             dirs: BTreeMap::new(),
-            made_paths: Vec::new(),
-            made_dirs: Vec::new(),
+            made: Vec::new(),
             pending: Vec::new(),
             manifest: Manifest::default(),
             on_disk: None,
@@ -262,7 +263,10 @@ impl OutputDir {
             Ok(m) if m.is_dir() => {}
             Ok(_) => return Err(OutputError::NotADirectory(dir)),
             Err(_) => {
-                // remember which folders this run made, to remove them again on failure
+                // remember which folders this run made, to remove them again on failure or on
+                // a signal: made under the registry's lock, so that the handler knows each
+                // folder from the moment it exists
+                let mut reg = signals::lock();
                 let mut missing = Vec::new();
                 let mut d = dir.clone();
                 while !d.as_os_str().is_empty() && fs::symlink_metadata(&d).is_err() {
@@ -271,9 +275,18 @@ impl OutputDir {
                         break;
                     }
                 }
-                fs::create_dir_all(&dir).map_err(io_err(&dir))?;
-                missing.reverse();
-                self.made_paths.extend(missing);
+                let made = fs::create_dir_all(&dir);
+                // outermost first; those made before a failure too
+                for path in missing.into_iter().rev() {
+                    match rustix::fs::lstat(&path) {
+                        Ok(st) => {
+                            let folder = MadeFolder::new(Place::Path(path), &st);
+                            self.made.push((reg.folder(folder.clone()), folder));
+                        }
+                        Err(_) => break,
+                    }
+                }
+                made.map_err(io_err(&dir))?;
             }
         }
         self.open_root()
@@ -302,11 +315,20 @@ impl OutputDir {
             let path = self.path.join(&so_far);
             match (parent.entry(part).map_err(io_err(&path))?, make) {
                 (Entry::Dir, _) => {}
-                (Entry::Missing, true) => match parent.make_dir(part) {
-                    Ok(()) => self.made_dirs.push(so_far.clone()),
-                    Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-                    Err(e) => return Err(io_err(&path)(e)),
-                },
+                (Entry::Missing, true) => {
+                    let mut reg = signals::lock();
+                    match parent.make_dir(part) {
+                        Ok(()) => {
+                            if let Ok(st) = parent.stat(part) {
+                                let place = Place::In(Arc::clone(&parent), part.to_string());
+                                let folder = MadeFolder::new(place, &st);
+                                self.made.push((reg.folder(folder.clone()), folder));
+                            }
+                        }
+                        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                        Err(e) => return Err(io_err(&path)(e)),
+                    }
+                }
                 (Entry::Link, true) => return Err(OutputError::Link(path)),
                 (Entry::File(_) | Entry::Other, true) => {
                     return Err(OutputError::NotADirectory(path))
@@ -620,6 +642,10 @@ impl OutputDir {
         if let Some(earlier) = self.earlier.take() {
             reg.done(earlier.ticket);
         }
+        // the folders made hold the run's files now
+        for (t, _) in self.made.drain(..) {
+            reg.done(t);
+        }
         Ok(())
     }
 
@@ -713,23 +739,24 @@ impl Drop for OutputDir {
                 let _ = write_locked(&mut reg, root, MANIFEST, m.render().as_bytes(), false);
             }
         }
-        drop(reg);
-        // folders this run made, deepest first; remove_dir refuses a folder that is not empty
-        for rel in self.made_dirs.iter().rev() {
-            let (up, last) = split(rel);
-            let parent = if up.is_empty() {
-                self.root.clone()
-            } else {
-                self.dirs.get(up).cloned()
-            };
-            if let Some(parent) = parent {
-                let _ = parent.remove_dir(last);
+        // the folders this run made, deepest first, if empty; one by path that is not (another
+        // run of this process writes in it, say) stays registered, for the signal handler to
+        // remove once it is
+        let made: Vec<MadeFolder> = self
+            .made
+            .drain(..)
+            .map(|(t, folder)| {
+                reg.done(t);
+                folder
+            })
+            .collect();
+        for folder in signals::remove_made(made) {
+            if matches!(folder.place, Place::Path(_)) {
+                let _ = reg.folder(folder);
             }
         }
+        drop(reg);
         self.dirs.clear();
         self.root = None;
-        for d in self.made_paths.iter().rev() {
-            let _ = fs::remove_dir(d);
-        }
     }
 }

@@ -14,17 +14,88 @@
 //! - a temporary file is removed (lieplan's own, and incomplete);
 //! - a file registered with [`keep_on_signal`] is flushed by the closure its writer gave and
 //!   kept (a record that is useful however far it got, such as a streamer's);
-//! - then each folder's manifest is put back as it was before the run.
+//! - then each folder's manifest is put back as it was before the run;
+//! - last, each folder this process made for its output (the output folder and the folders
+//!   above it that were missing, a `figures/` made inside) is removed if it is now empty and
+//!   still the folder made (device and inode): deepest first, never one that existed before.
 //!
 //! Without the handler (a library user who did not call [`clean_up_on_signals`]) the registry
 //! is kept all the same, and nothing reads it.
 
 use std::collections::BTreeMap;
 use std::io;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use rustix::fs::{FileType, Stat};
+
 use super::dir::Dir;
+use super::manifest::FileId;
+
+/// Where a folder made for the output is.
+#[derive(Debug, Clone)]
+pub(super) enum Place {
+    /// By path: the output folder, or a folder above it (made by `create_dir_all`).
+    Path(PathBuf),
+    /// By name inside an open folder (a sub-folder of the output folder).
+    In(Arc<Dir>, String),
+}
+
+/// A folder this process made for its output: removed again (by a failed run, or on a
+/// signal) only if it is empty and still the folder made.
+#[derive(Debug, Clone)]
+pub(super) struct MadeFolder {
+    pub(super) place: Place,
+    pub(super) id: FileId,
+}
+
+impl MadeFolder {
+    /// The folder `st` describes, at `place`.
+    pub(super) fn new(place: Place, st: &Stat) -> MadeFolder {
+        MadeFolder {
+            place,
+            id: FileId::of(st),
+        }
+    }
+
+    /// Removes the folder if it is still the one made and empty (`rmdir` refuses a folder
+    /// that is not); whether it is gone.
+    fn remove_if_empty(&self) -> bool {
+        let is_it = |st: &Stat| {
+            FileType::from_raw_mode(st.st_mode) == FileType::Directory && FileId::of(st) == self.id
+        };
+        match &self.place {
+            Place::Path(path) => {
+                let st = rustix::fs::lstat(path);
+                st.is_ok_and(|st| is_it(&st)) && std::fs::remove_dir(path).is_ok()
+            }
+            Place::In(dir, name) => {
+                dir.stat(name).is_ok_and(|st| is_it(&st)) && dir.remove_dir(name).is_ok()
+            }
+        }
+    }
+}
+
+/// Removes the folders of `made` (in the order they were made) that are empty, deepest
+/// first: sub-folders inside an output folder (the last made first), then the folders by path,
+/// the longest path first. The folders that stay (not empty, or not the folder made).
+pub(super) fn remove_made(made: Vec<MadeFolder>) -> Vec<MadeFolder> {
+    let (mut inside, mut paths): (Vec<_>, Vec<_>) = made
+        .into_iter()
+        .partition(|m| matches!(m.place, Place::In(..)));
+    inside.reverse();
+    paths.reverse();
+    paths.sort_by_key(|m| match &m.place {
+        Place::Path(p) => std::cmp::Reverse(p.components().count()),
+        Place::In(..) => std::cmp::Reverse(0),
+    });
+    inside
+        .into_iter()
+        .chain(paths)
+        .filter(|m| !m.remove_if_empty())
+        .collect()
+}
 
 /// What the handler does with one registered entry.
 enum Rule {
@@ -34,6 +105,8 @@ enum Rule {
     Keep(Box<dyn Fn() + Send + Sync>),
     /// Put a folder back (after every file rule): its earlier manifest.
     Undo(Box<dyn FnOnce(&mut Registry) + Send>),
+    /// A folder made for the output (after the undos): removed if empty.
+    Folder(MadeFolder),
 }
 
 /// The live entries.
@@ -67,6 +140,11 @@ impl Registry {
         self.add(Rule::Undo(undo))
     }
 
+    /// Registers a folder made for the output, removed on a signal if it is empty then.
+    pub(super) fn folder(&mut self, made: MadeFolder) -> Ticket {
+        self.add(Rule::Folder(made))
+    }
+
     /// Deregisters an entry (its file was renamed into place, or removed, or the folder
     /// committed).
     pub(super) fn done(&mut self, ticket: Ticket) {
@@ -74,16 +152,19 @@ impl Registry {
     }
 
     /// Applies every rule: kept files flushed first, temporary files removed, then the
-    /// folders put back. Errors are ignored: the process is ending.
+    /// folders put back, then the folders made removed if empty. Errors are ignored: the
+    /// process is ending.
     fn clean_up(&mut self) {
         let entries = std::mem::take(&mut self.entries);
         let mut undos = Vec::new();
         let mut removes = Vec::new();
+        let mut folders = Vec::new();
         for rule in entries.into_values() {
             match rule {
                 Rule::Keep(flush) => flush(),
                 Rule::Remove { dir, name } => removes.push((dir, name)),
                 Rule::Undo(undo) => undos.push(undo),
+                Rule::Folder(made) => folders.push(made),
             }
         }
         for (dir, name) in removes {
@@ -92,6 +173,7 @@ impl Registry {
         for undo in undos {
             undo(self);
         }
+        remove_made(folders);
     }
 }
 
@@ -209,5 +291,44 @@ mod tests {
         );
         assert!(r.entries.is_empty());
         std::fs::remove_dir_all(&base).unwrap();
+    }
+
+    /// The folder rules: a folder made goes if it is empty, deepest first (a sub-folder by its
+    /// handle, then the paths, the longest first, whatever the order they were registered in);
+    /// one that is not empty stays, and so does a folder at a made path that is not the folder
+    /// made (renamed away and another made there).
+    #[test]
+    fn made_folders_go_only_if_empty_and_still_the_ones_made() {
+        use std::fs;
+        let base = std::env::temp_dir().join(format!("lieplan-made-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&base);
+        let (a, b, c, d) = (
+            base.join("a"),
+            base.join("a/b"),
+            base.join("c"),
+            base.join("d"),
+        );
+        fs::create_dir_all(b.join("figures")).unwrap();
+        fs::create_dir_all(&c).unwrap();
+        fs::create_dir_all(&d).unwrap();
+        let made = |place: Place, path: &std::path::Path| {
+            MadeFolder::new(place, &rustix::fs::lstat(path).unwrap())
+        };
+        let b_dir = Arc::new(Dir::open_path(&b).unwrap());
+        let mut r = Registry::default();
+        r.folder(made(Place::Path(a.clone()), &a));
+        r.folder(made(Place::In(b_dir, "figures".into()), &b.join("figures")));
+        r.folder(made(Place::Path(b.clone()), &b));
+        r.folder(made(Place::Path(c.clone()), &c));
+        r.folder(made(Place::Path(d.clone()), &d));
+        fs::rename(&c, base.join("c-made")).unwrap();
+        fs::create_dir(&c).unwrap(); // another folder (the one made still exists: another inode)
+        fs::write(d.join("notes.txt"), "the user's").unwrap();
+        r.clean_up();
+        assert!(!a.exists(), "a, a/b and a/b/figures went, deepest first");
+        assert!(c.is_dir(), "not the folder made");
+        assert!(d.join("notes.txt").is_file(), "not empty");
+        assert!(r.entries.is_empty());
+        fs::remove_dir_all(&base).unwrap();
     }
 }
