@@ -1,6 +1,7 @@
 //! The output folder's manifest, `.lieplan-files` (src/io/output/manifest.rs): after its
-//! comment lines, `file<TAB>size<TAB>xxh3-128:hex<TAB>name`, `temp<TAB>pid<TAB>name`, or an older
-//! lieplan's name alone.
+//! comment lines, `file<TAB>size<TAB>xxh3-128:hex<TAB>name` (each followed by
+//! `inode<TAB>device<TAB>inode<TAB>name`), `temp<TAB>pid<TAB>name`, or an older lieplan's name
+//! alone.
 
 use std::fs;
 use std::path::Path;
@@ -39,4 +40,22 @@ pub fn temps(dir: &Path) -> Vec<String> {
             _ => None,
         })
         .collect()
+}
+
+/// A file's bytes as two folders written alike share them: the manifest's `inode` lines with
+/// their device and inode put as `-` (each folder's files have inodes of their own); any other
+/// file as it is.
+pub fn comparable(name: impl AsRef<Path>, bytes: &[u8]) -> Vec<u8> {
+    if name.as_ref().file_name() != Some(".lieplan-files".as_ref()) {
+        return bytes.to_vec();
+    }
+    let text = String::from_utf8_lossy(bytes);
+    let mut out = String::new();
+    for line in text.split_inclusive('\n') {
+        match line.splitn(4, '\t').collect::<Vec<_>>().as_slice() {
+            ["inode", _, _, name] => out.push_str(&format!("inode\t-\t-\t{name}")),
+            _ => out.push_str(line),
+        }
+    }
+    out.into_bytes()
 }
