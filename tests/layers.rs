@@ -44,7 +44,7 @@ const SCAN_FLOORS: &[&[&str]] = &[
     &["axes"],
     &["line"],
     &["legs"],
-    &["layout", "cscan", "budget"],
+    &["layout", "cscan", "budget", "reach"],
     &["ticks"],
     &["slowdown", "summary"],
 ];

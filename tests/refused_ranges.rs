@@ -28,11 +28,17 @@ end = { euler_xyz_deg = [170.0, 10.0, 0.0] }
 /// Plans `text` (with `points.csv` = `points` beside it) and returns stderr; asserts the
 /// refusal's shape.
 fn refused(name: &str, text: &str, points: Option<&str>) -> String {
+    let files: Vec<(&str, &str)> = points.map(|p| ("points.csv", p)).into_iter().collect();
+    refused_with(name, text, &files)
+}
+
+/// [`refused`] with the files `(name, text)` beside the config.
+fn refused_with(name: &str, text: &str, files: &[(&str, &str)]) -> String {
     let dir = scratch(name, Scratch::Empty);
     let config = dir.join("plan.toml");
     fs::write(&config, text).unwrap();
-    if let Some(p) = points {
-        fs::write(dir.join("points.csv"), p).unwrap();
+    for (file, content) in files {
+        fs::write(dir.join(file), content).unwrap();
     }
     let out = dir.join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
@@ -335,4 +341,184 @@ fn scan_refused(name: &str, config: &str, from: &str, to: &str) -> String {
     assert!(!out.exists(), "{name}: wrote {}", out.display());
     fs::remove_dir_all(&dir).unwrap();
     stderr
+}
+
+/// A points file that cannot be read names the key that names it and the config (issue 35:
+/// "cannot read point file nope.csv: No such file or directory", no config, no key).
+#[test]
+fn an_unreadable_points_file_names_its_key() {
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"nope.csv\"\nfit = \"spline\"",
+    );
+    let e = refused("unreadable-plan", &text, None);
+    // the file as opened: resolved against the config's folder
+    assert!(
+        e.contains("plan.toml: path.points: cannot read point file /")
+            && e.contains("/nope.csv: No such file"),
+        "{e}"
+    );
+    for (name, to, key) in [
+        (
+            "unreadable-scan",
+            "points = \"nope.csv\"",
+            "sections.points",
+        ),
+        (
+            "unreadable-files",
+            "files = [\"blade.csv\", \"nope.csv\"]",
+            "sections.files[1]",
+        ),
+    ] {
+        let e = scan_refused(name, "blade-scan.toml", "points = \"blade.csv\"", to);
+        assert!(
+            e.contains(&format!("scan.toml: {key}: cannot read point file /"))
+                && e.contains("/nope.csv: No such file"),
+            "{name}: {e}"
+        );
+    }
+}
+
+/// 40 points of a parabola with 10 µm of deterministic noise, as CSV.
+fn noisy_parabola() -> String {
+    let mut text = String::from("x,y,z\n");
+    for i in 0..40 {
+        let x = 2.5 * f64::from(i);
+        text.push_str(&format!(
+            "{x},{},0\n",
+            1e-3 * x * x + 0.01 * (7.0 * f64::from(i)).sin()
+        ));
+    }
+    text
+}
+
+/// An outlier threshold below the points' residuals (`1e-300` robust standard deviations)
+/// rejects every point, or keeps too few for the fit: refused naming `path.outlier_threshold`
+/// / `sections.outlier_threshold` (issue 35: "needs at least 4 distinct points, got 0", or
+/// "the fit does not describe these points", blaming the points).
+#[test]
+fn an_outlier_threshold_below_the_residuals_names_its_key() {
+    let points = noisy_parabola();
+    let text = |extra: &str| {
+        with(
+            "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+            &format!("points = \"points.csv\"\nfit = \"polynomial\"\ndegree = 3\noutlier_threshold = 1e-300\n{extra}"),
+        )
+    };
+    let e = refused("threshold-all", &text(""), Some(&points));
+    assert!(
+        e.contains("plan.toml: path.outlier_threshold: 40 of 40 points lie more than 1e-300 robust standard deviations")
+            && e.contains("no point is left"),
+        "{e}"
+    );
+    assert!(!e.contains("path.points"), "{e}");
+    // every point may be rejected: the refit of none is refused by the threshold's key
+    let e = refused(
+        "threshold-none-kept",
+        &text("max_rejected_fraction = 1.0"),
+        Some(&points),
+    );
+    assert!(
+        e.contains("plan.toml: path.outlier_threshold: outlier rejection at 1e-300 robust standard deviations keeps 0 of the 40 points, too few for the fit (a degree-3 polynomial needs at least 4 distinct points"),
+        "{e}"
+    );
+    let e = scan_refused(
+        "threshold-scan",
+        "blade-scan.toml",
+        "axis = \"y\"",
+        "axis = \"y\"\noutlier_threshold = 1e-300",
+    );
+    assert!(
+        e.contains(
+            "scan.toml: sections.outlier_threshold: blade.csv, section 0: 184 of 184 points"
+        ),
+        "{e}"
+    );
+}
+
+/// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
+/// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
+/// it but far beyond the arm: refused before any line is prepared, naming the key (it had
+/// every line planned, 50 s, before "tick 0 out of reach").
+#[test]
+fn a_standoff_beyond_the_coordinates_or_the_robots_reach_is_refused_by_name() {
+    let e = scan_refused(
+        "standoff-huge",
+        "blade-scan.toml",
+        "standoff_mm = 20.0",
+        "standoff_mm = 1e308",
+    );
+    assert!(
+        e.contains("scan.toml: probe.standoff_mm: must be at most 1e9 mm (1000 km, the range of every coordinate), got 1e308"),
+        "{e}"
+    );
+    let started = std::time::Instant::now();
+    let e = scan_refused(
+        "standoff-far",
+        "blade-scan.toml",
+        "standoff_mm = 20.0",
+        "standoff_mm = 1e6",
+    );
+    assert!(
+        e.contains("scan.toml: probe.standoff_mm: line 0 (section 0) starts with the tool point 1000000 mm off the surface")
+            && e.contains("irb2400_10 reaches at most"),
+        "{e}"
+    );
+    let seconds = started.elapsed().as_secs_f64();
+    assert!(seconds < 10.0, "refused after {seconds:.1} s");
+}
+
+/// A track that cannot reach a line's position names the config file with the key (issue 35:
+/// "track.limits_mm: …" alone, unlike every other key's refusal).
+#[test]
+fn an_axis_beyond_its_limits_names_the_config_file() {
+    let e = scan_refused(
+        "track-limits",
+        "blade-scan.toml",
+        "limits_mm = [-100.0, 1000.0]",
+        "limits_mm = [100.0, 1000.0]",
+    );
+    assert!(
+        e.contains("scan.toml: track.limits_mm: line 0 (section 0) needs the track at 0.000 mm, outside [100, 1000] mm"),
+        "{e}"
+    );
+}
+
+/// A URDF `<limit>` the plan takes but cannot use is refused naming the config, the URDF, its
+/// line and the joint (issue 35: `lower > upper` was "has no position limits", and
+/// `velocity="1e308"` overflowed to inf deg/s and was blamed on
+/// `robot.max_joint_velocity_deg_s`, a key the config does not have).
+#[test]
+fn a_urdf_limit_that_cannot_be_used_names_the_joint() {
+    let urdf = fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/irb2400_10.urdf"),
+    )
+    .unwrap();
+    let j2 = "lower=\"-1.7453292519943295\" upper=\"1.9198621771937625\" effort=\"0\" velocity=\"2.6179938779914944\"";
+    assert_eq!(urdf.matches(j2).count(), 1);
+    let text = format!(
+        "{BASE}\n[robot]\nurdf = \"arm.urdf\"\nbase = {{ position_mm = [0.0, -450.0, -300.0], euler_xyz_deg = [0.0, 0.0, 90.0] }}\ntool = {{ position_mm = [0.0, 0.0, 100.0], euler_xyz_deg = [0.0, 0.0, 30.0] }}\ninitial_joints_deg = [0.0, 0.0, 0.0, 0.0, 30.0, 0.0]\n"
+    );
+    for (name, limit, expected) in [
+        (
+            "urdf-swapped",
+            "lower=\"1.9198621771937625\" upper=\"-1.7453292519943295\" effort=\"0\" velocity=\"2.6179938779914944\"",
+            "line 58: joint \"joint_2\" (J2): <limit lower=\"1.9198621771937625\" upper=\"-1.7453292519943295\"> has lower above upper",
+        ),
+        (
+            "urdf-velocity",
+            "lower=\"-1.7453292519943295\" upper=\"1.9198621771937625\" effort=\"0\" velocity=\"1e308\"",
+            "line 58: joint \"joint_2\" (J2): <limit velocity=\"1e308\"> (rad/s) overflows in deg/s",
+        ),
+    ] {
+        let arm = urdf.replace(j2, limit);
+        let e = refused_with(name, &text, &[("arm.urdf", &arm)]);
+        assert!(
+            e.contains("plan.toml: robot: robot.urdf = \"/")
+                && e.contains("/arm.urdf\": ")
+                && e.contains(expected),
+            "{name}: {e}"
+        );
+        assert!(!e.contains("no position limits") && !e.contains("max_joint_velocity_deg_s["), "{name}: {e}");
+    }
 }

@@ -103,7 +103,13 @@ pub enum PathError {
     },
     /// More points lie beyond the outlier threshold than `max_rejected_fraction` allows.
     #[error(
-        "{rejected} of {points} points lie more than {threshold} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {max_rejected_fraction} allows: the fit does not describe these points (another fit kind or degree?), or the noise is not what the threshold assumes"
+        "{rejected} of {points} points lie more than {} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {max_rejected_fraction} allows: {}",
+        crate::profile::number(*.threshold),
+        if rejected == points {
+            "no point is left, so the threshold lies below even the median residual: give a threshold of a few robust standard deviations (6 by default)"
+        } else {
+            "the fit does not describe these points (another fit kind or degree?), or the noise is not what the threshold assumes"
+        }
     )]
     TooManyOutliers {
         /// Points beyond the threshold.
@@ -116,6 +122,22 @@ pub enum PathError {
         sigma_mm: f64,
         /// The limit, a fraction of `points`.
         max_rejected_fraction: f64,
+    },
+    /// The points the outlier rejection keeps are too few for the fit (`outlier_threshold`
+    /// far below the points' residuals, or a first fit that leaves most points out).
+    #[error(
+        "outlier rejection at {} robust standard deviations keeps {kept} of the {points} points, too few for the fit ({fit_error}): give a threshold of a few robust standard deviations (6 by default)",
+        crate::profile::number(*.threshold)
+    )]
+    TooFewKept {
+        /// Points kept.
+        kept: usize,
+        /// Points given.
+        points: usize,
+        /// In robust standard deviations.
+        threshold: f64,
+        /// The fit's refusal of the points kept.
+        fit_error: Box<PathError>,
     },
     /// Newton's method did not reach the requested arc length (should not happen for a curve
     /// built by this module).
@@ -152,4 +174,21 @@ pub fn too_smooth_message(lambda: f64, e: &PathError) -> String {
     format!(
         "{lambda:e} mm³ is too large for these points: {e} (λ weighs the curve's bending against its residuals, and at this λ the residuals are lost in round-off beside the bending): give a smaller λ, noise_mm or \"auto\""
     )
+}
+
+/// The outlier threshold a fit's failure is due to: the points it keeps are too few for the
+/// fit ([`PathError::TooFewKept`]), or it rejects every point (possible only for a threshold
+/// below the median residual, under 1/1.4826 robust standard deviations). The caller names
+/// its key (`path.outlier_threshold`, `sections.outlier_threshold`) rather than the points.
+pub fn threshold_at_fault(e: &PathError) -> Option<f64> {
+    match e {
+        PathError::TooFewKept { threshold, .. } => Some(*threshold),
+        PathError::TooManyOutliers {
+            rejected,
+            points,
+            threshold,
+            ..
+        } if rejected == points => Some(*threshold),
+        _ => None,
+    }
 }

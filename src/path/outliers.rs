@@ -135,7 +135,21 @@ pub(crate) fn robust_fit<M>(
     let mut rounds = 0;
     loop {
         rounds += 1;
-        let (model, residuals) = fit(&kept)?;
+        // a fit of fewer points than it needs, where the rejection left out the rest: the
+        // threshold's doing, not the points'
+        let (model, residuals) = fit(&kept).map_err(|e| match e {
+            PathError::TooFewPoints { .. } | PathError::NotSpreadAlongAxis { .. }
+                if kept.len() < n =>
+            {
+                PathError::TooFewKept {
+                    kept: kept.len(),
+                    points: n,
+                    threshold,
+                    fit_error: Box::new(e),
+                }
+            }
+            e => e,
+        })?;
         let kept_residuals: Vec<f64> = kept.iter().map(|&i| residuals[i]).collect();
         let sigma = robust_sigma(&kept_residuals);
         let limit = threshold * sigma.max(floor_mm);

@@ -269,7 +269,8 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
             let (points, lines) = match (given, file) {
                 (Some(p), _) => (p.clone(), (1..=p.len()).collect()),
                 (None, Some(name)) => {
-                    let set = crate::io::points::read_points(&plan_config.base_dir.join(name))?;
+                    let set = crate::io::points::read_points(&plan_config.base_dir.join(name))
+                        .map_err(|e| errors.points_file::<PlanError>("path.points", e))?;
                     // refuse too few distinct points here, where the file and its lines are
                     // known, rather than later in the fit
                     let what = match spec {
@@ -295,6 +296,9 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                     return errors
                         .at("path.smoothing", path::too_smooth_message(lambda, &e))
                         .into();
+                }
+                if path::threshold_at_fault(&e).is_some() {
+                    return path_err(errors, "path.outlier_threshold", e);
                 }
                 match &pc.points {
                     Some(name) if !name.is_empty() => {

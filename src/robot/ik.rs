@@ -131,6 +131,16 @@ impl Geometry {
         }
     }
 
+    /// An upper bound on the flange's distance from the base origin, mm, at any joints: J2
+    /// lies √(a1² + b² + c1²) from it, the wrist centre at most |c2| + κ from J2, the
+    /// flange c4 beyond (the triangle inequality, link by link).
+    pub(crate) fn flange_reach_mm(&self) -> f64 {
+        (self.a1 * self.a1 + self.b * self.b + self.c1 * self.c1).sqrt()
+            + self.c2.abs()
+            + self.kappa
+            + self.c4.abs()
+    }
+
     /// Model angle θ_j from user joint q_j.
     #[inline]
     pub(crate) fn theta(&self, j: usize, q: f64) -> f64 {

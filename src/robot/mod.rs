@@ -186,6 +186,14 @@ impl Robot {
         )
     }
 
+    /// An upper bound on the tool point's distance from the base frame's origin at any
+    /// joints, mm: the flange's (`Geometry::flange_reach_mm`) plus the tool's offset from
+    /// the flange. A tool point farther from the base than this is out of reach, whatever
+    /// the joints (a cheap test before planning; `scan/reach.rs`).
+    pub(crate) fn reach_bound_mm(&self) -> f64 {
+        self.geometry.flange_reach_mm() + self.t_ft.norm()
+    }
+
     /// flange_from_tool, mm.
     pub fn flange_from_tool(&self) -> Isometry3<f64> {
         let ft: &IsometryMatrix3<f64> = &self.config.flange_from_tool;

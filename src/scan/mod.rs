@@ -38,7 +38,8 @@
 //!   `Scan::plan`).
 //! - `cscan/`: the C-scan's pulses, spacing, grid and summary block; `budget.rs`: the scan's
 //!   lines, ticks and bytes estimated from the lines' probe tables before any line is planned,
-//!   against the caps.
+//!   against the caps; `reach.rs`: the first tool point within the robot's reach, checked
+//!   before that.
 //! - `ticks.rs`: the stitched [`ScanTicks`], the rows of `scan.csv`.
 //! - `slowdown.rs`: `robot.auto_slow` in a scan.
 //! - `summary/`: the `summary.json` types (`json.rs`) and their building (`build.rs`).
@@ -56,6 +57,7 @@ mod index;
 mod layout;
 pub mod legs;
 pub mod line;
+mod reach;
 mod sections;
 mod setup;
 mod slowdown;
@@ -178,6 +180,8 @@ impl Scan {
         }
         let surface = Surface::of_sections(&setup.sections);
         let ends = line_ends(&setup);
+        // a standoff beyond the robot's reach, before the lines' tables are built (reach.rs)
+        reach::check(&setup, surface, ends[0])?;
         // each line's side and probe table, then the scan's size from them, before any line
         // is planned (budget.rs): the first refusal in scan order
         // the track's reference reads every section: once, not once a line (O(lines²))

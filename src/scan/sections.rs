@@ -74,17 +74,24 @@ pub(super) fn fit_sections(
                     ),
                 });
             }
-            let fitted =
-                path::fit_points(&points, spec).map_err(|e| match path::too_smooth(&e, spec) {
-                    Some(lambda) => ScanError::Key {
+            let fitted = path::fit_points(&points, spec).map_err(|e| {
+                if let Some(lambda) = path::too_smooth(&e, spec) {
+                    return ScanError::Key {
                         key: "sections.smoothing",
                         message: format!("{source}: {}", path::too_smooth_message(lambda, &e)),
-                    },
-                    None => ScanError::Fit {
-                        source_name: source.clone(),
-                        message: e.to_string(),
-                    },
-                })?;
+                    };
+                }
+                if path::threshold_at_fault(&e).is_some() {
+                    return ScanError::Key {
+                        key: "sections.outlier_threshold",
+                        message: format!("{source}: {e}"),
+                    };
+                }
+                ScanError::Fit {
+                    source_name: source.clone(),
+                    message: e.to_string(),
+                }
+            })?;
             let fit = FitQuality::new(
                 &fitted.report(),
                 OutlierLines::of(&fitted.rejection, &lines),
@@ -129,7 +136,8 @@ pub(super) fn read_sections(
             )
             .into()),
         (Some(name), None) => {
-            let set = read_points(&base.join(name))?;
+            let set = read_points(&base.join(name))
+                .map_err(|e| errors.points_file::<ScanError>("sections.points", e))?;
             let Some(ids) = &set.sections else {
                 return Err(errors
                     .at(
@@ -158,7 +166,8 @@ pub(super) fn read_sections(
             .iter()
             .enumerate()
             .map(|(i, name)| {
-                let set = read_points(&base.join(name)).map_err(ScanError::from)?;
+                let set = read_points(&base.join(name))
+                    .map_err(|e| errors.points_file::<ScanError>(format!("sections.files[{i}]"), e))?;
                 Ok(RawSection {
                     id: i as i64,
                     source: name.clone(),

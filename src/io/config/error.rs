@@ -3,6 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::io::points::PointsError;
+
 /// A config that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -37,6 +39,19 @@ pub enum ConfigError {
         /// What is wrong with its value.
         message: String,
     },
+    /// The file a key names cannot be opened or read (`path.points`, `sections.points`,
+    /// `sections.files[2]`): the reader's error says which file and why.
+    #[error("{file}: {key}: {source}")]
+    Unreadable {
+        /// The config file.
+        file: PathBuf,
+        /// The key that names the file, dotted, with its index in a list.
+        key: String,
+        /// The reader's error ([`PointsError::Io`]), boxed: it is large beside the other
+        /// variants.
+        #[source]
+        source: Box<PointsError>,
+    },
 }
 
 /// Builds key errors for one config file.
@@ -52,6 +67,25 @@ impl KeyErrors<'_> {
             file: self.file.to_path_buf(),
             key: key.into(),
             message: message.into(),
+        }
+    }
+
+    /// A point file's refusal as read through `key`: a file that cannot be opened or read
+    /// ([`PointsError::Io`]) names the key and this config ([`ConfigError::Unreadable`]);
+    /// every other refusal names the file and its line already and is returned as it is.
+    pub fn points_file<E: From<ConfigError> + From<PointsError>>(
+        &self,
+        key: impl Into<String>,
+        e: PointsError,
+    ) -> E {
+        match e {
+            PointsError::Io { .. } => ConfigError::Unreadable {
+                file: self.file.to_path_buf(),
+                key: key.into(),
+                source: Box::new(e),
+            }
+            .into(),
+            other => other.into(),
         }
     }
 }

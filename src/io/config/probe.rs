@@ -131,6 +131,17 @@ impl ProbeConfig {
             }
         }
         let standoff_mm = finite_positive(errors, "probe.standoff_mm", self.standoff_mm)?;
+        // the coordinates' range: a water path beyond it puts the probe outside any cell,
+        // and one of 1e308 mm made the probe's path infinite ("path length … got inf")
+        if standoff_mm > crate::tol::MAX_ABS_COORDINATE_MM {
+            return Err(errors.at(
+                "probe.standoff_mm",
+                format!(
+                    "must be at most 1e9 mm (1000 km, the range of every coordinate), got {}",
+                    crate::profile::number(standoff_mm)
+                ),
+            ));
+        }
         if !(self.tilt_deg.is_finite() && self.tilt_deg.abs() < 90.0) {
             return Err(errors.at(
                 "probe.tilt_deg",

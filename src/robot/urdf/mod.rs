@@ -17,6 +17,7 @@ use rs_opw_kinematics::kinematics_impl::OPWKinematics;
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 use serde::Serialize;
 
+use crate::profile::number;
 use crate::quote::quoted;
 
 pub use chain::ArmChain;
@@ -75,6 +76,19 @@ pub enum UrdfError {
         /// 1-6.
         index: usize,
         /// The axis relation broken, with the angle or distance.
+        reason: String,
+    },
+    /// A joint's `<limit>` that the plan would take (the config gives none) and cannot use:
+    /// `lower` above `upper`, or a value whose degrees overflow.
+    #[error("line {line}: joint \"{}\" (J{index}): {reason}", quoted(.joint))]
+    BadLimit {
+        /// 1-based line of the `<joint>` element.
+        line: u32,
+        /// The URDF joint name.
+        joint: String,
+        /// 1-6.
+        index: usize,
+        /// The attribute(s) as read, and why they cannot be used.
         reason: String,
     },
     /// A joint has no usable limit and the config gives none.
@@ -193,12 +207,46 @@ impl UrdfArm {
     /// `[lower, upper]` per joint, deg.
     ///
     /// # Errors
-    /// [`UrdfError::MissingLimit`] naming the first joint without position limits.
+    /// [`UrdfError::BadLimit`] naming the first joint whose `lower` is above its `upper` or
+    /// whose limits overflow in degrees, [`UrdfError::MissingLimit`] the first joint without
+    /// position limits.
     pub fn joint_limits_deg(&self) -> Result<[[f64; 2]; 6], UrdfError> {
         let mut out = [[0.0; 2]; 6];
         for (i, l) in self.limits_rad.iter().enumerate() {
+            let joint = &self.chain.joints[i];
+            if let (
+                JointKind::Revolute,
+                Some(JointLimit {
+                    lower_rad: Some(lo),
+                    upper_rad: Some(hi),
+                    ..
+                }),
+            ) = (joint.kind, joint.limit)
+            {
+                if lo > hi {
+                    return Err(self.bad(
+                        i,
+                        format!(
+                            "<limit lower=\"{}\" upper=\"{}\"> has lower above upper (rad): a revolute joint turns from lower up to upper; swap them, or give robot.joint_limits_deg",
+                            number(lo),
+                            number(hi)
+                        ),
+                    ));
+                }
+            }
             let [lo, hi] = l.ok_or_else(|| self.missing(i, "has no position limits in the URDF (continuous, or <limit lower upper> missing or empty): give robot.joint_limits_deg"))?;
-            out[i] = [lo.to_degrees(), hi.to_degrees()];
+            let deg = [lo.to_degrees(), hi.to_degrees()];
+            if !deg.iter().all(|d| d.is_finite()) {
+                return Err(self.bad(
+                    i,
+                    format!(
+                        "<limit lower=\"{}\" upper=\"{}\"> (rad) overflows in degrees: give limits within ±1e306 rad, or robot.joint_limits_deg",
+                        number(lo),
+                        number(hi)
+                    ),
+                ));
+            }
+            out[i] = deg;
         }
         Ok(out)
     }
@@ -206,15 +254,39 @@ impl UrdfArm {
     /// Maximum joint speeds, deg/s.
     ///
     /// # Errors
-    /// [`UrdfError::MissingLimit`] naming the first joint without `<limit velocity>` > 0.
+    /// [`UrdfError::MissingLimit`] naming the first joint without `<limit velocity>` > 0,
+    /// [`UrdfError::BadLimit`] the first whose speed overflows in degrees per second.
     pub fn max_joint_velocity_deg_s(&self) -> Result<[f64; 6], UrdfError> {
         let mut out = [0.0; 6];
         for (i, v) in self.max_velocity_rad_s.iter().enumerate() {
-            out[i] = v
-                .ok_or_else(|| self.missing(i, "has no <limit velocity> > 0 in the URDF: give robot.max_joint_velocity_deg_s"))?
-                .to_degrees();
+            let v = v.ok_or_else(|| {
+                self.missing(
+                    i,
+                    "has no <limit velocity> > 0 in the URDF: give robot.max_joint_velocity_deg_s",
+                )
+            })?;
+            out[i] = v.to_degrees();
+            if !out[i].is_finite() {
+                return Err(self.bad(
+                    i,
+                    format!(
+                        "<limit velocity=\"{}\"> (rad/s) overflows in deg/s: give a speed within 1e306 rad/s, or robot.max_joint_velocity_deg_s",
+                        number(v)
+                    ),
+                ));
+            }
         }
         Ok(out)
+    }
+
+    fn bad(&self, i: usize, reason: String) -> UrdfError {
+        let joint = &self.chain.joints[i];
+        UrdfError::BadLimit {
+            line: joint.line,
+            joint: joint.name.clone(),
+            index: i + 1,
+            reason,
+        }
     }
 
     fn missing(&self, i: usize, reason: &str) -> UrdfError {
