@@ -102,11 +102,17 @@ impl Error {
                 | Error::Scan(ScanError::Robot(RobotError::Unreachable { .. }))
         );
         let output = matches!(self, Error::Output(_));
-        // a [cscan] the scan cannot meet: the key is named, the file with it
+        // a key the input cannot meet ([cscan], a cap, an axis's limits): the key is named,
+        // the file with it
         let grid = matches!(
             self,
-            Error::Scan(ScanError::Grid { .. } | ScanError::Budget { .. } | ScanError::Key { .. })
-                | Error::Plan(PlanError::TooManyTicks { .. })
+            Error::Scan(
+                ScanError::Grid { .. }
+                    | ScanError::Budget { .. }
+                    | ScanError::Key { .. }
+                    | ScanError::AxisLimit { .. }
+            ) | Error::Plan(PlanError::TooManyTicks { .. })
+                | Error::Write(WriteError::TooLarge { .. })
         );
         match limit {
             Some(LimitError::JointLimit { violation, .. }) => {

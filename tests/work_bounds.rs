@@ -31,6 +31,7 @@ fn run(args: &[&Path], env: &[(&str, &str)], deadline_s: f64) -> Run {
         .env_remove("LIEPLAN_MAX_SCAN_TICKS")
         .env_remove("LIEPLAN_MAX_SCAN_LINES")
         .env_remove("LIEPLAN_MAX_SCAN_OUTPUT_MIB")
+        .env_remove("LIEPLAN_MAX_PLAN_OUTPUT_MIB")
         .envs(env.iter().copied())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -188,12 +189,6 @@ fn the_tick_limit_names_the_keys_that_reach_it() {
             ],
         ),
         (
-            "standoff",
-            &["standoff_mm = 20.0"],
-            &["standoff_mm = 1e12"],
-            &["probe.standoff_mm", "motion.max_velocity_mm_s"],
-        ),
-        (
             "scan_period",
             &["period_s = 0.004 "],
             &["period_s = 1e-9 "],
@@ -219,6 +214,17 @@ fn the_tick_limit_names_the_keys_that_reach_it() {
             "{line}"
         );
     }
+    // a long probe path by its standoff: 1e12 mm is refused by its range now (refused_ranges.rs)
+    // and any standoff beyond the arm by its reach (scan/reach.rs), so 1e9 mm without the robot
+    let text = scan_config(&["standoff_mm = 20.0"], &["standoff_mm = 1e9"]);
+    let (robot, cscan) = (text.find("[robot]").unwrap(), text.find("[cscan]").unwrap());
+    let text = format!("{}{}", &text[..robot], &text[cscan..]);
+    let keys = ["probe.standoff_mm", "motion.max_velocity_mm_s"];
+    let line = refused("scan", "standoff", &text, &[], &keys);
+    assert!(
+        line.contains("beyond the limit of 100000000 ticks"),
+        "{line}"
+    );
     // plans: a tiny probe speed, a tiny jerk, a tiny period
     let plan = |motion: &str| {
         format!(
@@ -415,4 +421,95 @@ fn the_help_names_the_scan_caps() {
     ] {
         assert!(help.contains(want), "{want}: {help}");
     }
+}
+
+/// A plan of 100 mm at `motion` (a line, no robot).
+fn line_plan(motion: &str) -> String {
+    format!(
+        "[motion]\n{motion}\n[path]\nline = {{ from_mm = [0.0, 0.0, 0.0], to_mm = [100.0, 0.0, 0.0] }}\n\
+         [orientation]\nmethod = \"geodesic\"\nstart = {{ euler_xyz_deg = [180.0, 10.0, 0.0] }}\n\
+         end = {{ euler_xyz_deg = [170.0, 30.0, 40.0] }}\n"
+    )
+}
+
+/// A plan stays under the tick limit but `motion.period_s = 1e-6` wrote 905 MB of
+/// `trajectory.csv` (and `max_acceleration_mm_s2 = 1e-6` 9.3 GB): past
+/// `LIEPLAN_MAX_PLAN_OUTPUT_MIB` it is refused by the keys that make it long, before any file
+/// is created. A value of the variable that is not a whole number > 0 is refused naming it.
+#[test]
+fn a_plan_past_the_bytes_cap_is_refused_before_anything_is_written() {
+    let text =
+        line_plan("period_s = 1e-6\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0");
+    let line = refused(
+        "plan",
+        "plan_bytes",
+        &text,
+        &[("LIEPLAN_MAX_PLAN_OUTPUT_MIB", "100")],
+        &["motion.max_velocity_mm_s", "motion.period_s"],
+    );
+    assert!(
+        line.contains("the plan's tables would take about 907.9 MiB as CSV (2000001 rows in each of trajectory.csv")
+            && line.contains("more than the 100 MiB allowed (raise it with the environment variable LIEPLAN_MAX_PLAN_OUTPUT_MIB=<MiB>)"),
+        "{line}"
+    );
+    refused(
+        "plan",
+        "plan_bytes_variable",
+        &text,
+        &[("LIEPLAN_MAX_PLAN_OUTPUT_MIB", "lots")],
+        &["the environment variable LIEPLAN_MAX_PLAN_OUTPUT_MIB: \"lots\" is not a whole number > 0"],
+    );
+    // within the cap: planned
+    let small =
+        line_plan("period_s = 1e-3\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0");
+    let (r, _, out) = lieplan_on(
+        "plan",
+        "plan_bytes_ok",
+        &small,
+        &[("LIEPLAN_MAX_PLAN_OUTPUT_MIB", "1")],
+        60.0,
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(out.join("trajectory.csv").exists());
+}
+
+/// An s-curve's refusal says how many ticks it needs: jerks of 1e-12 and 1e-300 mm/s³ had
+/// both been "262144000 ticks" (where the search stopped), and 5e-324 a rise of "inf s". The
+/// counts are 4·∛(L/2j)/T ticks, the profile being all jerk phases.
+#[test]
+fn an_s_curve_refusal_counts_the_ticks_it_needs() {
+    for (jerk, ticks) in [
+        ("1e-12", "147361260 ticks"),
+        ("1e-300", "1.474e104 ticks"),
+        ("5e-324", "8.652e111 ticks"),
+    ] {
+        let text = line_plan(&format!("period_s = 0.001\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0\nprofile = \"s-curve\"\nmax_jerk_mm_s3 = {jerk}"));
+        let line = refused(
+            "plan",
+            &format!("jerk_{jerk}"),
+            &text,
+            &[],
+            &["motion.max_jerk_mm_s3", "motion.period_s"],
+        );
+        assert!(
+            line.contains(&format!("the plan needs {ticks}, beyond the limit")),
+            "{line}"
+        );
+        assert!(!line.contains("inf s"), "{line}");
+    }
+    // a speed so small that the count overflows f64
+    let text =
+        line_plan("period_s = 0.001\nmax_velocity_mm_s = 5e-324\nmax_acceleration_mm_s2 = 100.0");
+    let line = refused(
+        "plan",
+        "speed_5e-324",
+        &text,
+        &[],
+        &["motion.max_velocity_mm_s"],
+    );
+    assert!(
+        line.contains("the plan needs more than 1e308 ticks"),
+        "{line}"
+    );
+    assert!(!line.contains("inf s"), "{line}");
 }

@@ -74,9 +74,8 @@ pub(crate) struct Core {
     pub source: PathBuf,
 }
 
-/// A refusal for too many ticks named by the keys that make it so: the motion limits when the
-/// plan at full speed is already too long ([`crate::profile::explain_ticks`]), else
-/// `robot.auto_slow`, which slowed it. Every other error as it is.
+/// A refusal for too many ticks named by the keys that make it so ([`explain_length`]).
+/// Every other error as it is.
 fn too_many_ticks(e: PlanError, setup: &PlanSetup) -> PlanError {
     let PlanError::Profile(ProfileError::TooManyTicks { ticks, limit }) = e else {
         return e;
@@ -85,15 +84,33 @@ fn too_many_ticks(e: PlanError, setup: &PlanSetup) -> PlanError {
         "the plan needs {} ticks, beyond the limit of {limit} ticks",
         crate::profile::tick_count(ticks)
     );
+    let (keys, why) = explain_length(setup);
+    PlanError::TooManyTicks {
+        keys,
+        message: format!("{head}: {why}"),
+    }
+}
+
+/// The keys that make a plan too long for the tick limit, and why: the motion limits when the
+/// plan at full speed is already that long ([`explain_full_speed`]), else `robot.auto_slow`,
+/// which slowed it. Returns (keys, why).
+fn explain_length(setup: &PlanSetup) -> (String, String) {
     let length = setup.section.length_mm;
     if Profile::new(length, &setup.limits).is_ok() {
-        return PlanError::TooManyTicks {
-            keys: "robot.auto_slow".to_string(),
-            message: format!("{head}: slowed so that every joint keeps its limits"),
-        };
+        return (
+            "robot.auto_slow".to_string(),
+            "slowed so that every joint keeps its limits".to_string(),
+        );
     }
-    let (keys, why) = crate::profile::explain_ticks(
-        length,
+    explain_full_speed(setup)
+}
+
+/// [`crate::profile::explain_ticks`] of the plan at full speed, by the `motion.` keys (the
+/// largest of its counts by the keys it comes from); also for a refusal of tables too large
+/// (`write/plan.rs`). Returns (keys, why).
+pub(crate) fn explain_full_speed(setup: &PlanSetup) -> (String, String) {
+    crate::profile::explain_ticks(
+        setup.section.length_mm,
         &setup.limits,
         &crate::profile::KeyNames {
             length: "the path",
@@ -103,11 +120,7 @@ fn too_many_ticks(e: PlanError, setup: &PlanSetup) -> PlanError {
             jerk: "motion.max_jerk_mm_s3",
             period: "motion.period_s",
         },
-    );
-    PlanError::TooManyTicks {
-        keys,
-        message: format!("{head}: {why}"),
-    }
+    )
 }
 
 impl Core {

@@ -143,7 +143,8 @@ pub fn explain_ticks(length_mm: f64, limits: &Limits, names: &KeyNames<'_>) -> (
         }
         Longest::Jerk => {
             let j = limits.max_jerk_mm_s3.unwrap_or(f64::NAN);
-            let s = (a / j).min((length_mm / j).cbrt());
+            // cube roots taken apart: L/j overflows for a jerk of 5e-324 mm/s³
+            let s = (a / j).min(length_mm.cbrt() / j.cbrt());
             let keys = format!("{}, {}", names.jerk, names.period);
             let why = format!(
                 "each rise of the acceleration at {} = {} mm/s^3 takes {}, {}",
@@ -177,10 +178,13 @@ fn length(mm: f64) -> String {
     }
 }
 
-/// Seconds as a person reads them: `1.036e8 s` above 10⁶, `12.345 s` below.
+/// Seconds as a person reads them: `1.036e8 s` above 10⁶, `12.345 s` below; a time beyond
+/// f64 (a length over a speed of 5e-324 mm/s) as "more than 1e308 s".
 pub fn seconds(s: f64) -> String {
     if s.abs() < 1e6 {
         format!("{s:.3} s")
+    } else if s == f64::INFINITY {
+        "more than 1e308 s".to_string()
     } else if !s.is_finite() {
         format!("{s} s")
     } else {
@@ -189,9 +193,12 @@ pub fn seconds(s: f64) -> String {
 }
 
 /// A tick count as a person reads it: whole below 10¹², in scientific notation above (a
-/// count of 1e300 printed whole has 301 digits).
+/// count of 1e300 printed whole has 301 digits); a count beyond f64 (infinite) as "more
+/// than 1e308".
 pub fn tick_count(ticks: f64) -> String {
-    if ticks < 1e12 {
+    if !ticks.is_finite() {
+        "more than 1e308".to_string()
+    } else if ticks < 1e12 {
         format!("{ticks:.0}")
     } else {
         format!("{ticks:.3e}")

@@ -78,7 +78,9 @@ impl SCurve {
 /// n_j: see the module docs.
 fn fewest_accel_ticks(v: f64, t: f64, a: f64, j: f64) -> (f64, f64) {
     let by_accel = ceil_tol(v / (a * t)).max(1.0);
-    let b = v / (j * t * t); // n_j · n_sum ≥ b
+    // n_j · n_sum ≥ b; divided in this order so that j·T² cannot underflow to 0 (a jerk of
+    // 5e-324 mm/s³) while b itself is finite
+    let b = v / t / t / j;
     let counts = |nj: f64| -> f64 { nj + nj.max(by_accel).max(ceil_tol(b / nj)) };
     let root = b.sqrt();
     let cross = ceil_tol(b / by_accel);
@@ -102,9 +104,13 @@ pub(super) fn plan(l: f64, t: f64, v: f64, a: f64, j: f64) -> Result<Profile, Pr
         ticks,
         limit: tol::MAX_TICKS,
     };
+    // The counts are floats until the end, and the search goes on past the tick limit (each
+    // step is a closed form): a refusal says how many ticks the profile needs, not where the
+    // search stopped (jerks of 1e-12 and 1e-300 had both been "262144000 ticks"). Only a
+    // count beyond f64 is refused as uncountable.
     let m_speed = ceil_tol(l / (v * t)).max(1.0);
-    if !(m_speed.is_finite() && 2.0 * m_speed <= tol::MAX_TICKS as f64) {
-        return Err(too_many(2.0 * m_speed));
+    if !m_speed.is_finite() {
+        return Err(too_many(f64::INFINITY));
     }
     let feasible = |m: f64| {
         let (n0, nj) = fewest_accel_ticks(l / (m * t), t, a, j);
@@ -116,13 +122,17 @@ pub(super) fn plan(l: f64, t: f64, v: f64, a: f64, j: f64) -> Result<Profile, Pr
         let mut hi = m_first.max(1.0);
         while feasible(hi).is_none() {
             hi *= 2.0;
-            if !(hi.is_finite() && hi <= tol::MAX_TICKS as f64) {
-                return Err(too_many(2.0 * hi));
+            if !hi.is_finite() {
+                return Err(too_many(f64::INFINITY));
             }
         }
         let mut lo = (hi / 2.0).max(m_speed); // infeasible (or m_speed itself, tried above)
         while hi - lo > 1.0 {
             let mid = ((lo + hi) / 2.0).floor();
+            // beyond 2^53 the floats between lo and hi run out before they are 1 apart
+            if mid <= lo || mid >= hi {
+                break;
+            }
             if feasible(mid).is_some() {
                 hi = mid;
             } else {

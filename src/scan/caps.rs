@@ -7,6 +7,12 @@
 //! Each cap has a default and an environment variable that sets it, as the input files' caps
 //! have theirs (`LIEPLAN_MAX_INPUT_MIB`, `src/input.rs`): [`TICKS_ENV`], [`LINES_ENV`],
 //! [`OUTPUT_ENV`], each a whole number > 0.
+//!
+//! A plan (`lieplan plan`) has a cap of its own on the bytes of its tables, [`PLAN_OUTPUT_ENV`]
+//! ([`plan_output_bytes`], checked by `write/plan.rs` before a file is created): one plan stays
+//! under [`crate::tol::MAX_TICKS`], but `motion.max_acceleration_mm_s2 = 1e-6` or
+//! `motion.period_s = 1e-6` kept it there and wrote gigabytes. Its own variable, so that
+//! raising a scan's cap for a long scan does not raise a plan's; the same default.
 
 use super::error::ScanError;
 
@@ -23,6 +29,12 @@ pub const DEFAULT_TICKS: u64 = crate::tol::MAX_TICKS;
 pub const DEFAULT_LINES: u64 = 100_000;
 /// Default size of a scan's tables (`scan.csv` and `triggers.csv`), MiB: 16 GiB.
 pub const DEFAULT_OUTPUT_MIB: u64 = 16 * 1024;
+/// The environment variable of the bytes of a plan's tables (`trajectory.csv`, the rivals'
+/// `trajectory-<method>.csv`, `joints.csv`), in MiB (a whole number).
+pub const PLAN_OUTPUT_ENV: &str = "LIEPLAN_MAX_PLAN_OUTPUT_MIB";
+/// Default size of a plan's tables, MiB: 16 GiB, as a scan's (the 10⁷-tick plan of
+/// docs/hardening.md, "Scale", writes 4.6 GB).
+pub const DEFAULT_PLAN_OUTPUT_MIB: u64 = 16 * 1024;
 
 const MIB: u64 = 1 << 20;
 
@@ -52,10 +64,26 @@ impl ScanCaps {
     }
 }
 
+/// The most bytes a plan's tables may take ([`PLAN_OUTPUT_ENV`], in MiB there).
+///
+/// # Errors
+/// `(keys, message)` naming the variable when it is set but not a whole number > 0 (the
+/// caller's error type carries them, as [`ScanError::Budget`] does a scan's).
+pub fn plan_output_bytes() -> Result<u64, (String, String)> {
+    Ok(parse(PLAN_OUTPUT_ENV, DEFAULT_PLAN_OUTPUT_MIB, u64::MAX / MIB)? * MIB)
+}
+
 fn read(var: &'static str, default: u64, most: u64) -> Result<u64, ScanError> {
-    let bad = |v: &str| ScanError::Budget {
-        keys: format!("the environment variable {var}"),
-        message: format!("\"{}\" is not a whole number > 0", crate::quote::quoted(v)),
+    parse(var, default, most).map_err(|(keys, message)| ScanError::Budget { keys, message })
+}
+
+/// `var` as a whole number in 1..=`most`, `default` when unset; else the variable and why.
+fn parse(var: &'static str, default: u64, most: u64) -> Result<u64, (String, String)> {
+    let bad = |v: &str| {
+        (
+            format!("the environment variable {var}"),
+            format!("\"{}\" is not a whole number > 0", crate::quote::quoted(v)),
+        )
     };
     match std::env::var(var) {
         Err(std::env::VarError::NotPresent) => Ok(default),

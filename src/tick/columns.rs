@@ -74,6 +74,21 @@ impl Table {
         self.columns.iter().map(|c| c.name)
     }
 
+    /// The bytes of a row of the table as CSV, about, commas and newline included: 18 a
+    /// float column (ryu's shortest round-trip text of a full-precision value is mostly 17-20
+    /// characters; examples/blade-section's `trajectory.csv` averages 18.1 bytes a column, its
+    /// `joints.csv` 19.3), 8 an integer or a name. For a refusal by size before anything is
+    /// written.
+    pub fn csv_row_bytes(&self) -> f64 {
+        self.columns
+            .iter()
+            .map(|c| match c.ty {
+                ColumnType::F64 => 18.0,
+                _ => 8.0,
+            })
+            .sum()
+    }
+
     /// The column called `name`.
     pub fn column(&self, name: &str) -> Option<&'static Column> {
         self.columns.iter().find(|c| c.name == name)

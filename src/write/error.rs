@@ -24,6 +24,17 @@ pub enum WriteError {
     /// The folder cannot be used or a file cannot be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A plan's tables would take more bytes than their cap allows
+    /// (`LIEPLAN_MAX_PLAN_OUTPUT_MIB`, `scan::caps`), checked before any file is created; or
+    /// the variable is set but not a whole number > 0. Names the config keys (or the
+    /// variable) at fault, then how much and why.
+    #[error("{keys}: {message}")]
+    TooLarge {
+        /// The config keys (or the environment variable) at fault, comma-separated.
+        keys: String,
+        /// How much, against which cap, and why.
+        message: String,
+    },
     /// A writer thread stopped early (its own I/O error is reported instead).
     #[error("an output writer stopped before the plan was complete")]
     WriterStopped,

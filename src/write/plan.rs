@@ -17,7 +17,9 @@ use crate::planner::{curve_samples, Core, Measure, Plan, PlanConfig, PlanSetup, 
 use crate::report::view3d::PlanView;
 use crate::report::{self, JointLimitsForPlot, Recorder, ReportInput};
 use crate::robot::RobotChecks;
+use crate::scan::caps;
 use crate::so3;
+use crate::tick::columns;
 
 use super::{WriteError, WriteOptions};
 
@@ -55,6 +57,11 @@ impl Plan {
         out: &mut OutputDir,
         options: &WriteOptions,
     ) -> Result<(Plan, Vec<String>), WriteError> {
+        // at full speed first, before robot.auto_slow's passes over the ticks (slowing only
+        // adds ticks); then again with the plan's own count, in write_plan
+        if let Ok(full) = crate::profile::Profile::new(setup.section.length_mm, &setup.limits) {
+            check_size(&setup, full.n(), options)?;
+        }
         let core = Core::new(setup, source)?;
         let (names, summary) = write_plan(&core, None, out, options)?;
         Ok((Plan { core, summary }, names))
@@ -197,6 +204,7 @@ pub(crate) fn write_plan(
     options: &WriteOptions,
 ) -> Result<(Vec<String>, Summary), WriteError> {
     let setup = &plan.setup;
+    check_size(setup, plan.profile.n(), options)?;
     let (mut names, mut files) = create_tables(plan, out, options)?;
     let mut recorder = options.report.then(|| recorder_for(plan));
     // the 3D view's frames, sampled in the same pass (drawn with the `report` feature)
@@ -263,6 +271,66 @@ pub(crate) fn write_plan(
         names.extend(report::write_report(out, &input)?);
     }
     Ok((names, summary.clone()))
+}
+
+/// Refuses a plan of `n` ticks whose tables would take more bytes than
+/// `LIEPLAN_MAX_PLAN_OUTPUT_MIB` allows ([`caps::plan_output_bytes`]), estimated as CSV before
+/// any file is created (rows × [`Table::csv_row_bytes`](crate::tick::columns::Table::csv_row_bytes)
+/// of every table: the method's trajectory, each rival's, the joints' with a robot), by the
+/// keys that make it so: the motion limits when the plan at full speed is already that large,
+/// else `robot.auto_slow`, which slowed it.
+///
+/// # Errors
+/// [`WriteError::TooLarge`] naming the keys, or the variable when it is no whole number > 0.
+fn check_size(setup: &PlanSetup, n: u64, options: &WriteOptions) -> Result<(), WriteError> {
+    let cap = caps::plan_output_bytes()
+        .map_err(|(keys, message)| WriteError::TooLarge { keys, message })?;
+    let trajectory = columns::TRAJECTORY.csv_row_bytes();
+    let joints = columns::JOINTS.csv_row_bytes();
+    let methods = &setup.methods;
+    let row = trajectory * (1 + methods.rivals.len()) as f64
+        + if setup.robot.is_some() { joints } else { 0.0 };
+    let bytes = |ticks: u64| (ticks as f64 + 1.0) * row;
+    if bytes(n) <= cap as f64 {
+        return Ok(());
+    }
+    let full = crate::profile::Profile::new(setup.section.length_mm, &setup.limits)
+        .map_or(f64::INFINITY, |p| bytes(p.n()));
+    let (keys, why) = if full > cap as f64 {
+        crate::planner::explain_full_speed(setup)
+    } else {
+        (
+            "robot.auto_slow".to_string(),
+            "slowed so that every joint keeps its limits".to_string(),
+        )
+    };
+    let file = |m: Method, primary: bool| {
+        options
+            .file_names
+            .trajectory_in(m, primary, crate::io::sink::OutputFormat::Csv)
+    };
+    let mut tables = vec![format!(
+        "{} (about {trajectory} bytes a row)",
+        file(methods.primary, true)
+    )];
+    tables.extend(methods.rivals.iter().map(|&m| file(m, false)));
+    if setup.robot.is_some() {
+        tables.push(format!("joints.csv (about {joints})"));
+    }
+    let size = match bytes(n) / (1u64 << 30) as f64 {
+        gib if gib >= 1.0 => format!("{gib:.1} GiB"),
+        gib => format!("{:.1} MiB", gib * 1024.0),
+    };
+    Err(WriteError::TooLarge {
+        keys,
+        message: format!(
+            "the plan's tables would take about {size} as CSV ({} rows in each of {}), more than the {} MiB allowed ({}): {why}",
+            n + 1,
+            tables.join(", "),
+            cap >> 20,
+            caps::raise_with(caps::PLAN_OUTPUT_ENV, "MiB"),
+        ),
+    })
 }
 
 /// The plan's tables, created in `out`: the primary's trajectory, the rivals', then the joints'
