@@ -39,7 +39,8 @@
 //!   `Scan::plan`).
 //! - `cscan/`: the C-scan's pulses, spacing, grid and summary block; `budget.rs`: the scan's
 //!   lines, ticks and bytes estimated from the lines' probe tables before any line is planned,
-//!   against the caps.
+//!   against the caps; `reach.rs`: the first tool point within the robot's reach, checked
+//!   before that.
 //! - `ticks/`: the stitched [`ScanTicks`], the rows of `scan.csv` (`figure.rs` the tool's path
 //!   kept for the raster figure, at most a bounded number of points).
 //! - `slowdown.rs`: `robot.auto_slow` in a scan.
@@ -58,6 +59,7 @@ mod index;
 mod layout;
 pub mod legs;
 pub mod line;
+mod reach;
 mod sections;
 mod setup;
 mod slowdown;
@@ -182,6 +184,8 @@ impl Scan {
         }
         let surface = Surface::of_sections(&setup.sections);
         let ends = line_ends(&setup);
+        // a standoff beyond the robot's reach, before the lines' tables are built (reach.rs)
+        reach::check(&setup, surface, ends[0])?;
         // each line's side and probe table, then the scan's size from them, before any line
         // is planned (budget.rs): the first refusal in scan order
         // the track's reference reads every section: once, not once a line (O(lines²))
