@@ -418,6 +418,8 @@ fn the_help_names_the_scan_caps() {
         "LIEPLAN_MAX_SCAN_TICKS",
         "LIEPLAN_MAX_SCAN_LINES",
         "LIEPLAN_MAX_SCAN_OUTPUT_MIB",
+        "LIEPLAN_SCAN_TABLES_MIB (64)",
+        "LIEPLAN_MAX_PLAN_OUTPUT_MIB",
     ] {
         assert!(help.contains(want), "{want}: {help}");
     }

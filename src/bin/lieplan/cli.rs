@@ -40,7 +40,7 @@ macro_rules! say_raw {
     name = "lieplan",
     version,
     about,
-    after_help = "Input files must be regular files no larger than 16 MiB (configs), 64 MiB (URDF) or 1024 MiB (point files); the environment variable LIEPLAN_MAX_INPUT_MIB=<MiB> sets every cap. A scan is estimated before it is planned and refused past 100000000 ticks, 100000 lines or 16384 MiB of tables (scan.csv, triggers.csv): LIEPLAN_MAX_SCAN_TICKS, LIEPLAN_MAX_SCAN_LINES and LIEPLAN_MAX_SCAN_OUTPUT_MIB set them. A plan is refused past 100000000 ticks or 16384 MiB of tables (trajectory.csv, the rivals', joints.csv): LIEPLAN_MAX_PLAN_OUTPUT_MIB sets the second."
+    after_help = "Input files must be regular files no larger than 16 MiB (configs), 64 MiB (URDF) or 1024 MiB (point files); the environment variable LIEPLAN_MAX_INPUT_MIB=<MiB> sets every cap. A scan is estimated before it is planned and refused past 100000000 ticks, 100000 lines or 16384 MiB of tables (scan.csv, triggers.csv): LIEPLAN_MAX_SCAN_TICKS, LIEPLAN_MAX_SCAN_LINES and LIEPLAN_MAX_SCAN_OUTPUT_MIB set them; LIEPLAN_SCAN_TABLES_MIB (64) is the memory a scan may keep its lines' tables in. A plan is refused past 100000000 ticks or 16384 MiB of tables (trajectory.csv, the rivals', joints.csv): LIEPLAN_MAX_PLAN_OUTPUT_MIB sets the second."
 )]
 pub struct Cli {
     #[command(subcommand)]
