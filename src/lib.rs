@@ -99,6 +99,7 @@ pub mod summary {
         FitQuality, FitSummary, OutlierLines, OutlierSummary, PoseSummary, RequestedLimits,
         SCurveSummary, SlowdownSummary, StretchSummary, Summary, LINES_LISTED, SCHEMA_VERSION,
     };
+    pub use crate::io::verdict::{Verdict, VerdictKind};
     pub use crate::path::{FitKind, SmoothingReport};
     pub use crate::robot::{
         FrameSummary, LimitKind, RobotChecks, RobotReport, RobotSummary, UrdfSummary, Violation,

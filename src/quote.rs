@@ -1,6 +1,7 @@
 //! Text taken from an input file, made safe to quote in a message: control characters escaped
 //! and the text cut to [`MAX_QUOTED_CHARS`] characters, so that a hostile file can neither
-//! drive the terminal (ESC, BEL) nor make a message megabytes long.
+//! drive the terminal (ESC, BEL) nor make a message megabytes long; and numbers written to a few
+//! significant digits (`significant`) for messages and the verdict.
 
 /// The most characters of a file's text a message quotes (after escaping).
 pub const MAX_QUOTED_CHARS: usize = 200;
@@ -28,6 +29,36 @@ pub fn quoted(text: &str) -> String {
         out.push_str(&piece);
     }
     out
+}
+
+/// A number to `sig` significant digits (for messages, the verdict and the report), trailing
+/// zeros dropped: fixed notation between 1e-3 and 1e6, exponent notation outside (`6.12e-9`);
+/// a non-finite number as Rust prints it (`NaN`, `inf`).
+pub(crate) fn significant(x: f64, sig: usize) -> String {
+    fn trim(s: &str) -> &str {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            s
+        }
+    }
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let a = x.abs();
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (sig as i32 - 1 - a.log10().floor() as i32).max(0) as usize;
+        trim(&format!("{x:.decimals$}")).to_string()
+    } else {
+        let s = format!("{:.*e}", sig.saturating_sub(1), x);
+        match s.split_once('e') {
+            Some((mantissa, exponent)) => format!("{}e{exponent}", trim(mantissa)),
+            None => s,
+        }
+    }
 }
 
 #[cfg(test)]

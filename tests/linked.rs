@@ -164,10 +164,11 @@ fn a_cylinder_turned_round_its_axis_keeps_the_tool_still() {
 /// line (issue 35: the verdict read "would turn at 53.61 of 60 deg/s" and each warning
 /// "slowed only there: 1 stretch … from 0.000 to 181.455 mm").
 fn the_wrap_example_says_what_binds(scan: &Scan) {
-    use lieplan::testing::report::verdict;
+    use lieplan::summary::VerdictKind;
     let s = scan.summary();
-    let v = verdict::of_scan(s);
-    assert_eq!(v.kind, verdict::VerdictKind::Adjusted);
+    let v = &s.verdict;
+    assert_eq!(v, &s.computed_verdict());
+    assert_eq!(v.kind, VerdictKind::Adjusted);
     assert!(
         v.binding.starts_with("line 23 (section 23) is bound over the whole line by the rotary's speed or acceleration limit; slowed to 0.07663 of the speed"),
         "{}",

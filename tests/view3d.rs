@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lieplan::testing::report::verdict::{self, VerdictKind};
+use lieplan::summary::VerdictKind;
 use nalgebra::{Rotation3, Unit, Vector3};
 use serde_json::Value;
 
@@ -134,16 +134,20 @@ fn the_scan_verdict_is_adjusted_by_its_slowdowns_and_fails_a_check_out_of_its_li
     let scan = lieplan::Scan::new(&config).expect("scan");
     let mut s = scan.summary().clone();
     assert!(!s.slowdowns.is_empty(), "the example slows some lines down");
-    let v = verdict::of_scan(&s);
+    let v = s.computed_verdict();
+    assert_eq!(
+        v, s.verdict,
+        "the summary carries the verdict its fields give"
+    );
     assert_eq!(v.kind, VerdictKind::Adjusted, "{v:?}");
     assert!(v.binding.contains("slowed to"), "{v:?}");
     s.slowdowns.clear();
-    let v = verdict::of_scan(&s);
+    let v = s.computed_verdict();
     assert_eq!(v.kind, VerdictKind::Pass, "{v:?}");
     assert!(v.binding.starts_with("nearest a limit: "), "{v:?}");
     s.checks.all_within = false;
     s.checks.probe_speed_scan_mm_s.within = false;
-    let v = verdict::of_scan(&s);
+    let v = s.computed_verdict();
     assert_eq!(v.kind, VerdictKind::Fail);
     assert!(v.binding.starts_with("probe speed on lines "), "{v:?}");
 }

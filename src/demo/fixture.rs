@@ -265,8 +265,13 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         })
     });
     let robot = robot.transpose()?;
-    let summary = Summary {
+    let mut summary = Summary {
         schema_version: crate::io::summary::SCHEMA_VERSION,
+        // computed from the other fields below
+        verdict: crate::io::verdict::Verdict {
+            kind: crate::io::verdict::VerdictKind::Pass,
+            binding: String::new(),
+        },
         n,
         n_accel: profile.n_accel,
         n_cruise: profile.n_cruise,
@@ -326,6 +331,7 @@ pub fn synthetic(plan: &SyntheticPlan) -> Result<Fixture, ReportError> {
         robot,
         warnings,
     };
+    summary.verdict = summary.computed_verdict();
     let paper_table = demo::paper_table(&summary);
     let mut files: Vec<String> = methods
         .all()

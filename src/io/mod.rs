@@ -8,3 +8,4 @@ pub mod parquet;
 pub mod points;
 pub mod sink;
 pub mod summary;
+pub mod verdict;

@@ -11,6 +11,8 @@ use crate::orientation::Method;
 use crate::robot::RobotReport;
 use crate::so3;
 
+use super::verdict::{PlanFacts, Verdict};
+
 /// The version of `summary.json`'s layout, its first key: a reader can tell which keys to
 /// expect. Raised when a key is renamed or removed or its meaning changes; new keys may be
 /// added within a version.
@@ -368,6 +370,9 @@ impl FitQuality {
 pub struct Summary {
     /// [`SCHEMA_VERSION`].
     pub schema_version: u32,
+    /// PASS, ADJUSTED or FAIL and the binding constraint: the report's banner
+    /// ([`Summary::computed_verdict`] of the other fields).
+    pub verdict: Verdict,
     /// N: the plan has ticks k = 0..=N.
     pub n: u64,
     /// N0, ticks of acceleration (and of deceleration).
@@ -418,4 +423,20 @@ pub struct Summary {
     pub robot: Option<RobotReport>,
     /// Every warning printed.
     pub warnings: Vec<String>,
+}
+
+impl Summary {
+    /// The verdict the other fields give: what [`Summary::verdict`] holds as planned, computed
+    /// again (after a field was changed, say).
+    pub fn computed_verdict(&self) -> Verdict {
+        Verdict::of_plan(&PlanFacts {
+            robot: self.robot.as_ref(),
+            period_s: self.period_s,
+            velocity_mm_s: self.velocity_mm_s,
+            acceleration_mm_s2: self.acceleration_mm_s2,
+            max_velocity_mm_s: self.requested.max_velocity_mm_s,
+            max_acceleration_mm_s2: self.requested.max_acceleration_mm_s2,
+            speed_scale: self.requested.speed_scale,
+        })
+    }
 }

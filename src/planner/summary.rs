@@ -10,6 +10,7 @@ use nalgebra::Vector3;
 
 use crate::analysis::{self, Comparison, Sample, Track};
 use crate::io::summary::{PoseSummary, RequestedLimits, Summary, SCHEMA_VERSION};
+use crate::io::verdict::{PlanFacts, Verdict};
 use crate::robot::RobotChecks;
 use crate::so3;
 
@@ -101,8 +102,25 @@ impl Measure {
             .zip(&self.comparisons)
             .map(|(m, c)| (m.name().to_string(), *c))
             .collect();
+        let requested = RequestedLimits {
+            period_s: setup.limits.period_s,
+            max_velocity_mm_s: setup.limits.max_velocity_mm_s,
+            max_acceleration_mm_s2: setup.limits.max_acceleration_mm_s2,
+            max_jerk_mm_s3: setup.limits.max_jerk_mm_s3,
+            speed_scale: core.speed_scale,
+        };
+        let verdict = Verdict::of_plan(&PlanFacts {
+            robot: robot.as_ref(),
+            period_s: profile.period_s,
+            velocity_mm_s: profile.velocity_mm_s,
+            acceleration_mm_s2: profile.acceleration_mm_s2,
+            max_velocity_mm_s: requested.max_velocity_mm_s,
+            max_acceleration_mm_s2: requested.max_acceleration_mm_s2,
+            speed_scale: requested.speed_scale,
+        });
         Ok(Summary {
             schema_version: SCHEMA_VERSION,
+            verdict,
             n: profile.n(),
             n_accel: profile.n_accel,
             n_cruise: profile.n_cruise,
@@ -113,13 +131,7 @@ impl Measure {
             acceleration_mm_s2: profile.acceleration_mm_s2,
             s_curve: crate::io::summary::SCurveSummary::of(profile),
             slowdown: crate::io::summary::SlowdownSummary::of(profile),
-            requested: RequestedLimits {
-                period_s: setup.limits.period_s,
-                max_velocity_mm_s: setup.limits.max_velocity_mm_s,
-                max_acceleration_mm_s2: setup.limits.max_acceleration_mm_s2,
-                max_jerk_mm_s3: setup.limits.max_jerk_mm_s3,
-                speed_scale: core.speed_scale,
-            },
+            requested,
             method: methods.primary,
             methods_planned: methods.all().collect(),
             start: PoseSummary::of(&setup.start),

@@ -462,7 +462,7 @@ pub(crate) fn page(input: &ReportInput<'_>, figures: &[Figure]) -> String {
         s.n + 1,
         sig(s.period_s, 4)
     );
-    out.push_str(&super::verdict::html(&super::verdict::of_plan(s)));
+    out.push_str(&super::verdict::html(&s.verdict));
     out.push_str("<nav>");
     #[cfg(feature = "report")]
     if input.view.is_some() {

@@ -75,7 +75,7 @@ pub fn page_with_figures(
          <h1>{t}</h1>\n<p><a href=\"scan.csv\">scan.csv</a> · <a href=\"summary.json\">summary.json</a></p>\n",
         t = escape_html(title)
     );
-    o.push_str(&super::verdict::html(&super::verdict::of_scan(summary)));
+    o.push_str(&super::verdict::html(&summary.verdict));
     #[cfg(feature = "report")]
     if let Some(view) = view {
         o.push_str(&super::view3d::section_html(

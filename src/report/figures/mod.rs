@@ -209,31 +209,5 @@ fn tick_range(rec: &Recorder, x: X) -> (f64, f64) {
     (0.0, hi)
 }
 
-/// A number to `sig` significant digits, trailing zeros dropped: fixed notation between 1e-3
-/// and 1e6, exponent notation outside (`6.12e-9`).
-pub(crate) fn sig(x: f64, sig: usize) -> String {
-    fn trim(s: &str) -> &str {
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.')
-        } else {
-            s
-        }
-    }
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    if x == 0.0 {
-        return "0".to_string();
-    }
-    let a = x.abs();
-    if (1e-3..1e6).contains(&a) {
-        let decimals = (sig as i32 - 1 - a.log10().floor() as i32).max(0) as usize;
-        trim(&format!("{x:.decimals$}")).to_string()
-    } else {
-        let s = format!("{:.*e}", sig.saturating_sub(1), x);
-        match s.split_once('e') {
-            Some((mantissa, exponent)) => format!("{}e{exponent}", trim(mantissa)),
-            None => s,
-        }
-    }
-}
+/// A number to `sig` significant digits (`quote::significant`).
+pub(crate) use crate::quote::significant as sig;

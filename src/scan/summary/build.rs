@@ -41,8 +41,10 @@ pub(crate) fn summarise(
     let (phase_ticks, phase_duration_s) = phase_totals(st, period);
     let probe = probe_settings(setup);
     let requested = requested_limits(setup);
+    let verdict = super::verdict::scan_verdict(&checks, &slowdowns, &per_line);
     ScanSummary {
         schema_version: crate::io::summary::SCHEMA_VERSION,
+        verdict,
         lines: planned.len(),
         ticks: st.ticks,
         period_s: period,

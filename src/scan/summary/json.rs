@@ -209,6 +209,9 @@ pub struct Checks {
 pub struct ScanSummary {
     /// The layout's version ([`SCHEMA_VERSION`](crate::io::summary::SCHEMA_VERSION), as `lieplan plan`'s summary).
     pub schema_version: u32,
+    /// PASS, ADJUSTED or FAIL and the binding constraint: the report's banner
+    /// ([`ScanSummary::computed_verdict`] of the other fields).
+    pub verdict: crate::io::verdict::Verdict,
     /// Lines (one per section).
     pub lines: usize,
     /// Rows of scan.csv (ticks 0..N).
