@@ -212,8 +212,32 @@ fn open_nonblocking(path: &Path) -> io::Result<File> {
     options.open(path)
 }
 
+/// The path of the input file `name` that a config in `base_dir` names, as lieplan opens it
+/// (`base_dir.join(name)`; `name` unchanged when it is absolute), made absolute against the
+/// working folder so that it names the same file from anywhere: what a resolved
+/// `config.toml` records. Without a working folder (removed), or when the joined path is not
+/// UTF-8, `name` as the config gave it.
+pub fn opened_path(base_dir: &Path, name: &str) -> String {
+    let joined = base_dir.join(name);
+    std::path::absolute(&joined)
+        .ok()
+        .and_then(|p| p.to_str().map(str::to_string))
+        .unwrap_or_else(|| name.to_string())
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn an_opened_path_is_the_joined_path_made_absolute() {
+        let cwd = std::env::current_dir().expect("a working folder");
+        let p = super::opened_path(std::path::Path::new("examples/x"), "a.csv");
+        assert_eq!(std::path::Path::new(&p), cwd.join("examples/x/a.csv"));
+        assert_eq!(
+            super::opened_path(std::path::Path::new("elsewhere"), "/abs/a.csv"),
+            "/abs/a.csv"
+        );
+    }
+
     use super::*;
 
     /// A FIFO with no writer put where a file was looked at (the race [`open`]'s first look

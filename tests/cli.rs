@@ -772,6 +772,7 @@ fn no_report_writes_no_report_and_no_figures() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!String::from_utf8_lossy(&o.stdout).contains("report:"));
+    // the plan's config.toml too (the demo's points are built in: it has no config to write)
     for (dir, trajectories) in [
         (
             &demo,
@@ -779,7 +780,7 @@ fn no_report_writes_no_report_and_no_figures() {
                 "trajectory-lie-algebra.csv",
                 "trajectory-geodesic.csv",
                 "trajectory-euler-xyz.csv",
-            ],
+            ][..],
         ),
         (
             &plan,
@@ -787,7 +788,8 @@ fn no_report_writes_no_report_and_no_figures() {
                 "trajectory.csv",
                 "trajectory-geodesic.csv",
                 "trajectory-euler-xyz.csv",
-            ],
+                "config.toml",
+            ][..],
         ),
     ] {
         assert!(!dir.join("report.html").exists(), "{}", dir.display());

@@ -275,7 +275,7 @@ fn a_failed_parquet_write_leaves_no_file() {
             && names.contains(&"summary.json".to_string())
             && names
                 .iter()
-                .all(|n| n.ends_with(".parquet") || n == "summary.json"),
+                .all(|n| n.ends_with(".parquet") || n == "summary.json" || n == "config.toml"),
         "{names:?}"
     );
     assert!(!left_after_drop, "an uncommitted folder stayed");

@@ -104,7 +104,7 @@ fn run(config: &Path, name: &str) -> Result<Run, lieplan::Error> {
     let checks = &summary["checks"];
     let axes = !checks["track_position_mm"].is_null() || !checks["rotary_position_deg"].is_null();
     let robot = !summary["robot"].is_null();
-    let mut want = vec!["scan.csv", "summary.json"];
+    let mut want = vec!["scan.csv", "summary.json", "config.toml"];
     if cscan {
         want.push("triggers.csv");
     }

@@ -1007,6 +1007,7 @@ fn check_run(
         slowdown: lieplan::config::SlowdownKind::Local,
         points: Vec::new(),
         points_source: None,
+        resolved_config: None,
     };
     let options = WriteOptions {
         report: false,

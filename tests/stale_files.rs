@@ -85,6 +85,7 @@ fn a_run_without_the_report_removes_the_earlier_report() {
         "trajectory-geodesic.csv",
         "joints.csv",
         "summary.json",
+        "config.toml",
     ]
     .map(str::to_string)
     .into();
@@ -212,6 +213,7 @@ fn a_tampered_manifest_removes_nothing_outside_the_folder() {
     assert_eq!(
         manifest(&out),
         [
+            "config.toml",
             "joints.csv",
             "summary.json",
             "trajectory-geodesic.csv",

@@ -127,6 +127,10 @@ pub struct PlanSetup {
     pub points: Vec<Vector3<f64>>,
     /// `path.points` as the config names it (`None` for a line or points given in memory).
     pub points_source: Option<String>,
+    /// The config as planned, written as the folder's `config.toml` ([`Config::resolved`]:
+    /// every default filled in, every input path as opened); `None` when the points were given
+    /// in memory (the demo's), which no config file can name.
+    pub resolved_config: Option<Config>,
 }
 
 impl PlanSetup {
@@ -172,6 +176,10 @@ impl PlanSetup {
             slowdown: config.motion.slowdown.unwrap_or_default(),
             points,
             points_source: config.path.points.clone(),
+            resolved_config: plan_config
+                .points
+                .is_none()
+                .then(|| config.resolved(&plan_config.base_dir)),
         })
     }
 }
@@ -205,7 +213,7 @@ fn fit_spec(pc: &PathConfig, errors: &KeyErrors<'_>) -> Result<FitSpec, PlanErro
         FitRules {
             kinds: &FitKind::OF_POINTS,
             why: "",
-            default_degree: 2,
+            default_degree: crate::io::config::fit::PLAN_DEFAULT_DEGREE,
         },
         errors,
     )?)

@@ -27,7 +27,7 @@ pub mod presets;
 mod report;
 pub mod urdf;
 
-pub use config::{FrameConfig, OpwConfig, RobotConfig};
+pub use config::{FrameConfig, OpwConfig, RobotConfig, DEFAULT_SINGULARITY_THRESHOLD_DEG};
 pub use demo::demo_robot_config;
 pub use error::RobotError;
 pub use follower::{

@@ -54,6 +54,10 @@ pub struct ScanSetup {
     pub cscan: Option<Cscan>,
     /// How the sections were fitted (lines interpolated by `cscan.index_mm` are fitted so).
     pub fit_spec: FitSpec,
+    /// The config as scanned, written as the folder's `config.toml`
+    /// ([`ScanConfig::resolved`]: every default filled in, every input path as opened).
+    /// `None` only for setups built in memory by tests.
+    pub resolved_config: Option<ScanConfig>,
 }
 
 impl ScanConfig {
@@ -101,7 +105,7 @@ impl ScanConfig {
             FitRules {
                 kinds: &[FitKind::Polynomial, FitKind::SmoothingSpline, FitKind::Spline],
                 why: "; the surface normal needs a tangent that turns smoothly, which a polyline has not",
-                default_degree: 3,
+                default_degree: crate::io::config::fit::SCAN_DEFAULT_DEGREE,
             },
             &errors,
         )?;
@@ -150,6 +154,7 @@ impl ScanConfig {
             slowdown: m.slowdown.unwrap_or_default(),
             cscan,
             fit_spec: spec,
+            resolved_config: Some(self.resolved(base)),
         })
     }
 }

@@ -19,7 +19,8 @@ pub use error::WriteError;
 
 use std::path::{Path, PathBuf};
 
-use crate::io::output::OutputDir;
+use crate::io::config::CONFIG_FILE;
+use crate::io::output::{OutputDir, OutputError};
 use crate::io::sink::OutputFormat;
 use crate::orientation::Method;
 use crate::report::PaperRow;
@@ -100,4 +101,16 @@ fn committed(
     let mut out = OutputDir::new(dir)?;
     write(&mut out)?;
     Ok(out.commit()?)
+}
+
+/// Writes `config` (a plan's or a scan's resolved config) into `out` as `config.toml`
+/// ([`CONFIG_FILE`]), through the same all-or-nothing output as the run's other files, and
+/// returns its name.
+fn write_config(out: &mut OutputDir, config: &impl serde::Serialize) -> Result<String, WriteError> {
+    let text = toml::to_string(config).map_err(|e| OutputError::Io {
+        path: out.dir().join(CONFIG_FILE),
+        source: std::io::Error::other(e),
+    })?;
+    out.write(CONFIG_FILE, text.as_bytes())?;
+    Ok(CONFIG_FILE.to_string())
 }

@@ -244,6 +244,9 @@ pub(crate) fn write_plan(
     }
     out.write("summary.json", &json)?;
     names.push("summary.json".to_string());
+    if let Some(config) = &setup.resolved_config {
+        names.push(super::write_config(out, config)?);
+    }
     if let Some(recorder) = recorder.as_ref() {
         let curve = curve_samples(&setup.section, 2000);
         let view = view.map(|v| v.finish(&curve, &setup.points));

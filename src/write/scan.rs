@@ -78,6 +78,9 @@ impl Scan {
         table.finish(out, Some(&String::from_utf8_lossy(&json)))?;
         out.write("summary.json", &json)?;
         let mut files = vec![options.format.file_name("scan"), "summary.json".to_string()];
+        if let Some(config) = &self.setup().resolved_config {
+            files.push(super::write_config(out, config)?);
+        }
         if let Some(cs) = &self.summary().cscan {
             let mut table = Table::create(
                 out,

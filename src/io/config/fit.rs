@@ -75,6 +75,39 @@ macro_rules! fit_table {
                     closed: self.closed,
                 }
             }
+
+            /// The fit keys with the defaults [`FitKeys::spec`] takes filled in, for the
+            /// resolved `config.toml`: `fit` (polynomial); for a polynomial `degree`
+            /// (`default_degree`); for a smoothing spline without `noise_mm`, `smoothing =
+            /// "auto"`; `outlier_threshold` (6) and, unless it is "off",
+            /// `max_rejected_fraction` (0.05); `closed` (false). Keys whose default comes from
+            /// the points (a polynomial's `axis`) stay as given. A fit name that is no fit
+            /// (refused before anything is written) is left as it is.
+            ///
+            /// [`FitKeys::spec`]: crate::io::config::fit::FitKeys::spec
+            pub(crate) fn fill_fit_defaults(&mut self, default_degree: u32) {
+                use $crate::io::config::fit::{FitName, SmoothingConfig, ThresholdConfig};
+                use $crate::path::{outliers, FitKind};
+                let kind = match self.fit.get_or_insert(FitName::Kind(FitKind::Polynomial)) {
+                    FitName::Kind(kind) => *kind,
+                    FitName::Unknown(_) => return,
+                };
+                if kind == FitKind::Polynomial {
+                    self.degree.get_or_insert(default_degree);
+                }
+                if kind == FitKind::SmoothingSpline && self.noise_mm.is_none() {
+                    self.smoothing
+                        .get_or_insert_with(|| SmoothingConfig::Name("auto".to_string()));
+                }
+                let threshold = self
+                    .outlier_threshold
+                    .get_or_insert(ThresholdConfig::Value(outliers::DEFAULT_THRESHOLD));
+                if !matches!(threshold, ThresholdConfig::Name(n) if n == "off") {
+                    self.max_rejected_fraction
+                        .get_or_insert(outliers::DEFAULT_MAX_REJECTED_FRACTION);
+                }
+                self.closed.get_or_insert(false);
+            }
         }
     };
 }
@@ -200,6 +233,12 @@ pub struct FitKeys<'a> {
     /// `closed`: the profile goes all round (default false).
     pub closed: Option<bool>,
 }
+
+/// The polynomial degree of `lieplan plan` without `path.degree`.
+pub const PLAN_DEFAULT_DEGREE: u32 = 2;
+
+/// The polynomial degree of `lieplan scan` without `sections.degree`.
+pub const SCAN_DEFAULT_DEGREE: u32 = 3;
 
 /// What [`FitKeys::spec`] allows.
 #[derive(Debug, Clone, Copy)]

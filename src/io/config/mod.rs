@@ -10,6 +10,8 @@
 //! - `plan.rs`: the plan's whole [`Config`]; `scan.rs`: the scan's whole [`ScanConfig`], with
 //!   `probe.rs` (`[probe]` and the outside rule), `axes.rs` (`[track]`, `[rotary]`) and
 //!   `cscan.rs` (`[cscan]`);
+//! - `resolved.rs`: the config as planned, every default filled in and every path as opened,
+//!   which a run writes into its folder as `config.toml` ([`CONFIG_FILE`]);
 //! - `toml.rs`: TOML parsing with file, line and column, and [`ConfigKind`] (which command
 //!   some TOML is for);
 //! - this file: the folder's one path to each of them (the files are not public).
@@ -26,6 +28,7 @@ pub(crate) mod orientation;
 pub(crate) mod path;
 pub(crate) mod plan;
 pub(crate) mod probe;
+pub(crate) mod resolved;
 pub(crate) mod scan;
 pub(crate) mod toml;
 
@@ -38,4 +41,5 @@ pub use orientation::{OrientationConfig, PoseConfig};
 pub use path::{LineConfig, PathConfig};
 pub use plan::Config;
 pub use probe::{Outside, OutsideConfig, Probe, ProbeConfig, XAxis};
+pub use resolved::CONFIG_FILE;
 pub use scan::{ScanConfig, ScanMotionConfig, SectionsConfig, TransitionsConfig};

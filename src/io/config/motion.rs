@@ -77,6 +77,16 @@ macro_rules! motion_table {
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub slowdown: Option<$crate::io::config::motion::SlowdownKind>,
         }
+
+        impl $name {
+            /// `profile` and `slowdown` with their defaults filled in ("trapezoid", "local"),
+            /// for the resolved `config.toml`.
+            pub(crate) fn fill_motion_defaults(&mut self) {
+                self.profile
+                    .get_or_insert($crate::io::config::motion::ProfileKind::Trapezoid);
+                self.slowdown.get_or_insert_with(Default::default);
+            }
+        }
     };
 }
 pub(crate) use motion_table;

@@ -80,6 +80,7 @@ fn setup(rotary: Option<Rotary>, track: Option<Track>, robot: Option<Robot>) -> 
             axis: None,
             outliers: OutlierRule::Off,
         },
+        resolved_config: None,
     }
 }
 
