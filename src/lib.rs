@@ -61,6 +61,7 @@ pub(crate) mod report;
 pub(crate) mod robot;
 pub(crate) mod scan;
 pub mod so3;
+pub mod stream;
 pub(crate) mod tick;
 pub(crate) mod tol;
 pub(crate) mod write;

@@ -28,6 +28,7 @@ const LAYERS: &[&[&str]] = &[
     &["scan"],
     &["report"],
     &["write"],
+    &["stream"],
     &["demo"],
     &["error", "caps"],
 ];
