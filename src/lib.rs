@@ -83,6 +83,7 @@ pub mod config {
     pub use crate::robot::{FrameConfig, OpwConfig, RobotConfig};
 }
 pub use error::Error;
+pub use io::output::run::{RunFolder, RunFolderError, RunKind};
 pub use io::output::signals::{clean_up_on_signals, keep_on_signal, KeptFile};
 pub use io::sink::OutputFormat;
 pub use orientation::{Method, Methods, PerMethod};

@@ -33,6 +33,7 @@ mod dir;
 mod manifest;
 mod pending;
 mod place;
+pub mod run;
 pub mod signals;
 mod sweep;
 
