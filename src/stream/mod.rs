@@ -1,7 +1,11 @@
 //! The controllers a plan is streamed to, one protocol a file: [`egm`], ABB's Externally
-//! Guided Motion (joint mode), its messages and what lieplan reads and writes of them.
+//! Guided Motion (joint mode), its messages and what lieplan reads and writes of them; and
+//! what is streamed, [`setpoints`]: every tick's joints and axes read from a folder of one
+//! whole run (`RunFolder`), refused when its verdict is FAIL.
 //!
-//! The streamer itself (a folder's ticks sent at the controller's cycle, with the guards of
-//! docs/stream.md) is built on these; a protocol here is a typed message layer with no socket.
+//! The streamer itself (a folder's ticks sent at the controller's cycle over UDP, with its
+//! guards and its stop ramp) is not written yet; it is to be built on these. A protocol here
+//! is a typed message layer with no socket.
 
 pub mod egm;
+pub mod setpoints;

@@ -107,6 +107,7 @@ pub enum RunKind {
 struct SummaryHead {
     schema_version: u32,
     verdict: Verdict,
+    period_s: f64,
 }
 
 /// A folder of one whole lieplan run, every file checked against its manifest.
@@ -117,6 +118,7 @@ pub struct RunFolder {
     manifest: Manifest,
     kind: RunKind,
     verdict: Verdict,
+    period_s: f64,
 }
 
 /// The files every run writes.
@@ -183,6 +185,7 @@ impl RunFolder {
                 kind: crate::io::verdict::VerdictKind::Fail,
                 binding: String::new(),
             },
+            period_s: f64::NAN,
         };
         let names: Vec<String> = folder.manifest.files.keys().cloned().collect();
         for name in &names {
@@ -205,7 +208,14 @@ impl RunFolder {
                 ),
             });
         }
+        if !(head.period_s.is_finite() && head.period_s > 0.0) {
+            return Err(RunFolderError::Summary {
+                path: dir.join("summary.json"),
+                message: format!("period_s = {} is not a period", head.period_s),
+            });
+        }
         folder.verdict = head.verdict;
+        folder.period_s = head.period_s;
         Ok(folder)
     }
 
@@ -222,6 +232,11 @@ impl RunFolder {
     /// `summary.json`'s verdict: the report's banner.
     pub fn verdict(&self) -> &Verdict {
         &self.verdict
+    }
+
+    /// `summary.json`'s `period_s`: the controller's tick the run was planned at, s (> 0).
+    pub fn period_s(&self) -> f64 {
+        self.period_s
     }
 
     /// Whether the run wrote `name` (a relative name, as the manifest lists it).

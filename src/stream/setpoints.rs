@@ -1,0 +1,208 @@
+//! The setpoints a streamer sends, read from a folder of one whole run ([`RunFolder`]): every
+//! tick's six joints and, for a scan, the track's and the rotary's positions, as the run wrote
+//! them (`joints.csv`, or `scan.csv`'s `q1..q6`, `track_mm` and `rotary_deg`), so that what is
+//! streamed is what the report showed.
+//!
+//! Refused before a single value is taken: a run whose verdict is FAIL (its binding constraint
+//! named); a run with no joints (a plan without a robot, a scan without `[robot]`); a table
+//! written as Parquet (stream a run written as CSV, the default); a header without the columns
+//! named above; a row whose `k` is not the next tick, whose `t` is not `k · period_s` (to 1e-9
+//! s), or whose value is not a finite number.
+//!
+//! Units: joints in degrees (the tables' radians × 180/π: EGM's joint unit), the track in mm,
+//! the rotary in degrees. The joints are lieplan's robot's own (a preset's are ROS-Industrial's
+//! coordinates, for ABB's arms the controller's; a URDF's are its joints'; docs/robot.md):
+//! nothing here turns them into another convention.
+//!
+//! The whole table is held in memory: 64 bytes a tick (a plan of 10⁶ ticks at 1 ms, 17
+//! minutes, takes 64 MB).
+
+use crate::io::output::run::{RunFolder, RunFolderError, RunKind};
+use crate::io::verdict::{Verdict, VerdictKind};
+
+/// Why a folder's setpoints cannot be streamed.
+#[derive(Debug, thiserror::Error)]
+pub enum SetpointsError {
+    /// The folder is not one whole run, or a file of it cannot be read.
+    #[error(transparent)]
+    Folder(#[from] RunFolderError),
+    /// The run's verdict is FAIL.
+    #[error("{folder}: the run's verdict is FAIL ({}): lieplan streams no run that fails a check", .verdict.binding)]
+    Failed {
+        /// The folder.
+        folder: String,
+        /// Its verdict.
+        verdict: Verdict,
+    },
+    /// The run has no joints to stream.
+    #[error("{folder}: {why}: there are no joints to stream")]
+    NoJoints {
+        /// The folder.
+        folder: String,
+        /// Which run, without which table.
+        why: &'static str,
+    },
+    /// The table is not one this reader takes, or a row of it is wrong.
+    #[error("{file}: {message}")]
+    Table {
+        /// The table's path.
+        file: String,
+        /// What is wrong, with the line where it is.
+        message: String,
+    },
+}
+
+/// One tick's setpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setpoint {
+    /// The six joints, degrees.
+    pub joints_deg: [f64; 6],
+    /// The track's position, mm (a scan's; `None` for a plan).
+    pub track_mm: Option<f64>,
+    /// The rotary's angle, degrees (a scan's; `None` for a plan).
+    pub rotary_deg: Option<f64>,
+}
+
+/// Every tick's setpoint of a run, tick k at `k · period_s`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setpoints {
+    /// The run's period, s.
+    pub period_s: f64,
+    /// Setpoint k is tick k's (k = 0..N).
+    pub ticks: Vec<Setpoint>,
+}
+
+/// The columns read, by the table they are in.
+struct Columns {
+    k: usize,
+    t: usize,
+    q: [usize; 6],
+    track: Option<usize>,
+    rotary: Option<usize>,
+}
+
+impl Setpoints {
+    /// The setpoints of the run in `folder`.
+    ///
+    /// # Errors
+    /// [`SetpointsError`], naming the folder, the file and the line at fault.
+    pub fn of_folder(folder: &RunFolder) -> Result<Setpoints, SetpointsError> {
+        let name = folder.path().display().to_string();
+        if folder.verdict().kind == VerdictKind::Fail {
+            return Err(SetpointsError::Failed {
+                folder: name,
+                verdict: folder.verdict().clone(),
+            });
+        }
+        let (csv, parquet, without) = match folder.kind() {
+            RunKind::Plan => (
+                "joints.csv",
+                "joints.parquet",
+                "a plan without a robot writes no joints.csv",
+            ),
+            RunKind::Scan => (
+                "scan.csv",
+                "scan.parquet",
+                "a scan without [robot] writes no q1..q6",
+            ),
+        };
+        if folder.has(parquet) {
+            return Err(SetpointsError::Table {
+                file: folder.path().join(parquet).display().to_string(),
+                message: "lieplan streams from CSV tables: write the run with the CSV format (the default)".to_string(),
+            });
+        }
+        if !folder.has(csv) {
+            return Err(SetpointsError::NoJoints {
+                folder: name,
+                why: without,
+            });
+        }
+        let file = folder.path().join(csv).display().to_string();
+        let bytes = folder.read(csv)?;
+        let bad = |message: String| SetpointsError::Table {
+            file: file.clone(),
+            message,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .from_reader(bytes.as_slice());
+        let header = reader
+            .headers()
+            .map_err(|e| bad(format!("no header: {e}")))?
+            .clone();
+        let at = |name: &str| header.iter().position(|h| h == name);
+        let need = |name: &str| at(name).ok_or_else(|| bad(format!("no column {name}")));
+        let q = ["q1", "q2", "q3", "q4", "q5", "q6"];
+        if folder.kind() == RunKind::Scan && at("q1").is_none() {
+            return Err(SetpointsError::NoJoints {
+                folder: name,
+                why: without,
+            });
+        }
+        let mut qi = [0usize; 6];
+        for (slot, n) in qi.iter_mut().zip(q) {
+            *slot = need(n)?;
+        }
+        let columns = Columns {
+            k: need("k")?,
+            t: need("t")?,
+            q: qi,
+            track: match folder.kind() {
+                RunKind::Scan => Some(need("track_mm")?),
+                RunKind::Plan => None,
+            },
+            rotary: match folder.kind() {
+                RunKind::Scan => Some(need("rotary_deg")?),
+                RunKind::Plan => None,
+            },
+        };
+        let period_s = folder.period_s();
+        let mut ticks = Vec::new();
+        for (k, row) in reader.records().enumerate() {
+            let row = row.map_err(|e| bad(e.to_string()))?;
+            let line = row.position().map_or(0, csv::Position::line);
+            let value = |i: usize, name: &str| -> Result<f64, SetpointsError> {
+                let text = row.get(i).unwrap_or("");
+                match text.parse::<f64>() {
+                    Ok(v) if v.is_finite() => Ok(v),
+                    _ => Err(bad(format!(
+                        "line {line}: {name} = {:?} is not a finite number",
+                        crate::quote::quoted(text)
+                    ))),
+                }
+            };
+            let row_k = row.get(columns.k).unwrap_or("");
+            if row_k.parse::<u64>().ok() != Some(k as u64) {
+                return Err(bad(format!(
+                    "line {line}: k = {:?}, not {k}: the ticks must run 0, 1, 2, … with none left out",
+                    crate::quote::quoted(row_k)
+                )));
+            }
+            let t = value(columns.t, "t")?;
+            if (t - k as f64 * period_s).abs() > 1e-9 * (1.0 + t.abs()) {
+                return Err(bad(format!(
+                    "line {line}: t = {t} s is not k · period_s = {} s (period_s = {period_s} s in summary.json)",
+                    k as f64 * period_s
+                )));
+            }
+            let mut joints_deg = [0.0; 6];
+            for ((slot, &i), n) in joints_deg.iter_mut().zip(&columns.q).zip(q) {
+                let deg = value(i, n)?.to_degrees();
+                if !deg.is_finite() {
+                    return Err(bad(format!("line {line}: {n} overflows in degrees")));
+                }
+                *slot = deg;
+            }
+            ticks.push(Setpoint {
+                joints_deg,
+                track_mm: columns.track.map(|i| value(i, "track_mm")).transpose()?,
+                rotary_deg: columns.rotary.map(|i| value(i, "rotary_deg")).transpose()?,
+            });
+        }
+        if ticks.is_empty() {
+            return Err(bad("no ticks".to_string()));
+        }
+        Ok(Setpoints { period_s, ticks })
+    }
+}
