@@ -1,11 +1,13 @@
 //! The controllers a plan is streamed to, one protocol a file: [`egm`], ABB's Externally
 //! Guided Motion (joint mode), its messages and what lieplan reads and writes of them; and
 //! what is streamed, [`setpoints`]: every tick's joints and axes read from a folder of one
-//! whole run (`RunFolder`), refused when its verdict is FAIL.
+//! whole run (`RunFolder`), refused when its verdict is FAIL; and [`guards`], the tests of
+//! what the controller reports against the run (start, cycle, lateness, deviation).
 //!
 //! The streamer itself (a folder's ticks sent at the controller's cycle over UDP, with its
 //! guards and its stop ramp) is not written yet; it is to be built on these. A protocol here
 //! is a typed message layer with no socket.
 
 pub mod egm;
+pub mod guards;
 pub mod setpoints;
