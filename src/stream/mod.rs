@@ -2,7 +2,9 @@
 //! Guided Motion (joint mode), its messages and what lieplan reads and writes of them; and
 //! what is streamed, [`setpoints`]: every tick's joints and axes read from a folder of one
 //! whole run (`RunFolder`), refused when its verdict is FAIL; and [`guards`], the tests of
-//! what the controller reports against the run (start, cycle, lateness, deviation).
+//! what the controller reports against the run (start, cycle, lateness, deviation); and
+//! [`sim`], lieplan's own simulated controller for a rehearsal (a first-order lag after a dead
+//! time, speaking EGM).
 //!
 //! The streamer itself (a folder's ticks sent at the controller's cycle over UDP, with its
 //! guards and its stop ramp) is not written yet; it is to be built on these. A protocol here
@@ -11,3 +13,4 @@
 pub mod egm;
 pub mod guards;
 pub mod setpoints;
+pub mod sim;
