@@ -475,6 +475,62 @@ fn a_plan_past_the_bytes_cap_is_refused_before_anything_is_written() {
     assert!(out.join("trajectory.csv").exists());
 }
 
+/// `examples/line-auto-slow` with joint limits so low that `robot.auto_slow` slows the plan
+/// past `LIEPLAN_MAX_PLAN_OUTPUT_MIB`: refused by the joint limit keys as soon as a slowed
+/// profile's tick count is known, before the slowed passes over its ticks. The bytes were
+/// checked at full speed and then only after those passes: 0.01 deg/s on every joint took
+/// 2 min 16 s to be refused ("about 7.6 GiB"); the cases here (0.1 deg/s with either
+/// slowdown, 1e-4 deg/s² with the whole-line one) took 7.4, 4.2 and 4.2 s, and now a few
+/// milliseconds.
+#[test]
+fn an_auto_slow_plan_past_the_bytes_cap_is_refused_before_the_slowed_passes() {
+    let example = fs::read_to_string(example("line-auto-slow").join("line-auto-slow.toml"))
+        .expect("the example's config");
+    assert!(example.contains("auto_slow = true\n"), "the example slows");
+    for (name, motion, joints) in [
+        (
+            "slow_local",
+            "",
+            "max_joint_velocity_deg_s = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]",
+        ),
+        (
+            "slow_whole_line",
+            "slowdown = \"whole-line\"\n",
+            "max_joint_velocity_deg_s = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]",
+        ),
+        (
+            "slow_acceleration",
+            "slowdown = \"whole-line\"\n",
+            "max_joint_acceleration_deg_s2 = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]",
+        ),
+    ] {
+        let text = example
+            .replacen("[path]", &format!("{motion}[path]"), 1)
+            .replacen(
+                "auto_slow = true\n",
+                &format!("auto_slow = true\n{joints}\n"),
+                1,
+            );
+        let line = refused(
+            "plan",
+            name,
+            &text,
+            &[("LIEPLAN_MAX_PLAN_OUTPUT_MIB", "10")],
+            &[
+                "robot.auto_slow",
+                "robot.max_joint_velocity_deg_s",
+                "robot.max_joint_acceleration_deg_s2",
+                "more than the 10 MiB allowed",
+                "refused before the slowed passes over its ticks",
+            ],
+        );
+        assert!(
+            line.contains("the plan's tables would take about "),
+            "{line}"
+        );
+    }
+}
+
 /// An s-curve's refusal says how many ticks it needs: jerks of 1e-12 and 1e-300 mm/s³ had
 /// both been "262144000 ticks" (where the search stopped), and 5e-324 a rise of "inf s". The
 /// counts are 4·∛(L/2j)/T ticks, the profile being all jerk phases.

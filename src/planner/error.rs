@@ -27,6 +27,18 @@ pub enum PlanError {
         /// The count, the limit and why.
         message: String,
     },
+    /// auto_slow's slowed profile has more ticks N than the caller's budget (e.g. the rows the
+    /// plan's tables may hold, `LIEPLAN_MAX_PLAN_OUTPUT_MIB`), found before its dry run;
+    /// `lieplan` reports it as the bytes cap's refusal.
+    #[error(
+        "robot.auto_slow: the slowed plan needs {ticks} ticks, more than the {max_ticks} allowed"
+    )]
+    OverTickBudget {
+        /// The ticks N of the slowed profile.
+        ticks: u64,
+        /// The budget.
+        max_ticks: u64,
+    },
     /// The motion limits or the path length admit no profile.
     #[error(transparent)]
     Profile(#[from] ProfileError),

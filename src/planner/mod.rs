@@ -91,16 +91,21 @@ fn too_many_ticks(e: PlanError, setup: &PlanSetup) -> PlanError {
     }
 }
 
+/// The keys of a plan that auto_slow made too long for the tick limit or the tables' bytes
+/// cap (`write/plan.rs`): the switch and the joint limits it slowed for.
+pub(crate) const AUTO_SLOW_KEYS: &str =
+    "robot.auto_slow, robot.max_joint_velocity_deg_s, robot.max_joint_acceleration_deg_s2";
+
+/// Why a plan that auto_slow made too long is long.
+pub(crate) const SLOWED: &str = "slowed so that every joint keeps its limits";
+
 /// The keys that make a plan too long for the tick limit, and why: the motion limits when the
-/// plan at full speed is already that long ([`explain_full_speed`]), else `robot.auto_slow`,
-/// which slowed it. Returns (keys, why).
+/// plan at full speed is already that long ([`explain_full_speed`]), else
+/// [`AUTO_SLOW_KEYS`], which slowed it. Returns (keys, why).
 fn explain_length(setup: &PlanSetup) -> (String, String) {
     let length = setup.section.length_mm;
     if Profile::new(length, &setup.limits).is_ok() {
-        return (
-            "robot.auto_slow".to_string(),
-            "slowed so that every joint keeps its limits".to_string(),
-        );
+        return (AUTO_SLOW_KEYS.to_string(), SLOWED.to_string());
     }
     explain_full_speed(setup)
 }
@@ -126,6 +131,18 @@ pub(crate) fn explain_full_speed(setup: &PlanSetup) -> (String, String) {
 impl Core {
     /// The interpolators, auto_slow's speed scale and the profile of `setup`.
     pub(crate) fn new(setup: PlanSetup, source: PathBuf) -> Result<Core, PlanError> {
+        Core::new_within(setup, source, u64::MAX)
+    }
+
+    /// [`Core::new`], auto_slow refused ([`PlanError::OverTickBudget`]) before it dry-runs a
+    /// slowed profile of more than `max_ticks` ticks N (`u64::MAX`: no budget), so that a plan
+    /// its caller could not hold is refused in the time of the full-speed pass, not of the
+    /// slowed ones.
+    pub(crate) fn new_within(
+        setup: PlanSetup,
+        source: PathBuf,
+        max_ticks: u64,
+    ) -> Result<Core, PlanError> {
         let interpolators = setup
             .methods
             .each(|m| m.interpolator(&setup.start, &setup.end));
@@ -139,7 +156,7 @@ impl Core {
         }
         let (profile, speed_scale) = match &setup.robot {
             Some(_) if setup.auto_slow && setup.slowdown == SlowdownKind::Local => {
-                let (profile, s) = find_local_profile(&setup, &interpolators.primary)
+                let (profile, s) = find_local_profile(&setup, &interpolators.primary, max_ticks)
                     .map_err(|e| too_many_ticks(e, &setup))?;
                 if let Some(w) = local_warning(&profile, s) {
                     warnings.push(w);
@@ -152,7 +169,7 @@ impl Core {
                 (profile, s)
             }
             Some(_) if setup.auto_slow => {
-                let s = find_speed_scale(&setup, &interpolators.primary)
+                let s = find_speed_scale(&setup, &interpolators.primary, max_ticks)
                     .map_err(|e| too_many_ticks(e, &setup))?;
                 if s < 1.0 {
                     warnings.push(format!(

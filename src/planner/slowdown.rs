@@ -32,13 +32,23 @@ pub fn scaled(limits: &Limits, scale: f64) -> Limits {
 /// scales by the factor the robot reports; quantisation of the profile may leave a last
 /// violation of a fraction of a tick, which the next round removes.
 ///
+/// Refused ([`PlanError::OverTickBudget`]) before the dry run of a scale whose profile has
+/// more than `max_ticks` ticks N (the ticks the caller can take, e.g. the rows its tables'
+/// bytes cap allows; `u64::MAX`: no budget): each round only slows the motion, so a round
+/// over the budget means the plan found would be over it too.
+///
 /// # Errors
-/// A position limit (slowing cannot help), an unreachable tick, or no scale within
-/// [`AUTO_SLOW_ROUNDS`] rounds.
-pub fn find_speed_scale(setup: &PlanSetup, primary: &Interpolator) -> Result<f64, PlanError> {
+/// A position limit (slowing cannot help), an unreachable tick, no scale within
+/// [`AUTO_SLOW_ROUNDS`] rounds, or a profile over `max_ticks`.
+pub fn find_speed_scale(
+    setup: &PlanSetup,
+    primary: &Interpolator,
+    max_ticks: u64,
+) -> Result<f64, PlanError> {
     let mut scale = 1.0;
     for _round in 0..AUTO_SLOW_ROUNDS {
         let profile = Profile::new(setup.section.length_mm, &scaled(&setup.limits, scale))?;
+        within_budget(&profile, max_ticks)?;
         let mut stepper = Stepper::new(
             &setup.section,
             profile,
@@ -69,6 +79,18 @@ pub fn find_speed_scale(setup: &PlanSetup, primary: &Interpolator) -> Result<f64
         }
     }
     Err(LimitError::AutoSlowFailed { scale }.into())
+}
+
+/// Refuses ([`PlanError::OverTickBudget`]) a profile about to be dry-run whose tick count N
+/// exceeds `max_ticks`.
+fn within_budget(profile: &Profile, max_ticks: u64) -> Result<(), PlanError> {
+    if profile.n() > max_ticks {
+        return Err(PlanError::OverTickBudget {
+            ticks: profile.n(),
+            max_ticks,
+        });
+    }
+    Ok(())
 }
 
 /// Rounds of [`find_local_profile`] that lower the speed limit only where the ticks broke a
@@ -232,11 +254,15 @@ fn dry_run_caps<'s>(
 /// With a jerk limit (s-curve) the local profile is made of plateaus and jerk-limited
 /// transitions between them ([`Profile::local_limited`]).
 ///
+/// Refused before the dry run of a profile with more than `max_ticks` ticks N, as
+/// [`find_speed_scale`] (the rounds only slow the motion).
+///
 /// # Errors
 /// As [`find_speed_scale`].
 pub fn find_local_profile(
     setup: &PlanSetup,
     primary: &Interpolator,
+    max_ticks: u64,
 ) -> Result<(Profile, f64), PlanError> {
     let full = Profile::new(setup.section.length_mm, &setup.limits)?;
     let Some(robot) = setup.robot.as_ref() else {
@@ -250,12 +276,12 @@ pub fn find_local_profile(
     if let Some(e) = position_error(&checks) {
         return Err(e.into());
     }
-    let local = local_rounds(setup, primary, robot, &bins, n_bins);
+    let local = local_rounds(setup, primary, robot, (&bins, n_bins), max_ticks);
     // the whole-line rule beside it: with a jerk limit the local profile's plateaus are not
     // time-optimal, and caps lowered round after round for a joint acceleration that the
     // path's own acceleration causes only move it; the shorter of the two is taken, and the
     // whole-line one when the local rounds fail
-    let whole = find_speed_scale(setup, primary).and_then(|s| {
+    let whole = find_speed_scale(setup, primary, max_ticks).and_then(|s| {
         Ok((
             Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?,
             s,
@@ -270,13 +296,14 @@ pub fn find_local_profile(
 }
 
 /// The rounds of [`find_local_profile`] after the first dry run: the caps `bins` it found,
-/// lowered where the ticks still break a limit, then the whole motion scaled.
+/// lowered where the ticks still break a limit, then the whole motion scaled; each profile
+/// refused before its dry run when it has more than `max_ticks` ticks.
 fn local_rounds(
     setup: &PlanSetup,
     primary: &Interpolator,
     robot: &Robot,
-    bins: &CapBins,
-    n_bins: u64,
+    (bins, n_bins): (&CapBins, u64),
+    max_ticks: u64,
 ) -> Result<(Profile, f64), PlanError> {
     let limits = &setup.limits;
     let mut limit = SpeedLimit::uniform(setup.section.length_mm, limits.max_velocity_mm_s)?
@@ -284,6 +311,7 @@ fn local_rounds(
     let mut scale = 1.0;
     for round in 0..LOCAL_ROUNDS + AUTO_SLOW_ROUNDS {
         let profile = Profile::local_limited(&limit.scaled(scale), &scaled(limits, scale))?;
+        within_budget(&profile, max_ticks)?;
         let (checks, bins) = dry_run_caps(setup, primary, robot, &profile, false, n_bins)?;
         if checks.first_violation.is_none() {
             return Ok((profile, scale));

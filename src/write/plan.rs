@@ -13,7 +13,9 @@ use crate::io::parquet::TableKind;
 use crate::io::sink::Table;
 use crate::io::summary::Summary;
 use crate::orientation::{Method, PerMethod};
-use crate::planner::{curve_samples, Core, Measure, Plan, PlanConfig, PlanSetup, Stepper};
+use crate::planner::{
+    curve_samples, Core, Measure, Plan, PlanConfig, PlanError, PlanSetup, Stepper,
+};
 use crate::report::view3d::PlanView;
 use crate::report::{self, JointLimitsForPlot, Recorder, ReportInput};
 use crate::robot::RobotChecks;
@@ -58,11 +60,23 @@ impl Plan {
         options: &WriteOptions,
     ) -> Result<(Plan, Vec<String>), WriteError> {
         // at full speed first, before robot.auto_slow's passes over the ticks (slowing only
-        // adds ticks); then again with the plan's own count, in write_plan
+        // adds ticks); then each slowed profile before its dry run (Core::new_within); then
+        // again with the plan's own count, in write_plan
         if let Ok(full) = crate::profile::Profile::new(setup.section.length_mm, &setup.limits) {
             check_size(&setup, full.n(), options)?;
         }
-        let core = Core::new(setup, source)?;
+        let budget = SizeBudget::of(&setup, options)?;
+        let core = Core::new_within(setup, source, budget.max_ticks()).map_err(|e| match e {
+            PlanError::OverTickBudget { ticks, .. } => budget.refuse(
+                ticks,
+                crate::planner::AUTO_SLOW_KEYS.to_string(),
+                &format!(
+                    "{}, at least that much (refused before the slowed passes over its ticks)",
+                    crate::planner::SLOWED
+                ),
+            ),
+            e => e.into(),
+        })?;
         let (names, summary) = write_plan(&core, None, out, options)?;
         Ok((Plan { core, summary }, names))
     }
@@ -276,64 +290,106 @@ pub(crate) fn write_plan(
     Ok((names, summary.clone()))
 }
 
-/// Refuses a plan of `n` ticks whose tables would take more bytes than
-/// `LIEPLAN_MAX_PLAN_OUTPUT_MIB` allows ([`caps::plan_output_bytes`]), estimated as CSV before
-/// any file is created (rows × [`Table::csv_row_bytes`](crate::tick::columns::Table::csv_row_bytes)
-/// of every table: the method's trajectory, each rival's, the joints' with a robot), by the
+/// What the plan's tables may take, `LIEPLAN_MAX_PLAN_OUTPUT_MIB` ([`caps::plan_output_bytes`]),
+/// and what a row of them takes, estimated as CSV (rows ×
+/// [`Table::csv_row_bytes`](crate::tick::columns::Table::csv_row_bytes) of every table: the
+/// method's trajectory, each rival's, the joints' with a robot).
+struct SizeBudget {
+    /// The cap, bytes.
+    cap: u64,
+    /// Bytes of one tick's rows in every table.
+    row: f64,
+    /// The tables, as the refusal lists them.
+    tables: Vec<String>,
+}
+
+impl SizeBudget {
+    /// The cap and row of `setup`'s tables.
+    ///
+    /// # Errors
+    /// [`WriteError::TooLarge`] naming the variable when it is no whole number > 0.
+    fn of(setup: &PlanSetup, options: &WriteOptions) -> Result<SizeBudget, WriteError> {
+        let cap = caps::plan_output_bytes()
+            .map_err(|(keys, message)| WriteError::TooLarge { keys, message })?;
+        let trajectory = columns::TRAJECTORY.csv_row_bytes();
+        let joints = columns::JOINTS.csv_row_bytes();
+        let methods = &setup.methods;
+        let row = trajectory * (1 + methods.rivals.len()) as f64
+            + if setup.robot.is_some() { joints } else { 0.0 };
+        let file = |m: Method, primary: bool| {
+            options
+                .file_names
+                .trajectory_in(m, primary, crate::io::sink::OutputFormat::Csv)
+        };
+        let mut tables = vec![format!(
+            "{} (about {trajectory} bytes a row)",
+            file(methods.primary, true)
+        )];
+        tables.extend(methods.rivals.iter().map(|&m| file(m, false)));
+        if setup.robot.is_some() {
+            tables.push(format!("joints.csv (about {joints})"));
+        }
+        Ok(SizeBudget { cap, row, tables })
+    }
+
+    /// Bytes of a plan of `ticks` ticks N (N + 1 rows a table).
+    fn bytes(&self, ticks: u64) -> f64 {
+        (ticks as f64 + 1.0) * self.row
+    }
+
+    /// The most ticks N within the cap (0 when not even one row fits).
+    fn max_ticks(&self) -> u64 {
+        // a float estimate, as `bytes`: N + 1 ≤ cap / row; saturating for a huge cap
+        let rows = (self.cap as f64 / self.row).floor();
+        if rows >= u64::MAX as f64 {
+            u64::MAX
+        } else {
+            (rows as u64).saturating_sub(1)
+        }
+    }
+
+    /// The refusal of `ticks` ticks N by `keys`, because `why`.
+    fn refuse(&self, ticks: u64, keys: String, why: &str) -> WriteError {
+        let size = match self.bytes(ticks) / (1u64 << 30) as f64 {
+            gib if gib >= 1.0 => format!("{gib:.1} GiB"),
+            gib => format!("{:.1} MiB", gib * 1024.0),
+        };
+        WriteError::TooLarge {
+            keys,
+            message: format!(
+                "the plan's tables would take about {size} as CSV ({} rows in each of {}), more than the {} MiB allowed ({}): {why}",
+                ticks.saturating_add(1),
+                self.tables.join(", "),
+                self.cap >> 20,
+                caps::raise_with(caps::PLAN_OUTPUT_ENV, "MiB"),
+            ),
+        }
+    }
+}
+
+/// Refuses a plan of `n` ticks N whose tables would take more bytes than
+/// `LIEPLAN_MAX_PLAN_OUTPUT_MIB` allows ([`SizeBudget`]), before any file is created, by the
 /// keys that make it so: the motion limits when the plan at full speed is already that large,
-/// else `robot.auto_slow`, which slowed it.
+/// else `robot.auto_slow` and the joint limits it slowed for.
 ///
 /// # Errors
 /// [`WriteError::TooLarge`] naming the keys, or the variable when it is no whole number > 0.
 fn check_size(setup: &PlanSetup, n: u64, options: &WriteOptions) -> Result<(), WriteError> {
-    let cap = caps::plan_output_bytes()
-        .map_err(|(keys, message)| WriteError::TooLarge { keys, message })?;
-    let trajectory = columns::TRAJECTORY.csv_row_bytes();
-    let joints = columns::JOINTS.csv_row_bytes();
-    let methods = &setup.methods;
-    let row = trajectory * (1 + methods.rivals.len()) as f64
-        + if setup.robot.is_some() { joints } else { 0.0 };
-    let bytes = |ticks: u64| (ticks as f64 + 1.0) * row;
-    if bytes(n) <= cap as f64 {
+    let budget = SizeBudget::of(setup, options)?;
+    if budget.bytes(n) <= budget.cap as f64 {
         return Ok(());
     }
     let full = crate::profile::Profile::new(setup.section.length_mm, &setup.limits)
-        .map_or(f64::INFINITY, |p| bytes(p.n()));
-    let (keys, why) = if full > cap as f64 {
+        .map_or(f64::INFINITY, |p| budget.bytes(p.n()));
+    let (keys, why) = if full > budget.cap as f64 {
         crate::planner::explain_full_speed(setup)
     } else {
         (
-            "robot.auto_slow".to_string(),
-            "slowed so that every joint keeps its limits".to_string(),
+            crate::planner::AUTO_SLOW_KEYS.to_string(),
+            crate::planner::SLOWED.to_string(),
         )
     };
-    let file = |m: Method, primary: bool| {
-        options
-            .file_names
-            .trajectory_in(m, primary, crate::io::sink::OutputFormat::Csv)
-    };
-    let mut tables = vec![format!(
-        "{} (about {trajectory} bytes a row)",
-        file(methods.primary, true)
-    )];
-    tables.extend(methods.rivals.iter().map(|&m| file(m, false)));
-    if setup.robot.is_some() {
-        tables.push(format!("joints.csv (about {joints})"));
-    }
-    let size = match bytes(n) / (1u64 << 30) as f64 {
-        gib if gib >= 1.0 => format!("{gib:.1} GiB"),
-        gib => format!("{:.1} MiB", gib * 1024.0),
-    };
-    Err(WriteError::TooLarge {
-        keys,
-        message: format!(
-            "the plan's tables would take about {size} as CSV ({} rows in each of {}), more than the {} MiB allowed ({}): {why}",
-            n + 1,
-            tables.join(", "),
-            cap >> 20,
-            caps::raise_with(caps::PLAN_OUTPUT_ENV, "MiB"),
-        ),
-    })
+    Err(budget.refuse(n, keys, &why))
 }
 
 /// The plan's tables, created in `out`: the primary's trajectory, the rivals', then the joints'
