@@ -436,6 +436,35 @@ fn an_outlier_threshold_below_the_residuals_names_its_key() {
     );
 }
 
+/// A threshold that rejects more of the points than `max_rejected_fraction` allows, some
+/// kept (`outlier_threshold = 0.5`): either key lets them pass, so both are named, with the
+/// config (a scan's had been "blade.csv, section 0: 109 of 184 points lie more than 0.5
+/// robust standard deviations …", no config and no key; a plan's blamed `path.points`).
+#[test]
+fn an_outlier_threshold_that_rejects_too_many_names_both_keys() {
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"points.csv\"\nfit = \"polynomial\"\ndegree = 3\noutlier_threshold = 0.5",
+    );
+    let e = refused("threshold-half-plan", &text, Some(&noisy_parabola()));
+    assert!(
+        e.contains("plan.toml: path.outlier_threshold, path.max_rejected_fraction: ")
+            && e.contains(" points lie more than 0.5 robust standard deviations"),
+        "{e}"
+    );
+    assert!(!e.contains("path.points"), "{e}");
+    let e = scan_refused(
+        "threshold-half-scan",
+        "blade-scan.toml",
+        "axis = \"y\"",
+        "axis = \"y\"\noutlier_threshold = 0.5",
+    );
+    assert!(
+        e.contains("scan.toml: sections.outlier_threshold, sections.max_rejected_fraction: blade.csv, section 0: 109 of 184 points lie more than 0.5 robust standard deviations"),
+        "{e}"
+    );
+}
+
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
 /// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
 /// it but far beyond the arm: refused before any line is prepared, naming the key (it had

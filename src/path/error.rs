@@ -192,3 +192,12 @@ pub fn threshold_at_fault(e: &PathError) -> Option<f64> {
         _ => None,
     }
 }
+
+/// Whether a fit's failure is the outlier rejection's refusal of more points than
+/// `max_rejected_fraction` allows while some are kept ([`PathError::TooManyOutliers`], not
+/// [`threshold_at_fault`]): either a higher threshold or a larger fraction lets the points
+/// pass, so the caller names both keys (`path.outlier_threshold, path.max_rejected_fraction`
+/// or the `sections.` ones) rather than the points.
+pub fn rejection_at_fault(e: &PathError) -> bool {
+    matches!(e, PathError::TooManyOutliers { .. }) && threshold_at_fault(e).is_none()
+}

@@ -78,7 +78,9 @@ pub const DUPLICATE_MM: f64 = 1e-9;
 pub const ARC_SLACK_MM: f64 = 1e-9;
 
 pub use curve::{Curve, FitKind, FitReport, SmoothingReport};
-pub use error::{threshold_at_fault, too_smooth, too_smooth_message, PathError};
+pub use error::{
+    rejection_at_fault, threshold_at_fault, too_smooth, too_smooth_message, PathError,
+};
 pub use section::Section;
 
 /// Straight line from `from_mm` to `to_mm`; refuses non-finite or coincident ends.

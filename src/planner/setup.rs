@@ -308,6 +308,13 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                 if path::threshold_at_fault(&e).is_some() {
                     return path_err(errors, "path.outlier_threshold", e);
                 }
+                if path::rejection_at_fault(&e) {
+                    return path_err(
+                        errors,
+                        "path.outlier_threshold, path.max_rejected_fraction",
+                        e,
+                    );
+                }
                 match &pc.points {
                     Some(name) if !name.is_empty() => {
                         path_err(errors, &format!("path.points (\"{name}\")"), e)

@@ -128,6 +128,12 @@ pub(super) fn fit_sections(
                         message: format!("{source}: {e}"),
                     };
                 }
+                if path::rejection_at_fault(&e) {
+                    return ScanError::Key {
+                        key: "sections.outlier_threshold, sections.max_rejected_fraction",
+                        message: format!("{source}: {e}"),
+                    };
+                }
                 ScanError::Fit {
                     source_name: source.clone(),
                     message: e.to_string(),
