@@ -465,6 +465,75 @@ fn an_outlier_threshold_that_rejects_too_many_names_both_keys() {
     );
 }
 
+/// Sections that coincide (a file listed twice in `sections.files`, a copy of one, or a
+/// section of a `sections.points` file repeated under another id) are refused by the key
+/// that lists the second, with the config: they had been refused only when a line was
+/// planned, as "line 0 (section 0): section index 0 at u = -21.7352 mm: neighbouring
+/// sections coincide here: no span direction", with neither.
+#[test]
+fn coinciding_sections_are_refused_by_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let blade = fs::read_to_string(root.join("blade.csv")).unwrap();
+    // section -> its "x,y,z" rows
+    let rows = |id: &str| -> Vec<String> {
+        blade
+            .lines()
+            .filter_map(|l| l.split_once(','))
+            .filter(|(section, _)| section.trim() == id)
+            .map(|(_, xyz)| xyz.to_string())
+            .collect()
+    };
+    let file = |rows: &[String]| format!("x,y,z\n{}\n", rows.join("\n"));
+    let (s0, s1) = (file(&rows("0")), file(&rows("1")));
+    let mut dup = String::from("section,x,y,z\n");
+    for (id, of) in [("0", "0"), ("1", "0"), ("2", "1")] {
+        for r in rows(of) {
+            dup.push_str(&format!("{id},{r}\n"));
+        }
+    }
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    for (name, sections, expected) in [
+        (
+            "same-file",
+            "files = [\"s0.csv\", \"s0.csv\", \"s1.csv\"]",
+            "scan.toml: sections.files[1]: \"s0.csv\" is the same file as sections.files[0]",
+        ),
+        (
+            "same-points",
+            "files = [\"s0.csv\", \"copy.csv\", \"s1.csv\"]",
+            "scan.toml: sections.files[1]: \"copy.csv\" holds exactly the same points as sections.files[0]",
+        ),
+        (
+            "same-section",
+            "points = \"dup.csv\"",
+            "scan.toml: sections.points: dup.csv, section 1 holds exactly the same points as dup.csv, section 0",
+        ),
+    ] {
+        let dir = scratch(name, Scratch::Empty);
+        assert!(text.contains("points = \"blade.csv\""));
+        fs::write(
+            dir.join("scan.toml"),
+            text.replacen("points = \"blade.csv\"", sections, 1),
+        )
+        .unwrap();
+        for (f, content) in [("s0.csv", &s0), ("copy.csv", &s0), ("s1.csv", &s1), ("dup.csv", &dup)] {
+            fs::write(dir.join(f), content).unwrap();
+        }
+        let out = dir.join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+            .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(1), "{name}: {e}");
+        assert_eq!(e.lines().count(), 1, "{name}: {e}");
+        assert!(e.contains(expected), "{name}: {e}");
+        assert!(!out.exists(), "{name}: wrote {}", out.display());
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
 /// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
 /// it but far beyond the arm: refused before any line is prepared, naming the key (it had

@@ -167,7 +167,73 @@ pub(super) struct RawSection {
     lines: Vec<usize>,
 }
 
+/// The sections of `sections.points` (grouped by their `section` column) or
+/// `sections.files` (one a file, in order), read; refused by key when two of them coincide
+/// ([`refuse_coinciding`]).
 pub(super) fn read_sections(
+    s: &SectionsConfig,
+    base: &Path,
+    errors: &KeyErrors<'_>,
+) -> Result<Vec<RawSection>, ScanError> {
+    let raw = read_raw_sections(s, base, errors)?;
+    refuse_coinciding(&raw, s.files.as_deref(), errors)?;
+    Ok(raw)
+}
+
+/// Refuses two sections that coincide, which leave the surface between them no span
+/// direction (it had been refused only when a line was planned, as "line 0 (section 0):
+/// … neighbouring sections coincide here", with neither the config nor a key): a file listed
+/// twice in `files` (the same name), or two sections of exactly the same points (in the same
+/// order, bit for bit), named by `sections.files[i]` or `sections.points`.
+fn refuse_coinciding(
+    raw: &[RawSection],
+    files: Option<&[String]>,
+    errors: &KeyErrors<'_>,
+) -> Result<(), ScanError> {
+    use std::collections::HashMap;
+    use std::hash::{DefaultHasher, Hash, Hasher};
+    let mut seen: HashMap<u64, Vec<usize>> = HashMap::new();
+    for (i, section) in raw.iter().enumerate() {
+        let mut h = DefaultHasher::new();
+        for p in &section.points {
+            for x in p.iter() {
+                x.to_bits().hash(&mut h);
+            }
+        }
+        let same = seen.entry(h.finish()).or_default();
+        if let Some(&first) = same.iter().find(|&&k| raw[k].points == section.points) {
+            return Err(match files {
+                Some(names) => {
+                    let how = if names.get(first) == names.get(i) {
+                        "is the same file as"
+                    } else {
+                        "holds exactly the same points as"
+                    };
+                    errors.at(
+                        format!("sections.files[{i}]"),
+                        format!(
+                            "\"{}\" {how} sections.files[{first}]: two sections that coincide leave the surface between them no span direction (list each section once)",
+                            crate::quote::quoted(&section.source)
+                        ),
+                    )
+                }
+                None => errors.at(
+                    "sections.points",
+                    format!(
+                        "{} holds exactly the same points as {}: two sections that coincide leave the surface between them no span direction (give each section once)",
+                        section.source, raw[first].source
+                    ),
+                ),
+            }
+            .into());
+        }
+        same.push(i);
+    }
+    Ok(())
+}
+
+/// [`read_sections`] before the check that no two coincide.
+fn read_raw_sections(
     s: &SectionsConfig,
     base: &Path,
     errors: &KeyErrors<'_>,
