@@ -461,6 +461,14 @@ fn a_plan_past_the_bytes_cap_is_refused_before_anything_is_written() {
         &[("LIEPLAN_MAX_PLAN_OUTPUT_MIB", "lots")],
         &["the environment variable LIEPLAN_MAX_PLAN_OUTPUT_MIB: \"lots\" is not a whole number > 0"],
     );
+    // a whole number too large for the bytes is said so, not "not a whole number"
+    refused(
+        "plan",
+        "plan_bytes_too_large",
+        &text,
+        &[("LIEPLAN_MAX_PLAN_OUTPUT_MIB", "18446744073709551615")],
+        &["LIEPLAN_MAX_PLAN_OUTPUT_MIB: 18446744073709551615 is more than the largest value it takes, 17592186044415"],
+    );
     // within the cap: planned
     let small =
         line_plan("period_s = 1e-3\nmax_velocity_mm_s = 100.0\nmax_acceleration_mm_s2 = 100.0");

@@ -108,6 +108,11 @@ fn parse(var: &'static str, default: u64, most: u64, least: u64) -> Result<u64, 
         Err(std::env::VarError::NotPresent) => Ok(default),
         Ok(v) => match v.trim().parse::<u64>() {
             Ok(n) if n >= least && n <= most => Ok(n),
+            // a whole number, but more than the unit's bytes or a count can hold
+            Ok(n) if n > most => Err((
+                format!("the environment variable {var}"),
+                format!("{n} is more than the largest value it takes, {most}"),
+            )),
             _ => Err(bad(&v)),
         },
         Err(std::env::VarError::NotUnicode(_)) => Err(bad("(not UTF-8)")),
