@@ -620,3 +620,72 @@ fn a_urdf_limit_that_cannot_be_used_names_the_joint() {
         assert!(!e.contains("no position limits") && !e.contains("max_joint_velocity_deg_s["), "{name}: {e}");
     }
 }
+
+/// A refusal prints a number as a person reads it: 1e308 as `1e308`, not its 309 digits, and
+/// 1e-300 as `1e-300`, not 300 zeros (the second hostile pass: messages of 810 characters).
+#[test]
+fn a_refusal_prints_huge_and_tiny_numbers_short() {
+    let long_digits = |e: &str| {
+        let mut run = 0;
+        e.chars().any(|c| {
+            run = if c.is_ascii_digit() { run + 1 } else { 0 };
+            run > 24
+        })
+    };
+    let robot = "\n[robot]\nmodel = \"irb2400_10\"\nbase = { position_mm = [0.0, -1000.0, -800.0], euler_xyz_deg = [0.0, 0.0, 90.0] }\ninitial_joints_deg = [29.0, 23.0, -8.0, -12.0, 82.0, 16.0]\n";
+    let plans = [
+        ("period_s = 0.001", "period_s = 1e308", "", "got 1e308"),
+        (
+            "max_velocity_mm_s = 100.0",
+            "max_velocity_mm_s = 100.0\nprofile = \"s-curve\"\nmax_jerk_mm_s3 = -1e300",
+            "",
+            "got -1e300",
+        ),
+        (
+            "period_s = 0.001",
+            "period_s = 0.001",
+            "singularity_threshold_deg = 1e308\n",
+            "got 1e308",
+        ),
+        (
+            "period_s = 0.001",
+            "period_s = 0.001",
+            "joint_limits_deg = [[-180.0, 180.0], [-100.0, 110.0], [-65.0, 60.0], [-200.0, 200.0], [-120.0, 120.0], [-400.0, 400.0]]\ninitial_joints_deg = [1e300, 23.0, -8.0, -12.0, 82.0, 16.0]\n",
+            "= 1e300 deg",
+        ),
+    ];
+    for (i, (from, to, robot_keys, expected)) in plans.iter().enumerate() {
+        let mut text = with(from, to);
+        if !robot_keys.is_empty() {
+            let keys = if robot_keys.contains("initial_joints_deg") {
+                robot.replace(
+                    "initial_joints_deg = [29.0, 23.0, -8.0, -12.0, 82.0, 16.0]\n",
+                    "",
+                )
+            } else {
+                robot.to_string()
+            };
+            text.push_str(&keys);
+            text.push_str(robot_keys);
+        }
+        let e = refused(&format!("short-{i}"), &text, None);
+        assert!(e.contains(expected) && !long_digits(&e), "{i}: {e}");
+    }
+    for (name, from, to, expected) in [
+        (
+            "short-tilt",
+            "standoff_mm = 20.0",
+            "standoff_mm = 20.0\ntilt_deg = 1e308",
+            "got 1e308",
+        ),
+        (
+            "short-pitch",
+            "pitch_mm = 0.5",
+            "pitch_mm = 1e-300",
+            "1e-300",
+        ),
+    ] {
+        let e = scan_refused(name, "blade-scan.toml", from, to);
+        assert!(e.contains(expected) && !long_digits(&e), "{name}: {e}");
+    }
+}

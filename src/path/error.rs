@@ -22,7 +22,7 @@ pub enum PathError {
     /// polynomial.
     #[error(
         "points do not spread along the fit axis ({}, {}, {}): {distinct_u} distinct position(s) over a range of {range_mm} mm, a degree-{degree} polynomial needs {needed}",
-        axis[0], axis[1], axis[2]
+        crate::profile::number(axis[0]), crate::profile::number(axis[1]), crate::profile::number(axis[2])
     )]
     NotSpreadAlongAxis {
         /// Unit fit axis.
@@ -56,7 +56,7 @@ pub enum PathError {
         what: String,
     },
     /// A fit axis that is zero.
-    #[error("the fit axis ({}, {}, {}) has no direction: give a non-zero vector", .0[0], .0[1], .0[2])]
+    #[error("the fit axis ({}, {}, {}) has no direction: give a non-zero vector", crate::profile::number(.0[0]), crate::profile::number(.0[1]), crate::profile::number(.0[2]))]
     InvalidAxis([f64; 3]),
     /// A line whose ends coincide, or a section whose start and end map to the same curve point.
     #[error(
@@ -103,8 +103,9 @@ pub enum PathError {
     },
     /// More points lie beyond the outlier threshold than `max_rejected_fraction` allows.
     #[error(
-        "{rejected} of {points} points lie more than {} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {max_rejected_fraction} allows: {}",
+        "{rejected} of {points} points lie more than {} robust standard deviations ({sigma_mm:.3e} mm) from the fit, more than max_rejected_fraction = {} allows: {}",
         crate::profile::number(*.threshold),
+        crate::profile::number(*.max_rejected_fraction),
         if rejected == points {
             "no point is left, so the threshold lies below even the median residual: give a threshold of a few robust standard deviations (6 by default)"
         } else {

@@ -309,11 +309,19 @@ fn path_curve(plan_config: &PlanConfig, errors: &KeyErrors<'_>) -> Result<PathCu
                     return path_err(errors, "path.outlier_threshold", e);
                 }
                 if path::rejection_at_fault(&e) {
-                    return path_err(
-                        errors,
-                        "path.outlier_threshold, path.max_rejected_fraction",
-                        e,
-                    );
+                    // the keys that let the points pass, and the file whose points they are
+                    let file = match &pc.points {
+                        Some(name) if !name.is_empty() => {
+                            format!("\"{}\": ", crate::quote::quoted(name))
+                        }
+                        _ => String::new(),
+                    };
+                    return errors
+                        .at(
+                            "path.outlier_threshold, path.max_rejected_fraction",
+                            format!("{file}{e}"),
+                        )
+                        .into();
                 }
                 match &pc.points {
                     Some(name) if !name.is_empty() => {

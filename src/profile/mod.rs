@@ -29,7 +29,7 @@ pub use speed_limit::{Binding, CapBins, Cut, SpeedLimit, MAX_INTERVALS};
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ProfileError {
     /// A limit or the length is zero, negative, NaN or infinite.
-    #[error("{name} must be a finite number > 0, got {value}")]
+    #[error("{name} must be a finite number > 0, got {}", number(*.value))]
     NotPositive {
         /// The quantity, as the message names it.
         name: &'static str,

@@ -204,7 +204,10 @@ fn check_finite(key: &str, value: f64) -> Result<f64, RobotError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(invalid(key, format!("must be finite, got {value}")))
+        Err(invalid(
+            key,
+            format!("must be finite, got {}", crate::profile::number(value)),
+        ))
     }
 }
 
@@ -307,8 +310,11 @@ impl RobotConfig {
                 return Err(invalid(
                     key,
                     format!(
-                        "(joint {}) = {q} deg is outside the joint limits [{lo}, {hi}] deg",
-                        j + 1
+                        "(joint {}) = {} deg is outside the joint limits [{}, {}] deg",
+                        j + 1,
+                        crate::profile::number(q),
+                        crate::profile::number(lo),
+                        crate::profile::number(hi)
                     ),
                 ));
             }
@@ -322,7 +328,10 @@ impl RobotConfig {
         if !(threshold_deg > 0.0 && threshold_deg < 90.0) {
             return Err(invalid(
                 "robot.singularity_threshold_deg",
-                format!("must be in (0, 90) deg, got {threshold_deg}"),
+                format!(
+                    "must be in (0, 90) deg, got {}",
+                    crate::profile::number(threshold_deg)
+                ),
             ));
         }
 
@@ -456,7 +465,11 @@ fn positive_array(key: &str, values: &[f64; 6]) -> Result<[f64; 6], RobotError> 
         if v <= 0.0 {
             return Err(invalid(
                 k,
-                format!("(joint {}) must be > 0, got {v}", j + 1),
+                format!(
+                    "(joint {}) must be > 0, got {}",
+                    j + 1,
+                    crate::profile::number(v)
+                ),
             ));
         }
     }
@@ -480,7 +493,10 @@ fn validate_opw(opw: &OpwConfig) -> Result<Parameters, RobotError> {
     if opw.c2_mm <= 0.0 {
         return Err(invalid(
             "robot.opw.c2_mm",
-            format!("(upper arm length) must be > 0, got {}", opw.c2_mm),
+            format!(
+                "(upper arm length) must be > 0, got {}",
+                crate::profile::number(opw.c2_mm)
+            ),
         ));
     }
     if opw.a2_mm.hypot(opw.c3_mm) <= 0.0 {
@@ -495,7 +511,11 @@ fn validate_opw(opw: &OpwConfig) -> Result<Parameters, RobotError> {
         if o.abs() > 360.0 {
             return Err(invalid(
                 key,
-                format!("(joint {}) must be within ±360 deg, got {o}", j + 1),
+                format!(
+                    "(joint {}) must be within ±360 deg, got {}",
+                    j + 1,
+                    crate::profile::number(o)
+                ),
             ));
         }
     }
@@ -538,7 +558,7 @@ fn resolve_frame(key: &str, f: &FrameConfig) -> Result<nalgebra::IsometryMatrix3
         if v.abs() > tol::MAX_ABS_COORDINATE_MM {
             return Err(invalid(
                 format!("{key}.position_mm[{i}]"),
-                format!("must be within ±1e9 mm, got {v}"),
+                format!("must be within ±1e9 mm, got {}", crate::profile::number(v)),
             ));
         }
     }

@@ -55,7 +55,7 @@ pub enum RobotError {
     },
 
     /// The controller period given to [`Robot::follower`](super::Robot::follower).
-    #[error("robot follower: period_s must be finite and > 0, got {period_s}")]
+    #[error("robot follower: period_s must be finite and > 0, got {}", crate::profile::number(*.period_s))]
     InvalidPeriod {
         /// The period received, s.
         period_s: f64,

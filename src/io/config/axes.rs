@@ -206,7 +206,10 @@ impl RotaryConfig {
         if !(cone_deg.is_finite() && (0.0..90.0).contains(&cone_deg)) {
             return Err(errors.at(
                 "rotary.cone_deg",
-                format!("must be finite and within [0, 90), got {cone_deg}"),
+                format!(
+                    "must be finite and within [0, 90), got {}",
+                    crate::profile::number(cone_deg)
+                ),
             ));
         }
         Ok(Rotary {

@@ -10,7 +10,13 @@ pub fn finite_positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(errors.at(key, format!("must be a finite number > 0, got {value}")))
+        Err(errors.at(
+            key,
+            format!(
+                "must be a finite number > 0, got {}",
+                crate::profile::number(value)
+            ),
+        ))
     }
 }
 

@@ -53,7 +53,13 @@ fn positive(errors: &KeyErrors<'_>, key: &str, value: f64) -> Result<f64, Config
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(errors.at(key, format!("must be a finite number > 0, got {value}")))
+        Err(errors.at(
+            key,
+            format!(
+                "must be a finite number > 0, got {}",
+                crate::profile::number(value)
+            ),
+        ))
     }
 }
 
@@ -81,7 +87,7 @@ impl CscanConfig {
                 "cscan.overlap",
                 format!(
                     "must be a fraction from 0 to {MAX_OVERLAP}, got {}",
-                    self.overlap
+                    crate::profile::number(self.overlap)
                 ),
             ));
         }

@@ -356,7 +356,10 @@ impl FitKeys<'_> {
             }
             (Some(noise), None) => Err(errors.at(
                 key("noise_mm"),
-                format!("must be a finite number ≥ 0 (the laser's noise, mm), got {noise}"),
+                format!(
+                    "must be a finite number ≥ 0 (the laser's noise, mm), got {}",
+                    crate::profile::number(noise)
+                ),
             )),
             (None, None) => Ok(Smoothing::Gcv),
             (None, Some(SmoothingConfig::Name(n))) if n == "auto" => Ok(Smoothing::Gcv),
@@ -369,7 +372,7 @@ impl FitKeys<'_> {
                     "must be \"auto\" (generalised cross-validation) or λ ≥ 0 in mm³, got {}",
                     match other {
                         SmoothingConfig::Name(n) => format!("\"{}\"", quoted(n)),
-                        SmoothingConfig::Lambda(l) => l.to_string(),
+                        SmoothingConfig::Lambda(l) => crate::profile::number(*l),
                     }
                 ),
             )),
@@ -385,7 +388,10 @@ impl FitKeys<'_> {
             Some(f) => {
                 return Err(errors.at(
                     key("max_rejected_fraction"),
-                    format!("must be 0 to 1 (a fraction of the points), got {f}"),
+                    format!(
+                        "must be 0 to 1 (a fraction of the points), got {}",
+                        crate::profile::number(f)
+                    ),
                 ))
             }
         };
@@ -415,7 +421,7 @@ impl FitKeys<'_> {
                     "must be a number > 0 (robust standard deviations) or \"off\", got {}",
                     match other {
                         ThresholdConfig::Name(n) => format!("\"{}\"", quoted(n)),
-                        ThresholdConfig::Value(v) => v.to_string(),
+                        ThresholdConfig::Value(v) => crate::profile::number(*v),
                     }
                 ),
             )),

@@ -148,7 +148,7 @@ impl MotionConfig {
                 format!(
                     "must be at most {} s, got {}",
                     tol::MAX_PERIOD_S,
-                    self.period_s
+                    crate::profile::number(self.period_s)
                 ),
             ));
         }
@@ -170,7 +170,7 @@ impl MotionConfig {
             (Some(ProfileKind::SCurve), Some(j)) => {
                 return Err(errors.at(
                     "motion.max_jerk_mm_s3",
-                    format!("must be a finite number > 0, got {j}"),
+                    format!("must be a finite number > 0, got {}", crate::profile::number(j)),
                 ))
             }
         };

@@ -145,7 +145,10 @@ impl ProbeConfig {
         if !(self.tilt_deg.is_finite() && self.tilt_deg.abs() < 90.0) {
             return Err(errors.at(
                 "probe.tilt_deg",
-                format!("must be finite and within (-90, 90), got {}", self.tilt_deg),
+                format!(
+                    "must be finite and within (-90, 90), got {}",
+                    crate::profile::number(self.tilt_deg)
+                ),
             ));
         }
         let o = &self.outside;

@@ -254,7 +254,12 @@ impl PolynomialFit {
                 let norm = a.norm();
                 if !norm.is_finite() {
                     return Err(PathError::NonFinite {
-                        what: format!("the fit axis ({}, {}, {})", a.x, a.y, a.z),
+                        what: format!(
+                            "the fit axis ({}, {}, {})",
+                            crate::profile::number(a.x),
+                            crate::profile::number(a.y),
+                            crate::profile::number(a.z)
+                        ),
                     });
                 }
                 if norm < 1e-300 {

@@ -83,7 +83,7 @@ pub(crate) fn check_pulse_count(
         key: "cscan.pitch_mm",
         message: format!(
             "{} mm gives about {total:.4e} pulses over {length:.3} mm of lines, more than the {} allowed: give a larger pitch",
-            cscan.pitch_mm,
+            crate::profile::number(cscan.pitch_mm),
             crate::tol::MAX_TICKS
         ),
     })
