@@ -611,6 +611,56 @@ fn a_file_with_four_digit_right_angles_is_accepted_and_its_deviation_reported() 
     assert_eq!(p.sign_corrections, e.sign_corrections);
 }
 
+/// `<limit lower="-1e308" upper="1e308">` on joint_5 — a user's way of saying "no limit" —
+/// had the check of the derived OPW model sample joint 5 at `lo + (hi − lo)·f`, where
+/// `hi − lo` overflows: the arm was refused as "departs from it by inf mm at joints
+/// [..., inf, ...]". The check now samples within ±2π as `lo·(1 − f) + hi·f` and passes
+/// (finite joints, deviation ~0); the limit itself is then refused only as not expressible
+/// in degrees, by its joint, and with `robot.joint_limits_deg` given the arm plans.
+#[test]
+fn a_urdf_limit_of_1e308_passes_the_opw_check_and_plans_with_config_limits() {
+    let j5 = "lower=\"-2.0943951023931953\" upper=\"2.0943951023931953\"";
+    let text = abb_with(j5, "lower=\"-1e308\" upper=\"1e308\"");
+    let arm = UrdfArm::parse(&text, None).unwrap_or_else(|e| panic!("{e}"));
+    let (dev, q) = arm.fk_deviation();
+    assert!(dev.is_finite() && dev < 1e-6, "{dev} mm at {q:?}");
+    assert!(q.iter().all(|v| v.is_finite()), "{q:?}");
+    assert_eq!(arm.limits_rad[4], Some([-1e308, 1e308]));
+    match arm.joint_limits_deg() {
+        Err(e) => {
+            let e = e.to_string();
+            assert!(
+                e.contains("joint_5") && e.contains("overflows in degrees"),
+                "{e}"
+            );
+        }
+        Ok(l) => panic!("accepted as {l:?} deg"),
+    }
+
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-section");
+    let config = std::fs::read_to_string(example.join("blade-section.toml")).unwrap();
+    let points = example.join("section.csv");
+    let model = "model = \"irb2400_10\"";
+    assert!(config.contains(model));
+    let config = config
+        .replace(
+            "points = \"section.csv\"",
+            &format!("points = {:?}", points.to_str().unwrap()),
+        )
+        .replace(
+            model,
+            "urdf = \"arm.urdf\"\njoint_limits_deg = [[-180.0, 180.0], [-100.0, 110.0], [-60.0, 65.0], [-200.0, 200.0], [-1e300, 1e300], [-400.0, 400.0]]",
+        );
+    let dir = scratch("urdf-limit-1e308", Scratch::Empty);
+    std::fs::write(dir.join("arm.urdf"), &text).unwrap();
+    std::fs::write(dir.join("plan.toml"), &config).unwrap();
+    let out = run_cli(&dir, &["plan", dir.join("plan.toml").to_str().unwrap()]);
+    let joints = joints_of(&out, "joints.csv");
+    assert!(joints.len() > 1000, "{} ticks", joints.len());
+    assert!(joints.iter().flatten().all(|v| v.is_finite()));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A flange link whose z is not the J6 axis (ROS-Industrial's older ABB files put `tool0` on
 /// link_6 unturned, x along J6): the fixed OPW-flange-to-flange turn goes in front of
 /// `robot.tool`, so the tool given in that flange, Ry(90°)·T, is the preset's tool T — the

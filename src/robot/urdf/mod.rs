@@ -310,8 +310,11 @@ impl UrdfArm {
     }
 
     /// The largest flange distance (mm, position plus 1000 mm × rotation angle) between the
-    /// URDF chain and the OPW model over 64 fixed joint sets spread over the limits (±π where
-    /// a joint has none), and the joints where it is largest.
+    /// URDF chain and the OPW model over 64 fixed joint sets, and the joints where it is
+    /// largest (rad). Each joint is sampled over its limits clipped to ±2π (a revolute joint's
+    /// pose repeats every turn, so wider limits add no pose), over its own limits where they lie
+    /// wholly beyond ±2π, and over ±π where it has none; every sample is finite for any finite
+    /// limits, up to ±f64::MAX.
     pub fn fk_deviation(&self) -> (f64, [f64; 6]) {
         let mut worst = (0.0, [0.0; 6]);
         // a Kronecker (golden-ratio) sequence: evenly spread, the same on every run
@@ -320,10 +323,12 @@ impl UrdfArm {
         ];
         for k in 0..64 {
             let q: [f64; 6] = std::array::from_fn(|i| {
-                let [lo, hi] =
-                    self.limits_rad[i].unwrap_or([-std::f64::consts::PI, std::f64::consts::PI]);
+                let [lo, hi] = sample_window(
+                    self.limits_rad[i].unwrap_or([-std::f64::consts::PI, std::f64::consts::PI]),
+                );
                 let f = ((k as f64 + 0.5) * alphas[i]).fract();
-                lo + (hi - lo) * f
+                // not lo + (hi − lo)·f: hi − lo overflows for limits beyond ±f64::MAX / 2
+                lo * (1.0 - f) + hi * f
             });
             let Some(o) = self.forward_opw(&q) else {
                 return (f64::INFINITY, q);
@@ -336,5 +341,18 @@ impl UrdfArm {
             }
         }
         worst
+    }
+}
+
+/// The range [`UrdfArm::fk_deviation`] samples a joint with limits `[lo, hi]` (rad) over:
+/// `[max(lo, −2π), min(hi, 2π)]`, or `[lo, hi]` itself where that is empty (limits wholly
+/// beyond one turn either side).
+fn sample_window([lo, hi]: [f64; 2]) -> [f64; 2] {
+    let turn = std::f64::consts::TAU;
+    let clipped = [lo.max(-turn), hi.min(turn)];
+    if clipped[0] <= clipped[1] {
+        clipped
+    } else {
+        [lo, hi]
     }
 }
