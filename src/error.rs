@@ -111,6 +111,7 @@ impl Error {
                     | ScanError::Budget { .. }
                     | ScanError::Key { .. }
                     | ScanError::AxisLimit { .. }
+                    | ScanError::Sections { .. }
             ) | Error::Plan(PlanError::TooManyTicks { .. })
                 | Error::Write(WriteError::TooLarge { .. })
         );

@@ -534,6 +534,78 @@ fn coinciding_sections_are_refused_by_key() {
     }
 }
 
+/// Sections that coincide but not bit for bit — a file and a copy of it with its rows
+/// reversed — pass the check of identical sections and leave the surface no span direction:
+/// that was refused as "line 0 (section 0): section index 0 at u = … mm: neighbouring
+/// sections coincide here: no span direction", with neither the config file nor a key. It
+/// names both now: `sections.files` or `sections.points`, the key that lists the sections.
+/// (The same points shifted by 1e-12 mm are refused as a kink, already by `sections.fit`.)
+#[test]
+fn nearly_coinciding_sections_are_refused_by_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let blade = fs::read_to_string(root.join("blade.csv")).unwrap();
+    let rows = |id: &str| -> Vec<String> {
+        blade
+            .lines()
+            .filter_map(|l| l.split_once(','))
+            .filter(|(section, _)| section.trim() == id)
+            .map(|(_, xyz)| xyz.to_string())
+            .collect()
+    };
+    let mut reversed = rows("0");
+    reversed.reverse();
+    let file = |rows: &[String]| format!("x,y,z\n{}\n", rows.join("\n"));
+    let (s0, s1) = (file(&rows("0")), file(&rows("1")));
+    let mut dup = String::from("section,x,y,z\n");
+    for (id, of) in [("0", &rows("0")), ("1", &reversed), ("2", &rows("1"))] {
+        for r in of {
+            dup.push_str(&format!("{id},{r}\n"));
+        }
+    }
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    let coincide = "neighbouring sections coincide here: no span direction";
+    for (name, sections, expected) in [
+        (
+            "reversed-file",
+            "files = [\"s0.csv\", \"rev.csv\", \"s1.csv\"]",
+            "scan.toml: sections.files: line 0 (section 0): ",
+        ),
+        (
+            "reversed-section",
+            "points = \"dup.csv\"",
+            "scan.toml: sections.points: line 0 (section 0): ",
+        ),
+    ] {
+        let dir = scratch(name, Scratch::Empty);
+        assert!(text.contains("points = \"blade.csv\""));
+        fs::write(
+            dir.join("scan.toml"),
+            text.replacen("points = \"blade.csv\"", sections, 1),
+        )
+        .unwrap();
+        for (f, content) in [
+            ("s0.csv", &s0),
+            ("rev.csv", &file(&reversed)),
+            ("s1.csv", &s1),
+            ("dup.csv", &dup),
+        ] {
+            fs::write(dir.join(f), content).unwrap();
+        }
+        let out = dir.join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+            .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(1), "{name}: {e}");
+        assert_eq!(e.lines().count(), 1, "{name}: {e}");
+        assert!(e.contains(expected) && e.contains(coincide), "{name}: {e}");
+        assert!(!out.exists(), "{name}: wrote {}", out.display());
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
 /// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
 /// it but far beyond the arm: refused before any line is prepared, naming the key (it had

@@ -34,7 +34,8 @@ pub enum ScanError {
         /// Why.
         message: String,
     },
-    /// The surface has no normal somewhere on a line.
+    /// The surface has no normal somewhere on a line (from a scan read from a config, as
+    /// [`ScanError::Sections`]).
     #[error("line {line} (section {section}): {source}")]
     Surface {
         /// Index of the line in scan order.
@@ -44,6 +45,18 @@ pub enum ScanError {
         /// Where and why the normal fails.
         #[source]
         source: SurfaceError,
+    },
+    /// A [`ScanError::Surface`] of a scan read from a config: the surface between the
+    /// sections that config key lists (`sections.files`, `sections.points`) has no normal
+    /// (sections that nearly coincide, or the same points in another order); the CLI adds
+    /// the config file.
+    #[error("{key}: {source}")]
+    Sections {
+        /// The config key of the sections.
+        key: &'static str,
+        /// The [`ScanError::Surface`].
+        #[source]
+        source: Box<ScanError>,
     },
     /// A line cannot be planned.
     #[error("line {line} (section {section}): {message}")]

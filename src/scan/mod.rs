@@ -157,7 +157,26 @@ impl Scan {
         Scan::plan(setup, &|_| {})
     }
 
-    fn plan(
+    /// [`Scan::plan_unkeyed`], a surface without a normal named by the config key of the
+    /// sections ([`ScanError::Sections`]) when the setup was read from a config.
+    fn plan(setup: ScanSetup, line_planned: &(dyn Fn(usize) + Sync)) -> Result<Scan, ScanError> {
+        let key = setup.resolved_config.as_ref().map(|c| {
+            if c.sections.files.is_some() {
+                "sections.files"
+            } else {
+                "sections.points"
+            }
+        });
+        Scan::plan_unkeyed(setup, line_planned).map_err(|e| match (e, key) {
+            (e @ ScanError::Surface { .. }, Some(key)) => ScanError::Sections {
+                key,
+                source: Box::new(e),
+            },
+            (e, _) => e,
+        })
+    }
+
+    fn plan_unkeyed(
         mut setup: ScanSetup,
         line_planned: &(dyn Fn(usize) + Sync),
     ) -> Result<Scan, ScanError> {
