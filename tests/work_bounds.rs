@@ -247,6 +247,29 @@ fn the_tick_limit_names_the_keys_that_reach_it() {
     }
 }
 
+/// `probe.standoff_mm = 1e6` (without the robot, whose reach refuses it first) makes each
+/// line's probe path ~1e6 mm: under a line's tick cap but past the scan's bytes cap, which
+/// named only `motion.max_velocity_mm_s, motion.period_s` ("the lines' probe paths of
+/// 2.733e7 mm"), though the standoff made them long. It names `probe.standoff_mm` now, by the
+/// rule the line's tick cap uses (probe paths more than 10 times the surface they cover).
+#[test]
+fn a_scan_past_the_bytes_cap_by_its_standoff_names_the_standoff() {
+    let text = scan_config(&["standoff_mm = 20.0"], &["standoff_mm = 1e6"]);
+    let (robot, cscan) = (text.find("[robot]").unwrap(), text.find("[cscan]").unwrap());
+    let text = format!("{}{}", &text[..robot], &text[cscan..]);
+    let keys = [
+        "probe.standoff_mm",
+        "motion.max_velocity_mm_s",
+        "motion.period_s",
+    ];
+    let line = refused("scan", "standoff_bytes", &text, &[], &keys);
+    assert!(
+        line.contains("the scan's tables would take about")
+            && line.contains("the lines' probe paths (standoff included) of"),
+        "{line}"
+    );
+}
+
 /// `max_angular_velocity_deg_s = 1e-6` (and 1e-2) spun in the line's slowdown for more than
 /// 600 s: each line's turning over the limit says at once how many ticks it needs at least.
 #[test]

@@ -66,9 +66,11 @@ pub struct Estimate {
 /// The ticks of the estimate by what sets them.
 #[derive(Default)]
 struct ByCause {
-    /// Lines at full speed: their profiles' ticks, and their probe paths' length.
+    /// Lines at full speed: their profiles' ticks, their probe paths' length and their
+    /// surface length (mm).
     speed: f64,
     speed_length_mm: f64,
+    speed_surface_mm: f64,
     /// Lines held by the angular speed limit: ticks, turning (rad).
     turn: f64,
     turn_rad: f64,
@@ -177,6 +179,7 @@ pub(crate) fn check(
         } else {
             by.speed += full;
             by.speed_length_mm += length;
+            by.speed_surface_mm += p.table.facts.surface_length_mm;
         }
     }
     let retract = straight_profile(&setup.transit_limits, &setup.limits, setup.retract_mm)?
@@ -285,12 +288,19 @@ fn dominant(setup: &ScanSetup, by: &ByCause, interpolated: bool) -> (String, Str
         keys = k;
         why = w;
     } else {
+        // the rule of a line's own tick cap (line/one.rs, too_many_ticks): probe paths more
+        // than 10 times the surface they cover are long by the standoff
+        let long_probe = by.speed_length_mm > 10.0 * by.speed_surface_mm;
         let (k, w) = explain_ticks(
             by.speed_length_mm,
             &setup.limits,
             &KeyNames {
-                length: "the lines' probe paths",
-                length_key: None,
+                length: if long_probe {
+                    "the lines' probe paths (standoff included)"
+                } else {
+                    "the lines' probe paths"
+                },
+                length_key: long_probe.then_some("probe.standoff_mm"),
                 velocity: "motion.max_velocity_mm_s",
                 acceleration: "motion.max_acceleration_mm_s2",
                 jerk: "motion.max_jerk_mm_s3",
