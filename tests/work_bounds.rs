@@ -293,6 +293,70 @@ fn a_tiny_angular_speed_limit_is_refused_at_once() {
     );
 }
 
+/// A linked line's axes' laws sample its probe path every 0.1 mm: `examples/blade-wrap`
+/// without its robot (`rotary.beam_direction` given) and `probe.standoff_mm = 1e6` sampled
+/// 10⁷ points a line for minutes past 1.3 GB before the estimate was reached, and 1e4 took
+/// 15 s to be refused by `track.limits_mm` under a cap it is far beyond. The estimate now
+/// reads the probe tables before the laws are built, and names the standoff.
+#[test]
+fn a_huge_standoff_of_a_linked_scan_is_refused_before_its_axes_are_sampled() {
+    let text = |standoff: &str| {
+        let text = example_config(
+            "blade-wrap",
+            "blade-wrap.csv",
+            &[
+                "standoff_mm = 20.0",
+                "# beam_direction: the default, from the robot base towards the rotary axis",
+            ],
+            &[
+                &format!("standoff_mm = {standoff}"),
+                "beam_direction = [0.0, 1.0, 0.0]",
+            ],
+        );
+        let robot = text.find("\n[robot]").expect("the example has a robot");
+        text[..robot].to_string()
+    };
+    for (name, standoff, env, keys) in [
+        (
+            "linked_standoff_1e4",
+            "1e4",
+            &[("LIEPLAN_MAX_SCAN_TICKS", "1000000")][..],
+            &[
+                "probe.standoff_mm",
+                "the lines' probe paths (standoff included)",
+                "more than the 1000000 a scan may have",
+            ][..],
+        ),
+        (
+            "linked_standoff_1e6",
+            "1e6",
+            &[],
+            &[
+                "probe.standoff_mm",
+                "more than the 100000000 a scan may have",
+            ][..],
+        ),
+        (
+            "linked_standoff_1e9",
+            "1e9",
+            &[],
+            &[
+                "probe.standoff_mm",
+                "line 0 (section 0)",
+                "beyond the limit of 100000000 ticks of a line",
+            ][..],
+        ),
+    ] {
+        let started = Instant::now();
+        refused("scan", name, &text(standoff), env, keys);
+        let seconds = started.elapsed().as_secs_f64();
+        assert!(
+            seconds < 10.0,
+            "{name}: refused at once, not in {seconds:.1} s"
+        );
+    }
+}
+
 /// `cscan.max_prf_hz = 1e-3` made every line 5e7 ticks (under a line's limit): 2.5e9 ticks
 /// and about 1 TB of output for the scan. Refused by the scan's tick cap, naming the key.
 #[test]

@@ -14,6 +14,12 @@
 //! tables' sampling of the turning: on `examples/blade-scan` it is within a few per cent of
 //! the ticks planned (docs/hardening.md, section 12). A single line past
 //! [`crate::tol::MAX_TICKS`] is refused here too, before its slowdown rounds would run.
+//!
+//! The scan checks first on the probe tables alone ([`LineWork::tabled`]: a linked rotary's
+//! line counted as not turning the tool relative to the robot base, so still a lower bound),
+//! before the linked axes' laws sample each probe path every 0.1 mm (a standoff of 1e6 mm
+//! made those samples take minutes and gigabytes); and, when an axis is linked, again with
+//! the laws' turning ([`LineWork::prepared`]).
 
 use crate::profile::{explain_ticks, number, seconds, tick_count, KeyNames, Profile, ProfileError};
 use crate::tick::columns::{self, ColumnType, Table};
@@ -22,8 +28,8 @@ use crate::tol;
 use super::caps::{raise_with, ScanCaps, LINES_ENV, OUTPUT_ENV, TICKS_ENV};
 use super::error::ScanError;
 use super::legs::{straight_profile, transition_keys};
-use super::line::one::{too_many_ticks, Prepared};
-use super::line::LineSlowing;
+use super::line::one::{too_many_ticks, Prepared, Tabled};
+use super::line::{LineSlowing, TableFacts};
 use super::setup::ScanSetup;
 
 /// Bytes of a CSV float column, comma included: ryu's shortest round-trip text of a
@@ -63,12 +69,51 @@ pub struct Estimate {
     pub bytes: f64,
 }
 
+/// What the estimate reads of a line.
+pub(crate) struct LineWork {
+    /// The line's index.
+    pub index: usize,
+    /// Its probe table's facts.
+    pub facts: TableFacts,
+    /// The tool's turning along the line relative to the robot base, rad (at least).
+    pub turn_rad: f64,
+}
+
+impl LineWork {
+    /// A line before its linked axes' laws: its table's turning, or 0 when a linked rotary
+    /// turns the part during it (the rotary may take all the turning off the wrist), a lower
+    /// bound either way.
+    pub(crate) fn tabled(setup: &ScanSetup, line: &Tabled<'_>) -> LineWork {
+        let rotary_linked = setup.rotary.as_ref().is_some_and(|r| r.linked());
+        LineWork {
+            index: line.geometry.index,
+            facts: line.table.facts,
+            turn_rad: if rotary_linked {
+                0.0
+            } else {
+                line.table.facts.total_turn_rad
+            },
+        }
+    }
+
+    /// A prepared line: its turning relative to the robot base, the linked rotary's included.
+    pub(crate) fn prepared(line: &Prepared<'_>) -> LineWork {
+        LineWork {
+            index: line.geometry.index,
+            facts: line.table.facts,
+            turn_rad: line.turn_rad,
+        }
+    }
+}
+
 /// The ticks of the estimate by what sets them.
 #[derive(Default)]
 struct ByCause {
-    /// Lines at full speed: their profiles' ticks, and their probe paths' length.
+    /// Lines at full speed: their profiles' ticks, their probe paths' length and their
+    /// surface length, mm.
     speed: f64,
     speed_length_mm: f64,
+    speed_surface_mm: f64,
     /// Lines held by the angular speed limit: ticks, turning (rad).
     turn: f64,
     turn_rad: f64,
@@ -86,7 +131,7 @@ struct ByCause {
 /// [`tol::MAX_TICKS`] ticks, or a scan of more lines, ticks or bytes than its cap.
 pub(crate) fn check(
     setup: &ScanSetup,
-    lines: &[Prepared<'_>],
+    lines: &[LineWork],
     caps: &ScanCaps,
     measured_sections: usize,
 ) -> Result<Estimate, ScanError> {
@@ -109,14 +154,14 @@ pub(crate) fn check(
     let mut by = ByCause::default();
     let mut pulses = 0.0;
     for p in lines {
-        let index = p.geometry.index;
-        let length = p.table.facts.length_mm;
+        let index = p.index;
+        let length = p.facts.length_mm;
         let full = match Profile::new(length, &setup.limits) {
             Ok(f) => f.n() as f64,
             Err(ProfileError::TooManyTicks { ticks, limit }) => {
                 return Err(too_many_ticks(
                     setup,
-                    &p.table.facts,
+                    &p.facts,
                     index,
                     ticks,
                     limit,
@@ -133,7 +178,7 @@ pub(crate) fn check(
         };
         let turn = p.turn_rad / (w * t);
         let line_pulses = setup.cscan.map_or(0.0, |c| {
-            (p.table.facts.surface_length_mm / c.pitch_mm).floor() + 1.0
+            (p.facts.surface_length_mm / c.pitch_mm).floor() + 1.0
         });
         pulses += line_pulses;
         let fire = prf.map_or(0.0, |(_, hz)| line_pulses / (hz * t));
@@ -177,6 +222,7 @@ pub(crate) fn check(
         } else {
             by.speed += full;
             by.speed_length_mm += length;
+            by.speed_surface_mm += p.facts.surface_length_mm;
         }
     }
     let retract = straight_profile(&setup.transit_limits, &setup.limits, setup.retract_mm)?
@@ -285,12 +331,19 @@ fn dominant(setup: &ScanSetup, by: &ByCause, interpolated: bool) -> (String, Str
         keys = k;
         why = w;
     } else {
+        // as a line's refusal (`too_many_ticks`): the standoff named when it made the probe
+        // paths over ten times the surface's length
+        let long_probe = by.speed_length_mm > 10.0 * by.speed_surface_mm;
         let (k, w) = explain_ticks(
             by.speed_length_mm,
             &setup.limits,
             &KeyNames {
-                length: "the lines' probe paths",
-                length_key: None,
+                length: if long_probe {
+                    "the lines' probe paths (standoff included)"
+                } else {
+                    "the lines' probe paths"
+                },
+                length_key: long_probe.then_some("probe.standoff_mm"),
                 velocity: "motion.max_velocity_mm_s",
                 acceleration: "motion.max_acceleration_mm_s2",
                 jerk: "motion.max_jerk_mm_s3",

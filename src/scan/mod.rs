@@ -83,11 +83,12 @@ use crate::robot::RobotReport;
 use crate::tick::Phase;
 
 use axes::LineAxes;
+use budget::LineWork;
 use cscan::grid::{self as acquisition, GridLine};
 use cscan::{PulseLine, ScanPulses};
 use layout::{build_legs, line_ends, place_axes};
 use legs::Leg;
-use line::one::{plan_one, prepare_line, Planned, Prepared};
+use line::one::{plan_one, prepare_table, Planned, Prepared, Tabled};
 use line::surface_arc::SurfaceArc;
 use line::{share_bytes, LineGeometry, LineSlowing, LineTables};
 use slowdown::{slow_for_robot, ROBOT_ROUNDS};
@@ -192,13 +193,29 @@ impl Scan {
         let reference_mm = line::link::unrotated_reference(&setup);
         // each line keeps its tables within its share of the budget (line/tables.rs)
         let share = share_bytes(caps.tables_bytes, n);
-        let prepared: Vec<Result<Prepared<'_>, ScanError>> = ends
+        let tabled: Vec<Result<Tabled<'_>, ScanError>> = ends
             .par_iter()
             .enumerate()
-            .map(|(i, e)| prepare_line(&setup, surface, reference_mm, share, i, *e))
+            .map(|(i, e)| prepare_table(&setup, surface, share, i, *e))
+            .collect();
+        let tabled: Vec<Tabled<'_>> = tabled.into_iter().collect::<Result<_, _>>()?;
+        // the estimate on the tables alone, before the linked axes' laws sample every probe
+        // path every 0.1 mm (their memory and time grow with it, as a standoff of 1e6 mm
+        // does); a lower bound, as the linked rotary's turning is not yet known
+        let work: Vec<LineWork> = tabled.iter().map(|t| LineWork::tabled(&setup, t)).collect();
+        budget::check(&setup, &work, &caps, measured_sections)?;
+        let linked = setup.rotary.as_ref().is_some_and(|r| r.linked())
+            || setup.track.as_ref().is_some_and(|t| t.linked());
+        let prepared: Vec<Result<Prepared<'_>, ScanError>> = tabled
+            .into_par_iter()
+            .map(|t| t.link(&setup, reference_mm))
             .collect();
         let prepared: Vec<Prepared<'_>> = prepared.into_iter().collect::<Result<_, _>>()?;
-        budget::check(&setup, &prepared, &caps, measured_sections)?;
+        if linked {
+            // again with the turning relative to the robot base the linked rotary leaves
+            let work: Vec<LineWork> = prepared.iter().map(LineWork::prepared).collect();
+            budget::check(&setup, &work, &caps, measured_sections)?;
+        }
         let mut slowing = vec![LineSlowing::default(); n];
         let auto_slow = setup.robot.as_ref().filter(|r| r.auto_slow());
         let mut round = 0;

@@ -39,7 +39,7 @@ mod tables;
 pub use geometry::{x_sense, LineGeometry, ProbeSample};
 pub use plan::LineSlowing;
 pub use probe_table::{LineCursor, ProbeTable};
-pub use tables::{share_bytes, LineTables};
+pub use tables::{share_bytes, LineTables, TableFacts};
 
 #[cfg(test)]
 pub(super) mod plan_tests;

@@ -42,8 +42,8 @@ pub(crate) struct Planned<'a> {
 /// Samples used to decide which way the normal faces.
 pub(crate) const ORIENTATION_SAMPLES: usize = 65;
 
-/// A line before its speed plan: which way its normal faces and its probe table
-/// ([`prepare_line`]); what the scan's estimate reads (`budget.rs`) and [`plan_one`] plans.
+/// A line before its speed plan: which way its normal faces, its probe table and its linked
+/// axes ([`prepare_table`], [`Tabled::link`]); what the scan's estimate reads (`budget.rs`) and [`plan_one`] plans.
 #[derive(Clone)]
 pub(crate) struct Prepared<'a> {
     pub geometry: LineGeometry<'a>,
@@ -59,22 +59,31 @@ pub(crate) struct Prepared<'a> {
     pub turn_rad: f64,
 }
 
-/// Line `index` before its speed plan: which way its normal faces ([`facing_outside`]), its
-/// probe table, its linked axes' laws ([`link_line`]) and its turning relative to the robot
-/// base. `reference_mm` is the track's reference ([`super::link::unrotated_reference`]);
-/// `share_bytes` the line's share of the memory the scan keeps its tables in.
+/// A line with its probe table, before its linked axes' laws: what the scan's estimate
+/// reads first (`budget.rs`), so that a line too long to plan is refused before the laws
+/// sample its probe path every [`super::link::SAMPLE_MM`] ([`Tabled::link`]).
+pub(crate) struct Tabled<'a> {
+    pub geometry: LineGeometry<'a>,
+    pub against_outside: usize,
+    /// Kept within the line's share of the scan's budget, as the [`Prepared`] line's.
+    pub table: LineTables,
+    pub travel: i8,
+}
+
+/// Line `index` before its linked axes and its speed plan: which way its normal faces
+/// ([`facing_outside`]) and its probe table, kept when `share_bytes` (the line's share of the
+/// memory the scan keeps its tables in) holds it.
 ///
 /// # Errors
 /// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
-/// cannot be told, and the linked axes' refusals of [`link_line`].
-pub(crate) fn prepare_line<'a>(
+/// cannot be told.
+pub(crate) fn prepare_table<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
-    reference_mm: Vector3<f64>,
     share_bytes: usize,
     index: usize,
     (u_start, u_end, x_sense, travel): (f64, f64, f64, i8),
-) -> Result<Prepared<'a>, ScanError> {
+) -> Result<Tabled<'a>, ScanError> {
     let id = setup.sections[index].id;
     let geometry = LineGeometry {
         surface,
@@ -86,27 +95,68 @@ pub(crate) fn prepare_line<'a>(
         probe: setup.probe,
     };
     let (geometry, against_outside) = facing_outside(setup, geometry)?;
-    let surface_err = |e| ScanError::Surface {
+    let table = ProbeTable::build(&geometry).map_err(|e| ScanError::Surface {
         line: index,
         section: id,
         source: e,
-    };
-    let table = ProbeTable::build(&geometry).map_err(surface_err)?;
-    // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line
-    let frame = line_frame(setup, index, reference_mm);
-    let linked = link_line(setup, &geometry, &table, id, &frame)?;
-    let turn_rad = match &linked {
-        Some(l) => base_turn(&geometry, &table, l).map_err(surface_err)?,
-        None => table.total_turn_rad,
-    };
-    Ok(Prepared {
+    })?;
+    Ok(Tabled {
         geometry,
         against_outside,
         table: LineTables::new(table, share_bytes),
         travel,
-        linked,
-        turn_rad,
     })
+}
+
+impl<'a> Tabled<'a> {
+    /// The line prepared: its linked axes' laws ([`link_line`], on its probe table kept or
+    /// rebuilt) and its turning relative to the robot base. `reference_mm` is the track's
+    /// reference ([`super::link::unrotated_reference`]).
+    ///
+    /// # Errors
+    /// The linked axes' refusals of [`link_line`], [`ScanError::Surface`] where the surface
+    /// has no normal.
+    pub(crate) fn link(
+        self,
+        setup: &ScanSetup,
+        reference_mm: Vector3<f64>,
+    ) -> Result<Prepared<'a>, ScanError> {
+        let Tabled {
+            geometry,
+            against_outside,
+            table,
+            travel,
+        } = self;
+        let (index, id) = (geometry.index, setup.sections[geometry.index].id);
+        let surface_err = |e| ScanError::Surface {
+            line: index,
+            section: id,
+            source: e,
+        };
+        let rotary = setup.rotary.as_ref().is_some_and(|r| r.linked());
+        let track = setup.track.as_ref().is_some_and(|t| t.linked());
+        let (linked, turn_rad) = if rotary || track {
+            // the linked axes (rotary.mode / track.mode = "linked"): their laws along the line
+            let probe = table.probe(&geometry).map_err(surface_err)?;
+            let frame = line_frame(setup, index, reference_mm);
+            let linked = link_line(setup, &geometry, &probe, id, &frame)?;
+            let turn_rad = match &linked {
+                Some(l) => base_turn(&geometry, &probe, l).map_err(surface_err)?,
+                None => table.facts.total_turn_rad,
+            };
+            (linked, turn_rad)
+        } else {
+            (None, table.facts.total_turn_rad)
+        };
+        Ok(Prepared {
+            geometry,
+            against_outside,
+            table,
+            travel,
+            linked,
+            turn_rad,
+        })
+    }
 }
 
 /// The tool's turning relative to the robot base along a linked line, rad: the angles between
