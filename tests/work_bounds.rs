@@ -399,6 +399,42 @@ fn a_tiny_pulse_rate_is_refused_by_the_scans_tick_cap() {
     assert!(line.contains("8079 pulses"), "{line}");
 }
 
+/// The lines cap raised past what the machine can hold (the third hostile pass: with
+/// `LIEPLAN_MAX_SCAN_LINES=2e8`, `index_mm = 1e-6` asked for 180,504,494 lines' sections at
+/// once, 144 GB, and aborted with SIGABRT after 4.6 s and 2.85 GB): lines are refused first by
+/// the ticks cap (every line takes a tick), and with that raised too by the memory their
+/// sections need at once, before anything is allocated.
+#[test]
+fn a_raised_lines_cap_is_refused_by_ticks_or_memory_not_an_abort() {
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 1e-6"]);
+    refused(
+        "scan",
+        "lines_past_ticks",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_LINES", "200000000")],
+        &[
+            "cscan.index_mm",
+            "asks for 180504494 lines, of at least one tick each: more than the 100000000 ticks",
+            "LIEPLAN_MAX_SCAN_TICKS",
+        ],
+    );
+    let huge = "18446744073709551615";
+    let line = refused(
+        "scan",
+        "lines_past_memory",
+        &text,
+        &[
+            ("LIEPLAN_MAX_SCAN_LINES", huge),
+            ("LIEPLAN_MAX_SCAN_TICKS", huge),
+        ],
+        &["cscan.index_mm", "180504494 lines' sections need at least"],
+    );
+    assert!(
+        line.contains("GiB of memory at once, more than the machine has"),
+        "{line}"
+    );
+}
+
 /// The lines' cap: `cscan.index_mm` asking for more lines than the cap (by default 100,000;
 /// lowered by `LIEPLAN_MAX_SCAN_LINES`), and a value of the variable that is no number.
 #[test]

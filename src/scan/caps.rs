@@ -123,3 +123,13 @@ fn parse(var: &'static str, default: u64, most: u64, least: u64) -> Result<u64, 
 pub fn raise_with(var: &str, unit: &str) -> String {
     format!("raise it with the environment variable {var}=<{unit}>")
 }
+
+/// The machine's memory, bytes (`MemTotal` of `/proc/meminfo`), or `None` where it cannot be
+/// read. For a refusal of work that must hold more than that at once, made whatever the
+/// kernel's overcommit setting would let an allocation promise.
+pub(crate) fn memory_total_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}

@@ -146,8 +146,9 @@ pub fn interpolate(
     sections: &[MeasuredSection],
     index_mm: f64,
     spec: &FitSpec,
-    max_lines: u64,
+    caps: &crate::scan::caps::ScanCaps,
 ) -> Result<Vec<MeasuredSection>, ScanError> {
+    let max_lines = caps.lines;
     let n = sections.len();
     let surface = Surface::of_sections(sections);
     let pairs: Vec<(Vec<Station>, f64)> = (0..n.saturating_sub(1))
@@ -175,9 +176,25 @@ pub fn interpolate(
         return Err(ScanError::Budget {
             keys: "cscan.index_mm".to_string(),
             message: format!(
-                "{index_mm} mm across {total:.3} mm of sections asks for {} lines, more than the {max_lines} a scan may have ({})",
+                "{} mm across {total:.3} mm of sections asks for {} lines, more than the {max_lines} a scan may have ({})",
+                crate::profile::number(index_mm),
                 count_f + 1.0,
                 crate::scan::caps::raise_with(crate::scan::caps::LINES_ENV, "lines")
+            ),
+        });
+    }
+    // every line takes at least one tick: more lines than the ticks cap allows are refused
+    // here, before a line is made (with the lines cap raised, 1.3e8 lines had asked for 144 GB
+    // at once and aborted)
+    if count_f + 1.0 > caps.ticks as f64 {
+        return Err(ScanError::Budget {
+            keys: "cscan.index_mm".to_string(),
+            message: format!(
+                "{} mm across {total:.3} mm of sections asks for {} lines, of at least one tick each: more than the {} ticks a scan may have ({})",
+                crate::profile::number(index_mm),
+                count_f + 1.0,
+                caps.ticks,
+                crate::scan::caps::raise_with(crate::scan::caps::TICKS_ENV, "ticks")
             ),
         });
     }
@@ -202,6 +219,27 @@ pub fn interpolate(
             outliers: off,
         },
     };
+    // the lines' sections are held at once: more than the machine's memory, or an allocation
+    // it cannot make, is refused, not an abort
+    let mut lines: Vec<Result<MeasuredSection, ScanError>> = Vec::new();
+    let need = (count as f64 + 1.0)
+        * (std::mem::size_of::<Result<MeasuredSection, ScanError>>()
+            + std::mem::size_of::<(usize, f64)>()) as f64;
+    let beyond_memory =
+        crate::scan::caps::memory_total_bytes().is_some_and(|total| need > total as f64);
+    if beyond_memory || lines.try_reserve_exact(count + 1).is_err() {
+        return Err(ScanError::Budget {
+            keys: "cscan.index_mm".to_string(),
+            message: format!(
+                "{} lines' sections need at least {:.1} GiB of memory at once, more than the machine has{}: give a larger index_mm",
+                count + 1,
+                need / f64::from(1u32 << 30),
+                crate::scan::caps::memory_total_bytes()
+                    .map(|t| format!(" ({:.1} GiB)", t as f64 / f64::from(1u32 << 30)))
+                    .unwrap_or_default()
+            ),
+        });
+    }
     let plan: Vec<(usize, f64)> = (0..=count)
         .map(|k| {
             let vk = total * k as f64 / count as f64;
@@ -254,9 +292,8 @@ pub fn interpolate(
                 false,
             ))
         })
-        .collect::<Vec<Result<_, _>>>()
-        .into_iter()
-        .collect()
+        .collect_into_vec(&mut lines);
+    lines.into_iter().collect()
 }
 
 #[cfg(test)]

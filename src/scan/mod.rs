@@ -188,8 +188,7 @@ impl Scan {
             setup.cscan.and_then(|c| c.index_mm),
             setup.sections.len() >= 2,
         ) {
-            setup.sections =
-                index::interpolate(&setup.sections, index_mm, &setup.fit_spec, caps.lines)?;
+            setup.sections = index::interpolate(&setup.sections, index_mm, &setup.fit_spec, &caps)?;
         }
         if let Some(c) = &setup.cscan {
             acquisition::check_pulse_count(&setup.sections, c)?;
