@@ -112,7 +112,7 @@ impl Error {
                     | ScanError::Key { .. }
                     | ScanError::AxisLimit { .. }
                     | ScanError::Sections { .. }
-            ) | Error::Plan(PlanError::TooManyTicks { .. })
+            ) | Error::Plan(PlanError::TooManyTicks { .. } | PlanError::SlowedTooFar { .. })
                 | Error::Write(WriteError::TooLarge { .. })
         );
         match limit {

@@ -399,6 +399,38 @@ fn a_tiny_pulse_rate_is_refused_by_the_scans_tick_cap() {
     assert!(line.contains("8079 pulses"), "{line}");
 }
 
+/// auto_slow with joint limits near the bottom of the floats (the third hostile pass: 5e-324
+/// deg/s read "max_velocity_mm_s must be a finite number > 0, got 0", no config file and a key
+/// the config does not have; 1e-310 "duration of the profile (s) … got inf"): the slowing is
+/// refused by auto_slow and the joints' keys, with the config file.
+#[test]
+fn auto_slow_with_vanishing_joint_limits_names_its_keys() {
+    let text = fs::read_to_string(example("line-auto-slow").join("line-auto-slow.toml"))
+        .expect("the example's config");
+    for v in ["5e-324", "1e-310"] {
+        // the [robot] table's key, at the start of its line (a comment above mentions it too)
+        let limited = text.replacen(
+            "\nauto_slow = true",
+            &format!(
+                "\nauto_slow = true\nmax_joint_velocity_deg_s = [{v}, {v}, {v}, {v}, {v}, {v}]"
+            ),
+            1,
+        );
+        assert_ne!(limited, text);
+        let line = refused(
+            "plan",
+            &format!("vanishing_{v}"),
+            &limited,
+            &[],
+            &[
+                "robot.auto_slow, robot.max_joint_velocity_deg_s",
+                "the plan has no profile",
+            ],
+        );
+        assert!(line.contains(".toml: robot.auto_slow"), "{v}: {line}");
+    }
+}
+
 /// The lines cap raised past what the machine can hold (the third hostile pass: with
 /// `LIEPLAN_MAX_SCAN_LINES=2e8`, `index_mm = 1e-6` asked for 180,504,494 lines' sections at
 /// once, 144 GB, and aborted with SIGABRT after 4.6 s and 2.85 GB): lines are refused first by

@@ -39,6 +39,17 @@ pub enum PlanError {
         /// The budget.
         max_ticks: u64,
     },
+    /// auto_slow's slowing leaves no profile (joint limits so small that the slowed path
+    /// speed is 0 or its duration infinite).
+    #[error(
+        "robot.auto_slow, robot.max_joint_velocity_deg_s, robot.max_joint_acceleration_deg_s2: slowed to keep the joints' limits, the plan has no profile ({profile}): joint limits this small cannot be kept"
+    )]
+    SlowedTooFar {
+        /// The speed scale of the round that failed (1 in a round of local caps).
+        scale: f64,
+        /// The profile's refusal.
+        profile: ProfileError,
+    },
     /// The motion limits or the path length admit no profile.
     #[error(transparent)]
     Profile(#[from] ProfileError),

@@ -47,7 +47,10 @@ pub fn find_speed_scale(
 ) -> Result<f64, PlanError> {
     let mut scale = 1.0;
     for _round in 0..AUTO_SLOW_ROUNDS {
-        let profile = Profile::new(setup.section.length_mm, &scaled(&setup.limits, scale))?;
+        let profile = slowed(
+            Profile::new(setup.section.length_mm, &scaled(&setup.limits, scale)),
+            scale,
+        )?;
         within_budget(&profile, max_ticks)?;
         let mut stepper = Stepper::new(
             &setup.section,
@@ -79,6 +82,17 @@ pub fn find_speed_scale(
         }
     }
     Err(LimitError::AutoSlowFailed { scale }.into())
+}
+
+/// A slowed profile, or the slowing's refusal ([`PlanError::SlowedTooFar`]): the full-speed
+/// profile was planned, so a profile that fails once slowed (a joint speed limit of 5e-324
+/// deg/s scales the path speed to 0, or its duration to infinity) fails by auto_slow and the
+/// joint limits, not by a motion key.
+fn slowed(
+    profile: Result<Profile, crate::profile::ProfileError>,
+    scale: f64,
+) -> Result<Profile, PlanError> {
+    profile.map_err(|profile| PlanError::SlowedTooFar { scale, profile })
 }
 
 /// Refuses ([`PlanError::OverTickBudget`]) a profile about to be dry-run whose tick count N
@@ -283,7 +297,10 @@ pub fn find_local_profile(
     // whole-line one when the local rounds fail
     let whole = find_speed_scale(setup, primary, max_ticks).and_then(|s| {
         Ok((
-            Profile::new(setup.section.length_mm, &scaled(&setup.limits, s))?,
+            slowed(
+                Profile::new(setup.section.length_mm, &scaled(&setup.limits, s)),
+                s,
+            )?,
             s,
         ))
     });
@@ -310,7 +327,10 @@ fn local_rounds(
         .lowered(&bins.cuts());
     let mut scale = 1.0;
     for round in 0..LOCAL_ROUNDS + AUTO_SLOW_ROUNDS {
-        let profile = Profile::local_limited(&limit.scaled(scale), &scaled(limits, scale))?;
+        let profile = slowed(
+            Profile::local_limited(&limit.scaled(scale), &scaled(limits, scale)),
+            scale,
+        )?;
         within_budget(&profile, max_ticks)?;
         let (checks, bins) = dry_run_caps(setup, primary, robot, &profile, false, n_bins)?;
         if checks.first_violation.is_none() {
