@@ -14,8 +14,9 @@
 //! coordinates, for ABB's arms the controller's; a URDF's are its joints'; docs/robot.md):
 //! nothing here turns them into another convention.
 //!
-//! The whole table is held in memory: 64 bytes a tick (a plan of 10⁶ ticks at 1 ms, 17
-//! minutes, takes 64 MB).
+//! The whole table is held in memory: a [`Setpoint`] is 80 bytes (six f64 and two
+//! `Option<f64>`; `size_of`, checked by a unit test), so a plan of 10⁶ ticks at 1 ms, 17
+//! minutes, takes 80 MB, besides the table's text while it is read.
 
 use crate::io::output::run::{RunFolder, RunFolderError, RunKind};
 use crate::io::verdict::{Verdict, VerdictKind};
@@ -204,5 +205,14 @@ impl Setpoints {
             return Err(bad("no ticks".to_string()));
         }
         Ok(Setpoints { period_s, ticks })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The size the module's docs state.
+    #[test]
+    fn a_setpoint_is_80_bytes() {
+        assert_eq!(std::mem::size_of::<super::Setpoint>(), 80);
     }
 }
