@@ -97,32 +97,6 @@ fn a_scans_setpoints_carry_the_track_and_the_rotary() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-fn xxh3(bytes: &[u8]) -> u128 {
-    let mut h = twox_hash::XxHash3_128::new();
-    h.write(bytes);
-    h.finish_128()
-}
-
-/// Replaces the run's file `name` by `new`, and its manifest line to match: the folder stays
-/// one whole run, with only what was changed wrong.
-fn rewrite(dir: &Path, name: &str, new: &[u8]) {
-    fs::write(dir.join(name), new).unwrap();
-    let manifest = dir.join(".lieplan-files");
-    let m = fs::read_to_string(&manifest).unwrap();
-    let tail = format!("\t{name}");
-    let m: String = m
-        .lines()
-        .map(|l| {
-            if l.starts_with("file\t") && l.ends_with(&tail) {
-                format!("file\t{}\txxh3-128:{:032x}\t{name}\n", new.len(), xxh3(new))
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    fs::write(&manifest, m).unwrap();
-}
-
 #[test]
 fn a_run_whose_verdict_is_fail_is_refused_naming_its_binding_constraint() {
     let dir = run(
@@ -135,7 +109,7 @@ fn a_run_whose_verdict_is_fail_is_refused_naming_its_binding_constraint() {
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     json["verdict"] =
         serde_json::json!({"kind": "FAIL", "binding": "12 ticks beyond a joint limit"});
-    rewrite(
+    common::manifest::rewrite(
         &dir,
         "summary.json",
         serde_json::to_string_pretty(&json).unwrap().as_bytes(),
@@ -224,7 +198,7 @@ fn a_table_whose_ticks_are_not_every_tick_or_not_finite_is_refused_by_line() {
     ] {
         let mut bytes = edited.join("\n");
         bytes.push('\n');
-        rewrite(&dir, "joints.csv", bytes.as_bytes());
+        common::manifest::rewrite(&dir, "joints.csv", bytes.as_bytes());
         let folder = RunFolder::open(&dir).expect("one whole run");
         let e = Setpoints::of_folder(&folder).expect_err(name).to_string();
         assert!(

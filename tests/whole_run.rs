@@ -54,12 +54,6 @@ fn edit_manifest(dir: &Path, edit: impl FnOnce(String) -> String) {
     fs::write(&path, edit(text)).expect("the manifest written");
 }
 
-fn xxh3(bytes: &[u8]) -> u128 {
-    let mut h = twox_hash::XxHash3_128::new();
-    h.write(bytes);
-    h.finish_128()
-}
-
 #[test]
 fn a_planned_folder_opens_with_its_kind_and_verdict_and_reads_as_written() {
     let dir = planned("plan");
@@ -221,23 +215,8 @@ fn every_way_a_folder_stops_being_its_run_is_refused_by_name() {
                 let head = format!("\"schema_version\": {}", lieplan::summary::SCHEMA_VERSION);
                 assert!(text.contains(&head), "{text:.80}");
                 let new = text.replacen(&head, "\"schema_version\": 999", 1);
-                fs::write(&path, &new).unwrap();
                 // the manifest made to match: only the version is wrong
-                edit_manifest(d, |t| {
-                    t.lines()
-                        .map(|l| {
-                            if l.starts_with("file\t") && l.ends_with("\tsummary.json") {
-                                format!(
-                                    "file\t{}\txxh3-128:{:032x}\tsummary.json\n",
-                                    new.len(),
-                                    xxh3(new.as_bytes())
-                                )
-                            } else {
-                                format!("{l}\n")
-                            }
-                        })
-                        .collect()
-                });
+                common::manifest::rewrite(d, "summary.json", new.as_bytes());
             }),
             "summary.json: schema_version 999 is not this lieplan's",
         ),

@@ -59,3 +59,30 @@ pub fn comparable(name: impl AsRef<Path>, bytes: &[u8]) -> Vec<u8> {
     }
     out.into_bytes()
 }
+
+/// Replaces the run's file `name` in `dir` by `new`, and its `file` line to match (size and
+/// XXH3-128): the folder stays one whole run, with only what was changed wrong.
+pub fn rewrite(dir: &Path, name: &str, new: &[u8]) {
+    fs::write(dir.join(name), new).expect("the file written");
+    let mut hasher = twox_hash::XxHash3_128::new();
+    hasher.write(new);
+    let line = format!(
+        "file\t{}\txxh3-128:{:032x}\t{name}",
+        new.len(),
+        hasher.finish_128()
+    );
+    let path = dir.join(".lieplan-files");
+    let text = fs::read_to_string(&path).expect("the manifest");
+    let tail = format!("\t{name}");
+    let edited: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("file\t") && l.ends_with(&tail) {
+                format!("{line}\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    fs::write(&path, edited).expect("the manifest written");
+}

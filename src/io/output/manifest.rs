@@ -114,6 +114,17 @@ pub(super) fn temp_shaped(file_name: &str) -> bool {
         && rest.ends_with(TEMP_SUFFIX)
 }
 
+/// The manifest's bytes in `root`, at most [`MAX_BYTES`] of them (the caller has checked that
+/// a regular file stands at its name).
+pub(super) fn read_bytes(root: &super::dir::Dir) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    root.open_file(MANIFEST)?
+        .take(MAX_BYTES)
+        .read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
 impl Manifest {
     /// Parses a manifest's text; what does not parse is ignored.
     pub(super) fn parse(text: &str) -> Manifest {

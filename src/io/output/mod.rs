@@ -237,14 +237,7 @@ impl OutputDir {
         let manifest_path = self.path.join(MANIFEST);
         self.on_disk = match root.entry(MANIFEST).map_err(io_err(&manifest_path))? {
             Entry::Missing => None,
-            Entry::File(_) => {
-                use std::io::Read;
-                let mut bytes = Vec::new();
-                root.open_file(MANIFEST)
-                    .and_then(|f| f.take(manifest::MAX_BYTES).read_to_end(&mut bytes))
-                    .map_err(io_err(&manifest_path))?;
-                Some(bytes)
-            }
+            Entry::File(_) => Some(manifest::read_bytes(&root).map_err(io_err(&manifest_path))?),
             Entry::Link => return Err(OutputError::Link(manifest_path)),
             Entry::Dir => return Err(OutputError::IsADirectory(manifest_path)),
             Entry::Other => return Err(OutputError::NotOurs(manifest_path)),

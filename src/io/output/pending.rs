@@ -42,6 +42,16 @@ impl Digest {
         u128::from_str_radix(hex, 16).ok()
     }
 
+    /// The digest of `bytes`.
+    pub(super) fn of_bytes(bytes: &[u8]) -> Digest {
+        let mut hasher = XxHash3_128::new();
+        hasher.write(bytes);
+        Digest {
+            size: bytes.len() as u64,
+            xxh3: hasher.finish_128(),
+        }
+    }
+
     /// Reads `file` to its end and returns its digest, or `None` as soon as it has more than
     /// `size` bytes (a file of another size is not the file recorded: no need to read it all).
     pub(super) fn of_file(mut file: File, size: u64) -> io::Result<Option<Digest>> {

@@ -125,8 +125,9 @@ pub struct RunFolder {
 const REQUIRED: [&str; 2] = ["summary.json", "config.toml"];
 
 /// The most of `summary.json` or `config.toml` that is read through [`RunFolder::read_text`]
-/// (a scan of 45,000 lines writes a summary of about 130 MB; the cap is the file's own size
-/// in the manifest, this only bounds a manifest that lies).
+/// (a scan's summary takes 2.9 kB a line, docs/hardening.md section 12: 45,000 lines, about
+/// 130 MB; a file is read no further than its size in the manifest, this bounds a manifest
+/// that lies).
 const MAX_TEXT_BYTES: u64 = 1 << 30;
 
 impl RunFolder {
@@ -145,13 +146,7 @@ impl RunFolder {
         let manifest_path = dir.join(MANIFEST);
         let bytes = match root.entry(MANIFEST).map_err(io(&manifest_path))? {
             Entry::Missing => return Err(RunFolderError::NoManifest(dir.to_path_buf())),
-            Entry::File(_) => {
-                let mut bytes = Vec::new();
-                root.open_file(MANIFEST)
-                    .and_then(|f| f.take(manifest::MAX_BYTES).read_to_end(&mut bytes))
-                    .map_err(io(&manifest_path))?;
-                bytes
-            }
+            Entry::File(_) => manifest::read_bytes(&root).map_err(io(&manifest_path))?,
             _ => return Err(RunFolderError::BadManifest(manifest_path)),
         };
         let manifest = Manifest::of_bytes(Some(&bytes));
@@ -189,7 +184,7 @@ impl RunFolder {
         };
         let names: Vec<String> = folder.manifest.files.keys().cloned().collect();
         for name in &names {
-            folder.check(name, std::io::sink())?;
+            folder.check(name, None)?;
         }
         let summary_path = dir.join("summary.json");
         let text = folder.read_text("summary.json")?;
@@ -257,7 +252,7 @@ impl RunFolder {
     /// [`RunFolder::open`] for a file changed since.
     pub fn read(&self, name: &str) -> Result<Vec<u8>, RunFolderError> {
         let mut bytes = Vec::new();
-        self.check(name, &mut bytes)?;
+        self.check(name, Some(&mut bytes))?;
         Ok(bytes)
     }
 
@@ -282,9 +277,9 @@ impl RunFolder {
         })
     }
 
-    /// Reads the listed file `name` into `out`, no further than its recorded size, and checks
-    /// its size and digest.
-    fn check(&self, name: &str, mut out: impl std::io::Write) -> Result<(), RunFolderError> {
+    /// Checks the listed file `name` against its size and digest (read no further than one
+    /// byte past its recorded size), its bytes kept in `out` when asked for.
+    fn check(&self, name: &str, out: Option<&mut Vec<u8>>) -> Result<(), RunFolderError> {
         let path = self.path.join(name);
         let recorded = match self.manifest.files.get(name) {
             None => return Err(RunFolderError::NotListed { path }),
@@ -314,58 +309,33 @@ impl RunFolder {
             _ => return Err(RunFolderError::NotAFile(path)),
         }
         let handle = here.open_file(file).map_err(io)?;
-        let mut hasher = Tee {
-            out: &mut out,
-            bytes: 0,
-            hasher: twox_hash::XxHash3_128::new(),
-        };
         // one byte past the recorded size tells a longer file
-        std::io::copy(&mut handle.take(recorded.size + 1), &mut hasher).map_err(io)?;
-        let (size, xxh3) = (hasher.bytes, hasher.hasher.finish_128());
-        if size != recorded.size {
-            let why = if size > recorded.size {
-                format!(
-                    "longer than the {} bytes the manifest records",
-                    recorded.size
-                )
-            } else {
-                format!(
-                    "{size} bytes against the {} the manifest records",
-                    recorded.size
-                )
-            };
-            return Err(RunFolderError::Changed { path, why });
-        }
-        if (Digest { size, xxh3 }) != recorded {
-            return Err(RunFolderError::Changed {
-                path,
-                why: format!(
-                    "digest xxh3-128:{xxh3:032x} against the manifest's {}",
-                    recorded.hex()
-                ),
-            });
-        }
-        Ok(())
-    }
-}
-
-/// A writer that hashes and counts what passes through it on its way to `out`.
-struct Tee<'a, W: std::io::Write> {
-    out: &'a mut W,
-    bytes: u64,
-    hasher: twox_hash::XxHash3_128,
-}
-
-impl<W: std::io::Write> std::io::Write for Tee<'_, W> {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.out.write(buf)?;
-        let written = buf.get(..n).unwrap_or(buf);
-        self.hasher.write(written);
-        self.bytes += n as u64;
-        Ok(n)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush()
+        let found = match out {
+            Some(bytes) => {
+                handle
+                    .take(recorded.size + 1)
+                    .read_to_end(bytes)
+                    .map_err(io)?;
+                Some(Digest::of_bytes(bytes))
+            }
+            None => Digest::of_file(handle, recorded.size).map_err(io)?,
+        };
+        let why = match found {
+            Some(d) if d == recorded => return Ok(()),
+            Some(d) if d.size == recorded.size => format!(
+                "digest {} against the manifest's {}",
+                d.hex(),
+                recorded.hex()
+            ),
+            Some(d) if d.size < recorded.size => format!(
+                "{} bytes against the {} the manifest records",
+                d.size, recorded.size
+            ),
+            _ => format!(
+                "longer than the {} bytes the manifest records",
+                recorded.size
+            ),
+        };
+        Err(RunFolderError::Changed { path, why })
     }
 }
