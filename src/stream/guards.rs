@@ -259,23 +259,46 @@ impl Lateness {
     }
 
     /// Takes a message's `seqno` (a gap counts the cycles missed; `seqno` wraps at 2³²) and
-    /// how long after it arrived it was answered, ms.
+    /// how long after it arrived it was answered, ms: [`Lateness::observe_seqno`] then
+    /// [`Lateness::observe_latency`].
     ///
     /// # Errors
     /// [`TooLate`] once the late answers and missed cycles together exceed `max_late`.
     pub fn observe(&mut self, seqno: u32, answered_after_ms: f64) -> Result<(), TooLate> {
+        self.observe_seqno(seqno)?;
+        self.observe_latency(answered_after_ms)
+    }
+
+    /// Takes a message's `seqno` as it arrives: a gap since the last counts the cycles missed
+    /// (`seqno` wraps at 2³²; a step of 0 or backwards, a duplicate or reordered datagram,
+    /// misses nothing).
+    ///
+    /// # Errors
+    /// [`TooLate`] once the late answers and missed cycles together exceed `max_late`.
+    pub fn observe_seqno(&mut self, seqno: u32) -> Result<(), TooLate> {
         if let Some(last) = self.last_seqno {
             let step = seqno.wrapping_sub(last);
-            // a step of 0 or "backwards" (a duplicate or reordered datagram) misses nothing
             if step > 1 && step < 1 << 31 {
                 self.missed = self.missed.saturating_add(step - 1);
             }
         }
         self.last_seqno = Some(seqno);
-        // an unknown (NaN) latency is late
+        self.verdict()
+    }
+
+    /// Takes how long after its message an answer was sent, ms: later than
+    /// `max_latency_ms`, or unknown (NaN), is late.
+    ///
+    /// # Errors
+    /// [`TooLate`] once the late answers and missed cycles together exceed `max_late`.
+    pub fn observe_latency(&mut self, answered_after_ms: f64) -> Result<(), TooLate> {
         if answered_after_ms.is_nan() || answered_after_ms > self.max_latency_ms {
             self.late = self.late.saturating_add(1);
         }
+        self.verdict()
+    }
+
+    fn verdict(&self) -> Result<(), TooLate> {
         if self.late.saturating_add(self.missed) > self.max_late {
             return Err(TooLate {
                 late: self.late,

@@ -12,5 +12,13 @@
 
 pub mod egm;
 pub mod guards;
+pub mod limits;
+pub mod ramp;
+pub mod record;
+pub mod session;
 pub mod setpoints;
 pub mod sim;
+pub mod streamer;
+pub mod udp;
+
+pub use streamer::{Streamer, StreamerError};

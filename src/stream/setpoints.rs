@@ -64,13 +64,22 @@ pub struct Setpoint {
     pub rotary_deg: Option<f64>,
 }
 
-/// Every tick's setpoint of a run, tick k at `k · period_s`.
+/// Every tick's setpoint of a run, tick k at `k · period_s`, and where the tool is along its
+/// path (what the stop ramp holds to the path's limits).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setpoints {
     /// The run's period, s.
     pub period_s: f64,
     /// Setpoint k is tick k's (k = 0..N).
     pub ticks: Vec<Setpoint>,
+    /// Tick k's distance along the tool's path from tick 0, mm: a plan's `s`
+    /// (`trajectory.csv`, eq. (22)'s arc length), a scan's sum of the chords between its
+    /// ticks' `x, y, z` (`scan.csv`). Non-decreasing.
+    pub path_mm: Vec<f64>,
+    /// Whether tick k is under the lines' limits (`[motion]`): every tick of a plan, a scan's
+    /// ticks of `phase` `scan`; a scan's other ticks (retract, transit, approach) are under
+    /// `[transitions]`'.
+    pub on_line: Vec<bool>,
 }
 
 /// The columns read, by the table they are in.
@@ -145,6 +154,10 @@ impl Setpoints {
         for (slot, n) in qi.iter_mut().zip(q) {
             *slot = need(n)?;
         }
+        let xyz = match folder.kind() {
+            RunKind::Scan => Some([need("x")?, need("y")?, need("z")?, need("phase")?]),
+            RunKind::Plan => None,
+        };
         let columns = Columns {
             k: need("k")?,
             t: need("t")?,
@@ -160,6 +173,9 @@ impl Setpoints {
         };
         let period_s = folder.period_s();
         let mut ticks = Vec::new();
+        let mut path_mm = Vec::new();
+        let mut on_line = Vec::new();
+        let mut last_xyz: Option<[f64; 3]> = None;
         for (k, row) in reader.records().enumerate() {
             let row = row.map_err(|e| bad(e.to_string()))?;
             let line = row.position().map_or(0, csv::Position::line);
@@ -195,6 +211,19 @@ impl Setpoints {
                 }
                 *slot = deg;
             }
+            if let Some([x, y, z, phase]) = xyz {
+                let p = [value(x, "x")?, value(y, "y")?, value(z, "z")?];
+                let step = last_xyz.map_or(0.0, |l| {
+                    ((p[0] - l[0]).powi(2) + (p[1] - l[1]).powi(2) + (p[2] - l[2]).powi(2)).sqrt()
+                });
+                let along = path_mm.last().copied().unwrap_or(0.0) + step;
+                if !along.is_finite() {
+                    return Err(bad(format!("line {line}: the path's length overflows")));
+                }
+                path_mm.push(along);
+                last_xyz = Some(p);
+                on_line.push(row.get(phase) == Some("scan"));
+            }
             ticks.push(Setpoint {
                 joints_deg,
                 track_mm: columns.track.map(|i| value(i, "track_mm")).transpose()?,
@@ -204,8 +233,69 @@ impl Setpoints {
         if ticks.is_empty() {
             return Err(bad("no ticks".to_string()));
         }
-        Ok(Setpoints { period_s, ticks })
+        if folder.kind() == RunKind::Plan {
+            path_mm = plan_path_mm(folder, ticks.len())?;
+            on_line = vec![true; ticks.len()];
+        }
+        Ok(Setpoints {
+            period_s,
+            ticks,
+            path_mm,
+            on_line,
+        })
     }
+}
+
+/// A plan's distance along its path at every tick, mm: `trajectory.csv`'s `s`, one row a
+/// tick as `joints.csv`'s (`n` of them), finite and non-decreasing.
+fn plan_path_mm(folder: &RunFolder, n: usize) -> Result<Vec<f64>, SetpointsError> {
+    const TABLE: &str = "trajectory.csv";
+    let file = folder.path().join(TABLE).display().to_string();
+    let bad = |message: String| SetpointsError::Table {
+        file: file.clone(),
+        message,
+    };
+    if !folder.has(TABLE) {
+        return Err(bad(
+            "not in the run's manifest: lieplan streams from CSV tables (the default format)"
+                .to_string(),
+        ));
+    }
+    let bytes = folder.read(TABLE)?;
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(bytes.as_slice());
+    let s_at = reader
+        .headers()
+        .map_err(|e| bad(format!("no header: {e}")))?
+        .iter()
+        .position(|h| h == "s")
+        .ok_or_else(|| bad("no column s".to_string()))?;
+    let mut path_mm = Vec::with_capacity(n);
+    for row in reader.records() {
+        let row = row.map_err(|e| bad(e.to_string()))?;
+        let line = row.position().map_or(0, csv::Position::line);
+        let text = row.get(s_at).unwrap_or("");
+        let s = match text.parse::<f64>() {
+            Ok(s) if s.is_finite() && s >= path_mm.last().copied().unwrap_or(f64::NEG_INFINITY) => {
+                s
+            }
+            _ => {
+                return Err(bad(format!(
+                    "line {line}: s = {:?} is not a finite number at least the last tick's",
+                    crate::quote::quoted(text)
+                )))
+            }
+        };
+        path_mm.push(s);
+    }
+    if path_mm.len() != n {
+        return Err(bad(format!(
+            "{} ticks, and joints.csv has {n}: the tables are not of one plan",
+            path_mm.len()
+        )));
+    }
+    Ok(path_mm)
 }
 
 #[cfg(test)]

@@ -118,6 +118,8 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = Format::Csv)]
         format: Format,
     },
+    /// Stream a planned run to a controller, ABB EGM first (see docs/stream.md).
+    Stream(crate::stream::StreamArgs),
     /// Plan from a TOML config (see README, "Config").
     Plan {
         /// The config file.
@@ -160,6 +162,20 @@ pub fn main() -> i32 {
             return if e.use_stderr() { 2 } else { 0 };
         }
     };
+    if let Command::Stream(args) = &cli.command {
+        // a stream handles its own signals: SIGINT stops it with the stop ramp
+        return match crate::stream::run(args) {
+            Ok(code) => code,
+            Err(e) => {
+                eprintln!("error: {}", without_control_characters(&e));
+                1
+            }
+        };
+    }
+    // SIGINT and SIGTERM remove the run's temporary files and exit with 130 or 143; should
+    // the handler not start (it always does on Linux), the defaults stand: the next run
+    // removes them
+    let _ = lieplan::clean_up_on_signals();
     match execute(cli.command) {
         Ok(()) => 0,
         Err(e) => {
@@ -194,6 +210,11 @@ fn blame(e: impl Into<Error>, config: &Path, out: &Path) -> Failure {
 
 fn execute(command: Command) -> Result<(), Failure> {
     match command {
+        Command::Stream(args) => match crate::stream::run(&args) {
+            Ok(0) => Ok(()),
+            Ok(_) => Err(Failure("the stream stopped".to_string())),
+            Err(e) => Err(Failure(e)),
+        },
         Command::Demo {
             write_config: Some(dir),
             ..

@@ -1,0 +1,166 @@
+//! The record of a stream (`--record FILE`): one CSV row per answer, written and flushed as
+//! the stream goes, so that a stream killed or stopped leaves every row it answered. The
+//! header is [`RECORD_HEADER`]: the controller's `seq`uence number; when its report was
+//! received and the answer sent, s from the first answer sent (the first row's `t_recv_s` is
+//! therefore slightly below 0); `k`, the run's tick commanded (empty while waiting for the
+//! start, the run's fractional time on a stop ramp, the tick held after); what was commanded
+//! and what the controller reported (joints in rad, the track in mm, the rotary in deg; the
+//! track's and the rotary's columns empty for a plan, the reported ones empty when the
+//! controller does not report them); the answer's latency, ms.
+//!
+//! The file is opened without following a link at its name (`O_NOFOLLOW`) and truncated:
+//! a record describes one stream.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::os::unix::fs::OpenOptionsExt;
+use std::path::Path;
+
+use super::guards::Axes;
+use super::setpoints::Setpoint;
+
+/// The record's header, exactly.
+pub const RECORD_HEADER: &str = "seq,t_recv_s,t_send_s,k,q1_cmd,q2_cmd,q3_cmd,q4_cmd,q5_cmd,q6_cmd,track_mm_cmd,rotary_deg_cmd,q1,q2,q3,q4,q5,q6,track_mm,rotary_deg,latency_ms";
+
+/// One answer, as recorded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordRow {
+    /// The controller's `header.seqno`.
+    pub seq: u32,
+    /// Received, s from the first answer.
+    pub t_recv_s: f64,
+    /// Sent, s from the first answer.
+    pub t_send_s: f64,
+    /// The run's tick (or time, ticks) commanded; `None` while waiting.
+    pub k: Option<f64>,
+    /// What was commanded (deg, mm).
+    pub command: Setpoint,
+    /// What the controller reported (deg, mm).
+    pub reported: Axes,
+    /// `t_send_s − t_recv_s`, ms.
+    pub latency_ms: f64,
+}
+
+/// A record being written.
+#[derive(Debug)]
+pub struct Record {
+    out: BufWriter<File>,
+    line: String,
+}
+
+fn push(line: &mut String, v: Option<f64>) {
+    line.push(',');
+    if let Some(v) = v {
+        line.push_str(ryu::Buffer::new().format(v));
+    }
+}
+
+impl Record {
+    /// Creates (or truncates) the record at `path`, its header written.
+    ///
+    /// # Errors
+    /// The file cannot be created (a link at `path` is refused) or written.
+    pub fn create(path: &Path) -> io::Result<Record> {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .custom_flags(rustix::fs::OFlags::NOFOLLOW.bits() as i32)
+            .open(path)?;
+        let mut out = BufWriter::new(file);
+        writeln!(out, "{RECORD_HEADER}")?;
+        out.flush()?;
+        Ok(Record {
+            out,
+            line: String::with_capacity(512),
+        })
+    }
+
+    /// Writes one row and flushes it to the file.
+    ///
+    /// # Errors
+    /// The write fails.
+    pub fn write(&mut self, row: &RecordRow) -> io::Result<()> {
+        let line = &mut self.line;
+        line.clear();
+        line.push_str(&row.seq.to_string());
+        push(line, Some(row.t_recv_s));
+        push(line, Some(row.t_send_s));
+        match row.k {
+            Some(k) if k.fract() == 0.0 && k.abs() < 1e15 => {
+                line.push(',');
+                line.push_str(&(k as u64).to_string());
+            }
+            k => push(line, k),
+        }
+        for q in row.command.joints_deg {
+            push(line, Some(q.to_radians()));
+        }
+        push(line, row.command.track_mm);
+        push(line, row.command.rotary_deg);
+        for q in row.reported.joints_deg {
+            push(line, Some(q.to_radians()));
+        }
+        push(line, row.reported.track_mm);
+        push(line, row.reported.rotary_deg);
+        push(line, Some(row.latency_ms));
+        line.push('\n');
+        self.out.write_all(line.as_bytes())?;
+        self.out.flush()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_has_the_header_s_columns_and_empty_cells_for_what_is_not_there() {
+        let dir = std::env::temp_dir().join(format!("lieplan-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let path = dir.join("r.csv");
+        let mut r = Record::create(&path).expect("created");
+        let row = RecordRow {
+            seq: 7,
+            t_recv_s: -0.0001,
+            t_send_s: 0.0,
+            k: None,
+            command: Setpoint {
+                joints_deg: [180.0, 0.0, 0.0, 0.0, 0.0, 90.0],
+                track_mm: None,
+                rotary_deg: None,
+            },
+            reported: Axes {
+                joints_deg: [180.0, 0.0, 0.0, 0.0, 0.0, 90.0],
+                track_mm: None,
+                rotary_deg: None,
+            },
+            latency_ms: 0.1,
+        };
+        r.write(&row).expect("written");
+        r.write(&RecordRow {
+            k: Some(12.0),
+            ..row
+        })
+        .expect("written");
+        r.write(&RecordRow {
+            k: Some(12.5),
+            ..row
+        })
+        .expect("written");
+        let text = std::fs::read_to_string(&path).expect("read");
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], RECORD_HEADER);
+        let cells: Vec<&str> = lines[1].split(',').collect();
+        assert_eq!(cells.len(), RECORD_HEADER.split(',').count());
+        assert_eq!(cells[3], "");
+        assert_eq!(cells[4].parse::<f64>().expect("q1"), std::f64::consts::PI);
+        assert_eq!(
+            (cells[10], cells[11], cells[18], cells[19]),
+            ("", "", "", "")
+        );
+        assert_eq!(lines[2].split(',').nth(3), Some("12"));
+        assert_eq!(lines[3].split(',').nth(3), Some("12.5"));
+        std::fs::remove_dir_all(&dir).expect("cleaned");
+    }
+}

@@ -1,0 +1,415 @@
+//! One stream's course, message by message, with no socket: what to answer each report of the
+//! controller ([`Feedback`]) and when to stop. The UDP loop ([`super::udp`]) and the dry run
+//! drive it alike.
+//!
+//! The course: **waiting** (every answer holds the robot where it reports itself) until the
+//! controller's cycle is known from `tm` ([`Cycle`]: refused when the run was planned at
+//! another period) and the reported axes equal tick 0 within the start tolerances (refused
+//! after `timeout_ms`, naming the axis and both values); **streaming** ticks 0, 1, …, N − 1,
+//! one an answer; **holding** the last until the controller reports it within the start
+//! tolerances (done), for at most [`SETTLE_S`]. A guard that fires while streaming (late
+//! answers or missed cycles past `max_late`, [`Lateness`]; a deviation past its bounds) or a
+//! stop asked for (SIGINT) turns streaming into **ramping**: the stop ramp of
+//! [`super::ramp`] from the last tick commanded, then holding its rest. A stop while waiting
+//! ends at once (nothing moves); while holding, the hold goes on.
+//!
+//! Deviation: the reported axes against each command sent over the last [`LAG_WINDOW_S`]
+//! (EGM's lag is 10-20 ms): the stream stops when the nearest of them is beyond the bounds,
+//! naming the tick and the axis of the nearest.
+
+use super::egm::Feedback;
+use super::guards::{first_gap, start_mismatch, Axes, AxisGap, Bounds, Cycle, Lateness, TooLate};
+use super::ramp::{Ramps, StopRamp};
+use super::setpoints::Setpoint;
+
+/// The longest the stream holds its last pose for the controller to settle there, s.
+pub const SETTLE_S: f64 = 5.0;
+
+/// How far back a report is compared with the commands sent, s (EGM lags 10-20 ms).
+pub const LAG_WINDOW_S: f64 = 0.05;
+
+/// The guards' settings (the CLI's options).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Guards {
+    /// How close the reported axes must be to tick 0 for motion to begin, and to the last
+    /// pose for the stream to end (deg, mm).
+    pub start_tolerance: Bounds,
+    /// How long the controller has to agree with tick 0, ms; and the longest silence.
+    pub timeout_ms: f64,
+    /// An answer later than this is late, ms; `None`: half the controller's cycle.
+    pub max_latency_ms: Option<f64>,
+    /// Late answers and missed cycles allowed.
+    pub max_late: u32,
+    /// The farthest the reported axes may be from the commands (deg, mm).
+    pub max_deviation: Bounds,
+}
+
+impl Default for Guards {
+    /// The CLI's defaults: start within 0.1 deg and 0.1 mm, 100 ms to agree or of silence,
+    /// answers within half the cycle, none late, deviations within 2 deg and 5 mm.
+    fn default() -> Guards {
+        Guards {
+            start_tolerance: Bounds { deg: 0.1, mm: 0.1 },
+            timeout_ms: 100.0,
+            max_latency_ms: None,
+            max_late: 0,
+            max_deviation: Bounds { deg: 2.0, mm: 5.0 },
+        }
+    }
+}
+
+/// Why a stream stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// Late answers or missed cycles.
+    Late(TooLate),
+    /// The reported axes left the commands.
+    Deviation {
+        /// The tick commanded when it was seen.
+        tick: usize,
+        /// The axis and its values, against the nearest command.
+        gap: AxisGap,
+    },
+    /// The user asked (SIGINT, SIGTERM).
+    Interrupted,
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StopReason::Late(t) => write!(f, "{t}"),
+            StopReason::Deviation { tick, gap } => write!(
+                f,
+                "at tick {tick} the controller deviates from the commands: {gap} (--max-deviation-deg/-mm)"
+            ),
+            StopReason::Interrupted => write!(f, "interrupted"),
+        }
+    }
+}
+
+/// How a stream ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Every tick streamed and the controller settled at the last.
+    Done {
+        /// Ticks streamed.
+        ticks: usize,
+    },
+    /// A guard or the user stopped it; the stop ramp (if the arm moved) ended at rest at
+    /// `rest` (the run's time, ticks).
+    Stopped {
+        /// Why.
+        reason: StopReason,
+        /// The last tick commanded before the stop.
+        tick: Option<usize>,
+        /// Where the ramp rested (ticks), and how it was found.
+        ramp: Option<StopRamp>,
+    },
+}
+
+/// Why a stream failed without a stop ramp.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SessionError {
+    /// The run's period is not the controller's cycle.
+    #[error(transparent)]
+    Period(#[from] super::guards::PeriodMismatch),
+    /// The controller did not come to tick 0.
+    #[error(
+        "the controller did not come within the start tolerance of tick 0 in {timeout_ms} ms: \
+         {gap} (--start-tolerance-deg/-mm, --timeout-ms)"
+    )]
+    Start {
+        /// The first axis apart.
+        gap: AxisGap,
+        /// The time allowed, ms.
+        timeout_ms: f64,
+    },
+    /// The controller did not settle where the stream held it.
+    #[error("the controller did not settle within {SETTLE_S} s at the held pose: {gap}{}", .after.as_ref().map(|r| format!(" (after the stop: {r})")).unwrap_or_default())]
+    Settle {
+        /// The first axis apart.
+        gap: AxisGap,
+        /// The stop before the hold, if any.
+        after: Option<StopReason>,
+    },
+}
+
+/// What to answer one report: the command and the run's time it is of (ticks; `None` while
+/// waiting).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Answer {
+    /// The command.
+    pub command: Setpoint,
+    /// τ, ticks (fractional on a stop ramp); `None` while waiting.
+    pub k: Option<f64>,
+}
+
+/// What the session says after a report.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// Answer with this.
+    Answer(Answer),
+    /// The stream is over: answer nothing more.
+    End(Outcome),
+}
+
+#[derive(Debug, Clone)]
+enum State {
+    Waiting,
+    Streaming { next: usize },
+    Ramping { ramp: StopRamp, at: usize },
+    Holding { since_s: Option<f64> },
+}
+
+/// One stream of a run's ticks.
+#[derive(Debug)]
+pub struct Session {
+    ramps: Ramps,
+    first: Setpoint,
+    guards: Guards,
+    cycle: Cycle,
+    lateness: Option<Lateness>,
+    state: State,
+    /// The commands sent since motion began, with their τ.
+    sent: Vec<(f64, Setpoint)>,
+    /// The run's time held (ticks) and its setpoint.
+    hold: Option<(f64, Setpoint)>,
+    first_seen_s: Option<f64>,
+    stop: Option<(StopReason, Option<usize>, Option<StopRamp>)>,
+    period_s: f64,
+    acknowledged: Option<f64>,
+}
+
+fn axes_of(feedback: &Feedback, track: bool, rotary: bool) -> Axes {
+    let mut external = feedback.external.iter().copied();
+    Axes {
+        joints_deg: feedback.joints_deg,
+        track_mm: if track { external.next() } else { None },
+        rotary_deg: if rotary { external.next() } else { None },
+    }
+}
+
+impl Session {
+    /// A session streaming `ramps`' ticks (`period_s` apart) under `guards`.
+    pub fn new(ramps: Ramps, period_s: f64, guards: Guards) -> Session {
+        let first = ramps.setpoint(0.0);
+        Session {
+            ramps,
+            first,
+            guards,
+            cycle: Cycle::default(),
+            lateness: None,
+            state: State::Waiting,
+            sent: Vec::new(),
+            hold: None,
+            first_seen_s: None,
+            stop: None,
+            period_s,
+            acknowledged: None,
+        }
+    }
+
+    /// The controller's cycle, once known.
+    pub fn cycle_ms(&self) -> Option<u32> {
+        self.cycle.cycle_ms()
+    }
+
+    /// The last tick (τ) the controller acknowledged: the command sent before its last
+    /// report.
+    pub fn acknowledged(&self) -> Option<f64> {
+        self.acknowledged
+    }
+
+    /// Whether the arm has been commanded away from where it reported itself.
+    pub fn moving(&self) -> bool {
+        !matches!(self.state, State::Waiting)
+    }
+
+    /// The answer to `feedback`, received at `now_s` (s, any origin, monotonic).
+    ///
+    /// # Errors
+    /// [`SessionError`]: a period not the cycle, a start not reached, a hold not settled.
+    pub fn answer(&mut self, feedback: &Feedback, now_s: f64) -> Result<Step, SessionError> {
+        let track = self.first.track_mm.is_some();
+        let rotary = self.first.rotary_deg.is_some();
+        let reported = axes_of(feedback, track, rotary);
+        self.acknowledged = self.sent.last().map(|(t, _)| *t);
+        self.cycle.observe(feedback.tm_ms);
+        let first_seen = *self.first_seen_s.get_or_insert(now_s);
+        if let State::Waiting = self.state {
+            if let Some((reason, _, _)) = self.stop.take() {
+                return Ok(Step::End(Outcome::Stopped {
+                    reason,
+                    tick: None,
+                    ramp: None,
+                }));
+            }
+            let Some(cycle_ms) = self.cycle.cycle_ms() else {
+                return Ok(Step::Answer(self.echo(&reported)));
+            };
+            self.cycle.check_period(self.period_s)?;
+            match start_mismatch(&reported, &self.first, self.guards.start_tolerance) {
+                None => {
+                    let max_latency = self
+                        .guards
+                        .max_latency_ms
+                        .unwrap_or(f64::from(cycle_ms) / 2.0);
+                    self.lateness = Some(Lateness::new(max_latency, self.guards.max_late));
+                    self.state = State::Streaming { next: 0 };
+                }
+                Some(gap) => {
+                    if (now_s - first_seen) * 1000.0 > self.guards.timeout_ms {
+                        return Err(SessionError::Start {
+                            gap,
+                            timeout_ms: self.guards.timeout_ms,
+                        });
+                    }
+                    return Ok(Step::Answer(self.echo(&reported)));
+                }
+            }
+        }
+        if let Some(lateness) = &mut self.lateness {
+            // a seqno gap is a missed cycle (the answer's own lateness is told by `sent`)
+            if let Err(late) = lateness.observe_seqno(feedback.seqno) {
+                self.request_stop(StopReason::Late(late));
+            }
+        }
+        if matches!(self.state, State::Streaming { .. } | State::Ramping { .. }) {
+            if let Some(deviation) = self.deviation(&reported) {
+                self.request_stop(deviation);
+            }
+        }
+        self.apply_stop();
+        let (tau, command) = match &mut self.state {
+            State::Waiting => unreachable!("left above"),
+            State::Streaming { next } => {
+                let k = *next;
+                if k + 1 >= self.ramps.len() {
+                    self.state = State::Holding { since_s: None };
+                    self.hold = Some((k as f64, self.ramps.setpoint(k as f64)));
+                } else {
+                    *next += 1;
+                }
+                (k as f64, self.ramps.setpoint(k as f64))
+            }
+            State::Ramping { ramp, at } => {
+                let tau = ramp.times[*at];
+                *at += 1;
+                if *at >= ramp.times.len() {
+                    self.hold = Some((tau, self.ramps.setpoint(tau)));
+                    self.state = State::Holding { since_s: None };
+                }
+                (tau, self.ramps.setpoint(tau))
+            }
+            State::Holding { since_s } => {
+                let since = *since_s.get_or_insert(now_s);
+                let (tau, held) = self.hold.unwrap_or((0.0, self.first));
+                match first_gap(&reported, &Axes::from(&held), self.guards.start_tolerance) {
+                    None => return Ok(Step::End(self.outcome())),
+                    Some(gap) if now_s - since > SETTLE_S => {
+                        return Err(SessionError::Settle {
+                            gap,
+                            after: self.stop.as_ref().map(|s| s.0.clone()),
+                        })
+                    }
+                    Some(_) => (tau, held),
+                }
+            }
+        };
+        self.sent.push((tau, command));
+        Ok(Step::Answer(Answer {
+            command,
+            k: Some(tau),
+        }))
+    }
+
+    /// Tells the session how long the last answer took (ms from receiving the report to
+    /// sending the answer): a late one is counted, and past `max_late` the stream stops.
+    pub fn answered_after(&mut self, latency_ms: f64) {
+        if let Some(lateness) = &mut self.lateness {
+            if let Err(late) = lateness.observe_latency(latency_ms) {
+                self.request_stop(StopReason::Late(late));
+            }
+        }
+    }
+
+    /// Asks the stream to stop (SIGINT): at the next report the stop ramp begins.
+    pub fn request_stop(&mut self, reason: StopReason) {
+        if self.stop.is_none() {
+            self.stop = Some((reason, None, None));
+        }
+    }
+
+    fn echo(&self, reported: &Axes) -> Answer {
+        Answer {
+            command: Setpoint {
+                joints_deg: reported.joints_deg,
+                track_mm: reported.track_mm.or(self.first.track_mm),
+                rotary_deg: reported.rotary_deg.or(self.first.rotary_deg),
+            },
+            k: None,
+        }
+    }
+
+    /// Turns a stop asked for into the ramp, once.
+    fn apply_stop(&mut self) {
+        let Some((reason, tick, ramp)) = self.stop.take() else {
+            return;
+        };
+        if tick.is_some() || ramp.is_some() {
+            self.stop = Some((reason, tick, ramp));
+            return;
+        }
+        let last = self.sent.last().map(|(t, _)| *t);
+        match &self.state {
+            State::Streaming { .. } => {
+                let last_k = last.map_or(0, |t| t as usize);
+                let ramp = self.ramps.stop(last_k);
+                if ramp.times.is_empty() {
+                    self.hold = Some((last_k as f64, self.ramps.setpoint(last_k as f64)));
+                    self.state = State::Holding { since_s: None };
+                } else {
+                    self.state = State::Ramping {
+                        ramp: ramp.clone(),
+                        at: 0,
+                    };
+                }
+                self.stop = Some((reason, Some(last_k), Some(ramp)));
+            }
+            _ => self.stop = Some((reason, last.map(|t| t as usize), None)),
+        }
+    }
+
+    fn outcome(&mut self) -> Outcome {
+        match self.stop.take() {
+            None => Outcome::Done {
+                ticks: self.ramps.len(),
+            },
+            Some((reason, tick, ramp)) => Outcome::Stopped { reason, tick, ramp },
+        }
+    }
+
+    /// The reported axes against the commands of the lag window: `None` when the nearest is
+    /// within the bounds.
+    fn deviation(&self, reported: &Axes) -> Option<StopReason> {
+        let window = ((LAG_WINDOW_S / self.period_s).ceil() as usize).max(2);
+        let recent = &self.sent[self.sent.len().saturating_sub(window)..];
+        let mut nearest: Option<AxisGap> = None;
+        for (_, command) in recent.iter().rev() {
+            match first_gap(reported, &Axes::from(command), self.guards.max_deviation) {
+                None => return None,
+                Some(gap) => {
+                    let apart = (gap.reported - gap.expected).abs();
+                    if nearest
+                        .as_ref()
+                        .is_none_or(|n| apart < (n.reported - n.expected).abs())
+                    {
+                        nearest = Some(gap);
+                    }
+                }
+            }
+        }
+        let tick = self.sent.last().map_or(0, |(t, _)| *t as usize);
+        nearest.map(|gap| StopReason::Deviation { tick, gap })
+    }
+}

@@ -1,0 +1,315 @@
+//! The stream's loop: a report in, one answer out, over EGM's UDP ([`UdpLink`]) or to
+//! lieplan's own simulated controller ([`SimLink`], the dry run), driving a [`Session`] and
+//! writing the [`Record`].
+//!
+//! UDP: lieplan listens (EGM's default port is 6510) and takes reports only from the first
+//! address it hears; datagrams from any other are ignored and counted, as are datagrams
+//! that are not an `EgmRobot` lieplan can use. Each report is answered with one `EgmSensor`
+//! (`seqno` lieplan's own, from 1, one more an answer; `tm` ms since the first answer).
+//! Before the first report lieplan waits as long as it takes (a stop asked for ends the wait);
+//! after it, a controller silent for `timeout_ms` ends the stream with
+//! [`StreamError::Silent`], naming the last tick it acknowledged: nothing can be commanded
+//! to a controller that does not listen, and EGM's own communication timeout holds the arm.
+
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use super::egm::{setpoint, EgmSensor, Feedback};
+use super::guards::Axes;
+use super::record::{Record, RecordRow};
+use super::session::{Outcome, Session, SessionError, Step, StopReason};
+use super::sim::SimController;
+
+/// Why a stream ended in error.
+#[derive(Debug, thiserror::Error)]
+pub enum StreamError {
+    /// The session refused (period, start, settle).
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    /// The controller went silent.
+    #[error(
+        "the controller went silent for {timeout_ms} ms{}: its own communication timeout holds the arm",
+        .last.map(|k| format!(" after acknowledging tick {}", crate::profile::number(k))).unwrap_or_else(|| " before any tick was commanded".to_string())
+    )]
+    Silent {
+        /// The last tick (run's time) acknowledged.
+        last: Option<f64>,
+        /// The silence allowed, ms.
+        timeout_ms: f64,
+    },
+    /// The socket or the record failed.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The error.
+        source: io::Error,
+    },
+}
+
+/// A controller lieplan answers: reports in, answers out.
+pub trait Link {
+    /// The next report, waiting at most `timeout` (`None`: none came).
+    ///
+    /// # Errors
+    /// The link failed.
+    fn receive(&mut self, timeout: Duration) -> io::Result<Option<Vec<u8>>>;
+    /// Sends an answer to the report last received.
+    ///
+    /// # Errors
+    /// The link failed.
+    fn send(&mut self, datagram: &[u8]) -> io::Result<()>;
+}
+
+/// EGM over UDP: the first address heard is the controller's.
+#[derive(Debug)]
+pub struct UdpLink {
+    socket: UdpSocket,
+    controller: Option<SocketAddr>,
+    buffer: Vec<u8>,
+    /// Datagrams from other addresses, ignored.
+    pub ignored: u64,
+}
+
+impl UdpLink {
+    /// Listens on `address`.
+    ///
+    /// # Errors
+    /// The address cannot be bound.
+    pub fn bind(address: SocketAddr) -> io::Result<UdpLink> {
+        Ok(UdpLink {
+            socket: UdpSocket::bind(address)?,
+            controller: None,
+            buffer: vec![0; 65_536],
+            ignored: 0,
+        })
+    }
+
+    /// The address bound (its port, when asked for port 0).
+    ///
+    /// # Errors
+    /// The socket cannot tell.
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+}
+
+impl Link for UdpLink {
+    fn receive(&mut self, timeout: Duration) -> io::Result<Option<Vec<u8>>> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            self.socket.set_read_timeout(Some(left))?;
+            match self.socket.recv_from(&mut self.buffer) {
+                Ok((n, from)) => {
+                    if *self.controller.get_or_insert(from) == from {
+                        return Ok(Some(self.buffer[..n].to_vec()));
+                    }
+                    self.ignored += 1;
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    return Ok(None)
+                }
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+
+    fn send(&mut self, datagram: &[u8]) -> io::Result<()> {
+        let to = self
+            .controller
+            .ok_or_else(|| io::Error::other("no controller heard yet"))?;
+        self.socket.send_to(datagram, to).map(drop)
+    }
+}
+
+/// The dry run: lieplan's simulated controller ([`SimController`]), in compressed time (it
+/// reports again as soon as it is answered).
+#[derive(Debug)]
+pub struct SimLink {
+    /// The controller.
+    pub sim: SimController,
+    answered: bool,
+}
+
+impl SimLink {
+    /// A link to `sim`.
+    pub fn new(sim: SimController) -> SimLink {
+        SimLink {
+            sim,
+            answered: true,
+        }
+    }
+}
+
+impl Link for SimLink {
+    fn receive(&mut self, _timeout: Duration) -> io::Result<Option<Vec<u8>>> {
+        if !self.answered {
+            self.sim.step(None);
+        }
+        self.answered = false;
+        Ok(Some(self.sim.message()))
+    }
+
+    fn send(&mut self, datagram: &[u8]) -> io::Result<()> {
+        use prost::Message;
+        let sensor = EgmSensor::decode(datagram).map_err(io::Error::other)?;
+        let planned = sensor.planned.unwrap_or_default();
+        let joints = planned.joints.map(|j| j.joints).unwrap_or_default();
+        let external = planned
+            .external_joints
+            .map(|j| j.joints)
+            .unwrap_or_default();
+        let joints_deg: [f64; 6] = joints
+            .as_slice()
+            .try_into()
+            .map_err(|_| io::Error::other("an answer without six joints"))?;
+        let mut ext = external.into_iter();
+        let at = self.sim.at;
+        self.sim.step(Some(Axes {
+            joints_deg,
+            track_mm: at.track_mm.and(ext.next()),
+            rotary_deg: at.rotary_deg.and(ext.next()),
+        }));
+        self.answered = true;
+        Ok(())
+    }
+}
+
+/// What a stream did besides its outcome.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tally {
+    /// Reports answered.
+    pub answered: u64,
+    /// Datagrams that were not a usable `EgmRobot` (ignored).
+    pub unreadable: u64,
+    /// Answers' latencies, ms: the largest.
+    pub max_latency_ms: f64,
+}
+
+/// Runs `session` over `link` until it ends; `stop` (set by a signal) asks for the stop ramp;
+/// each answer is written to `record`.
+///
+/// # Errors
+/// [`StreamError`]: the session refused, the controller went silent, the link or the record
+/// failed.
+pub fn run(
+    session: &mut Session,
+    link: &mut dyn Link,
+    mut record: Option<&mut Record>,
+    stop: &AtomicBool,
+    timeout_ms: f64,
+) -> Result<(Outcome, Tally), StreamError> {
+    let io_error = |what: &str| {
+        let what = what.to_string();
+        move |source| StreamError::Io { what, source }
+    };
+    let clock = Instant::now();
+    let mut first_answer: Option<Instant> = None;
+    let mut heard = false;
+    let mut seqno: u32 = 0;
+    let mut tally = Tally::default();
+    let silence = Duration::from_secs_f64(timeout_ms.max(0.0) / 1000.0);
+    let mut quiet_since = Instant::now();
+    loop {
+        if stop.load(Ordering::SeqCst) {
+            session.request_stop(StopReason::Interrupted);
+        }
+        // before the first report, wait in short slices so that a stop is seen
+        let wait = if heard {
+            silence.saturating_sub(quiet_since.elapsed())
+        } else {
+            Duration::from_millis(20)
+        };
+        let datagram = match link.receive(wait).map_err(io_error("receiving"))? {
+            Some(d) => d,
+            None if !heard => {
+                if stop.load(Ordering::SeqCst) {
+                    return Ok((
+                        Outcome::Stopped {
+                            reason: StopReason::Interrupted,
+                            tick: None,
+                            ramp: None,
+                        },
+                        tally,
+                    ));
+                }
+                continue;
+            }
+            None if quiet_since.elapsed() >= silence => {
+                return Err(StreamError::Silent {
+                    last: session.acknowledged(),
+                    timeout_ms,
+                })
+            }
+            None => continue,
+        };
+        let received = Instant::now();
+        let Ok(feedback) = Feedback::decode(&datagram) else {
+            tally.unreadable += 1;
+            continue;
+        };
+        heard = true;
+        quiet_since = received;
+        let now_s = received.duration_since(clock).as_secs_f64();
+        let answer = match session.answer(&feedback, now_s)? {
+            Step::End(outcome) => return Ok((outcome, tally)),
+            Step::Answer(a) => a,
+        };
+        seqno = seqno.wrapping_add(1);
+        let tm = first_answer.map_or(0, |t| t.elapsed().as_millis() as u32);
+        let external: Vec<f64> = answer
+            .command
+            .track_mm
+            .into_iter()
+            .chain(answer.command.rotary_deg)
+            .collect();
+        let bytes = setpoint(seqno, tm, &answer.command.joints_deg, &external);
+        link.send(&bytes)
+            .map_err(io_error("answering the controller"))?;
+        let sent = Instant::now();
+        let t0 = *first_answer.get_or_insert(sent);
+        let latency_ms = sent.duration_since(received).as_secs_f64() * 1000.0;
+        session.answered_after(latency_ms);
+        tally.answered += 1;
+        tally.max_latency_ms = tally.max_latency_ms.max(latency_ms);
+        if let Some(record) = record.as_deref_mut() {
+            let since = |t: Instant| {
+                if t >= t0 {
+                    t.duration_since(t0).as_secs_f64()
+                } else {
+                    -t0.duration_since(t).as_secs_f64()
+                }
+            };
+            let track = answer.command.track_mm.is_some();
+            let rotary = answer.command.rotary_deg.is_some();
+            let mut ext = feedback.external.iter().copied();
+            record
+                .write(&RecordRow {
+                    seq: feedback.seqno,
+                    t_recv_s: since(received),
+                    t_send_s: since(sent),
+                    k: answer.k,
+                    command: answer.command,
+                    reported: Axes {
+                        joints_deg: feedback.joints_deg,
+                        track_mm: if track { ext.next() } else { None },
+                        rotary_deg: if rotary { ext.next() } else { None },
+                    },
+                    latency_ms,
+                })
+                .map_err(io_error("writing the record"))?;
+        }
+    }
+}
