@@ -104,6 +104,9 @@ pub enum Outcome {
         tick: Option<usize>,
         /// Where the ramp rested (ticks), and how it was found.
         ramp: Option<StopRamp>,
+        /// The axis still apart from the held pose when the hold gave up after [`SETTLE_S`]
+        /// (a controller that deviated may never come back); `None`: settled.
+        unsettled: Option<AxisGap>,
     },
 }
 
@@ -125,12 +128,10 @@ pub enum SessionError {
         timeout_ms: f64,
     },
     /// The controller did not settle where the stream held it.
-    #[error("the controller did not settle within {SETTLE_S} s at the held pose: {gap}{}", .after.as_ref().map(|r| format!(" (after the stop: {r})")).unwrap_or_default())]
+    #[error("the controller did not settle within {SETTLE_S} s at the run's last tick: {gap}")]
     Settle {
         /// The first axis apart.
         gap: AxisGap,
-        /// The stop before the hold, if any.
-        after: Option<StopReason>,
     },
 }
 
@@ -242,6 +243,7 @@ impl Session {
                     reason,
                     tick: None,
                     ramp: None,
+                    unsettled: None,
                 }));
             }
             let Some(cycle_ms) = self.cycle.cycle_ms() else {
@@ -307,10 +309,15 @@ impl Session {
                 match first_gap(&reported, &Axes::from(&held), self.guards.start_tolerance) {
                     None => return Ok(Step::End(self.outcome())),
                     Some(gap) if now_s - since > SETTLE_S => {
-                        return Err(SessionError::Settle {
-                            gap,
-                            after: self.stop.as_ref().map(|s| s.0.clone()),
-                        })
+                        return match self.stop.take() {
+                            Some((reason, tick, ramp)) => Ok(Step::End(Outcome::Stopped {
+                                reason,
+                                tick,
+                                ramp,
+                                unsettled: Some(gap),
+                            })),
+                            None => Err(SessionError::Settle { gap }),
+                        };
                     }
                     Some(_) => (tau, held),
                 }
@@ -385,7 +392,12 @@ impl Session {
             None => Outcome::Done {
                 ticks: self.ramps.len(),
             },
-            Some((reason, tick, ramp)) => Outcome::Stopped { reason, tick, ramp },
+            Some((reason, tick, ramp)) => Outcome::Stopped {
+                reason,
+                tick,
+                ramp,
+                unsettled: None,
+            },
         }
     }
 

@@ -241,6 +241,7 @@ pub fn run(
                             reason: StopReason::Interrupted,
                             tick: None,
                             ramp: None,
+                            unsettled: None,
                         },
                         tally,
                     ));

@@ -151,9 +151,23 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
             );
             Ok(0)
         }
-        Ok((Outcome::Stopped { reason, tick, ramp }, _)) => {
+        Ok((
+            Outcome::Stopped {
+                reason,
+                tick,
+                ramp,
+                unsettled,
+            },
+            _,
+        )) => {
             let rest = ramp.as_ref().zip(tick).map(|(r, k)| r.rest(k));
-            let how = describe(tick, ramp.as_ref().map(|r| r.kind), rest);
+            let mut how = describe(tick, ramp.as_ref().map(|r| r.kind), rest);
+            if let Some(gap) = unsettled {
+                how.push_str(&format!(
+                    "; the controller did not settle there within {} s: {gap}",
+                    lieplan::stream::session::SETTLE_S
+                ));
+            }
             let code = if reason == StopReason::Interrupted {
                 130
             } else {

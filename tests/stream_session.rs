@@ -1,0 +1,427 @@
+//! The streamer's session driven through the library against lieplan's simulated controller
+//! (`Streamer::simulated`, compressed time) and links that misbehave on purpose: a whole plan
+//! and a whole linked scan streamed tick by tick; each guard made to fire (a start 1° off, a
+//! period not the cycle, late answers, a seqno gap, a deviation, a stop asked for, a silent
+//! controller), each stop ending in a ramp that keeps the folder's limits and rests.
+
+mod common;
+
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
+use std::time::Duration;
+
+use prost::Message;
+
+use lieplan::stream::egm::{EgmRobot, EgmSensor};
+use lieplan::stream::ramp::RunLimits;
+use lieplan::stream::session::{Guards, Outcome, SessionError, StopReason};
+use lieplan::stream::udp::{Link, StreamError};
+use lieplan::stream::Streamer;
+use lieplan::RunFolder;
+
+fn planned(name: &str, args: &[&str]) -> PathBuf {
+    let out = common::scratch(name, common::Scratch::Absent);
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--out", out.to_str().expect("utf-8")]);
+    common::lieplan_ok(&all);
+    out
+}
+
+/// examples/blade-section planned (1 ms) and examples/blade-wrap scanned (4 ms), once.
+fn plan_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        planned(
+            "stream_session_plan",
+            &["plan", "examples/blade-section/blade-section.toml"],
+        )
+    })
+}
+
+fn scan_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        planned(
+            "stream_session_scan",
+            &["scan", "examples/blade-wrap/blade-wrap.toml"],
+        )
+    })
+}
+
+/// Guards that only the test's own misbehaviour trips: no latency bound (the test machine's
+/// load is no guard's business here).
+fn relaxed() -> Guards {
+    Guards {
+        max_latency_ms: Some(1e9),
+        ..Guards::default()
+    }
+}
+
+/// A link that records every answer's planned joints (deg) and externals, and lets a test
+/// change the reports (`edit`, given the report's index) or go silent.
+struct Spy<L: Link> {
+    inner: L,
+    reports: usize,
+    answers: Vec<(Vec<f64>, Vec<f64>)>,
+    edit: Box<dyn FnMut(usize, &mut EgmRobot)>,
+    silent_after: Option<usize>,
+    slow_answer: Option<usize>,
+    stop_after: Option<(usize, &'static AtomicBool)>,
+}
+
+impl<L: Link> Spy<L> {
+    fn new(inner: L) -> Spy<L> {
+        Spy {
+            inner,
+            reports: 0,
+            answers: Vec::new(),
+            edit: Box::new(|_, _| {}),
+            silent_after: None,
+            slow_answer: None,
+            stop_after: None,
+        }
+    }
+}
+
+impl<L: Link> Link for Spy<L> {
+    fn receive(&mut self, timeout: Duration) -> io::Result<Option<Vec<u8>>> {
+        if self.silent_after.is_some_and(|n| self.reports >= n) {
+            std::thread::sleep(timeout);
+            return Ok(None);
+        }
+        if let Some((n, flag)) = self.stop_after {
+            if self.reports >= n {
+                flag.store(true, Ordering::SeqCst);
+            }
+        }
+        let Some(bytes) = self.inner.receive(timeout)? else {
+            return Ok(None);
+        };
+        let mut robot = EgmRobot::decode(bytes.as_slice()).expect("the sim's message");
+        (self.edit)(self.reports, &mut robot);
+        self.reports += 1;
+        Ok(Some(robot.encode_to_vec()))
+    }
+
+    fn send(&mut self, datagram: &[u8]) -> io::Result<()> {
+        let sensor = EgmSensor::decode(datagram).expect("an EgmSensor");
+        let planned = sensor.planned.clone().expect("planned");
+        if self.slow_answer == Some(self.answers.len()) {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        self.answers.push((
+            planned.joints.map(|j| j.joints).unwrap_or_default(),
+            planned
+                .external_joints
+                .map(|j| j.joints)
+                .unwrap_or_default(),
+        ));
+        self.inner.send(datagram)
+    }
+}
+
+fn open(dir: &Path) -> Streamer {
+    Streamer::open(dir).expect("a whole run")
+}
+
+/// Asserts that the answers from `from` on keep the folder's limits (joints, track, rotary;
+/// backward differences at the period, the slack of the run's own checks) and end held.
+fn assert_ramp_keeps_limits(dir: &Path, answers: &[(Vec<f64>, Vec<f64>)], from: usize) {
+    let folder = RunFolder::open(dir).expect("run");
+    let limits = RunLimits::of_folder(&folder).expect("limits");
+    let dt = folder.period_s();
+    let from = from.saturating_sub(3);
+    // the stream holds its last answer after the end: two more of it
+    let held = answers.last().expect("answers");
+    let series = |f: &dyn Fn(&(Vec<f64>, Vec<f64>)) -> f64| -> Vec<f64> {
+        answers[from..].iter().chain([held, held]).map(f).collect()
+    };
+    let mut axes: Vec<(String, Vec<f64>, lieplan::stream::ramp::Rates)> = (0..6)
+        .map(|j| (format!("J{}", j + 1), series(&|a| a.0[j]), limits.joints[j]))
+        .collect();
+    if !answers[from].1.is_empty() {
+        axes.push(("track".into(), series(&|a| a.1[0]), limits.track));
+        axes.push(("rotary".into(), series(&|a| a.1[1]), limits.rotary));
+    }
+    for (name, v, rates) in axes {
+        let eps = f64::EPSILON * v.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+        for i in 2..v.len() {
+            let d1 = (v[i] - v[i - 1]) / dt;
+            let d2 = (v[i] - 2.0 * v[i - 1] + v[i - 2]) / (dt * dt);
+            if let Some(l) = rates.velocity {
+                assert!(
+                    d1.abs() <= l * (1.0 + 2e-9) + 4.0 * eps / dt,
+                    "{name} speed {d1} > {l} at answer {}",
+                    from + i
+                );
+            }
+            if let Some(l) = rates.acceleration {
+                assert!(
+                    d2.abs() <= l * (1.0 + 2e-9) + 8.0 * eps / (dt * dt),
+                    "{name} acceleration {d2} > {l} at answer {}",
+                    from + i
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_whole_plan_and_a_whole_scan_stream_every_tick_once_in_order() {
+    for dir in [plan_dir(), scan_dir()] {
+        let streamer = open(dir);
+        let mut link = Spy::new(streamer.simulated());
+        let stop = AtomicBool::new(false);
+        let (outcome, tally) = streamer
+            .stream(&mut link, relaxed(), None, &stop)
+            .expect("streams");
+        let ticks = &streamer.setpoints().ticks;
+        assert_eq!(outcome, Outcome::Done { ticks: ticks.len() });
+        assert_eq!(tally.answered as usize, link.answers.len());
+        let at = |k: usize| -> (Vec<f64>, Vec<f64>) {
+            let s = &ticks[k];
+            (
+                s.joints_deg.to_vec(),
+                s.track_mm.into_iter().chain(s.rotary_deg).collect(),
+            )
+        };
+        // the ticks appear as one contiguous run, in order, each exactly once beyond the
+        // echoes before (all equal to tick 0) and the hold after (all equal to the last)
+        let start = link
+            .answers
+            .iter()
+            .position(|a| *a != at(0))
+            .expect("motion")
+            - 1;
+        for k in 0..ticks.len() {
+            assert_eq!(
+                link.answers[start + k],
+                at(k),
+                "tick {k} of {}",
+                dir.display()
+            );
+        }
+        assert!(link.answers[start + ticks.len()..]
+            .iter()
+            .all(|a| *a == at(ticks.len() - 1)));
+        assert!(
+            start >= 8,
+            "the cycle is read from 9 reports before anything moves"
+        );
+    }
+}
+
+#[test]
+fn a_controller_one_degree_off_never_moves_and_the_start_guard_names_j2() {
+    let streamer = open(scan_dir());
+    let mut sim = streamer.simulated();
+    sim.sim.at.joints_deg[1] += 1.0;
+    let mut link = Spy::new(sim);
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 30.0,
+        ..relaxed()
+    };
+    match streamer.stream(&mut link, guards, None, &stop) {
+        Err(StreamError::Session(SessionError::Start { gap, .. })) => {
+            assert_eq!(gap.axis, "J2");
+            assert!(((gap.reported - gap.expected).abs() - 1.0).abs() < 1e-9);
+        }
+        other => panic!("not refused at the start: {other:?}"),
+    }
+    // every answer held the robot where it reported itself: 1° off tick 0 on J2
+    let tick0 = streamer.setpoints().ticks[0].joints_deg[1];
+    assert!(!link.answers.is_empty());
+    assert!(link
+        .answers
+        .iter()
+        .all(|a| (a.0[1] - (tick0 + 1.0)).abs() < 1e-9));
+}
+
+#[test]
+fn a_run_planned_at_another_period_is_refused_naming_both() {
+    // the plan is at 1 ms; a controller reporting every 4 ms
+    let streamer = open(plan_dir());
+    let mut sim = streamer.simulated();
+    sim.sim.cycle_ms = 4;
+    let mut link = Spy::new(sim);
+    let stop = AtomicBool::new(false);
+    let e = streamer
+        .stream(&mut link, relaxed(), None, &stop)
+        .expect_err("refused");
+    let text = e.to_string();
+    assert!(
+        text.contains("period_s = 0.001") && text.contains("4 ms"),
+        "{text}"
+    );
+    assert!(link
+        .answers
+        .iter()
+        .all(|a| a.0 == streamer.setpoints().ticks[0].joints_deg.to_vec()));
+}
+
+fn stopped(outcome: Outcome) -> (StopReason, usize) {
+    match outcome {
+        Outcome::Stopped {
+            reason,
+            tick: Some(tick),
+            ramp: Some(_),
+            unsettled: None,
+        } => (reason, tick),
+        other => panic!("not stopped with a ramp: {other:?}"),
+    }
+}
+
+#[test]
+fn a_late_answer_stops_the_stream_with_a_ramp() {
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    // answer 4000 is sent 50 ms after its report arrived, past a bound of 20 ms (--max-late 0)
+    link.slow_answer = Some(4000);
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        max_latency_ms: Some(20.0),
+        ..relaxed()
+    };
+    let (outcome, _) = streamer
+        .stream(&mut link, guards, None, &stop)
+        .expect("stops");
+    let (reason, tick) = stopped(outcome);
+    match reason {
+        StopReason::Late(l) => assert_eq!((l.late, l.missed), (1, 0)),
+        other => panic!("{other:?}"),
+    }
+    assert!((3980..4000).contains(&tick), "tick {tick}");
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, 3990);
+}
+
+#[test]
+fn every_answer_later_than_its_bound_stops_the_stream_at_once() {
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    let stop = AtomicBool::new(false);
+    // every answer is later than 0 ms: the first of motion stops it (--max-late 0)
+    let guards = Guards {
+        max_latency_ms: Some(0.0),
+        ..relaxed()
+    };
+    let (outcome, _) = streamer
+        .stream(&mut link, guards, None, &stop)
+        .expect("stops");
+    let (reason, tick) = stopped(outcome);
+    assert!(matches!(reason, StopReason::Late(_)), "{reason:?}");
+    assert!(tick < 5, "stopped at once, at tick {tick}");
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, 0);
+}
+
+#[test]
+fn a_seqno_gap_is_a_missed_cycle_that_stops_the_stream() {
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    link.edit = Box::new(|i, robot| {
+        if i >= 3000 {
+            let h = robot.header.as_mut().expect("header");
+            h.seqno = h.seqno.map(|s| s + 5);
+        }
+    });
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), None, &stop)
+        .expect("stops");
+    let (reason, tick) = stopped(outcome);
+    match reason {
+        StopReason::Late(l) => assert_eq!((l.late, l.missed), (0, 5)),
+        other => panic!("{other:?}"),
+    }
+    assert!((2980..3000).contains(&tick), "tick {tick}");
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, 2990);
+}
+
+#[test]
+fn a_deviation_stops_the_stream_naming_tick_and_axis() {
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    link.edit = Box::new(|i, robot| {
+        if i >= 5000 {
+            let j = robot
+                .feed_back
+                .as_mut()
+                .and_then(|f| f.joints.as_mut())
+                .expect("joints");
+            j.joints[2] += 10.0;
+        }
+    });
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), None, &stop)
+        .expect("stops");
+    // the controller stays 10° off: the hold gives up, naming J3
+    let Outcome::Stopped {
+        reason,
+        tick: Some(tick),
+        ramp: Some(_),
+        unsettled: Some(gap),
+    } = outcome
+    else {
+        panic!("not stopped with a ramp: {outcome:?}");
+    };
+    assert_eq!(gap.axis, "J3");
+    match &reason {
+        StopReason::Deviation { tick: at, gap } => {
+            assert_eq!(gap.axis, "J3");
+            assert_eq!(*at, tick);
+            assert!((4990..5000).contains(at), "tick {at}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(reason.to_string().contains("J3"));
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, 4990);
+}
+
+#[test]
+fn a_stop_asked_for_ends_in_the_ramp_and_a_normal_run_trips_no_guard() {
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    link.stop_after = Some((20_000, &STOP));
+    // the defaults but the latency bound: a normal run on the sim (its 10 ms lag after two
+    // cycles' dead time) trips no deviation bound before the stop
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), None, &STOP)
+        .expect("stops");
+    let (reason, tick) = stopped(outcome);
+    assert_eq!(reason, StopReason::Interrupted);
+    assert!((19_980..20_000).contains(&tick), "tick {tick}");
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, 19_990);
+}
+
+#[test]
+fn a_silent_controller_ends_the_stream_naming_the_last_tick_it_acknowledged() {
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    link.silent_after = Some(1000);
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 20.0,
+        ..relaxed()
+    };
+    match streamer.stream(&mut link, guards, None, &stop) {
+        Err(e @ StreamError::Silent { last: Some(k), .. }) => {
+            // report 999 acknowledged the answer to report 998
+            let start = link
+                .answers
+                .iter()
+                .position(|a| a.0 != streamer.setpoints().ticks[0].joints_deg.to_vec())
+                .expect("moved")
+                - 1;
+            assert_eq!(k, (998 - start) as f64);
+            assert!(
+                e.to_string().contains(&format!("tick {}", 998 - start)),
+                "{e}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
