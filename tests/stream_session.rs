@@ -59,13 +59,19 @@ fn relaxed() -> Guards {
     }
 }
 
+/// An answer's planned joints (deg) and external joints (mm, deg).
+type Answered = (Vec<f64>, Vec<f64>);
+
+/// How a test edits the reports: given the report's index.
+type Edit = Box<dyn FnMut(usize, &mut EgmRobot)>;
+
 /// A link that records every answer's planned joints (deg) and externals, and lets a test
 /// change the reports (`edit`, given the report's index) or go silent.
 struct Spy<L: Link> {
     inner: L,
     reports: usize,
-    answers: Vec<(Vec<f64>, Vec<f64>)>,
-    edit: Box<dyn FnMut(usize, &mut EgmRobot)>,
+    answers: Vec<Answered>,
+    edit: Edit,
     silent_after: Option<usize>,
     slow_answer: Option<usize>,
     stop_after: Option<(usize, &'static AtomicBool)>,
@@ -128,14 +134,14 @@ fn open(dir: &Path) -> Streamer {
 
 /// Asserts that the answers from `from` on keep the folder's limits (joints, track, rotary;
 /// backward differences at the period, the slack of the run's own checks) and end held.
-fn assert_ramp_keeps_limits(dir: &Path, answers: &[(Vec<f64>, Vec<f64>)], from: usize) {
+fn assert_ramp_keeps_limits(dir: &Path, answers: &[Answered], from: usize) {
     let folder = RunFolder::open(dir).expect("run");
     let limits = RunLimits::of_folder(&folder).expect("limits");
     let dt = folder.period_s();
     let from = from.saturating_sub(3);
     // the stream holds its last answer after the end: two more of it
     let held = answers.last().expect("answers");
-    let series = |f: &dyn Fn(&(Vec<f64>, Vec<f64>)) -> f64| -> Vec<f64> {
+    let series = |f: &dyn Fn(&Answered) -> f64| -> Vec<f64> {
         answers[from..].iter().chain([held, held]).map(f).collect()
     };
     let mut axes: Vec<(String, Vec<f64>, lieplan::stream::ramp::Rates)> = (0..6)
