@@ -392,6 +392,25 @@ pub enum EgmError {
     NotFinite,
 }
 
+/// Whether a run's joints are the EGM controller's own, by its robot model (`robot.model`
+/// in `summary.json`): an ABB preset's (`irb…`, `abb_…`) are (ROS-Industrial's ABB
+/// conventions, the controller's axes, zero and sign); another maker's preset is not; a URDF's
+/// or an `opw` model's are what the user made them (docs/stream.md says how to check).
+///
+/// # Errors
+/// The model is another maker's preset: its message names the model.
+pub fn joint_convention(model: &str) -> Result<(), String> {
+    let abb = model.starts_with("irb") || model.starts_with("abb_");
+    if crate::robot::presets::preset(model).is_some() && !abb {
+        return Err(format!(
+            "robot.model = {model:?} is not an ABB arm: EGM streams ABB joints, and this preset's \
+             joints are not an ABB controller's (plan with an ABB preset, a URDF or an opw model \
+             whose joints are the controller's)"
+        ));
+    }
+    Ok(())
+}
+
 /// What lieplan reads of an [`EgmRobot`]: its sequence number and time stamp, the robot's six
 /// measured joints (deg) and its external joints (deg or mm, as many as the controller sends).
 #[derive(Debug, Clone, PartialEq)]
@@ -469,6 +488,22 @@ pub fn setpoint(seqno: u32, tm_ms: u32, joints_deg: &[f64; 6], external: &[f64])
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_abb_presets_urdfs_and_opw_models_are_streamed_through_egm() {
+        for ok in ["irb2400_10", "abb_1600", "irb120_3_58", "urdf", "opw"] {
+            assert_eq!(joint_convention(ok), Ok(()), "{ok}");
+        }
+        for other in [
+            "fanuc_m10ia",
+            "kuka_kr6_r900_2",
+            "staubli_tx40",
+            "igus_rebel",
+        ] {
+            let e = joint_convention(other).expect_err(other);
+            assert!(e.contains(other) && e.contains("not an ABB arm"), "{e}");
+        }
+    }
 
     #[test]
     fn a_setpoint_reads_back_as_sent() {

@@ -40,8 +40,26 @@ struct Summary {
 
 #[derive(Deserialize)]
 struct SummaryRobot {
+    model: String,
     max_joint_velocity_deg_s: [f64; 6],
     max_joint_acceleration_deg_s2: Option<[f64; 6]>,
+}
+
+/// The robot model of the run in `folder` (`summary.json`'s `robot.model`: a preset's name,
+/// `opw` or `urdf`), or `None` without a robot.
+///
+/// # Errors
+/// [`LimitsError`]: `summary.json` cannot be read or does not say.
+pub fn robot_model(folder: &RunFolder) -> Result<Option<String>, LimitsError> {
+    let name = folder.path().join("summary.json").display().to_string();
+    let summary: Summary =
+        serde_json::from_str(&folder.read_text("summary.json")?).map_err(|e| {
+            LimitsError::File {
+                file: name,
+                message: format!("no robot model lieplan can read: {e}"),
+            }
+        })?;
+    Ok(summary.robot.map(|r| r.model))
 }
 
 impl RunLimits {

@@ -33,6 +33,7 @@ pub enum StreamerError {
 /// A run ready to stream.
 #[derive(Debug, Clone)]
 pub struct Streamer {
+    model: Option<String>,
     setpoints: Setpoints,
     ramps: Ramps,
 }
@@ -52,13 +53,24 @@ impl Streamer {
         let folder = RunFolder::open(dir)?;
         let setpoints = Setpoints::of_folder(&folder)?;
         let limits = RunLimits::of_folder(&folder)?;
-        Ok(Streamer::new(setpoints, &limits))
+        let mut streamer = Streamer::new(setpoints, &limits);
+        streamer.model = super::limits::robot_model(&folder)?;
+        Ok(streamer)
+    }
+
+    /// The run's robot model (`robot.model`), when read from a folder.
+    pub fn model(&self) -> Option<&str> {
+        self.model.as_deref()
     }
 
     /// `setpoints` under `limits` (a run in memory).
     pub fn new(setpoints: Setpoints, limits: &RunLimits) -> Streamer {
         let ramps = Ramps::new(&setpoints, limits);
-        Streamer { setpoints, ramps }
+        Streamer {
+            model: None,
+            setpoints,
+            ramps,
+        }
     }
 
     /// The setpoints.

@@ -96,6 +96,10 @@ fn describe(ramp_from: Option<usize>, kind: Option<RampKind>, rest: Option<f64>)
 pub fn run(args: &StreamArgs) -> Result<i32, String> {
     let Controller::Egm = args.controller;
     let streamer = Streamer::open(&args.dir).map_err(|e| e.to_string())?;
+    if let Some(model) = streamer.model() {
+        lieplan::stream::egm::joint_convention(model)
+            .map_err(|e| format!("{}: {e}", args.dir.join("summary.json").display()))?;
+    }
     let guards = Guards {
         start_tolerance: Bounds {
             deg: args.start_tolerance_deg,
