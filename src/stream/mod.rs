@@ -1,14 +1,12 @@
-//! The controllers a plan is streamed to, one protocol a file: [`egm`], ABB's Externally
-//! Guided Motion (joint mode), its messages and what lieplan reads and writes of them; and
-//! what is streamed, [`setpoints`]: every tick's joints and axes read from a folder of one
-//! whole run (`RunFolder`), refused when its verdict is FAIL; and [`guards`], the tests of
-//! what the controller reports against the run (start, cycle, lateness, deviation); and
-//! [`sim`], lieplan's own simulated controller for a rehearsal (a first-order lag after a dead
-//! time, speaking EGM).
-//!
-//! The streamer itself (a folder's ticks sent at the controller's cycle over UDP, with its
-//! guards and its stop ramp) is not written yet; it is to be built on these. A protocol here
-//! is a typed message layer with no socket.
+//! Streaming a run to a controller (`lieplan stream`, docs/stream.md), one concept a file:
+//! [`egm`], ABB's Externally Guided Motion (joint mode), its messages; [`setpoints`], every
+//! tick's joints and axes read from a folder of one whole run, refused when its verdict is
+//! FAIL; [`limits`], the rate limits the run was planned under, read back from the folder;
+//! [`ramp`], the stop ramp that brings the arm to rest within them; [`guards`], the tests of
+//! what the controller reports (start, cycle, lateness, deviation); [`session`], a stream's
+//! course one report at a time, with no socket; [`udp`], the loop over EGM's UDP or the
+//! simulated controller; [`record`], one CSV row an answer; [`sim`], lieplan's own simulated
+//! controller for a rehearsal; [`streamer`], a folder ready to stream.
 
 pub mod egm;
 pub mod guards;

@@ -14,7 +14,7 @@
 //! A candidate ramp is accepted only when its own ticks, differenced as lieplan checks a run's
 //! ticks (backward differences at the period, the three ticks commanded before it included,
 //! its rest held three more), keep every limit within the slack of
-//! [`crate::scan::checks::RATE_SLACK_REL`] and the round-off of differencing. The search:
+//! `RATE_SLACK_REL` (2·10⁻⁹, the run's own checks') and the round-off of differencing. The search:
 //! T from the shortest the speeds allow (1.875·v/a and √(5.774·v/j), the quintic's peaks) up
 //! by 25 % a step, twenty-four steps; first from the tick commanded, then after following
 //! the run 1, 2, 4, … ticks more (a run decelerating at its limit leaves no room to
