@@ -110,6 +110,46 @@ pub enum Outcome {
     },
 }
 
+impl Outcome {
+    /// The outcome in one line: the ticks streamed, or why the stream stopped and where its
+    /// stop ramp rested (`lieplan stream` prints it).
+    pub fn message(&self) -> String {
+        let number = crate::profile::number;
+        match self {
+            Outcome::Done { ticks } => format!("streamed {ticks} ticks"),
+            Outcome::Stopped {
+                reason,
+                tick,
+                ramp,
+                unsettled,
+            } => {
+                let from = tick.map_or(String::new(), |k| format!(" from tick {k}"));
+                let how = match (ramp, tick) {
+                    (Some(r), Some(k)) => match r.kind {
+                        super::ramp::RampKind::AtRest => format!("the run stood still{from}"),
+                        super::ramp::RampKind::Scaled {
+                            after_ticks,
+                            duration_s,
+                        } => format!(
+                            "the stop ramp{from} ({after_ticks} tick(s) as planned, then {} s re-timed) rested at tick {}",
+                            number(duration_s),
+                            number(r.rest(*k))
+                        ),
+                        super::ramp::RampKind::RunToRest { rest } => {
+                            format!("the stop ramp{from} followed the run to its rest at tick {rest}")
+                        }
+                    },
+                    _ => "nothing had moved".to_string(),
+                };
+                let settled = unsettled.as_ref().map_or(String::new(), |gap| {
+                    format!("; the controller did not settle there within {SETTLE_S} s: {gap}")
+                });
+                format!("the stream stopped: {reason}; {how}{settled}")
+            }
+        }
+    }
+}
+
 /// Why a stream failed without a stop ramp.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SessionError {

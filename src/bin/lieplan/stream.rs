@@ -8,7 +8,6 @@ use std::sync::Arc;
 use clap::{Args, ValueEnum};
 
 use lieplan::stream::guards::Bounds;
-use lieplan::stream::ramp::RampKind;
 use lieplan::stream::record::Record;
 use lieplan::stream::session::{Guards, Outcome, StopReason};
 use lieplan::stream::udp::UdpLink;
@@ -76,22 +75,6 @@ fn address(text: &str) -> Result<SocketAddr, String> {
         .ok_or_else(|| format!("--listen {text:?}: no address"))
 }
 
-fn describe(ramp_from: Option<usize>, kind: Option<RampKind>, rest: Option<f64>) -> String {
-    let from = ramp_from.map_or(String::new(), |k| format!(" from tick {k}"));
-    match (kind, rest) {
-        (Some(RampKind::AtRest), _) => format!("; the run stood still{from}"),
-        (Some(RampKind::Scaled { after_ticks, duration_s }), Some(rest)) => format!(
-            "; the stop ramp{from} ({after_ticks} tick(s) as planned, then {} s re-timed) rested at tick {}",
-            lieplan::profile::number(duration_s),
-            lieplan::profile::number(rest)
-        ),
-        (Some(RampKind::RunToRest { rest }), _) => {
-            format!("; the stop ramp{from} followed the run to its rest at tick {rest}")
-        }
-        _ => "; nothing had moved".to_string(),
-    }
-}
-
 /// Runs `lieplan stream`; the exit status.
 pub fn run(args: &StreamArgs) -> Result<i32, String> {
     let Controller::Egm = args.controller;
@@ -148,39 +131,23 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
     match result {
         Ok((Outcome::Done { ticks }, tally)) => {
             println!(
-                "streamed {ticks} ticks in {} answers (largest latency {} ms){}",
+                "{} in {} answers (largest latency {} ms){}",
+                Outcome::Done { ticks }.message(),
                 tally.answered,
                 lieplan::profile::number(tally.max_latency_ms),
                 record_note(&args.record)
             );
             Ok(0)
         }
-        Ok((
-            Outcome::Stopped {
-                reason,
-                tick,
-                ramp,
-                unsettled,
-            },
-            _,
-        )) => {
-            let rest = ramp.as_ref().zip(tick).map(|(r, k)| r.rest(k));
-            let mut how = describe(tick, ramp.as_ref().map(|r| r.kind), rest);
-            if let Some(gap) = unsettled {
-                how.push_str(&format!(
-                    "; the controller did not settle there within {} s: {gap}",
-                    lieplan::stream::session::SETTLE_S
-                ));
-            }
-            let code = if reason == StopReason::Interrupted {
-                130
-            } else {
-                1
+        Ok((outcome @ Outcome::Stopped { .. }, _)) => {
+            let code = match &outcome {
+                Outcome::Stopped {
+                    reason: StopReason::Interrupted,
+                    ..
+                } => 130,
+                _ => 1,
             };
-            eprintln!(
-                "error: the stream stopped: {reason}{how}{}",
-                record_note(&args.record)
-            );
+            eprintln!("error: {}{}", outcome.message(), record_note(&args.record));
             Ok(code)
         }
         Err(e) => Err(format!("{}: {e}", args.dir.display())),
