@@ -161,6 +161,8 @@ def main():
         f"{len(sent)} messages in {wall:.1f} s ({a.cycle_ms} ms cycle), {len(received)} answered, "
         f"{len(rows)} rows recorded, load {a.load} spinning process(es) on {os.cpu_count()} CPU(s)"
     )
+    load1, load5, _ = os.getloadavg()
+    print(f"load average {load1:.2f} (1 min), {load5:.2f} (5 min) at the end")
     print(f"lieplan exit {status}: {stderr_lines[-1] if stderr_lines else ''}")
     print(summary("lieplan", own, a.cycle_ms))
     print(summary("loopback", loopback, a.cycle_ms))
