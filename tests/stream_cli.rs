@@ -349,12 +349,12 @@ impl Streamed {
     }
 }
 
-/// The contract's form of a refusal or a stop: its one line starts with `lieplan: ` (checked
-/// last in each test, after what the line says).
-fn assert_lieplan_prefix(line: &str) {
+/// The CLI's form of a refusal or a stop: its one line starts with `error: `, as every
+/// command's refusal does (checked last in each test, after what the line says).
+fn assert_error_prefix(line: &str) {
     assert!(
-        line.starts_with("lieplan: "),
-        "the one stderr line starts with \"lieplan: \": {line:?}"
+        line.starts_with("error: "),
+        "the one stderr line starts with \"error: \": {line:?}"
     );
 }
 
@@ -993,7 +993,7 @@ fn a_controller_one_degree_off_on_j2_never_moves_and_lieplan_names_j2_and_both_v
             "{line}: names {v}"
         );
     }
-    assert_lieplan_prefix(line);
+    assert_error_prefix(line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1028,7 +1028,7 @@ fn a_missed_cycle_with_max_late_0_stops_the_plan_with_a_ramp_that_keeps_the_limi
     );
     let line = s.error_line();
     assert!(line.contains("missed"), "{line}");
-    assert_lieplan_prefix(line);
+    assert_error_prefix(line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1065,7 +1065,7 @@ fn late_answers_past_max_late_stop_the_plan_with_a_ramp() {
     assert!(s.rows.iter().all(|r| r.latency_ms > 1e-6));
     let line = s.error_line();
     assert!(line.contains("late"), "{line}");
-    assert_lieplan_prefix(line);
+    assert_error_prefix(line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1126,7 +1126,7 @@ fn a_deviation_on_j3_stops_the_scan_naming_the_tick_and_the_axis_with_a_ramp() {
         tick <= commanded && tick + 20 >= commanded,
         "{line}: tick {tick}, the deviation came back on tick {commanded}'s answer"
     );
-    assert_lieplan_prefix(line);
+    assert_error_prefix(line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1201,7 +1201,7 @@ fn a_silent_controller_ends_the_stream_with_exit_1_naming_the_last_tick() {
         tick == last || tick + 1 == last,
         "{line}: tick {tick}, the last sent {last}"
     );
-    assert_lieplan_prefix(line);
+    assert_error_prefix(line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1282,8 +1282,8 @@ fn a_fail_run_and_a_folder_that_is_not_one_whole_run_are_refused_before_any_answ
     fs::write(broken.join("joints.csv"), table).unwrap();
     let broken_line = check_refused_before_any_answer(&py, &work, &broken);
     assert!(broken_line.contains("joints.csv"), "{broken_line}");
-    assert_lieplan_prefix(&fail_line);
-    assert_lieplan_prefix(&broken_line);
+    assert_error_prefix(&fail_line);
+    assert_error_prefix(&broken_line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1317,7 +1317,7 @@ fn a_plan_at_1_ms_is_refused_against_a_4_ms_controller_naming_both() {
         line.contains("0.001") && line.contains("4 ms"),
         "names both: {line}"
     );
-    assert_lieplan_prefix(line);
+    assert_error_prefix(line);
     fs::remove_dir_all(&work).unwrap();
 }
 
@@ -1334,14 +1334,9 @@ fn the_dry_run_streams_the_whole_plan_to_lieplans_own_simulated_controller() {
         Command::new(env!("CARGO_BIN_EXE_lieplan"))
             .arg("stream")
             .arg(&folder)
-            // as every stream here: a stall of the shared machine is not what is tested
-            .args([
-                "--controller",
-                "egm",
-                "--dry-run",
-                "--max-latency-ms",
-                "250",
-            ])
+            // no latency bound: a dry run has none unless asked (its controller is in-process,
+            // in compressed time), so the shared machine's stalls cannot stop it
+            .args(["--controller", "egm", "--dry-run"])
             .arg("--record")
             .arg(&record)
             .stdin(Stdio::null())

@@ -51,7 +51,8 @@ pub struct StreamArgs {
     /// How close the reported track must be to tick 0 to start, mm.
     #[arg(long, default_value_t = 0.1, value_parser = non_negative)]
     pub start_tolerance_mm: f64,
-    /// An answer later than this is late, ms (default: half the controller's cycle).
+    /// An answer later than this is late, ms (default: half the controller's cycle; with
+    /// --dry-run, no bound).
     #[arg(long, value_parser = non_negative)]
     pub max_latency_ms: Option<f64>,
     /// Late answers and missed cycles allowed before the stream stops.
@@ -89,7 +90,11 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
             mm: args.start_tolerance_mm,
         },
         timeout_ms: args.timeout_ms,
-        max_latency_ms: args.max_latency_ms,
+        // a dry run is in compressed time, its controller in this process: its answers'
+        // latency is the machine's load, not a cell's; bounded only when asked
+        max_latency_ms: args
+            .max_latency_ms
+            .or(args.dry_run.then_some(f64::INFINITY)),
         max_late: args.max_late,
         max_deviation: Bounds {
             deg: args.max_deviation_deg,
