@@ -6,6 +6,8 @@ numpy in, numpy out (float64), computed by the Rust library with the GIL release
 - ``lieplan.profile(...)``: the quantised trapezoid (eqs. 16-21 of the paper).
 - ``lieplan.plan(config)``, ``lieplan.scan(config)``, ``lieplan.demo()``: what the CLI's
   ``lieplan plan``, ``lieplan scan`` and ``lieplan demo`` compute, as arrays.
+- ``lieplan.Streamer(dir)``: a planned folder streamed to a controller, as
+  ``lieplan stream`` does (ABB EGM, or a dry run against lieplan's simulated controller).
 
 Every refusal raises :class:`lieplan.Error` (a ``ValueError``) with the CLI's message.
 Units: mm, s, rad, unless a name says ``_deg``.
@@ -22,7 +24,18 @@ import numpy as np
 from . import _native, so3
 from ._native import Error
 
-__all__ = ["Error", "Plan", "Profile", "Scan", "demo", "plan", "profile", "scan", "so3"]
+__all__ = [
+    "Error",
+    "Plan",
+    "Profile",
+    "Scan",
+    "Streamer",
+    "demo",
+    "plan",
+    "profile",
+    "scan",
+    "so3",
+]
 
 Config = Union["os.PathLike[str]", str, Dict[str, Any]]
 
@@ -233,3 +246,59 @@ def demo() -> Plan:
     the three methods and the demo robot. Its ``ticks`` are trajectory-lie-algebra.csv's and
     joints.csv's; ``rival("geodesic")`` and ``rival("euler-xyz")`` the other two."""
     return Plan(_native.demo())
+
+
+class Streamer:
+    """A folder written by ``lieplan plan`` or ``lieplan scan`` (CSV tables), ready to stream
+    to a controller through ABB's EGM (joint mode), as ``lieplan stream DIR --controller egm``
+    does: refused (:class:`lieplan.Error`) when it is not one whole run, its verdict is FAIL,
+    it has no joints, or its robot is another maker's preset. ``len(streamer)`` is its number
+    of ticks, ``streamer.period_s`` its period (s)."""
+
+    __slots__ = ("_native",)
+
+    def __init__(self, dir: "os.PathLike[str] | str"):
+        self._native = _native.NativeStreamer(os.fspath(dir))
+
+    def __len__(self) -> int:
+        return len(self._native)
+
+    @property
+    def period_s(self) -> float:
+        return self._native.period_s
+
+    def stream(
+        self,
+        listen: str = "0.0.0.0:6510",
+        dry_run: bool = False,
+        record: Optional["os.PathLike[str] | str"] = None,
+        start_tolerance_deg: float = 0.1,
+        start_tolerance_mm: float = 0.1,
+        max_latency_ms: Optional[float] = None,
+        max_late: int = 0,
+        max_deviation_deg: float = 2.0,
+        max_deviation_mm: float = 5.0,
+        timeout_ms: float = 100.0,
+    ) -> Dict[str, Any]:
+        """Streams the run (the GIL released; Ctrl-C asks for the stop ramp) with the CLI's
+        options and guards (docs/stream.md), and returns its outcome: ``outcome`` ("done" or
+        "stopped"), ``message`` (the CLI's line), ``answered``, ``max_latency_ms``; when done
+        ``ticks``; when stopped ``reason`` ("late", "deviation" or "interrupted"), ``tick``
+        (the last commanded), ``rest`` (where the stop ramp rested, ticks) and ``settled``.
+        A refusal (the period, the start), a silent controller or a socket's error raises
+        :class:`lieplan.Error`. ``listen`` is ``HOST:PORT`` with a numeric host."""
+        return self._native.stream(
+            listen,
+            bool(dry_run),
+            None if record is None else os.fspath(record),
+            float(start_tolerance_deg),
+            float(start_tolerance_mm),
+            None if max_latency_ms is None else float(max_latency_ms),
+            int(max_late),
+            float(max_deviation_deg),
+            float(max_deviation_mm),
+            float(timeout_ms),
+        )
+
+    def __repr__(self) -> str:
+        return f"<lieplan.Streamer {len(self)} ticks at {self.period_s} s>"

@@ -56,3 +56,21 @@ class Scan:
 def plan(config: Config, base_dir: Optional[_Dir] = None) -> Plan: ...
 def scan(config: Config, base_dir: Optional[_Dir] = None) -> Scan: ...
 def demo() -> Plan: ...
+
+class Streamer:
+    period_s: float
+    def __init__(self, dir: _Dir) -> None: ...
+    def __len__(self) -> int: ...
+    def stream(
+        self,
+        listen: str = "0.0.0.0:6510",
+        dry_run: bool = False,
+        record: Optional[_Dir] = None,
+        start_tolerance_deg: float = 0.1,
+        start_tolerance_mm: float = 0.1,
+        max_latency_ms: Optional[float] = None,
+        max_late: int = 0,
+        max_deviation_deg: float = 2.0,
+        max_deviation_mm: float = 5.0,
+        timeout_ms: float = 100.0,
+    ) -> Dict[str, Any]: ...

@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 mod columns;
 mod planning;
 mod rotations;
+mod streaming;
 
 // named lieplan.Error (the package re-exports it): tracebacks say `lieplan.Error: ...`
 create_exception!(
@@ -55,5 +56,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<Error>())?;
     rotations::register(m)?;
     planning::register(m)?;
+    streaming::register(m)?;
     Ok(())
 }

@@ -1,0 +1,69 @@
+"""lieplan.Streamer against the CLI's lieplan stream: a planned folder streamed as a dry run
+(lieplan's simulated controller) ends done with every tick and writes the record the CLI
+writes (the same header, one row per answer, every tick commanded once in order, equal to the
+folder's joints); a folder that is not one whole run, and bad options, raise lieplan.Error."""
+
+from __future__ import annotations
+
+import csv
+import math
+import shutil
+
+import pytest
+
+import lieplan
+from conftest import REPO, read_csv
+
+HEADER = (
+    "seq,t_recv_s,t_send_s,k,q1_cmd,q2_cmd,q3_cmd,q4_cmd,q5_cmd,q6_cmd,track_mm_cmd,"
+    "rotary_deg_cmd,q1,q2,q3,q4,q5,q6,track_mm,rotary_deg,latency_ms"
+)
+
+
+@pytest.fixture(scope="module")
+def planned(cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("stream") / "out"
+    cli("plan", str(REPO / "examples" / "blade-section" / "blade-section.toml"), "--out", str(out), "--no-report")
+    return out
+
+
+def test_a_dry_run_streams_every_tick_and_records_them(planned, tmp_path):
+    streamer = lieplan.Streamer(planned)
+    joints = read_csv(planned / "joints.csv")
+    assert len(streamer) == len(joints["k"])
+    assert streamer.period_s == 0.001
+    record = tmp_path / "record.csv"
+    outcome = streamer.stream(dry_run=True, record=record)
+    assert outcome["outcome"] == "done", outcome
+    assert outcome["ticks"] == len(streamer)
+    assert outcome["message"] == f"streamed {len(streamer)} ticks"
+    with open(record, newline="") as f:
+        rows = list(csv.reader(f))
+    assert ",".join(rows[0]) == HEADER
+    assert len(rows) - 1 == outcome["answered"]
+    commanded = [r for r in rows[1:] if r[3] != ""]
+    ks = [int(r[3]) for r in commanded]
+    # every tick once in order, then the last held until the simulated arm settles
+    n = len(streamer)
+    assert ks[:n] == list(range(n))
+    assert all(k == n - 1 for k in ks[n:])
+    for r, k in zip(commanded[:n:97], range(0, n, 97)):
+        for j in range(6):
+            # the wire's degrees back in radians: within a few ulps of the table
+            assert math.isclose(float(r[4 + j]), joints[f"q{j + 1}"][k], rel_tol=1e-14, abs_tol=1e-15)
+
+
+def test_a_folder_that_is_not_one_run_and_bad_options_raise(planned, tmp_path):
+    with pytest.raises(lieplan.Error, match="manifest|lieplan-files|not a folder|No such"):
+        lieplan.Streamer(tmp_path / "nothing-here")
+    broken = tmp_path / "broken"
+    shutil.copytree(planned, broken)
+    with open(broken / "joints.csv", "a") as f:
+        f.write("\n")
+    with pytest.raises(lieplan.Error, match="joints.csv"):
+        lieplan.Streamer(broken)
+    streamer = lieplan.Streamer(planned)
+    with pytest.raises(lieplan.Error, match="timeout_ms = NaN"):
+        streamer.stream(dry_run=True, timeout_ms=float("nan"))
+    with pytest.raises(lieplan.Error, match="listen"):
+        streamer.stream(listen="not-an-address")
