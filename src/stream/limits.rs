@@ -91,6 +91,8 @@ impl RunLimits {
             rotary: Rates::default(),
             path_line: Rates::default(),
             path_other: Rates::default(),
+            has_track: false,
+            has_rotary: false,
         };
         match folder.kind() {
             RunKind::Plan => {
@@ -142,6 +144,8 @@ impl RunLimits {
                         t.max_jerk_mm_s3.or(m.max_jerk_mm_s3).filter(|_| s_curve),
                     )?,
                 };
+                limits.has_track = c.track.is_some();
+                limits.has_rotary = c.rotary.is_some();
                 if let Some(track) = &c.track {
                     limits.track = Rates {
                         velocity: rate("track.max_velocity_mm_s", Some(track.max_velocity_mm_s))?,

@@ -50,6 +50,10 @@ pub struct RunLimits {
     pub path_line: Rates,
     /// The path elsewhere (a scan's `[transitions]`), mm/s, mm/s², mm/s³.
     pub path_other: Rates,
+    /// Whether the run has a track (a scan's `[track]`): its `track_mm` is streamed.
+    pub has_track: bool,
+    /// Whether the run has a rotary (a scan's `[rotary]`): its `rotary_deg` is streamed.
+    pub has_rotary: bool,
 }
 
 /// One axis the ramp moves and is held to.

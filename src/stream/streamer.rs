@@ -63,8 +63,18 @@ impl Streamer {
         self.model.as_deref()
     }
 
-    /// `setpoints` under `limits` (a run in memory).
-    pub fn new(setpoints: Setpoints, limits: &RunLimits) -> Streamer {
+    /// `setpoints` under `limits` (a run in memory). The external axes streamed are the
+    /// run's own: a scan without `[track]` (or `[rotary]`) streams no track (rotary), whatever
+    /// its table's column holds; the rest keep their order (track, then rotary).
+    pub fn new(mut setpoints: Setpoints, limits: &RunLimits) -> Streamer {
+        for s in &mut setpoints.ticks {
+            if !limits.has_track {
+                s.track_mm = None;
+            }
+            if !limits.has_rotary {
+                s.rotary_deg = None;
+            }
+        }
         let ramps = Ramps::new(&setpoints, limits);
         Streamer {
             model: None,
@@ -115,5 +125,48 @@ impl Streamer {
     ) -> Result<(Outcome, Tally), StreamError> {
         let mut session = self.session(guards);
         run(&mut session, link, record, stop, guards.timeout_ms)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stream::ramp::Rates;
+    use crate::stream::setpoints::Setpoint;
+
+    #[test]
+    fn only_the_runs_own_external_axes_are_streamed() {
+        let tick = |k: f64| Setpoint {
+            joints_deg: [k; 6],
+            track_mm: Some(10.0 * k),
+            rotary_deg: Some(-k),
+        };
+        let setpoints = Setpoints {
+            period_s: 0.004,
+            ticks: (0..5).map(|k| tick(k as f64)).collect(),
+            path_mm: (0..5).map(|k| k as f64).collect(),
+            on_line: vec![true; 5],
+        };
+        let limits = |has_track, has_rotary| RunLimits {
+            joints: [Rates::default(); 6],
+            track: Rates::default(),
+            rotary: Rates::default(),
+            path_line: Rates::default(),
+            path_other: Rates::default(),
+            has_track,
+            has_rotary,
+        };
+        let only_rotary = Streamer::new(setpoints.clone(), &limits(false, true));
+        let s = only_rotary.ramps().setpoint(2.0);
+        assert_eq!((s.track_mm, s.rotary_deg), (None, Some(-2.0)));
+        let both = Streamer::new(setpoints.clone(), &limits(true, true));
+        let s = both.ramps().setpoint(3.0);
+        assert_eq!((s.track_mm, s.rotary_deg), (Some(30.0), Some(-3.0)));
+        let neither = Streamer::new(setpoints, &limits(false, false));
+        assert!(neither
+            .setpoints()
+            .ticks
+            .iter()
+            .all(|s| s.track_mm.is_none() && s.rotary_deg.is_none()));
     }
 }
