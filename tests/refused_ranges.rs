@@ -606,6 +606,89 @@ fn nearly_coinciding_sections_are_refused_by_key() {
     }
 }
 
+/// Scans the config text `config` with `points` as its `blade.csv` beside it and returns
+/// stderr; asserts the refusal's shape (exit 1, one line, no output folder).
+fn scan_points_refused(name: &str, config: &str, points: &str) -> String {
+    let dir = scratch(name, Scratch::Empty);
+    fs::write(dir.join("scan.toml"), config).unwrap();
+    fs::write(dir.join("blade.csv"), points).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{name}: {stderr}");
+    assert!(!out.exists(), "{name}: wrote {}", out.display());
+    fs::remove_dir_all(&dir).unwrap();
+    stderr
+}
+
+/// examples/blade-scan's points with each row `section,x,y,z` passed through `edit` (rows it
+/// maps to `None` dropped).
+fn blade_rows(edit: impl Fn(&str, &str) -> Option<String>) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let blade = fs::read_to_string(root.join("blade.csv")).unwrap();
+    let mut text = String::new();
+    for l in blade.lines() {
+        match l.split_once(',') {
+            Some((id, xyz)) if !l.starts_with('#') && id != "section" => {
+                if let Some(row) = edit(id, xyz) {
+                    text.push_str(&row);
+                    text.push('\n');
+                }
+            }
+            _ => {
+                text.push_str(l);
+                text.push('\n');
+            }
+        }
+    }
+    text
+}
+
+/// Every point of a blade file at one span position (all x equal: every section in the plane
+/// x = 0) leaves the surface no span direction out of that plane: its normals are the
+/// plane's, across `probe.outside`'s +z. That was refused as "line 0 (section 0):
+/// probe.outside cannot tell the outside from the inside here", with no config file, blaming
+/// a key that is not at fault (issue 35, third pass). It names the config, the sections' key,
+/// the sections and the plane now. Where the outside rule itself cannot tell (a flat plate of
+/// straight sections, `probe.outside` in its plane), the refusal names the config and
+/// `probe.outside`.
+#[test]
+fn sections_at_one_span_position_are_refused_by_the_sections_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    let flat = blade_rows(|id, xyz| {
+        let (_, yz) = xyz.split_once(',').unwrap();
+        Some(format!("{id},0.0000,{yz}"))
+    });
+    let e = scan_points_refused("one-span", &text, &flat);
+    assert!(
+        e.contains("scan.toml: sections.points: line 0 (section 0): blade.csv, section 0 and blade.csv, section 1 lie in one plane (normal [1.000, 0.000, 0.000], 0.000 mm along it; so do all 50 sections): every point of each shares one span position")
+            && e.contains("its normals lie across probe.outside"),
+        "{e}"
+    );
+    // a flat plate of straight sections, probe.outside along the plate
+    let plate_config = text[..text.find("[track]").unwrap()].replace(
+        "outside = { direction = [0.0, 0.0, 1.0] }",
+        "outside = { direction = [1.0, 0.0, 0.0] }",
+    );
+    let mut plate = String::from("section,x,y,z\n");
+    for i in 0..4 {
+        for k in 0..200 {
+            plate.push_str(&format!("{i},{},{},0\n", 10 * i, 0.5 * k as f64));
+        }
+    }
+    let e = scan_points_refused("plate-outside", &plate_config, &plate);
+    assert!(
+        e.contains("scan.toml: probe.outside: line 0 (section 0): cannot tell the outside from the inside here"),
+        "{e}"
+    );
+}
+
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
 /// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
 /// it but far beyond the arm: refused before any line is prepared, naming the key (it had

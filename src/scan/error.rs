@@ -128,6 +128,57 @@ pub enum SurfaceError {
         /// What vanished or lined up.
         what: &'static str,
     },
+    /// A section and its neighbour lie in one plane: every point of each shares one span
+    /// position, so the surface between them has no span direction out of that plane (found
+    /// once a line of theirs could not be planned: `shared_span.rs`).
+    #[error("{0}")]
+    OnePlane(Box<SharedPlane>),
+}
+
+/// Two neighbouring sections in one plane ([`SurfaceError::OnePlane`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{} and {} lie in one plane (normal [{}], {:.3} mm along it{}): every point of each shares one span position, so the surface between them has no span direction out of that plane and {effect} (give each section its own span position)",
+    sources[0],
+    sources[1],
+    direction(normal),
+    offset_mm,
+    how_many(*in_plane, *sections)
+)]
+pub struct SharedPlane {
+    /// Index of the section of the line, in span order from 0.
+    pub section: usize,
+    /// Index of the neighbour in its plane.
+    pub neighbour: usize,
+    /// Where the two came from (`file, section 12`), in span order.
+    pub sources: [String; 2],
+    /// The plane's unit normal (its largest component positive).
+    pub normal: [f64; 3],
+    /// The plane's distance from the origin along the normal, mm.
+    pub offset_mm: f64,
+    /// How many of the scan's sections lie in the plane.
+    pub in_plane: usize,
+    /// How many sections the scan has.
+    pub sections: usize,
+    /// What the line met there (its normals across `probe.outside`, or a step).
+    pub effect: &'static str,
+}
+
+/// A unit direction as `1.000, 0.000, 0.000` (round-off below 5e-4 printed as 0, not -0.000).
+fn direction(v: &[f64; 3]) -> String {
+    v.iter()
+        .map(|&x| format!("{:.3}", if x.abs() < 5e-4 { 0.0 } else { x }))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// "; so do all 50 sections" when more than the two lie in the plane.
+fn how_many(in_plane: usize, sections: usize) -> String {
+    match in_plane {
+        n if n <= 2 => String::new(),
+        n if n == sections => format!("; so do all {n} sections"),
+        n => format!("; so do {n} of the {sections} sections"),
+    }
 }
 
 impl From<PointsError> for ScanError {

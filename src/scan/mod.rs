@@ -62,6 +62,7 @@ pub mod line;
 mod reach;
 mod sections;
 mod setup;
+mod shared_span;
 mod slowdown;
 pub mod summary;
 pub mod surface;

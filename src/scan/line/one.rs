@@ -9,6 +9,7 @@ use crate::profile::{Limits, Profile, ProfileError};
 use crate::scan::axes::linked::LinkedAxes;
 use crate::scan::error::{ScanError, SurfaceError};
 use crate::scan::setup::ScanSetup;
+use crate::scan::shared_span::shared_span_position;
 use crate::scan::surface::{Surface, Warm};
 
 use super::geometry::{LineGeometry, ProbeSample};
@@ -75,8 +76,9 @@ pub(crate) struct Tabled<'a> {
 /// memory the scan keeps its tables in) holds it.
 ///
 /// # Errors
-/// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
-/// cannot be told.
+/// [`ScanError::Surface`] where the surface has no normal or the section shares its plane
+/// with a neighbour, [`ScanError::Key`] naming `probe.outside` when the outside cannot be told
+/// ([`facing_outside`]).
 pub(crate) fn prepare_table<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
@@ -328,8 +330,10 @@ pub(crate) fn too_many_ticks(
 /// geometry with its `normal_sign` set and the number of samples that face against it.
 ///
 /// # Errors
-/// [`ScanError::Line`] when the votes cancel (the normals lie across the outside rule),
-/// [`ScanError::Surface`] where the surface has no normal.
+/// [`ScanError::Surface`] ([`SurfaceError::OnePlane`]) when the votes cancel and the section
+/// shares its plane with a neighbour, else [`ScanError::Key`] naming `probe.outside` when
+/// they cancel (the normals lie across the outside rule); [`ScanError::Surface`] where the
+/// surface has no normal.
 fn facing_outside<'a>(
     setup: &ScanSetup,
     mut geometry: LineGeometry<'a>,
@@ -354,10 +358,22 @@ fn facing_outside<'a>(
     }
     let total: f64 = votes.iter().sum();
     if total.is_nan() || total.abs() <= 1e-9 {
-        return Err(ScanError::Line {
-            line: index,
-            section: id,
-            message: "probe.outside cannot tell the outside from the inside here: the normals lie across it".to_string(),
+        // the section and a neighbour in one plane: the sections are at fault (named by
+        // their key and the config, `ScanError::Sections`), else the outside rule is
+        if let Some(e) = shared_span_position(
+            &setup.sections,
+            index,
+            "its normals lie across probe.outside",
+        ) {
+            return Err(ScanError::Surface {
+                line: index,
+                section: id,
+                source: e,
+            });
+        }
+        return Err(ScanError::Key {
+            key: "probe.outside",
+            message: format!("line {index} (section {id}): cannot tell the outside from the inside here: the normals lie across it"),
         });
     }
     geometry.normal_sign = total.signum();
