@@ -539,7 +539,8 @@ fn coinciding_sections_are_refused_by_key() {
 /// that was refused as "line 0 (section 0): section index 0 at u = … mm: neighbouring
 /// sections coincide here: no span direction", with neither the config file nor a key. It
 /// names both now: `sections.files` or `sections.points`, the key that lists the sections.
-/// (The same points shifted by 1e-12 mm are refused as a kink, already by `sections.fit`.)
+/// (The same points shifted by 1e-12 mm lie at the first's span position:
+/// `a_section_at_its_neighbours_span_position_is_refused_by_the_sections_key`.)
 #[test]
 fn nearly_coinciding_sections_are_refused_by_key() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
@@ -687,6 +688,54 @@ fn sections_at_one_span_position_are_refused_by_the_sections_key() {
         e.contains("scan.toml: probe.outside: line 0 (section 0): cannot tell the outside from the inside here"),
         "{e}"
     );
+}
+
+/// A section copied under the next id with one point left out, or one point moved, lies at
+/// its neighbour's span position: the surface between the two has no span direction but
+/// the round-off of their fits', and the tool's orientation turns by nearly a step along the
+/// line. That was blamed on `sections.fit` (or `sections.noise_mm`) as a kink of the fit
+/// (issue 35, third pass), which no fit setting mends: it names the sections' key, the two
+/// sections and their plane now, with either fit.
+#[test]
+fn a_section_at_its_neighbours_span_position_is_refused_by_the_sections_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let blade = fs::read_to_string(root.join("blade.csv")).unwrap();
+    let section_3: Vec<&str> = blade.lines().filter_map(|l| l.strip_prefix("3,")).collect();
+    // section 4 replaced by section 3 less its last point, or with its point 10 moved 0.5 mm
+    let copy = |moved: bool| {
+        let mut rows = String::new();
+        for (k, xyz) in section_3.iter().enumerate() {
+            if !moved && k + 1 == section_3.len() {
+                continue;
+            }
+            let row = if moved && k == 10 {
+                let (xy, z) = xyz.rsplit_once(',').unwrap();
+                format!("{xy},{}", z.parse::<f64>().unwrap() + 0.5)
+            } else {
+                xyz.to_string()
+            };
+            rows.push_str(&format!("4,{row}\n"));
+        }
+        rows.pop();
+        blade_rows(|id, xyz| match id {
+            "4" => None,
+            "3" if xyz == *section_3.last().unwrap() => Some(format!("3,{xyz}\n{rows}")),
+            _ => Some(format!("{id},{xyz}")),
+        })
+    };
+    for config in ["blade-scan.toml", "blade-scan-smoothing.toml"] {
+        let text = fs::read_to_string(root.join(config)).unwrap();
+        for moved in [false, true] {
+            let e = scan_points_refused("span-of-neighbour", &text, &copy(moved));
+            assert!(
+                e.contains("scan.toml: sections.points: line 3 (section 3): blade.csv, section 3 and blade.csv, section 4 lie in one plane (normal [1.000, 0.000, 0.000], 11.020 mm along it): every point of each shares one span position")
+                    && e.contains("its normals turn by nearly a step along the line")
+                    && !e.contains("sections.fit")
+                    && !e.contains("sections.noise_mm"),
+                "{config}, moved {moved}: {e}"
+            );
+        }
+    }
 }
 
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …

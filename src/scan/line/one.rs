@@ -185,10 +185,12 @@ fn base_turn(
 /// [`linked_limits`]), its speed plan ([`plan_line`]) and its ends ([`ends`]).
 ///
 /// # Errors
-/// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when no speed
-/// plan keeps the limits, [`ScanError::Grid`] naming `cscan.max_prf_hz` when the line slowed
-/// for the pulser cannot be planned, [`ScanError::Budget`] naming the keys when the line
-/// needs more ticks than a line may have.
+/// [`ScanError::Surface`] where the surface has no normal or the orientation steps where the
+/// section shares its plane with a neighbour, [`ScanError::Key`] naming the fit's key where it
+/// steps otherwise, [`ScanError::Line`] when no speed plan keeps the limits,
+/// [`ScanError::Grid`] naming `cscan.max_prf_hz` when the line slowed for the pulser cannot be
+/// planned, [`ScanError::Budget`] naming the keys when the line needs more ticks than a line
+/// may have.
 pub(crate) fn plan_one<'a>(
     setup: &ScanSetup,
     prepared: &Prepared<'a>,
@@ -227,9 +229,17 @@ pub(crate) fn plan_one<'a>(
         LineError::Surface(s) => surface_err(s),
         // a kink or fold of the fitted surface: no speed helps, the fit's key is at fault
         // (not cscan.max_prf_hz, even when the line was slowed for the pulser)
-        step @ LineError::OrientationStep { .. } => ScanError::Key {
-            key: fit_key(&setup.fit_spec),
-            message: format!("line {index} (section {id}): {step}"),
+        // unless the section shares its plane with a neighbour: the sections are at fault
+        step @ LineError::OrientationStep { .. } => match shared_span_position(
+            &setup.sections,
+            index,
+            "its normals turn by nearly a step along the line",
+        ) {
+            Some(e) => surface_err(e),
+            None => ScanError::Key {
+                key: fit_key(&setup.fit_spec),
+                message: format!("line {index} (section {id}): {step}"),
+            },
         },
         other => match pulser {
             Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
