@@ -738,6 +738,86 @@ fn a_section_at_its_neighbours_span_position_is_refused_by_the_sections_key() {
     }
 }
 
+/// A section of one point (or of fewer distinct points than its fit needs) named its file
+/// and section but neither the config nor a key ("blade.csv, section 3: 1 point(s), 1
+/// distinct: a degree-5 polynomial needs 6", issue 35, third pass), as did a file of one
+/// point in `sections.files` (or `path.points`), refused by the reader: both name the config
+/// and the key that names the file now (`sections.points`, the file's `sections.files[i]`).
+#[test]
+fn a_section_of_one_point_names_the_config_and_its_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    let first_of_3 = std::cell::Cell::new(true);
+    let one = blade_rows(|id, xyz| {
+        if id == "3" && !first_of_3.replace(false) {
+            return None;
+        }
+        Some(format!("{id},{xyz}"))
+    });
+    let e = scan_points_refused("one-point", &text, &one);
+    assert!(
+        e.contains("scan.toml: sections.points: blade.csv, section 3: 1 point(s), 1 distinct: a degree-5 polynomial needs 6"),
+        "{e}"
+    );
+    let smoothing = fs::read_to_string(root.join("blade-scan-smoothing.toml")).unwrap();
+    let e = scan_points_refused("one-point-smoothing", &smoothing, &one);
+    assert!(
+        e.contains("scan.toml: sections.points: blade.csv, section 3: 1 point(s), 1 distinct: a smoothing-spline needs 2"),
+        "{e}"
+    );
+    // one file a section: the file's own key
+    let rows = |id: &str| -> String {
+        let mut f = String::from("x,y,z\n");
+        for l in one
+            .lines()
+            .filter_map(|l| l.strip_prefix(&format!("{id},")))
+        {
+            f.push_str(l);
+            f.push('\n');
+        }
+        f
+    };
+    let dir = scratch("one-point-files", Scratch::Empty);
+    fs::write(
+        dir.join("scan.toml"),
+        text.replacen(
+            "points = \"blade.csv\"",
+            "files = [\"s2.csv\", \"s3.csv\", \"s4.csv\"]",
+            1,
+        ),
+    )
+    .unwrap();
+    for id in ["2", "3", "4"] {
+        fs::write(dir.join(format!("s{id}.csv")), rows(id)).unwrap();
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("scan.toml: sections.files[1]: ")
+            && e.contains("s3.csv: 1 point(s) (the last on line 2); any curve needs at least 2 distinct points"),
+        "{e}"
+    );
+    assert!(!dir.join("out").exists());
+    fs::remove_dir_all(&dir).unwrap();
+    // a plan's points file of one point
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"points.csv\"\nfit = \"spline\"",
+    );
+    let e = refused("one-point-plan", &text, Some("x,y,z\n0,0,0\n"));
+    assert!(
+        e.contains("plan.toml: path.points: ")
+            && e.contains("points.csv: 1 point(s) (the last on line 2); any curve needs at least 2 distinct points"),
+        "{e}"
+    );
+}
+
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
 /// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
 /// it but far beyond the arm: refused before any line is prepared, naming the key (it had

@@ -87,11 +87,15 @@ pub(crate) fn centroid(points: &[Vector3<f64>]) -> Vector3<f64> {
 }
 
 /// Every section fitted (in parallel), refused when it has fewer distinct points than the fit
-/// needs or its fit fails, naming its source.
+/// needs (by the config and the key that names its file, [`ConfigError::Value`]) or its fit
+/// fails, naming its source.
+///
+/// [`ConfigError::Value`]: crate::io::config::ConfigError::Value
 pub(super) fn fit_sections(
     raw: Vec<RawSection>,
     spec: &FitSpec,
     degree: Option<u32>,
+    errors: &KeyErrors<'_>,
 ) -> Result<Vec<MeasuredSection>, ScanError> {
     let needed = spec.min_points();
     raw.into_par_iter()
@@ -99,21 +103,24 @@ pub(super) fn fit_sections(
             let RawSection {
                 id,
                 source,
+                key,
                 points,
                 lines,
             } = raw;
             let distinct = path::distinct_count(&points);
             if distinct < needed {
-                return Err(ScanError::Fit {
-                    source_name: source.clone(),
-                    message: format!(
-                        "{} point(s), {distinct} distinct: a {} needs {needed}",
-                        points.len(),
-                        degree.map_or(spec.kind().to_string(), |d| format!(
-                            "degree-{d} polynomial"
-                        ))
-                    ),
-                });
+                return Err(errors
+                    .at(
+                        key,
+                        format!(
+                            "{source}: {} point(s), {distinct} distinct: a {} needs {needed}",
+                            points.len(),
+                            degree.map_or(spec.kind().to_string(), |d| format!(
+                                "degree-{d} polynomial"
+                            ))
+                        ),
+                    )
+                    .into());
             }
             let fitted = path::fit_points(&points, spec).map_err(|e| {
                 if let Some(lambda) = path::too_smooth(&e, spec) {
@@ -159,10 +166,12 @@ pub(super) fn fit_sections(
         .collect()
 }
 
-/// One section as read: its id, its source for messages, its points and their file lines.
+/// One section as read: its id, its source for messages, the config key that names its file
+/// (`sections.points`, `sections.files[2]`), its points and their file lines.
 pub(super) struct RawSection {
     id: i64,
     source: String,
+    key: String,
     points: Vec<Vector3<f64>>,
     lines: Vec<usize>,
 }
@@ -270,6 +279,7 @@ fn read_raw_sections(
                 .map(|(id, (points, lines))| RawSection {
                     id,
                     source: format!("{name}, section {id}"),
+                    key: "sections.points".to_string(),
                     points,
                     lines,
                 })
@@ -284,6 +294,7 @@ fn read_raw_sections(
                 Ok(RawSection {
                     id: i as i64,
                     source: name.clone(),
+                    key: format!("sections.files[{i}]"),
                     points: set.points,
                     lines: set.lines,
                 })

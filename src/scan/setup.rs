@@ -66,7 +66,9 @@ impl ScanConfig {
     ///
     /// # Errors
     /// [`ScanError::Config`] naming the key at fault, [`ScanError::Points`] naming the point
-    /// file and line, [`ScanError::Fit`] naming the section.
+    /// file and line, [`ScanError::Fit`] naming the section; [`ConfigError::Value`] or
+    /// [`ConfigError::TooFewPoints`] naming the key of a section's file when it has fewer
+    /// distinct points than the fit needs.
     pub fn prepare(&self, file: &Path) -> Result<ScanSetup, ScanError> {
         let errors = KeyErrors { file };
         let m = &self.motion;
@@ -136,7 +138,7 @@ impl ScanConfig {
                 )
                 .into());
         }
-        let sections = fit_sections(raw, &spec, degree)?;
+        let sections = fit_sections(raw, &spec, degree, &errors)?;
         Ok(ScanSetup {
             sections,
             limits,

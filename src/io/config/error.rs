@@ -52,6 +52,19 @@ pub enum ConfigError {
         #[source]
         source: Box<PointsError>,
     },
+    /// The file a key names holds fewer (distinct) points than any curve needs
+    /// ([`PointsError::TooFewPoints`]: a section of one point in `sections.files`): the
+    /// reader's error names the file and its last line.
+    #[error("{file}: {key}: {source}")]
+    TooFewPoints {
+        /// The config file.
+        file: PathBuf,
+        /// The key that names the file, dotted, with its index in a list.
+        key: String,
+        /// The reader's error, boxed as [`ConfigError::Unreadable`]'s.
+        #[source]
+        source: Box<PointsError>,
+    },
 }
 
 /// Builds key errors for one config file.
@@ -71,8 +84,9 @@ impl KeyErrors<'_> {
     }
 
     /// A point file's refusal as read through `key`: a file that cannot be opened or read
-    /// ([`PointsError::Io`]) names the key and this config ([`ConfigError::Unreadable`]);
-    /// every other refusal names the file and its line already and is returned as it is.
+    /// ([`PointsError::Io`]) names the key and this config ([`ConfigError::Unreadable`]), as
+    /// does one of too few points ([`ConfigError::TooFewPoints`]); every other refusal names
+    /// the file and its line already and is returned as it is.
     pub fn points_file<E: From<ConfigError> + From<PointsError>>(
         &self,
         key: impl Into<String>,
@@ -80,6 +94,12 @@ impl KeyErrors<'_> {
     ) -> E {
         match e {
             PointsError::Io { .. } => ConfigError::Unreadable {
+                file: self.file.to_path_buf(),
+                key: key.into(),
+                source: Box::new(e),
+            }
+            .into(),
+            PointsError::TooFewPoints { .. } => ConfigError::TooFewPoints {
                 file: self.file.to_path_buf(),
                 key: key.into(),
                 source: Box::new(e),
