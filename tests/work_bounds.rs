@@ -431,6 +431,49 @@ fn auto_slow_with_vanishing_joint_limits_names_its_keys() {
     }
 }
 
+/// Joint limits near the bottom of the floats without auto_slow (the third hostile pass):
+/// 5e-324 deg/s is 0 in rad/s and was printed from it, "against 0.0000 deg/s", with "scaling
+/// the speed by 0.000000" (the rate over the limit overflowed); 1e-5 deg/s read
+/// "scaling the speed by 0.000000 (acceleration by 0.000000)". A limit is printed as given now
+/// (5e-324, 1e-310, 1e-5), a small scale in scientific notation, and an overflowed one says so.
+#[test]
+fn vanishing_joint_limits_are_never_printed_as_zero() {
+    let text = fs::read_to_string(example("line-auto-slow").join("line-auto-slow.toml"))
+        .expect("the example's config");
+    for (key, v, expected) in [
+        (
+            "max_joint_velocity_deg_s",
+            "5e-324",
+            "-0.4888 deg/s against 5e-324 deg/s, over by 0.4888 deg/s; the joint's rate is more than 1e308 times its limit",
+        ),
+        (
+            "max_joint_acceleration_deg_s2",
+            "1e-310",
+            "-488.7519 deg/s^2 against 1e-310 deg/s^2, over by 488.7519 deg/s^2; the joint's rate is more than 1e308 times its limit",
+        ),
+        (
+            "max_joint_velocity_deg_s",
+            "1e-5",
+            "-0.4888 deg/s against 1e-5 deg/s, over by 0.4887 deg/s; scaling the speed by 1.006e-8 (acceleration by 1.012e-16) keeps every joint",
+        ),
+    ] {
+        let limited = text.replacen(
+            "\nauto_slow = true",
+            &format!("\nauto_slow = false\n{key} = [{v}, {v}, {v}, {v}, {v}, {v}]"),
+            1,
+        );
+        assert_ne!(limited, text);
+        let line = refused(
+            "plan",
+            &format!("printed_{v}"),
+            &limited,
+            &[],
+            &[&format!("robot.{key}[0]: joint 1 exceeds its"), expected],
+        );
+        assert!(!line.contains(" 0.0000 ") && !line.contains("0.000000"), "{v}: {line}");
+    }
+}
+
 /// The lines cap raised past what the machine can hold (the third hostile pass: with
 /// `LIEPLAN_MAX_SCAN_LINES=2e8`, `index_mm = 1e-6` asked for 180,504,494 lines' sections at
 /// once, 144 GB, and aborted with SIGABRT after 4.6 s and 2.85 GB): lines are refused first by

@@ -3,15 +3,16 @@
 //! joint within its limits), wrist singularities and configuration changes are warnings, and
 //! the [`RobotReport`] is what `summary.json` says of the robot.
 
+use crate::profile::fixed;
 use crate::robot::{LimitKind, Robot, RobotChecks, RobotReport, Violation};
 
 /// Why a computed plan cannot be used on the machine.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LimitError {
     /// A joint limit is exceeded and auto_slow is off (or slowing cannot help).
-    #[error("joint {joint} exceeds its {kind} limit first at tick {tick} (t = {t_s:.3} s): {value:.4} {unit} against {limit:.4} {unit}, over by {excess:.4} {unit}; {advice}",
+    #[error("joint {joint} exceeds its {kind} limit first at tick {tick} (t = {t_s:.3} s): {value} {unit} against {limit} {unit}, over by {excess} {unit}; {advice}",
         joint = .violation.joint, kind = kind_name(.violation.kind), tick = .violation.tick, t_s = .violation.t_s,
-        value = .violation.value, limit = .violation.limit, excess = .violation.excess, unit = .violation.unit)]
+        value = fixed(.violation.value, 4), limit = fixed(.violation.limit, 4), excess = fixed(.violation.excess, 4), unit = .violation.unit)]
     JointLimit {
         /// The first limit exceeded.
         violation: Violation,
@@ -46,6 +47,17 @@ pub enum Judged {
     Scan,
 }
 
+/// The square of a speed scale as the advice prints it: [`fixed`] to 6 decimals, or `s^2`
+/// when the square underflows to 0 (a scale of 1e-200).
+fn squared(scale: f64) -> String {
+    let sq = scale * scale;
+    if sq == 0.0 && scale != 0.0 {
+        format!("{}^2", fixed(scale, 6))
+    } else {
+        fixed(sq, 6)
+    }
+}
+
 /// The refusal of a violation, with the advice that fits what was judged.
 pub fn limit_error(violation: &Violation, speed_scale: f64, judged: Judged) -> LimitError {
     let advice = match (violation.kind, judged) {
@@ -56,13 +68,19 @@ pub fn limit_error(violation: &Violation, speed_scale: f64, judged: Judged) -> L
             "slowing down cannot help: move the base, the track reference or the rotary"
                 .to_string()
         }
+        // the joint's rate over its limit overflowed (a limit of 5e-324 deg/s): no scale
+        (_, _) if speed_scale == 0.0 => {
+            "the joint's rate is more than 1e308 times its limit, beyond any useful speed scale: raise the limit".to_string()
+        }
         (_, Judged::Plan) => format!(
-            "scaling the speed by {speed_scale:.6} (acceleration by {:.6}) keeps every joint within its limits; set robot.auto_slow = true to replan so",
-            speed_scale * speed_scale
+            "scaling the speed by {} (acceleration by {}) keeps every joint within its limits; set robot.auto_slow = true to replan so",
+            fixed(speed_scale, 6),
+            squared(speed_scale)
         ),
         (_, Judged::Scan) => format!(
-            "scaling motion and transition speeds by {speed_scale:.6} (accelerations by {:.6}) keeps every joint within its limits",
-            speed_scale * speed_scale
+            "scaling motion and transition speeds by {} (accelerations by {}) keeps every joint within its limits",
+            fixed(speed_scale, 6),
+            squared(speed_scale)
         ),
     };
     LimitError::JointLimit {

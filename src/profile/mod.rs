@@ -169,6 +169,22 @@ pub fn number(x: f64) -> String {
     }
 }
 
+/// A value printed with `decimals` decimals, as `{:.4}` would (`0.4888`), unless that prints a
+/// nonzero value as 0 (a limit of 5e-324 deg/s read "0.0000"): then as [`number`] writes it
+/// (`5e-324`, `1e-5`), or to 4 significant digits where that is long (`1.235e-7`).
+pub fn fixed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    if x == 0.0 || !x.is_finite() || s.parse::<f64>().is_ok_and(|r| r != 0.0) {
+        return s;
+    }
+    let short = number(x);
+    if short.len() <= 8 {
+        short
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
 /// A length, mm, as a person reads it: `103.629` below 10⁶, `5.477e11` above.
 fn length(mm: f64) -> String {
     if mm.abs() < 1e6 {
@@ -428,6 +444,18 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fixed_never_prints_a_nonzero_value_as_zero() {
+        assert_eq!(fixed(0.48876, 4), "0.4888");
+        assert_eq!(fixed(0.0, 4), "0.0000");
+        assert_eq!(fixed(5e-324, 4), "5e-324");
+        assert_eq!(fixed(1e-5, 4), "1e-5");
+        assert_eq!(fixed(-1e-5, 4), "-1e-5");
+        assert_eq!(fixed(1.2345678e-7, 6), "1.235e-7");
+        assert_eq!(fixed(0.00004, 4), "4e-5");
+        assert_eq!(fixed(0.00006, 4), "0.0001");
+    }
 
     #[test]
     fn ceil_tolerance_absorbs_round_off_only() {

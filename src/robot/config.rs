@@ -189,6 +189,11 @@ pub(crate) struct Resolved {
     pub limits_rad: [[f64; 2]; 6],
     pub max_velocity_rad_s: [f64; 6],
     pub max_acceleration_rad_s2: Option<[f64; 6]>,
+    /// The speed limits as given, deg/s, for messages: a subnormal limit (5e-324 deg/s) is 0
+    /// in rad/s, and printed from that it read 0.
+    pub max_velocity_deg_s: [f64; 6],
+    /// The acceleration limits as given, deg/s², likewise.
+    pub max_acceleration_deg_s2: Option<[f64; 6]>,
     pub singularity_threshold_rad: f64,
     pub limits_source: LimitsSource,
 }
@@ -292,14 +297,13 @@ impl RobotConfig {
                 })
             }
         };
-        let max_velocity_rad_s =
-            positive_array("robot.max_joint_velocity_deg_s", &velocity_deg)?.map(f64::to_radians);
-        let max_acceleration_rad_s2 = match &self.max_joint_acceleration_deg_s2 {
-            Some(a) => {
-                Some(positive_array("robot.max_joint_acceleration_deg_s2", a)?.map(f64::to_radians))
-            }
+        let max_velocity_deg_s = positive_array("robot.max_joint_velocity_deg_s", &velocity_deg)?;
+        let max_velocity_rad_s = max_velocity_deg_s.map(f64::to_radians);
+        let max_acceleration_deg_s2 = match &self.max_joint_acceleration_deg_s2 {
+            Some(a) => Some(positive_array("robot.max_joint_acceleration_deg_s2", a)?),
             None => None,
         };
+        let max_acceleration_rad_s2 = max_acceleration_deg_s2.map(|a| a.map(f64::to_radians));
 
         let mut initial_rad = [0.0; 6];
         for (j, q) in self.initial_joints_deg.iter().copied().enumerate() {
@@ -361,6 +365,8 @@ impl RobotConfig {
             limits_rad,
             max_velocity_rad_s,
             max_acceleration_rad_s2,
+            max_velocity_deg_s,
+            max_acceleration_deg_s2,
             singularity_threshold_rad: threshold_deg.to_radians(),
             limits_source,
         })

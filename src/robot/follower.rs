@@ -409,7 +409,7 @@ impl<'a> JointFollower<'a> {
                     joint: j + 1,
                     kind: LimitKind::Velocity,
                     value: qd[j].to_degrees(),
-                    limit: vmax[j].to_degrees(),
+                    limit: robot.max_joint_velocity_deg_s()[j],
                     excess: (qd[j].abs() - vmax[j]).to_degrees(),
                     unit: "deg/s",
                 });
@@ -426,7 +426,9 @@ impl<'a> JointFollower<'a> {
                         joint: j + 1,
                         kind: LimitKind::Acceleration,
                         value: qdd[j].to_degrees(),
-                        limit: amax[j].to_degrees(),
+                        limit: robot
+                            .max_joint_acceleration_deg_s2()
+                            .map_or(amax[j].to_degrees(), |a| a[j]),
                         excess: (qdd[j].abs() - amax[j]).to_degrees(),
                         unit: "deg/s^2",
                     });

@@ -218,6 +218,17 @@ impl Robot {
         self.config.max_acceleration_rad_s2.as_ref()
     }
 
+    /// Maximum joint speeds as given, deg/s (for messages: a subnormal limit is 0 in rad/s).
+    pub fn max_joint_velocity_deg_s(&self) -> &[f64; 6] {
+        &self.config.max_velocity_deg_s
+    }
+
+    /// Maximum joint accelerations as given, deg/s², if configured (as
+    /// [`Robot::max_joint_velocity_deg_s`]).
+    pub fn max_joint_acceleration_deg_s2(&self) -> Option<&[f64; 6]> {
+        self.config.max_acceleration_deg_s2.as_ref()
+    }
+
     /// The joints the first tick starts near, rad.
     pub fn initial_joints_rad(&self) -> &[f64; 6] {
         &self.config.initial_rad

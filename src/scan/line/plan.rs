@@ -33,14 +33,14 @@ pub enum LineError {
     #[error(transparent)]
     Profile(#[from] ProfileError),
     /// No speed found that keeps the angular limit.
-    #[error("no speed within {rounds} rounds keeps the angular speed within {limit_deg_s:.3} deg/s (last scale {scale:.3e})")]
+    #[error("no speed within {rounds} rounds keeps the angular speed within {} deg/s (last scale {scale:.3e})", crate::profile::fixed(*limit_deg_s, 3))]
     SlowdownFailed {
         rounds: usize,
         limit_deg_s: f64,
         scale: f64,
     },
     /// Slowing down did not slow the turning: the orientation changes by nearly a step.
-    #[error("the tool orientation changes by nearly a step at {at_mm:.3} mm along the probe path: slowing the line further, to {scale:.3e} of its full speed, lowered its angular speed only from {from_deg_s:.3} to {to_deg_s:.3} deg/s (limit {limit_deg_s:.3} deg/s), so no speed keeps the limit; the fitted surface has a kink or a fold there (check the section's fit and its neighbours)")]
+    #[error("the tool orientation changes by nearly a step at {at_mm:.3} mm along the probe path: slowing the line further, to {scale:.3e} of its full speed, lowered its angular speed only from {from_deg_s:.3} to {to_deg_s:.3} deg/s (limit {} deg/s), so no speed keeps the limit; the fitted surface has a kink or a fold there (check the section's fit and its neighbours)", crate::profile::fixed(*limit_deg_s, 3))]
     OrientationStep {
         at_mm: f64,
         scale: f64,
