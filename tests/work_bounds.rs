@@ -557,7 +557,7 @@ fn the_lines_cap_is_named_and_can_be_set() {
 
 /// The estimate is a lower bound close to the ticks planned: the example (20,476 ticks) plans
 /// under a cap of exactly its ticks and is refused under 80 % of them; its tables (13.5 MB)
-/// are refused under a cap of 1 MiB.
+/// are refused under a cap of 1 MiB, their estimate printed in MiB (it read "about 0.0 GiB").
 #[test]
 fn the_estimate_is_a_close_lower_bound() {
     let text = scan_config(&[], &[]);
@@ -596,6 +596,8 @@ fn the_estimate_is_a_close_lower_bound() {
         &[("LIEPLAN_MAX_SCAN_OUTPUT_MIB", "1")],
         &[
             "LIEPLAN_MAX_SCAN_OUTPUT_MIB=<MiB>",
+            // in the unit that shows it (it read "about 0.0 GiB", issue 35)
+            "the scan's tables would take about 11.9 MiB (18308 rows of scan.csv",
             "more than the 1 MiB allowed",
         ],
     );

@@ -185,6 +185,21 @@ pub fn fixed(x: f64, decimals: usize) -> String {
     }
 }
 
+/// A size in bytes as a person reads it: `18.6 GiB`, `12.4 MiB`, `3.5 KiB`, `512 bytes`
+/// (a size of 12 MB written in GiB read "0.0 GiB").
+pub fn size(bytes: f64) -> String {
+    const KIB: f64 = 1024.0;
+    if bytes >= KIB * KIB * KIB {
+        format!("{:.1} GiB", bytes / (KIB * KIB * KIB))
+    } else if bytes >= KIB * KIB {
+        format!("{:.1} MiB", bytes / (KIB * KIB))
+    } else if bytes >= KIB {
+        format!("{:.1} KiB", bytes / KIB)
+    } else {
+        format!("{bytes:.0} bytes")
+    }
+}
+
 /// A length, mm, as a person reads it: `103.629` below 10⁶, `5.477e11` above.
 fn length(mm: f64) -> String {
     if mm.abs() < 1e6 {
@@ -444,6 +459,14 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sizes_are_printed_in_the_unit_that_shows_them() {
+        assert_eq!(size(12.4e6), "11.8 MiB");
+        assert_eq!(size(20.0 * 1024.0 * 1024.0 * 1024.0), "20.0 GiB");
+        assert_eq!(size(3584.0), "3.5 KiB");
+        assert_eq!(size(512.0), "512 bytes");
+    }
 
     #[test]
     fn fixed_never_prints_a_nonzero_value_as_zero() {

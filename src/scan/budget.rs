@@ -277,8 +277,8 @@ pub(crate) fn check(
         return Err(ScanError::Budget {
             keys,
             message: format!(
-                "the scan's tables would take about {:.1} GiB ({} rows of scan.csv of about {scan_table} bytes, {} rows of triggers.csv of about {trigger_row}; {split}), more than the {} MiB allowed ({}): {why}",
-                bytes / (1u64 << 30) as f64,
+                "the scan's tables would take about {} ({} rows of scan.csv of about {scan_table} bytes, {} rows of triggers.csv of about {trigger_row}; {split}), more than the {} MiB allowed ({}): {why}",
+                crate::profile::size(bytes),
                 tick_count(ticks),
                 tick_count(pulses),
                 caps.output_bytes >> 20,

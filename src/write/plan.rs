@@ -350,10 +350,7 @@ impl SizeBudget {
 
     /// The refusal of `ticks` ticks N by `keys`, because `why`.
     fn refuse(&self, ticks: u64, keys: String, why: &str) -> WriteError {
-        let size = match self.bytes(ticks) / (1u64 << 30) as f64 {
-            gib if gib >= 1.0 => format!("{gib:.1} GiB"),
-            gib => format!("{:.1} MiB", gib * 1024.0),
-        };
+        let size = crate::profile::size(self.bytes(ticks));
         WriteError::TooLarge {
             keys,
             message: format!(
