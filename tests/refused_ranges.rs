@@ -867,8 +867,8 @@ fn an_axis_beyond_its_limits_names_the_config_file() {
 }
 
 /// A URDF `<limit>` the plan takes but cannot use is refused naming the config, the URDF, its
-/// line and the joint (issue 35: `lower > upper` was "has no position limits", and
-/// `velocity="1e308"` overflowed to inf deg/s and was blamed on
+/// line and the joint (issue 35: `lower > upper` was "has no position limits", `lower ==
+/// upper` "no position limits … missing or empty", and `velocity="1e308"` overflowed to inf deg/s and was blamed on
 /// `robot.max_joint_velocity_deg_s`, a key the config does not have).
 #[test]
 fn a_urdf_limit_that_cannot_be_used_names_the_joint() {
@@ -886,6 +886,11 @@ fn a_urdf_limit_that_cannot_be_used_names_the_joint() {
             "urdf-swapped",
             "lower=\"1.9198621771937625\" upper=\"-1.7453292519943295\" effort=\"0\" velocity=\"2.6179938779914944\"",
             "line 58: joint \"joint_2\" (J2): <limit lower=\"1.9198621771937625\" upper=\"-1.7453292519943295\"> has lower above upper",
+        ),
+        (
+            "urdf-zero-width",
+            "lower=\"0.5\" upper=\"0.5\" effort=\"0\" velocity=\"2.6179938779914944\"",
+            "line 58: joint \"joint_2\" (J2): <limit lower=\"0.5\" upper=\"0.5\"> has lower equal to upper (rad): a fixed joint range of zero width",
         ),
         (
             "urdf-velocity",

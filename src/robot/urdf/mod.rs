@@ -207,8 +207,8 @@ impl UrdfArm {
     /// `[lower, upper]` per joint, deg.
     ///
     /// # Errors
-    /// [`UrdfError::BadLimit`] naming the first joint whose `lower` is above its `upper` or
-    /// whose limits overflow in degrees, [`UrdfError::MissingLimit`] the first joint without
+    /// [`UrdfError::BadLimit`] naming the first joint whose `lower` is above or equal to its
+    /// `upper` or whose limits overflow in degrees, [`UrdfError::MissingLimit`] the first joint without
     /// position limits.
     pub fn joint_limits_deg(&self) -> Result<[[f64; 2]; 6], UrdfError> {
         let mut out = [[0.0; 2]; 6];
@@ -228,6 +228,16 @@ impl UrdfArm {
                         i,
                         format!(
                             "<limit lower=\"{}\" upper=\"{}\"> has lower above upper (rad): a revolute joint turns from lower up to upper; swap them, or give robot.joint_limits_deg",
+                            number(lo),
+                            number(hi)
+                        ),
+                    ));
+                }
+                if lo == hi {
+                    return Err(self.bad(
+                        i,
+                        format!(
+                            "<limit lower=\"{}\" upper=\"{}\"> has lower equal to upper (rad): a fixed joint range of zero width, in which the joint cannot turn; give it a range, or robot.joint_limits_deg",
                             number(lo),
                             number(hi)
                         ),
