@@ -465,6 +465,39 @@ fn an_outlier_threshold_that_rejects_too_many_names_both_keys() {
     );
 }
 
+/// `outlier_threshold = true` (or `smoothing = true`, a list) read serde's "data did not
+/// match any variant of untagged enum ThresholdConfig" (issue 35): the refusal says what the
+/// key takes now, at the value's line and column.
+#[test]
+fn a_threshold_or_smoothing_of_the_wrong_type_says_what_the_key_takes() {
+    for (name, value, expected) in [
+        (
+            "threshold-bool",
+            "outlier_threshold = true",
+            ":23:21: invalid type: boolean `true`, expected outlier_threshold = a number > 0 (robust standard deviations) or \"off\"",
+        ),
+        (
+            "threshold-list",
+            "outlier_threshold = [6]",
+            ":23:21: invalid type: sequence, expected outlier_threshold = a number > 0",
+        ),
+        (
+            "smoothing-bool",
+            "smoothing = true",
+            ":23:13: invalid type: boolean `true`, expected smoothing = \"auto\" (generalised cross-validation) or a number, λ ≥ 0 in mm³",
+        ),
+    ] {
+        let e = scan_refused(
+            name,
+            "blade-scan.toml",
+            "axis = \"y\"",
+            &format!("axis = \"y\"\n{value}"),
+        );
+        assert!(e.contains("scan.toml") && e.contains(expected), "{name}: {e}");
+        assert!(!e.contains("untagged"), "{name}: {e}");
+    }
+}
+
 /// Sections that coincide (a file listed twice in `sections.files`, a copy of one, or a
 /// section of a `sections.points` file repeated under another id) are refused by the key
 /// that lists the second, with the config: they had been refused only when a line was

@@ -192,7 +192,7 @@ impl AxisConfig {
 }
 
 /// `smoothing`: "auto" (generalised cross-validation) or λ in mm³.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum SmoothingConfig {
     /// λ, mm³ (≥ 0).
@@ -202,13 +202,68 @@ pub enum SmoothingConfig {
 }
 
 /// `outlier_threshold`: robust standard deviations (> 0), or "off".
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum ThresholdConfig {
     /// In robust standard deviations.
     Value(f64),
     /// "off".
     Name(String),
+}
+
+/// A number or a name, read by a visitor whose refusal says what the key takes: serde's
+/// untagged enums refused `outlier_threshold = true` as "data did not match any variant of
+/// untagged enum ThresholdConfig" (issue 35). The key's rules are checked later, by name.
+struct NumberOrName(&'static str);
+
+impl serde::de::Visitor<'_> for NumberOrName {
+    type Value = Result<f64, String>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        Ok(Ok(v))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+        Ok(Ok(v as f64))
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(Ok(v as f64))
+    }
+
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+        Ok(Err(v.to_string()))
+    }
+}
+
+impl<'de> Deserialize<'de> for SmoothingConfig {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(
+            match d.deserialize_any(NumberOrName(
+                "smoothing = \"auto\" (generalised cross-validation) or a number, λ ≥ 0 in mm³",
+            ))? {
+                Ok(v) => SmoothingConfig::Lambda(v),
+                Err(n) => SmoothingConfig::Name(n),
+            },
+        )
+    }
+}
+
+impl<'de> Deserialize<'de> for ThresholdConfig {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(
+            match d.deserialize_any(NumberOrName(
+                "outlier_threshold = a number > 0 (robust standard deviations) or \"off\"",
+            ))? {
+                Ok(v) => ThresholdConfig::Value(v),
+                Err(n) => ThresholdConfig::Name(n),
+            },
+        )
+    }
 }
 
 /// The fit keys as a config gives them, borrowed from `[path]` or `[sections]`.
