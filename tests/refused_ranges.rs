@@ -465,6 +465,39 @@ fn an_outlier_threshold_that_rejects_too_many_names_both_keys() {
     );
 }
 
+/// `outlier_threshold = true` (or `smoothing = true`, a list) read serde's "data did not
+/// match any variant of untagged enum ThresholdConfig" (issue 35): the refusal says what the
+/// key takes now, at the value's line and column.
+#[test]
+fn a_threshold_or_smoothing_of_the_wrong_type_says_what_the_key_takes() {
+    for (name, value, expected) in [
+        (
+            "threshold-bool",
+            "outlier_threshold = true",
+            ":23:21: invalid type: boolean `true`, expected outlier_threshold = a number > 0 (robust standard deviations) or \"off\"",
+        ),
+        (
+            "threshold-list",
+            "outlier_threshold = [6]",
+            ":23:21: invalid type: sequence, expected outlier_threshold = a number > 0",
+        ),
+        (
+            "smoothing-bool",
+            "smoothing = true",
+            ":23:13: invalid type: boolean `true`, expected smoothing = \"auto\" (generalised cross-validation) or a number, λ ≥ 0 in mm³",
+        ),
+    ] {
+        let e = scan_refused(
+            name,
+            "blade-scan.toml",
+            "axis = \"y\"",
+            &format!("axis = \"y\"\n{value}"),
+        );
+        assert!(e.contains("scan.toml") && e.contains(expected), "{name}: {e}");
+        assert!(!e.contains("untagged"), "{name}: {e}");
+    }
+}
+
 /// Sections that coincide (a file listed twice in `sections.files`, a copy of one, or a
 /// section of a `sections.points` file repeated under another id) are refused by the key
 /// that lists the second, with the config: they had been refused only when a line was
@@ -539,7 +572,8 @@ fn coinciding_sections_are_refused_by_key() {
 /// that was refused as "line 0 (section 0): section index 0 at u = … mm: neighbouring
 /// sections coincide here: no span direction", with neither the config file nor a key. It
 /// names both now: `sections.files` or `sections.points`, the key that lists the sections.
-/// (The same points shifted by 1e-12 mm are refused as a kink, already by `sections.fit`.)
+/// (The same points shifted by 1e-12 mm lie at the first's span position:
+/// `a_section_at_its_neighbours_span_position_is_refused_by_the_sections_key`.)
 #[test]
 fn nearly_coinciding_sections_are_refused_by_key() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
@@ -606,6 +640,217 @@ fn nearly_coinciding_sections_are_refused_by_key() {
     }
 }
 
+/// Scans the config text `config` with `points` as its `blade.csv` beside it and returns
+/// stderr; asserts the refusal's shape (exit 1, one line, no output folder).
+fn scan_points_refused(name: &str, config: &str, points: &str) -> String {
+    let dir = scratch(name, Scratch::Empty);
+    fs::write(dir.join("scan.toml"), config).unwrap();
+    fs::write(dir.join("blade.csv"), points).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{name}: {stderr}");
+    assert!(!out.exists(), "{name}: wrote {}", out.display());
+    fs::remove_dir_all(&dir).unwrap();
+    stderr
+}
+
+/// examples/blade-scan's points with each row `section,x,y,z` passed through `edit` (rows it
+/// maps to `None` dropped).
+fn blade_rows(edit: impl Fn(&str, &str) -> Option<String>) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let blade = fs::read_to_string(root.join("blade.csv")).unwrap();
+    let mut text = String::new();
+    for l in blade.lines() {
+        match l.split_once(',') {
+            Some((id, xyz)) if !l.starts_with('#') && id != "section" => {
+                if let Some(row) = edit(id, xyz) {
+                    text.push_str(&row);
+                    text.push('\n');
+                }
+            }
+            _ => {
+                text.push_str(l);
+                text.push('\n');
+            }
+        }
+    }
+    text
+}
+
+/// Every point of a blade file at one span position (all x equal: every section in the plane
+/// x = 0) leaves the surface no span direction out of that plane: its normals are the
+/// plane's, across `probe.outside`'s +z. That was refused as "line 0 (section 0):
+/// probe.outside cannot tell the outside from the inside here", with no config file, blaming
+/// a key that is not at fault (issue 35, third pass). It names the config, the sections' key,
+/// the sections and the plane now. Where the outside rule itself cannot tell (a flat plate of
+/// straight sections, `probe.outside` in its plane), the refusal names the config and
+/// `probe.outside`.
+#[test]
+fn sections_at_one_span_position_are_refused_by_the_sections_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    let flat = blade_rows(|id, xyz| {
+        let (_, yz) = xyz.split_once(',').unwrap();
+        Some(format!("{id},0.0000,{yz}"))
+    });
+    let e = scan_points_refused("one-span", &text, &flat);
+    assert!(
+        e.contains("scan.toml: sections.points: line 0 (section 0): blade.csv, section 0 and blade.csv, section 1 lie in one plane (normal [1.000, 0.000, 0.000], 0.000 mm along it; so do all 50 sections): every point of each shares one span position")
+            && e.contains("its normals lie across probe.outside"),
+        "{e}"
+    );
+    // a flat plate of straight sections, probe.outside along the plate
+    let plate_config = text[..text.find("[track]").unwrap()].replace(
+        "outside = { direction = [0.0, 0.0, 1.0] }",
+        "outside = { direction = [1.0, 0.0, 0.0] }",
+    );
+    let mut plate = String::from("section,x,y,z\n");
+    for i in 0..4 {
+        for k in 0..200 {
+            plate.push_str(&format!("{i},{},{},0\n", 10 * i, 0.5 * k as f64));
+        }
+    }
+    let e = scan_points_refused("plate-outside", &plate_config, &plate);
+    assert!(
+        e.contains("scan.toml: probe.outside: line 0 (section 0): cannot tell the outside from the inside here"),
+        "{e}"
+    );
+}
+
+/// A section copied under the next id with one point left out, or one point moved, lies at
+/// its neighbour's span position: the surface between the two has no span direction but
+/// the round-off of their fits', and the tool's orientation turns by nearly a step along the
+/// line. That was blamed on `sections.fit` (or `sections.noise_mm`) as a kink of the fit
+/// (issue 35, third pass), which no fit setting mends: it names the sections' key, the two
+/// sections and their plane now, with either fit.
+#[test]
+fn a_section_at_its_neighbours_span_position_is_refused_by_the_sections_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let blade = fs::read_to_string(root.join("blade.csv")).unwrap();
+    let section_3: Vec<&str> = blade.lines().filter_map(|l| l.strip_prefix("3,")).collect();
+    // section 4 replaced by section 3 less its last point, or with its point 10 moved 0.5 mm
+    let copy = |moved: bool| {
+        let mut rows = String::new();
+        for (k, xyz) in section_3.iter().enumerate() {
+            if !moved && k + 1 == section_3.len() {
+                continue;
+            }
+            let row = if moved && k == 10 {
+                let (xy, z) = xyz.rsplit_once(',').unwrap();
+                format!("{xy},{}", z.parse::<f64>().unwrap() + 0.5)
+            } else {
+                xyz.to_string()
+            };
+            rows.push_str(&format!("4,{row}\n"));
+        }
+        rows.pop();
+        blade_rows(|id, xyz| match id {
+            "4" => None,
+            "3" if xyz == *section_3.last().unwrap() => Some(format!("3,{xyz}\n{rows}")),
+            _ => Some(format!("{id},{xyz}")),
+        })
+    };
+    for config in ["blade-scan.toml", "blade-scan-smoothing.toml"] {
+        let text = fs::read_to_string(root.join(config)).unwrap();
+        for moved in [false, true] {
+            let e = scan_points_refused("span-of-neighbour", &text, &copy(moved));
+            assert!(
+                e.contains("scan.toml: sections.points: line 3 (section 3): blade.csv, section 3 and blade.csv, section 4 lie in one plane (normal [1.000, 0.000, 0.000], 11.020 mm along it): every point of each shares one span position")
+                    && e.contains("its normals turn by nearly a step along the line")
+                    && !e.contains("sections.fit")
+                    && !e.contains("sections.noise_mm"),
+                "{config}, moved {moved}: {e}"
+            );
+        }
+    }
+}
+
+/// A section of one point (or of fewer distinct points than its fit needs) named its file
+/// and section but neither the config nor a key ("blade.csv, section 3: 1 point(s), 1
+/// distinct: a degree-5 polynomial needs 6", issue 35, third pass), as did a file of one
+/// point in `sections.files` (or `path.points`), refused by the reader: both name the config
+/// and the key that names the file now (`sections.points`, the file's `sections.files[i]`).
+#[test]
+fn a_section_of_one_point_names_the_config_and_its_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/blade-scan");
+    let text = fs::read_to_string(root.join("blade-scan.toml")).unwrap();
+    let first_of_3 = std::cell::Cell::new(true);
+    let one = blade_rows(|id, xyz| {
+        if id == "3" && !first_of_3.replace(false) {
+            return None;
+        }
+        Some(format!("{id},{xyz}"))
+    });
+    let e = scan_points_refused("one-point", &text, &one);
+    assert!(
+        e.contains("scan.toml: sections.points: blade.csv, section 3: 1 point(s), 1 distinct: a degree-5 polynomial needs 6"),
+        "{e}"
+    );
+    let smoothing = fs::read_to_string(root.join("blade-scan-smoothing.toml")).unwrap();
+    let e = scan_points_refused("one-point-smoothing", &smoothing, &one);
+    assert!(
+        e.contains("scan.toml: sections.points: blade.csv, section 3: 1 point(s), 1 distinct: a smoothing-spline needs 2"),
+        "{e}"
+    );
+    // one file a section: the file's own key
+    let rows = |id: &str| -> String {
+        let mut f = String::from("x,y,z\n");
+        for l in one
+            .lines()
+            .filter_map(|l| l.strip_prefix(&format!("{id},")))
+        {
+            f.push_str(l);
+            f.push('\n');
+        }
+        f
+    };
+    let dir = scratch("one-point-files", Scratch::Empty);
+    fs::write(
+        dir.join("scan.toml"),
+        text.replacen(
+            "points = \"blade.csv\"",
+            "files = [\"s2.csv\", \"s3.csv\", \"s4.csv\"]",
+            1,
+        ),
+    )
+    .unwrap();
+    for id in ["2", "3", "4"] {
+        fs::write(dir.join(format!("s{id}.csv")), rows(id)).unwrap();
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_lieplan"))
+        .args(["scan", dir.join("scan.toml").to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("scan.toml: sections.files[1]: ")
+            && e.contains("s3.csv: 1 point(s) (the last on line 2); any curve needs at least 2 distinct points"),
+        "{e}"
+    );
+    assert!(!dir.join("out").exists());
+    fs::remove_dir_all(&dir).unwrap();
+    // a plan's points file of one point
+    let text = with(
+        "line = { from_mm = [0.0, 0.0, 0.0], to_mm = [50.0, 0.0, 0.0] }",
+        "points = \"points.csv\"\nfit = \"spline\"",
+    );
+    let e = refused("one-point-plan", &text, Some("x,y,z\n0,0,0\n"));
+    assert!(
+        e.contains("plan.toml: path.points: ")
+            && e.contains("points.csv: 1 point(s) (the last on line 2); any curve needs at least 2 distinct points"),
+        "{e}"
+    );
+}
+
 /// `probe.standoff_mm = 1e308` made the probe's path infinite (refused as "path length …
 /// got inf", no key); beyond the coordinates' 1e9 mm it is refused by name. `1e6` is within
 /// it but far beyond the arm: refused before any line is prepared, naming the key (it had
@@ -655,8 +900,8 @@ fn an_axis_beyond_its_limits_names_the_config_file() {
 }
 
 /// A URDF `<limit>` the plan takes but cannot use is refused naming the config, the URDF, its
-/// line and the joint (issue 35: `lower > upper` was "has no position limits", and
-/// `velocity="1e308"` overflowed to inf deg/s and was blamed on
+/// line and the joint (issue 35: `lower > upper` was "has no position limits", `lower ==
+/// upper` "no position limits … missing or empty", and `velocity="1e308"` overflowed to inf deg/s and was blamed on
 /// `robot.max_joint_velocity_deg_s`, a key the config does not have).
 #[test]
 fn a_urdf_limit_that_cannot_be_used_names_the_joint() {
@@ -674,6 +919,11 @@ fn a_urdf_limit_that_cannot_be_used_names_the_joint() {
             "urdf-swapped",
             "lower=\"1.9198621771937625\" upper=\"-1.7453292519943295\" effort=\"0\" velocity=\"2.6179938779914944\"",
             "line 58: joint \"joint_2\" (J2): <limit lower=\"1.9198621771937625\" upper=\"-1.7453292519943295\"> has lower above upper",
+        ),
+        (
+            "urdf-zero-width",
+            "lower=\"0.5\" upper=\"0.5\" effort=\"0\" velocity=\"2.6179938779914944\"",
+            "line 58: joint \"joint_2\" (J2): <limit lower=\"0.5\" upper=\"0.5\"> has lower equal to upper (rad): a fixed joint range of zero width",
         ),
         (
             "urdf-velocity",

@@ -9,6 +9,7 @@ use crate::profile::{Limits, Profile, ProfileError};
 use crate::scan::axes::linked::LinkedAxes;
 use crate::scan::error::{ScanError, SurfaceError};
 use crate::scan::setup::ScanSetup;
+use crate::scan::shared_span::shared_span_position;
 use crate::scan::surface::{Surface, Warm};
 
 use super::geometry::{LineGeometry, ProbeSample};
@@ -75,8 +76,9 @@ pub(crate) struct Tabled<'a> {
 /// memory the scan keeps its tables in) holds it.
 ///
 /// # Errors
-/// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when the outside
-/// cannot be told.
+/// [`ScanError::Surface`] where the surface has no normal or the section shares its plane
+/// with a neighbour, [`ScanError::Key`] naming `probe.outside` when the outside cannot be told
+/// ([`facing_outside`]).
 pub(crate) fn prepare_table<'a>(
     setup: &ScanSetup,
     surface: Surface<'a>,
@@ -183,10 +185,12 @@ fn base_turn(
 /// [`linked_limits`]), its speed plan ([`plan_line`]) and its ends ([`ends`]).
 ///
 /// # Errors
-/// [`ScanError::Surface`] where the surface has no normal, [`ScanError::Line`] when no speed
-/// plan keeps the limits, [`ScanError::Grid`] naming `cscan.max_prf_hz` when the line slowed
-/// for the pulser cannot be planned, [`ScanError::Budget`] naming the keys when the line
-/// needs more ticks than a line may have.
+/// [`ScanError::Surface`] where the surface has no normal or the orientation steps where the
+/// section shares its plane with a neighbour, [`ScanError::Key`] naming the fit's key where it
+/// steps otherwise, [`ScanError::Line`] when no speed plan keeps the limits,
+/// [`ScanError::Grid`] naming `cscan.max_prf_hz` when the line slowed for the pulser cannot be
+/// planned, [`ScanError::Budget`] naming the keys when the line needs more ticks than a line
+/// may have.
 pub(crate) fn plan_one<'a>(
     setup: &ScanSetup,
     prepared: &Prepared<'a>,
@@ -225,9 +229,17 @@ pub(crate) fn plan_one<'a>(
         LineError::Surface(s) => surface_err(s),
         // a kink or fold of the fitted surface: no speed helps, the fit's key is at fault
         // (not cscan.max_prf_hz, even when the line was slowed for the pulser)
-        step @ LineError::OrientationStep { .. } => ScanError::Key {
-            key: fit_key(&setup.fit_spec),
-            message: format!("line {index} (section {id}): {step}"),
+        // unless the section shares its plane with a neighbour: the sections are at fault
+        step @ LineError::OrientationStep { .. } => match shared_span_position(
+            &setup.sections,
+            index,
+            "its normals turn by nearly a step along the line",
+        ) {
+            Some(e) => surface_err(e),
+            None => ScanError::Key {
+                key: fit_key(&setup.fit_spec),
+                message: format!("line {index} (section {id}): {step}"),
+            },
         },
         other => match pulser {
             Some((ratio, scale)) if scale < 1.0 => ScanError::Grid {
@@ -328,8 +340,10 @@ pub(crate) fn too_many_ticks(
 /// geometry with its `normal_sign` set and the number of samples that face against it.
 ///
 /// # Errors
-/// [`ScanError::Line`] when the votes cancel (the normals lie across the outside rule),
-/// [`ScanError::Surface`] where the surface has no normal.
+/// [`ScanError::Surface`] ([`SurfaceError::OnePlane`]) when the votes cancel and the section
+/// shares its plane with a neighbour, else [`ScanError::Key`] naming `probe.outside` when
+/// they cancel (the normals lie across the outside rule); [`ScanError::Surface`] where the
+/// surface has no normal.
 fn facing_outside<'a>(
     setup: &ScanSetup,
     mut geometry: LineGeometry<'a>,
@@ -354,10 +368,22 @@ fn facing_outside<'a>(
     }
     let total: f64 = votes.iter().sum();
     if total.is_nan() || total.abs() <= 1e-9 {
-        return Err(ScanError::Line {
-            line: index,
-            section: id,
-            message: "probe.outside cannot tell the outside from the inside here: the normals lie across it".to_string(),
+        // the section and a neighbour in one plane: the sections are at fault (named by
+        // their key and the config, `ScanError::Sections`), else the outside rule is
+        if let Some(e) = shared_span_position(
+            &setup.sections,
+            index,
+            "its normals lie across probe.outside",
+        ) {
+            return Err(ScanError::Surface {
+                line: index,
+                section: id,
+                source: e,
+            });
+        }
+        return Err(ScanError::Key {
+            key: "probe.outside",
+            message: format!("line {index} (section {id}): cannot tell the outside from the inside here: the normals lie across it"),
         });
     }
     geometry.normal_sign = total.signum();
