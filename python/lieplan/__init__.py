@@ -272,6 +272,7 @@ class Streamer:
         listen: str = "0.0.0.0:6510",
         dry_run: bool = False,
         record: Optional["os.PathLike[str] | str"] = None,
+        record_format: str = "csv",
         start_tolerance_deg: float = 0.1,
         start_tolerance_mm: float = 0.1,
         max_latency_ms: Optional[float] = None,
@@ -286,11 +287,14 @@ class Streamer:
         ``ticks``; when stopped ``reason`` ("late", "deviation" or "interrupted"), ``tick``
         (the last commanded), ``rest`` (where the stop ramp rested, ticks) and ``settled``.
         A refusal (the period, the start), a silent controller or a socket's error raises
-        :class:`lieplan.Error`. ``listen`` is ``HOST:PORT`` with a numeric host."""
+        :class:`lieplan.Error`. ``listen`` is ``HOST:PORT`` with a numeric host.
+        ``record_format`` "parquet" writes the record whole at the end (``record`` +
+        ``.partial.csv`` meanwhile)."""
         return self._native.stream(
             listen,
             bool(dry_run),
             None if record is None else os.fspath(record),
+            str(record_format),
             float(start_tolerance_deg),
             float(start_tolerance_mm),
             None if max_latency_ms is None else float(max_latency_ms),

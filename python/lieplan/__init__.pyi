@@ -66,6 +66,7 @@ class Streamer:
         listen: str = "0.0.0.0:6510",
         dry_run: bool = False,
         record: Optional[_Dir] = None,
+        record_format: str = "csv",
         start_tolerance_deg: float = 0.1,
         start_tolerance_mm: float = 0.1,
         max_latency_ms: Optional[float] = None,

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use lieplan::stream::guards::Bounds;
-use lieplan::stream::record::Record;
+use lieplan::stream::record::{Record, RecordFormat};
 use lieplan::stream::session::{Guards, Outcome, StopReason};
 use lieplan::stream::udp::UdpLink;
 use lieplan::stream::Streamer;
@@ -63,7 +63,7 @@ impl NativeStreamer {
 
     /// Streams the run; returns its outcome as a dict. Refusals, a silent controller and the
     /// socket's errors raise `lieplan.Error`.
-    #[pyo3(signature = (listen="0.0.0.0:6510", dry_run=false, record=None, start_tolerance_deg=0.1, start_tolerance_mm=0.1, max_latency_ms=None, max_late=0, max_deviation_deg=2.0, max_deviation_mm=5.0, timeout_ms=100.0))]
+    #[pyo3(signature = (listen="0.0.0.0:6510", dry_run=false, record=None, record_format="csv", start_tolerance_deg=0.1, start_tolerance_mm=0.1, max_latency_ms=None, max_late=0, max_deviation_deg=2.0, max_deviation_mm=5.0, timeout_ms=100.0))]
     #[allow(clippy::too_many_arguments)]
     fn stream<'py>(
         &self,
@@ -71,6 +71,7 @@ impl NativeStreamer {
         listen: &str,
         dry_run: bool,
         record: Option<PathBuf>,
+        record_format: &str,
         start_tolerance_deg: f64,
         start_tolerance_mm: f64,
         max_latency_ms: Option<f64>,
@@ -80,6 +81,15 @@ impl NativeStreamer {
         timeout_ms: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let listen = listen.to_string();
+        let format = match record_format {
+            "csv" => RecordFormat::Csv,
+            "parquet" => RecordFormat::Parquet,
+            other => {
+                return Err(crate::Error::new_err(format!(
+                    "record_format = {other:?}: \"csv\" or \"parquet\""
+                )))
+            }
+        };
         let (outcome, answered, max_latency) = detached(py, || {
             let guards = Guards {
                 start_tolerance: Bounds {
@@ -101,9 +111,9 @@ impl NativeStreamer {
             let id = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))
                 .map_err(|e| format!("cannot handle SIGINT: {e}"))?;
             let result = (|| {
-                let mut record = match &record {
+                let mut writer = match &record {
                     Some(path) => Some(
-                        Record::create(path)
+                        Record::create_as(path, format)
                             .map_err(|e| format!("record {}: {e}", path.display()))?,
                     ),
                     None => None,
@@ -111,7 +121,7 @@ impl NativeStreamer {
                 let streamed = if dry_run {
                     let mut link = self.streamer.simulated();
                     self.streamer
-                        .stream(&mut link, guards, record.as_mut(), &stop)
+                        .stream(&mut link, guards, writer.as_mut(), &stop)
                 } else {
                     let at: std::net::SocketAddr = listen
                         .parse()
@@ -119,8 +129,12 @@ impl NativeStreamer {
                     let mut link =
                         UdpLink::bind(at).map_err(|e| format!("listen {listen}: {e}"))?;
                     self.streamer
-                        .stream(&mut link, guards, record.as_mut(), &stop)
+                        .stream(&mut link, guards, writer.as_mut(), &stop)
                 };
+                if let (Some(r), Some(path)) = (writer, &record) {
+                    r.finish()
+                        .map_err(|e| format!("record {}: {e}", path.display()))?;
+                }
                 streamed.map_err(|e| format!("{}: {e}", self.dir.display()))
             })();
             signal_hook::low_level::unregister(id);

@@ -53,6 +53,37 @@ def test_a_dry_run_streams_every_tick_and_records_them(planned, tmp_path):
             assert math.isclose(float(r[4 + j]), joints[f"q{j + 1}"][k], rel_tol=1e-14, abs_tol=1e-15)
 
 
+def test_a_parquet_record_is_the_csv_record_read_by_pyarrow(planned, tmp_path):
+    """The same dry run (deterministic: compressed time, the simulated arm) recorded as CSV
+    and as Parquet: pyarrow reads the CSV's columns, in order, seq int64, the rest float64,
+    k and the axes' columns null where the CSV's cells are empty, every value but the times
+    and latencies bit for bit; the partial CSV is gone."""
+    pq = pytest.importorskip("pyarrow.parquet")
+    streamer = lieplan.Streamer(planned)
+    as_csv, as_parquet = tmp_path / "r.csv", tmp_path / "r.parquet"
+    assert streamer.stream(dry_run=True, record=as_csv)["outcome"] == "done"
+    assert streamer.stream(dry_run=True, record=as_parquet, record_format="parquet")["outcome"] == "done"
+    assert not (tmp_path / "r.parquet.partial.csv").exists()
+    table = pq.read_table(as_parquet)
+    assert ",".join(table.column_names) == HEADER
+    with open(as_csv, newline="") as f:
+        rows = list(csv.reader(f))[1:]
+    assert table.num_rows == len(rows)
+    assert str(table.schema.field("seq").type) == "int64"
+    timing = {"t_recv_s", "t_send_s", "latency_ms"}
+    for i, name in enumerate(table.column_names):
+        values = table.column(name).to_pylist()
+        if name == "seq":
+            assert values == [int(r[0]) for r in rows]
+            continue
+        assert str(table.schema.field(name).type) == "double", name
+        if name in timing:
+            assert all(math.isfinite(v) for v in values), name
+            continue
+        expected = [None if r[i] == "" else float(r[i]) for r in rows]
+        assert values == expected, name
+
+
 def test_a_folder_that_is_not_one_run_and_bad_options_raise(planned, tmp_path):
     with pytest.raises(lieplan.Error, match="manifest|lieplan-files|not a folder|No such"):
         lieplan.Streamer(tmp_path / "nothing-here")
@@ -67,3 +98,5 @@ def test_a_folder_that_is_not_one_run_and_bad_options_raise(planned, tmp_path):
         streamer.stream(dry_run=True, timeout_ms=float("nan"))
     with pytest.raises(lieplan.Error, match="listen"):
         streamer.stream(listen="not-an-address")
+    with pytest.raises(lieplan.Error, match="record_format"):
+        streamer.stream(dry_run=True, record=tmp_path / "r", record_format="json")

@@ -10,6 +10,11 @@
 //!
 //! The file is opened without following a link at its name (`O_NOFOLLOW`) and truncated:
 //! a record describes one stream.
+//!
+//! As Parquet ([`RecordFormat::Parquet`], [`super::record_parquet`]) the rows are written as
+//! they go to `FILE.partial.csv` (kept should the stream be killed) and kept in memory (about
+//! 200 bytes a row: 50 MB for an hour at 4 ms); [`Record::finish`] writes `FILE` whole and
+//! removes the partial CSV.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -41,11 +46,23 @@ pub struct RecordRow {
     pub latency_ms: f64,
 }
 
+/// The record's format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RecordFormat {
+    /// CSV, written as the stream goes.
+    #[default]
+    Csv,
+    /// Parquet, written whole at the end (a CSV beside it meanwhile).
+    Parquet,
+}
+
 /// A record being written.
 #[derive(Debug)]
 pub struct Record {
     out: BufWriter<File>,
     line: String,
+    /// For Parquet: the file to write at the end, the partial CSV, and the rows.
+    parquet: Option<(std::path::PathBuf, std::path::PathBuf, Vec<RecordRow>)>,
 }
 
 fn push(line: &mut String, v: Option<f64>) {
@@ -61,19 +78,54 @@ impl Record {
     /// # Errors
     /// The file cannot be created (a link at `path` is refused) or written.
     pub fn create(path: &Path) -> io::Result<Record> {
+        Record::create_as(path, RecordFormat::Csv)
+    }
+
+    /// Creates the record at `path` in `format` (Parquet: its partial CSV now, `path` at
+    /// [`Record::finish`]).
+    ///
+    /// # Errors
+    /// The file cannot be created (a link at its name is refused) or written.
+    pub fn create_as(path: &Path, format: RecordFormat) -> io::Result<Record> {
+        let (csv_path, parquet) = match format {
+            RecordFormat::Csv => (path.to_path_buf(), None),
+            RecordFormat::Parquet => {
+                let mut partial = path.as_os_str().to_owned();
+                partial.push(".partial.csv");
+                let partial = std::path::PathBuf::from(partial);
+                (
+                    partial.clone(),
+                    Some((path.to_path_buf(), partial, Vec::new())),
+                )
+            }
+        };
         let file = std::fs::OpenOptions::new()
             .write(true)
             .create(true)
             .truncate(true)
             .custom_flags(rustix::fs::OFlags::NOFOLLOW.bits() as i32)
-            .open(path)?;
+            .open(&csv_path)?;
         let mut out = BufWriter::new(file);
         writeln!(out, "{RECORD_HEADER}")?;
         out.flush()?;
         Ok(Record {
             out,
             line: String::with_capacity(512),
+            parquet,
         })
+    }
+
+    /// Ends the record: flushed (CSV), or written as Parquet and its partial CSV removed.
+    ///
+    /// # Errors
+    /// The flush or the Parquet file failed (the partial CSV is then kept).
+    pub fn finish(mut self) -> io::Result<()> {
+        self.out.flush()?;
+        if let Some((path, partial, rows)) = self.parquet.take() {
+            super::record_parquet::write(&path, &rows)?;
+            std::fs::remove_file(partial)?;
+        }
+        Ok(())
     }
 
     /// Writes one row and flushes it to the file.
@@ -106,6 +158,9 @@ impl Record {
         push(line, Some(row.latency_ms));
         line.push('\n');
         self.out.write_all(line.as_bytes())?;
+        if let Some((_, _, rows)) = &mut self.parquet {
+            rows.push(*row);
+        }
         self.out.flush()
     }
 }

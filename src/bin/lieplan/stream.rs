@@ -8,7 +8,9 @@ use std::sync::Arc;
 use clap::{Args, ValueEnum};
 
 use lieplan::stream::guards::Bounds;
-use lieplan::stream::record::Record;
+use lieplan::stream::record::{Record, RecordFormat};
+
+use crate::cli::Format;
 use lieplan::stream::session::{Guards, Outcome, StopReason};
 use lieplan::stream::udp::UdpLink;
 use lieplan::stream::Streamer;
@@ -39,9 +41,13 @@ pub struct StreamArgs {
     /// Where to listen for the controller, HOST:PORT (EGM's default port is 6510).
     #[arg(long, default_value = "0.0.0.0:6510")]
     pub listen: String,
-    /// Write one CSV row per answer to FILE, flushed as the stream goes.
+    /// Write one row per answer to FILE (CSV flushed as the stream goes; see --format).
     #[arg(long, value_name = "FILE")]
     pub record: Option<PathBuf>,
+    /// The record's format: csv, or parquet (written whole at the end; FILE.partial.csv
+    /// meanwhile, removed then).
+    #[arg(long, value_enum, default_value_t = Format::Csv, requires = "record")]
+    pub format: Format,
     /// Rehearse against lieplan's own simulated controller (no socket).
     #[arg(long)]
     pub dry_run: bool,
@@ -112,7 +118,14 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
     }
     let mut record = match &args.record {
         Some(path) => {
-            Some(Record::create(path).map_err(|e| format!("--record {}: {e}", path.display()))?)
+            let format = match args.format {
+                Format::Csv => RecordFormat::Csv,
+                Format::Parquet => RecordFormat::Parquet,
+            };
+            Some(
+                Record::create_as(path, format)
+                    .map_err(|e| format!("--record {}: {e}", path.display()))?,
+            )
         }
         None => None,
     };
@@ -128,6 +141,11 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
         eprintln!("lieplan: listening on {bound} (EGM)");
         streamer.stream(&mut link, guards, record.as_mut(), &stop)
     };
+    if let (Some(record), Some(path)) = (record, &args.record) {
+        record
+            .finish()
+            .map_err(|e| format!("--record {}: {e}", path.display()))?;
+    }
     let record_note = |p: &Option<PathBuf>| {
         p.as_deref()
             .map(|p: &Path| format!("; record {}", p.display()))
