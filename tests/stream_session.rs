@@ -431,3 +431,34 @@ fn a_silent_controller_ends_the_stream_naming_the_last_tick_it_acknowledged() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_plan_and_a_scan_in_memory_stream_what_their_folders_stream() {
+    use lieplan::stream::in_memory;
+    use lieplan::stream::setpoints::Setpoints;
+    let config = lieplan::PlanConfig::read(Path::new("examples/blade-section/blade-section.toml"))
+        .expect("config");
+    let plan = lieplan::Plan::new(&config).expect("plans");
+    let folder = RunFolder::open(plan_dir()).expect("run");
+    let from_folder = (
+        Setpoints::of_folder(&folder).expect("setpoints"),
+        RunLimits::of_folder(&folder).expect("limits"),
+    );
+    assert_eq!(in_memory::of_plan(&plan).expect("in memory"), from_folder);
+    let config = lieplan::ScanConfig::read("examples/blade-wrap/blade-wrap.toml").expect("config");
+    let scan = lieplan::Scan::new(&config).expect("scans");
+    let folder = RunFolder::open(scan_dir()).expect("run");
+    let from_folder = (
+        Setpoints::of_folder(&folder).expect("setpoints"),
+        RunLimits::of_folder(&folder).expect("limits"),
+    );
+    assert_eq!(in_memory::of_scan(&scan).expect("in memory"), from_folder);
+    // and the in-memory streamer streams the whole scan
+    let streamer = Streamer::of_scan(&scan).expect("a streamer");
+    let mut link = streamer.simulated();
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), None, &stop)
+        .expect("streams");
+    assert_eq!(outcome, Outcome::Done { ticks: scan.len() });
+}

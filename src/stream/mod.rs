@@ -6,10 +6,11 @@
 //! what the controller reports (start, cycle, lateness, deviation); [`session`], a stream's
 //! course one report at a time, with no socket; [`udp`], the loop over EGM's UDP or the
 //! simulated controller; [`record`], one CSV row an answer (or Parquet, [`record_parquet`]); [`sim`], lieplan's own simulated
-//! controller for a rehearsal; [`streamer`], a folder ready to stream.
+//! controller for a rehearsal; [`streamer`], a folder (or a plan or a scan in memory, [`in_memory`]) ready to stream.
 
 pub mod egm;
 pub mod guards;
+pub mod in_memory;
 pub mod limits;
 pub mod ramp;
 pub mod record;

@@ -1,4 +1,5 @@
-//! A run ready to stream: its folder read back whole ([`RunFolder`]), its setpoints, its
+//! A run ready to stream: its folder read back whole ([`RunFolder`]) or a plan or a scan in
+//! memory ([`Streamer::of_plan`], [`Streamer::of_scan`]), its setpoints, its
 //! limits and its stop ramps; [`Streamer::stream`] runs it over a [`Link`] (EGM's UDP, or the
 //! dry run's simulated controller).
 
@@ -55,6 +56,28 @@ impl Streamer {
         let limits = RunLimits::of_folder(&folder)?;
         let mut streamer = Streamer::new(setpoints, &limits);
         streamer.model = super::limits::robot_model(&folder)?;
+        Ok(streamer)
+    }
+
+    /// A plan in memory, as the folder it writes would stream.
+    ///
+    /// # Errors
+    /// [`StreamerError::Setpoints`]: its verdict is FAIL, or it has no robot.
+    pub fn of_plan(plan: &crate::Plan) -> Result<Streamer, StreamerError> {
+        let (setpoints, limits) = super::in_memory::of_plan(plan)?;
+        let mut streamer = Streamer::new(setpoints, &limits);
+        streamer.model = plan.setup().robot.as_ref().map(|r| r.model().to_string());
+        Ok(streamer)
+    }
+
+    /// A scan in memory, as the folder it writes would stream.
+    ///
+    /// # Errors
+    /// [`StreamerError::Setpoints`]: its verdict is FAIL, or it has no robot.
+    pub fn of_scan(scan: &crate::Scan) -> Result<Streamer, StreamerError> {
+        let (setpoints, limits) = super::in_memory::of_scan(scan)?;
+        let mut streamer = Streamer::new(setpoints, &limits);
+        streamer.model = scan.setup().robot.as_ref().map(|r| r.model().to_string());
         Ok(streamer)
     }
 
