@@ -142,9 +142,15 @@ class Plan(_Planned):
     - ``methods``: the plan's method and its rivals, e.g. ``["lie-algebra", "geodesic"]``.
     - ``rival(method)``: the ticks of a compared method (trajectory-<method>.csv; no joints).
     - ``write(dir, report=True)``: the CLI's files into ``dir``, atomically.
+    - ``streamer()``: the plan ready to stream (:class:`Streamer`).
     """
 
     __slots__ = ()
+
+    def streamer(self) -> "Streamer":
+        """The plan ready to stream (:class:`Streamer`) without writing its folder: the same
+        setpoints and limits as ``Streamer(dir)`` of the folder it writes."""
+        return Streamer._of(self._native.streamer())
 
     @property
     def methods(self) -> List[str]:
@@ -190,6 +196,10 @@ class Scan(_Planned):
 
     def __str__(self) -> str:
         return self._native.summary_text()
+
+    def streamer(self) -> "Streamer":
+        """The scan ready to stream (:class:`Streamer`) without writing its folder."""
+        return Streamer._of(self._native.streamer())
 
 
 def plan(config: Config, base_dir: Optional["os.PathLike[str] | str"] = None) -> Plan:
@@ -259,6 +269,12 @@ class Streamer:
 
     def __init__(self, dir: "os.PathLike[str] | str"):
         self._native = _native.NativeStreamer(os.fspath(dir))
+
+    @classmethod
+    def _of(cls, native) -> "Streamer":
+        streamer = cls.__new__(cls)
+        streamer._native = native
+        return streamer
 
     def __len__(self) -> int:
         return len(self._native)

@@ -146,6 +146,11 @@ impl NativePlan {
         .into_dict(py)
     }
 
+    /// The plan made ready to stream (`lieplan.Streamer`), without a folder.
+    fn streamer(&self, py: Python<'_>) -> PyResult<crate::streaming::NativeStreamer> {
+        crate::streaming::NativeStreamer::of(py, || lieplan::stream::Streamer::of_plan(&self.plan))
+    }
+
     /// The compared methods, the plan's own first.
     fn methods(&self) -> Vec<&'static str> {
         self.plan.methods().all().map(|m| m.name()).collect()
@@ -228,6 +233,11 @@ struct NativeScan {
 
 #[pymethods]
 impl NativeScan {
+    /// The scan made ready to stream (`lieplan.Streamer`), without a folder.
+    fn streamer(&self, py: Python<'_>) -> PyResult<crate::streaming::NativeStreamer> {
+        crate::streaming::NativeStreamer::of(py, || lieplan::stream::Streamer::of_scan(&self.scan))
+    }
+
     fn summary_json(&self, py: Python<'_>) -> PyResult<String> {
         summary_json(py, || serde_json::to_string(self.scan.summary()))
     }

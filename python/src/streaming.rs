@@ -20,7 +20,7 @@ use crate::detached;
 
 /// A run ready to stream (`lieplan.Streamer` wraps it).
 #[pyclass(frozen, module = "lieplan._native")]
-struct NativeStreamer {
+pub(crate) struct NativeStreamer {
     streamer: Streamer,
     dir: PathBuf,
 }
@@ -31,6 +31,26 @@ fn non_negative(name: &str, v: f64) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("{name} = {v} is not a finite number ≥ 0"))
+    }
+}
+
+impl NativeStreamer {
+    /// A streamer of a run in memory (`make`: `Streamer::of_plan` or `of_scan`), refused as a
+    /// folder's would be; refusals name the run `<in memory>`.
+    pub(crate) fn of(
+        py: Python<'_>,
+        make: impl FnOnce() -> Result<Streamer, lieplan::stream::StreamerError> + Send,
+    ) -> PyResult<NativeStreamer> {
+        detached(py, || {
+            let streamer = make().map_err(|e| e.to_string())?;
+            if let Some(model) = streamer.model() {
+                lieplan::stream::egm::joint_convention(model)?;
+            }
+            Ok(NativeStreamer {
+                streamer,
+                dir: PathBuf::from("<in memory>"),
+            })
+        })
     }
 }
 

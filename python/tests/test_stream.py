@@ -84,6 +84,17 @@ def test_a_parquet_record_is_the_csv_record_read_by_pyarrow(planned, tmp_path):
         assert values == expected, name
 
 
+def test_a_plan_in_memory_streams_as_its_folder(planned, tmp_path):
+    plan = lieplan.plan(REPO / "examples" / "blade-section" / "blade-section.toml")
+    streamer = plan.streamer()
+    assert len(streamer) == len(lieplan.Streamer(planned)) and streamer.period_s == 0.001
+    in_memory, from_folder = tmp_path / "m.csv", tmp_path / "f.csv"
+    assert streamer.stream(dry_run=True, record=in_memory)["outcome"] == "done"
+    assert lieplan.Streamer(planned).stream(dry_run=True, record=from_folder)["outcome"] == "done"
+    commanded = lambda p: [r[3:12] for r in csv.reader(open(p, newline=""))]
+    assert commanded(in_memory) == commanded(from_folder)
+
+
 def test_a_folder_that_is_not_one_run_and_bad_options_raise(planned, tmp_path):
     with pytest.raises(lieplan.Error, match="manifest|lieplan-files|not a folder|No such"):
         lieplan.Streamer(tmp_path / "nothing-here")
