@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 
 use lieplan::stream::guards::Bounds;
 use lieplan::stream::record::{Record, RecordFormat};
-use lieplan::stream::session::{Guards, Outcome, StopReason};
+use lieplan::stream::session::{Guards, Outcome};
 use lieplan::stream::udp::UdpLink;
 use lieplan::stream::Streamer;
 
@@ -177,12 +177,7 @@ impl NativeStreamer {
                 unsettled,
             } => {
                 d.set_item("outcome", "stopped")?;
-                let kind = match reason {
-                    StopReason::Late(_) => "late",
-                    StopReason::Deviation { .. } => "deviation",
-                    StopReason::Interrupted => "interrupted",
-                };
-                d.set_item("reason", kind)?;
+                d.set_item("reason", reason.kind())?;
                 d.set_item("tick", *tick)?;
                 d.set_item("rest", ramp.as_ref().zip(*tick).map(|(r, k)| r.rest(k)))?;
                 d.set_item("settled", unsettled.is_none())?;

@@ -85,6 +85,17 @@ impl RunLimits {
                 v => Ok(v),
             }
         };
+        // `[motion]`'s path limits (a plan's and a scan's tables have the same keys)
+        let line = |v: f64, a: f64, j: Option<f64>, profile: Option<ProfileKind>| {
+            Ok::<Rates, LimitsError>(Rates {
+                velocity: rate("motion.max_velocity_mm_s", Some(v))?,
+                acceleration: rate("motion.max_acceleration_mm_s2", Some(a))?,
+                jerk: rate(
+                    "motion.max_jerk_mm_s3",
+                    j.filter(|_| profile == Some(ProfileKind::SCurve)),
+                )?,
+            })
+        };
         let mut limits = RunLimits {
             joints: [Rates::default(); 6],
             track: Rates::default(),
@@ -99,18 +110,12 @@ impl RunLimits {
                 let c = Config::parse(&text, &config_path)
                     .map_err(|e| bad(&config_name, e.to_string()))?;
                 let m = &c.motion;
-                let s_curve = m.profile == Some(ProfileKind::SCurve);
-                limits.path_line = Rates {
-                    velocity: rate("motion.max_velocity_mm_s", Some(m.max_velocity_mm_s))?,
-                    acceleration: rate(
-                        "motion.max_acceleration_mm_s2",
-                        Some(m.max_acceleration_mm_s2),
-                    )?,
-                    jerk: rate(
-                        "motion.max_jerk_mm_s3",
-                        m.max_jerk_mm_s3.filter(|_| s_curve),
-                    )?,
-                };
+                limits.path_line = line(
+                    m.max_velocity_mm_s,
+                    m.max_acceleration_mm_s2,
+                    m.max_jerk_mm_s3,
+                    m.profile,
+                )?;
                 limits.path_other = limits.path_line;
             }
             RunKind::Scan => {
@@ -119,17 +124,12 @@ impl RunLimits {
                 let m = &c.motion;
                 let s_curve = m.profile == Some(ProfileKind::SCurve);
                 let t = &c.transitions;
-                limits.path_line = Rates {
-                    velocity: rate("motion.max_velocity_mm_s", Some(m.max_velocity_mm_s))?,
-                    acceleration: rate(
-                        "motion.max_acceleration_mm_s2",
-                        Some(m.max_acceleration_mm_s2),
-                    )?,
-                    jerk: rate(
-                        "motion.max_jerk_mm_s3",
-                        m.max_jerk_mm_s3.filter(|_| s_curve),
-                    )?,
-                };
+                limits.path_line = line(
+                    m.max_velocity_mm_s,
+                    m.max_acceleration_mm_s2,
+                    m.max_jerk_mm_s3,
+                    m.profile,
+                )?;
                 limits.path_other = Rates {
                     velocity: rate(
                         "transitions.max_velocity_mm_s",

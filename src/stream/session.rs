@@ -74,6 +74,17 @@ pub enum StopReason {
     Interrupted,
 }
 
+impl StopReason {
+    /// Its kind in one word: `late`, `deviation` or `interrupted`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StopReason::Late(_) => "late",
+            StopReason::Deviation { .. } => "deviation",
+            StopReason::Interrupted => "interrupted",
+        }
+    }
+}
+
 impl std::fmt::Display for StopReason {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
