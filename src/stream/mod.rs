@@ -5,7 +5,7 @@
 //! [`ramp`], the stop ramp that brings the arm to rest within them; [`guards`], the tests of
 //! what the controller reports (start, cycle, lateness, deviation); [`session`], a stream's
 //! course one report at a time, with no socket; [`udp`], the loop over EGM's UDP or the
-//! simulated controller; [`record`], one CSV row an answer (or Parquet, [`record_parquet`]); [`sim`], lieplan's own simulated
+//! simulated controller; [`record`], one CSV row an answer (or Parquet); [`sim`], lieplan's own simulated
 //! controller for a rehearsal; [`streamer`], a folder (or a plan or a scan in memory, [`in_memory`]) ready to stream.
 
 pub mod egm;
@@ -14,7 +14,6 @@ pub mod in_memory;
 pub mod limits;
 pub mod ramp;
 pub mod record;
-pub mod record_parquet;
 pub mod session;
 pub mod setpoints;
 pub mod sim;

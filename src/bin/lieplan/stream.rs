@@ -9,8 +9,6 @@ use clap::{Args, ValueEnum};
 
 use lieplan::stream::guards::Bounds;
 use lieplan::stream::record::{Record, RecordFormat};
-
-use crate::cli::Format;
 use lieplan::stream::session::{Guards, Outcome, StopReason};
 use lieplan::stream::udp::UdpLink;
 use lieplan::stream::Streamer;
@@ -20,6 +18,16 @@ use lieplan::stream::Streamer;
 pub enum Controller {
     /// ABB Externally Guided Motion, joint mode (UDP, Google protocol buffers).
     Egm,
+}
+
+/// `--format`: the record's format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum Format {
+    /// CSV, written and flushed as the stream goes (the default).
+    #[default]
+    Csv,
+    /// Parquet, written whole at the end.
+    Parquet,
 }
 
 /// A bound or a time: a finite number ≥ 0.

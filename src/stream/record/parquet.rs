@@ -1,5 +1,5 @@
 //! The record as Parquet (`--record FILE --format parquet`): the CSV's columns
-//! ([`super::record::RECORD_HEADER`]), in order, `seq` int64, every other column float64;
+//! ([`RECORD_HEADER`]), in order, `seq` int64, every other column float64;
 //! `k`, the track's and the rotary's columns OPTIONAL (null where the CSV's cell is empty),
 //! the others REQUIRED. Written whole at the end of the stream, to a temporary file beside
 //! `FILE` renamed over it; one row group per 65,536 rows, Snappy.
@@ -16,33 +16,10 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
-use super::record::{RecordRow, RECORD_HEADER};
+use super::row::{optional, RecordRow, RECORD_HEADER};
 
 /// Rows per row group.
 const GROUP_ROWS: usize = 1 << 16;
-
-/// One column's values of a row: `None` is null.
-fn cell(row: &RecordRow, column: usize) -> Option<f64> {
-    let c = &row.command;
-    let r = &row.reported;
-    match column {
-        1 => Some(row.t_recv_s),
-        2 => Some(row.t_send_s),
-        3 => row.k,
-        4..=9 => Some(c.joints_deg[column - 4].to_radians()),
-        10 => c.track_mm,
-        11 => c.rotary_deg,
-        12..=17 => Some(r.joints_deg[column - 12].to_radians()),
-        18 => r.track_mm,
-        19 => r.rotary_deg,
-        _ => Some(row.latency_ms),
-    }
-}
-
-/// Whether a column may hold nulls.
-fn optional(column: usize) -> bool {
-    matches!(column, 3 | 10 | 11 | 18 | 19)
-}
 
 fn other(e: parquet::errors::ParquetError) -> io::Error {
     io::Error::other(e)
@@ -61,7 +38,7 @@ fn temp_of(path: &Path) -> PathBuf {
 ///
 /// # Errors
 /// The file cannot be written (a link at the temporary name is refused).
-pub fn write(path: &Path, rows: &[RecordRow]) -> io::Result<()> {
+pub(super) fn write(path: &Path, rows: &[RecordRow]) -> io::Result<()> {
     let temp = temp_of(path);
     let file = OpenOptions::new()
         .write(true)
@@ -126,7 +103,7 @@ fn write_to(file: File, rows: &[RecordRow]) -> io::Result<File> {
                     .write_batch(&seq, None, None)
                     .map_err(other)?;
             } else if optional(i) {
-                let cells: Vec<Option<f64>> = group.iter().map(|r| cell(r, i)).collect();
+                let cells: Vec<Option<f64>> = group.iter().map(|r| r.value(i)).collect();
                 let values: Vec<f64> = cells.iter().flatten().copied().collect();
                 let levels: Vec<i16> = cells.iter().map(|c| i16::from(c.is_some())).collect();
                 column
@@ -136,7 +113,7 @@ fn write_to(file: File, rows: &[RecordRow]) -> io::Result<File> {
             } else {
                 let values: Vec<f64> = group
                     .iter()
-                    .map(|r| cell(r, i).unwrap_or(f64::NAN))
+                    .map(|r| r.value(i).unwrap_or(f64::NAN))
                     .collect();
                 column
                     .typed::<DoubleType>()

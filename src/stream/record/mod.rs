@@ -11,7 +11,7 @@
 //! The file is opened without following a link at its name (`O_NOFOLLOW`) and truncated:
 //! a record describes one stream.
 //!
-//! As Parquet ([`RecordFormat::Parquet`], [`super::record_parquet`]) the rows are written as
+//! As Parquet ([`RecordFormat::Parquet`], `record/parquet.rs`) the rows are written as
 //! they go to `FILE.partial.csv` (kept should the stream be killed) and kept in memory (about
 //! 200 bytes a row: 50 MB for an hour at 4 ms); [`Record::finish`] writes `FILE` whole and
 //! removes the partial CSV.
@@ -21,30 +21,10 @@ use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::OpenOptionsExt;
 use std::path::Path;
 
-use super::guards::Axes;
-use super::setpoints::Setpoint;
+mod parquet;
+mod row;
 
-/// The record's header, exactly.
-pub const RECORD_HEADER: &str = "seq,t_recv_s,t_send_s,k,q1_cmd,q2_cmd,q3_cmd,q4_cmd,q5_cmd,q6_cmd,track_mm_cmd,rotary_deg_cmd,q1,q2,q3,q4,q5,q6,track_mm,rotary_deg,latency_ms";
-
-/// One answer, as recorded.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RecordRow {
-    /// The controller's `header.seqno`.
-    pub seq: u32,
-    /// Received, s from the first answer.
-    pub t_recv_s: f64,
-    /// Sent, s from the first answer.
-    pub t_send_s: f64,
-    /// The run's tick (or time, ticks) commanded; `None` while waiting.
-    pub k: Option<f64>,
-    /// What was commanded (deg, mm).
-    pub command: Setpoint,
-    /// What the controller reported (deg, mm).
-    pub reported: Axes,
-    /// `t_send_s − t_recv_s`, ms.
-    pub latency_ms: f64,
-}
+pub use row::{RecordRow, RECORD_HEADER};
 
 /// The record's format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -122,7 +102,7 @@ impl Record {
     pub fn finish(mut self) -> io::Result<()> {
         self.out.flush()?;
         if let Some((path, partial, rows)) = self.parquet.take() {
-            super::record_parquet::write(&path, &rows)?;
+            parquet::write(&path, &rows)?;
             std::fs::remove_file(partial)?;
         }
         Ok(())
@@ -136,26 +116,16 @@ impl Record {
         let line = &mut self.line;
         line.clear();
         line.push_str(&row.seq.to_string());
-        push(line, Some(row.t_recv_s));
-        push(line, Some(row.t_send_s));
-        match row.k {
-            Some(k) if k.fract() == 0.0 && k.abs() < 1e15 => {
-                line.push(',');
-                line.push_str(&(k as u64).to_string());
+        for column in 1..row::COLUMNS {
+            match row.value(column) {
+                // a whole tick as an integer
+                Some(k) if column == row::K && k.fract() == 0.0 && k.abs() < 1e15 => {
+                    line.push(',');
+                    line.push_str(&(k as u64).to_string());
+                }
+                v => push(line, v),
             }
-            k => push(line, k),
         }
-        for q in row.command.joints_deg {
-            push(line, Some(q.to_radians()));
-        }
-        push(line, row.command.track_mm);
-        push(line, row.command.rotary_deg);
-        for q in row.reported.joints_deg {
-            push(line, Some(q.to_radians()));
-        }
-        push(line, row.reported.track_mm);
-        push(line, row.reported.rotary_deg);
-        push(line, Some(row.latency_ms));
         line.push('\n');
         self.out.write_all(line.as_bytes())?;
         if let Some((_, _, rows)) = &mut self.parquet {
@@ -168,6 +138,8 @@ impl Record {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stream::guards::Axes;
+    use crate::stream::setpoints::Setpoint;
 
     #[test]
     fn a_row_has_the_header_s_columns_and_empty_cells_for_what_is_not_there() {
