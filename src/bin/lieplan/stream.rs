@@ -162,10 +162,10 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
     match result {
         Ok((Outcome::Done { ticks }, tally)) => {
             println!(
-                "{} in {} answers (largest latency {} ms){}",
+                "{} in {} answers (largest latency {:.3} ms){}",
                 Outcome::Done { ticks }.message(),
                 tally.answered,
-                lieplan::profile::number(tally.max_latency_ms),
+                tally.max_latency_ms,
                 record_note(&args.record)
             );
             Ok(0)
