@@ -510,6 +510,44 @@ fn a_raised_lines_cap_is_refused_by_ticks_or_memory_not_an_abort() {
     );
 }
 
+/// `LIEPLAN_MAX_SCAN_LINES=2000000` and `cscan.index_mm = 1e-4`: 1.8e6 lines, whose pulses
+/// (2.9e8 at `pitch_mm = 0.5`) the pitch's refusal counted on the fitted lines, after every
+/// line was fitted: 105 s and 1.93 GB. They are counted from the pairs' stations before any
+/// line is fitted (`index.rs`, `estimated_length`): refused in 0.1 s, by the same key.
+#[test]
+fn too_many_pulses_of_interpolated_lines_are_refused_before_they_are_fitted() {
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 1e-4"]);
+    let (r, config, out) = lieplan_on(
+        "scan",
+        "pulses_before_fits",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_LINES", "2000000")],
+        20.0,
+    );
+    let e = r.stderr.trim_end();
+    assert_eq!(
+        r.code,
+        Some(1),
+        "exit {:?} after {:.1} s: {e}",
+        r.code,
+        r.seconds
+    );
+    assert!(
+        e.starts_with(&format!(
+            "error: {}: cscan.pitch_mm: 0.5 mm gives about 2.898",
+            config.display()
+        )) && e.contains("pulses over 144008")
+            && e.ends_with("more than the 100000000 allowed: give a larger pitch"),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing written");
+    assert!(
+        r.seconds < 10.0,
+        "refused at once, not in {:.1} s",
+        r.seconds
+    );
+}
+
 /// The lines' cap: `cscan.index_mm` asking for more lines than the cap (by default 100,000;
 /// lowered by `LIEPLAN_MAX_SCAN_LINES`), and a value of the variable that is no number.
 #[test]

@@ -25,6 +25,7 @@ use rayon::prelude::*;
 use super::error::ScanError;
 use super::sections::{Between, MeasuredSection};
 use super::surface::Surface;
+use crate::io::config::Cscan;
 use crate::io::summary::{FitQuality, OutlierLines};
 use crate::path::outliers::OutlierRule;
 use crate::path::{self, FitSpec};
@@ -134,6 +135,66 @@ fn stations(surface: Surface<'_>, j: usize) -> (Vec<Station>, f64) {
     )
 }
 
+/// How far past [`crate::tol::MAX_TICKS`] the pulses of the lines' estimated length
+/// ([`estimated_length`]) must be to be refused before the lines are fitted: the estimate is
+/// within a fraction of a per cent of the fitted lengths on the examples, and a count nearer
+/// the cap is left to `grid::check_pulse_count` on the fitted lines.
+const ESTIMATE_MARGIN: f64 = 1.05;
+
+/// The polyline length through `points`, mm.
+fn polyline_mm<'a>(points: impl Iterator<Item = &'a Vector3<f64>>) -> f64 {
+    let mut previous: Option<&Vector3<f64>> = None;
+    let mut sum = 0.0;
+    for p in points {
+        if let Some(q) = previous {
+            sum += (p - q).norm();
+        }
+        previous = Some(p);
+    }
+    sum
+}
+
+/// The lines' length in all, mm, estimated before they are fitted: a line that falls on a
+/// measured section its curve's length; one at fraction f of pair (j, j+1) the blend
+/// (1 − f)·a + f·b of the polylines through the pair's stations (a: section j's points X, b:
+/// their crossings Q_{j+1} of section j+1, the line's points at f = 0 and 1).
+fn estimated_length(
+    sections: &[MeasuredSection],
+    pairs: &[(Vec<Station>, f64)],
+    v: &[f64],
+    places: impl Iterator<Item = (usize, f64)>,
+) -> f64 {
+    let ends: Vec<(f64, f64)> = pairs
+        .iter()
+        .map(|(stations, _)| {
+            (
+                polyline_mm(stations.iter().filter_map(|q| q[1].as_ref())),
+                polyline_mm(stations.iter().filter_map(|q| q[2].as_ref())),
+            )
+        })
+        .collect();
+    let total = v.last().copied().unwrap_or(0.0);
+    let tol = 1e-9 * (1.0 + total);
+    places
+        .map(|(j, vk)| {
+            if (vk - v[j]).abs() <= tol {
+                return sections[j].curve.length_mm().abs();
+            }
+            if (vk - v[j + 1]).abs() <= tol {
+                return sections[j + 1].curve.length_mm().abs();
+            }
+            let width = v[j + 1] - v[j];
+            let f = if width > 0.0 {
+                (vk - v[j]) / width
+            } else {
+                0.0
+            };
+            let (a, b) = ends[j];
+            (1.0 - f) * a + f * b
+        })
+        .sum()
+}
+
 /// The lines of a scan at `index_mm` across the measured `sections` (scan order), each
 /// measured section kept where a line falls on it. Line ids: a measured section keeps its
 /// id, an interpolated line's id is its line number.
@@ -147,6 +208,7 @@ pub fn interpolate(
     index_mm: f64,
     spec: &FitSpec,
     caps: &crate::scan::caps::ScanCaps,
+    cscan: &Cscan,
 ) -> Result<Vec<MeasuredSection>, ScanError> {
     let max_lines = caps.lines;
     let n = sections.len();
@@ -240,14 +302,18 @@ pub fn interpolate(
             ),
         });
     }
-    let plan: Vec<(usize, f64)> = (0..=count)
-        .map(|k| {
-            let vk = total * k as f64 / count as f64;
-            // the pair it falls in (the last line on the last section)
-            let j = v.partition_point(|&x| x <= vk).saturating_sub(1).min(n - 2);
-            (j, vk)
-        })
-        .collect();
+    // the pulses, counted before any line is fitted (`grid::check_pulse_count` counts them
+    // again on the fitted lines): at LIEPLAN_MAX_SCAN_LINES=2000000 and index_mm = 1e-4 the
+    // pitch's refusal came after every one of 1.8e6 lines was fitted (105 s, 1.93 GB)
+    let place = |k: usize| {
+        let vk = total * k as f64 / count as f64;
+        // the pair it falls in (the last line on the last section)
+        let j = v.partition_point(|&x| x <= vk).saturating_sub(1).min(n - 2);
+        (j, vk)
+    };
+    let length = estimated_length(sections, &pairs, &v, (0..=count).map(place));
+    crate::scan::cscan::grid::pulses_within(length, count + 1, cscan, ESTIMATE_MARGIN)?;
+    let plan: Vec<(usize, f64)> = (0..=count).map(place).collect();
     plan.par_iter()
         .enumerate()
         .map(|(line, &(j, vk))| {

@@ -185,11 +185,11 @@ impl Scan {
         let caps = caps::ScanCaps::from_env()?;
         // cscan.index_mm: the lines at that spacing, interpolated between the measured sections
         let measured_sections = setup.sections.len();
-        if let (Some(index_mm), true) = (
-            setup.cscan.and_then(|c| c.index_mm),
-            setup.sections.len() >= 2,
-        ) {
-            setup.sections = index::interpolate(&setup.sections, index_mm, &setup.fit_spec, &caps)?;
+        if let (Some(c), true) = (setup.cscan, setup.sections.len() >= 2) {
+            if let Some(index_mm) = c.index_mm {
+                setup.sections =
+                    index::interpolate(&setup.sections, index_mm, &setup.fit_spec, &caps, &c)?;
+            }
         }
         if let Some(c) = &setup.cscan {
             acquisition::check_pulse_count(&setup.sections, c)?;
