@@ -548,6 +548,36 @@ fn too_many_pulses_of_interpolated_lines_are_refused_before_they_are_fitted() {
     );
 }
 
+/// `cscan.index_mm = 0.002` on the example: 90,254 lines, refused by their 18.6 GiB of tables
+/// (16 GiB allowed), but only after every line's probe table was built: 93-133 s. A scan
+/// whose tables would have more than 2·10⁶ panels is estimated first on 17 points of each
+/// line (`budget::sketched`, a lower bound): refused in 12.5 s, most of it fitting the lines.
+/// Here 9,027 lines (`index_mm = 0.02`, 3.6·10⁶ panels) under a cap of 1 GiB: 1.3 s, 14.2 s
+/// before; the rows the refusal counts are the sketch's (2,819,152, where the tables give
+/// 3,283,822), which says no table was built first.
+#[test]
+fn a_scan_of_many_lines_past_the_bytes_cap_is_refused_before_its_tables() {
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 0.02"]);
+    let started = Instant::now();
+    let line = refused(
+        "scan",
+        "many_lines_bytes",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_OUTPUT_MIB", "1024")],
+        &[
+            "cscan.index_mm, motion.max_velocity_mm_s, motion.period_s: the scan's tables would take about 1.9 GiB (2819152 rows of scan.csv",
+            "9027 lines: ",
+            "more than the 1024 MiB allowed",
+            "LIEPLAN_MAX_SCAN_OUTPUT_MIB=<MiB>",
+        ],
+    );
+    let seconds = started.elapsed().as_secs_f64();
+    assert!(
+        seconds < 20.0,
+        "refused at once, not in {seconds:.1} s: {line}"
+    );
+}
+
 /// The lines' cap: `cscan.index_mm` asking for more lines than the cap (by default 100,000;
 /// lowered by `LIEPLAN_MAX_SCAN_LINES`), and a value of the variable that is no number.
 #[test]

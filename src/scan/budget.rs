@@ -29,8 +29,57 @@ use super::caps::{raise_with, ScanCaps, LINES_ENV, OUTPUT_ENV, TICKS_ENV};
 use super::error::ScanError;
 use super::legs::{straight_profile, transition_keys};
 use super::line::one::{too_many_ticks, Prepared, Tabled};
-use super::line::{LineSlowing, TableFacts};
+use super::line::probe_table::{MAX_PANELS, MIN_PANELS, PANEL_MM};
+
+use super::line::{tool_pose, LineGeometry, LineSlowing, TableFacts};
 use super::setup::ScanSetup;
+use super::surface::{Surface, Warm};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// Points of a line's probe path the sketch before its table reads ([`LineWork::sketched`]).
+pub(crate) const SKETCH_POINTS: usize = 17;
+
+/// Panels of the lines' probe tables in all past which the scan is first estimated on their
+/// sketches ([`sketched`]): building the tables takes about a microsecond a panel and node,
+/// so 2·10⁶ panels (5,000 lines of 100 mm) take a second or two; 90,254 lines took 93-105 s
+/// before the estimate could refuse them.
+pub(crate) const SKETCH_PANELS: f64 = 2.0e6;
+
+/// The scan estimated on its lines' sketches ([`LineWork::sketched`], in parallel) and
+/// refused past `caps` as [`check`] refuses, before any probe table is built, when the tables
+/// would have more than [`SKETCH_PANELS`] panels in all (below that, the tables are cheap
+/// and the estimate on them, closer, decides alone). A lower bound: what it refuses the
+/// tables' estimate refuses too; its numbers are the sketch's, a little below theirs.
+///
+/// # Errors
+/// As [`check`]; [`ScanError::Surface`] where the surface has no normal.
+pub(crate) fn sketched(
+    setup: &ScanSetup,
+    surface: Surface<'_>,
+    ends: &[(f64, f64, f64, i8)],
+    caps: &ScanCaps,
+    measured_sections: usize,
+) -> Result<(), ScanError> {
+    let panels: f64 = ends
+        .iter()
+        .map(|(a, b, _, _)| {
+            ((b - a).abs() / PANEL_MM)
+                .ceil()
+                .clamp(MIN_PANELS as f64, MAX_PANELS as f64)
+        })
+        .sum();
+    if panels.is_nan() || panels <= SKETCH_PANELS || ends.len() as u64 > caps.lines {
+        return Ok(());
+    }
+    let work: Vec<Result<LineWork, ScanError>> = ends
+        .par_iter()
+        .enumerate()
+        .map(|(i, e)| LineWork::sketched(setup, surface, i, *e))
+        .collect();
+    let work: Vec<LineWork> = work.into_iter().collect::<Result<_, _>>()?;
+    check(setup, &work, caps, measured_sections).map(|_| ())
+}
 
 /// Bytes of a CSV float column, comma included: ryu's shortest round-trip text of a
 /// full-precision value is 17-20 characters; the example's `scan.csv` averages 17.1 bytes a
@@ -94,6 +143,75 @@ impl LineWork {
                 line.table.facts.total_turn_rad
             },
         }
+    }
+
+    /// A line before its probe table, from [`SKETCH_POINTS`] of its probe path on either side
+    /// of the surface (which side is outside is decided with the table): the shorter of the
+    /// two polylines through them for its probe path, the polyline through their surface
+    /// points for its surface, no turning. A polyline through points of a curve is no longer
+    /// than the curve, so each is a lower bound of what the table gives, and so is the
+    /// estimate on them ([`sketched`]).
+    ///
+    /// # Errors
+    /// [`ScanError::Surface`] where the surface has no normal at a point.
+    pub(crate) fn sketched(
+        setup: &ScanSetup,
+        surface: Surface<'_>,
+        index: usize,
+        (u_start, u_end, x_sense, _): (f64, f64, f64, i8),
+    ) -> Result<LineWork, ScanError> {
+        let polyline = |points: &[Vector3<f64>]| -> f64 {
+            points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+        };
+        let geometry = LineGeometry {
+            surface,
+            index,
+            u_start,
+            u_end,
+            normal_sign: 1.0,
+            x_sense,
+            probe: setup.probe,
+        };
+        let big_v = geometry.parameter_length();
+        let mut warm = Warm::default();
+        // the tool on either side of each surface point (`LineGeometry::at`'s pose with
+        // normal_sign ±1), the surface point evaluated once
+        let mut tool: [Vec<Vector3<f64>>; 2] = [
+            Vec::with_capacity(SKETCH_POINTS),
+            Vec::with_capacity(SKETCH_POINTS),
+        ];
+        let mut on_surface = Vec::with_capacity(SKETCH_POINTS);
+        for j in 0..SKETCH_POINTS {
+            let v = big_v * j as f64 / (SKETCH_POINTS - 1) as f64;
+            let u = u_start + geometry.direction() * v;
+            let sp = surface
+                .point(index, u, &mut warm)
+                .map_err(|source| ScanError::Surface {
+                    line: index,
+                    section: setup.sections[index].id,
+                    source,
+                })?;
+            let x_dir = sp.tangent * x_sense;
+            for (side, sign) in tool.iter_mut().zip([1.0, -1.0]) {
+                let (position, _) =
+                    tool_pose(&sp.position, &(sp.normal * sign), &x_dir, &setup.probe);
+                side.push(position);
+            }
+            on_surface.push(sp.position);
+        }
+        let probe_mm = polyline(&tool[0]).min(polyline(&tool[1]));
+        let surface_mm = polyline(&on_surface);
+        Ok(LineWork {
+            index,
+            facts: TableFacts {
+                length_mm: probe_mm,
+                panels: 0,
+                total_turn_rad: 0.0,
+                mean_normal: Vector3::zeros(),
+                surface_length_mm: surface_mm,
+            },
+            turn_rad: 0.0,
+        })
     }
 
     /// A prepared line: its turning relative to the robot base, the linked rotary's included.

@@ -208,6 +208,9 @@ impl Scan {
         reach::check(&setup, surface, ends[0])?;
         // each line's side and probe table, then the scan's size from them, before any line
         // is planned (budget.rs): the first refusal in scan order
+        // a scan of many lines is estimated first on a few points of each (budget.rs): their
+        // tables took 93-105 s to build at 90,254 lines before the estimate refused them
+        budget::sketched(&setup, surface, &ends, &caps, measured_sections)?;
         // the track's reference reads every section: once, not once a line (O(lines²))
         let reference_mm = line::link::unrotated_reference(&setup);
         // each line keeps its tables within its share of the budget (line/tables.rs)

@@ -29,14 +29,14 @@ pub(crate) mod link;
 pub(crate) mod one;
 pub(crate) mod orientation_step;
 mod plan;
-mod probe_table;
+pub(crate) mod probe_table;
 pub(crate) mod pulser;
 pub(crate) mod slowdown;
 mod speed;
 pub mod surface_arc;
 mod tables;
 
-pub use geometry::{x_sense, LineGeometry, ProbeSample};
+pub use geometry::{tool_pose, x_sense, LineGeometry, ProbeSample};
 pub use plan::LineSlowing;
 pub use probe_table::{LineCursor, ProbeTable};
 pub use tables::{share_bytes, LineTables, TableFacts};

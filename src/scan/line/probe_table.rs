@@ -17,10 +17,10 @@ use super::hermite_panel::HermitePanel;
 pub const PANEL_MM: f64 = 0.25;
 
 /// Fewest panels of a table.
-const MIN_PANELS: usize = 64;
+pub(crate) const MIN_PANELS: usize = 64;
 
 /// Most panels of a table (a 1 km section at 0.25 mm): bounds the memory a config can ask for.
-pub(super) const MAX_PANELS: usize = 4_000_000;
+pub(crate) const MAX_PANELS: usize = 4_000_000;
 
 /// Step of the central difference for the probe path's speed, mm of parameter: balances the
 /// truncation error δ²|q'''|/6 (~1e-10 for curvature radii of ~10 mm) against round-off
