@@ -380,6 +380,51 @@ fn a_huge_standoff_of_a_linked_scan_is_refused_before_its_axes_are_sampled() {
     }
 }
 
+/// `examples/blade-wrap` without its robot at `probe.standoff_mm = 3e4` or `1e5`: line 0's
+/// linked track is beyond `track.limits_mm` at its start, but was refused only after every
+/// line's laws had sampled its probe path every 0.1 mm (42 s, 142 MB at 3e4; 46-103 s and up
+/// to 555 MB at 1e5). Each line's linked axes are checked at its start before any law is
+/// sampled (`line/link.rs`, `check_ends`): the same key and message, in 0.2 s.
+#[test]
+fn a_track_limit_broken_at_a_linked_lines_start_is_refused_before_its_laws() {
+    let text = |standoff: &str| {
+        let text = example_config(
+            "blade-wrap",
+            "blade-wrap.csv",
+            &[
+                "standoff_mm = 20.0",
+                "# beam_direction: the default, from the robot base towards the rotary axis",
+            ],
+            &[
+                &format!("standoff_mm = {standoff}"),
+                "beam_direction = [0.0, 1.0, 0.0]",
+            ],
+        );
+        let robot = text.find("\n[robot]").expect("the example has a robot");
+        text[..robot].to_string()
+    };
+    for (name, standoff, needs) in [
+        ("track_start_3e4", "3e4", "1522.977"),
+        ("track_start_1e5", "1e5", "5076.591"),
+    ] {
+        let started = Instant::now();
+        let line = refused(
+            "scan",
+            name,
+            &text(standoff),
+            &[],
+            &[&format!(
+                "track.limits_mm: line 0 (section 0) at 0.000 mm along its probe path: the linked track needs {needs} mm, outside [-100, 1000] mm"
+            )],
+        );
+        let seconds = started.elapsed().as_secs_f64();
+        assert!(
+            seconds < 20.0,
+            "{name}: refused at once, not in {seconds:.1} s: {line}"
+        );
+    }
+}
+
 /// `cscan.max_prf_hz = 1e-3` made every line 5e7 ticks (under a line's limit): 2.5e9 ticks
 /// and about 1 TB of output for the scan. Refused by the scan's tick cap, naming the key.
 #[test]

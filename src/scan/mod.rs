@@ -228,6 +228,15 @@ impl Scan {
         budget::check(&setup, &work, &caps, measured_sections)?;
         let linked = setup.rotary.as_ref().is_some_and(|r| r.linked())
             || setup.track.as_ref().is_some_and(|t| t.linked());
+        if linked {
+            // every line's linked axes at its ends, before any line's laws sample its probe
+            // path (a track limit broken at a line's start took 46-103 s to be refused)
+            let ends: Vec<Result<(), ScanError>> = tabled
+                .par_iter()
+                .map(|t| t.check_ends(&setup, reference_mm))
+                .collect();
+            ends.into_iter().collect::<Result<Vec<()>, _>>()?;
+        }
         let prepared: Vec<Result<Prepared<'_>, ScanError>> = tabled
             .into_par_iter()
             .map(|t| t.link(&setup, reference_mm))

@@ -107,6 +107,112 @@ pub(crate) fn link_line(
     }))
 }
 
+/// The linked axes at line `index`'s ends, before its laws sample its probe path every
+/// [`SAMPLE_MM`] (10⁷ samples a line at a standoff of 1e5 mm: 46-103 s and 555 MB for
+/// examples/blade-wrap before a track limit broken at a line's start was refused): at s = 0,
+/// a beam within 1° of the rotary axis (as [`rotary_law`] refuses it), and a
+/// linked track position outside `track.limits_mm` whatever angle within `rotary.limits_deg`
+/// the linked rotary takes there (the track law refuses it at that sample, as [`track_law`]
+/// does). What this refuses, [`link_line`] refuses too, by the same key and message (the
+/// track's value the one nearest its limits when the rotary's angle moves it).
+///
+/// # Errors
+/// [`ScanError::AxisLimit`] naming `rotary.beam_direction` or `track.limits_mm`; a surface
+/// error at the start.
+pub(crate) fn check_ends(
+    setup: &ScanSetup,
+    geometry: &LineGeometry<'_>,
+    table: &ProbeTable,
+    section_id: i64,
+    frame: &LineFrame,
+) -> Result<(), ScanError> {
+    let rotary = setup.rotary.as_ref().filter(|r| r.linked());
+    let track = setup.track.as_ref().filter(|t| t.linked());
+    if rotary.is_none() && track.is_none() {
+        return Ok(());
+    }
+    let index = geometry.index;
+    let where_ =
+        |s: f64| format!("line {index} (section {section_id}) at {s:.3} mm along its probe path");
+    // the start only: the laws reach the end walking the path, their surface crossings'
+    // searches warmed sample by sample, and a search started cold at the end may find other
+    // crossings than theirs (one warmed at the start did: a track value 3,000 mm off)
+    let s = 0.0;
+    let p = LineCursor::new(*geometry, table)
+        .at(s)
+        .map_err(|e| ScanError::Surface {
+            line: index,
+            section: section_id,
+            source: e,
+        })?;
+    let q = p.position;
+    if let Some(r) = rotary {
+        let a = r.direction.into_inner();
+        let b = p.rotation.matrix().column(2).into_owned();
+        let b_perp = b - a * a.dot(&b);
+        if b_perp.norm() < MIN_BEAM_SIN {
+            return Err(ScanError::AxisLimit {
+                key: "rotary.beam_direction",
+                message: format!(
+                    "{}: the beam is within 1 deg of the rotary axis ({:.3} deg off it): no rotary angle turns it onto the beam direction",
+                    where_(s),
+                    b_perp.norm().min(1.0).asin().to_degrees()
+                ),
+            });
+        }
+    }
+    let Some(t) = track else {
+        return Ok(());
+    };
+    let value = |th: f64| {
+        let (rot, tr) = cell_from_part(setup.rotary.as_ref(), th);
+        t.direction.dot(&(rot * q + tr - frame.reference_mm))
+    };
+    // d(θ) = c0 + c1·cos θ + c2·sin θ about the rotary axis: its least and largest over
+    // the rotary's limits (θ = 0 without a linked rotary, as the laws take it)
+    let (least, most) = match rotary {
+        None => (value(0.0), value(0.0)),
+        Some(r) => {
+            let (f0, f90, f180) = (
+                value(0.0),
+                value(std::f64::consts::FRAC_PI_2),
+                value(std::f64::consts::PI),
+            );
+            let c0 = 0.5 * (f0 + f180);
+            let (c1, c2) = (0.5 * (f0 - f180), f90 - c0);
+            let [lo, hi] = r.limits_rad;
+            let phase = c2.atan2(c1);
+            let mut values = vec![value(lo), value(hi)];
+            let pi = std::f64::consts::PI;
+            let mut k = ((lo - phase) / pi).ceil();
+            while phase + k * pi <= hi && values.len() < 8 {
+                values.push(c0 + c1 * (phase + k * pi).cos() + c2 * (phase + k * pi).sin());
+                k += 1.0;
+            }
+            values
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                })
+        }
+    };
+    let [lo, hi] = t.limits_mm;
+    let nearest = if most < lo {
+        most
+    } else if least > hi {
+        least
+    } else {
+        return Ok(());
+    };
+    Err(ScanError::AxisLimit {
+        key: "track.limits_mm",
+        message: format!(
+            "{}: the linked track needs {nearest:.3} mm, outside [{lo}, {hi}] mm",
+            where_(s)
+        ),
+    })
+}
+
 /// A sample of the line's probe path: arc length s (mm), tool point (part frame, mm) and
 /// beam direction (tool z, unit).
 type Sample = (f64, Vector3<f64>, Vector3<f64>);

@@ -111,6 +111,28 @@ pub(crate) fn prepare_table<'a>(
 }
 
 impl<'a> Tabled<'a> {
+    /// The linked axes at the line's ends ([`super::link::check_ends`]), before its laws.
+    ///
+    /// # Errors
+    /// As [`super::link::check_ends`].
+    pub(crate) fn check_ends(
+        &self,
+        setup: &ScanSetup,
+        reference_mm: Vector3<f64>,
+    ) -> Result<(), ScanError> {
+        let (index, id) = (self.geometry.index, setup.sections[self.geometry.index].id);
+        let probe = self
+            .table
+            .probe(&self.geometry)
+            .map_err(|e| ScanError::Surface {
+                line: index,
+                section: id,
+                source: e,
+            })?;
+        let frame = line_frame(setup, index, reference_mm);
+        super::link::check_ends(setup, &self.geometry, &probe, id, &frame)
+    }
+
     /// The line prepared: its linked axes' laws ([`link_line`], on its probe table kept or
     /// rebuilt) and its turning relative to the robot base. `reference_mm` is the track's
     /// reference ([`super::link::unrotated_reference`]).
