@@ -380,6 +380,51 @@ fn a_huge_standoff_of_a_linked_scan_is_refused_before_its_axes_are_sampled() {
     }
 }
 
+/// `examples/blade-wrap` without its robot at `probe.standoff_mm = 3e4` or `1e5`: line 0's
+/// linked track is beyond `track.limits_mm` at its start, but was refused only after every
+/// line's laws had sampled its probe path every 0.1 mm (42 s, 142 MB at 3e4; 46-103 s and up
+/// to 555 MB at 1e5). Each line's linked axes are checked at its start before any law is
+/// sampled (`line/link.rs`, `check_ends`): the same key and message, in 0.2 s.
+#[test]
+fn a_track_limit_broken_at_a_linked_lines_start_is_refused_before_its_laws() {
+    let text = |standoff: &str| {
+        let text = example_config(
+            "blade-wrap",
+            "blade-wrap.csv",
+            &[
+                "standoff_mm = 20.0",
+                "# beam_direction: the default, from the robot base towards the rotary axis",
+            ],
+            &[
+                &format!("standoff_mm = {standoff}"),
+                "beam_direction = [0.0, 1.0, 0.0]",
+            ],
+        );
+        let robot = text.find("\n[robot]").expect("the example has a robot");
+        text[..robot].to_string()
+    };
+    for (name, standoff, needs) in [
+        ("track_start_3e4", "3e4", "1522.977"),
+        ("track_start_1e5", "1e5", "5076.591"),
+    ] {
+        let started = Instant::now();
+        let line = refused(
+            "scan",
+            name,
+            &text(standoff),
+            &[],
+            &[&format!(
+                "track.limits_mm: line 0 (section 0) at 0.000 mm along its probe path: the linked track needs {needs} mm, outside [-100, 1000] mm"
+            )],
+        );
+        let seconds = started.elapsed().as_secs_f64();
+        assert!(
+            seconds < 20.0,
+            "{name}: refused at once, not in {seconds:.1} s: {line}"
+        );
+    }
+}
+
 /// `cscan.max_prf_hz = 1e-3` made every line 5e7 ticks (under a line's limit): 2.5e9 ticks
 /// and about 1 TB of output for the scan. Refused by the scan's tick cap, naming the key.
 #[test]
@@ -507,6 +552,74 @@ fn a_raised_lines_cap_is_refused_by_ticks_or_memory_not_an_abort() {
     assert!(
         line.contains("GiB of memory at once, more than the machine has"),
         "{line}"
+    );
+}
+
+/// `LIEPLAN_MAX_SCAN_LINES=2000000` and `cscan.index_mm = 1e-4`: 1.8e6 lines, whose pulses
+/// (2.9e8 at `pitch_mm = 0.5`) the pitch's refusal counted on the fitted lines, after every
+/// line was fitted: 105 s and 1.93 GB. They are counted from the pairs' stations before any
+/// line is fitted (`index.rs`, `estimated_length`): refused in 0.1 s, by the same key.
+#[test]
+fn too_many_pulses_of_interpolated_lines_are_refused_before_they_are_fitted() {
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 1e-4"]);
+    let (r, config, out) = lieplan_on(
+        "scan",
+        "pulses_before_fits",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_LINES", "2000000")],
+        20.0,
+    );
+    let e = r.stderr.trim_end();
+    assert_eq!(
+        r.code,
+        Some(1),
+        "exit {:?} after {:.1} s: {e}",
+        r.code,
+        r.seconds
+    );
+    assert!(
+        e.starts_with(&format!(
+            "error: {}: cscan.pitch_mm: 0.5 mm gives about 2.898",
+            config.display()
+        )) && e.contains("pulses over 144008")
+            && e.ends_with("more than the 100000000 allowed: give a larger pitch"),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing written");
+    assert!(
+        r.seconds < 10.0,
+        "refused at once, not in {:.1} s",
+        r.seconds
+    );
+}
+
+/// `cscan.index_mm = 0.002` on the example: 90,254 lines, refused by their 18.6 GiB of tables
+/// (16 GiB allowed), but only after every line's probe table was built: 93-133 s. A scan
+/// whose tables would have more than 2·10⁶ panels is estimated first on 17 points of each
+/// line (`budget::sketched`, a lower bound): refused in 12.5 s, most of it fitting the lines.
+/// Here 9,027 lines (`index_mm = 0.02`, 3.6·10⁶ panels) under a cap of 1 GiB: 1.3 s, 14.2 s
+/// before; the rows the refusal counts are the sketch's (2,819,152, where the tables give
+/// 3,283,822), which says no table was built first.
+#[test]
+fn a_scan_of_many_lines_past_the_bytes_cap_is_refused_before_its_tables() {
+    let text = scan_config(&["# index_mm = 3.0"], &["index_mm = 0.02"]);
+    let started = Instant::now();
+    let line = refused(
+        "scan",
+        "many_lines_bytes",
+        &text,
+        &[("LIEPLAN_MAX_SCAN_OUTPUT_MIB", "1024")],
+        &[
+            "cscan.index_mm, motion.max_velocity_mm_s, motion.period_s: the scan's tables would take about 1.9 GiB (2819152 rows of scan.csv",
+            "9027 lines: ",
+            "more than the 1024 MiB allowed",
+            "LIEPLAN_MAX_SCAN_OUTPUT_MIB=<MiB>",
+        ],
+    );
+    let seconds = started.elapsed().as_secs_f64();
+    assert!(
+        seconds < 20.0,
+        "refused at once, not in {seconds:.1} s: {line}"
     );
 }
 

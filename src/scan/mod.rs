@@ -185,11 +185,11 @@ impl Scan {
         let caps = caps::ScanCaps::from_env()?;
         // cscan.index_mm: the lines at that spacing, interpolated between the measured sections
         let measured_sections = setup.sections.len();
-        if let (Some(index_mm), true) = (
-            setup.cscan.and_then(|c| c.index_mm),
-            setup.sections.len() >= 2,
-        ) {
-            setup.sections = index::interpolate(&setup.sections, index_mm, &setup.fit_spec, &caps)?;
+        if let (Some(c), true) = (setup.cscan, setup.sections.len() >= 2) {
+            if let Some(index_mm) = c.index_mm {
+                setup.sections =
+                    index::interpolate(&setup.sections, index_mm, &setup.fit_spec, &caps, &c)?;
+            }
         }
         if let Some(c) = &setup.cscan {
             acquisition::check_pulse_count(&setup.sections, c)?;
@@ -208,6 +208,9 @@ impl Scan {
         reach::check(&setup, surface, ends[0])?;
         // each line's side and probe table, then the scan's size from them, before any line
         // is planned (budget.rs): the first refusal in scan order
+        // a scan of many lines is estimated first on a few points of each (budget.rs): their
+        // tables took 93-105 s to build at 90,254 lines before the estimate refused them
+        budget::sketched(&setup, surface, &ends, &caps, measured_sections)?;
         // the track's reference reads every section: once, not once a line (O(lines²))
         let reference_mm = line::link::unrotated_reference(&setup);
         // each line keeps its tables within its share of the budget (line/tables.rs)
@@ -225,6 +228,15 @@ impl Scan {
         budget::check(&setup, &work, &caps, measured_sections)?;
         let linked = setup.rotary.as_ref().is_some_and(|r| r.linked())
             || setup.track.as_ref().is_some_and(|t| t.linked());
+        if linked {
+            // every line's linked axes at its ends, before any line's laws sample its probe
+            // path (a track limit broken at a line's start took 46-103 s to be refused)
+            let ends: Vec<Result<(), ScanError>> = tabled
+                .par_iter()
+                .map(|t| t.check_ends(&setup, reference_mm))
+                .collect();
+            ends.into_iter().collect::<Result<Vec<()>, _>>()?;
+        }
         let prepared: Vec<Result<Prepared<'_>, ScanError>> = tabled
             .into_par_iter()
             .map(|t| t.link(&setup, reference_mm))
