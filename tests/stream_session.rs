@@ -431,3 +431,87 @@ fn a_silent_controller_ends_the_stream_naming_the_last_tick_it_acknowledged() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A link that delivers the report at index `at` twice (a duplicated datagram) and, at
+/// `stale`, a copy of an earlier report (a reordered one) before the next: the first answer
+/// to each is the one passed on to the simulated controller, the others only recorded.
+struct Replay<L: Link> {
+    inner: L,
+    reports: Vec<Vec<u8>>,
+    at: usize,
+    stale: Option<usize>,
+    replaying: bool,
+    answers: Vec<Answered>,
+}
+
+impl<L: Link> Link for Replay<L> {
+    fn receive(&mut self, timeout: Duration) -> io::Result<Option<Vec<u8>>> {
+        let n = self.reports.len();
+        if !self.replaying && (n == self.at + 1 || self.stale == Some(n)) {
+            self.replaying = true;
+            let again = if n == self.at + 1 { n - 1 } else { n - 3 };
+            return Ok(Some(self.reports[again].clone()));
+        }
+        self.replaying = false;
+        let Some(bytes) = self.inner.receive(timeout)? else {
+            return Ok(None);
+        };
+        self.reports.push(bytes.clone());
+        Ok(Some(bytes))
+    }
+
+    fn send(&mut self, datagram: &[u8]) -> io::Result<()> {
+        let planned = EgmSensor::decode(datagram)
+            .expect("an EgmSensor")
+            .planned
+            .expect("planned");
+        self.answers.push((
+            planned.joints.map(|j| j.joints).unwrap_or_default(),
+            planned
+                .external_joints
+                .map(|j| j.joints)
+                .unwrap_or_default(),
+        ));
+        if self.replaying {
+            return Ok(());
+        }
+        self.inner.send(datagram)
+    }
+}
+
+#[test]
+fn a_duplicated_or_reordered_report_repeats_the_last_command_and_skips_no_tick() {
+    let streamer = open(scan_dir());
+    let mut link = Replay {
+        inner: streamer.simulated(),
+        reports: Vec::new(),
+        at: 1000,
+        stale: Some(2000),
+        replaying: false,
+        answers: Vec::new(),
+    };
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), None, &stop)
+        .expect("streams");
+    // a stale seqno is no missed cycle when the next report comes
+    let ticks = &streamer.setpoints().ticks;
+    assert_eq!(outcome, Outcome::Done { ticks: ticks.len() });
+    // the duplicate (answer 1001) and the stale report (answer 2001) are answered with the
+    // command just sent: the controller, which acts on the last answer of a cycle, skips no tick
+    assert_eq!(link.answers[1001], link.answers[1000]);
+    assert_eq!(link.answers[2001], link.answers[2000]);
+    let mut distinct = link.answers.clone();
+    distinct.dedup();
+    let at = |k: usize| -> Answered {
+        let s = &ticks[k];
+        (
+            s.joints_deg.to_vec(),
+            s.track_mm.into_iter().chain(s.rotary_deg).collect(),
+        )
+    };
+    let start = distinct.iter().position(|a| *a == at(1)).expect("motion") - 1;
+    for (k, answer) in distinct[start..start + ticks.len()].iter().enumerate() {
+        assert_eq!(*answer, at(k), "tick {k}");
+    }
+}

@@ -271,16 +271,18 @@ impl Lateness {
 
     /// Takes a message's `seqno` as it arrives: a gap since the last counts the cycles missed
     /// (`seqno` wraps at 2³²; a step of 0 or backwards, a duplicate or reordered datagram,
-    /// misses nothing).
+    /// misses nothing, and the next is counted from the last before it).
     ///
     /// # Errors
     /// [`TooLate`] once the late answers and missed cycles together exceed `max_late`.
     pub fn observe_seqno(&mut self, seqno: u32) -> Result<(), TooLate> {
         if let Some(last) = self.last_seqno {
             let step = seqno.wrapping_sub(last);
-            if step > 1 && step < 1 << 31 {
-                self.missed = self.missed.saturating_add(step - 1);
+            if step == 0 || step >= 1 << 31 {
+                // not after the last: the next one is counted from the last, not from it
+                return self.verdict();
             }
+            self.missed = self.missed.saturating_add(step - 1);
         }
         self.last_seqno = Some(seqno);
         self.verdict()
@@ -430,5 +432,13 @@ mod tests {
         assert_eq!(wrap.observe(0, 0.1), Ok(()), "seqno wraps without a gap");
         assert_eq!(wrap.observe(0, 0.1), Ok(()), "a duplicate misses nothing");
         assert!(wrap.observe(3, 0.1).is_err(), "two missed");
+        let mut stale = Lateness::new(2.0, 0);
+        for seqno in [100, 101, 99, 102] {
+            assert_eq!(
+                stale.observe(seqno, 0.1),
+                Ok(()),
+                "a stale {seqno} misses nothing"
+            );
+        }
     }
 }

@@ -219,6 +219,8 @@ pub struct Session {
     stop: Option<(StopReason, Option<usize>, Option<StopRamp>)>,
     period_s: f64,
     acknowledged: Option<f64>,
+    /// The controller's last `seqno` that came after the one before it.
+    last_seqno: Option<u32>,
 }
 
 fn axes_of(feedback: &Feedback, track: bool, rotary: bool) -> Axes {
@@ -247,6 +249,7 @@ impl Session {
             stop: None,
             period_s,
             acknowledged: None,
+            last_seqno: None,
         }
     }
 
@@ -277,6 +280,24 @@ impl Session {
         self.acknowledged = self.sent.last().map(|(t, _)| *t);
         self.cycle.observe(feedback.tm_ms);
         let first_seen = *self.first_seen_s.get_or_insert(now_s);
+        // a report whose seqno is not after the last (a duplicated or reordered datagram,
+        // seqno wrapping at 2³²) is no new cycle: once moving, it is answered with the
+        // command just sent, so that the controller, which acts on the last answer of a
+        // cycle, never skips a tick
+        let forward = self.last_seqno.is_none_or(|last| {
+            let step = feedback.seqno.wrapping_sub(last);
+            step != 0 && step < 1 << 31
+        });
+        if forward {
+            self.last_seqno = Some(feedback.seqno);
+        } else if let (false, Some(&(tau, command))) =
+            (matches!(self.state, State::Waiting), self.sent.last())
+        {
+            return Ok(Step::Answer(Answer {
+                command,
+                k: Some(tau),
+            }));
+        }
         if let State::Waiting = self.state {
             if let Some((reason, _, _)) = self.stop.take() {
                 return Ok(Step::End(Outcome::Stopped {
