@@ -515,3 +515,46 @@ fn a_duplicated_or_reordered_report_repeats_the_last_command_and_skips_no_tick()
         assert_eq!(*answer, at(k), "tick {k}");
     }
 }
+
+#[test]
+fn a_datagram_lieplan_cannot_read_before_the_controller_claims_no_address() {
+    use lieplan::stream::udp::UdpLink;
+    use std::net::UdpSocket;
+    let dir = plan_dir();
+    let streamer = open(dir);
+    let mut link = UdpLink::bind("127.0.0.1:0".parse().expect("an address")).expect("binds");
+    let at = link.local_addr().expect("bound");
+    // a stray datagram (a port scan, another tool) arrives first, from its own address
+    let stray = UdpSocket::bind("127.0.0.1:0").expect("binds");
+    stray.send_to(b"not an EgmRobot", at).expect("sent");
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let lieplan = std::thread::spawn(move || {
+        let outcome = streamer.stream(&mut link, relaxed(), None, &STOP);
+        (outcome, link.ignored)
+    });
+    // the controller: lieplan's own simulated one, over UDP, from another address
+    let mut sim = open(dir).simulated();
+    let controller = UdpSocket::bind("127.0.0.1:0").expect("binds");
+    controller
+        .set_read_timeout(Some(Duration::from_millis(500)))
+        .expect("a timeout");
+    let mut buffer = vec![0u8; 65_536];
+    let mut answers = 0;
+    loop {
+        let report = sim.receive(Duration::ZERO).expect("a report").expect("one");
+        controller.send_to(&report, at).expect("sent");
+        match controller.recv(&mut buffer) {
+            Ok(n) => {
+                answers += 1;
+                sim.send(&buffer[..n]).expect("an answer");
+            }
+            Err(_) => break,
+        }
+    }
+    STOP.store(true, Ordering::SeqCst);
+    let (outcome, ignored) = lieplan.join().expect("lieplan's thread");
+    let (outcome, _) = outcome.expect("streams");
+    let ticks = open(dir).setpoints().ticks.len();
+    assert_eq!(outcome, Outcome::Done { ticks }, "{answers} answers");
+    assert_eq!(ignored, 0);
+}

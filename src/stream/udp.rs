@@ -3,8 +3,8 @@
 //! writing the [`Record`].
 //!
 //! UDP: lieplan listens (EGM's default port is 6510) and takes reports only from the first
-//! address it hears; datagrams from any other are ignored and counted, as are datagrams
-//! that are not an `EgmRobot` lieplan can use. Each report is answered with one `EgmSensor`
+//! address that sends it a usable `EgmRobot`; datagrams from any other are ignored and
+//! counted, as are datagrams that are not an `EgmRobot` lieplan can use. Each report is answered with one `EgmSensor`
 //! (`seqno` lieplan's own, from 1, one more an answer; `tm` ms since the first answer).
 //! Before the first report lieplan waits as long as it takes (a stop asked for ends the wait);
 //! after it, a controller silent for `timeout_ms` ends the stream with
@@ -61,13 +61,19 @@ pub trait Link {
     /// # Errors
     /// The link failed.
     fn send(&mut self, datagram: &[u8]) -> io::Result<()>;
+    /// Tells the link that the report last received was a usable `EgmRobot`: its sender is
+    /// the controller from now on (before, any sender's datagram is received and read).
+    fn heard(&mut self) {}
 }
 
-/// EGM over UDP: the first address heard is the controller's.
+/// EGM over UDP: the first address that sent a usable `EgmRobot` is the controller's (a
+/// datagram lieplan cannot read before it, a port scan, a stray packet, claims nothing).
 #[derive(Debug)]
 pub struct UdpLink {
     socket: UdpSocket,
     controller: Option<SocketAddr>,
+    /// The sender of the datagram last received.
+    last_from: Option<SocketAddr>,
     buffer: Vec<u8>,
     /// Datagrams from other addresses, ignored.
     pub ignored: u64,
@@ -82,6 +88,7 @@ impl UdpLink {
         Ok(UdpLink {
             socket: UdpSocket::bind(address)?,
             controller: None,
+            last_from: None,
             buffer: vec![0; 65_536],
             ignored: 0,
         })
@@ -107,7 +114,8 @@ impl Link for UdpLink {
             self.socket.set_read_timeout(Some(left))?;
             match self.socket.recv_from(&mut self.buffer) {
                 Ok((n, from)) => {
-                    if *self.controller.get_or_insert(from) == from {
+                    if self.controller.is_none_or(|c| c == from) {
+                        self.last_from = Some(from);
                         return Ok(Some(self.buffer[..n].to_vec()));
                     }
                     self.ignored += 1;
@@ -131,6 +139,12 @@ impl Link for UdpLink {
             .controller
             .ok_or_else(|| io::Error::other("no controller heard yet"))?;
         self.socket.send_to(datagram, to).map(drop)
+    }
+
+    fn heard(&mut self) {
+        if self.controller.is_none() {
+            self.controller = self.last_from;
+        }
     }
 }
 
@@ -261,6 +275,7 @@ pub fn run(
             tally.unreadable += 1;
             continue;
         };
+        link.heard();
         heard = true;
         quiet_since = received;
         let now_s = received.duration_since(clock).as_secs_f64();
