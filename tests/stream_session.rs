@@ -558,3 +558,43 @@ fn a_datagram_lieplan_cannot_read_before_the_controller_claims_no_address() {
     assert_eq!(outcome, Outcome::Done { ticks }, "{answers} answers");
     assert_eq!(ignored, 0);
 }
+
+#[test]
+fn a_controller_that_does_not_report_an_external_axis_is_never_commanded_one() {
+    // the rotary 30° from tick 0 and the controller reporting only its first external axis
+    // (the track), then none: the holds command what it reports and nothing it does not
+    let streamer = open(scan_dir());
+    let mut sim = streamer.simulated();
+    sim.sim.at.rotary_deg = sim.sim.at.rotary_deg.map(|r| r + 30.0);
+    let mut link = Spy::new(sim);
+    link.edit = Box::new(|i, robot| {
+        let external = robot
+            .feed_back
+            .as_mut()
+            .and_then(|f| f.external_joints.as_mut())
+            .expect("externals");
+        if i < 10 {
+            external.joints.truncate(1);
+        } else {
+            external.joints.clear();
+        }
+    });
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 30.0,
+        ..relaxed()
+    };
+    match streamer.stream(&mut link, guards, None, &stop) {
+        Err(StreamError::Session(SessionError::Start { gap, .. })) => {
+            // by then the controller reports no external axis at all
+            assert_eq!(gap.axis, "track")
+        }
+        other => panic!("not refused at the start: {other:?}"),
+    }
+    let track0 = streamer.setpoints().ticks[0].track_mm.expect("a track");
+    assert!(link.answers.len() > 10);
+    for (i, (_, external)) in link.answers.iter().enumerate() {
+        let held: &[f64] = if i < 10 { &[track0] } else { &[] };
+        assert_eq!(external.as_slice(), held, "answer {i}");
+    }
+}

@@ -412,8 +412,10 @@ impl Session {
         Answer {
             command: Setpoint {
                 joints_deg: reported.joints_deg,
-                track_mm: reported.track_mm.or(self.first.track_mm),
-                rotary_deg: reported.rotary_deg.or(self.first.rotary_deg),
+                // an axis the controller does not report is not commanded: tick 0's value
+                // would move it there in one cycle from wherever it is
+                track_mm: reported.track_mm,
+                rotary_deg: reported.rotary_deg,
             },
             k: None,
         }
