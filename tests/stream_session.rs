@@ -598,3 +598,19 @@ fn a_controller_that_does_not_report_an_external_axis_is_never_commanded_one() {
         assert_eq!(external.as_slice(), held, "answer {i}");
     }
 }
+
+#[test]
+fn any_finite_timeout_is_taken() {
+    let streamer = open(plan_dir());
+    let mut link = streamer.simulated();
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 1e300,
+        ..relaxed()
+    };
+    let (outcome, _) = streamer
+        .stream(&mut link, guards, None, &stop)
+        .expect("streams");
+    let ticks = streamer.setpoints().ticks.len();
+    assert_eq!(outcome, Outcome::Done { ticks });
+}

@@ -234,15 +234,20 @@ pub fn run(
     let mut heard = false;
     let mut seqno: u32 = 0;
     let mut tally = Tally::default();
-    let silence = Duration::from_secs_f64(timeout_ms.max(0.0) / 1000.0);
+    // any finite timeout is taken (one beyond `Duration` is no timeout at all)
+    let silence =
+        Duration::try_from_secs_f64(timeout_ms.max(0.0) / 1000.0).unwrap_or(Duration::MAX);
     let mut quiet_since = Instant::now();
     loop {
         if stop.load(Ordering::SeqCst) {
             session.request_stop(StopReason::Interrupted);
         }
         // before the first report, wait in short slices so that a stop is seen
+        // (and at most a second at a time after it: a link adds the wait to `Instant::now()`)
         let wait = if heard {
-            silence.saturating_sub(quiet_since.elapsed())
+            silence
+                .saturating_sub(quiet_since.elapsed())
+                .min(Duration::from_secs(1))
         } else {
             Duration::from_millis(20)
         };
