@@ -614,3 +614,36 @@ fn any_finite_timeout_is_taken() {
     let ticks = streamer.setpoints().ticks.len();
     assert_eq!(outcome, Outcome::Done { ticks });
 }
+
+#[test]
+fn a_record_that_cannot_be_written_stops_the_stream_with_the_ramp() {
+    use lieplan::stream::record::Record;
+    use std::io::Read;
+    // the record a pipe whose reader goes away mid-stream (as a full disk would fail it)
+    let fifo = common::scratch("stream_session_record_fifo", common::Scratch::Absent);
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo");
+    assert!(made.success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            let mut f = std::fs::File::open(&fifo).expect("the pipe");
+            let mut buffer = vec![0u8; 300_000];
+            f.read_exact(&mut buffer).expect("the first rows");
+        })
+    };
+    let mut record = Record::create(&fifo).expect("the record");
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), Some(&mut record), &stop)
+        .expect("stops, not an error");
+    reader.join().expect("the reader");
+    let (reason, tick) = stopped(outcome);
+    assert!(matches!(reason, StopReason::Record(_)), "{reason:?}");
+    assert!(tick > 100, "stopped at tick {tick}, mid-stream");
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, tick);
+}

@@ -147,6 +147,7 @@ impl NativeStreamer {
                     StopReason::Late(_) => "late",
                     StopReason::Deviation { .. } => "deviation",
                     StopReason::Interrupted => "interrupted",
+                    StopReason::Record(_) => "record",
                 };
                 d.set_item("reason", kind)?;
                 d.set_item("tick", *tick)?;

@@ -72,6 +72,9 @@ pub enum StopReason {
     },
     /// The user asked (SIGINT, SIGTERM).
     Interrupted,
+    /// The record could not be written (a full disk, a closed pipe): the arm is brought to
+    /// rest by the ramp, never left to the controller's timeout; the record ends before.
+    Record(String),
 }
 
 impl std::fmt::Display for StopReason {
@@ -83,6 +86,10 @@ impl std::fmt::Display for StopReason {
                 "at tick {tick} the controller deviates from the commands: {gap} (--max-deviation-deg/-mm)"
             ),
             StopReason::Interrupted => write!(f, "interrupted"),
+            StopReason::Record(e) => write!(
+                f,
+                "the record could not be written ({e}); it ends at the answer before"
+            ),
         }
     }
 }

@@ -39,7 +39,7 @@ pub enum StreamError {
         /// The silence allowed, ms.
         timeout_ms: f64,
     },
-    /// The socket or the record failed.
+    /// The socket failed (a record that fails stops the stream: `StopReason::Record`).
     #[error("{what}: {source}")]
     Io {
         /// What was being done.
@@ -216,8 +216,8 @@ pub struct Tally {
 /// each answer is written to `record`.
 ///
 /// # Errors
-/// [`StreamError`]: the session refused, the controller went silent, the link or the record
-/// failed.
+/// [`StreamError`]: the session refused, the controller went silent, the link failed (a record
+/// that fails stops the stream with the ramp, [`StopReason::Record`]).
 pub fn run(
     session: &mut Session,
     link: &mut dyn Link,
@@ -305,7 +305,7 @@ pub fn run(
         session.answered_after(latency_ms);
         tally.answered += 1;
         tally.max_latency_ms = tally.max_latency_ms.max(latency_ms);
-        if let Some(record) = record.as_deref_mut() {
+        let failed = record.as_deref_mut().and_then(|record| {
             let since = |t: Instant| {
                 if t >= t0 {
                     t.duration_since(t0).as_secs_f64()
@@ -330,7 +330,13 @@ pub fn run(
                     },
                     latency_ms,
                 })
-                .map_err(io_error("writing the record"))?;
+                .err()
+        });
+        if let Some(e) = failed {
+            // the arm may be moving: a record that fails stops the stream with the ramp (never
+            // by answering no more, which leaves the arm to the controller's timeout)
+            session.request_stop(StopReason::Record(e.to_string()));
+            record = None;
         }
     }
 }
