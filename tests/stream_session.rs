@@ -432,6 +432,222 @@ fn a_silent_controller_ends_the_stream_naming_the_last_tick_it_acknowledged() {
     }
 }
 
+/// A link that delivers the report at index `at` twice (a duplicated datagram) and, at
+/// `stale`, a copy of an earlier report (a reordered one) before the next: the first answer
+/// to each is the one passed on to the simulated controller, the others only recorded.
+struct Replay<L: Link> {
+    inner: L,
+    reports: Vec<Vec<u8>>,
+    at: usize,
+    stale: Option<usize>,
+    replaying: bool,
+    answers: Vec<Answered>,
+}
+
+impl<L: Link> Link for Replay<L> {
+    fn receive(&mut self, timeout: Duration) -> io::Result<Option<Vec<u8>>> {
+        let n = self.reports.len();
+        if !self.replaying && (n == self.at + 1 || self.stale == Some(n)) {
+            self.replaying = true;
+            let again = if n == self.at + 1 { n - 1 } else { n - 3 };
+            return Ok(Some(self.reports[again].clone()));
+        }
+        self.replaying = false;
+        let Some(bytes) = self.inner.receive(timeout)? else {
+            return Ok(None);
+        };
+        self.reports.push(bytes.clone());
+        Ok(Some(bytes))
+    }
+
+    fn send(&mut self, datagram: &[u8]) -> io::Result<()> {
+        let planned = EgmSensor::decode(datagram)
+            .expect("an EgmSensor")
+            .planned
+            .expect("planned");
+        self.answers.push((
+            planned.joints.map(|j| j.joints).unwrap_or_default(),
+            planned
+                .external_joints
+                .map(|j| j.joints)
+                .unwrap_or_default(),
+        ));
+        if self.replaying {
+            return Ok(());
+        }
+        self.inner.send(datagram)
+    }
+}
+
+#[test]
+fn a_duplicated_or_reordered_report_repeats_the_last_command_and_skips_no_tick() {
+    let streamer = open(scan_dir());
+    let mut link = Replay {
+        inner: streamer.simulated(),
+        reports: Vec::new(),
+        at: 1000,
+        stale: Some(2000),
+        replaying: false,
+        answers: Vec::new(),
+    };
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), None, &stop)
+        .expect("streams");
+    // a stale seqno is no missed cycle when the next report comes
+    let ticks = &streamer.setpoints().ticks;
+    assert_eq!(outcome, Outcome::Done { ticks: ticks.len() });
+    // the duplicate (answer 1001) and the stale report (answer 2001) are answered with the
+    // command just sent: the controller, which acts on the last answer of a cycle, skips no tick
+    assert_eq!(link.answers[1001], link.answers[1000]);
+    assert_eq!(link.answers[2001], link.answers[2000]);
+    let mut distinct = link.answers.clone();
+    distinct.dedup();
+    let at = |k: usize| -> Answered {
+        let s = &ticks[k];
+        (
+            s.joints_deg.to_vec(),
+            s.track_mm.into_iter().chain(s.rotary_deg).collect(),
+        )
+    };
+    let start = distinct.iter().position(|a| *a == at(1)).expect("motion") - 1;
+    for (k, answer) in distinct[start..start + ticks.len()].iter().enumerate() {
+        assert_eq!(*answer, at(k), "tick {k}");
+    }
+}
+
+#[test]
+fn a_datagram_lieplan_cannot_read_before_the_controller_claims_no_address() {
+    use lieplan::stream::udp::UdpLink;
+    use std::net::UdpSocket;
+    let dir = plan_dir();
+    let streamer = open(dir);
+    let mut link = UdpLink::bind("127.0.0.1:0".parse().expect("an address")).expect("binds");
+    let at = link.local_addr().expect("bound");
+    // a stray datagram (a port scan, another tool) arrives first, from its own address
+    let stray = UdpSocket::bind("127.0.0.1:0").expect("binds");
+    stray.send_to(b"not an EgmRobot", at).expect("sent");
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let lieplan = std::thread::spawn(move || {
+        let outcome = streamer.stream(&mut link, relaxed(), None, &STOP);
+        (outcome, link.ignored)
+    });
+    // the controller: lieplan's own simulated one, over UDP, from another address
+    let mut sim = open(dir).simulated();
+    let controller = UdpSocket::bind("127.0.0.1:0").expect("binds");
+    controller
+        .set_read_timeout(Some(Duration::from_millis(500)))
+        .expect("a timeout");
+    let mut buffer = vec![0u8; 65_536];
+    let mut answers = 0;
+    loop {
+        let report = sim.receive(Duration::ZERO).expect("a report").expect("one");
+        controller.send_to(&report, at).expect("sent");
+        match controller.recv(&mut buffer) {
+            Ok(n) => {
+                answers += 1;
+                sim.send(&buffer[..n]).expect("an answer");
+            }
+            Err(_) => break,
+        }
+    }
+    STOP.store(true, Ordering::SeqCst);
+    let (outcome, ignored) = lieplan.join().expect("lieplan's thread");
+    let (outcome, _) = outcome.expect("streams");
+    let ticks = open(dir).setpoints().ticks.len();
+    assert_eq!(outcome, Outcome::Done { ticks }, "{answers} answers");
+    assert_eq!(ignored, 0);
+}
+
+#[test]
+fn a_controller_that_does_not_report_an_external_axis_is_never_commanded_one() {
+    // the rotary 30° from tick 0 and the controller reporting only its first external axis
+    // (the track), then none: the holds command what it reports and nothing it does not
+    let streamer = open(scan_dir());
+    let mut sim = streamer.simulated();
+    sim.sim.at.rotary_deg = sim.sim.at.rotary_deg.map(|r| r + 30.0);
+    let mut link = Spy::new(sim);
+    link.edit = Box::new(|i, robot| {
+        let external = robot
+            .feed_back
+            .as_mut()
+            .and_then(|f| f.external_joints.as_mut())
+            .expect("externals");
+        if i < 10 {
+            external.joints.truncate(1);
+        } else {
+            external.joints.clear();
+        }
+    });
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 30.0,
+        ..relaxed()
+    };
+    match streamer.stream(&mut link, guards, None, &stop) {
+        Err(StreamError::Session(SessionError::Start { gap, .. })) => {
+            // by then the controller reports no external axis at all
+            assert_eq!(gap.axis, "track")
+        }
+        other => panic!("not refused at the start: {other:?}"),
+    }
+    let track0 = streamer.setpoints().ticks[0].track_mm.expect("a track");
+    assert!(link.answers.len() > 10);
+    for (i, (_, external)) in link.answers.iter().enumerate() {
+        let held: &[f64] = if i < 10 { &[track0] } else { &[] };
+        assert_eq!(external.as_slice(), held, "answer {i}");
+    }
+}
+
+#[test]
+fn any_finite_timeout_is_taken() {
+    let streamer = open(plan_dir());
+    let mut link = streamer.simulated();
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 1e300,
+        ..relaxed()
+    };
+    let (outcome, _) = streamer
+        .stream(&mut link, guards, None, &stop)
+        .expect("streams");
+    let ticks = streamer.setpoints().ticks.len();
+    assert_eq!(outcome, Outcome::Done { ticks });
+}
+
+#[test]
+fn a_record_that_cannot_be_written_stops_the_stream_with_the_ramp() {
+    use lieplan::stream::record::Record;
+    use std::io::Read;
+    // the record a pipe whose reader goes away mid-stream (as a full disk would fail it)
+    let fifo = common::scratch("stream_session_record_fifo", common::Scratch::Absent);
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo");
+    assert!(made.success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            let mut f = std::fs::File::open(&fifo).expect("the pipe");
+            let mut buffer = vec![0u8; 300_000];
+            f.read_exact(&mut buffer).expect("the first rows");
+        })
+    };
+    let mut record = Record::create(&fifo).expect("the record");
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = streamer
+        .stream(&mut link, relaxed(), Some(&mut record), &stop)
+        .expect("stops, not an error");
+    reader.join().expect("the reader");
+    let (reason, tick) = stopped(outcome);
+    assert!(matches!(reason, StopReason::Record(_)), "{reason:?}");
+    assert!(tick > 100, "stopped at tick {tick}, mid-stream");
+    assert_ramp_keeps_limits(scan_dir(), &link.answers, tick);
+}
+
 #[test]
 fn a_plan_and_a_scan_in_memory_stream_what_their_folders_stream() {
     use lieplan::stream::in_memory;

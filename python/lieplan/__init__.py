@@ -300,7 +300,7 @@ class Streamer:
         """Streams the run (the GIL released; Ctrl-C asks for the stop ramp) with the CLI's
         options and guards (docs/stream.md), and returns its outcome: ``outcome`` ("done" or
         "stopped"), ``message`` (the CLI's line), ``answered``, ``max_latency_ms``; when done
-        ``ticks``; when stopped ``reason`` ("late", "deviation" or "interrupted"), ``tick``
+        ``ticks``; when stopped ``reason`` ("late", "deviation", "interrupted" or "record": the record could not be written), ``tick``
         (the last commanded), ``rest`` (where the stop ramp rested, ticks) and ``settled``.
         A refusal (the period, the start), a silent controller or a socket's error raises
         :class:`lieplan.Error`. ``listen`` is ``HOST:PORT`` with a numeric host.

@@ -72,6 +72,9 @@ pub enum StopReason {
     },
     /// The user asked (SIGINT, SIGTERM).
     Interrupted,
+    /// The record could not be written (a full disk, a closed pipe): the arm is brought to
+    /// rest by the ramp, never left to the controller's timeout; the record ends before.
+    Record(String),
 }
 
 impl StopReason {
@@ -81,6 +84,7 @@ impl StopReason {
             StopReason::Late(_) => "late",
             StopReason::Deviation { .. } => "deviation",
             StopReason::Interrupted => "interrupted",
+            StopReason::Record(_) => "record",
         }
     }
 }
@@ -94,6 +98,10 @@ impl std::fmt::Display for StopReason {
                 "at tick {tick} the controller deviates from the commands: {gap} (--max-deviation-deg/-mm)"
             ),
             StopReason::Interrupted => write!(f, "interrupted"),
+            StopReason::Record(e) => write!(
+                f,
+                "the record could not be written ({e}); it ends at the answer before"
+            ),
         }
     }
 }
@@ -230,6 +238,8 @@ pub struct Session {
     stop: Option<(StopReason, Option<usize>, Option<StopRamp>)>,
     period_s: f64,
     acknowledged: Option<f64>,
+    /// The controller's last `seqno` that came after the one before it.
+    last_seqno: Option<u32>,
 }
 
 fn axes_of(feedback: &Feedback, track: bool, rotary: bool) -> Axes {
@@ -258,6 +268,7 @@ impl Session {
             stop: None,
             period_s,
             acknowledged: None,
+            last_seqno: None,
         }
     }
 
@@ -288,6 +299,24 @@ impl Session {
         self.acknowledged = self.sent.last().map(|(t, _)| *t);
         self.cycle.observe(feedback.tm_ms);
         let first_seen = *self.first_seen_s.get_or_insert(now_s);
+        // a report whose seqno is not after the last (a duplicated or reordered datagram,
+        // seqno wrapping at 2³²) is no new cycle: once moving, it is answered with the
+        // command just sent, so that the controller, which acts on the last answer of a
+        // cycle, never skips a tick
+        let forward = self.last_seqno.is_none_or(|last| {
+            let step = feedback.seqno.wrapping_sub(last);
+            step != 0 && step < 1 << 31
+        });
+        if forward {
+            self.last_seqno = Some(feedback.seqno);
+        } else if let (false, Some(&(tau, command))) =
+            (matches!(self.state, State::Waiting), self.sent.last())
+        {
+            return Ok(Step::Answer(Answer {
+                command,
+                k: Some(tau),
+            }));
+        }
         if let State::Waiting = self.state {
             if let Some((reason, _, _)) = self.stop.take() {
                 return Ok(Step::End(Outcome::Stopped {
@@ -402,8 +431,10 @@ impl Session {
         Answer {
             command: Setpoint {
                 joints_deg: reported.joints_deg,
-                track_mm: reported.track_mm.or(self.first.track_mm),
-                rotary_deg: reported.rotary_deg.or(self.first.rotary_deg),
+                // an axis the controller does not report is not commanded: tick 0's value
+                // would move it there in one cycle from wherever it is
+                track_mm: reported.track_mm,
+                rotary_deg: reported.rotary_deg,
             },
             k: None,
         }

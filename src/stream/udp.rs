@@ -3,8 +3,8 @@
 //! writing the [`Record`].
 //!
 //! UDP: lieplan listens (EGM's default port is 6510) and takes reports only from the first
-//! address it hears; datagrams from any other are ignored and counted, as are datagrams
-//! that are not an `EgmRobot` lieplan can use. Each report is answered with one `EgmSensor`
+//! address that sends it a usable `EgmRobot`; datagrams from any other are ignored and
+//! counted, as are datagrams that are not an `EgmRobot` lieplan can use. Each report is answered with one `EgmSensor`
 //! (`seqno` lieplan's own, from 1, one more an answer; `tm` ms since the first answer).
 //! Before the first report lieplan waits as long as it takes (a stop asked for ends the wait);
 //! after it, a controller silent for `timeout_ms` ends the stream with
@@ -39,7 +39,7 @@ pub enum StreamError {
         /// The silence allowed, ms.
         timeout_ms: f64,
     },
-    /// The socket or the record failed.
+    /// The socket failed (a record that fails stops the stream: `StopReason::Record`).
     #[error("{what}: {source}")]
     Io {
         /// What was being done.
@@ -61,13 +61,19 @@ pub trait Link {
     /// # Errors
     /// The link failed.
     fn send(&mut self, datagram: &[u8]) -> io::Result<()>;
+    /// Tells the link that the report last received was a usable `EgmRobot`: its sender is
+    /// the controller from now on (before, any sender's datagram is received and read).
+    fn heard(&mut self) {}
 }
 
-/// EGM over UDP: the first address heard is the controller's.
+/// EGM over UDP: the first address that sent a usable `EgmRobot` is the controller's (a
+/// datagram lieplan cannot read before it, a port scan, a stray packet, claims nothing).
 #[derive(Debug)]
 pub struct UdpLink {
     socket: UdpSocket,
     controller: Option<SocketAddr>,
+    /// The sender of the datagram last received.
+    last_from: Option<SocketAddr>,
     buffer: Vec<u8>,
     /// Datagrams from other addresses, ignored.
     pub ignored: u64,
@@ -82,6 +88,7 @@ impl UdpLink {
         Ok(UdpLink {
             socket: UdpSocket::bind(address)?,
             controller: None,
+            last_from: None,
             buffer: vec![0; 65_536],
             ignored: 0,
         })
@@ -107,7 +114,8 @@ impl Link for UdpLink {
             self.socket.set_read_timeout(Some(left))?;
             match self.socket.recv_from(&mut self.buffer) {
                 Ok((n, from)) => {
-                    if *self.controller.get_or_insert(from) == from {
+                    if self.controller.is_none_or(|c| c == from) {
+                        self.last_from = Some(from);
                         return Ok(Some(self.buffer[..n].to_vec()));
                     }
                     self.ignored += 1;
@@ -131,6 +139,12 @@ impl Link for UdpLink {
             .controller
             .ok_or_else(|| io::Error::other("no controller heard yet"))?;
         self.socket.send_to(datagram, to).map(drop)
+    }
+
+    fn heard(&mut self) {
+        if self.controller.is_none() {
+            self.controller = self.last_from;
+        }
     }
 }
 
@@ -202,8 +216,8 @@ pub struct Tally {
 /// each answer is written to `record`.
 ///
 /// # Errors
-/// [`StreamError`]: the session refused, the controller went silent, the link or the record
-/// failed.
+/// [`StreamError`]: the session refused, the controller went silent, the link failed (a record
+/// that fails stops the stream with the ramp, [`StopReason::Record`]).
 pub fn run(
     session: &mut Session,
     link: &mut dyn Link,
@@ -220,15 +234,20 @@ pub fn run(
     let mut heard = false;
     let mut seqno: u32 = 0;
     let mut tally = Tally::default();
-    let silence = Duration::from_secs_f64(timeout_ms.max(0.0) / 1000.0);
+    // any finite timeout is taken (one beyond `Duration` is no timeout at all)
+    let silence =
+        Duration::try_from_secs_f64(timeout_ms.max(0.0) / 1000.0).unwrap_or(Duration::MAX);
     let mut quiet_since = Instant::now();
     loop {
         if stop.load(Ordering::SeqCst) {
             session.request_stop(StopReason::Interrupted);
         }
         // before the first report, wait in short slices so that a stop is seen
+        // (and at most a second at a time after it: a link adds the wait to `Instant::now()`)
         let wait = if heard {
-            silence.saturating_sub(quiet_since.elapsed())
+            silence
+                .saturating_sub(quiet_since.elapsed())
+                .min(Duration::from_secs(1))
         } else {
             Duration::from_millis(20)
         };
@@ -261,6 +280,7 @@ pub fn run(
             tally.unreadable += 1;
             continue;
         };
+        link.heard();
         heard = true;
         quiet_since = received;
         let now_s = received.duration_since(clock).as_secs_f64();
@@ -285,7 +305,7 @@ pub fn run(
         session.answered_after(latency_ms);
         tally.answered += 1;
         tally.max_latency_ms = tally.max_latency_ms.max(latency_ms);
-        if let Some(record) = record.as_deref_mut() {
+        let failed = record.as_deref_mut().and_then(|record| {
             let since = |t: Instant| {
                 if t >= t0 {
                     t.duration_since(t0).as_secs_f64()
@@ -310,7 +330,13 @@ pub fn run(
                     },
                     latency_ms,
                 })
-                .map_err(io_error("writing the record"))?;
+                .err()
+        });
+        if let Some(e) = failed {
+            // the arm may be moving: a record that fails stops the stream with the ramp (never
+            // by answering no more, which leaves the arm to the controller's timeout)
+            session.request_stop(StopReason::Record(e.to_string()));
+            record = None;
         }
     }
 }
