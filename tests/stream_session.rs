@@ -678,3 +678,85 @@ fn a_plan_and_a_scan_in_memory_stream_what_their_folders_stream() {
         .expect("streams");
     assert_eq!(outcome, Outcome::Done { ticks: scan.len() });
 }
+
+#[test]
+fn a_controller_whose_tm_never_advances_is_refused_after_the_timeout() {
+    let streamer = open(scan_dir());
+    let mut link = Spy::new(streamer.simulated());
+    link.edit = Box::new(|_, robot| {
+        robot.header.as_mut().expect("header").tm = Some(1000);
+    });
+    let stop = AtomicBool::new(false);
+    let guards = Guards {
+        timeout_ms: 30.0,
+        ..relaxed()
+    };
+    match streamer.stream(&mut link, guards, None, &stop) {
+        Err(e @ StreamError::Session(SessionError::NoCycle { .. })) => {
+            assert!(e.to_string().contains("tm"), "{e}")
+        }
+        other => panic!("not refused: {other:?}"),
+    }
+    // nothing but holds of the reported pose (tick 0's, where the sim starts)
+    let tick0 = streamer.setpoints().ticks[0].joints_deg.to_vec();
+    assert!(link.answers.iter().all(|a| a.0 == tick0));
+}
+
+#[test]
+fn a_record_inside_the_runs_folder_is_refused_and_a_timeout_of_0_is_a_usage_error() {
+    let streamer = open(plan_dir());
+    for inside in [
+        plan_dir().join("joints.csv"),
+        plan_dir().join("record.csv"),
+        plan_dir().join("figures").join("..").join("r.csv"),
+    ] {
+        let e = streamer.check_record(&inside).expect_err("inside the run");
+        assert!(e.to_string().contains("inside the run's folder"), "{e}");
+    }
+    let elsewhere = plan_dir()
+        .parent()
+        .expect("a parent")
+        .join("stream-session-record.csv");
+    streamer.check_record(&elsewhere).expect("outside the run");
+    // through the CLI: refused before anything is bound or written, the run intact
+    let before = std::fs::read(plan_dir().join("joints.csv")).expect("joints.csv");
+    let dir = plan_dir().to_str().expect("utf-8");
+    let record = plan_dir().join("joints.csv");
+    let out = common::lieplan(&[
+        "stream",
+        dir,
+        "--controller",
+        "egm",
+        "--dry-run",
+        "--record",
+        record.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("inside the run's folder"));
+    assert_eq!(
+        std::fs::read(plan_dir().join("joints.csv")).expect("joints.csv"),
+        before
+    );
+    let out = common::lieplan(&["stream", dir, "--controller", "egm", "--timeout-ms", "0"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn a_stop_during_the_last_hold_says_the_arm_was_held_there() {
+    let outcome = Outcome::Stopped {
+        reason: StopReason::Interrupted,
+        tick: Some(4008),
+        ramp: None,
+        unsettled: None,
+    };
+    let m = outcome.message();
+    assert!(
+        m.contains("held at the run's tick 4008") && !m.contains("nothing had moved"),
+        "{m}"
+    );
+}

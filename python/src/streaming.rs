@@ -116,7 +116,10 @@ impl NativeStreamer {
                     deg: non_negative("start_tolerance_deg", start_tolerance_deg)?,
                     mm: non_negative("start_tolerance_mm", start_tolerance_mm)?,
                 },
-                timeout_ms: non_negative("timeout_ms", timeout_ms)?,
+                timeout_ms: match non_negative("timeout_ms", timeout_ms)? {
+                    0.0 => return Err("timeout_ms = 0: the controller needs time to answer".to_string()),
+                    t => t,
+                },
                 max_latency_ms: match max_latency_ms {
                     Some(v) => Some(non_negative("max_latency_ms", v)?),
                     None => dry_run.then_some(f64::INFINITY),
@@ -132,10 +135,13 @@ impl NativeStreamer {
                 .map_err(|e| format!("cannot handle SIGINT: {e}"))?;
             let result = (|| {
                 let mut writer = match &record {
-                    Some(path) => Some(
+                    Some(path) => Some({
+                        self.streamer
+                            .check_record(path)
+                            .map_err(|e| format!("record: {e}"))?;
                         Record::create_as(path, format)
-                            .map_err(|e| format!("record {}: {e}", path.display()))?,
-                    ),
+                            .map_err(|e| format!("record {}: {e}", path.display()))?
+                    }),
                     None => None,
                 };
                 let streamed = if dry_run {

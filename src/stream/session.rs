@@ -158,6 +158,9 @@ impl Outcome {
                             format!("the stop ramp{from} followed the run to its rest at tick {rest}")
                         }
                     },
+                    (None, Some(k)) => {
+                        format!("the arm was held at the run's tick {k}, where it had come to rest")
+                    }
                     _ => "nothing had moved".to_string(),
                 };
                 let settled = unsettled.as_ref().map_or(String::new(), |gap| {
@@ -175,6 +178,16 @@ pub enum SessionError {
     /// The run's period is not the controller's cycle.
     #[error(transparent)]
     Period(#[from] super::guards::PeriodMismatch),
+    /// The controller's `tm` did not advance over the first reports within the timeout: its
+    /// cycle cannot be read, so nothing is streamed.
+    #[error(
+        "the controller's cycle could not be read from its messages' tm within {timeout_ms} ms \
+         (tm not advancing): nothing was streamed (--timeout-ms)"
+    )]
+    NoCycle {
+        /// The time allowed, ms.
+        timeout_ms: f64,
+    },
     /// The controller did not come to tick 0.
     #[error(
         "the controller did not come within the start tolerance of tick 0 in {timeout_ms} ms: \
@@ -327,6 +340,11 @@ impl Session {
                 }));
             }
             let Some(cycle_ms) = self.cycle.cycle_ms() else {
+                if (now_s - first_seen) * 1000.0 > self.guards.timeout_ms {
+                    return Err(SessionError::NoCycle {
+                        timeout_ms: self.guards.timeout_ms,
+                    });
+                }
                 return Ok(Step::Answer(self.echo(&reported)));
             };
             self.cycle.check_period(self.period_s)?;

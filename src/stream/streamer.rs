@@ -29,12 +29,83 @@ pub enum StreamerError {
     /// Its limits cannot be read.
     #[error(transparent)]
     Limits(#[from] LimitsError),
+    /// `--record` names a file inside the run's folder (a folder describes one run; the
+    /// record would overwrite, or add to, the run's own files).
+    #[error("the record {record} is inside the run's folder {folder}: write it elsewhere (a folder describes one run)")]
+    RecordInRun {
+        /// The record's path.
+        record: String,
+        /// The folder.
+        folder: String,
+    },
+    /// A step between two ticks is faster than the axis's speed limit: the tables are not
+    /// what the run planned (edited, its manifest rewritten), and the arm would jump.
+    #[error(
+        "tick {tick}: {axis} moves at {speed} {unit}/s from the tick before, beyond its limit of \
+         {limit} {unit}/s: the run's tables are not what it planned; lieplan streams no jump"
+    )]
+    Step {
+        /// The tick.
+        tick: usize,
+        /// `J1`..`J6`, `track` or `rotary`.
+        axis: &'static str,
+        /// The step's speed.
+        speed: f64,
+        /// The limit.
+        limit: f64,
+        /// `deg` or `mm`.
+        unit: &'static str,
+    },
+}
+
+/// The relative slack of the speed check of [`Streamer::new`] on the run's own ticks: their
+/// speeds were planned within the limits (`RATE_SLACK_REL`, 2·10⁻⁹) from the same values; a
+/// millionth covers the robot's limits taken in other units and leaves a jump no room.
+const STEP_SLACK_REL: f64 = 1e-6;
+
+/// Every tick-to-tick step of `setpoints` within its axis's speed limit.
+fn check_steps(setpoints: &Setpoints, limits: &RunLimits) -> Result<(), StreamerError> {
+    const JOINTS: [&str; 6] = ["J1", "J2", "J3", "J4", "J5", "J6"];
+    let dt = setpoints.period_s;
+    let check = |tick: usize, axis: &'static str, a: f64, b: f64, limit: Option<f64>, unit| {
+        let Some(limit) = limit else {
+            return Ok(());
+        };
+        let speed = (b - a).abs() / dt;
+        let round_off = 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1.0) / dt;
+        if speed > limit * (1.0 + STEP_SLACK_REL) + round_off || speed.is_nan() {
+            return Err(StreamerError::Step {
+                tick,
+                axis,
+                speed,
+                limit,
+                unit,
+            });
+        }
+        Ok(())
+    };
+    for (k, w) in setpoints.ticks.windows(2).enumerate() {
+        let (a, b) = (&w[0], &w[1]);
+        for j in 0..6 {
+            let v = limits.joints[j].velocity;
+            check(k + 1, JOINTS[j], a.joints_deg[j], b.joints_deg[j], v, "deg")?;
+        }
+        if let (Some(x), Some(y)) = (a.track_mm, b.track_mm) {
+            check(k + 1, "track", x, y, limits.track.velocity, "mm")?;
+        }
+        if let (Some(x), Some(y)) = (a.rotary_deg, b.rotary_deg) {
+            check(k + 1, "rotary", x, y, limits.rotary.velocity, "deg")?;
+        }
+    }
+    Ok(())
 }
 
 /// A run ready to stream.
 #[derive(Debug, Clone)]
 pub struct Streamer {
     model: Option<String>,
+    /// The folder read, canonical (`None` in memory).
+    folder: Option<std::path::PathBuf>,
     setpoints: Setpoints,
     ramps: Ramps,
 }
@@ -54,8 +125,9 @@ impl Streamer {
         let folder = RunFolder::open(dir)?;
         let setpoints = Setpoints::of_folder(&folder)?;
         let limits = RunLimits::of_folder(&folder)?;
-        let mut streamer = Streamer::new(setpoints, &limits);
+        let mut streamer = Streamer::new(setpoints, &limits)?;
         streamer.model = super::limits::robot_model(&folder)?;
+        streamer.folder = std::fs::canonicalize(folder.path()).ok();
         Ok(streamer)
     }
 
@@ -65,7 +137,7 @@ impl Streamer {
     /// [`StreamerError::Setpoints`]: its verdict is FAIL, or it has no robot.
     pub fn of_plan(plan: &crate::Plan) -> Result<Streamer, StreamerError> {
         let (setpoints, limits) = super::in_memory::of_plan(plan)?;
-        let mut streamer = Streamer::new(setpoints, &limits);
+        let mut streamer = Streamer::new(setpoints, &limits)?;
         streamer.model = plan.setup().robot.as_ref().map(|r| r.model().to_string());
         Ok(streamer)
     }
@@ -76,9 +148,31 @@ impl Streamer {
     /// [`StreamerError::Setpoints`]: its verdict is FAIL, or it has no robot.
     pub fn of_scan(scan: &crate::Scan) -> Result<Streamer, StreamerError> {
         let (setpoints, limits) = super::in_memory::of_scan(scan)?;
-        let mut streamer = Streamer::new(setpoints, &limits);
+        let mut streamer = Streamer::new(setpoints, &limits)?;
         streamer.model = scan.setup().robot.as_ref().map(|r| r.model().to_string());
         Ok(streamer)
+    }
+
+    /// Refuses a record at `record` inside the run's folder (compared canonically: a link to
+    /// the folder, or `..` steps, is the folder).
+    ///
+    /// # Errors
+    /// [`StreamerError::RecordInRun`].
+    pub fn check_record(&self, record: &Path) -> Result<(), StreamerError> {
+        let Some(folder) = &self.folder else {
+            return Ok(());
+        };
+        let parent = match record.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        match std::fs::canonicalize(&parent) {
+            Ok(p) if p.starts_with(folder) => Err(StreamerError::RecordInRun {
+                record: record.display().to_string(),
+                folder: folder.display().to_string(),
+            }),
+            _ => Ok(()),
+        }
     }
 
     /// The run's robot model (`robot.model`), when read from a folder.
@@ -89,7 +183,10 @@ impl Streamer {
     /// `setpoints` under `limits` (a run in memory). The external axes streamed are the
     /// run's own: a scan without `[track]` (or `[rotary]`) streams no track (rotary), whatever
     /// its table's column holds; the rest keep their order (track, then rotary).
-    pub fn new(mut setpoints: Setpoints, limits: &RunLimits) -> Streamer {
+    ///
+    /// # Errors
+    /// [`StreamerError::Step`]: a step between two ticks is faster than its axis's limit.
+    pub fn new(mut setpoints: Setpoints, limits: &RunLimits) -> Result<Streamer, StreamerError> {
         for s in &mut setpoints.ticks {
             if !limits.has_track {
                 s.track_mm = None;
@@ -98,12 +195,14 @@ impl Streamer {
                 s.rotary_deg = None;
             }
         }
+        check_steps(&setpoints, limits)?;
         let ramps = Ramps::new(&setpoints, limits);
-        Streamer {
+        Ok(Streamer {
             model: None,
+            folder: None,
             setpoints,
             ramps,
-        }
+        })
     }
 
     /// The setpoints.
@@ -179,17 +278,69 @@ mod tests {
             has_track,
             has_rotary,
         };
-        let only_rotary = Streamer::new(setpoints.clone(), &limits(false, true));
+        let only_rotary =
+            Streamer::new(setpoints.clone(), &limits(false, true)).expect("no limits");
         let s = only_rotary.ramps().setpoint(2.0);
         assert_eq!((s.track_mm, s.rotary_deg), (None, Some(-2.0)));
-        let both = Streamer::new(setpoints.clone(), &limits(true, true));
+        let both = Streamer::new(setpoints.clone(), &limits(true, true)).expect("no limits");
         let s = both.ramps().setpoint(3.0);
         assert_eq!((s.track_mm, s.rotary_deg), (Some(30.0), Some(-3.0)));
-        let neither = Streamer::new(setpoints, &limits(false, false));
+        let neither = Streamer::new(setpoints, &limits(false, false)).expect("no limits");
         assert!(neither
             .setpoints()
             .ticks
             .iter()
             .all(|s| s.track_mm.is_none() && s.rotary_deg.is_none()));
+    }
+
+    #[test]
+    fn a_step_faster_than_its_limit_is_refused_naming_tick_and_axis() {
+        let mut setpoints = Setpoints {
+            period_s: 0.004,
+            ticks: (0..5)
+                .map(|k| Setpoint {
+                    joints_deg: [0.1 * k as f64; 6],
+                    track_mm: None,
+                    rotary_deg: None,
+                })
+                .collect(),
+            path_mm: vec![0.0; 5],
+            on_line: vec![true; 5],
+        };
+        let mut limits = RunLimits {
+            joints: [Rates::default(); 6],
+            track: Rates::default(),
+            rotary: Rates::default(),
+            path_line: Rates::default(),
+            path_other: Rates::default(),
+            has_track: false,
+            has_rotary: false,
+        };
+        // 0.1 deg a 4 ms tick is 25 deg/s: within a limit of 25, refused under 24.9
+        limits.joints[2].velocity = Some(25.0);
+        assert!(Streamer::new(setpoints.clone(), &limits).is_ok());
+        limits.joints[2].velocity = Some(24.9);
+        assert!(matches!(
+            Streamer::new(setpoints.clone(), &limits),
+            Err(StreamerError::Step {
+                tick: 1,
+                axis: "J3",
+                ..
+            })
+        ));
+        limits.joints[2].velocity = Some(25.0);
+        setpoints.ticks[3].joints_deg[2] += 28.6;
+        match Streamer::new(setpoints, &limits) {
+            Err(
+                e @ StreamerError::Step {
+                    tick: 3,
+                    axis: "J3",
+                    ..
+                },
+            ) => {
+                assert!(e.to_string().contains("no jump"), "{e}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }

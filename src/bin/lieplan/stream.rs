@@ -38,6 +38,14 @@ fn non_negative(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A time that must pass: a finite number > 0.
+fn positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a finite number > 0")),
+    }
+}
+
 /// `lieplan stream`'s options.
 #[derive(Debug, Args)]
 pub struct StreamArgs {
@@ -78,8 +86,8 @@ pub struct StreamArgs {
     /// The farthest the reported track may be from the commands, mm.
     #[arg(long, default_value_t = 5.0, value_parser = non_negative)]
     pub max_deviation_mm: f64,
-    /// The time to reach tick 0, and the longest silence of the controller, ms.
-    #[arg(long, default_value_t = 100.0, value_parser = non_negative)]
+    /// The time to reach tick 0, and the longest silence of the controller, ms (> 0).
+    #[arg(long, default_value_t = 100.0, value_parser = positive)]
     pub timeout_ms: f64,
 }
 
@@ -126,6 +134,9 @@ pub fn run(args: &StreamArgs) -> Result<i32, String> {
     }
     let mut record = match &args.record {
         Some(path) => {
+            streamer
+                .check_record(path)
+                .map_err(|e| format!("--record: {e}"))?;
             let format = match args.format {
                 Format::Csv => RecordFormat::Csv,
                 Format::Parquet => RecordFormat::Parquet,
