@@ -117,7 +117,11 @@ impl NativeStreamer {
                     mm: non_negative("start_tolerance_mm", start_tolerance_mm)?,
                 },
                 timeout_ms: match non_negative("timeout_ms", timeout_ms)? {
-                    0.0 => return Err("timeout_ms = 0: the controller needs time to answer".to_string()),
+                    0.0 => {
+                        return Err(
+                            "timeout_ms = 0: the controller needs time to answer".to_string()
+                        )
+                    }
                     t => t,
                 },
                 max_latency_ms: match max_latency_ms {

@@ -86,9 +86,9 @@ fn check_steps(setpoints: &Setpoints, limits: &RunLimits) -> Result<(), Streamer
     };
     for (k, w) in setpoints.ticks.windows(2).enumerate() {
         let (a, b) = (&w[0], &w[1]);
-        for j in 0..6 {
+        for (j, name) in JOINTS.iter().enumerate() {
             let v = limits.joints[j].velocity;
-            check(k + 1, JOINTS[j], a.joints_deg[j], b.joints_deg[j], v, "deg")?;
+            check(k + 1, name, a.joints_deg[j], b.joints_deg[j], v, "deg")?;
         }
         if let (Some(x), Some(y)) = (a.track_mm, b.track_mm) {
             check(k + 1, "track", x, y, limits.track.velocity, "mm")?;
