@@ -648,6 +648,26 @@ fn a_record_that_cannot_be_written_stops_the_stream_with_the_ramp() {
     assert_ramp_keeps_limits(scan_dir(), &link.answers, tick);
 }
 
+/// The same setpoints and limits, exactly; the joints' position limits to 1e-12 deg (the
+/// summary's degrees and the robot's radians converted back differ in the last digit: 120
+/// against 119.99999999999999).
+fn assert_same(
+    (mem_setpoints, mut mem_limits): (lieplan::stream::setpoints::Setpoints, RunLimits),
+    (setpoints, limits): (lieplan::stream::setpoints::Setpoints, RunLimits),
+) {
+    assert!(mem_setpoints == setpoints, "the setpoints differ");
+    for (a, b) in mem_limits
+        .joint_limits_deg
+        .iter()
+        .flatten()
+        .zip(limits.joint_limits_deg.iter().flatten())
+    {
+        assert!((a - b).abs() <= 1e-12, "{a} against {b}");
+    }
+    mem_limits.joint_limits_deg = limits.joint_limits_deg;
+    assert_eq!(mem_limits, limits);
+}
+
 #[test]
 fn a_plan_and_a_scan_in_memory_stream_what_their_folders_stream() {
     use lieplan::stream::in_memory;
@@ -660,7 +680,7 @@ fn a_plan_and_a_scan_in_memory_stream_what_their_folders_stream() {
         Setpoints::of_folder(&folder).expect("setpoints"),
         RunLimits::of_folder(&folder).expect("limits"),
     );
-    assert_eq!(in_memory::of_plan(&plan).expect("in memory"), from_folder);
+    assert_same(in_memory::of_plan(&plan).expect("in memory"), from_folder);
     let config = lieplan::ScanConfig::read("examples/blade-wrap/blade-wrap.toml").expect("config");
     let scan = lieplan::Scan::new(&config).expect("scans");
     let folder = RunFolder::open(scan_dir()).expect("run");
@@ -668,7 +688,7 @@ fn a_plan_and_a_scan_in_memory_stream_what_their_folders_stream() {
         Setpoints::of_folder(&folder).expect("setpoints"),
         RunLimits::of_folder(&folder).expect("limits"),
     );
-    assert_eq!(in_memory::of_scan(&scan).expect("in memory"), from_folder);
+    assert_same(in_memory::of_scan(&scan).expect("in memory"), from_folder);
     // and the in-memory streamer streams the whole scan
     let streamer = Streamer::of_scan(&scan).expect("a streamer");
     let mut link = streamer.simulated();
@@ -759,4 +779,21 @@ fn a_stop_during_the_last_hold_says_the_arm_was_held_there() {
         m.contains("held at the run's tick 4008") && !m.contains("nothing had moved"),
         "{m}"
     );
+}
+
+#[test]
+fn a_report_beyond_the_joint_limits_is_refused_before_it_is_held() {
+    let streamer = open(scan_dir());
+    let mut sim = streamer.simulated();
+    sim.sim.at.joints_deg[0] = 1e308;
+    let mut link = Spy::new(sim);
+    let stop = AtomicBool::new(false);
+    match streamer.stream(&mut link, relaxed(), None, &stop) {
+        Err(e @ StreamError::Session(SessionError::Implausible { joint: "J1", .. })) => {
+            assert!(e.to_string().contains("1e308 deg"), "{e}")
+        }
+        other => panic!("not refused: {other:?}"),
+    }
+    // refused at the first report: nothing was commanded, not even a hold
+    assert!(link.answers.is_empty());
 }

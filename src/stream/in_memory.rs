@@ -26,6 +26,11 @@ fn joint_rates(robot: &crate::robot::Robot) -> [Rates; 6] {
     })
 }
 
+/// A robot's joint position limits, deg, as `summary.json` states them.
+fn joint_limits_deg(robot: &crate::robot::Robot) -> [[f64; 2]; 6] {
+    robot.params_summary().joint_limits_deg
+}
+
 fn path_rates(limits: &crate::profile::Limits) -> Rates {
     Rates {
         velocity: Some(limits.max_velocity_mm_s),
@@ -80,6 +85,7 @@ pub fn of_plan(plan: &Plan) -> Result<(Setpoints, RunLimits), SetpointsError> {
             path_other: path,
             has_track: false,
             has_rotary: false,
+            joint_limits_deg: joint_limits_deg(robot),
         },
     ))
 }
@@ -147,6 +153,7 @@ pub fn of_scan(scan: &Scan) -> Result<(Setpoints, RunLimits), SetpointsError> {
             path_other: path_rates(&setup.transit_limits),
             has_track: setup.track.is_some(),
             has_rotary: setup.rotary.is_some(),
+            joint_limits_deg: joint_limits_deg(robot),
         },
     ))
 }

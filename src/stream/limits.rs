@@ -41,6 +41,7 @@ struct Summary {
 #[derive(Deserialize)]
 struct SummaryRobot {
     model: String,
+    joint_limits_deg: [[f64; 2]; 6],
     max_joint_velocity_deg_s: [f64; 6],
     max_joint_acceleration_deg_s2: Option<[f64; 6]>,
 }
@@ -104,6 +105,7 @@ impl RunLimits {
             path_other: Rates::default(),
             has_track: false,
             has_rotary: false,
+            joint_limits_deg: [[f64::NEG_INFINITY, f64::INFINITY]; 6],
         };
         match folder.kind() {
             RunKind::Plan => {
@@ -180,6 +182,18 @@ impl RunLimits {
                 )
             })?;
         if let Some(robot) = summary.robot {
+            if robot
+                .joint_limits_deg
+                .iter()
+                .flatten()
+                .any(|v| !v.is_finite())
+            {
+                return Err(bad(
+                    &summary_name,
+                    "robot.joint_limits_deg holds a value that is not finite".to_string(),
+                ));
+            }
+            limits.joint_limits_deg = robot.joint_limits_deg;
             for j in 0..6 {
                 let key = format!("robot.max_joint_velocity_deg_s[{j}]");
                 let velocity = robot.max_joint_velocity_deg_s[j];

@@ -52,6 +52,8 @@ pub struct RunLimits {
     pub path_other: Rates,
     /// Whether the run has a track (a scan's `[track]`): its `track_mm` is streamed.
     pub has_track: bool,
+    /// The joints' position limits, deg (`summary.json`'s `robot.joint_limits_deg`).
+    pub joint_limits_deg: [[f64; 2]; 6],
     /// Whether the run has a rotary (a scan's `[rotary]`): its `rotary_deg` is streamed.
     pub has_rotary: bool,
 }
@@ -109,6 +111,7 @@ impl StopRamp {
 #[derive(Debug, Clone)]
 pub struct Ramps {
     period_s: f64,
+    joint_limits_deg: [[f64; 2]; 6],
     axes: Vec<Axis>,
     on_line: Vec<bool>,
     track: bool,
@@ -188,11 +191,17 @@ impl Ramps {
         ));
         Ramps {
             period_s: setpoints.period_s,
+            joint_limits_deg: limits.joint_limits_deg,
             axes,
             on_line: setpoints.on_line.clone(),
             track,
             rotary,
         }
+    }
+
+    /// The joints' position limits, deg.
+    pub fn joint_limits_deg(&self) -> &[[f64; 2]; 6] {
+        &self.joint_limits_deg
     }
 
     /// The number of ticks.

@@ -25,6 +25,10 @@ use super::setpoints::Setpoint;
 /// The longest the stream holds its last pose for the controller to settle there, s.
 pub const SETTLE_S: f64 = 5.0;
 
+/// How far beyond the run's joint limits a report may be before it is refused as no arm's,
+/// deg (a controller's soft limits need not be the model's to the degree).
+pub const REPORT_MARGIN_DEG: f64 = 5.0;
+
 /// How far back a report is compared with the commands sent, s (EGM lags 10-20 ms).
 pub const LAG_WINDOW_S: f64 = 0.05;
 
@@ -188,6 +192,23 @@ pub enum SessionError {
         /// The time allowed, ms.
         timeout_ms: f64,
     },
+    /// The controller reports a joint beyond the run's joint limits (by more than
+    /// [`REPORT_MARGIN_DEG`]): a corrupt or foreign report, which the hold would command back.
+    #[error(
+        "the controller reports {joint} at {} deg, outside its limits [{lower}, {upper}] deg: \
+         a report no arm of this run gives; nothing was streamed",
+        crate::profile::number(*reported)
+    )]
+    Implausible {
+        /// `J1`..`J6`.
+        joint: &'static str,
+        /// What it reported, deg.
+        reported: f64,
+        /// The joint's limits, deg.
+        lower: f64,
+        /// The joint's limits, deg.
+        upper: f64,
+    },
     /// The controller did not come to tick 0.
     #[error(
         "the controller did not come within the start tolerance of tick 0 in {timeout_ms} ms: \
@@ -331,6 +352,7 @@ impl Session {
             }));
         }
         if let State::Waiting = self.state {
+            self.plausible(&reported)?;
             if let Some((reason, _, _)) = self.stop.take() {
                 return Ok(Step::End(Outcome::Stopped {
                     reason,
@@ -443,6 +465,24 @@ impl Session {
         if self.stop.is_none() {
             self.stop = Some((reason, None, None));
         }
+    }
+
+    /// Refuses a report of a joint beyond the run's limits by more than
+    /// [`REPORT_MARGIN_DEG`] (before it is held, that is commanded back).
+    fn plausible(&self, reported: &Axes) -> Result<(), SessionError> {
+        const JOINTS: [&str; 6] = ["J1", "J2", "J3", "J4", "J5", "J6"];
+        for (j, [lower, upper]) in self.ramps.joint_limits_deg().iter().enumerate() {
+            let q = reported.joints_deg[j];
+            if !(q >= lower - REPORT_MARGIN_DEG && q <= upper + REPORT_MARGIN_DEG) {
+                return Err(SessionError::Implausible {
+                    joint: JOINTS[j],
+                    reported: q,
+                    lower: *lower,
+                    upper: *upper,
+                });
+            }
+        }
+        Ok(())
     }
 
     fn echo(&self, reported: &Axes) -> Answer {

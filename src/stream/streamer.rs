@@ -277,6 +277,7 @@ mod tests {
             path_other: Rates::default(),
             has_track,
             has_rotary,
+            joint_limits_deg: [[-360.0, 360.0]; 6],
         };
         let only_rotary =
             Streamer::new(setpoints.clone(), &limits(false, true)).expect("no limits");
@@ -315,6 +316,7 @@ mod tests {
             path_other: Rates::default(),
             has_track: false,
             has_rotary: false,
+            joint_limits_deg: [[-360.0, 360.0]; 6],
         };
         // 0.1 deg a 4 ms tick is 25 deg/s: within a limit of 25, refused under 24.9
         limits.joints[2].velocity = Some(25.0);
