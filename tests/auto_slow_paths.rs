@@ -258,13 +258,19 @@ fn a_joint_acceleration_limit_refuses_the_plan_naming_the_first_tick() {
     assert!(speed_ratio <= 1.0);
     let (k, j, value) = first.unwrap();
     let s = (1.0 / accel_ratio.sqrt()).min(1.0);
+    // the excess to 4 decimals, unless that prints it as 0 (here 3e-7 deg/s²): then to 4
+    // significant digits (the messages never print a nonzero value as 0)
+    let over = (value.abs() - amax[j]).to_degrees();
+    let over = match format!("{over:.4}") {
+        t if t.parse::<f64>() == Ok(0.0) && over != 0.0 => format!("{over:.3e}"),
+        t => t,
+    };
     let expected = format!(
-        "joint {} exceeds its acceleration limit first at tick {k} (t = {:.3} s): {:.4} deg/s^2 against {:.4} deg/s^2, over by {:.4} deg/s^2; scaling the speed by {s:.6} (acceleration by {:.6}) keeps every joint within its limits; set robot.auto_slow = true to replan so",
+        "joint {} exceeds its acceleration limit first at tick {k} (t = {:.3} s): {:.4} deg/s^2 against {:.4} deg/s^2, over by {over} deg/s^2; scaling the speed by {s:.6} (acceleration by {:.6}) keeps every joint within its limits; set robot.auto_slow = true to replan so",
         j + 1,
         k as f64 * period,
         value.to_degrees(),
         amax[j].to_degrees(),
-        (value.abs() - amax[j]).to_degrees(),
         s * s
     );
     assert_eq!(plan(&text, &dir).unwrap_err().to_string(), expected);
