@@ -40,7 +40,7 @@ const LAYERS: &[&[&str]] = &[
 const SCAN_FLOORS: &[&[&str]] = &[
     &["error", "caps"],
     &["checks", "sections"],
-    &["surface"],
+    &["surface", "shared_span"],
     &["index", "setup"],
     &["axes"],
     &["line"],

@@ -312,7 +312,7 @@ pub fn interpolate(
         (j, vk)
     };
     let length = estimated_length(sections, &pairs, &v, (0..=count).map(place));
-    crate::scan::cscan::grid::pulses_within(length, count + 1, cscan, ESTIMATE_MARGIN)?;
+    pulses_within(length, count + 1, cscan, ESTIMATE_MARGIN)?;
     let plan: Vec<(usize, f64)> = (0..=count).map(place).collect();
     plan.par_iter()
         .enumerate()
@@ -360,6 +360,33 @@ pub fn interpolate(
         })
         .collect_into_vec(&mut lines);
     lines.into_iter().collect()
+}
+
+/// `cscan/grid.rs`'s pulse count check on `lines` lines of `length` mm in all: refused when their pulses,
+/// about `length / pitch + lines`, pass [`crate::tol::MAX_TICKS`] × `margin` (`margin` > 1
+/// for a length only estimated, so that it refuses only what the fitted lines' count would;
+/// this file counts so before the interpolated lines are fitted).
+///
+/// # Errors
+/// [`ScanError::Grid`] naming `cscan.pitch_mm`.
+pub(crate) fn pulses_within(
+    length: f64,
+    lines: usize,
+    cscan: &Cscan,
+    margin: f64,
+) -> Result<(), ScanError> {
+    let total = length / cscan.pitch_mm + lines as f64;
+    if total.is_finite() && total <= crate::tol::MAX_TICKS as f64 * margin {
+        return Ok(());
+    }
+    Err(ScanError::Grid {
+        key: "cscan.pitch_mm",
+        message: format!(
+            "{} mm gives about {total:.4e} pulses over {length:.3} mm of lines, more than the {} allowed: give a larger pitch",
+            crate::profile::number(cscan.pitch_mm),
+            crate::tol::MAX_TICKS
+        ),
+    })
 }
 
 #[cfg(test)]

@@ -75,34 +75,7 @@ pub(crate) fn check_pulse_count(
     cscan: &Cscan,
 ) -> Result<(), ScanError> {
     let length: f64 = sections.iter().map(|s| s.curve.length_mm().abs()).sum();
-    pulses_within(length, sections.len(), cscan, 1.0)
-}
-
-/// [`check_pulse_count`] on `lines` lines of `length` mm in all: refused when their pulses,
-/// about `length / pitch + lines`, pass [`crate::tol::MAX_TICKS`] × `margin` (`margin` > 1
-/// for a length only estimated, so that it refuses only what the fitted lines' count would;
-/// `index.rs` counts so before the interpolated lines are fitted).
-///
-/// # Errors
-/// [`ScanError::Grid`] naming `cscan.pitch_mm`.
-pub(crate) fn pulses_within(
-    length: f64,
-    lines: usize,
-    cscan: &Cscan,
-    margin: f64,
-) -> Result<(), ScanError> {
-    let total = length / cscan.pitch_mm + lines as f64;
-    if total.is_finite() && total <= crate::tol::MAX_TICKS as f64 * margin {
-        return Ok(());
-    }
-    Err(ScanError::Grid {
-        key: "cscan.pitch_mm",
-        message: format!(
-            "{} mm gives about {total:.4e} pulses over {length:.3} mm of lines, more than the {} allowed: give a larger pitch",
-            crate::profile::number(cscan.pitch_mm),
-            crate::tol::MAX_TICKS
-        ),
-    })
+    crate::scan::index::pulses_within(length, sections.len(), cscan, 1.0)
 }
 
 /// Measures the grid.
