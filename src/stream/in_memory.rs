@@ -10,7 +10,7 @@ use crate::scan::Scan;
 use crate::tick::Phase;
 
 use super::ramp::{Rates, RunLimits};
-use super::setpoints::{Setpoint, Setpoints, SetpointsError};
+use super::setpoints::{chord_mm, Setpoint, Setpoints, SetpointsError};
 
 /// What a plan or a scan in memory is called in a refusal.
 const IN_MEMORY: &str = "<in memory>";
@@ -79,13 +79,11 @@ pub fn of_plan(plan: &Plan) -> Result<(Setpoints, RunLimits), SetpointsError> {
         },
         RunLimits {
             joints: joint_rates(robot),
-            track: Rates::default(),
-            rotary: Rates::default(),
             path_line: path,
             path_other: path,
-            has_track: false,
-            has_rotary: false,
             joint_limits_deg: joint_limits_deg(robot),
+            model: Some(robot.model().to_string()),
+            ..RunLimits::unlimited()
         },
     ))
 }
@@ -121,9 +119,7 @@ pub fn of_scan(scan: &Scan) -> Result<(Setpoints, RunLimits), SetpointsError> {
             rotary_deg: Some(t.rotary_deg),
         });
         let p = t.position_mm;
-        let step = last.map_or(0.0, |l| {
-            ((p[0] - l[0]).powi(2) + (p[1] - l[1]).powi(2) + (p[2] - l[2]).powi(2)).sqrt()
-        });
+        let step = last.map_or(0.0, |l| chord_mm(l, p));
         path_mm.push(path_mm.last().copied().unwrap_or(0.0) + step);
         last = Some(p);
         on_line.push(t.phase == Phase::Scan);
@@ -154,6 +150,7 @@ pub fn of_scan(scan: &Scan) -> Result<(Setpoints, RunLimits), SetpointsError> {
             has_track: setup.track.is_some(),
             has_rotary: setup.rotary.is_some(),
             joint_limits_deg: joint_limits_deg(robot),
+            model: Some(robot.model().to_string()),
         },
     ))
 }

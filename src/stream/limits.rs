@@ -46,23 +46,6 @@ struct SummaryRobot {
     max_joint_acceleration_deg_s2: Option<[f64; 6]>,
 }
 
-/// The robot model of the run in `folder` (`summary.json`'s `robot.model`: a preset's name,
-/// `opw` or `urdf`), or `None` without a robot.
-///
-/// # Errors
-/// [`LimitsError`]: `summary.json` cannot be read or does not say.
-pub fn robot_model(folder: &RunFolder) -> Result<Option<String>, LimitsError> {
-    let name = folder.path().join("summary.json").display().to_string();
-    let summary: Summary =
-        serde_json::from_str(&folder.read_text("summary.json")?).map_err(|e| {
-            LimitsError::File {
-                file: name,
-                message: format!("no robot model lieplan can read: {e}"),
-            }
-        })?;
-    Ok(summary.robot.map(|r| r.model))
-}
-
 impl RunLimits {
     /// The limits of the run in `folder`.
     ///
@@ -97,16 +80,7 @@ impl RunLimits {
                 )?,
             })
         };
-        let mut limits = RunLimits {
-            joints: [Rates::default(); 6],
-            track: Rates::default(),
-            rotary: Rates::default(),
-            path_line: Rates::default(),
-            path_other: Rates::default(),
-            has_track: false,
-            has_rotary: false,
-            joint_limits_deg: [[f64::NEG_INFINITY, f64::INFINITY]; 6],
-        };
+        let mut limits = RunLimits::unlimited();
         match folder.kind() {
             RunKind::Plan => {
                 let c = Config::parse(&text, &config_path)
@@ -194,6 +168,7 @@ impl RunLimits {
                 ));
             }
             limits.joint_limits_deg = robot.joint_limits_deg;
+            limits.model = Some(robot.model.clone());
             for j in 0..6 {
                 let key = format!("robot.max_joint_velocity_deg_s[{j}]");
                 let velocity = robot.max_joint_velocity_deg_s[j];

@@ -52,10 +52,29 @@ pub struct RunLimits {
     pub path_other: Rates,
     /// Whether the run has a track (a scan's `[track]`): its `track_mm` is streamed.
     pub has_track: bool,
-    /// The joints' position limits, deg (`summary.json`'s `robot.joint_limits_deg`).
-    pub joint_limits_deg: [[f64; 2]; 6],
     /// Whether the run has a rotary (a scan's `[rotary]`): its `rotary_deg` is streamed.
     pub has_rotary: bool,
+    /// The joints' position limits, deg (`summary.json`'s `robot.joint_limits_deg`).
+    pub joint_limits_deg: [[f64; 2]; 6],
+    /// The robot model (`robot.model`: a preset's name, `opw` or `urdf`); `None` without one.
+    pub model: Option<String>,
+}
+
+impl RunLimits {
+    /// No limit on anything, no external axis, no robot: what a reader fills in.
+    pub fn unlimited() -> RunLimits {
+        RunLimits {
+            joints: [Rates::default(); 6],
+            track: Rates::default(),
+            rotary: Rates::default(),
+            path_line: Rates::default(),
+            path_other: Rates::default(),
+            has_track: false,
+            has_rotary: false,
+            joint_limits_deg: [[f64::NEG_INFINITY, f64::INFINITY]; 6],
+            model: None,
+        }
+    }
 }
 
 /// One axis the ramp moves and is held to.

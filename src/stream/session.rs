@@ -276,7 +276,9 @@ pub struct Session {
     last_seqno: Option<u32>,
 }
 
-fn axes_of(feedback: &Feedback, track: bool, rotary: bool) -> Axes {
+/// The axes a report gives: its six joints and, in order, the track and the rotary when the
+/// run has them (`None` where the report has fewer external joints).
+pub(crate) fn axes_of(feedback: &Feedback, track: bool, rotary: bool) -> Axes {
     let mut external = feedback.external.iter().copied();
     Axes {
         joints_deg: feedback.joints_deg,
@@ -306,20 +308,10 @@ impl Session {
         }
     }
 
-    /// The controller's cycle, once known.
-    pub fn cycle_ms(&self) -> Option<u32> {
-        self.cycle.cycle_ms()
-    }
-
     /// The last tick (τ) the controller acknowledged: the command sent before its last
     /// report.
     pub fn acknowledged(&self) -> Option<f64> {
         self.acknowledged
-    }
-
-    /// Whether the arm has been commanded away from where it reported itself.
-    pub fn moving(&self) -> bool {
-        !matches!(self.state, State::Waiting)
     }
 
     /// The answer to `feedback`, received at `now_s` (s, any origin, monotonic).

@@ -213,9 +213,7 @@ impl Setpoints {
             }
             if let Some([x, y, z, phase]) = xyz {
                 let p = [value(x, "x")?, value(y, "y")?, value(z, "z")?];
-                let step = last_xyz.map_or(0.0, |l| {
-                    ((p[0] - l[0]).powi(2) + (p[1] - l[1]).powi(2) + (p[2] - l[2]).powi(2)).sqrt()
-                });
+                let step = last_xyz.map_or(0.0, |l| chord_mm(l, p));
                 let along = path_mm.last().copied().unwrap_or(0.0) + step;
                 if !along.is_finite() {
                     return Err(bad(format!("line {line}: the path's length overflows")));
@@ -244,6 +242,11 @@ impl Setpoints {
             on_line,
         })
     }
+}
+
+/// The chord between two tool positions, mm: a scan's path advances by it from tick to tick.
+pub(super) fn chord_mm(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
 }
 
 /// A plan's distance along its path at every tick, mm: `trajectory.csv`'s `s`, one row a

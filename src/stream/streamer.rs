@@ -126,7 +126,6 @@ impl Streamer {
         let setpoints = Setpoints::of_folder(&folder)?;
         let limits = RunLimits::of_folder(&folder)?;
         let mut streamer = Streamer::new(setpoints, &limits)?;
-        streamer.model = super::limits::robot_model(&folder)?;
         streamer.folder = std::fs::canonicalize(folder.path()).ok();
         Ok(streamer)
     }
@@ -137,9 +136,7 @@ impl Streamer {
     /// [`StreamerError::Setpoints`]: its verdict is FAIL, or it has no robot.
     pub fn of_plan(plan: &crate::Plan) -> Result<Streamer, StreamerError> {
         let (setpoints, limits) = super::in_memory::of_plan(plan)?;
-        let mut streamer = Streamer::new(setpoints, &limits)?;
-        streamer.model = plan.setup().robot.as_ref().map(|r| r.model().to_string());
-        Ok(streamer)
+        Streamer::new(setpoints, &limits)
     }
 
     /// A scan in memory, as the folder it writes would stream.
@@ -148,9 +145,7 @@ impl Streamer {
     /// [`StreamerError::Setpoints`]: its verdict is FAIL, or it has no robot.
     pub fn of_scan(scan: &crate::Scan) -> Result<Streamer, StreamerError> {
         let (setpoints, limits) = super::in_memory::of_scan(scan)?;
-        let mut streamer = Streamer::new(setpoints, &limits)?;
-        streamer.model = scan.setup().robot.as_ref().map(|r| r.model().to_string());
-        Ok(streamer)
+        Streamer::new(setpoints, &limits)
     }
 
     /// Refuses a record at `record` inside the run's folder (compared canonically: a link to
@@ -198,7 +193,7 @@ impl Streamer {
         check_steps(&setpoints, limits)?;
         let ramps = Ramps::new(&setpoints, limits);
         Ok(Streamer {
-            model: None,
+            model: limits.model.clone(),
             folder: None,
             setpoints,
             ramps,
@@ -253,7 +248,6 @@ impl Streamer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stream::ramp::Rates;
     use crate::stream::setpoints::Setpoint;
 
     #[test]
@@ -270,14 +264,9 @@ mod tests {
             on_line: vec![true; 5],
         };
         let limits = |has_track, has_rotary| RunLimits {
-            joints: [Rates::default(); 6],
-            track: Rates::default(),
-            rotary: Rates::default(),
-            path_line: Rates::default(),
-            path_other: Rates::default(),
             has_track,
             has_rotary,
-            joint_limits_deg: [[-360.0, 360.0]; 6],
+            ..RunLimits::unlimited()
         };
         let only_rotary =
             Streamer::new(setpoints.clone(), &limits(false, true)).expect("no limits");
@@ -308,16 +297,7 @@ mod tests {
             path_mm: vec![0.0; 5],
             on_line: vec![true; 5],
         };
-        let mut limits = RunLimits {
-            joints: [Rates::default(); 6],
-            track: Rates::default(),
-            rotary: Rates::default(),
-            path_line: Rates::default(),
-            path_other: Rates::default(),
-            has_track: false,
-            has_rotary: false,
-            joint_limits_deg: [[-360.0, 360.0]; 6],
-        };
+        let mut limits = RunLimits::unlimited();
         // 0.1 deg a 4 ms tick is 25 deg/s: within a limit of 25, refused under 24.9
         limits.joints[2].velocity = Some(25.0);
         assert!(Streamer::new(setpoints.clone(), &limits).is_ok());

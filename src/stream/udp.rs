@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use super::egm::{setpoint, EgmSensor, Feedback};
 use super::guards::Axes;
 use super::record::{Record, RecordRow};
-use super::session::{Outcome, Session, SessionError, Step, StopReason};
+use super::session::{axes_of, Outcome, Session, SessionError, Step, StopReason};
 use super::sim::SimController;
 
 /// Why a stream ended in error.
@@ -315,7 +315,6 @@ pub fn run(
             };
             let track = answer.command.track_mm.is_some();
             let rotary = answer.command.rotary_deg.is_some();
-            let mut ext = feedback.external.iter().copied();
             record
                 .write(&RecordRow {
                     seq: feedback.seqno,
@@ -323,11 +322,7 @@ pub fn run(
                     t_send_s: since(sent),
                     k: answer.k,
                     command: answer.command,
-                    reported: Axes {
-                        joints_deg: feedback.joints_deg,
-                        track_mm: if track { ext.next() } else { None },
-                        rotary_deg: if rotary { ext.next() } else { None },
-                    },
+                    reported: axes_of(&feedback, track, rotary),
                     latency_ms,
                 })
                 .err()
